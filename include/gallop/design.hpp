@@ -1,0 +1,110 @@
+#pragma once
+// The device as value types, SI units. Defaults are the nominal design of
+// shared/design/model.md section 1 (thesis Paper I Table 1, misprints corrected).
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace gallop {
+
+inline constexpr double standard_gravity = 9.80665;  // m/s^2
+
+enum class ModelKind { crawler, table };
+enum class BeamKind { analytic, fe };
+enum class ContactModel { rigid, compliant };
+
+struct Stator {
+  double length = 28e-3;            // m
+  double width = 10e-3;             // m
+  double thickness = 5e-3;          // m
+  double youngs_modulus = 170e9;    // Pa
+  double density = 7850.0;          // kg/m^3
+  double poisson = 0.3;             // -
+};
+
+struct Patch {  // the PZT layer bonded on top of the stator
+  double length = 15.45e-3;         // m
+  double thickness = 0.5e-3;        // m
+  double youngs_modulus = 61e9;     // Pa (PZT-5A, 1/s11^E)
+  double density = 7700.0;          // kg/m^3
+  double d31 = -171e-12;            // m/V
+  double start = std::numeric_limits<double>::quiet_NaN();  // m from the end; NaN = centred
+};
+
+struct Feet {
+  std::vector<double> positions = {8.0e-3, 23.1e-3};  // m from the stator's end
+  std::vector<double> fractions;                       // x/L; non-empty replaces positions
+  double radius = 0.5e-3;                              // m, foot tip radius (compliant contact)
+};
+
+struct Drive {
+  double voltage = 30.0;   // V amplitude
+  int mode = 1;            // drive at the natural frequency of this mode (frequency order)
+  double frequency = std::numeric_limits<double>::quiet_NaN();  // Hz; set = overrides mode
+  double amplitude_scale = 1.0;  // calibration factor on the feet's amplitude (model.md s.2)
+};
+
+struct Damping {
+  double zeta = 0.001;  // modal damping ratio, every mode
+};
+
+struct Contact {
+  ContactModel model = ContactModel::rigid;
+  double restitution = 0.6;  // Newton's coefficient, 0 <= e < 1
+  double stiffness = std::numeric_limits<double>::quiet_NaN();  // N/m^1.5; NaN = from floor
+};
+
+struct Floor {
+  std::string material = "delrin";
+  double youngs_modulus = 2.9e9;  // Pa
+  double poisson = 0.35;
+};
+
+struct TableLimit {  // model.kind = table: one foot on a sinusoidally vibrating table
+  double gamma = 2.0;        // peak table acceleration / g
+  double frequency = 30e3;   // Hz
+  double mass = 1e-3;        // kg (only the compliant contact needs it)
+};
+
+struct Initial {
+  double height = 13.75e-6;   // m above rest
+  double velocity = 0.0;      // m/s
+  double pitch = 0.0;         // rad
+  double pitch_rate = 0.0;    // rad/s
+};
+
+struct ModelOptions {
+  ModelKind kind = ModelKind::crawler;
+  bool pitch = false;        // heave-only (thesis Paper I) or heave + pitch
+  BeamKind beam = BeamKind::analytic;
+  int modes = 5;             // modes summed in the steady response
+  int fe_elements = 112;     // finite elements along the stator (model.beam = fe)
+};
+
+struct Design {
+  ModelOptions model;
+  Stator stator;
+  Patch pzt;
+  Feet feet;
+  Drive drive;
+  Damping damping;
+  Contact contact;
+  Floor floor;
+  TableLimit table;
+  Initial init;
+
+  // Where the patch starts, with the centred default resolved.
+  double patch_start() const {
+    return std::isnan(pzt.start) ? 0.5 * (stator.length - pzt.length) : pzt.start;
+  }
+  // Foot positions in m, with feet.fractions resolved against the stator length.
+  std::vector<double> foot_positions() const {
+    if (feet.fractions.empty()) return feet.positions;
+    std::vector<double> x;
+    for (double f : feet.fractions) x.push_back(f * stator.length);
+    return x;
+  }
+};
+
+}  // namespace gallop
