@@ -56,9 +56,9 @@ struct Contact {
 };
 
 struct Floor {
-  std::string material = "delrin";
-  double youngs_modulus = 2.9e9;  // Pa
-  double poisson = 0.35;
+  std::string material = "delrin";  // preset for the two values below (floor_presets.hpp)
+  double youngs_modulus = std::numeric_limits<double>::quiet_NaN();  // Pa; NaN = the preset's
+  double poisson = std::numeric_limits<double>::quiet_NaN();         // -;  NaN = the preset's
 };
 
 struct TableLimit {  // model.kind = table: one foot on a sinusoidally vibrating table
@@ -79,7 +79,8 @@ struct ModelOptions {
   bool pitch = false;        // heave-only (thesis Paper I) or heave + pitch
   BeamKind beam = BeamKind::analytic;
   int modes = 5;             // modes summed in the steady response
-  int fe_elements = 112;     // finite elements along the stator (model.beam = fe)
+  int fe_elements = 224;     // finite elements along the stator (model.beam = fe); 224 puts the first
+                             // seven nominal modes within ~1.5e-4 of the mesh limit at ~15 ms
 };
 
 struct Design {

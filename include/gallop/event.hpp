@@ -22,6 +22,9 @@ struct State {
   SimTime time;
   BodyState body;
   std::array<FootContact, max_feet> contact{FootContact::free, FootContact::free};
+  // Compliant contact only (compliant_engine.hpp): a foot indenting the floor is `stuck`,
+  // and this is the approach speed v0 of its current contact, m/s (0 when free).
+  std::array<double, max_feet> approach_speed{};
 };
 
 enum class EventKind : std::uint8_t {
@@ -48,6 +51,13 @@ struct Event {
   double velocity_after = 0;        // gap rate just after
   bool simultaneous = false;        // both feet struck together (two-contact impact)
   int chatter_impacts = 0;          // impacts summed analytically into a `stick` event
+  // Every foot's gap rate just before the event, and the impulse each foot took
+  // (N s; rigid engines: non-zero only at impacts, for the feet of the contact problem;
+  // compliant engine: each foot's contact force integrated since the previous event).
+  std::array<double, max_feet> rate_before{};
+  std::array<double, max_feet> impulse{};
+  // Compliant engine: each foot's largest contact force since the previous event, N.
+  std::array<double, max_feet> peak_force{};
   State state;                      // the state just after the event
 };
 

@@ -28,17 +28,40 @@ struct Motion {
 };
 
 struct RootOptions {
-  // A local minimum of f at or below this value counts as a (grazing) root.
+  // A local minimum of f at or below this value counts as a (grazing) root and its
+  // tangency point is returned. A minimum within the rounding error of f of zero (on
+  // either side) is treated the same way, so an exact double root is never missed; a
+  // minimum further below zero gives its first crossing.
   double touch_tolerance = 0.0;
-  // Width of the bracket at which a root is accepted, in units of tau.
+  // Width of the bracket at which a root is accepted, in units of tau. A width of a
+  // few ulps of tau is always accepted, so 0 means "as tight as doubles allow".
   double time_tolerance = 1e-15;
+  // Only with root_at_lo: the order of the known root at lo. 1: f(lo) = 0 < f'(lo)
+  // (a foot leaving the floor after an impact). 2: f(lo) = f'(lo) = 0 < f''(lo).
+  // 3: f(lo) = f'(lo) = f''(lo) = 0 < f'''(lo) (a foot lifting off from sticking, where
+  // the normal force and so the relative acceleration cross zero). The search runs on
+  // f minus its Taylor polynomial of degree root_order - 1 at lo, divided by
+  // (tau - lo)^root_order: the computed residues of those low derivatives at lo are
+  // treated as rounding and never produce a root within rounding of lo.
+  int root_order = 1;
+  // Safety bound on the curvature pieces walked (2 per drive period). The walk is
+  // bounded analytically in every case but pathological near-constant ones (a
+  // quadratic part hovering within rounding of |amp| for this many pieces); exceeding
+  // it throws NumericalError.
+  long max_pieces = 1L << 20;
 };
 
-// First tau in (lo, hi] with f(tau) <= 0, given f > 0 just after lo.
+// First tau in (lo, hi] with f(tau) <= 0, given f > 0 just after lo (hi may be +inf).
 // When `root_at_lo` is true, f(lo) = 0 is a known root with f'(lo) > 0 (the foot just
-// left the floor) and the search runs on f / (tau - lo). Returns nullopt when f stays
-// positive on (lo, hi]. Far-away stretches where the quadratic part alone keeps f
-// away from zero (|amp| below it) are skipped analytically.
+// left the floor) and the search runs on f / (tau - lo) (see RootOptions::root_order
+// for roots of higher order). Returns nullopt when f stays positive on (lo, hi].
+// Far-away stretches where the quadratic part alone keeps f away from zero (|amp|
+// below it) are skipped analytically.
+// The result r satisfies lo < r <= hi and f(r) <= 0 up to the rounding of f (or
+// f(r) <= touch_tolerance at a grazing minimum). Precondition violations are not
+// errors: if f(lo) <= 0 (root_at_lo false), or f falls below zero right after lo
+// (root_at_lo true with the leading derivative at lo negative), lo itself is returned,
+// meaning "contact persists". Returns nullopt if hi <= lo or either is NaN.
 std::optional<double> first_root(const Motion& f, double lo, double hi, bool root_at_lo = false,
                                  const RootOptions& options = {});
 

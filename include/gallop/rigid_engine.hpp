@@ -20,14 +20,48 @@ struct RigidOptions {
   // A bounce whose relative velocity falls below this (m/s) is summed with its
   // chattering tail analytically (geometric series of ratio e) instead of simulated.
   double chatter_velocity = 1e-9;
+  // Relative chatter criterion (used besides chatter_velocity): the tail of a bounce
+  // with post-impact rate v+ on a gap accelerating at a = g'' < 0 lasts
+  // 2 v+ / (|a| (1 - e)); it is summed when the gap acceleration changes by at most
+  // this fraction of |a| over the tail (|g'''| tail <= chatter_tolerance |a|), so that
+  // the geometric series with constant acceleration is exact to that order.
+  double chatter_tolerance = 1e-3;
 };
+
+namespace detail {
+// Constants the engine derives from the plant once (heave-only: levers and 1/I are 0).
+struct RigidConstants {
+  int feet = 0;
+  bool pitch = false;
+  double omega = 0, gravity = 0, inv_mass = 0, inv_inertia = 0, restitution = 0;
+  double lever[max_feet] = {};      // r_i (0 in heave-only runs)
+  double amplitude[max_feet] = {};  // A_i
+  double phase[max_feet] = {};      // psi_i
+  double us[max_feet] = {};         // A_i cos psi_i: u_i = us sin(Phi) + uc cos(Phi)
+  double uc[max_feet] = {};         // A_i sin psi_i
+  double w[max_feet][max_feet] = {};  // Delassus matrix
+  double gap_tol = 0;      // m: a gap this small is a contact
+  double rate_tol = 0;     // m/s: a gap rate this small is zero
+  double simultaneous_dt = 0;  // s: impacts this close in time are one two-contact impact
+  double root_time_tol = 0;    // s: bracket width of the root finder
+  double arc_eps = 0;          // rad: phase tolerance at the ends of a force's negative arc
+  double arc_min = 0;          // rad: negative force arcs narrower than 2 arc_min are tangencies
+  double chatter_velocity = 0, chatter_tolerance = 0;
+};
+}  // namespace detail
 
 class RigidEngine {
  public:
+  // Throws InputError on an unusable plant or options (no feet or more than max_feet,
+  // non-positive mass or frequency, non-positive inertia with pitch, e outside [0, 1)).
   RigidEngine(const Plant& plant, const RigidOptions& options);
 
   // Advance `state` to the next event, or to `horizon` if none comes first, and
   // return that event (kind horizon in the latter case). `state` is left just after it.
+  // Never allocates or throws. A state that is inconsistent at its own time (a free
+  // foot on the floor and approaching it, or resting on it with a positive contact
+  // force, or a stuck foot whose force is not positive) first yields the event that
+  // resolves it, at that same time (impact, stick or liftoff).
   Event advance(State& state, const SimTime& horizon) const;
 
   // Relative position and rate of foot i in state s (gap g_i and g_i').
@@ -40,6 +74,7 @@ class RigidEngine {
  private:
   Plant plant_;
   RigidOptions options_;
+  detail::RigidConstants k_;
 };
 
 }  // namespace gallop

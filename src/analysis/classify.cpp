@@ -1,0 +1,74 @@
+#include "gallop/classify.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace gallop {
+
+const char* to_string(MotionClass c) {
+  switch (c) {
+    case MotionClass::periodic: return "periodic";
+    case MotionClass::resting: return "resting";
+    case MotionClass::aperiodic: return "aperiodic";
+    case MotionClass::unsettled: return "unsettled";
+  }
+  return "?";
+}
+
+namespace {
+
+double phase_distance(double a, double b) {
+  double d = std::fabs(a - b);
+  return std::min(d, 2 * std::numbers::pi - d);
+}
+
+bool counts_as_impact(EventKind k) { return k == EventKind::impact || k == EventKind::stick; }
+
+}  // namespace
+
+Classification classify(const std::vector<SectionPoint>& pts, bool resting, bool complete,
+                        const ClassifyOptions& opt) {
+  Classification out;
+  out.options = opt;
+  if (resting) {
+    out.motion = MotionClass::resting;
+    return out;
+  }
+  double vscale = 0;
+  for (const auto& p : pts) vscale = std::max(vscale, std::fabs(p.velocity));
+  const double vtol = opt.velocity_tolerance * std::max(vscale, 1e-300);
+  const int n = static_cast<int>(pts.size());
+  const int max_p = std::min(opt.max_period, n / (opt.repeats + 1));
+  for (int p = 1; p <= max_p; ++p) {
+    // The last repeats * p points must each match the point p before them, with the
+    // same whole number of periods between them.
+    const int first = n - opt.repeats * p;
+    std::int64_t k = -1;
+    bool ok = true;
+    for (int j = first; j < n && ok; ++j) {
+      const SectionPoint& a = pts[j];
+      const SectionPoint& b = pts[j - p];
+      if (a.foot != b.foot || a.kind != b.kind) { ok = false; break; }
+      if (phase_distance(a.time.phase, b.time.phase) > opt.phase_tolerance) { ok = false; break; }
+      if (std::fabs(a.velocity - b.velocity) > vtol) { ok = false; break; }
+      // Whole cycles between the two: phases match, so round the cycle difference.
+      std::int64_t dk = a.time.cycle - b.time.cycle;
+      if (a.time.phase - b.time.phase > std::numbers::pi) dk += 1;
+      if (a.time.phase - b.time.phase < -std::numbers::pi) dk -= 1;
+      if (k < 0) k = dk;
+      else if (dk != k) ok = false;
+    }
+    if (!ok || k <= 0) continue;
+    out.motion = MotionClass::periodic;
+    out.points = p;
+    out.cycles = k;
+    out.period = static_cast<int>(std::count_if(pts.end() - p, pts.end(),
+                                                [](const SectionPoint& s) { return counts_as_impact(s.kind); }));
+    return out;
+  }
+  out.motion = complete && n > opt.repeats ? MotionClass::aperiodic : MotionClass::unsettled;
+  return out;
+}
+
+}  // namespace gallop

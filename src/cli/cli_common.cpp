@@ -1,0 +1,85 @@
+#include "cli_common.hpp"
+
+#include <unistd.h>
+
+#include <charconv>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "gallop/design_keys.hpp"
+#include "gallop/design_toml.hpp"
+#include "gallop/errors.hpp"
+
+namespace gallop::cli {
+
+void DesignOptions::add_to(CLI::App& app) {
+  config_opt = app.add_option("--config", configs, "design keys from a TOML file (repeatable)");
+  set_opt = app.add_option("--set", sets, "set one design key, KEY=VALUE (repeatable; later wins)");
+  config_opt->allow_extra_args(false)->take_all();
+  set_opt->allow_extra_args(false)->take_all();
+}
+
+Design DesignOptions::build(const CLI::App& app) const {
+  Design design;
+  size_t next_config = 0, next_set = 0;
+  for (const CLI::Option* opt : app.parse_order()) {
+    if (opt == config_opt && next_config < configs.size()) {
+      const std::string& path = configs[next_config++];
+      apply_design_toml(design, read_text_file(path), path);
+    } else if (opt == set_opt && next_set < sets.size()) {
+      set_assignment(design, sets[next_set++]);
+    }
+  }
+  validate(design);
+  return design;
+}
+
+std::string read_text_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path, "is a directory, not a file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "cannot be read (missing or no permission)");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+OutputFile::OutputFile(const std::string& path, const std::string& option_name) : path_(path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (path.empty()) throw InputError(option_name, "empty file name");
+  if (fs::is_directory(path, ec)) throw InputError(option_name + " " + path, "is a directory");
+  fs::path parent = fs::path(path).parent_path();
+  if (!parent.empty() && !fs::is_directory(parent, ec))
+    throw InputError(option_name + " " + path, "its folder " + parent.string() + " does not exist");
+  temp_ = path + ".tmp." + std::to_string(::getpid());
+  stream_.open(temp_, std::ios::binary | std::ios::trunc);
+  if (!stream_) throw InputError(option_name + " " + path, "cannot be written (no permission?)");
+}
+
+OutputFile::~OutputFile() {
+  if (!committed_ && !temp_.empty()) {
+    stream_.close();
+    std::remove(temp_.c_str());
+  }
+}
+
+void OutputFile::commit() {
+  stream_.flush();
+  bool ok = static_cast<bool>(stream_);
+  stream_.close();
+  if (!ok || std::rename(temp_.c_str(), path_.c_str()) != 0) {
+    std::remove(temp_.c_str());
+    throw InputError(path_, "writing failed (disk full?)");
+  }
+  committed_ = true;
+}
+
+std::string format_double(double v) {
+  char buf[64];
+  auto [p, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, p);
+}
+
+}  // namespace gallop::cli

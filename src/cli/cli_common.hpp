@@ -1,0 +1,54 @@
+#pragma once
+// Pieces every subcommand shares: the DESIGN options, output files that are never
+// left half-written, and the error type that becomes one line and exit code 2.
+#include <CLI/CLI.hpp>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "gallop/design.hpp"
+
+namespace gallop::cli {
+
+// --config FILE.toml and repeated --set KEY=VALUE, applied in command-line order.
+struct DesignOptions {
+  std::vector<std::string> configs;
+  std::vector<std::string> sets;
+  CLI::Option* config_opt = nullptr;
+  CLI::Option* set_opt = nullptr;
+
+  void add_to(CLI::App& app);
+  // Builds and validates the design (throws InputError naming the key or file).
+  Design build(const CLI::App& app) const;
+};
+
+// Reads a whole text file; throws InputError(path) if it cannot.
+std::string read_text_file(const std::string& path);
+
+// A file written under a temporary name next to its destination and renamed into
+// place by commit(): a run that fails or is killed leaves the old file untouched.
+// The constructor checks the destination is writable before any work starts.
+class OutputFile {
+ public:
+  OutputFile() = default;
+  OutputFile(const std::string& path, const std::string& option_name);
+  ~OutputFile();
+  OutputFile(const OutputFile&) = delete;
+  OutputFile& operator=(const OutputFile&) = delete;
+  OutputFile(OutputFile&&) = default;
+  OutputFile& operator=(OutputFile&&) = default;
+
+  bool is_open() const { return stream_.is_open(); }
+  std::ofstream& stream() { return stream_; }
+  void commit();
+
+ private:
+  std::string path_, temp_;
+  std::ofstream stream_;
+  bool committed_ = false;
+};
+
+// Shortest round-trip text of a double (locale independent).
+std::string format_double(double v);
+
+}  // namespace gallop::cli

@@ -1,0 +1,66 @@
+// gallop merge SHARD.csv... --out FILE: interleave the shards of one study back into
+// grid order (byte-identical to the unsharded run); FILE is written under a temporary
+// name and renamed into place only when every shard checked out complete.
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "gallop/errors.hpp"
+#include "gallop/sweep_csv.hpp"
+
+namespace gallop::cli {
+namespace {
+
+struct MergeArgs {
+  std::vector<std::string> shards;
+  std::string out;
+};
+
+// Every shard is open at once (the rows interleave): allow as many files as the hard limit.
+void raise_open_file_limit(std::size_t wanted) {
+  rlimit rl{};
+  if (getrlimit(RLIMIT_NOFILE, &rl) != 0) return;
+  if (rl.rlim_cur != RLIM_INFINITY && rl.rlim_cur < wanted + 16) {
+    rl.rlim_cur = rl.rlim_max == RLIM_INFINITY ? wanted + 16 : std::min<rlim_t>(rl.rlim_max, wanted + 16);
+    setrlimit(RLIMIT_NOFILE, &rl);
+  }
+}
+
+int run_merge(const MergeArgs& a) {
+  raise_open_file_limit(a.shards.size());
+  std::vector<std::unique_ptr<std::ifstream>> files;
+  std::vector<MergeInput> inputs;
+  for (const std::string& path : a.shards) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) throw InputError(path, "is a directory, not a file");
+    auto f = std::make_unique<std::ifstream>(path, std::ios::binary);
+    if (!*f) throw InputError(path, "cannot be read (missing, no permission, or too many open files)");
+    inputs.push_back({path, f.get()});
+    files.push_back(std::move(f));
+  }
+  OutputFile out(a.out, "--out");
+  const std::int64_t points = merge_shards(inputs, out.stream());
+  out.commit();
+  if (isatty(STDERR_FILENO))
+    std::fprintf(stderr, "gallop: merged %zu files, %lld points, into %s\n", a.shards.size(),
+                 static_cast<long long>(points), a.out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void add_merge_command(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("merge", "merge the shard CSVs of one study (gallop sweep --shard) into grid order");
+  static MergeArgs args;
+  cmd->add_option("shards", args.shards, "shard CSV files, in any order")->required();
+  cmd->add_option("--out", args.out, "merged CSV file")->required();
+  cmd->callback([&action] { action = [] { return run_merge(args); }; });
+}
+
+}  // namespace gallop::cli

@@ -1,0 +1,129 @@
+// gallop simulate: one trajectory from init.height / init.velocity, summarised and classified.
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "gallop/beam.hpp"
+#include "gallop/errors.hpp"
+#include "gallop/simulate.hpp"
+
+namespace gallop::cli {
+namespace {
+
+struct SimulateArgs {
+  DesignOptions design;
+  long long transient = 200;
+  long long impacts = 200;
+  long long max_events = 0;
+  long long max_periods = 100'000'000;
+  std::string events_path, section_path;
+  bool json = false;
+};
+
+// Counts a user may ask for: non-negative, and below what any machine finishes.
+void check_count(const char* option, long long value, long long max) {
+  if (value < 0) throw InputError(option, std::to_string(value) + " is negative");
+  if (value > max) throw InputError(option, std::to_string(value) + " exceeds the limit " + std::to_string(max));
+}
+
+int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
+  check_count("--transient", a.transient, 1'000'000'000LL);
+  check_count("--impacts", a.impacts, 1'000'000'000LL);
+  check_count("--max-events", a.max_events, 10'000'000'000LL);
+  check_count("--max-periods", a.max_periods, 1'000'000'000'000LL);
+  if (a.impacts == 0) throw InputError("--impacts", "must keep at least one impact");
+  Design design = a.design.build(*cmd);
+  // Output files are opened (as temporaries) before any work, so a bad path fails fast.
+  OutputFile events, section;
+  if (!a.events_path.empty()) events = OutputFile(a.events_path, "--events");
+  if (!a.section_path.empty()) section = OutputFile(a.section_path, "--section");
+
+  BeamResponse beam = analyze(design);
+  SimulateOptions opt;
+  opt.transient = a.transient;
+  opt.impacts = a.impacts;
+  opt.max_events = a.max_events;
+  opt.max_periods = a.max_periods;
+  const double omega = beam.plant.omega_rad_s;
+
+  EventTap tap;
+  if (events.is_open()) {
+    events.stream() << "time_s,cycle,phase,foot,kind,velocity_before,velocity_after,height,velocity,pitch,pitch_rate\n";
+    tap = [&events, omega](const Event& ev) {
+      char line[512];
+      std::snprintf(line, sizeof line, "%.17g,%lld,%.17g,%d,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                    ev.time.seconds(omega), static_cast<long long>(ev.time.cycle), ev.time.phase, ev.foot,
+                    to_string(ev.kind), ev.velocity_before, ev.velocity_after, ev.state.body.height,
+                    ev.state.body.velocity, ev.state.body.pitch, ev.state.body.pitch_rate);
+      events.stream() << line;
+    };
+  }
+  SimulationSummary s = simulate(design, beam, opt, tap);
+  if (section.is_open()) {
+    section.stream() << "cycle,phase,velocity,foot,kind\n";
+    for (const auto& p : s.section) {
+      char line[256];
+      std::snprintf(line, sizeof line, "%lld,%.17g,%.17g,%d,%s\n", static_cast<long long>(p.time.cycle), p.time.phase,
+                    p.velocity, p.foot, to_string(p.kind));
+      section.stream() << line;
+    }
+  }
+  if (events.is_open()) events.commit();
+  if (section.is_open()) section.commit();
+
+  const Classification& c = s.classification;
+  if (a.json) {
+    nlohmann::json j{{"class", to_string(c.motion)},
+                     {"period", c.period},
+                     {"cycles", c.cycles},
+                     {"pattern_points", c.points},
+                     {"impacts", s.impacts},
+                     {"chatter_impacts", s.chatter_impacts},
+                     {"events", s.events},
+                     {"kept", s.kept},
+                     {"max_height_m", s.max_height_m},
+                     {"contact_fraction", s.contact_fraction},
+                     {"simulated_s", s.simulated_s},
+                     {"drive_frequency_hz", beam.drive_frequency_hz},
+                     {"tolerance", {{"phase_rad", c.options.phase_tolerance}, {"velocity_relative", c.options.velocity_tolerance}}}};
+    nlohmann::json gammas = nlohmann::json::array();
+    for (const auto& f : beam.plant.feet) gammas.push_back(f.gamma);
+    j["gamma"] = gammas;
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("class          %s", to_string(c.motion));
+  if (c.motion == MotionClass::periodic)
+    std::printf(" (P = %d impacts over K = %lld drive periods)", c.period, static_cast<long long>(c.cycles));
+  std::printf("\nimpacts        %lld (+%lld summed in chatter), %lld events, %lld section points kept\n",
+              static_cast<long long>(s.impacts), static_cast<long long>(s.chatter_impacts),
+              static_cast<long long>(s.events), static_cast<long long>(s.kept));
+  std::printf("simulated      %.6g s at %.3f kHz\n", s.simulated_s, beam.drive_frequency_hz / 1e3);
+  std::printf("max height     %.6g m (kept window)\n", s.max_height_m);
+  std::printf("contact        ");
+  for (size_t i = 0; i < s.contact_fraction.size(); ++i) std::printf("foot %zu: %.4f  ", i, s.contact_fraction[i]);
+  std::printf("(fraction of the kept window stuck)\n");
+  std::printf("tolerance      phase %.1e rad, velocity %.1e relative\n", c.options.phase_tolerance,
+              c.options.velocity_tolerance);
+  return 0;
+}
+
+}  // namespace
+
+void add_simulate_command(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("simulate", "run one trajectory and classify its vertical motion");
+  static SimulateArgs args;
+  args.design.add_to(*cmd);
+  cmd->add_option("--transient", args.transient, "section points (impacts, sticks) discarded first")->capture_default_str();
+  cmd->add_option("--impacts", args.impacts, "section points kept and classified")->capture_default_str();
+  cmd->add_option("--max-events", args.max_events, "bound on events (0: 8 x (transient + impacts) + 1000)")->capture_default_str();
+  cmd->add_option("--max-periods", args.max_periods, "bound on simulated drive periods")->capture_default_str();
+  cmd->add_option("--events", args.events_path, "write every event to this CSV file");
+  cmd->add_option("--section", args.section_path, "write the kept impact map to this CSV file");
+  cmd->add_flag("--json", args.json, "one JSON object instead of the table");
+  cmd->callback([&action, cmd] { action = [cmd] { return run_simulate(cmd, args); }; });
+}
+
+}  // namespace gallop::cli

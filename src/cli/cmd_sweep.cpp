@@ -1,0 +1,300 @@
+// gallop sweep STUDY.toml [--threads N] [--shard K/N] [--out FILE] [--resume]
+//
+// File policy (the sweep library only produces rows in grid order):
+// - the study and every grid point's design are validated before any file is touched;
+// - rows go to OUT.partial, appended in grid order with write(2) as each chunk
+//   completes and fdatasync'd at least once a second, under an exclusive flock;
+// - when the last point is written the partial is fsync'd and renamed onto OUT, so
+//   OUT is either absent, the previous file, or complete;
+// - SIGINT/SIGTERM: no new point starts, those running finish and are written, the
+//   partial stays and the message says how to continue; a second signal kills at once
+//   (the partial is still consistent: a torn last line is dropped on resume);
+// - --resume reads OUT.partial, checks its first line (study fingerprint, shard),
+//   keeps the complete rows in grid order, drops a torn or corrupt tail and continues,
+//   so a run killed at any moment (even SIGKILL) ends with the same bytes.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "gallop/errors.hpp"
+#include "gallop/study.hpp"
+#include "gallop/sweep.hpp"
+#include "gallop/sweep_csv.hpp"
+
+namespace gallop::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+struct SweepArgs {
+  std::string study;
+  int threads = 0;
+  std::string shard;
+  std::string out;
+  bool resume = false;
+};
+
+std::atomic<bool> stop_requested{false};
+std::atomic<int> stop_signal{0};
+
+extern "C" void on_stop_signal(int sig) {
+  stop_signal.store(sig);
+  stop_requested.store(true);
+}
+
+// SIGINT and SIGTERM (Slurm's time limit, preemption) ask the sweep to stop cleanly; the
+// handler is one-shot (SA_RESETHAND), so a second signal terminates at once.
+class StopSignals {
+ public:
+  StopSignals() {
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND | SA_RESTART;
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+Shard parse_shard(const std::string& text) {
+  Shard s;
+  long long k = 0, n = 0;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%lld/%lld%c", &k, &n, &tail) != 2 || k < 1 || n < 1 || k > n || n > 1'000'000)
+    throw InputError("--shard " + text, "expected K/N with 1 <= K <= N <= 1000000 (e.g. --shard 2/8)");
+  s.index = k;
+  s.count = n;
+  return s;
+}
+
+// --out, else [output] csv (relative to the study's folder), else STUDY.csv next to the
+// study; a shard's default name gets ".shard-K-of-N" before the extension.
+std::string output_path(const SweepArgs& a, const Study& study, const Shard& shard) {
+  if (!a.out.empty()) return a.out;
+  const fs::path study_path(a.study);
+  fs::path p = study.output_csv.empty() ? study_path.parent_path() / (study_path.stem().string() + ".csv")
+                                        : study_path.parent_path() / fs::path(study.output_csv);
+  if (shard.count > 1)
+    p = p.parent_path() / (p.stem().string() + ".shard-" + std::to_string(shard.index) + "-of-" +
+                           std::to_string(shard.count) + p.extension().string());
+  return p.string();
+}
+
+std::string resume_command(const SweepArgs& a) {
+  std::string cmd = "gallop sweep " + a.study + " --resume";
+  if (!a.out.empty()) cmd += " --out " + a.out;
+  if (!a.shard.empty()) cmd += " --shard " + a.shard;
+  if (a.threads > 0) cmd += " --threads " + std::to_string(a.threads);
+  return cmd;
+}
+
+// OUT.partial: append-only, locked, fdatasync'd.
+class PartialFile {
+ public:
+  PartialFile(const std::string& out, const std::string& culprit) : out_(out), path_(out + ".partial"), culprit_(culprit) {}
+  ~PartialFile() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  PartialFile(const PartialFile&) = delete;
+  PartialFile& operator=(const PartialFile&) = delete;
+
+  const std::string& path() const { return path_; }
+  bool exists() const {
+    std::error_code ec;
+    return fs::exists(path_, ec);
+  }
+
+  // Open (creating it if needed) and take the lock; `keep` bytes are kept, the rest cut.
+  void open_locked() {
+    fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw InputError(culprit_, std::string("cannot be written (") + std::strerror(errno) + ")");
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0)
+      throw InputError(path_, "another gallop sweep is writing it (locked)");
+  }
+  void truncate_to(std::uint64_t bytes) {
+    if (::ftruncate(fd_, static_cast<off_t>(bytes)) != 0 || ::lseek(fd_, 0, SEEK_END) < 0) fail();
+  }
+  void append(std::string_view data) {
+    while (!data.empty()) {
+      ssize_t n = ::write(fd_, data.data(), data.size());
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) fail();
+      data.remove_prefix(static_cast<std::size_t>(n));
+    }
+    if (Clock::now() - last_sync_ > std::chrono::seconds(1)) sync();
+  }
+  void sync() {
+    if (::fdatasync(fd_) != 0) fail();
+    last_sync_ = Clock::now();
+  }
+  // fsync, rename onto OUT, fsync the folder: OUT appears complete or not at all.
+  void finish() {
+    if (::fsync(fd_) != 0) fail();
+    if (std::rename(path_.c_str(), out_.c_str()) != 0) fail();
+    ::close(fd_);
+    fd_ = -1;
+    fs::path dir = fs::path(out_).parent_path();
+    int dfd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dfd >= 0) {
+      ::fsync(dfd);
+      ::close(dfd);
+    }
+  }
+
+ private:
+  [[noreturn]] void fail() {
+    throw InputError(path_, std::string("writing failed (") + std::strerror(errno) + ")");
+  }
+  std::string out_, path_, culprit_;
+  int fd_ = -1;
+  Clock::time_point last_sync_ = Clock::now();
+};
+
+std::string clock_text(double seconds) {
+  if (!(seconds >= 0) || seconds > 1e8) return "--:--:--";
+  long s = static_cast<long>(seconds + 0.5);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
+  return buf;
+}
+
+// One updating line on a terminal: points done / total, rate, time left.
+class ProgressLine {
+ public:
+  explicit ProgressLine(bool enabled) : enabled_(enabled) {}
+  void update(const SweepProgress& p, bool force = false) {
+    if (!enabled_) return;
+    auto now = Clock::now();
+    if (!force && now - last_ < std::chrono::milliseconds(200)) return;
+    last_ = now;
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const double rate = elapsed > 0 ? static_cast<double>(p.done - p.resumed) / elapsed : 0;
+    const double left = rate > 0 ? static_cast<double>(p.total - p.done) / rate : -1;
+    std::fprintf(stderr, "\r\033[Ksweep: %lld / %lld points (%.1f%%)  %.3g points/s  %s left",
+                 static_cast<long long>(p.done), static_cast<long long>(p.total),
+                 p.total ? 100.0 * static_cast<double>(p.done) / static_cast<double>(p.total) : 100.0, rate,
+                 clock_text(left).c_str());
+    std::fflush(stderr);
+    shown_ = true;
+  }
+  void clear() {
+    if (shown_) std::fprintf(stderr, "\r\033[K");
+    shown_ = false;
+  }
+  double elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+
+ private:
+  bool enabled_;
+  bool shown_ = false;
+  Clock::time_point start_ = Clock::now(), last_{};
+};
+
+int run_sweep_command(const SweepArgs& a) {
+  if (a.threads < 0) throw InputError("--threads", std::to_string(a.threads) + " must be >= 1");
+  const Shard shard = a.shard.empty() ? Shard{} : parse_shard(a.shard);
+  const Study study = parse_study(read_text_file(a.study), a.study);
+  const int threads = sweep_threads(a.threads);
+  check_grid(study, threads);  // every point's design, before any file is touched
+
+  const std::string out = output_path(a, study, shard);
+  const std::string culprit = a.out.empty() ? out : "--out " + out;
+  std::error_code ec;
+  if (fs::is_directory(out, ec)) throw InputError(culprit, "is a directory");
+  const fs::path parent = fs::path(out).parent_path();
+  if (!parent.empty() && !fs::is_directory(parent, ec))
+    throw InputError(culprit, "its folder " + parent.string() + " does not exist");
+
+  PartialFile partial(out, culprit);
+  const bool had_partial = partial.exists();
+  if (had_partial && !a.resume)
+    throw InputError(partial.path(), "an interrupted sweep left this file: continue it with --resume (" +
+                                         resume_command(a) + "), or delete it to start over");
+  if (a.resume && !had_partial) {
+    std::ifstream done(out, std::ios::binary);
+    if (done && has_preamble(done, study, shard)) {
+      if (isatty(STDERR_FILENO)) std::fprintf(stderr, "gallop: %s is already complete\n", out.c_str());
+      return 0;
+    }
+  }
+  partial.open_locked();
+  PartialScan scan;
+  if (had_partial) {
+    std::ifstream in(partial.path(), std::ios::binary);
+    scan = scan_partial(in, study, shard, partial.path());
+  }
+  partial.truncate_to(scan.valid_bytes);
+  if (scan.valid_bytes == 0) partial.append(csv_preamble(study, shard));
+  partial.sync();
+
+  const bool tty = isatty(STDERR_FILENO);
+  ProgressLine progress(tty);
+  SweepOptions options;
+  options.threads = threads;
+  options.shard = shard;
+  options.first = scan.rows;
+  stop_requested.store(false);
+  options.stop = &stop_requested;
+  options.progress = [&progress](const SweepProgress& p) { progress.update(p); };
+
+  SweepOutcome outcome;
+  {
+    StopSignals signals;
+    outcome = run_sweep(study, options, [&partial](std::string_view rows) { partial.append(rows); });
+  }
+  progress.clear();
+  const std::int64_t total = shard_size(study.points, shard);
+  if (outcome.failed)
+    std::fprintf(stderr, "gallop: %lld points failed (class 'failed' in the CSV); the first, point %lld: %s\n",
+                 static_cast<long long>(outcome.failed), static_cast<long long>(outcome.first_failed),
+                 outcome.first_failure.c_str());
+  if (!outcome.complete) {
+    partial.sync();
+    const int sig = stop_signal.load();
+    std::fprintf(stderr,
+                 "gallop: interrupted after %lld of %lld points; they are kept in %s\n"
+                 "gallop: continue with: %s\n",
+                 static_cast<long long>(outcome.done), static_cast<long long>(total), partial.path().c_str(),
+                 resume_command(a).c_str());
+    return 128 + (sig ? sig : SIGINT);
+  }
+  partial.finish();
+  if (tty)
+    std::fprintf(stderr, "gallop: wrote %s (%lld points, %lld computed in %.1f s on %d threads)\n", out.c_str(),
+                 static_cast<long long>(total), static_cast<long long>(total - scan.rows), progress.elapsed(), threads);
+  return 0;
+}
+
+}  // namespace
+
+void add_sweep_command(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("sweep", "run a study (a grid over design keys) and write its map as CSV");
+  static SweepArgs args;
+  cmd->add_option("study", args.study, "study file (TOML), see studies/quickstart.toml")->required();
+  cmd->add_option("--threads", args.threads, "worker threads (default: every core)")->check(CLI::Range(1, 4096));
+  cmd->add_option("--shard", args.shard, "run only shard K of N: the points with index % N == K-1");
+  cmd->add_option("--out", args.out, "CSV file (default: [output] csv of the study, else STUDY.csv next to it)");
+  cmd->add_flag("--resume", args.resume, "continue an interrupted sweep from OUT.partial (safe to always pass)");
+  cmd->callback([&action] { action = [] { return run_sweep_command(args); }; });
+}
+
+}  // namespace gallop::cli

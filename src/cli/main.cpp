@@ -1,0 +1,56 @@
+// gallop: where a piezoelectric ultrasonic crawler moves periodically, and where it does not.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "commands.hpp"
+#include "gallop/errors.hpp"
+
+int main(int argc, char** argv) {
+  using namespace gallop::cli;
+  CLI::App app{"gallop: vertical periodicity of a galloping piezoelectric crawler (event-driven contact model)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "gallop 0.1.0");
+  Action action;
+  add_params_command(app, action);
+  add_modes_command(app, action);
+  add_simulate_command(app, action);
+  add_sweep_command(app, action);
+  add_merge_command(app, action);
+  add_bench_command(app, action);
+  if (argc < 2) {
+    std::cerr << "gallop: a command is required (gallop --help lists them)\n";
+    return 2;
+  }
+  if (argv[1][0] != '-') {
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands({})) known = known || sub->get_name() == argv[1];
+    if (!known) {
+      std::cerr << "gallop: " << argv[1] << ": unknown command (gallop --help lists them)\n";
+      return 2;
+    }
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "gallop: " << e.what() << "\n";
+    return 2;
+  }
+  try {
+    return action ? action() : 0;
+  } catch (const gallop::InputError& e) {
+    std::cerr << "gallop: " << e.what() << "\n";
+    return 2;
+  } catch (const gallop::NumericalError& e) {
+    std::cerr << "gallop: numerical failure: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "gallop: " << e.what() << "\n";
+    return 1;
+  }
+}

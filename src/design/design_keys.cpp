@@ -1,0 +1,345 @@
+#include "gallop/design_keys.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <sstream>
+
+#include "gallop/errors.hpp"
+#include "gallop/floor_presets.hpp"
+
+namespace gallop {
+namespace {
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return s;
+}
+
+double parse_double(std::string_view key, std::string_view text) {
+  std::string_view t = trim(text);
+  if (!t.empty() && t.front() == '+') t.remove_prefix(1);
+  double v = 0;
+  auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+  if (t.empty() || ec != std::errc() || ptr != t.data() + t.size())
+    throw InputError(std::string(key), "'" + std::string(text) + "' is not a number");
+  if (!std::isfinite(v))
+    throw InputError(std::string(key), "'" + std::string(text) + "' is not a finite number");
+  return v;
+}
+
+int parse_int(std::string_view key, std::string_view text) {
+  std::string_view t = trim(text);
+  if (!t.empty() && t.front() == '+') t.remove_prefix(1);
+  long long v = 0;
+  auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+  if (t.empty() || ec != std::errc() || ptr != t.data() + t.size())
+    throw InputError(std::string(key), "'" + std::string(text) + "' is not an integer");
+  if (v < -1'000'000'000LL || v > 1'000'000'000LL)
+    throw InputError(std::string(key), "'" + std::string(text) + "' is out of range");
+  return static_cast<int>(v);
+}
+
+bool parse_bool(std::string_view key, std::string_view text) {
+  std::string_view t = trim(text);
+  if (t == "true" || t == "1" || t == "yes" || t == "on") return true;
+  if (t == "false" || t == "0" || t == "no" || t == "off") return false;
+  throw InputError(std::string(key), "'" + std::string(text) + "' is not a boolean (true|false)");
+}
+
+std::vector<double> parse_list(std::string_view key, std::string_view text) {
+  std::string_view t = trim(text);
+  if (!t.empty() && t.front() == '[' && t.back() == ']') t = t.substr(1, t.size() - 2);
+  std::vector<double> out;
+  if (trim(t).empty()) return out;
+  size_t start = 0;
+  while (true) {
+    size_t comma = t.find(',', start);
+    std::string_view item = t.substr(start, comma == std::string_view::npos ? t.npos : comma - start);
+    out.push_back(parse_double(key, item));
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+// Shortest text that reads back to the same double.
+std::string format_double(double v) {
+  if (std::isnan(v)) return "";
+  char buf[64];
+  auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, ptr);
+}
+
+std::string format_list(const std::vector<double>& v) {
+  std::string s;
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + format_double(v[i]);
+  return s;
+}
+
+struct KeySpec {
+  const char* name;
+  const char* unit;
+  const char* meaning;
+  std::function<void(Design&, std::string_view key, std::string_view value)> set;
+  std::function<std::string(const Design&)> get;
+};
+
+#define GALLOP_DOUBLE_KEY(NAME, FIELD, UNIT, MEANING)                                         \
+  KeySpec {                                                                                   \
+    NAME, UNIT, MEANING,                                                                      \
+        [](Design& d, std::string_view k, std::string_view v) { d.FIELD = parse_double(k, v); }, \
+        [](const Design& d) { return format_double(d.FIELD); }                                \
+  }
+#define GALLOP_INT_KEY(NAME, FIELD, UNIT, MEANING)                                         \
+  KeySpec {                                                                                \
+    NAME, UNIT, MEANING,                                                                   \
+        [](Design& d, std::string_view k, std::string_view v) { d.FIELD = parse_int(k, v); }, \
+        [](const Design& d) { return std::to_string(d.FIELD); }                            \
+  }
+
+const std::vector<KeySpec>& key_specs() {
+  static const std::vector<KeySpec> specs = {
+      {"model.kind", "-", "crawler (beam with two feet) | table (one foot on a sinusoidal table: the bouncing ball)",
+       [](Design& d, std::string_view k, std::string_view v) {
+         v = trim(v);
+         if (v == "crawler") d.model.kind = ModelKind::crawler;
+         else if (v == "table") d.model.kind = ModelKind::table;
+         else throw InputError(std::string(k), "'" + std::string(v) + "' is not one of crawler|table");
+       },
+       [](const Design& d) { return std::string(d.model.kind == ModelKind::crawler ? "crawler" : "table"); }},
+      {"model.pitch", "-", "false: heave-only body (thesis Paper I); true: heave + pitch",
+       [](Design& d, std::string_view k, std::string_view v) { d.model.pitch = parse_bool(k, v); },
+       [](const Design& d) { return std::string(d.model.pitch ? "true" : "false"); }},
+      {"model.beam", "-", "analytic (uniform Euler-Bernoulli beam, the thesis' model) | fe (Timoshenko frame with the patch layer)",
+       [](Design& d, std::string_view k, std::string_view v) {
+         v = trim(v);
+         if (v == "analytic") d.model.beam = BeamKind::analytic;
+         else if (v == "fe") d.model.beam = BeamKind::fe;
+         else throw InputError(std::string(k), "'" + std::string(v) + "' is not one of analytic|fe");
+       },
+       [](const Design& d) { return std::string(d.model.beam == BeamKind::analytic ? "analytic" : "fe"); }},
+      GALLOP_INT_KEY("model.modes", model.modes, "-", "elastic modes summed in the steady response"),
+      GALLOP_INT_KEY("model.fe_elements", model.fe_elements, "-", "finite elements along the stator (model.beam=fe)"),
+      GALLOP_DOUBLE_KEY("table.gamma", table.gamma, "-", "peak table acceleration / g (model.kind=table)"),
+      GALLOP_DOUBLE_KEY("table.frequency", table.frequency, "Hz", "table vibration frequency (model.kind=table)"),
+      GALLOP_DOUBLE_KEY("table.mass", table.mass, "kg", "ball mass (model.kind=table; matters for compliant contact)"),
+      GALLOP_DOUBLE_KEY("stator.length", stator.length, "m", "stator beam length L"),
+      GALLOP_DOUBLE_KEY("stator.width", stator.width, "m", "stator beam width b"),
+      GALLOP_DOUBLE_KEY("stator.thickness", stator.thickness, "m", "stator beam thickness h"),
+      GALLOP_DOUBLE_KEY("stator.youngs_modulus", stator.youngs_modulus, "Pa", "stator Young's modulus E"),
+      GALLOP_DOUBLE_KEY("stator.density", stator.density, "kg/m^3", "stator density rho"),
+      GALLOP_DOUBLE_KEY("stator.poisson", stator.poisson, "-", "stator Poisson's ratio (Timoshenko shear, model.beam=fe)"),
+      GALLOP_DOUBLE_KEY("pzt.length", pzt.length, "m", "PZT patch length L_p (nominal: node-to-node of mode 1)"),
+      GALLOP_DOUBLE_KEY("pzt.thickness", pzt.thickness, "m", "PZT patch thickness h_p"),
+      GALLOP_DOUBLE_KEY("pzt.youngs_modulus", pzt.youngs_modulus, "Pa", "PZT Young's modulus E_p (PZT-5A, 1/s11^E)"),
+      GALLOP_DOUBLE_KEY("pzt.density", pzt.density, "kg/m^3", "PZT density rho_p"),
+      GALLOP_DOUBLE_KEY("pzt.d31", pzt.d31, "m/V", "PZT piezoelectric strain constant d31"),
+      {"pzt.start", "m", "where the patch starts, from the stator's end (empty: centred on the stator)",
+       [](Design& d, std::string_view k, std::string_view v) {
+         d.pzt.start = trim(v).empty() || trim(v) == "centred" ? std::nan("") : parse_double(k, v);
+       },
+       [](const Design& d) { return format_double(d.pzt.start); }},
+      {"feet.positions", "m", "comma list of foot positions from the stator's end",
+       [](Design& d, std::string_view k, std::string_view v) { d.feet.positions = parse_list(k, v); },
+       [](const Design& d) { return format_list(d.feet.positions); }},
+      {"feet.fractions", "-", "comma list of foot positions as x/L; when set it replaces feet.positions",
+       [](Design& d, std::string_view k, std::string_view v) { d.feet.fractions = parse_list(k, v); },
+       [](const Design& d) { return format_list(d.feet.fractions); }},
+      GALLOP_DOUBLE_KEY("feet.radius", feet.radius, "m", "foot tip radius (compliant contact)"),
+      GALLOP_DOUBLE_KEY("drive.voltage", drive.voltage, "V", "drive voltage amplitude V0"),
+      GALLOP_INT_KEY("drive.mode", drive.mode, "-", "drive at the natural frequency of this mode of the chosen beam model (frequency order)"),
+      {"drive.frequency", "Hz", "drive frequency; when set it overrides drive.mode (empty: use drive.mode)",
+       [](Design& d, std::string_view k, std::string_view v) {
+         d.drive.frequency = trim(v).empty() ? std::nan("") : parse_double(k, v);
+       },
+       [](const Design& d) { return format_double(d.drive.frequency); }},
+      GALLOP_DOUBLE_KEY("drive.amplitude_scale", drive.amplitude_scale, "-",
+                        "calibration factor on the feet's vibration amplitude (the real device has more loss than zeta suggests)"),
+      GALLOP_DOUBLE_KEY("damping.zeta", damping.zeta, "-", "modal damping ratio of every mode"),
+      {"contact.model", "-", "rigid (impacts with restitution) | compliant (Hertz with matched dissipation)",
+       [](Design& d, std::string_view k, std::string_view v) {
+         v = trim(v);
+         if (v == "rigid") d.contact.model = ContactModel::rigid;
+         else if (v == "compliant") d.contact.model = ContactModel::compliant;
+         else throw InputError(std::string(k), "'" + std::string(v) + "' is not one of rigid|compliant");
+       },
+       [](const Design& d) { return std::string(d.contact.model == ContactModel::rigid ? "rigid" : "compliant"); }},
+      GALLOP_DOUBLE_KEY("contact.restitution", contact.restitution, "-", "Newton's coefficient of restitution e, 0 <= e < 1"),
+      {"contact.stiffness", "N/m^1.5", "Hertz constant K (empty: (4/3) E* sqrt(R) from feet.radius and the floor)",
+       [](Design& d, std::string_view k, std::string_view v) {
+         d.contact.stiffness = trim(v).empty() ? std::nan("") : parse_double(k, v);
+       },
+       [](const Design& d) { return format_double(d.contact.stiffness); }},
+      {"floor.material", "-", "floor preset: delrin | nylon | plexiglas | steel (sets the two keys below unless they are given)",
+       [](Design& d, std::string_view k, std::string_view v) {
+         v = trim(v);
+         if (!find_floor_preset(v))
+           throw InputError(std::string(k), "'" + std::string(v) + "' is not one of delrin|nylon|plexiglas|steel");
+         d.floor.material = std::string(v);
+       },
+       [](const Design& d) { return d.floor.material; }},
+      {"floor.youngs_modulus", "Pa", "floor Young's modulus (empty: the preset's)",
+       [](Design& d, std::string_view k, std::string_view v) {
+         d.floor.youngs_modulus = trim(v).empty() ? std::nan("") : parse_double(k, v);
+       },
+       [](const Design& d) { return format_double(d.floor.youngs_modulus); }},
+      {"floor.poisson", "-", "floor Poisson's ratio (empty: the preset's)",
+       [](Design& d, std::string_view k, std::string_view v) {
+         d.floor.poisson = trim(v).empty() ? std::nan("") : parse_double(k, v);
+       },
+       [](const Design& d) { return format_double(d.floor.poisson); }},
+      GALLOP_DOUBLE_KEY("init.height", init.height, "m", "initial height of the body above its resting position"),
+      GALLOP_DOUBLE_KEY("init.velocity", init.velocity, "m/s", "initial vertical velocity of the body (up positive)"),
+      GALLOP_DOUBLE_KEY("init.pitch", init.pitch, "rad", "initial pitch angle (model.pitch=true)"),
+      GALLOP_DOUBLE_KEY("init.pitch_rate", init.pitch_rate, "rad/s", "initial pitch rate (model.pitch=true)"),
+  };
+  return specs;
+}
+
+#undef GALLOP_DOUBLE_KEY
+#undef GALLOP_INT_KEY
+
+const KeySpec* find_spec(std::string_view key) {
+  for (const auto& s : key_specs())
+    if (key == s.name) return &s;
+  return nullptr;
+}
+
+std::string nearest_key(std::string_view key) {
+  // Suggest a key with the same last component or the same table, for typos.
+  std::string best;
+  size_t dot = key.rfind('.');
+  std::string_view leaf = dot == std::string_view::npos ? key : key.substr(dot + 1);
+  for (const auto& s : key_specs()) {
+    std::string_view n = s.name;
+    if (n.substr(n.rfind('.') + 1) == leaf) return s.name;
+  }
+  return best;
+}
+
+// Check `value` is within [lo, hi] (closed) and name the key if not.
+void require_range(const char* key, double value, double lo, double hi, const char* what) {
+  if (!(value >= lo && value <= hi)) {
+    std::ostringstream os;
+    os << format_double(value) << " is out of range: " << what;
+    throw InputError(key, os.str());
+  }
+}
+void require_positive(const char* key, double value, double hi, const char* unit) {
+  if (!(value > 0 && value <= hi)) {
+    std::ostringstream os;
+    os << format_double(value) << " is out of range: must be > 0 and <= " << format_double(hi) << " " << unit;
+    throw InputError(key, os.str());
+  }
+}
+
+}  // namespace
+
+std::vector<KeyInfo> design_keys() {
+  Design nominal;
+  std::vector<KeyInfo> out;
+  for (const auto& s : key_specs()) out.push_back({s.name, s.unit, s.meaning, s.get(nominal)});
+  return out;
+}
+
+bool is_design_key(std::string_view key) { return find_spec(key) != nullptr; }
+
+void set_key(Design& design, std::string_view key, std::string_view value) {
+  const KeySpec* spec = find_spec(trim(key));
+  if (!spec) {
+    std::string hint = nearest_key(trim(key));
+    throw InputError(std::string(trim(key)),
+                     "unknown key" + (hint.empty() ? std::string(" (gallop params lists them)") : "; did you mean " + hint + "?"));
+  }
+  spec->set(design, spec->name, value);
+}
+
+void set_assignment(Design& design, std::string_view assignment) {
+  size_t eq = assignment.find('=');
+  if (eq == std::string_view::npos || trim(assignment.substr(0, eq)).empty())
+    throw InputError("--set " + std::string(assignment), "expected KEY=VALUE");
+  set_key(design, assignment.substr(0, eq), assignment.substr(eq + 1));
+}
+
+std::string get_key(const Design& design, std::string_view key) {
+  const KeySpec* spec = find_spec(key);
+  if (!spec) throw InputError(std::string(key), "unknown key");
+  return spec->get(design);
+}
+
+double floor_youngs_modulus(const Design& d) {
+  if (!std::isnan(d.floor.youngs_modulus)) return d.floor.youngs_modulus;
+  const FloorPreset* p = find_floor_preset(d.floor.material);
+  return p ? p->youngs_modulus : std::nan("");
+}
+double floor_poisson(const Design& d) {
+  if (!std::isnan(d.floor.poisson)) return d.floor.poisson;
+  const FloorPreset* p = find_floor_preset(d.floor.material);
+  return p ? p->poisson : std::nan("");
+}
+
+void validate(const Design& d) {
+  // Sizes: positive, and below a metre (the model is a millimetre-scale ultrasonic stator).
+  require_positive("stator.length", d.stator.length, 1.0, "m");
+  require_positive("stator.width", d.stator.width, 1.0, "m");
+  require_positive("stator.thickness", d.stator.thickness, 1.0, "m");
+  require_positive("stator.youngs_modulus", d.stator.youngs_modulus, 1e13, "Pa");
+  require_positive("stator.density", d.stator.density, 1e5, "kg/m^3");
+  require_range("stator.poisson", d.stator.poisson, -0.999, 0.4999, "must be in (-1, 0.5)");
+  require_positive("pzt.length", d.pzt.length, 1.0, "m");
+  require_positive("pzt.thickness", d.pzt.thickness, 1.0, "m");
+  require_positive("pzt.youngs_modulus", d.pzt.youngs_modulus, 1e13, "Pa");
+  require_positive("pzt.density", d.pzt.density, 1e5, "kg/m^3");
+  require_range("pzt.d31", d.pzt.d31, -1e-8, 1e-8, "must be within +/-1e-8 m/V");
+  if (d.pzt.d31 == 0) throw InputError("pzt.d31", "0 gives no drive");
+  if (d.pzt.length > d.stator.length)
+    throw InputError("pzt.length", format_double(d.pzt.length) + " m is longer than stator.length " +
+                                       format_double(d.stator.length) + " m");
+  if (!std::isnan(d.pzt.start)) {
+    if (d.pzt.start < 0 || d.pzt.start + d.pzt.length > d.stator.length * (1 + 1e-12))
+      throw InputError("pzt.start", format_double(d.pzt.start) + " m puts the patch outside the stator [0, " +
+                                        format_double(d.stator.length) + "] m");
+  }
+  std::vector<double> feet = d.foot_positions();
+  const char* feet_key = d.feet.fractions.empty() ? "feet.positions" : "feet.fractions";
+  if (d.model.kind == ModelKind::crawler) {
+    if (feet.empty() || feet.size() > 2)
+      throw InputError(feet_key, "the crawler has one or two feet, got " + std::to_string(feet.size()));
+    for (double x : feet)
+      if (!(x >= 0 && x <= d.stator.length))
+        throw InputError(feet_key, "a foot at " + format_double(x) + " m is outside the stator [0, " +
+                                       format_double(d.stator.length) + "] m");
+  }
+  require_positive("feet.radius", d.feet.radius, 1.0, "m");
+  require_range("drive.voltage", d.drive.voltage, 0, 1e4, "must be in [0, 1e4] V");
+  if (d.drive.mode < 1 || d.drive.mode > 50)
+    throw InputError("drive.mode", std::to_string(d.drive.mode) + " is out of range: must be 1..50");
+  if (!std::isnan(d.drive.frequency)) require_positive("drive.frequency", d.drive.frequency, 1e8, "Hz");
+  require_range("drive.amplitude_scale", d.drive.amplitude_scale, 0, 1e3, "must be in [0, 1e3]");
+  if (!(d.damping.zeta > 0 && d.damping.zeta < 1))
+    throw InputError("damping.zeta", format_double(d.damping.zeta) + " is out of range: must be in (0, 1)");
+  if (d.model.modes < 1 || d.model.modes > 50)
+    throw InputError("model.modes", std::to_string(d.model.modes) + " is out of range: must be 1..50");
+  if (d.drive.mode > d.model.modes && std::isnan(d.drive.frequency))
+    throw InputError("drive.mode", std::to_string(d.drive.mode) + " exceeds model.modes = " + std::to_string(d.model.modes));
+  if (d.model.fe_elements < 4 || d.model.fe_elements > 5000)
+    throw InputError("model.fe_elements", std::to_string(d.model.fe_elements) + " is out of range: must be 4..5000");
+  if (!(d.contact.restitution >= 0 && d.contact.restitution < 1))
+    throw InputError("contact.restitution", format_double(d.contact.restitution) + " is out of range: must be in [0, 1)");
+  if (!std::isnan(d.contact.stiffness)) require_positive("contact.stiffness", d.contact.stiffness, 1e15, "N/m^1.5");
+  if (!find_floor_preset(d.floor.material)) throw InputError("floor.material", "unknown material '" + d.floor.material + "'");
+  require_positive("floor.youngs_modulus", floor_youngs_modulus(d), 1e13, "Pa");
+  require_range("floor.poisson", floor_poisson(d), -0.999, 0.4999, "must be in (-1, 0.5)");
+  require_range("table.gamma", d.table.gamma, 0, 1e6, "must be in [0, 1e6]");
+  require_positive("table.frequency", d.table.frequency, 1e8, "Hz");
+  require_positive("table.mass", d.table.mass, 1e6, "kg");
+  require_range("init.height", d.init.height, 0, 10.0, "must be in [0, 10] m (0 = resting on the feet)");
+  require_range("init.velocity", d.init.velocity, -100, 100, "must be within +/-100 m/s");
+  require_range("init.pitch", d.init.pitch, -0.1, 0.1, "must be within +/-0.1 rad (small-angle model)");
+  require_range("init.pitch_rate", d.init.pitch_rate, -1e5, 1e5, "must be within +/-1e5 rad/s");
+}
+
+}  // namespace gallop

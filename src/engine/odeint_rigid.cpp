@@ -1,0 +1,785 @@
+// The time-stepping cross-check of the rigid contact model (see odeint_rigid.hpp).
+//
+// Method. Between events the body (height y, pitch coordinate p) and, optionally, the
+// feet's vibration (u_i'' = -omega^2 u_i) are integrated as one dimensionless ODE by
+// Boost.Odeint's controlled Dormand-Prince 5(4) stepper with dense output. The contact
+// configuration (which feet are stuck) selects the right-hand side: flight, or the
+// constrained motion with the contact forces solved from the stuck feet's constraints.
+// After every step each free foot's gap and each stuck foot's normal force is sampled on
+// the dense output; the first sign change is localised by Brent's method on the dense
+// output, the state there is taken from the dense output, the impact law (single or
+// two-contact Newton impact, an LCP solved by enumerating active sets) or the lift-off
+// is applied, and the event is returned. The next advance() restarts the stepper there.
+//
+// What this method cannot guarantee: a grazing contact whose dip below the floor falls
+// between two samples (or a double root) is missed; so is a lift-off at a tangency. The
+// event-driven engine uses derivative bounds for that; the cross-checks use regular
+// orbits whose impacts are transversal. Chatter is not summed: a landing whose rebound
+// falls below stick_velocity sticks at once.
+//
+// Independence: nothing here calls RigidEngine or the Motion root finder.
+#include "gallop/odeint_rigid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <numbers>
+#include <string>
+
+#include <boost/numeric/odeint.hpp>
+
+#include "gallop/errors.hpp"
+
+namespace gallop {
+namespace {
+
+namespace odeint = boost::numeric::odeint;
+
+constexpr double two_pi = 2.0 * std::numbers::pi;
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+// Dimensionless state: the body's deviation from its reference flight (y, y', p, p'),
+// then, when the feet are integrated, u_i, u_i' per foot.
+constexpr int iY = 0, iVY = 1, iP = 2, iVP = 3;
+constexpr int iU(int i) { return 4 + 2 * i; }
+constexpr int iV(int i) { return 5 + 2 * i; }
+
+using Scales = OdeintRigid::Scales;
+using Pair = std::array<double, max_feet>;
+using Flags = std::array<bool, max_feet>;
+
+// Tolerances of the contact logic, dimensionless (lengths in foot amplitudes, velocities
+// in A omega, accelerations in A omega^2).
+constexpr double tol_gap = 1e-9;    // a gap this small counts as touching
+constexpr double tol_vel = 1e-9;    // a gap rate this small counts as zero
+constexpr double tol_pen = 1e-7;    // a free foot deeper than this below the floor is an error
+constexpr double sim_window = 1e-10;  // feet touching within this (time) strike together
+
+SimTime shifted(const SimTime& t, double s) {
+  const double p = t.phase + s;
+  const double whole = std::floor(p / two_pi);
+  SimTime r{t.cycle + static_cast<std::int64_t>(whole), p - whole * two_pi};
+  if (r.phase >= two_pi) { r.phase -= two_pi; ++r.cycle; }
+  if (r.phase < 0) { r.phase += two_pi; --r.cycle; }
+  return r;
+}
+
+double phase_between(const SimTime& from, const SimTime& to) {
+  return two_pi * static_cast<double>(to.cycle - from.cycle) + (to.phase - from.phase);
+}
+
+double wmat(const Scales& sc, int i, int j) { return 1.0 + sc.kappa * sc.lever[i] * sc.lever[j]; }
+
+// Solve W_SS x_S = b_S on the active set `mask` (bit i = foot i); x is 0 off the set.
+bool solve_active(const Scales& sc, unsigned mask, const Pair& b, Pair& x) {
+  x = {0.0, 0.0};
+  if (mask == 1u || mask == 2u) {
+    const int i = mask == 1u ? 0 : 1;
+    x[i] = b[i] / wmat(sc, i, i);
+    return true;
+  }
+  if (mask == 3u) {
+    const double a = wmat(sc, 0, 0), c = wmat(sc, 0, 1), d = wmat(sc, 1, 1);
+    const double det = a * d - c * c;
+    if (!(det > 1e-12 * a * d)) return false;  // heave-only: both feet move the body alike
+    x[0] = (d * b[0] - c * b[1]) / det;
+    x[1] = (a * b[1] - c * b[0]) / det;
+  }
+  return true;
+}
+
+constexpr unsigned mask_order[] = {3u, 1u, 2u, 0u};
+
+// Newton impact of the feet in `cand`: impulses pi >= 0 with v+ = v- + W pi,
+// v+_j + e_j v-_j >= 0 and pi_j (v+_j + e_j v-_j) = 0, by enumerating active sets (the
+// first feasible one; W is a P-matrix with pitch, and in heave-only runs every feasible
+// set gives the same motion). Falls back to the least-violating set.
+struct ImpactSolution {
+  Pair impulse{};
+  Pair vplus{};
+};
+
+ImpactSolution impact_lcp(const Scales& sc, unsigned cand, const Pair& vm, const Pair& e) {
+  double scale = 0;
+  for (int i = 0; i < max_feet; ++i)
+    if (cand & (1u << i)) scale = std::max(scale, std::abs(vm[i]));
+  const double tol = 1e-12 * scale + 1e-300;
+  ImpactSolution best;
+  double best_violation = inf;
+  for (unsigned mask : mask_order) {
+    if (mask & ~cand) continue;
+    Pair b{};
+    for (int i = 0; i < max_feet; ++i)
+      if (mask & (1u << i)) b[i] = -(1.0 + e[i]) * vm[i];
+    Pair pi;
+    if (!solve_active(sc, mask, b, pi)) continue;
+    double violation = 0;
+    Pair vp{};
+    for (int j = 0; j < max_feet; ++j) {
+      if (!(cand & (1u << j))) continue;
+      vp[j] = vm[j];
+      for (int k = 0; k < max_feet; ++k) vp[j] += wmat(sc, j, k) * pi[k];
+      if (mask & (1u << j))
+        violation = std::max(violation, -pi[j]);
+      else
+        violation = std::max(violation, -(vp[j] + e[j] * vm[j]));
+    }
+    if (violation < best_violation) {
+      best_violation = violation;
+      best.impulse = pi;
+      best.vplus = vp;
+    }
+    if (violation <= tol) break;
+  }
+  return best;
+}
+
+// Contact forces (as accelerations) of the feet in `cand`, all held at g = g' = 0:
+// f >= 0 and gap acceleration a = -b + W f >= 0, complementary, b_i = G - u_i''.
+// `margin` is the force a foot must carry to count as held. Returns the active set.
+unsigned force_lcp(const Scales& sc, unsigned cand, const Pair& b, double margin, Pair& f) {
+  for (unsigned mask : mask_order) {
+    if (mask & ~cand) continue;
+    Pair x;
+    if (!solve_active(sc, mask, b, x)) continue;
+    bool ok = true;
+    for (int j = 0; j < max_feet && ok; ++j) {
+      if (!(cand & (1u << j))) continue;
+      if (mask & (1u << j)) {
+        ok = x[j] > margin;
+      } else {
+        double a = -b[j];
+        for (int k = 0; k < max_feet; ++k) a += wmat(sc, j, k) * x[k];
+        ok = a >= -margin;
+      }
+    }
+    if (ok) {
+      f = x;
+      return mask;
+    }
+  }
+  f = {0.0, 0.0};
+  return 0u;
+}
+
+// Brent's zero finder on [lo, hi] with F(lo) > 0 >= F(hi). Returns a point within `tol`
+// of the sign change on its non-positive side.
+template <class F>
+double brent(F&& fn, double lo, double hi, double flo, double fhi, double tol) {
+  double a = lo, b = hi, fa = flo, fb = fhi;
+  double c = a, fc = fa, d = b - a, e = d;
+  constexpr double eps = std::numeric_limits<double>::epsilon();
+  for (int it = 0; it < 200; ++it) {
+    if ((fb > 0) == (fc > 0)) {
+      c = a; fc = fa; d = e = b - a;
+    }
+    if (std::abs(fc) < std::abs(fb)) {
+      a = b; b = c; c = a;
+      fa = fb; fb = fc; fc = fa;
+    }
+    const double t = 2 * eps * std::abs(b) + tol;
+    const double m = 0.5 * (c - b);
+    if (std::abs(m) <= t || fb == 0) break;
+    if (std::abs(e) < t || std::abs(fa) <= std::abs(fb)) {
+      d = e = m;
+    } else {
+      double s = fb / fa, p, q;
+      if (a == c) {
+        p = 2 * m * s;
+        q = 1 - s;
+      } else {
+        const double qq = fa / fc, r = fb / fc;
+        p = s * (2 * m * qq * (qq - r) - (b - a) * (r - 1));
+        q = (qq - 1) * (r - 1) * (s - 1);
+      }
+      if (p > 0) q = -q; else p = -p;
+      s = e;
+      e = d;
+      if (2 * p < 3 * m * q - std::abs(t * q) && p < std::abs(0.5 * s * q)) {
+        d = p / q;
+      } else {
+        d = e = m;
+      }
+    }
+    a = b;
+    fa = fb;
+    b += std::abs(d) > t ? d : (m > 0 ? t : -t);
+    fb = fn(b);
+  }
+  return fb <= 0 ? b : c;
+}
+
+// The body in dimensionless coordinates: height y, pitch coordinate p and their rates.
+struct Body {
+  double y = 0, vy = 0, p = 0, vp = 0;
+};
+
+// One anchored stretch of motion: local time s = omega (t - anchor), the contact
+// configuration, and the right-hand side of the ODE for it.
+//
+// The body is integrated as a deviation z from the free flight it had at the anchor
+// (Encke's method): body(s) = reference(s) + z(s), reference(s) the closed-form parabola
+// (y0 + v0 s - G s^2 / 2, p0 + p0' s). In flight z stays zero; while a foot is held, z
+// carries the contact forces' effect. The point is precision, not speed: flights reach
+// 1e4 foot amplitudes of height, and carrying the height itself through 1e5 steps loses
+// about one unit in the last place per step, 1e-8 of a period in the landing time.
+// With Integ the state also carries the feet (u_i, u_i'), integrated as u'' = -u.
+template <bool Integ>
+struct Frame {
+  static constexpr int N = Integ ? 8 : 4;
+  using Vec = std::array<double, N>;
+
+  const Scales* sc = nullptr;
+  double phase0 = 0;  // anchor phase
+  Flags stuck{false, false};
+  Body ref;           // the body at the anchor
+
+  double u(int i, const Vec& x, double s) const {
+    if constexpr (Integ) {
+      (void)s;
+      return x[iU(i)];
+    } else {
+      return sc->amplitude[i] * std::sin(s + phase0 + sc->phase[i]);
+    }
+  }
+  double du(int i, const Vec& x, double s) const {
+    if constexpr (Integ) {
+      (void)s;
+      return x[iV(i)];
+    } else {
+      (void)x;
+      return sc->amplitude[i] * std::cos(s + phase0 + sc->phase[i]);
+    }
+  }
+  Body body(const Vec& x, double s) const {
+    return Body{ref.y + s * (ref.vy - 0.5 * sc->gravity * s) + x[iY],
+                ref.vy - sc->gravity * s + x[iVY], ref.p + ref.vp * s + x[iP], ref.vp + x[iVP]};
+  }
+  double lift(int i, const Vec& x, double s) const {  // y + r p, the body at foot i
+    return ref.y + s * (ref.vy - 0.5 * sc->gravity * s) + x[iY] +
+           sc->lever[i] * (ref.p + ref.vp * s + x[iP]);
+  }
+  double gap(int i, const Vec& x, double s) const { return lift(i, x, s) + u(i, x, s); }
+  double rate(int i, const Vec& x, double s) const {
+    return ref.vy - sc->gravity * s + x[iVY] + sc->lever[i] * (ref.vp + x[iVP]) + du(i, x, s);
+  }
+  unsigned stuck_mask() const {
+    unsigned m = 0;
+    for (int i = 0; i < sc->feet; ++i)
+      if (stuck[i]) m |= 1u << i;
+    return m;
+  }
+  // b_i = G - u_i'' = G + u_i (the feet move as u'' = -u in these units).
+  Pair rhs_b(const Vec& x, double s) const {
+    Pair b{};
+    for (int i = 0; i < sc->feet; ++i) b[i] = sc->gravity + u(i, x, s);
+    return b;
+  }
+  // Contact forces of the held feet (as accelerations), no sign condition.
+  Pair forces(const Vec& x, double s) const {
+    Pair f{0.0, 0.0};
+    const unsigned m = stuck_mask();
+    if (m) solve_active(*sc, m, rhs_b(x, s), f);
+    return f;
+  }
+  // Free gap acceleration of foot i given the held feet's forces f.
+  double free_accel(int i, const Vec& x, double s, const Pair& f) const {
+    double a = -sc->gravity - u(i, x, s);
+    for (int k = 0; k < sc->feet; ++k) a += wmat(*sc, i, k) * f[k];
+    return a;
+  }
+  // The event function of foot i: its gap when free, its normal force when held. With
+  // closed-form feet, a foot whose body point is above its reach gets the lower bound
+  // lift - |A_i| (positive: the sign is all a sample needs) instead of its exact gap.
+  void event_values(const Vec& x, double s, Pair& v) const {
+    const unsigned m = stuck_mask();
+    Pair f{0.0, 0.0};
+    if (m) solve_active(*sc, m, rhs_b(x, s), f);
+    for (int i = 0; i < sc->feet; ++i) {
+      if (stuck[i]) {
+        v[i] = f[i];
+        continue;
+      }
+      if constexpr (!Integ) {
+        const double low = lift(i, x, s) - std::abs(sc->amplitude[i]);
+        if (low > 0) {
+          v[i] = low;
+          continue;
+        }
+      }
+      v[i] = gap(i, x, s);
+    }
+  }
+
+  void operator()(const Vec& x, Vec& dxdt, double s) const {
+    const Pair f = forces(x, s);
+    dxdt[iY] = x[iVY];
+    dxdt[iVY] = f[0] + f[1];
+    dxdt[iP] = x[iVP];
+    dxdt[iVP] = sc->kappa * (sc->lever[0] * f[0] + sc->lever[1] * f[1]);
+    if constexpr (Integ) {
+      for (int i = 0; i < max_feet; ++i) {
+        dxdt[iU(i)] = x[iV(i)];
+        dxdt[iV(i)] = -x[iU(i)];
+      }
+    }
+  }
+};
+
+// Closed-form gap and rate of foot i of body b at phase `phase`.
+double exact_gap(const Scales& sc, const Body& b, int i, double phase) {
+  return b.y + sc.lever[i] * b.p + sc.amplitude[i] * std::sin(phase + sc.phase[i]);
+}
+double exact_rate(const Scales& sc, const Body& b, int i, double phase) {
+  return b.vy + sc.lever[i] * b.vp + sc.amplitude[i] * std::cos(phase + sc.phase[i]);
+}
+
+// Everything one advance() call needs.
+class Integrator {
+ public:
+  Integrator(const Scales& sc, const RigidOptions& ro, const OdeintOptions& oo, double omega,
+             double mass)
+      : sc_(sc), ro_(ro), oo_(oo), omega_(omega), mass_(mass) {}
+
+  template <bool Integ>
+  Event advance(State& st, const SimTime& horizon) const;
+
+ private:
+  const Scales& sc_;
+  const RigidOptions& ro_;
+  const OdeintOptions& oo_;
+  double omega_;
+  double mass_;  // kg, for the impulses reported in SI
+
+  double vel_si() const { return sc_.length * omega_; }
+
+  Body to_body(const State& st) const {
+    Body b;
+    b.y = st.body.height / sc_.length;
+    b.vy = st.body.velocity / vel_si();
+    if (ro_.pitch) {
+      b.p = st.body.pitch * sc_.lever_ref / sc_.length;
+      b.vp = st.body.pitch_rate * sc_.lever_ref / vel_si();
+    }
+    return b;
+  }
+
+  // Moves (y, p) so that the feet in `on_floor` touch the floor, and (y', p') so that
+  // the feet in `held` have zero gap rate, the feet taken in closed form at `phase`: the
+  // time stepper's own feet and constraints carry its small integration error, and a
+  // State has no room for them.
+  void project(Body& b, double phase, unsigned on_floor, unsigned held, int primary) const {
+    const bool two = ro_.pitch && sc_.lever[0] != sc_.lever[1];
+    auto solve = [&](unsigned mask, double g0, double g1, double& dy, double& dp) {
+      dy = dp = 0;
+      if (mask == 3u && two) {
+        dp = -(g1 - g0) / (sc_.lever[1] - sc_.lever[0]);  // [1 r0; 1 r1] [dy; dp] = -[g0; g1]
+        dy = -g0 - sc_.lever[0] * dp;
+      } else if (mask) {
+        const int i = (mask & (1u << primary)) ? primary : ((mask & 1u) ? 0 : 1);
+        dy = -(i == 0 ? g0 : g1);
+      }
+    };
+    double dy, dp;
+    solve(on_floor, exact_gap(sc_, b, 0, phase), sc_.feet > 1 ? exact_gap(sc_, b, 1, phase) : 0,
+          dy, dp);
+    b.y += dy;
+    b.p += dp;
+    solve(held, exact_rate(sc_, b, 0, phase), sc_.feet > 1 ? exact_rate(sc_, b, 1, phase) : 0, dy,
+          dp);
+    b.vy += dy;
+    b.vp += dp;
+  }
+
+  // The event at `when` with body b: the feet in `on_floor` put on the floor, those in
+  // `at_rest` given zero gap rate, those in `held` marked stuck.
+  Event finish(const State& st, Body b, const SimTime& when, unsigned on_floor, unsigned at_rest,
+               unsigned held, int primary) const {
+    project(b, when.phase, on_floor, at_rest, primary);
+    Event ev;
+    ev.time = when;
+    State& out = ev.state;
+    out.time = when;
+    for (int i = 0; i < max_feet; ++i)
+      out.contact[i] = (held & (1u << i)) ? FootContact::stuck : FootContact::free;
+    out.body.height = b.y * sc_.length;
+    out.body.velocity = b.vy * vel_si();
+    if (ro_.pitch) {
+      out.body.pitch = b.p * sc_.length / sc_.lever_ref;
+      out.body.pitch_rate = b.vp * vel_si() / sc_.lever_ref;
+    } else {
+      out.body.pitch = st.body.pitch;
+      out.body.pitch_rate = st.body.pitch_rate;
+    }
+    return ev;
+  }
+
+  template <class Fr>
+  Event impact_event(const State& st, const SimTime& anchor, const Fr& fr,
+                     const typename Fr::Vec& x, double s, int foot) const;
+  template <class Fr>
+  Event liftoff_event(const State& st, const SimTime& anchor, const Fr& fr,
+                      const typename Fr::Vec& x, double s, int foot) const;
+};
+
+template <class Fr>
+Event Integrator::impact_event(const State& st, const SimTime& anchor, const Fr& fr,
+                               const typename Fr::Vec& x, double s, int foot) const {
+  const int nf = sc_.feet;
+  // The feet taking part: the struck one, the held ones, and any other free foot touching
+  // the floor and approaching it.
+  unsigned cand = 1u << foot;
+  Pair vm{0.0, 0.0};
+  for (int j = 0; j < nf; ++j) {
+    vm[j] = fr.rate(j, x, s);
+    if (j == foot) continue;
+    if (fr.stuck[j]) {
+      cand |= 1u << j;
+    } else if (vm[j] < 0 && fr.gap(j, x, s) <= tol_gap + std::abs(vm[j]) * sim_window) {
+      cand |= 1u << j;
+    }
+  }
+  for (int j = 0; j < nf; ++j)
+    if (fr.stuck[j]) vm[j] = std::min(vm[j], 0.0);
+  const double e = ro_.restitution;
+  const Pair e_all{e, e};
+  ImpactSolution sol = impact_lcp(sc_, cand, vm, e_all);
+
+  // Feet whose rebound falls below the stick threshold stick if their force is positive.
+  unsigned sticky = 0;
+  for (int j = 0; j < nf; ++j)
+    if ((cand & (1u << j)) && sol.vplus[j] <= sc_.stick_velocity) sticky |= 1u << j;
+  unsigned held = 0;
+  if (sticky) {
+    Pair e_trial = e_all;
+    for (int j = 0; j < nf; ++j)
+      if (sticky & (1u << j)) e_trial[j] = 0;
+    const ImpactSolution trial = impact_lcp(sc_, cand, vm, e_trial);
+    unsigned resting = 0;
+    for (int j = 0; j < nf; ++j)
+      if ((sticky & (1u << j)) && std::abs(trial.vplus[j]) <= tol_vel) resting |= 1u << j;
+    Pair f;
+    const double margin = 2e-9 * (1.0 + sc_.gravity);
+    held = force_lcp(sc_, resting, fr.rhs_b(x, s), margin, f);
+    if (held) sol = trial;
+  }
+  Body b = fr.body(x, s);
+  for (int k = 0; k < nf; ++k) {
+    b.vy += sol.impulse[k];
+    b.vp += sc_.kappa * sc_.lever[k] * sol.impulse[k];
+  }
+  int struck = 0;
+  for (int j = 0; j < nf; ++j)
+    if ((cand & (1u << j)) && !fr.stuck[j] && vm[j] < 0) ++struck;
+
+  Event ev = finish(st, b, shifted(anchor, s), cand, held, held, foot);
+  for (int j = 0; j < nf; ++j) {
+    ev.rate_before[j] = fr.rate(j, x, s) * vel_si();
+    ev.impulse[j] = mass_ * sol.impulse[j] * vel_si();
+  }
+  ev.foot = foot;
+  ev.kind = (held & (1u << foot)) ? EventKind::stick : EventKind::impact;
+  ev.velocity_before = vm[foot] * vel_si();
+  ev.velocity_after = (held & (1u << foot)) ? 0.0 : sol.vplus[foot] * vel_si();
+  ev.simultaneous = struck >= 2;
+  ev.chatter_impacts = 0;
+  return ev;
+}
+
+template <class Fr>
+Event Integrator::liftoff_event(const State& st, const SimTime& anchor, const Fr& fr,
+                                const typename Fr::Vec& x, double s, int foot) const {
+  const unsigned rest = fr.stuck_mask() & ~(1u << foot);
+  Pair f;
+  const unsigned held = rest ? force_lcp(sc_, rest, fr.rhs_b(x, s), 0.0, f) : 0u;
+  Event ev = finish(st, fr.body(x, s), shifted(anchor, s), fr.stuck_mask(), fr.stuck_mask(),
+                    held, foot);
+  ev.foot = foot;
+  ev.kind = EventKind::liftoff;
+  for (int j = 0; j < sc_.feet; ++j) ev.rate_before[j] = fr.rate(j, x, s) * vel_si();
+  ev.velocity_before = ev.velocity_after = ev.rate_before[foot];
+  return ev;
+}
+
+template <bool Integ>
+Event Integrator::advance(State& st, const SimTime& horizon) const {
+  using Fr = Frame<Integ>;
+  using Vec = typename Fr::Vec;
+  const int nf = sc_.feet;
+  if (!(st.time < horizon)) {
+    Event ev;
+    ev.time = st.time;
+    ev.state = st;
+    return ev;
+  }
+  SimTime anchor = st.time;
+  Fr fr;
+  fr.sc = &sc_;
+  fr.phase0 = anchor.phase;
+  fr.ref = to_body(st);
+  for (int i = 0; i < nf; ++i) fr.stuck[i] = st.contact[i] == FootContact::stuck;
+  Vec x{};
+  if constexpr (Integ) {
+    for (int i = 0; i < nf; ++i) {
+      x[iU(i)] = sc_.amplitude[i] * std::sin(anchor.phase + sc_.phase[i]);
+      x[iV(i)] = sc_.amplitude[i] * std::cos(anchor.phase + sc_.phase[i]);
+    }
+  }
+  const double acc_tol = 1e-9 * (1.0 + sc_.gravity);
+
+  auto done = [&](Event ev) {
+    st = ev.state;
+    return ev;
+  };
+
+  // --- The configuration at the start: held feet that no longer carry load, free feet
+  // touching the floor.
+  if (fr.stuck_mask()) {
+    Pair f;
+    const unsigned held = force_lcp(sc_, fr.stuck_mask(), fr.rhs_b(x, 0.0), acc_tol, f);
+    if (held != fr.stuck_mask()) {
+      const unsigned released = fr.stuck_mask() & ~held;
+      return done(liftoff_event(st, anchor, fr, x, 0.0, (released & 1u) ? 0 : 1));
+    }
+  }
+  Flags departing{false, false};
+  {
+    const Pair f = fr.forces(x, 0.0);
+    int now = -1;
+    double now_rate = inf;
+    for (int i = 0; i < nf; ++i) {
+      if (fr.stuck[i]) continue;
+      const double g = fr.gap(i, x, 0.0);
+      if (g > tol_gap) continue;
+      if (g < -tol_pen)
+        throw NumericalError("odeint rigid: foot " + std::to_string(i) +
+                             " starts below the floor (gap " + std::to_string(g * sc_.length) +
+                             " m)");
+      const double v = fr.rate(i, x, 0.0);
+      const double a = fr.free_accel(i, x, 0.0, f);
+      const bool leaves = v > tol_vel || (v >= -tol_vel && a >= -acc_tol);
+      if (leaves) {
+        departing[i] = true;
+      } else if (v < now_rate) {
+        now = i;
+        now_rate = v;
+      }
+    }
+    if (now >= 0) return done(impact_event(st, anchor, fr, x, 0.0, now));
+  }
+
+  // --- Resting for good: every foot held, the body slaved to the feet, and every force
+  // bounded away from zero (each is c + alpha sin(s) + beta cos(s)). No event can come;
+  // skip to the horizon.
+  const bool slaved = (!ro_.pitch && nf == 1 && fr.stuck[0]) ||
+                      (ro_.pitch && nf == 2 && fr.stuck[0] && fr.stuck[1]);
+  if (slaved) {
+    Frame<false> ex;
+    ex.sc = &sc_;
+    ex.phase0 = anchor.phase;
+    ex.stuck = fr.stuck;
+    const std::array<double, 4> z{};
+    const Pair f0 = ex.forces(z, 0.0), f1 = ex.forces(z, 0.5 * std::numbers::pi),
+               f2 = ex.forces(z, std::numbers::pi);
+    bool forever = true;
+    for (int i = 0; i < nf; ++i) {
+      const double c = 0.5 * (f0[i] + f2[i]);
+      const double beta = 0.5 * (f0[i] - f2[i]);
+      const double alpha = f1[i] - c;
+      if (c - std::hypot(alpha, beta) <= acc_tol) forever = false;
+    }
+    // The projection puts every foot on the floor at the horizon.
+    if (forever) {
+      const unsigned all = fr.stuck_mask();
+      return done(finish(st, fr.ref, horizon, all, all, all, 0));
+    }
+  }
+
+  // --- Time stepping.
+  const double max_dt = two_pi * oo_.max_step_periods;
+  // Re-anchor often while a foot is held: the reference parabola then drifts from the body.
+  const double reanchor_span =
+      fr.stuck_mask() ? two_pi : two_pi * static_cast<double>(oo_.reanchor_periods);
+  auto stepper = odeint::make_dense_output(oo_.abs_tolerance, oo_.rel_tolerance, max_dt,
+                                           odeint::runge_kutta_dopri5<Vec>());
+  stepper.initialize(x, 0.0, Integ ? 0.25 * max_dt : max_dt);
+  double s_h = phase_between(anchor, horizon);
+  const double root_tol = 1e-14;
+  const int samples = std::max(0, oo_.samples_per_step);
+
+  Pair prev;
+  fr.event_values(x, 0.0, prev);
+  for (int i = 0; i < nf; ++i)
+    if (departing[i]) prev[i] = inf;
+  double s_prev = 0.0;
+  Vec xs;
+  Pair val;
+  auto value_at = [&](int i, double t) {
+    Vec xt;
+    stepper.calc_state(t, xt);
+    if (fr.stuck[i]) return fr.forces(xt, t)[i];
+    return fr.gap(i, xt, t);
+  };
+
+  for (long step = 0;; ++step) {
+    if (step >= oo_.max_steps)
+      throw NumericalError("odeint rigid: no event within " + std::to_string(oo_.max_steps) +
+                           " steps");
+    std::pair<double, double> span;
+    try {
+      span = stepper.do_step(std::cref(fr));
+    } catch (const odeint::step_adjustment_error& err) {
+      throw NumericalError(std::string("odeint rigid: ") + err.what());
+    }
+    const double sa = span.first;
+    const bool at_horizon = span.second >= s_h;
+    const double sb = at_horizon ? s_h : span.second;
+    for (int k = 1; k <= samples + 1; ++k) {
+      const double s = k <= samples ? sa + (sb - sa) * k / (samples + 1) : sb;
+      if (s <= s_prev) continue;
+      if (s == span.second)
+        xs = stepper.current_state();
+      else
+        stepper.calc_state(s, xs);
+      fr.event_values(xs, s, val);
+      // The first sign change in (s_prev, s] over all feet.
+      int first = -1;
+      double s_root = inf;
+      for (int i = 0; i < nf; ++i) {
+        if (!(val[i] <= 0)) continue;
+        if (!(prev[i] > 0)) {
+          if (!fr.stuck[i] && val[i] < -tol_pen)
+            throw NumericalError("odeint rigid: foot " + std::to_string(i) +
+                                 " went below the floor undetected");
+          continue;
+        }
+        auto fn = [&](double t) { return value_at(i, t); };
+        double lo = s_prev, flo;
+        if (prev[i] == inf) {
+          // Departing foot: find a point of its flight above the floor before the sample
+          // (the apex of the parabola it left on, else by halving).
+          flo = -1;
+          const double v0 = fr.rate(i, x, 0.0);
+          const double a0 = fr.free_accel(i, x, 0.0, fr.forces(x, 0.0));
+          if (v0 > 0 && a0 < 0 && v0 / -a0 < s) {
+            lo = v0 / -a0;
+            flo = fn(lo);
+          }
+          for (int h = 0; h < 60 && !(flo > 0); ++h) {
+            lo = s_prev + (s - s_prev) * std::ldexp(1.0, -(h + 1));
+            flo = fn(lo);
+          }
+          if (!(flo > 0)) {  // unresolved: the bracket's low end is the departure itself
+            lo = s_prev;
+            flo = std::numeric_limits<double>::min();
+          }
+        } else {
+          flo = fn(s_prev);  // the exact value (a sample may hold a lower bound)
+          if (!(flo > 0)) flo = std::numeric_limits<double>::min();
+        }
+        const double r = brent(fn, lo, s, flo, fn(s), root_tol);
+        if (r < s_root) {
+          s_root = r;
+          first = i;
+        }
+      }
+      if (first >= 0) {
+        stepper.calc_state(s_root, xs);
+        if (fr.stuck[first]) return done(liftoff_event(st, anchor, fr, xs, s_root, first));
+        return done(impact_event(st, anchor, fr, xs, s_root, first));
+      }
+      prev = val;
+      s_prev = s;
+    }
+    if (at_horizon) {
+      stepper.calc_state(sb, xs);
+      return done(finish(st, fr.body(xs, sb), horizon, fr.stuck_mask(), fr.stuck_mask(),
+                         fr.stuck_mask(), 0));
+    }
+    if (span.second > reanchor_span) {
+      // Re-anchor: local time back to zero, a new reference flight, the stepper restarted.
+      const double shift = span.second;
+      const Vec xc = stepper.current_state();
+      fr.ref = fr.body(xc, shift);
+      anchor = shifted(anchor, shift);
+      fr.phase0 = anchor.phase;
+      s_h -= shift;
+      s_prev = 0.0;
+      Vec x0{};
+      if constexpr (Integ) {
+        for (int i = 0; i < nf; ++i) {
+          x0[iU(i)] = xc[iU(i)];
+          x0[iV(i)] = xc[iV(i)];
+        }
+      }
+      stepper.initialize(x0, 0.0, stepper.current_time_step());
+    }
+  }
+}
+
+}  // namespace
+
+OdeintRigid::OdeintRigid(const Plant& plant, const RigidOptions& options, const OdeintOptions& odeint)
+    : plant_(plant), options_(options), odeint_(odeint) {
+  const int nf = static_cast<int>(plant.feet.size());
+  if (nf < 1 || nf > max_feet)
+    throw InputError("feet.positions", "the rigid integrator takes one or two feet, got " +
+                                           std::to_string(nf));
+  if (!(plant.omega_rad_s > 0) || !std::isfinite(plant.omega_rad_s))
+    throw InputError("drive.frequency", "must be positive");
+  if (!(plant.gravity > 0)) throw InputError("gravity", "must be positive");
+  if (!(options.restitution >= 0 && options.restitution < 1))
+    throw InputError("contact.restitution", "must be in [0, 1)");
+  if (options.pitch && (!(plant.body.mass_kg > 0) || !(plant.body.pitch_inertia_kgm2 > 0)))
+    throw InputError("model.pitch", "heave + pitch needs a positive mass and pitch inertia");
+  if (!(odeint.abs_tolerance >= 0) || !(odeint.rel_tolerance >= 0) ||
+      !(odeint.abs_tolerance + odeint.rel_tolerance > 0))
+    throw InputError("odeint.tolerance", "tolerances must be non-negative, not both zero");
+  if (!(odeint.max_step_periods > 0 && odeint.max_step_periods <= 1))
+    throw InputError("odeint.max_step_periods", "must be in (0, 1]");
+  if (odeint.samples_per_step < 0 || odeint.reanchor_periods < 1 || odeint.max_steps < 1)
+    throw InputError("odeint.samples_per_step", "sampling and step limits must be positive");
+  if (!(odeint.stick_velocity >= 0)) throw InputError("odeint.stick_velocity", "must be >= 0");
+
+  const double w = plant.omega_rad_s;
+  double amax = 0, rmax = 0;
+  for (const auto& f : plant.feet) {
+    amax = std::max(amax, std::abs(f.amplitude_m));
+    rmax = std::max(rmax, std::abs(f.lever_m));
+  }
+  sc_.feet = nf;
+  sc_.length = amax > 0 ? amax : plant.gravity / (w * w);
+  sc_.gravity = plant.gravity / (sc_.length * w * w);
+  sc_.lever_ref = rmax > 0 ? rmax : 1.0;
+  sc_.kappa = options.pitch ? plant.body.mass_kg * sc_.lever_ref * sc_.lever_ref /
+                                  plant.body.pitch_inertia_kgm2
+                            : 0.0;
+  for (int i = 0; i < nf; ++i) {
+    sc_.lever[i] = options.pitch ? plant.feet[i].lever_m / sc_.lever_ref : 0.0;
+    sc_.amplitude[i] = plant.feet[i].amplitude_m / sc_.length;
+    sc_.phase[i] = plant.feet[i].phase_rad;
+  }
+  sc_.stick_velocity = odeint.stick_velocity > 0 ? odeint.stick_velocity / (sc_.length * w) : 1e-5;
+}
+
+Event OdeintRigid::advance(State& state, const SimTime& horizon) const {
+  const Integrator integrator(sc_, options_, odeint_, plant_.omega_rad_s, plant_.body.mass_kg);
+  return odeint_.integrate_feet ? integrator.advance<true>(state, horizon)
+                                : integrator.advance<false>(state, horizon);
+}
+
+double OdeintRigid::gap(const State& s, int foot) const {
+  const auto& f = plant_.feet.at(static_cast<std::size_t>(foot));
+  const double lever = options_.pitch ? f.lever_m * s.body.pitch : 0.0;
+  return s.body.height + lever + f.amplitude_m * std::sin(s.time.phase + f.phase_rad);
+}
+
+double OdeintRigid::gap_rate(const State& s, int foot) const {
+  const auto& f = plant_.feet.at(static_cast<std::size_t>(foot));
+  const double lever = options_.pitch ? f.lever_m * s.body.pitch_rate : 0.0;
+  return s.body.velocity + lever +
+         f.amplitude_m * plant_.omega_rad_s * std::cos(s.time.phase + f.phase_rad);
+}
+
+}  // namespace gallop

@@ -1,0 +1,707 @@
+// The event-driven rigid-contact engine (model.md s.3, s.6).
+//
+// Between two events the contact configuration (the set S of stuck feet) is fixed and
+// every quantity is closed form in the local time tau since the last event:
+//
+//   - the normal force of a stuck foot is a constant plus a sinusoid at the drive
+//     frequency (the accelerations are prescribed by gravity and the feet);
+//   - the body's Y and theta, and so every free foot's gap, are a quadratic in tau plus
+//     a sinusoid (Motion).
+//
+// Sinusoids are stored against the ABSOLUTE drive phase Phi = omega t mod 2 pi
+// (s sin Phi + c cos Phi), so states are evaluated at the exact phase of a SimTime,
+// never at omega tau of a long double-precision tau.
+//
+// Events: a free foot's first contact (guaranteed first root of its gap, Motion's
+// first_root, searched on gap/tau right after the foot left the floor), a stuck foot's
+// lift-off (first zero of its force, in closed form: constant + sinusoid), the
+// horizon. Contacts are resolved by the small LCPs of impact_law.hpp: Newton impacts
+// at velocity level, sticking / separation at acceleration level. Chattering tails
+// are summed to their accumulation point.
+//
+// Degenerate zeros (a force or a gap acceleration touching zero, a contact landing
+// with zero rate) are decided by one function, the arc classification of a constant +
+// sinusoid below, so that the decision to stick and the next lift-off search (or the
+// decision to fly and the next landing search) always agree and time always advances.
+#include "gallop/rigid_engine.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <string>
+
+#include "gallop/errors.hpp"
+#include "gallop/impact_law.hpp"
+#include "gallop/motion.hpp"
+
+namespace gallop {
+namespace {
+
+using Konst = detail::RigidConstants;
+constexpr double pi = std::numbers::pi;
+constexpr double two_pi = 2 * std::numbers::pi;
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+inline unsigned bit(int i) { return 1u << i; }
+inline bool has(unsigned mask, int i) { return (mask >> i) & 1u; }
+inline int lowest(unsigned mask) { return mask & 1u ? 0 : (mask & 2u ? 1 : -1); }
+inline int popcount(unsigned mask) { return static_cast<int>(mask & 1u) + static_cast<int>((mask >> 1) & 1u); }
+
+// c0 + c1 tau + c2 tau^2 + s sin(Phi) + c cos(Phi), Phi = Phi0 + omega tau.
+struct Qs {
+  double c0 = 0, c1 = 0, c2 = 0, s = 0, c = 0;
+};
+inline double q_val(const Qs& q, double tau, double sp, double cp) {
+  return q.c0 + tau * (q.c1 + tau * q.c2) + q.s * sp + q.c * cp;
+}
+inline double q_der(const Qs& q, double tau, double sp, double cp, double w) {
+  return q.c1 + 2 * q.c2 * tau + w * (q.s * cp - q.c * sp);
+}
+inline void q_axpy(Qs& y, double a, const Qs& x) {
+  y.c0 += a * x.c0;
+  y.c1 += a * x.c1;
+  y.c2 += a * x.c2;
+  y.s += a * x.s;
+  y.c += a * x.c;
+}
+// The motion with x(0) = x0, x'(0) = v0 and x'' = acc (a constant + sinusoid).
+inline Qs integrate2(const Qs& acc, double x0, double v0, double sp0, double cp0, double w) {
+  double S0 = acc.s * sp0 + acc.c * cp0;   // sinusoid at tau = 0
+  double dS0 = acc.s * cp0 - acc.c * sp0;  // its d/dPhi
+  double iw2 = 1.0 / (w * w);
+  return Qs{x0 + S0 * iw2, v0 + dS0 / w, 0.5 * acc.c0, -acc.s * iw2, -acc.c * iw2};
+}
+
+inline double wrap(double x) {
+  x = std::fmod(x, two_pi);
+  if (x < 0) x += two_pi;
+  if (x >= two_pi) x -= two_pi;
+  return x;
+}
+
+// Sign structure over the drive phase of h(Phi) = c0 + s sin Phi + c cos Phi: where it
+// is negative (an arc of the cycle, the same every period). Negative arcs narrower than
+// 2 arc_min are tangencies (h touches zero) and count as never negative; positive arcs
+// that narrow as always negative. At both ends of the negative arc a phase tolerance
+// eps decides: within eps before its start h counts as non-positive (about to lose
+// contact force), within eps before its end as positive (about to regain it). These
+// two zones partition the cycle, so for one contact exactly one of "stick" and "fly"
+// is admissible at any phase.
+struct Arc {
+  enum Kind : unsigned char { normal, never, always };
+  Kind kind = never;
+  double start = 0;  // Phi where the negative arc opens
+  double width = 0;  // its length, 2 D
+};
+
+Arc make_arc(const Qs& h, double arc_min) {
+  Arc a;
+  double R = std::hypot(h.s, h.c);
+  if (!(R > 0)) {
+    a.kind = h.c0 > 0 ? Arc::never : Arc::always;
+    return a;
+  }
+  double ratio = h.c0 / R;
+  if (ratio >= 1) return a;
+  if (ratio <= -1) {
+    a.kind = Arc::always;
+    return a;
+  }
+  double D = std::acos(ratio);
+  if (D < arc_min) return a;
+  if (D > pi - arc_min) {
+    a.kind = Arc::always;
+    return a;
+  }
+  // h = c0 + R sin(Phi + phi), negative for Phi + phi in (3 pi/2 - D, 3 pi/2 + D).
+  a.kind = Arc::normal;
+  a.start = wrap(1.5 * pi - D - std::atan2(h.c, h.s));
+  a.width = 2 * D;
+  return a;
+}
+// h <= 0 now, or about to be.
+inline bool nonpos_now(const Arc& a, double Phi, double eps) {
+  if (a.kind != Arc::normal) return a.kind == Arc::always;
+  double p = wrap(Phi - a.start);
+  return p >= two_pi - eps || p < a.width - eps;
+}
+// Time until h is non-positive (0 when nonpos_now).
+inline double time_to_nonpos(const Arc& a, double Phi, double eps, double w) {
+  if (a.kind == Arc::never) return inf;
+  if (a.kind == Arc::always) return 0;
+  double p = wrap(Phi - a.start);
+  if (p >= two_pi - eps || p < a.width - eps) return 0;
+  return (two_pi - p) / w;
+}
+// Time until h is positive again (0 unless nonpos_now).
+inline double time_to_positive(const Arc& a, double Phi, double eps, double w) {
+  if (a.kind == Arc::never) return 0;
+  if (a.kind == Arc::always) return inf;
+  double p = wrap(Phi - a.start);
+  if (p >= two_pi - eps) return (two_pi - p + a.width - eps) / w;
+  if (p < a.width - eps) return (a.width - eps - p) / w;
+  return 0;
+}
+
+inline Delassus delassus(const Konst& k) {
+  Delassus d;
+  d.n = k.feet;
+  for (int i = 0; i < max_feet; ++i)
+    for (int j = 0; j < max_feet; ++j) d.w[i][j] = k.w[i][j];
+  return d;
+}
+
+// Gap acceleration of foot i with no contact force: -g + u_i''.
+inline Qs free_accel(const Konst& k, int i) {
+  double w2 = k.omega * k.omega;
+  return Qs{-k.gravity, 0, 0, -w2 * k.us[i], -w2 * k.uc[i]};
+}
+
+// Normal forces of the stuck set A (constant + sinusoid): W_AA N = -a_free.
+struct Forces {
+  std::array<Qs, max_feet> N{};
+  bool ok = true;  // false: a heave-only pair of feet that cannot both stay on the floor
+};
+Forces stuck_forces(const Konst& k, unsigned A) {
+  Forces f;
+  if (A == 0) return f;
+  if (A != 3u) {
+    int i = lowest(A);
+    Qs a = free_accel(k, i);
+    double s = -1.0 / k.w[i][i];
+    f.N[i] = Qs{a.c0 * s, 0, 0, a.s * s, a.c * s};
+    return f;
+  }
+  Delassus W = delassus(k);
+  Qs a0 = free_accel(k, 0), a1 = free_accel(k, 1);
+  std::array<double, max_feet> z{};
+  bool ok = detail::solve_block(W, {a0.c0, a1.c0}, 3u, z);
+  f.N[0].c0 = z[0];
+  f.N[1].c0 = z[1];
+  ok = detail::solve_block(W, {a0.s, a1.s}, 3u, z) && ok;
+  f.N[0].s = z[0];
+  f.N[1].s = z[1];
+  ok = detail::solve_block(W, {a0.c, a1.c}, 3u, z) && ok;
+  f.N[0].c = z[0];
+  f.N[1].c = z[1];
+  f.ok = ok;
+  return f;
+}
+
+// Gap acceleration of free foot j while the feet of A are stuck with forces f.
+inline Qs gap_accel(const Konst& k, unsigned A, const Forces& f, int j) {
+  Qs F = free_accel(k, j);
+  for (int i = 0; i < k.feet; ++i)
+    if (has(A, i)) q_axpy(F, k.w[j][i], f.N[i]);
+  return F;
+}
+
+// Does free foot j (gap 0, rate 0) leave the floor while the feet of A stay stuck?
+// Decided on the force j would carry if it stuck too (A + j), so that it is the exact
+// complement of "j can stick"; on the gap acceleration when A + j cannot all stick.
+bool separates(const Konst& k, unsigned A, const Forces& fA, int j, double Phi) {
+  Forces fB = stuck_forces(k, A | bit(j));
+  if (fB.ok) return nonpos_now(make_arc(fB.N[j], k.arc_min), Phi, k.arc_eps);
+  return !nonpos_now(make_arc(gap_accel(k, A, fA, j), k.arc_min), Phi, k.arc_eps);
+}
+// How long free foot j (gap 0, rate 0) keeps a positive gap acceleration, with A stuck.
+double separation_time(const Konst& k, unsigned A, const Forces& fA, int j, double Phi) {
+  Forces fB = stuck_forces(k, A | bit(j));
+  if (fB.ok) return time_to_positive(make_arc(fB.N[j], k.arc_min), Phi, k.arc_eps, k.omega);
+  return time_to_nonpos(make_arc(gap_accel(k, A, fA, j), k.arc_min), Phi, k.arc_eps, k.omega);
+}
+
+// Acceleration-level contact problem of the feet in C (all at gap 0 and rate 0): the
+// set that stays stuck, with positive forces, while the others separate.
+unsigned stuck_set(const Konst& k, unsigned C, double Phi) {
+  const unsigned order[4] = {0u, 1u, 2u, 3u};
+  for (unsigned A : order) {
+    if ((A & ~C) != 0) continue;
+    Forces f = stuck_forces(k, A);
+    if (!f.ok) continue;
+    bool ok = true;
+    for (int i = 0; i < k.feet && ok; ++i) {
+      if (has(A, i)) ok = !nonpos_now(make_arc(f.N[i], k.arc_min), Phi, k.arc_eps);
+      else if (has(C, i)) ok = separates(k, A, f, i, Phi);
+    }
+    if (ok) return A;
+  }
+  // Tolerance conflict (not expected): the LCP on the accelerations at this instant.
+  std::array<double, max_feet> b{};
+  double sp = std::sin(Phi), cp = std::cos(Phi), scale = 0;
+  for (int i = 0; i < k.feet; ++i) {
+    Qs a = free_accel(k, i);
+    b[i] = a.c0 + a.s * sp + a.c * cp;
+    scale = std::max(scale, std::fabs(b[i]));
+  }
+  return solve_lcp(delassus(k), b, C, 1e-12 * scale).active & C;
+}
+
+// The body's trajectory with the feet of A stuck.
+struct Mode {
+  unsigned stuck = 0;
+  Forces f;
+  Qs Y, th;
+};
+Mode make_mode(const Konst& k, unsigned A, const Forces& f, const BodyState& b, double sp0, double cp0) {
+  Mode m;
+  m.stuck = A;
+  m.f = f;
+  if (A == 0) {
+    m.Y = Qs{b.height, b.velocity, -0.5 * k.gravity, 0, 0};
+    m.th = Qs{b.pitch, b.pitch_rate, 0, 0, 0};
+    return m;
+  }
+  Qs ya{-k.gravity, 0, 0, 0, 0}, ta{};
+  for (int i = 0; i < k.feet; ++i)
+    if (has(A, i)) {
+      q_axpy(ya, k.inv_mass, f.N[i]);
+      q_axpy(ta, k.inv_inertia * k.lever[i], f.N[i]);
+    }
+  m.Y = integrate2(ya, b.height, b.velocity, sp0, cp0, k.omega);
+  m.th = integrate2(ta, b.pitch, b.pitch_rate, sp0, cp0, k.omega);
+  return m;
+}
+inline void eval_body(const Konst& k, const Mode& m, double tau, double sp, double cp, BodyState& b) {
+  b.height = q_val(m.Y, tau, sp, cp);
+  b.velocity = q_der(m.Y, tau, sp, cp, k.omega);
+  if (k.pitch) {
+    b.pitch = q_val(m.th, tau, sp, cp);
+    b.pitch_rate = q_der(m.th, tau, sp, cp, k.omega);
+  }
+}
+
+inline double gap_at(const Konst& k, const BodyState& b, int i, double sp, double cp) {
+  return b.height + k.lever[i] * b.pitch + k.us[i] * sp + k.uc[i] * cp;
+}
+inline double rate_at(const Konst& k, const BodyState& b, int i, double sp, double cp) {
+  return b.velocity + k.lever[i] * b.pitch_rate + k.omega * (k.us[i] * cp - k.uc[i] * sp);
+}
+
+// Move the body along M^-1 J^T so that the gaps (or the gap rates) of the feet in
+// `mask` vanish (least squares for an inconsistent heave-only pair).
+void project(const Konst& k, BodyState& b, unsigned mask, double sp, double cp, bool rates) {
+  if (mask == 0) return;
+  std::array<double, max_feet> val{};
+  for (int i = 0; i < k.feet; ++i)
+    if (has(mask, i)) val[i] = rates ? rate_at(k, b, i, sp, cp) : gap_at(k, b, i, sp, cp);
+  std::array<double, max_feet> z{};
+  detail::solve_block(delassus(k), val, mask, z);
+  double dy = 0, dth = 0;
+  for (int i = 0; i < k.feet; ++i) {
+    dy += k.inv_mass * z[i];
+    dth += k.inv_inertia * k.lever[i] * z[i];
+  }
+  if (rates) {
+    b.velocity += dy;
+    b.pitch_rate += dth;
+  } else {
+    b.height += dy;
+    b.pitch += dth;
+  }
+}
+inline void snap(const Konst& k, BodyState& b, unsigned on_floor, unsigned at_rest, double sp, double cp) {
+  project(k, b, on_floor, sp, cp, false);
+  project(k, b, at_rest, sp, cp, true);
+}
+
+// How a free foot starts the interval.
+enum class Start : unsigned char { clear, rising, resting, approaching };
+
+// Rounding level of foot i's gap in body state b: a gap this small is a contact.
+inline double gap_resolution(const Konst& k, const BodyState& b, int i) {
+  constexpr double eps = std::numeric_limits<double>::epsilon();
+  return k.gap_tol + 8 * eps * (std::fabs(b.height) + std::fabs(k.lever[i] * b.pitch) + std::fabs(k.amplitude[i]));
+}
+
+// First contact of free foot j within (0, hi] in mode m, or inf. `resolution` is the
+// rounding level of the gap at tau = 0 (gap_resolution).
+double search_gap(const Konst& k, const Mode& m, int j, Start start, double Phi0, double hi, double resolution) {
+  Qs q = m.Y;
+  q_axpy(q, k.lever[j], m.th);
+  q.s += k.us[j];
+  q.c += k.uc[j];
+  Motion f;
+  f.c0 = q.c0;
+  f.c1 = q.c1;
+  f.c2 = q.c2;
+  f.omega = k.omega;
+  if (m.stuck == 0) {
+    f.amp = k.amplitude[j];
+    f.phase = Phi0 + k.phase[j];
+  } else {
+    f.amp = std::hypot(q.s, q.c);
+    f.phase = Phi0 + std::atan2(q.c, q.s);
+  }
+  RootOptions ro;
+  ro.time_tolerance = k.root_time_tol;
+  ro.touch_tolerance = resolution;  // a grazing minimum within rounding of zero is a contact
+  std::optional<double> r;
+  switch (start) {
+    case Start::clear:
+      // never a "root" at tau = 0 for a foot clear of the floor
+      ro.touch_tolerance = std::min(ro.touch_tolerance, 0.5 * f.value(0));
+      r = first_root(f, 0, hi, false, ro);
+      break;
+    case Start::rising:
+      f.c0 = 0;
+      f.c0 = -f.value(0);  // the gap vanishes at tau = 0 exactly
+      r = first_root(f, 0, hi, true, ro);
+      break;
+    case Start::resting: {
+      // The gap stays positive while its acceleration does (gap and rate start at 0).
+      double tc = separation_time(k, m.stuck, m.f, j, Phi0);
+      if (!(tc < hi)) return inf;
+      double fc = f.value(tc);
+      if (fc <= resolution) return tc;  // a sliver of flight, below resolution
+      ro.touch_tolerance = std::min(ro.touch_tolerance, 0.5 * fc);
+      r = first_root(f, tc, hi, false, ro);
+      break;
+    }
+    case Start::approaching:
+      return 0;
+  }
+  return r ? std::max(*r, 0.0) : inf;
+}
+
+// Impacts summed into a chatter tail: bounces until a flight is shorter than the time
+// resolution of SimTime (the series itself is infinite).
+int chatter_count(double flight, double e, double omega) {
+  if (!(e > 0)) return 1;
+  double res = 1e-15 / omega;
+  if (!(flight > res)) return 1;
+  double nb = std::log(res / flight) / std::log(e);
+  return static_cast<int>(std::min(1e9, std::ceil(nb) + 1));
+}
+
+}  // namespace
+
+RigidEngine::RigidEngine(const Plant& plant, const RigidOptions& options) : plant_(plant), options_(options) {
+  int n = static_cast<int>(plant.feet.size());
+  if (n < 1 || n > max_feet) throw InputError("feet", "the rigid engine takes 1 or 2 feet, got " + std::to_string(n));
+  if (!(plant.omega_rad_s > 0) || !std::isfinite(plant.omega_rad_s))
+    throw InputError("drive.frequency", "the drive frequency must be positive");
+  if (!(plant.gravity >= 0) || !std::isfinite(plant.gravity))
+    throw InputError("gravity", "gravity must be non-negative");
+  if (!(plant.body.mass_kg > 0) || !std::isfinite(plant.body.mass_kg))
+    throw InputError("mass", "the body mass must be positive");
+  if (options.pitch && !(plant.body.pitch_inertia_kgm2 > 0))
+    throw InputError("model.pitch", "heave + pitch needs a positive pitch inertia");
+  if (!(options.restitution >= 0 && options.restitution < 1))
+    throw InputError("contact.restitution", "must be in [0, 1)");
+  if (!(options.chatter_velocity >= 0) || !(options.chatter_tolerance >= 0))
+    throw InputError("chatter", "chatter thresholds must be non-negative");
+  for (const FootMotion& f : plant.feet)
+    if (!std::isfinite(f.amplitude_m) || !std::isfinite(f.phase_rad) || !std::isfinite(f.lever_m))
+      throw InputError("feet", "foot motion must be finite");
+
+  detail::RigidConstants& k = k_;
+  k.feet = n;
+  k.pitch = options.pitch;
+  k.omega = plant.omega_rad_s;
+  k.gravity = plant.gravity;
+  k.inv_mass = 1.0 / plant.body.mass_kg;
+  k.inv_inertia = options.pitch ? 1.0 / plant.body.pitch_inertia_kgm2 : 0.0;
+  k.restitution = options.restitution;
+  double amax = 0;
+  for (int i = 0; i < n; ++i) {
+    const FootMotion& f = plant.feet[static_cast<size_t>(i)];
+    k.lever[i] = options.pitch ? f.lever_m : 0.0;
+    k.amplitude[i] = f.amplitude_m;
+    k.phase[i] = f.phase_rad;
+    k.us[i] = f.amplitude_m * std::cos(f.phase_rad);
+    k.uc[i] = f.amplitude_m * std::sin(f.phase_rad);
+    amax = std::max(amax, std::fabs(f.amplitude_m));
+  }
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) k.w[i][j] = k.inv_mass + k.lever[i] * k.lever[j] * k.inv_inertia;
+  double length = amax + k.gravity / (k.omega * k.omega);
+  double speed = amax * k.omega + k.gravity / k.omega;
+  if (!(length > 0)) length = 1e-6, speed = 1e-6 * k.omega;
+  k.gap_tol = 1e-12 * length;
+  k.rate_tol = 1e-12 * speed;
+  k.simultaneous_dt = 1e-9 / k.omega;
+  k.root_time_tol = 1e-13 / k.omega;
+  k.arc_eps = 1e-9;
+  k.arc_min = 1e-5;
+  k.chatter_velocity = options.chatter_velocity;
+  k.chatter_tolerance = options.chatter_tolerance;
+}
+
+double RigidEngine::gap(const State& s, int foot) const {
+  return gap_at(k_, s.body, foot, std::sin(s.time.phase), std::cos(s.time.phase));
+}
+double RigidEngine::gap_rate(const State& s, int foot) const {
+  return rate_at(k_, s.body, foot, std::sin(s.time.phase), std::cos(s.time.phase));
+}
+
+namespace {
+
+void fill_rates(const Konst& k, const BodyState& b, double sp, double cp, Event& ev) {
+  for (int i = 0; i < k.feet; ++i) ev.rate_before[i] = rate_at(k, b, i, sp, cp);
+}
+
+// A change of the stuck set at the current instant (no impulse): feet of A stick, the
+// others of C separate.
+Event change_contacts(const Konst& k, State& st, unsigned S, unsigned C, unsigned A, double sp, double cp) {
+  Event ev;
+  fill_rates(k, st.body, sp, cp, ev);
+  unsigned stuck_new = A & ~S, released = S & ~A;
+  snap(k, st.body, C, A, sp, cp);
+  for (int i = 0; i < k.feet; ++i)
+    if (has(C, i)) st.contact[static_cast<size_t>(i)] = has(A, i) ? FootContact::stuck : FootContact::free;
+  ev.kind = stuck_new ? EventKind::stick : EventKind::liftoff;
+  ev.foot = stuck_new ? lowest(stuck_new) : lowest(released);
+  ev.velocity_before = ev.rate_before[ev.foot];
+  ev.velocity_after = rate_at(k, st.body, ev.foot, sp, cp);
+  ev.simultaneous = popcount(stuck_new | released) > 1;
+  ev.time = st.time;
+  ev.state = st;
+  return ev;
+}
+
+// The feet of `hit` touch the floor now (the state is at the event time): snap them,
+// then solve the contact problem with the stuck feet (Newton impact LCP, or the
+// acceleration-level problem for a zero-rate landing).
+Event resolve_contact(const Konst& k, State& st, unsigned hit, int primary, double sp, double cp) {
+  Event ev;
+  unsigned S = 0;
+  for (int i = 0; i < k.feet; ++i)
+    if (st.contact[static_cast<size_t>(i)] == FootContact::stuck) S |= bit(i);
+  hit &= ~S;
+  // A foot moving away from the floor is not part of the contact problem.
+  for (int i = 0; i < k.feet; ++i)
+    if (has(hit, i) && i != primary && rate_at(k, st.body, i, sp, cp) > k.rate_tol) hit &= ~bit(i);
+  unsigned C = hit | S;
+  snap(k, st.body, C, S, sp, cp);
+  std::array<double, max_feet> v{};
+  unsigned approaching = 0;
+  for (int i = 0; i < k.feet; ++i) {
+    v[i] = has(S, i) ? 0.0 : rate_at(k, st.body, i, sp, cp);
+    ev.rate_before[i] = v[i];
+    if (has(hit, i) && v[i] < -k.rate_tol) approaching |= bit(i);
+  }
+  if (approaching && !has(approaching, primary)) {
+    primary = lowest(approaching);
+    if (approaching == 3u && v[1] < v[0]) primary = 1;
+  }
+  ev.foot = primary;
+  ev.velocity_before = v[primary];
+  ev.time = st.time;
+  if (!approaching) {
+    unsigned landing = 0;
+    for (int i = 0; i < k.feet; ++i)
+      if (has(hit, i) && v[i] <= k.rate_tol) landing |= bit(i);
+    if (!landing) {
+      // A touch within rounding by a foot already moving away: nothing to resolve.
+      ev.kind = EventKind::impact;
+      ev.velocity_after = v[primary];
+      ev.state = st;
+      return ev;
+    }
+    hit = landing;
+    C = hit | S;
+    // Landing with zero relative velocity: straight to sticking if the force is positive.
+    project(k, st.body, C, sp, cp, true);
+    unsigned A = stuck_set(k, C, st.time.phase);
+    snap(k, st.body, A, A, sp, cp);
+    for (int i = 0; i < k.feet; ++i)
+      if (has(C, i)) st.contact[static_cast<size_t>(i)] = has(A, i) ? FootContact::stuck : FootContact::free;
+    if (A & hit) {
+      ev.kind = EventKind::stick;
+      if (!has(A, primary)) ev.foot = primary = lowest(A & hit);
+      ev.velocity_before = v[primary];
+    } else {
+      ev.kind = EventKind::impact;  // a grazing touch: the foot goes on with zero rate
+    }
+    ev.velocity_after = rate_at(k, st.body, primary, sp, cp);
+    ev.simultaneous = popcount(hit) > 1;
+    ev.state = st;
+    return ev;
+  }
+  ImpactSolution imp = newton_impact(delassus(k), v, C, k.restitution);
+  double dy = 0, dth = 0;
+  for (int i = 0; i < k.feet; ++i) {
+    dy += k.inv_mass * imp.impulse[i];
+    dth += k.inv_inertia * k.lever[i] * imp.impulse[i];
+  }
+  st.body.velocity += dy;
+  st.body.pitch_rate += dth;
+  for (int i = 0; i < k.feet; ++i)
+    if (has(S, i) && imp.rate_after[i] > k.rate_tol) st.contact[static_cast<size_t>(i)] = FootContact::free;
+  unsigned still = 0;
+  for (int i = 0; i < k.feet; ++i)
+    if (st.contact[static_cast<size_t>(i)] == FootContact::stuck) still |= bit(i);
+  project(k, st.body, still, sp, cp, true);
+  ev.kind = EventKind::impact;
+  ev.velocity_after = rate_at(k, st.body, primary, sp, cp);
+  ev.simultaneous = popcount(approaching) > 1;
+  ev.impulse = imp.impulse;
+  ev.state = st;
+  return ev;
+}
+
+}  // namespace
+
+Event RigidEngine::advance(State& st, const SimTime& horizon) const {
+  const Konst& k = k_;
+  const int n = k.feet;
+  double T = horizon.seconds_since(st.time, k.omega);
+  const double Phi0 = st.time.phase;
+  const double sp0 = std::sin(Phi0), cp0 = std::cos(Phi0);
+
+  if (!(T > 0)) {
+    Event ev;
+    fill_rates(k, st.body, sp0, cp0, ev);
+    ev.time = st.time;
+    ev.state = st;
+    return ev;
+  }
+
+  // The contact configuration now.
+  unsigned S = 0, approaching = 0, resting = 0, rising = 0;
+  std::array<double, max_feet> v{};
+  std::array<Start, max_feet> start{};
+  for (int i = 0; i < n; ++i) {
+    start[i] = Start::clear;
+    if (st.contact[static_cast<size_t>(i)] == FootContact::stuck) {
+      S |= bit(i);
+      continue;
+    }
+    if (gap_at(k, st.body, i, sp0, cp0) > gap_resolution(k, st.body, i)) continue;
+    v[i] = rate_at(k, st.body, i, sp0, cp0);
+    if (v[i] < -k.rate_tol) {
+      approaching |= bit(i);
+      start[i] = Start::approaching;
+    } else if (v[i] <= k.rate_tol) {
+      resting |= bit(i);
+      start[i] = Start::resting;
+    } else {
+      rising |= bit(i);
+      start[i] = Start::rising;
+    }
+  }
+
+  // A free foot on the floor and moving into it: impact now.
+  if (approaching) return resolve_contact(k, st, approaching | resting | rising, lowest(approaching), sp0, cp0);
+
+  // Stuck feet's forces; zero-rate feet: who sticks, who separates.
+  Forces fS = stuck_forces(k, S);
+  std::array<Arc, max_feet> arcS{};
+  bool release = false;
+  for (int i = 0; i < n; ++i)
+    if (has(S, i)) {
+      arcS[i] = make_arc(fS.N[i], k.arc_min);
+      release = release || nonpos_now(arcS[i], Phi0, k.arc_eps);
+    }
+  if (resting || release) {
+    unsigned C = S | resting;
+    unsigned A = stuck_set(k, C, Phi0);
+    if (A != S) return change_contacts(k, st, S, C, A, sp0, cp0);
+  }
+
+  // Chattering: a foot that just bounced with a tiny rate into a gap accelerating back
+  // towards the floor; sum the geometric series of bounces to its accumulation point.
+  for (int i = 0; i < n; ++i) {
+    if (!has(rising, i)) continue;
+    Qs F = gap_accel(k, S, fS, i);
+    double a = F.c0 + F.s * sp0 + F.c * cp0;
+    if (!(a < 0)) continue;
+    double flight = 2 * v[i] / -a;
+    double e = k.restitution;
+    double tail = flight / (1 - e);
+    double jerk = std::hypot(F.s, F.c) * k.omega;  // bound on |g'''|
+    bool summable = jerk * tail <= k.chatter_tolerance * -a || v[i] <= k.chatter_velocity;
+    if (!summable || !(tail < T)) continue;
+    unsigned A0 = S | bit(i);
+    Forces f0 = stuck_forces(k, A0);
+    if (!f0.ok) continue;
+    BodyState b = st.body;
+    project(k, b, A0, sp0, cp0, true);
+    Mode m0 = make_mode(k, A0, f0, b, sp0, cp0);
+    bool clear = true;
+    for (int j = 0; j < n && clear; ++j)
+      if (!has(A0, j)) clear = !(search_gap(k, m0, j, start[j], Phi0, tail, gap_resolution(k, b, j)) <= tail);
+    if (!clear) continue;
+    SimTime t1 = st.time.advanced(tail, k.omega);
+    double sp1 = std::sin(t1.phase), cp1 = std::cos(t1.phase);
+    eval_body(k, m0, tail, sp1, cp1, b);
+    unsigned A = stuck_set(k, A0, t1.phase);
+    if (!has(A, i)) continue;
+    Event ev;
+    ev.rate_before[i] = -v[i];
+    for (int j = 0; j < n; ++j)
+      if (j != i) ev.rate_before[j] = rate_at(k, b, j, sp1, cp1);
+    st.time = t1;
+    st.body = b;
+    snap(k, st.body, A0, A, sp1, cp1);
+    for (int j = 0; j < n; ++j)
+      if (has(A0, j)) st.contact[static_cast<size_t>(j)] = has(A, j) ? FootContact::stuck : FootContact::free;
+    ev.kind = EventKind::stick;
+    ev.foot = i;
+    ev.velocity_before = -v[i];
+    ev.velocity_after = 0;
+    ev.chatter_impacts = chatter_count(flight, e, k.omega);
+    ev.time = st.time;
+    ev.state = st;
+    return ev;
+  }
+
+  // The next event: first lift-off of a stuck foot, first contact of a free foot.
+  Mode m = make_mode(k, S, fS, st.body, sp0, cp0);
+  double best = inf;
+  int foot = -1;
+  bool liftoff = false;
+  for (int i = 0; i < n; ++i)
+    if (has(S, i)) {
+      double t = time_to_nonpos(arcS[i], Phi0, k.arc_eps, k.omega);
+      if (t < best) best = t, foot = i, liftoff = true;
+    }
+  std::array<double, max_feet> t_hit{inf, inf};
+  for (int j = 0; j < n; ++j) {
+    if (has(S, j)) continue;
+    double hi = std::min(T, best + k.simultaneous_dt);
+    double t = search_gap(k, m, j, start[j], Phi0, hi, gap_resolution(k, st.body, j));
+    t_hit[j] = t;
+    if (t < best) best = t, foot = j, liftoff = false;
+  }
+
+  if (!(best <= T)) {
+    // Nothing before the horizon.
+    double sp1 = std::sin(horizon.phase), cp1 = std::cos(horizon.phase);
+    st.time = horizon;
+    eval_body(k, m, T, sp1, cp1, st.body);
+    snap(k, st.body, S, S, sp1, cp1);
+    Event ev;
+    fill_rates(k, st.body, sp1, cp1, ev);
+    ev.time = st.time;
+    ev.state = st;
+    return ev;
+  }
+
+  SimTime t1 = st.time.advanced(best, k.omega);
+  double sp1 = std::sin(t1.phase), cp1 = std::cos(t1.phase);
+  st.time = t1;
+  eval_body(k, m, best, sp1, cp1, st.body);
+  if (liftoff) {
+    Event ev;
+    snap(k, st.body, S, S, sp1, cp1);
+    fill_rates(k, st.body, sp1, cp1, ev);
+    st.contact[static_cast<size_t>(foot)] = FootContact::free;
+    ev.kind = EventKind::liftoff;
+    ev.foot = foot;
+    ev.velocity_before = ev.rate_before[foot];
+    ev.velocity_after = ev.velocity_before;
+    ev.time = st.time;
+    ev.state = st;
+    return ev;
+  }
+  unsigned hit = 0;
+  for (int j = 0; j < n; ++j)
+    if (t_hit[j] <= best + k.simultaneous_dt) hit |= bit(j);
+  return resolve_contact(k, st, hit, foot, sp1, cp1);
+}
+
+}  // namespace gallop

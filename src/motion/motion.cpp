@@ -1,0 +1,572 @@
+// Motion: quadratic + sinusoid, and the guaranteed first-root finder.
+//
+// The finder works in the frame of `lo`: h = tau - lo, s = omega h, theta = omega lo + phase,
+// psi = theta + s,
+//
+//     f(lo + h) = Q(h) + amp sin(psi),    Q(h) = a0 + a1 h + a2 h^2,
+//
+// and searches r(h) = f(lo + h) minus its Taylor polynomial of degree K - 1 at lo (K = 0:
+// f itself; K >= 1: a root of order K known at lo, RootOptions::root_order). r is again
+// "quadratic + sinusoid", r = P(h) + amp sin(psi), with P = Q minus the Taylor terms of the
+// whole f. Near lo (|s| < 1) and K >= 1, r is evaluated from the Taylor remainders of
+// cos s and sin s by their series, so it is accurate relative to itself (no cancellation
+// of f(tau) - f(lo)); elsewhere as P(h) + amp sin(psi).
+//
+// Guarantee, piece by piece (model.md s.3 and s.6):
+//  * r >= P - |amp|: no root where P > |amp| + touch; those stretches are skipped in
+//    closed form (at most two intervals remain), and r <= P + |amp| < 0 from the first
+//    point where P < -|amp|, which caps the walk.
+//  * r'' = 2 P2 - amp omega^2 sin(psi) changes sign only where sin(psi) = kappa, known in
+//    closed form (asin), so each remaining interval splits into pieces of one convexity,
+//    two per drive period.
+//  * concave piece, r(a) > 0: {r >= 0} is an interval, so a root exists iff r(b) <= 0,
+//    and it is unique. Convex piece: r' is monotone; if r'(a) >= 0 there is no root, if
+//    r'(b) <= 0 a root exists iff r(b) <= 0, else the minimiser is found by a safeguarded
+//    Newton on r' (tangent lower bounds exit early) and a root exists iff the minimum is
+//    <= touch_tolerance. Every decision is a sign test of r at a point.
+//  * A monotone stretch of P plus a clean drive period proves there is no root later.
+//  * roots are polished on a bracket where r crosses zero once: Halley steps (r'' comes
+//    free with every sample) from the end that moved last, a probe half a tolerance past
+//    a converged end, bisection if the bracket stops halving. The right end (r <= 0) is
+//    returned.
+// Cost: samples near an evaluated one are obtained by rotating its sin and cos with the
+// series (no libm call), samples at inflection points from sin = kappa, cos = +-cos(alpha).
+#include "gallop/motion.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include "gallop/errors.hpp"
+
+namespace gallop {
+
+double Motion::value(double tau) const {
+  return c0 + tau * (c1 + c2 * tau) + amp * std::sin(omega * tau + phase);
+}
+
+double Motion::derivative(double tau) const {
+  return c1 + 2 * c2 * tau + amp * omega * std::cos(omega * tau + phase);
+}
+
+double Motion::second_derivative(double tau) const {
+  return 2 * c2 - amp * omega * omega * std::sin(omega * tau + phase);
+}
+
+double Motion::divided_value(double tau, double tau0) const {
+  // f(tau) - f(tau0) = (tau - tau0) [c1 + c2 (tau + tau0)]
+  //                    + 2 amp cos(omega (tau + tau0)/2 + phase) sin(omega (tau - tau0)/2)
+  const double h = tau - tau0;
+  if (h == 0) return derivative(tau0);
+  const double half = 0.5 * omega * h;
+  // sin(half) / h, without underflow trouble for tiny h
+  const double ratio =
+      std::fabs(half) < 1e-8 ? 0.5 * omega * (1 - half * half / 6) : std::sin(half) / h;
+  return c1 + c2 * (tau + tau0) + 2 * amp * std::cos(0.5 * omega * (tau + tau0) + phase) * ratio;
+}
+
+namespace {
+
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+constexpr double kTwoPi = 2 * std::numbers::pi;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+constexpr double inv_fact(int n) {
+  double f = 1;
+  for (int i = 2; i <= n; ++i) f *= i;
+  return 1 / f;
+}
+
+// sin x - x and cos x - 1 + x^2/2 by their series, |x| < 1 (truncation < 2e-19 relative).
+inline void series(double x, double& sms, double& c2r) {
+  constexpr double s3 = -inv_fact(3), s5 = inv_fact(5), s7 = -inv_fact(7), s9 = inv_fact(9),
+                   s11 = -inv_fact(11), s13 = inv_fact(13), s15 = -inv_fact(15), s17 = inv_fact(17),
+                   s19 = -inv_fact(19);
+  constexpr double k4 = inv_fact(4), k6 = -inv_fact(6), k8 = inv_fact(8), k10 = -inv_fact(10),
+                   k12 = inv_fact(12), k14 = -inv_fact(14), k16 = inv_fact(16), k18 = -inv_fact(18),
+                   k20 = inv_fact(20);
+  const double z = x * x;
+  double ps, pc;
+  if (z < 1e-8) {  // |x| < 1e-4: the next terms are below 1e-24 relative
+    ps = s3 + z * (s5 + z * s7);
+    pc = k4 + z * (k6 + z * k8);
+  } else if (z < 1e-3) {  // likewise
+    ps = s3 + z * (s5 + z * (s7 + z * (s9 + z * s11)));
+    pc = k4 + z * (k6 + z * (k8 + z * (k10 + z * k12)));
+  } else {
+    ps = s3 + z * (s5 + z * (s7 + z * (s9 + z * (s11 + z * (s13 + z * (s15 + z * (s17 + z * s19)))))));
+    pc = k4 + z * (k6 + z * (k8 + z * (k10 + z * (k12 + z * (k14 + z * (k16 + z * (k18 + z * k20)))))));
+  }
+  sms = x * z * ps;
+  c2r = z * z * pc;
+}
+
+// One sample of the searched function r at h: value, first and second derivative, the
+// magnitude of the terms summed into the value (its rounding error is ~eps * mag), and
+// sin and cos of psi = theta + omega h (to rotate from).
+struct Sample {
+  double h = 0, v = 0, d = 0, dd = 0, mag = 0;
+  double sn = 0, cs = 1;
+};
+
+// {h : a h^2 + b h + c <= 0} as at most two closed intervals (ends may be infinite).
+struct Intervals {
+  int n = 0;
+  double lo[2] = {0, 0}, hi[2] = {0, 0};
+  void add(double l, double h) {
+    lo[n] = l;
+    hi[n] = h;
+    ++n;
+  }
+};
+
+Intervals nonpositive(double a, double b, double c) {
+  Intervals out;
+  if (a == 0) {
+    if (b > 0) out.add(-kInf, -c / b);
+    else if (b < 0) out.add(-c / b, kInf);
+    else if (c <= 0) out.add(-kInf, kInf);
+    return out;
+  }
+  const double disc = b * b - 4 * a * c;
+  if (!(disc >= 0)) {
+    if (a < 0) out.add(-kInf, kInf);
+    return out;
+  }
+  const double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));  // no cancellation
+  double r1 = 0, r2 = 0;
+  if (q != 0) {
+    r1 = q / a;
+    r2 = c / q;
+    if (r1 > r2) std::swap(r1, r2);
+  }
+  if (a > 0) {
+    out.add(r1, r2);
+  } else {
+    out.add(-kInf, r1);
+    out.add(r2, kInf);
+  }
+  return out;
+}
+
+template <int K>
+class Finder {
+ public:
+  Finder(const Motion& f, double lo, double hi, const RootOptions& o)
+      : lo_(lo), H_(hi - lo), touch_(std::max(0.0, o.touch_tolerance)),
+        time_tol_(std::max(0.0, o.time_tolerance)), max_pieces_(o.max_pieces) {
+    double amp = f.amp, w = f.omega, ph = f.phase;
+    if (w < 0) {  // amp sin(w t + ph) = -amp sin(|w| t - ph)
+      w = -w;
+      ph = -ph;
+      amp = -amp;
+    }
+    double a0 = f.c0 + lo * (f.c1 + f.c2 * lo);
+    const double a1 = f.c1 + 2 * f.c2 * lo;
+    const double a2 = f.c2;
+    if (w == 0) {  // the sinusoid is a constant
+      a0 += amp * std::sin(ph);
+      amp = 0;
+    }
+    amp_ = amp;
+    w_ = w;
+    aw_ = amp * w;
+    aww_ = aw_ * w;
+    if (amp != 0) {
+      const double theta = w * lo + ph;
+      theta_ = theta - kTwoPi * std::floor(theta / kTwoPi + 0.5);
+      if (K > 0) {  // K = 0 needs sin theta only when lo is inside the band
+        st_ = std::sin(theta_);
+        ct_ = std::cos(theta_);
+      }
+    }
+    const double st = st_, ct = ct_;
+    switch (K) {
+      case 0:
+        p0_ = a0, p1_ = a1, p2_ = a2;
+        break;
+      case 1:
+        q1_ = a1, q2_ = a2;
+        p0_ = -amp * st, p1_ = a1, p2_ = a2;
+        lead_ = a1 + aw_ * ct;
+        next_ = 2 * a2 - aww_ * st;
+        break;
+      case 2:
+        q2_ = a2;
+        p0_ = -amp * st, p1_ = -aw_ * ct, p2_ = a2;
+        lead_ = 2 * a2 - aww_ * st;
+        next_ = -aww_ * w * ct;
+        break;
+      default:  // 3: the quadratic part of f drops out entirely
+        p0_ = -amp * st, p1_ = -aw_ * ct, p2_ = 0.5 * aww_ * st;
+        lead_ = -aww_ * w * ct;
+        break;
+    }
+    lead_over_fact_ = lead_ * inv_fact(K);
+    finite_ = std::isfinite(a0) && std::isfinite(a1) && std::isfinite(a2) && std::isfinite(aww_) &&
+              std::isfinite(ph) && std::isfinite(lo);
+  }
+
+  bool finite() const { return finite_; }
+
+  // f falls to or below zero right after lo: the precondition fails, contact persists.
+  bool contact_at_lo() const {
+    if (K == 0) return !(p0_ > std::fabs(amp_) || at(0).v > 0);
+    if (lead_ < 0) return true;
+    return lead_ == 0 && K < 3 && next_ < 0;
+  }
+
+  std::optional<double> run() {
+    const double A = std::fabs(amp_);
+    const double margin = 8 * kEps * (std::fabs(p0_) + A);
+    const Intervals band = nonpositive(p2_, p1_, p0_ - (A + touch_ + margin));
+    out_ = nonpositive(p2_, p1_, p0_ + (A + margin));
+    long pieces = 0;
+    bool ready = false;
+    for (int i = 0; i < band.n; ++i) {
+      const double hs = std::max(band.lo[i], 0.0);
+      const double he = std::min(band.hi[i], H_);
+      if (!(he > 0) || hs > he) continue;
+      if (!ready) setup_curvature(), ready = true;
+      if (auto h = walk(hs, he, pieces)) return to_tau(*h);
+    }
+    return std::nullopt;
+  }
+
+ private:
+  // ---- samples of r ----------------------------------------------------------------
+  // r = P(h) + amp sin(psi), given sin and cos of psi
+  Sample plain(double h, double sn, double cs) const {
+    Sample p;
+    p.h = h;
+    p.sn = sn;
+    p.cs = cs;
+    p.v = p0_ + h * (p1_ + p2_ * h) + amp_ * sn;
+    p.d = p1_ + 2 * p2_ * h + aw_ * cs;
+    p.dd = 2 * p2_ - aww_ * sn;
+    p.mag = std::fabs(p0_) + std::fabs(h) * (std::fabs(p1_) + std::fabs(p2_ * h)) +
+            std::fabs(amp_) + std::fabs(h) * (std::fabs(p.d) + std::fabs(p1_) + 2 * std::fabs(p2_ * h));
+    return p;
+  }
+
+  // K >= 1 and |s| < 1: r from the Taylor remainders of cos s and sin s at lo
+  Sample near_lo(double h) const {
+    const double s = w_ * h;
+    double sms, c2r;
+    series(s, sms, c2r);
+    const double cm1 = c2r - 0.5 * s * s, sn = s + sms;  // cos s - 1, sin s
+    // cos s and sin s minus their Taylor terms of degree < m, m = 0..3
+    const double E[4] = {1 + cm1, cm1, cm1, c2r};
+    const double O[4] = {sn, sn, sms, sms};
+    constexpr int m1 = K > 0 ? K - 1 : 0, m2 = K > 1 ? K - 2 : 0;
+    Sample p;
+    p.h = h;
+    p.v = h * (q1_ + q2_ * h) + amp_ * (st_ * E[K] + ct_ * O[K]);
+    p.d = q1_ + 2 * q2_ * h + aw_ * (ct_ * E[m1] - st_ * O[m1]);
+    p.dd = 2 * q2_ - aww_ * (st_ * E[m2] + ct_ * O[m2]);
+    p.mag = std::fabs(h) * (std::fabs(q1_) + std::fabs(q2_ * h)) +
+            std::fabs(amp_) * (std::fabs(E[K]) + std::fabs(O[K])) +
+            std::fabs(h) * (std::fabs(p.d) + std::fabs(q1_) + 2 * std::fabs(q2_ * h));
+    p.sn = st_ * (1 + cm1) + ct_ * sn;
+    p.cs = ct_ * (1 + cm1) - st_ * sn;
+    return p;
+  }
+
+  bool use_near_lo(double h) const { return K > 0 && amp_ != 0 && std::fabs(w_ * h) < 1.0; }
+
+  Sample at(double h) const {
+    if (amp_ == 0) return plain(h, 0, 0);
+    if (use_near_lo(h)) return near_lo(h);
+    const double psi = theta_ + w_ * h;
+    return plain(h, std::sin(psi), std::cos(psi));
+  }
+
+  // Within 2 rad of an evaluated sample, sin and cos of psi are rotated from it by the
+  // half-angle series: no libm call.
+  Sample at(double h, const Sample& from) const {
+    if (amp_ == 0) return plain(h, 0, 0);
+    if (use_near_lo(h)) return near_lo(h);
+    const double ds = w_ * (h - from.h);
+    if (!(std::fabs(ds) < 2.0)) return at(h);
+    const double x = 0.5 * ds;
+    double sms, c2r;
+    series(x, sms, c2r);
+    const double sx = x + sms, cx = 1 + (c2r - 0.5 * x * x);  // sin, cos of ds/2
+    const double cm1 = -2 * sx * sx, sn = 2 * sx * cx;        // cos ds - 1, sin ds
+    return plain(h, from.sn + (from.sn * cm1 + from.cs * sn), from.cs + (from.cs * cm1 - from.sn * sn));
+  }
+
+  // At an inflection point sin(psi) = kappa and cos(psi) = kind cos(alpha).
+  Sample at_inflection(double h, int kind) const {
+    if (use_near_lo(h)) return near_lo(h);
+    return plain(h, kappa_, kind * cos_alpha_);
+  }
+
+  // Rounding error bound of a sample's value (sin and cos within ~2 ulps, sums of mag).
+  static double noise(const Sample& p) { return 2 * kEps * p.mag; }
+
+  double tol(double h) const {
+    return std::max({time_tol_, 4 * kEps * (std::fabs(lo_) + std::fabs(h)),
+                     std::numeric_limits<double>::min()});
+  }
+
+  double to_tau(double h) const {
+    double tau = lo_ + h;
+    if (tau <= lo_) tau = std::nextafter(lo_, kInf);
+    if (tau > lo_ + H_) tau = lo_ + H_;  // hi (H_ may be inf)
+    return tau;
+  }
+
+  // ---- convexity pieces -----------------------------------------------------------
+  void setup_curvature() {
+    single_ = true;
+    single_convex_ = p2_ >= 0;  // also right for a linear r
+    if (amp_ == 0 || aww_ == 0) return;
+    const double kappa = (K == 3) ? st_ : 2 * p2_ / aww_;
+    if (!(std::fabs(kappa) < 1)) {  // r'' never changes sign (|2 p2| >= |amp| omega^2 > 0)
+      single_convex_ = p2_ > 0;
+      return;
+    }
+    single_ = false;
+    const double alpha = std::asin(kappa);  // sin(psi) > kappa on psi in (alpha, pi - alpha)
+    double b1 = alpha - theta_;
+    b1 -= kTwoPi * std::floor(b1 / kTwoPi);
+    beta1_ = b1;                           // s where such an "upper" arc starts, in [0, 2 pi)
+    w_up_ = std::numbers::pi - 2 * alpha;  // its length, in (0, 2 pi)
+    up_convex_ = amp_ < 0;                 // r'' = amp omega^2 (kappa - sin(psi))
+    kappa_ = kappa;
+    cos_alpha_ = std::sqrt((1 - kappa) * (1 + kappa));
+  }
+
+  // The end (in h) of the convexity piece that starts at h0, and its convexity. `kind`
+  // tells what the end is: 0 none (infinite), +1 a point where psi = alpha (mod 2 pi),
+  // -1 one where psi = pi - alpha.
+  void piece_after(double h0, double& end, bool& convex, int& kind) const {
+    if (single_) {
+      end = kInf;
+      convex = single_convex_;
+      kind = 0;
+      return;
+    }
+    const double s0 = w_ * h0;
+    const double tiny = 16 * kEps * std::max(1.0, std::fabs(s0));
+    double base = beta1_ + kTwoPi * std::floor((s0 - beta1_) / kTwoPi);
+    bool up = (s0 - base) < w_up_;
+    double se = up ? base + w_up_ : base + kTwoPi;
+    for (int i = 0; i < 4 && se - s0 <= tiny; ++i) {  // at a boundary (or a sliver): next arc
+      if (up) {
+        se = base + kTwoPi;  // the lower arc [base + w_up, base + 2 pi)
+      } else {
+        base += kTwoPi;  // the next upper arc [base + 2 pi, base + 2 pi + w_up)
+        se = base + w_up_;
+      }
+      up = !up;
+    }
+    end = se / w_;
+    convex = up ? up_convex_ : !up_convex_;
+    kind = up ? -1 : +1;
+  }
+
+  // ---- the walk over one interval where a root is possible -----------------------
+  double cap_after(double h) const {  // first point >= h where r < 0 is certain (inf: none)
+    double c = kInf;
+    for (int i = 0; i < out_.n; ++i)
+      if (out_.hi[i] >= h) c = std::min(c, std::max(out_.lo[i], h));
+    return c;
+  }
+
+  // Where P is nondecreasing on [x0, inf), r(h + T) >= r(h): one clean drive period after
+  // x0 proves that no root follows.
+  double periodic_stop(double hs) const {
+    if (amp_ == 0) return kInf;
+    double x0 = kInf;
+    if (p2_ > 0) x0 = std::max(hs, -p1_ / (2 * p2_));
+    else if (p2_ == 0 && p1_ >= 0) x0 = hs;
+    return x0 + kTwoPi / w_;
+  }
+
+  std::optional<double> walk(double hs, double he, long& pieces) const {
+    Sample x = at(hs);
+    if (hs > 0 && x.v <= 0) return hs;  // at the band's entry f >= touch up to rounding
+    double cap = cap_after(hs);
+    const double stop = periodic_stop(hs);
+    for (;;) {
+      double b;
+      bool convex;
+      int kind;
+      piece_after(x.h, b, convex, kind);
+      if (cap > x.h && cap < b) b = cap, kind = 0;
+      const bool last = b >= he;
+      if (last) b = he, kind = 0;
+      if (convex && x.d >= 0 && last) return std::nullopt;  // increasing to the end
+      const Sample y = kind != 0 ? at_inflection(b, kind) : at(b, x);
+      if (!convex) {
+        if (y.v <= 0) return solve(x, y);
+      } else if (x.d < 0) {
+        if (y.d <= 0) {
+          if (y.v <= 0) return solve(x, y);
+        } else if (y.v < -noise(y)) {
+          return solve(x, y);
+        } else if (auto r = valley(x, y)) {
+          return r;
+        }
+      }
+      if (last || b >= stop) return std::nullopt;
+      if (++pieces > max_pieces_)
+        throw NumericalError("first_root: more than " + std::to_string(max_pieces_) +
+                             " curvature pieces walked (a quadratic part hovering within "
+                             "rounding of the sinusoid amplitude)");
+      if (cap <= b) cap = cap_after(b);
+      x = y;
+    }
+  }
+
+  // ---- a convex piece whose minimum is inside: r(a) > 0, r'(a) < 0 < r'(b) ----------
+  std::optional<double> valley(const Sample& a, const Sample& b) const {
+    Sample zl = a, zr = b, xl = a, best = a.v <= b.v ? a : b, cur;
+    bool have = false;
+    double step_old = b.h - a.h;
+    for (int it = 0; it < 200; ++it) {
+      // r >= max of the tangents at zl and zr (convexity): exit if that stays above touch
+      const double t = (zr.v - zl.v - zr.d * (zr.h - zl.h)) / (zl.d - zr.d);
+      const double lb = zl.v + zl.d * t;
+      if (lb > touch_ + 16 * kEps * (zl.mag + zr.mag)) return std::nullopt;
+      const double w = zr.h - zl.h;
+      const double tl = tol(zr.h);
+      if (w <= tl) break;
+      double c = kNaN;
+      if (!have) {
+        c = zl.h - zl.d * w / (zr.d - zl.d);  // secant on r'
+      } else if (cur.dd > 0) {
+        const double step = cur.d / cur.dd;  // Newton on r'
+        if (std::fabs(step) <= 0.5 * step_old) {
+          c = cur.h - step;
+          step_old = std::fabs(step);
+        }
+      }
+      if (!(c > zl.h && c < zr.h)) {
+        c = zl.h + 0.5 * w;
+        step_old = 0.5 * w;
+      }
+      cur = have ? at(c, cur) : at(c, c - zl.h < zr.h - c ? zl : zr);
+      have = true;
+      if (cur.v < best.v) best = cur;
+      if (cur.v < -noise(cur)) return solve(xl, cur);
+      if (cur.d < 0) {
+        zl = cur;
+        if (cur.v > 0) xl = cur;  // before the minimum: before any root too
+      } else if (cur.d > 0) {
+        zr = cur;
+      } else {
+        break;  // exactly stationary
+      }
+      if (cur.dd > 0 && std::fabs(cur.d) <= 0.25 * tl * cur.dd) break;  // Newton step < tol
+    }
+    // a minimum within rounding of [0, touch] is a grazing contact: its tangency point
+    if (best.v > touch_ + noise(best)) return std::nullopt;
+    if (best.v >= -noise(best)) return best.h;
+    return solve(xl, best);
+  }
+
+  // ---- bracketed polish: r(x) > 0 (or x = 0 at the known root), r(y) <= 0, and r crosses
+  // zero once on [x, y] ------------------------------------------------------------------
+  // Halley step from p toward the root (r' < 0 there); Newton if Halley's correction
+  // would more than double the step; NaN if r' >= 0.
+  static double halley(const Sample& p) {
+    if (!(p.d < 0)) return kNaN;
+    const double d2 = p.d * p.d, den = 2 * d2 - p.v * p.dd;
+    return den > d2 ? p.h - 2 * p.v * p.d / den : p.h - p.v / p.d;
+  }
+
+  double step_from(bool left, const Sample& x, const Sample& y, double tl) const {
+    double c;
+    if (left && x.h == 0 && K > 0) {
+      // r(0) = 0 at the known root: interpolate r / h^K, which starts at lead / K!
+      double hk = y.h;
+      for (int i = 1; i < K; ++i) hk *= y.h;
+      const double g0 = lead_over_fact_, gy = y.v / hk;
+      c = g0 > 0 && gy <= 0 ? g0 * y.h / (g0 - gy) : kNaN;
+    } else {
+      c = halley(left ? x : y);
+    }
+    // a predicted step below the tolerance becomes a probe half a tolerance past it,
+    // which closes the bracket from the other side
+    if (left) {
+      if (c >= x.h) c = std::max(c, x.h + 0.5 * tl);
+    } else if (c <= y.h) {
+      c = std::min(c, y.h - 0.5 * tl);
+    }
+    return (c > x.h && c < y.h) ? c : kNaN;
+  }
+
+  double solve(Sample x, Sample y) const {
+    // first from the end predicting the shorter Newton step (from the known root at 0: the
+    // chord of r / h^K), then from the end that moved last (after an overshoot that is the
+    // new end, right next to the root)
+    bool from_x = (x.h == 0 && K > 0) ||
+                  (x.d < 0 && !(y.d < 0 && std::fabs(y.v * x.d) < std::fabs(x.v * y.d)));
+    double w_ref = y.h - x.h;
+    int stall = 0;
+    for (int it = 0; it < 200; ++it) {
+      const double w = y.h - x.h;
+      const double tl = tol(y.h);
+      if (w <= tl) break;
+      double c = step_from(from_x, x, y, tl);
+      if (!(c == c)) c = step_from(!from_x, x, y, tl);
+      if (!(c == c) || ++stall > 3) c = x.h + 0.5 * w;  // no usable step, or not halving
+      const Sample p = at(c, c - x.h < y.h - c ? x : y);
+      from_x = p.v > 0;
+      if (from_x) x = p;
+      else y = p;
+      if (y.h - x.h <= 0.5 * w_ref) {
+        w_ref = y.h - x.h;
+        stall = 0;
+      }
+    }
+    return y.h;
+  }
+
+  // frame and options
+  double lo_, H_;
+  double touch_, time_tol_;
+  long max_pieces_;
+  // r = P(h) + amp sin(theta + omega h); near lo (K >= 1) r = q1 h + q2 h^2 + amp * remainders
+  double p0_ = 0, p1_ = 0, p2_ = 0, q1_ = 0, q2_ = 0;
+  double amp_ = 0, w_ = 0, theta_ = 0, st_ = 0, ct_ = 1, aw_ = 0, aww_ = 0;
+  double lead_ = 0, next_ = 0, lead_over_fact_ = 0;  // K >= 1: r^(K)(0) and r^(K+1)(0)
+  bool finite_ = true;
+  // convexity pieces
+  bool single_ = true, single_convex_ = true, up_convex_ = false;
+  double beta1_ = 0, w_up_ = 0, kappa_ = 0, cos_alpha_ = 1;
+  Intervals out_;
+};
+
+template <int K>
+std::optional<double> search(const Motion& f, double lo, double hi, const RootOptions& options) {
+  Finder<K> finder(f, lo, hi, options);
+  if (!finder.finite()) throw NumericalError("first_root: non-finite Motion coefficients or lo");
+  if (finder.contact_at_lo()) return lo;
+  return finder.run();
+}
+
+}  // namespace
+
+std::optional<double> first_root(const Motion& f, double lo, double hi, bool root_at_lo,
+                                 const RootOptions& options) {
+  if (!(hi > lo)) return std::nullopt;
+  if (!root_at_lo) return search<0>(f, lo, hi, options);
+  switch (options.root_order) {
+    case 1: return search<1>(f, lo, hi, options);
+    case 2: return search<2>(f, lo, hi, options);
+    case 3: return search<3>(f, lo, hi, options);
+    default:
+      throw std::invalid_argument("first_root: RootOptions::root_order must be 1, 2 or 3, got " +
+                                  std::to_string(options.root_order));
+  }
+}
+
+}  // namespace gallop

@@ -1,0 +1,431 @@
+#include "gallop/study.hpp"
+
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/task_arena.h>
+
+#include <atomic>
+#include <charconv>
+#include <cmath>
+#include <set>
+#include <toml++/toml.h>
+
+#include "gallop/design_keys.hpp"
+#include "gallop/design_toml.hpp"
+#include "gallop/errors.hpp"
+#include "sweep_internal.hpp"
+
+namespace gallop {
+
+const char* to_string(AxisScale s) {
+  switch (s) {
+    case AxisScale::linear: return "linear";
+    case AxisScale::log: return "log";
+    case AxisScale::list: return "list";
+  }
+  return "?";
+}
+
+std::string Axis::value(std::int64_t i) const {
+  if (scale == AxisScale::list) return values[static_cast<std::size_t>(i)];
+  const std::int64_t last = steps - 1;
+  if (i <= 0 || last == 0) return detail::shortest(from);
+  if (i >= last) return detail::shortest(to);
+  // Weighted mean rather than from + i * step: both ends exact, integer grids exact.
+  const double w0 = static_cast<double>(last - i), w1 = static_cast<double>(i), n = static_cast<double>(last);
+  if (scale == AxisScale::linear) return detail::shortest((from * w0 + to * w1) / n);
+  // Log: interpolate the decimal exponent, so decades come out as 0.01, 0.1, 1.
+  return detail::shortest(std::pow(10.0, (std::log10(from) * w0 + std::log10(to) * w1) / n));
+}
+
+namespace {
+
+// Field limits of the [run] table.
+constexpr std::int64_t max_count = 1'000'000'000LL;
+
+std::string where(const std::string& source, const toml::node& node) {
+  const auto line = node.source().begin.line;
+  return line ? source + ":" + std::to_string(line) : source;
+}
+int line_of(const toml::node& node) { return static_cast<int>(node.source().begin.line); }
+
+[[noreturn]] void fail(const std::string& source, const toml::node& node, const std::string& what,
+                       const std::string& reason) {
+  throw InputError(where(source, node) + ": " + what, reason);
+}
+
+const char* type_name(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a floating-point number";
+    case toml::node_type::boolean: return "a boolean";
+    default: return "a date or time";
+  }
+}
+
+std::int64_t get_integer(const std::string& source, const toml::node& n, const std::string& what, std::int64_t lo,
+                         std::int64_t hi) {
+  auto v = n.as_integer();
+  if (!v) fail(source, n, what, std::string("expected an integer, got ") + type_name(n));
+  const std::int64_t x = v->get();
+  if (x < lo || x > hi)
+    fail(source, n, what, std::to_string(x) + " is out of range: must be in [" + std::to_string(lo) + ", " +
+                              std::to_string(hi) + "]");
+  return x;
+}
+
+double get_number(const std::string& source, const toml::node& n, const std::string& what) {
+  double x = 0;
+  if (auto f = n.as_floating_point()) x = f->get();
+  else if (auto i = n.as_integer()) x = static_cast<double>(i->get());
+  else fail(source, n, what, std::string("expected a number, got ") + type_name(n));
+  if (!std::isfinite(x)) fail(source, n, what, "must be a finite number");
+  return x;
+}
+
+std::string get_string(const std::string& source, const toml::node& n, const std::string& what) {
+  auto s = n.as_string();
+  if (!s) fail(source, n, what, std::string("expected a string, got ") + type_name(n));
+  return s->get();
+}
+
+const toml::table& get_table(const std::string& source, const toml::node& n, const std::string& what) {
+  auto t = n.as_table();
+  if (!t) fail(source, n, what, std::string("expected a table, got ") + type_name(n));
+  return *t;
+}
+
+std::string join_fields(std::initializer_list<const char*> fields) {
+  std::string s;
+  for (const char* f : fields) s += (s.empty() ? "" : ", ") + std::string(f);
+  return s;
+}
+
+// A value of a list axis as set_key text: numbers shortest round-trip, booleans, strings,
+// and arrays of numbers (for list keys such as feet.positions) comma-joined.
+std::string value_text(const std::string& source, const toml::node& n, const std::string& what) {
+  if (auto f = n.as_floating_point()) {
+    if (!std::isfinite(f->get())) fail(source, n, what, "must be a finite number");
+    return detail::shortest(f->get());
+  }
+  if (auto i = n.as_integer()) return std::to_string(i->get());
+  if (auto b = n.as_boolean()) return b->get() ? "true" : "false";
+  if (auto s = n.as_string()) {
+    for (char c : s->get())
+      if (static_cast<unsigned char>(c) < 0x20 || c == '"') fail(source, n, what, "control characters and quotes are not allowed");
+    return s->get();
+  }
+  if (auto a = n.as_array()) {
+    std::string text;
+    for (std::size_t j = 0; j < a->size(); ++j) {
+      const toml::node& e = *a->get(j);
+      if (!e.is_number()) fail(source, e, what, std::string("a list value holds numbers, got ") + type_name(e));
+      text += (j ? "," : "") + value_text(source, e, what);
+    }
+    return text;
+  }
+  fail(source, n, what, std::string("expected a number, boolean, string or array of numbers, got ") + type_name(n));
+}
+
+// set_key on a scratch design, re-raised at `node` (the reason keeps set_key's words).
+void check_value(const std::string& source, const toml::node& node, const std::string& key, const std::string& text,
+                 const std::string& context) {
+  Design scratch;
+  try {
+    set_key(scratch, key, text);
+  } catch (const InputError& e) {
+    fail(source, node, key, std::string(e.what()).substr(e.culprit().size() + 2) + context);
+  }
+}
+
+Axis parse_axis(const std::string& source, const toml::node& node, std::size_t index, const std::set<std::string>& seen,
+                const std::vector<Axis>& earlier) {
+  const std::string name = "axes[" + std::to_string(index) + "]";
+  const toml::table& t = get_table(source, node, name);
+  Axis axis;
+  axis.line = line_of(node);
+  const toml::node* key = nullptr;
+  const toml::node* from = nullptr;
+  const toml::node* to = nullptr;
+  const toml::node* steps = nullptr;
+  const toml::node* scale = nullptr;
+  const toml::node* values = nullptr;
+  for (auto&& [k, v] : t) {
+    const std::string field(k.str());
+    if (field == "key") key = &v;
+    else if (field == "from") from = &v;
+    else if (field == "to") to = &v;
+    else if (field == "steps") steps = &v;
+    else if (field == "scale") scale = &v;
+    else if (field == "values") values = &v;
+    else fail(source, v, name + "." + field, "unknown field; an axis has " + join_fields({"key", "from", "to", "steps", "scale", "values"}));
+  }
+  if (!key) fail(source, node, name, "needs key = \"DESIGN.KEY\"");
+  axis.key = get_string(source, *key, name + ".key");
+  if (!is_design_key(axis.key)) check_value(source, *key, axis.key, "", "");  // throws: unknown key, with a hint
+  if (seen.count(axis.key)) {
+    int other = 0;
+    for (const Axis& a : earlier)
+      if (a.key == axis.key) other = a.line;
+    fail(source, *key, axis.key, "is swept twice (also on line " + std::to_string(other) + ")");
+  }
+  const std::string ctx = " (" + name + ")";
+  if (values) {
+    if (from || to || steps || scale)
+      fail(source, node, name, axis.key + ": values = [...] and from/to/steps/scale are exclusive");
+    auto arr = values->as_array();
+    if (!arr) fail(source, *values, name + ".values", std::string("expected an array, got ") + type_name(*values));
+    if (arr->empty()) fail(source, *values, name + ".values", axis.key + ": empty axis (no values)");
+    axis.scale = AxisScale::list;
+    for (std::size_t j = 0; j < arr->size(); ++j) {
+      const toml::node& e = *arr->get(j);
+      std::string text = value_text(source, e, name + ".values[" + std::to_string(j) + "]");
+      check_value(source, e, axis.key, text, ctx);
+      axis.values.push_back(std::move(text));
+      axis.value_lines.push_back(line_of(e) ? line_of(e) : axis.line);
+    }
+    return axis;
+  }
+  if (!from || !to || !steps)
+    fail(source, node, name, axis.key + ": needs from, to and steps (or values = [...]); missing " +
+                                 std::string(!from ? "from" : !to ? "to" : "steps"));
+  axis.from = get_number(source, *from, name + ".from");
+  axis.to = get_number(source, *to, name + ".to");
+  if (!steps->as_integer()) fail(source, *steps, name + ".steps", std::string("expected an integer, got ") + type_name(*steps));
+  axis.steps = steps->as_integer()->get();
+  if (axis.steps < 1) fail(source, *steps, name + ".steps", axis.key + ": steps = " + std::to_string(axis.steps) + " must be >= 1");
+  if (axis.steps > max_study_points) fail(source, *steps, name + ".steps", axis.key + ": too many steps");
+  axis.scale = AxisScale::linear;
+  if (scale) {
+    const std::string s = get_string(source, *scale, name + ".scale");
+    if (s == "log") axis.scale = AxisScale::log;
+    else if (s != "linear") fail(source, *scale, name + ".scale", "'" + s + "' is not one of linear|log");
+  }
+  if (axis.scale == AxisScale::log && !(axis.from > 0 && axis.to > 0))
+    fail(source, axis.from > 0 ? *to : *from, name + (axis.from > 0 ? ".to" : ".from"),
+         axis.key + ": a log axis needs positive bounds, got from = " + detail::shortest(axis.from) +
+             ", to = " + detail::shortest(axis.to));
+  // Each value must parse for its key (e.g. an integer key on a non-integer step).
+  for (std::int64_t i = 0; i < axis.steps; ++i)
+    check_value(source, node, axis.key, axis.value(i), " (" + name + " value " + std::to_string(i) + ")");
+  return axis;
+}
+
+// Every design key the [fixed] table sets, flattened, with its line.
+void collect_fixed_lines(const toml::table& t, const std::string& prefix, std::map<std::string, int>& out) {
+  for (auto&& [k, v] : t) {
+    std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (auto sub = v.as_table()) collect_fixed_lines(*sub, key, out);
+    else out[key] = line_of(v);
+  }
+}
+
+void parse_run(const std::string& source, const toml::table& t, RunOptions& run) {
+  SimulateOptions& s = run.simulate;
+  for (auto&& [k, v] : t) {
+    const std::string field(k.str());
+    const std::string what = "run." + field;
+    if (field == "transient") s.transient = get_integer(source, v, what, 0, max_count);
+    else if (field == "impacts") s.impacts = get_integer(source, v, what, 1, max_count);
+    else if (field == "max_events") s.max_events = get_integer(source, v, what, 0, 10 * max_count);
+    else if (field == "max_periods") s.max_periods = get_integer(source, v, what, 1, 1000 * max_count);
+    else if (field == "max_period") s.classify.max_period = static_cast<int>(get_integer(source, v, what, 1, 4096));
+    else if (field == "repeats") s.classify.repeats = static_cast<int>(get_integer(source, v, what, 1, 1000));
+    else if (field == "phase_tolerance" || field == "velocity_tolerance") {
+      double x = get_number(source, v, what);
+      if (!(x > 0 && x <= 1)) fail(source, v, what, detail::shortest(x) + " is out of range: must be in (0, 1]");
+      (field == "phase_tolerance" ? s.classify.phase_tolerance : s.classify.velocity_tolerance) = x;
+    } else {
+      fail(source, v, what, "unknown field; [run] has " + join_fields({"transient", "impacts", "max_events", "max_periods",
+                                                                       "phase_tolerance", "velocity_tolerance",
+                                                                       "max_period", "repeats"}));
+    }
+  }
+}
+
+void parse_output(const std::string& source, const toml::table& t, Study& study) {
+  for (auto&& [k, v] : t) {
+    const std::string field(k.str());
+    if (field == "csv") {
+      study.output_csv = get_string(source, v, "output.csv");
+      if (study.output_csv.empty()) fail(source, v, "output.csv", "empty file name");
+    } else {
+      fail(source, v, "output." + field, "unknown field; [output] has csv");
+    }
+  }
+}
+
+std::uint64_t study_fingerprint(const Study& s) {
+  detail::Fnv1a h;
+  h.add("gallop-sweep-format-");
+  h.add(std::to_string(detail::sweep_format_version));
+  h.add("\n");
+  for (const KeyInfo& k : design_keys()) {
+    h.add(k.name);
+    h.add("=");
+    h.add(get_key(s.base, k.name));
+    h.add("\n");
+  }
+  for (const Axis& a : s.axes) {
+    h.add("axis ");
+    h.add(a.key);
+    h.add(" ");
+    h.add(to_string(a.scale));
+    if (a.scale == AxisScale::list) {
+      for (const std::string& v : a.values) {
+        h.add("\x1f");
+        h.add(v);
+      }
+    } else {
+      h.add(" " + detail::shortest(a.from) + " " + detail::shortest(a.to) + " " + std::to_string(a.steps));
+    }
+    h.add("\n");
+  }
+  const SimulateOptions& r = s.run.simulate;
+  h.add("run " + std::to_string(r.transient) + " " + std::to_string(r.impacts) + " " + std::to_string(r.max_events) + " " +
+        std::to_string(r.max_periods) + " " + detail::shortest(r.classify.phase_tolerance) + " " +
+        detail::shortest(r.classify.velocity_tolerance) + " " + std::to_string(r.classify.max_period) + " " +
+        std::to_string(r.classify.repeats) + "\n");
+  return h.value();
+}
+
+}  // namespace
+
+Study parse_study(std::string_view toml_text, const std::string& source) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, std::string_view(source));
+  } catch (const toml::parse_error& err) {
+    const auto& b = err.source().begin;
+    throw InputError(source + ":" + std::to_string(b.line), std::string(err.description()));
+  }
+  Study study;
+  study.source = source;
+  const toml::node* axes = nullptr;
+  const toml::node* fixed = nullptr;
+  for (auto&& [k, v] : root) {
+    const std::string name(k.str());
+    if (name == "description") study.description = get_string(source, v, name);
+    else if (name == "axes") axes = &v;
+    else if (name == "fixed") fixed = &get_table(source, v, "[fixed]");
+    else if (name == "run") parse_run(source, get_table(source, v, "[run]"), study.run);
+    else if (name == "output") parse_output(source, get_table(source, v, "[output]"), study);
+    else
+      fail(source, v, name, "unknown table or field; a study has " +
+                                join_fields({"description", "axes", "[fixed]", "[run]", "[output]"}));
+  }
+  if (!axes) throw InputError(source, "no axes: a study needs axes = [{key = ..., ...}, ...] or [[axes]] tables");
+  auto arr = axes->as_array();
+  if (!arr) fail(source, *axes, "axes", std::string("expected an array of tables, got ") + type_name(*axes));
+  if (arr->empty()) fail(source, *axes, "axes", "a study needs at least one axis");
+  std::set<std::string> seen;
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    study.axes.push_back(parse_axis(source, *arr->get(i), i, seen, study.axes));
+    seen.insert(study.axes.back().key);
+  }
+  if (fixed) {
+    const toml::table& ft = *fixed->as_table();
+    apply_design_table(study.base, ft, source);
+    collect_fixed_lines(ft, "", study.fixed_lines);
+    for (const Axis& a : study.axes) {
+      auto it = study.fixed_lines.find(a.key);
+      if (it != study.fixed_lines.end())
+        throw InputError(source + ":" + std::to_string(it->second) + ": " + a.key,
+                         "is fixed and also swept by the axis on line " + std::to_string(a.line) + "; keep one");
+    }
+  }
+  std::int64_t points = 1;
+  for (const Axis& a : study.axes) {
+    if (points > max_study_points / a.size())
+      throw InputError(source + ":" + std::to_string(a.line) + ": axes",
+                       "the grid has more than " + std::to_string(max_study_points) + " points");
+    points *= a.size();
+  }
+  study.points = points;
+  study.fingerprint = study_fingerprint(study);
+  return study;
+}
+
+std::vector<std::int64_t> point_coordinates(const Study& study, std::int64_t index) {
+  std::vector<std::int64_t> c(study.axes.size());
+  for (std::size_t a = study.axes.size(); a-- > 0;) {
+    const std::int64_t n = study.axes[a].size();
+    c[a] = index % n;
+    index /= n;
+  }
+  return c;
+}
+
+void point_design(const Study& study, std::int64_t index, Design& out) {
+  out = study.base;
+  for (std::size_t a = study.axes.size(); a-- > 0;) {
+    const Axis& axis = study.axes[a];
+    const std::int64_t n = axis.size();
+    set_key(out, axis.key, axis.value(index % n));
+    index /= n;
+  }
+}
+
+Design point_design(const Study& study, std::int64_t index) {
+  Design d;
+  point_design(study, index, d);
+  return d;
+}
+
+void check_grid(const Study& study, int threads) {
+  std::atomic<std::int64_t> first_bad{study.points};
+  auto scan = [&] {
+    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, study.points, 1024),
+                      [&](const tbb::blocked_range<std::int64_t>& r) {
+                        Design d;
+                        for (std::int64_t i = r.begin(); i != r.end(); ++i) {
+                          if (i >= first_bad.load(std::memory_order_relaxed)) return;
+                          try {
+                            point_design(study, i, d);
+                            validate(d);
+                          } catch (const InputError&) {
+                            std::int64_t cur = first_bad.load();
+                            while (i < cur && !first_bad.compare_exchange_weak(cur, i)) {
+                            }
+                            return;
+                          }
+                        }
+                      });
+  };
+  if (threads > 0) tbb::task_arena(threads).execute(scan);
+  else scan();
+  const std::int64_t bad = first_bad.load();
+  if (bad >= study.points) return;
+  // Redo the first bad point serially for its message, and point at the culprit's line.
+  const std::vector<std::int64_t> c = point_coordinates(study, bad);
+  std::string at;
+  for (std::size_t a = 0; a < study.axes.size(); ++a)
+    at += (a ? ", " : "") + study.axes[a].key + "=" + study.axes[a].value(c[a]);
+  try {
+    validate(point_design(study, bad));
+  } catch (const InputError& e) {
+    const std::string key = e.culprit();
+    const std::string reason = std::string(e.what()).substr(key.size() + 2);
+    int line = 0;
+    for (std::size_t a = 0; a < study.axes.size() && !line; ++a) {
+      const Axis& axis = study.axes[a];
+      if (axis.key == key) line = axis.scale == AxisScale::list ? axis.value_lines[c[a]] : axis.line;
+    }
+    if (!line) {
+      auto it = study.fixed_lines.find(key);
+      if (it != study.fixed_lines.end()) line = it->second;
+    }
+    // A key the study leaves at its default: point at the axis the reason mentions.
+    for (std::size_t a = 0; a < study.axes.size() && !line; ++a)
+      if (reason.find(study.axes[a].key) != std::string::npos) line = study.axes[a].line;
+    if (!line) line = study.axes.front().line;
+    throw InputError(study.source + ":" + std::to_string(line) + ": " + key,
+                     "at grid point " + std::to_string(bad) + " of " + std::to_string(study.points) + " (" + at +
+                         "): " + reason);
+  }
+}
+
+}  // namespace gallop

@@ -1,0 +1,297 @@
+#include "gallop/sweep_csv.hpp"
+
+#include <charconv>
+#include <cstdio>
+#include <map>
+#include <sstream>
+
+#include "gallop/errors.hpp"
+#include "sweep_internal.hpp"
+
+namespace gallop {
+namespace {
+
+constexpr const char* result_columns[] = {"class",        "period",
+                                          "cycles",       "lyapunov",
+                                          "floquet_modulus", "max_height_m",
+                                          "contact_fraction_0", "contact_fraction_1",
+                                          "gamma_0",      "gamma_1",
+                                          "impacts"};
+constexpr int result_column_count = sizeof result_columns / sizeof *result_columns;
+static_assert(max_feet == 2, "the CSV has two contact_fraction and gamma columns");
+
+void append_field(std::string& out, std::string_view text) {
+  if (text.find_first_of(",\"\n\r") == std::string_view::npos) {
+    out += text;
+    return;
+  }
+  out += '"';
+  for (char c : text) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  out += '"';
+}
+
+void append_number(std::string& out, double v) {
+  if (v == v) detail::append_shortest(out, v);  // NaN: empty field
+}
+
+// Fields of one CSV line (quotes respected).
+int count_fields(std::string_view line) {
+  int n = 1;
+  bool quoted = false;
+  for (char c : line) {
+    if (c == '"') quoted = !quoted;
+    else if (c == ',' && !quoted) ++n;
+  }
+  return quoted ? -1 : n;
+}
+
+bool parse_index(std::string_view line, std::int64_t& index) {
+  const std::size_t comma = line.find(',');
+  if (comma == std::string_view::npos || comma == 0) return false;
+  auto [p, ec] = std::from_chars(line.data(), line.data() + comma, index);
+  return ec == std::errc() && p == line.data() + comma;
+}
+
+std::string hex(std::uint64_t v) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+std::string first_line_text(const std::string& fingerprint, std::int64_t points, const Shard& shard) {
+  return "# gallop sweep format=" + std::to_string(detail::sweep_format_version) + " points=" + std::to_string(points) +
+         " shard=" + std::to_string(shard.index) + "/" + std::to_string(shard.count) + " fingerprint=" + fingerprint +
+         "\n";
+}
+
+struct FirstLine {
+  int format = 0;
+  std::int64_t points = -1;
+  Shard shard{0, 0};
+  std::string fingerprint;
+};
+
+bool parse_first_line(const std::string& line, FirstLine& f) {
+  const std::string prefix = "# gallop sweep ";
+  if (line.compare(0, prefix.size(), prefix) != 0) return false;
+  std::istringstream ss(line.substr(prefix.size()));
+  std::string tok;
+  while (ss >> tok) {
+    const std::size_t eq = tok.find('=');
+    if (eq == std::string::npos) return false;
+    const std::string k = tok.substr(0, eq), v = tok.substr(eq + 1);
+    long long a = 0, b = 0;
+    if (k == "format") f.format = std::atoi(v.c_str());
+    else if (k == "points") f.points = std::atoll(v.c_str());
+    else if (k == "shard") {
+      if (std::sscanf(v.c_str(), "%lld/%lld", &a, &b) != 2) return false;
+      f.shard = {a, b};
+    } else if (k == "fingerprint") f.fingerprint = v;
+  }
+  return f.format > 0 && f.points >= 0 && f.shard.count >= 1 && f.shard.index >= 1 &&
+         f.shard.index <= f.shard.count && !f.fingerprint.empty();
+}
+
+// getline that reports whether the line was terminated by '\n' (a torn last line is not).
+bool read_line(std::istream& in, std::string& line, bool& terminated) {
+  if (!std::getline(in, line)) return false;
+  terminated = !in.eof();
+  return true;
+}
+
+}  // namespace
+
+std::int64_t shard_size(std::int64_t total, const Shard& shard) {
+  const std::int64_t first = shard.index - 1;
+  return total > first ? (total - first + shard.count - 1) / shard.count : 0;
+}
+
+int csv_columns(const Study& study) { return 1 + static_cast<int>(study.axes.size()) + result_column_count; }
+
+std::string csv_preamble(const Study& study, const Shard& shard) {
+  std::string s = first_line_text(hex(study.fingerprint), study.points, shard);
+  s += "index";
+  for (const Axis& a : study.axes) {
+    s += ',';
+    append_field(s, a.key);
+  }
+  for (const char* c : result_columns) {
+    s += ',';
+    s += c;
+  }
+  s += '\n';
+  return s;
+}
+
+void append_csv_row(std::string& out, const Study& study, std::int64_t index, const PointResult& r) {
+  detail::append_integer(out, index);
+  // Axis values, first axis slowest (the same decomposition as point_design).
+  std::int64_t rest = index;
+  std::string values[8];
+  std::vector<std::string> many;
+  std::string* v = values;
+  if (study.axes.size() > 8) {
+    many.resize(study.axes.size());
+    v = many.data();
+  }
+  for (std::size_t a = study.axes.size(); a-- > 0;) {
+    const std::int64_t n = study.axes[a].size();
+    v[a] = study.axes[a].value(rest % n);
+    rest /= n;
+  }
+  for (std::size_t a = 0; a < study.axes.size(); ++a) {
+    out += ',';
+    append_field(out, v[a]);
+  }
+  out += ',';
+  if (r.failed) {
+    out += "failed";
+    out.append(result_column_count - 1, ',');
+    out += '\n';
+    return;
+  }
+  out += to_string(r.motion);
+  out += ',';
+  detail::append_integer(out, r.period);
+  out += ',';
+  detail::append_integer(out, r.cycles);
+  out += ',';
+  append_number(out, r.lyapunov);
+  out += ',';
+  append_number(out, r.motion == MotionClass::periodic ? r.floquet_modulus : PointResult::none);
+  out += ',';
+  append_number(out, r.max_height_m);
+  for (int i = 0; i < max_feet; ++i) {
+    out += ',';
+    append_number(out, i < r.feet ? r.contact_fraction[i] : PointResult::none);
+  }
+  for (int i = 0; i < max_feet; ++i) {
+    out += ',';
+    append_number(out, i < r.feet ? r.gamma[i] : PointResult::none);
+  }
+  out += ',';
+  detail::append_integer(out, r.impacts);
+  out += '\n';
+}
+
+PartialScan scan_partial(std::istream& in, const Study& study, const Shard& shard, const std::string& name) {
+  const std::string expected = csv_preamble(study, shard);
+  std::string head(expected.size(), '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(in.gcount()));
+  if (head != expected) {
+    if (head.size() < expected.size() && expected.compare(0, head.size(), head) == 0) return {};  // torn preamble
+    std::string got = head.substr(0, head.find('\n'));
+    std::string want = expected.substr(0, expected.find('\n'));
+    throw InputError(name, "belongs to another study, shard or version (its first line '" + got + "', this run's '" +
+                               want + "'); delete it to start over");
+  }
+  PartialScan scan;
+  scan.valid_bytes = expected.size();
+  const std::int64_t size = shard_size(study.points, shard);
+  const int columns = csv_columns(study);
+  std::string line;
+  bool terminated = false;
+  while (scan.rows < size && read_line(in, line, terminated)) {
+    std::int64_t index = -1;
+    if (!terminated || !parse_index(line, index) || index != shard_point(shard, scan.rows) ||
+        count_fields(line) != columns)
+      break;  // torn or corrupt from here on: recompute
+    scan.valid_bytes += line.size() + 1;
+    ++scan.rows;
+  }
+  return scan;
+}
+
+bool has_preamble(std::istream& in, const Study& study, const Shard& shard) {
+  const std::string expected = csv_preamble(study, shard);
+  std::string head(expected.size(), '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  return static_cast<std::size_t>(in.gcount()) == expected.size() && head == expected;
+}
+
+std::int64_t merge_shards(const std::vector<MergeInput>& inputs, std::ostream& out) {
+  if (inputs.empty()) throw InputError("merge", "no shard files given");
+  struct Source {
+    const MergeInput* input;
+    FirstLine first;
+    std::int64_t line = 2;  // lines read so far
+    std::int64_t rows = 0;
+  };
+  std::vector<Source> sources;
+  std::string header;
+  for (const MergeInput& m : inputs) {
+    Source s{&m, {}};
+    std::string line1, line2;
+    bool t1 = false, t2 = false;
+    if (!read_line(*m.in, line1, t1) || !t1 || !parse_first_line(line1, s.first))
+      throw InputError(m.name, "is not a gallop sweep CSV (its first line should be '# gallop sweep format=...')");
+    if (s.first.format != detail::sweep_format_version)
+      throw InputError(m.name, "has CSV format " + std::to_string(s.first.format) + ", this gallop writes format " +
+                                   std::to_string(detail::sweep_format_version));
+    if (!read_line(*m.in, line2, t2) || !t2) throw InputError(m.name, "has no column header");
+    if (!sources.empty()) {
+      const Source& f = sources.front();
+      if (s.first.fingerprint != f.first.fingerprint || s.first.points != f.first.points || line2 != header)
+        throw InputError(m.name, "is from another study than " + f.input->name + " (fingerprint " + s.first.fingerprint +
+                                     ", " + std::to_string(s.first.points) + " points; " + f.input->name + ": " +
+                                     f.first.fingerprint + ", " + std::to_string(f.first.points) + " points)");
+      if (s.first.shard.count != f.first.shard.count)
+        throw InputError(m.name, "is shard " + std::to_string(s.first.shard.index) + "/" + std::to_string(s.first.shard.count) +
+                                     " but " + f.input->name + " is of a split into " + std::to_string(f.first.shard.count));
+      for (const Source& o : sources)
+        if (o.first.shard.index == s.first.shard.index)
+          throw InputError(m.name, "is shard " + std::to_string(s.first.shard.index) + "/" +
+                                       std::to_string(s.first.shard.count) + " again (also " + o.input->name + ")");
+    } else {
+      header = line2;
+    }
+    sources.push_back(std::move(s));
+  }
+  const std::int64_t n = sources.front().first.shard.count;
+  const std::int64_t total = sources.front().first.points;
+  std::vector<Source*> by_shard(static_cast<std::size_t>(n), nullptr);
+  for (Source& s : sources) by_shard[static_cast<std::size_t>(s.first.shard.index - 1)] = &s;
+  for (std::int64_t k = 0; k < n; ++k)
+    if (!by_shard[static_cast<std::size_t>(k)])
+      throw InputError("shard " + std::to_string(k + 1) + "/" + std::to_string(n),
+                       "missing: none of the " + std::to_string(inputs.size()) + " files given is this shard of study " +
+                           sources.front().first.fingerprint);
+  // Fields per row: from the header.
+  int columns = 1;
+  for (char c : header) columns += c == ',';
+
+  out << first_line_text(sources.front().first.fingerprint, total, Shard{1, 1}) << header << '\n';
+  std::string line;
+  bool terminated = false;
+  for (std::int64_t g = 0; g < total; ++g) {
+    Source& s = *by_shard[static_cast<std::size_t>(g % n)];
+    const std::string& name = s.input->name;
+    const std::int64_t expected_rows = shard_size(total, s.first.shard);
+    if (!read_line(*s.input->in, line, terminated))
+      throw InputError(name, "is incomplete: " + std::to_string(s.rows) + " of its " + std::to_string(expected_rows) +
+                                 " points (finish it with gallop sweep --resume)");
+    ++s.line;
+    std::int64_t index = -1;
+    if (!terminated)
+      throw InputError(name + ":" + std::to_string(s.line), "torn last line: the shard is incomplete");
+    if (!parse_index(line, index) || count_fields(line) != columns)
+      throw InputError(name + ":" + std::to_string(s.line), "malformed row");
+    if (index != g)
+      throw InputError(name + ":" + std::to_string(s.line), "expected point " + std::to_string(g) + ", found point " +
+                                                              std::to_string(index) + " (a point lost or duplicated)");
+    out << line << '\n';
+    ++s.rows;
+  }
+  for (Source& s : sources)
+    if (read_line(*s.input->in, line, terminated))
+      throw InputError(s.input->name + ":" + std::to_string(s.line + 1),
+                       "has more rows than the " + std::to_string(shard_size(total, s.first.shard)) + " of its shard");
+  if (!out) throw InputError("--out", "writing failed (disk full?)");
+  return total;
+}
+
+}  // namespace gallop

@@ -1,0 +1,30 @@
+#include "gallop/sweep_point.hpp"
+
+#include <algorithm>
+
+#include "gallop/beam.hpp"
+
+namespace gallop {
+
+PointResult evaluate_point(const Design& design, const RunOptions& run) {
+  const BeamResponse beam = analyze(design);
+  const SimulationSummary s = simulate(design, beam, run.simulate);
+  PointResult r;
+  const Classification& c = s.classification;
+  r.motion = c.motion;
+  if (c.motion == MotionClass::periodic) {
+    r.period = c.period;
+    r.cycles = c.cycles;
+  }
+  r.max_height_m = s.max_height_m;
+  r.feet = static_cast<int>(std::min<std::size_t>(beam.plant.feet.size(), max_feet));
+  for (int i = 0; i < r.feet; ++i) {
+    r.gamma[i] = beam.plant.feet[i].gamma;
+    if (static_cast<std::size_t>(i) < s.contact_fraction.size()) r.contact_fraction[i] = s.contact_fraction[i];
+  }
+  r.impacts = s.impacts;
+  // lyapunov and floquet_modulus: filled in here by the analysis issue.
+  return r;
+}
+
+}  // namespace gallop

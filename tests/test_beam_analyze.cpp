@@ -1,0 +1,235 @@
+// analyze() (beam.hpp): the plant the engines get, for the analytic beam, the FE frame
+// and the table limit; input errors.
+#include <catch2/catch.hpp>
+
+#include <chrono>
+#include <cmath>
+
+#include "gallop/beam.hpp"
+#include "gallop/errors.hpp"
+#include "gallop/euler_bernoulli.hpp"
+
+using namespace gallop;
+
+namespace {
+double phase_gap(double a, double b) {  // |a - b| folded into [0, pi]
+  return std::abs(std::remainder(a - b, 2 * M_PI));
+}
+std::string culprit_of(const Design& d) {
+  try {
+    analyze(d);
+  } catch (const InputError& e) {
+    return e.culprit();
+  }
+  return "";
+}
+}  // namespace
+
+TEST_CASE("analytic nominal crawler: drive at f1, feet in antiphase, Gamma ~ 1e4", "[beam][analyze]") {
+  const Design d;
+  const auto r = analyze(d);
+  REQUIRE(r.modes.size() == 5);
+  CHECK(r.drive_frequency_hz == Approx(30507).margin(1));
+  CHECK(r.plant.omega_rad_s == Approx(2 * M_PI * r.drive_frequency_hz).epsilon(1e-15));
+  CHECK(r.plant.gravity == standard_gravity);
+  for (const auto& m : r.modes) CHECK(m.kind == ModeKind::bending);
+  REQUIRE(r.plant.feet.size() == 2);
+  const auto& front = r.plant.feet[0];
+  const auto& rear = r.plant.feet[1];
+  CHECK(front.x_m == 8.0e-3);
+  CHECK(front.amplitude_m == Approx(2.71e-6).epsilon(0.005));
+  CHECK(rear.amplitude_m == Approx(2.44e-6).epsilon(0.005));
+  CHECK(phase_gap(front.phase_rad, rear.phase_rad) == Approx(M_PI).margin(1e-3));
+  // At resonance the response lags the drive by a quarter period (+/- pi/2).
+  CHECK(std::abs(std::cos(front.phase_rad)) < 1e-3);
+  const double w2 = r.plant.omega_rad_s * r.plant.omega_rad_s;
+  for (const auto& f : r.plant.feet) {
+    CHECK(f.gamma == Approx(f.amplitude_m * w2 / standard_gravity).epsilon(1e-14));
+    CHECK(f.gamma > 0.85e4);
+    CHECK(f.gamma < 1.1e4);
+    CHECK(f.lever_m == Approx(f.x_m - r.plant.body.com_x_m).epsilon(1e-14));
+  }
+  CHECK(r.plant.body.com_x_m == Approx(14e-3).epsilon(1e-14));
+}
+
+TEST_CASE("analytic: end amplitude ~12 um and tangential motion (h/2) u'", "[beam][analyze]") {
+  Design d;
+  d.feet.positions = {0.0, d.stator.length, 5e-3};
+  const auto r = analyze(d);
+  CHECK(r.plant.feet[0].amplitude_m == Approx(12.0e-6).epsilon(0.01));
+  CHECK(r.plant.feet[1].amplitude_m == Approx(r.plant.feet[0].amplitude_m).epsilon(1e-9));  // symmetric
+  // Near resonance mode 1 dominates: tangential / vertical = (h/2) U1'(x) / U1(x).
+  const FreeFreeMode mode(1, d.stator.length);
+  const auto& f = r.plant.feet[2];
+  const double ratio = 0.5 * d.stator.thickness * mode.slope(5e-3) / mode.shape(5e-3);
+  CHECK(f.tangential_amplitude_m / f.amplitude_m == Approx(std::abs(ratio)).epsilon(0.01));
+  CHECK(phase_gap(f.tangential_phase_rad, f.phase_rad) == Approx(ratio > 0 ? 0.0 : M_PI).margin(0.01));
+}
+
+TEST_CASE("amplitude is exactly linear in voltage and in the calibration scale", "[beam][analyze]") {
+  for (BeamKind kind : {BeamKind::analytic, BeamKind::fe}) {
+    Design d;
+    d.model.beam = kind;
+    const auto base = analyze(d);
+    Design twice = d;
+    twice.drive.voltage = 2 * d.drive.voltage;
+    const auto r2 = analyze(twice);
+    Design flipped = d;
+    flipped.drive.voltage = -d.drive.voltage;
+    const auto rf = analyze(flipped);
+    Design scaled = d;
+    scaled.drive.amplitude_scale = 0.25;
+    const auto rs = analyze(scaled);
+    for (std::size_t i = 0; i < base.plant.feet.size(); ++i) {
+      const auto& f = base.plant.feet[i];
+      CHECK(r2.plant.feet[i].amplitude_m == Approx(2 * f.amplitude_m).epsilon(1e-12));
+      CHECK(r2.plant.feet[i].phase_rad == Approx(f.phase_rad).margin(1e-12));
+      CHECK(r2.plant.feet[i].tangential_amplitude_m == Approx(2 * f.tangential_amplitude_m).epsilon(1e-12));
+      CHECK(rf.plant.feet[i].amplitude_m == Approx(f.amplitude_m).epsilon(1e-12));
+      CHECK(phase_gap(rf.plant.feet[i].phase_rad, f.phase_rad) == Approx(M_PI).margin(1e-12));
+      CHECK(rs.plant.feet[i].amplitude_m == Approx(0.25 * f.amplitude_m).epsilon(1e-12));
+      CHECK(rs.plant.feet[i].gamma == Approx(0.25 * f.gamma).epsilon(1e-12));
+    }
+  }
+}
+
+TEST_CASE("response peaks at resonance with the half-power width set by zeta", "[beam][analyze]") {
+  for (double zeta : {0.001, 0.0012, 0.000466}) {
+    Design d;
+    d.damping.zeta = zeta;
+    const auto peak = analyze(d);
+    const double f1 = peak.drive_frequency_hz, a1 = peak.plant.feet[0].amplitude_m;
+    auto amplitude_at = [&](double f) {
+      Design e = d;
+      e.drive.frequency = f;
+      return analyze(e).plant.feet[0].amplitude_m;
+    };
+    CHECK(amplitude_at(f1) == Approx(a1).epsilon(1e-12));  // drive.frequency overrides drive.mode
+    // |A(omega_1 (1 +/- zeta))| = |A(omega_1)| / sqrt(2) up to O(zeta) and the other modes' background.
+    CHECK(amplitude_at(f1 * (1 + zeta)) == Approx(a1 / std::sqrt(2.0)).epsilon(0.01));
+    CHECK(amplitude_at(f1 * (1 - zeta)) == Approx(a1 / std::sqrt(2.0)).epsilon(0.01));
+    for (double off : {0.1 * zeta, 3 * zeta, 0.01}) {
+      CHECK(amplitude_at(f1 * (1 + off)) < a1);
+      CHECK(amplitude_at(f1 * (1 - off)) < a1);
+    }
+  }
+}
+
+TEST_CASE("drive.mode picks the natural frequency in frequency order", "[beam][analyze]") {
+  Design d;
+  d.drive.mode = 3;
+  CHECK(analyze(d).drive_frequency_hz == Approx(164858.6).margin(1));
+  d.model.beam = BeamKind::fe;
+  const auto r = analyze(d);
+  CHECK(r.modes[2].kind == ModeKind::axial);
+  CHECK(r.drive_frequency_hz == Approx(r.modes[2].frequency_hz).epsilon(1e-15));
+  // Driving the first extensional mode moves the feet mostly along the floor.
+  for (const auto& f : r.plant.feet) CHECK(f.tangential_amplitude_m > 10 * f.amplitude_m);
+}
+
+TEST_CASE("FE crawler: first mode drive, feet in antiphase, same sign convention as the analytic beam",
+          "[beam][analyze][fe]") {
+  Design d;
+  d.model.beam = BeamKind::fe;
+  const auto fe = analyze(d);
+  REQUIRE(fe.modes.size() == 5);
+  CHECK(fe.modes[0].kind == ModeKind::bending);
+  CHECK(fe.drive_frequency_hz == Approx(fe.modes[0].frequency_hz).epsilon(1e-15));
+  CHECK(fe.drive_frequency_hz == Approx(28.44e3).epsilon(0.002));
+  REQUIRE(fe.plant.feet.size() == 2);
+  CHECK(phase_gap(fe.plant.feet[0].phase_rad, fe.plant.feet[1].phase_rad) == Approx(M_PI).margin(1e-2));
+  const auto eb = analyze(Design{});
+  for (int i = 0; i < 2; ++i) {
+    const auto& f = fe.plant.feet[i];
+    CHECK(phase_gap(f.phase_rad, eb.plant.feet[i].phase_rad) < 1e-2);  // both derivations agree in sign
+    CHECK(f.amplitude_m > 1e-6);
+    CHECK(f.amplitude_m < 4e-6);
+    CHECK(f.gamma == Approx(f.amplitude_m * fe.plant.omega_rad_s * fe.plant.omega_rad_s / standard_gravity));
+  }
+  CHECK(fe.plant.body.mass_kg == eb.plant.body.mass_kg);
+}
+
+TEST_CASE("table limit: one foot, the table's Gamma back, phase pi", "[beam][analyze][table]") {
+  Design d;
+  d.model.kind = ModelKind::table;
+  d.table.gamma = 3.7;
+  d.table.frequency = 60.0;
+  d.table.mass = 2e-3;
+  const auto r = analyze(d);
+  CHECK(r.modes.empty());
+  CHECK(r.drive_frequency_hz == 60.0);
+  CHECK(r.plant.omega_rad_s == Approx(2 * M_PI * 60.0).epsilon(1e-15));
+  CHECK(r.plant.body.mass_kg == 2e-3);
+  REQUIRE(r.plant.feet.size() == 1);
+  const auto& f = r.plant.feet[0];
+  CHECK(f.lever_m == 0.0);
+  CHECK(f.phase_rad == Approx(M_PI).epsilon(1e-15));
+  CHECK(f.gamma == 3.7);
+  CHECK(f.amplitude_m * r.plant.omega_rad_s * r.plant.omega_rad_s / standard_gravity == Approx(3.7).epsilon(1e-14));
+  // The foot moves as u = A sin(wt + pi) = -s(t): the gap Y + u is Y - s.
+  const double t = 1.234e-3, w = r.plant.omega_rad_s;
+  CHECK(f.amplitude_m * std::sin(w * t + f.phase_rad) == Approx(-f.amplitude_m * std::sin(w * t)).margin(1e-15));
+}
+
+TEST_CASE("un-analysable designs throw InputError naming the key", "[beam][analyze]") {
+  Design d;
+  d.drive.mode = 6;  // beyond the default 5 modes
+  CHECK(culprit_of(d) == "drive.mode");
+  d.model.modes = 6;
+  CHECK(culprit_of(d).empty());
+  d.model.beam = BeamKind::fe;
+  d.drive.mode = 7;
+  CHECK(culprit_of(d) == "drive.mode");
+
+  Design e;
+  e.model.modes = 0;
+  CHECK(culprit_of(e) == "model.modes");
+  Design f;
+  f.pzt.start = 20e-3;  // 20 + 15.45 mm > 28 mm
+  CHECK(culprit_of(f) == "pzt.start");
+  Design g;
+  g.feet.positions = {8e-3, 30e-3};
+  CHECK(culprit_of(g) == "feet.positions");
+  g.feet.fractions = {0.3, 1.2};
+  CHECK(culprit_of(g) == "feet.fractions");
+  Design h;
+  h.stator.thickness = -1;
+  CHECK(culprit_of(h) == "stator.thickness");
+  Design k;
+  k.damping.zeta = std::nan("");
+  CHECK(culprit_of(k) == "damping.zeta");
+  Design m;
+  m.drive.frequency = -5;
+  CHECK(culprit_of(m) == "drive.frequency");
+  Design n;
+  n.model.beam = BeamKind::fe;
+  n.model.fe_elements = 0;
+  CHECK(culprit_of(n) == "model.fe_elements");
+  Design t;
+  t.model.kind = ModelKind::table;
+  t.table.frequency = 0;
+  CHECK(culprit_of(t) == "table.frequency");
+}
+
+TEST_CASE("feet.fractions follow the stator length", "[beam][analyze]") {
+  Design d;
+  d.stator.length = 2 * 28e-3;
+  d.feet.fractions = {8.0 / 28, 23.1 / 28};
+  const auto r = analyze(d);
+  CHECK(r.plant.feet[0].x_m == Approx(16e-3).epsilon(1e-14));
+  // Twice the length: a quarter of the frequency (omega ~ 1/L^2).
+  CHECK(r.drive_frequency_hz == Approx(30507.2 / 4).epsilon(1e-5));
+}
+
+TEST_CASE("timing of one analyze() call", "[.][timing]") {
+  for (BeamKind kind : {BeamKind::analytic, BeamKind::fe}) {
+    Design d;
+    d.model.beam = kind;
+    analyze(d);
+    const int runs = 20;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < runs; ++i) analyze(d);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / runs;
+    WARN((kind == BeamKind::fe ? "fe" : "analytic") << " analyze(): " << ms << " ms");
+  }
+}

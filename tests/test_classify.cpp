@@ -1,0 +1,85 @@
+// The first periodicity classifier on synthetic impact maps whose answer is known.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "gallop/classify.hpp"
+
+using namespace gallop;
+
+namespace {
+SectionPoint impact(std::int64_t cycle, double phase, double v, int foot = 0) {
+  return {SimTime{cycle, phase}, foot, EventKind::impact, v};
+}
+}  // namespace
+
+TEST_CASE("a period-1 orbit with one impact every n periods reads P=1, K=n", "[classify]") {
+  for (int n : {1, 2, 3}) {
+    std::vector<SectionPoint> pts;
+    for (int i = 0; i < 20; ++i) pts.push_back(impact(100 + n * i, 1.234, -0.5));
+    auto c = classify(pts, false, true);
+    CHECK(c.motion == MotionClass::periodic);
+    CHECK(c.period == 1);
+    CHECK(c.cycles == n);
+  }
+}
+
+TEST_CASE("a period-2 orbit is not mistaken for period 1", "[classify]") {
+  std::vector<SectionPoint> pts;
+  std::int64_t cycle = 0;
+  for (int i = 0; i < 20; ++i) {
+    pts.push_back(impact(cycle, 0.5, -0.4));
+    cycle += 1;
+    pts.push_back(impact(cycle, 1.5, -0.6));
+    cycle += 2;
+  }
+  auto c = classify(pts, false, true);
+  CHECK(c.motion == MotionClass::periodic);
+  CHECK(c.period == 2);
+  CHECK(c.cycles == 3);
+}
+
+TEST_CASE("phases either side of 2 pi still match, with the whole cycles counted right", "[classify]") {
+  std::vector<SectionPoint> pts;
+  const double two_pi = 2 * std::numbers::pi;
+  for (int i = 0; i < 12; ++i) {
+    // Alternating representations of the same instant near phase 0.
+    if (i % 2) pts.push_back(impact(5 * i, 1e-9, -1.0));
+    else pts.push_back(impact(5 * i - 1, two_pi - 1e-9, -1.0));
+  }
+  auto c = classify(pts, false, true);
+  CHECK(c.motion == MotionClass::periodic);
+  CHECK(c.cycles == 5);
+}
+
+TEST_CASE("a drifting or random section is aperiodic; a short one unsettled", "[classify]") {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0, 2 * std::numbers::pi);
+  std::vector<SectionPoint> pts;
+  for (int i = 0; i < 400; ++i) pts.push_back(impact(3 * i + (i % 7), u(rng), -0.5 - 0.1 * std::sin(i)));
+  CHECK(classify(pts, false, true).motion == MotionClass::aperiodic);
+  CHECK(classify(pts, false, false).motion == MotionClass::unsettled);
+  // Beyond the tolerance: the phase drifts by 1e-5 rad per impact.
+  std::vector<SectionPoint> drift;
+  for (int i = 0; i < 50; ++i) drift.push_back(impact(i, 1.0 + 1e-5 * i, -0.5));
+  CHECK(classify(drift, false, true).motion == MotionClass::aperiodic);
+}
+
+TEST_CASE("a body at rest is resting whatever the section says", "[classify]") {
+  CHECK(classify({}, true, false).motion == MotionClass::resting);
+}
+
+TEST_CASE("a chatter-stick-liftoff cycle is periodic, counting impacts and sticks", "[classify]") {
+  std::vector<SectionPoint> pts;
+  for (int i = 0; i < 10; ++i) {
+    pts.push_back(impact(2 * i, 0.3, -0.2));
+    pts.push_back({SimTime{2 * i, 0.9}, 0, EventKind::stick, -0.01});
+    pts.push_back({SimTime{2 * i + 1, 0.1}, 0, EventKind::liftoff, 0.0});
+  }
+  auto c = classify(pts, false, true);
+  CHECK(c.motion == MotionClass::periodic);
+  CHECK(c.period == 2);
+  CHECK(c.points == 3);
+  CHECK(c.cycles == 2);
+}

@@ -1,0 +1,121 @@
+// The command-line contract end to end: exit codes, one-line errors naming the culprit,
+// output files never damaged, JSON fields of architecture.md.
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include "cli_runner.hpp"
+
+using namespace gallop::test;
+
+TEST_CASE("params lists every key with default, unit and meaning", "[cli]") {
+  auto r = run_cli("params");
+  REQUIRE(r.exit_code == 0);
+  for (const char* key : {"model.kind", "model.pitch", "model.beam", "table.gamma", "table.frequency", "stator.length",
+                          "stator.width", "stator.thickness", "stator.youngs_modulus", "stator.density", "pzt.length",
+                          "pzt.thickness", "pzt.youngs_modulus", "pzt.density", "pzt.d31", "pzt.start", "feet.positions",
+                          "feet.fractions", "drive.voltage", "drive.mode", "drive.frequency", "damping.zeta",
+                          "contact.restitution", "init.height", "init.velocity", "contact.model", "feet.radius",
+                          "floor.material", "floor.youngs_modulus", "floor.poisson", "contact.stiffness", "table.mass"})
+    CHECK(r.out.find(key) != std::string::npos);
+  auto j = nlohmann::json::parse(run_cli("params --json").out);
+  CHECK(j["keys"].size() >= 30);
+}
+
+// Bad input: exit code 2, one line on stderr naming the culprit, no output file created
+// and an existing one untouched.
+TEST_CASE("bad input is rejected with exit code 2 naming the culprit", "[cli][input]") {
+  const std::string dir = scratch_dir();
+  write_file(dir + "/bad_syntax.toml", "[stator\nlength = 1\n");
+  write_file(dir + "/bad_key.toml", "[stator]\nlenght = 0.03\n");
+  write_file(dir + "/bad_type.toml", "[drive]\nvoltage = \"thirty\"\n");
+  write_file(dir + "/bad_range.toml", "[contact]\nrestitution = 1.5\n");
+  struct Case {
+    std::string args, culprit;
+  };
+  const std::vector<Case> cases = {
+      {"modes --set stator.lenght=0.03", "stator.lenght"},
+      {"modes --set stator.length=abc", "stator.length"},
+      {"modes --set stator.length=-1", "stator.length"},
+      {"modes --set stator.width=0", "stator.width"},
+      {"modes --set contact.restitution=1", "contact.restitution"},
+      {"modes --set contact.restitution=-0.2", "contact.restitution"},
+      {"modes --set damping.zeta=0", "damping.zeta"},
+      {"modes --set damping.zeta=-1e-3", "damping.zeta"},
+      {"modes --set feet.positions=0.008,0.05", "feet.positions"},
+      {"modes --set feet.positions=-1", "feet.positions"},
+      {"modes --set feet.fractions=0.2,1.2", "feet.fractions"},
+      {"modes --set pzt.length=0.05", "pzt.length"},
+      {"modes --set pzt.start=0.02", "pzt.start"},
+      {"modes --set drive.voltage=1e12", "drive.voltage"},
+      {"modes --set drive.voltage=nan", "drive.voltage"},
+      {"modes --set drive.voltage=inf", "drive.voltage"},
+      {"modes --set drive.mode=0", "drive.mode"},
+      {"modes --set drive.frequency=-5", "drive.frequency"},
+      {"modes --set model.kind=ball", "model.kind"},
+      {"modes --set model.beam=spline", "model.beam"},
+      {"modes --set model.pitch=maybe", "model.pitch"},
+      {"modes --set stator.thickness=1e9", "stator.thickness"},
+      {"modes --set floor.material=granite", "floor.material"},
+      {"modes --set noequals", "--set noequals"},
+      {"modes --config " + dir + "/missing.toml", dir + "/missing.toml"},
+      {"modes --config " + dir + "/bad_syntax.toml", dir + "/bad_syntax.toml:"},
+      {"modes --config " + dir + "/bad_key.toml", "stator.lenght"},
+      {"modes --config " + dir + "/bad_type.toml", "drive.voltage"},
+      {"modes --config " + dir + "/bad_range.toml", "contact.restitution"},
+      {"modes --config " + dir, dir},
+      {"simulate --impacts -5", "--impacts"},
+      {"simulate --impacts 1e15", "--impacts"},
+      {"simulate --impacts 1000000000000000", "--impacts"},
+      {"simulate --transient -1", "--transient"},
+      {"simulate --set init.height=-1e-6", "init.height"},
+      {"simulate --set init.height=1e-7", "init.height"},  // a foot starts below the floor
+      {"simulate --events " + dir + "/no/such/dir/events.csv", "--events"},
+      {"simulate --section " + dir, "--section"},
+      {"nosuchcommand", "nosuchcommand"},
+  };
+  const std::string keep = dir + "/keep.csv";
+  for (const auto& c : cases) {
+    write_file(keep, "precious\n");
+    std::string args = c.args;
+    if (args.rfind("simulate", 0) == 0 && args.find("--events") == std::string::npos) args += " --events " + keep;
+    INFO(args);
+    auto r = run_cli(args);
+    CHECK(r.exit_code == 2);
+    CHECK(count_lines(r.err) == 1);
+    CHECK(r.err.find(c.culprit) != std::string::npos);
+    CHECK(r.out.empty());
+    CHECK(slurp(keep) == "precious\n");
+  }
+  // No temporary left behind either.
+  for (const auto& entry : std::filesystem::directory_iterator(dir))
+    CHECK(entry.path().string().find(".tmp.") == std::string::npos);
+}
+
+TEST_CASE("later --set and --config win, in command-line order", "[cli]") {
+  const std::string dir = scratch_dir();
+  write_file(dir + "/v10.toml", "[drive]\nvoltage = 10\n");
+  auto a = nlohmann::json::parse(run_cli("modes --json --set drive.voltage=20 --config " + dir + "/v10.toml").out);
+  auto b = nlohmann::json::parse(run_cli("modes --json --config " + dir + "/v10.toml --set drive.voltage=20").out);
+  double amp_a = a["feet"][0]["amplitude_m"], amp_b = b["feet"][0]["amplitude_m"];
+  CHECK(amp_b == Approx(2 * amp_a).epsilon(1e-12));
+}
+
+TEST_CASE("modes --json has the fields of architecture.md", "[cli]") {
+  for (const char* beam : {"analytic", "fe"}) {
+    INFO(beam);
+    auto r = run_cli(std::string("modes --json --set model.beam=") + beam);
+    REQUIRE(r.exit_code == 0);
+    auto j = nlohmann::json::parse(r.out);
+    REQUIRE(j["modes"].size() >= 3);
+    for (const auto& m : j["modes"]) {
+      CHECK(m.contains("n"));
+      CHECK(m["frequency_hz"].get<double>() > 0);
+      CHECK((m["kind"] == "bending" || m["kind"] == "axial"));
+      CHECK(m["nodes_m"].is_array());
+    }
+    REQUIRE(j["feet"].size() == 2);
+    for (const auto& f : j["feet"])
+      for (const char* field : {"x_m", "amplitude_m", "phase_rad", "gamma"}) CHECK(f.contains(field));
+    CHECK(j["mass_kg"].get<double>() > 0);
+  }
+}

@@ -1,0 +1,114 @@
+// The key space: every key round-trips, defaults are the nominal design, bad values are
+// rejected naming the key.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "gallop/design_keys.hpp"
+#include "gallop/design_toml.hpp"
+#include "gallop/errors.hpp"
+
+using namespace gallop;
+
+namespace {
+std::string culprit_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.culprit();
+  }
+  return "(no error)";
+}
+}  // namespace
+
+TEST_CASE("every key round-trips through get_key/set_key", "[design]") {
+  Design d;
+  for (const auto& k : design_keys()) {
+    Design copy;
+    REQUIRE_NOTHROW(set_key(copy, k.name, get_key(d, k.name)));
+    CHECK(get_key(copy, k.name) == get_key(d, k.name));
+  }
+}
+
+TEST_CASE("defaults are the nominal design of model.md section 1", "[design]") {
+  Design d;
+  CHECK(d.stator.length == 28e-3);
+  CHECK(d.stator.thickness == 5e-3);
+  CHECK(d.pzt.thickness == 0.5e-3);
+  CHECK(d.pzt.length == 15.45e-3);
+  CHECK(d.patch_start() == Approx((28e-3 - 15.45e-3) / 2));
+  CHECK(d.foot_positions() == std::vector<double>{8.0e-3, 23.1e-3});
+  CHECK(d.drive.voltage == 30.0);
+  CHECK(d.damping.zeta == 0.001);
+  CHECK(d.init.height == 13.75e-6);
+  REQUIRE_NOTHROW(validate(d));
+}
+
+TEST_CASE("feet.fractions replaces feet.positions and follows the length", "[design]") {
+  Design d;
+  set_key(d, "feet.fractions", "0.25,0.75");
+  set_key(d, "stator.length", "0.04");
+  auto x = d.foot_positions();
+  REQUIRE(x.size() == 2);
+  CHECK(x[0] == Approx(0.01));
+  CHECK(x[1] == Approx(0.03));
+}
+
+TEST_CASE("bad values name their key", "[design][input]") {
+  struct Case {
+    const char* key;
+    const char* value;
+  };
+  const Case parse_errors[] = {{"stator.length", "abc"}, {"stator.length", "1.0x"}, {"drive.voltage", "nan"},
+                               {"drive.voltage", "inf"}, {"model.kind", "ball"},    {"model.pitch", "maybe"},
+                               {"drive.mode", "1.5"},    {"feet.positions", "0.01,,0.02"}, {"stator.lenght", "1"}};
+  for (const auto& c : parse_errors) {
+    Design d;
+    INFO(c.key << "=" << c.value);
+    CHECK(culprit_of([&] { set_key(d, c.key, c.value); }) == c.key);
+  }
+  const Case range_errors[] = {{"stator.length", "-1"},     {"stator.length", "0"},        {"contact.restitution", "1"},
+                               {"contact.restitution", "-0.1"}, {"damping.zeta", "0"},     {"feet.positions", "0.001,0.05"},
+                               {"pzt.length", "0.05"},       {"pzt.start", "0.02"},        {"drive.voltage", "1e12"},
+                               {"drive.mode", "0"},          {"feet.fractions", "0.5,1.5"}, {"init.height", "-1"},
+                               {"stator.thickness", "1e9"},  {"table.gamma", "-1"},        {"pzt.d31", "0"}};
+  for (const auto& c : range_errors) {
+    Design d;
+    INFO(c.key << "=" << c.value);
+    REQUIRE_NOTHROW(set_key(d, c.key, c.value));
+    CHECK(culprit_of([&] { validate(d); }) == c.key);
+  }
+}
+
+TEST_CASE("unknown keys suggest the nearest one", "[design][input]") {
+  Design d;
+  try {
+    set_key(d, "contact.restituton", "0.5");
+    FAIL("no error");
+  } catch (const InputError& e) {
+    CHECK(std::string(e.what()).find("unknown key") != std::string::npos);
+  }
+  try {
+    set_key(d, "drive.voltage_amplitude", "1");
+    FAIL("no error");
+  } catch (const InputError& e) {
+    CHECK(e.culprit() == "drive.voltage_amplitude");
+  }
+}
+
+TEST_CASE("TOML design files set keys from tables and dotted keys", "[design]") {
+  Design d;
+  apply_design_toml(d, "contact.restitution = 0.3\n[stator]\nlength = 0.030\n[feet]\npositions = [0.009, 0.021]\n"
+                       "[model]\npitch = true\nmodes = 7\n", "design.toml");
+  CHECK(d.contact.restitution == 0.3);
+  CHECK(d.stator.length == 0.030);
+  CHECK(d.feet.positions == std::vector<double>{0.009, 0.021});
+  CHECK(d.model.pitch);
+  CHECK(d.model.modes == 7);
+}
+
+TEST_CASE("TOML errors name the file, line and key", "[design][input]") {
+  Design d;
+  CHECK(culprit_of([&] { apply_design_toml(d, "[stator]\nlenght = 0.03\n", "a.toml"); }) == "a.toml:2: stator.lenght");
+  CHECK(culprit_of([&] { apply_design_toml(d, "[stator]\nlength = \"long\"\n", "b.toml"); }) == "b.toml:2: stator.length");
+  CHECK(culprit_of([&] { apply_design_toml(d, "[stator\nlength = 1\n", "c.toml"); }).rfind("c.toml:", 0) == 0);
+}
