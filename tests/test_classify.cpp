@@ -53,7 +53,7 @@ TEST_CASE("phases either side of 2 pi still match, with the whole cycles counted
   CHECK(c.cycles == 5);
 }
 
-TEST_CASE("a drifting or random section is aperiodic; a short one unsettled", "[classify]") {
+TEST_CASE("a drifting or random section is aperiodic, a short one unsettled", "[classify]") {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(0, 2 * std::numbers::pi);
   std::vector<SectionPoint> pts;

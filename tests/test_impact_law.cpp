@@ -36,8 +36,9 @@ void check_newton_conditions(const Delassus& W, const std::array<double, max_fee
     for (int j = 0; j < W.n; ++j) expect += W.w[i][j] * s.impulse[j];
     CHECK(s.rate_after[i] == Approx(expect).margin(1e-14 * scale));
     CHECK(s.impulse[i] >= 0);
-    double slack = s.rate_after[i] + e * v[i];
-    CHECK(slack >= -1e-12 * scale);                         // post rate >= -e pre rate
+    // post rate >= -e pre rate for an approaching contact, >= 0 for one already leaving
+    double slack = s.rate_after[i] + e * std::fmin(v[i], 0.0);
+    CHECK(slack >= -1e-12 * scale);
     CHECK(std::fabs(s.impulse[i] * slack) <= 1e-12 * scale * scale / W.w[i][i]);  // complementarity
   }
 }
@@ -73,12 +74,12 @@ TEST_CASE("two-contact Newton impact LCP: conditions hold and the solution is un
     ImpactSolution s = newton_impact(W, v, 3u, e);
     REQUIRE(s.solved);
     check_newton_conditions(W, v, e, s);
-    std::array<double, max_feet> b{(1 + e) * v[0], (1 + e) * v[1]};
+    std::array<double, max_feet> b{(v[0] < 0 ? 1 + e : 1) * v[0], (v[1] < 0 ? 1 + e : 1) * v[1]};
     CHECK(feasible_sets(W, b, 1e-12 * (std::fabs(b[0]) + std::fabs(b[1]))) >= 1);
     // a P-matrix LCP has exactly one solution: recover it from the active set found
     if (s.active == 3u) {
-      CHECK(s.rate_after[0] == Approx(-e * v[0]).margin(1e-12));
-      CHECK(s.rate_after[1] == Approx(-e * v[1]).margin(1e-12));
+      CHECK(s.rate_after[0] == Approx(-e * std::fmin(v[0], 0.0)).margin(1e-12));
+      CHECK(s.rate_after[1] == Approx(-e * std::fmin(v[1], 0.0)).margin(1e-12));
     }
   }
 }

@@ -328,7 +328,7 @@ TEST_CASE("odeint rigid: heave-only, two feet on the floor together, the deeper 
   CHECK(ev.impulse[0] == 0);
 }
 
-TEST_CASE("odeint rigid: with e = 0 every landing sticks or rests, lift-off at Gamma sin(phi) = 1",
+TEST_CASE("odeint rigid: with e = 0 a landing comes to rest, sticks, lifts off at Gamma sin(phi) = 1",
           "[odeint_rigid]") {
   const double gamma = 2.0;
   const Plant plant = table_plant(gamma);
@@ -340,19 +340,120 @@ TEST_CASE("odeint rigid: with e = 0 every landing sticks or rests, lift-off at G
   st.time = SimTime{0, 0.0};
   st.body.height = 10 * plant.feet[0].amplitude_m;
   int liftoffs = 0, sticks = 0;
+  Event prev;
   for (int k = 0; k < 30; ++k) {
     const Event ev = eng.advance(st, far_away);
     REQUIRE(ev.kind != EventKind::horizon);
     if (ev.kind == EventKind::liftoff) {
       ++liftoffs;
+      CHECK(prev.kind == EventKind::stick);
       CHECK(ev.time.phase == Approx(std::asin(1 / gamma)).margin(1e-9));
+    } else if (ev.kind == EventKind::stick) {
+      // A plastic landing with a positive contact force: impact (to zero rate), then the
+      // stick at the same time.
+      ++sticks;
+      CHECK(prev.kind == EventKind::impact);
+      CHECK(ev.time.cycle == prev.time.cycle);
+      CHECK(ev.time.phase == prev.time.phase);
+      CHECK(1 - gamma * std::sin(ev.time.phase) > 0);
     } else {
-      CHECK(ev.velocity_after == 0);
-      if (ev.kind == EventKind::stick) ++sticks;
+      CHECK(ev.velocity_after == Approx(0).margin(1e-12 * std::abs(ev.velocity_before)));
     }
+    prev = ev;
   }
-  CHECK(liftoffs >= 10);
-  CHECK(sticks >= 10);
+  CHECK(liftoffs >= 9);
+  CHECK(sticks >= 9);
+}
+
+TEST_CASE("odeint rigid: both feet held (pitch) release where the 2x2 contact forces say",
+          "[odeint_rigid]") {
+  // Held at both feet the body is slaved to them and the normal forces solve
+  // W N = g - u'' (W_ij = 1/m + r_i r_j / I): each is a constant plus a sinusoid.
+  const double gamma0 = GENERATE(1.5, 3.0);
+  const bool integrate = GENERATE(false, true);
+  CAPTURE(gamma0, integrate);
+  const Plant plant = crawler_plant(gamma0 * grav / (crawler_omega * crawler_omega) / 2.71e-6);
+  const double m = plant.body.mass_kg, I = plant.body.pitch_inertia_kgm2;
+  const double r0 = plant.feet[0].lever_m, r1 = plant.feet[1].lever_m;
+  const double w00 = 1 / m + r0 * r0 / I, w01 = 1 / m + r0 * r1 / I, w11 = 1 / m + r1 * r1 / I;
+  auto force = [&](double phi, int i) {
+    double b[2];
+    for (int k = 0; k < 2; ++k) {
+      const FootMotion& f = plant.feet[k];
+      b[k] = grav + crawler_omega * crawler_omega * f.amplitude_m * std::sin(phi + f.phase_rad);
+    }
+    const double det = w00 * w11 - w01 * w01;
+    return i == 0 ? (w11 * b[0] - w01 * b[1]) / det : (w00 * b[1] - w01 * b[0]) / det;
+  };
+  // Start where the smaller force is largest; find the first zero after it by scanning.
+  double phi0 = 0, best = -1e300;
+  for (int k = 0; k < 3600; ++k) {
+    const double phi = 2 * pi * k / 3600;
+    const double low = std::min(force(phi, 0), force(phi, 1));
+    if (low > best) { best = low; phi0 = phi; }
+  }
+  REQUIRE(best > 0);
+  double lo = phi0, root = -1;
+  int foot = -1;
+  for (double phi = phi0 + 1e-4; root < 0; phi += 1e-4) {
+    for (int i = 0; i < 2; ++i) {
+      if (force(phi, i) <= 0 && root < 0) {
+        double a = lo, b = phi;
+        for (int it = 0; it < 100; ++it) ((force(0.5 * (a + b), i) > 0) ? a : b) = 0.5 * (a + b);
+        root = b;
+        foot = i;
+      }
+    }
+    lo = phi;
+  }
+  // The slaved state at phi0: Y + r_i theta = -u_i, Y' + r_i theta' = -u_i'.
+  double u[2], du[2];
+  for (int i = 0; i < 2; ++i) {
+    u[i] = plant.feet[i].amplitude_m * std::sin(phi0 + plant.feet[i].phase_rad);
+    du[i] = plant.feet[i].amplitude_m * crawler_omega * std::cos(phi0 + plant.feet[i].phase_rad);
+  }
+  State st;
+  st.time = SimTime{4, phi0};
+  st.body.pitch = (u[0] - u[1]) / (r1 - r0);
+  st.body.height = -u[0] - r0 * st.body.pitch;
+  st.body.pitch_rate = (du[0] - du[1]) / (r1 - r0);
+  st.body.velocity = -du[0] - r0 * st.body.pitch_rate;
+  st.contact = {FootContact::stuck, FootContact::stuck};
+  RigidOptions ro;
+  ro.pitch = true;
+  const OdeintRigid eng(plant, ro, feet_mode(integrate));
+  const Event ev = eng.advance(st, far_away);
+  REQUIRE(ev.kind == EventKind::liftoff);
+  CHECK(ev.foot == foot);
+  CHECK(periods_between(SimTime{4, phi0}, ev.time) == Approx((root - phi0) / (2 * pi)).margin(1e-10));
+  CHECK(st.contact[foot] == FootContact::free);
+  CHECK(st.contact[1 - foot] == FootContact::stuck);  // the other still carries load
+  for (int i = 0; i < 2; ++i) CHECK(std::abs(eng.gap(st, i)) < 1e-12 * plant.feet[0].amplitude_m);
+}
+
+TEST_CASE("odeint rigid: both feet held below Gamma = 1 stay held to the horizon", "[odeint_rigid]") {
+  const Plant plant = crawler_plant(0.5 * grav / (crawler_omega * crawler_omega) / 2.71e-6);
+  const double r0 = plant.feet[0].lever_m, r1 = plant.feet[1].lever_m;
+  RigidOptions ro;
+  ro.pitch = true;
+  const OdeintRigid eng(plant, ro);
+  State st;  // both feet level at phase 0: Y = theta = 0 there
+  st.time = SimTime{0, 0.0};
+  const double du0 = plant.feet[0].amplitude_m * crawler_omega;
+  const double du1 = -plant.feet[1].amplitude_m * crawler_omega;
+  st.body.pitch_rate = (du0 - du1) / (r1 - r0);
+  st.body.velocity = -du0 - r0 * st.body.pitch_rate;
+  st.contact = {FootContact::stuck, FootContact::stuck};
+  const SimTime horizon{50'000'000, 1.0};
+  const Event ev = eng.advance(st, horizon);
+  CHECK(ev.kind == EventKind::horizon);
+  CHECK(st.time.cycle == horizon.cycle);
+  CHECK(st.contact[0] == FootContact::stuck);
+  CHECK(st.contact[1] == FootContact::stuck);
+  for (int i = 0; i < 2; ++i) {
+    CHECK(std::abs(eng.gap(st, i)) < 1e-12 * plant.feet[0].amplitude_m);
+    CHECK(std::abs(eng.gap_rate(st, i)) < 1e-12 * du0);
+  }
 }
 
 TEST_CASE("odeint rigid: below Gamma = 1 a dropped ball chatters down and sticks for good",

@@ -23,7 +23,7 @@ TEST_CASE("nominal body: mass, centre of mass, pitch inertia", "[rigid_body]") {
   CHECK(rigid_body(d).mass_kg == p.body.mass_kg);
 }
 
-TEST_CASE("massless patch leaves the stator block; offset patch moves the centre", "[rigid_body]") {
+TEST_CASE("massless patch leaves the stator block and an offset patch moves the centre", "[rigid_body]") {
   Design d;
   d.pzt.density = 0;
   const auto bare = rigid_body(d);

@@ -333,6 +333,130 @@ TEST_CASE("chattering sums to its accumulation point", "[engine][chatter]") {
   }
 }
 
+TEST_CASE("the summed chatter tail agrees with simulating every bounce", "[engine][chatter]") {
+  // With chattering summation switched off, the bounces are simulated one by one until
+  // their rate is below rounding (a few dozen, never millions); the accumulation point
+  // must agree with the summed tail.
+  struct Case {
+    double e, gamma, h;
+  };
+  for (Case c : {Case{0.5, 0.5, 1e-4}, Case{0.8, 0.9, 1e-4}, Case{0.5, 3.0, 1e-4}, Case{0.3, 0.2, 3e-4}}) {
+    CAPTURE(c.e, c.gamma, c.h);
+    Plant p = table_plant(c.gamma);
+    double t_stick[2] = {0, 0}, t_last_impact = 0;
+    int events[2] = {0, 0};
+    for (int mode = 0; mode < 2; ++mode) {
+      RigidOptions o = opts(c.e);
+      if (mode == 1) o.chatter_tolerance = 0, o.chatter_velocity = 0;
+      RigidEngine eng(p, o);
+      State s;
+      s.body.height = c.h;
+      Event ev;
+      do {
+        ev = eng.advance(s, far());
+        ++events[mode];
+        REQUIRE(events[mode] < 1000);
+        if (mode == 0 && ev.kind == EventKind::impact) t_last_impact = ev.time.seconds(p.omega_rad_s);
+      } while (ev.kind != EventKind::stick);
+      t_stick[mode] = ev.time.seconds(p.omega_rad_s);
+      if (mode == 0) CHECK(ev.chatter_impacts > 0);
+      if (mode == 1) CHECK(ev.chatter_impacts == 0);
+    }
+    CHECK(events[0] < events[1]);
+    // the summed tail assumes a constant gap acceleration over it, exact to
+    // chatter_tolerance (1e-3) of its length
+    double tail = t_stick[0] - t_last_impact;
+    CHECK(tail > 0);
+    CHECK(std::fabs(t_stick[0] - t_stick[1]) <= 2e-3 * tail);
+  }
+}
+
+TEST_CASE("heave-only feet moving alike: both land together and rest together", "[engine][lcp][stick]") {
+  Plant p = crawler_plant();
+  p.feet[1].amplitude_m = p.feet[0].amplitude_m = 2.71e-11;  // Gamma ~ 1e-1
+  p.feet[1].phase_rad = p.feet[0].phase_rad;
+  RigidEngine eng(p, opts(0.5, false));
+  State s;
+  s.body.height = 1e-9;
+  int events = 0, simultaneous = 0;
+  for (;;) {
+    Event ev = eng.advance(s, SimTime{s.time.cycle + 100'000, s.time.phase});
+    if (ev.kind == EventKind::horizon) break;
+    REQUIRE(++events < 200);
+    if (ev.kind == EventKind::impact) {
+      CHECK(ev.simultaneous);
+      ++simultaneous;
+    }
+  }
+  CHECK(simultaneous >= 1);
+  CHECK(s.contact[0] == FootContact::stuck);
+  CHECK(s.contact[1] == FootContact::stuck);
+  CHECK(std::fabs(eng.gap(s, 0)) < 1e-18);
+  CHECK(std::fabs(eng.gap(s, 1)) < 1e-18);
+}
+
+TEST_CASE("random plants: no zero-time event loops, no foot below the floor", "[engine][robust]") {
+  // One or two feet anywhere along the body (even both on one side of the centre of
+  // mass, where the small-angle pitch model spins up), Gamma from 0.1 to 1e4 and near 1,
+  // e from 0 to 0.99, drops and starts resting on a foot.
+  std::uint64_t seed = 88172645463325252ull;
+  auto U = [&seed] {
+    seed ^= seed << 13;
+    seed ^= seed >> 7;
+    seed ^= seed << 17;
+    return static_cast<double>(seed >> 11) * 0x1.0p-53;
+  };
+  for (int trial = 0; trial < 80; ++trial) {
+    Plant p;
+    p.omega_rad_s = 2 * pi * (U() < 0.5 ? 50 : 30507);
+    p.body.mass_kg = 0.011;
+    p.body.pitch_inertia_kgm2 = 0.011 * 0.028 * 0.028 / 12;
+    int nf = U() < 0.3 ? 1 : 2;
+    double gamma = U() < 0.5 ? 0.9 + 0.2 * U() : std::pow(10.0, -1 + 5 * U());
+    bool pitch = U() < 0.5;
+    double e = U() < 0.1 ? 0.0 : (U() < 0.2 ? 0.99 : 0.95 * U());
+    double a = gamma * g0 / (p.omega_rad_s * p.omega_rad_s);
+    for (int i = 0; i < nf; ++i) {
+      FootMotion f;
+      f.lever_m = (U() - 0.5) * 0.028;
+      f.amplitude_m = a * (0.5 + U());
+      f.phase_rad = U() < 0.3 ? (i ? pi : 0) : 2 * pi * U();
+      p.feet.push_back(f);
+    }
+    CAPTURE(trial, nf, pitch, e, gamma);
+    RigidEngine eng(p, opts(e, pitch));
+    State s;
+    s.time.phase = 2 * pi * U();
+    s.body.height = 2 * a * (1 + 10 * U());
+    if (U() < 0.3) {  // resting on the lower foot
+      int k = 0;
+      auto u = [&](int i) { return p.feet[i].amplitude_m * std::sin(s.time.phase + p.feet[i].phase_rad); };
+      if (nf == 2 && u(1) < u(0)) k = 1;
+      s.contact[k] = FootContact::stuck;
+      s.body.height = -u(k);
+      s.body.velocity = -p.feet[k].amplitude_m * p.omega_rad_s * std::cos(s.time.phase + p.feet[k].phase_rad);
+    }
+    SimTime horizon{s.time.cycle + 100'000'000, s.time.phase};
+    SimTime last = s.time;
+    int same = 0, worst_same = 0;
+    double worst = 0;
+    for (int n = 0; n < 5000; ++n) {
+      Event ev = eng.advance(s, horizon);
+      for (int i = 0; i < nf; ++i) {
+        double tol = 1e-12 * 2 * a + 1e-14 * (std::fabs(s.body.height) + std::fabs(p.feet[i].lever_m * s.body.pitch));
+        worst = std::min(worst, eng.gap(s, i) / tol);
+      }
+      same = (ev.time.cycle == last.cycle && ev.time.phase == last.phase) ? same + 1 : 0;
+      worst_same = std::max(worst_same, same);
+      last = ev.time;
+      if (ev.kind == EventKind::horizon) break;
+    }
+    CHECK(worst > -1);
+    CHECK(worst_same <= 3);
+    CHECK(std::isfinite(s.body.velocity));
+  }
+}
+
 TEST_CASE("e = 0: the first impact sticks at once", "[engine][stick]") {
   Plant p = table_plant(0.5);
   RigidEngine eng(p, opts(0.0));
@@ -642,7 +766,7 @@ TEST_CASE("adversarial grazing: a tangency or a 1e-12 m dip between samples is c
         double x = ev.time.phase - pi / 2;  // where the gap first reaches zero
         double sliver = depth > 0 ? std::sqrt(2 * depth / (A * (1 - 1 / gamma))) : 0.0;
         CHECK(x == Approx(-sliver).margin(1e-6 + 0.02 * sliver));
-        CHECK(ev.velocity_before <= 0);
+        CHECK(ev.velocity_before <= 1e-12);  // approaching, or a tangency (zero up to rounding)
         CHECK(std::fabs(eng.gap(s, 0)) < 1e-15);
         // and the run goes on (the real impact after the graze comes later)
         Event next = eng.advance(s, far());

@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake libeigen3-dev libboost-dev libtbb-dev libcli11-dev catch2
-          libtomlplusplus-dev nlohmann-json3-dev python3-matplotlib)
+          libtomlplusplus-dev nlohmann-json3-dev python3-matplotlib parallel)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -10,11 +10,24 @@
 
 namespace gallop {
 
+// The split of a non-repeating section by its largest Lyapunov exponent lambda (per
+// section point, with standard error sigma; lyapunov.hpp) is split_aperiodic() below:
+//   chaotic        lambda - k sigma > lambda_0  (positive beyond its error)
+//   unsettled      lambda + k sigma < -lambda_0: the motion contracts onto an attractor
+//                  it has not reached within the tolerance (a slowly converging orbit,
+//                  or one longer than max_period points: "not settled within the run";
+//                  -inf, a heave-only sticking phase, lands here)
+//   quasiperiodic  otherwise: lambda within lambda_0 + k sigma of zero
+//   aperiodic      no exponent (not computed, e.g. the compliant engine, or NaN): undecided
+// with k = lyapunov_sigmas and lambda_0 = lyapunov_zero of ClassifyOptions.
 enum class MotionClass : std::uint8_t {
   periodic,   // the section repeats with P impacts over K drive periods
   resting,    // every foot ends stuck and never lifts off again
-  aperiodic,  // enough points were kept and none repeats (chaotic or quasi-periodic)
-  unsettled,  // the run ended (event or time bound) before enough points were kept
+  aperiodic,  // enough points were kept and none repeats; chaotic or quasi-periodic undecided
+  unsettled,  // the run ended (event or time bound) before enough points were kept, or
+              // it is still contracting onto an attractor it has not reached
+  chaotic,        // no repeat, largest Lyapunov exponent positive beyond its error
+  quasiperiodic,  // no repeat, largest Lyapunov exponent zero within its error
 };
 const char* to_string(MotionClass c);
 
@@ -30,6 +43,10 @@ struct ClassifyOptions {
   double velocity_tolerance = 1e-6;  // relative to the largest |velocity| kept
   int max_period = 64;               // longest pattern searched, in points
   int repeats = 3;                   // the pattern must repeat this many times at the end
+  // Splitting a non-repeating section (split_aperiodic): the exponent per section point
+  // counts as zero within lyapunov_zero, and as signed beyond lyapunov_sigmas errors.
+  double lyapunov_zero = 0.02;
+  double lyapunov_sigmas = 3.0;
 };
 
 struct Classification {
@@ -45,5 +62,10 @@ struct Classification {
 // asked for (otherwise a bound stopped it first and no repeat means `unsettled`).
 Classification classify(const std::vector<SectionPoint>& points, bool resting, bool complete,
                         const ClassifyOptions& options = {});
+
+// The class of a motion classify() found aperiodic, from its largest Lyapunov exponent
+// per section point and that estimate's standard error (NaN error: treated as 0; NaN
+// exponent: stays aperiodic). See MotionClass for the rule.
+MotionClass split_aperiodic(double lyapunov, double error, const ClassifyOptions& options = {});
 
 }  // namespace gallop

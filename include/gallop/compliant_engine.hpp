@@ -34,10 +34,10 @@
 // of the contact. Event::impulse carries, per foot, the force integrated since the
 // previous event (N s) and Event::peak_force its largest value there (N).
 //
-// Steady contact without events (a foot that never leaves the floor, the body resting
-// at Gamma = 0) is detected on the stroboscopic map: when the state repeats over whole
-// drive periods to steady_tolerance, the remaining whole periods to the horizon are
-// skipped (impulses scaled accordingly).
+// Steady contact without events (feet that never leave the floor, the body resting at
+// Gamma = 0) is detected on the stroboscopic map: when the state repeats over whole
+// drive periods to steady_tolerance (CompliantOptions), the remaining whole periods to
+// the horizon are skipped (impulses scaled accordingly).
 //
 // Model/workspace split: a CompliantEngine is constant after construction and can be
 // shared by threads; all mutable state lives in the caller's State (including the
@@ -69,13 +69,15 @@ struct CompliantOptions {
   // speed (the law's 1/v0 would make a grazing contact infinitely stiff in damping).
   // 0 selects 1e-3 x (largest foot amplitude x omega), or of g / omega when no foot moves.
   double min_approach_speed = 0;
-  // Skip whole drive periods once the state repeats over one period to this
-  // (dimensionless, summed over the components) for `steady_periods` periods in a row.
-  double steady_tolerance = 1e-11;
-  int steady_periods = 3;
+  // Skip the whole drive periods left to the horizon once the state (dimensionless,
+  // summed over the components) repeats over one period to this for `steady_periods`
+  // periods in a row and also has not drifted by more than this over those periods.
+  // Above the integrator's noise floor (about 1e-7 at the default tolerances).
+  double steady_tolerance = 1e-6;
+  int steady_periods = 32;
   bool steady_skip = true;
   int reanchor_periods = 64;  // restart the local time at least this often (drive periods)
-  long max_steps = 100'000'000;  // per advance(); exceeded: NumericalError
+  long max_steps = 20'000'000;  // per advance(); exceeded: NumericalError
 };
 
 namespace detail {

@@ -117,7 +117,8 @@ struct FeMode {
 // mesh, solved dense (Eigen::GeneralizedSelfAdjointEigenSolver after a Jacobi scaling to
 // unit mass diagonal; O(n^3), fine to a few hundred DOFs). Otherwise the first `count`
 // (fewer if the mesh has fewer) by shift-inverted subspace iteration with Rayleigh-Ritz
-// (Bathe) on the sparse banded matrices: O(n) per iteration, so fine meshes stay cheap.
+// (Bathe) on the sparse banded matrices: O(n) per iteration, so fine meshes stay cheap
+// (meshes too small for that to pay, 3 (count + 3) > DOFs, are solved dense as well).
 // Throws NumericalError if the rigid-body modes are not found at zero frequency or the
 // iteration does not converge.
 std::vector<FeMode> elastic_modes(const FeFrame& frame, int count = -1);

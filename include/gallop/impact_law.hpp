@@ -135,14 +135,16 @@ struct ImpactSolution {
 };
 
 // Newton impact of the contacts in `contacts` with pre-impact gap rates v- (a
-// sticking contact enters with v- = 0): the LCP above with b = (1 + e) v-.
+// sticking contact enters with v- = 0): the LCP above with b = (1 + e) v-. A contact
+// that is on the floor but not approaching it (v- >= 0: sticking, or just bounced) is
+// held to v+ >= 0 instead (b = v-): restitution acts on approach velocities only.
 inline ImpactSolution newton_impact(const Delassus& W, const std::array<double, max_feet>& rate_before,
                                     unsigned contacts, double restitution) {
   std::array<double, max_feet> b{};
   double scale = 0;
   for (int i = 0; i < W.n; ++i)
     if (contacts >> i & 1u) {
-      b[i] = (1.0 + restitution) * rate_before[i];
+      b[i] = (rate_before[i] < 0 ? 1.0 + restitution : 1.0) * rate_before[i];
       scale = std::fmax(scale, std::fabs(b[i]));
     }
   LcpSolution s = solve_lcp(W, b, contacts, 1e-12 * scale);

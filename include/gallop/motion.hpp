@@ -62,6 +62,9 @@ struct RootOptions {
 // errors: if f(lo) <= 0 (root_at_lo false), or f falls below zero right after lo
 // (root_at_lo true with the leading derivative at lo negative), lo itself is returned,
 // meaning "contact persists". Returns nullopt if hi <= lo or either is NaN.
+// Throws NumericalError for non-finite coefficients or lo, or past max_pieces, and
+// std::invalid_argument for a root_order other than 1, 2 or 3; nothing otherwise, and
+// it never allocates.
 std::optional<double> first_root(const Motion& f, double lo, double hi, bool root_at_lo = false,
                                  const RootOptions& options = {});
 

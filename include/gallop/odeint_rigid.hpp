@@ -9,7 +9,12 @@
 // two-contact Newton impacts, solved by enumerating active sets) is its own.
 //
 // Same contract as RigidEngine: `advance` moves the state to the next event (impact,
-// stick, lift-off) or to the horizon, and the same observers and run loop apply.
+// stick, lift-off) or to the horizon, and the same observers and run loop apply. Same
+// conventions too: a landing that comes to rest is an impact with zero rebound (the foot
+// left free with zero gap rate) followed, at the same time, by a `stick`; a state that
+// is inconsistent at its own time yields the event that resolves it at that time.
+// Differences, by design: the chatter tail is cut at `stick_velocity` rather than summed
+// (so `chatter_impacts` is always 0); heave-only runs ignore and keep theta.
 //
 // Limitation, by construction: a sampled sign check can miss a grazing contact, a
 // foot that dips below the floor and back between two samples (a double root or a
@@ -43,12 +48,17 @@ struct OdeintOptions {
   // tolerances. When false the feet are evaluated in closed form at every sample and
   // only the body is integrated (flight is then exactly polynomial and the check is
   // on event detection, localisation and the impact law alone).
+  // Measured event-time error, one flight from a given state: table-limit flights of one
+  // period 5e-12 / 6e-14 of a period at tolerances 1e-10 / 1e-12 (integrated feet),
+  // 1e-16 with closed-form feet; the nominal crawler's flights of ~5000 periods
+  // 2e-8 / 2e-9 / 2e-10 at 1e-11 / 1e-12 / 1e-13 (integrated), 5e-12 (closed form).
+  // The integrated feet's phase error grows with the flight's length.
   bool integrate_feet = true;
   // A landing whose rebound e |g'-| is below this (m/s), or any landing when e = 0,
-  // ends in sticking if the contact force is positive. 0 selects 1e-5 A omega (A the
+  // comes to rest if the contact force is positive. 0 selects 1e-5 A omega (A the
   // largest foot amplitude), near the smallest bounce the sampled detection resolves.
   // The chatter tail below it (at most 2 v / (|g''| (1 - e)) long) is not summed: the
-  // stick starts at the landing that fell below the threshold.
+  // stick starts at the landing that fell below the threshold, that much early.
   double stick_velocity = 0;
   // Simulated time is re-anchored (local time reset, stepper restarted) at least every
   // this many drive periods, so that sin(omega t) is always taken of a small argument.

@@ -19,6 +19,10 @@ struct RigidOptions {
   bool pitch = false;        // heave + pitch (true) or heave-only (false)
   // A bounce whose relative velocity falls below this (m/s) is summed with its
   // chattering tail analytically (geometric series of ratio e) instead of simulated.
+  // Either criterion (this or chatter_tolerance) suffices; in both cases the tail is
+  // summed only when the gap accelerates back towards the floor at the bounce and the
+  // contact force is positive at the accumulation point (then one `stick` event).
+  // Setting both to 0 simulates every bounce (until its rate is below rounding).
   double chatter_velocity = 1e-9;
   // Relative chatter criterion (used besides chatter_velocity): the tail of a bounce
   // with post-impact rate v+ on a gap accelerating at a = g'' < 0 lasts
@@ -58,10 +62,22 @@ class RigidEngine {
 
   // Advance `state` to the next event, or to `horizon` if none comes first, and
   // return that event (kind horizon in the latter case). `state` is left just after it.
-  // Never allocates or throws. A state that is inconsistent at its own time (a free
-  // foot on the floor and approaching it, or resting on it with a positive contact
-  // force, or a stuck foot whose force is not positive) first yields the event that
-  // resolves it, at that same time (impact, stick or liftoff).
+  // A state that is inconsistent at its own time (a free foot on the floor and
+  // approaching it, or resting on it with a positive contact force, or a stuck foot
+  // whose force is not positive) first yields the event that resolves it, at that same
+  // time (impact, stick or liftoff). Events:
+  //   impact   Newton impact (one contact, or the two-contact LCP with a second foot
+  //            striking within simultaneous_dt or on the floor, or stuck); `impulse`
+  //            per foot; a stuck foot the impulse lifts is left free. Also reported for
+  //            a grazing touch (rate zero within rounding) that does not stick.
+  //   stick    a foot enters persistent contact: chatter summed (chatter_impacts > 0),
+  //            a zero-rate landing with positive force, or the zero-rate foot after an
+  //            e = 0 impact (at the impact's time).
+  //   liftoff  a stuck foot's normal force (constant + sinusoid, in closed form) falls
+  //            to zero; a negative-force arc narrower than 2e-5 rad (Gamma within 5e-11
+  //            of 1) is a tangency and lifts nothing.
+  // Never allocates; throws nothing but the NumericalError of first_root in its
+  // pathological case (a gap hovering within rounding of a tangency for ~1e6 periods).
   Event advance(State& state, const SimTime& horizon) const;
 
   // Relative position and rate of foot i in state s (gap g_i and g_i').

@@ -3,11 +3,14 @@
 // state, discard a transient, keep a window of section points and classify them.
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "gallop/beam.hpp"
 #include "gallop/classify.hpp"
 #include "gallop/design.hpp"
+#include "gallop/lyapunov.hpp"
+#include "gallop/periodic_orbit.hpp"
 #include "gallop/run.hpp"
 
 namespace gallop {
@@ -18,6 +21,12 @@ struct SimulateOptions {
   std::int64_t max_events = 0;   // 0: 8 (transient + impacts) + 1000
   std::int64_t max_periods = 100'000'000;  // simulated-time bound, drive periods
   ClassifyOptions classify;
+  // Rigid contact: the Lyapunov exponents of the kept window, the split of a
+  // non-repeating section into chaotic / quasiperiodic / unsettled, and the Floquet
+  // multipliers of a periodic motion (stability.hpp).
+  bool stability = true;
+  // Start from this state instead of design.init (orbit continuation); nullopt: design.init.
+  std::optional<State> initial;
 };
 
 struct SimulationSummary {
@@ -30,7 +39,16 @@ struct SimulationSummary {
   double simulated_s = 0;          // simulated time of the whole run
   double max_height_m = 0;         // highest body position in the kept window
   std::vector<double> contact_fraction;  // per foot: time stuck / time of the kept window
+                                         // (compliant contact: time indenting the floor)
+  // Per foot, over the kept window: the mean contact force (total impulse / window; rigid:
+  // Newton impulses + sticking force) and the peak force (rigid: of the sticking force
+  // only, impacts being impulsive), N.
+  std::vector<double> contact_force_mean_n;
+  std::vector<double> contact_force_peak_n;
   std::vector<SectionPoint> section;     // the kept impact map
+  LyapunovEstimate lyapunov;       // rigid contact with options.stability (else not computed)
+  FloquetResult floquet;           // when periodic (rigid contact with options.stability)
+  State final_state;               // where the run ended
 };
 
 // Optional tap that sees every event as it happens (the CLI's event log).

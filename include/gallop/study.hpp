@@ -24,14 +24,16 @@ struct Axis {
   AxisScale scale = AxisScale::linear;
   double from = 0, to = 0;    // linear and log axes
   std::int64_t steps = 0;     // linear and log axes: values from..to inclusive
-  std::vector<std::string> values;  // list axes: each value as set_key accepts it
+  // Every value as set_key text (and CSV field). List axes: as written. Linear and log
+  // axes: both ends exactly `from` and `to`; between them the shortest decimal within
+  // the rounding noise of the computed value (a few ulps), so 0.3..0.9 in 7 steps reads
+  // 0.4, not 0.39999999999999997.
+  std::vector<std::string> values;
   int line = 0;               // where the axis is written
-  std::vector<int> value_lines;     // list axes: where each value is written
+  std::vector<int> value_lines;  // list axes: where each value is written
 
-  std::int64_t size() const { return scale == AxisScale::list ? static_cast<std::int64_t>(values.size()) : steps; }
-  // Value i (0 <= i < size()) as text for set_key and the CSV: shortest round-trip for
-  // linear and log axes, whose end points are exactly `from` and `to`.
-  std::string value(std::int64_t i) const;
+  std::int64_t size() const { return static_cast<std::int64_t>(values.size()); }
+  const std::string& value(std::int64_t i) const { return values[static_cast<std::size_t>(i)]; }
 };
 
 struct Study {
@@ -46,8 +48,9 @@ struct Study {
   std::uint64_t fingerprint = 0;  // of everything that determines the results (not source, description, output)
 };
 
-// Largest grid accepted (every point is validated before a sweep starts).
+// Largest grid accepted (every point is validated before a sweep starts), largest axis.
 inline constexpr std::int64_t max_study_points = 10'000'000'000LL;
+inline constexpr std::int64_t max_axis_steps = 1'000'000;
 
 // Parse and check a study. Throws InputError("SOURCE:LINE: WHAT", reason) for malformed
 // TOML, an unknown table or field, a wrong type, an empty axis, steps < 1, a log axis

@@ -12,6 +12,8 @@ const char* to_string(MotionClass c) {
     case MotionClass::resting: return "resting";
     case MotionClass::aperiodic: return "aperiodic";
     case MotionClass::unsettled: return "unsettled";
+    case MotionClass::chaotic: return "chaotic";
+    case MotionClass::quasiperiodic: return "quasiperiodic";
   }
   return "?";
 }
@@ -69,6 +71,14 @@ Classification classify(const std::vector<SectionPoint>& pts, bool resting, bool
   }
   out.motion = complete && n > opt.repeats ? MotionClass::aperiodic : MotionClass::unsettled;
   return out;
+}
+
+MotionClass split_aperiodic(double lyapunov, double error, const ClassifyOptions& opt) {
+  if (std::isnan(lyapunov)) return MotionClass::aperiodic;
+  const double band = opt.lyapunov_sigmas * (std::isnan(error) ? 0.0 : error);
+  if (lyapunov - band > opt.lyapunov_zero) return MotionClass::chaotic;
+  if (lyapunov + band < -opt.lyapunov_zero) return MotionClass::unsettled;
+  return MotionClass::quasiperiodic;
 }
 
 }  // namespace gallop

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numbers>
 
 #include "gallop/errors.hpp"
@@ -294,8 +295,9 @@ Eigenpairs solve_subspace(const FeFrame& frame, int wanted) {
   const int p = std::min(n, std::max(2 * wanted, wanted + 8));
   // Shift: first a guess from the diagonal, then, once the lowest elastic Ritz value has
   // settled to 1e-3, a tenth of it. The shift only sets the rate; any s > 0 is exact.
-  const Eigen::VectorXd ratio = Eigen::VectorXd(k.diagonal()).cwiseQuotient(Eigen::VectorXd(m.diagonal()));
-  double shift = 1e-6 * ratio.maxCoeff();
+  // With unit mass diagonal the largest stiffness diagonal bounds lambda_max within a small factor.
+  const double lambda_max = Eigen::VectorXd(k.diagonal()).maxCoeff();
+  double shift = 1e-6 * lambda_max;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> factor;
   auto refactor = [&](double s) {
     shift = s;
@@ -325,18 +327,20 @@ Eigenpairs solve_subspace(const FeFrame& frame, int wanted) {
     if (ritz.info() != Eigen::Success) throw NumericalError("fe_frame: Rayleigh-Ritz step failed");
     x = y * ritz.eigenvectors();
     const Eigen::VectorXd& lambda = ritz.eigenvalues();
-    // Converged when every wanted elastic eigenvalue is steady to 1e-12 of itself (the rigid
-    // ones, zero up to round-off, to 1e-9 of the first elastic one) and every wanted pair's
-    // residual |K x - lambda M x| is below 1e-8 of |K x| + |lambda M x|.
+    // Converged when every wanted eigenvalue is steady and every wanted elastic pair's residual
+    // |K x - lambda M x| is small, both down to the round-off floor ~ eps lambda_max of the
+    // mesh (fine Euler-Bernoulli meshes have lambda_max / lambda_1 ~ 1e10): eigenvalues to
+    // 1e-12 of themselves (rigid ones to 1e-9 of the first elastic one), residuals to 1e-8.
+    const double floor = 1e3 * std::numeric_limits<double>::epsilon() * lambda_max;
     bool done = it > 0;
     const double first_elastic = std::abs(lambda(std::min(rigid_modes, wanted - 1)));
     for (int i = 0; i < wanted && done; ++i) {
-      const double tol = i < rigid_modes ? 1e-9 * first_elastic : 1e-12 * std::abs(lambda(i));
+      const double tol = std::max(floor, i < rigid_modes ? 1e-9 * first_elastic : 1e-12 * std::abs(lambda(i)));
       done = std::abs(lambda(i) - previous(i)) <= tol;
     }
     for (int i = rigid_modes; i < wanted && done; ++i) {
       const Eigen::VectorXd kx = k * x.col(i), mx = lambda(i) * (m * x.col(i));
-      done = (kx - mx).norm() <= 1e-8 * (kx.norm() + mx.norm());
+      done = (kx - mx).norm() <= std::max(1e-8, floor / lambda(i)) * (kx.norm() + mx.norm());
     }
     if (retunes < 3 && wanted > rigid_modes && it > 0) {
       const double first = lambda(rigid_modes), before = previous(rigid_modes);
@@ -360,13 +364,15 @@ Eigenpairs solve_subspace(const FeFrame& frame, int wanted) {
 }  // namespace
 
 std::vector<FeMode> elastic_modes(const FeFrame& frame, int count) {
+  if (count == 0) return {};
   const int available = frame.dofs() - rigid_modes;
   // The subspace iteration pays off when few modes of a large mesh are wanted.
   const bool dense = count < 0 || 3 * (count + rigid_modes) > frame.dofs();
   const int wanted = count < 0 ? available : std::min(count, available);
   const Eigenpairs pairs = dense ? solve_dense(frame) : solve_subspace(frame, wanted + rigid_modes);
   const Eigen::VectorXd& lambda = pairs.values;
-  if (lambda.size() <= rigid_modes || std::abs(lambda(rigid_modes - 1)) > 1e-6 * lambda(rigid_modes))
+  // Round-off puts the rigid eigenvalues at ~eps lambda_max, far below 1e-4 lambda_1 on any sane mesh.
+  if (lambda.size() <= rigid_modes || std::abs(lambda(rigid_modes - 1)) > 1e-4 * lambda(rigid_modes))
     throw NumericalError("fe_frame: the three rigid-body modes were not found at zero frequency");
 
   std::vector<FeMode> modes;

@@ -1,10 +1,90 @@
-// gallop bench: placeholder until the engine lands.
+// gallop bench: the engine's impacts per second on the nominal crawler, its speed ratio
+// against the Odeint integrator at matched accuracy, and the sweep's 2-thread speedup,
+// all measured in this one run.
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "cli_common.hpp"
 #include "commands.hpp"
+#include "gallop/engine_bench.hpp"
 #include "gallop/errors.hpp"
+#include "gallop/sweep_bench.hpp"
 
 namespace gallop::cli {
-void add_bench_command(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("bench", "benchmarks: engine impacts per second and speed ratios");
-  cmd->callback([&action] { action = [] { throw NumericalError("bench is not implemented yet"); return 1; }; });
+namespace {
+
+struct BenchArgs {
+  DesignOptions design;
+  bool json = false;
+  double seconds = 2.0;
+  long long odeint_events = 6;
+};
+
+int run_bench(CLI::App* cmd, const BenchArgs& a) {
+  if (!(a.seconds > 0 && a.seconds <= 3600)) throw InputError("--seconds", "must be in (0, 3600]");
+  if (a.odeint_events < 2 || a.odeint_events > 1'000'000) throw InputError("--odeint-events", "must be in [2, 1e6]");
+  Design design = a.design.build(*cmd);
+  auto say = [&](const char* what) {
+    if (!a.json) std::fprintf(stderr, "bench: %s...\n", what);
+  };
+
+  say("event-driven engine, heave-only");
+  Design heave = design;
+  heave.model.pitch = false;
+  EngineRate rate = measure_engine_rate(heave, 1'000'000, a.seconds);
+  say("event-driven engine, heave + pitch");
+  Design pitch = design;
+  pitch.model.pitch = true;
+  EngineRate rate_pitch = measure_engine_rate(pitch, 200'000, a.seconds / 2);
+  say("Odeint integrator over the same trajectory");
+  OdeintComparison cmp = compare_with_odeint(heave, a.odeint_events);
+  say("sweep on 1 and 2 threads");
+  SweepSpeedup sweep = measure_sweep_speedup(speedup_study(), 2);
+
+  nlohmann::json j{
+      {"impacts_per_second", rate.impacts_per_second()},
+      {"impacts_per_second_pitch", rate_pitch.impacts_per_second()},
+      {"engine_impacts", rate.impacts},
+      {"engine_seconds", rate.seconds},
+      {"odeint_ratio", cmp.ratio()},
+      {"odeint_impacts_per_second", cmp.odeint.impacts_per_second()},
+      {"odeint_compared_events", cmp.compared_events},
+      {"odeint_max_time_error_periods", cmp.max_time_error_periods},
+      {"odeint_max_velocity_error_relative", cmp.max_velocity_error},
+      {"sweep_speedup_2_threads", sweep.speedup},
+      {"sweep_points", sweep.points},
+      {"sweep_seconds_1_thread", sweep.seconds_1},
+      {"sweep_seconds_2_threads", sweep.seconds_n},
+      {"hardware_threads", std::thread::hardware_concurrency()},
+  };
+  if (a.json) {
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("event-driven engine   %.3g impacts/s heave-only (%lld impacts in %.2f s), %.3g impacts/s heave+pitch\n",
+              rate.impacts_per_second(), static_cast<long long>(rate.impacts), rate.seconds,
+              rate_pitch.impacts_per_second());
+  std::printf("odeint integrator     %.3g impacts/s; engine/odeint = %.3g at matched accuracy "
+              "(%lld events agree to %.2g periods, velocities to %.2g)\n",
+              cmp.odeint.impacts_per_second(), cmp.ratio(), static_cast<long long>(cmp.compared_events),
+              cmp.max_time_error_periods, cmp.max_velocity_error);
+  std::printf("sweep                 %lld points: %.2f s on 1 thread, %.2f s on 2: speedup %.2f\n",
+              static_cast<long long>(sweep.points), sweep.seconds_1, sweep.seconds_n, sweep.speedup);
+  return 0;
 }
+
+}  // namespace
+
+void add_bench_command(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("bench", "benchmarks: engine impacts per second and speed ratios, measured in one run");
+  static BenchArgs args;
+  args.design.add_to(*cmd);
+  cmd->add_option("--seconds", args.seconds, "minimum wall time of the engine measurement")->capture_default_str();
+  cmd->add_option("--odeint-events", args.odeint_events, "events integrated by Odeint for the ratio")->capture_default_str();
+  cmd->add_flag("--json", args.json, "one JSON object instead of the table");
+  cmd->callback([&action, cmd] { action = [cmd] { return run_bench(cmd, args); }; });
+}
+
 }  // namespace gallop::cli

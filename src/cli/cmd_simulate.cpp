@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
+#include "cli_stability.hpp"
 #include "commands.hpp"
 #include "gallop/beam.hpp"
 #include "gallop/errors.hpp"
@@ -85,12 +86,15 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
                      {"kept", s.kept},
                      {"max_height_m", s.max_height_m},
                      {"contact_fraction", s.contact_fraction},
+                     {"contact_force_mean_n", s.contact_force_mean_n},
+                     {"contact_force_peak_n", s.contact_force_peak_n},
                      {"simulated_s", s.simulated_s},
                      {"drive_frequency_hz", beam.drive_frequency_hz},
                      {"tolerance", {{"phase_rad", c.options.phase_tolerance}, {"velocity_relative", c.options.velocity_tolerance}}}};
     nlohmann::json gammas = nlohmann::json::array();
     for (const auto& f : beam.plant.feet) gammas.push_back(f.gamma);
     j["gamma"] = gammas;
+    add_stability_json(j, s);
     std::cout << j.dump(2) << "\n";
     return 0;
   }
@@ -105,8 +109,13 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
   std::printf("contact        ");
   for (size_t i = 0; i < s.contact_fraction.size(); ++i) std::printf("foot %zu: %.4f  ", i, s.contact_fraction[i]);
   std::printf("(fraction of the kept window stuck)\n");
+  std::printf("contact force  ");
+  for (size_t i = 0; i < s.contact_force_mean_n.size(); ++i)
+    std::printf("foot %zu: mean %.4g N, peak %.4g N  ", i, s.contact_force_mean_n[i], s.contact_force_peak_n[i]);
+  std::printf("\n");
   std::printf("tolerance      phase %.1e rad, velocity %.1e relative\n", c.options.phase_tolerance,
               c.options.velocity_tolerance);
+  print_stability(s);
   return 0;
 }
 

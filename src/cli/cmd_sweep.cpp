@@ -100,9 +100,18 @@ std::string output_path(const SweepArgs& a, const Study& study, const Shard& sha
   return p.string();
 }
 
+std::string shell_quoted(const std::string& s) {
+  if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-+./=:,@%") ==
+                        std::string::npos)
+    return s;
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
 std::string resume_command(const SweepArgs& a) {
-  std::string cmd = "gallop sweep " + a.study + " --resume";
-  if (!a.out.empty()) cmd += " --out " + a.out;
+  std::string cmd = "gallop sweep " + shell_quoted(a.study) + " --resume";
+  if (!a.out.empty()) cmd += " --out " + shell_quoted(a.out);
   if (!a.shard.empty()) cmd += " --shard " + a.shard;
   if (a.threads > 0) cmd += " --threads " + std::to_string(a.threads);
   return cmd;
@@ -226,17 +235,21 @@ int run_sweep_command(const SweepArgs& a) {
 
   PartialFile partial(out, culprit);
   const bool had_partial = partial.exists();
-  if (had_partial && !a.resume)
-    throw InputError(partial.path(), "an interrupted sweep left this file: continue it with --resume (" +
-                                         resume_command(a) + "), or delete it to start over");
-  if (a.resume && !had_partial) {
-    std::ifstream done(out, std::ios::binary);
-    if (done && has_preamble(done, study, shard)) {
-      if (isatty(STDERR_FILENO)) std::fprintf(stderr, "gallop: %s is already complete\n", out.c_str());
-      return 0;
+  if (had_partial) {
+    partial.open_locked();  // fails if a running sweep holds it
+    if (!a.resume)
+      throw InputError(partial.path(), "an interrupted sweep left this file: continue it with --resume (" +
+                                           resume_command(a) + "), or delete it to start over");
+  } else {
+    if (a.resume) {  // nothing to resume: done already, or start afresh
+      std::ifstream done(out, std::ios::binary);
+      if (done && has_preamble(done, study, shard)) {
+        if (isatty(STDERR_FILENO)) std::fprintf(stderr, "gallop: %s is already complete\n", out.c_str());
+        return 0;
+      }
     }
+    partial.open_locked();
   }
-  partial.open_locked();
   PartialScan scan;
   if (had_partial) {
     std::ifstream in(partial.path(), std::ios::binary);

@@ -399,7 +399,7 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
         w[foot] = 0;
       }
     }
-    state.time = shifted(anchor, t);
+    state.time = (kind == EventKind::horizon && t == t_h) ? horizon : shifted(anchor, t);
     state.body.height = xe[iY] * L;
     state.body.velocity = xe[iV] * w_unit;
     if (k.pitch) {
@@ -422,7 +422,7 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
   for (int i = 0; i < k.feet; ++i) {
     const double g = gap_of(k, seg, x, i, 0.0, 1.0), r = rate_of(k, seg, x, i, 0.0, 1.0);
     if (!on[i] && ((g <= tol_gap && r < 0) || g < -tol_gap)) return emit(EventKind::impact, i, 0.0, x);
-    if (on[i] && g >= -tol_gap && r > 0) return emit(EventKind::liftoff, i, 0.0, x);
+    if (on[i] && ((g >= -tol_gap && r > 0) || g > tol_gap)) return emit(EventKind::liftoff, i, 0.0, x);
   }
 
   const bool any_on = std::any_of(on, on + k.feet, [](bool b) { return b; });
@@ -455,23 +455,51 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
     const double g = gap_of(k, seg, xs, i, sn, cs), r = rate_of(k, seg, xs, i, sn, cs);
     return on[i] ? Point{t, -g, -r} : Point{t, g, r};
   };
+  // A foot that had its event at t = 0 starts at value 0: it is searched on its divided
+  // value v(t) / t (model.md s.6), which starts at v'(0) > 0, so that same root is never
+  // found again; one that starts tangentially (v'(0) ~ 0) is not searched before t_guard.
+  constexpr double t_guard = 1e-9;
+  bool divided[max_feet] = {};
+  double guard[max_feet] = {};
+  auto eval_point = [&](const Vec& xv, double t, int i) {
+    const Point p = foot_point(xv, t, i);
+    if (!divided[i]) return p;
+    const double q = p.v / t;
+    return Point{t, q, (p.d - q) / t};
+  };
   Vec xs;
   auto dense_point = [&](double t, int i) {
     stepper.calc_state(t, xs);
-    return foot_point(xs, t, i);
+    return eval_point(xs, t, i);
+  };
+  auto dense_value = [&](double t, int i) {
+    stepper.calc_state(t, xs);
+    return eval_point(xs, t, i).v;
   };
 
   // Samples: the last one per foot, and the last two force samples for the peak.
   Point last[max_feet];
-  bool fresh[max_feet];  // the foot's value is 0 at t = 0 (it just had its event)
   double fl_t[max_feet][2], fl_f[max_feet][2];
-  for (int i = 0; i < k.feet; ++i) {
-    last[i] = foot_point(x, 0.0, i);
-    fresh[i] = std::fabs(last[i].v) <= 1e3 * tol_gap;
-    const double f = force_of(k, seg, x, i, 0.0, 1.0);
-    fl_t[i][0] = fl_t[i][1] = 0.0;
-    fl_f[i][0] = fl_f[i][1] = f;
-    peak[i] = f;
+  {
+    Vec dx;
+    rhs(x, dx, 0.0);
+    for (int i = 0; i < k.feet; ++i) {
+      last[i] = foot_point(x, 0.0, i);
+      if (std::fabs(last[i].v) <= 1e3 * tol_gap) {
+        if (last[i].d > t_guard) {
+          // v''(0): the gap's acceleration, y'' + r p'' + u'' (u'' = -u), signed like v.
+          const double g2 = dx[iV] + k.lever[i] * dx[iQ] - seg.C[i];
+          divided[i] = true;
+          last[i] = Point{0.0, last[i].d, 0.5 * (on[i] ? -g2 : g2)};
+        } else {
+          guard[i] = t_guard;
+        }
+      }
+      const double f = force_of(k, seg, x, i, 0.0, 1.0);
+      fl_t[i][0] = fl_t[i][1] = 0.0;
+      fl_f[i][0] = fl_f[i][1] = f;
+      peak[i] = f;
+    }
   }
   auto note_force = [&](int i, double t, double f) {
     peak[i] = std::max(peak[i], f);
@@ -492,8 +520,8 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
 
   // Stroboscopic steady-state detection at whole periods of local time.
   double t_period = two_pi;
-  Vec x_period = x;
-  int steady = 0;
+  Vec x_period = x, x_window = x;
+  int steady = 0;  // consecutive periods that repeated to steady_tolerance, since x_window
   const double slack = o.abs_tolerance + 1e-15;
   double B4[max_feet];
   for (int i = 0; i < k.feet; ++i) B4[i] = 2.0 * k.amplitude[i] + 1e-12;
@@ -518,16 +546,19 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
       else stepper.calc_state(t, xs);
       const Vec xj = xs;
       for (int i = 0; i < k.feet; ++i) {
-        const Point pj = foot_point(xj, t, i);
-        std::optional<double> r;
-        if (fresh[i]) {
-          // Just had its event at t = 0: sign changes only (its value starts at 0).
-          if (pj.v <= 0)
-            r = locate([&](double tt) { return dense_point(tt, i).v; }, last[i].t, std::max(last[i].v, 1e-300), t, pj.v);
-        } else {
-          r = first_root([&](double tt) { return dense_point(tt, i); }, [&](double tt) { return dense_point(tt, i).v; },
-                         last[i], pj, B4[i], slack);
+        if (t <= guard[i]) continue;
+        if (guard[i] > 0) {  // first sample past the guard: search from the guard on
+          last[i] = dense_point(guard[i], i);
+          if (last[i].v <= 0) {
+            if (foot_event < 0 || guard[i] < t_event) { t_event = guard[i]; foot_event = i; }
+            continue;
+          }
+          guard[i] = 0;
         }
+        const Point pj = eval_point(xj, t, i);
+        const std::optional<double> r = first_root([&](double tt) { return dense_point(tt, i); },
+                                                   [&](double tt) { return dense_value(tt, i); }, last[i], pj,
+                                                   B4[i], slack);
         if (r && (foot_event < 0 || *r < t_event)) {
           t_event = *r;
           foot_event = i;
@@ -539,8 +570,7 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
       }
       const double sn = std::sin(t), cs = std::cos(t);
       for (int i = 0; i < k.feet; ++i) {
-        last[i] = foot_point(xj, t, i);
-        if (fresh[i] && last[i].v > 1e3 * tol_gap) fresh[i] = false;
+        if (t > guard[i]) last[i] = eval_point(xj, t, i);
         note_force(i, t, force_of(k, seg, xj, i, sn, cs));
       }
     }
@@ -560,12 +590,23 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
       Vec xp = xs;
       double diff = 0;
       for (int c = 0; c < 4; ++c) diff += std::fabs(xp[c] - x_period[c]);
-      steady = diff <= o.steady_tolerance ? steady + 1 : 0;
+      if (diff <= o.steady_tolerance) {
+        if (steady == 0) x_window = x_period;
+        ++steady;
+      } else {
+        steady = 0;
+      }
       double restart_at = -1;
       if (o.steady_skip && steady >= o.steady_periods) {
+        // Every period repeated, and the state did not drift over the whole window
+        // either (a slow contraction would): a periodic steady state, to the tolerance.
+        double drift = 0;
+        for (int c = 0; c < 4; ++c) drift += std::fabs(xp[c] - x_window[c]);
         const double whole = std::floor((t_h - t_period) / two_pi) - 1;
-        if (whole >= 1) {
-          for (int i = 0; i < k.feet; ++i) xp[iJ(i)] += whole * (xp[iJ(i)] - x_period[iJ(i)]);
+        if (drift > o.steady_tolerance) {
+          steady = 0;
+        } else if (whole >= 1) {
+          for (int i = 0; i < k.feet; ++i) xp[iJ(i)] += whole * (xp[iJ(i)] - x_window[iJ(i)]) / steady;
           anchor = shifted(anchor, t_period + whole * two_pi);
           restart_at = t_period;
           steady = 0;
@@ -581,8 +622,9 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
         seg = make_segment(k, anchor.phase, on, w);
         stepper.initialize(xp, 0.0, std::min(max_dt, t1 - t0));
         for (int i = 0; i < k.feet; ++i) {
+          divided[i] = false;
+          guard[i] = 0;
           last[i] = foot_point(xp, 0.0, i);
-          fresh[i] = false;
           fl_t[i][0] = fl_t[i][1] = 0.0;
           fl_f[i][0] = fl_f[i][1] = force_of(k, seg, xp, i, 0.0, 1.0);
         }

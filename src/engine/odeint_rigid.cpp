@@ -1,21 +1,26 @@
 // The time-stepping cross-check of the rigid contact model (see odeint_rigid.hpp).
 //
-// Method. Between events the body (height y, pitch coordinate p) and, optionally, the
-// feet's vibration (u_i'' = -omega^2 u_i) are integrated as one dimensionless ODE by
+// Method. Between events the body (height y, pitch coordinate p, as a deviation from
+// the free flight it had at the last anchor, see Frame) and, optionally, the feet's
+// vibration (u_i'' = -omega^2 u_i) are integrated as one dimensionless ODE by
 // Boost.Odeint's controlled Dormand-Prince 5(4) stepper with dense output. The contact
 // configuration (which feet are stuck) selects the right-hand side: flight, or the
 // constrained motion with the contact forces solved from the stuck feet's constraints.
-// After every step each free foot's gap and each stuck foot's normal force is sampled on
-// the dense output; the first sign change is localised by Brent's method on the dense
-// output, the state there is taken from the dense output, the impact law (single or
-// two-contact Newton impact, an LCP solved by enumerating active sets) or the lift-off
-// is applied, and the event is returned. The next advance() restarts the stepper there.
+// After every step each free foot's gap and each stuck foot's normal force is sampled
+// at a few points on the dense output; the first sign change is localised by Brent's
+// method on the dense output, the state there is taken from the dense output, the
+// impact law (single or two-contact Newton impact, an LCP solved by enumerating active
+// sets) or the lift-off is applied, and the event is returned. The next advance()
+// restarts the stepper there.
 //
 // What this method cannot guarantee: a grazing contact whose dip below the floor falls
 // between two samples (or a double root) is missed; so is a lift-off at a tangency. The
 // event-driven engine uses derivative bounds for that; the cross-checks use regular
 // orbits whose impacts are transversal. Chatter is not summed: a landing whose rebound
-// falls below stick_velocity sticks at once.
+// falls below stick_velocity comes to rest at once (impact made plastic, then stick).
+// The one analytic shortcut: when every foot is held, the body is slaved to the feet
+// and the contact forces are bounded away from zero for all time, no event can come and
+// the state jumps to the horizon (a resting body would otherwise be stepped forever).
 //
 // Independence: nothing here calls RigidEngine or the Motion root finder.
 #include "gallop/odeint_rigid.hpp"
@@ -353,6 +358,8 @@ class Integrator {
   double mass_;  // kg, for the impulses reported in SI
 
   double vel_si() const { return sc_.length * omega_; }
+  // Accelerations (and contact forces, as accelerations) this small count as zero.
+  double acc_tol() const { return 1e-9 * (1.0 + sc_.gravity); }
 
   Body to_body(const State& st) const {
     Body b;
@@ -421,6 +428,9 @@ class Integrator {
   template <class Fr>
   Event liftoff_event(const State& st, const SimTime& anchor, const Fr& fr,
                       const typename Fr::Vec& x, double s, int foot) const;
+  template <class Fr>
+  Event stick_event(const State& st, const SimTime& anchor, const Fr& fr,
+                    const typename Fr::Vec& x, double s, int foot) const;
 };
 
 template <class Fr>
@@ -446,23 +456,25 @@ Event Integrator::impact_event(const State& st, const SimTime& anchor, const Fr&
   const Pair e_all{e, e};
   ImpactSolution sol = impact_lcp(sc_, cand, vm, e_all);
 
-  // Feet whose rebound falls below the stick threshold stick if their force is positive.
+  // Feet whose rebound falls below the stick threshold come to rest on the floor if
+  // their contact force is positive: the impact is then plastic for them, they leave it
+  // free with zero gap rate, and the next advance() reports their `stick` at the same
+  // time (as RigidEngine does). Feet held before and still held stay held.
   unsigned sticky = 0;
   for (int j = 0; j < nf; ++j)
     if ((cand & (1u << j)) && sol.vplus[j] <= sc_.stick_velocity) sticky |= 1u << j;
-  unsigned held = 0;
+  unsigned resting = 0;
   if (sticky) {
     Pair e_trial = e_all;
     for (int j = 0; j < nf; ++j)
       if (sticky & (1u << j)) e_trial[j] = 0;
     const ImpactSolution trial = impact_lcp(sc_, cand, vm, e_trial);
-    unsigned resting = 0;
+    unsigned at_rest = 0;
     for (int j = 0; j < nf; ++j)
-      if ((sticky & (1u << j)) && std::abs(trial.vplus[j]) <= tol_vel) resting |= 1u << j;
+      if ((sticky & (1u << j)) && std::abs(trial.vplus[j]) <= tol_vel) at_rest |= 1u << j;
     Pair f;
-    const double margin = 2e-9 * (1.0 + sc_.gravity);
-    held = force_lcp(sc_, resting, fr.rhs_b(x, s), margin, f);
-    if (held) sol = trial;
+    resting = force_lcp(sc_, at_rest, fr.rhs_b(x, s), acc_tol(), f);
+    if (resting) sol = trial;
   }
   Body b = fr.body(x, s);
   for (int k = 0; k < nf; ++k) {
@@ -473,17 +485,34 @@ Event Integrator::impact_event(const State& st, const SimTime& anchor, const Fr&
   for (int j = 0; j < nf; ++j)
     if ((cand & (1u << j)) && !fr.stuck[j] && vm[j] < 0) ++struck;
 
-  Event ev = finish(st, b, shifted(anchor, s), cand, held, held, foot);
+  Event ev = finish(st, b, shifted(anchor, s), cand, resting, resting & fr.stuck_mask(), foot);
   for (int j = 0; j < nf; ++j) {
     ev.rate_before[j] = fr.rate(j, x, s) * vel_si();
     ev.impulse[j] = mass_ * sol.impulse[j] * vel_si();
   }
   ev.foot = foot;
-  ev.kind = (held & (1u << foot)) ? EventKind::stick : EventKind::impact;
+  ev.kind = EventKind::impact;
   ev.velocity_before = vm[foot] * vel_si();
-  ev.velocity_after = (held & (1u << foot)) ? 0.0 : sol.vplus[foot] * vel_si();
+  ev.velocity_after = (resting & (1u << foot)) ? 0.0 : sol.vplus[foot] * vel_si();
   ev.simultaneous = struck >= 2;
-  ev.chatter_impacts = 0;
+  return ev;
+}
+
+template <class Fr>
+Event Integrator::stick_event(const State& st, const SimTime& anchor, const Fr& fr,
+                              const typename Fr::Vec& x, double s, int foot) const {
+  const unsigned cand = fr.stuck_mask() | (1u << foot);
+  Pair f;
+  unsigned held = force_lcp(sc_, cand, fr.rhs_b(x, s), acc_tol(), f);
+  if (!(held & (1u << foot))) held |= 1u << foot;  // (only within the margins: it is resting)
+  Event ev = finish(st, fr.body(x, s), shifted(anchor, s), cand, cand, held, foot);
+  for (int j = 0; j < sc_.feet; ++j) ev.rate_before[j] = fr.rate(j, x, s) * vel_si();
+  ev.foot = foot;
+  ev.kind = EventKind::stick;
+  ev.velocity_before = ev.rate_before[foot];
+  ev.velocity_after = 0;
+  // Simultaneous when the new contact also releases a held foot.
+  ev.simultaneous = (fr.stuck_mask() & ~held) != 0;
   return ev;
 }
 
@@ -497,6 +526,7 @@ Event Integrator::liftoff_event(const State& st, const SimTime& anchor, const Fr
                     held, foot);
   ev.foot = foot;
   ev.kind = EventKind::liftoff;
+  ev.simultaneous = (rest & ~held) != 0;  // both feet let go together
   for (int j = 0; j < sc_.feet; ++j) ev.rate_before[j] = fr.rate(j, x, s) * vel_si();
   ev.velocity_before = ev.velocity_after = ev.rate_before[foot];
   return ev;
@@ -526,7 +556,7 @@ Event Integrator::advance(State& st, const SimTime& horizon) const {
       x[iV(i)] = sc_.amplitude[i] * std::cos(anchor.phase + sc_.phase[i]);
     }
   }
-  const double acc_tol = 1e-9 * (1.0 + sc_.gravity);
+  const double acc_tol = this->acc_tol();
 
   auto done = [&](Event ev) {
     st = ev.state;
@@ -546,7 +576,7 @@ Event Integrator::advance(State& st, const SimTime& horizon) const {
   Flags departing{false, false};
   {
     const Pair f = fr.forces(x, 0.0);
-    int now = -1;
+    int now = -1, resting = -1;
     double now_rate = inf;
     for (int i = 0; i < nf; ++i) {
       if (fr.stuck[i]) continue;
@@ -558,15 +588,17 @@ Event Integrator::advance(State& st, const SimTime& horizon) const {
                              " m)");
       const double v = fr.rate(i, x, 0.0);
       const double a = fr.free_accel(i, x, 0.0, f);
-      const bool leaves = v > tol_vel || (v >= -tol_vel && a >= -acc_tol);
-      if (leaves) {
-        departing[i] = true;
+      if (v > tol_vel || (v >= -tol_vel && a >= -acc_tol)) {
+        departing[i] = true;  // leaving the floor (just struck, or just lifted off)
+      } else if (v >= -tol_vel) {
+        resting = i;  // on the floor at rest and pressed onto it
       } else if (v < now_rate) {
-        now = i;
+        now = i;  // on the floor and approaching it
         now_rate = v;
       }
     }
     if (now >= 0) return done(impact_event(st, anchor, fr, x, 0.0, now));
+    if (resting >= 0) return done(stick_event(st, anchor, fr, x, 0.0, resting));
   }
 
   // --- Resting for good: every foot held, the body slaved to the feet, and every force

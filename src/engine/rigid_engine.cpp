@@ -284,6 +284,19 @@ inline double rate_at(const Konst& k, const BodyState& b, int i, double sp, doub
 // `mask` vanish (least squares for an inconsistent heave-only pair).
 void project(const Konst& k, BodyState& b, unsigned mask, double sp, double cp, bool rates) {
   if (mask == 0) return;
+  if (mask != 3u) {  // one contact
+    int i = lowest(mask);
+    double val = rates ? rate_at(k, b, i, sp, cp) : gap_at(k, b, i, sp, cp);
+    double z = -val / k.w[i][i];
+    if (rates) {
+      b.velocity += k.inv_mass * z;
+      b.pitch_rate += k.inv_inertia * k.lever[i] * z;
+    } else {
+      b.height += k.inv_mass * z;
+      b.pitch += k.inv_inertia * k.lever[i] * z;
+    }
+    return;
+  }
   std::array<double, max_feet> val{};
   for (int i = 0; i < k.feet; ++i)
     if (has(mask, i)) val[i] = rates ? rate_at(k, b, i, sp, cp) : gap_at(k, b, i, sp, cp);
@@ -316,9 +329,8 @@ inline double gap_resolution(const Konst& k, const BodyState& b, int i) {
   return k.gap_tol + 8 * eps * (std::fabs(b.height) + std::fabs(k.lever[i] * b.pitch) + std::fabs(k.amplitude[i]));
 }
 
-// First contact of free foot j within (0, hi] in mode m, or inf. `resolution` is the
-// rounding level of the gap at tau = 0 (gap_resolution).
-double search_gap(const Konst& k, const Mode& m, int j, Start start, double Phi0, double hi, double resolution) {
+// The gap of free foot j in mode m as a Motion in tau.
+Motion gap_motion(const Konst& k, const Mode& m, int j, double Phi0) {
   Qs q = m.Y;
   q_axpy(q, k.lever[j], m.th);
   q.s += k.us[j];
@@ -335,6 +347,38 @@ double search_gap(const Konst& k, const Mode& m, int j, Start start, double Phi0
     f.amp = std::hypot(q.s, q.c);
     f.phase = Phi0 + std::atan2(q.c, q.s);
   }
+  return f;
+}
+
+// Where the quadratic part of a concave gap comes down to within |amp| of the floor
+// for good (0 when it may be there already): only used to order the feet's searches,
+// so that the foot that lands first is searched first and bounds the other's search.
+double band_entry(const Motion& f) {
+  if (!(f.c2 < 0)) return 0;
+  double c = f.c0 - std::fabs(f.amp);
+  double disc = f.c1 * f.c1 - 4 * f.c2 * c;
+  if (!(disc > 0)) return 0;
+  double r2 = (-f.c1 - std::sqrt(disc)) / (2 * f.c2);  // the larger root (c2 < 0)
+  return std::max(r2, 0.0);
+}
+
+// Rounding level of foot i's gap rate in body state b: a rate this small is zero.
+inline double rate_resolution(const Konst& k, const BodyState& b, int i) {
+  constexpr double eps = std::numeric_limits<double>::epsilon();
+  return k.rate_tol + 8 * eps * (std::fabs(b.velocity) + std::fabs(k.lever[i] * b.pitch_rate) +
+                                 std::fabs(k.amplitude[i]) * k.omega);
+}
+
+// First contact of free foot j within (0, hi] (gap f in mode m), or inf. `resolution`
+// is the rounding level of the gap at tau = 0 (gap_resolution).
+double search_gap(const Konst& k, const Mode& m, int j, Start start, double Phi0, double hi, double resolution,
+                  Motion f) {
+  if (start == Start::clear && f.c2 <= 0 && std::isfinite(hi)) {
+    // concave quadratic part: its minimum over (0, hi] is at an end; no contact is
+    // possible while it stays above |amp| (a cheap skip before the guaranteed search)
+    double q0 = f.c0, q1 = f.c0 + hi * (f.c1 + hi * f.c2);
+    if (std::min(q0, q1) - std::fabs(f.amp) > resolution) return inf;
+  }
   RootOptions ro;
   ro.time_tolerance = k.root_time_tol;
   ro.touch_tolerance = resolution;  // a grazing minimum within rounding of zero is a contact
@@ -346,8 +390,8 @@ double search_gap(const Konst& k, const Mode& m, int j, Start start, double Phi0
       r = first_root(f, 0, hi, false, ro);
       break;
     case Start::rising:
-      f.c0 = 0;
-      f.c0 = -f.value(0);  // the gap vanishes at tau = 0 exactly
+      // the known root at tau = 0: the finder searches (f(tau) - f(0)) / tau, so the
+      // rounding residue of f(0) plays no part
       r = first_root(f, 0, hi, true, ro);
       break;
     case Start::resting: {
@@ -471,17 +515,23 @@ Event resolve_contact(const Konst& k, State& st, unsigned hit, int primary, doub
   for (int i = 0; i < k.feet; ++i)
     if (st.contact[static_cast<size_t>(i)] == FootContact::stuck) S |= bit(i);
   hit &= ~S;
-  // A foot moving away from the floor is not part of the contact problem.
-  for (int i = 0; i < k.feet; ++i)
-    if (has(hit, i) && i != primary && rate_at(k, st.body, i, sp, cp) > k.rate_tol) hit &= ~bit(i);
-  unsigned C = hit | S;
+  // A foot moving away from the floor strikes nothing (it may still take part in the
+  // contact problem below, held to a non-negative rate, when it is on the floor).
+  unsigned on_floor = 0;
+  for (int i = 0; i < k.feet; ++i) {
+    if (has(S, i)) continue;
+    if (gap_at(k, st.body, i, sp, cp) <= gap_resolution(k, st.body, i)) on_floor |= bit(i);
+    if (has(hit, i) && i != primary && rate_at(k, st.body, i, sp, cp) > rate_resolution(k, st.body, i))
+      hit &= ~bit(i);
+  }
+  unsigned C = hit | S | on_floor;
   snap(k, st.body, C, S, sp, cp);
   std::array<double, max_feet> v{};
   unsigned approaching = 0;
   for (int i = 0; i < k.feet; ++i) {
     v[i] = has(S, i) ? 0.0 : rate_at(k, st.body, i, sp, cp);
     ev.rate_before[i] = v[i];
-    if (has(hit, i) && v[i] < -k.rate_tol) approaching |= bit(i);
+    if (has(hit, i) && v[i] < -rate_resolution(k, st.body, i)) approaching |= bit(i);
   }
   if (approaching && !has(approaching, primary)) {
     primary = lowest(approaching);
@@ -493,7 +543,7 @@ Event resolve_contact(const Konst& k, State& st, unsigned hit, int primary, doub
   if (!approaching) {
     unsigned landing = 0;
     for (int i = 0; i < k.feet; ++i)
-      if (has(hit, i) && v[i] <= k.rate_tol) landing |= bit(i);
+      if (has(hit, i) && v[i] <= rate_resolution(k, st.body, i)) landing |= bit(i);
     if (!landing) {
       // A touch within rounding by a foot already moving away: nothing to resolve.
       ev.kind = EventKind::impact;
@@ -521,7 +571,12 @@ Event resolve_contact(const Konst& k, State& st, unsigned hit, int primary, doub
     ev.state = st;
     return ev;
   }
-  ImpactSolution imp = newton_impact(delassus(k), v, C, k.restitution);
+  ImpactSolution imp;
+  if (C == bit(primary)) {  // one contact: Newton's law in closed form
+    imp.impulse[primary] = newton_impulse(v[primary], k.restitution, k.w[primary][primary]);
+  } else {
+    imp = newton_impact(delassus(k), v, C, k.restitution);
+  }
   double dy = 0, dth = 0;
   for (int i = 0; i < k.feet; ++i) {
     dy += k.inv_mass * imp.impulse[i];
@@ -530,7 +585,8 @@ Event resolve_contact(const Konst& k, State& st, unsigned hit, int primary, doub
   st.body.velocity += dy;
   st.body.pitch_rate += dth;
   for (int i = 0; i < k.feet; ++i)
-    if (has(S, i) && imp.rate_after[i] > k.rate_tol) st.contact[static_cast<size_t>(i)] = FootContact::free;
+    if (has(S, i) && imp.rate_after[i] > rate_resolution(k, st.body, i))
+      st.contact[static_cast<size_t>(i)] = FootContact::free;
   unsigned still = 0;
   for (int i = 0; i < k.feet; ++i)
     if (st.contact[static_cast<size_t>(i)] == FootContact::stuck) still |= bit(i);
@@ -572,10 +628,11 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
     }
     if (gap_at(k, st.body, i, sp0, cp0) > gap_resolution(k, st.body, i)) continue;
     v[i] = rate_at(k, st.body, i, sp0, cp0);
-    if (v[i] < -k.rate_tol) {
+    double vres = rate_resolution(k, st.body, i);
+    if (v[i] < -vres) {
       approaching |= bit(i);
       start[i] = Start::approaching;
-    } else if (v[i] <= k.rate_tol) {
+    } else if (v[i] <= vres) {
       resting |= bit(i);
       start[i] = Start::resting;
     } else {
@@ -623,7 +680,9 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
     Mode m0 = make_mode(k, A0, f0, b, sp0, cp0);
     bool clear = true;
     for (int j = 0; j < n && clear; ++j)
-      if (!has(A0, j)) clear = !(search_gap(k, m0, j, start[j], Phi0, tail, gap_resolution(k, b, j)) <= tail);
+      if (!has(A0, j))
+        clear = !(search_gap(k, m0, j, start[j], Phi0, tail, gap_resolution(k, b, j), gap_motion(k, m0, j, Phi0)) <=
+                  tail);
     if (!clear) continue;
     SimTime t1 = st.time.advanced(tail, k.omega);
     double sp1 = std::sin(t1.phase), cp1 = std::cos(t1.phase);
@@ -660,10 +719,20 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
       if (t < best) best = t, foot = i, liftoff = true;
     }
   std::array<double, max_feet> t_hit{inf, inf};
-  for (int j = 0; j < n; ++j) {
+  std::array<Motion, max_feet> gaps{};
+  std::array<int, max_feet> order{0, 1};
+  std::array<double, max_feet> key{0, 0};
+  for (int j = 0; j < n; ++j)
+    if (!has(S, j)) {
+      gaps[j] = gap_motion(k, m, j, Phi0);
+      key[j] = band_entry(gaps[j]);
+    }
+  if (n == 2 && key[1] < key[0]) order = {1, 0};
+  for (int o = 0; o < n; ++o) {
+    int j = order[o];
     if (has(S, j)) continue;
     double hi = std::min(T, best + k.simultaneous_dt);
-    double t = search_gap(k, m, j, start[j], Phi0, hi, gap_resolution(k, st.body, j));
+    double t = search_gap(k, m, j, start[j], Phi0, hi, gap_resolution(k, st.body, j), gaps[j]);
     t_hit[j] = t;
     if (t < best) best = t, foot = j, liftoff = false;
   }

@@ -75,6 +75,15 @@ constexpr double kTwoPi = 2 * std::numbers::pi;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// x - 2 pi k in [-pi, pi] as libm reduces it: 2 pi in three parts of <= 30 bits, so that
+// k * part is exact for |k| < 2^23 (Cody-Waite); beyond that, the plain remainder.
+inline double reduce(double x) {
+  constexpr double P1 = 6.283185303211212, P2 = 3.9683743166540886e-09, P3 = 2.068073192717642e-18;
+  const double k = std::floor(x / kTwoPi + 0.5);
+  if (std::fabs(k) < 8388608.0) return ((x - k * P1) - k * P2) - k * P3;
+  return std::remainder(x, kTwoPi);
+}
+
 constexpr double inv_fact(int n) {
   double f = 1;
   for (int i = 2; i <= n; ++i) f *= i;
@@ -84,11 +93,11 @@ constexpr double inv_fact(int n) {
 // sin x - x and cos x - 1 + x^2/2 by their series, |x| < 1 (truncation < 2e-19 relative).
 inline void series(double x, double& sms, double& c2r) {
   constexpr double s3 = -inv_fact(3), s5 = inv_fact(5), s7 = -inv_fact(7), s9 = inv_fact(9),
-                   s11 = -inv_fact(11), s13 = inv_fact(13), s15 = -inv_fact(15), s17 = inv_fact(17),
-                   s19 = -inv_fact(19);
+                   s11 = -inv_fact(11), s13 = inv_fact(13), s15 = -inv_fact(15),
+                   s17 = inv_fact(17), s19 = -inv_fact(19);
   constexpr double k4 = inv_fact(4), k6 = -inv_fact(6), k8 = inv_fact(8), k10 = -inv_fact(10),
-                   k12 = inv_fact(12), k14 = -inv_fact(14), k16 = inv_fact(16), k18 = -inv_fact(18),
-                   k20 = inv_fact(20);
+                   k12 = inv_fact(12), k14 = -inv_fact(14), k16 = inv_fact(16),
+                   k18 = -inv_fact(18), k20 = inv_fact(20);
   const double z = x * x;
   double ps, pc;
   if (z < 1e-8) {  // |x| < 1e-4: the next terms are below 1e-24 relative
@@ -98,8 +107,10 @@ inline void series(double x, double& sms, double& c2r) {
     ps = s3 + z * (s5 + z * (s7 + z * (s9 + z * s11)));
     pc = k4 + z * (k6 + z * (k8 + z * (k10 + z * k12)));
   } else {
-    ps = s3 + z * (s5 + z * (s7 + z * (s9 + z * (s11 + z * (s13 + z * (s15 + z * (s17 + z * s19)))))));
-    pc = k4 + z * (k6 + z * (k8 + z * (k10 + z * (k12 + z * (k14 + z * (k16 + z * (k18 + z * k20)))))));
+    ps = s3 + z * (s5 + z * (s7 + z * (s9 + z * (s11 + z * (s13 + z * (s15 + z * (s17 +
+                                                                            z * s19)))))));
+    pc = k4 + z * (k6 + z * (k8 + z * (k10 + z * (k12 + z * (k14 + z * (k16 + z * (k18 +
+                                                                              z * k20)))))));
   }
   sms = x * z * ps;
   c2r = z * z * pc;
@@ -111,6 +122,7 @@ inline void series(double x, double& sms, double& c2r) {
 struct Sample {
   double h = 0, v = 0, d = 0, dd = 0, mag = 0;
   double sn = 0, cs = 1;
+  int gen = 0;  // rotations since sin and cos were last evaluated directly
 };
 
 // {h : a h^2 + b h + c <= 0} as at most two closed intervals (ends may be infinite).
@@ -157,7 +169,7 @@ template <int K>
 class Finder {
  public:
   Finder(const Motion& f, double lo, double hi, const RootOptions& o)
-      : lo_(lo), H_(hi - lo), touch_(std::max(0.0, o.touch_tolerance)),
+      : lo_(lo), hi_(hi), H_(hi - lo), touch_(std::max(0.0, o.touch_tolerance)),
         time_tol_(std::max(0.0, o.time_tolerance)), max_pieces_(o.max_pieces) {
     double amp = f.amp, w = f.omega, ph = f.phase;
     if (w < 0) {  // amp sin(w t + ph) = -amp sin(|w| t - ph)
@@ -177,8 +189,7 @@ class Finder {
     aw_ = amp * w;
     aww_ = aw_ * w;
     if (amp != 0) {
-      const double theta = w * lo + ph;
-      theta_ = theta - kTwoPi * std::floor(theta / kTwoPi + 0.5);
+      theta_ = reduce(w * lo + ph);
       if (K > 0) {  // K = 0 needs sin theta only when lo is inside the band
         st_ = std::sin(theta_);
         ct_ = std::cos(theta_);
@@ -207,6 +218,14 @@ class Finder {
         break;
     }
     lead_over_fact_ = lead_ * inv_fact(K);
+    // r >= lead h^K / K! - M h^(K+1) / (K+1)! with M >= |r^(K+1)|: no root before
+    // (K + 1) lead / M (with K = 1 the quadratic part's curvature counts too)
+    if (K > 0) {
+      const double M = K == 1   ? std::fabs(aww_) + 2 * std::fabs(a2)
+                       : K == 2 ? std::fabs(aww_) * w
+                                : std::fabs(aww_) * w * w;
+      safe_ = M > 0 ? 0.99 * (K + 1) * lead_ / M : kInf;
+    }
     finite_ = std::isfinite(a0) && std::isfinite(a1) && std::isfinite(a2) && std::isfinite(aww_) &&
               std::isfinite(ph) && std::isfinite(lo);
   }
@@ -248,8 +267,9 @@ class Finder {
     p.v = p0_ + h * (p1_ + p2_ * h) + amp_ * sn;
     p.d = p1_ + 2 * p2_ * h + aw_ * cs;
     p.dd = 2 * p2_ - aww_ * sn;
-    p.mag = std::fabs(p0_) + std::fabs(h) * (std::fabs(p1_) + std::fabs(p2_ * h)) +
-            std::fabs(amp_) + std::fabs(h) * (std::fabs(p.d) + std::fabs(p1_) + 2 * std::fabs(p2_ * h));
+    p.mag = std::fabs(p0_) + std::fabs(amp_) +
+            std::fabs(h) * (std::fabs(p1_) + std::fabs(p2_ * h)) +
+            std::fabs(h) * (std::fabs(p.d) + std::fabs(p1_) + 2 * std::fabs(p2_ * h));
     return p;
   }
 
@@ -286,18 +306,21 @@ class Finder {
   }
 
   // Within 2 rad of an evaluated sample, sin and cos of psi are rotated from it by the
-  // half-angle series: no libm call.
+  // half-angle series: no libm call. Each rotation adds an ulp or two, so chains stop at two.
   Sample at(double h, const Sample& from) const {
     if (amp_ == 0) return plain(h, 0, 0);
     if (use_near_lo(h)) return near_lo(h);
     const double ds = w_ * (h - from.h);
-    if (!(std::fabs(ds) < 2.0)) return at(h);
+    if (!(std::fabs(ds) < 2.0) || from.gen >= 2) return at(h);
     const double x = 0.5 * ds;
     double sms, c2r;
     series(x, sms, c2r);
     const double sx = x + sms, cx = 1 + (c2r - 0.5 * x * x);  // sin, cos of ds/2
     const double cm1 = -2 * sx * sx, sn = 2 * sx * cx;        // cos ds - 1, sin ds
-    return plain(h, from.sn + (from.sn * cm1 + from.cs * sn), from.cs + (from.cs * cm1 - from.sn * sn));
+    Sample p = plain(h, from.sn + (from.sn * cm1 + from.cs * sn),
+                     from.cs + (from.cs * cm1 - from.sn * sn));
+    p.gen = from.gen + 1;
+    return p;
   }
 
   // At an inflection point sin(psi) = kappa and cos(psi) = kind cos(alpha).
@@ -306,8 +329,9 @@ class Finder {
     return plain(h, kappa_, kind * cos_alpha_);
   }
 
-  // Rounding error bound of a sample's value (sin and cos within ~2 ulps, sums of mag).
-  static double noise(const Sample& p) { return 2 * kEps * p.mag; }
+  // Rounding error bound of a sample's value: sums of mag, sin and cos within an ulp,
+  // plus an ulp or so per rotation.
+  static double noise(const Sample& p) { return (2 + p.gen) * kEps * p.mag; }
 
   double tol(double h) const {
     return std::max({time_tol_, 4 * kEps * (std::fabs(lo_) + std::fabs(h)),
@@ -317,8 +341,7 @@ class Finder {
   double to_tau(double h) const {
     double tau = lo_ + h;
     if (tau <= lo_) tau = std::nextafter(lo_, kInf);
-    if (tau > lo_ + H_) tau = lo_ + H_;  // hi (H_ may be inf)
-    return tau;
+    return std::min(tau, hi_);
   }
 
   // ---- convexity pieces -----------------------------------------------------------
@@ -390,6 +413,7 @@ class Finder {
   }
 
   std::optional<double> walk(double hs, double he, long& pieces) const {
+    if (he <= safe_) return std::nullopt;  // all of it too close to the known root at lo
     Sample x = at(hs);
     if (hs > 0 && x.v <= 0) return hs;  // at the band's entry f >= touch up to rounding
     double cap = cap_after(hs);
@@ -415,6 +439,7 @@ class Finder {
           return r;
         }
       }
+      if (y.v <= 0) return solve(x, y);  // only rounding gets here; keeps r(x) > 0 below
       if (last || b >= stop) return std::nullopt;
       if (++pieces > max_pieces_)
         throw NumericalError("first_root: more than " + std::to_string(max_pieces_) +
@@ -427,7 +452,7 @@ class Finder {
 
   // ---- a convex piece whose minimum is inside: r(a) > 0, r'(a) < 0 < r'(b) ----------
   std::optional<double> valley(const Sample& a, const Sample& b) const {
-    Sample zl = a, zr = b, xl = a, best = a.v <= b.v ? a : b, cur;
+    Sample zl = a, zr = b, xl = a, best = a.v <= b.v ? a : b, cur, aL = a, aR = b;
     bool have = false;
     double step_old = b.h - a.h;
     for (int it = 0; it < 200; ++it) {
@@ -452,7 +477,8 @@ class Finder {
         c = zl.h + 0.5 * w;
         step_old = 0.5 * w;
       }
-      cur = have ? at(c, cur) : at(c, c - zl.h < zr.h - c ? zl : zr);
+      cur = at(c, c - aL.h < aR.h - c ? aL : aR);  // rotated from anchors, never chained
+      if (cur.gen == 0) (cur.d < 0 ? aL : aR) = cur;
       have = true;
       if (cur.v < best.v) best = cur;
       if (cur.v < -noise(cur)) return solve(xl, cur);
@@ -504,40 +530,48 @@ class Finder {
   }
 
   double solve(Sample x, Sample y) const {
+    Sample ax = x, ay = y;  // samples are rotated from these anchors, never chained
     // first from the end predicting the shorter Newton step (from the known root at 0: the
     // chord of r / h^K), then from the end that moved last (after an overshoot that is the
     // new end, right next to the root)
     bool from_x = (x.h == 0 && K > 0) ||
                   (x.d < 0 && !(y.d < 0 && std::fabs(y.v * x.d) < std::fabs(x.v * y.d)));
-    double w_ref = y.h - x.h;
-    int stall = 0;
+    double last_step = kInf;
+    int slow = 0;
     for (int it = 0; it < 200; ++it) {
       const double w = y.h - x.h;
       const double tl = tol(y.h);
       if (w <= tl) break;
       double c = step_from(from_x, x, y, tl);
       if (!(c == c)) c = step_from(!from_x, x, y, tl);
-      if (!(c == c) || ++stall > 3) c = x.h + 0.5 * w;  // no usable step, or not halving
-      const Sample p = at(c, c - x.h < y.h - c ? x : y);
+      // Halley converging from one side leaves the other end in place; bisect only when
+      // the steps themselves stop shrinking fast (twice in a row), or there is no step
+      const double step = (c == c) ? std::min(c - x.h, y.h - c) : kInf;
+      slow = step > 0.25 * last_step ? slow + 1 : 0;
+      last_step = step;
+      if (!(c == c) || slow >= 2) {
+        c = x.h + 0.5 * w;
+        slow = 0;
+        last_step = 0.5 * w;
+      }
+      const Sample p = at(c, c - ax.h < ay.h - c ? ax : ay);
       from_x = p.v > 0;
+      if (p.gen == 0) (from_x ? ax : ay) = p;
       if (from_x) x = p;
       else y = p;
-      if (y.h - x.h <= 0.5 * w_ref) {
-        w_ref = y.h - x.h;
-        stall = 0;
-      }
     }
     return y.h;
   }
 
   // frame and options
-  double lo_, H_;
+  double lo_, hi_, H_;
   double touch_, time_tol_;
   long max_pieces_;
   // r = P(h) + amp sin(theta + omega h); near lo (K >= 1) r = q1 h + q2 h^2 + amp * remainders
   double p0_ = 0, p1_ = 0, p2_ = 0, q1_ = 0, q2_ = 0;
   double amp_ = 0, w_ = 0, theta_ = 0, st_ = 0, ct_ = 1, aw_ = 0, aww_ = 0;
   double lead_ = 0, next_ = 0, lead_over_fact_ = 0;  // K >= 1: r^(K)(0) and r^(K+1)(0)
+  double safe_ = 0;                                    // K >= 1: r > 0 on (0, safe_]
   bool finite_ = true;
   // convexity pieces
   bool single_ = true, single_convex_ = true, up_convex_ = false;

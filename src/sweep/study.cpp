@@ -7,6 +7,7 @@
 #include <atomic>
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <toml++/toml.h>
 
@@ -26,17 +27,41 @@ const char* to_string(AxisScale s) {
   return "?";
 }
 
-std::string Axis::value(std::int64_t i) const {
-  if (scale == AxisScale::list) return values[static_cast<std::size_t>(i)];
-  const std::int64_t last = steps - 1;
-  if (i <= 0 || last == 0) return detail::shortest(from);
-  if (i >= last) return detail::shortest(to);
+namespace {
+
+// The shortest decimal within `tolerance` of v (a computed grid value carries rounding
+// noise of ~1e-16 relative; the user wrote decimals).
+std::string nice_decimal(double v, double tolerance) {
+  char buf[64];
+  for (int precision = 1; precision <= 17; ++precision) {
+    auto [p, ec] = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, precision);
+    double x = 0;
+    std::from_chars(buf, p, x);
+    if (std::abs(x - v) <= tolerance) return detail::shortest(x);
+  }
+  return detail::shortest(v);
+}
+
+std::string grid_value(const Axis& axis, std::int64_t i) {
+  const std::int64_t last = axis.steps - 1;
+  if (i <= 0 || last == 0) return detail::shortest(axis.from);
+  if (i >= last) return detail::shortest(axis.to);
   // Weighted mean rather than from + i * step: both ends exact, integer grids exact.
   const double w0 = static_cast<double>(last - i), w1 = static_cast<double>(i), n = static_cast<double>(last);
-  if (scale == AxisScale::linear) return detail::shortest((from * w0 + to * w1) / n);
+  // Rounding noise: a few ulps of the operands, and far below a step.
+  constexpr double noise = 4 * std::numeric_limits<double>::epsilon();
+  if (axis.scale == AxisScale::linear) {
+    const double v = (axis.from * w0 + axis.to * w1) / n;
+    const double step = std::abs(axis.to - axis.from) / n;
+    return nice_decimal(v, std::min(noise * std::max(std::abs(axis.from), std::abs(axis.to)), 1e-3 * step));
+  }
   // Log: interpolate the decimal exponent, so decades come out as 0.01, 0.1, 1.
-  return detail::shortest(std::pow(10.0, (std::log10(from) * w0 + std::log10(to) * w1) / n));
+  const double v = std::pow(10.0, (std::log10(axis.from) * w0 + std::log10(axis.to) * w1) / n);
+  const double ratio = std::pow(axis.to / axis.from, 1.0 / n);
+  return nice_decimal(v, std::min(noise * v, 1e-3 * std::abs(ratio - 1) * v));
 }
+
+}  // namespace
 
 namespace {
 
@@ -123,7 +148,8 @@ std::string value_text(const std::string& source, const toml::node& n, const std
     for (std::size_t j = 0; j < a->size(); ++j) {
       const toml::node& e = *a->get(j);
       if (!e.is_number()) fail(source, e, what, std::string("a list value holds numbers, got ") + type_name(e));
-      text += (j ? "," : "") + value_text(source, e, what);
+      if (j) text += ',';
+      text += value_text(source, e, what);
     }
     return text;
   }
@@ -197,7 +223,9 @@ Axis parse_axis(const std::string& source, const toml::node& node, std::size_t i
   if (!steps->as_integer()) fail(source, *steps, name + ".steps", std::string("expected an integer, got ") + type_name(*steps));
   axis.steps = steps->as_integer()->get();
   if (axis.steps < 1) fail(source, *steps, name + ".steps", axis.key + ": steps = " + std::to_string(axis.steps) + " must be >= 1");
-  if (axis.steps > max_study_points) fail(source, *steps, name + ".steps", axis.key + ": too many steps");
+  if (axis.steps > max_axis_steps)
+    fail(source, *steps, name + ".steps", axis.key + ": steps = " + std::to_string(axis.steps) + " exceeds the limit " +
+                                              std::to_string(max_axis_steps));
   axis.scale = AxisScale::linear;
   if (scale) {
     const std::string s = get_string(source, *scale, name + ".scale");
@@ -209,8 +237,11 @@ Axis parse_axis(const std::string& source, const toml::node& node, std::size_t i
          axis.key + ": a log axis needs positive bounds, got from = " + detail::shortest(axis.from) +
              ", to = " + detail::shortest(axis.to));
   // Each value must parse for its key (e.g. an integer key on a non-integer step).
-  for (std::int64_t i = 0; i < axis.steps; ++i)
-    check_value(source, node, axis.key, axis.value(i), " (" + name + " value " + std::to_string(i) + ")");
+  axis.values.reserve(static_cast<std::size_t>(axis.steps));
+  for (std::int64_t i = 0; i < axis.steps; ++i) {
+    axis.values.push_back(grid_value(axis, i));
+    check_value(source, node, axis.key, axis.values.back(), " (" + name + " value " + std::to_string(i) + ")");
+  }
   return axis;
 }
 
@@ -260,35 +291,37 @@ void parse_output(const std::string& source, const toml::table& t, Study& study)
 
 std::uint64_t study_fingerprint(const Study& s) {
   detail::Fnv1a h;
-  h.add("gallop-sweep-format-");
-  h.add(std::to_string(detail::sweep_format_version));
+  // Fields separated by ' ', records by '\n' (added piecewise: no temporaries).
+  auto field = [&h](std::string_view text) {
+    h.add(text);
+    h.add(" ");
+  };
+  field("gallop-sweep-format");
+  field(std::to_string(detail::sweep_format_version));
   h.add("\n");
   for (const KeyInfo& k : design_keys()) {
-    h.add(k.name);
-    h.add("=");
-    h.add(get_key(s.base, k.name));
+    field(k.name);
+    field(get_key(s.base, k.name));
     h.add("\n");
   }
   for (const Axis& a : s.axes) {
-    h.add("axis ");
-    h.add(a.key);
-    h.add(" ");
-    h.add(to_string(a.scale));
-    if (a.scale == AxisScale::list) {
-      for (const std::string& v : a.values) {
-        h.add("\x1f");
-        h.add(v);
-      }
-    } else {
-      h.add(" " + detail::shortest(a.from) + " " + detail::shortest(a.to) + " " + std::to_string(a.steps));
+    field("axis");
+    field(a.key);
+    field(to_string(a.scale));
+    for (const std::string& v : a.values) {
+      h.add("\x1f");
+      h.add(v);
     }
     h.add("\n");
   }
   const SimulateOptions& r = s.run.simulate;
-  h.add("run " + std::to_string(r.transient) + " " + std::to_string(r.impacts) + " " + std::to_string(r.max_events) + " " +
-        std::to_string(r.max_periods) + " " + detail::shortest(r.classify.phase_tolerance) + " " +
-        detail::shortest(r.classify.velocity_tolerance) + " " + std::to_string(r.classify.max_period) + " " +
-        std::to_string(r.classify.repeats) + "\n");
+  field("run");
+  for (std::int64_t v : {r.transient, r.impacts, r.max_events, r.max_periods,
+                         static_cast<std::int64_t>(r.classify.max_period), static_cast<std::int64_t>(r.classify.repeats)})
+    field(std::to_string(v));
+  field(detail::shortest(r.classify.phase_tolerance));
+  field(detail::shortest(r.classify.velocity_tolerance));
+  h.add("\n");
   return h.value();
 }
 

@@ -129,22 +129,23 @@ std::string csv_preamble(const Study& study, const Shard& shard) {
 void append_csv_row(std::string& out, const Study& study, std::int64_t index, const PointResult& r) {
   detail::append_integer(out, index);
   // Axis values, first axis slowest (the same decomposition as point_design).
-  std::int64_t rest = index;
-  std::string values[8];
-  std::vector<std::string> many;
-  std::string* v = values;
-  if (study.axes.size() > 8) {
+  constexpr std::size_t small = 16;
+  const std::string* fixed[small];
+  std::vector<const std::string*> many;
+  const std::string** v = fixed;
+  if (study.axes.size() > small) {
     many.resize(study.axes.size());
     v = many.data();
   }
+  std::int64_t rest = index;
   for (std::size_t a = study.axes.size(); a-- > 0;) {
     const std::int64_t n = study.axes[a].size();
-    v[a] = study.axes[a].value(rest % n);
+    v[a] = &study.axes[a].value(rest % n);
     rest /= n;
   }
   for (std::size_t a = 0; a < study.axes.size(); ++a) {
     out += ',';
-    append_field(out, v[a]);
+    append_field(out, *v[a]);
   }
   out += ',';
   if (r.failed) {

@@ -23,7 +23,10 @@ PointResult evaluate_point(const Design& design, const RunOptions& run) {
     if (static_cast<std::size_t>(i) < s.contact_fraction.size()) r.contact_fraction[i] = s.contact_fraction[i];
   }
   r.impacts = s.impacts;
-  // lyapunov and floquet_modulus: filled in here by the analysis issue.
+  // Largest Lyapunov exponent per section point (-inf: superstable, a heave-only sticking
+  // phase; NaN: not computed) and the largest Floquet multiplier modulus when periodic.
+  if (s.lyapunov.computed) r.lyapunov = s.lyapunov.per_point;
+  if (s.floquet.computed) r.floquet_modulus = s.floquet.max_modulus;
   return r;
 }
 

@@ -1,0 +1,239 @@
+#include "gallop/periodic_orbit.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace gallop {
+namespace {
+
+constexpr double two_pi = 2 * std::numbers::pi;
+constexpr int iY = 0, iV = 1, iT = 2, iW = 3;
+
+SimTime time_of_phase(double phase) {
+  const double whole = std::floor(phase / two_pi);
+  SimTime t{static_cast<std::int64_t>(whole), phase - whole * two_pi};
+  if (t.phase >= two_pi) t.phase -= two_pi, ++t.cycle;
+  if (t.phase < 0) t.phase += two_pi, --t.cycle;
+  return t;
+}
+
+TangentVector to_vector(const TangentModel& m, const SectionState& z) {
+  TangentVector v(m.dim());
+  v(0) = z.phase;
+  v(1) = z.velocity;
+  if (m.pitch()) {
+    v(2) = z.pitch;
+    v(3) = z.pitch_rate;
+  }
+  return v;
+}
+SectionState from_vector(const TangentModel& m, const TangentVector& v) {
+  SectionState z;
+  z.phase = v(0);
+  z.velocity = v(1);
+  if (m.pitch()) {
+    z.pitch = v(2);
+    z.pitch_rate = v(3);
+  }
+  return z;
+}
+
+}  // namespace
+
+State section_to_state(const TangentModel& model, int foot, const SectionState& z) {
+  State s;
+  s.time = time_of_phase(z.phase);
+  s.body.pitch = model.pitch() ? z.pitch : 0.0;
+  s.body.pitch_rate = model.pitch() ? z.pitch_rate : 0.0;
+  s.body.height = -model.lever(foot) * s.body.pitch - model.foot_position(foot, s.time.phase);
+  s.body.velocity = z.velocity;
+  return s;
+}
+
+SectionState state_to_section(const State& s) {
+  return SectionState{s.time.phase + two_pi * static_cast<double>(s.time.cycle), s.body.velocity, s.body.pitch,
+                      s.body.pitch_rate};
+}
+
+ReturnMap return_map(const RigidEngine& engine, const TangentModel& model, int foot, const SectionState& z, int impacts,
+                     bool jacobian, std::int64_t max_events) {
+  ReturnMap out;
+  const int d = model.dim();
+  const double omega = model.omega();
+  State st = section_to_state(model, foot, z);
+  out.start = st.time;
+  // Start: dx(t0) = dx0/dz dz - f+ dt0, dt0 = dphi / omega.
+  TangentMatrix Phi = TangentMatrix::Zero(d, d);
+  if (jacobian) {
+    const TangentVector f = model.field(st.body, st.time.phase, 0);
+    Phi(iY, 0) = -model.foot_velocity(foot, st.time.phase) / omega;
+    Phi.col(0) -= f / omega;
+    Phi(iV, 1) = 1;
+    if (model.pitch()) {
+      Phi(iY, 2) = -model.lever(foot);
+      Phi(iT, 2) = 1;
+      Phi(iW, 3) = 1;
+    }
+  }
+  const SimTime horizon{st.time.cycle + 1'000'000'000LL, st.time.phase};
+  State prev = st;
+  int count = 0;
+  for (std::int64_t n = 0; n < max_events; ++n) {
+    const Event ev = engine.advance(st, horizon);
+    ++out.events;
+    if (ev.kind == EventKind::horizon) {
+      out.failure = "no impact before the time bound";
+      return out;
+    }
+    TangentMatrix Phi_minus;
+    if (jacobian) {
+      Phi_minus = model.flight(ev.time.seconds_since(prev.time, omega)) * Phi;
+      Phi = model.jump(prev, ev) * Phi_minus;
+    }
+    prev = ev.state;
+    if (ev.kind == EventKind::stick) out.sticks = true;
+    if (ev.kind != EventKind::impact) continue;
+    if (++count < impacts) continue;
+    if (ev.foot != foot) {
+      out.failure = "impact " + std::to_string(impacts) + " is of foot " + std::to_string(ev.foot) + ", not " +
+                    std::to_string(foot);
+      return out;
+    }
+    if (TangentModel::stuck_set(ev.state, model.feet()) != 0) {
+      out.failure = "a foot is stuck at the section impact";
+      return out;
+    }
+    out.end = ev.time;
+    out.z = SectionState{ev.time.phase, ev.state.body.velocity, ev.state.body.pitch, ev.state.body.pitch_rate};
+    if (!model.pitch()) out.z.pitch = out.z.pitch_rate = 0;
+    if (jacobian) {
+      // End: dt1 = -n . dx(t1-) / g'-, dz1 = (omega dt1, [dx(t1+) + f+ dt1] without Y).
+      const double vminus = ev.velocity_before;
+      const Eigen::RowVectorXd dt1 = -(model.gap_gradient(foot).transpose() * Phi_minus) / vminus;
+      const TangentVector f = model.field(ev.state.body, ev.time.phase, 0);
+      out.jacobian = TangentMatrix::Zero(d, d);
+      out.jacobian.row(0) = omega * dt1;
+      out.jacobian.row(1) = Phi.row(iV) + f(iV) * dt1;
+      if (model.pitch()) {
+        out.jacobian.row(2) = Phi.row(iT) + f(iT) * dt1;
+        out.jacobian.row(3) = Phi.row(iW) + f(iW) * dt1;
+      }
+    }
+    out.ok = true;
+    return out;
+  }
+  out.failure = "event bound reached before impact " + std::to_string(impacts);
+  return out;
+}
+
+std::vector<std::complex<double>> multipliers_of(const TangentMatrix& m) {
+  std::vector<std::complex<double>> out;
+  if (m.rows() == 0) return out;
+  Eigen::EigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(m), false);
+  for (int i = 0; i < es.eigenvalues().size(); ++i) out.push_back(es.eigenvalues()(i));
+  std::stable_sort(out.begin(), out.end(), [](const std::complex<double>& a, const std::complex<double>& b) {
+    if (std::abs(a) != std::abs(b)) return std::abs(a) > std::abs(b);
+    return a.imag() > b.imag();
+  });
+  return out;
+}
+
+TangentMatrix monodromy(const TangentModel& model, const State& start, const std::vector<Event>& events) {
+  TangentMatrix Phi = TangentMatrix::Identity(model.dim(), model.dim());
+  State prev = start;
+  for (const Event& ev : events) {
+    Phi = model.jump(prev, ev) * model.flight(ev.time.seconds_since(prev.time, model.omega())) * Phi;
+    prev = ev.state;
+  }
+  return Phi;
+}
+
+namespace {
+
+// The residual F(z) - z - (2 pi K, 0, ...), exact in the whole cycles, and its scaled norm.
+struct Residual {
+  TangentVector g;
+  double norm = 0;
+};
+Residual residual(const TangentModel& model, const SectionState& z, const ReturnMap& r, std::int64_t cycles) {
+  Residual out;
+  const int d = model.dim();
+  out.g.resize(d);
+  out.g(0) = two_pi * static_cast<double>(r.end.cycle - r.start.cycle - cycles) + (r.end.phase - r.start.phase);
+  out.g(1) = r.z.velocity - z.velocity;
+  if (model.pitch()) {
+    out.g(2) = r.z.pitch - z.pitch;
+    out.g(3) = r.z.pitch_rate - z.pitch_rate;
+  }
+  // Scales: phase in rad; every other component as a speed over the orbit's speed scale.
+  const double vs = std::max(std::fabs(z.velocity), model.gravity() / model.omega());
+  const TangentVector& w = model.weights();
+  double n = std::fabs(out.g(0));
+  for (int i = 1; i < d; ++i) n = std::max(n, std::fabs(out.g(i)) * w(i) / vs);
+  out.norm = n;
+  return out;
+}
+
+}  // namespace
+
+PeriodicOrbit solve_periodic_orbit(const RigidEngine& engine, const TangentModel& model, int foot,
+                                   const SectionState& guess, int impacts, std::int64_t cycles,
+                                   const NewtonOptions& options) {
+  PeriodicOrbit out;
+  out.foot = foot;
+  out.impacts = impacts;
+  out.cycles = cycles;
+  const int d = model.dim();
+  SectionState z = guess;
+  ReturnMap r = return_map(engine, model, foot, z, impacts, true);
+  if (!r.ok) {
+    out.failure = "the guess: " + r.failure;
+    return out;
+  }
+  Residual res = residual(model, z, r, cycles);
+  for (int it = 0; it < options.max_iterations && res.norm > options.tolerance; ++it) {
+    out.iterations = it + 1;
+    const TangentMatrix A = r.jacobian - TangentMatrix::Identity(d, d);
+    const TangentVector step = Eigen::MatrixXd(A).colPivHouseholderQr().solve(Eigen::VectorXd(-res.g));
+    if (!step.allFinite()) {
+      out.failure = "singular Newton system (a multiplier at +1: a fold)";
+      break;
+    }
+    double lambda = 1;
+    bool accepted = false;
+    for (int h = 0; h < 12; ++h, lambda *= 0.5) {
+      const SectionState zt = from_vector(model, to_vector(model, z) + lambda * step);
+      ReturnMap rt = return_map(engine, model, foot, zt, impacts, true);
+      if (!rt.ok) continue;
+      Residual rest = residual(model, zt, rt, cycles);
+      if (rest.norm < res.norm || rest.norm <= options.tolerance) {
+        z = zt;
+        r = rt;
+        res = rest;
+        accepted = true;
+        break;
+      }
+    }
+    if (!accepted) {
+      // Rounding floor reached: accept if the residual is already tiny.
+      if (res.norm < 1e3 * options.tolerance) break;
+      out.failure = "Newton stalled at residual " + std::to_string(res.norm);
+      break;
+    }
+  }
+  out.z = z;
+  out.residual = res.norm;
+  out.sticks = r.sticks;
+  out.jacobian = r.jacobian;
+  out.multipliers = multipliers_of(r.jacobian);
+  out.max_modulus = out.multipliers.empty() ? 0 : std::abs(out.multipliers.front());
+  out.converged = res.norm < 1e3 * options.tolerance;
+  if (out.converged) out.failure.clear();
+  else if (out.failure.empty()) out.failure = "no convergence in " + std::to_string(options.max_iterations) + " iterations";
+  // Report the section phase in [0, 2 pi).
+  out.z.phase = r.start.phase;
+  return out;
+}
+
+}  // namespace gallop

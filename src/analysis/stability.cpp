@@ -1,0 +1,91 @@
+#include "gallop/stability.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace gallop {
+namespace {
+
+RigidOptions options_of(const RigidEngine& engine) { return engine.options(); }
+
+bool is_section_event(EventKind k) {
+  return k == EventKind::impact || k == EventKind::stick || k == EventKind::liftoff;
+}
+
+}  // namespace
+
+StabilityObserver::StabilityObserver(const RigidEngine& engine, const State& initial, const SimulateOptions& options)
+    : engine_(&engine),
+      model_(engine.plant(), options_of(engine)),
+      lyapunov_(model_, initial, options.transient),
+      before_recent_(initial),
+      keep_(static_cast<std::size_t>(std::max(1, options.classify.max_period)) + 2) {}
+
+bool StabilityObserver::operator()(const Event& ev) {
+  lyapunov_(ev);
+  if (is_section_event(ev.kind)) {
+    recent_.push_back(ev);
+    if (recent_.size() > keep_) {
+      before_recent_ = recent_.front().state;
+      recent_.pop_front();
+    }
+  }
+  return true;
+}
+
+FloquetResult floquet_of_pattern(const RigidEngine& engine, const TangentModel& model, const State& start,
+                                 const std::vector<Event>& events, int pattern, std::int64_t cycles) {
+  FloquetResult out;
+  const int n = static_cast<int>(events.size());
+  if (pattern < 1 || pattern > n || cycles < 1) return out;
+  const int first = n - pattern;
+  int impacts = 0, section = -1;
+  for (int j = first; j < n; ++j) {
+    const Event& ev = events[static_cast<std::size_t>(j)];
+    if (ev.kind != EventKind::impact) continue;
+    ++impacts;
+    bool newton_impact = ev.velocity_before < 0 && ev.foot >= 0 && ev.impulse[static_cast<std::size_t>(ev.foot)] > 0;
+    if (newton_impact && TangentModel::stuck_set(ev.state, model.feet()) == 0) section = j;
+  }
+  if (section >= 0) {
+    const Event& ev = events[static_cast<std::size_t>(section)];
+    const SectionState guess{ev.time.phase, ev.state.body.velocity, ev.state.body.pitch, ev.state.body.pitch_rate};
+    PeriodicOrbit orbit = solve_periodic_orbit(engine, model, ev.foot, guess, impacts, cycles);
+    // The orbit Newton found must be the simulated one (it started within the classifier's tolerance).
+    const double dphi = std::remainder(orbit.z.phase - guess.phase, 2 * std::numbers::pi);
+    const double vs = std::max(std::fabs(guess.velocity), model.gravity() / model.omega());
+    const bool same = std::fabs(dphi) < 1e-3 && std::fabs(orbit.z.velocity - guess.velocity) < 1e-3 * vs;
+    if (orbit.converged && same) {
+      out.computed = true;
+      out.method = "newton";
+      out.multipliers = orbit.multipliers;
+      out.max_modulus = orbit.max_modulus;
+      out.iterations = orbit.iterations;
+      out.residual = orbit.residual;
+      return out;
+    }
+    out.note = orbit.converged ? "Newton converged to another orbit" : "Newton: " + orbit.failure;
+  } else {
+    out.note = impacts ? "every impact of the pattern has a foot stuck" : "the pattern has no Newton impact";
+  }
+  const State& from = first > 0 ? events[static_cast<std::size_t>(first - 1)].state : start;
+  const std::vector<Event> period(events.begin() + first, events.end());
+  out.computed = true;
+  out.method = "monodromy";
+  out.multipliers = multipliers_of(monodromy(model, from, period));
+  out.max_modulus = out.multipliers.empty() ? 0.0 : std::abs(out.multipliers.front());
+  return out;
+}
+
+void StabilityObserver::finish(SimulationSummary& s, const SimulateOptions& options) const {
+  s.lyapunov = lyapunov_.estimate();
+  Classification& c = s.classification;
+  if (c.motion == MotionClass::aperiodic && s.lyapunov.computed)
+    c.motion = split_aperiodic(s.lyapunov.per_point, s.lyapunov.error, options.classify);
+  if (c.motion == MotionClass::periodic) {
+    const std::vector<Event> events(recent_.begin(), recent_.end());
+    s.floquet = floquet_of_pattern(*engine_, model_, before_recent_, events, c.points, c.cycles);
+  }
+}
+
+}  // namespace gallop

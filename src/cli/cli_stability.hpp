@@ -1,0 +1,22 @@
+#pragma once
+// How the CLI reports the stability of one simulated trajectory (Lyapunov exponents,
+// Floquet multipliers): JSON fields for `simulate --json` and lines for its table.
+#include <nlohmann/json.hpp>
+
+#include "gallop/simulate.hpp"
+
+namespace gallop::cli {
+
+// A finite number, or null (NaN, -inf of a superstable motion).
+nlohmann::json number_or_null(double v);
+
+// Adds `lyapunov` (largest exponent per section point, or null), `lyapunov_per_period`,
+// `lyapunov_error`, `lyapunov_spectrum`, `lyapunov_superstable`, `floquet` (a list of
+// {re, im}, empty unless periodic), `floquet_modulus_max` (null unless periodic),
+// `floquet_method`, and the classifier's Lyapunov thresholds under `tolerance`.
+void add_stability_json(nlohmann::json& j, const SimulationSummary& s);
+
+// The same as lines of the `simulate` table.
+void print_stability(const SimulationSummary& s);
+
+}  // namespace gallop::cli

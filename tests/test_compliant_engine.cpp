@@ -1,0 +1,344 @@
+// The compliant-contact engine: isolated impacts against the one-impact theory, the
+// static indentation, the rigid limit on the table's period-1 orbit (with its measured
+// convergence rate), the force bookkeeping against the momentum balance, and the
+// simulate() dispatch.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "gallop/beam.hpp"
+#include "gallop/compliant_engine.hpp"
+#include "gallop/design_keys.hpp"
+#include "gallop/hertz_contact.hpp"
+#include "gallop/run.hpp"
+#include "gallop/simulate.hpp"
+
+using namespace gallop;
+
+namespace {
+
+constexpr double pi = std::numbers::pi;
+constexpr double g0 = 9.80665;
+
+// One foot that does not move, under no gravity: an isolated impact.
+Plant still_foot(double mass) {
+  Plant p;
+  p.omega_rad_s = 2 * pi * 50;
+  p.gravity = 0;
+  p.body.mass_kg = mass;
+  FootMotion f;
+  p.feet.push_back(f);
+  return p;
+}
+
+// The bouncing-ball table (model.md s.4): one foot, lever 0, u = A sin(omega t + pi).
+Plant table(double gamma, double hz, double mass) {
+  Plant p;
+  p.omega_rad_s = 2 * pi * hz;
+  p.gravity = g0;
+  p.body.mass_kg = mass;
+  FootMotion f;
+  f.amplitude_m = gamma * g0 / (p.omega_rad_s * p.omega_rad_s);
+  f.phase_rad = pi;
+  f.gamma = gamma;
+  p.feet.push_back(f);
+  return p;
+}
+
+// Least-squares slope of log y against log x.
+double loglog_slope(const std::vector<double>& x, const std::vector<double>& y) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  const double n = static_cast<double>(x.size());
+  for (size_t i = 0; i < x.size(); ++i) {
+    const double lx = std::log(x[i]), ly = std::log(std::fabs(y[i]));
+    sx += lx, sy += ly, sxx += lx * lx, sxy += lx * ly;
+  }
+  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+}  // namespace
+
+TEST_CASE("an isolated impact rebounds with the declared e", "[compliant]") {
+  const Plant p = still_foot(1e-3);
+  for (int k = 0; k <= 17; ++k) {
+    const double e = 0.1 + 0.05 * k;
+    CompliantOptions o;
+    o.restitution = e;
+    o.stiffness = 1e9;
+    const CompliantEngine eng(p, o);
+    State s;
+    s.body.height = 1e-6;
+    s.body.velocity = -0.1;
+    const SimTime never{1'000'000, 0.0};
+    const Event on = eng.advance(s, never);
+    REQUIRE(on.kind == EventKind::impact);
+    CHECK(on.velocity_before == Approx(-0.1).epsilon(1e-12));
+    CHECK(s.contact[0] == FootContact::stuck);
+    CHECK(s.approach_speed[0] == Approx(0.1).epsilon(1e-12));
+    const Event off = eng.advance(s, never);
+    REQUIRE(off.kind == EventKind::liftoff);
+    CHECK(s.contact[0] == FootContact::free);
+    CHECK(off.velocity_after / 0.1 == Approx(e).margin(1e-3));
+    CHECK(off.velocity_after / 0.1 == Approx(e).margin(1e-6));  // in fact much better
+    // Impulse of the contact = momentum change; contact time = the one-impact theory.
+    CHECK(off.impulse[0] == Approx(1e-3 * (0.1 + off.state.body.velocity)).epsilon(1e-7));
+    const Impact th = single_impact(1e-3, HertzLaw{1e9, eng.chi()}, 0.1);
+    CHECK(off.time.seconds_since(on.time, p.omega_rad_s) == Approx(th.contact_time).epsilon(1e-6));
+    CHECK(off.peak_force[0] > 0);
+    // Gone for good: no gravity, no further contact.
+    CHECK(eng.advance(s, SimTime{10, 0.0}).kind == EventKind::horizon);
+  }
+}
+
+TEST_CASE("elastic contact time matches Hertz' 3.218 (m^2/(K^2 v0))^(1/5)", "[compliant]") {
+  const Plant p = still_foot(2e-3);
+  for (double v0 : {0.01, 0.3}) {
+    CompliantOptions o;
+    o.restitution = 0.5;
+    o.chi = 0.0;  // elastic
+    o.stiffness = 3e8;
+    const CompliantEngine eng(p, o);
+    State s;
+    s.body.height = 1e-7;
+    s.body.velocity = -v0;
+    const SimTime never{1'000'000, 0.0};
+    const Event on = eng.advance(s, never);
+    const Event off = eng.advance(s, never);
+    const double tc = off.time.seconds_since(on.time, p.omega_rad_s);
+    CHECK(tc == Approx(elastic_contact_time(2e-3, 3e8, v0)).epsilon(1e-6));
+    CHECK(tc == Approx(3.218 * std::pow(4e-6 / (9e16 * v0), 0.2)).epsilon(1e-4));
+    CHECK(off.velocity_after == Approx(v0).epsilon(1e-7));
+    // Peak force of the elastic impact: K d_max^(3/2), d_max = (5 m v0^2 / (4 K))^(2/5).
+    const double dmax = std::pow(5 * 2e-3 * v0 * v0 / (4 * 3e8), 0.4);
+    CHECK(off.peak_force[0] == Approx(3e8 * std::pow(dmax, 1.5)).epsilon(1e-4));
+  }
+}
+
+TEST_CASE("static indentation under the weight matches Hertz: d = (m g / K)^(2/3)", "[compliant]") {
+  // Table limit at rest (Gamma = 0): dropped, it bounces a few times and settles.
+  const Plant p = table(0.0, 30e3, 1e-3);
+  CompliantOptions o;
+  o.restitution = 0.6;
+  o.stiffness = 1.0337e8;
+  const CompliantEngine eng(p, o);
+  State s;
+  s.body.height = 1e-6;
+  const SimTime horizon{20'000, 0.0};
+  int events = 0;
+  while (eng.advance(s, horizon).kind != EventKind::horizon) ++events;
+  CHECK(events >= 1);
+  CHECK(s.contact[0] == FootContact::stuck);
+  const double d = static_indentation(1e-3 * g0, 1.0337e8);
+  CHECK(-s.body.height == Approx(d).epsilon(1e-8));
+  CHECK(std::fabs(s.body.velocity) < 1e-10);
+  CHECK(eng.contact_force(s, 0) == Approx(1e-3 * g0).epsilon(1e-6));
+
+  // The same through simulate(): the table at rest on its Hertz contact is `resting`,
+  // in contact all the time, carrying its weight; the run reaches its 1e8-period bound
+  // at once because the steady state is skipped.
+  Design dz;
+  dz.model.kind = ModelKind::table;
+  dz.table.gamma = 0;
+  dz.table.mass = 2e-3;
+  dz.contact.model = ContactModel::compliant;
+  dz.init.height = 1e-6;
+  SimulateOptions so;
+  so.transient = 0;
+  so.impacts = 5;
+  const SimulationSummary r = simulate(dz, analyze(dz), so);
+  CHECK(r.classification.motion == MotionClass::resting);
+  CHECK(r.simulated_s == Approx(1e8 / 30e3).epsilon(1e-9));
+  CHECK(r.contact_fraction[0] == Approx(1.0).margin(1e-6));
+  CHECK(r.contact_force_mean_n[0] == Approx(2e-3 * g0).epsilon(1e-6));
+}
+
+TEST_CASE("rigid limit: the period-1 table orbit converges as K^(-2/5)", "[compliant]") {
+  // Closed form (model.md s.4), one impact per period for
+  // Gamma_1 = pi (1-e)/(1+e) < Gamma < Gamma_1,PD: the ball leaves at pi g / omega and
+  // lands at -pi g / omega, at the phase where the table's rate is
+  // (1-e)/(1+e) pi g / omega, i.e. cos(phi) = Gamma_1 / Gamma (the stable root, phi in
+  // (0, pi/2), table decelerating upward). Relative rates: -2/(1+e) and 2e/(1+e) pi g / omega.
+  const double e = 0.5, gamma = 1.3, hz = 50, m = 1e-3;
+  const Plant p = table(gamma, hz, m);
+  const double w = p.omega_rad_s, A = p.feet[0].amplitude_m;
+  const double g1 = pi * (1 - e) / (1 + e), g1pd = std::sqrt(g1 * g1 + std::pow(2 * (1 + e * e) / ((1 + e) * (1 + e)), 2));
+  REQUIRE(gamma > g1);
+  REQUIRE(gamma < g1pd);
+  const double phi = std::acos(g1 / gamma);
+  const double v_in = -2 / (1 + e) * pi * g0 / w, v_out = 2 * e / (1 + e) * pi * g0 / w;
+
+  std::vector<double> ks, onset_err, release_err, vin_err, vout_err;
+  for (double K : {1e8, 1e9, 1e10, 1e11, 1e12}) {
+    CompliantOptions o;
+    o.restitution = e;
+    o.stiffness = K;
+    const CompliantEngine eng(p, o);
+    // Start on the rigid orbit just after an impact; the compliant orbit attracts it
+    // (multipliers of modulus about e).
+    State s;
+    s.time.phase = phi;
+    s.body.height = A * std::sin(phi) + 1e-15;
+    s.body.velocity = pi * g0 / w;
+    const SimTime horizon{1'000'000, 0.0};
+    Event on, off;
+    for (int i = 0; i < 160; ++i) {
+      const Event ev = eng.advance(s, horizon);
+      REQUIRE(ev.kind != EventKind::horizon);
+      (ev.kind == EventKind::impact ? on : off) = ev;
+    }
+    // Still period 1: one onset per period.
+    CHECK(off.time.cycle - on.time.cycle <= 1);
+    ks.push_back(K);
+    onset_err.push_back(on.time.phase - phi);
+    release_err.push_back(off.time.phase - phi);
+    vin_err.push_back(on.velocity_before / v_in - 1);
+    vout_err.push_back(off.velocity_after / v_out - 1);
+  }
+  // Everything converges to the rigid orbit at the rate of the contact time, K^(-2/5):
+  // the onset leads the rigid impact and the release lags it by fixed fractions of the
+  // contact time.
+  const double s1 = loglog_slope(ks, onset_err), s2 = loglog_slope(ks, release_err);
+  const double s3 = loglog_slope(ks, vin_err), s4 = loglog_slope(ks, vout_err);
+  CHECK(s1 == Approx(-0.4).margin(0.02));
+  CHECK(s2 == Approx(-0.4).margin(0.02));
+  CHECK(s3 == Approx(-0.4).margin(0.03));
+  CHECK(s4 == Approx(-0.4).margin(0.03));
+  CHECK(onset_err.back() < 0);
+  CHECK(release_err.back() > 0);
+  CHECK(std::fabs(onset_err.back()) < 1e-3);    // rad, at K = 1e12
+  CHECK(std::fabs(release_err.back()) < 2e-3);  // rad
+  CHECK(std::fabs(vin_err.back()) < 1e-4);
+  CHECK(std::fabs(vout_err.back()) < 2e-4);
+  for (size_t i = 1; i < ks.size(); ++i) CHECK(std::fabs(onset_err[i]) < std::fabs(onset_err[i - 1]));
+}
+
+TEST_CASE("the compliant period-1 table orbit classifies as P = 1 over K = 1", "[compliant]") {
+  const double e = 0.5, gamma = 1.3;
+  Design d;
+  d.model.kind = ModelKind::table;
+  d.table.gamma = gamma;
+  d.table.frequency = 50;
+  d.table.mass = 1e-3;
+  d.contact.model = ContactModel::compliant;
+  d.contact.restitution = e;
+  d.contact.stiffness = 1e9;
+  // Released at t = 0 in flight on the rigid orbit.
+  const double w = 2 * pi * 50, A = gamma * g0 / (w * w);
+  const double phi = std::acos(pi * (1 - e) / (1 + e) / gamma), tau = (2 * pi - phi) / w, vb = pi * g0 / w;
+  d.init.height = A * std::sin(phi) + vb * tau - 0.5 * g0 * tau * tau;
+  d.init.velocity = vb - g0 * tau;
+  SimulateOptions so;
+  so.transient = 100;
+  so.impacts = 40;
+  const SimulationSummary r = simulate(d, analyze(d), so);
+  CHECK(r.classification.motion == MotionClass::periodic);
+  CHECK(r.classification.period == 1);
+  CHECK(r.classification.cycles == 1);
+  CHECK(r.classification.points == 2);  // onset (impact) and release (liftoff)
+  // Over a periodic orbit the floor carries the weight on average.
+  CHECK(r.contact_force_mean_n[0] == Approx(1e-3 * g0).epsilon(1e-3));
+  CHECK(r.contact_fraction[0] > 0);
+  CHECK(r.contact_fraction[0] < 0.02);
+}
+
+TEST_CASE("contact impulses balance the body's momentum; forces never pull", "[compliant]") {
+  for (bool pitch : {false, true}) {
+    Design d;
+    d.contact.model = ContactModel::compliant;
+    d.model.pitch = pitch;
+    d.contact.restitution = 0.3;
+    const BeamResponse beam = analyze(d);
+    const Plant& p = beam.plant;
+    CompliantOptions o;
+    o.restitution = d.contact.restitution;
+    o.pitch = pitch;
+    o.stiffness = contact_stiffness(d);
+    const CompliantEngine eng(p, o);
+    State s = initial_state(d, p);
+    const State s0 = s;
+    const SimTime horizon{4000, 0.0};
+    double J[2] = {0, 0};
+    int onsets = 0;
+    for (;;) {
+      const Event ev = eng.advance(s, horizon);
+      for (int i = 0; i < 2; ++i) {
+        CHECK(ev.impulse[i] >= 0);
+        CHECK(ev.peak_force[i] >= 0);
+        J[i] += ev.impulse[i];
+        CHECK(eng.contact_force(ev.state, i) >= 0);
+      }
+      if (ev.kind == EventKind::impact) {
+        ++onsets;
+        CHECK(ev.velocity_before <= 0);
+      }
+      if (ev.kind == EventKind::liftoff) CHECK(ev.velocity_after >= 0);
+      if (ev.kind == EventKind::horizon) break;
+    }
+    CHECK(onsets > 50);
+    const double T = s.time.seconds_since(s0.time, p.omega_rad_s), m = p.body.mass_kg;
+    // Heave: sum of impulses = m (V1 - V0) + m g T.
+    CHECK(J[0] + J[1] == Approx(m * (s.body.velocity - s0.body.velocity) + m * p.gravity * T).epsilon(1e-7));
+    if (pitch) {  // pitch: sum of r_i J_i = I (theta'1 - theta'0)
+      const double r0 = p.feet[0].lever_m, r1 = p.feet[1].lever_m;
+      CHECK(r0 * J[0] + r1 * J[1] ==
+            Approx(p.body.pitch_inertia_kgm2 * (s.body.pitch_rate - s0.body.pitch_rate)).margin(1e-7 * std::fabs(r0 * J[0])));
+      CHECK(s.body.pitch != 0.0);
+    }
+  }
+}
+
+TEST_CASE("simulate() dispatches to the compliant engine and reports contact forces", "[compliant]") {
+  Design d;
+  d.contact.model = ContactModel::compliant;
+  d.floor.material = "plexiglas";
+  SimulateOptions so;
+  so.transient = 100;
+  so.impacts = 100;
+  const SimulationSummary r = simulate(d, analyze(d), so);
+  REQUIRE(r.contact_fraction.size() == 2);
+  REQUIRE(r.contact_force_mean_n.size() == 2);
+  REQUIRE(r.contact_force_peak_n.size() == 2);
+  CHECK(r.impacts >= 200);
+  for (int i = 0; i < 2; ++i) {
+    CHECK(r.contact_fraction[i] > 0);
+    CHECK(r.contact_fraction[i] < 1);
+    CHECK(r.contact_force_peak_n[i] > r.contact_force_mean_n[i]);
+  }
+  // The floor carries the weight on average (to the momentum change over the window).
+  const double weight = analyze(d).plant.body.mass_kg * g0;
+  CHECK(r.contact_force_mean_n[0] + r.contact_force_mean_n[1] == Approx(weight).epsilon(0.2));
+
+  // Feet too small to lift the body (1 V: amplitudes well below the static
+  // indentation): both feet in contact for good, a steady vibration without events.
+  Design q = d;
+  q.drive.voltage = 1.0;
+  q.init.height = 0.2e-6;
+  SimulateOptions sq;
+  sq.transient = 0;
+  sq.impacts = 10;
+  const SimulationSummary rq = simulate(q, analyze(q), sq);
+  CHECK(rq.classification.motion == MotionClass::resting);
+  CHECK(rq.contact_fraction[0] == Approx(1.0).margin(1e-6));
+  CHECK(rq.contact_fraction[1] == Approx(1.0).margin(1e-6));
+  CHECK(rq.contact_force_mean_n[0] + rq.contact_force_mean_n[1] == Approx(weight).epsilon(1e-4));
+  CHECK(rq.contact_force_peak_n[0] > rq.contact_force_mean_n[0]);
+}
+
+TEST_CASE("compliant engine rejects unusable input", "[compliant]") {
+  Plant p = still_foot(1e-3);
+  CompliantOptions o;
+  o.stiffness = 1e9;
+  CHECK_NOTHROW(CompliantEngine(p, o));
+  o.restitution = 1.0;
+  CHECK_THROWS(CompliantEngine(p, o));
+  o.restitution = 0.5;
+  o.stiffness = -1;
+  CHECK_THROWS(CompliantEngine(p, o));
+  o.stiffness = 1e9;
+  p.body.mass_kg = 0;
+  CHECK_THROWS(CompliantEngine(p, o));
+  p.body.mass_kg = 1e-3;
+  o.pitch = true;  // no inertia
+  CHECK_THROWS(CompliantEngine(p, o));
+}

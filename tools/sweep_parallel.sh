@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# Run a study as N shards with GNU parallel, then merge them into one CSV that is
+# byte-identical to `gallop sweep STUDY --out OUT`.
+#
+#   tools/sweep_parallel.sh STUDY.toml N OUT.csv
+#
+# Environment:
+#   GALLOP        the binary (default: build/gallop of this checkout, else gallop on PATH)
+#   JOBS          shards run at once (default: N)
+#   THREADS       threads per shard (default: 1; JOBS x THREADS ~ cores)
+#   PARALLEL_OPTS extra GNU parallel options, e.g. "--sshloginfile nodes.txt --workdir ."
+#                 to spread the shards over machines that share this folder
+#   KEEP_SHARDS=1 keep the shard files after the merge
+#
+# Every shard runs with --resume: if the script is interrupted (or a machine dies),
+# running it again continues each shard where it stopped and redoes nothing finished.
+# Shard K holds the points with index % N == K-1 (interleaved, so slow regions of the
+# map spread over all shards); its file is OUT.shard-K-of-N.csv.
+set -euo pipefail
+
+if [ $# -ne 3 ]; then
+  sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//' >&2
+  exit 2
+fi
+study=$1
+n=$2
+out=$3
+case $n in '' | *[!0-9]* | 0) echo "sweep_parallel: N must be a positive integer, got '$n'" >&2; exit 2 ;; esac
+if ! command -v parallel >/dev/null 2>&1; then
+  echo "sweep_parallel: GNU parallel is not installed (Debian: apt-get install parallel)" >&2
+  exit 2
+fi
+here=$(cd "$(dirname "$0")/.." && pwd)
+gallop=${GALLOP:-}
+if [ -z "$gallop" ]; then
+  if [ -x "$here/build/gallop" ]; then gallop=$here/build/gallop; else gallop=$(command -v gallop || true); fi
+fi
+if [ -z "$gallop" ] || [ ! -x "$gallop" ]; then
+  echo "sweep_parallel: no gallop binary (build it, or set GALLOP=/path/to/gallop)" >&2
+  exit 2
+fi
+jobs=${JOBS:-$n}
+threads=${THREADS:-1}
+
+shards=()
+for ((k = 1; k <= n; k++)); do shards+=("$out.shard-$k-of-$n.csv"); done
+
+# --halt now,fail=1: the first failing shard stops the others (their partial files stay
+# resumable); the merge only runs when every shard finished.
+# shellcheck disable=SC2086
+seq 1 "$n" | parallel --halt now,fail=1 -j "$jobs" ${PARALLEL_OPTS:-} \
+  "$gallop" sweep "$study" --shard "{}/$n" --threads "$threads" --resume --out "$out.shard-{}-of-$n.csv"
+
+"$gallop" merge "${shards[@]}" --out "$out"
+if [ "${KEEP_SHARDS:-0}" != 1 ]; then rm -f "${shards[@]}"; fi
+echo "sweep_parallel: wrote $out" >&2
