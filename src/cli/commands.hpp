@@ -14,5 +14,7 @@ void add_simulate_command(CLI::App& app, Action& action);
 void add_bench_command(CLI::App& app, Action& action);
 void add_sweep_command(CLI::App& app, Action& action);
 void add_merge_command(CLI::App& app, Action& action);
+void add_orbit_command(CLI::App& app, Action& action);
+void add_regress_command(CLI::App& app, Action& action);
 
 }  // namespace gallop::cli

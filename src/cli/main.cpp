@@ -14,8 +14,10 @@ int main(int argc, char** argv) {
   add_params_command(app, action);
   add_modes_command(app, action);
   add_simulate_command(app, action);
+  add_orbit_command(app, action);
   add_sweep_command(app, action);
   add_merge_command(app, action);
+  add_regress_command(app, action);
   add_bench_command(app, action);
   if (argc < 2) {
     std::cerr << "gallop: a command is required (gallop --help lists them)\n";
