@@ -10,8 +10,26 @@ namespace gallop {
 class InputError : public std::runtime_error {
  public:
   InputError(std::string culprit, const std::string& reason)
-      : std::runtime_error(culprit + ": " + reason), culprit_(std::move(culprit)) {}
+      : std::runtime_error(printable(culprit) + ": " + printable(reason)), culprit_(std::move(culprit)) {}
   const std::string& culprit() const noexcept { return culprit_; }
+
+  // The message is one line of text whatever the input held: control bytes (a newline,
+  // a NUL inside a --set value) are written as \xNN.
+  static std::string printable(const std::string& text) {
+    static const char hex[] = "0123456789abcdef";
+    std::string out;
+    out.reserve(text.size());
+    for (unsigned char c : text) {
+      if (c < 0x20 || c == 0x7f) {
+        out += "\\x";
+        out += hex[c >> 4];
+        out += hex[c & 15];
+      } else {
+        out += static_cast<char>(c);
+      }
+    }
+    return out;
+  }
 
  private:
   std::string culprit_;

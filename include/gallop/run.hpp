@@ -16,6 +16,15 @@ struct RunLimits {
 };
 
 enum class RunEnd : std::uint8_t { observer, max_events, horizon };
+// observer: the observer had seen enough; max_events / horizon: the event or time bound.
+inline const char* to_string(RunEnd e) {
+  switch (e) {
+    case RunEnd::observer: return "observer";
+    case RunEnd::max_events: return "max_events";
+    case RunEnd::horizon: return "max_periods";
+  }
+  return "?";
+}
 
 struct RunResult {
   RunEnd end = RunEnd::horizon;

@@ -19,7 +19,9 @@ struct SimulateOptions {
   std::int64_t transient = 200;  // section points (impacts, sticks) discarded first
   std::int64_t impacts = 200;    // section points kept and classified
   std::int64_t max_events = 0;   // 0: 8 (transient + impacts) + 1000
-  std::int64_t max_periods = 100'000'000;  // simulated-time bound, drive periods
+  // Simulated-time bound, drive periods; 0: 1e5 per requested point, at least 1e8
+  // (a nominal-crawler flight lasts ~1e4 periods, so the bound binds only on a stall).
+  std::int64_t max_periods = 0;
   ClassifyOptions classify;
   // Rigid contact: the Lyapunov exponents of the kept window, the split of a
   // non-repeating section into chaotic / quasiperiodic / unsettled, and the Floquet

@@ -211,7 +211,9 @@ SimulationSummary summarise(const Engine& engine, const Design& design, const Pl
   };
   RunLimits limits;
   limits.max_events = options.max_events > 0 ? options.max_events : 8 * (options.transient + options.impacts) + 1000;
-  limits.max_periods = options.max_periods;
+  limits.max_periods = options.max_periods > 0
+                           ? options.max_periods
+                           : std::max<std::int64_t>(100'000'000, 100'000 * (options.transient + options.impacts));
 
   const std::size_t nf = plant.feet.size();
   SummaryObserver obs{options, stability ? analysed : tap, plant.omega_rad_s, plant.gravity, out, state, rigid, 0, false, state.time,

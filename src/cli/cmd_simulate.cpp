@@ -18,7 +18,7 @@ struct SimulateArgs {
   long long transient = 200;
   long long impacts = 200;
   long long max_events = 0;
-  long long max_periods = 100'000'000;
+  long long max_periods = 0;
   std::string events_path, section_path;
   bool json = false;
 };
@@ -89,6 +89,7 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
                      {"contact_force_mean_n", s.contact_force_mean_n},
                      {"contact_force_peak_n", s.contact_force_peak_n},
                      {"simulated_s", s.simulated_s},
+                     {"run_end", to_string(s.end)},
                      {"drive_frequency_hz", beam.drive_frequency_hz},
                      {"tolerance", {{"phase_rad", c.options.phase_tolerance}, {"velocity_relative", c.options.velocity_tolerance}}}};
     nlohmann::json gammas = nlohmann::json::array();
@@ -104,7 +105,8 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
   std::printf("\nimpacts        %lld (+%lld summed in chatter), %lld events, %lld section points kept\n",
               static_cast<long long>(s.impacts), static_cast<long long>(s.chatter_impacts),
               static_cast<long long>(s.events), static_cast<long long>(s.kept));
-  std::printf("simulated      %.6g s at %.3f kHz\n", s.simulated_s, beam.drive_frequency_hz / 1e3);
+  std::printf("simulated      %.6g s at %.3f kHz (run ended: %s)\n", s.simulated_s, beam.drive_frequency_hz / 1e3,
+              to_string(s.end));
   std::printf("max height     %.6g m (kept window)\n", s.max_height_m);
   std::printf("contact        ");
   for (size_t i = 0; i < s.contact_fraction.size(); ++i) std::printf("foot %zu: %.4f  ", i, s.contact_fraction[i]);
@@ -128,7 +130,7 @@ void add_simulate_command(CLI::App& app, Action& action) {
   cmd->add_option("--transient", args.transient, "section points (impacts, sticks) discarded first")->capture_default_str();
   cmd->add_option("--impacts", args.impacts, "section points kept and classified")->capture_default_str();
   cmd->add_option("--max-events", args.max_events, "bound on events (0: 8 x (transient + impacts) + 1000)")->capture_default_str();
-  cmd->add_option("--max-periods", args.max_periods, "bound on simulated drive periods")->capture_default_str();
+  cmd->add_option("--max-periods", args.max_periods, "bound on simulated drive periods (0: 1e5 per requested point, at least 1e8)")->capture_default_str();
   cmd->add_option("--events", args.events_path, "write every event to this CSV file");
   cmd->add_option("--section", args.section_path, "write the kept impact map to this CSV file");
   cmd->add_flag("--json", args.json, "one JSON object instead of the table");
