@@ -56,4 +56,7 @@ if(GALLOP_TESTS)
     GALLOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(gallop_tests gallop)
   catch_discover_tests(gallop_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  # The shipped known stable points (results/known_stable_points.csv) must all pass.
+  add_test(NAME gallop_regress_known_stable_points COMMAND gallop regress
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endif()

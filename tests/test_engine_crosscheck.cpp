@@ -13,7 +13,10 @@
 #include <cmath>
 #include <numbers>
 
+#include "gallop/beam.hpp"
+#include "gallop/design.hpp"
 #include "gallop/odeint_rigid.hpp"
+#include "gallop/simulate.hpp"
 #include "gallop/rigid_engine.hpp"
 
 using namespace gallop;
@@ -234,4 +237,41 @@ TEST_CASE("crosscheck: inelastic two-foot runs, sticks and lift-offs, 400 events
   }
   CHECK(sticks > 50);
   CHECK(liftoffs > 50);
+}
+
+// The nominal design itself (analytic beam, 30 V, Gamma ~ 1e4 at the feet; model.md s.1),
+// released from 13.75 um: its first 20 impacts, heave-only and heave + pitch. The motion
+// is chaotic (Lyapunov exponent ~8.7 per impact, so a 1e-12 difference is O(1) after
+// four impacts): the odeint stepper is restarted from RigidEngine's state before every
+// flight and must land on the same foot at the same time, with the same impact speed.
+// Together with tools/lyapunov_check.py (the exponent from the section data alone), this
+// is the evidence that the nominal crawler's chaos is the rigid model's, not the engine's.
+TEST_CASE("crosscheck: the nominal design's first 20 impacts flight by flight",
+          "[crosscheck][odeint_rigid][nominal]") {
+  const auto [pitch, e] = GENERATE(table<bool, double>({{false, 0.3}, {false, 0.9}, {true, 0.6}}));
+  CAPTURE(pitch, e);
+  Design d;
+  d.model.pitch = pitch;
+  d.contact.restitution = e;
+  d.init.height = 13.75e-6;
+  const BeamResponse beam = analyze(d);
+  RigidOptions ro;
+  ro.restitution = e;
+  ro.pitch = pitch;
+  const RigidEngine engine(beam.plant, ro);
+  const OdeintRigid stepper(beam.plant, ro, feet_mode(false));
+  State st = initial_state(d, beam.plant);
+  for (int k = 0; k < 20; ++k) {
+    State b = st;
+    const Event ea = engine.advance(st, far_away);
+    const Event eb = stepper.advance(b, far_away);
+    CAPTURE(k, ea.time.cycle);
+    REQUIRE(ea.kind == EventKind::impact);
+    REQUIRE(eb.kind == ea.kind);
+    REQUIRE(eb.foot == ea.foot);
+    CHECK(std::abs(periods_between(ea.time, eb.time)) < 1e-9);
+    CHECK(eb.velocity_before == Approx(ea.velocity_before).epsilon(1e-8));
+    CHECK(eb.state.body.velocity == Approx(ea.state.body.velocity).epsilon(1e-8).margin(1e-10));
+    if (pitch) CHECK(eb.state.body.pitch_rate == Approx(ea.state.body.pitch_rate).epsilon(1e-8).margin(1e-8));
+  }
 }

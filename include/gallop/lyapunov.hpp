@@ -11,7 +11,10 @@
 // rho theta'); the exponents do not depend on it, finite-window estimates barely.
 // The error is the standard error of the mean over `batches` equal blocks of the window.
 // A heave-only sticking phase maps every perturbation to zero (tangent_map.hpp): the
-// exponent is then -infinity (`superstable`).
+// exponent is then -infinity (`superstable`). With pitch one stuck foot removes two
+// directions (the constraint and its rate): the two smallest exponents are then
+// -infinity, exactly (the rank of the projection is known; QR of the rank-deficient map
+// would only give rounding-sized diagonals).
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -59,6 +62,7 @@ class LyapunovObserver {
   std::vector<double> sums_;
   std::vector<double> largest_;  // log growth of the first vector at each point of the window
   bool superstable_ = false;
+  int step_rank_ = 0;  // exact rank bound of pending_ (a sticking projection since the last point lowers it)
 };
 
 }  // namespace gallop

@@ -5,7 +5,10 @@
 // periodic motion (periodic_orbit.hpp: Newton shooting from the last impact of the
 // pattern with every foot free, or the monodromy of the last simulated period), and the
 // split of a non-repeating section into chaotic / quasi-periodic / unsettled
-// (classify.hpp, split_aperiodic).
+// (classify.hpp, split_aperiodic). A periodic pattern of only free impacts whose
+// points also lie on a STABLE Newton orbit of a divisor q of its period (a slowly
+// converging orbit near a flip, multiplier close to -1, repeats after 2q points within
+// the tolerance first) is reported with that shorter period.
 #include <cstdint>
 #include <deque>
 

@@ -66,6 +66,9 @@ class TangentModel {
   TangentVector field(const BodyState& b, double phase, unsigned stuck) const;
   // Projector onto the tangent space of the constraints of `stuck` (identity when empty).
   TangentMatrix projector(unsigned stuck) const;
+  // Its rank, exactly: dim() when nothing is stuck, 0 heave-only with any foot stuck,
+  // 2 with pitch and one foot stuck, 0 with pitch and both.
+  int projector_rank(unsigned stuck) const;
   // The linearised jump at `ev`, reached from the state `before` (the state just after the
   // previous event, or the initial state: it holds the stuck set in force before `ev`).
   TangentMatrix jump(const State& before, const Event& ev) const;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace gallop {
 
@@ -15,6 +16,7 @@ LyapunovObserver::LyapunovObserver(const TangentModel& model, const State& initi
   Eigen::HouseholderQR<Eigen::MatrixXd> qr(start);
   frame_ = qr.householderQ() * Eigen::MatrixXd::Identity(d, d);
   pending_ = TangentMatrix::Identity(d, d);
+  step_rank_ = d;
   sums_.assign(static_cast<std::size_t>(d), 0.0);
   start_ = initial.time;
   last_ = initial.time;
@@ -25,6 +27,8 @@ bool LyapunovObserver::operator()(const Event& ev) {
   const TangentModel& m = *model_;
   const double dt = ev.time.seconds_since(previous_.time, m.omega());
   pending_ = m.jump(previous_, ev) * m.flight(dt) * pending_;
+  if (ev.kind != EventKind::horizon)
+    step_rank_ = std::min(step_rank_, m.projector_rank(TangentModel::stuck_set(ev.state, m.feet())));
   previous_ = ev.state;
   if (ev.kind == EventKind::impact || ev.kind == EventKind::stick) {
     ++seen_;
@@ -45,6 +49,8 @@ void LyapunovObserver::renormalise() {
   // The map in scaled coordinates, applied to the frame.
   Eigen::MatrixXd A = w.asDiagonal() * Eigen::MatrixXd(pending_) * w.cwiseInverse().asDiagonal() * Eigen::MatrixXd(frame_);
   pending_ = TangentMatrix::Identity(d, d);
+  const int rank = step_rank_;
+  step_rank_ = d;
   Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
   Eigen::MatrixXd R = qr.matrixQR().triangularView<Eigen::Upper>();
   Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(d, d);
@@ -54,11 +60,12 @@ void LyapunovObserver::renormalise() {
   frame_ = Q;
   if (!accumulating_) return;
   for (int i = 0; i < d; ++i) {
-    const double g = std::log(std::fabs(R(i, i)));
+    // Directions a sticking projection removed: exactly zero growth (log -inf).
+    const double g = i >= rank ? -std::numeric_limits<double>::infinity() : std::log(std::fabs(R(i, i)));
     sums_[static_cast<std::size_t>(i)] += g;
     if (i == 0) {
       largest_.push_back(g);
-      if (!(R(0, 0) != 0)) superstable_ = true;
+      if (!(R(0, 0) != 0) || rank == 0) superstable_ = true;
     }
   }
 }

@@ -85,6 +85,24 @@ void StabilityObserver::finish(SimulationSummary& s, const SimulateOptions& opti
   if (c.motion == MotionClass::periodic) {
     const std::vector<Event> events(recent_.begin(), recent_.end());
     s.floquet = floquet_of_pattern(*engine_, model_, before_recent_, events, c.points, c.cycles);
+    // Near a flip (a multiplier close to -1) a stable orbit of q points converges so
+    // slowly that the section repeats after 2q points within the tolerance while
+    // consecutive points still alternate: the classifier reads the doubled period. If
+    // Newton finds a STABLE orbit of a divisor q of the pattern (same whole-cycle ratio)
+    // right where the run is, that is the attractor: report it instead.
+    if (s.floquet.method == "newton" && c.points == c.period && c.period > 1) {
+      for (int q = 1; q < c.period; ++q) {
+        if (c.period % q != 0 || (c.cycles * q) % c.period != 0) continue;
+        const std::int64_t kq = c.cycles * q / c.period;
+        FloquetResult fq = floquet_of_pattern(*engine_, model_, before_recent_, events, q, kq);
+        if (fq.computed && fq.method == "newton" && fq.max_modulus < 1) {
+          c.period = c.points = q;
+          c.cycles = kq;
+          s.floquet = fq;
+          break;
+        }
+      }
+    }
   }
 }
 

@@ -1,5 +1,6 @@
 #include "gallop/tangent_map.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace gallop {
@@ -151,6 +152,16 @@ TangentMatrix TangentModel::projector(unsigned stuck) const {
   P(iY, iY) = Q(0, 0), P(iY, iT) = Q(0, 1), P(iT, iY) = Q(1, 0), P(iT, iT) = Q(1, 1);
   P(iV, iV) = Q(0, 0), P(iV, iW) = Q(0, 1), P(iW, iV) = Q(1, 0), P(iW, iW) = Q(1, 1);
   return P;
+}
+
+int TangentModel::projector_rank(unsigned stuck) const {
+  if (!stuck) return dim();
+  int n = 0;
+  for (int i = 0; i < feet_; ++i) n += has(stuck, i) ? 1 : 0;
+  // Constraints on (Y, theta): heave-only any stuck foot fixes Y; with pitch two feet fix both
+  // (distinct levers), as in projector().
+  const int rank = pitch_ ? std::min(n, 2) : 1;
+  return std::max(0, dim() - 2 * rank);
 }
 
 TangentMatrix TangentModel::jump(const State& before, const Event& ev) const {

@@ -1,12 +1,99 @@
-// gallop regress: (being written)
+// gallop regress [FILE]: re-runs every known stable point (regression.hpp) and checks
+// its class, P, K and Floquet multipliers. One line per row; exit 0 when every row
+// passes, 1 on any mismatch, 2 on a malformed file (naming FILE:LINE and the field).
+#include <chrono>
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <string>
+
+#include "cli_common.hpp"
 #include "commands.hpp"
+#include "gallop/beam.hpp"
 #include "gallop/errors.hpp"
+#include "gallop/regression.hpp"
+#include "gallop/simulate.hpp"
 
 namespace gallop::cli {
+namespace {
+
+struct RegressArgs {
+  std::string path = "results/known_stable_points.csv";
+  bool verbose = false;
+};
+
+std::string join(const std::vector<std::string>& v, const char* sep) {
+  std::string s;
+  for (const auto& x : v) {
+    if (!s.empty()) s.append(sep);
+    s.append(x);
+  }
+  return s;
+}
+
+std::string format_multipliers(const std::vector<std::complex<double>>& m) {
+  std::string s;
+  for (const auto& z : m) {
+    char buf[64];
+    if (z.imag() == 0)
+      std::snprintf(buf, sizeof buf, "%.6g", z.real());
+    else
+      std::snprintf(buf, sizeof buf, "%.6g:%.6g", z.real(), z.imag());
+    if (!s.empty()) s.push_back(' ');
+    s.append(buf);
+  }
+  return s;
+}
+
+int run_regress(const RegressArgs& a) {
+  const std::string text = read_text_file(a.path);
+  const std::vector<RegressionRow> rows = parse_regression(text, a.path);  // exit 2 on a bad file
+  const auto t0 = std::chrono::steady_clock::now();
+  int failed = 0;
+  for (const auto& row : rows) {
+    const auto r0 = std::chrono::steady_clock::now();
+    const Design design = regression_design(row, a.path);
+    RowCheck check;
+    try {
+      const BeamResponse beam = analyze(design);
+      const SimulationSummary s = simulate(design, beam, regression_options(row));
+      check = check_row(row, s);
+    } catch (const NumericalError& e) {
+      check.pass = false;
+      check.mismatches = {std::string("numerical failure: ") + e.what()};
+    }
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
+    failed += check.pass ? 0 : 1;
+    char head[160];
+    if (row.motion == MotionClass::periodic)
+      std::snprintf(head, sizeof head, "%s %s:%d  %s P=%d K=%lld  max|dmu| %.2e (tol %.1e)  %.2f s", check.pass ? "PASS" : "FAIL",
+                    a.path.c_str(), row.line, to_string(row.motion), row.period, static_cast<long long>(row.cycles),
+                    check.multiplier_difference, row.tolerance, secs);
+    else
+      std::snprintf(head, sizeof head, "%s %s:%d  %s  %.2f s", check.pass ? "PASS" : "FAIL", a.path.c_str(), row.line,
+                    to_string(row.motion), secs);
+    std::printf("%s  [%s]", head, join(row.assignments, " ").c_str());
+    if (!check.pass) std::printf("  %s", join(check.mismatches, "; ").c_str());
+    if (!check.pass || a.verbose)
+      std::printf("  (computed multipliers: %s)", check.computed.empty() ? "none" : format_multipliers(check.computed).c_str());
+    std::printf("\n");
+  }
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("regress: %zu rows, %zu passed, %d failed, %.2f s\n", rows.size(), rows.size() - static_cast<std::size_t>(failed),
+              failed, total);
+  std::fflush(stdout);
+  return failed == 0 ? 0 : 1;
+}
+
+}  // namespace
 
 void add_regress_command(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("regress", "(not yet available)");
-  cmd->callback([&action] { action = [] () -> int { throw InputError("regress", "not yet available"); }; });
+  auto* cmd = app.add_subcommand("regress", "re-run the known stable points and check class, P, K and Floquet multipliers");
+  static RegressArgs args;
+  cmd->add_option("file", args.path, "known stable points (CSV; format in include/gallop/regression.hpp)")
+      ->capture_default_str();
+  cmd->add_flag("--verbose", args.verbose, "also print the computed multipliers of passing rows");
+  cmd->callback([&action] { action = [] { return run_regress(args); }; });
 }
 
 }  // namespace gallop::cli

@@ -1,0 +1,168 @@
+// The Benettin Lyapunov observer against closed forms: on a stable period-1 orbit of the
+// table limit the exponents per impact are ln|lambda| of the closed-form multipliers
+// (model.md s.4); in chaotic bouncing the largest is positive; and for one-foot Newton
+// impacts the sum of the spectrum per impact is exactly 2 ln e (det of every impact's
+// saltation matrix is e^2, of every flight 1).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <numbers>
+
+#include "gallop/lyapunov.hpp"
+#include "gallop/simulate.hpp"
+#include "table_limit.hpp"
+
+using namespace gallop;
+using namespace gallop::test;
+
+namespace {
+
+constexpr double pi = std::numbers::pi;
+
+double spectrum_sum(const LyapunovEstimate& l) {
+  double s = 0;
+  for (double x : l.spectrum) s += x;
+  return s;
+}
+
+// Just after an impact of the period-1 orbit (n = 1), its velocity off by `dv` (relative).
+State near_period1(const Design& d, double dv) {
+  const Plant p = plant_of(d);
+  const double e = d.contact.restitution, gamma = d.table.gamma;
+  const double phi = std::acos(gamma_n(1, e) / gamma);
+  State s;
+  s.time.phase = phi;
+  s.body.height = p.feet[0].amplitude_m * std::sin(phi);
+  s.body.velocity = (1 + dv) * pi * p.gravity / p.omega_rad_s;
+  return s;
+}
+
+SimulationSummary run(const Design& d, std::int64_t transient, std::int64_t impacts, const State* initial = nullptr) {
+  SimulateOptions o;
+  o.transient = transient;
+  o.impacts = impacts;
+  if (initial) o.initial = *initial;
+  return simulate(d, analyze(d), o);
+}
+
+}  // namespace
+
+TEST_CASE("Lyapunov exponents on a stable period-1 orbit are ln of the closed-form multipliers", "[lyapunov][table]") {
+  struct Case {
+    double e, gamma;
+  };
+  // (0.5, 1.3): complex pair, both exponents ln e. (0.5, 1.49) and (0.3, 2.0): real
+  // multipliers below the flip, exponents ln|lambda_1| > ln|lambda_2|.
+  for (Case c : {Case{0.5, 1.3}, Case{0.5, 1.49}, Case{0.3, 2.0}, Case{0.8, 0.7}}) {
+    CAPTURE(c.e, c.gamma);
+    REQUIRE(c.gamma > gamma_n(1, c.e));
+    REQUIRE(c.gamma < gamma_pd(1, c.e));
+    const Design d = table_design(c.gamma, c.e);
+    const State s0 = near_period1(d, 0.03);
+    const SimulationSummary s = run(d, 300, 400, &s0);
+    REQUIRE(s.classification.motion == MotionClass::periodic);
+    REQUIRE(s.classification.period == 1);
+    REQUIRE(s.lyapunov.computed);
+    CHECK_FALSE(s.lyapunov.superstable);
+    const Plant p = plant_of(d);
+    const Map2 J = period1_jacobian(1, c.e, c.gamma, p.omega_rad_s, p.gravity);
+    const double l1 = std::log(std::abs(J.eig_large())), l2 = std::log(std::abs(J.eig_small()));
+    CAPTURE(l1, l2, s.lyapunov.per_point, s.lyapunov.spectrum);
+    REQUIRE(s.lyapunov.spectrum.size() == 2);
+    // A complex pair rotates the frame: the finite window carries an O(1/N) wobble.
+    const double tol = std::abs(J.eig_large().imag()) > 0 ? 0.01 : 1e-6;
+    CHECK(s.lyapunov.per_point == Approx(l1).margin(tol));
+    CHECK(s.lyapunov.spectrum[0] == Approx(l1).margin(tol));
+    CHECK(s.lyapunov.spectrum[1] == Approx(l2).margin(tol));
+    CHECK(s.lyapunov.per_point < 0);
+    CHECK(spectrum_sum(s.lyapunov) == Approx(2 * std::log(c.e)).margin(1e-9));
+    // One impact per drive period: per period equals per point.
+    CHECK(s.lyapunov.per_period == Approx(s.lyapunov.per_point).epsilon(1e-6));
+  }
+}
+
+TEST_CASE("Lyapunov exponent is positive in chaotic bouncing and the spectrum sums to 2 ln e per impact", "[lyapunov][table]") {
+  struct Case {
+    double e, gamma;
+  };
+  // Far above the period-doubling cascade (Gamma_1,PD = 1.17 for e = 0.7, 1.07 for 0.8).
+  for (Case c : {Case{0.7, 2.5}, Case{0.8, 9.0}}) {
+    CAPTURE(c.e, c.gamma);
+    Design d = table_design(c.gamma, c.e);
+    set_key(d, "init.height", "1e-9");
+    set_key(d, "init.velocity", "3e-4");
+    const SimulationSummary s = run(d, 200, 1000);
+    REQUIRE(s.chatter_impacts == 0);  // only Newton impacts: the det argument applies
+    REQUIRE(s.lyapunov.computed);
+    CAPTURE(s.lyapunov.per_point, s.lyapunov.error, s.lyapunov.spectrum);
+    CHECK(s.lyapunov.per_point > 0.3);
+    CHECK(s.lyapunov.per_point > 5 * s.lyapunov.error);
+    CHECK(s.classification.motion == MotionClass::chaotic);
+    CHECK(spectrum_sum(s.lyapunov) == Approx(2 * std::log(c.e)).margin(1e-9));
+    CHECK(s.lyapunov.per_period > 0);
+  }
+}
+
+TEST_CASE("Lyapunov exponent of the nominal crawler is positive and its spectrum sums to 2 ln e", "[lyapunov][crawler]") {
+  // Gamma ~ 1e4 at both feet: heave-only and heave + pitch. Every impact is a one-foot
+  // Newton impact (det e^2 with pitch too), so the sum per impact is 2 ln e.
+  for (const char* pitch : {"false", "true"}) {
+    CAPTURE(pitch);
+    Design d;
+    set_key(d, "model.pitch", pitch);
+    validate(d);
+    const SimulationSummary s = run(d, 100, 300);
+    REQUIRE(s.lyapunov.computed);
+    CAPTURE(s.lyapunov.per_point, s.lyapunov.error, s.lyapunov.spectrum, s.chatter_impacts);
+    CHECK(s.lyapunov.per_point > 1);
+    CHECK(s.lyapunov.per_point > 5 * s.lyapunov.error);
+    CHECK(s.classification.motion == MotionClass::chaotic);
+    const bool with_pitch = std::string(pitch) == "true";
+    REQUIRE(s.lyapunov.spectrum.size() == (with_pitch ? 4u : 2u));
+    int sticks = 0;
+    for (const SectionPoint& p : s.section) sticks += p.kind == EventKind::stick;
+    CAPTURE(sticks);
+    if (sticks == 0) {
+      // Flights of ~1e4 periods make each step's map ill-conditioned (~1e9): its
+      // determinant carries ~1e-7 of rounding, the mean over the window ~1e-8.
+      CHECK(spectrum_sum(s.lyapunov) == Approx(2 * std::log(0.6)).margin(1e-6));
+    } else {
+      // A stuck foot removes the constraint direction and its rate (exactly: two
+      // exponents -inf with pitch; heave-only everything, superstable).
+      REQUIRE(with_pitch);
+      CHECK(std::isfinite(s.lyapunov.spectrum[1]));
+      CHECK(s.lyapunov.spectrum[2] == -std::numeric_limits<double>::infinity());
+      CHECK(s.lyapunov.spectrum[3] == -std::numeric_limits<double>::infinity());
+      CHECK_FALSE(s.lyapunov.superstable);
+    }
+    if (!with_pitch) CHECK(sticks == 0);
+  }
+}
+
+TEST_CASE("Lyapunov observer fed directly counts the window after the skip", "[lyapunov]") {
+  // The observer on its own, over the events of a period-1 orbit: points counted after
+  // the skip, the error of batch means small on a settled orbit.
+  const double e = 0.5, gamma = 1.49;
+  const Design d = table_design(gamma, e);
+  const Plant p = plant_of(d);
+  const RigidOptions ro = rigid_options(d);
+  const RigidEngine eng(p, ro);
+  const TangentModel model(p, ro);
+  State s = near_period1(d, 0.01);
+  LyapunovObserver obs(model, s, 100, 8);
+  const SimTime far{s.time.cycle + 1'000'000'000LL, 0};
+  for (int i = 0; i < 500; ++i) {
+    const Event ev = eng.advance(s, far);
+    REQUIRE(ev.kind == EventKind::impact);
+    obs(ev);
+  }
+  const LyapunovEstimate l = obs.estimate();
+  REQUIRE(l.computed);
+  CHECK(l.points == 400);
+  CHECK(l.periods == Approx(400).margin(1e-6));
+  CHECK(l.error < 1e-6);
+  const Map2 J = period1_jacobian(1, e, gamma, p.omega_rad_s, p.gravity);
+  CHECK(l.per_point == Approx(std::log(std::abs(J.eig_large()))).margin(1e-6));
+}
