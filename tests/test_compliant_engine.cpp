@@ -10,7 +10,9 @@
 #include "gallop/beam.hpp"
 #include "gallop/compliant_engine.hpp"
 #include "gallop/design_keys.hpp"
+#include "gallop/engine_bench.hpp"
 #include "gallop/hertz_contact.hpp"
+#include "gallop/rigid_engine.hpp"
 #include "gallop/run.hpp"
 #include "gallop/simulate.hpp"
 
@@ -151,6 +153,125 @@ TEST_CASE("static indentation under the weight matches Hertz: d = (m g / K)^(2/3
   CHECK(r.simulated_s == Approx(1e8 / 30e3).epsilon(1e-9));
   CHECK(r.contact_fraction[0] == Approx(1.0).margin(1e-6));
   CHECK(r.contact_force_mean_n[0] == Approx(2e-3 * g0).epsilon(1e-6));
+}
+
+TEST_CASE("static indentation of the crawler on its two feet matches Hertz under the body's weight", "[compliant]") {
+  // Drive off (0 V): dropped from 0.3 um the crawler bounces, settles and rests on both
+  // feet. Heave-only: each foot carries half the weight, d = (m g / (2K))^(2/3). Heave +
+  // pitch: the feet share the weight by the lever rule, F_0 = m g r_1 / (r_1 - r_0), and
+  // indent by d_i = (F_i / K)^(2/3), which fixes Y and theta (d_i = -(Y + r_i theta)).
+  for (bool pitch : {false, true}) {
+    Design d;
+    d.contact.model = ContactModel::compliant;
+    d.model.pitch = pitch;
+    d.drive.voltage = 0;
+    d.init.height = 0.3e-6;
+    const Plant p = analyze(d).plant;
+    CompliantOptions o;
+    o.restitution = d.contact.restitution;
+    o.pitch = pitch;
+    o.stiffness = contact_stiffness(d);
+    const CompliantEngine eng(p, o);
+    State s = initial_state(d, p);
+    const SimTime horizon{200'000, 0.0};
+    int events = 0;
+    while (eng.advance(s, horizon).kind != EventKind::horizon) ++events;
+    CHECK(events >= 2);
+    REQUIRE(s.contact[0] == FootContact::stuck);
+    REQUIRE(s.contact[1] == FootContact::stuck);
+    const double W = p.body.mass_kg * p.gravity, K = o.stiffness;
+    const double r0 = p.feet[0].lever_m, r1 = p.feet[1].lever_m;
+    REQUIRE(r0 < 0);
+    REQUIRE(r1 > 0);
+    const double F0 = pitch ? W * r1 / (r1 - r0) : W / 2, F1 = W - F0;
+    const double d0 = static_indentation(F0, K), d1 = static_indentation(F1, K);
+    const double theta = pitch ? -(d1 - d0) / (r1 - r0) : 0.0, Y = -d0 - r0 * theta;
+    CHECK(s.body.height == Approx(Y).epsilon(1e-7));
+    CHECK(s.body.pitch == Approx(theta).margin(1e-7 * std::fabs(d0 / r0)));
+    CHECK(std::fabs(s.body.velocity) < 1e-9);
+    CHECK(eng.contact_force(s, 0) == Approx(F0).epsilon(1e-6));
+    CHECK(eng.contact_force(s, 1) == Approx(F1).epsilon(1e-6));
+    CHECK(eng.gap(s, 0) == Approx(-d0).epsilon(1e-6));
+    CHECK(eng.gap(s, 1) == Approx(-d1).epsilon(1e-6));
+    if (pitch) CHECK(F0 > 1.4 * F1);  // the front foot sits nearer the centre of mass
+  }
+}
+
+TEST_CASE("rigid limit on the crawler: one impact's release and rebound converge to Newton's as K^(-2/5)", "[compliant]") {
+  // The nominal crawler (Gamma ~ 1e4) in flight, foot 0 closing on the floor at
+  // mid-stroke (omega t + psi_0 = 5 pi / 4, foot moving down at 0.71 A_0 omega) with the
+  // body at -0.1 m/s; the rear foot is far off. The rigid engine's Newton impact against
+  // the compliant contact of growing stiffness: the onset IS the rigid impact (the same
+  // closed-form flight), and the release time, the body's velocities after it
+  // (gravity's share over the contact removed) and the foot's rebound rate converge to
+  // the rigid ones at the rate of the contact time, K^(-2/5).
+  for (bool pitch : {false, true}) {
+    Design d;
+    d.model.pitch = pitch;
+    const Plant p = analyze(d).plant;
+    const double w = p.omega_rad_s, e = d.contact.restitution;
+    State s0;
+    s0.time.phase = std::fmod(5 * pi / 4 - p.feet[0].phase_rad + 8 * pi, 2 * pi);
+    s0.body.height = 1e-9 - p.feet[0].amplitude_m * std::sin(5 * pi / 4);
+    s0.body.velocity = -0.1;
+    RigidOptions ro;
+    ro.restitution = e;
+    ro.pitch = pitch;
+    const RigidEngine rigid(p, ro);
+    REQUIRE(rigid.gap(s0, 1) > 1e-6);
+    State a = s0;
+    const SimTime horizon{1'000'000, 0.0};
+    const Event ri = rigid.advance(a, horizon);
+    REQUIRE(ri.kind == EventKind::impact);
+    REQUIRE(ri.foot == 0);
+    REQUIRE(ri.time.seconds_since(s0.time, w) < 0.1 / w);
+    {  // isolated: the next rigid event comes far later than the longest contact below
+      State a2 = a;
+      CHECK(rigid.advance(a2, horizon).time.seconds_since(ri.time, w) * w > 2.0);
+    }
+    CHECK(ri.velocity_after == Approx(-e * ri.velocity_before).epsilon(1e-12));
+
+    std::vector<double> ks, dt, dv, dw, drate;
+    for (double K : {1e15, 1e16, 1e17, 1e18, 1e19}) {
+      CompliantOptions o;
+      o.restitution = e;
+      o.pitch = pitch;
+      o.stiffness = K;
+      const CompliantEngine eng(p, o);
+      State b = s0;
+      const Event on = eng.advance(b, horizon);
+      REQUIRE(on.kind == EventKind::impact);
+      REQUIRE(on.foot == 0);
+      CHECK(std::fabs(on.time.seconds_since(ri.time, w)) * w < 1e-9);
+      CHECK(on.velocity_before == Approx(ri.velocity_before).epsilon(1e-9));
+      const Event off = eng.advance(b, horizon);
+      REQUIRE(off.kind == EventKind::liftoff);
+      REQUIRE(off.foot == 0);
+      const double t = off.time.seconds_since(ri.time, w);
+      ks.push_back(K);
+      dt.push_back(t * w);  // rad
+      dv.push_back((b.body.velocity + p.gravity * t) / a.body.velocity - 1);
+      if (pitch) dw.push_back(b.body.pitch_rate / a.body.pitch_rate - 1);
+      drate.push_back(off.velocity_after / ri.velocity_after - 1);
+    }
+    // Measured rates (least squares over the five decades) and the error at K = 1e19.
+    CHECK(loglog_slope(ks, dt) == Approx(-0.4).margin(0.02));
+    CHECK(loglog_slope(ks, dv) == Approx(-0.4).margin(0.02));
+    CHECK(loglog_slope(ks, drate) == Approx(-0.4).margin(0.02));
+    if (pitch) CHECK(loglog_slope(ks, dw) == Approx(-0.4).margin(0.02));
+    for (size_t i = 0; i < ks.size(); ++i) {
+      // First-order terms in the contact time, of fixed sign: the foot's own motion
+      // changes during the contact (here it decelerates downward, u_0'' > 0).
+      CHECK(dt[i] > 0);
+      CHECK(dv[i] < 0);
+      CHECK(drate[i] > 0);
+      if (i > 0) CHECK(std::fabs(dv[i]) < std::fabs(dv[i - 1]));
+    }
+    CHECK(dt.back() < 4e-3);  // rad
+    CHECK(std::fabs(dv.back()) < 2e-3);
+    CHECK(std::fabs(drate.back()) < 2e-3);
+    if (pitch) CHECK(std::fabs(dw.back()) < 2e-3);
+  }
 }
 
 TEST_CASE("rigid limit: the period-1 table orbit converges as K^(-2/5)", "[compliant]") {
@@ -323,6 +444,27 @@ TEST_CASE("simulate() dispatches to the compliant engine and reports contact for
   CHECK(rq.contact_fraction[1] == Approx(1.0).margin(1e-6));
   CHECK(rq.contact_force_mean_n[0] + rq.contact_force_mean_n[1] == Approx(weight).epsilon(1e-4));
   CHECK(rq.contact_force_peak_n[0] > rq.contact_force_mean_n[0]);
+  // Coming to rest within the transient, the window is the steady stretch after the
+  // last event: the same contact fractions and forces.
+  sq.transient = 1000;
+  const SimulationSummary rt = simulate(q, analyze(q), sq);
+  CHECK(rt.classification.motion == MotionClass::resting);
+  CHECK(rt.contact_fraction[0] == Approx(1.0).margin(1e-6));
+  CHECK(rt.contact_fraction[1] == Approx(1.0).margin(1e-6));
+  CHECK(rt.contact_force_mean_n[0] + rt.contact_force_mean_n[1] == Approx(weight).epsilon(1e-4));
+}
+
+TEST_CASE("the compliant bench counts whole runs of drive periods on the nominal crawler", "[compliant]") {
+  // What `gallop bench` reports as compliant_periods_per_second; the rate itself is a
+  // benchmark, only its bookkeeping is checked here.
+  Design d;
+  d.floor.material = "delrin";
+  const CompliantRate r = measure_compliant_rate(d, 0.02, 300);
+  CHECK(r.runs >= 1);
+  CHECK(r.periods == Approx(300.0 * r.runs).epsilon(1e-9));
+  CHECK(r.onsets > 10 * r.runs);  // released from 13.75 um at Gamma ~ 1e4 it bounces
+  CHECK(r.seconds >= 0.02);
+  CHECK(r.periods_per_second() == Approx(r.periods / r.seconds));
 }
 
 TEST_CASE("compliant engine rejects unusable input", "[compliant]") {

@@ -37,7 +37,9 @@
 // Steady contact without events (feet that never leave the floor, the body resting at
 // Gamma = 0) is detected on the stroboscopic map: when the state repeats over whole
 // drive periods to steady_tolerance (CompliantOptions), the remaining whole periods to
-// the horizon are skipped (impulses scaled accordingly).
+// the horizon are skipped (impulses scaled accordingly, and the peak force restarted
+// from the peak of the repeating periods, so that a steady state reports its own peak,
+// not that of the decay which led to it).
 //
 // Model/workspace split: a CompliantEngine is constant after construction and can be
 // shared by threads; all mutable state lives in the caller's State (including the
@@ -135,9 +137,6 @@ class CompliantEngine {
   detail::CompliantConstants k_;
 };
 
-// Drive periods simulated per second of wall time by the compliant model on the
-// nominal crawler on Delrin (released from the nominal 13.75 um), run for at least
-// `min_seconds` of wall time. For `gallop bench` (compliant_periods_per_second).
-double compliant_periods_per_second(double min_seconds = 0.5);
+// (Its speed for `gallop bench`, compliant_periods_per_second: engine_bench.hpp.)
 
 }  // namespace gallop

@@ -32,6 +32,10 @@ struct PointResult {
   int feet = 0;                      // feet of this design (1 or 2)
   std::array<double, max_feet> contact_fraction{none, none};
   std::array<double, max_feet> gamma{none, none};
+  // Per foot over the kept window (SimulationSummary): the mean contact force (impulse /
+  // window) and the peak force, N.
+  std::array<double, max_feet> contact_force_mean{none, none};
+  std::array<double, max_feet> contact_force_peak{none, none};
   std::int64_t impacts = 0;          // Newton impacts simulated
 };
 

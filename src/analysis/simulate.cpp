@@ -133,6 +133,13 @@ struct SummaryObserver {
 
   bool operator()(const Event& ev) {
     if (tap) tap(ev);
+    if (ev.kind == EventKind::horizon && !keeping) {
+      // The run reached its time bound within the transient (it came to rest, e.g. a
+      // body on its compliant feet): the window is the stretch since the last event.
+      keeping = true;
+      window_start = previous.time;
+      out.max_height_m = previous.body.height;
+    }
     if (keeping) {
       account_interval(previous, ev.time);
       account_forces(ev);

@@ -1,6 +1,7 @@
 // gallop bench: the engine's impacts per second on the nominal crawler, its speed ratio
-// against the Odeint integrator at matched accuracy, and the sweep's 2-thread speedup,
-// all measured in this one run.
+// against the Odeint integrator at matched accuracy, the compliant engine's drive
+// periods per second (nominal crawler on the design's floor, Delrin by default) and the
+// sweep's 2-thread speedup, all measured in this one run.
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -40,6 +41,8 @@ int run_bench(CLI::App* cmd, const BenchArgs& a) {
   EngineRate rate_pitch = measure_engine_rate(pitch, 200'000, a.seconds / 2);
   say("Odeint integrator over the same trajectory");
   OdeintComparison cmp = compare_with_odeint(heave, a.odeint_events);
+  say("compliant-contact engine");
+  CompliantRate compliant = measure_compliant_rate(design, a.seconds / 4);
   say("sweep on 1 and 2 threads");
   SweepSpeedup sweep = measure_sweep_speedup(speedup_study(), 2);
 
@@ -53,6 +56,11 @@ int run_bench(CLI::App* cmd, const BenchArgs& a) {
       {"odeint_compared_events", cmp.compared_events},
       {"odeint_max_time_error_periods", cmp.max_time_error_periods},
       {"odeint_max_velocity_error_relative", cmp.max_velocity_error},
+      {"compliant_periods_per_second", compliant.periods_per_second()},
+      {"compliant_periods", compliant.periods},
+      {"compliant_onsets", compliant.onsets},
+      {"compliant_seconds", compliant.seconds},
+      {"compliant_floor", design.floor.material},
       {"sweep_speedup_2_threads", sweep.speedup},
       {"sweep_points", sweep.points},
       {"sweep_seconds_1_thread", sweep.seconds_1},
@@ -70,6 +78,9 @@ int run_bench(CLI::App* cmd, const BenchArgs& a) {
               "(%lld events agree to %.2g periods, velocities to %.2g)\n",
               cmp.odeint.impacts_per_second(), cmp.ratio(), static_cast<long long>(cmp.compared_events),
               cmp.max_time_error_periods, cmp.max_velocity_error);
+  std::printf("compliant engine      %.3g drive periods/s on %s (%.0f periods, %lld contact onsets in %.2f s)\n",
+              compliant.periods_per_second(), design.floor.material.c_str(), compliant.periods,
+              static_cast<long long>(compliant.onsets), compliant.seconds);
   std::printf("sweep                 %lld points: %.2f s on 1 thread, %.2f s on 2: speedup %.2f\n",
               static_cast<long long>(sweep.points), sweep.seconds_1, sweep.seconds_n, sweep.speedup);
   return 0;

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <optional>
@@ -13,7 +12,6 @@
 
 #include <boost/numeric/odeint.hpp>
 
-#include "gallop/beam.hpp"
 #include "gallop/design.hpp"
 #include "gallop/errors.hpp"
 #include "gallop/run.hpp"
@@ -501,8 +499,11 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
       peak[i] = f;
     }
   }
+  // Peaks of the current drive period and of the steady window (see the skip below).
+  double peak_period[max_feet] = {}, peak_window[max_feet] = {};
   auto note_force = [&](int i, double t, double f) {
     peak[i] = std::max(peak[i], f);
+    peak_period[i] = std::max(peak_period[i], f);
     // Parabola through the last three samples when the middle one is a local maximum.
     const double t1 = fl_t[i][0], f1 = fl_f[i][0], t2 = fl_t[i][1], f2 = fl_f[i][1];
     if (f2 > 0 && f1 > 0 && f > 0 && f2 >= f1 && f2 >= f && t2 > t1 && t > t2) {
@@ -511,7 +512,10 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
       if (c < 0) {
         const double tv = 0.5 * (t1 + t2) - d1 / (2 * c);  // vertex
         const double fv = f2 + (tv - t2) * (d1 + c * (tv - t1));
-        if (fv > f2 && fv < 1.5 * f2) peak[i] = std::max(peak[i], fv);
+        if (fv > f2 && fv < 1.5 * f2) {
+          peak[i] = std::max(peak[i], fv);
+          peak_period[i] = std::max(peak_period[i], fv);
+        }
       }
     }
     fl_t[i][0] = t2; fl_f[i][0] = f2;
@@ -591,11 +595,16 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
       double diff = 0;
       for (int c = 0; c < 4; ++c) diff += std::fabs(xp[c] - x_period[c]);
       if (diff <= o.steady_tolerance) {
-        if (steady == 0) x_window = x_period;
+        if (steady == 0) {
+          x_window = x_period;
+          for (int i = 0; i < k.feet; ++i) peak_window[i] = 0;
+        }
+        for (int i = 0; i < k.feet; ++i) peak_window[i] = std::max(peak_window[i], peak_period[i]);
         ++steady;
       } else {
         steady = 0;
       }
+      for (int i = 0; i < k.feet; ++i) peak_period[i] = 0;
       double restart_at = -1;
       if (o.steady_skip && steady >= o.steady_periods) {
         // Every period repeated, and the state did not drift over the whole window
@@ -606,7 +615,12 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
         if (drift > o.steady_tolerance) {
           steady = 0;
         } else if (whole >= 1) {
-          for (int i = 0; i < k.feet; ++i) xp[iJ(i)] += whole * (xp[iJ(i)] - x_window[iJ(i)]) / steady;
+          for (int i = 0; i < k.feet; ++i) {
+            xp[iJ(i)] += whole * (xp[iJ(i)] - x_window[iJ(i)]) / steady;
+            // The skipped periods repeat the steady window: the peak reported from here on
+            // is theirs, not that of the decay which led to them.
+            peak[i] = peak_window[i];
+          }
           anchor = shifted(anchor, t_period + whole * two_pi);
           restart_at = t_period;
           steady = 0;
@@ -637,34 +651,6 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
       t_period += two_pi;
     }
   }
-}
-
-// ---------------------------------------------------------------------------------
-
-double compliant_periods_per_second(double min_seconds) {
-  Design d;
-  d.contact.model = ContactModel::compliant;
-  d.floor.material = "delrin";
-  const BeamResponse beam = analyze(d);
-  CompliantOptions co;
-  co.restitution = d.contact.restitution;
-  co.pitch = false;
-  co.stiffness = contact_stiffness(d);
-  const CompliantEngine engine(beam.plant, co);
-  const double omega = beam.plant.omega_rad_s;
-  using clock = std::chrono::steady_clock;
-  const auto start = clock::now();
-  double periods = 0, wall = 0;
-  do {
-    State s;
-    s.body.height = d.init.height;
-    const SimTime horizon{s.time.cycle + 2000, s.time.phase};
-    while (engine.advance(s, horizon).kind != EventKind::horizon) {
-    }
-    periods += s.time.seconds(omega) * omega / two_pi;
-    wall = std::chrono::duration<double>(clock::now() - start).count();
-  } while (wall < min_seconds);
-  return periods / wall;
 }
 
 }  // namespace gallop

@@ -6,6 +6,8 @@
 #include <vector>
 
 #include "gallop/beam.hpp"
+#include "gallop/compliant_engine.hpp"
+#include "gallop/hertz_contact.hpp"
 #include "gallop/odeint_rigid.hpp"
 #include "gallop/rigid_engine.hpp"
 #include "gallop/run.hpp"
@@ -104,6 +106,34 @@ OdeintComparison compare_with_odeint(const Design& design, std::int64_t events) 
   // the same trajectory.
   EngineRate longer = timed_run(engine, initial_state(design, beam.plant), 200'000, nullptr);
   if (longer.seconds > 0) out.engine = longer;
+  return out;
+}
+
+CompliantRate measure_compliant_rate(const Design& design, double min_seconds, std::int64_t periods_per_run) {
+  Design d = design;
+  d.contact.model = ContactModel::compliant;
+  const BeamResponse beam = analyze(d);
+  CompliantOptions co;
+  co.restitution = d.contact.restitution;
+  co.pitch = d.model.pitch && d.model.kind == ModelKind::crawler;
+  co.stiffness = contact_stiffness(d);
+  co.steady_skip = false;  // integrate every period: a skipped steady state would flatter the rate
+  const CompliantEngine engine(beam.plant, co);
+  CompliantRate out;
+  const auto start = Clock::now();
+  do {
+    State s = initial_state(d, beam.plant);
+    const SimTime t0 = s.time;
+    const SimTime horizon{s.time.cycle + std::max<std::int64_t>(periods_per_run, 1), s.time.phase};
+    for (;;) {
+      const Event ev = engine.advance(s, horizon);
+      if (ev.kind == EventKind::horizon) break;
+      if (ev.kind == EventKind::impact) ++out.onsets;
+    }
+    out.periods += static_cast<double>(s.time.cycle - t0.cycle) + (s.time.phase - t0.phase) / (2 * M_PI);
+    ++out.runs;
+    out.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  } while (out.seconds < min_seconds);
   return out;
 }
 

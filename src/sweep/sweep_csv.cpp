@@ -16,9 +16,11 @@ constexpr const char* result_columns[] = {"class",        "period",
                                           "floquet_modulus", "max_height_m",
                                           "contact_fraction_0", "contact_fraction_1",
                                           "gamma_0",      "gamma_1",
-                                          "impacts"};
+                                          "impacts",
+                                          "contact_force_mean_0", "contact_force_mean_1",
+                                          "contact_force_peak_0", "contact_force_peak_1"};
 constexpr int result_column_count = sizeof result_columns / sizeof *result_columns;
-static_assert(max_feet == 2, "the CSV has two contact_fraction and gamma columns");
+static_assert(max_feet == 2, "the CSV has two contact_fraction, gamma, contact_force_mean and contact_force_peak columns");
 
 void append_field(std::string& out, std::string_view text) {
   if (text.find_first_of(",\"\n\r") == std::string_view::npos) {
@@ -175,6 +177,14 @@ void append_csv_row(std::string& out, const Study& study, std::int64_t index, co
   }
   out += ',';
   detail::append_integer(out, r.impacts);
+  for (int i = 0; i < max_feet; ++i) {
+    out += ',';
+    append_number(out, i < r.feet ? r.contact_force_mean[i] : PointResult::none);
+  }
+  for (int i = 0; i < max_feet; ++i) {
+    out += ',';
+    append_number(out, i < r.feet ? r.contact_force_peak[i] : PointResult::none);
+  }
   out += '\n';
 }
 

@@ -21,6 +21,8 @@ PointResult evaluate_point(const Design& design, const RunOptions& run) {
   for (int i = 0; i < r.feet; ++i) {
     r.gamma[i] = beam.plant.feet[i].gamma;
     if (static_cast<std::size_t>(i) < s.contact_fraction.size()) r.contact_fraction[i] = s.contact_fraction[i];
+    if (static_cast<std::size_t>(i) < s.contact_force_mean_n.size()) r.contact_force_mean[i] = s.contact_force_mean_n[i];
+    if (static_cast<std::size_t>(i) < s.contact_force_peak_n.size()) r.contact_force_peak[i] = s.contact_force_peak_n[i];
   }
   r.impacts = s.impacts;
   // Largest Lyapunov exponent per section point (-inf: superstable, a heave-only sticking

@@ -1,0 +1,352 @@
+#!/usr/bin/env python3
+"""2-D map of a gallop sweep CSV: motion class (left) and period P/K (right).
+
+    tools/plot map CSV --out PNG [options]
+
+The CSV is any `gallop sweep` (or merged shards) output with two axes, or one
+list-valued axis of two components (e.g. feet.positions = [front, rear]), which
+is drawn as two axes. The first axis goes on x, the second on y (--swap
+exchanges them); an axis whose values are log-spaced is drawn on a log scale.
+Lengths in metres are drawn in mm. Points a shard did not compute stay blank.
+
+Left panel: the class column in categorical colours (legend: fraction of points).
+Right panel: periodic points coloured by their period, P impacts over K drive
+periods (the most common P/K get their own colour, the rest "other periodic");
+non-periodic points light grey.
+
+--table-windows draws the table-limit (bouncing-ball) closed forms of
+model.md s.4 over a table.gamma x contact.restitution map:
+    Gamma_n(e)    = n pi (1-e)/(1+e)                          (solid; period-1 orbit
+                                                               with n drive periods
+                                                               between impacts appears)
+    Gamma_n,PD(e) = sqrt(Gamma_n^2 + (2(1+e^2)/(1+e)^2)^2)    (dashed; it period-doubles)
+for n = 1..4 (--windows N for more).
+
+Overlay hook: --overlay FILE.py loads FILE.py and calls its
+`overlay(ax, info)` for each panel, with info = {"panel": "class"|"period",
+"xkey", "ykey", "xscale", "yscale" (factor applied to the axis values, e.g. 1e3
+for mm), "rows": the CSV rows (dicts of strings), "meta": the first-line fields}.
+--mark X,Y[,LABEL] (repeatable) marks a point, in the CSV's units (SI).
+"""
+import argparse
+import math
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import gallop_csv as gc  # noqa: E402
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.colors import ListedColormap, BoundaryNorm  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+
+PROG = "plot_map"
+
+CLASS_ORDER = ["periodic", "resting", "quasiperiodic", "chaotic", "aperiodic", "unsettled", "failed"]
+CLASS_COLOURS = {
+    "periodic": "#2ca02c",
+    "resting": "#7f7f7f",
+    "quasiperiodic": "#ff7f0e",
+    "chaotic": "#d62728",
+    "aperiodic": "#8c564b",
+    "unsettled": "#9467bd",
+    "failed": "#000000",
+}
+PERIOD_COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
+                  "#8c564b", "#e377c2", "#bcbd22", "#17becf", "#393b79"]
+OTHER_PERIODIC = "#4d4d4d"
+NOT_PERIODIC = "#e8e8e8"
+
+
+def pct(f):
+    return f"{100 * f:.1f}%" if f == 0 or f >= 0.001 else f"{100 * f:.2g}%"
+
+
+def cell_edges(values, log):
+    v = np.asarray(values, dtype=float)
+    if len(v) == 1:
+        w = abs(v[0]) * 0.05 or 0.5
+        return np.array([v[0] / 1.1, v[0] * 1.1]) if log else np.array([v[0] - w, v[0] + w])
+    if log:
+        lv = np.log(v)
+        mid = (lv[:-1] + lv[1:]) / 2
+        return np.exp(np.concatenate([[2 * lv[0] - mid[0]], mid, [2 * lv[-1] - mid[-1]]]))
+    mid = (v[:-1] + v[1:]) / 2
+    return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
+
+
+def display_scale(key):
+    """(factor, unit) to draw an axis with: metres -> mm, else as is."""
+    unit = gc.UNITS.get(key, "")
+    if unit == "m":
+        return 1e3, "mm"
+    return 1.0, unit
+
+
+def axis_columns(axes, rows, path):
+    """[(label_key, component or None, values per row)] for the two drawn axes."""
+    if len(axes) == 2:
+        out = []
+        for key in axes:
+            try:
+                vals = [float(r[key]) for r in rows]
+            except ValueError:
+                gc.fail(PROG, f"{path}: axis {key} is not numeric (a map needs two numeric axes)")
+            out.append((key, None, vals))
+        return out
+    if len(axes) == 1:
+        key = axes[0]
+        parts = [r[key].split(",") for r in rows]
+        if rows and all(len(p) == 2 for p in parts):
+            try:
+                return [(key, i, [float(p[i]) for p in parts]) for i in (0, 1)]
+            except ValueError:
+                pass
+        gc.fail(PROG, f"{path}: one axis ({key}) that is not a list of two numbers: a map needs two axes")
+    gc.fail(PROG, f"{path}: {len(axes)} axes ({','.join(axes)}): a map needs two")
+
+
+def table_windows(ax, xkey, ykey, nmax, e_range, g_range):
+    keys = {xkey, ykey}
+    if keys != {"table.gamma", "contact.restitution"}:
+        gc.fail(PROG, "--table-windows needs the axes table.gamma and contact.restitution")
+    e = np.linspace(max(0.0, e_range[0]), min(0.999, e_range[1]), 400)
+    handles = []
+    colours = plt.cm.Greys(np.linspace(0.55, 1.0, nmax)) if nmax > 1 else ["k"]
+    for n in range(1, nmax + 1):
+        g_n = n * math.pi * (1 - e) / (1 + e)
+        g_pd = np.sqrt(g_n ** 2 + (2 * (1 + e ** 2) / (1 + e) ** 2) ** 2)
+        for g, style in ((g_n, "-"), (g_pd, "--")):
+            ok = (g >= g_range[0]) & (g <= g_range[1])
+            gx, ey = np.where(ok, g, np.nan), e
+            if xkey == "table.gamma":
+                ax.plot(gx, ey, style, color="k", lw=1.6)
+                ax.plot(gx, ey, style, color="w", lw=0.6)
+            else:
+                ax.plot(ey, gx, style, color="k", lw=1.6)
+                ax.plot(ey, gx, style, color="w", lw=0.6)
+        # label each curve pair with its n at the low-e end of Gamma_n
+        i = np.argmin(np.abs(e - (e_range[0] + 0.08 * (e_range[1] - e_range[0]))))
+        if g_range[0] <= g_n[i] <= g_range[1]:
+            xy = (g_n[i], e[i]) if xkey == "table.gamma" else (e[i], g_n[i])
+            ax.annotate(f"n={n}", xy, xytext=(3, 3), textcoords="offset points", fontsize=8,
+                        color="k", bbox=dict(boxstyle="round,pad=0.1", fc="w", ec="none", alpha=0.7))
+    handles.append(Line2D([], [], color="k", ls="-", label=r"$\Gamma_n=n\pi(1-e)/(1+e)$"))
+    handles.append(Line2D([], [], color="k", ls="--", label=r"$\Gamma_{n,PD}$ (period doubling)"))
+    return handles
+
+
+def period_key(row, by):
+    return (int(row["period"]), int(row["cycles"])) if by == "pk" else (int(row["period"]), 0)
+
+
+def gamma_ratio(rows, key, vals):
+    """gamma_0 / value when that is one constant along a drive.voltage axis, else None."""
+    if key != "drive.voltage":
+        return None
+    r = []
+    for row, v in zip(rows, vals):
+        g = gc.to_float(row.get("gamma_0", ""))
+        if math.isnan(g) or v <= 0:
+            return None
+        r.append(g / v)
+    if not r or max(r) - min(r) > 1e-6 * max(r):
+        return None
+    return r[0]
+
+
+def load_overlay(path):
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("gallop_plot_overlay", path)
+    if spec is None or spec.loader is None:
+        gc.fail(PROG, f"{path}: cannot load the overlay module")
+    mod = importlib.util.module_from_spec(spec)
+    try:
+        spec.loader.exec_module(mod)
+    except Exception as e:  # noqa: BLE001 - any error of user code is one line
+        gc.fail(PROG, f"{path}: overlay module failed to load ({e})")
+    if not hasattr(mod, "overlay"):
+        gc.fail(PROG, f"{path}: overlay module has no function overlay(ax, info)")
+    return mod.overlay
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="tools/plot map", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("csv", help="sweep CSV (gallop sweep / gallop merge output)")
+    p.add_argument("--out", required=True, help="PNG to write")
+    p.add_argument("--title", default=None, help="figure title (default: the CSV's name and point count)")
+    p.add_argument("--swap", action="store_true", help="first axis on y, second on x")
+    p.add_argument("--logx", choices=["auto", "yes", "no"], default="auto")
+    p.add_argument("--logy", choices=["auto", "yes", "no"], default="auto")
+    p.add_argument("--xlabel", default=None)
+    p.add_argument("--ylabel", default=None)
+    p.add_argument("--period-by", choices=["pk", "p"], default="pk",
+                   help="right panel colours: by P/K (default) or by P alone (for long flights, where K varies)")
+    p.add_argument("--periods", type=int, default=9, help="distinct P/K colours before 'other periodic' (default 9)")
+    p.add_argument("--table-windows", action="store_true",
+                   help="draw Gamma_n(e) and Gamma_n,PD(e) (model.md s.4) over a table.gamma x contact.restitution map")
+    p.add_argument("--windows", type=int, default=4, help="n = 1..N for --table-windows (default 4)")
+    p.add_argument("--mark", action="append", default=[], metavar="X,Y[,LABEL]",
+                   help="mark a point (axis units of the CSV, SI); repeatable")
+    p.add_argument("--overlay", default=None, metavar="FILE.py",
+                   help="module with overlay(ax, info), called for each panel")
+    p.add_argument("--dpi", type=int, default=130)
+    a = p.parse_args(argv)
+
+    try:
+        meta, axes, rows = gc.read_sweep(a.csv)
+    except gc.InputError as e:
+        gc.fail(PROG, str(e))
+    if not rows:
+        gc.fail(PROG, f"{a.csv}: no data rows")
+    cols = axis_columns(axes, rows, a.csv)
+    if a.swap:
+        cols = cols[::-1]
+    (xkey, xcomp, xv), (ykey, ycomp, yv) = cols
+    xfac, xunit = display_scale(xkey)
+    yfac, yunit = display_scale(ykey)
+    xs = sorted(set(xv))
+    ys = sorted(set(yv))
+    xlog = a.logx == "yes" or (a.logx == "auto" and gc.is_log_spaced(xs))
+    ylog = a.logy == "yes" or (a.logy == "auto" and gc.is_log_spaced(ys))
+    if (xlog and xs[0] <= 0) or (ylog and ys[0] <= 0):
+        gc.fail(PROG, f"{a.csv}: a log axis needs positive values")
+    xi = {v: i for i, v in enumerate(xs)}
+    yi = {v: i for i, v in enumerate(ys)}
+
+    classes = [r["class"] for r in rows]
+    present = [c for c in CLASS_ORDER if c in classes] + sorted(set(classes) - set(CLASS_ORDER))
+    cidx = {c: i for i, c in enumerate(present)}
+    cgrid = np.full((len(ys), len(xs)), np.nan)
+    pgrid = np.full((len(ys), len(xs)), np.nan)
+
+    pk = {}
+    for r in rows:
+        if r["class"] == "periodic":
+            key = period_key(r, a.period_by)
+            pk[key] = pk.get(key, 0) + 1
+    top = [k for k, _ in sorted(pk.items(), key=lambda kv: (-kv[1], kv[0]))[:max(0, a.periods)]]
+    top.sort()
+    pidx = {k: i + 2 for i, k in enumerate(top)}  # 0: not periodic, 1: other periodic
+    for r, x, y in zip(rows, xv, yv):
+        j, i = xi[x], yi[y]
+        cgrid[i, j] = cidx[r["class"]]
+        if r["class"] == "periodic":
+            pgrid[i, j] = pidx.get(period_key(r, a.period_by), 1)
+        else:
+            pgrid[i, j] = 0
+
+    n = len(rows)
+    fr = gc.class_fractions(rows)
+    xe = cell_edges(xs, xlog) * xfac
+    ye = cell_edges(ys, ylog) * yfac
+
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(14, 6.2), sharex=True, sharey=True)
+    cmap1 = ListedColormap([CLASS_COLOURS.get(c, "#bbbbbb") for c in present])
+    ax1.pcolormesh(xe, ye, np.ma.masked_invalid(cgrid), cmap=cmap1,
+                   norm=BoundaryNorm(np.arange(len(present) + 1) - 0.5, len(present)), shading="flat")
+    pcols = [NOT_PERIODIC, OTHER_PERIODIC] + [PERIOD_COLOURS[i % len(PERIOD_COLOURS)] for i in range(len(top))]
+    ax2.pcolormesh(xe, ye, np.ma.masked_invalid(pgrid), cmap=ListedColormap(pcols),
+                   norm=BoundaryNorm(np.arange(len(pcols) + 1) - 0.5, len(pcols)), shading="flat")
+
+    def axis_label(key, comp, unit, override):
+        if override:
+            return override
+        text = gc.label(key, unit=unit, component=comp)
+        if key == "feet.positions" and comp is not None:
+            text = f"{'front' if comp == 0 else 'rear'} foot, {key}[{comp}]" + (f" [{unit}]" if unit else "")
+        return text
+
+    for ax in (ax1, ax2):
+        if xlog:
+            ax.set_xscale("log")
+        if ylog:
+            ax.set_yscale("log")
+        ax.set_xlim(xe[0], xe[-1])
+        ax.set_ylim(ye[0], ye[-1])
+        ax.set_xlabel(axis_label(xkey, xcomp, xunit, a.xlabel))
+    ax1.set_ylabel(axis_label(ykey, ycomp, yunit, a.ylabel))
+    # A drive.voltage axis along which the feet's Gamma is proportional to the voltage
+    # gets a second scale: foot 0's Gamma (the gamma_0 column).
+    for key, vals, fac, which in ((xkey, xv, xfac, "x"), (ykey, yv, yfac, "y")):
+        ratio = gamma_ratio(rows, key, vals)
+        if ratio is None:
+            continue
+        k = ratio / fac
+        fwd, inv = (lambda v, k=k: v * k), (lambda g, k=k: g / k)
+        for ax in (ax1, ax2):
+            sec = ax.secondary_xaxis("top", functions=(fwd, inv)) if which == "x" else \
+                ax.secondary_yaxis("right", functions=(fwd, inv))
+            (sec.set_xlabel if which == "x" else sec.set_ylabel)("foot 0: Gamma_0 = A_0 omega^2 / g (gamma_0)",
+                                                                 fontsize=9)
+    ax1.set_title("motion class")
+    ax2.set_title("period of the periodic points: P impacts / K drive periods" if a.period_by == "pk" else
+                  "period of the periodic points: P impacts in the pattern (any K)")
+
+    h1 = [Patch(color=CLASS_COLOURS.get(c, "#bbbbbb"), label=f"{c} {pct(fr.get(c, 0))}") for c in present]
+    h2 = [Patch(color=PERIOD_COLOURS[i % len(PERIOD_COLOURS)],
+                label=(f"P/K={k[0]}/{k[1]} " if a.period_by == "pk" else f"P={k[0]} ") + pct(pk[k] / n)) for i, k in enumerate(top)]
+    other = sum(pk.values()) - sum(pk[k] for k in top)
+    if other:
+        h2.append(Patch(color=OTHER_PERIODIC, label=f"other periodic {pct(other / n)}"))
+    h2.append(Patch(color=NOT_PERIODIC, label="not periodic"))
+
+    extra = []
+    if a.table_windows:
+        lo_e = min(ys if ykey == "contact.restitution" else xs)
+        hi_e = max(ys if ykey == "contact.restitution" else xs)
+        gvals = xs if xkey == "table.gamma" else ys
+        gfac = xfac if xkey == "table.gamma" else yfac
+        g_range = (cell_edges(gvals, xlog if xkey == "table.gamma" else ylog)[[0, -1]] * gfac)
+        for ax in (ax1, ax2):
+            extra = table_windows(ax, xkey, ykey, a.windows, (lo_e, hi_e), g_range)
+
+    for m in a.mark:
+        parts = m.split(",", 2)
+        try:
+            mx, my = float(parts[0]), float(parts[1])
+        except (ValueError, IndexError):
+            gc.fail(PROG, f"--mark {m}: expected X,Y[,LABEL]")
+        if a.swap and len(axes) == 1:
+            mx, my = my, mx
+        for ax in (ax1, ax2):
+            ax.plot([mx * xfac], [my * yfac], marker="*", ms=14, mfc="yellow", mec="k", ls="none")
+            if len(parts) > 2:
+                # label to the left of a mark in the right quarter of the axis
+                fx = (math.log(mx * xfac / xe[0]) / math.log(xe[-1] / xe[0])) if xlog else \
+                    (mx * xfac - xe[0]) / (xe[-1] - xe[0])
+                fy = (math.log(my * yfac / ye[0]) / math.log(ye[-1] / ye[0])) if ylog else \
+                    (my * yfac - ye[0]) / (ye[-1] - ye[0])
+                left = fx > 0.75
+                ax.annotate(parts[2], (mx * xfac, my * yfac), xytext=(-8 if left else 8, -16 if fy > 0.85 else 8),
+                            textcoords="offset points", ha="right" if left else "left",
+                            fontsize=9, bbox=dict(boxstyle="round,pad=0.2", fc="w", ec="k", alpha=0.8))
+
+    if a.overlay:
+        hook = load_overlay(a.overlay)
+        for ax, panel in ((ax1, "class"), (ax2, "period")):
+            hook(ax, {"panel": panel, "xkey": xkey, "ykey": ykey, "xscale": xfac, "yscale": yfac,
+                      "rows": rows, "meta": meta})
+
+    ax1.legend(handles=h1 + extra, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, fontsize=8.5,
+               frameon=False)
+    ax2.legend(handles=h2, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, fontsize=8.5, frameon=False)
+    shard = meta.get("shard", "1/1")
+    title = a.title or f"{os.path.basename(a.csv)}: {n} points" + ("" if shard == "1/1" else f" (shard {shard})")
+    fig.suptitle(title)
+    fig.tight_layout()
+    try:
+        fig.savefig(a.out, dpi=a.dpi)
+    except OSError as e:
+        gc.fail(PROG, f"{a.out}: cannot write ({e.strerror})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,59 @@
+#!/usr/bin/env python3
+"""Class fractions and the commonest periods of gallop sweep CSVs, as Markdown.
+
+    python3 tools/summarize_sweep.py CSV...     (standard library only)
+
+For each CSV: points, the fraction of points in each class, the most common
+P/K (impacts / drive periods) of the periodic points, and the range of the
+feet's Gamma (gamma_0 column). Needs only the Python standard library.
+"""
+import math
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import gallop_csv as gc  # noqa: E402
+
+
+def summarize(path, top=6):
+    meta, axes, rows = gc.read_sweep(path)
+    n = len(rows)
+    out = [f"### {os.path.basename(path)}", "",
+           f"{n} points (of {meta.get('points', '?')}, shard {meta.get('shard', '?')}), axes: {', '.join(axes)}", ""]
+    fr = gc.class_fractions(rows)
+    out.append("| class | points | fraction |")
+    out.append("|---|---:|---:|")
+    for c, f in fr.items():
+        out.append(f"| {c} | {round(f * n)} | {100 * f:.1f}% |")
+    pk = {}
+    for r in rows:
+        if r["class"] == "periodic":
+            k = f"{r['period']}/{r['cycles']}"
+            pk[k] = pk.get(k, 0) + 1
+    if pk:
+        best = sorted(pk.items(), key=lambda kv: -kv[1])[:top]
+        out.append("")
+        out.append("commonest periodic P/K: " + ", ".join(f"{k} ({100 * c / n:.1f}%)" for k, c in best))
+    g = [gc.to_float(r.get("gamma_0", "")) for r in rows]
+    g = [x for x in g if not math.isnan(x)]
+    if g:
+        out.append("")
+        out.append(f"gamma_0 from {min(g):.3g} to {max(g):.3g}")
+    out.append("")
+    return "\n".join(out)
+
+
+def main(argv):
+    if not argv:
+        print(__doc__.strip(), file=sys.stderr)
+        return 2
+    for path in argv:
+        try:
+            print(summarize(path))
+        except gc.InputError as e:
+            gc.fail("summarize_sweep", str(e))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
