@@ -51,6 +51,7 @@ PointResult fake_point(const Design& d, const RunOptions&) {
   r.impacts = static_cast<std::int64_t>(h % 1000);
   r.contact_force_mean = {d.drive.voltage * 1e-3, d.contact.restitution * 1e-2};
   r.contact_force_peak = {d.drive.voltage * 0.1, d.contact.restitution + 1};
+  r.max_pitch_rad = d.contact.restitution * 1e-3;
   return r;
 }
 
@@ -233,7 +234,7 @@ TEST_CASE("sweep: a point that throws is a failed row and the sweep goes on", "[
   CHECK(out.failed == 37);
   CHECK(out.first_failed == 4);
   CHECK(out.first_failure == "no convergence");
-  CHECK(rows.find("\n4,5,0.9,failed,,,,,,,,,,,,,,\n") != std::string::npos);  // 14 empty result fields
+  CHECK(rows.find("\n4,5,0.9,failed,,,,,,,,,,,,,,,\n") != std::string::npos);  // 15 empty result fields
 }
 
 TEST_CASE("sweep: the header names every column and contact.model=compliant sweeps like any key", "[sweep]") {
@@ -263,7 +264,8 @@ impacts = 60
   const std::vector<std::string> header = {
       "index", "contact.model", "floor.material", "class", "period", "cycles", "lyapunov", "floquet_modulus",
       "max_height_m", "contact_fraction_0", "contact_fraction_1", "gamma_0", "gamma_1", "impacts",
-      "contact_force_mean_0", "contact_force_mean_1", "contact_force_peak_0", "contact_force_peak_1"};
+      "contact_force_mean_0", "contact_force_mean_1", "contact_force_peak_0", "contact_force_peak_1",
+      "max_pitch_rad"};
   CHECK(lines[0] == header);
   auto col = [&header](const std::vector<std::string>& row, const std::string& name) {
     const auto at = std::find(header.begin(), header.end(), name) - header.begin();
@@ -399,7 +401,9 @@ axes = [ {key = "drive.voltage", from = 1, to = 60, steps = 500},
   getrusage(RUSAGE_SELF, &after);
   CHECK(out.complete);
   CHECK(bytes > 200'000 * 20);
+#ifndef __SANITIZE_ADDRESS__  // AddressSanitizer's quarantine keeps freed memory resident
   CHECK(after.ru_maxrss - before.ru_maxrss < 32 * 1024);  // KB: the grid's CSV alone is ~10 MB
+#endif
 }
 
 TEST_CASE("sweep: the speedup helper times 1 and 2 threads", "[sweep]") {

@@ -19,7 +19,7 @@
 # About 4 minutes on 2 free cores (8 CPU-minutes) for all of them. A sweep that was
 # interrupted (results/NAME.csv.partial left behind) continues where it stopped; the
 # others are recomputed from scratch. The thesis' nominal
-# runs (results/nominal/) are made by `gallop regress` and tools/plot_section.py, not here.
+# runs (results/nominal/) are made by tools/results_nominal.sh, not here.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 gallop="${GALLOP:-$root/build/gallop}"

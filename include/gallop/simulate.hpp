@@ -40,6 +40,9 @@ struct SimulationSummary {
   RunEnd end = RunEnd::horizon;
   double simulated_s = 0;          // simulated time of the whole run
   double max_height_m = 0;         // highest body position in the kept window
+  // Largest |theta| in the kept window (heave + pitch). The gaps are linear in theta
+  // (model.md s.3), a small-angle model: beyond ~0.1 rad its results are not physical.
+  double max_pitch_rad = 0;
   std::vector<double> contact_fraction;  // per foot: time stuck / time of the kept window
                                          // (compliant contact: time indenting the floor)
   // Per foot, over the kept window: the mean contact force (total impulse / window; rigid:

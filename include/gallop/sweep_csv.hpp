@@ -6,7 +6,8 @@
 //   # gallop sweep format=1 points=T shard=K/N fingerprint=0123456789abcdef
 //   index,<axis key>...,class,period,cycles,lyapunov,floquet_modulus,max_height_m,
 //         contact_fraction_0,contact_fraction_1,gamma_0,gamma_1,impacts,
-//         contact_force_mean_0,contact_force_mean_1,contact_force_peak_0,contact_force_peak_1
+//         contact_force_mean_0,contact_force_mean_1,contact_force_peak_0,contact_force_peak_1,
+//         max_pitch_rad
 //   one row per point in increasing index (grid order); empty field = not available
 // A whole run is shard 1/1, so a merge of shards is byte-identical to it.
 #include <cstdint>

@@ -36,6 +36,7 @@ struct PointResult {
   // window) and the peak force, N.
   std::array<double, max_feet> contact_force_mean{none, none};
   std::array<double, max_feet> contact_force_peak{none, none};
+  double max_pitch_rad = none;  // largest |theta| kept (0 heave-only; > 0.1: outside the small-angle model)
   std::int64_t impacts = 0;          // Newton impacts simulated
 };
 

@@ -175,6 +175,10 @@ struct SummaryObserver {
     bool free = std::all_of(s.contact.begin(), s.contact.end(), [](FootContact c) { return c == FootContact::free; });
     double h = s.body.height;
     out.max_height_m = std::max(out.max_height_m, h);
+    // Pitch is linear in time in flight, so its extremes are at the interval's ends (the
+    // end is the next interval's start; a stuck interval ends at an event too).
+    out.max_pitch_rad = std::max({out.max_pitch_rad, std::fabs(s.body.pitch),
+                                  free ? std::fabs(s.body.pitch + s.body.pitch_rate * dt) : 0.0});
     if (free && s.body.velocity > 0) {
       double t_apex = s.body.velocity / gravity;
       double t = std::min(t_apex, dt);

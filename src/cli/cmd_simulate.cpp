@@ -23,6 +23,10 @@ struct SimulateArgs {
   bool json = false;
 };
 
+// Beyond this pitch the linearised gaps g_i = Y + r_i theta + u_i stop being accurate
+// (the same bound init.pitch is validated against).
+constexpr double small_angle_limit_rad = 0.1;
+
 // Counts a user may ask for: non-negative, and below what any machine finishes.
 void check_count(const char* option, long long value, long long max) {
   if (value < 0) throw InputError(option, std::to_string(value) + " is negative");
@@ -75,6 +79,11 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
   if (section.is_open()) section.commit();
 
   const Classification& c = s.classification;
+  if (s.max_pitch_rad > small_angle_limit_rad)
+    std::fprintf(stderr,
+                 "gallop: note: the pitch reached %.3g rad, beyond the small-angle model's %.1f rad: "
+                 "treat this heave + pitch run as outside the model\n",
+                 s.max_pitch_rad, small_angle_limit_rad);
   if (a.json) {
     nlohmann::json j{{"class", to_string(c.motion)},
                      {"period", c.period},
@@ -85,6 +94,7 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
                      {"events", s.events},
                      {"kept", s.kept},
                      {"max_height_m", s.max_height_m},
+                     {"max_pitch_rad", s.max_pitch_rad},
                      {"contact_fraction", s.contact_fraction},
                      {"contact_force_mean_n", s.contact_force_mean_n},
                      {"contact_force_peak_n", s.contact_force_peak_n},
@@ -108,6 +118,7 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
   std::printf("simulated      %.6g s at %.3f kHz (run ended: %s)\n", s.simulated_s, beam.drive_frequency_hz / 1e3,
               to_string(s.end));
   std::printf("max height     %.6g m (kept window)\n", s.max_height_m);
+  if (design.model.pitch) std::printf("max pitch      %.6g rad (kept window)\n", s.max_pitch_rad);
   std::printf("contact        ");
   for (size_t i = 0; i < s.contact_fraction.size(); ++i) std::printf("foot %zu: %.4f  ", i, s.contact_fraction[i]);
   std::printf("(fraction of the kept window stuck)\n");

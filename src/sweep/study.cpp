@@ -262,7 +262,7 @@ void parse_run(const std::string& source, const toml::table& t, RunOptions& run)
     if (field == "transient") s.transient = get_integer(source, v, what, 0, max_count);
     else if (field == "impacts") s.impacts = get_integer(source, v, what, 1, max_count);
     else if (field == "max_events") s.max_events = get_integer(source, v, what, 0, 10 * max_count);
-    else if (field == "max_periods") s.max_periods = get_integer(source, v, what, 1, 1000 * max_count);
+    else if (field == "max_periods") s.max_periods = get_integer(source, v, what, 0, 1000 * max_count);
     else if (field == "max_period") s.classify.max_period = static_cast<int>(get_integer(source, v, what, 1, 4096));
     else if (field == "repeats") s.classify.repeats = static_cast<int>(get_integer(source, v, what, 1, 1000));
     else if (field == "phase_tolerance" || field == "velocity_tolerance") {

@@ -17,6 +17,7 @@ PointResult evaluate_point(const Design& design, const RunOptions& run) {
     r.cycles = c.cycles;
   }
   r.max_height_m = s.max_height_m;
+  r.max_pitch_rad = s.max_pitch_rad;
   r.feet = static_cast<int>(std::min<std::size_t>(beam.plant.feet.size(), max_feet));
   for (int i = 0; i < r.feet; ++i) {
     r.gamma[i] = beam.plant.feet[i].gamma;
