@@ -71,6 +71,7 @@ TEST_CASE("bad input is rejected with exit code 2 naming the culprit", "[cli][in
       {"simulate --set init.height=1e-7", "init.height"},  // a foot starts below the floor
       {"simulate --events " + dir + "/no/such/dir/events.csv", "--events"},
       {"simulate --section " + dir, "--section"},
+      {"simulate --section " + dir + "/keep.csv", "--section"},  // the same file as --events
       {"nosuchcommand", "nosuchcommand"},
   };
   const std::string keep = dir + "/keep.csv";
@@ -118,4 +119,26 @@ TEST_CASE("modes --json has the fields of architecture.md", "[cli]") {
       for (const char* field : {"x_m", "amplitude_m", "phase_rad", "gamma"}) CHECK(f.contains(field));
     CHECK(j["mass_kg"].get<double>() > 0);
   }
+}
+
+TEST_CASE("an output never replaces an input of the same run", "[cli][input]") {
+  const std::string dir = scratch_dir();
+  const std::string config = dir + "/own.toml", study = dir + "/own_study.toml";
+  const std::string config_text = "[drive]\nvoltage = 20\n";
+  const std::string study_text = "axes = [ {key = \"table.gamma\", values = [2]} ]\n[fixed]\nmodel.kind = \"table\"\n"
+                                 "init.height = 1e-7\n[run]\ntransient = 5\nimpacts = 5\n";
+  write_file(config, config_text);
+  write_file(study, study_text);
+  for (const std::string& args : {"simulate --config " + config + " --events " + config,
+                                  "simulate --config " + config + " --section " + config,
+                                  "orbit --config " + config + " --vary drive.voltage=1:2:2 --out " + config,
+                                  "sweep " + study + " --out " + study}) {
+    INFO(args);
+    auto r = run_cli(args);
+    CHECK(r.exit_code == 2);
+    CHECK(count_lines(r.err) == 1);
+    CHECK(r.err.find("overwritten") != std::string::npos);
+  }
+  CHECK(slurp(config) == config_text);
+  CHECK(slurp(study) == study_text);
 }

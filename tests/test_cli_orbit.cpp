@@ -158,3 +158,24 @@ TEST_CASE("orbit rejects bad input with exit code 2 naming the culprit", "[cli][
   for (const auto& entry : std::filesystem::directory_iterator(dir))
     CHECK(entry.path().string().find(".tmp.") == std::string::npos);
 }
+
+TEST_CASE("orbit cli: --events and --section log every step, value first", "[orbit][cli]") {
+  const std::string dir = scratch_dir();
+  const std::string out = dir + "/orbit_ev.csv", events = dir + "/orbit_ev_events.csv",
+                    section = dir + "/orbit_ev_section.csv";
+  auto r = run_cli("orbit" + table + " --vary table.gamma=1.45:1.5:3 --transient 50 --impacts 8 --out " + out +
+                   " --events " + events + " --section " + section);
+  REQUIRE(r.exit_code == 0);
+  const std::string ev = slurp(events), sec = slurp(section), diagram = slurp(out);
+  CHECK(ev.rfind("value,time_s,cycle,phase,foot,kind,velocity_before,velocity_after,height,velocity,pitch,pitch_rate\n", 0) == 0);
+  CHECK(sec.rfind("value,cycle,phase,velocity,foot,kind\n", 0) == 0);
+  // Period-1 impacts only (no lift-offs): one section row per diagram row, 3 steps x 8.
+  CHECK(count_lines(sec) == 1 + 24);
+  CHECK(count_lines(diagram) == 1 + 24);
+  // Every event of every step, transient included: 3 x (50 + 8) impacts at least.
+  CHECK(count_lines(ev) >= 1 + 3 * 58);
+  for (const char* v : {"\n1.45,", "\n1.475,", "\n1.5,"}) {
+    CHECK(ev.find(v) != std::string::npos);
+    CHECK(sec.find(v) != std::string::npos);
+  }
+}

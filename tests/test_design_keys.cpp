@@ -112,3 +112,39 @@ TEST_CASE("TOML errors name the file, line and key", "[design][input]") {
   CHECK(culprit_of([&] { apply_design_toml(d, "[stator]\nlength = \"long\"\n", "b.toml"); }) == "b.toml:2: stator.length");
   CHECK(culprit_of([&] { apply_design_toml(d, "[stator\nlength = 1\n", "c.toml"); }).rfind("c.toml:", 0) == 0);
 }
+
+TEST_CASE("list elements: feet.positions[i] sets one foot and reads back", "[design][input]") {
+  Design d;
+  REQUIRE(d.feet.positions.size() == 2);
+  REQUIRE(is_design_key("feet.positions[1]"));
+  set_key(d, "feet.positions[1]", "0.02");
+  CHECK(d.feet.positions[1] == 0.02);
+  CHECK(d.feet.positions[0] == Approx(0.008));  // the other foot untouched
+  CHECK(get_key(d, "feet.positions[1]") == "0.02");
+  set_assignment(d, "feet.positions[0]=0.005");
+  CHECK(get_key(d, "feet.positions") == "0.005,0.02");
+  // A later whole-list assignment wins, as any later assignment does.
+  set_key(d, "feet.positions", "0.007,0.021");
+  CHECK(get_key(d, "feet.positions[0]") == "0.007");
+  // Elements the list lacks, malformed indices and non-list keys are refused by name.
+  for (const char* bad : {"feet.positions[2]", "feet.fractions[0]"}) {
+    INFO(bad);
+    try {
+      set_key(d, bad, "0.01");
+      FAIL("accepted");
+    } catch (const InputError& e) {
+      CHECK(e.culprit() == bad);
+      CHECK(std::string(e.what()).find("set the whole list first") != std::string::npos);
+    }
+  }
+  for (const char* bad : {"feet.positions[]", "feet.positions[-1]", "feet.positions[x]", "stator.length[0]",
+                          "feet.positions[0", "feet.positions[1234]"}) {
+    INFO(bad);
+    CHECK_FALSE(is_design_key(bad));
+    CHECK_THROWS_AS(set_key(d, bad, "0.01"), InputError);
+  }
+  CHECK_THROWS_AS(set_key(d, "feet.positions[0]", "abc"), InputError);
+  // Out-of-range element values are caught by validate(), naming the list.
+  set_key(d, "feet.positions[0]", "-0.01");
+  CHECK_THROWS_WITH(validate(d), Catch::Contains("feet.positions"));
+}

@@ -210,3 +210,28 @@ TEST_CASE("sweep study: every shipped study parses and every grid point validate
   }
   CHECK(n >= 1);
 }
+
+TEST_CASE("sweep study: front x rear foot axes over list elements", "[sweep][study]") {
+  const Study s = parse_study(R"(
+axes = [ {key = "feet.positions[0]", from = 0.005, to = 0.009, steps = 3},
+         {key = "feet.positions[1]", values = [0.021, 0.023]} ]
+)",
+                              "feet.toml");
+  REQUIRE(s.points == 6);
+  Design d = point_design(s, 5);  // last point: front 0.009, rear 0.023
+  CHECK(d.feet.positions.size() == 2);
+  CHECK(d.feet.positions[0] == 0.009);
+  CHECK(d.feet.positions[1] == 0.023);
+  CHECK_NOTHROW(check_grid(s, 1));
+  // An element the fixed list lacks is an error naming the file, line and key.
+  try {
+    parse_study(R"(
+axes = [ {key = "feet.fractions[1]", values = [0.8]} ]
+)",
+                "frac.toml");
+    FAIL("accepted");
+  } catch (const InputError& e) {
+    CHECK(std::string(e.what()).find("frac.toml:2") != std::string::npos);
+    CHECK(std::string(e.what()).find("feet.fractions[1]") != std::string::npos);
+  }
+}

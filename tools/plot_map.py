@@ -28,6 +28,7 @@ Overlay hook: --overlay FILE.py loads FILE.py and calls its
 for mm), "rows": the CSV rows (dicts of strings), "meta": the first-line fields}.
 --mark X,Y[,LABEL] (repeatable) marks a point, in the CSV's units (SI).
 """
+import re
 import argparse
 import math
 import os
@@ -209,6 +210,14 @@ def main(argv=None):
     if a.swap:
         cols = cols[::-1]
     (xkey, xcomp, xv), (ykey, ycomp, yv) = cols
+
+    def element(key, comp):
+        """An axis over one element of a list key (feet.positions[1]): the key and index."""
+        m = re.fullmatch(r"(.+)\[(\d+)\]", key)
+        return (m.group(1), int(m.group(2))) if m and comp is None else (key, comp)
+
+    xkey, xcomp = element(xkey, xcomp)
+    ykey, ycomp = element(ykey, ycomp)
     xfac, xunit = display_scale(xkey)
     yfac, yunit = display_scale(ykey)
     xs = sorted(set(xv))

@@ -24,7 +24,7 @@ fi
 out="$root/results/compliant"
 mkdir -p "$out"
 for s in floors voltage_stiffness; do
-  rm -f "$out/$s.csv" "$out/$s.csv.partial"
+  rm -f "$out/$s.csv.partial"  # start afresh; the old CSV is replaced only when the new one is complete
   echo "results_compliant: $s" >&2
   "$gallop" sweep "$root/studies/compliant_$s.toml" --threads "$threads" --out "$out/$s.csv"
 done

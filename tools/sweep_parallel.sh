@@ -19,7 +19,7 @@
 set -euo pipefail
 
 if [ $# -ne 3 ]; then
-  sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//' >&2
+  sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//' >&2
   exit 2
 fi
 study=$1
@@ -48,7 +48,8 @@ for ((k = 1; k <= n; k++)); do shards+=("$out.shard-$k-of-$n.csv"); done
 # --halt now,fail=1: the first failing shard stops the others (their partial files stay
 # resumable); the merge only runs when every shard finished.
 # shellcheck disable=SC2086
-seq 1 "$n" | parallel --halt now,fail=1 -j "$jobs" ${PARALLEL_OPTS:-} \
+# -q: parallel passes each word as it is (paths with spaces), no second shell parsing.
+seq 1 "$n" | parallel -q --halt now,fail=1 -j "$jobs" ${PARALLEL_OPTS:-} \
   "$gallop" sweep "$study" --shard "{}/$n" --threads "$threads" --resume --out "$out.shard-{}-of-$n.csv"
 
 "$gallop" merge "${shards[@]}" --out "$out"

@@ -84,14 +84,23 @@ inline bool solve_block(const Delassus& W, const std::array<double, max_feet>& b
 }  // namespace detail
 
 // Find z >= 0 with w = b + W z >= 0 and z_i w_i = 0, enumerating the active sets in the
-// order {}, {0}, {1}, {0,1} (restricted to the contacts in `contacts`; the others get
+// order {}, {0}, {1}, {0,1} ({}, {0,1}, {0}, {1} for a singular W; restricted to the contacts in `contacts`; the others get
 // z = 0 and are left out of the conditions). `tol` is the absolute slack on z and w.
 // W positive definite: the solution is unique (W is a P-matrix).
 inline LcpSolution solve_lcp(const Delassus& W, const std::array<double, max_feet>& b, unsigned contacts,
                              double tol) {
   LcpSolution best;
   double best_violation = INFINITY;
-  const unsigned order[4] = {0u, 1u, 2u, 3u};
+  // A singular W (heave-only: both feet act on the same coordinate) leaves the split of
+  // the impulse between the feet undetermined (the body's motion is not): try the
+  // two-contact set first, whose pseudo-inverse solution is the minimum-norm, even split.
+  const bool singular = W.n == 2 && W.w[0][0] * W.w[1][1] - W.w[0][1] * W.w[1][0] <= 1e-12 * W.w[0][0] * W.w[1][1];
+  unsigned order[4] = {0u, 1u, 2u, 3u};
+  if (singular) {
+    order[1] = 3u;
+    order[2] = 1u;
+    order[3] = 2u;
+  }
   for (unsigned A : order) {
     if ((A & ~contacts) != 0) continue;
     std::array<double, max_feet> z{};

@@ -54,6 +54,10 @@ struct OrbitStep {
 
 // Return false to stop the walk early.
 using OrbitStepCallback = std::function<bool(const OrbitStep&)>;
+// Optional: every event of every step as it happens, with the step's index, value text
+// and drive frequency (varying a key may change it).
+using OrbitEventTap =
+    std::function<void(std::int64_t step, const std::string& value_text, double omega_rad_s, const Event&)>;
 
 // The state a continuation step starts from: `s` (the previous step's final state)
 // moved onto `plant` as described at the top. `pitch`: the engine runs heave + pitch.
@@ -63,6 +67,6 @@ State continuation_state(const State& s, const Plant& plant, bool pitch);
 // starts from base's init, the others from the previous step's final state.
 // Returns the number of steps completed.
 std::int64_t orbit_diagram(const Design& base, const OrbitVary& vary, const SimulateOptions& options,
-                           const OrbitStepCallback& on_step);
+                           const OrbitStepCallback& on_step, const OrbitEventTap& tap = {});
 
 }  // namespace gallop

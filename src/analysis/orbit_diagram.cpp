@@ -101,7 +101,7 @@ State continuation_state(const State& s, const Plant& plant, bool pitch) {
 }
 
 std::int64_t orbit_diagram(const Design& base, const OrbitVary& vary, const SimulateOptions& options,
-                           const OrbitStepCallback& on_step) {
+                           const OrbitStepCallback& on_step, const OrbitEventTap& tap) {
   check_orbit_vary(base, vary);
   SimulateOptions o = options;
   o.initial.reset();
@@ -119,7 +119,10 @@ std::int64_t orbit_diagram(const Design& base, const OrbitVary& vary, const Simu
       const bool pitch = d.model.pitch && d.model.kind == ModelKind::crawler;
       o.initial = continuation_state(*o.initial, plant, pitch);
     }
-    step.summary = simulate(d, beam, o);
+    EventTap step_tap;
+    const double omega = beam.plant.omega_rad_s;
+    if (tap) step_tap = [&tap, i, &step, omega](const Event& ev) { tap(i, step.value_text, omega, ev); };
+    step.summary = simulate(d, beam, o, step_tap);
     o.initial = step.summary.final_state;
     ++done;
     if (on_step && !on_step(step)) break;

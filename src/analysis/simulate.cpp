@@ -157,7 +157,6 @@ struct SummaryObserver {
         out.max_height_m = ev.state.body.height;
       }
       if (keeping && is_point && points_seen >= options.transient + options.impacts) {
-        if (ev.kind == EventKind::liftoff) return false;
         return static_cast<std::int64_t>(count_points()) < options.impacts;
       }
     }

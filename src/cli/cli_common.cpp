@@ -27,6 +27,7 @@ Design DesignOptions::build(const CLI::App& app) const {
     if (opt == config_opt && next_config < configs.size()) {
       const std::string& path = configs[next_config++];
       apply_design_toml(design, read_text_file(path), path);
+      protect_input(path);
     } else if (opt == set_opt && next_set < sets.size()) {
       set_assignment(design, sets[next_set++]);
     }
@@ -45,6 +46,42 @@ std::string read_text_file(const std::string& path) {
   return ss.str();
 }
 
+namespace {
+// The files this run reads and writes, by canonical path: an output may be neither an
+// input (a study, a --config file) nor another output of the same run.
+std::vector<std::filesystem::path>& inputs_of_run() {
+  static std::vector<std::filesystem::path> paths;
+  return paths;
+}
+std::vector<std::filesystem::path>& outputs_of_run() {
+  static std::vector<std::filesystem::path> paths;
+  return paths;
+}
+std::filesystem::path canonical_or_plain(const std::string& path) {
+  std::error_code ec;
+  std::filesystem::path p = std::filesystem::weakly_canonical(path, ec);
+  return ec ? std::filesystem::path(path) : p;
+}
+}  // namespace
+
+std::string event_csv_row(const Event& ev, double omega) {
+  char line[512];
+  std::snprintf(line, sizeof line, "%.17g,%lld,%.17g,%d,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g",
+                ev.time.seconds(omega), static_cast<long long>(ev.time.cycle), ev.time.phase, ev.foot, to_string(ev.kind),
+                ev.velocity_before, ev.velocity_after, ev.state.body.height, ev.state.body.velocity, ev.state.body.pitch,
+                ev.state.body.pitch_rate);
+  return line;
+}
+
+std::string section_csv_row(const SectionPoint& p) {
+  char line[256];
+  std::snprintf(line, sizeof line, "%lld,%.17g,%.17g,%d,%s", static_cast<long long>(p.time.cycle), p.time.phase,
+                p.velocity, p.foot, to_string(p.kind));
+  return line;
+}
+
+void protect_input(const std::string& path) { inputs_of_run().push_back(canonical_or_plain(path)); }
+
 OutputFile::OutputFile(const std::string& path, const std::string& option_name) : path_(path) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -53,7 +90,14 @@ OutputFile::OutputFile(const std::string& path, const std::string& option_name) 
   fs::path parent = fs::path(path).parent_path();
   if (!parent.empty() && !fs::is_directory(parent, ec))
     throw InputError(option_name + " " + path, "its folder " + parent.string() + " does not exist");
-  temp_ = path + ".tmp." + std::to_string(::getpid());
+  const fs::path key = canonical_or_plain(path);
+  for (const fs::path& in : inputs_of_run())
+    if (in == key) throw InputError(option_name + " " + path, "is an input of this run; it would be overwritten");
+  for (const fs::path& out : outputs_of_run())
+    if (out == key) throw InputError(option_name + " " + path, "is already another output of this run");
+  outputs_of_run().push_back(key);
+  static int serial = 0;  // distinct temporaries for every output of the process
+  temp_ = path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(serial++);
   stream_.open(temp_, std::ios::binary | std::ios::trunc);
   if (!stream_) throw InputError(option_name + " " + path, "cannot be written (no permission?)");
 }

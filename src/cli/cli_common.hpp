@@ -6,7 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "gallop/classify.hpp"
 #include "gallop/design.hpp"
+#include "gallop/event.hpp"
 
 namespace gallop::cli {
 
@@ -24,6 +26,17 @@ struct DesignOptions {
 
 // Reads a whole text file; throws InputError(path) if it cannot.
 std::string read_text_file(const std::string& path);
+
+// The rows of --events and --section files (simulate and orbit share them).
+inline constexpr const char* event_csv_header =
+    "time_s,cycle,phase,foot,kind,velocity_before,velocity_after,height,velocity,pitch,pitch_rate";
+inline constexpr const char* section_csv_header = "cycle,phase,velocity,foot,kind";
+std::string event_csv_row(const Event& ev, double omega_rad_s);
+std::string section_csv_row(const SectionPoint& p);
+
+// Records a file this run reads (a study, a --config file), so that no OutputFile of
+// the same run may replace it.
+void protect_input(const std::string& path);
 
 // A file written under a temporary name next to its destination and renamed into
 // place by commit(): a run that fails or is killed leaves the old file untouched.

@@ -21,12 +21,12 @@ namespace {
 
 struct OrbitArgs {
   DesignOptions design;
-  std::string vary, out;
+  std::string vary, out, events_path, section_path;
   bool down = false;
   long long transient = 200;
   long long impacts = 64;
   long long max_events = 0;
-  long long max_periods = 100'000'000;
+  long long max_periods = 0;  // 0: as simulate (1e5 per requested point, at least 1e8)
 };
 
 void check_count(const char* option, long long value, long long max) {
@@ -80,6 +80,16 @@ int run_orbit(CLI::App* cmd, const OrbitArgs& a) {
   const OrbitVary vary = parse_vary(a.vary, a.down);
   check_orbit_vary(design, vary);
   OutputFile out(a.out, "--out");
+  OutputFile events, section;  // optional: every event, and the whole kept section, of every step
+  if (!a.events_path.empty()) events = OutputFile(a.events_path, "--events");
+  if (!a.section_path.empty()) section = OutputFile(a.section_path, "--section");
+  if (events.is_open()) events.stream() << "value," << event_csv_header << "\n";
+  if (section.is_open()) section.stream() << "value," << section_csv_header << "\n";
+  OrbitEventTap tap;
+  if (events.is_open())
+    tap = [&events](std::int64_t, const std::string& value, double omega, const Event& ev) {
+      events.stream() << value << "," << event_csv_row(ev, omega) << "\n";
+    };
 
   SimulateOptions opt;
   opt.transient = a.transient;
@@ -102,12 +112,16 @@ int run_orbit(CLI::App* cmd, const OrbitArgs& a) {
         ++rows;
       }
     if (rows == 0) csv << head << ",,\n";
+    if (section.is_open())
+      for (const SectionPoint& p : step.summary.section) section.stream() << step.value_text << "," << section_csv_row(p) << "\n";
     if (progress)
       std::fprintf(stderr, "\rgallop orbit: step %lld/%lld  %s = %s  %s      ", static_cast<long long>(step.index + 1),
                    static_cast<long long>(vary.steps), vary.key.c_str(), step.value_text.c_str(), to_string(c.motion));
     return true;
-  });
+  }, tap);
   if (progress) std::fprintf(stderr, "\n");
+  if (events.is_open()) events.commit();
+  if (section.is_open()) section.commit();
   out.commit();
   return 0;
 }
@@ -121,11 +135,14 @@ void add_orbit_command(CLI::App& app, Action& action) {
   cmd->add_option("--vary", args.vary, "KEY=FROM:TO:STEPS: STEPS values from FROM to TO inclusive")->required();
   cmd->add_option("--out", args.out, "the CSV file: value,class,period,cycles,phase,velocity,foot")->required();
   cmd->add_flag("--down", args.down, "walk TO -> FROM instead of FROM -> TO");
+  cmd->add_option("--events", args.events_path, "write every event of every step to this CSV file (value first)");
+  cmd->add_option("--section", args.section_path,
+                  "write the kept section of every step, lift-offs included, to this CSV file (value first)");
   cmd->add_option("--transient", args.transient, "section points discarded at every step")->capture_default_str();
   cmd->add_option("--impacts", args.impacts, "section points kept (and written) at every step")->capture_default_str();
   cmd->add_option("--max-events", args.max_events, "bound on events per step (0: 8 x (transient + impacts) + 1000)")
       ->capture_default_str();
-  cmd->add_option("--max-periods", args.max_periods, "bound on simulated drive periods per step")->capture_default_str();
+  cmd->add_option("--max-periods", args.max_periods, "bound on simulated drive periods per step (0: 1e5 per requested point, at least 1e8)")->capture_default_str();
   cmd->callback([&action, cmd] { action = [cmd] { return run_orbit(cmd, args); }; });
 }
 

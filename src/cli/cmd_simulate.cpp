@@ -55,25 +55,13 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
 
   EventTap tap;
   if (events.is_open()) {
-    events.stream() << "time_s,cycle,phase,foot,kind,velocity_before,velocity_after,height,velocity,pitch,pitch_rate\n";
-    tap = [&events, omega](const Event& ev) {
-      char line[512];
-      std::snprintf(line, sizeof line, "%.17g,%lld,%.17g,%d,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
-                    ev.time.seconds(omega), static_cast<long long>(ev.time.cycle), ev.time.phase, ev.foot,
-                    to_string(ev.kind), ev.velocity_before, ev.velocity_after, ev.state.body.height,
-                    ev.state.body.velocity, ev.state.body.pitch, ev.state.body.pitch_rate);
-      events.stream() << line;
-    };
+    events.stream() << event_csv_header << "\n";
+    tap = [&events, omega](const Event& ev) { events.stream() << event_csv_row(ev, omega) << "\n"; };
   }
   SimulationSummary s = simulate(design, beam, opt, tap);
   if (section.is_open()) {
-    section.stream() << "cycle,phase,velocity,foot,kind\n";
-    for (const auto& p : s.section) {
-      char line[256];
-      std::snprintf(line, sizeof line, "%lld,%.17g,%.17g,%d,%s\n", static_cast<long long>(p.time.cycle), p.time.phase,
-                    p.velocity, p.foot, to_string(p.kind));
-      section.stream() << line;
-    }
+    section.stream() << section_csv_header << "\n";
+    for (const auto& p : s.section) section.stream() << section_csv_row(p) << "\n";
   }
   if (events.is_open()) events.commit();
   if (section.is_open()) section.commit();

@@ -232,6 +232,9 @@ int run_sweep_command(const SweepArgs& a) {
   const fs::path parent = fs::path(out).parent_path();
   if (!parent.empty() && !fs::is_directory(parent, ec))
     throw InputError(culprit, "its folder " + parent.string() + " does not exist");
+  for (const std::string& target : {out, out + ".partial"})
+    if (fs::weakly_canonical(target, ec) == fs::weakly_canonical(a.study, ec))
+      throw InputError(culprit, "is the study file itself; it would be overwritten");
 
   PartialFile partial(out, culprit);
   const bool had_partial = partial.exists();
@@ -292,8 +295,9 @@ int run_sweep_command(const SweepArgs& a) {
   }
   partial.finish();
   if (tty)
-    std::fprintf(stderr, "gallop: wrote %s (%lld points, %lld computed in %.1f s on %d threads)\n", out.c_str(),
-                 static_cast<long long>(total), static_cast<long long>(total - scan.rows), progress.elapsed(), threads);
+    std::fprintf(stderr, "gallop: wrote %s (%lld points, %lld computed in %.1f s on %d thread%s)\n", out.c_str(),
+                 static_cast<long long>(total), static_cast<long long>(total - scan.rows), progress.elapsed(), threads,
+                 threads == 1 ? "" : "s");
   return 0;
 }
 

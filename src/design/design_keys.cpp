@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <optional>
+#include <string>
 #include <sstream>
 
 #include "gallop/errors.hpp"
@@ -142,10 +144,10 @@ const std::vector<KeySpec>& key_specs() {
          d.pzt.start = trim(v).empty() || trim(v) == "centred" ? std::nan("") : parse_double(k, v);
        },
        [](const Design& d) { return format_double(d.pzt.start); }},
-      {"feet.positions", "m", "comma list of foot positions from the stator's end",
+      {"feet.positions", "m", "comma list of foot positions from the stator's end; feet.positions[i] is foot i alone",
        [](Design& d, std::string_view k, std::string_view v) { d.feet.positions = parse_list(k, v); },
        [](const Design& d) { return format_list(d.feet.positions); }},
-      {"feet.fractions", "-", "comma list of foot positions as x/L; when set it replaces feet.positions",
+      {"feet.fractions", "-", "comma list of foot positions as x/L; when set it replaces feet.positions; feet.fractions[i] is foot i",
        [](Design& d, std::string_view k, std::string_view v) { d.feet.fractions = parse_list(k, v); },
        [](const Design& d) { return format_list(d.feet.fractions); }},
       GALLOP_DOUBLE_KEY("feet.radius", feet.radius, "m", "foot tip radius (compliant contact)"),
@@ -245,9 +247,47 @@ std::vector<KeyInfo> design_keys() {
   return out;
 }
 
-bool is_design_key(std::string_view key) { return find_spec(key) != nullptr; }
+namespace {
+
+// An element of a list key, `feet.positions[1]`: lets a study sweep one foot at a time
+// (front x rear). The list must already have that element (set the whole list first).
+struct ListElement {
+  std::vector<double>* (*list)(Design&);
+  std::string name;  // the list key
+  std::size_t index = 0;
+};
+std::optional<ListElement> parse_list_element(std::string_view key) {
+  const std::size_t open = key.find('[');
+  if (open == std::string_view::npos || key.size() < open + 3 || key.back() != ']') return std::nullopt;
+  const std::string_view name = key.substr(0, open), digits = key.substr(open + 1, key.size() - open - 2);
+  if (digits.empty() || digits.size() > 3 || digits.find_first_not_of("0123456789") != std::string_view::npos)
+    return std::nullopt;
+  ListElement e;
+  if (name == "feet.positions") e.list = [](Design& d) { return &d.feet.positions; };
+  else if (name == "feet.fractions") e.list = [](Design& d) { return &d.feet.fractions; };
+  else return std::nullopt;
+  e.name = std::string(name);
+  e.index = static_cast<std::size_t>(std::stoi(std::string(digits)));
+  return e;
+}
+
+double& list_element(Design& design, const ListElement& e, std::string_view key) {
+  std::vector<double>& list = *e.list(design);
+  if (e.index >= list.size())
+    throw InputError(std::string(key), e.name + " has " + std::to_string(list.size()) +
+                                           " entries; set the whole list first (e.g. [fixed] " + e.name + ")");
+  return list[e.index];
+}
+
+}  // namespace
+
+bool is_design_key(std::string_view key) { return find_spec(key) != nullptr || parse_list_element(key).has_value(); }
 
 void set_key(Design& design, std::string_view key, std::string_view value) {
+  if (auto e = parse_list_element(trim(key))) {
+    list_element(design, *e, trim(key)) = parse_double(trim(key), value);
+    return;
+  }
   const KeySpec* spec = find_spec(trim(key));
   if (!spec) {
     std::string hint = nearest_key(trim(key));
@@ -265,6 +305,10 @@ void set_assignment(Design& design, std::string_view assignment) {
 }
 
 std::string get_key(const Design& design, std::string_view key) {
+  if (auto e = parse_list_element(key)) {
+    Design copy = design;  // list_element needs a mutable design; reading does not change it
+    return format_double(list_element(copy, *e, key));
+  }
   const KeySpec* spec = find_spec(key);
   if (!spec) throw InputError(std::string(key), "unknown key");
   return spec->get(design);
