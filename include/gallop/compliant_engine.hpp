@@ -21,7 +21,11 @@
 // approach speed. Every step's dense output is sampled; onsets (a free foot's gap
 // reaching 0) and releases (an indenting foot's indentation returning to 0) are found
 // from sign changes and from Hermite dips between samples, and located by bisection
-// on calc_state. The impulse each foot takes (the force integrated as extra ODE
+// on calc_state. Unlike the flight search this is not a guarantee: the dip test bounds
+// the gap's fourth derivative by the feet's sinusoids alone, while during contact the
+// Hertz force adds to it (unboundedly as the indentation vanishes); what resolves the
+// contact dynamics is the step bound (contact_steps per contact time, samples_per_step
+// samples per step). The impulse each foot takes (the force integrated as extra ODE
 // states) and its peak force come with every event.
 //
 // Events. Onset and release are reported with the existing kinds: onset as
