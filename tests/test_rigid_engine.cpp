@@ -858,3 +858,37 @@ TEST_CASE("the engine rejects unusable plants and options", "[engine]") {
   CHECK_THROWS_AS(RigidEngine(c, opts(0.5, true)), InputError);
   CHECK_NOTHROW(RigidEngine(c, opts(0.5, false)));
 }
+
+TEST_CASE("a micro-bounce just before lift-off is simulated, not summed across it", "[engine][chatter]") {
+  // A bounce of 5e-10 m/s (below chatter_velocity) where the gap's acceleration
+  // g (Gamma sin(phi) - 1) is nearly zero, just before the lift-off phase: its
+  // geometric tail would last several drive periods, across the arc where the floor
+  // pulls away, so it must not be summed into a stick; the engine must give the same
+  // next event as with summation switched off.
+  const double gamma = 1.5, hz = 30000.0;
+  const Plant p = table_plant(gamma, hz);
+  const double phi_lift = std::asin(1.0 / gamma), e = 0.5, rate = 5e-10;
+  // |a| chosen so that the summed tail 2 rate / (|a| (1 - e)) spans 3 rad of phase: it
+  // would end at phi0 + 3, past the arc (phi_lift, pi - phi_lift) where the floor pulls
+  // away, with the contact force positive again there.
+  const double span = 3.0, a = 2 * rate * p.omega_rad_s / ((1 - e) * span);
+  const double phi0 = std::asin((1.0 - a / p.gravity) / gamma);
+  REQUIRE(phi0 < phi_lift);
+  REQUIRE(gamma * std::sin(phi0 + span) < 1.0);
+  Event first[2];
+  for (int mode = 0; mode < 2; ++mode) {
+    RigidOptions o = opts(e);
+    if (mode == 1) o.chatter_tolerance = 0, o.chatter_velocity = 0;
+    const RigidEngine eng(p, o);
+    State s;
+    s.time = SimTime{0, phi0};
+    s.body.height -= eng.gap(s, 0);                    // on the floor
+    s.body.velocity += rate - eng.gap_rate(s, 0);      // leaving it at 5e-10 m/s
+    REQUIRE(std::fabs(eng.gap(s, 0)) < 1e-15);
+    first[mode] = eng.advance(s, far());
+  }
+  CAPTURE(phi_lift, to_string(first[0].kind), to_string(first[1].kind));
+  CHECK(first[0].kind == first[1].kind);
+  CHECK(first[0].time.cycle == first[1].time.cycle);
+  CHECK(first[0].time.phase == Approx(first[1].time.phase).margin(1e-9));
+}

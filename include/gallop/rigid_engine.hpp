@@ -19,7 +19,8 @@ struct RigidOptions {
   bool pitch = false;        // heave + pitch (true) or heave-only (false)
   // A bounce whose relative velocity falls below this (m/s) is summed with its
   // chattering tail analytically (geometric series of ratio e) instead of simulated.
-  // Either criterion (this or chatter_tolerance) suffices; in both cases the tail is
+  // Either criterion (this, for a tail shorter than 1e-3 rad of drive phase, or
+  // chatter_tolerance) suffices; in both cases the tail is
   // summed only when the gap accelerates back towards the floor at the bounce and the
   // contact force is positive at the accumulation point (then one `stick` event).
   // Setting both to 0 simulates every bounce (until its rate is below rounding).

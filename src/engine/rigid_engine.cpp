@@ -670,7 +670,11 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
     double e = k.restitution;
     double tail = flight / (1 - e);
     double jerk = std::hypot(F.s, F.c) * k.omega;  // bound on |g'''|
-    bool summable = jerk * tail <= k.chatter_tolerance * -a || v[i] <= k.chatter_velocity;
+    // The velocity criterion alone is not enough: with a tiny |a| (near a zero of the
+    // contact force) the tail would span a large part of a period, over which a can change
+    // sign and the foot truly lift off. Below chatter_velocity it still must be short.
+    bool summable = jerk * tail <= k.chatter_tolerance * -a ||
+                    (v[i] <= k.chatter_velocity && tail * k.omega <= 1e-3);
     if (!summable || !(tail < T)) continue;
     unsigned A0 = S | bit(i);
     Forces f0 = stuck_forces(k, A0);
