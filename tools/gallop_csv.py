@@ -72,22 +72,30 @@ def parse_first_line(line):
     return meta
 
 
-def read_sweep(path):
-    """(meta, axis_keys, rows) of a sweep CSV; rows are dicts of strings."""
+def _split_lines(path):
+    """(comment lines, non-empty data lines) of a gallop CSV."""
     try:
         with open(path, newline="") as f:
             lines = f.read().splitlines()
     except OSError as e:
         raise InputError(f"{path}: cannot read ({e.strerror})")
-    meta = {}
-    body = []
-    for line in lines:
-        if line.startswith("#"):
-            if not meta:
-                meta = parse_first_line(line)
-            continue
-        if line.strip():
-            body.append(line)
+    comments = [line for line in lines if line.startswith("#")]
+    body = [line for line in lines if not line.startswith("#") and line.strip()]
+    return comments, body
+
+
+def save_figure(fig, path, dpi, prog):
+    """Write a matplotlib figure, or fail with one line naming the file."""
+    try:
+        fig.savefig(path, dpi=dpi)
+    except OSError as e:
+        fail(prog, f"{path}: cannot write ({e.strerror})")
+
+
+def read_sweep(path):
+    """(meta, axis_keys, rows) of a sweep CSV; rows are dicts of strings."""
+    comments, body = _split_lines(path)
+    meta = parse_first_line(comments[0]) if comments else {}
     if not body:
         raise InputError(f"{path}: no header line (not a gallop sweep CSV)")
     reader = csv.reader(body)
@@ -105,19 +113,10 @@ def read_sweep(path):
 
 def read_orbit(path):
     """(meta, rows) of a `gallop orbit` CSV: value,class,period,cycles,phase,velocity,foot."""
-    try:
-        with open(path, newline="") as f:
-            lines = f.read().splitlines()
-    except OSError as e:
-        raise InputError(f"{path}: cannot read ({e.strerror})")
+    comments, body = _split_lines(path)
     meta = {}
-    body = []
-    for line in lines:
-        if line.startswith("#"):
-            meta.update(parse_first_line(line))
-            continue
-        if line.strip():
-            body.append(line)
+    for line in comments:
+        meta.update(parse_first_line(line))
     if not body:
         raise InputError(f"{path}: empty (no header line)")
     reader = csv.reader(body)

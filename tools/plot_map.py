@@ -350,10 +350,7 @@ def main(argv=None):
     title = a.title or f"{os.path.basename(a.csv)}: {n} points" + ("" if shard == "1/1" else f" (shard {shard})")
     fig.suptitle(title)
     fig.tight_layout()
-    try:
-        fig.savefig(a.out, dpi=a.dpi)
-    except OSError as e:
-        gc.fail(PROG, f"{a.out}: cannot write ({e.strerror})")
+    gc.save_figure(fig, a.out, a.dpi, PROG)
     return 0
 
 

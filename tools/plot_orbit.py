@@ -152,10 +152,7 @@ def main(argv=None):
     strip.set_xlabel(gc.label(key) if key else "varied value (gallop orbit --vary KEY)")
     fig.suptitle(a.title or f"{os.path.basename(a.csv)}: {len(uniq)} values, {n} section points")
     fig.tight_layout()
-    try:
-        fig.savefig(a.out, dpi=a.dpi)
-    except OSError as e:
-        gc.fail(PROG, f"{a.out}: cannot write ({e.strerror})")
+    gc.save_figure(fig, a.out, a.dpi, PROG)
     return 0
 
 
