@@ -26,22 +26,36 @@ if(GALLOP_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# The library: every layer below the CLI. New source files are picked up by the glob.
-file(GLOB_RECURSE GALLOP_CORE_SOURCES CONFIGURE_DEPENDS
-  ${CMAKE_SOURCE_DIR}/src/design/*.cpp
-  ${CMAKE_SOURCE_DIR}/src/beam/*.cpp
-  ${CMAKE_SOURCE_DIR}/src/motion/*.cpp
-  ${CMAKE_SOURCE_DIR}/src/engine/*.cpp
-  ${CMAKE_SOURCE_DIR}/src/analysis/*.cpp
-  ${CMAKE_SOURCE_DIR}/src/sweep/*.cpp)
-add_library(gallop_core STATIC ${GALLOP_CORE_SOURCES})
-target_include_directories(gallop_core PUBLIC ${CMAKE_SOURCE_DIR}/include)
-target_link_libraries(gallop_core PUBLIC Eigen3::Eigen Boost::headers TBB::tbb
-  tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads)
+# One static library per layer (architecture.md), each linking only the layers below it.
+# A layer's headers are reachable only through a staged include root of its own
+# (build/layers/<layer>/gallop/<layer> -> include/gallop/<layer>), which reaches a
+# target only through the layers it links: an upward #include is a build error
+# (CTest: layering_upward_include_fails).
+function(gallop_layer layer)
+  cmake_parse_arguments(L "" "" "DEPENDS" ${ARGN})
+  set(root ${CMAKE_BINARY_DIR}/layers/${layer})
+  file(MAKE_DIRECTORY ${root}/gallop)
+  if(NOT EXISTS ${root}/gallop/${layer})
+    file(CREATE_LINK ${CMAKE_SOURCE_DIR}/include/gallop/${layer} ${root}/gallop/${layer} SYMBOLIC)
+  endif()
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${layer}/*.cpp)
+  add_library(gallop_${layer} STATIC ${sources})
+  target_include_directories(gallop_${layer} PUBLIC ${root})
+  target_link_libraries(gallop_${layer} PUBLIC ${L_DEPENDS})
+endfunction()
+
+gallop_layer(design   DEPENDS tomlplusplus::tomlplusplus)
+gallop_layer(beam     DEPENDS gallop_design Eigen3::Eigen)
+gallop_layer(motion   DEPENDS gallop_beam)
+gallop_layer(engine   DEPENDS gallop_motion Boost::headers)
+gallop_layer(analysis DEPENDS gallop_engine)
+gallop_layer(sweep    DEPENDS gallop_analysis TBB::tbb Threads::Threads)
+# Benchmarks sit at the top, beside the CLI: they time every layer.
+gallop_layer(bench    DEPENDS gallop_sweep)
 
 file(GLOB_RECURSE GALLOP_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(gallop ${GALLOP_CLI_SOURCES})
-target_link_libraries(gallop PRIVATE gallop_core CLI11::CLI11)
+target_link_libraries(gallop PRIVATE gallop_bench CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_target_properties(gallop PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 if(GALLOP_TESTS)
@@ -50,12 +64,25 @@ if(GALLOP_TESTS)
   include(Catch)
   file(GLOB GALLOP_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)
   add_executable(gallop_tests ${GALLOP_TEST_SOURCES})
-  target_link_libraries(gallop_tests PRIVATE gallop_core Catch2::Catch2)
+  target_link_libraries(gallop_tests PRIVATE gallop_bench Catch2::Catch2 nlohmann_json::nlohmann_json)
   target_compile_definitions(gallop_tests PRIVATE
     GALLOP_BINARY="$<TARGET_FILE:gallop>"
     GALLOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(gallop_tests gallop)
   catch_discover_tests(gallop_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  # Layering is enforced by the build: the same probe build against gallop_engine fails
+  # on an analysis header and succeeds on its own and lower layers' headers.
+  add_library(layering_upward_probe OBJECT EXCLUDE_FROM_ALL tests/layering/engine_includes_analysis.cpp)
+  target_link_libraries(layering_upward_probe PRIVATE gallop_engine)
+  add_library(layering_downward_probe OBJECT EXCLUDE_FROM_ALL tests/layering/engine_includes_motion.cpp)
+  target_link_libraries(layering_downward_probe PRIVATE gallop_engine)
+  add_test(NAME layering_upward_include_fails
+           COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target layering_upward_probe)
+  set_tests_properties(layering_upward_include_fails PROPERTIES
+    PASS_REGULAR_EXPRESSION "gallop/analysis/simulate.hpp: No such file" RESOURCE_LOCK layering_build)
+  add_test(NAME layering_downward_include_builds
+           COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target layering_downward_probe)
+  set_tests_properties(layering_downward_include_builds PROPERTIES RESOURCE_LOCK layering_build)
   # The shipped known stable points (results/known_stable_points.csv) must all pass.
   add_test(NAME gallop_regress_known_stable_points COMMAND gallop regress
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

@@ -9,10 +9,10 @@
 #include <numbers>
 #include <string>
 
-#include "gallop/beam.hpp"
-#include "gallop/design.hpp"
-#include "gallop/design_keys.hpp"
-#include "gallop/rigid_engine.hpp"
+#include "gallop/beam/beam.hpp"
+#include "gallop/design/design.hpp"
+#include "gallop/design/design_keys.hpp"
+#include "gallop/engine/rigid_engine.hpp"
 
 namespace gallop::test {
 

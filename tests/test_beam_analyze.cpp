@@ -5,9 +5,9 @@
 #include <chrono>
 #include <cmath>
 
-#include "gallop/beam.hpp"
-#include "gallop/errors.hpp"
-#include "gallop/euler_bernoulli.hpp"
+#include "gallop/beam/beam.hpp"
+#include "gallop/design/errors.hpp"
+#include "gallop/beam/euler_bernoulli.hpp"
 
 using namespace gallop;
 

@@ -4,7 +4,7 @@
 #include <numbers>
 #include <random>
 
-#include "gallop/classify.hpp"
+#include "gallop/analysis/classify.hpp"
 
 using namespace gallop;
 

@@ -7,14 +7,14 @@
 #include <numbers>
 #include <vector>
 
-#include "gallop/beam.hpp"
-#include "gallop/compliant_engine.hpp"
-#include "gallop/design_keys.hpp"
-#include "gallop/engine_bench.hpp"
-#include "gallop/hertz_contact.hpp"
-#include "gallop/rigid_engine.hpp"
-#include "gallop/run.hpp"
-#include "gallop/simulate.hpp"
+#include "gallop/beam/beam.hpp"
+#include "gallop/engine/compliant_engine.hpp"
+#include "gallop/design/design_keys.hpp"
+#include "gallop/bench/engine_bench.hpp"
+#include "gallop/engine/hertz_contact.hpp"
+#include "gallop/engine/rigid_engine.hpp"
+#include "gallop/engine/run.hpp"
+#include "gallop/analysis/simulate.hpp"
 
 using namespace gallop;
 

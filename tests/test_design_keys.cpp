@@ -3,9 +3,9 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
-#include "gallop/design_keys.hpp"
-#include "gallop/design_toml.hpp"
-#include "gallop/errors.hpp"
+#include "gallop/design/design_keys.hpp"
+#include "gallop/design/design_toml.hpp"
+#include "gallop/design/errors.hpp"
 
 using namespace gallop;
 

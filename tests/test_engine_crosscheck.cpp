@@ -13,11 +13,11 @@
 #include <cmath>
 #include <numbers>
 
-#include "gallop/beam.hpp"
-#include "gallop/design.hpp"
-#include "gallop/odeint_rigid.hpp"
-#include "gallop/simulate.hpp"
-#include "gallop/rigid_engine.hpp"
+#include "gallop/beam/beam.hpp"
+#include "gallop/design/design.hpp"
+#include "gallop/engine/odeint_rigid.hpp"
+#include "gallop/analysis/simulate.hpp"
+#include "gallop/engine/rigid_engine.hpp"
 
 using namespace gallop;
 

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "gallop/euler_bernoulli.hpp"
+#include "gallop/beam/euler_bernoulli.hpp"
 
 using namespace gallop;
 

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "gallop/euler_bernoulli.hpp"
-#include "gallop/fe_frame.hpp"
+#include "gallop/beam/euler_bernoulli.hpp"
+#include "gallop/beam/fe_frame.hpp"
 
 using namespace gallop;
 

@@ -6,8 +6,8 @@
 #include <numbers>
 #include <random>
 
-#include "gallop/design_keys.hpp"
-#include "gallop/hertz_contact.hpp"
+#include "gallop/design/design_keys.hpp"
+#include "gallop/engine/hertz_contact.hpp"
 
 using namespace gallop;
 

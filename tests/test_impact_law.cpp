@@ -5,7 +5,7 @@
 #include <cmath>
 #include <random>
 
-#include "gallop/impact_law.hpp"
+#include "gallop/engine/impact_law.hpp"
 
 using namespace gallop;
 

@@ -10,8 +10,8 @@
 #include <string>
 #include <numbers>
 
-#include "gallop/lyapunov.hpp"
-#include "gallop/simulate.hpp"
+#include "gallop/analysis/lyapunov.hpp"
+#include "gallop/analysis/simulate.hpp"
 #include "table_limit.hpp"
 
 using namespace gallop;

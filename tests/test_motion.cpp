@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "gallop/errors.hpp"
-#include "gallop/motion.hpp"
+#include "gallop/design/errors.hpp"
+#include "gallop/motion/motion.hpp"
 
 using gallop::first_root;
 using gallop::Motion;

@@ -8,8 +8,8 @@
 #include <numbers>
 #include <vector>
 
-#include "gallop/errors.hpp"
-#include "gallop/odeint_rigid.hpp"
+#include "gallop/design/errors.hpp"
+#include "gallop/engine/odeint_rigid.hpp"
 
 using namespace gallop;
 

@@ -11,8 +11,8 @@
 #include <numbers>
 #include <vector>
 
-#include "gallop/errors.hpp"
-#include "gallop/orbit_diagram.hpp"
+#include "gallop/design/errors.hpp"
+#include "gallop/analysis/orbit_diagram.hpp"
 #include "table_limit.hpp"
 
 using namespace gallop;

@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "gallop/design_keys.hpp"
-#include "gallop/design_toml.hpp"
-#include "gallop/errors.hpp"
-#include "gallop/study.hpp"
+#include "gallop/design/design_keys.hpp"
+#include "gallop/design/design_toml.hpp"
+#include "gallop/design/errors.hpp"
+#include "gallop/sweep/study.hpp"
 
 using namespace gallop;
 

@@ -7,10 +7,10 @@
 #include <cmath>
 #include <numbers>
 
-#include "gallop/periodic_orbit.hpp"
-#include "gallop/rigid_engine.hpp"
-#include "gallop/simulate.hpp"
-#include "gallop/tangent_map.hpp"
+#include "gallop/analysis/periodic_orbit.hpp"
+#include "gallop/engine/rigid_engine.hpp"
+#include "gallop/analysis/simulate.hpp"
+#include "gallop/engine/tangent_map.hpp"
 #include "table_limit.hpp"
 
 using namespace gallop;

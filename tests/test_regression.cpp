@@ -10,10 +10,10 @@
 #include <string>
 
 #include "cli_runner.hpp"
-#include "gallop/beam.hpp"
-#include "gallop/errors.hpp"
-#include "gallop/regression.hpp"
-#include "gallop/simulate.hpp"
+#include "gallop/beam/beam.hpp"
+#include "gallop/design/errors.hpp"
+#include "gallop/analysis/regression.hpp"
+#include "gallop/analysis/simulate.hpp"
 
 using namespace gallop;
 using namespace gallop::test;

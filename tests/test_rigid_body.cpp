@@ -1,7 +1,7 @@
 // Mass properties of stator plus patch (rigid_body.hpp) against hand formulas.
 #include <catch2/catch.hpp>
 
-#include "gallop/rigid_body.hpp"
+#include "gallop/beam/rigid_body.hpp"
 
 using namespace gallop;
 

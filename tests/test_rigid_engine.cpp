@@ -8,9 +8,9 @@
 #include <numbers>
 #include <vector>
 
-#include "gallop/errors.hpp"
-#include "gallop/rigid_engine.hpp"
-#include "gallop/run.hpp"
+#include "gallop/design/errors.hpp"
+#include "gallop/engine/rigid_engine.hpp"
+#include "gallop/engine/run.hpp"
 
 using namespace gallop;
 

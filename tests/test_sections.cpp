@@ -7,9 +7,9 @@
 #include <cmath>
 #include <numbers>
 
-#include "gallop/rigid_engine.hpp"
-#include "gallop/sections.hpp"
-#include "gallop/simulate.hpp"
+#include "gallop/engine/rigid_engine.hpp"
+#include "gallop/analysis/sections.hpp"
+#include "gallop/analysis/simulate.hpp"
 #include "table_limit.hpp"
 
 using namespace gallop;

@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "gallop/beam.hpp"
-#include "gallop/design_keys.hpp"
-#include "gallop/simulate.hpp"
+#include "gallop/beam/beam.hpp"
+#include "gallop/design/design_keys.hpp"
+#include "gallop/analysis/simulate.hpp"
 
 using namespace gallop;
 

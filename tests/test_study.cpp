@@ -5,9 +5,9 @@
 #include <string>
 
 #include "cli_runner.hpp"
-#include "gallop/design_keys.hpp"
-#include "gallop/errors.hpp"
-#include "gallop/study.hpp"
+#include "gallop/design/design_keys.hpp"
+#include "gallop/design/errors.hpp"
+#include "gallop/sweep/study.hpp"
 
 using namespace gallop;
 

@@ -17,12 +17,12 @@
 #include <thread>
 
 #include "cli_runner.hpp"
-#include "gallop/beam.hpp"
-#include "gallop/errors.hpp"
-#include "gallop/study.hpp"
-#include "gallop/sweep.hpp"
-#include "gallop/sweep_bench.hpp"
-#include "gallop/sweep_csv.hpp"
+#include "gallop/beam/beam.hpp"
+#include "gallop/design/errors.hpp"
+#include "gallop/sweep/study.hpp"
+#include "gallop/sweep/sweep.hpp"
+#include "gallop/bench/sweep_bench.hpp"
+#include "gallop/sweep/sweep_csv.hpp"
 
 using namespace gallop;
 using namespace gallop::test;

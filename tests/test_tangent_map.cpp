@@ -9,9 +9,9 @@
 #include <numbers>
 #include <vector>
 
-#include "gallop/periodic_orbit.hpp"
-#include "gallop/rigid_engine.hpp"
-#include "gallop/tangent_map.hpp"
+#include "gallop/analysis/periodic_orbit.hpp"
+#include "gallop/engine/rigid_engine.hpp"
+#include "gallop/engine/tangent_map.hpp"
 #include "table_limit.hpp"
 
 using namespace gallop;

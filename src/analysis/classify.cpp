@@ -1,4 +1,4 @@
-#include "gallop/classify.hpp"
+#include "gallop/analysis/classify.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "gallop/lyapunov.hpp"
+#include "gallop/analysis/lyapunov.hpp"
 
 #include <algorithm>
 #include <cmath>

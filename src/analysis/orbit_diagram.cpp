@@ -1,13 +1,13 @@
-#include "gallop/orbit_diagram.hpp"
+#include "gallop/analysis/orbit_diagram.hpp"
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <limits>
 
-#include "gallop/beam.hpp"
-#include "gallop/design_keys.hpp"
-#include "gallop/errors.hpp"
+#include "gallop/beam/beam.hpp"
+#include "gallop/design/design_keys.hpp"
+#include "gallop/design/errors.hpp"
 
 namespace gallop {
 namespace {

@@ -1,4 +1,4 @@
-#include "gallop/periodic_orbit.hpp"
+#include "gallop/analysis/periodic_orbit.hpp"
 
 #include <algorithm>
 #include <cmath>

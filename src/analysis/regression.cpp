@@ -1,4 +1,4 @@
-#include "gallop/regression.hpp"
+#include "gallop/analysis/regression.hpp"
 
 #include <algorithm>
 #include <array>
@@ -8,8 +8,8 @@
 #include <numeric>
 #include <sstream>
 
-#include "gallop/design_keys.hpp"
-#include "gallop/errors.hpp"
+#include "gallop/design/design_keys.hpp"
+#include "gallop/design/errors.hpp"
 
 namespace gallop {
 namespace {

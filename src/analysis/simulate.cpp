@@ -1,15 +1,15 @@
-#include "gallop/simulate.hpp"
+#include "gallop/analysis/simulate.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <optional>
 #include <type_traits>
 
-#include "gallop/compliant_engine.hpp"
-#include "gallop/errors.hpp"
-#include "gallop/hertz_contact.hpp"
-#include "gallop/rigid_engine.hpp"
-#include "gallop/stability.hpp"
+#include "gallop/engine/compliant_engine.hpp"
+#include "gallop/design/errors.hpp"
+#include "gallop/engine/hertz_contact.hpp"
+#include "gallop/engine/rigid_engine.hpp"
+#include "gallop/analysis/stability.hpp"
 
 namespace gallop {
 

@@ -1,4 +1,4 @@
-#include "gallop/stability.hpp"
+#include "gallop/analysis/stability.hpp"
 
 #include <cmath>
 #include <numbers>

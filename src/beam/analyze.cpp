@@ -4,11 +4,11 @@
 #include <numbers>
 #include <string>
 
-#include "gallop/beam.hpp"
-#include "gallop/errors.hpp"
-#include "gallop/euler_bernoulli.hpp"
-#include "gallop/fe_frame.hpp"
-#include "gallop/rigid_body.hpp"
+#include "gallop/beam/beam.hpp"
+#include "gallop/design/errors.hpp"
+#include "gallop/beam/euler_bernoulli.hpp"
+#include "gallop/beam/fe_frame.hpp"
+#include "gallop/beam/rigid_body.hpp"
 
 namespace gallop {
 

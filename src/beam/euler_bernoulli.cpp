@@ -1,4 +1,4 @@
-#include "gallop/euler_bernoulli.hpp"
+#include "gallop/beam/euler_bernoulli.hpp"
 
 #include <cmath>
 #include <numbers>

@@ -1,4 +1,4 @@
-#include "gallop/fe_frame.hpp"
+#include "gallop/beam/fe_frame.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <limits>
 #include <numbers>
 
-#include "gallop/errors.hpp"
+#include "gallop/design/errors.hpp"
 
 namespace gallop {
 

@@ -1,4 +1,4 @@
-#include "gallop/rigid_body.hpp"
+#include "gallop/beam/rigid_body.hpp"
 
 #include <array>
 

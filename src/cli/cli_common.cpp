@@ -7,9 +7,9 @@
 #include <filesystem>
 #include <sstream>
 
-#include "gallop/design_keys.hpp"
-#include "gallop/design_toml.hpp"
-#include "gallop/errors.hpp"
+#include "gallop/design/design_keys.hpp"
+#include "gallop/design/design_toml.hpp"
+#include "gallop/design/errors.hpp"
 
 namespace gallop::cli {
 

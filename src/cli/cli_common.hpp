@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "gallop/classify.hpp"
-#include "gallop/design.hpp"
-#include "gallop/event.hpp"
+#include "gallop/analysis/classify.hpp"
+#include "gallop/design/design.hpp"
+#include "gallop/engine/event.hpp"
 
 namespace gallop::cli {
 

@@ -3,7 +3,7 @@
 // Floquet multipliers): JSON fields for `simulate --json` and lines for its table.
 #include <nlohmann/json.hpp>
 
-#include "gallop/simulate.hpp"
+#include "gallop/analysis/simulate.hpp"
 
 namespace gallop::cli {
 

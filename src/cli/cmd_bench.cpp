@@ -9,9 +9,9 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "gallop/engine_bench.hpp"
-#include "gallop/errors.hpp"
-#include "gallop/sweep_bench.hpp"
+#include "gallop/bench/engine_bench.hpp"
+#include "gallop/design/errors.hpp"
+#include "gallop/bench/sweep_bench.hpp"
 
 namespace gallop::cli {
 namespace {

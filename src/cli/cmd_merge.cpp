@@ -11,8 +11,8 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "gallop/errors.hpp"
-#include "gallop/sweep_csv.hpp"
+#include "gallop/design/errors.hpp"
+#include "gallop/sweep/sweep_csv.hpp"
 
 namespace gallop::cli {
 namespace {

@@ -5,7 +5,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "gallop/beam.hpp"
+#include "gallop/beam/beam.hpp"
 
 namespace gallop::cli {
 

@@ -13,8 +13,8 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "gallop/errors.hpp"
-#include "gallop/orbit_diagram.hpp"
+#include "gallop/design/errors.hpp"
+#include "gallop/analysis/orbit_diagram.hpp"
 
 namespace gallop::cli {
 namespace {

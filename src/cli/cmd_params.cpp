@@ -3,8 +3,8 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "gallop/design_keys.hpp"
-#include "gallop/floor_presets.hpp"
+#include "gallop/design/design_keys.hpp"
+#include "gallop/design/floor_presets.hpp"
 #include <nlohmann/json.hpp>
 
 namespace gallop::cli {

@@ -9,10 +9,10 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "gallop/beam.hpp"
-#include "gallop/errors.hpp"
-#include "gallop/regression.hpp"
-#include "gallop/simulate.hpp"
+#include "gallop/beam/beam.hpp"
+#include "gallop/design/errors.hpp"
+#include "gallop/analysis/regression.hpp"
+#include "gallop/analysis/simulate.hpp"
 
 namespace gallop::cli {
 namespace {

@@ -6,9 +6,9 @@
 #include "cli_common.hpp"
 #include "cli_stability.hpp"
 #include "commands.hpp"
-#include "gallop/beam.hpp"
-#include "gallop/errors.hpp"
-#include "gallop/simulate.hpp"
+#include "gallop/beam/beam.hpp"
+#include "gallop/design/errors.hpp"
+#include "gallop/analysis/simulate.hpp"
 
 namespace gallop::cli {
 namespace {

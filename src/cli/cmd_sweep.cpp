@@ -28,10 +28,10 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "gallop/errors.hpp"
-#include "gallop/study.hpp"
-#include "gallop/sweep.hpp"
-#include "gallop/sweep_csv.hpp"
+#include "gallop/design/errors.hpp"
+#include "gallop/sweep/study.hpp"
+#include "gallop/sweep/sweep.hpp"
+#include "gallop/sweep/sweep_csv.hpp"
 
 namespace gallop::cli {
 namespace {

@@ -3,7 +3,7 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "gallop/errors.hpp"
+#include "gallop/design/errors.hpp"
 
 int main(int argc, char** argv) {
   using namespace gallop::cli;

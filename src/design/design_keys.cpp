@@ -1,4 +1,4 @@
-#include "gallop/design_keys.hpp"
+#include "gallop/design/design_keys.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -8,8 +8,8 @@
 #include <string>
 #include <sstream>
 
-#include "gallop/errors.hpp"
-#include "gallop/floor_presets.hpp"
+#include "gallop/design/errors.hpp"
+#include "gallop/design/floor_presets.hpp"
 
 namespace gallop {
 namespace {

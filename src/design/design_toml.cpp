@@ -1,10 +1,10 @@
-#include "gallop/design_toml.hpp"
+#include "gallop/design/design_toml.hpp"
 
 #include <charconv>
 #include <toml++/toml.h>
 
-#include "gallop/design_keys.hpp"
-#include "gallop/errors.hpp"
+#include "gallop/design/design_keys.hpp"
+#include "gallop/design/errors.hpp"
 
 namespace gallop {
 namespace {

@@ -1,7 +1,7 @@
 // The compliant-contact engine (compliant_engine.hpp): closed-form flight with a
 // guaranteed onset search, Boost.Odeint Dormand-Prince 5(4) with dense output while a
 // foot indents the floor, onsets and releases located by bisection on calc_state.
-#include "gallop/compliant_engine.hpp"
+#include "gallop/engine/compliant_engine.hpp"
 
 #include <algorithm>
 #include <array>
@@ -12,9 +12,9 @@
 
 #include <boost/numeric/odeint.hpp>
 
-#include "gallop/design.hpp"
-#include "gallop/errors.hpp"
-#include "gallop/run.hpp"
+#include "gallop/design/design.hpp"
+#include "gallop/design/errors.hpp"
+#include "gallop/engine/run.hpp"
 
 namespace gallop {
 namespace {

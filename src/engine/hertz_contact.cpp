@@ -1,6 +1,6 @@
 // The Hertz law with matched dissipation: stiffness from the materials and the
 // identification chi(e) on the dimensionless one-impact problem (hertz_contact.hpp).
-#include "gallop/hertz_contact.hpp"
+#include "gallop/engine/hertz_contact.hpp"
 
 #include <array>
 #include <cmath>
@@ -8,7 +8,7 @@
 
 #include <boost/numeric/odeint.hpp>
 
-#include "gallop/design_keys.hpp"
+#include "gallop/design/design_keys.hpp"
 
 namespace gallop {
 

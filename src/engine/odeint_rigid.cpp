@@ -23,7 +23,7 @@
 // the state jumps to the horizon (a resting body would otherwise be stepped forever).
 //
 // Independence: nothing here calls RigidEngine or the Motion root finder.
-#include "gallop/odeint_rigid.hpp"
+#include "gallop/engine/odeint_rigid.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -34,7 +34,7 @@
 
 #include <boost/numeric/odeint.hpp>
 
-#include "gallop/errors.hpp"
+#include "gallop/design/errors.hpp"
 
 namespace gallop {
 namespace {

@@ -23,7 +23,7 @@
 // with zero rate) are decided by one function, the arc classification of a constant +
 // sinusoid below, so that the decision to stick and the next lift-off search (or the
 // decision to fly and the next landing search) always agree and time always advances.
-#include "gallop/rigid_engine.hpp"
+#include "gallop/engine/rigid_engine.hpp"
 
 #include <algorithm>
 #include <array>
@@ -32,9 +32,9 @@
 #include <numbers>
 #include <string>
 
-#include "gallop/errors.hpp"
-#include "gallop/impact_law.hpp"
-#include "gallop/motion.hpp"
+#include "gallop/design/errors.hpp"
+#include "gallop/engine/impact_law.hpp"
+#include "gallop/motion/motion.hpp"
 
 namespace gallop {
 namespace {

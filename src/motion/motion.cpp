@@ -31,7 +31,7 @@
 //    returned.
 // Cost: samples near an evaluated one are obtained by rotating its sin and cos with the
 // series (no libm call), samples at inflection points from sin = kappa, cos = +-cos(alpha).
-#include "gallop/motion.hpp"
+#include "gallop/motion/motion.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -40,7 +40,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "gallop/errors.hpp"
+#include "gallop/design/errors.hpp"
 
 namespace gallop {
 

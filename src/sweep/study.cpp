@@ -1,4 +1,4 @@
-#include "gallop/study.hpp"
+#include "gallop/sweep/study.hpp"
 
 #include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/parallel_for.h>
@@ -11,9 +11,9 @@
 #include <set>
 #include <toml++/toml.h>
 
-#include "gallop/design_keys.hpp"
-#include "gallop/design_toml.hpp"
-#include "gallop/errors.hpp"
+#include "gallop/design/design_keys.hpp"
+#include "gallop/design/design_toml.hpp"
+#include "gallop/design/errors.hpp"
 #include "sweep_internal.hpp"
 
 namespace gallop {

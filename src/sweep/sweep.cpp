@@ -1,4 +1,4 @@
-#include "gallop/sweep.hpp"
+#include "gallop/sweep/sweep.hpp"
 
 #include <oneapi/tbb/info.h>
 #include <oneapi/tbb/parallel_pipeline.h>

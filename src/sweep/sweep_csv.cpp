@@ -1,11 +1,11 @@
-#include "gallop/sweep_csv.hpp"
+#include "gallop/sweep/sweep_csv.hpp"
 
 #include <charconv>
 #include <cstdio>
 #include <map>
 #include <sstream>
 
-#include "gallop/errors.hpp"
+#include "gallop/design/errors.hpp"
 #include "sweep_internal.hpp"
 
 namespace gallop {

@@ -1,8 +1,8 @@
-#include "gallop/sweep_point.hpp"
+#include "gallop/sweep/sweep_point.hpp"
 
 #include <algorithm>
 
-#include "gallop/beam.hpp"
+#include "gallop/beam/beam.hpp"
 
 namespace gallop {
 

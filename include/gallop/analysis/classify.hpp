@@ -1,0 +1,71 @@
+#pragma once
+// Periodicity of a settled motion from its event sequence (model.md s.5): the motion is
+// periodic when the sequence of section points (impacts, chatter-to-stick, lift-offs)
+// repeats after p points spanning a whole number k of drive periods, within a tolerance.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "gallop/engine/event.hpp"
+
+namespace gallop {
+
+// The split of a non-repeating section by its largest Lyapunov exponent lambda (per
+// section point, with standard error sigma; lyapunov.hpp) is split_aperiodic() below:
+//   chaotic        lambda - k sigma > lambda_0  (positive beyond its error)
+//   unsettled      lambda + k sigma < -lambda_0: the motion contracts onto an attractor
+//                  it has not reached within the tolerance (a slowly converging orbit,
+//                  or one longer than max_period points: "not settled within the run";
+//                  -inf, a heave-only sticking phase, lands here)
+//   quasiperiodic  otherwise: lambda within lambda_0 + k sigma of zero
+//   aperiodic      no exponent (not computed, e.g. the compliant engine, or NaN): undecided
+// with k = lyapunov_sigmas and lambda_0 = lyapunov_zero of ClassifyOptions.
+enum class MotionClass : std::uint8_t {
+  periodic,   // the section repeats with P impacts over K drive periods
+  resting,    // every foot ends stuck and never lifts off again
+  aperiodic,  // enough points were kept and none repeats; chaotic or quasi-periodic undecided
+  unsettled,  // the run ended (event or time bound) before enough points were kept, or
+              // it is still contracting onto an attractor it has not reached
+  chaotic,        // no repeat, largest Lyapunov exponent positive beyond its error
+  quasiperiodic,  // no repeat, largest Lyapunov exponent zero within its error
+};
+const char* to_string(MotionClass c);
+
+struct SectionPoint {
+  SimTime time;
+  int foot = 0;
+  EventKind kind = EventKind::impact;
+  double velocity = 0;  // relative velocity before the event (impact: approach rate)
+};
+
+struct ClassifyOptions {
+  double phase_tolerance = 1e-6;     // rad, on omega t mod 2 pi
+  double velocity_tolerance = 1e-6;  // relative to the largest |velocity| kept
+  int max_period = 64;               // longest pattern searched, in points
+  int repeats = 3;                   // the pattern must repeat this many times at the end
+  // Splitting a non-repeating section (split_aperiodic): the exponent per section point
+  // counts as zero within lyapunov_zero, and as signed beyond lyapunov_sigmas errors.
+  double lyapunov_zero = 0.02;
+  double lyapunov_sigmas = 3.0;
+};
+
+struct Classification {
+  MotionClass motion = MotionClass::unsettled;
+  int period = 0;             // P: impacts (and chatter-to-stick events) in the repeating pattern
+  std::int64_t cycles = 0;    // K: drive periods the pattern spans
+  int points = 0;             // section points in the pattern (impacts, sticks and lift-offs)
+  ClassifyOptions options;    // the tolerances used, for the output
+};
+
+// `points` is the kept (post-transient) section; `resting` says the run ended with the
+// body at rest on the floor for good; `complete` that the run kept every point it was
+// asked for (otherwise a bound stopped it first and no repeat means `unsettled`).
+Classification classify(const std::vector<SectionPoint>& points, bool resting, bool complete,
+                        const ClassifyOptions& options = {});
+
+// The class of a motion classify() found aperiodic, from its largest Lyapunov exponent
+// per section point and that estimate's standard error (NaN error: treated as 0; NaN
+// exponent: stays aperiodic). See MotionClass for the rule.
+MotionClass split_aperiodic(double lyapunov, double error, const ClassifyOptions& options = {});
+
+}  // namespace gallop

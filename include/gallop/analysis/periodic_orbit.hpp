@@ -1,0 +1,105 @@
+#pragma once
+// Periodic orbits of the rigid contact model by Newton shooting on the impact map, and
+// their Floquet multipliers (model.md s.5).
+//
+// Section: the state just after a Newton impact of foot p, with every foot free,
+//
+//     z = (phi, Y')                      heave-only
+//     z = (phi, Y', theta, theta')       heave + pitch
+//
+// phi = omega t mod 2 pi the impact phase; the height follows from the contact,
+// Y = -r_p theta - u_p(phi). The return map F takes z through the engine's own events
+// until the `impacts`-th following Newton impact (which must again be of foot p), K
+// drive periods later for a periodic orbit. Its Jacobian DF is analytic: the tangent
+// model (tangent_map.hpp: flights, saltation at impacts, projections at sticking)
+// carries the perturbation, and the section's time coordinate enters through the
+// event time (the start shifted along the post-impact field, the end time from the
+// struck foot's gap). Newton solves F(z) = z + (2 pi K, 0, ...) with DF - I, damped by
+// step halving. The Floquet multipliers are the eigenvalues of DF at the solution.
+#include <complex>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "gallop/engine/event.hpp"
+#include "gallop/engine/rigid_engine.hpp"
+#include "gallop/engine/tangent_map.hpp"
+
+namespace gallop {
+
+struct SectionState {
+  double phase = 0;       // rad, the impact phase (any real: the start is at cycle 0 plus this)
+  double velocity = 0;    // Y' just after the impact, m/s
+  double pitch = 0;       // theta, rad (heave + pitch)
+  double pitch_rate = 0;  // theta' just after the impact, rad/s (heave + pitch)
+};
+
+// The state the section point z of foot `foot` stands for, at cycle 0.
+State section_to_state(const TangentModel& model, int foot, const SectionState& z);
+// The section coordinates of a state just after an impact of `foot` (phase relative to cycle 0).
+SectionState state_to_section(const State& s);
+
+struct ReturnMap {
+  bool ok = false;
+  std::string failure;          // why not (wrong foot, event bound, a foot stuck at the end)
+  SimTime start, end;           // the start (cycle 0 + z0.phase) and the end point's times
+  SectionState z;               // the section point after `impacts` Newton impacts (phase in [0, 2 pi))
+  TangentMatrix jacobian;       // dz1/dz0 (when asked for)
+  bool sticks = false;          // the trajectory stuck on the way
+  int events = 0;
+};
+
+// Run the engine from section point z of `foot` through `impacts` Newton impacts.
+ReturnMap return_map(const RigidEngine& engine, const TangentModel& model, int foot, const SectionState& z, int impacts,
+                     bool jacobian = true, std::int64_t max_events = 100000);
+
+struct NewtonOptions {
+  int max_iterations = 40;
+  double tolerance = 1e-12;  // on the scaled residual (phase in rad, velocities over a speed scale)
+};
+
+struct PeriodicOrbit {
+  bool converged = false;
+  std::string failure;
+  int iterations = 0;
+  double residual = 0;          // scaled residual at the end
+  int foot = 0;
+  int impacts = 0;              // Newton impacts in one period of the orbit
+  std::int64_t cycles = 0;      // K
+  SectionState z;               // the orbit's section point
+  TangentMatrix jacobian;       // DF at z
+  std::vector<std::complex<double>> multipliers;  // eigenvalues of DF, largest modulus first
+  double max_modulus = 0;
+  bool sticks = false;          // the orbit contains a sticking phase
+};
+
+// Newton shooting from the guess z of `foot`, for an orbit of `impacts` impacts over
+// `cycles` drive periods.
+PeriodicOrbit solve_periodic_orbit(const RigidEngine& engine, const TangentModel& model, int foot,
+                                   const SectionState& guess, int impacts, std::int64_t cycles,
+                                   const NewtonOptions& options = {});
+
+// The Floquet multipliers of a periodic motion found by simulation (stability.hpp).
+struct FloquetResult {
+  bool computed = false;
+  std::string method;           // "newton": of the Newton-refined orbit; "monodromy": of the
+                                // simulated orbit's last period (no free-impact section, or
+                                // Newton failed); empty when not computed
+  std::vector<std::complex<double>> multipliers;  // largest modulus first
+  double max_modulus = std::numeric_limits<double>::quiet_NaN();
+  int iterations = 0;           // Newton
+  double residual = std::numeric_limits<double>::quiet_NaN();  // Newton's scaled residual
+  std::string note;             // why Newton was not used, when it was not
+};
+
+// Eigenvalues of a tangent matrix, largest modulus first.
+std::vector<std::complex<double>> multipliers_of(const TangentMatrix& m);
+
+// The fixed-time tangent map over a recorded stretch of a run: `events` in order, the
+// first reached from `start` (the product of their flights and jumps). Over one period
+// of a periodic orbit it is the monodromy matrix, whose eigenvalues are the Floquet
+// multipliers.
+TangentMatrix monodromy(const TangentModel& model, const State& start, const std::vector<Event>& events);
+
+}  // namespace gallop

@@ -1,0 +1,69 @@
+#pragma once
+// One trajectory of a design, summarised: run the contact engine from the initial
+// state, discard a transient, keep a window of section points and classify them.
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "gallop/beam/beam.hpp"
+#include "gallop/analysis/classify.hpp"
+#include "gallop/design/design.hpp"
+#include "gallop/analysis/lyapunov.hpp"
+#include "gallop/analysis/periodic_orbit.hpp"
+#include "gallop/engine/run.hpp"
+
+namespace gallop {
+
+struct SimulateOptions {
+  std::int64_t transient = 200;  // section points (impacts, sticks) discarded first
+  std::int64_t impacts = 200;    // section points kept and classified
+  std::int64_t max_events = 0;   // 0: 8 (transient + impacts) + 1000
+  // Simulated-time bound, drive periods; 0: 1e5 per requested point, at least 1e8
+  // (a nominal-crawler flight lasts ~1e4 periods, so the bound binds only on a stall).
+  std::int64_t max_periods = 0;
+  ClassifyOptions classify;
+  // Rigid contact: the Lyapunov exponents of the kept window, the split of a
+  // non-repeating section into chaotic / quasiperiodic / unsettled, and the Floquet
+  // multipliers of a periodic motion (stability.hpp).
+  bool stability = true;
+  // Start from this state instead of design.init (orbit continuation); nullopt: design.init.
+  std::optional<State> initial;
+};
+
+struct SimulationSummary {
+  Classification classification;
+  std::int64_t events = 0;         // every event of the run
+  std::int64_t impacts = 0;        // Newton impacts of the run (chatter tails not counted)
+  std::int64_t chatter_impacts = 0;  // impacts summed analytically into stick events
+  std::int64_t kept = 0;           // section points kept after the transient
+  RunEnd end = RunEnd::horizon;
+  double simulated_s = 0;          // simulated time of the whole run
+  double max_height_m = 0;         // highest body position in the kept window
+  // Largest |theta| in the kept window (heave + pitch). The gaps are linear in theta
+  // (model.md s.3), a small-angle model: beyond ~0.1 rad its results are not physical.
+  double max_pitch_rad = 0;
+  std::vector<double> contact_fraction;  // per foot: time stuck / time of the kept window
+                                         // (compliant contact: time indenting the floor)
+  // Per foot, over the kept window: the mean contact force (total impulse / window; rigid:
+  // Newton impulses + sticking force) and the peak force (rigid: of the sticking force
+  // only, impacts being impulsive), N.
+  std::vector<double> contact_force_mean_n;
+  std::vector<double> contact_force_peak_n;
+  std::vector<SectionPoint> section;     // the kept impact map
+  LyapunovEstimate lyapunov;       // rigid contact with options.stability (else not computed)
+  FloquetResult floquet;           // when periodic (rigid contact with options.stability)
+  State final_state;               // where the run ended
+};
+
+// Optional tap that sees every event as it happens (the CLI's event log).
+using EventTap = std::function<void(const Event&)>;
+
+// The initial state from design.init at t = 0; throws InputError("init.height") when
+// it puts a foot below the floor.
+State initial_state(const Design& design, const Plant& plant);
+
+SimulationSummary simulate(const Design& design, const BeamResponse& beam, const SimulateOptions& options,
+                           const EventTap& tap = {});
+
+}  // namespace gallop

@@ -1,0 +1,51 @@
+#pragma once
+// Stability of one simulated rigid-contact trajectory: an observer of its events that
+// estimates the Lyapunov exponents over the kept window (lyapunov.hpp) and remembers
+// the last events, and, once the run is classified, the Floquet multipliers of a
+// periodic motion (periodic_orbit.hpp: Newton shooting from the last impact of the
+// pattern with every foot free, or the monodromy of the last simulated period), and the
+// split of a non-repeating section into chaotic / quasi-periodic / unsettled
+// (classify.hpp, split_aperiodic). A periodic pattern of only free impacts whose
+// points also lie on a STABLE Newton orbit of a divisor q of its period (a slowly
+// converging orbit near a flip, multiplier close to -1, repeats after 2q points within
+// the tolerance first) is reported with that shorter period.
+#include <cstdint>
+#include <deque>
+
+#include "gallop/analysis/lyapunov.hpp"
+#include "gallop/analysis/periodic_orbit.hpp"
+#include "gallop/engine/rigid_engine.hpp"
+#include "gallop/analysis/simulate.hpp"
+#include "gallop/engine/tangent_map.hpp"
+
+namespace gallop {
+
+class StabilityObserver {
+ public:
+  // `engine` must outlive the observer; `initial` is the run's first state.
+  StabilityObserver(const RigidEngine& engine, const State& initial, const SimulateOptions& options);
+  StabilityObserver(const StabilityObserver&) = delete;
+  StabilityObserver& operator=(const StabilityObserver&) = delete;
+
+  bool operator()(const Event& ev);
+
+  // Fill summary.lyapunov and summary.floquet and refine summary.classification (an
+  // aperiodic one by the exponent). Call after the run, on its classified summary.
+  void finish(SimulationSummary& summary, const SimulateOptions& options) const;
+
+ private:
+  const RigidEngine* engine_;
+  TangentModel model_;
+  LyapunovObserver lyapunov_;
+  std::deque<Event> recent_;  // the last section events (no horizon), and the one before them
+  State before_recent_;       // the state the oldest of `recent_` was reached from
+  std::size_t keep_;
+};
+
+// Floquet multipliers of the periodic motion whose last `pattern` events are the end of
+// `events` (reached from `start`): Newton from the last impact with every foot free,
+// else the monodromy of the last pattern.
+FloquetResult floquet_of_pattern(const RigidEngine& engine, const TangentModel& model, const State& start,
+                                 const std::vector<Event>& events, int pattern, std::int64_t cycles);
+
+}  // namespace gallop

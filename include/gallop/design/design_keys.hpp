@@ -1,0 +1,41 @@
+#pragma once
+// The flat key space over Design (`stator.length`, `contact.restitution`, ...): the
+// one place that knows every key's name, unit, meaning and physical range. Used by
+// `--set KEY=VALUE`, `--config FILE.toml`, study files and `gallop params`.
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "gallop/design/design.hpp"
+
+namespace gallop {
+
+struct KeyInfo {
+  std::string name;
+  std::string unit;
+  std::string meaning;
+  std::string default_value;  // as `--set` would accept it
+};
+
+// Every key, in a stable documented order, with the nominal defaults.
+std::vector<KeyInfo> design_keys();
+bool is_design_key(std::string_view key);
+
+// Parse `value` into `key`. Throws InputError(key, reason) for an unknown key, an
+// unparsable value, NaN or infinity. Range checks that involve other keys are left
+// to validate(), so keys can be set in any order.
+void set_key(Design& design, std::string_view key, std::string_view value);
+// "KEY=VALUE" as given to --set; throws InputError naming the argument when malformed.
+void set_assignment(Design& design, std::string_view assignment);
+// The current value of `key` in the same syntax set_key accepts.
+std::string get_key(const Design& design, std::string_view key);
+
+// Checks every key against its physical range and the keys against each other
+// (feet and patch on the stator, ...). Throws InputError naming the first culprit.
+void validate(const Design& design);
+
+// Resolved floor constants (preset unless overridden).
+double floor_youngs_modulus(const Design& design);
+double floor_poisson(const Design& design);
+
+}  // namespace gallop

@@ -1,0 +1,24 @@
+#pragma once
+// Design keys from TOML text: `[stator] length = 0.028` or `stator.length = 0.028`.
+// The caller reads the file; this only parses (numerics stay free of I/O).
+#include <string>
+#include <string_view>
+
+#include "gallop/design/design.hpp"
+
+namespace toml {
+inline namespace v3 {
+class table;
+}
+}  // namespace toml
+
+namespace gallop {
+
+// Apply every key of `toml_text` to `design`. `source` (a file name) prefixes errors,
+// which name the file, line and key: InputError("FILE:LINE: KEY", reason).
+void apply_design_toml(Design& design, std::string_view toml_text, const std::string& source);
+
+// Apply the keys of an already parsed table (e.g. a study's [fixed] table).
+void apply_design_table(Design& design, const toml::table& table, const std::string& source);
+
+}  // namespace gallop

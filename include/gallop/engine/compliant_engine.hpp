@@ -1,0 +1,146 @@
+#pragma once
+// The compliant-contact model (model.md s.3 with a Hertz floor instead of a rigid one):
+// the rigid body, heave-only or heave + pitch, carried by massless feet whose vertical
+// motion u_i(t) = A_i sin(omega t + psi_i) is prescribed, each foot pressing the floor
+// with the Hertz force with matched dissipation of hertz_contact.hpp,
+//
+//     F_i = max(0, K d_i^(3/2) (1 + chi d_i' / v0_i)),  d_i = -(Y + r_i theta + u_i) > 0,
+//     m Y'' = -m g + sum F_i,   I theta'' = sum r_i F_i,
+//
+// v0_i the approach speed of foot i's current contact, chi = matched_chi(e) so that an
+// isolated impact rebounds with the declared restitution.
+//
+// Method. Flight (no foot indenting) is closed form, as in the rigid model: the first
+// onset is found with a guarantee (between samples the gap differs from its cubic
+// Hermite interpolant by at most A_i h^4 / 384, the foot's sinusoid being the only
+// part with a fourth derivative; intervals that cannot be cleared are bisected).
+// While any foot indents the floor the body is integrated in dimensionless form
+// (lengths in units of the largest foot amplitude, time in 1/omega) by Boost.Odeint's
+// controlled Dormand-Prince 5(4) stepper with dense output, its step bounded by a
+// fraction of the drive period and of the Hertz contact time at the contact's
+// approach speed. Every step's dense output is sampled; onsets (a free foot's gap
+// reaching 0) and releases (an indenting foot's indentation returning to 0) are found
+// from sign changes and from Hermite dips between samples, and located by bisection
+// on calc_state. Unlike the flight search this is not a guarantee: the dip test bounds
+// the gap's fourth derivative by the feet's sinusoids alone, while during contact the
+// Hertz force adds to it (unboundedly as the indentation vanishes); what resolves the
+// contact dynamics is the step bound (contact_steps per contact time, samples_per_step
+// samples per step). The impulse each foot takes (the force integrated as extra ODE
+// states) and its peak force come with every event.
+//
+// Events. Onset and release are reported with the existing kinds: onset as
+// EventKind::impact (velocity_before = velocity_after = the gap rate at onset, < 0),
+// release as EventKind::liftoff (the gap rate at release, > 0), and a foot that
+// indents the floor is FootContact::stuck in the State. So the run loop, the
+// SummaryObserver (contact fraction = time stuck = time indenting) and the classifier
+// work unchanged, and in the rigid limit the onset is the rigid impact (same phase,
+// same approach rate: the impact map is the same object) while the release is the end
+// of the contact. Event::impulse carries, per foot, the force integrated since the
+// previous event (N s) and Event::peak_force its largest value there (N).
+//
+// Steady contact without events (feet that never leave the floor, the body resting at
+// Gamma = 0) is detected on the stroboscopic map: when the state repeats over whole
+// drive periods to steady_tolerance (CompliantOptions), the remaining whole periods to
+// the horizon are skipped (impulses scaled accordingly, and the peak force restarted
+// from the peak of the repeating periods, so that a steady state reports its own peak,
+// not that of the decay which led to it).
+//
+// Model/workspace split: a CompliantEngine is constant after construction and can be
+// shared by threads; all mutable state lives in the caller's State (including the
+// approach speeds of the current contacts, State::approach_speed). Nothing allocates
+// in advance().
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "gallop/engine/event.hpp"
+#include "gallop/engine/hertz_contact.hpp"
+#include "gallop/beam/plant.hpp"
+
+namespace gallop {
+
+struct CompliantOptions {
+  double restitution = 0.6;  // e of an isolated impact, 0 <= e < 1
+  bool pitch = false;        // heave + pitch (true) or heave-only (false)
+  double stiffness = std::numeric_limits<double>::quiet_NaN();  // K, N/m^1.5 (required)
+  double chi = std::numeric_limits<double>::quiet_NaN();        // NaN: matched_chi(restitution)
+  // Error tolerances of the step controller on the dimensionless state (lengths in
+  // units of the largest foot amplitude, velocities in that times omega).
+  double abs_tolerance = 1e-10;
+  double rel_tolerance = 1e-10;
+  double max_step_periods = 1.0 / 16.0;  // largest step, drive periods
+  double contact_steps = 16;  // at least this many steps per elastic Hertz contact time at v0
+  int samples_per_step = 4;   // dense-output samples per step for events and peaks
+  // A contact whose approach speed is below this (m/s) is damped as if it came at this
+  // speed (the law's 1/v0 would make a grazing contact infinitely stiff in damping).
+  // 0 selects 1e-3 x (largest foot amplitude x omega), or of g / omega when no foot moves.
+  double min_approach_speed = 0;
+  // Skip the whole drive periods left to the horizon once the state (dimensionless,
+  // summed over the components) repeats over one period to this for `steady_periods`
+  // periods in a row and also has not drifted by more than this over those periods.
+  // Above the integrator's noise floor (about 1e-7 at the default tolerances).
+  double steady_tolerance = 1e-6;
+  int steady_periods = 32;
+  bool steady_skip = true;
+  int reanchor_periods = 64;  // restart the local time at least this often (drive periods)
+  long max_steps = 20'000'000;  // per advance(); exceeded: NumericalError
+};
+
+namespace detail {
+// Dimensionless constants derived once from the plant.
+struct CompliantConstants {
+  int feet = 0;
+  bool pitch = false;
+  double omega = 0, gravity = 0, mass = 0, inertia = 0;
+  double length = 1;     // m, the length unit
+  double lever_ref = 1;  // m: p = theta lever_ref / length
+  double G = 0;          // g / (length omega^2)
+  double kappa = 0;      // K length^0.5 / (m omega^2)
+  double mu = 0;         // m lever_ref^2 / I (0 heave-only)
+  double chi = 0;
+  double lever[max_feet] = {};      // r_i / lever_ref (0 heave-only)
+  double amplitude[max_feet] = {};  // A_i / length
+  double phase[max_feet] = {};      // psi_i
+  double m_eff_ratio[max_feet] = {};  // m_eff / m = 1 / (1 + mu lever^2)
+  double min_w = 0;       // dimensionless floor on the approach speed
+  double max_dt = 0;      // drive-based step bound, rad
+  double tc_factor = 0;   // elastic contact time (rad) = tc_factor (m_eff/m)^0.4 w^-0.2
+};
+}  // namespace detail
+
+class CompliantEngine {
+ public:
+  // Throws InputError on an unusable plant or options (no feet or more than max_feet,
+  // non-positive mass, frequency or stiffness, non-positive inertia with pitch, e outside
+  // [0, 1), bad tolerances).
+  CompliantEngine(const Plant& plant, const CompliantOptions& options);
+
+  // Advance `state` to the next onset or release, or to `horizon` if none comes first,
+  // and return that event (kind horizon in the latter case); `state` is left just after
+  // it. A state inconsistent at its own time (a free foot below the floor and
+  // approaching it; an indenting foot flagged with no indentation and leaving) first
+  // yields the event that resolves it, at that same time. Throws NumericalError when the
+  // step controller fails or max_steps is exceeded.
+  Event advance(State& state, const SimTime& horizon) const;
+
+  // Gap g_i = Y + r_i theta + u_i and its rate in state s, SI.
+  double gap(const State& s, int foot) const;
+  double gap_rate(const State& s, int foot) const;
+  // The contact force of foot i in state s (0 unless it is stuck = indenting), N.
+  double contact_force(const State& s, int foot) const;
+
+  const Plant& plant() const { return plant_; }
+  const CompliantOptions& options() const { return options_; }
+  double chi() const { return k_.chi; }
+  double stiffness() const { return options_.stiffness; }
+  const detail::CompliantConstants& constants() const { return k_; }
+
+ private:
+  Plant plant_;
+  CompliantOptions options_;
+  detail::CompliantConstants k_;
+};
+
+// (Its speed for `gallop bench`, compliant_periods_per_second: engine_bench.hpp.)
+
+}  // namespace gallop

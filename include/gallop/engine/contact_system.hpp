@@ -1,0 +1,108 @@
+#pragma once
+// The rigid two-foot contact system (model.md s.3), derived once from the plant: what
+// every engine, the tangent model and the force accounting read, and the only place
+// that turns the plant into levers, foot sinusoids and the effective-mass matrix.
+//
+//   gap        g_i = Y + r_i theta + u_i(Phi),   u_i = A_i sin(Phi + psi_i) = us_i sin Phi + uc_i cos Phi
+//   Delassus   W_ij = 1/m + r_i r_j / I_G        (heave-only: r_i = 0, W_ij = 1/m)
+//   free gap acceleration (no contact force)     a_i = -g + u_i''
+//   stuck-foot forces of a stuck set S           W_SS N_S = -a_S   (model.md s.3, thesis Eqs. 18-21)
+//
+// Phi = omega t mod 2 pi is the absolute drive phase; sinusoids are stored against it,
+// so they are evaluated from the exact phase of a SimTime (sim_time.hpp).
+//
+// The plant is a precondition, not user input: design validation (design_keys.hpp)
+// guarantees it, and a plant that violates it is a programming error
+// (std::invalid_argument), not an InputError.
+#include <array>
+#include <cmath>
+
+#include "gallop/beam/plant.hpp"
+#include "gallop/engine/event.hpp"
+#include "gallop/engine/impact_law.hpp"
+
+namespace gallop {
+
+// c0 + s sin(Phi) + c cos(Phi): a constant plus a sinusoid at the drive frequency, the
+// shape of every free gap acceleration and stuck-foot force.
+struct Harmonic {
+  double c0 = 0, s = 0, c = 0;
+  double value(double sin_phase, double cos_phase) const { return c0 + s * sin_phase + c * cos_phase; }
+  // Integral over dt seconds from phase Phi_a (sin/cos sa, ca) to Phi_b (sb, cb) = Phi_a + omega dt.
+  double integral(double omega, double dt, double sa, double ca, double sb, double cb) const {
+    return c0 * dt + (-s * (cb - ca) + c * (sb - sa)) / omega;
+  }
+};
+
+// The forces of a stuck set, per foot (zero off the set).
+struct StuckForces {
+  std::array<Harmonic, max_feet> force{};
+  bool ok = true;  // false: a heave-only pair that cannot both stay on the floor (inconsistent)
+};
+
+class ContactSystem {
+ public:
+  ContactSystem() = default;
+  // Heave-only (`pitch` false) sets every lever and 1/I_G to zero. Throws
+  // std::invalid_argument on a plant that breaks the preconditions above.
+  ContactSystem(const Plant& plant, bool pitch, double restitution);
+
+  int feet = 0;
+  bool pitch = false;
+  double omega = 0;        // rad/s
+  double gravity = 0;      // m/s^2
+  double mass = 0;         // kg
+  double inertia = 0;      // kg m^2 about the centre of mass (the plant's, even heave-only)
+  double inv_mass = 0;     // 1/m
+  double inv_inertia = 0;  // 1/I_G (0 heave-only)
+  double restitution = 0;  // Newton's e
+  std::array<double, max_feet> lever{};      // r_i = x_i - x_G (0 heave-only)
+  std::array<double, max_feet> amplitude{};  // A_i
+  std::array<double, max_feet> phase{};      // psi_i
+  std::array<double, max_feet> us{};         // A_i cos psi_i
+  std::array<double, max_feet> uc{};         // A_i sin psi_i
+  double amplitude_max = 0;                  // max |A_i|
+  Delassus delassus;                         // W
+
+  // Length and speed scales of the motion: the largest foot amplitude plus the
+  // free-fall distance over one radian of drive phase, and the matching speed.
+  double length_scale() const;
+  double speed_scale() const;
+
+  double effective_mass(int i) const { return 1.0 / delassus.w[i][i]; }
+
+  double foot_position(int i, double sp, double cp) const { return us[i] * sp + uc[i] * cp; }
+  double foot_velocity(int i, double sp, double cp) const { return omega * (us[i] * cp - uc[i] * sp); }
+  double foot_acceleration(int i, double sp, double cp) const { return -omega * omega * foot_position(i, sp, cp); }
+
+  // Gap and gap rate of foot i for body state b at drive phase Phi (sp = sin Phi, cp = cos Phi).
+  double gap(const BodyState& b, int i, double sp, double cp) const {
+    return b.height + lever[i] * b.pitch + us[i] * sp + uc[i] * cp;
+  }
+  double gap_rate(const BodyState& b, int i, double sp, double cp) const {
+    return b.velocity + lever[i] * b.pitch_rate + omega * (us[i] * cp - uc[i] * sp);
+  }
+  double gap(const State& s, int i) const { return gap(s.body, i, std::sin(s.time.phase), std::cos(s.time.phase)); }
+  double gap_rate(const State& s, int i) const {
+    return gap_rate(s.body, i, std::sin(s.time.phase), std::cos(s.time.phase));
+  }
+
+  // Gap acceleration of foot i with no contact force: -g + u_i''.
+  Harmonic free_gap_acceleration(int i) const {
+    const double w2 = omega * omega;
+    return Harmonic{-gravity, -w2 * us[i], -w2 * uc[i]};
+  }
+  // The normal forces of the feet of `stuck` (bit i: foot i) held at g = g' = 0.
+  // A heave-only pair (W singular) gets the minimum-norm, even split of the load.
+  StuckForces stuck_forces(unsigned stuck) const;
+
+  // The set of stuck feet of a state, as a bit mask.
+  unsigned stuck_set(const State& s) const {
+    unsigned m = 0;
+    for (int i = 0; i < feet; ++i)
+      if (s.contact[static_cast<std::size_t>(i)] == FootContact::stuck) m |= 1u << i;
+    return m;
+  }
+};
+
+}  // namespace gallop

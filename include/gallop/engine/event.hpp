@@ -1,0 +1,64 @@
+#pragma once
+// The state of the rigid body and the events the contact engines report to observers.
+#include <array>
+#include <cstdint>
+
+#include "gallop/motion/sim_time.hpp"
+
+namespace gallop {
+
+inline constexpr int max_feet = 2;
+
+struct BodyState {
+  double height = 0;      // Y: height of the undeformed body above its resting position, m
+  double velocity = 0;    // Y', m/s
+  double pitch = 0;       // theta, rad (stays 0 in heave-only runs)
+  double pitch_rate = 0;  // theta', rad/s
+};
+
+enum class FootContact : std::uint8_t { free, stuck };
+
+struct State {
+  SimTime time;
+  BodyState body;
+  std::array<FootContact, max_feet> contact{FootContact::free, FootContact::free};
+  // Compliant contact only (compliant_engine.hpp): a foot indenting the floor is `stuck`,
+  // and this is the approach speed v0 of its current contact, m/s (0 when free).
+  std::array<double, max_feet> approach_speed{};
+};
+
+enum class EventKind : std::uint8_t {
+  impact,    // Newton impact: relative velocity reversed and scaled by the restitution
+  stick,     // a foot enters persistent contact (chatter accumulated, or a zero-velocity landing)
+  liftoff,   // a stuck foot's normal force reached zero
+  horizon,   // the run reached the requested end time (not a physical event)
+};
+inline const char* to_string(EventKind k) {
+  switch (k) {
+    case EventKind::impact: return "impact";
+    case EventKind::stick: return "stick";
+    case EventKind::liftoff: return "liftoff";
+    case EventKind::horizon: return "horizon";
+  }
+  return "?";
+}
+
+struct Event {
+  SimTime time;
+  int foot = -1;                    // which foot (0-based); -1 for horizon
+  EventKind kind = EventKind::horizon;
+  double velocity_before = 0;       // gap rate g_i' just before (negative when approaching)
+  double velocity_after = 0;        // gap rate just after
+  bool simultaneous = false;        // both feet struck together (two-contact impact)
+  int chatter_impacts = 0;          // impacts summed analytically into a `stick` event
+  // Every foot's gap rate just before the event, and the impulse each foot took
+  // (N s; rigid engines: non-zero only at impacts, for the feet of the contact problem;
+  // compliant engine: each foot's contact force integrated since the previous event).
+  std::array<double, max_feet> rate_before{};
+  std::array<double, max_feet> impulse{};
+  // Compliant engine: each foot's largest contact force since the previous event, N.
+  std::array<double, max_feet> peak_force{};
+  State state;                      // the state just after the event
+};
+
+}  // namespace gallop

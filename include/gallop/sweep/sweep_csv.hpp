@@ -1,0 +1,62 @@
+#pragma once
+// The sweep CSV: its layout, shards, the resume scan of a partial file and the merge of
+// shard files. Everything works on streams the caller opens (no file policy here).
+//
+// Layout (every sweep CSV, whole or shard, finished or partial):
+//   # gallop sweep format=1 points=T shard=K/N fingerprint=0123456789abcdef
+//   index,<axis key>...,class,period,cycles,lyapunov,floquet_modulus,max_height_m,
+//         contact_fraction_0,contact_fraction_1,gamma_0,gamma_1,impacts,
+//         contact_force_mean_0,contact_force_mean_1,contact_force_peak_0,contact_force_peak_1,
+//         max_pitch_rad
+//   one row per point in increasing index (grid order); empty field = not available
+// A whole run is shard 1/1, so a merge of shards is byte-identical to it.
+#include <cstdint>
+#include <istream>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "gallop/sweep/study.hpp"
+#include "gallop/sweep/sweep_point.hpp"
+
+namespace gallop {
+
+// Shard K of N (1 <= K <= N) holds the points whose index i has i % N == K - 1:
+// interleaved, so the costly regions of a map spread evenly over the shards.
+struct Shard {
+  std::int64_t index = 1;  // K
+  std::int64_t count = 1;  // N
+};
+std::int64_t shard_size(std::int64_t total, const Shard& shard);
+// Grid index of the `ordinal`-th point of a shard.
+inline std::int64_t shard_point(const Shard& shard, std::int64_t ordinal) {
+  return shard.index - 1 + ordinal * shard.count;
+}
+
+// The first line (format, size, shard, fingerprint) and the column header, both with '\n'.
+std::string csv_preamble(const Study& study, const Shard& shard);
+int csv_columns(const Study& study);
+// One row, with '\n', appended to `out`.
+void append_csv_row(std::string& out, const Study& study, std::int64_t index, const PointResult& result);
+
+struct PartialScan {
+  std::uint64_t valid_bytes = 0;  // keep this prefix; 0 = rewrite from scratch (empty or torn preamble)
+  std::int64_t rows = 0;          // complete rows in that prefix: resume at this shard ordinal
+};
+// Scan a partial sweep file: the preamble must be the study's (else InputError naming
+// `name`); then complete rows in grid order are kept, a torn or corrupt tail dropped.
+PartialScan scan_partial(std::istream& in, const Study& study, const Shard& shard, const std::string& name);
+
+// Does `in` start with the preamble of this study and shard? (a finished output file).
+bool has_preamble(std::istream& in, const Study& study, const Shard& shard);
+
+struct MergeInput {
+  std::string name;  // for messages
+  std::istream* in = nullptr;
+};
+// Interleave complete shards of one study back into grid order, streaming. Throws
+// InputError naming the file for a foreign study, a repeated or missing shard, a
+// torn, incomplete or out-of-order shard. Returns the points written.
+std::int64_t merge_shards(const std::vector<MergeInput>& inputs, std::ostream& out);
+
+}  // namespace gallop

@@ -1,0 +1,48 @@
+#pragma once
+// One grid point of a sweep: its design in, the numbers of one CSV row out. This is the
+// only place that knows how a point is evaluated (beam, simulation, later the Lyapunov
+// exponent and Floquet multipliers), so the sweep machinery around it stays generic.
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "gallop/analysis/classify.hpp"
+#include "gallop/design/design.hpp"
+#include "gallop/engine/event.hpp"
+#include "gallop/analysis/simulate.hpp"
+
+namespace gallop {
+
+// The [run] table of a study: how every point is simulated.
+struct RunOptions {
+  SimulateOptions simulate;  // transient, impacts, event and time bounds, classifier tolerances
+  // The analysis issue adds its switches here (Lyapunov exponent, Floquet solve).
+};
+
+struct PointResult {
+  static constexpr double none = std::numeric_limits<double>::quiet_NaN();
+  bool failed = false;               // evaluation threw: the row says `failed`, numbers empty
+  MotionClass motion = MotionClass::unsettled;
+  int period = 0;                    // P (0 unless periodic)
+  std::int64_t cycles = 0;           // K (0 unless periodic)
+  double lyapunov = none;            // largest Lyapunov exponent of the impact map (NaN: not computed)
+  double floquet_modulus = none;     // largest Floquet multiplier modulus when periodic (NaN: not computed)
+  double max_height_m = none;
+  int feet = 0;                      // feet of this design (1 or 2)
+  std::array<double, max_feet> contact_fraction{none, none};
+  std::array<double, max_feet> gamma{none, none};
+  // Per foot over the kept window (SimulationSummary): the mean contact force (impulse /
+  // window) and the peak force, N.
+  std::array<double, max_feet> contact_force_mean{none, none};
+  std::array<double, max_feet> contact_force_peak{none, none};
+  double max_pitch_rad = none;  // largest |theta| kept (0 heave-only; > 0.1: outside the small-angle model)
+  std::int64_t impacts = 0;          // Newton impacts simulated
+};
+
+// Analyse the beam, simulate, classify. Deterministic: the same design and options give
+// the same bits on any thread. Thread-safe (every workspace is local). Throws what the
+// layers below throw (InputError, NumericalError); the sweep records a failed point.
+PointResult evaluate_point(const Design& design, const RunOptions& run);
+
+}  // namespace gallop
