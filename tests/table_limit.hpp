@@ -1,7 +1,6 @@
 #pragma once
-// The bouncing ball (model.md s.4) for the analysis tests: the table-limit plant built
-// from a Design the way simulate() builds it, and the closed forms the tests check
-// against (Holmes 1982; Luck & Mehta 1993).
+// The bouncing ball (model.md s.4) for the analysis tests: table-limit designs, and the
+// closed forms the tests check against (Holmes 1982; Luck & Mehta 1993).
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -12,7 +11,7 @@
 #include "gallop/beam/beam.hpp"
 #include "gallop/design/design.hpp"
 #include "gallop/design/design_keys.hpp"
-#include "gallop/engine/rigid_engine.hpp"
+#include "gallop/engine/engine_factory.hpp"
 
 namespace gallop::test {
 
@@ -33,20 +32,8 @@ inline Design table_design(double gamma, double e, double hz = 30e3) {
   return d;
 }
 
-// The plant simulate() runs (src/analysis/simulate.cpp): the beam layer's, with the
-// table's mass.
-inline Plant plant_of(const Design& d) {
-  Plant p = analyze(d).plant;
-  if (d.model.kind == ModelKind::table) p.body.mass_kg = d.table.mass;
-  return p;
-}
-
-inline RigidOptions rigid_options(const Design& d) {
-  RigidOptions o;
-  o.restitution = d.contact.restitution;
-  o.pitch = d.model.pitch && d.model.kind == ModelKind::crawler;
-  return o;
-}
+// The contact system simulate() runs on, from the production factory.
+inline ContactSystem system_of(const Design& d) { return contact_system(d, analyze(d)); }
 
 // Gamma_n = n pi (1 - e) / (1 + e): the period-1 orbit of one impact every n periods exists above it.
 inline double gamma_n(int n, double e) { return n * std::numbers::pi * (1 - e) / (1 + e); }

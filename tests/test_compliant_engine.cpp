@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 #include <vector>
 
 #include "gallop/beam/beam.hpp"
@@ -66,9 +67,8 @@ TEST_CASE("an isolated impact rebounds with the declared e", "[compliant]") {
   for (int k = 0; k <= 17; ++k) {
     const double e = 0.1 + 0.05 * k;
     CompliantOptions o;
-    o.restitution = e;
     o.stiffness = 1e9;
-    const CompliantEngine eng(p, o);
+    const CompliantEngine eng(ContactSystem(p, false, e), o);
     State s;
     s.body.height = 1e-6;
     s.body.velocity = -0.1;
@@ -97,10 +97,9 @@ TEST_CASE("elastic contact time matches Hertz' 3.218 (m^2/(K^2 v0))^(1/5)", "[co
   const Plant p = still_foot(2e-3);
   for (double v0 : {0.01, 0.3}) {
     CompliantOptions o;
-    o.restitution = 0.5;
     o.chi = 0.0;  // elastic
     o.stiffness = 3e8;
-    const CompliantEngine eng(p, o);
+    const CompliantEngine eng(ContactSystem(p, false, 0.5), o);
     State s;
     s.body.height = 1e-7;
     s.body.velocity = -v0;
@@ -121,9 +120,8 @@ TEST_CASE("static indentation under the weight matches Hertz: d = (m g / K)^(2/3
   // Table limit at rest (Gamma = 0): dropped, it bounces a few times and settles.
   const Plant p = table(0.0, 30e3, 1e-3);
   CompliantOptions o;
-  o.restitution = 0.6;
   o.stiffness = 1.0337e8;
-  const CompliantEngine eng(p, o);
+  const CompliantEngine eng(ContactSystem(p, false, 0.6), o);
   State s;
   s.body.height = 1e-6;
   const SimTime horizon{20'000, 0.0};
@@ -166,20 +164,17 @@ TEST_CASE("static indentation of the crawler on its two feet matches Hertz under
     d.model.pitch = pitch;
     d.drive.voltage = 0;
     d.init.height = 0.3e-6;
-    const Plant p = analyze(d).plant;
-    CompliantOptions o;
-    o.restitution = d.contact.restitution;
-    o.pitch = pitch;
-    o.stiffness = contact_stiffness(d);
-    const CompliantEngine eng(p, o);
-    State s = initial_state(d, p);
+    const BeamResponse beam = analyze(d);
+    const Plant& p = beam.plant;
+    const CompliantEngine eng(contact_system(d, beam), compliant_options(d));  // the production factory
+    State s = initial_state(d, eng.system());
     const SimTime horizon{200'000, 0.0};
     int events = 0;
     while (eng.advance(s, horizon).kind != EventKind::horizon) ++events;
     CHECK(events >= 2);
     REQUIRE(s.contact[0] == FootContact::stuck);
     REQUIRE(s.contact[1] == FootContact::stuck);
-    const double W = p.body.mass_kg * p.gravity, K = o.stiffness;
+    const double W = p.body.mass_kg * p.gravity, K = eng.stiffness();
     const double r0 = p.feet[0].lever_m, r1 = p.feet[1].lever_m;
     REQUIRE(r0 < 0);
     REQUIRE(r1 > 0);
@@ -191,8 +186,8 @@ TEST_CASE("static indentation of the crawler on its two feet matches Hertz under
     CHECK(std::fabs(s.body.velocity) < 1e-9);
     CHECK(eng.contact_force(s, 0) == Approx(F0).epsilon(1e-6));
     CHECK(eng.contact_force(s, 1) == Approx(F1).epsilon(1e-6));
-    CHECK(eng.gap(s, 0) == Approx(-d0).epsilon(1e-6));
-    CHECK(eng.gap(s, 1) == Approx(-d1).epsilon(1e-6));
+    CHECK(eng.system().gap(s, 0) == Approx(-d0).epsilon(1e-6));
+    CHECK(eng.system().gap(s, 1) == Approx(-d1).epsilon(1e-6));
     if (pitch) CHECK(F0 > 1.4 * F1);  // the front foot sits nearer the centre of mass
   }
 }
@@ -214,11 +209,8 @@ TEST_CASE("rigid limit on the crawler: one impact's release and rebound converge
     s0.time.phase = std::fmod(5 * pi / 4 - p.feet[0].phase_rad + 8 * pi, 2 * pi);
     s0.body.height = 1e-9 - p.feet[0].amplitude_m * std::sin(5 * pi / 4);
     s0.body.velocity = -0.1;
-    RigidOptions ro;
-    ro.restitution = e;
-    ro.pitch = pitch;
-    const RigidEngine rigid(p, ro);
-    REQUIRE(rigid.gap(s0, 1) > 1e-6);
+    const RigidEngine rigid(ContactSystem(p, pitch, e));
+    REQUIRE(rigid.system().gap(s0, 1) > 1e-6);
     State a = s0;
     const SimTime horizon{1'000'000, 0.0};
     const Event ri = rigid.advance(a, horizon);
@@ -234,10 +226,8 @@ TEST_CASE("rigid limit on the crawler: one impact's release and rebound converge
     std::vector<double> ks, dt, dv, dw, drate;
     for (double K : {1e15, 1e16, 1e17, 1e18, 1e19}) {
       CompliantOptions o;
-      o.restitution = e;
-      o.pitch = pitch;
       o.stiffness = K;
-      const CompliantEngine eng(p, o);
+      const CompliantEngine eng(ContactSystem(p, pitch, e), o);
       State b = s0;
       const Event on = eng.advance(b, horizon);
       REQUIRE(on.kind == EventKind::impact);
@@ -292,9 +282,8 @@ TEST_CASE("rigid limit: the period-1 table orbit converges as K^(-2/5)", "[compl
   std::vector<double> ks, onset_err, release_err, vin_err, vout_err;
   for (double K : {1e8, 1e9, 1e10, 1e11, 1e12}) {
     CompliantOptions o;
-    o.restitution = e;
     o.stiffness = K;
-    const CompliantEngine eng(p, o);
+    const CompliantEngine eng(ContactSystem(p, false, e), o);
     // Start on the rigid orbit just after an impact; the compliant orbit attracts it
     // (multipliers of modulus about e).
     State s;
@@ -371,12 +360,8 @@ TEST_CASE("contact impulses balance the body's momentum; forces never pull", "[c
     d.contact.restitution = 0.3;
     const BeamResponse beam = analyze(d);
     const Plant& p = beam.plant;
-    CompliantOptions o;
-    o.restitution = d.contact.restitution;
-    o.pitch = pitch;
-    o.stiffness = contact_stiffness(d);
-    const CompliantEngine eng(p, o);
-    State s = initial_state(d, p);
+    const CompliantEngine eng(contact_system(d, beam), compliant_options(d));  // the production factory
+    State s = initial_state(d, eng.system());
     const State s0 = s;
     const SimTime horizon{4000, 0.0};
     double J[2] = {0, 0};
@@ -467,20 +452,17 @@ TEST_CASE("the compliant bench counts whole runs of drive periods on the nominal
   CHECK(r.periods_per_second() == Approx(r.periods / r.seconds));
 }
 
-TEST_CASE("compliant engine rejects unusable input", "[compliant]") {
-  Plant p = still_foot(1e-3);
+TEST_CASE("compliant engine refuses options that break its preconditions", "[compliant]") {
+  const Plant p = still_foot(1e-3);
   CompliantOptions o;
   o.stiffness = 1e9;
-  CHECK_NOTHROW(CompliantEngine(p, o));
-  o.restitution = 1.0;
-  CHECK_THROWS(CompliantEngine(p, o));
-  o.restitution = 0.5;
+  CHECK_NOTHROW(CompliantEngine(ContactSystem(p, false, 0.5), o));
+  CHECK_THROWS_AS(CompliantEngine(ContactSystem(p, false, 0.0), o), std::invalid_argument);  // chi would be infinite
+  o.chi = 1.0;
+  CHECK_NOTHROW(CompliantEngine(ContactSystem(p, false, 0.0), o));  // unless chi is given
   o.stiffness = -1;
-  CHECK_THROWS(CompliantEngine(p, o));
+  CHECK_THROWS_AS(CompliantEngine(ContactSystem(p, false, 0.5), o), std::invalid_argument);
   o.stiffness = 1e9;
-  p.body.mass_kg = 0;
-  CHECK_THROWS(CompliantEngine(p, o));
-  p.body.mass_kg = 1e-3;
-  o.pitch = true;  // no inertia
-  CHECK_THROWS(CompliantEngine(p, o));
+  o.samples_per_step = 0;
+  CHECK_THROWS_AS(CompliantEngine(ContactSystem(p, false, 0.5), o), std::invalid_argument);
 }

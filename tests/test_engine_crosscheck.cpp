@@ -17,6 +17,7 @@
 #include "gallop/design/design.hpp"
 #include "gallop/engine/odeint_rigid.hpp"
 #include "gallop/analysis/simulate.hpp"
+#include "gallop/engine/engine_factory.hpp"
 #include "gallop/engine/rigid_engine.hpp"
 
 using namespace gallop;
@@ -82,7 +83,7 @@ void compare_runs(const RigidEngine& engine, const OdeintRigid& stepper, State s
     // Velocity scale: the impact speed, at least the feet's A omega (sticks and lift-offs
     // have zero rates).
     const double vscale = std::max(std::abs(ea.velocity_before),
-                                   stepper.scales().length * stepper.plant().omega_rad_s);
+                                   stepper.scales().length * stepper.system().omega);
     CHECK(eb.velocity_before == Approx(ea.velocity_before).margin(rel_velocity_tol * vscale));
     CHECK(eb.velocity_after == Approx(ea.velocity_after).margin(rel_velocity_tol * vscale));
     CHECK(eb.state.body.velocity ==
@@ -91,7 +92,7 @@ void compare_runs(const RigidEngine& engine, const OdeintRigid& stepper, State s
           Approx(ea.state.body.height).margin(1e-9 * stepper.scales().length));
     for (int i = 0; i < static_cast<int>(max_feet); ++i) {
       CHECK(eb.impulse[i] ==
-            Approx(ea.impulse[i]).margin(rel_velocity_tol * stepper.plant().body.mass_kg * vscale));
+            Approx(ea.impulse[i]).margin(rel_velocity_tol * stepper.system().mass * vscale));
       CHECK(eb.state.contact[i] == ea.state.contact[i]);
     }
   }
@@ -112,10 +113,9 @@ TEST_CASE("crosscheck: table-limit period-1 orbit, 300 impacts", "[crosscheck][o
   const double gn = pi * (1 - e) / (1 + e);
   const double gpd = std::hypot(gn, 2 * (1 + e * e) / ((1 + e) * (1 + e)));
   const Plant plant = table_plant(0.5 * (gn + gpd), omega);
-  RigidOptions ro;
-  ro.restitution = e;
-  const RigidEngine engine(plant, ro);
-  const OdeintRigid stepper(plant, ro, feet_mode(integrate));
+  const ContactSystem system(plant, false, e);
+  const RigidEngine engine(system);
+  const OdeintRigid stepper(system, feet_mode(integrate));
   // Near the orbit: on the table 0.02 rad after the orbit's impact phase, 2 % fast.
   const double phi = std::acos(gn / (0.5 * (gn + gpd))) + 0.02;
   State st;
@@ -132,10 +132,9 @@ TEST_CASE("crosscheck: heave-only two-foot orbit (feet alternating), 300 impacts
   const bool integrate = GENERATE(false, true);
   CAPTURE(integrate);
   const Plant plant = crawler_plant(1.5);
-  RigidOptions ro;
-  ro.restitution = 0.5;
-  const RigidEngine engine(plant, ro);
-  const OdeintRigid stepper(plant, ro, feet_mode(integrate));
+  const ContactSystem system(plant, false, 0.5);
+  const RigidEngine engine(system);
+  const OdeintRigid stepper(system, feet_mode(integrate));
   State st;
   st.body.height = 5 * plant.feet[0].amplitude_m;
   compare_runs(engine, stepper, st, 300, integrate ? 1e-10 : 1e-12, integrate ? 1e-9 : 1e-11);
@@ -155,11 +154,9 @@ TEST_CASE("crosscheck: heave + pitch two-foot orbit, 300 impacts", "[crosscheck]
   const bool integrate = GENERATE(false, true);
   CAPTURE(integrate);
   const Plant plant = crawler_plant(1.2);
-  RigidOptions ro;
-  ro.restitution = 0.8;
-  ro.pitch = true;
-  const RigidEngine engine(plant, ro);
-  const OdeintRigid stepper(plant, ro, feet_mode(integrate));
+  const ContactSystem system(plant, true, 0.8);
+  const RigidEngine engine(system);
+  const OdeintRigid stepper(system, feet_mode(integrate));
   State st;
   st.body.height = 5 * plant.feet[0].amplitude_m;
   for (int k = 0; k < 5000; ++k) engine.advance(st, far_away);
@@ -172,10 +169,9 @@ TEST_CASE("crosscheck: nominal crawler flights of thousands of periods, event by
   // grows ~1e4-fold by the next, so the engines are compared flight by flight, each
   // started from RigidEngine's state.
   const Plant plant = crawler_plant(2.71e-6 * std::pow(2 * pi * 30507, 2) / grav);
-  RigidOptions ro;
-  ro.restitution = 0.6;
-  const RigidEngine engine(plant, ro);
-  const OdeintRigid stepper(plant, ro, feet_mode(false));
+  const ContactSystem system(plant, false, 0.6);
+  const RigidEngine engine(system);
+  const OdeintRigid stepper(system, feet_mode(false));
   State st;
   st.body.height = 13.75e-6;
   double longest = 0;
@@ -201,10 +197,9 @@ TEST_CASE("crosscheck: the inelastic ball (e = 0): landings, sticks and lift-off
   CAPTURE(integrate);
   const double omega = 2 * pi * 30e3;
   const Plant plant = table_plant(2.0, omega);
-  RigidOptions ro;
-  ro.restitution = 0.0;
-  const RigidEngine engine(plant, ro);
-  const OdeintRigid stepper(plant, ro, feet_mode(integrate));
+  const ContactSystem system(plant, false, 0.0);
+  const RigidEngine engine(system);
+  const OdeintRigid stepper(system, feet_mode(integrate));
   State st;
   st.body.height = 10 * plant.feet[0].amplitude_m;
   compare_runs(engine, stepper, st, 90, integrate ? 1e-10 : 1e-12, integrate ? 1e-9 : 1e-11);
@@ -216,11 +211,9 @@ TEST_CASE("crosscheck: inelastic two-foot runs, sticks and lift-offs, 400 events
   const bool integrate = GENERATE(false, true);
   CAPTURE(pitch, integrate);
   const Plant plant = crawler_plant(1.5);
-  RigidOptions ro;
-  ro.restitution = 0.0;
-  ro.pitch = pitch;
-  const RigidEngine engine(plant, ro);
-  const OdeintRigid stepper(plant, ro, feet_mode(integrate));
+  const ContactSystem system(plant, pitch, 0.0);
+  const RigidEngine engine(system);
+  const OdeintRigid stepper(system, feet_mode(integrate));
   State st;
   st.body.height = 5 * plant.feet[0].amplitude_m;
   compare_runs(engine, stepper, st, 400, integrate ? 1e-10 : 1e-12, integrate ? 1e-9 : 1e-11);
@@ -254,13 +247,12 @@ TEST_CASE("crosscheck: the nominal design's first 20 impacts flight by flight",
   d.model.pitch = pitch;
   d.contact.restitution = e;
   d.init.height = 13.75e-6;
+  // One fixture, built by the production factory, under both engines.
   const BeamResponse beam = analyze(d);
-  RigidOptions ro;
-  ro.restitution = e;
-  ro.pitch = pitch;
-  const RigidEngine engine(beam.plant, ro);
-  const OdeintRigid stepper(beam.plant, ro, feet_mode(false));
-  State st = initial_state(d, beam.plant);
+  const RigidEngine engine = make_rigid_engine(d, beam);
+  const ContactSystem& system = engine.system();
+  const OdeintRigid stepper(system, feet_mode(false));
+  State st = initial_state(d, system);
   for (int k = 0; k < 20; ++k) {
     State b = st;
     const Event ea = engine.advance(st, far_away);

@@ -29,7 +29,7 @@ double spectrum_sum(const LyapunovEstimate& l) {
 
 // Just after an impact of the period-1 orbit (n = 1), its velocity off by `dv` (relative).
 State near_period1(const Design& d, double dv) {
-  const Plant p = plant_of(d);
+  const Plant p = analyze(d).plant;
   const double e = d.contact.restitution, gamma = d.table.gamma;
   const double phi = std::acos(gamma_n(1, e) / gamma);
   State s;
@@ -66,7 +66,7 @@ TEST_CASE("Lyapunov exponents on a stable period-1 orbit are ln of the closed-fo
     REQUIRE(s.classification.period == 1);
     REQUIRE(s.lyapunov.computed);
     CHECK_FALSE(s.lyapunov.superstable);
-    const Plant p = plant_of(d);
+    const Plant p = analyze(d).plant;
     const Map2 J = period1_jacobian(1, c.e, c.gamma, p.omega_rad_s, p.gravity);
     const double l1 = std::log(std::abs(J.eig_large())), l2 = std::log(std::abs(J.eig_small()));
     CAPTURE(l1, l2, s.lyapunov.per_point, s.lyapunov.spectrum);
@@ -146,10 +146,9 @@ TEST_CASE("Lyapunov observer fed directly counts the window after the skip", "[l
   // the skip, the error of batch means small on a settled orbit.
   const double e = 0.5, gamma = 1.49;
   const Design d = table_design(gamma, e);
-  const Plant p = plant_of(d);
-  const RigidOptions ro = rigid_options(d);
-  const RigidEngine eng(p, ro);
-  const TangentModel model(p, ro);
+  const Plant p = analyze(d).plant;
+  const RigidEngine eng = make_rigid_engine(d, analyze(d));
+  const TangentModel model = eng.linearisation();
   State s = near_period1(d, 0.01);
   LyapunovObserver obs(model, s, 100, 8);
   const SimTime far{s.time.cycle + 1'000'000'000LL, 0};

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 #include <vector>
 
 #include "gallop/design/errors.hpp"
@@ -14,6 +15,13 @@
 using namespace gallop;
 
 namespace {
+
+// The contact physics a test sets: ContactSystem's pitch flag and restitution (a design's defaults).
+struct Physics {
+  double restitution = 0.6;
+  bool pitch = false;
+};
+
 
 constexpr double pi = std::numbers::pi;
 constexpr double grav = 9.80665;
@@ -107,9 +115,9 @@ TEST_CASE("odeint rigid: the table limit settles on the period-1 orbit, one impa
   const double gamma = 0.5 * (gn + gpd);  // inside the stable window
   const Plant plant = table_plant(gamma);
   const double amp = plant.feet[0].amplitude_m;
-  RigidOptions ro;
+  Physics ro;
   ro.restitution = e;
-  const OdeintRigid eng(plant, ro, feet_mode(integrate));
+  const OdeintRigid eng(ContactSystem(plant, ro.pitch, ro.restitution), feet_mode(integrate));
 
   // The orbit (Holmes): take-off velocity n pi g / omega (the ball's, in the lab), the
   // table's velocity at impact (n pi g / omega)(1 - e)/(1 + e), so cos(phi*) = Gamma_n / Gamma;
@@ -138,8 +146,8 @@ TEST_CASE("odeint rigid: the table limit settles on the period-1 orbit, one impa
     CHECK(ev.velocity_before == Approx(v_before).epsilon(1e-9));
     // (With integrated feet the reported rates are the integrator's, the state's rate
     // is taken with the closed-form foot: they differ by the integration error.)
-    CHECK(eng.gap_rate(ev.state, 0) == Approx(ev.velocity_after).epsilon(1e-9));
-    CHECK(std::abs(eng.gap(ev.state, 0)) < 1e-15 * amp + 1e-24);
+    CHECK(eng.system().gap_rate(ev.state, 0) == Approx(ev.velocity_after).epsilon(1e-9));
+    CHECK(std::abs(eng.system().gap(ev.state, 0)) < 1e-15 * amp + 1e-24);
     last = ev.time;
   }
 }
@@ -151,9 +159,9 @@ TEST_CASE("odeint rigid: a ball resting on the table lifts off where Gamma sin(p
   CAPTURE(gamma, integrate);
   const Plant plant = table_plant(gamma);
   const double amp = plant.feet[0].amplitude_m;
-  RigidOptions ro;
+  Physics ro;
   ro.restitution = 0.5;
-  const OdeintRigid eng(plant, ro, feet_mode(integrate));
+  const OdeintRigid eng(ContactSystem(plant, ro.pitch, ro.restitution), feet_mode(integrate));
 
   // On the table at phase pi (table at mid-height moving down; force 1 - Gamma sin > 0).
   State st;
@@ -167,8 +175,8 @@ TEST_CASE("odeint rigid: a ball resting on the table lifts off where Gamma sin(p
   CHECK(ev.time.cycle == 6);
   CHECK(ev.time.phase == Approx(std::asin(1 / gamma)).margin(1e-9));
   CHECK(st.contact[0] == FootContact::free);
-  CHECK(std::abs(eng.gap(st, 0)) <= 1e-14 * amp);
-  CHECK(std::abs(eng.gap_rate(st, 0)) <= 1e-12 * amp * table_omega);
+  CHECK(std::abs(eng.system().gap(st, 0)) <= 1e-14 * amp);
+  CHECK(std::abs(eng.system().gap_rate(st, 0)) <= 1e-12 * amp * table_omega);
   // It then flies and comes down again, later.
   const Event next = eng.advance(st, far_away);
   CHECK(next.kind != EventKind::liftoff);
@@ -178,7 +186,7 @@ TEST_CASE("odeint rigid: a ball resting on the table lifts off where Gamma sin(p
 TEST_CASE("odeint rigid: below Gamma = 1 a resting ball never leaves", "[odeint_rigid]") {
   const Plant plant = table_plant(0.8);
   const double amp = plant.feet[0].amplitude_m;
-  const OdeintRigid eng(plant, RigidOptions{}, feet_mode(true));
+  const OdeintRigid eng(ContactSystem(plant, false, 0.6), feet_mode(true));
   State st;
   st.time = SimTime{3, 1.0};
   st.body.height = amp * std::sin(1.0);
@@ -196,12 +204,12 @@ TEST_CASE("odeint rigid: below Gamma = 1 a resting ball never leaves", "[odeint_
 
 TEST_CASE("odeint rigid: an impact keeps e^2 of the relative kinetic energy", "[odeint_rigid]") {
   const double e = 0.6;
-  RigidOptions ro;
+  Physics ro;
   ro.restitution = e;
 
   SECTION("table: rebound -e v-, impulse m (1 + e) |v-|") {
     const Plant plant = table_plant(1.3);
-    const OdeintRigid eng(plant, ro, feet_mode(false));
+    const OdeintRigid eng(ContactSystem(plant, ro.pitch, ro.restitution), feet_mode(false));
     State st;
     st.time = SimTime{0, 0.3};
     st.body.height = 40 * plant.feet[0].amplitude_m;
@@ -219,7 +227,7 @@ TEST_CASE("odeint rigid: an impact keeps e^2 of the relative kinetic energy", "[
     const Plant plant = crawler_plant();
     ro.pitch = true;
     const bool integrate = GENERATE(false, true);
-    const OdeintRigid eng(plant, ro, feet_mode(integrate));
+    const OdeintRigid eng(ContactSystem(plant, ro.pitch, ro.restitution), feet_mode(integrate));
     State start;
     start.body.height = 13.75e-6;
     start.body.pitch_rate = 0.4;  // some spin, so that the body rotates at impact
@@ -263,10 +271,10 @@ TEST_CASE("odeint rigid: two feet striking together solve the two-contact impact
   auto vm = GENERATE(std::array<double, 2>{-0.3, -0.2}, std::array<double, 2>{-0.5, -0.01},
                      std::array<double, 2>{-0.02, -0.6});
   CAPTURE(vm[0], vm[1]);
-  RigidOptions ro;
+  Physics ro;
   ro.restitution = e;
   ro.pitch = true;
-  const OdeintRigid eng(plant, ro, feet_mode(false));
+  const OdeintRigid eng(ContactSystem(plant, ro.pitch, ro.restitution), feet_mode(false));
   // Both gaps zero at `phase`, gap rates vm: Y + r_i theta = -u_i, Y' + r_i theta' = vm_i - u_i'.
   State st;
   st.time = SimTime{7, phase};
@@ -287,7 +295,7 @@ TEST_CASE("odeint rigid: two feet striking together solve the two-contact impact
   CHECK(p0 == Approx(ev.impulse[0]).margin(1e-12 * m));
   CHECK(p1 == Approx(ev.impulse[1]).margin(1e-12 * m));
   const double scale = m * 1.0;
-  const double vp[2] = {eng.gap_rate(st, 0), eng.gap_rate(st, 1)};
+  const double vp[2] = {eng.system().gap_rate(st, 0), eng.system().gap_rate(st, 1)};
   const double p[2] = {p0, p1};
   for (int i = 0; i < 2; ++i) {
     const double w = vp[i] + e * vm[i];  // >= 0, zero where the foot takes an impulse
@@ -308,9 +316,9 @@ TEST_CASE("odeint rigid: heave-only, two feet on the floor together, the deeper 
           "[odeint_rigid]") {
   const double e = 0.6;
   const Plant plant = crawler_plant();
-  RigidOptions ro;
+  Physics ro;
   ro.restitution = e;
-  const OdeintRigid eng(plant, ro, feet_mode(false));
+  const OdeintRigid eng(ContactSystem(plant, ro.pitch, ro.restitution), feet_mode(false));
   // Antiphase feet are level at phase 0 (both u = 0): Y = 0 puts both on the floor.
   State st;
   st.time = SimTime{2, 0.0};
@@ -323,8 +331,8 @@ TEST_CASE("odeint rigid: heave-only, two feet on the floor together, the deeper 
   CHECK(ev.rate_before[0] == Approx(v0).epsilon(1e-12));
   CHECK(ev.rate_before[1] == Approx(v1).epsilon(1e-12));
   CHECK(st.body.velocity == Approx(-0.8 - (1 + e) * v1).epsilon(1e-12));
-  CHECK(eng.gap_rate(st, 1) == Approx(-e * v1).epsilon(1e-12));
-  CHECK(eng.gap_rate(st, 0) > -e * v0);
+  CHECK(eng.system().gap_rate(st, 1) == Approx(-e * v1).epsilon(1e-12));
+  CHECK(eng.system().gap_rate(st, 0) > -e * v0);
   CHECK(ev.impulse[0] == 0);
 }
 
@@ -332,10 +340,10 @@ TEST_CASE("odeint rigid: with e = 0 a landing comes to rest, sticks, lifts off a
           "[odeint_rigid]") {
   const double gamma = 2.0;
   const Plant plant = table_plant(gamma);
-  RigidOptions ro;
+  Physics ro;
   ro.restitution = 0.0;
   const bool integrate = GENERATE(false, true);
-  const OdeintRigid eng(plant, ro, feet_mode(integrate));
+  const OdeintRigid eng(ContactSystem(plant, ro.pitch, ro.restitution), feet_mode(integrate));
   State st;
   st.time = SimTime{0, 0.0};
   st.body.height = 10 * plant.feet[0].amplitude_m;
@@ -419,24 +427,24 @@ TEST_CASE("odeint rigid: both feet held (pitch) release where the 2x2 contact fo
   st.body.pitch_rate = (du[0] - du[1]) / (r1 - r0);
   st.body.velocity = -du[0] - r0 * st.body.pitch_rate;
   st.contact = {FootContact::stuck, FootContact::stuck};
-  RigidOptions ro;
+  Physics ro;
   ro.pitch = true;
-  const OdeintRigid eng(plant, ro, feet_mode(integrate));
+  const OdeintRigid eng(ContactSystem(plant, ro.pitch, ro.restitution), feet_mode(integrate));
   const Event ev = eng.advance(st, far_away);
   REQUIRE(ev.kind == EventKind::liftoff);
   CHECK(ev.foot == foot);
   CHECK(periods_between(SimTime{4, phi0}, ev.time) == Approx((root - phi0) / (2 * pi)).margin(1e-10));
   CHECK(st.contact[foot] == FootContact::free);
   CHECK(st.contact[1 - foot] == FootContact::stuck);  // the other still carries load
-  for (int i = 0; i < 2; ++i) CHECK(std::abs(eng.gap(st, i)) < 1e-12 * plant.feet[0].amplitude_m);
+  for (int i = 0; i < 2; ++i) CHECK(std::abs(eng.system().gap(st, i)) < 1e-12 * plant.feet[0].amplitude_m);
 }
 
 TEST_CASE("odeint rigid: both feet held below Gamma = 1 stay held to the horizon", "[odeint_rigid]") {
   const Plant plant = crawler_plant(0.5 * grav / (crawler_omega * crawler_omega) / 2.71e-6);
   const double r0 = plant.feet[0].lever_m, r1 = plant.feet[1].lever_m;
-  RigidOptions ro;
+  Physics ro;
   ro.pitch = true;
-  const OdeintRigid eng(plant, ro);
+  const OdeintRigid eng(ContactSystem(plant, ro.pitch, ro.restitution));
   State st;  // both feet level at phase 0: Y = theta = 0 there
   st.time = SimTime{0, 0.0};
   const double du0 = plant.feet[0].amplitude_m * crawler_omega;
@@ -451,17 +459,17 @@ TEST_CASE("odeint rigid: both feet held below Gamma = 1 stay held to the horizon
   CHECK(st.contact[0] == FootContact::stuck);
   CHECK(st.contact[1] == FootContact::stuck);
   for (int i = 0; i < 2; ++i) {
-    CHECK(std::abs(eng.gap(st, i)) < 1e-12 * plant.feet[0].amplitude_m);
-    CHECK(std::abs(eng.gap_rate(st, i)) < 1e-12 * du0);
+    CHECK(std::abs(eng.system().gap(st, i)) < 1e-12 * plant.feet[0].amplitude_m);
+    CHECK(std::abs(eng.system().gap_rate(st, i)) < 1e-12 * du0);
   }
 }
 
 TEST_CASE("odeint rigid: below Gamma = 1 a dropped ball chatters down and sticks for good",
           "[odeint_rigid]") {
   const Plant plant = table_plant(0.5);
-  RigidOptions ro;
+  Physics ro;
   ro.restitution = 0.5;
-  const OdeintRigid eng(plant, ro, feet_mode(true));
+  const OdeintRigid eng(ContactSystem(plant, ro.pitch, ro.restitution), feet_mode(true));
   State st;
   st.body.height = 20 * plant.feet[0].amplitude_m;
   int impacts = 0;
@@ -486,7 +494,7 @@ TEST_CASE("odeint rigid: below Gamma = 1 a dropped ball chatters down and sticks
 TEST_CASE("odeint rigid: a flight stopped at the horizon is the parabola", "[odeint_rigid]") {
   const bool integrate = GENERATE(false, true);
   const Plant plant = table_plant(1.3);
-  const OdeintRigid eng(plant, RigidOptions{}, feet_mode(integrate));
+  const OdeintRigid eng(ContactSystem(plant, false, 0.6), feet_mode(integrate));
   State st;
   st.time = SimTime{11, 0.7};
   st.body.height = plant.feet[0].amplitude_m * std::sin(0.7);
@@ -512,7 +520,7 @@ TEST_CASE("odeint rigid: a flight of thousands of periods lands on time", "[odei
   const double phi0 = 0.4;
   auto integrate = GENERATE(false, true);
   OdeintOptions oo = feet_mode(integrate);
-  const OdeintRigid eng(plant, RigidOptions{}, oo);
+  const OdeintRigid eng(ContactSystem(plant, false, 0.6), oo);
   State st;
   st.time = SimTime{0, phi0};
   st.body.height = amp * std::sin(phi0);
@@ -530,11 +538,11 @@ TEST_CASE("odeint rigid: a flight of thousands of periods lands on time", "[odei
 TEST_CASE("odeint rigid: integrated and closed-form feet give the same events", "[odeint_rigid]") {
   const bool pitch = GENERATE(false, true);
   const Plant plant = crawler_plant(0.1);  // Gamma ~ 1e3: flights of hundreds of periods
-  RigidOptions ro;
+  Physics ro;
   ro.restitution = 0.6;
   ro.pitch = pitch;
-  const OdeintRigid closed(plant, ro, feet_mode(false));
-  const OdeintRigid stepped(plant, ro, feet_mode(true));
+  const OdeintRigid closed(ContactSystem(plant, ro.pitch, ro.restitution), feet_mode(false));
+  const OdeintRigid stepped(ContactSystem(plant, ro.pitch, ro.restitution), feet_mode(true));
   State st;
   st.body.height = 1.4e-6;
   for (int k = 0; k < 12; ++k) {
@@ -554,10 +562,10 @@ TEST_CASE("odeint rigid: a run keeps every foot above the floor and time moving 
           "[odeint_rigid]") {
   const bool pitch = GENERATE(false, true);
   const Plant plant = crawler_plant(0.1);
-  RigidOptions ro;
+  Physics ro;
   ro.restitution = 0.6;
   ro.pitch = pitch;
-  const OdeintRigid eng(plant, ro, feet_mode(false));
+  const OdeintRigid eng(ContactSystem(plant, ro.pitch, ro.restitution), feet_mode(false));
   State st;
   st.body.height = 1.4e-6;
   SimTime last = st.time;
@@ -567,7 +575,7 @@ TEST_CASE("odeint rigid: a run keeps every foot above the floor and time moving 
     REQUIRE(ev.kind != EventKind::horizon);
     CHECK_FALSE(ev.time < last);
     last = ev.time;
-    for (int i = 0; i < 2; ++i) CHECK(eng.gap(st, i) >= -1e-12 * plant.feet[0].amplitude_m);
+    for (int i = 0; i < 2; ++i) CHECK(eng.system().gap(st, i) >= -1e-12 * plant.feet[0].amplitude_m);
     if (ev.kind == EventKind::impact && !ev.simultaneous) {
       ++impacts;
       const int other = 1 - ev.foot;
@@ -581,9 +589,9 @@ TEST_CASE("odeint rigid: a run keeps every foot above the floor and time moving 
 TEST_CASE("odeint rigid: results do not depend on how many periods have passed", "[odeint_rigid]") {
   const double e = 0.5;
   const Plant plant = table_plant(1.3);
-  RigidOptions ro;
+  Physics ro;
   ro.restitution = e;
-  const OdeintRigid eng(plant, ro);
+  const OdeintRigid eng(ContactSystem(plant, ro.pitch, ro.restitution));
   State a, b;
   a.time = SimTime{0, 0.9};
   b.time = SimTime{1'000'000'000'000, 0.9};
@@ -598,27 +606,26 @@ TEST_CASE("odeint rigid: results do not depend on how many periods have passed",
   }
 }
 
-TEST_CASE("odeint rigid: bad input is refused", "[odeint_rigid]") {
-  RigidOptions ro;
-  CHECK_THROWS_AS(OdeintRigid(Plant{}, ro), InputError);
-  ro.restitution = 1.0;
-  CHECK_THROWS_AS(OdeintRigid(table_plant(1.3), ro), InputError);
-  ro.restitution = 0.5;
+TEST_CASE("odeint rigid: broken plants and options are programming errors", "[odeint_rigid]") {
+  CHECK_THROWS_AS(ContactSystem(Plant{}, false, 0.6), std::invalid_argument);
+  CHECK_THROWS_AS(ContactSystem(table_plant(1.3), false, 1.0), std::invalid_argument);
   OdeintOptions oo;
   oo.max_step_periods = 0;
-  CHECK_THROWS_AS(OdeintRigid(table_plant(1.3), ro, oo), InputError);
+  CHECK_THROWS_AS(OdeintRigid(ContactSystem(table_plant(1.3), false, 0.5), oo), std::invalid_argument);
   Plant three = crawler_plant();
   three.feet.push_back(three.feet[0]);
-  CHECK_THROWS_AS(OdeintRigid(three, ro), InputError);
+  CHECK_THROWS_AS(ContactSystem(three, false, 0.5), std::invalid_argument);
   Plant no_inertia = crawler_plant();
   no_inertia.body.pitch_inertia_kgm2 = 0;
-  ro.pitch = true;
-  CHECK_THROWS_AS(OdeintRigid(no_inertia, ro), InputError);
+  CHECK_THROWS_AS(ContactSystem(no_inertia, true, 0.5), std::invalid_argument);
+  Plant still = table_plant(0.0);  // no gravity and no moving foot: no length unit
+  still.gravity = 0;
+  CHECK_THROWS_AS(OdeintRigid(ContactSystem(still, false, 0.5)), std::invalid_argument);
 }
 
 TEST_CASE("odeint rigid: a foot starting below the floor is an error", "[odeint_rigid]") {
   const Plant plant = table_plant(1.3);
-  const OdeintRigid eng(plant, RigidOptions{});
+  const OdeintRigid eng(ContactSystem(plant, false, 0.6));
   State st;
   st.time = SimTime{0, pi / 2};  // table at its top, A above rest
   st.body.height = 0.5 * plant.feet[0].amplitude_m;

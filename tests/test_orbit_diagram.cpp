@@ -151,7 +151,7 @@ TEST_CASE("orbit diagram across the period doubling of the table limit", "[orbit
         // -2 pi g / (omega (1 + e)).
         // (Close to the flip the orbit is still converging, slowly: a looser tolerance.)
         const double tol = std::fabs(s.value - pd) / pd < 0.005 ? 1e-4 : 1e-6;
-        const Plant p = plant_of(table_design(s.value, e));
+        const Plant p = analyze(table_design(s.value, e)).plant;
         for (const SectionPoint& pt : s.summary.section) {
           CHECK(std::cos(pt.time.phase) == Approx(gamma_n(1, e) / s.value).epsilon(tol));
           CHECK(pt.velocity == Approx(-2 * pi * p.gravity / (p.omega_rad_s * (1 + e))).epsilon(tol));
@@ -196,7 +196,7 @@ TEST_CASE("orbit diagram continuation starts each step where the last ended", "[
   SimulateOptions o;
   o.transient = 300;
   o.impacts = 16;
-  o.initial = continuation_state(w.steps[0].summary.final_state, plant_of(d2), false);
+  o.initial = continuation_state(w.steps[0].summary.final_state, contact_system(d2, analyze(d2)));
   const SimulationSummary again = simulate(d2, analyze(d2), o);
   REQUIRE(again.section.size() == w.steps[1].summary.section.size());
   for (std::size_t i = 0; i < again.section.size(); ++i) {
@@ -208,19 +208,19 @@ TEST_CASE("orbit diagram continuation starts each step where the last ended", "[
 TEST_CASE("orbit diagram continuation lifts a foot the new design puts below the floor", "[orbit_diagram]") {
   // Just after an impact at phase 1 on a table of amplitude A (gap 0), moved to a
   // table twice as large: the ball would be inside the table; it is lifted to its surface.
-  const Plant small = plant_of(table_design(1.0, 0.5)), large = plant_of(table_design(2.0, 0.5));
+  const ContactSystem small = system_of(table_design(1.0, 0.5)), large = system_of(table_design(2.0, 0.5));
   State s;
   s.time = SimTime{12345, 1.0};
-  s.body.height = small.feet[0].amplitude_m * std::sin(1.0);
+  s.body.height = small.amplitude[0] * std::sin(1.0);
   s.body.velocity = 1e-4;
   s.contact[0] = FootContact::stuck;
-  const State t = continuation_state(s, large, false);
+  const State t = continuation_state(s, large);
   CHECK(t.time.cycle == 0);
   CHECK(t.time.phase == 1.0);
   CHECK(t.contact[0] == FootContact::free);
   CHECK(t.body.velocity == 1e-4);
-  CHECK(t.body.height == Approx(large.feet[0].amplitude_m * std::sin(1.0)).epsilon(1e-12));
+  CHECK(t.body.height == Approx(large.amplitude[0] * std::sin(1.0)).epsilon(1e-12));
   // A smaller table leaves the ball where it was (above it).
-  const State u = continuation_state(s, plant_of(table_design(0.5, 0.5)), false);
+  const State u = continuation_state(s, system_of(table_design(0.5, 0.5)));
   CHECK(u.body.height == s.body.height);
 }

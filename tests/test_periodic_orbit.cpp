@@ -23,11 +23,10 @@ constexpr double pi = std::numbers::pi;
 struct TableSetup {
   Design design;
   Plant plant;
-  RigidOptions ro;
-  RigidEngine engine;
+  RigidEngine engine;  // the production factory's
   TangentModel model;
   explicit TableSetup(const Design& d)
-      : design(d), plant(plant_of(d)), ro(rigid_options(d)), engine(plant, ro), model(plant, ro) {}
+      : design(d), plant(analyze(d).plant), engine(make_rigid_engine(d, analyze(d))), model(engine.linearisation()) {}
   double omega() const { return plant.omega_rad_s; }
   double g() const { return plant.gravity; }
 };
@@ -142,7 +141,7 @@ TEST_CASE("the flip multiplier of the period-1 orbit crosses -1 at the closed-fo
 TEST_CASE("simulate reports the Newton Floquet multipliers of a settled period-1 orbit", "[periodic_orbit][table]") {
   const double e = 0.5, gamma = 1.3;  // inside (Gamma_1, Gamma_1,PD) = (1.047, 1.527)
   const Design d = table_design(gamma, e);
-  const Plant p = plant_of(d);
+  const Plant p = analyze(d).plant;
   SimulateOptions o;
   o.transient = 200;
   o.impacts = 50;

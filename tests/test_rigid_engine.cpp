@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <numbers>
 #include <vector>
 
@@ -58,11 +59,9 @@ Plant crawler_plant() {
   return p;
 }
 
-RigidOptions opts(double e, bool pitch = false) {
-  RigidOptions o;
-  o.restitution = e;
-  o.pitch = pitch;
-  return o;
+// The engine on plant p with restitution e (heave + pitch when `pitch`).
+RigidEngine engine_on(const Plant& p, double e, bool pitch = false, const RigidOptions& o = {}) {
+  return RigidEngine(ContactSystem(p, pitch, e), o);
 }
 
 double gamma_n(int n, double e) { return n * pi * (1 - e) / (1 + e); }
@@ -144,7 +143,7 @@ TEST_CASE("table limit: period-1 orbits with one impact every n periods inside t
         double gamma = lo + frac * (hi - lo);
         CAPTURE(e, n, gamma);
         Plant p = table_plant(gamma);
-        RigidEngine eng(p, opts(e));
+        const RigidEngine eng = engine_on(p, e);
         double phi = std::acos(lo / gamma);  // the stable branch: table decelerating upward
         State s = table_orbit_start(p, n, phi + 0.02, 0.01);
         std::vector<Event> imp = collect_impacts(eng, s, 3000);
@@ -180,7 +179,7 @@ TEST_CASE("table limit: drops settle on the period-1 orbits", "[engine][table]")
     REQUIRE(c.gamma > gamma_n(c.n, c.e));
     REQUIRE(c.gamma < gamma_pd(c.n, c.e));
     Plant p = table_plant(c.gamma);
-    RigidEngine eng(p, opts(c.e));
+    const RigidEngine eng = engine_on(p, c.e);
     State s;
     s.body.height = c.h;
     std::vector<Event> imp = collect_impacts(eng, s, 3000);
@@ -198,7 +197,7 @@ TEST_CASE("table limit: period 2 just above the period-doubling", "[engine][tabl
       double gamma = gamma_pd(n, e) * 1.02;
       CAPTURE(e, n, gamma);
       Plant p = table_plant(gamma);
-      RigidEngine eng(p, opts(e));
+      const RigidEngine eng = engine_on(p, e);
       State s = table_orbit_start(p, n, std::acos(gamma_n(n, e) / gamma), 0.01);
       std::vector<Event> imp = collect_impacts(eng, s, 4000);
       CHECK_FALSE(settled(imp, 1, 20, 1e-6).ok);
@@ -216,7 +215,7 @@ TEST_CASE("a resting ball leaves the table where Gamma sin(phi) = 1", "[engine][
   for (double gamma : {1.0 + 1e-6, 1.001, 1.5, 3.0, 10.0}) {
     CAPTURE(gamma);
     Plant p = table_plant(gamma);
-    RigidEngine eng(p, opts(0.5));
+    const RigidEngine eng = engine_on(p, 0.5);
     State s;
     s.time.phase = pi;  // table at its mean position, moving down: force m g
     s.body.height = -p.feet[0].amplitude_m * std::sin(pi + pi);
@@ -229,7 +228,7 @@ TEST_CASE("a resting ball leaves the table where Gamma sin(phi) = 1", "[engine][
     CHECK(gamma * std::sin(ev.time.phase) == Approx(1.0).epsilon(1e-12));
     CHECK(std::fabs(ev.velocity_before) < 1e-12);
     CHECK(s.contact[0] == FootContact::free);
-    CHECK(std::fabs(eng.gap(s, 0)) < 1e-15);
+    CHECK(std::fabs(eng.system().gap(s, 0)) < 1e-15);
   }
 }
 
@@ -238,7 +237,7 @@ TEST_CASE("a resting ball never leaves the table for Gamma < 1 (nor at the tange
   for (double gamma : {0.3, 0.999, 0.999999, 1.0}) {
     CAPTURE(gamma);
     Plant p = table_plant(gamma);
-    RigidEngine eng(p, opts(0.5));
+    const RigidEngine eng = engine_on(p, 0.5);
     // released at rest on the table but flagged free: the engine sticks it first
     State s;
     s.time.phase = 2.0;
@@ -255,15 +254,15 @@ TEST_CASE("a resting ball never leaves the table for Gamma < 1 (nor at the tange
     CHECK(next.kind == EventKind::horizon);
     CHECK(next.time.cycle == horizon.cycle);
     CHECK(s.contact[0] == FootContact::stuck);
-    CHECK(std::fabs(eng.gap(s, 0)) < 1e-15);
-    CHECK(std::fabs(eng.gap_rate(s, 0)) < 1e-12);
+    CHECK(std::fabs(eng.system().gap(s, 0)) < 1e-15);
+    CHECK(std::fabs(eng.system().gap_rate(s, 0)) < 1e-12);
   }
 }
 
 TEST_CASE("no bouncing orbit (e = 0.5, Gamma = 0.8): a dropped ball comes to rest in finite time",
           "[engine][table][chatter]") {
   Plant p = table_plant(0.8);
-  RigidEngine eng(p, opts(0.5));
+  const RigidEngine eng = engine_on(p, 0.5);
   for (double h : {1e-4, 1e-3, 1e-2}) {
     CAPTURE(h);
     State s;
@@ -289,7 +288,7 @@ TEST_CASE("chattering sums to its accumulation point", "[engine][chatter]") {
     Plant p = table_plant(0.0);
     for (double e : {0.3, 0.5, 0.9}) {
       CAPTURE(e);
-      RigidEngine eng(p, opts(e));
+      const RigidEngine eng = engine_on(p, e);
       const double h = 1e-3;
       State s;
       s.body.height = h;
@@ -314,7 +313,7 @@ TEST_CASE("chattering sums to its accumulation point", "[engine][chatter]") {
     for (double gamma : {0.1, 0.5, 0.9}) {
       CAPTURE(gamma);
       Plant p = table_plant(gamma);
-      RigidEngine eng(p, opts(0.5));
+      const RigidEngine eng = engine_on(p, 0.5);
       State s;
       s.body.height = 1.5 * p.feet[0].amplitude_m + 1e-6;
       int events = 0;
@@ -325,7 +324,7 @@ TEST_CASE("chattering sums to its accumulation point", "[engine][chatter]") {
         REQUIRE(events < 200);
       } while (ev.kind != EventKind::stick);
       CHECK(ev.chatter_impacts >= 1);
-      CHECK(std::fabs(eng.gap(s, 0)) < 1e-15);
+      CHECK(std::fabs(eng.system().gap(s, 0)) < 1e-15);
       SimTime horizon = s.time;
       horizon.cycle += 10000;
       CHECK(eng.advance(s, horizon).kind == EventKind::horizon);
@@ -346,9 +345,9 @@ TEST_CASE("the summed chatter tail agrees with simulating every bounce", "[engin
     double t_stick[2] = {0, 0}, t_last_impact = 0;
     int events[2] = {0, 0};
     for (int mode = 0; mode < 2; ++mode) {
-      RigidOptions o = opts(c.e);
+      RigidOptions o;
       if (mode == 1) o.chatter_tolerance = 0, o.chatter_velocity = 0;
-      RigidEngine eng(p, o);
+      const RigidEngine eng = engine_on(p, c.e, false, o);
       State s;
       s.body.height = c.h;
       Event ev;
@@ -375,7 +374,7 @@ TEST_CASE("heave-only feet moving alike: both land together and rest together", 
   Plant p = crawler_plant();
   p.feet[1].amplitude_m = p.feet[0].amplitude_m = 2.71e-11;  // Gamma ~ 1e-1
   p.feet[1].phase_rad = p.feet[0].phase_rad;
-  RigidEngine eng(p, opts(0.5, false));
+  const RigidEngine eng = engine_on(p, 0.5, false);
   State s;
   s.body.height = 1e-9;
   int events = 0, simultaneous = 0;
@@ -391,8 +390,8 @@ TEST_CASE("heave-only feet moving alike: both land together and rest together", 
   CHECK(simultaneous >= 1);
   CHECK(s.contact[0] == FootContact::stuck);
   CHECK(s.contact[1] == FootContact::stuck);
-  CHECK(std::fabs(eng.gap(s, 0)) < 1e-18);
-  CHECK(std::fabs(eng.gap(s, 1)) < 1e-18);
+  CHECK(std::fabs(eng.system().gap(s, 0)) < 1e-18);
+  CHECK(std::fabs(eng.system().gap(s, 1)) < 1e-18);
 }
 
 TEST_CASE("random plants: no zero-time event loops, no foot below the floor", "[engine][robust]") {
@@ -424,7 +423,7 @@ TEST_CASE("random plants: no zero-time event loops, no foot below the floor", "[
       p.feet.push_back(f);
     }
     CAPTURE(trial, nf, pitch, e, gamma);
-    RigidEngine eng(p, opts(e, pitch));
+    const RigidEngine eng = engine_on(p, e, pitch);
     State s;
     s.time.phase = 2 * pi * U();
     s.body.height = 2 * a * (1 + 10 * U());
@@ -444,7 +443,7 @@ TEST_CASE("random plants: no zero-time event loops, no foot below the floor", "[
       Event ev = eng.advance(s, horizon);
       for (int i = 0; i < nf; ++i) {
         double tol = 1e-12 * 2 * a + 1e-14 * (std::fabs(s.body.height) + std::fabs(p.feet[i].lever_m * s.body.pitch));
-        worst = std::min(worst, eng.gap(s, i) / tol);
+        worst = std::min(worst, eng.system().gap(s, i) / tol);
       }
       same = (ev.time.cycle == last.cycle && ev.time.phase == last.phase) ? same + 1 : 0;
       worst_same = std::max(worst_same, same);
@@ -459,7 +458,7 @@ TEST_CASE("random plants: no zero-time event loops, no foot below the floor", "[
 
 TEST_CASE("e = 0: the first impact sticks at once", "[engine][stick]") {
   Plant p = table_plant(0.5);
-  RigidEngine eng(p, opts(0.0));
+  const RigidEngine eng = engine_on(p, 0.0);
   State s;
   s.body.height = 1e-3;
   Event a = eng.advance(s, far());
@@ -481,7 +480,7 @@ TEST_CASE("energy: impacts remove (1 - e^2) of the relative kinetic energy, flig
     CAPTURE(pitch);
     Plant p = crawler_plant();
     const double e = 0.6;
-    RigidEngine eng(p, opts(e, pitch));
+    const RigidEngine eng = engine_on(p, e, pitch);
     State s;
     s.body.height = 13.75e-6;
     const double m = p.body.mass_kg, I = p.body.pitch_inertia_kgm2;
@@ -539,7 +538,7 @@ TEST_CASE("two feet striking together: the two-contact LCP, not an order", "[eng
     double w[2][2] = {{w00, w01}, {w01, w11}};
     for (int i = 0; i < 2; ++i) {
       double vm = ev.rate_before[i];
-      double vp = eng.gap_rate(after, i);
+      double vp = eng.system().gap_rate(after, i);
       CHECK(vp == Approx(vm + w[i][0] * ev.impulse[0] + w[i][1] * ev.impulse[1]).margin(1e-12));
       CHECK(ev.impulse[i] >= 0);
       CHECK(vp + e * vm >= -1e-12);
@@ -551,7 +550,7 @@ TEST_CASE("two feet striking together: the two-contact LCP, not an order", "[eng
     q.feet[1].amplitude_m = q.feet[0].amplitude_m;
     q.feet[1].phase_rad = q.feet[0].phase_rad;
     for (double e : {0.3, 0.6, 0.9}) {
-      RigidEngine eng(q, opts(e, true));
+      const RigidEngine eng = engine_on(q, e, true);
       State s;
       s.body.height = 20e-6;
       Event ev = eng.advance(s, far());
@@ -560,14 +559,14 @@ TEST_CASE("two feet striking together: the two-contact LCP, not an order", "[eng
       CHECK(ev.rate_before[0] == Approx(ev.rate_before[1]).epsilon(1e-12));
       check_lcp(ev, s, eng, e);
       // both contacts active with equal approach rates: both leave at -e v-
-      CHECK(eng.gap_rate(s, 0) == Approx(-e * ev.rate_before[0]).epsilon(1e-9));
-      CHECK(eng.gap_rate(s, 1) == Approx(-e * ev.rate_before[1]).epsilon(1e-9));
+      CHECK(eng.system().gap_rate(s, 0) == Approx(-e * ev.rate_before[0]).epsilon(1e-9));
+      CHECK(eng.system().gap_rate(s, 1) == Approx(-e * ev.rate_before[1]).epsilon(1e-9));
       CHECK(std::fabs(s.body.pitch_rate) < 1e-9);
     }
   }
   SECTION("both feet on the floor and approaching at different rates") {
     for (double e : {0.0, 0.5, 0.9}) {
-      RigidEngine eng(p, opts(e, true));
+      const RigidEngine eng = engine_on(p, e, true);
       for (double spin : {-200.0, -40.0, -5.0, 0.0, 5.0, 40.0, 200.0}) {
         CAPTURE(e, spin);
         State s;
@@ -583,15 +582,15 @@ TEST_CASE("two feet striking together: the two-contact LCP, not an order", "[eng
         double du1 = p.feet[1].amplitude_m * w * std::cos(1.0 + p.feet[1].phase_rad);
         s.body.pitch_rate = spin;
         s.body.velocity = -std::max(du0 + r0 * spin, du1 + r1 * spin) - 0.1;
-        REQUIRE(eng.gap_rate(s, 0) < 0);
-        REQUIRE(eng.gap_rate(s, 1) < 0);
+        REQUIRE(eng.system().gap_rate(s, 0) < 0);
+        REQUIRE(eng.system().gap_rate(s, 1) < 0);
         Event ev = eng.advance(s, far());
         REQUIRE(ev.kind == EventKind::impact);
         CHECK(ev.time.phase == 1.0);
         CHECK(ev.simultaneous);
         check_lcp(ev, s, eng, e);
-        CHECK(std::fabs(eng.gap(s, 0)) < 1e-15);
-        CHECK(std::fabs(eng.gap(s, 1)) < 1e-15);
+        CHECK(std::fabs(eng.system().gap(s, 0)) < 1e-15);
+        CHECK(std::fabs(eng.system().gap(s, 1)) < 1e-15);
       }
     }
   }
@@ -606,14 +605,14 @@ TEST_CASE("a foot striking while the other is stuck", "[engine][lcp][stick]") {
   const double r0 = p.feet[0].lever_m, r1 = p.feet[1].lever_m;
   for (double e : {0.0, 0.5}) {
     CAPTURE(e);
-    RigidEngine eng(p, opts(e, true));
+    const RigidEngine eng = engine_on(p, e, true);
     State s;
     s.body.pitch = 1e-4;  // foot 1 (r1 > 0) up by 0.9 um, foot 0 down
     double u0 = p.feet[0].amplitude_m * std::sin(p.feet[0].phase_rad);
     s.body.height = -u0 - r0 * s.body.pitch;
     s.body.velocity = -p.feet[0].amplitude_m * p.omega_rad_s * std::cos(p.feet[0].phase_rad);
     s.contact[0] = FootContact::stuck;
-    REQUIRE(eng.gap(s, 1) > 0);
+    REQUIRE(eng.system().gap(s, 1) > 0);
     Event ev = eng.advance(s, far());
     REQUIRE(ev.kind == EventKind::impact);
     CHECK(ev.foot == 1);
@@ -621,7 +620,7 @@ TEST_CASE("a foot striking while the other is stuck", "[engine][lcp][stick]") {
     CHECK(ev.rate_before[1] < 0);
     double w[2][2] = {{1 / m + r0 * r0 / I, 1 / m + r0 * r1 / I}, {1 / m + r0 * r1 / I, 1 / m + r1 * r1 / I}};
     for (int i = 0; i < 2; ++i) {
-      double vm = ev.rate_before[i], vp = eng.gap_rate(s, i);
+      double vm = ev.rate_before[i], vp = eng.system().gap_rate(s, i);
       CHECK(vp == Approx(vm + w[i][0] * ev.impulse[0] + w[i][1] * ev.impulse[1]).margin(1e-12));
       CHECK(ev.impulse[i] >= 0);
       CHECK(vp + e * vm >= -1e-12);
@@ -637,8 +636,8 @@ TEST_CASE("a foot striking while the other is stuck", "[engine][lcp][stick]") {
       Event x = eng.advance(s, SimTime{s.time.cycle + 1'000'000, s.time.phase});
       if (x.kind == EventKind::horizon) break;
       REQUIRE(++events < 5000);
-      CHECK(eng.gap(s, 0) > -1e-15);
-      CHECK(eng.gap(s, 1) > -1e-15);
+      CHECK(eng.system().gap(s, 0) > -1e-15);
+      CHECK(eng.system().gap(s, 1) > -1e-15);
     }
     CHECK(s.contact[0] == FootContact::stuck);
     CHECK(s.contact[1] == FootContact::stuck);
@@ -654,7 +653,7 @@ TEST_CASE("both feet stuck (pitch): 2x2 constraint forces, release where one rea
     Plant q = p;
     q.feet[0].amplitude_m *= scale;
     q.feet[1].amplitude_m *= scale;
-    RigidEngine eng(q, opts(0.5, true));
+    const RigidEngine eng = engine_on(q, 0.5, true);
     const double A0 = q.feet[0].amplitude_m, A1 = q.feet[1].amplitude_m;
     const double ps0 = q.feet[0].phase_rad, ps1 = q.feet[1].phase_rad;
     // forces of the two constraints (thesis Eqs. 18-21), independently: with both held
@@ -719,14 +718,14 @@ TEST_CASE("both feet stuck (pitch): 2x2 constraint forces, release where one rea
     CHECK(got == Approx(expect).epsilon(1e-10));
     CHECK(s.contact[expect_foot] == FootContact::free);
     CHECK(s.contact[1 - expect_foot] == FootContact::stuck);
-    CHECK(std::fabs(eng.gap(s, 0)) < 1e-15);
-    CHECK(std::fabs(eng.gap(s, 1)) < 1e-15);
+    CHECK(std::fabs(eng.system().gap(s, 0)) < 1e-15);
+    CHECK(std::fabs(eng.system().gap(s, 1)) < 1e-15);
   }
   SECTION("a static-like floor holds the body on both feet forever") {
     Plant q = p;
     q.feet[0].amplitude_m *= 1e-5;
     q.feet[1].amplitude_m *= 1e-5;
-    RigidEngine eng(q, opts(0.5, true));
+    const RigidEngine eng = engine_on(q, 0.5, true);
     State s;
     s.body.height = 0;
     s.contact = {FootContact::free, FootContact::free};
@@ -752,14 +751,14 @@ TEST_CASE("adversarial grazing: a tangency or a 1e-12 m dip between samples is c
       for (double depth : {0.0, 1e-12}) {
         CAPTURE(hz, gamma, depth);
         Plant p = table_plant(gamma, hz);
-        RigidEngine eng(p, opts(0.5));
+        const RigidEngine eng = engine_on(p, 0.5);
         const double A = p.feet[0].amplitude_m, w = p.omega_rad_s;
         double x0 = -pi / 2;  // start a quarter period before the touch
         State s;
         s.time.phase = pi / 2 + x0;
         s.body.height = A - depth - 0.5 * g0 * (x0 / w) * (x0 / w);
         s.body.velocity = -g0 * (x0 / w);
-        REQUIRE(eng.gap(s, 0) > 0);
+        REQUIRE(eng.system().gap(s, 0) > 0);
         Event ev = eng.advance(s, far());
         REQUIRE(ev.kind == EventKind::impact);
         CHECK(ev.time.cycle == 0);
@@ -767,7 +766,7 @@ TEST_CASE("adversarial grazing: a tangency or a 1e-12 m dip between samples is c
         double sliver = depth > 0 ? std::sqrt(2 * depth / (A * (1 - 1 / gamma))) : 0.0;
         CHECK(x == Approx(-sliver).margin(1e-6 + 0.02 * sliver));
         CHECK(ev.velocity_before <= 1e-12);  // approaching, or a tangency (zero up to rounding)
-        CHECK(std::fabs(eng.gap(s, 0)) < 1e-15);
+        CHECK(std::fabs(eng.system().gap(s, 0)) < 1e-15);
         // and the run goes on (the real impact after the graze comes later)
         Event next = eng.advance(s, far());
         CHECK(next.time.seconds_since(ev.time, w) > 0);
@@ -781,7 +780,7 @@ TEST_CASE("crawler runs: 1e5 events, bounded, no foot below the floor at any eve
   for (bool pitch : {false, true}) {
     for (double e : {0.3, 0.6, 0.9}) {
       CAPTURE(pitch, e);
-      RigidEngine eng(p, opts(e, pitch));
+      const RigidEngine eng = engine_on(p, e, pitch);
       State s;
       s.body.height = 13.75e-6;
       RunLimits lim;
@@ -790,7 +789,7 @@ TEST_CASE("crawler runs: 1e5 events, bounded, no foot below the floor at any eve
       double min_gap = 1, max_abs = 0;
       std::int64_t chatter = 0;
       RunResult rr = run(eng, s, lim, [&](const Event& ev) {
-        for (int i = 0; i < 2; ++i) min_gap = std::min(min_gap, eng.gap(ev.state, i));
+        for (int i = 0; i < 2; ++i) min_gap = std::min(min_gap, eng.system().gap(ev.state, i));
         max_abs = std::max({max_abs, std::fabs(ev.state.body.height), std::fabs(ev.state.body.pitch)});
         chatter += ev.chatter_impacts;
         return std::isfinite(ev.state.body.velocity) && std::isfinite(ev.state.body.pitch_rate);
@@ -809,7 +808,7 @@ TEST_CASE("time stays exact: the same orbit at cycle 1e11 as at cycle 0", "[engi
   const double e = 0.5;
   double gamma = 0.5 * (gamma_n(1, e) + gamma_pd(1, e));
   Plant p = table_plant(gamma);
-  RigidEngine eng(p, opts(e));
+  const RigidEngine eng = engine_on(p, e);
   State a = table_orbit_start(p, 1, std::acos(gamma_n(1, e) / gamma) + 0.01, 0.01);
   State b = a;
   b.time.cycle = 100'000'000'000LL;
@@ -825,7 +824,7 @@ TEST_CASE("time stays exact: the same orbit at cycle 1e11 as at cycle 0", "[engi
 
 TEST_CASE("one engine, many states: advancing interleaved equals advancing alone", "[engine]") {
   Plant p = crawler_plant();
-  RigidEngine eng(p, opts(0.6, true));
+  const RigidEngine eng = engine_on(p, 0.6, true);
   State a, b, c;
   a.body.height = 13.75e-6;
   b.body.height = 20e-6;
@@ -840,23 +839,28 @@ TEST_CASE("one engine, many states: advancing interleaved equals advancing alone
   CHECK(c.body.height == a.body.height);
 }
 
-TEST_CASE("the engine rejects unusable plants and options", "[engine]") {
+// Design validation guarantees these preconditions (user input never reaches here
+// broken); a plant or options that break them are programming errors.
+TEST_CASE("the contact system and the engine refuse plants and options that break their preconditions", "[engine]") {
   Plant p = table_plant(2.0);
-  CHECK_THROWS_AS(RigidEngine(p, opts(1.0)), InputError);
-  CHECK_THROWS_AS(RigidEngine(p, opts(-0.1)), InputError);
+  CHECK_THROWS_AS(engine_on(p, 1.0), std::invalid_argument);
+  CHECK_THROWS_AS(engine_on(p, -0.1), std::invalid_argument);
   Plant none = p;
   none.feet.clear();
-  CHECK_THROWS_AS(RigidEngine(none, opts(0.5)), InputError);
+  CHECK_THROWS_AS(engine_on(none, 0.5), std::invalid_argument);
   Plant three = p;
   three.feet.resize(3);
-  CHECK_THROWS_AS(RigidEngine(three, opts(0.5)), InputError);
+  CHECK_THROWS_AS(engine_on(three, 0.5), std::invalid_argument);
   Plant massless = p;
   massless.body.mass_kg = 0;
-  CHECK_THROWS_AS(RigidEngine(massless, opts(0.5)), InputError);
+  CHECK_THROWS_AS(engine_on(massless, 0.5), std::invalid_argument);
   Plant c = crawler_plant();
   c.body.pitch_inertia_kgm2 = 0;
-  CHECK_THROWS_AS(RigidEngine(c, opts(0.5, true)), InputError);
-  CHECK_NOTHROW(RigidEngine(c, opts(0.5, false)));
+  CHECK_THROWS_AS(engine_on(c, 0.5, true), std::invalid_argument);
+  CHECK_NOTHROW(engine_on(c, 0.5, false));
+  RigidOptions negative;
+  negative.simultaneous_phase = -1e-9;
+  CHECK_THROWS_AS(engine_on(p, 0.5, false, negative), std::invalid_argument);
 }
 
 TEST_CASE("a micro-bounce just before lift-off is simulated, not summed across it", "[engine][chatter]") {
@@ -877,14 +881,14 @@ TEST_CASE("a micro-bounce just before lift-off is simulated, not summed across i
   REQUIRE(gamma * std::sin(phi0 + span) < 1.0);
   Event first[2];
   for (int mode = 0; mode < 2; ++mode) {
-    RigidOptions o = opts(e);
+    RigidOptions o;
     if (mode == 1) o.chatter_tolerance = 0, o.chatter_velocity = 0;
-    const RigidEngine eng(p, o);
+    const RigidEngine eng = engine_on(p, e, false, o);
     State s;
     s.time = SimTime{0, phi0};
-    s.body.height -= eng.gap(s, 0);                    // on the floor
-    s.body.velocity += rate - eng.gap_rate(s, 0);      // leaving it at 5e-10 m/s
-    REQUIRE(std::fabs(eng.gap(s, 0)) < 1e-15);
+    s.body.height -= eng.system().gap(s, 0);                    // on the floor
+    s.body.velocity += rate - eng.system().gap_rate(s, 0);      // leaving it at 5e-10 m/s
+    REQUIRE(std::fabs(eng.system().gap(s, 0)) < 1e-15);
     first[mode] = eng.advance(s, far());
   }
   CAPTURE(phi_lift, to_string(first[0].kind), to_string(first[1].kind));

@@ -21,9 +21,8 @@ constexpr double pi = std::numbers::pi;
 
 struct Setup {
   Plant plant;
-  RigidOptions ro;
-  RigidEngine engine;
-  explicit Setup(const Design& d) : plant(plant_of(d)), ro(rigid_options(d)), engine(plant, ro) {}
+  RigidEngine engine;  // the production factory's
+  explicit Setup(const Design& d) : plant(analyze(d).plant), engine(make_rigid_engine(d, analyze(d))) {}
 };
 
 // Run `events` events from s, feeding the section.

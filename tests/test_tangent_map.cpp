@@ -21,10 +21,10 @@ namespace {
 
 struct Setup {
   Plant plant;
-  RigidOptions ro;
-  RigidEngine engine;
+  RigidEngine engine;  // the production factory's
   TangentModel model;
-  explicit Setup(const Design& d) : plant(plant_of(d)), ro(rigid_options(d)), engine(plant, ro), model(plant, ro) {}
+  explicit Setup(const Design& d)
+      : plant(analyze(d).plant), engine(make_rigid_engine(d, analyze(d))), model(engine.linearisation()) {}
 };
 
 // Every event from `start` until (and including) the horizon event at `end`.
@@ -48,8 +48,8 @@ SimTime midway_after(const RigidEngine& eng, const State& start, int k) {
     const Event ev = eng.advance(s, far);
     REQUIRE(ev.kind != EventKind::horizon);
   }
-  const double dt = s.time.seconds_since(before, eng.plant().omega_rad_s);
-  return before.advanced(0.5 * dt, eng.plant().omega_rad_s);
+  const double dt = s.time.seconds_since(before, eng.system().omega);
+  return before.advanced(0.5 * dt, eng.system().omega);
 }
 
 void set_component(const TangentModel& m, BodyState& b, int i, double v) {

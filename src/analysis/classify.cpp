@@ -25,8 +25,6 @@ double phase_distance(double a, double b) {
   return std::min(d, 2 * std::numbers::pi - d);
 }
 
-bool counts_as_impact(EventKind k) { return k == EventKind::impact || k == EventKind::stick; }
-
 }  // namespace
 
 Classification classify(const std::vector<SectionPoint>& pts, bool resting, bool complete,
@@ -66,7 +64,7 @@ Classification classify(const std::vector<SectionPoint>& pts, bool resting, bool
     out.points = p;
     out.cycles = k;
     out.period = static_cast<int>(std::count_if(pts.end() - p, pts.end(),
-                                                [](const SectionPoint& s) { return counts_as_impact(s.kind); }));
+                                                [](const SectionPoint& s) { return is_section_point(s.kind); }));
     return out;
   }
   out.motion = complete && n > opt.repeats ? MotionClass::aperiodic : MotionClass::unsettled;

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "gallop/analysis/section_point.hpp"
+
 namespace gallop {
 
 LyapunovObserver::LyapunovObserver(const TangentModel& model, const State& initial, std::int64_t skip, int batches)
@@ -28,9 +30,9 @@ bool LyapunovObserver::operator()(const Event& ev) {
   const double dt = ev.time.seconds_since(previous_.time, m.omega());
   pending_ = m.jump(previous_, ev) * m.flight(dt) * pending_;
   if (ev.kind != EventKind::horizon)
-    step_rank_ = std::min(step_rank_, m.projector_rank(TangentModel::stuck_set(ev.state, m.feet())));
+    step_rank_ = std::min(step_rank_, m.projector_rank(m.stuck_set(ev.state)));
   previous_ = ev.state;
-  if (ev.kind == EventKind::impact || ev.kind == EventKind::stick) {
+  if (is_section_point(ev.kind)) {
     ++seen_;
     renormalise();
     last_ = ev.time;

@@ -84,18 +84,15 @@ void check_orbit_vary(const Design& base, const OrbitVary& v) {
   }
 }
 
-State continuation_state(const State& s, const Plant& plant, bool pitch) {
+State continuation_state(const State& s, const ContactSystem& system) {
   State out;
   out.time = SimTime{0, s.time.phase};
   out.body = s.body;
-  if (!pitch) out.body.pitch = out.body.pitch_rate = 0;
+  if (!system.pitch) out.body.pitch = out.body.pitch_rate = 0;
   // Every foot free; no foot below the floor.
+  const double sp = std::sin(out.time.phase), cp = std::cos(out.time.phase);
   double lowest = std::numeric_limits<double>::infinity();
-  for (const FootMotion& f : plant.feet) {
-    const double lever = pitch ? f.lever_m : 0.0;
-    const double gap = out.body.height + lever * out.body.pitch + f.amplitude_m * std::sin(out.time.phase + f.phase_rad);
-    lowest = std::min(lowest, gap);
-  }
+  for (int i = 0; i < system.feet; ++i) lowest = std::min(lowest, system.gap(out.body, i, sp, cp));
   if (lowest < 0) out.body.height -= lowest;
   return out;
 }
@@ -114,11 +111,7 @@ std::int64_t orbit_diagram(const Design& base, const OrbitVary& vary, const Simu
     set_key(d, vary.key, step.value_text);
     std::from_chars(step.value_text.data(), step.value_text.data() + step.value_text.size(), step.value);
     const BeamResponse beam = analyze(d);
-    if (i > 0) {
-      Plant plant = beam.plant;
-      const bool pitch = d.model.pitch && d.model.kind == ModelKind::crawler;
-      o.initial = continuation_state(*o.initial, plant, pitch);
-    }
+    if (i > 0) o.initial = continuation_state(*o.initial, contact_system(d, beam));
     EventTap step_tap;
     const double omega = beam.plant.omega_rad_s;
     if (tap) step_tap = [&tap, i, &step, omega](const Event& ev) { tap(i, step.value_text, omega, ev); };

@@ -56,7 +56,8 @@ SectionState state_to_section(const State& s) {
                       s.body.pitch_rate};
 }
 
-ReturnMap return_map(const RigidEngine& engine, const TangentModel& model, int foot, const SectionState& z, int impacts,
+template <LinearisableEngine Engine>
+ReturnMap return_map(const Engine& engine, const TangentModel& model, int foot, const SectionState& z, int impacts,
                      bool jacobian, std::int64_t max_events) {
   ReturnMap out;
   const int d = model.dim();
@@ -100,7 +101,7 @@ ReturnMap return_map(const RigidEngine& engine, const TangentModel& model, int f
                     std::to_string(foot);
       return out;
     }
-    if (TangentModel::stuck_set(ev.state, model.feet()) != 0) {
+    if (model.stuck_set(ev.state) != 0) {
       out.failure = "a foot is stuck at the section impact";
       return out;
     }
@@ -177,7 +178,8 @@ Residual residual(const TangentModel& model, const SectionState& z, const Return
 
 }  // namespace
 
-PeriodicOrbit solve_periodic_orbit(const RigidEngine& engine, const TangentModel& model, int foot,
+template <LinearisableEngine Engine>
+PeriodicOrbit solve_periodic_orbit(const Engine& engine, const TangentModel& model, int foot,
                                    const SectionState& guess, int impacts, std::int64_t cycles,
                                    const NewtonOptions& options) {
   PeriodicOrbit out;
@@ -202,7 +204,7 @@ PeriodicOrbit solve_periodic_orbit(const RigidEngine& engine, const TangentModel
     }
     double lambda = 1;
     bool accepted = false;
-    for (int h = 0; h < 12; ++h, lambda *= 0.5) {
+    for (int h = 0; h < options.step_halvings; ++h, lambda *= 0.5) {
       const SectionState zt = from_vector(model, to_vector(model, z) + lambda * step);
       ReturnMap rt = return_map(engine, model, foot, zt, impacts, true);
       if (!rt.ok) continue;
@@ -217,7 +219,7 @@ PeriodicOrbit solve_periodic_orbit(const RigidEngine& engine, const TangentModel
     }
     if (!accepted) {
       // Rounding floor reached: accept if the residual is already tiny.
-      if (res.norm < 1e3 * options.tolerance) break;
+      if (res.norm < options.floor_factor * options.tolerance) break;
       out.failure = "Newton stalled at residual " + std::to_string(res.norm);
       break;
     }
@@ -228,12 +230,17 @@ PeriodicOrbit solve_periodic_orbit(const RigidEngine& engine, const TangentModel
   out.jacobian = r.jacobian;
   out.multipliers = multipliers_of(r.jacobian);
   out.max_modulus = out.multipliers.empty() ? 0 : std::abs(out.multipliers.front());
-  out.converged = res.norm < 1e3 * options.tolerance;
+  out.converged = res.norm < options.floor_factor * options.tolerance;
   if (out.converged) out.failure.clear();
   else if (out.failure.empty()) out.failure = "no convergence in " + std::to_string(options.max_iterations) + " iterations";
   // Report the section phase in [0, 2 pi).
   out.z.phase = r.start.phase;
   return out;
 }
+
+template ReturnMap return_map(const RigidEngine&, const TangentModel&, int, const SectionState&, int, bool,
+                              std::int64_t);
+template PeriodicOrbit solve_periodic_orbit(const RigidEngine&, const TangentModel&, int, const SectionState&, int,
+                                            std::int64_t, const NewtonOptions&);
 
 }  // namespace gallop

@@ -3,25 +3,19 @@
 #include <cmath>
 #include <numbers>
 
+#include "gallop/analysis/section_point.hpp"
+
 namespace gallop {
-namespace {
-
-RigidOptions options_of(const RigidEngine& engine) { return engine.options(); }
-
-bool is_section_event(EventKind k) {
-  return k == EventKind::impact || k == EventKind::stick || k == EventKind::liftoff;
-}
-
-}  // namespace
-
-StabilityObserver::StabilityObserver(const RigidEngine& engine, const State& initial, const SimulateOptions& options)
+template <LinearisableEngine Engine>
+StabilityObserver<Engine>::StabilityObserver(const Engine& engine, const State& initial, const SimulateOptions& options)
     : engine_(&engine),
-      model_(engine.plant(), options_of(engine)),
+      model_(engine.linearisation()),
       lyapunov_(model_, initial, options.transient),
       before_recent_(initial),
       keep_(static_cast<std::size_t>(std::max(1, options.classify.max_period)) + 2) {}
 
-bool StabilityObserver::operator()(const Event& ev) {
+template <LinearisableEngine Engine>
+bool StabilityObserver<Engine>::operator()(const Event& ev) {
   lyapunov_(ev);
   if (is_section_event(ev.kind)) {
     recent_.push_back(ev);
@@ -33,7 +27,8 @@ bool StabilityObserver::operator()(const Event& ev) {
   return true;
 }
 
-FloquetResult floquet_of_pattern(const RigidEngine& engine, const TangentModel& model, const State& start,
+template <LinearisableEngine Engine>
+FloquetResult floquet_of_pattern(const Engine& engine, const TangentModel& model, const State& start,
                                  const std::vector<Event>& events, int pattern, std::int64_t cycles) {
   FloquetResult out;
   const int n = static_cast<int>(events.size());
@@ -45,16 +40,18 @@ FloquetResult floquet_of_pattern(const RigidEngine& engine, const TangentModel& 
     if (ev.kind != EventKind::impact) continue;
     ++impacts;
     bool newton_impact = ev.velocity_before < 0 && ev.foot >= 0 && ev.impulse[static_cast<std::size_t>(ev.foot)] > 0;
-    if (newton_impact && TangentModel::stuck_set(ev.state, model.feet()) == 0) section = j;
+    if (newton_impact && model.stuck_set(ev.state) == 0) section = j;
   }
   if (section >= 0) {
     const Event& ev = events[static_cast<std::size_t>(section)];
     const SectionState guess{ev.time.phase, ev.state.body.velocity, ev.state.body.pitch, ev.state.body.pitch_rate};
-    PeriodicOrbit orbit = solve_periodic_orbit(engine, model, ev.foot, guess, impacts, cycles);
+    const NewtonOptions newton;
+    PeriodicOrbit orbit = solve_periodic_orbit(engine, model, ev.foot, guess, impacts, cycles, newton);
     // The orbit Newton found must be the simulated one (it started within the classifier's tolerance).
     const double dphi = std::remainder(orbit.z.phase - guess.phase, 2 * std::numbers::pi);
     const double vs = std::max(std::fabs(guess.velocity), model.gravity() / model.omega());
-    const bool same = std::fabs(dphi) < 1e-3 && std::fabs(orbit.z.velocity - guess.velocity) < 1e-3 * vs;
+    const bool same =
+        std::fabs(dphi) < newton.same_orbit && std::fabs(orbit.z.velocity - guess.velocity) < newton.same_orbit * vs;
     if (orbit.converged && same) {
       out.computed = true;
       out.method = "newton";
@@ -77,7 +74,8 @@ FloquetResult floquet_of_pattern(const RigidEngine& engine, const TangentModel& 
   return out;
 }
 
-void StabilityObserver::finish(SimulationSummary& s, const SimulateOptions& options) const {
+template <LinearisableEngine Engine>
+void StabilityObserver<Engine>::finish(SimulationSummary& s, const SimulateOptions& options) const {
   s.lyapunov = lyapunov_.estimate();
   Classification& c = s.classification;
   if (c.motion == MotionClass::aperiodic && s.lyapunov.computed)
@@ -105,5 +103,9 @@ void StabilityObserver::finish(SimulationSummary& s, const SimulateOptions& opti
     }
   }
 }
+
+template class StabilityObserver<RigidEngine>;
+template FloquetResult floquet_of_pattern(const RigidEngine&, const TangentModel&, const State&,
+                                          const std::vector<Event>&, int, std::int64_t);
 
 }  // namespace gallop

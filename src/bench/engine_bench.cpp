@@ -6,24 +6,14 @@
 #include <vector>
 
 #include "gallop/beam/beam.hpp"
-#include "gallop/engine/compliant_engine.hpp"
-#include "gallop/engine/hertz_contact.hpp"
+#include "gallop/engine/engine_factory.hpp"
 #include "gallop/engine/odeint_rigid.hpp"
-#include "gallop/engine/rigid_engine.hpp"
 #include "gallop/engine/run.hpp"
-#include "gallop/analysis/simulate.hpp"
 
 namespace gallop {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-RigidOptions rigid_options(const Design& d) {
-  RigidOptions ro;
-  ro.restitution = d.contact.restitution;
-  ro.pitch = d.model.pitch && d.model.kind == ModelKind::crawler;
-  return ro;
-}
 
 // Runs `engine` for `events` events, recording them when `log` is given.
 template <class Engine>
@@ -46,9 +36,9 @@ EngineRate timed_run(const Engine& engine, State state, std::int64_t events, std
 }  // namespace
 
 EngineRate measure_engine_rate(const Design& design, std::int64_t min_impacts, double min_seconds) {
-  BeamResponse beam = analyze(design);
-  RigidEngine engine(beam.plant, rigid_options(design));
-  State state = initial_state(design, beam.plant);
+  const BeamResponse beam = analyze(design);
+  const RigidEngine engine = make_rigid_engine(design, beam);
+  State state = initial_state(design, engine.system());
   EngineRate total;
   // Chunks of events until both bounds are met; the state carries on between chunks.
   const std::int64_t chunk = std::max<std::int64_t>(min_impacts / 4, 1000);
@@ -67,18 +57,17 @@ EngineRate measure_engine_rate(const Design& design, std::int64_t min_impacts, d
 }
 
 OdeintComparison compare_with_odeint(const Design& design, std::int64_t events) {
-  BeamResponse beam = analyze(design);
-  const RigidOptions ro = rigid_options(design);
-  RigidEngine engine(beam.plant, ro);
-  OdeintRigid odeint(beam.plant, ro);  // default tolerances: event times to ~1e-9 period
-  const double omega = beam.plant.omega_rad_s;
+  const BeamResponse beam = analyze(design);
+  const RigidEngine engine = make_rigid_engine(design, beam);
+  const OdeintRigid odeint(engine.system());  // default tolerances: event times to ~1e-9 period
+  const double omega = engine.system().omega;
   const SimTime horizon{std::int64_t{1} << 50, 0.0};
 
   // Event by event: both integrators start every step from the engine's state, so the
   // comparison measures each one's event accuracy and cost on the same flights (the
   // nominal crawler is chaotic: whole trajectories cannot be compared).
   OdeintComparison out;
-  State state = initial_state(design, beam.plant);
+  State state = initial_state(design, engine.system());
   for (std::int64_t i = 0; i < events; ++i) {
     State a = state, b = state;
     auto t0 = Clock::now();
@@ -104,7 +93,7 @@ OdeintComparison compare_with_odeint(const Design& design, std::int64_t events) 
   }
   // One engine event is too short to time alone: its rate comes from a long run of
   // the same trajectory.
-  EngineRate longer = timed_run(engine, initial_state(design, beam.plant), 200'000, nullptr);
+  EngineRate longer = timed_run(engine, initial_state(design, engine.system()), 200'000, nullptr);
   if (longer.seconds > 0) out.engine = longer;
   return out;
 }
@@ -113,16 +102,13 @@ CompliantRate measure_compliant_rate(const Design& design, double min_seconds, s
   Design d = design;
   d.contact.model = ContactModel::compliant;
   const BeamResponse beam = analyze(d);
-  CompliantOptions co;
-  co.restitution = d.contact.restitution;
-  co.pitch = d.model.pitch && d.model.kind == ModelKind::crawler;
-  co.stiffness = contact_stiffness(d);
+  CompliantOptions co = compliant_options(d);
   co.steady_skip = false;  // integrate every period: a skipped steady state would flatter the rate
-  const CompliantEngine engine(beam.plant, co);
+  const CompliantEngine engine(contact_system(d, beam), co);
   CompliantRate out;
   const auto start = Clock::now();
   do {
-    State s = initial_state(d, beam.plant);
+    State s = initial_state(d, engine.system());
     const SimTime t0 = s.time;
     const SimTime horizon{s.time.cycle + std::max<std::int64_t>(periods_per_run, 1), s.time.phase};
     for (;;) {

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numbers>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include <boost/numeric/odeint.hpp>
@@ -17,10 +18,16 @@
 #include "gallop/engine/run.hpp"
 
 namespace gallop {
+
+// The integration code below reads the engine's private dimensionless constants.
+struct CompliantKernel {
+  using K = CompliantEngine::Constants;
+};
+
 namespace {
 
 namespace odeint = boost::numeric::odeint;
-using K = detail::CompliantConstants;
+using K = CompliantKernel::K;
 
 constexpr double two_pi = 2.0 * std::numbers::pi;
 
@@ -30,10 +37,6 @@ using Vec = std::array<double, 4 + max_feet>;
 constexpr int iY = 0, iV = 1, iP = 2, iQ = 3;
 constexpr int iJ(int i) { return 4 + i; }
 
-// Contact-logic tolerances, dimensionless (lengths in units of the largest amplitude).
-constexpr double tol_gap = 1e-12;   // a gap this small counts as touching
-constexpr double scan_periods_div = 32;  // flight scan interval: drive period / this
-constexpr double h_min = two_pi / 8192;  // finest interval of the guaranteed search, rad
 
 SimTime shifted(const SimTime& t, double s) {
   const double p = t.phase + s;
@@ -176,7 +179,7 @@ double locate(const Eval& f, double a, double fa, double b, double fb) {
 // returns the Point at t; `value(t)` just f(t).
 template <class PointFn, class ValueFn>
 std::optional<double> first_root(const PointFn& point, const ValueFn& value, const Point& a, const Point& b,
-                                 double B4, double slack, int depth = 0) {
+                                 double B4, double slack, double h_min, int depth = 0) {
   const double w = b.t - a.t;
   if (!(w > 0)) return std::nullopt;
   const double bound = B4 * w * w * w * w / 384.0 + slack;
@@ -195,8 +198,8 @@ std::optional<double> first_root(const PointFn& point, const ValueFn& value, con
     return locate(value, a.t, std::max(a.v, 1e-300), b.t, b.v);
   }
   const Point m = point(0.5 * (a.t + b.t));
-  if (auto r = first_root(point, value, a, m, B4, slack, depth + 1)) return r;
-  return first_root(point, value, m, b, B4, slack, depth + 1);
+  if (auto r = first_root(point, value, a, m, B4, slack, h_min, depth + 1)) return r;
+  return first_root(point, value, m, b, B4, slack, h_min, depth + 1);
 }
 
 // ---------------------------------------------------------------------------------
@@ -230,7 +233,7 @@ std::optional<double> flight_onset(const K& k, const Segment& seg, const Vec& x0
   // g(t) >= g(0) + g'(0) t - M2 t^2 / 2 clears (0, g'(0)/M2].
   Point p0 = g.point(0.0);
   double t0 = 0;
-  if (p0.v <= tol_gap) {
+  if (p0.v <= k.gap_tol) {
     if (p0.d > 0) t0 = std::min(p0.d / M2, t_end);
     else t0 = std::min(1e-9, t_end);
     p0 = g.point(t0);
@@ -254,14 +257,14 @@ std::optional<double> flight_onset(const K& k, const Segment& seg, const Vec& x0
       p0 = g.point(t0);
     }
   }
-  const double h = two_pi / scan_periods_div;
+  const double h = k.scan_step;
   auto point = [&g](double t) { return g.point(t); };
   auto value = [&g](double t) { return g.value(t); };
   Point pa = p0;
   while (pa.t < t_end) {
     const double tb = std::min(pa.t + h, t_end);
     const Point pb = g.point(tb);
-    if (auto r = first_root(point, value, pa, pb, a, slack)) return r;
+    if (auto r = first_root(point, value, pa, pb, a, slack, k.finest_step)) return r;
     if (k.G == 0 && g.c1 >= 0 && g.quadratic(tb) > a) return std::nullopt;
     pa = pb;
   }
@@ -272,39 +275,32 @@ std::optional<double> flight_onset(const K& k, const Segment& seg, const Vec& x0
 
 // ---------------------------------------------------------------------------------
 
-CompliantEngine::CompliantEngine(const Plant& plant, const CompliantOptions& options)
-    : plant_(plant), options_(options) {
-  const int n = static_cast<int>(plant.feet.size());
-  if (n < 1 || n > max_feet) throw InputError("feet", "the compliant engine takes 1 or 2 feet, got " + std::to_string(n));
-  if (!(plant.body.mass_kg > 0)) throw InputError("mass", "the body mass must be positive");
-  if (!(plant.omega_rad_s > 0)) throw InputError("drive.frequency", "the drive frequency must be positive");
-  if (!(plant.gravity >= 0)) throw InputError("gravity", "must be non-negative");
-  if (options.pitch && !(plant.body.pitch_inertia_kgm2 > 0))
-    throw InputError("model.pitch", "heave + pitch needs a positive pitch inertia");
-  if (!(options.restitution >= 0 && options.restitution < 1))
-    throw InputError("contact.restitution", "must be in [0, 1)");
-  if (!(options.stiffness > 0) || !std::isfinite(options.stiffness))
-    throw InputError("contact.stiffness", "the Hertz constant must be a positive finite number");
-  if (!(options.abs_tolerance > 0) || !(options.rel_tolerance >= 0) || !(options.max_step_periods > 0) ||
-      !(options.contact_steps >= 1) || options.samples_per_step < 1 || options.reanchor_periods < 1 ||
-      !(options.steady_tolerance >= 0) || options.steady_periods < 1 || options.max_steps < 1)
-    throw InputError("compliant options", "tolerances, steps and sample counts must be positive");
-  if (!std::isnan(options.chi) && !(options.chi >= 0 && std::isfinite(options.chi)))
-    throw InputError("chi", "must be finite and non-negative");
+CompliantEngine::CompliantEngine(const ContactSystem& system, const CompliantOptions& options)
+    : system_(system), options_(options) {
+  auto require = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string("compliant engine: ") + what);
+  };
+  require(options.stiffness > 0 && std::isfinite(options.stiffness), "the Hertz constant must be positive and finite");
+  require(options.abs_tolerance > 0 && options.rel_tolerance >= 0 && options.max_step_periods > 0 &&
+              options.contact_steps >= 1 && options.samples_per_step >= 1 && options.reanchor_periods >= 1 &&
+              options.steady_tolerance >= 0 && options.steady_periods >= 1 && options.max_steps >= 1 &&
+              options.gap_tolerance >= 0 && options.flight_scan_intervals >= 1 && options.finest_search_periods > 0,
+          "tolerances, steps and sample counts must be positive");
+  require(std::isnan(options.chi) || (options.chi >= 0 && std::isfinite(options.chi)), "chi must be finite and >= 0");
+  require(system.restitution > 0 || !std::isnan(options.chi),
+          "e = 0 needs an infinite damping factor in the compliant law (validate() refuses it)");
 
   K& k = k_;
-  k.feet = n;
-  k.pitch = options.pitch;
-  k.omega = plant.omega_rad_s;
-  k.gravity = plant.gravity;
-  k.mass = plant.body.mass_kg;
-  k.inertia = plant.body.pitch_inertia_kgm2;
+  k.feet = system.feet;
+  k.pitch = system.pitch;
+  k.omega = system.omega;
+  k.gravity = system.gravity;
+  k.mass = system.mass;
+  k.inertia = system.inertia;
   const double omega = k.omega, m = k.mass, Kh = options.stiffness;
-  double a_max = 0, r_max = 0;
-  for (const auto& f : plant.feet) {
-    a_max = std::max(a_max, std::fabs(f.amplitude_m));
-    r_max = std::max(r_max, std::fabs(f.lever_m));
-  }
+  const double a_max = system.amplitude_max;
+  double r_max = 0;
+  for (int i = 0; i < k.feet; ++i) r_max = std::max(r_max, std::fabs(system.lever[i]));
   if (a_max > 0) k.length = a_max;
   else if (k.gravity > 0) k.length = static_indentation(m * k.gravity, Kh);
   else k.length = 1e-6;
@@ -313,14 +309,11 @@ CompliantEngine::CompliantEngine(const Plant& plant, const CompliantOptions& opt
   k.G = k.gravity / (L * omega * omega);
   k.kappa = Kh * std::sqrt(L) / (m * omega * omega);
   k.mu = k.pitch ? m * k.lever_ref * k.lever_ref / k.inertia : 0.0;
-  k.chi = std::isnan(options.chi) ? (options.restitution > 0 ? matched_chi(options.restitution) : 0.0) : options.chi;
-  if (options.restitution == 0 && std::isnan(options.chi))
-    throw InputError("contact.restitution", "e = 0 needs an infinite damping factor in the compliant law; use e > 0");
-  for (int i = 0; i < n; ++i) {
-    const FootMotion& f = plant.feet[i];
-    k.lever[i] = k.pitch ? f.lever_m / k.lever_ref : 0.0;
-    k.amplitude[i] = f.amplitude_m / L;
-    k.phase[i] = f.phase_rad;
+  k.chi = std::isnan(options.chi) ? matched_chi(system.restitution) : options.chi;
+  for (int i = 0; i < k.feet; ++i) {
+    k.lever[i] = k.pitch ? system.lever[i] / k.lever_ref : 0.0;
+    k.amplitude[i] = system.amplitude[i] / L;
+    k.phase[i] = system.phase[i];
     k.m_eff_ratio[i] = 1.0 / (1.0 + k.mu * k.lever[i] * k.lever[i]);
   }
   const double v_ref = a_max > 0 ? a_max * omega : k.gravity / omega;
@@ -329,24 +322,16 @@ CompliantEngine::CompliantEngine(const Plant& plant, const CompliantOptions& opt
   k.max_dt = two_pi * options.max_step_periods;
   // Elastic contact time in rad: 3.218 omega (m_eff^2 / (K^2 v0))^(1/5), v0 = w L omega.
   k.tc_factor = hertz_elastic_time_factor * omega * std::pow(m * m / (Kh * Kh * L * omega), 0.2);
+  k.gap_tol = options.gap_tolerance;
+  k.scan_step = two_pi / options.flight_scan_intervals;
+  k.finest_step = two_pi * options.finest_search_periods;
 }
 
-double CompliantEngine::gap(const State& s, int foot) const {
-  const FootMotion& f = plant_.feet[foot];
-  const double th = k_.pitch ? s.body.pitch : 0.0;
-  return s.body.height + (k_.pitch ? f.lever_m : 0.0) * th + f.amplitude_m * std::sin(s.time.phase + f.phase_rad);
-}
-double CompliantEngine::gap_rate(const State& s, int foot) const {
-  const FootMotion& f = plant_.feet[foot];
-  const double thd = k_.pitch ? s.body.pitch_rate : 0.0;
-  return s.body.velocity + (k_.pitch ? f.lever_m : 0.0) * thd +
-         f.amplitude_m * k_.omega * std::cos(s.time.phase + f.phase_rad);
-}
 double CompliantEngine::contact_force(const State& s, int foot) const {
   if (s.contact[foot] != FootContact::stuck) return 0.0;
   HertzLaw law{options_.stiffness, k_.chi};
   const double v0 = std::max(s.approach_speed[foot], k_.min_w * k_.length * k_.omega);
-  return law.force(-gap(s, foot), -gap_rate(s, foot), v0);
+  return law.force(-system_.gap(s, foot), -system_.gap_rate(s, foot), v0);
 }
 
 Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
@@ -419,8 +404,8 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
   // 1. Consistency at the state's own time.
   for (int i = 0; i < k.feet; ++i) {
     const double g = gap_of(k, seg, x, i, 0.0, 1.0), r = rate_of(k, seg, x, i, 0.0, 1.0);
-    if (!on[i] && ((g <= tol_gap && r < 0) || g < -tol_gap)) return emit(EventKind::impact, i, 0.0, x);
-    if (on[i] && ((g >= -tol_gap && r > 0) || g > tol_gap)) return emit(EventKind::liftoff, i, 0.0, x);
+    if (!on[i] && ((g <= k.gap_tol && r < 0) || g < -k.gap_tol)) return emit(EventKind::impact, i, 0.0, x);
+    if (on[i] && ((g >= -k.gap_tol && r > 0) || g > k.gap_tol)) return emit(EventKind::liftoff, i, 0.0, x);
   }
 
   const bool any_on = std::any_of(on, on + k.feet, [](bool b) { return b; });
@@ -483,7 +468,7 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
     rhs(x, dx, 0.0);
     for (int i = 0; i < k.feet; ++i) {
       last[i] = foot_point(x, 0.0, i);
-      if (std::fabs(last[i].v) <= 1e3 * tol_gap) {
+      if (std::fabs(last[i].v) <= 1e3 * k.gap_tol) {
         if (last[i].d > t_guard) {
           // v''(0): the gap's acceleration, y'' + r p'' + u'' (u'' = -u), signed like v.
           const double g2 = dx[iV] + k.lever[i] * dx[iQ] - seg.C[i];
@@ -562,7 +547,7 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
         const Point pj = eval_point(xj, t, i);
         const std::optional<double> r = first_root([&](double tt) { return dense_point(tt, i); },
                                                    [&](double tt) { return dense_value(tt, i); }, last[i], pj,
-                                                   B4[i], slack);
+                                                   B4[i], slack, k.finest_step);
         if (r && (foot_event < 0 || *r < t_event)) {
           t_event = *r;
           foot_event = i;

@@ -30,6 +30,7 @@
 #include <functional>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
 #include <string>
 
 #include <boost/numeric/odeint.hpp>
@@ -343,16 +344,15 @@ double exact_rate(const Scales& sc, const Body& b, int i, double phase) {
 // Everything one advance() call needs.
 class Integrator {
  public:
-  Integrator(const Scales& sc, const RigidOptions& ro, const OdeintOptions& oo, double omega,
-             double mass)
-      : sc_(sc), ro_(ro), oo_(oo), omega_(omega), mass_(mass) {}
+  Integrator(const Scales& sc, const ContactSystem& sys, const OdeintOptions& oo)
+      : sc_(sc), sys_(sys), oo_(oo), omega_(sys.omega), mass_(sys.mass) {}
 
   template <bool Integ>
   Event advance(State& st, const SimTime& horizon) const;
 
  private:
   const Scales& sc_;
-  const RigidOptions& ro_;
+  const ContactSystem& sys_;
   const OdeintOptions& oo_;
   double omega_;
   double mass_;  // kg, for the impulses reported in SI
@@ -365,7 +365,7 @@ class Integrator {
     Body b;
     b.y = st.body.height / sc_.length;
     b.vy = st.body.velocity / vel_si();
-    if (ro_.pitch) {
+    if (sys_.pitch) {
       b.p = st.body.pitch * sc_.lever_ref / sc_.length;
       b.vp = st.body.pitch_rate * sc_.lever_ref / vel_si();
     }
@@ -377,7 +377,7 @@ class Integrator {
   // time stepper's own feet and constraints carry its small integration error, and a
   // State has no room for them.
   void project(Body& b, double phase, unsigned on_floor, unsigned held, int primary) const {
-    const bool two = ro_.pitch && sc_.lever[0] != sc_.lever[1];
+    const bool two = sys_.pitch && sc_.lever[0] != sc_.lever[1];
     auto solve = [&](unsigned mask, double g0, double g1, double& dy, double& dp) {
       dy = dp = 0;
       if (mask == 3u && two) {
@@ -412,7 +412,7 @@ class Integrator {
       out.contact[i] = (held & (1u << i)) ? FootContact::stuck : FootContact::free;
     out.body.height = b.y * sc_.length;
     out.body.velocity = b.vy * vel_si();
-    if (ro_.pitch) {
+    if (sys_.pitch) {
       out.body.pitch = b.p * sc_.length / sc_.lever_ref;
       out.body.pitch_rate = b.vp * vel_si() / sc_.lever_ref;
     } else {
@@ -452,7 +452,7 @@ Event Integrator::impact_event(const State& st, const SimTime& anchor, const Fr&
   }
   for (int j = 0; j < nf; ++j)
     if (fr.stuck[j]) vm[j] = std::min(vm[j], 0.0);
-  const double e = ro_.restitution;
+  const double e = sys_.restitution;
   const Pair e_all{e, e};
   ImpactSolution sol = impact_lcp(sc_, cand, vm, e_all);
 
@@ -604,8 +604,8 @@ Event Integrator::advance(State& st, const SimTime& horizon) const {
   // --- Resting for good: every foot held, the body slaved to the feet, and every force
   // bounded away from zero (each is c + alpha sin(s) + beta cos(s)). No event can come;
   // skip to the horizon.
-  const bool slaved = (!ro_.pitch && nf == 1 && fr.stuck[0]) ||
-                      (ro_.pitch && nf == 2 && fr.stuck[0] && fr.stuck[1]);
+  const bool slaved = (!sys_.pitch && nf == 1 && fr.stuck[0]) ||
+                      (sys_.pitch && nf == 2 && fr.stuck[0] && fr.stuck[1]);
   if (slaved) {
     Frame<false> ex;
     ex.sc = &sc_;
@@ -752,66 +752,42 @@ Event Integrator::advance(State& st, const SimTime& horizon) const {
 
 }  // namespace
 
-OdeintRigid::OdeintRigid(const Plant& plant, const RigidOptions& options, const OdeintOptions& odeint)
-    : plant_(plant), options_(options), odeint_(odeint) {
-  const int nf = static_cast<int>(plant.feet.size());
-  if (nf < 1 || nf > max_feet)
-    throw InputError("feet.positions", "the rigid integrator takes one or two feet, got " +
-                                           std::to_string(nf));
-  if (!(plant.omega_rad_s > 0) || !std::isfinite(plant.omega_rad_s))
-    throw InputError("drive.frequency", "must be positive");
-  if (!(plant.gravity > 0)) throw InputError("gravity", "must be positive");
-  if (!(options.restitution >= 0 && options.restitution < 1))
-    throw InputError("contact.restitution", "must be in [0, 1)");
-  if (options.pitch && (!(plant.body.mass_kg > 0) || !(plant.body.pitch_inertia_kgm2 > 0)))
-    throw InputError("model.pitch", "heave + pitch needs a positive mass and pitch inertia");
-  if (!(odeint.abs_tolerance >= 0) || !(odeint.rel_tolerance >= 0) ||
-      !(odeint.abs_tolerance + odeint.rel_tolerance > 0))
-    throw InputError("odeint.tolerance", "tolerances must be non-negative, not both zero");
-  if (!(odeint.max_step_periods > 0 && odeint.max_step_periods <= 1))
-    throw InputError("odeint.max_step_periods", "must be in (0, 1]");
-  if (odeint.samples_per_step < 0 || odeint.reanchor_periods < 1 || odeint.max_steps < 1)
-    throw InputError("odeint.samples_per_step", "sampling and step limits must be positive");
-  if (!(odeint.stick_velocity >= 0)) throw InputError("odeint.stick_velocity", "must be >= 0");
+OdeintRigid::OdeintRigid(const ContactSystem& system, const OdeintOptions& odeint) : system_(system), odeint_(odeint) {
+  auto require = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string("odeint rigid: ") + what);
+  };
+  // Its own length unit needs gravity or a moving foot.
+  require(system.gravity > 0 || system.amplitude_max > 0, "needs gravity or a moving foot");
+  require(odeint.abs_tolerance >= 0 && odeint.rel_tolerance >= 0 && odeint.abs_tolerance + odeint.rel_tolerance > 0,
+          "tolerances must be non-negative, not both zero");
+  require(odeint.max_step_periods > 0 && odeint.max_step_periods <= 1, "max_step_periods must be in (0, 1]");
+  require(odeint.samples_per_step >= 0 && odeint.reanchor_periods >= 1 && odeint.max_steps >= 1,
+          "sampling and step limits must be positive");
+  require(odeint.stick_velocity >= 0, "stick_velocity must be >= 0");
 
-  const double w = plant.omega_rad_s;
-  double amax = 0, rmax = 0;
-  for (const auto& f : plant.feet) {
-    amax = std::max(amax, std::abs(f.amplitude_m));
-    rmax = std::max(rmax, std::abs(f.lever_m));
-  }
+  // The geometry is the contact system's; the scaling of the integrated equations is this integrator's own.
+  const double w = system.omega;
+  const int nf = system.feet;
+  double rmax = 0;
+  for (int i = 0; i < nf; ++i) rmax = std::max(rmax, std::abs(system.lever[i]));
+  const double amax = system.amplitude_max;
   sc_.feet = nf;
-  sc_.length = amax > 0 ? amax : plant.gravity / (w * w);
-  sc_.gravity = plant.gravity / (sc_.length * w * w);
+  sc_.length = amax > 0 ? amax : system.gravity / (w * w);
+  sc_.gravity = system.gravity / (sc_.length * w * w);
   sc_.lever_ref = rmax > 0 ? rmax : 1.0;
-  sc_.kappa = options.pitch ? plant.body.mass_kg * sc_.lever_ref * sc_.lever_ref /
-                                  plant.body.pitch_inertia_kgm2
-                            : 0.0;
+  sc_.kappa = system.pitch ? system.mass * sc_.lever_ref * sc_.lever_ref / system.inertia : 0.0;
   for (int i = 0; i < nf; ++i) {
-    sc_.lever[i] = options.pitch ? plant.feet[i].lever_m / sc_.lever_ref : 0.0;
-    sc_.amplitude[i] = plant.feet[i].amplitude_m / sc_.length;
-    sc_.phase[i] = plant.feet[i].phase_rad;
+    sc_.lever[i] = system.pitch ? system.lever[i] / sc_.lever_ref : 0.0;
+    sc_.amplitude[i] = system.amplitude[i] / sc_.length;
+    sc_.phase[i] = system.phase[i];
   }
   sc_.stick_velocity = odeint.stick_velocity > 0 ? odeint.stick_velocity / (sc_.length * w) : 1e-5;
 }
 
 Event OdeintRigid::advance(State& state, const SimTime& horizon) const {
-  const Integrator integrator(sc_, options_, odeint_, plant_.omega_rad_s, plant_.body.mass_kg);
+  const Integrator integrator(sc_, system_, odeint_);
   return odeint_.integrate_feet ? integrator.advance<true>(state, horizon)
                                 : integrator.advance<false>(state, horizon);
-}
-
-double OdeintRigid::gap(const State& s, int foot) const {
-  const auto& f = plant_.feet.at(static_cast<std::size_t>(foot));
-  const double lever = options_.pitch ? f.lever_m * s.body.pitch : 0.0;
-  return s.body.height + lever + f.amplitude_m * std::sin(s.time.phase + f.phase_rad);
-}
-
-double OdeintRigid::gap_rate(const State& s, int foot) const {
-  const auto& f = plant_.feet.at(static_cast<std::size_t>(foot));
-  const double lever = options_.pitch ? f.lever_m * s.body.pitch_rate : 0.0;
-  return s.body.velocity + lever +
-         f.amplitude_m * plant_.omega_rad_s * std::cos(s.time.phase + f.phase_rad);
 }
 
 }  // namespace gallop

@@ -30,6 +30,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
 #include <string>
 
 #include "gallop/design/errors.hpp"
@@ -39,7 +40,6 @@
 namespace gallop {
 namespace {
 
-using Konst = detail::RigidConstants;
 constexpr double pi = std::numbers::pi;
 constexpr double two_pi = 2 * std::numbers::pi;
 constexpr double inf = std::numeric_limits<double>::infinity();
@@ -49,10 +49,20 @@ inline bool has(unsigned mask, int i) { return (mask >> i) & 1u; }
 inline int lowest(unsigned mask) { return mask & 1u ? 0 : (mask & 2u ? 1 : -1); }
 inline int popcount(unsigned mask) { return static_cast<int>(mask & 1u) + static_cast<int>((mask >> 1) & 1u); }
 
+// What the helpers below read: the contact system and the engine's resolution.
+struct Konst {
+  const ContactSystem& sys;
+  const RigidOptions& opt;
+  double gap_tol, rate_tol, simultaneous_dt, root_time_tol;  // absolute: m, m/s, s, s
+};
+
 // c0 + c1 tau + c2 tau^2 + s sin(Phi) + c cos(Phi), Phi = Phi0 + omega tau.
 struct Qs {
   double c0 = 0, c1 = 0, c2 = 0, s = 0, c = 0;
 };
+inline Qs qs(const Harmonic& h) { return Qs{h.c0, 0, 0, h.s, h.c}; }
+// Gap acceleration of foot i with no contact force: -g + u_i''.
+inline Qs free_accel(const ContactSystem& sys, int i) { return qs(sys.free_gap_acceleration(i)); }
 inline double q_val(const Qs& q, double tau, double sp, double cp) {
   return q.c0 + tau * (q.c1 + tau * q.c2) + q.s * sp + q.c * cp;
 }
@@ -145,56 +155,24 @@ inline double time_to_positive(const Arc& a, double Phi, double eps, double w) {
   return 0;
 }
 
-inline Delassus delassus(const Konst& k) {
-  Delassus d;
-  d.n = k.feet;
-  for (int i = 0; i < max_feet; ++i)
-    for (int j = 0; j < max_feet; ++j) d.w[i][j] = k.w[i][j];
-  return d;
-}
-
-// Gap acceleration of foot i with no contact force: -g + u_i''.
-inline Qs free_accel(const Konst& k, int i) {
-  double w2 = k.omega * k.omega;
-  return Qs{-k.gravity, 0, 0, -w2 * k.us[i], -w2 * k.uc[i]};
-}
-
-// Normal forces of the stuck set A (constant + sinusoid): W_AA N = -a_free.
+// Normal forces of the stuck set A (constant + sinusoid): W_AA N = -a_free (ContactSystem).
 struct Forces {
   std::array<Qs, max_feet> N{};
   bool ok = true;  // false: a heave-only pair of feet that cannot both stay on the floor
 };
 Forces stuck_forces(const Konst& k, unsigned A) {
+  const StuckForces sf = k.sys.stuck_forces(A);
   Forces f;
-  if (A == 0) return f;
-  if (A != 3u) {
-    int i = lowest(A);
-    Qs a = free_accel(k, i);
-    double s = -1.0 / k.w[i][i];
-    f.N[i] = Qs{a.c0 * s, 0, 0, a.s * s, a.c * s};
-    return f;
-  }
-  Delassus W = delassus(k);
-  Qs a0 = free_accel(k, 0), a1 = free_accel(k, 1);
-  std::array<double, max_feet> z{};
-  bool ok = detail::solve_block(W, {a0.c0, a1.c0}, 3u, z);
-  f.N[0].c0 = z[0];
-  f.N[1].c0 = z[1];
-  ok = detail::solve_block(W, {a0.s, a1.s}, 3u, z) && ok;
-  f.N[0].s = z[0];
-  f.N[1].s = z[1];
-  ok = detail::solve_block(W, {a0.c, a1.c}, 3u, z) && ok;
-  f.N[0].c = z[0];
-  f.N[1].c = z[1];
-  f.ok = ok;
+  f.ok = sf.ok;
+  for (int i = 0; i < k.sys.feet; ++i) f.N[i] = qs(sf.force[i]);
   return f;
 }
 
 // Gap acceleration of free foot j while the feet of A are stuck with forces f.
 inline Qs gap_accel(const Konst& k, unsigned A, const Forces& f, int j) {
-  Qs F = free_accel(k, j);
-  for (int i = 0; i < k.feet; ++i)
-    if (has(A, i)) q_axpy(F, k.w[j][i], f.N[i]);
+  Qs F = free_accel(k.sys, j);
+  for (int i = 0; i < k.sys.feet; ++i)
+    if (has(A, i)) q_axpy(F, k.sys.delassus.w[j][i], f.N[i]);
   return F;
 }
 
@@ -203,14 +181,14 @@ inline Qs gap_accel(const Konst& k, unsigned A, const Forces& f, int j) {
 // complement of "j can stick"; on the gap acceleration when A + j cannot all stick.
 bool separates(const Konst& k, unsigned A, const Forces& fA, int j, double Phi) {
   Forces fB = stuck_forces(k, A | bit(j));
-  if (fB.ok) return nonpos_now(make_arc(fB.N[j], k.arc_min), Phi, k.arc_eps);
-  return !nonpos_now(make_arc(gap_accel(k, A, fA, j), k.arc_min), Phi, k.arc_eps);
+  if (fB.ok) return nonpos_now(make_arc(fB.N[j], k.opt.tangency_half_width), Phi, k.opt.arc_phase_tolerance);
+  return !nonpos_now(make_arc(gap_accel(k, A, fA, j), k.opt.tangency_half_width), Phi, k.opt.arc_phase_tolerance);
 }
 // How long free foot j (gap 0, rate 0) keeps a positive gap acceleration, with A stuck.
 double separation_time(const Konst& k, unsigned A, const Forces& fA, int j, double Phi) {
   Forces fB = stuck_forces(k, A | bit(j));
-  if (fB.ok) return time_to_positive(make_arc(fB.N[j], k.arc_min), Phi, k.arc_eps, k.omega);
-  return time_to_nonpos(make_arc(gap_accel(k, A, fA, j), k.arc_min), Phi, k.arc_eps, k.omega);
+  if (fB.ok) return time_to_positive(make_arc(fB.N[j], k.opt.tangency_half_width), Phi, k.opt.arc_phase_tolerance, k.sys.omega);
+  return time_to_nonpos(make_arc(gap_accel(k, A, fA, j), k.opt.tangency_half_width), Phi, k.opt.arc_phase_tolerance, k.sys.omega);
 }
 
 // Acceleration-level contact problem of the feet in C (all at gap 0 and rate 0): the
@@ -222,8 +200,8 @@ unsigned stuck_set(const Konst& k, unsigned C, double Phi) {
     Forces f = stuck_forces(k, A);
     if (!f.ok) continue;
     bool ok = true;
-    for (int i = 0; i < k.feet && ok; ++i) {
-      if (has(A, i)) ok = !nonpos_now(make_arc(f.N[i], k.arc_min), Phi, k.arc_eps);
+    for (int i = 0; i < k.sys.feet && ok; ++i) {
+      if (has(A, i)) ok = !nonpos_now(make_arc(f.N[i], k.opt.tangency_half_width), Phi, k.opt.arc_phase_tolerance);
       else if (has(C, i)) ok = separates(k, A, f, i, Phi);
     }
     if (ok) return A;
@@ -231,12 +209,12 @@ unsigned stuck_set(const Konst& k, unsigned C, double Phi) {
   // Tolerance conflict (not expected): the LCP on the accelerations at this instant.
   std::array<double, max_feet> b{};
   double sp = std::sin(Phi), cp = std::cos(Phi), scale = 0;
-  for (int i = 0; i < k.feet; ++i) {
-    Qs a = free_accel(k, i);
+  for (int i = 0; i < k.sys.feet; ++i) {
+    Qs a = free_accel(k.sys, i);
     b[i] = a.c0 + a.s * sp + a.c * cp;
     scale = std::max(scale, std::fabs(b[i]));
   }
-  return solve_lcp(delassus(k), b, C, 1e-12 * scale).active & C;
+  return solve_lcp(k.sys.delassus, b, C, lcp_relative_tolerance * scale).active & C;
 }
 
 // The body's trajectory with the feet of A stuck.
@@ -250,34 +228,27 @@ Mode make_mode(const Konst& k, unsigned A, const Forces& f, const BodyState& b, 
   m.stuck = A;
   m.f = f;
   if (A == 0) {
-    m.Y = Qs{b.height, b.velocity, -0.5 * k.gravity, 0, 0};
+    m.Y = Qs{b.height, b.velocity, -0.5 * k.sys.gravity, 0, 0};
     m.th = Qs{b.pitch, b.pitch_rate, 0, 0, 0};
     return m;
   }
-  Qs ya{-k.gravity, 0, 0, 0, 0}, ta{};
-  for (int i = 0; i < k.feet; ++i)
+  Qs ya{-k.sys.gravity, 0, 0, 0, 0}, ta{};
+  for (int i = 0; i < k.sys.feet; ++i)
     if (has(A, i)) {
-      q_axpy(ya, k.inv_mass, f.N[i]);
-      q_axpy(ta, k.inv_inertia * k.lever[i], f.N[i]);
+      q_axpy(ya, k.sys.inv_mass, f.N[i]);
+      q_axpy(ta, k.sys.inv_inertia * k.sys.lever[i], f.N[i]);
     }
-  m.Y = integrate2(ya, b.height, b.velocity, sp0, cp0, k.omega);
-  m.th = integrate2(ta, b.pitch, b.pitch_rate, sp0, cp0, k.omega);
+  m.Y = integrate2(ya, b.height, b.velocity, sp0, cp0, k.sys.omega);
+  m.th = integrate2(ta, b.pitch, b.pitch_rate, sp0, cp0, k.sys.omega);
   return m;
 }
 inline void eval_body(const Konst& k, const Mode& m, double tau, double sp, double cp, BodyState& b) {
   b.height = q_val(m.Y, tau, sp, cp);
-  b.velocity = q_der(m.Y, tau, sp, cp, k.omega);
-  if (k.pitch) {
+  b.velocity = q_der(m.Y, tau, sp, cp, k.sys.omega);
+  if (k.sys.pitch) {
     b.pitch = q_val(m.th, tau, sp, cp);
-    b.pitch_rate = q_der(m.th, tau, sp, cp, k.omega);
+    b.pitch_rate = q_der(m.th, tau, sp, cp, k.sys.omega);
   }
-}
-
-inline double gap_at(const Konst& k, const BodyState& b, int i, double sp, double cp) {
-  return b.height + k.lever[i] * b.pitch + k.us[i] * sp + k.uc[i] * cp;
-}
-inline double rate_at(const Konst& k, const BodyState& b, int i, double sp, double cp) {
-  return b.velocity + k.lever[i] * b.pitch_rate + k.omega * (k.us[i] * cp - k.uc[i] * sp);
 }
 
 // Move the body along M^-1 J^T so that the gaps (or the gap rates) of the feet in
@@ -286,26 +257,26 @@ void project(const Konst& k, BodyState& b, unsigned mask, double sp, double cp, 
   if (mask == 0) return;
   if (mask != 3u) {  // one contact
     int i = lowest(mask);
-    double val = rates ? rate_at(k, b, i, sp, cp) : gap_at(k, b, i, sp, cp);
-    double z = -val / k.w[i][i];
+    double val = rates ? k.sys.gap_rate(b, i, sp, cp) : k.sys.gap(b, i, sp, cp);
+    double z = -val / k.sys.delassus.w[i][i];
     if (rates) {
-      b.velocity += k.inv_mass * z;
-      b.pitch_rate += k.inv_inertia * k.lever[i] * z;
+      b.velocity += k.sys.inv_mass * z;
+      b.pitch_rate += k.sys.inv_inertia * k.sys.lever[i] * z;
     } else {
-      b.height += k.inv_mass * z;
-      b.pitch += k.inv_inertia * k.lever[i] * z;
+      b.height += k.sys.inv_mass * z;
+      b.pitch += k.sys.inv_inertia * k.sys.lever[i] * z;
     }
     return;
   }
   std::array<double, max_feet> val{};
-  for (int i = 0; i < k.feet; ++i)
-    if (has(mask, i)) val[i] = rates ? rate_at(k, b, i, sp, cp) : gap_at(k, b, i, sp, cp);
+  for (int i = 0; i < k.sys.feet; ++i)
+    if (has(mask, i)) val[i] = rates ? k.sys.gap_rate(b, i, sp, cp) : k.sys.gap(b, i, sp, cp);
   std::array<double, max_feet> z{};
-  detail::solve_block(delassus(k), val, mask, z);
+  detail::solve_block(k.sys.delassus, val, mask, z);
   double dy = 0, dth = 0;
-  for (int i = 0; i < k.feet; ++i) {
-    dy += k.inv_mass * z[i];
-    dth += k.inv_inertia * k.lever[i] * z[i];
+  for (int i = 0; i < k.sys.feet; ++i) {
+    dy += k.sys.inv_mass * z[i];
+    dth += k.sys.inv_inertia * k.sys.lever[i] * z[i];
   }
   if (rates) {
     b.velocity += dy;
@@ -326,23 +297,23 @@ enum class Start : unsigned char { clear, rising, resting, approaching };
 // Rounding level of foot i's gap in body state b: a gap this small is a contact.
 inline double gap_resolution(const Konst& k, const BodyState& b, int i) {
   constexpr double eps = std::numeric_limits<double>::epsilon();
-  return k.gap_tol + 8 * eps * (std::fabs(b.height) + std::fabs(k.lever[i] * b.pitch) + std::fabs(k.amplitude[i]));
+  return k.gap_tol + 8 * eps * (std::fabs(b.height) + std::fabs(k.sys.lever[i] * b.pitch) + std::fabs(k.sys.amplitude[i]));
 }
 
 // The gap of free foot j in mode m as a Motion in tau.
 Motion gap_motion(const Konst& k, const Mode& m, int j, double Phi0) {
   Qs q = m.Y;
-  q_axpy(q, k.lever[j], m.th);
-  q.s += k.us[j];
-  q.c += k.uc[j];
+  q_axpy(q, k.sys.lever[j], m.th);
+  q.s += k.sys.us[j];
+  q.c += k.sys.uc[j];
   Motion f;
   f.c0 = q.c0;
   f.c1 = q.c1;
   f.c2 = q.c2;
-  f.omega = k.omega;
+  f.omega = k.sys.omega;
   if (m.stuck == 0) {
-    f.amp = k.amplitude[j];
-    f.phase = Phi0 + k.phase[j];
+    f.amp = k.sys.amplitude[j];
+    f.phase = Phi0 + k.sys.phase[j];
   } else {
     f.amp = std::hypot(q.s, q.c);
     f.phase = Phi0 + std::atan2(q.c, q.s);
@@ -365,8 +336,8 @@ double band_entry(const Motion& f) {
 // Rounding level of foot i's gap rate in body state b: a rate this small is zero.
 inline double rate_resolution(const Konst& k, const BodyState& b, int i) {
   constexpr double eps = std::numeric_limits<double>::epsilon();
-  return k.rate_tol + 8 * eps * (std::fabs(b.velocity) + std::fabs(k.lever[i] * b.pitch_rate) +
-                                 std::fabs(k.amplitude[i]) * k.omega);
+  return k.rate_tol + 8 * eps * (std::fabs(b.velocity) + std::fabs(k.sys.lever[i] * b.pitch_rate) +
+                                 std::fabs(k.sys.amplitude[i]) * k.sys.omega);
 }
 
 // First contact of free foot j within (0, hi] (gap f in mode m), or inf. `resolution`
@@ -412,9 +383,10 @@ double search_gap(const Konst& k, const Mode& m, int j, Start start, double Phi0
 
 // Impacts summed into a chatter tail: bounces until a flight is shorter than the time
 // resolution of SimTime (the series itself is infinite).
+constexpr double sim_time_resolution = 1e-15;  // rad: a phase in [0, 2 pi) resolves ~1e-15
 int chatter_count(double flight, double e, double omega) {
   if (!(e > 0)) return 1;
-  double res = 1e-15 / omega;
+  double res = sim_time_resolution / omega;
   if (!(flight > res)) return 1;
   double nb = std::log(res / flight) / std::log(e);
   return static_cast<int>(std::min(1e9, std::ceil(nb) + 1));
@@ -422,69 +394,25 @@ int chatter_count(double flight, double e, double omega) {
 
 }  // namespace
 
-RigidEngine::RigidEngine(const Plant& plant, const RigidOptions& options) : plant_(plant), options_(options) {
-  int n = static_cast<int>(plant.feet.size());
-  if (n < 1 || n > max_feet) throw InputError("feet", "the rigid engine takes 1 or 2 feet, got " + std::to_string(n));
-  if (!(plant.omega_rad_s > 0) || !std::isfinite(plant.omega_rad_s))
-    throw InputError("drive.frequency", "the drive frequency must be positive");
-  if (!(plant.gravity >= 0) || !std::isfinite(plant.gravity))
-    throw InputError("gravity", "gravity must be non-negative");
-  if (!(plant.body.mass_kg > 0) || !std::isfinite(plant.body.mass_kg))
-    throw InputError("mass", "the body mass must be positive");
-  if (options.pitch && !(plant.body.pitch_inertia_kgm2 > 0))
-    throw InputError("model.pitch", "heave + pitch needs a positive pitch inertia");
-  if (!(options.restitution >= 0 && options.restitution < 1))
-    throw InputError("contact.restitution", "must be in [0, 1)");
-  if (!(options.chatter_velocity >= 0) || !(options.chatter_tolerance >= 0))
-    throw InputError("chatter", "chatter thresholds must be non-negative");
-  for (const FootMotion& f : plant.feet)
-    if (!std::isfinite(f.amplitude_m) || !std::isfinite(f.phase_rad) || !std::isfinite(f.lever_m))
-      throw InputError("feet", "foot motion must be finite");
-
-  detail::RigidConstants& k = k_;
-  k.feet = n;
-  k.pitch = options.pitch;
-  k.omega = plant.omega_rad_s;
-  k.gravity = plant.gravity;
-  k.inv_mass = 1.0 / plant.body.mass_kg;
-  k.inv_inertia = options.pitch ? 1.0 / plant.body.pitch_inertia_kgm2 : 0.0;
-  k.restitution = options.restitution;
-  double amax = 0;
-  for (int i = 0; i < n; ++i) {
-    const FootMotion& f = plant.feet[static_cast<size_t>(i)];
-    k.lever[i] = options.pitch ? f.lever_m : 0.0;
-    k.amplitude[i] = f.amplitude_m;
-    k.phase[i] = f.phase_rad;
-    k.us[i] = f.amplitude_m * std::cos(f.phase_rad);
-    k.uc[i] = f.amplitude_m * std::sin(f.phase_rad);
-    amax = std::max(amax, std::fabs(f.amplitude_m));
-  }
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) k.w[i][j] = k.inv_mass + k.lever[i] * k.lever[j] * k.inv_inertia;
-  double length = amax + k.gravity / (k.omega * k.omega);
-  double speed = amax * k.omega + k.gravity / k.omega;
-  if (!(length > 0)) length = 1e-6, speed = 1e-6 * k.omega;
-  k.gap_tol = 1e-12 * length;
-  k.rate_tol = 1e-12 * speed;
-  k.simultaneous_dt = 1e-9 / k.omega;
-  k.root_time_tol = 1e-13 / k.omega;
-  k.arc_eps = 1e-9;
-  k.arc_min = 1e-5;
-  k.chatter_velocity = options.chatter_velocity;
-  k.chatter_tolerance = options.chatter_tolerance;
-}
-
-double RigidEngine::gap(const State& s, int foot) const {
-  return gap_at(k_, s.body, foot, std::sin(s.time.phase), std::cos(s.time.phase));
-}
-double RigidEngine::gap_rate(const State& s, int foot) const {
-  return rate_at(k_, s.body, foot, std::sin(s.time.phase), std::cos(s.time.phase));
+RigidEngine::RigidEngine(const ContactSystem& system, const RigidOptions& options)
+    : system_(system), options_(options) {
+  for (double t : {options.chatter_velocity, options.chatter_tail_phase, options.chatter_tolerance,
+                   options.gap_tolerance, options.rate_tolerance, options.simultaneous_phase,
+                   options.root_phase_tolerance, options.arc_phase_tolerance, options.tangency_half_width,
+                   options.grazing_rate})
+    if (!(t >= 0) || !std::isfinite(t)) throw std::invalid_argument("rigid engine: tolerances must be finite and >= 0");
+  double length = system.length_scale(), speed = system.speed_scale();
+  if (!(length > 0)) length = 1e-6, speed = 1e-6 * system.omega;  // nothing moves and no gravity
+  gap_tol_ = options.gap_tolerance * length;
+  rate_tol_ = options.rate_tolerance * speed;
+  simultaneous_dt_ = options.simultaneous_phase / system.omega;
+  root_time_tol_ = options.root_phase_tolerance / system.omega;
 }
 
 namespace {
 
 void fill_rates(const Konst& k, const BodyState& b, double sp, double cp, Event& ev) {
-  for (int i = 0; i < k.feet; ++i) ev.rate_before[i] = rate_at(k, b, i, sp, cp);
+  for (int i = 0; i < k.sys.feet; ++i) ev.rate_before[i] = k.sys.gap_rate(b, i, sp, cp);
 }
 
 // A change of the stuck set at the current instant (no impulse): feet of A stick, the
@@ -494,12 +422,12 @@ Event change_contacts(const Konst& k, State& st, unsigned S, unsigned C, unsigne
   fill_rates(k, st.body, sp, cp, ev);
   unsigned stuck_new = A & ~S, released = S & ~A;
   snap(k, st.body, C, A, sp, cp);
-  for (int i = 0; i < k.feet; ++i)
+  for (int i = 0; i < k.sys.feet; ++i)
     if (has(C, i)) st.contact[static_cast<size_t>(i)] = has(A, i) ? FootContact::stuck : FootContact::free;
   ev.kind = stuck_new ? EventKind::stick : EventKind::liftoff;
   ev.foot = stuck_new ? lowest(stuck_new) : lowest(released);
   ev.velocity_before = ev.rate_before[ev.foot];
-  ev.velocity_after = rate_at(k, st.body, ev.foot, sp, cp);
+  ev.velocity_after = k.sys.gap_rate(st.body, ev.foot, sp, cp);
   ev.simultaneous = popcount(stuck_new | released) > 1;
   ev.time = st.time;
   ev.state = st;
@@ -512,24 +440,24 @@ Event change_contacts(const Konst& k, State& st, unsigned S, unsigned C, unsigne
 Event resolve_contact(const Konst& k, State& st, unsigned hit, int primary, double sp, double cp) {
   Event ev;
   unsigned S = 0;
-  for (int i = 0; i < k.feet; ++i)
+  for (int i = 0; i < k.sys.feet; ++i)
     if (st.contact[static_cast<size_t>(i)] == FootContact::stuck) S |= bit(i);
   hit &= ~S;
   // A foot moving away from the floor strikes nothing (it may still take part in the
   // contact problem below, held to a non-negative rate, when it is on the floor).
   unsigned on_floor = 0;
-  for (int i = 0; i < k.feet; ++i) {
+  for (int i = 0; i < k.sys.feet; ++i) {
     if (has(S, i)) continue;
-    if (gap_at(k, st.body, i, sp, cp) <= gap_resolution(k, st.body, i)) on_floor |= bit(i);
-    if (has(hit, i) && i != primary && rate_at(k, st.body, i, sp, cp) > rate_resolution(k, st.body, i))
+    if (k.sys.gap(st.body, i, sp, cp) <= gap_resolution(k, st.body, i)) on_floor |= bit(i);
+    if (has(hit, i) && i != primary && k.sys.gap_rate(st.body, i, sp, cp) > rate_resolution(k, st.body, i))
       hit &= ~bit(i);
   }
   unsigned C = hit | S | on_floor;
   snap(k, st.body, C, S, sp, cp);
   std::array<double, max_feet> v{};
   unsigned approaching = 0;
-  for (int i = 0; i < k.feet; ++i) {
-    v[i] = has(S, i) ? 0.0 : rate_at(k, st.body, i, sp, cp);
+  for (int i = 0; i < k.sys.feet; ++i) {
+    v[i] = has(S, i) ? 0.0 : k.sys.gap_rate(st.body, i, sp, cp);
     ev.rate_before[i] = v[i];
     if (has(hit, i) && v[i] < -rate_resolution(k, st.body, i)) approaching |= bit(i);
   }
@@ -542,7 +470,7 @@ Event resolve_contact(const Konst& k, State& st, unsigned hit, int primary, doub
   ev.time = st.time;
   if (!approaching) {
     unsigned landing = 0;
-    for (int i = 0; i < k.feet; ++i)
+    for (int i = 0; i < k.sys.feet; ++i)
       if (has(hit, i) && v[i] <= rate_resolution(k, st.body, i)) landing |= bit(i);
     if (!landing) {
       // A touch within rounding by a foot already moving away: nothing to resolve.
@@ -557,7 +485,7 @@ Event resolve_contact(const Konst& k, State& st, unsigned hit, int primary, doub
     project(k, st.body, C, sp, cp, true);
     unsigned A = stuck_set(k, C, st.time.phase);
     snap(k, st.body, A, A, sp, cp);
-    for (int i = 0; i < k.feet; ++i)
+    for (int i = 0; i < k.sys.feet; ++i)
       if (has(C, i)) st.contact[static_cast<size_t>(i)] = has(A, i) ? FootContact::stuck : FootContact::free;
     if (A & hit) {
       ev.kind = EventKind::stick;
@@ -566,33 +494,33 @@ Event resolve_contact(const Konst& k, State& st, unsigned hit, int primary, doub
     } else {
       ev.kind = EventKind::impact;  // a grazing touch: the foot goes on with zero rate
     }
-    ev.velocity_after = rate_at(k, st.body, primary, sp, cp);
+    ev.velocity_after = k.sys.gap_rate(st.body, primary, sp, cp);
     ev.simultaneous = popcount(hit) > 1;
     ev.state = st;
     return ev;
   }
   ImpactSolution imp;
   if (C == bit(primary)) {  // one contact: Newton's law in closed form
-    imp.impulse[primary] = newton_impulse(v[primary], k.restitution, k.w[primary][primary]);
+    imp.impulse[primary] = newton_impulse(v[primary], k.sys.restitution, k.sys.delassus.w[primary][primary]);
   } else {
-    imp = newton_impact(delassus(k), v, C, k.restitution);
+    imp = newton_impact(k.sys.delassus, v, C, k.sys.restitution);
   }
   double dy = 0, dth = 0;
-  for (int i = 0; i < k.feet; ++i) {
-    dy += k.inv_mass * imp.impulse[i];
-    dth += k.inv_inertia * k.lever[i] * imp.impulse[i];
+  for (int i = 0; i < k.sys.feet; ++i) {
+    dy += k.sys.inv_mass * imp.impulse[i];
+    dth += k.sys.inv_inertia * k.sys.lever[i] * imp.impulse[i];
   }
   st.body.velocity += dy;
   st.body.pitch_rate += dth;
-  for (int i = 0; i < k.feet; ++i)
+  for (int i = 0; i < k.sys.feet; ++i)
     if (has(S, i) && imp.rate_after[i] > rate_resolution(k, st.body, i))
       st.contact[static_cast<size_t>(i)] = FootContact::free;
   unsigned still = 0;
-  for (int i = 0; i < k.feet; ++i)
+  for (int i = 0; i < k.sys.feet; ++i)
     if (st.contact[static_cast<size_t>(i)] == FootContact::stuck) still |= bit(i);
   project(k, st.body, still, sp, cp, true);
   ev.kind = EventKind::impact;
-  ev.velocity_after = rate_at(k, st.body, primary, sp, cp);
+  ev.velocity_after = k.sys.gap_rate(st.body, primary, sp, cp);
   ev.simultaneous = popcount(approaching) > 1;
   ev.impulse = imp.impulse;
   ev.state = st;
@@ -602,9 +530,9 @@ Event resolve_contact(const Konst& k, State& st, unsigned hit, int primary, doub
 }  // namespace
 
 Event RigidEngine::advance(State& st, const SimTime& horizon) const {
-  const Konst& k = k_;
-  const int n = k.feet;
-  double T = horizon.seconds_since(st.time, k.omega);
+  const Konst k{system_, options_, gap_tol_, rate_tol_, simultaneous_dt_, root_time_tol_};
+  const int n = k.sys.feet;
+  double T = horizon.seconds_since(st.time, k.sys.omega);
   const double Phi0 = st.time.phase;
   const double sp0 = std::sin(Phi0), cp0 = std::cos(Phi0);
 
@@ -626,8 +554,8 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
       S |= bit(i);
       continue;
     }
-    if (gap_at(k, st.body, i, sp0, cp0) > gap_resolution(k, st.body, i)) continue;
-    v[i] = rate_at(k, st.body, i, sp0, cp0);
+    if (k.sys.gap(st.body, i, sp0, cp0) > gap_resolution(k, st.body, i)) continue;
+    v[i] = k.sys.gap_rate(st.body, i, sp0, cp0);
     double vres = rate_resolution(k, st.body, i);
     if (v[i] < -vres) {
       approaching |= bit(i);
@@ -650,8 +578,8 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
   bool release = false;
   for (int i = 0; i < n; ++i)
     if (has(S, i)) {
-      arcS[i] = make_arc(fS.N[i], k.arc_min);
-      release = release || nonpos_now(arcS[i], Phi0, k.arc_eps);
+      arcS[i] = make_arc(fS.N[i], k.opt.tangency_half_width);
+      release = release || nonpos_now(arcS[i], Phi0, k.opt.arc_phase_tolerance);
     }
   if (resting || release) {
     unsigned C = S | resting;
@@ -667,14 +595,14 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
     double a = F.c0 + F.s * sp0 + F.c * cp0;
     if (!(a < 0)) continue;
     double flight = 2 * v[i] / -a;
-    double e = k.restitution;
+    double e = k.sys.restitution;
     double tail = flight / (1 - e);
-    double jerk = std::hypot(F.s, F.c) * k.omega;  // bound on |g'''|
+    double jerk = std::hypot(F.s, F.c) * k.sys.omega;  // bound on |g'''|
     // The velocity criterion alone is not enough: with a tiny |a| (near a zero of the
     // contact force) the tail would span a large part of a period, over which a can change
     // sign and the foot truly lift off. Below chatter_velocity it still must be short.
-    bool summable = jerk * tail <= k.chatter_tolerance * -a ||
-                    (v[i] <= k.chatter_velocity && tail * k.omega <= 1e-3);
+    bool summable = jerk * tail <= k.opt.chatter_tolerance * -a ||
+                    (v[i] <= k.opt.chatter_velocity && tail * k.sys.omega <= k.opt.chatter_tail_phase);
     if (!summable || !(tail < T)) continue;
     unsigned A0 = S | bit(i);
     Forces f0 = stuck_forces(k, A0);
@@ -688,7 +616,7 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
         clear = !(search_gap(k, m0, j, start[j], Phi0, tail, gap_resolution(k, b, j), gap_motion(k, m0, j, Phi0)) <=
                   tail);
     if (!clear) continue;
-    SimTime t1 = st.time.advanced(tail, k.omega);
+    SimTime t1 = st.time.advanced(tail, k.sys.omega);
     double sp1 = std::sin(t1.phase), cp1 = std::cos(t1.phase);
     eval_body(k, m0, tail, sp1, cp1, b);
     unsigned A = stuck_set(k, A0, t1.phase);
@@ -696,7 +624,7 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
     Event ev;
     ev.rate_before[i] = -v[i];
     for (int j = 0; j < n; ++j)
-      if (j != i) ev.rate_before[j] = rate_at(k, b, j, sp1, cp1);
+      if (j != i) ev.rate_before[j] = k.sys.gap_rate(b, j, sp1, cp1);
     st.time = t1;
     st.body = b;
     snap(k, st.body, A0, A, sp1, cp1);
@@ -706,7 +634,7 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
     ev.foot = i;
     ev.velocity_before = -v[i];
     ev.velocity_after = 0;
-    ev.chatter_impacts = chatter_count(flight, e, k.omega);
+    ev.chatter_impacts = chatter_count(flight, e, k.sys.omega);
     ev.time = st.time;
     ev.state = st;
     return ev;
@@ -719,7 +647,7 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
   bool liftoff = false;
   for (int i = 0; i < n; ++i)
     if (has(S, i)) {
-      double t = time_to_nonpos(arcS[i], Phi0, k.arc_eps, k.omega);
+      double t = time_to_nonpos(arcS[i], Phi0, k.opt.arc_phase_tolerance, k.sys.omega);
       if (t < best) best = t, foot = i, liftoff = true;
     }
   std::array<double, max_feet> t_hit{inf, inf};
@@ -754,7 +682,7 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
     return ev;
   }
 
-  SimTime t1 = st.time.advanced(best, k.omega);
+  SimTime t1 = st.time.advanced(best, k.sys.omega);
   double sp1 = std::sin(t1.phase), cp1 = std::cos(t1.phase);
   st.time = t1;
   eval_body(k, m, best, sp1, cp1, st.body);

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "gallop/engine/event.hpp"
+#include "gallop/analysis/section_point.hpp"
 
 namespace gallop {
 
@@ -30,13 +30,6 @@ enum class MotionClass : std::uint8_t {
   quasiperiodic,  // no repeat, largest Lyapunov exponent zero within its error
 };
 const char* to_string(MotionClass c);
-
-struct SectionPoint {
-  SimTime time;
-  int foot = 0;
-  EventKind kind = EventKind::impact;
-  double velocity = 0;  // relative velocity before the event (impact: approach rate)
-};
 
 struct ClassifyOptions {
   double phase_tolerance = 1e-6;     // rad, on omega t mod 2 pi

@@ -21,6 +21,7 @@
 #include "gallop/design/design.hpp"
 #include "gallop/beam/plant.hpp"
 #include "gallop/analysis/simulate.hpp"
+#include "gallop/engine/contact_system.hpp"
 
 namespace gallop {
 
@@ -60,8 +61,8 @@ using OrbitEventTap =
     std::function<void(std::int64_t step, const std::string& value_text, double omega_rad_s, const Event&)>;
 
 // The state a continuation step starts from: `s` (the previous step's final state)
-// moved onto `plant` as described at the top. `pitch`: the engine runs heave + pitch.
-State continuation_state(const State& s, const Plant& plant, bool pitch);
+// moved onto the contact system of the next step as described at the top.
+State continuation_state(const State& s, const ContactSystem& system);
 
 // Walk the steps (check_orbit_vary() first). `options.initial` is ignored: step 0
 // starts from base's init, the others from the previous step's final state.

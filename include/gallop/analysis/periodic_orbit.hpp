@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "gallop/engine/engine_concept.hpp"
 #include "gallop/engine/event.hpp"
 #include "gallop/engine/rigid_engine.hpp"
 #include "gallop/engine/tangent_map.hpp"
@@ -51,12 +52,22 @@ struct ReturnMap {
 };
 
 // Run the engine from section point z of `foot` through `impacts` Newton impacts.
-ReturnMap return_map(const RigidEngine& engine, const TangentModel& model, int foot, const SectionState& z, int impacts,
+// Written against the engine concept (any engine with a linearisation; instantiated
+// in periodic_orbit.cpp for RigidEngine); `model` is engine.linearisation().
+template <LinearisableEngine Engine>
+ReturnMap return_map(const Engine& engine, const TangentModel& model, int foot, const SectionState& z, int impacts,
                      bool jacobian = true, std::int64_t max_events = 100000);
 
 struct NewtonOptions {
   int max_iterations = 40;
   double tolerance = 1e-12;  // on the scaled residual (phase in rad, velocities over a speed scale)
+  int step_halvings = 12;    // damping: a step that does not lower the residual is halved up to this often
+  // At the rounding floor a stalled Newton counts as converged when its residual is
+  // within this factor of `tolerance`.
+  double floor_factor = 1e3;
+  // stability.hpp: the orbit Newton found is the simulated one when its section point
+  // is within this of the guess (phase in rad; velocity relative to the speed scale).
+  double same_orbit = 1e-3;
 };
 
 struct PeriodicOrbit {
@@ -76,7 +87,8 @@ struct PeriodicOrbit {
 
 // Newton shooting from the guess z of `foot`, for an orbit of `impacts` impacts over
 // `cycles` drive periods.
-PeriodicOrbit solve_periodic_orbit(const RigidEngine& engine, const TangentModel& model, int foot,
+template <LinearisableEngine Engine>
+PeriodicOrbit solve_periodic_orbit(const Engine& engine, const TangentModel& model, int foot,
                                    const SectionState& guess, int impacts, std::int64_t cycles,
                                    const NewtonOptions& options = {});
 
@@ -101,5 +113,10 @@ std::vector<std::complex<double>> multipliers_of(const TangentMatrix& m);
 // of a periodic orbit it is the monodromy matrix, whose eigenvalues are the Floquet
 // multipliers.
 TangentMatrix monodromy(const TangentModel& model, const State& start, const std::vector<Event>& events);
+
+extern template ReturnMap return_map(const RigidEngine&, const TangentModel&, int, const SectionState&, int, bool,
+                                     std::int64_t);
+extern template PeriodicOrbit solve_periodic_orbit(const RigidEngine&, const TangentModel&, int,
+                                                   const SectionState&, int, std::int64_t, const NewtonOptions&);
 
 }  // namespace gallop

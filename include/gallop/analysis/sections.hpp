@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "gallop/engine/engine_concept.hpp"
 #include "gallop/engine/event.hpp"
 
 namespace gallop {
@@ -25,7 +26,7 @@ struct StrobePoint {
   std::array<FootContact, max_feet> contact{FootContact::free, FootContact::free};
 };
 
-template <class Engine>
+template <ContactEngine Engine>
 class StroboscopicSection {
  public:
   // `phase` in [0, 2 pi); points at times in [initial, end of run), at most max_points
@@ -51,7 +52,7 @@ class StroboscopicSection {
     c = std::max(c, first_cycle_);
     bool all_free = true;
     for (FootContact f : p.contact) all_free = all_free && f == FootContact::free;
-    const double omega = engine_->plant().omega_rad_s, g = engine_->plant().gravity;
+    const double omega = engine_->system().omega, g = engine_->system().gravity;
     for (;; ++c) {
       const SimTime t{c, phase_};
       if (!(t < end)) break;

@@ -6,11 +6,12 @@
 #include <optional>
 #include <vector>
 
-#include "gallop/beam/beam.hpp"
 #include "gallop/analysis/classify.hpp"
-#include "gallop/design/design.hpp"
 #include "gallop/analysis/lyapunov.hpp"
 #include "gallop/analysis/periodic_orbit.hpp"
+#include "gallop/beam/beam.hpp"
+#include "gallop/design/design.hpp"
+#include "gallop/engine/engine_factory.hpp"
 #include "gallop/engine/run.hpp"
 
 namespace gallop {
@@ -23,7 +24,7 @@ struct SimulateOptions {
   // (a nominal-crawler flight lasts ~1e4 periods, so the bound binds only on a stall).
   std::int64_t max_periods = 0;
   ClassifyOptions classify;
-  // Rigid contact: the Lyapunov exponents of the kept window, the split of a
+  // Engines with a linearisation (the rigid one): the Lyapunov exponents of the kept window, the split of a
   // non-repeating section into chaotic / quasiperiodic / unsettled, and the Floquet
   // multipliers of a periodic motion (stability.hpp).
   bool stability = true;
@@ -58,10 +59,6 @@ struct SimulationSummary {
 
 // Optional tap that sees every event as it happens (the CLI's event log).
 using EventTap = std::function<void(const Event&)>;
-
-// The initial state from design.init at t = 0; throws InputError("init.height") when
-// it puts a foot below the floor.
-State initial_state(const Design& design, const Plant& plant);
 
 SimulationSummary simulate(const Design& design, const BeamResponse& beam, const SimulateOptions& options,
                            const EventTap& tap = {});

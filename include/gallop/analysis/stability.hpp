@@ -14,16 +14,20 @@
 
 #include "gallop/analysis/lyapunov.hpp"
 #include "gallop/analysis/periodic_orbit.hpp"
-#include "gallop/engine/rigid_engine.hpp"
 #include "gallop/analysis/simulate.hpp"
+#include "gallop/engine/engine_concept.hpp"
+#include "gallop/engine/rigid_engine.hpp"
 #include "gallop/engine/tangent_map.hpp"
 
 namespace gallop {
 
+// Written against the engine concept: any engine with a linearisation (instantiated,
+// in stability.cpp, for the project's one: RigidEngine).
+template <LinearisableEngine Engine>
 class StabilityObserver {
  public:
   // `engine` must outlive the observer; `initial` is the run's first state.
-  StabilityObserver(const RigidEngine& engine, const State& initial, const SimulateOptions& options);
+  StabilityObserver(const Engine& engine, const State& initial, const SimulateOptions& options);
   StabilityObserver(const StabilityObserver&) = delete;
   StabilityObserver& operator=(const StabilityObserver&) = delete;
 
@@ -34,7 +38,7 @@ class StabilityObserver {
   void finish(SimulationSummary& summary, const SimulateOptions& options) const;
 
  private:
-  const RigidEngine* engine_;
+  const Engine* engine_;
   TangentModel model_;
   LyapunovObserver lyapunov_;
   std::deque<Event> recent_;  // the last section events (no horizon), and the one before them
@@ -45,7 +49,12 @@ class StabilityObserver {
 // Floquet multipliers of the periodic motion whose last `pattern` events are the end of
 // `events` (reached from `start`): Newton from the last impact with every foot free,
 // else the monodromy of the last pattern.
-FloquetResult floquet_of_pattern(const RigidEngine& engine, const TangentModel& model, const State& start,
+template <LinearisableEngine Engine>
+FloquetResult floquet_of_pattern(const Engine& engine, const TangentModel& model, const State& start,
                                  const std::vector<Event>& events, int pattern, std::int64_t cycles);
+
+extern template class StabilityObserver<RigidEngine>;
+extern template FloquetResult floquet_of_pattern(const RigidEngine&, const TangentModel&, const State&,
+                                                 const std::vector<Event>&, int, std::int64_t);
 
 }  // namespace gallop

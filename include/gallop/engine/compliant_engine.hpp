@@ -55,13 +55,13 @@
 
 #include "gallop/engine/event.hpp"
 #include "gallop/engine/hertz_contact.hpp"
-#include "gallop/beam/plant.hpp"
+#include "gallop/engine/contact_system.hpp"
 
 namespace gallop {
 
+// The floor and the numerical resolution; the body, the feet, pitch and the restitution
+// (e of an isolated impact, 0 < e < 1 unless chi is given) are the ContactSystem's.
 struct CompliantOptions {
-  double restitution = 0.6;  // e of an isolated impact, 0 <= e < 1
-  bool pitch = false;        // heave + pitch (true) or heave-only (false)
   double stiffness = std::numeric_limits<double>::quiet_NaN();  // K, N/m^1.5 (required)
   double chi = std::numeric_limits<double>::quiet_NaN();        // NaN: matched_chi(restitution)
   // Error tolerances of the step controller on the dimensionless state (lengths in
@@ -84,36 +84,23 @@ struct CompliantOptions {
   bool steady_skip = true;
   int reanchor_periods = 64;  // restart the local time at least this often (drive periods)
   long max_steps = 20'000'000;  // per advance(); exceeded: NumericalError
+  // Contact logic, dimensionless (lengths in units of the largest foot amplitude): a
+  // gap this small counts as touching.
+  double gap_tolerance = 1e-12;
+  // The flight search scans the drive period in this many intervals, bisected down to
+  // finest_search_periods of a period where the Hermite bound cannot clear them.
+  int flight_scan_intervals = 32;
+  double finest_search_periods = 1.0 / 8192;
 };
 
-namespace detail {
-// Dimensionless constants derived once from the plant.
-struct CompliantConstants {
-  int feet = 0;
-  bool pitch = false;
-  double omega = 0, gravity = 0, mass = 0, inertia = 0;
-  double length = 1;     // m, the length unit
-  double lever_ref = 1;  // m: p = theta lever_ref / length
-  double G = 0;          // g / (length omega^2)
-  double kappa = 0;      // K length^0.5 / (m omega^2)
-  double mu = 0;         // m lever_ref^2 / I (0 heave-only)
-  double chi = 0;
-  double lever[max_feet] = {};      // r_i / lever_ref (0 heave-only)
-  double amplitude[max_feet] = {};  // A_i / length
-  double phase[max_feet] = {};      // psi_i
-  double m_eff_ratio[max_feet] = {};  // m_eff / m = 1 / (1 + mu lever^2)
-  double min_w = 0;       // dimensionless floor on the approach speed
-  double max_dt = 0;      // drive-based step bound, rad
-  double tc_factor = 0;   // elastic contact time (rad) = tc_factor (m_eff/m)^0.4 w^-0.2
-};
-}  // namespace detail
 
 class CompliantEngine {
  public:
-  // Throws InputError on an unusable plant or options (no feet or more than max_feet,
-  // non-positive mass, frequency or stiffness, non-positive inertia with pitch, e outside
-  // [0, 1), bad tolerances).
-  CompliantEngine(const Plant& plant, const CompliantOptions& options);
+  static constexpr bool compliant = true;  // events carry the forces integrated (engine_concept.hpp)
+  // Throws std::invalid_argument on a stiffness that is not positive and finite, on bad
+  // tolerances, or on e = 0 without an explicit chi (programming errors: design
+  // validation refuses the keys that would lead there).
+  CompliantEngine(const ContactSystem& system, const CompliantOptions& options);
 
   // Advance `state` to the next onset or release, or to `horizon` if none comes first,
   // and return that event (kind horizon in the latter case); `state` is left just after
@@ -123,22 +110,43 @@ class CompliantEngine {
   // step controller fails or max_steps is exceeded.
   Event advance(State& state, const SimTime& horizon) const;
 
-  // Gap g_i = Y + r_i theta + u_i and its rate in state s, SI.
-  double gap(const State& s, int foot) const;
-  double gap_rate(const State& s, int foot) const;
   // The contact force of foot i in state s (0 unless it is stuck = indenting), N.
   double contact_force(const State& s, int foot) const;
 
-  const Plant& plant() const { return plant_; }
+  const ContactSystem& system() const { return system_; }
   const CompliantOptions& options() const { return options_; }
   double chi() const { return k_.chi; }
   double stiffness() const { return options_.stiffness; }
-  const detail::CompliantConstants& constants() const { return k_; }
 
  private:
-  Plant plant_;
+  friend struct CompliantKernel;  // the integration code (compliant_engine.cpp)
+  // Dimensionless constants derived once from the system (lengths in units of the
+  // largest foot amplitude, time in 1/omega).
+  struct Constants {
+    int feet = 0;
+    bool pitch = false;
+    double omega = 0, gravity = 0, mass = 0, inertia = 0;
+    double length = 1;     // m, the length unit
+    double lever_ref = 1;  // m: p = theta lever_ref / length
+    double G = 0;          // g / (length omega^2)
+    double kappa = 0;      // K length^0.5 / (m omega^2)
+    double mu = 0;         // m lever_ref^2 / I (0 heave-only)
+    double chi = 0;
+    double lever[max_feet] = {};      // r_i / lever_ref (0 heave-only)
+    double amplitude[max_feet] = {};  // A_i / length
+    double phase[max_feet] = {};      // psi_i
+    double m_eff_ratio[max_feet] = {};  // m_eff / m = 1 / (1 + mu lever^2)
+    double min_w = 0;       // dimensionless floor on the approach speed
+    double max_dt = 0;      // drive-based step bound, rad
+    double tc_factor = 0;   // elastic contact time (rad) = tc_factor (m_eff/m)^0.4 w^-0.2
+    double gap_tol = 0;     // CompliantOptions::gap_tolerance
+    double scan_step = 0;   // rad, the flight scan interval
+    double finest_step = 0;  // rad, the finest interval of the guaranteed search
+  };
+
+  ContactSystem system_;
   CompliantOptions options_;
-  detail::CompliantConstants k_;
+  Constants k_;
 };
 
 // (Its speed for `gallop bench`, compliant_periods_per_second: engine_bench.hpp.)

@@ -28,9 +28,9 @@ namespace gallop {
 struct Harmonic {
   double c0 = 0, s = 0, c = 0;
   double value(double sin_phase, double cos_phase) const { return c0 + s * sin_phase + c * cos_phase; }
-  // Integral over dt seconds from phase Phi_a (sin/cos sa, ca) to Phi_b (sb, cb) = Phi_a + omega dt.
-  double integral(double omega, double dt, double sa, double ca, double sb, double cb) const {
-    return c0 * dt + (-s * (cb - ca) + c * (sb - sa)) / omega;
+  // Time integral from phase Phi_a (sin, cos: sa, ca) to Phi_b = Phi_a + span (sb, cb).
+  double integral(double omega, double span, double sa, double ca, double sb, double cb) const {
+    return (c0 * span - s * (cb - ca) + c * (sb - sa)) / omega;
   }
 };
 

@@ -22,6 +22,10 @@
 
 namespace gallop {
 
+// Slack of the contact problems, relative to the largest right-hand side: well above
+// the rounding of a 2x2 solve, far below any physical rate or force.
+inline constexpr double lcp_relative_tolerance = 1e-12;
+
 // Delassus (contact compliance) matrix of up to max_feet contacts.
 struct Delassus {
   int n = 0;
@@ -156,7 +160,7 @@ inline ImpactSolution newton_impact(const Delassus& W, const std::array<double, 
       b[i] = (rate_before[i] < 0 ? 1.0 + restitution : 1.0) * rate_before[i];
       scale = std::fmax(scale, std::fabs(b[i]));
     }
-  LcpSolution s = solve_lcp(W, b, contacts, 1e-12 * scale);
+  LcpSolution s = solve_lcp(W, b, contacts, lcp_relative_tolerance * scale);
   ImpactSolution out;
   out.impulse = s.z;
   out.active = s.active;

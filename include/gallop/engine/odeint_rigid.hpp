@@ -22,9 +22,8 @@
 // derivative bounds; the cross-checks run on regular orbits with transversal impacts.
 #include <array>
 
+#include "gallop/engine/contact_system.hpp"
 #include "gallop/engine/event.hpp"
-#include "gallop/beam/plant.hpp"
-#include "gallop/engine/rigid_engine.hpp"
 
 namespace gallop {
 
@@ -70,9 +69,10 @@ struct OdeintOptions {
 
 class OdeintRigid {
  public:
-  // Throws InputError on an unusable plant or options (no feet, more than max_feet,
-  // non-positive mass, frequency or inertia, e outside [0, 1), bad tolerances).
-  OdeintRigid(const Plant& plant, const RigidOptions& options, const OdeintOptions& odeint = {});
+  static constexpr bool compliant = false;  // events carry Newton impulses (engine_concept.hpp)
+  // Shares only the geometry (levers, feet, body, e) with the engine it checks. Throws
+  // std::invalid_argument on bad tolerances, or with neither gravity nor a moving foot.
+  explicit OdeintRigid(const ContactSystem& system, const OdeintOptions& odeint = {});
 
   // Advance `state` to the next event, or to `horizon` if none comes first, and return
   // that event (kind horizon in the latter case); `state` is left just after it.
@@ -80,12 +80,7 @@ class OdeintRigid {
   // controller fails.
   Event advance(State& state, const SimTime& horizon) const;
 
-  // Relative position and rate of foot i in state s (gap g_i and g_i'), SI.
-  double gap(const State& s, int foot) const;
-  double gap_rate(const State& s, int foot) const;
-
-  const Plant& plant() const { return plant_; }
-  const RigidOptions& options() const { return options_; }
+  const ContactSystem& system() const { return system_; }
   const OdeintOptions& odeint_options() const { return odeint_; }
 
   // Dimensionless constants of the integrated equations (see OdeintOptions): lengths
@@ -104,8 +99,7 @@ class OdeintRigid {
   const Scales& scales() const { return sc_; }
 
  private:
-  Plant plant_;
-  RigidOptions options_;
+  ContactSystem system_;
   OdeintOptions odeint_;
   Scales sc_;
 };

@@ -39,9 +39,8 @@
 // singular map and is passed with the identity too.
 #include <Eigen/Dense>
 
+#include "gallop/engine/contact_system.hpp"
 #include "gallop/engine/event.hpp"
-#include "gallop/beam/plant.hpp"
-#include "gallop/engine/rigid_engine.hpp"
 
 namespace gallop {
 
@@ -50,15 +49,17 @@ using TangentVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 4, 1>;
 
 class TangentModel {
  public:
-  // The same plant and options as the RigidEngine whose events are linearised.
-  TangentModel(const Plant& plant, const RigidOptions& options);
+  // The linearisation of the rigid engine on `system` (RigidEngine::linearisation()):
+  // an impact slower than grazing_rate x the system's speed scale is a grazing touch.
+  explicit TangentModel(const ContactSystem& system, double grazing_rate = 1e-9);
 
-  int dim() const { return pitch_ ? 4 : 2; }
-  bool pitch() const { return pitch_; }
-  int feet() const { return feet_; }
-  double omega() const { return omega_; }
-  double gravity() const { return gravity_; }
-  double restitution() const { return e_; }
+  const ContactSystem& system() const { return system_; }
+  int dim() const { return system_.pitch ? 4 : 2; }
+  bool pitch() const { return system_.pitch; }
+  int feet() const { return system_.feet; }
+  double omega() const { return system_.omega; }
+  double gravity() const { return system_.gravity; }
+  double restitution() const { return system_.restitution; }
 
   // Flow Jacobian over dt seconds (any stuck set).
   TangentMatrix flight(double dt) const;
@@ -73,27 +74,21 @@ class TangentModel {
   // previous event, or the initial state: it holds the stuck set in force before `ev`).
   TangentMatrix jump(const State& before, const Event& ev) const;
 
-  // Gradient of foot i's gap with respect to x, and its gap, gap rate and d(gap)/dPhi at phase Phi.
+  // Gradient of foot i's gap with respect to x, and the foot's motion at phase Phi.
   TangentVector gap_gradient(int foot) const;
-  double foot_position(int foot, double phase) const;      // u_i(Phi)
-  double foot_velocity(int foot, double phase) const;      // u_i'(t)
-  double foot_acceleration(int foot, double phase) const;  // u_i''(t)
-  double lever(int foot) const { return lever_[foot]; }
-  double inv_mass() const { return inv_mass_; }
-  double inv_inertia() const { return inv_inertia_; }
+  double foot_position(int foot, double phase) const { return system_.foot_position(foot, std::sin(phase), std::cos(phase)); }
+  double foot_velocity(int foot, double phase) const { return system_.foot_velocity(foot, std::sin(phase), std::cos(phase)); }
+  double lever(int foot) const { return system_.lever[foot]; }
 
   // Weights of the norm the Lyapunov estimator renormalises with (omega Y, Y',
   // omega rho theta, rho theta', rho the radius of gyration): every component a speed.
   const TangentVector& weights() const { return weights_; }
 
-  static unsigned stuck_set(const State& s, int feet);
+  unsigned stuck_set(const State& s) const { return system_.stuck_set(s); }
   TangentVector to_vector(const BodyState& b) const;
 
  private:
-  bool pitch_ = false;
-  int feet_ = 0;
-  double omega_ = 0, gravity_ = 0, inv_mass_ = 0, inv_inertia_ = 0, e_ = 0;
-  double lever_[max_feet] = {}, us_[max_feet] = {}, uc_[max_feet] = {};
+  ContactSystem system_;
   double rate_scale_ = 0;  // m/s: a rate this small is zero (grazing)
   TangentVector weights_;
 };

@@ -1,0 +1,28 @@
+#pragma once
+// The impact map (model.md s.5), defined once: which events enter the Poincare section
+// at impacts, and which of them count as its points.
+//
+//   section events  impacts, chatter-to-stick events and lift-offs: what the classifier
+//                   compares (a periodic orbit repeats all of them)
+//   section points  impacts and chatter-to-stick events: what P counts, what the
+//                   Lyapunov exponent is per, and what the transient and the kept window
+//                   are counted in (a lift-off is not an impact)
+#include "gallop/engine/event.hpp"
+
+namespace gallop {
+
+constexpr bool is_section_event(EventKind k) {
+  return k == EventKind::impact || k == EventKind::stick || k == EventKind::liftoff;
+}
+constexpr bool is_section_point(EventKind k) { return k == EventKind::impact || k == EventKind::stick; }
+
+struct SectionPoint {
+  SimTime time;
+  int foot = 0;
+  EventKind kind = EventKind::impact;
+  double velocity = 0;  // relative velocity before the event (impact: approach rate)
+};
+
+inline SectionPoint section_point(const Event& ev) { return {ev.time, ev.foot, ev.kind, ev.velocity_before}; }
+
+}  // namespace gallop

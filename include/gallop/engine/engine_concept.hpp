@@ -1,0 +1,34 @@
+#pragma once
+// What analysis may ask of a contact engine, as C++20 concepts (the habit of odeint's
+// stepper categories: an algorithm asks for a capability, never for a concrete type).
+//
+//   ContactEngine       advance(State&, horizon) -> Event, event by event (run.hpp), the
+//                       contact system it integrates (gaps, levers, body), and whether its
+//                       events carry each foot's contact force integrated since the
+//                       previous event (E::compliant; a rigid engine's carry the Newton
+//                       impulses only, its sustained forces are the system's stuck forces).
+//   LinearisableEngine  a ContactEngine that also gives its exact linearisation
+//                       (tangent_map.hpp): Lyapunov exponents, Floquet multipliers and
+//                       Newton shooting need it. The rigid engine has it; the compliant
+//                       engine does not (yet), and analysis then skips what needs it.
+#include <concepts>
+
+#include "gallop/engine/contact_system.hpp"
+#include "gallop/engine/event.hpp"
+#include "gallop/engine/tangent_map.hpp"
+
+namespace gallop {
+
+template <class E>
+concept ContactEngine = requires(const E& engine, State& state, const SimTime& horizon) {
+  { engine.advance(state, horizon) } -> std::same_as<Event>;
+  { engine.system() } -> std::same_as<const ContactSystem&>;
+  { E::compliant } -> std::convertible_to<bool>;
+};
+
+template <class E>
+concept LinearisableEngine = ContactEngine<E> && requires(const E& engine) {
+  { engine.linearisation() } -> std::same_as<TangentModel>;
+};
+
+}  // namespace gallop
