@@ -6,29 +6,12 @@
 #include <limits>
 
 #include "gallop/beam/beam.hpp"
+#include "gallop/design/decimal_text.hpp"
 #include "gallop/design/design_keys.hpp"
 #include "gallop/design/errors.hpp"
 
 namespace gallop {
 namespace {
-
-std::string shortest(double v) {
-  char buf[64];
-  auto [p, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, p);
-}
-
-// The shortest decimal within `tolerance` of v.
-std::string nice_decimal(double v, double tolerance) {
-  char buf[64];
-  for (int precision = 1; precision <= 17; ++precision) {
-    auto [p, ec] = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, precision);
-    double x = 0;
-    std::from_chars(buf, p, x);
-    if (std::abs(x - v) <= tolerance) return shortest(x);
-  }
-  return shortest(v);
-}
 
 bool accepts(const std::string& key, const char* text, std::string* read_back = nullptr) {
   Design d;
@@ -52,16 +35,7 @@ bool is_numeric_key(const std::string& key) {
 }
 
 std::string orbit_value_text(const OrbitVary& v, std::int64_t i) {
-  const std::int64_t last = v.steps - 1;
-  if (v.down) i = last - i;
-  if (i <= 0 || last <= 0) return shortest(v.from);
-  if (i >= last) return shortest(v.to);
-  // Weighted mean: both ends exact; noise a few ulps, far below a step.
-  const double w0 = static_cast<double>(last - i), w1 = static_cast<double>(i), n = static_cast<double>(last);
-  const double x = (v.from * w0 + v.to * w1) / n;
-  const double step = std::abs(v.to - v.from) / n;
-  constexpr double noise = 4 * std::numeric_limits<double>::epsilon();
-  return nice_decimal(x, std::min(noise * std::max(std::abs(v.from), std::abs(v.to)), 1e-3 * step));
+  return linear_step_text(v.from, v.to, v.down ? v.steps - 1 - i : i, v.steps);
 }
 
 void check_orbit_vary(const Design& base, const OrbitVary& v) {

@@ -10,13 +10,6 @@ namespace {
 constexpr double two_pi = 2 * std::numbers::pi;
 constexpr int iY = 0, iV = 1, iT = 2, iW = 3;
 
-SimTime time_of_phase(double phase) {
-  const double whole = std::floor(phase / two_pi);
-  SimTime t{static_cast<std::int64_t>(whole), phase - whole * two_pi};
-  if (t.phase >= two_pi) t.phase -= two_pi, ++t.cycle;
-  if (t.phase < 0) t.phase += two_pi, --t.cycle;
-  return t;
-}
 
 TangentVector to_vector(const TangentModel& m, const SectionState& z) {
   TangentVector v(m.dim());
@@ -43,7 +36,7 @@ SectionState from_vector(const TangentModel& m, const TangentVector& v) {
 
 State section_to_state(const TangentModel& model, int foot, const SectionState& z) {
   State s;
-  s.time = time_of_phase(z.phase);
+  s.time = SimTime::from_phase(z.phase);
   s.body.pitch = model.pitch() ? z.pitch : 0.0;
   s.body.pitch_rate = model.pitch() ? z.pitch_rate : 0.0;
   s.body.height = -model.lever(foot) * s.body.pitch - model.foot_position(foot, s.time.phase);

@@ -38,18 +38,6 @@ constexpr int iY = 0, iV = 1, iP = 2, iQ = 3;
 constexpr int iJ(int i) { return 4 + i; }
 
 
-SimTime shifted(const SimTime& t, double s) {
-  const double p = t.phase + s;
-  const double whole = std::floor(p / two_pi);
-  SimTime r{t.cycle + static_cast<std::int64_t>(whole), p - whole * two_pi};
-  if (r.phase >= two_pi) { r.phase -= two_pi; ++r.cycle; }
-  if (r.phase < 0) { r.phase += two_pi; --r.cycle; }
-  return r;
-}
-
-double phase_between(const SimTime& from, const SimTime& to) {
-  return two_pi * static_cast<double>(to.cycle - from.cycle) + (to.phase - from.phase);
-}
 
 // The feet's motion relative to a local time origin at phase phi0, and which feet
 // indent the floor: u_i(tau) = S_i sin tau + C_i cos tau.
@@ -357,7 +345,7 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
   }
   SimTime anchor = state.time;
   Segment seg = make_segment(k, anchor.phase, on, w);
-  double t_h = phase_between(anchor, horizon);
+  double t_h = horizon.phase_since(anchor);
   double peak[max_feet] = {};
 
   // The event at local time t with dimensionless state xe; updates `state`.
@@ -382,7 +370,7 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
         w[foot] = 0;
       }
     }
-    state.time = (kind == EventKind::horizon && t == t_h) ? horizon : shifted(anchor, t);
+    state.time = (kind == EventKind::horizon && t == t_h) ? horizon : anchor.shifted(t);
     state.body.height = xe[iY] * L;
     state.body.velocity = xe[iV] * w_unit;
     if (k.pitch) {
@@ -441,7 +429,7 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
   // A foot that had its event at t = 0 starts at value 0: it is searched on its divided
   // value v(t) / t (model.md s.6), which starts at v'(0) > 0, so that same root is never
   // found again; one that starts tangentially (v'(0) ~ 0) is not searched before t_guard.
-  constexpr double t_guard = 1e-9;
+  const double t_guard = o.tangential_start_guard;
   bool divided[max_feet] = {};
   double guard[max_feet] = {};
   auto eval_point = [&](const Vec& xv, double t, int i) {
@@ -606,18 +594,18 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
             // is theirs, not that of the decay which led to them.
             peak[i] = peak_window[i];
           }
-          anchor = shifted(anchor, t_period + whole * two_pi);
+          anchor = anchor.shifted(t_period + whole * two_pi);
           restart_at = t_period;
           steady = 0;
         }
       }
       if (restart_at < 0 && t_period >= two_pi * o.reanchor_periods - 1e-9) {
-        anchor = shifted(anchor, t_period);
+        anchor = anchor.shifted(t_period);
         restart_at = t_period;
       }
       if (restart_at >= 0) {
         // New local origin at this period boundary (same phase modulo 2 pi when skipping).
-        t_h = phase_between(anchor, horizon);
+        t_h = horizon.phase_since(anchor);
         seg = make_segment(k, anchor.phase, on, w);
         stepper.initialize(xp, 0.0, std::min(max_dt, t1 - t0));
         for (int i = 0; i < k.feet; ++i) {

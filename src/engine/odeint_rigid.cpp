@@ -55,25 +55,7 @@ using Scales = OdeintRigid::Scales;
 using Pair = std::array<double, max_feet>;
 using Flags = std::array<bool, max_feet>;
 
-// Tolerances of the contact logic, dimensionless (lengths in foot amplitudes, velocities
-// in A omega, accelerations in A omega^2).
-constexpr double tol_gap = 1e-9;    // a gap this small counts as touching
-constexpr double tol_vel = 1e-9;    // a gap rate this small counts as zero
-constexpr double tol_pen = 1e-7;    // a free foot deeper than this below the floor is an error
-constexpr double sim_window = 1e-10;  // feet touching within this (time) strike together
 
-SimTime shifted(const SimTime& t, double s) {
-  const double p = t.phase + s;
-  const double whole = std::floor(p / two_pi);
-  SimTime r{t.cycle + static_cast<std::int64_t>(whole), p - whole * two_pi};
-  if (r.phase >= two_pi) { r.phase -= two_pi; ++r.cycle; }
-  if (r.phase < 0) { r.phase += two_pi; --r.cycle; }
-  return r;
-}
-
-double phase_between(const SimTime& from, const SimTime& to) {
-  return two_pi * static_cast<double>(to.cycle - from.cycle) + (to.phase - from.phase);
-}
 
 double wmat(const Scales& sc, int i, int j) { return 1.0 + sc.kappa * sc.lever[i] * sc.lever[j]; }
 
@@ -359,7 +341,7 @@ class Integrator {
 
   double vel_si() const { return sc_.length * omega_; }
   // Accelerations (and contact forces, as accelerations) this small count as zero.
-  double acc_tol() const { return 1e-9 * (1.0 + sc_.gravity); }
+  double acc_tol() const { return oo_.acceleration_tolerance * (1.0 + sc_.gravity); }
 
   Body to_body(const State& st) const {
     Body b;
@@ -446,7 +428,7 @@ Event Integrator::impact_event(const State& st, const SimTime& anchor, const Fr&
     if (j == foot) continue;
     if (fr.stuck[j]) {
       cand |= 1u << j;
-    } else if (vm[j] < 0 && fr.gap(j, x, s) <= tol_gap + std::abs(vm[j]) * sim_window) {
+    } else if (vm[j] < 0 && fr.gap(j, x, s) <= oo_.gap_tolerance + std::abs(vm[j]) * oo_.simultaneous_window) {
       cand |= 1u << j;
     }
   }
@@ -471,7 +453,7 @@ Event Integrator::impact_event(const State& st, const SimTime& anchor, const Fr&
     const ImpactSolution trial = impact_lcp(sc_, cand, vm, e_trial);
     unsigned at_rest = 0;
     for (int j = 0; j < nf; ++j)
-      if ((sticky & (1u << j)) && std::abs(trial.vplus[j]) <= tol_vel) at_rest |= 1u << j;
+      if ((sticky & (1u << j)) && std::abs(trial.vplus[j]) <= oo_.rate_tolerance) at_rest |= 1u << j;
     Pair f;
     resting = force_lcp(sc_, at_rest, fr.rhs_b(x, s), acc_tol(), f);
     if (resting) sol = trial;
@@ -485,7 +467,7 @@ Event Integrator::impact_event(const State& st, const SimTime& anchor, const Fr&
   for (int j = 0; j < nf; ++j)
     if ((cand & (1u << j)) && !fr.stuck[j] && vm[j] < 0) ++struck;
 
-  Event ev = finish(st, b, shifted(anchor, s), cand, resting, resting & fr.stuck_mask(), foot);
+  Event ev = finish(st, b, anchor.shifted(s), cand, resting, resting & fr.stuck_mask(), foot);
   for (int j = 0; j < nf; ++j) {
     ev.rate_before[j] = fr.rate(j, x, s) * vel_si();
     ev.impulse[j] = mass_ * sol.impulse[j] * vel_si();
@@ -505,7 +487,7 @@ Event Integrator::stick_event(const State& st, const SimTime& anchor, const Fr& 
   Pair f;
   unsigned held = force_lcp(sc_, cand, fr.rhs_b(x, s), acc_tol(), f);
   if (!(held & (1u << foot))) held |= 1u << foot;  // (only within the margins: it is resting)
-  Event ev = finish(st, fr.body(x, s), shifted(anchor, s), cand, cand, held, foot);
+  Event ev = finish(st, fr.body(x, s), anchor.shifted(s), cand, cand, held, foot);
   for (int j = 0; j < sc_.feet; ++j) ev.rate_before[j] = fr.rate(j, x, s) * vel_si();
   ev.foot = foot;
   ev.kind = EventKind::stick;
@@ -522,7 +504,7 @@ Event Integrator::liftoff_event(const State& st, const SimTime& anchor, const Fr
   const unsigned rest = fr.stuck_mask() & ~(1u << foot);
   Pair f;
   const unsigned held = rest ? force_lcp(sc_, rest, fr.rhs_b(x, s), 0.0, f) : 0u;
-  Event ev = finish(st, fr.body(x, s), shifted(anchor, s), fr.stuck_mask(), fr.stuck_mask(),
+  Event ev = finish(st, fr.body(x, s), anchor.shifted(s), fr.stuck_mask(), fr.stuck_mask(),
                     held, foot);
   ev.foot = foot;
   ev.kind = EventKind::liftoff;
@@ -581,16 +563,16 @@ Event Integrator::advance(State& st, const SimTime& horizon) const {
     for (int i = 0; i < nf; ++i) {
       if (fr.stuck[i]) continue;
       const double g = fr.gap(i, x, 0.0);
-      if (g > tol_gap) continue;
-      if (g < -tol_pen)
+      if (g > oo_.gap_tolerance) continue;
+      if (g < -oo_.penetration_limit)
         throw NumericalError("odeint rigid: foot " + std::to_string(i) +
                              " starts below the floor (gap " + std::to_string(g * sc_.length) +
                              " m)");
       const double v = fr.rate(i, x, 0.0);
       const double a = fr.free_accel(i, x, 0.0, f);
-      if (v > tol_vel || (v >= -tol_vel && a >= -acc_tol)) {
+      if (v > oo_.rate_tolerance || (v >= -oo_.rate_tolerance && a >= -acc_tol)) {
         departing[i] = true;  // leaving the floor (just struck, or just lifted off)
-      } else if (v >= -tol_vel) {
+      } else if (v >= -oo_.rate_tolerance) {
         resting = i;  // on the floor at rest and pressed onto it
       } else if (v < now_rate) {
         now = i;  // on the floor and approaching it
@@ -636,8 +618,7 @@ Event Integrator::advance(State& st, const SimTime& horizon) const {
   auto stepper = odeint::make_dense_output(oo_.abs_tolerance, oo_.rel_tolerance, max_dt,
                                            odeint::runge_kutta_dopri5<Vec>());
   stepper.initialize(x, 0.0, Integ ? 0.25 * max_dt : max_dt);
-  double s_h = phase_between(anchor, horizon);
-  const double root_tol = 1e-14;
+  double s_h = horizon.phase_since(anchor);
   const int samples = std::max(0, oo_.samples_per_step);
 
   Pair prev;
@@ -681,7 +662,7 @@ Event Integrator::advance(State& st, const SimTime& horizon) const {
       for (int i = 0; i < nf; ++i) {
         if (!(val[i] <= 0)) continue;
         if (!(prev[i] > 0)) {
-          if (!fr.stuck[i] && val[i] < -tol_pen)
+          if (!fr.stuck[i] && val[i] < -oo_.penetration_limit)
             throw NumericalError("odeint rigid: foot " + std::to_string(i) +
                                  " went below the floor undetected");
           continue;
@@ -710,7 +691,7 @@ Event Integrator::advance(State& st, const SimTime& horizon) const {
           flo = fn(s_prev);  // the exact value (a sample may hold a lower bound)
           if (!(flo > 0)) flo = std::numeric_limits<double>::min();
         }
-        const double r = brent(fn, lo, s, flo, fn(s), root_tol);
+        const double r = brent(fn, lo, s, flo, fn(s), oo_.root_tolerance);
         if (r < s_root) {
           s_root = r;
           first = i;
@@ -734,7 +715,7 @@ Event Integrator::advance(State& st, const SimTime& horizon) const {
       const double shift = span.second;
       const Vec xc = stepper.current_state();
       fr.ref = fr.body(xc, shift);
-      anchor = shifted(anchor, shift);
+      anchor = anchor.shifted(shift);
       fr.phase0 = anchor.phase;
       s_h -= shift;
       s_prev = 0.0;

@@ -11,6 +11,7 @@
 #include <set>
 #include <toml++/toml.h>
 
+#include "gallop/design/decimal_text.hpp"
 #include "gallop/design/design_keys.hpp"
 #include "gallop/design/design_toml.hpp"
 #include "gallop/design/errors.hpp"
@@ -29,32 +30,14 @@ const char* to_string(AxisScale s) {
 
 namespace {
 
-// The shortest decimal within `tolerance` of v (a computed grid value carries rounding
-// noise of ~1e-16 relative; the user wrote decimals).
-std::string nice_decimal(double v, double tolerance) {
-  char buf[64];
-  for (int precision = 1; precision <= 17; ++precision) {
-    auto [p, ec] = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, precision);
-    double x = 0;
-    std::from_chars(buf, p, x);
-    if (std::abs(x - v) <= tolerance) return detail::shortest(x);
-  }
-  return detail::shortest(v);
-}
-
 std::string grid_value(const Axis& axis, std::int64_t i) {
+  if (axis.scale == AxisScale::linear) return linear_step_text(axis.from, axis.to, i, axis.steps);
   const std::int64_t last = axis.steps - 1;
-  if (i <= 0 || last == 0) return detail::shortest(axis.from);
-  if (i >= last) return detail::shortest(axis.to);
-  // Weighted mean rather than from + i * step: both ends exact, integer grids exact.
+  if (i <= 0 || last == 0) return shortest_decimal(axis.from);
+  if (i >= last) return shortest_decimal(axis.to);
   const double w0 = static_cast<double>(last - i), w1 = static_cast<double>(i), n = static_cast<double>(last);
   // Rounding noise: a few ulps of the operands, and far below a step.
   constexpr double noise = 4 * std::numeric_limits<double>::epsilon();
-  if (axis.scale == AxisScale::linear) {
-    const double v = (axis.from * w0 + axis.to * w1) / n;
-    const double step = std::abs(axis.to - axis.from) / n;
-    return nice_decimal(v, std::min(noise * std::max(std::abs(axis.from), std::abs(axis.to)), 1e-3 * step));
-  }
   // Log: interpolate the decimal exponent, so decades come out as 0.01, 0.1, 1.
   const double v = std::pow(10.0, (std::log10(axis.from) * w0 + std::log10(axis.to) * w1) / n);
   const double ratio = std::pow(axis.to / axis.from, 1.0 / n);
@@ -134,7 +117,7 @@ std::string join_fields(std::initializer_list<const char*> fields) {
 std::string value_text(const std::string& source, const toml::node& n, const std::string& what) {
   if (auto f = n.as_floating_point()) {
     if (!std::isfinite(f->get())) fail(source, n, what, "must be a finite number");
-    return detail::shortest(f->get());
+    return shortest_decimal(f->get());
   }
   if (auto i = n.as_integer()) return std::to_string(i->get());
   if (auto b = n.as_boolean()) return b->get() ? "true" : "false";
@@ -234,8 +217,8 @@ Axis parse_axis(const std::string& source, const toml::node& node, std::size_t i
   }
   if (axis.scale == AxisScale::log && !(axis.from > 0 && axis.to > 0))
     fail(source, axis.from > 0 ? *to : *from, name + (axis.from > 0 ? ".to" : ".from"),
-         axis.key + ": a log axis needs positive bounds, got from = " + detail::shortest(axis.from) +
-             ", to = " + detail::shortest(axis.to));
+         axis.key + ": a log axis needs positive bounds, got from = " + shortest_decimal(axis.from) +
+             ", to = " + shortest_decimal(axis.to));
   // Each value must parse for its key (e.g. an integer key on a non-integer step).
   axis.values.reserve(static_cast<std::size_t>(axis.steps));
   for (std::int64_t i = 0; i < axis.steps; ++i) {
@@ -267,7 +250,7 @@ void parse_run(const std::string& source, const toml::table& t, RunOptions& run)
     else if (field == "repeats") s.classify.repeats = static_cast<int>(get_integer(source, v, what, 1, 1000));
     else if (field == "phase_tolerance" || field == "velocity_tolerance") {
       double x = get_number(source, v, what);
-      if (!(x > 0 && x <= 1)) fail(source, v, what, detail::shortest(x) + " is out of range: must be in (0, 1]");
+      if (!(x > 0 && x <= 1)) fail(source, v, what, shortest_decimal(x) + " is out of range: must be in (0, 1]");
       (field == "phase_tolerance" ? s.classify.phase_tolerance : s.classify.velocity_tolerance) = x;
     } else {
       fail(source, v, what, "unknown field; [run] has " + join_fields({"transient", "impacts", "max_events", "max_periods",
@@ -319,8 +302,8 @@ std::uint64_t study_fingerprint(const Study& s) {
   for (std::int64_t v : {r.transient, r.impacts, r.max_events, r.max_periods,
                          static_cast<std::int64_t>(r.classify.max_period), static_cast<std::int64_t>(r.classify.repeats)})
     field(std::to_string(v));
-  field(detail::shortest(r.classify.phase_tolerance));
-  field(detail::shortest(r.classify.velocity_tolerance));
+  field(shortest_decimal(r.classify.phase_tolerance));
+  field(shortest_decimal(r.classify.velocity_tolerance));
   h.add("\n");
   return h.value();
 }

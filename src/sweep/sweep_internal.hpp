@@ -12,11 +12,6 @@ namespace gallop::detail {
 inline constexpr int sweep_format_version = 1;
 
 // Shortest text that reads back to the same double (std::to_chars: locale independent).
-inline std::string shortest(double v) {
-  char buf[64];
-  auto [p, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, p);
-}
 inline void append_shortest(std::string& out, double v) {
   char buf[64];
   auto [p, ec] = std::to_chars(buf, buf + sizeof buf, v);

@@ -91,6 +91,9 @@ struct CompliantOptions {
   // finest_search_periods of a period where the Hermite bound cannot clear them.
   int flight_scan_intervals = 32;
   double finest_search_periods = 1.0 / 8192;
+  // A foot whose gap leaves an event tangentially (zero rate) is not searched for its
+  // next event before this dimensionless time (rad of drive phase).
+  double tangential_start_guard = 1e-9;
 };
 
 

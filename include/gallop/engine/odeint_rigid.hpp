@@ -65,6 +65,19 @@ struct OdeintOptions {
   // Step limit per advance() call; exceeding it throws NumericalError (a run that
   // cannot reach any event or the horizon in reasonable time).
   long max_steps = 200'000'000;
+  // Contact logic, dimensionless (lengths in foot amplitudes A, velocities in A omega,
+  // accelerations in A omega^2, times in 1/omega): a gap below gap_tolerance touches,
+  // a gap rate below rate_tolerance is zero, an acceleration below
+  // acceleration_tolerance (1 + g / (A omega^2)) is zero, a free foot deeper than
+  // penetration_limit below the floor is an error, feet touching within
+  // simultaneous_window (time) strike together, and event times are located by Brent's
+  // method to root_tolerance.
+  double gap_tolerance = 1e-9;
+  double rate_tolerance = 1e-9;
+  double acceleration_tolerance = 1e-9;
+  double penetration_limit = 1e-7;
+  double simultaneous_window = 1e-10;
+  double root_tolerance = 1e-14;
 };
 
 class OdeintRigid {
