@@ -113,6 +113,26 @@ TEST_CASE("TOML errors name the file, line and key", "[design][input]") {
   CHECK(culprit_of([&] { apply_design_toml(d, "[stator\nlength = 1\n", "c.toml"); }).rfind("c.toml:", 0) == 0);
 }
 
+TEST_CASE("InputError keeps the culprit and the reason apart", "[design][input]") {
+  const InputError e("stator.len\x01gth", "bad\nvalue");
+  CHECK(e.culprit() == "stator.len\x01gth");
+  CHECK(e.reason() == "bad\nvalue");
+  CHECK(std::string(e.what()) == "stator.len\\x01gth: bad\\x0avalue");
+}
+
+TEST_CASE("a TOML key with a control character is named whole and said to be unknown", "[design][input]") {
+  // The reason is not cut out of the message: the key's escape is longer than the key.
+  Design d;
+  try {
+    apply_design_toml(d, "\"stator.len\\u0001gth\" = 0.03\n", "a.toml");
+    FAIL("no error");
+  } catch (const InputError& e) {
+    CHECK(e.culprit() == "a.toml:1: stator.len\x01gth");
+    CHECK(e.reason().rfind("unknown key", 0) == 0);
+    CHECK(std::string(e.what()).rfind("a.toml:1: stator.len\\x01gth: unknown key", 0) == 0);
+  }
+}
+
 TEST_CASE("list elements: feet.positions[i] sets one foot and reads back", "[design][input]") {
   Design d;
   REQUIRE(d.feet.positions.size() == 2);

@@ -116,6 +116,18 @@ TEST_CASE("orbit diagram input is checked before any work", "[orbit_diagram][inp
     FAIL("no error");
   } catch (const InputError& e) {
     CHECK(std::string(e.what()).find("value 1 ") != std::string::npos);
+    // The varied key is the culprit once, not again in front of validate()'s reason.
+    CHECK(std::string(e.what()).find("contact.restitution", 1) == std::string::npos);
+  }
+  // A step that makes another key invalid names that key in the reason.
+  try {
+    Design base = d;
+    base.pzt.length = 20e-3;
+    check_orbit_vary(base, {"stator.length", 28e-3, 10e-3, 3, false});
+    FAIL("no error");
+  } catch (const InputError& e) {
+    CHECK(e.culprit() == "stator.length");
+    CHECK(e.reason().find("pzt.length") != std::string::npos);
   }
 }
 

@@ -185,6 +185,14 @@ TEST_CASE("sweep study: malformed studies name the file, line and key", "[sweep]
   }
 }
 
+TEST_CASE("sweep study: an axis key with a control character is named whole and said to be unknown", "[sweep][study][input]") {
+  // The key prints as stator.len\x01gth, three characters longer than it is: the reason
+  // must not be cut out of the message by the key's length.
+  const Failure f = failure_of("axes = [ {key = \"stator.len\\u0001gth\", from = 0.02, to = 0.03, steps = 3} ]\n");
+  CHECK(f.culprit == "s.toml:1: stator.len\x01gth");
+  CHECK(f.what.rfind("s.toml:1: stator.len\\x01gth: unknown key", 0) == 0);
+}
+
 TEST_CASE("sweep study: a bad grid point is found wherever it is and reported with its coordinates", "[sweep][study][input]") {
   // 200 x 100 points, only the very last one bad: the parallel check must find it.
   const Failure f = failure_of(R"(

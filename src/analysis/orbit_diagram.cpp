@@ -78,8 +78,9 @@ void check_orbit_vary(const Design& base, const OrbitVary& v) {
       set_key(d, v.key, text);
       validate(d);
     } catch (const InputError& e) {
+      // Another key refused (pzt.length for a shorter stator) is named; the varied key is the culprit already.
       throw InputError(v.key, "value " + text + " (step " + std::to_string(i + 1) + " of " + std::to_string(v.steps) +
-                                  ") is rejected: " + e.what());
+                                  ") is rejected: " + (e.culprit() == v.key ? e.reason() : std::string(e.what())));
     }
   }
 }

@@ -37,7 +37,7 @@ void apply_node(Design& design, const toml::node& node, const std::string& key, 
     try {
       action();
     } catch (const InputError& e) {
-      throw InputError(culprit, std::string(e.what()).substr(e.culprit().size() + 2));
+      throw InputError(culprit, e.reason());
     }
   };
   if (!is_design_key(key)) at_culprit([&] { set_key(design, key, ""); });  // throws "unknown key; did you mean"

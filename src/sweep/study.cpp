@@ -163,7 +163,7 @@ void check_value(const std::string& source, const toml::node& node, const std::s
   try {
     set_key(scratch, key, text);
   } catch (const InputError& e) {
-    fail(source, node, key, std::string(e.what()).substr(e.culprit().size() + 2) + context);
+    fail(source, node, key, e.reason() + context);
   }
 }
 
@@ -440,8 +440,8 @@ void check_grid(const Study& study, int threads) {
   try {
     validate(point_design(study, bad));
   } catch (const InputError& e) {
-    const std::string key = e.culprit();
-    const std::string reason = std::string(e.what()).substr(key.size() + 2);
+    const std::string& key = e.culprit();
+    const std::string& reason = e.reason();
     int line = 0;
     for (std::size_t a = 0; a < study.axes.size() && !line; ++a) {
       const Axis& axis = study.axes[a];

@@ -6,12 +6,17 @@
 namespace gallop {
 
 // Bad user input: a design key, a study file, an option. `culprit` names what is wrong
-// (a key such as "stator.length", a file path, an option such as "--impacts").
+// (a key such as "stator.length", a file path, an option such as "--impacts"); `reason`
+// says why. Both are kept raw, so a caller re-raising the error at a file and line takes
+// reason() rather than cutting the (escaped) message.
 class InputError : public std::runtime_error {
  public:
-  InputError(std::string culprit, const std::string& reason)
-      : std::runtime_error(printable(culprit) + ": " + printable(reason)), culprit_(std::move(culprit)) {}
+  InputError(std::string culprit, std::string reason)
+      : std::runtime_error(printable(culprit) + ": " + printable(reason)),
+        culprit_(std::move(culprit)),
+        reason_(std::move(reason)) {}
   const std::string& culprit() const noexcept { return culprit_; }
+  const std::string& reason() const noexcept { return reason_; }
 
   // The message is one line of text whatever the input held: control bytes (a newline,
   // a NUL inside a --set value) are written as \xNN.
@@ -33,6 +38,7 @@ class InputError : public std::runtime_error {
 
  private:
   std::string culprit_;
+  std::string reason_;
 };
 
 // A computation that cannot proceed (singular system, no convergence).
