@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "gallop/beam/beam.hpp"
+#include "gallop/design/design_keys.hpp"
 #include "gallop/design/errors.hpp"
 #include "gallop/beam/euler_bernoulli.hpp"
 
@@ -54,13 +55,15 @@ TEST_CASE("analytic nominal crawler: drive at f1, feet in antiphase, Gamma ~ 1e4
 
 TEST_CASE("analytic: end amplitude ~12 um and tangential motion (h/2) u'", "[beam][analyze]") {
   Design d;
-  d.feet.positions = {0.0, d.stator.length, 5e-3};
+  d.feet.positions = {0.0, d.stator.length};
   const auto r = analyze(d);
   CHECK(r.plant.feet[0].amplitude_m == Approx(12.0e-6).epsilon(0.01));
   CHECK(r.plant.feet[1].amplitude_m == Approx(r.plant.feet[0].amplitude_m).epsilon(1e-9));  // symmetric
   // Near resonance mode 1 dominates: tangential / vertical = (h/2) U1'(x) / U1(x).
   const FreeFreeMode mode(1, d.stator.length);
-  const auto& f = r.plant.feet[2];
+  d.feet.positions = {5e-3};  // a third probe: the crawler has at most two feet
+  const auto r1 = analyze(d);
+  const auto& f = r1.plant.feet[0];
   const double ratio = 0.5 * d.stator.thickness * mode.slope(5e-3) / mode.shape(5e-3);
   CHECK(f.tangential_amplitude_m / f.amplitude_m == Approx(std::abs(ratio)).epsilon(0.01));
   CHECK(phase_gap(f.tangential_phase_rad, f.phase_rad) == Approx(ratio > 0 ? 0.0 : M_PI).margin(0.01));
@@ -75,7 +78,7 @@ TEST_CASE("amplitude is exactly linear in voltage and in the calibration scale",
     twice.drive.voltage = 2 * d.drive.voltage;
     const auto r2 = analyze(twice);
     Design flipped = d;
-    flipped.drive.voltage = -d.drive.voltage;
+    flipped.pzt.d31 = -d.pzt.d31;  // the drive's sign (drive.voltage is refused below 0)
     const auto rf = analyze(flipped);
     Design scaled = d;
     scaled.drive.amplitude_scale = 0.25;
@@ -209,6 +212,50 @@ TEST_CASE("un-analysable designs throw InputError naming the key", "[beam][analy
   t.model.kind = ModelKind::table;
   t.table.frequency = 0;
   CHECK(culprit_of(t) == "table.frequency");
+}
+
+TEST_CASE("analyze() refuses what validate() refuses, with the same error", "[beam][analyze][input]") {
+  // validate() is the one validation: a design reaching the beam layer is valid.
+  auto message = [](auto&& f) -> std::string {
+    try {
+      f();
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "(no error)";
+  };
+  std::vector<Design> bad(8);
+  bad[0].damping.zeta = 0;  // undamped at resonance: infinite amplitude
+  bad[1].model.beam = BeamKind::fe;
+  bad[1].model.fe_elements = 2;
+  bad[2].feet.positions = {4e-3, 12e-3, 20e-3};
+  bad[3].drive.voltage = -10;
+  bad[4].contact.model = ContactModel::compliant;
+  bad[4].contact.restitution = 0;
+  bad[5].stator.poisson = 0.49999;
+  bad[6].model.kind = ModelKind::table;
+  bad[6].table.gamma = -1;
+  bad[7].model.kind = ModelKind::table;
+  bad[7].table.mass = 0;
+  for (const Design& d : bad) {
+    const std::string expected = message([&] { validate(d); });
+    INFO(expected);
+    REQUIRE(expected != "(no error)");
+    CHECK(message([&] { analyze(d); }) == expected);
+  }
+  CHECK(culprit_of(bad[0]) == "damping.zeta");
+  CHECK(culprit_of(bad[1]) == "model.fe_elements");
+  CHECK(culprit_of(bad[4]) == "contact.restitution");
+}
+
+TEST_CASE("analyze() still refuses a mesh with fewer elastic modes than model.modes", "[beam][analyze][input]") {
+  // Needs the computed modes, so validate() cannot see it.
+  Design d;
+  d.model.beam = BeamKind::fe;
+  d.model.fe_elements = 4;
+  d.model.modes = 50;
+  REQUIRE_NOTHROW(validate(d));
+  CHECK(culprit_of(d) == "model.modes");
 }
 
 TEST_CASE("feet.fractions follow the stator length", "[beam][analyze]") {

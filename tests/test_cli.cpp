@@ -41,6 +41,7 @@ TEST_CASE("bad input is rejected with exit code 2 naming the culprit", "[cli][in
       {"modes --set contact.restitution=-0.2", "contact.restitution"},
       {"modes --set damping.zeta=0", "damping.zeta"},
       {"modes --set damping.zeta=-1e-3", "damping.zeta"},
+      {"modes --set contact.model=compliant --set contact.restitution=0", "contact.restitution"},
       {"modes --set feet.positions=0.008,0.05", "feet.positions"},
       {"modes --set feet.positions=-1", "feet.positions"},
       {"modes --set feet.fractions=0.2,1.2", "feet.fractions"},

@@ -79,6 +79,16 @@ TEST_CASE("bad values name their key", "[design][input]") {
   }
 }
 
+TEST_CASE("validate: the compliant law needs e > 0, the rigid law takes e = 0", "[design][input]") {
+  Design d;
+  d.contact.restitution = 0;
+  CHECK_NOTHROW(validate(d));  // rigid: a plastic impact
+  d.contact.model = ContactModel::compliant;
+  CHECK(culprit_of([&] { validate(d); }) == "contact.restitution");
+  d.contact.restitution = 0.05;
+  CHECK_NOTHROW(validate(d));
+}
+
 TEST_CASE("unknown keys suggest the nearest one", "[design][input]") {
   Design d;
   try {

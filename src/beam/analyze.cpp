@@ -5,6 +5,7 @@
 #include <string>
 
 #include "gallop/beam/beam.hpp"
+#include "gallop/design/design_keys.hpp"
 #include "gallop/design/errors.hpp"
 #include "gallop/beam/euler_bernoulli.hpp"
 #include "gallop/beam/fe_frame.hpp"
@@ -16,55 +17,8 @@ namespace {
 
 constexpr double two_pi = 2.0 * std::numbers::pi;
 
-// `!(v > 0)` is also true for NaN, so every check below rejects NaN too.
-void require_positive(double v, const char* key) {
-  if (!(v > 0) || !std::isfinite(v)) throw InputError(key, "must be a positive finite number, got " + std::to_string(v));
-}
-void require_finite(double v, const char* key) {
-  if (!std::isfinite(v)) throw InputError(key, "must be a finite number");
-}
-
-void check_crawler(const Design& d) {
-  if ((!(d.drive.frequency > 0) && !std::isnan(d.drive.frequency)) || std::isinf(d.drive.frequency))
-    throw InputError("drive.frequency", "must be a positive finite frequency (Hz), or unset to drive at drive.mode");
-  if (!(d.damping.zeta >= 0 && d.damping.zeta < 1)) throw InputError("damping.zeta", "must lie in [0, 1)");
-  const Stator& s = d.stator;
-  const Patch& p = d.pzt;
-  require_positive(s.length, "stator.length");
-  require_positive(s.width, "stator.width");
-  require_positive(s.thickness, "stator.thickness");
-  require_positive(s.youngs_modulus, "stator.youngs_modulus");
-  require_positive(s.density, "stator.density");
-  if (!(s.poisson > -1 && s.poisson < 0.5)) throw InputError("stator.poisson", "must lie in (-1, 0.5)");
-  require_positive(p.length, "pzt.length");
-  require_positive(p.thickness, "pzt.thickness");
-  require_positive(p.youngs_modulus, "pzt.youngs_modulus");
-  require_positive(p.density, "pzt.density");
-  require_finite(p.d31, "pzt.d31");
-  require_finite(d.drive.voltage, "drive.voltage");
-  if (!(d.drive.amplitude_scale >= 0) || !std::isfinite(d.drive.amplitude_scale))
-    throw InputError("drive.amplitude_scale", "must be a non-negative finite number");
-  const double slack = 1e-12 * s.length;
-  if (p.length > s.length + slack) throw InputError("pzt.length", "the patch is longer than the stator");
-  const double x1 = d.patch_start();
-  if (!(x1 >= -slack) || !(x1 + p.length <= s.length + slack))
-    throw InputError("pzt.start", "the patch must lie on the stator: 0 <= pzt.start <= stator.length - pzt.length");
-  const char* feet_key = d.feet.fractions.empty() ? "feet.positions" : "feet.fractions";
-  const auto feet = d.foot_positions();
-  if (feet.empty()) throw InputError(feet_key, "the crawler needs at least one foot");
-  for (double x : feet)
-    if (!(x >= -slack && x <= s.length + slack)) throw InputError(feet_key, "every foot must lie on the stator (0 <= x <= L)");
-  if (d.model.modes < 1) throw InputError("model.modes", "at least one mode must be summed");
-  if (d.drive.mode < 1) throw InputError("drive.mode", "modes are counted from 1");
-  if (d.model.beam == BeamKind::fe && d.model.fe_elements < 1)
-    throw InputError("model.fe_elements", "at least one element");
-}
-
 BeamResponse table_limit(const Design& d) {
   const TableLimit& t = d.table;
-  require_positive(t.frequency, "table.frequency");
-  if (!(t.gamma >= 0) || !std::isfinite(t.gamma)) throw InputError("table.gamma", "must be a non-negative finite number");
-  require_positive(t.mass, "table.mass");
   BeamResponse r;
   r.drive_frequency_hz = t.frequency;
   r.plant.omega_rad_s = two_pi * t.frequency;
@@ -164,8 +118,9 @@ BeamResponse crawler_fe(const Design& d, const RigidBody& body) {
 }  // namespace
 
 BeamResponse analyze(const Design& design) {
+  // validate() is the one range check; below, only what needs the computed modes.
+  validate(design);
   if (design.model.kind == ModelKind::table) return table_limit(design);
-  check_crawler(design);
   const RigidBody body = rigid_body(design);
   return design.model.beam == BeamKind::fe ? crawler_fe(design, body) : crawler_analytic(design, body);
 }

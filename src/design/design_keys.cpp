@@ -169,7 +169,8 @@ const std::vector<KeySpec>& key_specs() {
          else throw InputError(std::string(k), "'" + std::string(v) + "' is not one of rigid|compliant");
        },
        [](const Design& d) { return std::string(d.contact.model == ContactModel::rigid ? "rigid" : "compliant"); }},
-      GALLOP_DOUBLE_KEY("contact.restitution", contact.restitution, "-", "Newton's coefficient of restitution e, 0 <= e < 1"),
+      GALLOP_DOUBLE_KEY("contact.restitution", contact.restitution, "-",
+                        "Newton's coefficient of restitution e, 0 <= e < 1 (e > 0 with compliant contact)"),
       {"contact.stiffness", "N/m^1.5", "Hertz constant K (empty: (4/3) E* sqrt(R) from feet.radius and the floor)",
        [](Design& d, std::string_view k, std::string_view v) {
          d.contact.stiffness = trim(v).empty() ? std::nan("") : parse_double(k, v);
@@ -373,6 +374,11 @@ void validate(const Design& d) {
     throw InputError("model.fe_elements", std::to_string(d.model.fe_elements) + " is out of range: must be 4..5000");
   if (!(d.contact.restitution >= 0 && d.contact.restitution < 1))
     throw InputError("contact.restitution", format_double(d.contact.restitution) + " is out of range: must be in [0, 1)");
+  // The compliant law's damping factor matched to e grows without bound as e -> 0.
+  if (d.contact.model == ContactModel::compliant && d.contact.restitution == 0)
+    throw InputError("contact.restitution",
+                     "0 is out of range: must be in (0, 1) with contact.model=compliant (e = 0 needs an infinite "
+                     "damping factor in the compliant law)");
   if (!std::isnan(d.contact.stiffness)) require_positive("contact.stiffness", d.contact.stiffness, 1e15, "N/m^1.5");
   if (!find_floor_preset(d.floor.material)) throw InputError("floor.material", "unknown material '" + d.floor.material + "'");
   require_positive("floor.youngs_modulus", floor_youngs_modulus(d), 1e13, "Pa");

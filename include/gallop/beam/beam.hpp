@@ -25,7 +25,9 @@ struct BeamResponse {
   Plant plant;                    // feet motion at the drive frequency, and the body
 };
 
-// Throws InputError when the design cannot be analysed (e.g. drive.mode beyond the modes computed).
+// Validates the design first (validate(), design_keys.hpp: the same InputError); beyond
+// that throws InputError only for what needs the computed modes (drive.mode beyond them,
+// an FE mesh with fewer elastic modes than model.modes).
 BeamResponse analyze(const Design& design);
 
 }  // namespace gallop

@@ -51,7 +51,7 @@ struct Damping {
 
 struct Contact {
   ContactModel model = ContactModel::rigid;
-  double restitution = 0.6;  // Newton's coefficient, 0 <= e < 1
+  double restitution = 0.6;  // Newton's coefficient, 0 <= e < 1 (e > 0 with compliant contact)
   double stiffness = std::numeric_limits<double>::quiet_NaN();  // N/m^1.5; NaN = from floor
 };
 
