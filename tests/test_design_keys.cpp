@@ -79,6 +79,16 @@ TEST_CASE("bad values name their key", "[design][input]") {
   }
 }
 
+TEST_CASE("validate: the compliant law needs e > 0, the rigid law takes e = 0", "[design][input]") {
+  Design d;
+  d.contact.restitution = 0;
+  CHECK_NOTHROW(validate(d));  // rigid: a plastic impact
+  d.contact.model = ContactModel::compliant;
+  CHECK(culprit_of([&] { validate(d); }) == "contact.restitution");
+  d.contact.restitution = 0.05;
+  CHECK_NOTHROW(validate(d));
+}
+
 TEST_CASE("unknown keys suggest the nearest one", "[design][input]") {
   Design d;
   try {
@@ -111,6 +121,26 @@ TEST_CASE("TOML errors name the file, line and key", "[design][input]") {
   CHECK(culprit_of([&] { apply_design_toml(d, "[stator]\nlenght = 0.03\n", "a.toml"); }) == "a.toml:2: stator.lenght");
   CHECK(culprit_of([&] { apply_design_toml(d, "[stator]\nlength = \"long\"\n", "b.toml"); }) == "b.toml:2: stator.length");
   CHECK(culprit_of([&] { apply_design_toml(d, "[stator\nlength = 1\n", "c.toml"); }).rfind("c.toml:", 0) == 0);
+}
+
+TEST_CASE("InputError keeps the culprit and the reason apart", "[design][input]") {
+  const InputError e("stator.len\x01gth", "bad\nvalue");
+  CHECK(e.culprit() == "stator.len\x01gth");
+  CHECK(e.reason() == "bad\nvalue");
+  CHECK(std::string(e.what()) == "stator.len\\x01gth: bad\\x0avalue");
+}
+
+TEST_CASE("a TOML key with a control character is named whole and said to be unknown", "[design][input]") {
+  // The reason is not cut out of the message: the key's escape is longer than the key.
+  Design d;
+  try {
+    apply_design_toml(d, "\"stator.len\\u0001gth\" = 0.03\n", "a.toml");
+    FAIL("no error");
+  } catch (const InputError& e) {
+    CHECK(e.culprit() == "a.toml:1: stator.len\x01gth");
+    CHECK(e.reason().rfind("unknown key", 0) == 0);
+    CHECK(std::string(e.what()).rfind("a.toml:1: stator.len\\x01gth: unknown key", 0) == 0);
+  }
 }
 
 TEST_CASE("list elements: feet.positions[i] sets one foot and reads back", "[design][input]") {
