@@ -1,13 +1,655 @@
-// simulate(): the summary's kinematic extremes against the event stream itself.
+// simulate() against physics: the momentum balance of its rigid contact-force
+// accounting (the floor carries the weight on average), angular momentum per foot with
+// pitch, bodies coming to rest, the transient / kept window, closed-form apex heights and
+// times of the table limit, and the kinematic extremes against the event stream itself.
+//
+// Momentum theorem used throughout. Over the kept window (from the state just after the
+// window's first event to the state just after its last one, W seconds) the floor's
+// impulses J_i (foot i; simulate reports J_i / W as contact_force_mean_n[i]) satisfy
+//     sum_i J_i       = m g W + m (Y'_end - Y'_start)            (vertical momentum)
+//     sum_i r_i J_i   = I (theta'_end - theta'_start)            (angular momentum about
+//                                                                 the centre of mass; pitch)
+// On a periodic orbit observed over whole periods the velocities return, so the mean total
+// force is exactly m g and, with pitch, sum r_i F_i = 0: two equations that fix both
+// feet's means. Heave-only with both feet stuck the split is not determined (simulate takes
+// the minimum-norm one), so there only the total is a physical fact.
+//
+// Chatter tails. The engine sums a chatter tail (bounce with post-impact rate v on a gap
+// accelerating at a0 < 0) to its accumulation point tau = 2 v / (|a0| (1 - e)) later,
+// moving the body along the STUCK trajectory over the tail (rigid_engine.cpp), while
+// simulate credits the tail with the constant-acceleration sum m_eff v (1 + e)/(1 - e).
+// The engine's trajectory implies the tail impulse -m_eff v + integral of the stuck force
+// -m_eff a(t); with a(t) = -g + u_i''(t) this is m_eff (v (1 + e)/(1 - e) - delta),
+//     delta = integral over the tail of (a(t) - a0) = u_i'(t1) - u_i'(t0) - u_i''(t0) tau,
+// so each tail's credit exceeds what the trajectory took by exactly m_eff delta, and
+//     |delta| <= max|u_i'''| tau^2 / 2 = A_i omega^3 tau^2 / 2.
+// A tail is summed only when |g'''| tau <= chatter_tolerance |a0| (RigidOptions), so the
+// error is at most chatter_tolerance / 2 * m_eff |a0| tau = chatter_tolerance / (1 + e)
+// of that tail's credit (or the tail is a sub-1e-9 m/s one under the velocity criterion).
+// Hence on orbits that chatter the balance is exact to sum_k m_eff A omega^3 tau_k^2 / 2
+// (an a posteriori bound from the event stream), and exact to rounding once the drift
+// m_eff delta_k of every tail is subtracted. This holds for a tail whose other foot is
+// free (then a0 = -g + u_i''); a tail beside a stuck foot is the [!mayfail] case below.
 #include <catch2/catch.hpp>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
 
+#include "gallop/analysis/simulate.hpp"
 #include "gallop/beam/beam.hpp"
 #include "gallop/design/design_keys.hpp"
-#include "gallop/analysis/simulate.hpp"
+#include "table_limit.hpp"
 
 using namespace gallop;
+using namespace gallop::test;
+
+namespace {
+
+constexpr double pi = std::numbers::pi;
+
+// Every event simulate() sees, in order (the EventTap).
+struct Tape {
+  std::vector<Event> events;
+  EventTap tap() {
+    return [this](const Event& ev) { events.push_back(ev); };
+  }
+};
+
+bool is_point(const Event& ev) { return ev.kind == EventKind::impact || ev.kind == EventKind::stick; }
+bool is_section(const Event& ev) { return is_point(ev) || ev.kind == EventKind::liftoff; }
+
+Design design_of(std::initializer_list<std::pair<const char*, const char*>> keys) {
+  Design d;
+  for (const auto& [k, v] : keys) set_key(d, k, v);
+  validate(d);
+  return d;
+}
+
+bool pitch_of(const Design& d) { return d.model.pitch && d.model.kind == ModelKind::crawler; }
+
+// Just after an impact of the period-1 table orbit (one impact every n periods):
+// phase phi* with cos(phi*) = Gamma_n / Gamma (the stable branch), ball velocity n pi g / omega,
+// on the table at s(phi*) = A sin(phi*).
+State table_orbit_start(const Plant& p, int n, double gamma, double e) {
+  State s;
+  const double phi = std::acos(gamma_n(n, e) / gamma);
+  s.time.phase = phi;
+  s.body.height = p.feet[0].amplitude_m * std::sin(phi);
+  s.body.velocity = n * pi * p.gravity / p.omega_rad_s;
+  return s;
+}
+
+// One simulate() run with its event stream.
+struct Run {
+  Design design;
+  Plant plant;  // what simulate runs (the table's mass for the table limit)
+  SimulateOptions options;
+  State initial;
+  Tape tape;
+  SimulationSummary summary;
+  double omega() const { return plant.omega_rad_s; }
+  double weight() const { return plant.body.mass_kg * plant.gravity; }
+};
+
+Run run(const Design& d, SimulateOptions o) {
+  Run r;
+  r.design = d;
+  r.plant = analyze(d).plant;  // body.mass_kg is table.mass for the table limit
+  o.stability = false;         // not under test here, and the file stays fast
+  r.options = o;
+  r.initial = o.initial ? *o.initial : initial_state(d, r.plant);
+  r.summary = simulate(d, analyze(d), o, r.tape.tap());
+  return r;
+}
+
+// A run whose kept window spans whole periods of its orbit: a first run finds the period
+// P, the second keeps a multiple of P (at least min_impacts) after the same transient.
+Run run_periodic(const Design& d, std::int64_t transient, std::int64_t min_impacts,
+                 std::optional<State> initial = {}) {
+  SimulateOptions o;
+  o.transient = transient;
+  o.impacts = min_impacts;
+  o.initial = initial;
+  const Run probe = run(d, o);
+  REQUIRE(probe.summary.classification.motion == MotionClass::periodic);
+  const std::int64_t P = probe.summary.classification.period;
+  REQUIRE(P > 0);
+  o.impacts = P * ((min_impacts + P - 1) / P);
+  Run r = run(d, o);
+  REQUIRE(r.summary.classification.motion == MotionClass::periodic);
+  REQUIRE(r.summary.classification.period == P);
+  REQUIRE(r.summary.kept == o.impacts);
+  return r;
+}
+
+// The kept window: the states just after its first and last events, and the tape indices
+// of the events inside it (first, last]. When the run came to rest within the transient
+// (horizon before `transient` points) the window is the stretch since the last event.
+struct Window {
+  State start, end;
+  double seconds = 0;
+  std::ptrdiff_t first = -1;  // index of the start event in the tape (-1: the initial state)
+  std::size_t last = 0;       // one past the last event of the window
+};
+
+Window kept_window(const Run& r) {
+  Window w;
+  const auto& ev = r.tape.events;
+  w.start = r.initial;
+  std::int64_t points = 0;
+  bool found = r.options.transient == 0;
+  for (std::size_t k = 0; k < ev.size() && !found; ++k) {
+    if (is_point(ev[k]) && ++points == r.options.transient) {
+      w.first = static_cast<std::ptrdiff_t>(k);
+      w.start = ev[k].state;
+      found = true;
+    }
+  }
+  if (!found && !ev.empty() && ev.back().kind == EventKind::horizon && ev.size() >= 2) {
+    w.first = static_cast<std::ptrdiff_t>(ev.size()) - 2;
+    w.start = ev[ev.size() - 2].state;
+    found = true;
+  }
+  REQUIRE(found);
+  w.end = r.summary.final_state;
+  w.seconds = w.end.time.seconds_since(w.start.time, r.omega());
+  w.last = ev.size();
+  return w;
+}
+
+// Chatter tails in the window (module comment): per foot, the drift sum_k m_eff delta_k
+// by which simulate's credits exceed the engine's trajectory, and its bound
+// sum_k m_eff A omega^3 tau_k^2 / 2 (N s).
+struct Tails {
+  int count = 0;
+  int beside_stuck = 0;  // tails of a foot whose other foot was stuck (formula not valid)
+  double drift[max_feet] = {0, 0};
+  double bound[max_feet] = {0, 0};
+  double credit[max_feet] = {0, 0};
+};
+
+double effective_mass(const Run& r, int i) {
+  const double m = r.plant.body.mass_kg, I = r.plant.body.pitch_inertia_kgm2;
+  const double lever = r.plant.feet[static_cast<std::size_t>(i)].lever_m;
+  return 1.0 / (1.0 / m + (pitch_of(r.design) ? lever * lever / I : 0.0));
+}
+
+Tails chatter_tails(const Run& r, const Window& w) {
+  Tails t;
+  const auto& ev = r.tape.events;
+  const double om = r.omega(), e = r.design.contact.restitution;
+  for (std::size_t k = static_cast<std::size_t>(w.first + 1); k < w.last; ++k) {
+    if (!(ev[k].kind == EventKind::stick && ev[k].chatter_impacts > 0)) continue;
+    ++t.count;
+    const int i = ev[k].foot;
+    const State& before = k > 0 ? ev[k - 1].state : r.initial;  // the bounce the tail starts at
+    if (r.plant.feet.size() == 2 && before.contact[static_cast<std::size_t>(1 - i)] == FootContact::stuck)
+      ++t.beside_stuck;
+    const FootMotion& f = r.plant.feet[static_cast<std::size_t>(i)];
+    const double tau = ev[k].time.seconds_since(before.time, om);
+    const double p0 = before.time.phase + f.phase_rad, half = 0.5 * om * tau;
+    // u' = A omega cos(phi + psi), u'' = -A omega^2 sin(phi + psi);
+    // delta = u'(t1) - u'(t0) - u''(t0) tau, the cosine difference in product form.
+    const double delta = f.amplitude_m * om * (-2 * std::sin(p0 + half) * std::sin(half) + std::sin(p0) * om * tau);
+    const double me = effective_mass(r, i);
+    t.drift[i] += me * delta;
+    t.bound[i] += me * f.amplitude_m * om * om * om * tau * tau / 2;
+    t.credit[i] += me * std::fabs(ev[k].velocity_before) * (1 + e) / (1 - e);
+  }
+  return t;
+}
+
+double impulse(const Run& r, const Window& w, int i) {
+  return r.summary.contact_force_mean_n[static_cast<std::size_t>(i)] * w.seconds;
+}
+
+double periods(const Run& r, const Window& w) { return w.seconds * r.omega() / (2 * pi); }
+
+int stick_events(const Run& r, const Window& w) {
+  int n = 0;
+  for (std::size_t k = static_cast<std::size_t>(w.first + 1); k < w.last; ++k)
+    n += r.tape.events[k].kind == EventKind::stick;
+  return n;
+}
+
+// The two feet's mean forces that carry the weight with no net torque about the centre
+// of mass: F0 + F1 = m g, r0 F0 + r1 F1 = 0.
+std::pair<double, double> static_split(const Run& r) {
+  const double r0 = r.plant.feet[0].lever_m, r1 = r.plant.feet[1].lever_m, mg = r.weight();
+  return {mg * r1 / (r1 - r0), -mg * r0 / (r1 - r0)};
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------
+// 1. Momentum balance on periodic orbits
+// ---------------------------------------------------------------------------------------
+
+TEST_CASE("momentum balance: a period-1 table orbit with pure flights loads the floor with the weight",
+          "[simulate][balance][table]") {
+  // Closed form (model.md s.4): one impact every n periods exists above Gamma_n and is
+  // stable below Gamma_n,PD. The run starts just after an impact of that orbit.
+  struct Case {
+    double e, gamma;
+    int n;
+  };
+  for (Case c : {Case{0.5, 1.4, 1}, Case{0.3, 1.9, 1}, Case{0.5, 2.3, 2}, Case{0.8, 0.8, 1}}) {
+    CAPTURE(c.e, c.gamma, c.n);
+    REQUIRE(gamma_n(c.n, c.e) < c.gamma);
+    REQUIRE(c.gamma < gamma_pd(c.n, c.e));
+    const Design d = table_design(c.gamma, c.e);
+    const Plant p = plant_of(d);
+    const Run r = run_periodic(d, 10, 30, table_orbit_start(p, c.n, c.gamma, c.e));
+    const Window w = kept_window(r);
+    REQUIRE(r.summary.classification.period == 1);
+    REQUIRE(r.summary.classification.cycles == c.n);
+    CHECK(stick_events(r, w) == 0);
+    CHECK(r.summary.contact_fraction[0] == 0.0);
+    CHECK(r.summary.contact_force_peak_n[0] == 0.0);  // no sticking force, impulses only
+    // 30 impacts, n periods apart: the window spans whole periods.
+    CHECK(periods(r, w) == Approx(30.0 * c.n).epsilon(1e-12));
+    const double rel = r.summary.contact_force_mean_n[0] / r.weight() - 1;
+    INFO("|F - m g| / m g = " << rel);
+    CHECK(std::fabs(rel) < 1e-9);
+  }
+}
+
+TEST_CASE("momentum balance: a table orbit that chatters and sticks once a period, exact but for the tails' "
+          "constant-acceleration sums",
+          "[simulate][balance][table][chatter]") {
+  // e = 0.3, Gamma = 1.2: below Gamma_1 = 1.69 no bouncing period-1 orbit exists; a drop
+  // settles on the complete-chatter orbit (impacts, a summed tail, sticking, lift-off
+  // where Gamma sin(phi) = 1, once a period).
+  Design d = table_design(1.2, 0.3);
+  set_key(d, "init.height", "1e-7");
+  validate(d);
+  const Run r = run_periodic(d, 200, 60);
+  const Window w = kept_window(r);
+  const double K = static_cast<double>(r.summary.classification.cycles) * r.options.impacts /
+                   r.summary.classification.period;
+  CHECK(periods(r, w) == Approx(K).epsilon(1e-12));
+  const Tails t = chatter_tails(r, w);
+  REQUIRE(r.summary.chatter_impacts > 0);
+  CHECK(t.count == static_cast<int>(std::lround(K)));  // one summed tail and one sticking phase a period
+  CHECK(stick_events(r, w) == t.count);
+  CHECK(r.summary.contact_fraction[0] > 0);
+  REQUIRE(t.beside_stuck == 0);  // one foot
+
+  const double mgW = r.weight() * w.seconds;
+  const double raw = (impulse(r, w, 0) - mgW) / mgW;
+  const double bound = t.bound[0] / mgW, drift = t.drift[0] / mgW;
+  INFO("raw |sum F - m g| / m g = " << raw << ", a posteriori bound " << bound << ", tail drift " << drift);
+  // The accounting is exact to the tails' constant-acceleration sums (module comment)...
+  CHECK(std::fabs(raw) <= bound);
+  // ... which are at most chatter_tolerance / (1 + e) of the tails' credits ...
+  CHECK(t.bound[0] <= 1e-3 / (1 + 0.3) * t.credit[0]);
+  // ... and that drift is all there is: without it the balance is exact.
+  CHECK(std::fabs(raw - drift) < 1e-9);
+  // (The drift is not negligible here, so the last check is not the first one again.)
+  CHECK(std::fabs(drift) > 1e-9);
+}
+
+TEST_CASE("momentum balance: heave-only crawler periodic orbits load the floor with the weight",
+          "[simulate][balance][crawler]") {
+  SECTION("alternating bouncing, no sticking (results/known_stable_points.csv: e = 0.3, 4 mV, P = 2)") {
+    const Run r = run_periodic(design_of({{"contact.restitution", "0.3"}, {"drive.voltage", "0.004"}}), 300, 96);
+    const Window w = kept_window(r);
+    CHECK(stick_events(r, w) == 0);
+    CHECK(periods(r, w) == Approx(std::round(periods(r, w))).epsilon(1e-12));
+    const double sum = r.summary.contact_force_mean_n[0] + r.summary.contact_force_mean_n[1];
+    // both feet strike (an alternating orbit), so the check is on a genuine sum
+    CHECK(r.summary.contact_force_mean_n[0] > 0.1 * r.weight());
+    CHECK(r.summary.contact_force_mean_n[1] > 0.1 * r.weight());
+    INFO("|sum F - m g| / m g = " << sum / r.weight() - 1);
+    CHECK(std::fabs(sum / r.weight() - 1) < 1e-9);
+  }
+  SECTION("both feet stuck part of the time (known_stable_points.csv: feet at L/4, 3L/4, 8 mV, P = 16)") {
+    const Run r = run_periodic(
+        design_of({{"contact.restitution", "0.6"}, {"feet.fractions", "0.25,0.75"}, {"drive.voltage", "0.008"}}), 300, 96);
+    const Window w = kept_window(r);
+    CHECK(periods(r, w) == Approx(std::round(periods(r, w))).epsilon(1e-12));
+    CHECK(r.summary.contact_fraction[0] > 0);
+    CHECK(r.summary.contact_fraction[1] > 0);
+    const Tails t = chatter_tails(r, w);
+    REQUIRE(t.count > 0);
+    REQUIRE(t.beside_stuck == 0);
+    const double mgW = r.weight() * w.seconds;
+    const double raw = (impulse(r, w, 0) + impulse(r, w, 1) - mgW) / mgW;
+    const double bound = (t.bound[0] + t.bound[1]) / mgW, drift = (t.drift[0] + t.drift[1]) / mgW;
+    INFO("raw |sum F - m g| / m g = " << raw << ", bound " << bound << ", tail drift " << drift);
+    CHECK(std::fabs(raw) <= bound);
+    CHECK(std::fabs(raw - drift) < 1e-9);
+  }
+}
+
+TEST_CASE("momentum and angular momentum balance: heave + pitch crawler periodic orbits fix each foot's mean force",
+          "[simulate][balance][crawler][pitch]") {
+  SECTION("pure flights (e = 0.75, 2 mV: P = 2, K = 1, found by scanning voltages; no sticking)") {
+    const Run r = run_periodic(
+        design_of({{"model.pitch", "true"}, {"contact.restitution", "0.75"}, {"drive.voltage", "0.002"}}), 300, 96);
+    const Window w = kept_window(r);
+    CHECK(stick_events(r, w) == 0);
+    CHECK(periods(r, w) == Approx(std::round(periods(r, w))).epsilon(1e-12));
+    const auto [f0, f1] = static_split(r);
+    const double F0 = r.summary.contact_force_mean_n[0], F1 = r.summary.contact_force_mean_n[1];
+    const double mg = r.weight(), r0 = r.plant.feet[0].lever_m, r1 = r.plant.feet[1].lever_m;
+    INFO("sum: " << (F0 + F1) / mg - 1 << ", moment: " << (r0 * F0 + r1 * F1) / (mg * (r1 - r0)) << ", feet: "
+                 << (F0 - f0) / mg << " " << (F1 - f1) / mg);
+    CHECK(std::fabs((F0 + F1) / mg - 1) < 1e-9);
+    CHECK(std::fabs(r0 * F0 + r1 * F1) < 1e-9 * mg * (r1 - r0));
+    CHECK(std::fabs(F0 - f0) < 1e-9 * mg);
+    CHECK(std::fabs(F1 - f1) < 1e-9 * mg);
+    // the levers are unequal, so the split is not half and half (the check can tell)
+    CHECK(std::fabs(f0 - f1) > 0.05 * mg);
+  }
+  SECTION("chattering and sticking (known_stable_points.csv: e = 0.3, 4 mV, P = 16)") {
+    const Run r = run_periodic(
+        design_of({{"model.pitch", "true"}, {"contact.restitution", "0.3"}, {"drive.voltage", "0.004"}}), 300, 96);
+    const Window w = kept_window(r);
+    CHECK(periods(r, w) == Approx(std::round(periods(r, w))).epsilon(1e-12));
+    const Tails t = chatter_tails(r, w);
+    REQUIRE(t.count > 0);
+    REQUIRE(t.beside_stuck == 0);
+    // Each foot's deviation from the static split is its own tails' drift over W (the two
+    // balance equations are invertible), bounded as in the module comment.
+    const auto [f0, f1] = static_split(r);
+    const double mg = r.weight(), W = w.seconds;
+    const double d0 = r.summary.contact_force_mean_n[0] - f0, d1 = r.summary.contact_force_mean_n[1] - f1;
+    INFO("foot 0: " << d0 / mg << " (bound " << t.bound[0] / W / mg << ", drift " << t.drift[0] / W / mg << "); foot 1: "
+                    << d1 / mg << " (bound " << t.bound[1] / W / mg << ", drift " << t.drift[1] / W / mg << ")");
+    CHECK(std::fabs(d0) <= t.bound[0] / W);
+    CHECK(std::fabs(d1) <= t.bound[1] / W);
+    CHECK(std::fabs(d0 - t.drift[0] / W) < 1e-9 * mg);
+    CHECK(std::fabs(d1 - t.drift[1] / W) < 1e-9 * mg);
+  }
+}
+
+TEST_CASE("impulse-momentum theorem on a kept window that is not periodic", "[simulate][balance]") {
+  // No periodicity needed: sum J = m g W + m dY', sum r J = I dtheta' (module comment).
+  struct Case {
+    const char* name;
+    Design design;
+    std::int64_t transient, impacts;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"table e = 0.5, Gamma = 3.0 from a drop", table_design(3.0, 0.5), 5, 200});
+  cases.push_back({"nominal crawler, heave-only", Design{}, 5, 200});
+  cases.push_back({"nominal crawler, heave + pitch", design_of({{"model.pitch", "true"}}), 5, 200});
+  cases.push_back({"crawler, pitch, 5 mV, e = 0.3, from the release (chatters)",
+                   design_of({{"model.pitch", "true"}, {"contact.restitution", "0.3"}, {"drive.voltage", "0.005"}}), 0, 150});
+  for (const Case& c : cases) {
+    CAPTURE(c.name);
+    SimulateOptions o;
+    o.transient = c.transient;
+    o.impacts = c.impacts;
+    const Run r = run(c.design, o);
+    REQUIRE(r.summary.kept == c.impacts);
+    const Window w = kept_window(r);
+    const Tails t = chatter_tails(r, w);
+    REQUIRE(t.beside_stuck == 0);
+    if (std::string(c.name).find("chatters") != std::string::npos) CHECK(t.count > 0);  // the drift term is exercised
+    const double m = r.plant.body.mass_kg, mgW = r.weight() * w.seconds;
+    const double dP = m * (w.end.body.velocity - w.start.body.velocity);
+    double sum = 0, moment = 0, drift = 0, drift_moment = 0;
+    for (int i = 0; i < static_cast<int>(r.plant.feet.size()); ++i) {
+      const double lever = r.plant.feet[static_cast<std::size_t>(i)].lever_m;
+      sum += impulse(r, w, i);
+      moment += lever * impulse(r, w, i);
+      drift += t.drift[i];
+      drift_moment += lever * t.drift[i];
+    }
+    INFO("momentum residual / m g W = " << (sum - mgW - dP - drift) / mgW << ", m dY' / m g W = " << dP / mgW);
+    CHECK(std::fabs(sum - mgW - dP - drift) < 1e-9 * mgW);
+    // the window does not return to its start: the theorem, not the weight, is what holds
+    CHECK(std::fabs(dP) > 1e-6 * mgW);
+    if (pitch_of(c.design)) {
+      const double lever = r.plant.feet[1].lever_m - r.plant.feet[0].lever_m;
+      const double dL = r.plant.body.pitch_inertia_kgm2 * (w.end.body.pitch_rate - w.start.body.pitch_rate);
+      INFO("angular residual / (m g W (r1 - r0)) = " << (moment - dL - drift_moment) / (mgW * lever));
+      CHECK(std::fabs(moment - dL - drift_moment) < 1e-9 * mgW * lever);
+    }
+  }
+}
+
+TEST_CASE("BUG: a chatter tail beside a stuck foot is credited as if the other foot were free",
+          "[simulate][balance][pitch][chatter][!mayfail]") {
+  // No drive (V = 0) and feet near the ends (x/L = 0.05, 0.95, so the Delassus coupling
+  // w01 = 1/m + r0 r1 / I < 0: an impact on one foot presses the other into the floor).
+  // Released at rest and tilted, the body lands on one foot, chatters, sticks, rocks onto
+  // the other, which strikes with the first still stuck and chatters beside it; then it
+  // rests on both. With no drive every gap acceleration is constant between events, so
+  // every summed tail is exact (delta = 0), and the body starts and ends at rest:
+  //     sum_i F_i = m g,   sum_i r_i F_i = 0   (to rounding).
+  // What is wrong: SummaryObserver::account_forces (src/analysis/simulate.cpp) credits a
+  // tail on foot i with effective_mass(i) v (1 + e)/(1 - e), effective_mass(i) = 1 / w_ii,
+  // all to foot i. With foot j stuck during the tail, each bounce is a two-contact Newton
+  // impact in which j stays on the floor, so the tail's impulses are
+  //     (1 + e)/(1 - e) v W_SS^-1 e_i,  S = {i, j}:
+  // foot i takes w_jj / det v (1 + e)/(1 - e) (not v (1 + e)/(1 - e) / w_ii) and foot j
+  // takes -w_ij / det v (1 + e)/(1 - e) (not 0), det = w_ii w_jj - w_ij^2. The engine
+  // moves the body consistently with the two-contact tail (it projects both rates and
+  // follows the both-stuck trajectory), so only simulate's accounting is off. Here the
+  // error is -3.6e-3 m g on the total over 1000 periods; with the W_SS^-1 credit the
+  // balance closes to 3e-16 (measured while writing this test).
+  const Design d = design_of({{"model.pitch", "true"},
+                              {"contact.restitution", "0.5"},
+                              {"drive.voltage", "0"},
+                              {"feet.fractions", "0.05,0.95"},
+                              {"init.height", "2e-6"},
+                              {"init.pitch", "-1e-4"}});
+  SimulateOptions o;
+  o.transient = 0;
+  o.impacts = 50;
+  o.max_periods = 1000;
+  const Run r = run(d, o);
+  const Window w = kept_window(r);
+  REQUIRE(r.summary.classification.motion == MotionClass::resting);
+  REQUIRE(r.summary.final_state.contact[0] == FootContact::stuck);
+  REQUIRE(r.summary.final_state.contact[1] == FootContact::stuck);
+  const Tails t = chatter_tails(r, w);
+  REQUIRE(t.beside_stuck > 0);  // the case in question does occur
+  CHECK(t.drift[0] == 0.0);     // no drive: the tails are exact sums
+  CHECK(t.drift[1] == 0.0);
+  REQUIRE(w.start.body.velocity == 0.0);
+  REQUIRE(w.end.body.velocity == Approx(0).margin(1e-15));
+  const double mg = r.weight(), F0 = r.summary.contact_force_mean_n[0], F1 = r.summary.contact_force_mean_n[1];
+  const double r0 = r.plant.feet[0].lever_m, r1 = r.plant.feet[1].lever_m;
+  INFO("sum F / m g - 1 = " << (F0 + F1) / mg - 1 << ", (r0 F0 + r1 F1) / (m g (r1 - r0)) = "
+                            << (r0 * F0 + r1 * F1) / (mg * (r1 - r0)));
+  CHECK(std::fabs((F0 + F1) / mg - 1) < 1e-9);
+  CHECK(std::fabs(r0 * F0 + r1 * F1) < 1e-9 * mg * (r1 - r0));
+}
+
+// ---------------------------------------------------------------------------------------
+// 2. Other contracts of simulate()
+// ---------------------------------------------------------------------------------------
+
+TEST_CASE("a body released at rest below Gamma = 1 comes to rest on the table and carries its weight",
+          "[simulate][rest][table]") {
+  // A resting ball never leaves a table with Gamma < 1 (model.md s.4). The run reaches its
+  // time bound (1e8 periods) within the transient, so the window is the stretch since the
+  // last event, all of it stuck: N = m (g + s'') = m g (1 - Gamma sin phi).
+  const double gamma = 0.8;
+  Design d = table_design(gamma, 0.5);
+  set_key(d, "init.height", "1e-9");
+  validate(d);
+  SimulateOptions o;
+  o.transient = 50;
+  o.impacts = 50;
+  const Run r = run(d, o);
+  const Window w = kept_window(r);
+  const SimulationSummary& s = r.summary;
+  CHECK(s.classification.motion == MotionClass::resting);
+  CHECK(s.end == RunEnd::horizon);
+  CHECK(s.kept == 0);
+  CHECK(s.final_state.contact[0] == FootContact::stuck);
+  CHECK(s.contact_fraction[0] == Approx(1.0).epsilon(1e-12));
+  // The mean of m g (1 - Gamma sin phi) over W: m g + m (s'(end) - s'(start)) / W, within
+  // 2 A omega m / W = 2 Gamma m g / (omega W) (2.5e-9 relative here) of the weight...
+  const double mg = r.weight(), om = r.omega();
+  CHECK(std::fabs(s.contact_force_mean_n[0] - mg) <= 2 * gamma * mg / (om * w.seconds) + 1e-12 * mg);
+  // ... and exactly the momentum theorem (the ball rides the table: Y' = s').
+  const double dP = r.plant.body.mass_kg * (w.end.body.velocity - w.start.body.velocity);
+  CHECK(std::fabs(s.contact_force_mean_n[0] * w.seconds - mg * w.seconds - dP) < 1e-12 * mg * w.seconds);
+  // The window spans 1e8 periods, so the force reaches its maximum m g (1 + Gamma).
+  CHECK(s.contact_force_peak_n[0] == Approx(mg * (1 + gamma)).epsilon(1e-12));
+}
+
+TEST_CASE("a tilted body released at rest comes to rest on both feet with the static split of its weight",
+          "[simulate][rest][pitch]") {
+  // No drive; the body rocks onto both feet and rests there (horizon within the
+  // transient): each foot carries the static share F0 = m g r1 / (r1 - r0), F1 = -m g r0 / (r1 - r0).
+  for (const char* feet : {"0.05,0.95", "0.2,0.7"}) {
+    CAPTURE(feet);
+    const Design d = design_of({{"model.pitch", "true"},
+                                {"contact.restitution", "0.5"},
+                                {"drive.voltage", "0"},
+                                {"feet.fractions", feet},
+                                {"init.height", "2e-6"},
+                                {"init.pitch", "-1e-4"}});
+    SimulateOptions o;
+    o.transient = 1000;
+    o.impacts = 50;
+    o.max_periods = 100000;
+    const Run r = run(d, o);
+    const SimulationSummary& s = r.summary;
+    REQUIRE(s.classification.motion == MotionClass::resting);
+    CHECK(s.contact_fraction[0] == Approx(1.0).epsilon(1e-12));
+    CHECK(s.contact_fraction[1] == Approx(1.0).epsilon(1e-12));
+    const auto [f0, f1] = static_split(r);
+    CHECK(s.contact_force_mean_n[0] == Approx(f0).epsilon(1e-12));
+    CHECK(s.contact_force_mean_n[1] == Approx(f1).epsilon(1e-12));
+    CHECK(s.contact_force_peak_n[0] == Approx(f0).epsilon(1e-12));  // constant forces
+    CHECK(s.contact_force_peak_n[1] == Approx(f1).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("the kept window: the transient is honoured, kept equals impacts, the section is the event stream's",
+          "[simulate][window]") {
+  // A chattering table run (impacts, summed tails, sticking, lift-offs) from a drop, and
+  // a nominal crawler run; transients at odd counts, and none.
+  struct Case {
+    const char* name;
+    Design design;
+    std::int64_t transient, impacts;
+  };
+  Design chatter = table_design(1.2, 0.3);
+  set_key(chatter, "init.height", "1e-7");
+  validate(chatter);
+  std::vector<Case> cases{{"table chatter", chatter, 37, 50},
+                          {"table chatter, no transient", chatter, 0, 20},
+                          {"nominal crawler, pitch", design_of({{"model.pitch", "true"}}), 23, 40}};
+  for (const Case& c : cases) {
+    CAPTURE(c.name);
+    SimulateOptions o;
+    o.transient = c.transient;
+    o.impacts = c.impacts;
+    const Run r = run(c.design, o);
+    const SimulationSummary& s = r.summary;
+    const auto& ev = r.tape.events;
+    CHECK(s.end == RunEnd::observer);
+    CHECK(s.kept == c.impacts);  // the run completes
+    // The stream: points are impacts and sticks; the section also lists lift-offs.
+    std::vector<std::size_t> points;
+    for (std::size_t k = 0; k < ev.size(); ++k)
+      if (is_point(ev[k])) points.push_back(k);
+    REQUIRE(points.size() == static_cast<std::size_t>(c.transient + c.impacts));  // it stopped on the last one
+    CHECK(points.back() == ev.size() - 1);
+    // The first kept point is the (transient + 1)-th point of the stream.
+    const std::size_t first = points[static_cast<std::size_t>(c.transient)];
+    auto kept_point = std::find_if(s.section.begin(), s.section.end(),
+                                   [](const SectionPoint& q) { return q.kind != EventKind::liftoff; });
+    REQUIRE(kept_point != s.section.end());
+    CHECK(kept_point->time.cycle == ev[first].time.cycle);
+    CHECK(kept_point->time.phase == ev[first].time.phase);
+    CHECK(kept_point->velocity == ev[first].velocity_before);
+    // The whole section is the stream's section events after the transient-th point.
+    const std::size_t from = c.transient == 0 ? 0 : points[static_cast<std::size_t>(c.transient - 1)] + 1;
+    std::vector<const Event*> expected;
+    for (std::size_t k = from; k < ev.size(); ++k)
+      if (is_section(ev[k])) expected.push_back(&ev[k]);
+    REQUIRE(s.section.size() == expected.size());
+    for (std::size_t k = 0; k < expected.size(); ++k) {
+      CHECK(s.section[k].kind == expected[k]->kind);
+      CHECK(s.section[k].foot == expected[k]->foot);
+      CHECK(s.section[k].time.cycle == expected[k]->time.cycle);
+      CHECK(s.section[k].time.phase == expected[k]->time.phase);
+    }
+    // Counts of the whole run.
+    std::int64_t impacts = 0, chatter_impacts = 0;
+    for (const Event& e : ev) {
+      impacts += e.kind == EventKind::impact;
+      chatter_impacts += e.chatter_impacts;
+    }
+    CHECK(s.events == static_cast<std::int64_t>(ev.size()));
+    CHECK(s.impacts == impacts);
+    CHECK(s.chatter_impacts == chatter_impacts);
+    if (std::string(c.name).rfind("table chatter", 0) == 0) {
+      CHECK(chatter_impacts > 0);
+      CHECK(std::any_of(s.section.begin(), s.section.end(),
+                        [](const SectionPoint& q) { return q.kind == EventKind::liftoff; }));
+    }
+    CHECK(s.simulated_s == ev.back().time.seconds(r.omega()));
+  }
+}
+
+TEST_CASE("period-1 table orbit: max_height_m is the closed-form apex and simulated_s the time of the last impact",
+          "[simulate][table]") {
+  // Just after an impact at phase phi* the ball (height = the table's A sin phi*) leaves
+  // at v = n pi g / omega, so its apex is A sin(phi*) + v^2 / (2 g); the run starts on the
+  // orbit at t = phi* / omega and stops at the (transient + impacts)-th impact, n periods
+  // apart: t_end = (phi* + 2 pi n (transient + impacts)) / omega.
+  struct Case {
+    double e, gamma;
+    int n;
+  };
+  for (Case c : {Case{0.5, 1.4, 1}, Case{0.5, 2.3, 2}, Case{0.8, 0.8, 1}}) {
+    CAPTURE(c.e, c.gamma, c.n);
+    const Design d = table_design(c.gamma, c.e);
+    const Plant p = plant_of(d);
+    SimulateOptions o;
+    o.transient = 7;
+    o.impacts = 12;
+    o.initial = table_orbit_start(p, c.n, c.gamma, c.e);
+    const Run r = run(d, o);
+    REQUIRE(r.summary.classification.motion == MotionClass::periodic);
+    const double om = p.omega_rad_s, g = p.gravity, A = p.feet[0].amplitude_m;
+    const double phi = std::acos(gamma_n(c.n, c.e) / c.gamma), v = c.n * pi * g / om;
+    const double apex = A * std::sin(phi) + v * v / (2 * g);
+    CHECK(r.summary.max_height_m == Approx(apex).epsilon(1e-9));
+    const double t_end = (phi + 2 * pi * c.n * static_cast<double>(o.transient + o.impacts)) / om;
+    CHECK(r.summary.simulated_s == Approx(t_end).epsilon(1e-12));
+    CHECK(r.summary.simulated_s == r.tape.events.back().time.seconds(om));
+  }
+}
+
+TEST_CASE("BUG: max_height_m misses the body's rise while a foot is stuck", "[simulate][rest][table][!mayfail]") {
+  // A ball at rest on a table with Gamma < 1 rides it, Y = s = A sin(phi), for the whole
+  // window (1e8 periods): the highest body position in the window is the crest A.
+  // What is wrong: SummaryObserver::account_interval (src/analysis/simulate.cpp) takes the
+  // height at each interval's start and the apex of free flights only; over a stuck
+  // interval the body moves with its feet (constant + sinusoid) and its maximum inside the
+  // interval is never considered, so here max_height_m is the height at the sticking event
+  // (-6.4e-11 m against A = 2.2e-10 m when this test was written). The same loss occurs on
+  // any orbit whose body height peaks while stuck (e.g. a crawler resting on both feet).
+  const double gamma = 0.8;
+  Design d = table_design(gamma, 0.5);
+  set_key(d, "init.height", "1e-9");
+  validate(d);
+  SimulateOptions o;
+  o.transient = 50;
+  o.impacts = 50;
+  const Run r = run(d, o);
+  REQUIRE(r.summary.classification.motion == MotionClass::resting);
+  REQUIRE(r.summary.contact_fraction[0] == Approx(1.0).epsilon(1e-12));
+  CHECK(r.summary.max_height_m == Approx(r.plant.feet[0].amplitude_m).epsilon(1e-9));
+}
 
 TEST_CASE("max_pitch_rad is the largest pitch of the run, and 0 heave-only", "[simulate]") {
   // Between events the pitch is linear in time (flight) or carried by contacts that end
