@@ -16,20 +16,18 @@
 //
 // Chatter tails. The engine sums a chatter tail (bounce with post-impact rate v on a gap
 // accelerating at a0 < 0) to its accumulation point tau = 2 v / (|a0| (1 - e)) later,
-// moving the body along the STUCK trajectory over the tail (rigid_engine.cpp), while
-// simulate credits the tail with the constant-acceleration sum m_eff v (1 + e)/(1 - e).
-// The engine's trajectory implies the tail impulse -m_eff v + integral of the stuck force
-// -m_eff a(t); with a(t) = -g + u_i''(t) this is m_eff (v (1 + e)/(1 - e) - delta),
+// moving the body along the STUCK trajectory over the tail (rigid_engine.cpp), and
+// simulate credits the floor with the impulse that trajectory implies: -m_eff v (the
+// rate zeroed at the bounce, shared through W with a foot already stuck) plus the stuck
+// force -m_eff a(t) over the tail. So the balance is exact, chatter or not. What the
+// tail approximates is the sum of its Newton impulses, m_eff v (1 + e)/(1 - e) for a
+// constant a0; with a(t) = -g + u_i''(t) the two differ by m_eff delta,
 //     delta = integral over the tail of (a(t) - a0) = u_i'(t1) - u_i'(t0) - u_i''(t0) tau,
-// so each tail's credit exceeds what the trajectory took by exactly m_eff delta, and
 //     |delta| <= max|u_i'''| tau^2 / 2 = A_i omega^3 tau^2 / 2.
-// A tail is summed only when |g'''| tau <= chatter_tolerance |a0| (RigidOptions), so the
-// error is at most chatter_tolerance / 2 * m_eff |a0| tau = chatter_tolerance / (1 + e)
-// of that tail's credit (or the tail is a sub-1e-9 m/s one under the velocity criterion).
-// Hence on orbits that chatter the balance is exact to sum_k m_eff A omega^3 tau_k^2 / 2
-// (an a posteriori bound from the event stream), and exact to rounding once the drift
-// m_eff delta_k of every tail is subtracted. This holds for a tail whose other foot is
-// free (then a0 = -g + u_i''); a tail beside a stuck foot is the [!mayfail] case below.
+// A tail is summed only when |g'''| tau <= chatter_tolerance |a0| (RigidOptions), so that
+// difference is at most chatter_tolerance / (1 + e) of the Newton sum (or the tail is a
+// sub-1e-9 m/s one under the velocity criterion): the tests check that bound too, for
+// tails whose other foot is free (then a0 = -g + u_i'').
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -71,8 +69,6 @@ Design design_of(std::initializer_list<std::pair<const char*, const char*>> keys
   return d;
 }
 
-bool pitch_of(const Design& d) { return d.model.pitch && d.model.kind == ModelKind::crawler; }
-
 // Just after an impact of the period-1 table orbit (one impact every n periods):
 // phase phi* with cos(phi*) = Gamma_n / Gamma (the stable branch), ball velocity n pi g / omega,
 // on the table at s(phi*) = A sin(phi*).
@@ -103,7 +99,7 @@ Run run(const Design& d, SimulateOptions o) {
   r.plant = analyze(d).plant;  // body.mass_kg is table.mass for the table limit
   o.stability = false;         // not under test here, and the file stays fast
   r.options = o;
-  r.initial = o.initial ? *o.initial : initial_state(d, r.plant);
+  r.initial = o.initial ? *o.initial : initial_state(d, contact_system(d, analyze(d)));
   r.summary = simulate(d, analyze(d), o, r.tape.tap());
   return r;
 }
@@ -164,11 +160,11 @@ Window kept_window(const Run& r) {
 }
 
 // Chatter tails in the window (module comment): per foot, the drift sum_k m_eff delta_k
-// by which simulate's credits exceed the engine's trajectory, and its bound
-// sum_k m_eff A omega^3 tau_k^2 / 2 (N s).
+// by which the tails' Newton sums (`credit`) exceed the engine's trajectory, and its
+// bound sum_k m_eff A omega^3 tau_k^2 / 2 (N s).
 struct Tails {
   int count = 0;
-  int beside_stuck = 0;  // tails of a foot whose other foot was stuck (formula not valid)
+  int beside_stuck = 0;  // tails of a foot whose other foot was stuck (drift formula not valid)
   double drift[max_feet] = {0, 0};
   double bound[max_feet] = {0, 0};
   double credit[max_feet] = {0, 0};
@@ -244,7 +240,7 @@ TEST_CASE("momentum balance: a period-1 table orbit with pure flights loads the 
     REQUIRE(gamma_n(c.n, c.e) < c.gamma);
     REQUIRE(c.gamma < gamma_pd(c.n, c.e));
     const Design d = table_design(c.gamma, c.e);
-    const Plant p = plant_of(d);
+    const Plant p = analyze(d).plant;
     const Run r = run_periodic(d, 10, 30, table_orbit_start(p, c.n, c.gamma, c.e));
     const Window w = kept_window(r);
     REQUIRE(r.summary.classification.period == 1);
@@ -260,8 +256,7 @@ TEST_CASE("momentum balance: a period-1 table orbit with pure flights loads the 
   }
 }
 
-TEST_CASE("momentum balance: a table orbit that chatters and sticks once a period, exact but for the tails' "
-          "constant-acceleration sums",
+TEST_CASE("momentum balance: a table orbit that chatters and sticks once a period loads the floor with the weight",
           "[simulate][balance][table][chatter]") {
   // e = 0.3, Gamma = 1.2: below Gamma_1 = 1.69 no bouncing period-1 orbit exists; a drop
   // settles on the complete-chatter orbit (impacts, a summed tail, sticking, lift-off
@@ -282,17 +277,15 @@ TEST_CASE("momentum balance: a table orbit that chatters and sticks once a perio
   REQUIRE(t.beside_stuck == 0);  // one foot
 
   const double mgW = r.weight() * w.seconds;
-  const double raw = (impulse(r, w, 0) - mgW) / mgW;
-  const double bound = t.bound[0] / mgW, drift = t.drift[0] / mgW;
-  INFO("raw |sum F - m g| / m g = " << raw << ", a posteriori bound " << bound << ", tail drift " << drift);
-  // The accounting is exact to the tails' constant-acceleration sums (module comment)...
-  CHECK(std::fabs(raw) <= bound);
-  // ... which are at most chatter_tolerance / (1 + e) of the tails' credits ...
+  const double rel = (impulse(r, w, 0) - mgW) / mgW;
+  INFO("|sum F - m g| / m g = " << rel << ", tails' drift from their Newton sums " << t.drift[0] / mgW);
+  CHECK(std::fabs(rel) < 1e-9);
+  // The tails' drift from the Newton sums they stand for is within chatter_tolerance /
+  // (1 + e) of them (module comment) ...
+  CHECK(std::fabs(t.drift[0]) <= t.bound[0]);
   CHECK(t.bound[0] <= 1e-3 / (1 + 0.3) * t.credit[0]);
-  // ... and that drift is all there is: without it the balance is exact.
-  CHECK(std::fabs(raw - drift) < 1e-9);
-  // (The drift is not negligible here, so the last check is not the first one again.)
-  CHECK(std::fabs(drift) > 1e-9);
+  // ... and not negligible here: crediting the Newton sums would miss 1e-9.
+  CHECK(std::fabs(t.drift[0]) > 1e-9 * mgW);
 }
 
 TEST_CASE("momentum balance: heave-only crawler periodic orbits load the floor with the weight",
@@ -320,11 +313,10 @@ TEST_CASE("momentum balance: heave-only crawler periodic orbits load the floor w
     REQUIRE(t.count > 0);
     REQUIRE(t.beside_stuck == 0);
     const double mgW = r.weight() * w.seconds;
-    const double raw = (impulse(r, w, 0) + impulse(r, w, 1) - mgW) / mgW;
-    const double bound = (t.bound[0] + t.bound[1]) / mgW, drift = (t.drift[0] + t.drift[1]) / mgW;
-    INFO("raw |sum F - m g| / m g = " << raw << ", bound " << bound << ", tail drift " << drift);
-    CHECK(std::fabs(raw) <= bound);
-    CHECK(std::fabs(raw - drift) < 1e-9);
+    const double rel = (impulse(r, w, 0) + impulse(r, w, 1) - mgW) / mgW;
+    INFO("|sum F - m g| / m g = " << rel << ", tails' drift " << (t.drift[0] + t.drift[1]) / mgW);
+    CHECK(std::fabs(rel) < 1e-9);
+    CHECK(std::fabs(t.drift[0] + t.drift[1]) > 1e-9 * mgW);  // the Newton sums would miss it
   }
 }
 
@@ -356,17 +348,16 @@ TEST_CASE("momentum and angular momentum balance: heave + pitch crawler periodic
     const Tails t = chatter_tails(r, w);
     REQUIRE(t.count > 0);
     REQUIRE(t.beside_stuck == 0);
-    // Each foot's deviation from the static split is its own tails' drift over W (the two
-    // balance equations are invertible), bounded as in the module comment.
+    // Each foot's mean is the static split (the two balance equations are invertible),
+    // summed tails included; their drift from the Newton sums is bounded as in the module comment.
     const auto [f0, f1] = static_split(r);
     const double mg = r.weight(), W = w.seconds;
     const double d0 = r.summary.contact_force_mean_n[0] - f0, d1 = r.summary.contact_force_mean_n[1] - f1;
-    INFO("foot 0: " << d0 / mg << " (bound " << t.bound[0] / W / mg << ", drift " << t.drift[0] / W / mg << "); foot 1: "
-                    << d1 / mg << " (bound " << t.bound[1] / W / mg << ", drift " << t.drift[1] / W / mg << ")");
-    CHECK(std::fabs(d0) <= t.bound[0] / W);
-    CHECK(std::fabs(d1) <= t.bound[1] / W);
-    CHECK(std::fabs(d0 - t.drift[0] / W) < 1e-9 * mg);
-    CHECK(std::fabs(d1 - t.drift[1] / W) < 1e-9 * mg);
+    INFO("foot 0: " << d0 / mg << " (tails' drift " << t.drift[0] / W / mg << "); foot 1: " << d1 / mg
+                    << " (tails' drift " << t.drift[1] / W / mg << ")");
+    CHECK(std::fabs(d0) < 1e-9 * mg);
+    CHECK(std::fabs(d1) < 1e-9 * mg);
+    for (int i : {0, 1}) CHECK(std::fabs(t.drift[i]) <= t.bound[i]);
   }
 }
 
@@ -392,33 +383,30 @@ TEST_CASE("impulse-momentum theorem on a kept window that is not periodic", "[si
     REQUIRE(r.summary.kept == c.impacts);
     const Window w = kept_window(r);
     const Tails t = chatter_tails(r, w);
-    REQUIRE(t.beside_stuck == 0);
-    if (std::string(c.name).find("chatters") != std::string::npos) CHECK(t.count > 0);  // the drift term is exercised
+    if (std::string(c.name).find("chatters") != std::string::npos) CHECK(t.count > 0);  // tails are exercised
     const double m = r.plant.body.mass_kg, mgW = r.weight() * w.seconds;
     const double dP = m * (w.end.body.velocity - w.start.body.velocity);
-    double sum = 0, moment = 0, drift = 0, drift_moment = 0;
+    double sum = 0, moment = 0;
     for (int i = 0; i < static_cast<int>(r.plant.feet.size()); ++i) {
       const double lever = r.plant.feet[static_cast<std::size_t>(i)].lever_m;
       sum += impulse(r, w, i);
       moment += lever * impulse(r, w, i);
-      drift += t.drift[i];
-      drift_moment += lever * t.drift[i];
     }
-    INFO("momentum residual / m g W = " << (sum - mgW - dP - drift) / mgW << ", m dY' / m g W = " << dP / mgW);
-    CHECK(std::fabs(sum - mgW - dP - drift) < 1e-9 * mgW);
+    INFO("momentum residual / m g W = " << (sum - mgW - dP) / mgW << ", m dY' / m g W = " << dP / mgW);
+    CHECK(std::fabs(sum - mgW - dP) < 1e-9 * mgW);
     // the window does not return to its start: the theorem, not the weight, is what holds
     CHECK(std::fabs(dP) > 1e-6 * mgW);
     if (pitch_of(c.design)) {
       const double lever = r.plant.feet[1].lever_m - r.plant.feet[0].lever_m;
       const double dL = r.plant.body.pitch_inertia_kgm2 * (w.end.body.pitch_rate - w.start.body.pitch_rate);
-      INFO("angular residual / (m g W (r1 - r0)) = " << (moment - dL - drift_moment) / (mgW * lever));
-      CHECK(std::fabs(moment - dL - drift_moment) < 1e-9 * mgW * lever);
+      INFO("angular residual / (m g W (r1 - r0)) = " << (moment - dL) / (mgW * lever));
+      CHECK(std::fabs(moment - dL) < 1e-9 * mgW * lever);
     }
   }
 }
 
-TEST_CASE("BUG: a chatter tail beside a stuck foot is credited as if the other foot were free",
-          "[simulate][balance][pitch][chatter][!mayfail]") {
+TEST_CASE("a chatter tail beside a stuck foot is shared between the feet through the Delassus matrix",
+          "[simulate][balance][pitch][chatter]") {
   // No drive (V = 0) and feet near the ends (x/L = 0.05, 0.95, so the Delassus coupling
   // w01 = 1/m + r0 r1 / I < 0: an impact on one foot presses the other into the floor).
   // Released at rest and tilted, the body lands on one foot, chatters, sticks, rocks onto
@@ -426,17 +414,13 @@ TEST_CASE("BUG: a chatter tail beside a stuck foot is credited as if the other f
   // rests on both. With no drive every gap acceleration is constant between events, so
   // every summed tail is exact (delta = 0), and the body starts and ends at rest:
   //     sum_i F_i = m g,   sum_i r_i F_i = 0   (to rounding).
-  // What is wrong: SummaryObserver::account_forces (src/analysis/simulate.cpp) credits a
-  // tail on foot i with effective_mass(i) v (1 + e)/(1 - e), effective_mass(i) = 1 / w_ii,
-  // all to foot i. With foot j stuck during the tail, each bounce is a two-contact Newton
-  // impact in which j stays on the floor, so the tail's impulses are
+  // With foot j stuck during the tail, each bounce is a two-contact Newton impact in
+  // which j stays on the floor, so the tail's impulses are
   //     (1 + e)/(1 - e) v W_SS^-1 e_i,  S = {i, j}:
   // foot i takes w_jj / det v (1 + e)/(1 - e) (not v (1 + e)/(1 - e) / w_ii) and foot j
-  // takes -w_ij / det v (1 + e)/(1 - e) (not 0), det = w_ii w_jj - w_ij^2. The engine
-  // moves the body consistently with the two-contact tail (it projects both rates and
-  // follows the both-stuck trajectory), so only simulate's accounting is off. Here the
-  // error is -3.6e-3 m g on the total over 1000 periods; with the W_SS^-1 credit the
-  // balance closes to 3e-16 (measured while writing this test).
+  // takes -w_ij / det v (1 + e)/(1 - e) (not 0), det = w_ii w_jj - w_ij^2. Crediting it
+  // all to foot i with 1 / w_ii (as simulate once did) misses the total by -3.6e-3 m g
+  // over these 1000 periods.
   const Design d = design_of({{"model.pitch", "true"},
                               {"contact.restitution", "0.5"},
                               {"drive.voltage", "0"},
@@ -612,7 +596,7 @@ TEST_CASE("period-1 table orbit: max_height_m is the closed-form apex and simula
   for (Case c : {Case{0.5, 1.4, 1}, Case{0.5, 2.3, 2}, Case{0.8, 0.8, 1}}) {
     CAPTURE(c.e, c.gamma, c.n);
     const Design d = table_design(c.gamma, c.e);
-    const Plant p = plant_of(d);
+    const Plant p = analyze(d).plant;
     SimulateOptions o;
     o.transient = 7;
     o.impacts = 12;

@@ -1,12 +1,14 @@
 #include "gallop/analysis/simulate.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <optional>
 #include <variant>
 
 #include "gallop/analysis/stability.hpp"
 #include "gallop/engine/engine_factory.hpp"
+#include "gallop/engine/impact_law.hpp"
 
 namespace gallop {
 
@@ -20,9 +22,8 @@ constexpr double two_pi = 6.283185307179586476925286766559;
 struct RigidForces {
   const ContactSystem& system;
 
-  // Integral (N s) and peak (N) of each stuck foot's force from `from` over dt seconds.
-  void stuck_interval(const State& from, double dt, double integral[], double peak[]) const {
-    const unsigned mask = system.stuck_set(from);
+  // Integral (N s) and peak (N) of the forces of the stuck set `mask` from `from` over dt seconds.
+  void stuck_interval(const State& from, unsigned mask, double dt, double integral[], double peak[]) const {
     if (!(dt > 0) || mask == 0) return;
     const StuckForces f = system.stuck_forces(mask);
     const double omega = system.omega, pa = from.time.phase, span = omega * dt;
@@ -40,6 +41,24 @@ struct RigidForces {
       if (span >= two_pi || star <= span) top = N.c0 + R;
       peak[i] = std::max(peak[i], top);
     }
+  }
+
+  // A chatter tail of `foot` summed to its accumulation point dt seconds after the bounce
+  // `from`: the engine moves the body over the tail as if the foot stuck at the bounce
+  // (rigid_engine.cpp), so the floor's impulse is what zeroes the stuck set's rates
+  // there, W_AA z = -g'_A (z_foot = -m_eff v+ alone; shared through W with a foot
+  // already stuck), then the set's sticking forces. For a constant gap acceleration a
+  // this is m_eff v+ (1 + e) / (1 - e), the sum of the tail's Newton impulses; it
+  // differs from that sum by at most chatter_tolerance / (1 + e) of it (RigidOptions).
+  void chatter_tail(const State& from, int foot, double dt, double integral[], double peak[]) const {
+    const unsigned A = system.stuck_set(from) | (1u << foot);
+    const double sp = std::sin(from.time.phase), cp = std::cos(from.time.phase);
+    std::array<double, max_feet> rate{}, z{};
+    for (int i = 0; i < system.feet; ++i)
+      if (A >> i & 1u) rate[i] = system.gap_rate(from.body, i, sp, cp);
+    detail::solve_block(system.delassus, rate, A, z);
+    for (int i = 0; i < system.feet; ++i) integral[i] += z[i];
+    stuck_interval(from, A, dt, integral, peak);
   }
 };
 
@@ -69,7 +88,7 @@ struct SummaryObserver {
       out.max_height_m = previous.body.height;
     }
     if (keeping) {
-      account_interval(previous, ev.time);
+      account_interval(previous, ev);
       account_forces(ev);
     }
     previous = ev.state;
@@ -96,9 +115,10 @@ struct SummaryObserver {
                          [](const SectionPoint& p) { return is_section_point(p.kind); });
   }
 
-  // The body between two events: its apex (free flight) and stuck time per foot.
-  void account_interval(const State& s, const SimTime& end) {
-    const double dt = end.seconds_since(s.time, system.omega), gravity = system.gravity;
+  // The body between two events: its apex (free flight), stuck time and sticking forces
+  // per foot (over a summed chatter tail, the forces the engine's tail applied).
+  void account_interval(const State& s, const Event& next) {
+    const double dt = next.time.seconds_since(s.time, system.omega), gravity = system.gravity;
     bool free = std::all_of(s.contact.begin(), s.contact.end(), [](FootContact c) { return c == FootContact::free; });
     double h = s.body.height;
     out.max_height_m = std::max(out.max_height_m, h);
@@ -113,12 +133,14 @@ struct SummaryObserver {
     }
     for (size_t i = 0; i < stuck_seconds.size(); ++i)
       if (s.contact[i] == FootContact::stuck) stuck_seconds[i] += dt;
-    if (rigid) rigid->stuck_interval(s, dt, impulse.data(), peak.data());
+    if (rigid && next.kind == EventKind::stick && next.chatter_impacts > 0)
+      rigid->chatter_tail(s, next.foot, dt, impulse.data(), peak.data());
+    else if (rigid)
+      rigid->stuck_interval(s, system.stuck_set(s), dt, impulse.data(), peak.data());
   }
 
   // The contact impulse an event closes (compliant: the force integrated since the
-  // previous event) or carries (rigid: Newton impulses; a chatter tail summed into a
-  // stick event took m_eff v (1 + e)/(1 - e) for a tail started at rate v).
+  // previous event) or carries (rigid: Newton impulses).
   void account_forces(const Event& ev) {
     for (size_t i = 0; i < impulse.size(); ++i) {
       if (!rigid) {
@@ -127,10 +149,6 @@ struct SummaryObserver {
       } else if (ev.kind == EventKind::impact) {
         impulse[i] += ev.impulse[i];
       }
-    }
-    if (rigid && ev.kind == EventKind::stick && ev.foot >= 0 && ev.chatter_impacts > 0) {
-      const double e = system.restitution;
-      impulse[ev.foot] += system.effective_mass(ev.foot) * std::fabs(ev.velocity_before) * (1 + e) / (1 - e);
     }
   }
 };
