@@ -115,9 +115,9 @@ TEST_CASE("odeint rigid: the table limit settles on the period-1 orbit, one impa
   const double gamma = 0.5 * (gn + gpd);  // inside the stable window
   const Plant plant = table_plant(gamma);
   const double amp = plant.feet[0].amplitude_m;
-  Physics ro;
-  ro.restitution = e;
-  const OdeintRigid eng(ContactSystem(plant, ro.pitch, ro.restitution), feet_mode(integrate));
+  Physics phys;
+  phys.restitution = e;
+  const OdeintRigid eng(ContactSystem(plant, phys.pitch, phys.restitution), feet_mode(integrate));
 
   // The orbit (Holmes): take-off velocity n pi g / omega (the ball's, in the lab), the
   // table's velocity at impact (n pi g / omega)(1 - e)/(1 + e), so cos(phi*) = Gamma_n / Gamma;
@@ -159,9 +159,9 @@ TEST_CASE("odeint rigid: a ball resting on the table lifts off where Gamma sin(p
   CAPTURE(gamma, integrate);
   const Plant plant = table_plant(gamma);
   const double amp = plant.feet[0].amplitude_m;
-  Physics ro;
-  ro.restitution = 0.5;
-  const OdeintRigid eng(ContactSystem(plant, ro.pitch, ro.restitution), feet_mode(integrate));
+  Physics phys;
+  phys.restitution = 0.5;
+  const OdeintRigid eng(ContactSystem(plant, phys.pitch, phys.restitution), feet_mode(integrate));
 
   // On the table at phase pi (table at mid-height moving down; force 1 - Gamma sin > 0).
   State st;
@@ -204,12 +204,12 @@ TEST_CASE("odeint rigid: below Gamma = 1 a resting ball never leaves", "[odeint_
 
 TEST_CASE("odeint rigid: an impact keeps e^2 of the relative kinetic energy", "[odeint_rigid]") {
   const double e = 0.6;
-  Physics ro;
-  ro.restitution = e;
+  Physics phys;
+  phys.restitution = e;
 
   SECTION("table: rebound -e v-, impulse m (1 + e) |v-|") {
     const Plant plant = table_plant(1.3);
-    const OdeintRigid eng(ContactSystem(plant, ro.pitch, ro.restitution), feet_mode(false));
+    const OdeintRigid eng(ContactSystem(plant, phys.pitch, phys.restitution), feet_mode(false));
     State st;
     st.time = SimTime{0, 0.3};
     st.body.height = 40 * plant.feet[0].amplitude_m;
@@ -225,9 +225,9 @@ TEST_CASE("odeint rigid: an impact keeps e^2 of the relative kinetic energy", "[
 
   SECTION("crawler with pitch: loss (1 - e^2) m_eff v-^2 / 2, m_eff = 1 / (1/m + r^2/I)") {
     const Plant plant = crawler_plant();
-    ro.pitch = true;
+    phys.pitch = true;
     const bool integrate = GENERATE(false, true);
-    const OdeintRigid eng(ContactSystem(plant, ro.pitch, ro.restitution), feet_mode(integrate));
+    const OdeintRigid eng(ContactSystem(plant, phys.pitch, phys.restitution), feet_mode(integrate));
     State start;
     start.body.height = 13.75e-6;
     start.body.pitch_rate = 0.4;  // some spin, so that the body rotates at impact
@@ -271,10 +271,10 @@ TEST_CASE("odeint rigid: two feet striking together solve the two-contact impact
   auto vm = GENERATE(std::array<double, 2>{-0.3, -0.2}, std::array<double, 2>{-0.5, -0.01},
                      std::array<double, 2>{-0.02, -0.6});
   CAPTURE(vm[0], vm[1]);
-  Physics ro;
-  ro.restitution = e;
-  ro.pitch = true;
-  const OdeintRigid eng(ContactSystem(plant, ro.pitch, ro.restitution), feet_mode(false));
+  Physics phys;
+  phys.restitution = e;
+  phys.pitch = true;
+  const OdeintRigid eng(ContactSystem(plant, phys.pitch, phys.restitution), feet_mode(false));
   // Both gaps zero at `phase`, gap rates vm: Y + r_i theta = -u_i, Y' + r_i theta' = vm_i - u_i'.
   State st;
   st.time = SimTime{7, phase};
@@ -316,9 +316,9 @@ TEST_CASE("odeint rigid: heave-only, two feet on the floor together, the deeper 
           "[odeint_rigid]") {
   const double e = 0.6;
   const Plant plant = crawler_plant();
-  Physics ro;
-  ro.restitution = e;
-  const OdeintRigid eng(ContactSystem(plant, ro.pitch, ro.restitution), feet_mode(false));
+  Physics phys;
+  phys.restitution = e;
+  const OdeintRigid eng(ContactSystem(plant, phys.pitch, phys.restitution), feet_mode(false));
   // Antiphase feet are level at phase 0 (both u = 0): Y = 0 puts both on the floor.
   State st;
   st.time = SimTime{2, 0.0};
@@ -340,10 +340,10 @@ TEST_CASE("odeint rigid: with e = 0 a landing comes to rest, sticks, lifts off a
           "[odeint_rigid]") {
   const double gamma = 2.0;
   const Plant plant = table_plant(gamma);
-  Physics ro;
-  ro.restitution = 0.0;
+  Physics phys;
+  phys.restitution = 0.0;
   const bool integrate = GENERATE(false, true);
-  const OdeintRigid eng(ContactSystem(plant, ro.pitch, ro.restitution), feet_mode(integrate));
+  const OdeintRigid eng(ContactSystem(plant, phys.pitch, phys.restitution), feet_mode(integrate));
   State st;
   st.time = SimTime{0, 0.0};
   st.body.height = 10 * plant.feet[0].amplitude_m;
@@ -427,9 +427,9 @@ TEST_CASE("odeint rigid: both feet held (pitch) release where the 2x2 contact fo
   st.body.pitch_rate = (du[0] - du[1]) / (r1 - r0);
   st.body.velocity = -du[0] - r0 * st.body.pitch_rate;
   st.contact = {FootContact::stuck, FootContact::stuck};
-  Physics ro;
-  ro.pitch = true;
-  const OdeintRigid eng(ContactSystem(plant, ro.pitch, ro.restitution), feet_mode(integrate));
+  Physics phys;
+  phys.pitch = true;
+  const OdeintRigid eng(ContactSystem(plant, phys.pitch, phys.restitution), feet_mode(integrate));
   const Event ev = eng.advance(st, far_away);
   REQUIRE(ev.kind == EventKind::liftoff);
   CHECK(ev.foot == foot);
@@ -442,9 +442,9 @@ TEST_CASE("odeint rigid: both feet held (pitch) release where the 2x2 contact fo
 TEST_CASE("odeint rigid: both feet held below Gamma = 1 stay held to the horizon", "[odeint_rigid]") {
   const Plant plant = crawler_plant(0.5 * grav / (crawler_omega * crawler_omega) / 2.71e-6);
   const double r0 = plant.feet[0].lever_m, r1 = plant.feet[1].lever_m;
-  Physics ro;
-  ro.pitch = true;
-  const OdeintRigid eng(ContactSystem(plant, ro.pitch, ro.restitution));
+  Physics phys;
+  phys.pitch = true;
+  const OdeintRigid eng(ContactSystem(plant, phys.pitch, phys.restitution));
   State st;  // both feet level at phase 0: Y = theta = 0 there
   st.time = SimTime{0, 0.0};
   const double du0 = plant.feet[0].amplitude_m * crawler_omega;
@@ -467,9 +467,9 @@ TEST_CASE("odeint rigid: both feet held below Gamma = 1 stay held to the horizon
 TEST_CASE("odeint rigid: below Gamma = 1 a dropped ball chatters down and sticks for good",
           "[odeint_rigid]") {
   const Plant plant = table_plant(0.5);
-  Physics ro;
-  ro.restitution = 0.5;
-  const OdeintRigid eng(ContactSystem(plant, ro.pitch, ro.restitution), feet_mode(true));
+  Physics phys;
+  phys.restitution = 0.5;
+  const OdeintRigid eng(ContactSystem(plant, phys.pitch, phys.restitution), feet_mode(true));
   State st;
   st.body.height = 20 * plant.feet[0].amplitude_m;
   int impacts = 0;
@@ -538,11 +538,11 @@ TEST_CASE("odeint rigid: a flight of thousands of periods lands on time", "[odei
 TEST_CASE("odeint rigid: integrated and closed-form feet give the same events", "[odeint_rigid]") {
   const bool pitch = GENERATE(false, true);
   const Plant plant = crawler_plant(0.1);  // Gamma ~ 1e3: flights of hundreds of periods
-  Physics ro;
-  ro.restitution = 0.6;
-  ro.pitch = pitch;
-  const OdeintRigid closed(ContactSystem(plant, ro.pitch, ro.restitution), feet_mode(false));
-  const OdeintRigid stepped(ContactSystem(plant, ro.pitch, ro.restitution), feet_mode(true));
+  Physics phys;
+  phys.restitution = 0.6;
+  phys.pitch = pitch;
+  const OdeintRigid closed(ContactSystem(plant, phys.pitch, phys.restitution), feet_mode(false));
+  const OdeintRigid stepped(ContactSystem(plant, phys.pitch, phys.restitution), feet_mode(true));
   State st;
   st.body.height = 1.4e-6;
   for (int k = 0; k < 12; ++k) {
@@ -562,10 +562,10 @@ TEST_CASE("odeint rigid: a run keeps every foot above the floor and time moving 
           "[odeint_rigid]") {
   const bool pitch = GENERATE(false, true);
   const Plant plant = crawler_plant(0.1);
-  Physics ro;
-  ro.restitution = 0.6;
-  ro.pitch = pitch;
-  const OdeintRigid eng(ContactSystem(plant, ro.pitch, ro.restitution), feet_mode(false));
+  Physics phys;
+  phys.restitution = 0.6;
+  phys.pitch = pitch;
+  const OdeintRigid eng(ContactSystem(plant, phys.pitch, phys.restitution), feet_mode(false));
   State st;
   st.body.height = 1.4e-6;
   SimTime last = st.time;
@@ -580,7 +580,7 @@ TEST_CASE("odeint rigid: a run keeps every foot above the floor and time moving 
       ++impacts;
       const int other = 1 - ev.foot;
       if (ev.state.contact[other] == FootContact::free && ev.impulse[other] == 0)
-        CHECK(ev.velocity_after == Approx(-ro.restitution * ev.velocity_before).epsilon(1e-9));
+        CHECK(ev.velocity_after == Approx(-phys.restitution * ev.velocity_before).epsilon(1e-9));
     }
   }
   CHECK(impacts > 20);
@@ -589,9 +589,9 @@ TEST_CASE("odeint rigid: a run keeps every foot above the floor and time moving 
 TEST_CASE("odeint rigid: results do not depend on how many periods have passed", "[odeint_rigid]") {
   const double e = 0.5;
   const Plant plant = table_plant(1.3);
-  Physics ro;
-  ro.restitution = e;
-  const OdeintRigid eng(ContactSystem(plant, ro.pitch, ro.restitution));
+  Physics phys;
+  phys.restitution = e;
+  const OdeintRigid eng(ContactSystem(plant, phys.pitch, phys.restitution));
   State a, b;
   a.time = SimTime{0, 0.9};
   b.time = SimTime{1'000'000'000'000, 0.9};

@@ -44,11 +44,6 @@ State section_to_state(const TangentModel& model, int foot, const SectionState& 
   return s;
 }
 
-SectionState state_to_section(const State& s) {
-  return SectionState{s.time.phase + two_pi * static_cast<double>(s.time.cycle), s.body.velocity, s.body.pitch,
-                      s.body.pitch_rate};
-}
-
 template <LinearisableEngine Engine>
 ReturnMap return_map(const Engine& engine, const TangentModel& model, int foot, const SectionState& z, int impacts,
                      bool jacobian, std::int64_t max_events) {

@@ -77,7 +77,10 @@ std::string format_double(double v) {
 
 std::string format_list(const std::vector<double>& v) {
   std::string s;
-  for (size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + format_double(v[i]);
+  for (size_t i = 0; i < v.size(); ++i) {
+    if (i) s += ',';
+    s += format_double(v[i]);
+  }
   return s;
 }
 

@@ -186,9 +186,10 @@ bool separates(const Konst& k, unsigned A, const Forces& fA, int j, double Phi) 
 }
 // How long free foot j (gap 0, rate 0) keeps a positive gap acceleration, with A stuck.
 double separation_time(const Konst& k, unsigned A, const Forces& fA, int j, double Phi) {
+  const double arc_min = k.opt.tangency_half_width, eps = k.opt.arc_phase_tolerance;
   Forces fB = stuck_forces(k, A | bit(j));
-  if (fB.ok) return time_to_positive(make_arc(fB.N[j], k.opt.tangency_half_width), Phi, k.opt.arc_phase_tolerance, k.sys.omega);
-  return time_to_nonpos(make_arc(gap_accel(k, A, fA, j), k.opt.tangency_half_width), Phi, k.opt.arc_phase_tolerance, k.sys.omega);
+  if (fB.ok) return time_to_positive(make_arc(fB.N[j], arc_min), Phi, eps, k.sys.omega);
+  return time_to_nonpos(make_arc(gap_accel(k, A, fA, j), arc_min), Phi, eps, k.sys.omega);
 }
 
 // Acceleration-level contact problem of the feet in C (all at gap 0 and rate 0): the

@@ -38,8 +38,6 @@ struct SectionState {
 
 // The state the section point z of foot `foot` stands for, at cycle 0.
 State section_to_state(const TangentModel& model, int foot, const SectionState& z);
-// The section coordinates of a state just after an impact of `foot` (phase relative to cycle 0).
-SectionState state_to_section(const State& s);
 
 struct ReturnMap {
   bool ok = false;

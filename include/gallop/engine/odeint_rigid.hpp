@@ -94,7 +94,7 @@ class OdeintRigid {
   Event advance(State& state, const SimTime& horizon) const;
 
   const ContactSystem& system() const { return system_; }
-  const OdeintOptions& odeint_options() const { return odeint_; }
+  const OdeintOptions& options() const { return odeint_; }
 
   // Dimensionless constants of the integrated equations (see OdeintOptions): lengths
   // in units of `length`, time in units of 1 / omega.
