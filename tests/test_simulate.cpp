@@ -613,7 +613,10 @@ TEST_CASE("period-1 table orbit: max_height_m is the closed-form apex and simula
   }
 }
 
-TEST_CASE("BUG: max_height_m misses the body's rise while a foot is stuck", "[simulate][rest][table][!mayfail]") {
+// Known bug, left for the outputs issue (#14: "max height is negative in several resting
+// runs; define it so that it cannot be, or say what it measures"): [!mayfail] until then.
+TEST_CASE("KNOWN BUG (issue 14): max_height_m misses the body's rise while a foot is stuck",
+          "[simulate][rest][table][!mayfail]") {
   // A ball at rest on a table with Gamma < 1 rides it, Y = s = A sin(phi), for the whole
   // window (1e8 periods): the highest body position in the window is the crest A.
   // What is wrong: SummaryObserver::account_interval (src/analysis/simulate.cpp) takes the

@@ -22,7 +22,8 @@ constexpr double two_pi = 6.283185307179586476925286766559;
 struct RigidForces {
   const ContactSystem& system;
 
-  // Integral (N s) and peak (N) of the forces of the stuck set `mask` from `from` over dt seconds.
+  // Integral (N s) and peak (N) of the forces of the stuck set `mask` from `from` over dt
+  // seconds (either may be null: not wanted).
   void stuck_interval(const State& from, unsigned mask, double dt, double integral[], double peak[]) const {
     if (!(dt > 0) || mask == 0) return;
     const StuckForces f = system.stuck_forces(mask);
@@ -32,7 +33,8 @@ struct RigidForces {
     for (int i = 0; i < system.feet; ++i) {
       if (!(mask >> i & 1u)) continue;
       const Harmonic& N = f.force[i];
-      integral[i] += N.integral(omega, span, sa, ca, sb, cb);
+      if (integral) integral[i] += N.integral(omega, span, sa, ca, sb, cb);
+      if (!peak) continue;
       const double R = std::hypot(N.s, N.c), beta = std::atan2(N.c, N.s);
       double top = std::max(N.value(sa, ca), N.value(sb, cb));
       // The maximum of c0 + R sin(phi + beta) is at phi = pi/2 - beta (mod 2 pi).
@@ -50,15 +52,18 @@ struct RigidForces {
   // already stuck), then the set's sticking forces. For a constant gap acceleration a
   // this is m_eff v+ (1 + e) / (1 - e), the sum of the tail's Newton impulses; it
   // differs from that sum by at most chatter_tolerance / (1 + e) of it (RigidOptions).
+  // The peak is that of the feet stuck before the tail: a tail's own force is a train of
+  // impulses, with no finite peak.
   void chatter_tail(const State& from, int foot, double dt, double integral[], double peak[]) const {
-    const unsigned A = system.stuck_set(from) | (1u << foot);
+    const unsigned S = system.stuck_set(from), A = S | (1u << foot);
     const double sp = std::sin(from.time.phase), cp = std::cos(from.time.phase);
     std::array<double, max_feet> rate{}, z{};
     for (int i = 0; i < system.feet; ++i)
       if (A >> i & 1u) rate[i] = system.gap_rate(from.body, i, sp, cp);
     detail::solve_block(system.delassus, rate, A, z);
     for (int i = 0; i < system.feet; ++i) integral[i] += z[i];
-    stuck_interval(from, A, dt, integral, peak);
+    stuck_interval(from, A, dt, integral, nullptr);
+    stuck_interval(from, S, dt, nullptr, peak);
   }
 };
 
