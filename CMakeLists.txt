@@ -59,12 +59,21 @@ target_link_libraries(gallop PRIVATE gallop_bench CLI11::CLI11 nlohmann_json::nl
 set_target_properties(gallop PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 if(GALLOP_TESTS)
-  find_package(Catch2 2 REQUIRED)
+  # Catch2 v3 (Debian 13) or v2 (Debian 12): tests/catch_compat.hpp spells both.
+  find_package(Catch2 3 QUIET)
+  if(Catch2_FOUND)
+    set(GALLOP_CATCH2_V3 ON)
+  else()
+    find_package(Catch2 2 REQUIRED)
+  endif()
   include(CTest)
   include(Catch)
   file(GLOB GALLOP_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)
   add_executable(gallop_tests ${GALLOP_TEST_SOURCES})
   target_link_libraries(gallop_tests PRIVATE gallop_bench Catch2::Catch2 nlohmann_json::nlohmann_json)
+  if(GALLOP_CATCH2_V3)
+    target_compile_definitions(gallop_tests PRIVATE GALLOP_CATCH2_V3)
+  endif()
   target_compile_definitions(gallop_tests PRIVATE
     GALLOP_BINARY="$<TARGET_FILE:gallop>"
     GALLOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -1,6 +1,6 @@
 // analyze() (beam.hpp): the plant the engines get, for the analytic beam, the FE frame
 // and the table limit; input errors.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include <chrono>
 #include <cmath>

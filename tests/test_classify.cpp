@@ -1,5 +1,5 @@
 // The first periodicity classifier on synthetic impact maps whose answer is known.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 #include <cmath>
 #include <numbers>
 #include <random>

@@ -1,6 +1,6 @@
 // The command-line contract end to end: exit codes, one-line errors naming the culprit,
 // output files never damaged, JSON fields of architecture.md.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.hpp"

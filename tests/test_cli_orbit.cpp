@@ -1,7 +1,7 @@
 // `gallop orbit` end to end (architecture.md): the CSV contract, the period doubling of
 // the table limit at the closed-form Gamma_1,PD, --down, and bad input (exit code 2, one
 // line naming the culprit, nothing created or damaged).
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include <cmath>
 #include <filesystem>

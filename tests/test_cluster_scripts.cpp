@@ -2,7 +2,7 @@
 // sbatch (tests/fake_slurm/sbatch) that executes the array tasks and the dependent merge
 // job in order, and the GNU parallel recipe's argument checks. The merged CSV must be
 // byte-identical to a plain `gallop sweep` of the same study.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 #include <cstdlib>
 #include <filesystem>
 #include <string>

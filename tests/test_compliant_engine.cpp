@@ -2,7 +2,7 @@
 // static indentation, the rigid limit on the table's period-1 orbit (with its measured
 // convergence rate), the force bookkeeping against the momentum balance, and the
 // simulate() dispatch.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 #include <cmath>
 #include <numbers>
 #include <stdexcept>

@@ -1,6 +1,6 @@
 // The key space: every key round-trips, defaults are the nominal design, bad values are
 // rejected naming the key.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 #include <cmath>
 
 #include "gallop/design/design_keys.hpp"
@@ -176,5 +176,5 @@ TEST_CASE("list elements: feet.positions[i] sets one foot and reads back", "[des
   CHECK_THROWS_AS(set_key(d, "feet.positions[0]", "abc"), InputError);
   // Out-of-range element values are caught by validate(), naming the list.
   set_key(d, "feet.positions[0]", "-0.01");
-  CHECK_THROWS_WITH(validate(d), Catch::Contains("feet.positions"));
+  CHECK_THROWS_WITH(validate(d), gallop::test::contains_text("feet.positions"));
 }

@@ -8,7 +8,7 @@
 // (closed-form feet) / 5e-13 (integrated feet, tolerances 1e-12); heave-only two-foot
 // orbit 4e-14 / 3e-12; pitch two-foot orbit 8e-14 / 2e-12; single flights of the
 // nominal crawler (thousands of periods) 1e-11 / 1e-9.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include <cmath>
 #include <numbers>

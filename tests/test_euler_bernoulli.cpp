@@ -1,6 +1,6 @@
 // Analytic free-free Euler-Bernoulli beam (euler_bernoulli.hpp): roots, shapes, nodes,
 // the nominal frequencies of model.md section 2, and the modal drive.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include <cmath>
 

@@ -1,6 +1,6 @@
 // Finite-element planar frame (fe_frame.hpp): the Euler-Bernoulli limit, rod limit,
 // rigid-body modes, mesh convergence, and the nominal modes against the thesis' FEA.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include <cmath>
 #include <cstdio>

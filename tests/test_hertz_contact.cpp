@@ -1,7 +1,7 @@
 // The Hertz law with matched dissipation: stiffness from the materials, the
 // identification chi(e) on the one-impact problem, and what the published closed forms
 // of chi get wrong.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 #include <cmath>
 #include <numbers>
 #include <random>

@@ -1,5 +1,5 @@
 // The impact law and the small contact LCP (impact_law.hpp) against closed forms.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include <array>
 #include <cmath>

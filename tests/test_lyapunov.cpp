@@ -3,7 +3,7 @@
 // (model.md s.4); in chaotic bouncing the largest is positive; and for one-foot Newton
 // impacts the sum of the spectrum per impact is exactly 2 ln e (det of every impact's
 // saltation matrix is e^2, of every flight 1).
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include <cmath>
 #include <limits>

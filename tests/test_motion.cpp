@@ -6,7 +6,7 @@
 // generators produce), every discrete local minimum of the samples is refined by
 // golden-section search, and crossings are refined by bisection. It does not use the
 // finder's curvature pieces.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include <cmath>
 #include <iomanip>

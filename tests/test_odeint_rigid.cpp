@@ -2,7 +2,7 @@
 // bouncing-ball table limit (model.md s.4), the lift-off phase of a resting ball, the
 // Newton impact law and its energy loss, the two-contact impact LCP, long flights.
 // Nothing here uses RigidEngine (tests/test_engine_crosscheck.cpp compares the two).
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include <cmath>
 #include <numbers>

@@ -4,7 +4,7 @@
 // either walking direction), then 4 further up the cascade; the period-1 rows sit on
 // the closed-form impact phase. Also the step values, the checks made before work, and
 // the continuation state.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -3,7 +3,7 @@
 // accepts the input, and then the result is a design that validates or is rejected
 // by validate() with an InputError, or it throws InputError naming something; it never
 // crashes, hangs or throws anything else. Run under the sanitizer job too.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 #include <cmath>
 #include <cstdint>
 #include <random>

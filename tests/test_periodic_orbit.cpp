@@ -2,7 +2,7 @@
 // forms of the bouncing ball (model.md s.4): the period-1 orbit's post-impact velocity
 // and phase, det DF = e^2, the whole DF and its eigenvalues, and the flip crossing -1
 // at Gamma_n,PD located by a root solve on Gamma.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include <cmath>
 #include <numbers>

@@ -2,7 +2,7 @@
 // naming FILE:LINE and the field; a deliberately wrong row FAILS with exit code 1; the
 // shipped file's table-limit rows agree with the closed form of the bouncing ball's
 // period-1 orbit (recomputed here from Gamma, e and K alone, not from gallop).
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include <cmath>
 #include <complex>

@@ -1,5 +1,5 @@
 // Mass properties of stator plus patch (rigid_body.hpp) against hand formulas.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include "gallop/beam/rigid_body.hpp"
 

@@ -1,7 +1,7 @@
 // The event-driven rigid engine against closed forms: the bouncing ball (table limit,
 // model.md s.4), sticking and lift-off, chattering, energy, two-contact impacts,
 // adversarial grazing, and long crawler runs.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -2,7 +2,7 @@
 // points lie on the parabola Y0 + V0 t - g t^2 / 2; on a periodic orbit spanning K drive
 // periods the strobe repeats every K points (and not sooner); through sticking phases
 // (a chattering orbit) it still repeats, the stuck points riding the table.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include <cmath>
 #include <numbers>

@@ -28,7 +28,7 @@
 // difference is at most chatter_tolerance / (1 + e) of the Newton sum (or the tail is a
 // sub-1e-9 m/s one under the velocity criterion): the tests check that bound too, for
 // tails whose other foot is free (then a0 = -g + u_i'').
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -666,4 +666,21 @@ TEST_CASE("max_pitch_rad is the largest pitch of the run, and 0 heave-only", "[s
       CHECK(s.max_pitch_rad == Approx(largest).epsilon(1e-12));
     }
   }
+}
+
+TEST_CASE("heave-only feet that touch together share a chatter tail as they share its Newton impacts",
+          "[simulate][balance][chatter]") {
+  // Two feet at the same place move alike, so every contact is both feet at once: a
+  // two-contact Newton impact with a singular Delassus matrix (every entry 1/m), whose
+  // minimum-norm solution gives each foot half, and chatter tails summed with the pair
+  // bouncing together. The tails must split the same way: on a periodic orbit (4 mV,
+  // e = 0.5: P = 13, with summed tails) each foot carries exactly half the weight.
+  // (Crediting a whole tail to one foot made the two means differ by about 3e-4 of m g.)
+  const Design d = design_of({{"feet.positions", "0.008,0.008"}, {"drive.voltage", "0.004"}, {"contact.restitution", "0.5"}});
+  const Run r = run_periodic(d, 100, 200);
+  REQUIRE(r.summary.chatter_impacts > 0);  // tails were summed
+  const double mg = r.weight(), F0 = r.summary.contact_force_mean_n[0], F1 = r.summary.contact_force_mean_n[1];
+  INFO("F0 / m g = " << F0 / mg << ", F1 / m g = " << F1 / mg);
+  CHECK(std::fabs((F0 + F1) / mg - 1) < 1e-9);
+  CHECK(std::fabs(F0 - F1) < 1e-12 * mg);
 }

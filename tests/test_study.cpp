@@ -1,6 +1,6 @@
 // Study files: axes, grid order, [fixed] and [run], the fingerprint, and strict
 // validation naming file, line and key. (Test names start with "sweep" for ctest -R sweep.)
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 #include <filesystem>
 #include <string>
 

@@ -10,7 +10,7 @@
 
 #include <algorithm>
 #include <atomic>
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 #include <chrono>
 #include <filesystem>
 #include <sstream>
@@ -329,7 +329,7 @@ axes = [ {key = "drive.voltage", from = 5, to = 60, steps = 6},
   // Another study's partial is refused, naming the file.
   const Study other = parse_study(fake_study_text, "fake.toml");
   std::istringstream foreign(whole_file(other));
-  CHECK_THROWS_WITH(scan_partial(foreign, s, Shard{}, "p.csv.partial"), Catch::Contains("p.csv.partial: belongs to another"));
+  CHECK_THROWS_WITH(scan_partial(foreign, s, Shard{}, "p.csv.partial"), gallop::test::contains_text("p.csv.partial: belongs to another"));
   std::istringstream wrong_shard(full);
   CHECK_THROWS_AS(scan_partial(wrong_shard, s, Shard{1, 2}, "p.csv.partial"), InputError);
 }
@@ -360,21 +360,21 @@ TEST_CASE("sweep: merge refuses foreign, repeated, missing, incomplete and shuff
     return "(merged)";
   };
   CHECK(merge_error({{"a", a}, {"b", b}, {"c", c}}) == "(merged)");
-  CHECK_THAT(merge_error({{"a", a}, {"b", b}}), Catch::StartsWith("shard 3/3: missing"));
-  CHECK_THAT(merge_error({{"a", a}, {"b", b}, {"b2", b}, {"c", c}}), Catch::StartsWith("b2: is shard 2/3 again"));
-  CHECK_THAT(merge_error({{"a", a}, {"o", shard_text(other, 2, 3)}, {"c", c}}), Catch::StartsWith("o: is from another study"));
-  CHECK_THAT(merge_error({{"a", a}, {"b", shard_text(s, 2, 4)}, {"c", c}}), Catch::StartsWith("b: is shard 2/4"));
-  CHECK_THAT(merge_error({{"a", a}, {"b", b.substr(0, b.size() - 1)}, {"c", c}}), Catch::StartsWith("b:"));
+  CHECK_THAT(merge_error({{"a", a}, {"b", b}}), gallop::test::starts_with_text("shard 3/3: missing"));
+  CHECK_THAT(merge_error({{"a", a}, {"b", b}, {"b2", b}, {"c", c}}), gallop::test::starts_with_text("b2: is shard 2/3 again"));
+  CHECK_THAT(merge_error({{"a", a}, {"o", shard_text(other, 2, 3)}, {"c", c}}), gallop::test::starts_with_text("o: is from another study"));
+  CHECK_THAT(merge_error({{"a", a}, {"b", shard_text(s, 2, 4)}, {"c", c}}), gallop::test::starts_with_text("b: is shard 2/4"));
+  CHECK_THAT(merge_error({{"a", a}, {"b", b.substr(0, b.size() - 1)}, {"c", c}}), gallop::test::starts_with_text("b:"));
   CHECK_THAT(merge_error({{"a", a}, {"b", b.substr(0, b.rfind('\n', b.size() - 2) + 1)}, {"c", c}}),
-             Catch::StartsWith("b: is incomplete"));
+             gallop::test::starts_with_text("b: is incomplete"));
   CHECK_THAT(merge_error({{"a", a}, {"b", b + b.substr(b.rfind('\n', b.size() - 2) + 1)}, {"c", c}}),
-             Catch::StartsWith("b:"));
+             gallop::test::starts_with_text("b:"));
   // A row moved to another shard: the lost and the duplicated point are caught.
   std::string shuffled = a;
   const std::size_t second_row = shuffled.find("\n3,") + 1;
   shuffled.replace(second_row, 2, "6,");
-  CHECK_THAT(merge_error({{"a", shuffled}, {"b", b}, {"c", c}}), Catch::Contains("expected point 3, found point 6"));
-  CHECK_THAT(merge_error({{"x", "index,a\n1,2\n"}}), Catch::StartsWith("x: is not a gallop sweep CSV"));
+  CHECK_THAT(merge_error({{"a", shuffled}, {"b", b}, {"c", c}}), gallop::test::contains_text("expected point 3, found point 6"));
+  CHECK_THAT(merge_error({{"x", "index,a\n1,2\n"}}), gallop::test::starts_with_text("x: is not a gallop sweep CSV"));
 }
 
 TEST_CASE("sweep: memory stays flat as the grid grows", "[sweep]") {
@@ -481,8 +481,8 @@ TEST_CASE("sweep cli: SIGINT keeps the finished points, says how to resume, and 
   kill(pid, SIGINT);
   CHECK(wait_exit(pid) == 130);
   const std::string err = slurp(base + ".err");
-  CHECK_THAT(err, Catch::Contains("interrupted after"));
-  CHECK_THAT(err, Catch::Contains("--resume"));
+  CHECK_THAT(err, gallop::test::contains_text("interrupted after"));
+  CHECK_THAT(err, gallop::test::contains_text("--resume"));
   CHECK_FALSE(exists(out));
   // What is there is a prefix of the answer, in order, cut at a row.
   const std::string partial = slurp(out + ".partial");
@@ -491,8 +491,8 @@ TEST_CASE("sweep cli: SIGINT keeps the finished points, says how to resume, and 
   // Without --resume the partial is not thrown away.
   auto refused = run_cli("sweep " + scratch("slow.toml") + " --out " + out);
   CHECK(refused.exit_code == 2);
-  CHECK_THAT(refused.err, Catch::Contains(out + ".partial"));
-  CHECK_THAT(refused.err, Catch::Contains("--resume"));
+  CHECK_THAT(refused.err, gallop::test::contains_text(out + ".partial"));
+  CHECK_THAT(refused.err, gallop::test::contains_text("--resume"));
   CHECK(slurp(out + ".partial") == partial);
   auto r = run_cli("sweep " + scratch("slow.toml") + " --threads 2 --out " + out + " --resume");
   REQUIRE(r.exit_code == 0);
@@ -538,7 +538,7 @@ TEST_CASE("sweep cli: bad study files exit 2 naming the culprit and leave the ou
     write_file(out, "keep\n");
     auto r = run_cli("sweep " + study + " --out " + out);
     CHECK(r.exit_code == 2);
-    CHECK_THAT(r.err, Catch::StartsWith("gallop: " + scratch(c.culprit)));
+    CHECK_THAT(r.err, gallop::test::starts_with_text("gallop: " + scratch(c.culprit)));
     CHECK(count_lines(r.err) == 1);
     CHECK(slurp(out) == "keep\n");
     CHECK_FALSE(exists(out + ".partial"));
@@ -555,11 +555,11 @@ TEST_CASE("sweep cli: bad study files exit 2 naming the culprit and leave the ou
     INFO(opt);
     auto r = run_cli("sweep " + scratch("good.toml") + " " + opt);
     CHECK(r.exit_code == 2);
-    CHECK_THAT(r.err, Catch::StartsWith("gallop: "));
+    CHECK_THAT(r.err, gallop::test::starts_with_text("gallop: "));
   }
   auto missing = run_cli("sweep " + scratch("missing.toml"));
   CHECK(missing.exit_code == 2);
-  CHECK_THAT(missing.err, Catch::Contains(scratch("missing.toml")));
+  CHECK_THAT(missing.err, gallop::test::contains_text(scratch("missing.toml")));
 }
 
 TEST_CASE("sweep cli: merge errors exit 2 naming the file and leave the output untouched", "[sweep][cli][input]") {
@@ -591,7 +591,7 @@ TEST_CASE("sweep cli: merge errors exit 2 naming the file and leave the output u
     write_file(out, "keep\n");
     auto r = run_cli("merge " + c.files + " --out " + out);
     CHECK(r.exit_code == 2);
-    CHECK_THAT(r.err, Catch::StartsWith("gallop: " + c.culprit));
+    CHECK_THAT(r.err, gallop::test::starts_with_text("gallop: " + c.culprit));
     CHECK(slurp(out) == "keep\n");
   }
   auto ok = run_cli("merge " + shard("m", 3) + " " + shard("m", 1) + " " + shard("m", 2) + " --out " + out);

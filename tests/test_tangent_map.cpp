@@ -3,7 +3,7 @@
 // rerun the engine to the same fixed time through the same events, compare with the
 // product of flights and jumps (monodromy()). Table limit through several impacts;
 // the crawler with heave + pitch, two feet; a chatter-to-stick run.
-#include <catch2/catch.hpp>
+#include "catch_compat.hpp"
 
 #include <cmath>
 #include <numbers>

@@ -52,14 +52,29 @@ struct RigidForces {
   // already stuck), then the set's sticking forces. For a constant gap acceleration a
   // this is m_eff v+ (1 + e) / (1 - e), the sum of the tail's Newton impulses; it
   // differs from that sum by at most chatter_tolerance / (1 + e) of it (RigidOptions).
-  // The peak is that of the feet stuck before the tail: a tail's own force is a train of
-  // impulses, with no finite peak.
+  // Heave-only, a free foot that bounces with it for the whole tail (same gap and rate,
+  // and the same motion, so that the pair can stick together: feet that touch together)
+  // takes part too: W is then singular, the body's motion is the same, and the
+  // minimum-norm solution splits the tail evenly, as the Newton impacts of the two feet
+  // were. The peak is that of the feet stuck before the tail: a tail's own force is
+  // a train of impulses, with no finite peak.
   void chatter_tail(const State& from, int foot, double dt, double integral[], double peak[]) const {
-    const unsigned S = system.stuck_set(from), A = S | (1u << foot);
+    const unsigned S = system.stuck_set(from);
+    unsigned A = S | (1u << foot);
     const double sp = std::sin(from.time.phase), cp = std::cos(from.time.phase);
     std::array<double, max_feet> rate{}, z{};
+    for (int i = 0; i < system.feet; ++i) rate[i] = system.gap_rate(from.body, i, sp, cp);
+    if (!system.pitch) {
+      const RigidOptions resolution;  // the engine's default resolution of gaps and rates
+      const double gap_tol = resolution.gap_tolerance * system.length_scale();
+      const double rate_tol = resolution.rate_tolerance * system.speed_scale();
+      for (int j = 0; j < system.feet; ++j)
+        if (!(A >> j & 1u) && std::fabs(system.gap(from.body, j, sp, cp)) <= gap_tol &&
+            std::fabs(rate[j] - rate[foot]) <= rate_tol && system.stuck_forces(A | 1u << j).ok)
+          A |= 1u << j;
+    }
     for (int i = 0; i < system.feet; ++i)
-      if (A >> i & 1u) rate[i] = system.gap_rate(from.body, i, sp, cp);
+      if (!(A >> i & 1u)) rate[i] = 0;
     detail::solve_block(system.delassus, rate, A, z);
     for (int i = 0; i < system.feet; ++i) integral[i] += z[i];
     stuck_interval(from, A, dt, integral, nullptr);
