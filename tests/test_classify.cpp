@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
 
 #include "gallop/analysis/classify.hpp"
 
@@ -82,4 +83,40 @@ TEST_CASE("a chatter-stick-liftoff cycle is periodic, counting impacts and stick
   CHECK(c.period == 2);
   CHECK(c.points == 3);
   CHECK(c.cycles == 2);
+}
+
+TEST_CASE("a pitching run past the small-angle bound is out_of_model whatever its equations did", "[classify][pitch]") {
+  std::vector<SectionPoint> pts;
+  for (int i = 0; i < 20; ++i) pts.push_back(impact(100 + 2 * i, 1.234, -0.5));
+  const Classification periodic = classify(pts, false, true);
+  REQUIRE(periodic.motion == MotionClass::periodic);
+  REQUIRE(periodic.options.small_angle_limit_rad == 0.1);  // the documented default
+  CHECK(std::string(to_string(MotionClass::out_of_model)) == "out_of_model");
+
+  // Past the bound: out_of_model, P = K = 0, the options kept for the output.
+  const Classification out = small_angle_class(periodic, true, 0.1000001);
+  CHECK(out.motion == MotionClass::out_of_model);
+  CHECK(out.period == 0);
+  CHECK(out.cycles == 0);
+  CHECK(out.points == 0);
+  CHECK(out.options.small_angle_limit_rad == 0.1);
+  // Whatever the equations' class: periodic, resting, chaotic alike.
+  for (MotionClass m : {MotionClass::resting, MotionClass::chaotic, MotionClass::unsettled}) {
+    Classification c;
+    c.motion = m;
+    CHECK(small_angle_class(c, true, 3.0).motion == MotionClass::out_of_model);
+  }
+  // At or within the bound the class is the equations' own.
+  const Classification at = small_angle_class(periodic, true, 0.1);
+  CHECK(at.motion == MotionClass::periodic);
+  CHECK(at.period == 1);
+  CHECK(at.cycles == 2);
+  // Heave-only never, whatever pitch number it is handed.
+  CHECK(small_angle_class(periodic, false, 5.0).motion == MotionClass::periodic);
+  // The bound is the option's: lower it and the same pitch is out of the model.
+  ClassifyOptions tight;
+  tight.small_angle_limit_rad = 1e-3;
+  const Classification strict = classify(pts, false, true, tight);
+  CHECK(small_angle_class(strict, true, 2e-3).motion == MotionClass::out_of_model);
+  CHECK(small_angle_class(periodic, true, 2e-3).motion == MotionClass::periodic);
 }

@@ -68,6 +68,11 @@ TEST_CASE("bad input is rejected with exit code 2 naming the culprit", "[cli][in
       {"simulate --impacts 1e15", "--impacts"},
       {"simulate --impacts 1000000000000000", "--impacts"},
       {"simulate --transient -1", "--transient"},
+      {"simulate --small-angle-limit 0", "--small-angle-limit"},
+      {"simulate --small-angle-limit -0.1", "--small-angle-limit"},
+      {"simulate --small-angle-limit nan", "--small-angle-limit"},
+      {"simulate --small-angle-limit inf", "--small-angle-limit"},
+      {"simulate --small-angle-limit wide", "--small-angle-limit"},
       {"simulate --set init.height=-1e-6", "init.height"},
       {"simulate --set init.height=1e-7", "init.height"},  // a foot starts below the floor
       {"simulate --events " + dir + "/no/such/dir/events.csv", "--events"},
@@ -142,4 +147,56 @@ TEST_CASE("an output never replaces an input of the same run", "[cli][input]") {
   }
   CHECK(slurp(config) == config_text);
   CHECK(slurp(study) == study_text);
+}
+
+TEST_CASE("simulate --json reports a pitching nominal crawler out_of_model, with its bound and whole-run pitch",
+          "[cli][pitch]") {
+  // The nominal drive with pitch spins the body far past the small-angle model (the
+  // README's "it would tumble"); a low-drive orbit with tiny pitch stays periodic until
+  // the bound is set below its pitch.
+  const std::string nominal = "simulate --json --set model.pitch=true --set contact.restitution=0.6 "
+                              "--set init.height=13.75e-6 --transient 50 --impacts 50";
+  auto r = run_cli(nominal);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.err.empty());  // the class says it; no separate note
+  auto j = nlohmann::json::parse(r.out);
+  CHECK(j["class"] == "out_of_model");
+  CHECK(j["small_angle_limit_rad"].get<double>() == 0.1);
+  CHECK(j["max_pitch_run_rad"].get<double>() > 0.1);
+  CHECK(j["max_pitch_run_rad"].get<double>() >= j["max_pitch_rad"].get<double>());
+  CHECK(j["period"] == 0);
+  CHECK(j["cycles"] == 0);
+  REQUIRE(j["equations"].is_object());
+  CHECK(j["equations"]["class"] != "out_of_model");  // what the small-angle equations did
+  CHECK(j["lyapunov"].is_number());                  // computed: of the equations
+
+  const std::string low = "simulate --json --set model.pitch=true --set contact.restitution=0.3 "
+                          "--set drive.voltage=0.004 --transient 300 --impacts 100";
+  auto p = nlohmann::json::parse(run_cli(low).out);
+  CHECK(p["class"] == "periodic");
+  CHECK(p["period"] == 16);
+  CHECK(p["max_pitch_run_rad"].get<double>() < 0.1);
+  CHECK(p["equations"]["class"] == "periodic");
+  REQUIRE(p["max_pitch_run_rad"].get<double>() > 1e-5);
+  auto t = run_cli(low + " --small-angle-limit 1e-5");
+  REQUIRE(t.exit_code == 0);
+  auto q = nlohmann::json::parse(t.out);
+  CHECK(q["class"] == "out_of_model");
+  CHECK(q["small_angle_limit_rad"].get<double>() == 1e-5);
+  CHECK(q["max_pitch_run_rad"] == p["max_pitch_run_rad"]);  // the bound changes the class, not the run
+  CHECK(q["equations"]["class"] == "periodic");
+  CHECK(q["equations"]["period"] == 16);
+  CHECK(q["floquet_modulus_max"] == p["floquet_modulus_max"]);
+  // The table says it too.
+  auto text = run_cli("simulate --set model.pitch=true --set contact.restitution=0.6 --set init.height=13.75e-6 "
+                      "--transient 50 --impacts 50");
+  REQUIRE(text.exit_code == 0);
+  CHECK(text.out.find("class          out_of_model") != std::string::npos);
+  // Heave-only never, however tight the bound.
+  auto h = nlohmann::json::parse(
+      run_cli("simulate --json --set contact.restitution=0.6 --set init.height=13.75e-6 --transient 20 --impacts 20 "
+              "--small-angle-limit 1e-300")
+          .out);
+  CHECK(h["class"] != "out_of_model");
+  CHECK(h["max_pitch_run_rad"].get<double>() == 0);
 }

@@ -100,6 +100,36 @@ TEST_CASE("orbit writes one row with empty fields for a resting step", "[cli][or
   CHECK(text == "value,class,period,cycles,phase,velocity,foot\n0.2,resting,0,0,,,\n0.4,resting,0,0,,,\n0.6,resting,0,0,,,\n");
 }
 
+TEST_CASE("orbit writes out_of_model in the class column where the pitch passed the small-angle bound", "[cli][orbit][pitch]") {
+  // From a low-drive orbit with tiny pitch (periodic) up to the nominal 30 V, where the
+  // pitching body spins far past the small-angle model.
+  const std::string out = scratch_dir() + "/orbit_pitch.csv";
+  const std::string args = "orbit --set model.pitch=true --set contact.restitution=0.3 --set drive.voltage=0.004 "
+                           "--transient 300 --impacts 100 --vary drive.voltage=0.004:30:2 --out " + out;
+  auto r = run_cli(args);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto rows = read_rows(slurp(out), nullptr);
+  std::map<double, std::string> cls;
+  for (const Row& row : rows) {
+    cls[row.value] = row.cls;
+    if (row.cls == "out_of_model") {
+      CHECK(row.period == 0);
+      CHECK(row.cycles == 0);
+      CHECK_FALSE(row.phase.empty());  // the small-angle equations' section is still written
+    }
+  }
+  CHECK(cls[0.004] == "periodic");
+  CHECK(cls[30] == "out_of_model");
+  // --small-angle-limit is the bound: below the low-drive orbit's pitch, both steps are out.
+  auto t = run_cli(args + " --small-angle-limit 1e-9");
+  REQUIRE(t.exit_code == 0);
+  for (const Row& row : read_rows(slurp(out), nullptr)) CHECK(row.cls == "out_of_model");
+  auto bad = run_cli(args + " --small-angle-limit -1");
+  CHECK(bad.exit_code == 2);
+  CHECK(bad.err.find("--small-angle-limit") != std::string::npos);
+}
+
 TEST_CASE("orbit rejects bad input with exit code 2 naming the culprit", "[cli][orbit][input]") {
   const std::string dir = scratch_dir();
   const std::string keep = dir + "/orbit_keep.csv";

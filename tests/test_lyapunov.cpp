@@ -118,8 +118,11 @@ TEST_CASE("Lyapunov exponent of the nominal crawler is positive and its spectrum
     CAPTURE(s.lyapunov.per_point, s.lyapunov.error, s.lyapunov.spectrum, s.chatter_impacts);
     CHECK(s.lyapunov.per_point > 1);
     CHECK(s.lyapunov.per_point > 5 * s.lyapunov.error);
-    CHECK(s.classification.motion == MotionClass::chaotic);
     const bool with_pitch = std::string(pitch) == "true";
+    // With pitch the body spins past the small-angle model: the exponent is the
+    // small-angle equations', whose motion is chaotic.
+    CHECK(s.equations.motion == MotionClass::chaotic);
+    CHECK(s.classification.motion == (with_pitch ? MotionClass::out_of_model : MotionClass::chaotic));
     REQUIRE(s.lyapunov.spectrum.size() == (with_pitch ? 4u : 2u));
     int sticks = 0;
     for (const SectionPoint& p : s.section) sticks += p.kind == EventKind::stick;

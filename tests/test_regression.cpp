@@ -190,3 +190,21 @@ TEST_CASE("gallop regress passes a good file and fails a deliberately wrong row"
   CHECK(r.exit_code == 2);
   CHECK(r.err.find(dir + "/missing.csv") != std::string::npos);
 }
+
+TEST_CASE("a regression row may expect out_of_model, with P = K = 0 and no multipliers", "[regression][pitch]") {
+  const std::string text = header +
+                           "# the nominal crawler with pitch spins past the small-angle model\n"
+                           "model.pitch=true contact.restitution=0.6 init.height=13.75e-6,50,50,out_of_model,0,0,,1e-6\n";
+  const auto rows = parse_regression(text, "f.csv");
+  REQUIRE(rows.size() == 1);
+  CHECK(rows[0].motion == MotionClass::out_of_model);
+  MotionClass m = MotionClass::periodic;
+  CHECK(parse_motion_class("out_of_model", m));
+  CHECK(m == MotionClass::out_of_model);
+  const Design d = regression_design(rows[0], "f.csv");
+  const SimulationSummary s = simulate(d, analyze(d), regression_options(rows[0]));
+  CHECK(check_row(rows[0], s).pass);
+  // And it must say P = K = 0, as every non-periodic row.
+  CHECK(parse_error(header + "# source\nmodel.pitch=true,50,50,out_of_model,1,1,,1e-6\n").rfind("f.csv:3: field 'period'", 0) ==
+        0);
+}

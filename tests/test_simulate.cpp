@@ -32,6 +32,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <cstdint>
 #include <numbers>
 #include <optional>
@@ -639,9 +640,10 @@ TEST_CASE("KNOWN BUG (issue 14): max_height_m misses the body's rise while a foo
 }
 
 TEST_CASE("max_pitch_rad is the largest pitch of the run, and 0 heave-only", "[simulate]") {
-  // Between events the pitch is linear in time (flight) or carried by contacts that end
-  // at events, so its largest magnitude over the window is reached at the window's
-  // start or at an event: with no transient, at the initial state or an event state.
+  // Between events the pitch is linear in time in flight; on a stuck foot its extreme
+  // can lie inside the interval (the tests at the end of this file), but at the nominal
+  // drive the body sticks only in short stretches and the largest magnitude over the
+  // window is reached at an event: with no transient, at the initial state or an event.
   for (const char* pitch : {"false", "true"}) {
     CAPTURE(pitch);
     Design d;
@@ -666,4 +668,192 @@ TEST_CASE("max_pitch_rad is the largest pitch of the run, and 0 heave-only", "[s
       CHECK(s.max_pitch_rad == Approx(largest).epsilon(1e-12));
     }
   }
+}
+
+// ---------------------------------------------------------------------------------------
+// Out of the model: heave + pitch past the small-angle bound (classify.hpp)
+// ---------------------------------------------------------------------------------------
+
+namespace {
+
+// The nominal crawler with pitch, released as in results/nominal (thesis Paper I):
+// results/nominal/pitch_e*.json reach 3-110 rad of pitch.
+Design nominal_pitch() {
+  return design_of({{"model.pitch", "true"}, {"contact.restitution", "0.6"}, {"init.height", "13.75e-6"}});
+}
+// A low-drive orbit that chatters and sticks, with tiny pitch (results/known_stable_points.csv).
+Design low_drive_pitch() {
+  return design_of({{"model.pitch", "true"}, {"contact.restitution", "0.3"}, {"drive.voltage", "0.004"}});
+}
+
+SimulationSummary summary_of(const Design& d, std::int64_t transient, std::int64_t impacts, bool stability,
+                             double small_angle_limit = ClassifyOptions{}.small_angle_limit_rad) {
+  SimulateOptions o;
+  o.transient = transient;
+  o.impacts = impacts;
+  o.stability = stability;
+  o.classify.small_angle_limit_rad = small_angle_limit;
+  return simulate(d, analyze(d), o);
+}
+
+// The largest |theta| along the rigid engine's own trajectory over the first `events`
+// events: every event state, and n - 1 samples inside every interval with a foot stuck
+// (the engine advanced from the interval's start to a horizon inside it). A summed
+// chatter tail is left to its end points. `at_events`: the largest at events alone.
+double sampled_max_pitch(const Design& d, std::int64_t events, int n, double& at_events) {
+  const RigidEngine engine = make_rigid_engine(d, analyze(d));
+  const ContactSystem& sys = engine.system();
+  State st = initial_state(d, sys);
+  const SimTime horizon{st.time.cycle + 100'000'000, st.time.phase};
+  at_events = std::fabs(st.body.pitch);
+  double inside = 0;
+  for (std::int64_t k = 0; k < events; ++k) {
+    const State from = st;
+    const Event ev = engine.advance(st, horizon);
+    if (ev.kind == EventKind::horizon) break;
+    at_events = std::max(at_events, std::fabs(st.body.pitch));
+    if (sys.stuck_set(from) == 0 || (ev.kind == EventKind::stick && ev.chatter_impacts > 0)) continue;
+    const double dt = ev.time.seconds_since(from.time, sys.omega);
+    for (int j = 1; j < n; ++j) {
+      State probe = from;
+      if (engine.advance(probe, from.time.advanced(dt * j / n, sys.omega)).kind == EventKind::horizon)
+        inside = std::max(inside, std::fabs(probe.body.pitch));
+    }
+  }
+  return std::max(inside, at_events);
+}
+
+}  // namespace
+
+TEST_CASE("the nominal crawler with pitch is out_of_model: its pitch passes the small-angle bound",
+          "[simulate][pitch]") {
+  const Design d = nominal_pitch();
+  const SimulationSummary s = summary_of(d, 50, 50, true);
+  CHECK(s.classification.motion == MotionClass::out_of_model);
+  CHECK(s.classification.period == 0);
+  CHECK(s.classification.cycles == 0);
+  CHECK(s.classification.options.small_angle_limit_rad == 0.1);
+  CHECK(s.max_pitch_run_rad > s.classification.options.small_angle_limit_rad);
+  CHECK(s.max_pitch_run_rad > 1.0);  // radians: the body tumbles in the small-angle equations
+  CHECK(s.max_pitch_run_rad >= s.max_pitch_rad);
+  // What the equations did is kept apart, and the stability analysis still ran on it.
+  CHECK(s.equations.motion != MotionClass::out_of_model);
+  CHECK(s.lyapunov.computed);
+  CHECK(s.kept == 50);
+}
+
+TEST_CASE("a low-drive pitch orbit with tiny pitch stays periodic; a bound below its pitch makes it out_of_model",
+          "[simulate][pitch]") {
+  const Design d = low_drive_pitch();
+  const SimulationSummary s = summary_of(d, 300, 100, true);
+  REQUIRE(s.classification.motion == MotionClass::periodic);
+  CHECK(s.classification.period == 16);  // results/known_stable_points.csv
+  CHECK(s.classification.cycles == 1);
+  CHECK(s.equations.motion == MotionClass::periodic);
+  CHECK(s.max_pitch_run_rad > 0);
+  CHECK(s.max_pitch_run_rad < 0.1);
+  CHECK(s.max_pitch_rad <= s.max_pitch_run_rad);  // the release transient pitches most
+  REQUIRE(s.floquet.computed);
+
+  // The bound is really used: halve it below the run's pitch and the same run is out of
+  // the model, its equations' orbit and stability untouched.
+  const SimulationSummary t = summary_of(d, 300, 100, true, 0.5 * s.max_pitch_run_rad);
+  CHECK(t.classification.motion == MotionClass::out_of_model);
+  CHECK(t.classification.period == 0);
+  CHECK(t.classification.options.small_angle_limit_rad == 0.5 * s.max_pitch_run_rad);
+  CHECK(t.max_pitch_run_rad == s.max_pitch_run_rad);
+  CHECK(t.equations.motion == MotionClass::periodic);
+  CHECK(t.equations.period == 16);
+  CHECK(t.equations.cycles == 1);
+  CHECK(t.floquet.computed);
+  CHECK(t.floquet.max_modulus == s.floquet.max_modulus);
+  CHECK(t.lyapunov.per_point == s.lyapunov.per_point);
+  // A bound at the run's pitch exactly is not passed.
+  CHECK(summary_of(d, 300, 100, false, s.max_pitch_run_rad).classification.motion == MotionClass::periodic);
+}
+
+TEST_CASE("heave-only runs are never out_of_model, however tight the bound", "[simulate][pitch]") {
+  const Design heave = design_of({{"contact.restitution", "0.6"}, {"init.height", "13.75e-6"}, {"init.pitch", "0.05"}});
+  const Design table = table_design(1.4, 0.5);
+  for (const Design* d : {&heave, &table}) {
+    const SimulationSummary s = summary_of(*d, 50, 50, true, 1e-300);
+    CHECK(s.classification.motion != MotionClass::out_of_model);
+    CHECK(s.classification.motion == s.equations.motion);
+    CHECK(s.max_pitch_run_rad == 0.0);  // init.pitch is a heave + pitch key only
+    CHECK(s.max_pitch_rad == 0.0);
+  }
+}
+
+TEST_CASE("max_pitch_run_rad is the largest |theta| of the whole run, transient included", "[simulate][pitch]") {
+  // Against the engine's own trajectory sampled inside every stuck interval: nothing it
+  // reaches is missed, and the transient counts (the low-drive orbit pitches most on
+  // its way in).
+  for (const Design& d : {nominal_pitch(), low_drive_pitch()}) {
+    const SimulationSummary s = summary_of(d, 300, 100, false);
+    double at_events = 0;
+    const double sampled = sampled_max_pitch(d, s.events, 16, at_events);
+    CHECK(s.max_pitch_run_rad >= sampled);
+    CHECK(s.max_pitch_run_rad == Approx(sampled).epsilon(1e-12));
+    CHECK(s.max_pitch_run_rad >= s.max_pitch_rad);
+  }
+}
+
+TEST_CASE("max pitch inside a stuck interval: theta' reversing on one stuck foot, and the rocking of both",
+          "[simulate][pitch]") {
+  // One foot stuck with no drive, the other just clear of the floor (theta_0 = -1e-6
+  // rad) and the body turning away from it at w: theta'' = r N / I_G with N = m_eff g
+  // (m_eff = 1 / (1/m + r^2/I_G)) turns it back, so theta dips to theta_0 - w^2 / (2 a),
+  // a = r m_eff g / I_G, before the other foot lands at theta = 0. Pitch at events alone
+  // would miss the dip.
+  const Design d = design_of({{"model.pitch", "true"}, {"contact.restitution", "0.5"}, {"drive.voltage", "0"}});
+  const BeamResponse beam = analyze(d);
+  const ContactSystem sys = contact_system(d, beam);
+  const int i = 1;  // the rear foot; theta'' has the sign of its lever
+  const double w = sys.lever[i] > 0 ? -1.0 : 1.0, theta0 = w * 1e-6;  // rad/s, rad: turning away
+  State st;
+  st.contact[static_cast<std::size_t>(i)] = FootContact::stuck;
+  st.body.pitch = theta0;
+  st.body.pitch_rate = w;
+  st.body.height = -sys.lever[i] * theta0;  // g_i = 0 (no drive: u = 0)
+  st.body.velocity = -sys.lever[i] * w;     // g_i' = 0
+  REQUIRE(sys.gap(st, 1 - i) > 0);
+  SimulateOptions o;
+  o.transient = 0;
+  o.impacts = 3;
+  o.stability = false;
+  o.initial = st;
+  Tape tape;
+  const SimulationSummary s = simulate(d, beam, o, tape.tap());
+  REQUIRE(tape.events.size() >= 2);
+  double at_events = 0;
+  for (const Event& ev : tape.events) at_events = std::max(at_events, std::fabs(ev.state.body.pitch));
+  const double a = std::fabs(sys.lever[i]) * sys.effective_mass(i) * sys.gravity / sys.inertia;
+  const double dip = std::fabs(theta0) + w * w / (2 * a);
+  CHECK(tape.events[0].foot == 1 - i);  // the other foot lands first, at theta ~ 0
+  CHECK(std::fabs(tape.events[0].state.body.pitch) < 1e-2 * dip);
+  CHECK(at_events < 0.5 * dip);  // no event of the run comes near the dip
+  CHECK(s.max_pitch_run_rad == Approx(dip).epsilon(1e-9));
+  CHECK(s.max_pitch_rad == s.max_pitch_run_rad);
+
+  // Both feet stuck (a tilted body comes to rest on them): theta = (u_1 - u_0) / (r_0 - r_1)
+  // rocks with the feet, amplitude |A_1 e^(i psi_1) - A_0 e^(i psi_0)| / |r_0 - r_1|,
+  // reached within the kept window (the resting stretch, 1e5 periods) if not at an event.
+  const Design rest = design_of({{"model.pitch", "true"},
+                                 {"contact.restitution", "0.5"},
+                                 {"drive.voltage", "1e-3"},
+                                 {"init.height", "2e-6"},
+                                 {"init.pitch", "-1e-4"}});
+  SimulateOptions ro;
+  ro.transient = 1000;
+  ro.impacts = 50;
+  ro.max_periods = 100000;
+  ro.stability = false;
+  const BeamResponse rb = analyze(rest);
+  const SimulationSummary r = simulate(rest, rb, ro);
+  REQUIRE(r.classification.motion == MotionClass::resting);
+  const FootMotion& f0 = rb.plant.feet[0];
+  const FootMotion& f1 = rb.plant.feet[1];
+  const double rock = std::abs(std::polar(f1.amplitude_m, f1.phase_rad) - std::polar(f0.amplitude_m, f0.phase_rad)) /
+                      std::fabs(f0.lever_m - f1.lever_m);
+  CHECK(r.max_pitch_rad == Approx(rock).epsilon(1e-9));
 }

@@ -96,6 +96,7 @@ phase_tolerance = 1e-5
 velocity_tolerance = 0.001
 max_period = 16
 repeats = 2
+small_angle_limit = 0.05
 [output]
 csv = "maps/v.csv"
 )");
@@ -108,6 +109,8 @@ csv = "maps/v.csv"
   CHECK(r.classify.velocity_tolerance == 0.001);
   CHECK(r.classify.max_period == 16);
   CHECK(r.classify.repeats == 2);
+  CHECK(r.classify.small_angle_limit_rad == 0.05);
+  CHECK(parse(one_axis).run.simulate.classify.small_angle_limit_rad == 0.1);  // the default
   CHECK(s.output_csv == "maps/v.csv");
 }
 
@@ -133,6 +136,9 @@ csv = "elsewhere.csv"
   CHECK(inline_axes.fingerprint == table_axes.fingerprint);
   CHECK(parse(one_axis).fingerprint != inline_axes.fingerprint);  // a [fixed] value
   CHECK(parse(one_axis + "[run]\nimpacts = 201\n").fingerprint != parse(one_axis).fingerprint);
+  // The small-angle bound decides out_of_model, so it is part of the results.
+  CHECK(parse(one_axis + "[run]\nsmall_angle_limit = 0.2\n").fingerprint != parse(one_axis).fingerprint);
+  CHECK(parse(one_axis + "[run]\nsmall_angle_limit = 0.1\n").fingerprint == parse(one_axis).fingerprint);
   CHECK(parse("axes = [ {key = \"drive.voltage\", from = 10, to = 50, steps = 5} ]").fingerprint !=
         parse(one_axis).fingerprint);
 }
@@ -158,6 +164,10 @@ TEST_CASE("sweep study: malformed studies name the file, line and key", "[sweep]
       {one_axis + "[run]\nimpacts = 0\n", "s.toml:3: run.impacts"},
       {one_axis + "[run]\nimpacts = \"many\"\n", "s.toml:3: run.impacts"},
       {one_axis + "[run]\nphase_tolerance = 0\n", "s.toml:3: run.phase_tolerance"},
+      {one_axis + "[run]\nsmall_angle_limit = 0\n", "s.toml:3: run.small_angle_limit"},
+      {one_axis + "[run]\nsmall_angle_limit = -0.1\n", "s.toml:3: run.small_angle_limit"},
+      {one_axis + "[run]\nsmall_angle_limit = inf\n", "s.toml:3: run.small_angle_limit"},
+      {one_axis + "[run]\nsmall_angle_limit = \"small\"\n", "s.toml:3: run.small_angle_limit"},
       {one_axis + "[output]\ncsv = 3\n", "s.toml:3: output.csv"},
       {one_axis + "[output]\nplot = \"x.png\"\n", "s.toml:3: output.plot"},
       {"[fixed]\ndrive.voltage = 3\n", "s.toml"},

@@ -52,6 +52,7 @@ PointResult fake_point(const Design& d, const RunOptions&) {
   r.contact_force_mean = {d.drive.voltage * 1e-3, d.contact.restitution * 1e-2};
   r.contact_force_peak = {d.drive.voltage * 0.1, d.contact.restitution + 1};
   r.max_pitch_rad = d.contact.restitution * 1e-3;
+  r.max_pitch_run_rad = d.contact.restitution * 2e-3;
   return r;
 }
 
@@ -234,7 +235,7 @@ TEST_CASE("sweep: a point that throws is a failed row and the sweep goes on", "[
   CHECK(out.failed == 37);
   CHECK(out.first_failed == 4);
   CHECK(out.first_failure == "no convergence");
-  CHECK(rows.find("\n4,5,0.9,failed,,,,,,,,,,,,,,,\n") != std::string::npos);  // 15 empty result fields
+  CHECK(rows.find("\n4,5,0.9,failed,,,,,,,,,,,,,,,,\n") != std::string::npos);  // 16 empty result fields
 }
 
 TEST_CASE("sweep: the header names every column and contact.model=compliant sweeps like any key", "[sweep]") {
@@ -265,7 +266,7 @@ impacts = 60
       "index", "contact.model", "floor.material", "class", "period", "cycles", "lyapunov", "floquet_modulus",
       "max_height_m", "contact_fraction_0", "contact_fraction_1", "gamma_0", "gamma_1", "impacts",
       "contact_force_mean_0", "contact_force_mean_1", "contact_force_peak_0", "contact_force_peak_1",
-      "max_pitch_rad"};
+      "max_pitch_rad", "max_pitch_run_rad"};
   CHECK(lines[0] == header);
   auto col = [&header](const std::vector<std::string>& row, const std::string& name) {
     const auto at = std::find(header.begin(), header.end(), name) - header.begin();
@@ -430,7 +431,7 @@ TEST_CASE("sweep cli: the CSV is byte-identical for 1 and 2 threads and for a 3-
   REQUIRE(r2.exit_code == 0);
   const std::string one = slurp(scratch("t1.csv"));
   CHECK(count_lines(one) == 2 + 200);
-  CHECK(one.rfind("# gallop sweep format=1 points=200 shard=1/1 fingerprint=", 0) == 0);
+  CHECK(one.rfind("# gallop sweep format=2 points=200 shard=1/1 fingerprint=", 0) == 0);
   CHECK(slurp(scratch("t2.csv")) == one);
   // Shards without --out get their default names next to the study.
   std::string shards;
@@ -618,4 +619,62 @@ TEST_CASE("sweep cli: tools/sweep_parallel.sh (or a plain shell loop) shards and
   }
   REQUIRE(std::system(cmd.c_str()) == 0);
   CHECK(slurp(out) == slurp(ref));
+}
+
+TEST_CASE("sweep: a pitch study's class column says out_of_model where the pitch passed the bound", "[sweep][pitch]") {
+  // 30 V: the nominal drive spins the pitching body far past the small-angle model;
+  // 4 mV: a chattering orbit with tiny pitch (results/known_stable_points.csv), periodic
+  // until [run] small_angle_limit is set below its pitch.
+  const std::string base = R"(
+axes = [ {key = "drive.voltage", values = [0.004, 30]} ]
+[fixed]
+model.pitch = true
+contact.restitution = 0.3
+[run]
+transient = 300
+impacts = 100
+)";
+  auto rows = [](const Study& s) {
+    SweepOptions o;
+    o.threads = 1;  // evaluate empty: the real evaluate_point
+    std::string text = csv_preamble(s, Shard{});
+    run_sweep(s, o, [&text](std::string_view chunk) { text.append(chunk); });
+    std::vector<std::vector<std::string>> out;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("#", 0) == 0) continue;
+      std::vector<std::string> f;
+      std::string field;
+      std::istringstream ls(line);
+      while (std::getline(ls, field, ',')) f.push_back(field);
+      if (!line.empty() && line.back() == ',') f.emplace_back();
+      out.push_back(f);
+    }
+    return out;
+  };
+  const auto lines = rows(parse_study(base, "pitch.toml"));
+  REQUIRE(lines.size() == 3);
+  const std::vector<std::string>& header = lines[0];
+  auto at = [&header](const std::string& name) {
+    const auto k = static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+    REQUIRE(k < header.size());
+    return k;
+  };
+  const auto& low = lines[1];
+  const auto& nominal = lines[2];
+  CHECK(low[at("class")] == "periodic");
+  CHECK(low[at("period")] == "16");
+  CHECK(std::stod(low[at("max_pitch_run_rad")]) < 0.1);
+  CHECK(nominal[at("class")] == "out_of_model");
+  CHECK(nominal[at("period")] == "0");
+  CHECK(nominal[at("cycles")] == "0");
+  CHECK(nominal[at("floquet_modulus")].empty());
+  CHECK(std::stod(nominal[at("max_pitch_run_rad")]) > 0.1);
+  CHECK(std::stod(nominal[at("max_pitch_run_rad")]) >= std::stod(nominal[at("max_pitch_rad")]));
+  // The bound is the study's: below the low-drive orbit's pitch, it is out of the model too.
+  const auto tight = rows(parse_study(base + "small_angle_limit = 1e-6\n", "pitch.toml"));
+  REQUIRE(tight.size() == 3);
+  CHECK(std::stod(low[at("max_pitch_run_rad")]) > 1e-6);
+  CHECK(tight[1][at("class")] == "out_of_model");
+  CHECK(tight[1][at("max_pitch_run_rad")] == low[at("max_pitch_run_rad")]);
 }

@@ -3,9 +3,11 @@ matplotlib only). Used by tools/plot_map.py, tools/plot_orbit.py and
 tools/summarize_sweep.py.
 
 A sweep CSV (see the header comment of studies/quickstart.toml) is
-    # gallop sweep format=1 points=T shard=K/N fingerprint=HEX
+    # gallop sweep format=2 points=T shard=K/N fingerprint=HEX
     index,<axis keys...>,class,period,cycles,lyapunov,...
     rows in grid order (a shard holds every N-th point).
+Columns are read by name, so format 1 files (no out_of_model class, no
+max_pitch_run_rad column) read as well.
 """
 import csv
 import math

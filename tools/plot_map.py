@@ -12,7 +12,12 @@ Lengths in metres are drawn in mm. Points a shard did not compute stay blank.
 Left panel: the class column in categorical colours (legend: fraction of points).
 Right panel: periodic points coloured by their period, P impacts over K drive
 periods (the most common P/K get their own colour, the rest "other periodic");
-non-periodic points light grey.
+non-periodic points light grey, out_of_model points in their class colour.
+
+out_of_model (heave + pitch maps): the body's pitch passed the small-angle bound
+(0.1 rad unless the study's [run] small_angle_limit says otherwise) somewhere in the
+run, so the small-angle equations say nothing about a crawler there; it has its own
+colour and legend entry in both panels.
 
 --table-windows draws the table-limit (bouncing-ball) closed forms of
 model.md s.4 over a table.gamma x contact.restitution map:
@@ -48,7 +53,7 @@ from matplotlib.lines import Line2D  # noqa: E402
 
 PROG = "plot_map"
 
-CLASS_ORDER = ["periodic", "resting", "quasiperiodic", "chaotic", "aperiodic", "unsettled", "failed"]
+CLASS_ORDER = ["periodic", "resting", "quasiperiodic", "chaotic", "aperiodic", "unsettled", "out_of_model", "failed"]
 CLASS_COLOURS = {
     "periodic": "#2ca02c",
     "resting": "#7f7f7f",
@@ -56,10 +61,13 @@ CLASS_COLOURS = {
     "chaotic": "#d62728",
     "aperiodic": "#8c564b",
     "unsettled": "#9467bd",
+    "out_of_model": "#17becf",  # pitch past the small-angle bound: not a crawler's motion
     "failed": "#000000",
 }
+CLASS_LABELS = {"out_of_model": "out_of_model (pitch past the small-angle bound)"}
+OUT_OF_MODEL = "out_of_model"
 PERIOD_COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
-                  "#8c564b", "#e377c2", "#bcbd22", "#17becf", "#393b79"]
+                  "#8c564b", "#e377c2", "#bcbd22", "#637939", "#393b79"]
 OTHER_PERIODIC = "#4d4d4d"
 NOT_PERIODIC = "#e8e8e8"
 
@@ -242,14 +250,16 @@ def main(argv=None):
             pk[key] = pk.get(key, 0) + 1
     top = [k for k, _ in sorted(pk.items(), key=lambda kv: (-kv[1], kv[0]))[:max(0, a.periods)]]
     top.sort()
-    pidx = {k: i + 2 for i, k in enumerate(top)}  # 0: not periodic, 1: other periodic
+    # 0: not periodic, 1: other periodic, 2: out_of_model (the period of its equations
+    # says nothing about a crawler), then the top P/K
+    pidx = {k: i + 3 for i, k in enumerate(top)}
     for r, x, y in zip(rows, xv, yv):
         j, i = xi[x], yi[y]
         cgrid[i, j] = cidx[r["class"]]
         if r["class"] == "periodic":
             pgrid[i, j] = pidx.get(period_key(r, a.period_by), 1)
         else:
-            pgrid[i, j] = 0
+            pgrid[i, j] = 2 if r["class"] == OUT_OF_MODEL else 0
 
     n = len(rows)
     fr = gc.class_fractions(rows)
@@ -260,7 +270,8 @@ def main(argv=None):
     cmap1 = ListedColormap([CLASS_COLOURS.get(c, "#bbbbbb") for c in present])
     ax1.pcolormesh(xe, ye, np.ma.masked_invalid(cgrid), cmap=cmap1,
                    norm=BoundaryNorm(np.arange(len(present) + 1) - 0.5, len(present)), shading="flat")
-    pcols = [NOT_PERIODIC, OTHER_PERIODIC] + [PERIOD_COLOURS[i % len(PERIOD_COLOURS)] for i in range(len(top))]
+    pcols = [NOT_PERIODIC, OTHER_PERIODIC, CLASS_COLOURS[OUT_OF_MODEL]] + \
+        [PERIOD_COLOURS[i % len(PERIOD_COLOURS)] for i in range(len(top))]
     ax2.pcolormesh(xe, ye, np.ma.masked_invalid(pgrid), cmap=ListedColormap(pcols),
                    norm=BoundaryNorm(np.arange(len(pcols) + 1) - 0.5, len(pcols)), shading="flat")
 
@@ -298,12 +309,15 @@ def main(argv=None):
     ax2.set_title("period of the periodic points: P impacts / K drive periods" if a.period_by == "pk" else
                   "period of the periodic points: P impacts in the pattern (any K)")
 
-    h1 = [Patch(color=CLASS_COLOURS.get(c, "#bbbbbb"), label=f"{c} {pct(fr.get(c, 0))}") for c in present]
+    h1 = [Patch(color=CLASS_COLOURS.get(c, "#bbbbbb"), label=f"{CLASS_LABELS.get(c, c)} {pct(fr.get(c, 0))}")
+          for c in present]
     h2 = [Patch(color=PERIOD_COLOURS[i % len(PERIOD_COLOURS)],
                 label=(f"P/K={k[0]}/{k[1]} " if a.period_by == "pk" else f"P={k[0]} ") + pct(pk[k] / n)) for i, k in enumerate(top)]
     other = sum(pk.values()) - sum(pk[k] for k in top)
     if other:
         h2.append(Patch(color=OTHER_PERIODIC, label=f"other periodic {pct(other / n)}"))
+    if OUT_OF_MODEL in fr:
+        h2.append(Patch(color=CLASS_COLOURS[OUT_OF_MODEL], label=f"out of model {pct(fr[OUT_OF_MODEL])}"))
     h2.append(Patch(color=NOT_PERIODIC, label="not periodic"))
 
     extra = []

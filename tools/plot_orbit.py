@@ -34,7 +34,7 @@ PROG = "plot_orbit"
 FOOT_COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728"]
 CLASS_COLOURS = {
     "periodic": "#2ca02c", "resting": "#7f7f7f", "quasiperiodic": "#ff7f0e", "chaotic": "#d62728",
-    "aperiodic": "#8c564b", "unsettled": "#9467bd", "failed": "#000000",
+    "aperiodic": "#8c564b", "unsettled": "#9467bd", "out_of_model": "#17becf", "failed": "#000000",
 }
 
 

@@ -54,9 +54,12 @@ done
 "$py" - "$out" "$impacts" <<'EOF'
 import json, os, sys
 out, impacts = sys.argv[1], int(sys.argv[2])
-cols = ["run", "model_pitch", "restitution", "class", "period", "cycles", "kept", "run_end", "complete",
+# class: out_of_model for a pitch run past the small-angle bound; equations_class: what
+# the small-angle equations did there (the Lyapunov and Floquet columns are of it).
+cols = ["run", "model_pitch", "restitution", "class", "equations_class", "period", "cycles", "kept", "run_end", "complete",
         "lyapunov_per_impact", "lyapunov_error", "lyapunov_per_period", "lyapunov_spectrum", "lyapunov_check_exact",
-        "lyapunov_check_bouncing_ball", "max_height_m", "simulated_s", "impacts_total", "floquet_modulus_max"]
+        "lyapunov_check_bouncing_ball", "max_height_m", "simulated_s", "impacts_total", "floquet_modulus_max",
+        "max_pitch_rad", "max_pitch_run_rad", "small_angle_limit_rad"]
 rows = []
 for body in ("heave", "pitch"):
     for e in ("0.3", "0.6", "0.9"):
@@ -67,12 +70,14 @@ for body in ("heave", "pitch"):
         if os.path.exists(p):
             chk = json.load(open(p))
         fmt = lambda v: "" if v is None else (f"{v:.6g}" if isinstance(v, float) else str(v))
-        rows.append([name, "true" if body == "pitch" else "false", e, j["class"], j["period"], j["cycles"], j["kept"],
+        rows.append([name, "true" if body == "pitch" else "false", e, j["class"], j["equations"]["class"],
+                     j["period"], j["cycles"], j["kept"],
                      j.get("run_end", ""), "yes" if j["kept"] == impacts else "no", fmt(j["lyapunov"]),
                      fmt(j["lyapunov_error"]), fmt(j["lyapunov_per_period"]),
                      " ".join(fmt(x) for x in j["lyapunov_spectrum"]), fmt(chk.get("exact")),
                      fmt(chk.get("bouncing_ball")), fmt(j["max_height_m"]), fmt(j["simulated_s"]), j["impacts"],
-                     fmt(j["floquet_modulus_max"])])
+                     fmt(j["floquet_modulus_max"]), fmt(j["max_pitch_rad"]), fmt(j["max_pitch_run_rad"]),
+                     fmt(j["small_angle_limit_rad"])])
 with open(os.path.join(out, "summary.csv"), "w") as f:
     f.write(",".join(cols) + "\n")
     for r in rows:

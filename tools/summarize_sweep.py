@@ -6,6 +6,11 @@
 For each CSV: points, the fraction of points in each class, the most common
 P/K (impacts / drive periods) of the periodic points, and the range of the
 feet's Gamma (gamma_0 column). Needs only the Python standard library.
+
+A heave + pitch map lists out_of_model apart: points whose pitch passed the
+small-angle bound somewhere in the run, where the model says nothing about a
+crawler; the other classes' fractions are then also given among the points
+that stayed within the bound.
 """
 import math
 import os
@@ -13,6 +18,8 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import gallop_csv as gc  # noqa: E402
+
+OUT_OF_MODEL = "out_of_model"
 
 
 def summarize(path, top=6):
@@ -25,6 +32,16 @@ def summarize(path, top=6):
     out.append("|---|---:|---:|")
     for c, f in fr.items():
         out.append(f"| {c} | {round(f * n)} | {100 * f:.1f}% |")
+    oom = fr.get(OUT_OF_MODEL, 0)
+    if oom:
+        inside = n - round(oom * n)
+        out.append("")
+        out.append(f"{OUT_OF_MODEL}: the pitch passed the small-angle bound somewhere in the run, so the "
+                   "small-angle equations say nothing about a crawler there (their P/K, Lyapunov and Floquet "
+                   "numbers describe the equations only).")
+        if inside:
+            out.append("Among the " + str(inside) + " points within the bound: " +
+                       ", ".join(f"{c} {100 * f / (1 - oom):.1f}%" for c, f in fr.items() if c != OUT_OF_MODEL) + ".")
     pk = {}
     for r in rows:
         if r["class"] == "periodic":

@@ -14,6 +14,7 @@ const char* to_string(MotionClass c) {
     case MotionClass::unsettled: return "unsettled";
     case MotionClass::chaotic: return "chaotic";
     case MotionClass::quasiperiodic: return "quasiperiodic";
+    case MotionClass::out_of_model: return "out_of_model";
   }
   return "?";
 }
@@ -77,6 +78,14 @@ MotionClass split_aperiodic(double lyapunov, double error, const ClassifyOptions
   if (lyapunov - band > opt.lyapunov_zero) return MotionClass::chaotic;
   if (lyapunov + band < -opt.lyapunov_zero) return MotionClass::unsettled;
   return MotionClass::quasiperiodic;
+}
+
+Classification small_angle_class(const Classification& equations, bool pitch, double max_pitch_run_rad) {
+  if (!pitch || !(max_pitch_run_rad > equations.options.small_angle_limit_rad)) return equations;
+  Classification out;
+  out.motion = MotionClass::out_of_model;
+  out.options = equations.options;
+  return out;
 }
 
 }  // namespace gallop

@@ -126,7 +126,7 @@ RowCheck finish(RowCheck c, const RegressionRow& row, const std::vector<std::com
 
 bool parse_motion_class(std::string_view name, MotionClass& out) {
   for (MotionClass c : {MotionClass::periodic, MotionClass::resting, MotionClass::aperiodic, MotionClass::unsettled,
-                        MotionClass::chaotic, MotionClass::quasiperiodic})
+                        MotionClass::chaotic, MotionClass::quasiperiodic, MotionClass::out_of_model})
     if (name == to_string(c)) {
       out = c;
       return true;
@@ -214,7 +214,7 @@ std::vector<RegressionRow> parse_regression(std::string_view text, const std::st
     row.impacts = parse_count(field(2), "impacts", 1, 100'000'000, err);
     const std::string cls(field(3));
     if (!parse_motion_class(cls, row.motion))
-      err.field("class", "'" + cls + "' is not one of periodic, resting, chaotic, quasiperiodic, unsettled, aperiodic");
+      err.field("class", "'" + cls + "' is not one of periodic, resting, chaotic, quasiperiodic, unsettled, aperiodic, out_of_model");
     row.period = static_cast<int>(parse_count(field(4), "period", 0, 1'000'000, err));
     row.cycles = parse_count(field(5), "cycles", 0, 1'000'000'000, err);
     const bool periodic = row.motion == MotionClass::periodic;

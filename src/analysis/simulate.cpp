@@ -15,10 +15,24 @@ namespace gallop {
 namespace {
 
 constexpr double two_pi = 6.283185307179586476925286766559;
+constexpr double half_pi = 1.5707963267948966192313216916398;
+
+// Largest c0 + s sin(Phi) + c cos(Phi) over Phi in [pa, pa + span] (sa, ca and sb, cb:
+// sin and cos at the two ends).
+double harmonic_max(const Harmonic& h, double pa, double span, double sa, double ca, double sb, double cb) {
+  double top = std::max(h.value(sa, ca), h.value(sb, cb));
+  // c0 + R sin(Phi + beta) peaks at Phi = pi/2 - beta (mod 2 pi).
+  const double R = std::hypot(h.s, h.c), beta = std::atan2(h.c, h.s);
+  double star = std::fmod(half_pi - beta - pa, two_pi);
+  if (star < 0) star += two_pi;
+  if (span >= two_pi || star <= span) top = h.c0 + R;
+  return top;
+}
 
 // Contact forces of the rigid model in the kept window: Newton impulses from the
 // events, and the sticking forces between events in closed form (the contact system's
-// stuck-foot forces, a constant plus a sinusoid per foot).
+// stuck-foot forces, a constant plus a sinusoid per foot). Also the body's pitch while
+// stuck, which those forces drive.
 struct RigidForces {
   const ContactSystem& system;
 
@@ -34,15 +48,20 @@ struct RigidForces {
       if (!(mask >> i & 1u)) continue;
       const Harmonic& N = f.force[i];
       if (integral) integral[i] += N.integral(omega, span, sa, ca, sb, cb);
-      if (!peak) continue;
-      const double R = std::hypot(N.s, N.c), beta = std::atan2(N.c, N.s);
-      double top = std::max(N.value(sa, ca), N.value(sb, cb));
-      // The maximum of c0 + R sin(phi + beta) is at phi = pi/2 - beta (mod 2 pi).
-      double star = std::fmod(0.5 * 3.14159265358979323846 - beta - pa, two_pi);
-      if (star < 0) star += two_pi;
-      if (span >= two_pi || star <= span) top = N.c0 + R;
-      peak[i] = std::max(peak[i], top);
+      if (peak) peak[i] = std::max(peak[i], harmonic_max(N, pa, span, sa, ca, sb, cb));
     }
+  }
+
+  // The impulses z (per foot) of the floor at a bounce of `foot` whose chatter tail the
+  // engine sums: they zero the rates of the stuck set A = S + foot, W_AA z = -g'_A.
+  std::array<double, max_feet> tail_impulse(const State& from, int foot, unsigned& A) const {
+    A = system.stuck_set(from) | (1u << foot);
+    const double sp = std::sin(from.time.phase), cp = std::cos(from.time.phase);
+    std::array<double, max_feet> rate{}, z{};
+    for (int i = 0; i < system.feet; ++i)
+      if (A >> i & 1u) rate[i] = system.gap_rate(from.body, i, sp, cp);
+    detail::solve_block(system.delassus, rate, A, z);
+    return z;
   }
 
   // A chatter tail of `foot` summed to its accumulation point dt seconds after the bounce
@@ -55,15 +74,60 @@ struct RigidForces {
   // The peak is that of the feet stuck before the tail: a tail's own force is a train of
   // impulses, with no finite peak.
   void chatter_tail(const State& from, int foot, double dt, double integral[], double peak[]) const {
-    const unsigned S = system.stuck_set(from), A = S | (1u << foot);
-    const double sp = std::sin(from.time.phase), cp = std::cos(from.time.phase);
-    std::array<double, max_feet> rate{}, z{};
-    for (int i = 0; i < system.feet; ++i)
-      if (A >> i & 1u) rate[i] = system.gap_rate(from.body, i, sp, cp);
-    detail::solve_block(system.delassus, rate, A, z);
+    unsigned A = 0;
+    const std::array<double, max_feet> z = tail_impulse(from, foot, A);
     for (int i = 0; i < system.feet; ++i) integral[i] += z[i];
     stuck_interval(from, A, dt, integral, nullptr);
-    stuck_interval(from, S, dt, nullptr, peak);
+    stuck_interval(from, system.stuck_set(from), dt, nullptr, peak);
+  }
+
+  // Largest |theta| over dt seconds from body b at time `from` with the feet of `mask`
+  // stuck, the interval ending at pitch `end`.
+  double stuck_pitch(const BodyState& b, const SimTime& from, unsigned mask, double dt, double end) const {
+    const double ends = std::max(std::fabs(b.pitch), std::fabs(end));
+    if (!system.pitch || mask == 0 || !(dt > 0)) return ends;
+    const double omega = system.omega, pa = from.phase, sa = std::sin(pa), ca = std::cos(pa);
+    if (mask == 3u) {
+      // Both feet held: g_0 = g_1 = 0 fix theta = (u_1 - u_0) / (r_0 - r_1), a sinusoid.
+      const double d = system.lever[0] - system.lever[1];
+      if (d == 0) return ends;
+      const Harmonic up{0, (system.us[1] - system.us[0]) / d, (system.uc[1] - system.uc[0]) / d};
+      const Harmonic down{0, -up.s, -up.c};
+      const double pb = from.advanced(dt, omega).phase, sb = std::sin(pb), cb = std::cos(pb), span = omega * dt;
+      return std::max({ends, harmonic_max(up, pa, span, sa, ca, sb, cb), harmonic_max(down, pa, span, sa, ca, sb, cb)});
+    }
+    // One foot i: theta'' = r_i N_i / I_G keeps the sign of r_i (N_i > 0 while it sticks),
+    // so theta' is monotone and vanishes at most once, at the one interior extreme.
+    const int i = mask == 1u ? 0 : 1;
+    const Harmonic N = system.stuck_forces(mask).force[i];
+    const double k = system.inv_inertia * system.lever[i], a0 = k * N.c0, as = k * N.s, ac = k * N.c;
+    const auto rate = [&](double t) {
+      const double ph = pa + omega * t;
+      return b.pitch_rate + a0 * t + (as * (ca - std::cos(ph)) + ac * (std::sin(ph) - sa)) / omega;
+    };
+    const double r0 = b.pitch_rate, r1 = rate(dt);
+    if (!((r0 < 0 && r1 > 0) || (r0 > 0 && r1 < 0))) return ends;
+    double lo = 0, hi = dt;
+    for (int it = 0; it < 64; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      if (!(mid > lo && mid < hi)) break;
+      ((rate(mid) < 0) == (r0 < 0) ? lo : hi) = mid;
+    }
+    const double t = lo, ph = pa + omega * t;
+    const double theta = b.pitch + b.pitch_rate * t + 0.5 * a0 * t * t +
+                         (as * (t * ca - (std::sin(ph) - sa) / omega) + ac * ((ca - std::cos(ph)) / omega - t * sa)) /
+                             omega;
+    return std::max(ends, std::fabs(theta));
+  }
+
+  // The same over a summed chatter tail: the body leaves the bounce with the stuck set's
+  // rates zeroed (tail_impulse) and moves stuck.
+  double tail_pitch(const State& from, int foot, double dt, double end) const {
+    unsigned A = 0;
+    const std::array<double, max_feet> z = tail_impulse(from, foot, A);
+    BodyState b = from.body;
+    for (int i = 0; i < system.feet; ++i) b.pitch_rate += system.inv_inertia * system.lever[i] * z[i];
+    return stuck_pitch(b, from.time, A, dt, end);
   }
 };
 
@@ -92,7 +156,10 @@ struct SummaryObserver {
       window_start = previous.time;
       out.max_height_m = previous.body.height;
     }
+    const double pitch = interval_pitch(previous, ev);
+    out.max_pitch_run_rad = std::max(out.max_pitch_run_rad, pitch);
     if (keeping) {
+      out.max_pitch_rad = std::max(out.max_pitch_rad, pitch);
       account_interval(previous, ev);
       account_forces(ev);
     }
@@ -120,6 +187,19 @@ struct SummaryObserver {
                          [](const SectionPoint& p) { return is_section_point(p.kind); });
   }
 
+  // Largest |theta| between the state s and the next event, whole run (transient too):
+  // in flight pitch is linear in time, so at the ends; rigid contact, stuck or over a
+  // summed chatter tail: in closed form; compliant contact: at the ends.
+  double interval_pitch(const State& s, const Event& next) const {
+    if (!system.pitch) return 0;
+    const double end = next.state.body.pitch;
+    const bool tail = next.kind == EventKind::stick && next.chatter_impacts > 0;
+    const unsigned stuck = system.stuck_set(s);
+    if (!rigid || (stuck == 0 && !tail)) return std::max(std::fabs(s.body.pitch), std::fabs(end));
+    const double dt = next.time.seconds_since(s.time, system.omega);
+    return tail ? rigid->tail_pitch(s, next.foot, dt, end) : rigid->stuck_pitch(s.body, s.time, stuck, dt, end);
+  }
+
   // The body between two events: its apex (free flight), stuck time and sticking forces
   // per foot (over a summed chatter tail, the forces the engine's tail applied).
   void account_interval(const State& s, const Event& next) {
@@ -127,10 +207,6 @@ struct SummaryObserver {
     bool free = std::all_of(s.contact.begin(), s.contact.end(), [](FootContact c) { return c == FootContact::free; });
     double h = s.body.height;
     out.max_height_m = std::max(out.max_height_m, h);
-    // Pitch is linear in time in flight, so its extremes are at the interval's ends (the
-    // end is the next interval's start; a stuck interval ends at an event too).
-    out.max_pitch_rad = std::max({out.max_pitch_rad, std::fabs(s.body.pitch),
-                                  free ? std::fabs(s.body.pitch + s.body.pitch_rate * dt) : 0.0});
     if (free && s.body.velocity > 0) {
       double t_apex = s.body.velocity / gravity;
       double t = std::min(t_apex, dt);
@@ -186,10 +262,12 @@ SimulationSummary summarise(const Engine& engine, State state, const SimulateOpt
   SummaryObserver obs{options, analysis ? analysed : tap, system, out, state, rigid ? &*rigid : nullptr, 0, false,
                       state.time, std::vector<double>(nf, 0.0), std::vector<double>(nf, 0.0),
                       std::vector<double>(nf, 0.0)};
+  out.max_pitch_run_rad = system.pitch ? std::fabs(state.body.pitch) : 0.0;
   if (options.transient == 0) {
     obs.keeping = true;
     obs.window_start = state.time;
     out.max_height_m = state.body.height;
+    out.max_pitch_rad = out.max_pitch_run_rad;
   }
   RunResult rr = run(engine, state, limits, obs);
   out.events = rr.events;
@@ -214,6 +292,10 @@ SimulationSummary summarise(const Engine& engine, State state, const SimulateOpt
   bool complete = out.kept >= options.impacts;
   out.classification = classify(out.section, resting, complete, options.classify);
   if (analysis) analysis->finish(out, options);
+  // The equations' class (refined by the analysis) stays; the run's says whether it is a
+  // crawler's motion at all.
+  out.equations = out.classification;
+  out.classification = small_angle_class(out.equations, system.pitch, out.max_pitch_run_rad);
   out.final_state = state;
   return out;
 }

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -118,6 +119,11 @@ void OutputFile::commit() {
     throw InputError(path_, "writing failed (disk full?)");
   }
   committed_ = true;
+}
+
+void check_small_angle_limit(double rad) {
+  if (!(rad > 0) || !std::isfinite(rad))
+    throw InputError("--small-angle-limit", format_double(rad) + " rad: must be a positive, finite angle");
 }
 
 std::string format_double(double v) {

@@ -61,6 +61,9 @@ class OutputFile {
   bool committed_ = false;
 };
 
+// --small-angle-limit RAD (simulate, orbit): a positive, finite bound on |theta|.
+void check_small_angle_limit(double rad);
+
 // Shortest round-trip text of a double (locale independent).
 std::string format_double(double v);
 

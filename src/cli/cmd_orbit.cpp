@@ -2,7 +2,8 @@
 // continuation from step to step (orbit_diagram.hpp), written as CSV
 // `value,class,period,cycles,phase,velocity,foot`: one row per kept section point, one
 // row with the last three fields empty for a step without any (resting, or a run that
-// kept nothing).
+// kept nothing). An out_of_model step (P = K = 0) still lists its kept points: they are
+// the small-angle equations' section, not a crawler's.
 #include <unistd.h>
 
 #include <charconv>
@@ -27,6 +28,7 @@ struct OrbitArgs {
   long long impacts = 64;
   long long max_events = 0;
   long long max_periods = 0;  // 0: as simulate (1e5 per requested point, at least 1e8)
+  double small_angle_limit = ClassifyOptions{}.small_angle_limit_rad;
 };
 
 void check_count(const char* option, long long value, long long max) {
@@ -76,6 +78,7 @@ int run_orbit(CLI::App* cmd, const OrbitArgs& a) {
   check_count("--max-events", a.max_events, 10'000'000'000LL);
   check_count("--max-periods", a.max_periods, 1'000'000'000'000LL);
   if (a.impacts == 0) throw InputError("--impacts", "must keep at least one impact");
+  check_small_angle_limit(a.small_angle_limit);
   const Design design = a.design.build(*cmd);
   const OrbitVary vary = parse_vary(a.vary, a.down);
   check_orbit_vary(design, vary);
@@ -96,6 +99,7 @@ int run_orbit(CLI::App* cmd, const OrbitArgs& a) {
   opt.impacts = a.impacts;
   opt.max_events = a.max_events;
   opt.max_periods = a.max_periods;
+  opt.classify.small_angle_limit_rad = a.small_angle_limit;
 
   const bool progress = isatty(STDERR_FILENO);
   std::ofstream& csv = out.stream();
@@ -105,7 +109,7 @@ int run_orbit(CLI::App* cmd, const OrbitArgs& a) {
     const std::string head = step.value_text + "," + to_string(c.motion) + "," + std::to_string(c.period) + "," +
                              std::to_string(c.cycles) + ",";
     int rows = 0;
-    if (c.motion != MotionClass::resting)
+    if (step.summary.equations.motion != MotionClass::resting)
       for (const SectionPoint& p : step.summary.section) {
         if (p.kind == EventKind::liftoff) continue;  // not a point of the impact map
         csv << head << format_double(p.time.phase) << "," << format_double(p.velocity) << "," << p.foot << "\n";
@@ -143,6 +147,9 @@ void add_orbit_command(CLI::App& app, Action& action) {
   cmd->add_option("--max-events", args.max_events, "bound on events per step (0: 8 x (transient + impacts) + 1000)")
       ->capture_default_str();
   cmd->add_option("--max-periods", args.max_periods, "bound on simulated drive periods per step (0: 1e5 per requested point, at least 1e8)")->capture_default_str();
+  cmd->add_option("--small-angle-limit", args.small_angle_limit,
+                  "rad: a heave + pitch step whose |theta| exceeds this anywhere is out_of_model")
+      ->capture_default_str();
   cmd->callback([&action, cmd] { action = [cmd] { return run_orbit(cmd, args); }; });
 }
 

@@ -19,13 +19,10 @@ struct SimulateArgs {
   long long impacts = 200;
   long long max_events = 0;
   long long max_periods = 0;
+  double small_angle_limit = ClassifyOptions{}.small_angle_limit_rad;
   std::string events_path, section_path;
   bool json = false;
 };
-
-// Beyond this pitch the linearised gaps g_i = Y + r_i theta + u_i stop being accurate
-// (the same bound init.pitch is validated against).
-constexpr double small_angle_limit_rad = 0.1;
 
 // Counts a user may ask for: non-negative, and below what any machine finishes.
 void check_count(const char* option, long long value, long long max) {
@@ -39,6 +36,7 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
   check_count("--max-events", a.max_events, 10'000'000'000LL);
   check_count("--max-periods", a.max_periods, 1'000'000'000'000LL);
   if (a.impacts == 0) throw InputError("--impacts", "must keep at least one impact");
+  check_small_angle_limit(a.small_angle_limit);
   Design design = a.design.build(*cmd);
   // Output files are opened (as temporaries) before any work, so a bad path fails fast.
   OutputFile events, section;
@@ -51,6 +49,7 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
   opt.impacts = a.impacts;
   opt.max_events = a.max_events;
   opt.max_periods = a.max_periods;
+  opt.classify.small_angle_limit_rad = a.small_angle_limit;
   const double omega = beam.plant.omega_rad_s;
 
   EventTap tap;
@@ -67,11 +66,7 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
   if (section.is_open()) section.commit();
 
   const Classification& c = s.classification;
-  if (s.max_pitch_rad > small_angle_limit_rad)
-    std::fprintf(stderr,
-                 "gallop: note: the pitch reached %.3g rad, beyond the small-angle model's %.1f rad: "
-                 "treat this heave + pitch run as outside the model\n",
-                 s.max_pitch_rad, small_angle_limit_rad);
+  const Classification& q = s.equations;
   if (a.json) {
     nlohmann::json j{{"class", to_string(c.motion)},
                      {"period", c.period},
@@ -83,6 +78,12 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
                      {"kept", s.kept},
                      {"max_height_m", s.max_height_m},
                      {"max_pitch_rad", s.max_pitch_rad},
+                     {"max_pitch_run_rad", s.max_pitch_run_rad},
+                     {"small_angle_limit_rad", c.options.small_angle_limit_rad},
+                     // What the small-angle equations did (the class itself unless
+                     // out_of_model); lyapunov and floquet are of this motion.
+                     {"equations", {{"class", to_string(q.motion)}, {"period", q.period}, {"cycles", q.cycles},
+                                    {"pattern_points", q.points}}},
                      {"contact_fraction", s.contact_fraction},
                      {"contact_force_mean_n", s.contact_force_mean_n},
                      {"contact_force_peak_n", s.contact_force_peak_n},
@@ -100,13 +101,23 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
   std::printf("class          %s", to_string(c.motion));
   if (c.motion == MotionClass::periodic)
     std::printf(" (P = %d impacts over K = %lld drive periods)", c.period, static_cast<long long>(c.cycles));
+  if (c.motion == MotionClass::out_of_model) {
+    std::printf(" (the pitch reached %.3g rad, beyond the small-angle bound %.3g rad: not a crawler's motion)",
+                s.max_pitch_run_rad, c.options.small_angle_limit_rad);
+    std::printf("\nequations      %s", to_string(q.motion));
+    if (q.motion == MotionClass::periodic)
+      std::printf(", P = %d impacts over K = %lld drive periods", q.period, static_cast<long long>(q.cycles));
+    std::printf(": the small-angle equations' motion (lyapunov and floquet below are of it)");
+  }
   std::printf("\nimpacts        %lld (+%lld summed in chatter), %lld events, %lld section points kept\n",
               static_cast<long long>(s.impacts), static_cast<long long>(s.chatter_impacts),
               static_cast<long long>(s.events), static_cast<long long>(s.kept));
   std::printf("simulated      %.6g s at %.3f kHz (run ended: %s)\n", s.simulated_s, beam.drive_frequency_hz / 1e3,
               to_string(s.end));
   std::printf("max height     %.6g m (kept window)\n", s.max_height_m);
-  if (design.model.pitch) std::printf("max pitch      %.6g rad (kept window)\n", s.max_pitch_rad);
+  if (design.model.pitch)
+    std::printf("max pitch      %.6g rad (kept window), %.6g rad (whole run; small-angle bound %.3g rad)\n",
+                s.max_pitch_rad, s.max_pitch_run_rad, c.options.small_angle_limit_rad);
   std::printf("contact        ");
   for (size_t i = 0; i < s.contact_fraction.size(); ++i) std::printf("foot %zu: %.4f  ", i, s.contact_fraction[i]);
   std::printf("(fraction of the kept window stuck)\n");
@@ -130,6 +141,9 @@ void add_simulate_command(CLI::App& app, Action& action) {
   cmd->add_option("--impacts", args.impacts, "section points kept and classified")->capture_default_str();
   cmd->add_option("--max-events", args.max_events, "bound on events (0: 8 x (transient + impacts) + 1000)")->capture_default_str();
   cmd->add_option("--max-periods", args.max_periods, "bound on simulated drive periods (0: 1e5 per requested point, at least 1e8)")->capture_default_str();
+  cmd->add_option("--small-angle-limit", args.small_angle_limit,
+                  "rad: a heave + pitch run whose |theta| exceeds this anywhere is out_of_model")
+      ->capture_default_str();
   cmd->add_option("--events", args.events_path, "write every event to this CSV file");
   cmd->add_option("--section", args.section_path, "write the kept impact map to this CSV file");
   cmd->add_flag("--json", args.json, "one JSON object instead of the table");

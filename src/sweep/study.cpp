@@ -248,14 +248,18 @@ void parse_run(const std::string& source, const toml::table& t, RunOptions& run)
     else if (field == "max_periods") s.max_periods = get_integer(source, v, what, 0, 1000 * max_count);
     else if (field == "max_period") s.classify.max_period = static_cast<int>(get_integer(source, v, what, 1, 4096));
     else if (field == "repeats") s.classify.repeats = static_cast<int>(get_integer(source, v, what, 1, 1000));
-    else if (field == "phase_tolerance" || field == "velocity_tolerance") {
+    else if (field == "small_angle_limit") {
+      double x = get_number(source, v, what);
+      if (!(x > 0)) fail(source, v, what, shortest_decimal(x) + " rad is out of range: must be a positive angle");
+      s.classify.small_angle_limit_rad = x;
+    } else if (field == "phase_tolerance" || field == "velocity_tolerance") {
       double x = get_number(source, v, what);
       if (!(x > 0 && x <= 1)) fail(source, v, what, shortest_decimal(x) + " is out of range: must be in (0, 1]");
       (field == "phase_tolerance" ? s.classify.phase_tolerance : s.classify.velocity_tolerance) = x;
     } else {
       fail(source, v, what, "unknown field; [run] has " + join_fields({"transient", "impacts", "max_events", "max_periods",
                                                                        "phase_tolerance", "velocity_tolerance",
-                                                                       "max_period", "repeats"}));
+                                                                       "max_period", "repeats", "small_angle_limit"}));
     }
   }
 }
@@ -304,6 +308,7 @@ std::uint64_t study_fingerprint(const Study& s) {
     field(std::to_string(v));
   field(shortest_decimal(r.classify.phase_tolerance));
   field(shortest_decimal(r.classify.velocity_tolerance));
+  field(shortest_decimal(r.classify.small_angle_limit_rad));
   h.add("\n");
   return h.value();
 }

@@ -19,7 +19,7 @@ constexpr const char* result_columns[] = {"class",        "period",
                                           "impacts",
                                           "contact_force_mean_0", "contact_force_mean_1",
                                           "contact_force_peak_0", "contact_force_peak_1",
-                                          "max_pitch_rad"};
+                                          "max_pitch_rad", "max_pitch_run_rad"};
 constexpr int result_column_count = sizeof result_columns / sizeof *result_columns;
 static_assert(max_feet == 2, "the CSV has two contact_fraction, gamma, contact_force_mean and contact_force_peak columns");
 
@@ -188,6 +188,8 @@ void append_csv_row(std::string& out, const Study& study, std::int64_t index, co
   }
   out += ',';
   append_number(out, r.max_pitch_rad);
+  out += ',';
+  append_number(out, r.max_pitch_run_rad);
   out += '\n';
 }
 

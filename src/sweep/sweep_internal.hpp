@@ -8,8 +8,10 @@
 namespace gallop::detail {
 
 // Bumped whenever the CSV layout or the meaning of a column changes; part of the
-// fingerprint, so a resume or merge never mixes two layouts.
-inline constexpr int sweep_format_version = 1;
+// fingerprint, so a resume or merge never mixes two layouts. 2: the class column says
+// out_of_model for a heave + pitch point past the small-angle bound (format 1 called it
+// by what its equations did), so a format-1 partial is not resumed nor merged.
+inline constexpr int sweep_format_version = 2;
 
 // Shortest text that reads back to the same double (std::to_chars: locale independent).
 inline void append_shortest(std::string& out, double v) {

@@ -18,6 +18,7 @@ PointResult evaluate_point(const Design& design, const RunOptions& run) {
   }
   r.max_height_m = s.max_height_m;
   r.max_pitch_rad = s.max_pitch_rad;
+  r.max_pitch_run_rad = s.max_pitch_run_rad;
   r.feet = static_cast<int>(std::min<std::size_t>(beam.plant.feet.size(), max_feet));
   for (int i = 0; i < r.feet; ++i) {
     r.gamma[i] = beam.plant.feet[i].gamma;
@@ -27,7 +28,9 @@ PointResult evaluate_point(const Design& design, const RunOptions& run) {
   }
   r.impacts = s.impacts;
   // Largest Lyapunov exponent per section point (-inf: superstable, a heave-only sticking
-  // phase; NaN: not computed) and the largest Floquet multiplier modulus when periodic.
+  // phase; NaN: not computed) and the largest Floquet multiplier modulus when periodic
+  // (the CSV writes it only then). Out_of_model: the exponent is the small-angle
+  // equations', kept as computed; the class says it is not a crawler's.
   if (s.lyapunov.computed) r.lyapunov = s.lyapunov.per_point;
   if (s.floquet.computed) r.floquet_modulus = s.floquet.max_modulus;
   return r;

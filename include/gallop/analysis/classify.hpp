@@ -28,6 +28,9 @@ enum class MotionClass : std::uint8_t {
               // it is still contracting onto an attractor it has not reached
   chaotic,        // no repeat, largest Lyapunov exponent positive beyond its error
   quasiperiodic,  // no repeat, largest Lyapunov exponent zero within its error
+  out_of_model,   // heave + pitch: |theta| passed the small-angle bound somewhere in the
+                  // run, so the motion is the small-angle equations', not a crawler's
+                  // (small_angle_class below)
 };
 const char* to_string(MotionClass c);
 
@@ -40,6 +43,10 @@ struct ClassifyOptions {
   // counts as zero within lyapunov_zero, and as signed beyond lyapunov_sigmas errors.
   double lyapunov_zero = 0.02;
   double lyapunov_sigmas = 3.0;
+  // Heave + pitch: the gaps g_i = Y + r_i theta + u_i are linear in theta (model.md s.3),
+  // a small-angle model; a run whose |theta| exceeds this anywhere is out_of_model. The
+  // same 0.1 rad that init.pitch is validated against.
+  double small_angle_limit_rad = 0.1;
 };
 
 struct Classification {
@@ -60,5 +67,13 @@ Classification classify(const std::vector<SectionPoint>& points, bool resting, b
 // per section point and that estimate's standard error (NaN error: treated as 0; NaN
 // exponent: stays aperiodic). See MotionClass for the rule.
 MotionClass split_aperiodic(double lyapunov, double error, const ClassifyOptions& options = {});
+
+// The class of a run given the classification of its equations' motion and the largest
+// |theta| over the WHOLE run, transient included (once the small-angle model is left,
+// what follows is not a crawler's motion either): `equations` itself, unless the body
+// pitches (`pitch`) and that largest |theta| exceeds equations.options.
+// small_angle_limit_rad; then out_of_model with P = K = 0 (what the equations did stays
+// in `equations`). Heave-only runs are never out_of_model.
+Classification small_angle_class(const Classification& equations, bool pitch, double max_pitch_run_rad);
 
 }  // namespace gallop

@@ -14,7 +14,8 @@
 //                double-quoted ("" inside quotes is a literal quote)
 //   transient    section points discarded (SimulateOptions::transient), >= 0
 //   impacts      section points kept and classified, >= 1
-//   class        periodic | resting | chaotic | quasiperiodic | unsettled | aperiodic
+//   class        periodic | resting | chaotic | quasiperiodic | unsettled | aperiodic |
+//                out_of_model (heave + pitch past the default small-angle bound; P = K = 0)
 //   period       P, impacts in the repeating pattern (0 unless periodic)
 //   cycles       K, drive periods the pattern spans (0 unless periodic)
 //   multipliers  space-separated expected Floquet multipliers as complex numbers, each

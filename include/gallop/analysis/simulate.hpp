@@ -33,7 +33,15 @@ struct SimulateOptions {
 };
 
 struct SimulationSummary {
+  // The class of the run: `equations` unless a heave + pitch run left the small-angle
+  // model (max_pitch_run_rad > classify.small_angle_limit_rad), then out_of_model with
+  // P = K = 0 (small_angle_class, classify.hpp).
   Classification classification;
+  // What the small-angle equations' motion is (periodic, chaotic, ...), whatever its
+  // pitch: the classification itself unless out_of_model. The Lyapunov exponents and
+  // Floquet multipliers below are of this motion; for an out_of_model run they describe
+  // the equations only, not a crawler (computed all the same, and reported as such).
+  Classification equations;
   std::int64_t events = 0;         // every event of the run
   std::int64_t impacts = 0;        // Newton impacts of the run (chatter tails not counted)
   std::int64_t chatter_impacts = 0;  // impacts summed analytically into stick events
@@ -41,9 +49,13 @@ struct SimulationSummary {
   RunEnd end = RunEnd::horizon;
   double simulated_s = 0;          // simulated time of the whole run
   double max_height_m = 0;         // highest body position in the kept window
-  // Largest |theta| in the kept window (heave + pitch). The gaps are linear in theta
-  // (model.md s.3), a small-angle model: beyond ~0.1 rad its results are not physical.
+  // Largest |theta| in the kept window, and over the whole run from the initial state
+  // (heave + pitch; 0 heave-only). The gaps are linear in theta (model.md s.3), a
+  // small-angle model: the run's largest one decides out_of_model. Rigid contact: exact
+  // (pitch is linear in time in flight, and its interior extreme while stuck is found in
+  // closed form); compliant contact: the largest at events.
   double max_pitch_rad = 0;
+  double max_pitch_run_rad = 0;
   std::vector<double> contact_fraction;  // per foot: time stuck / time of the kept window
                                          // (compliant contact: time indenting the floor)
   // Per foot, over the kept window: the mean contact force (total impulse / window; rigid:
@@ -53,7 +65,7 @@ struct SimulationSummary {
   std::vector<double> contact_force_peak_n;
   std::vector<SectionPoint> section;     // the kept impact map
   LyapunovEstimate lyapunov;       // rigid contact with options.stability (else not computed)
-  FloquetResult floquet;           // when periodic (rigid contact with options.stability)
+  FloquetResult floquet;           // when `equations` is periodic (rigid contact with options.stability)
   State final_state;               // where the run ended
 };
 

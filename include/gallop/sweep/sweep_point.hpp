@@ -24,7 +24,7 @@ struct PointResult {
   static constexpr double none = std::numeric_limits<double>::quiet_NaN();
   bool failed = false;               // evaluation threw: the row says `failed`, numbers empty
   MotionClass motion = MotionClass::unsettled;
-  int period = 0;                    // P (0 unless periodic)
+  int period = 0;                    // P (0 unless periodic; out_of_model: 0)
   std::int64_t cycles = 0;           // K (0 unless periodic)
   double lyapunov = none;            // largest Lyapunov exponent of the impact map (NaN: not computed)
   double floquet_modulus = none;     // largest Floquet multiplier modulus when periodic (NaN: not computed)
@@ -36,7 +36,10 @@ struct PointResult {
   // window) and the peak force, N.
   std::array<double, max_feet> contact_force_mean{none, none};
   std::array<double, max_feet> contact_force_peak{none, none};
-  double max_pitch_rad = none;  // largest |theta| kept (0 heave-only; > 0.1: outside the small-angle model)
+  // Largest |theta| in the kept window and over the whole run (0 heave-only); a pitch
+  // point whose run value passes the small-angle bound is out_of_model (classify.hpp).
+  double max_pitch_rad = none;
+  double max_pitch_run_rad = none;
   std::int64_t impacts = 0;          // Newton impacts simulated
 };
 
