@@ -1,7 +1,8 @@
 // The compliant-contact engine: isolated impacts against the one-impact theory, the
 // static indentation, the rigid limit on the table's period-1 orbit (with its measured
-// convergence rate), the force bookkeeping against the momentum balance, and the
-// simulate() dispatch.
+// convergence rate), the force bookkeeping against the momentum balance, a graze hidden
+// between dense-output samples during another foot's contact, and the simulate()
+// dispatch.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <numbers>
@@ -450,6 +451,92 @@ TEST_CASE("the compliant bench counts whole runs of drive periods on the nominal
   CHECK(r.onsets > 10 * r.runs);  // released from 13.75 um at Gamma ~ 1e4 it bounces
   CHECK(r.seconds >= 0.02);
   CHECK(r.periods_per_second() == Approx(r.periods / r.seconds));
+}
+
+TEST_CASE("a graze of one foot while the other indents a soft floor is found between samples", "[compliant]") {
+  // Heave + pitch, no gravity. Foot 0 sits under the centre of mass (lever 0: its force
+  // does not pitch the body) and does not move; the body falls on it at v0 and makes one
+  // elastic Hertz contact, indenting it by d(t) up to d_max = (5/4)^(2/5) d* at
+  // t_p = t_on + t_c / 2. Foot 1 (lever 1 cm, the pitch constant while it is free)
+  // vibrates with A_1 = 0.3 d*, phased to stand highest at t_p, and the pitch holds it
+  // c = d_max - A_1 - delta above foot 0. Its gap during foot 0's contact is
+  //     g_1(t) = -delta + (d_max - d(t)) - A_1 (1 - cos omega (t - t_p)),
+  // lowest at t_p: it dips delta = 1e-9 d* below the floor for
+  // 2 sqrt(2 delta / (K d_max^1.5 / m - A_1 omega^2)) = 8e-5 t*, so foot 1 must touch.
+  // With one dense-output sample per step (steps of 0.028 t*, set by the tolerances) the
+  // samples straddle the dip, and their Hermite interpolant overshoots g_1 there by up to
+  // d'''' w^4 / 384 = 3e-9 d* (d'''' = (3/2) (K/m)^2 d_max^2: foot 0's force's second
+  // derivative), while the feet-only bound on g_1'''', 2 A_1, allows 1e-11 d* (and the
+  // slack for the integration error 3e-11 d*): a search with only that bound clears the
+  // interval and misses the contact.
+  constexpr double m = 1e-3, K = 1e6, v0 = 1e-3, r1 = 0.01;  // kg, N/m^1.5 (a soft floor), m/s, m
+  const double w = 2 * pi * 50;
+  const double ds = impact_length(m, K, v0), ts = impact_time(m, K, v0);
+  const double dmax = std::pow(1.25, 0.4) * ds, tc = hertz_elastic_time_factor * ts;
+  const double delta = 1e-9 * ds, h0 = 1e-3 * ds, tp = h0 / v0 + tc / 2;
+  Plant p;
+  p.omega_rad_s = w;
+  p.gravity = 0;
+  p.body.mass_kg = m;
+  p.body.pitch_inertia_kgm2 = 1e-4 * m;
+  FootMotion f0, f1;
+  f1.lever_m = r1;
+  f1.amplitude_m = 0.3 * ds;
+  f1.phase_rad = std::fmod(pi / 2 - w * tp + 100 * pi, 2 * pi);
+  p.feet = {f0, f1};
+  State s0;
+  s0.body.height = h0;
+  s0.body.velocity = -v0;
+  s0.body.pitch = (dmax - f1.amplitude_m - delta) / r1;
+  // Half-width of the dip, closed form.
+  const double a1 = f1.amplitude_m * w * w, a0 = K * std::pow(dmax, 1.5) / m;
+  const double half = std::sqrt(2 * delta / (a0 - a1));
+  REQUIRE(a1 < 0.05 * a0);  // g_1 is lowest at t_p
+  REQUIRE(half < 1e-4 * ts);
+
+  struct Seen {
+    EventKind kind;
+    int foot;
+    double t;  // s since the start
+  };
+  auto run = [&](int samples, double contact_steps, double max_step_periods) {
+    CompliantOptions o;
+    o.stiffness = K;
+    o.chi = 0;  // elastic: d_max and t_c in closed form
+    o.samples_per_step = samples;
+    o.contact_steps = contact_steps;
+    o.max_step_periods = max_step_periods;
+    const CompliantEngine eng(ContactSystem(p, true, 0.5), o);
+    State s = s0;
+    std::vector<Seen> seen;
+    for (int n = 0; n < 10; ++n) {
+      const Event ev = eng.advance(s, SimTime{100, 0.0});
+      if (ev.kind == EventKind::horizon) break;
+      seen.push_back({ev.kind, ev.foot, ev.time.seconds_since(s0.time, w)});
+    }
+    return seen;
+  };
+  // The reference resolves the contact finely (4096 samples per contact time).
+  const std::vector<Seen> ref = run(64, 64, 1.0 / 16);
+  const std::vector<Seen> loose = run(1, 1, 1.0);
+  for (const std::vector<Seen>* seen : {&ref, &loose}) {
+    REQUIRE(seen->size() == 4);
+    const std::vector<Seen>& e = *seen;
+    CHECK(e[0].kind == EventKind::impact);
+    CHECK(e[0].foot == 0);
+    CHECK(e[1].kind == EventKind::impact);  // the graze: onset of foot 1...
+    CHECK(e[1].foot == 1);
+    CHECK(e[2].kind == EventKind::liftoff);  // ...and its release, within one step
+    CHECK(e[2].foot == 1);
+    CHECK(e[3].kind == EventKind::liftoff);
+    CHECK(e[3].foot == 0);
+    CHECK(e[0].t == Approx(h0 / v0).epsilon(1e-9));
+    CHECK(e[3].t - e[0].t == Approx(tc).epsilon(1e-6));
+    // Centred on t_p, and as wide as the closed form (to the integration error in delta).
+    CHECK(std::fabs(0.5 * (e[1].t + e[2].t) - tp) < 1e-3 * half);
+    CHECK(0.5 * (e[2].t - e[1].t) == Approx(half).epsilon(0.15));
+  }
+  for (int j = 0; j < 4; ++j) CHECK(std::fabs(loose[j].t - ref[j].t) < 1e-2 * half);
 }
 
 TEST_CASE("compliant engine refuses options that break its preconditions", "[compliant]") {

@@ -95,45 +95,74 @@ struct Rhs {
 };
 
 // ---------------------------------------------------------------------------------
-// First root of a smooth function with a bound B4 on |f''''|: between two points the
-// function is within B4 w^4 / 384 (+ slack) of its cubic Hermite interpolant.
+// First root of a smooth function sampled as Points (value and derivative), with a test
+// that can exclude a root between two of them: between two points a function with
+// |f''''| <= B4 is within B4 w^4 / 384 of its cubic Hermite interpolant.
 
 struct Point {
   double t, v, d;  // time, value, derivative
 };
+inline const Point& sampled(const Point& p) { return p; }
+
+// The cubic Hermite interpolant on [a, b] as H(s) = ((A s + B) s + C) s + D, s in [0, 1],
+// and its critical points in (0, 1) (roots of H'(s) = 3A s^2 + 2B s + C).
+struct Hermite {
+  double A, B, C, D;
+  double s[2] = {};
+  int n = 0;
+  Hermite(const Point& a, const Point& b) {
+    const double w = b.t - a.t;
+    D = a.v, C = w * a.d;
+    B = 3 * (b.v - a.v) - w * (2 * a.d + b.d);
+    A = 2 * (a.v - b.v) + w * (a.d + b.d);
+    const double qa = 3 * A, qb = 2 * B, qc = C;
+    double roots[2];
+    int m = 0;
+    if (std::fabs(qa) < 1e-300) {
+      if (std::fabs(qb) > 0) roots[m++] = -qc / qb;
+    } else {
+      const double disc = qb * qb - 4 * qa * qc;
+      if (disc >= 0) {
+        const double sq = std::sqrt(disc);
+        const double q = -0.5 * (qb + (qb >= 0 ? sq : -sq));
+        roots[m++] = q / qa;
+        if (q != 0) roots[m++] = qc / q;
+      }
+    }
+    for (int j = 0; j < m; ++j)
+      if (roots[j] > 0 && roots[j] < 1) s[n++] = roots[j];
+  }
+  double at(double x) const { return ((A * x + B) * x + C) * x + D; }
+  bool minimum(double x) const { return 6 * A * x + 2 * B > 0; }
+};
 
 // Minimum of the cubic Hermite interpolant on [a, b] and where it is (interior or end).
 double hermite_min(const Point& a, const Point& b, double& where) {
-  const double w = b.t - a.t;
-  const double D = a.v, C = w * a.d;
-  const double B = 3 * (b.v - a.v) - w * (2 * a.d + b.d);
-  const double A = 2 * (a.v - b.v) + w * (a.d + b.d);
+  const Hermite h(a, b);
   double best = a.v;
   where = a.t;
   if (b.v < best) { best = b.v; where = b.t; }
-  // H'(s) = 3A s^2 + 2B s + C.
-  const double qa = 3 * A, qb = 2 * B, qc = C;
-  double roots[2];
-  int n = 0;
-  if (std::fabs(qa) < 1e-300) {
-    if (std::fabs(qb) > 0) roots[n++] = -qc / qb;
-  } else {
-    const double disc = qb * qb - 4 * qa * qc;
-    if (disc >= 0) {
-      const double sq = std::sqrt(disc);
-      const double q = -0.5 * (qb + (qb >= 0 ? sq : -sq));
-      roots[n++] = q / qa;
-      if (q != 0) roots[n++] = qc / q;
-    }
-  }
-  for (int j = 0; j < n; ++j) {
-    const double s = roots[j];
-    if (s > 0 && s < 1) {
-      const double h = ((A * s + B) * s + C) * s + D;
-      if (h < best) { best = h; where = a.t + s * w; }
-    }
+  for (int j = 0; j < h.n; ++j) {
+    const double v = h.at(h.s[j]);
+    if (v < best) { best = v; where = a.t + h.s[j] * (b.t - a.t); }
   }
   return best;
+}
+
+// Whether the Hermite interpolant on [a, b] (a.v > 0) reaches a local minimum below
+// -beta and then comes back to -beta or above by b: the function it stands for (within
+// beta) may dip below 0 and come back before b, so a root bracketed on [a, b] need not
+// be the first.
+bool dips_and_returns(const Point& a, const Point& b, double beta) {
+  const Hermite h(a, b);
+  for (int j = 0; j < h.n; ++j) {
+    if (!h.minimum(h.s[j]) || !(h.at(h.s[j]) < -beta)) continue;
+    double peak = b.v;  // after its local minimum H rises to b or to its local maximum
+    for (int l = 0; l < h.n; ++l)
+      if (h.s[l] > h.s[j]) peak = std::max(peak, h.at(h.s[l]));
+    if (peak >= -beta) return true;
+  }
+  return false;
 }
 
 // Locate a root in (a, b] with f(a) > 0 >= f(b), returning the side where f <= 0.
@@ -163,32 +192,194 @@ double locate(const Eval& f, double a, double fa, double b, double fb) {
   return b;
 }
 
-// First t in (a.t, b.t] with f(t) <= 0, given f > 0 at a (or `a` cleared). `point(t)`
-// returns the Point at t; `value(t)` just f(t).
-template <class PointFn, class ValueFn>
-std::optional<double> first_root(const PointFn& point, const ValueFn& value, const Point& a, const Point& b,
-                                 double B4, double slack, double h_min, int depth = 0) {
-  const double w = b.t - a.t;
-  if (!(w > 0)) return std::nullopt;
-  const double bound = B4 * w * w * w * w / 384.0 + slack;
-  if (b.v > 0) {
+// How far first_root refines an interval it cannot clear: further; no further if the
+// test allows (finest: a root is then taken only where a look finds f <= 0 and the test
+// vouches that the bracket holds the first one); or no further at all (the depth or the
+// resolution of a double is exhausted).
+enum class Stop { refine, finest, must };
+
+// First t in (a.t, b.t] with f(t) <= 0, given f > 0 at a (or `a` cleared). Nodes carry
+// the Point the search brackets and locates on (sampled()) and whatever else the test
+// reads; `node(t)` returns the Node at t, `value(t)` just f(t). The test gives
+// clears(a, b, hmin) (hmin: the minimum of the sampled Points' Hermite interpolant),
+// stop(a, b, depth), lowest(a, b) (a second time to look at on the finest level, NaN
+// for none) and one_crossing(a, b) (see Stop).
+template <class Node, class NodeFn, class ValueFn, class Test>
+std::optional<double> first_root(const NodeFn& node, const ValueFn& value, const Node& a, const Node& b,
+                                 const Test& test, int depth = 0) {
+  const Point& pa = sampled(a);
+  const Point& pb = sampled(b);
+  if (!(pb.t > pa.t)) return std::nullopt;
+  const Stop stop = test.stop(a, b, depth);
+  if (pb.v > 0) {
     double where;
-    const double hmin = hermite_min(a, b, where);
-    if (hmin - bound > 0) return std::nullopt;
-    if (w <= h_min || depth > 40) {
-      if (where > a.t && where < b.t) {
-        const double fm = value(where);
-        if (fm <= 0) return locate(value, a.t, std::max(a.v, 1e-300), where, fm);
+    const double hmin = hermite_min(pa, pb, where);
+    if (test.clears(a, b, hmin)) return std::nullopt;
+    if (stop != Stop::refine) {
+      bool refine = false;
+      for (const double tl : {where, test.lowest(a, b)}) {
+        if (!(tl > pa.t && tl < pb.t)) continue;
+        const Node nl = node(tl);
+        if (sampled(nl).v > 0) continue;
+        if (stop == Stop::must || test.one_crossing(a, nl))
+          return locate(value, pa.t, std::max(pa.v, 1e-300), tl, sampled(nl).v);
+        refine = true;
+        break;
       }
-      return std::nullopt;  // a graze within the bound: no contact worth the name
+      if (!refine) return std::nullopt;  // a graze within the bound: no contact worth the name
     }
-  } else if (w <= h_min || depth > 40) {
-    return locate(value, a.t, std::max(a.v, 1e-300), b.t, b.v);
+  } else if (stop == Stop::must || (stop == Stop::finest && test.one_crossing(a, b))) {
+    return locate(value, pa.t, std::max(pa.v, 1e-300), pb.t, pb.v);
   }
-  const Point m = point(0.5 * (a.t + b.t));
-  if (auto r = first_root(point, value, a, m, B4, slack, h_min, depth + 1)) return r;
-  return first_root(point, value, m, b, B4, slack, h_min, depth + 1);
+  const Node m = node(0.5 * (pa.t + pb.t));
+  if (auto r = first_root(node, value, a, m, test, depth + 1)) return r;
+  return first_root(node, value, m, b, test, depth + 1);
 }
+
+// The flight search's test: |gap''''| <= A_i exactly (the quadratic has none), intervals
+// bisected down to h_min (or 40 levels).
+struct FlightTest {
+  double B4, slack, h_min;
+  bool clears(const Point& a, const Point& b, double hmin) const {
+    const double w = b.t - a.t;
+    return hmin - (B4 * w * w * w * w / 384.0 + slack) > 0;
+  }
+  Stop stop(const Point& a, const Point& b, int depth) const {
+    return (b.t - a.t <= h_min || depth > 40) ? Stop::must : Stop::refine;
+  }
+  double lowest(const Point&, const Point&) const { return std::numeric_limits<double>::quiet_NaN(); }
+  bool one_crossing(const Point&, const Point&) const { return true; }
+};
+
+// ---------------------------------------------------------------------------------
+// The contact search's certified test (compliant_engine.hpp, "Method").
+//
+// What is searched is the engine's own solution: on a step [t0, t1], odeint's
+// Dormand-Prince continuous extension x(t0 + s dt) = x0 + dt sum_j b_j(s) k_j with
+// quintic weights b_j (runge_kutta_dopri5::calc_state), so the body part of foot i's
+// gap, q_i = Y + r_i P, is a quintic in s. Its fourth derivative is linear in s, and
+// with |u_i''''| = |u_i| <= A_i
+//
+//     |gap_i''''| <= max(|q_i''''(s_a)|, |q_i''''(s_b)|) / dt^4 + A_i   on [t_a, t_b]:
+//
+// finite and exact whatever the Hertz forces did inside the step (they enter through
+// the stage derivatives k_j), where the exact solution's gap'''' has d^(-1/2) terms as
+// an indentation vanishes and no finite bound. q_i is fitted from its values and rates
+// at both ends (there the extension meets the stage derivatives k_1 and k_7, whose
+// height components are the state's velocities) and its values at s = a and 1 - a
+// (K::fit_at; two of the samples when there are three or more per step): six
+// conditions, exact for a quintic up to rounding.
+
+struct StepPoly {
+  double t0 = 0, dt = 1;
+  double c[max_feet][6] = {};    // q_i(s) = sum_n c[i][n] s^n
+  double m2[max_feet] = {};      // bound on |q_i''| over the step (per unit time^2)
+  double round[max_feet] = {};   // rounding allowance of fitting and evaluating q_i
+  double offset[max_feet] = {};  // added to the certified value (a divided foot's start)
+};
+
+void fit_step(const K& k, StepPoly& sp, double t0, double t1, const Vec& x0, const Vec& xa, const Vec& xb,
+              const Vec& x1) {
+  constexpr double eps = std::numeric_limits<double>::epsilon();
+  const double dt = t1 - t0;
+  sp.t0 = t0;
+  sp.dt = dt;
+  for (int i = 0; i < k.feet; ++i) {
+    const double l = k.lever[i];
+    const double y0 = x0[iY] + l * x0[iP];
+    const double d0 = dt * (x0[iV] + l * x0[iQ]), d1 = dt * (x1[iV] + l * x1[iQ]);
+    const double y1 = x1[iY] + l * x1[iP] - y0, ya = xa[iY] + l * xa[iP] - y0, yb = xb[iY] + l * xb[iP] - y0;
+    double* c = sp.c[i];
+    c[0] = y0;
+    c[1] = d0;
+    for (int n = 2; n < 6; ++n) {
+      const double* fw = k.fit_weight[n - 2];
+      c[n] = fw[0] * d0 + fw[1] * d1 + fw[2] * y1 + fw[3] * ya + fw[4] * yb;
+    }
+    sp.m2[i] = (2 * std::fabs(c[2]) + 6 * std::fabs(c[3]) + 12 * std::fabs(c[4]) + 20 * std::fabs(c[5])) / (dt * dt);
+    // Rounding: the fit and Horner's evaluation (the weights sum to under 500 in
+    // magnitude, which |c| carries), and the nodes' times rounded to eps (|t0| + dt)
+    // (t0 up to reanchor_periods from the local origin): the rate times that in the
+    // fitted values, amplified by the weights.
+    double sum = 0, rate = 0;
+    for (int n = 0; n < 6; ++n) sum += std::fabs(c[n]), rate += n * std::fabs(c[n]);
+    sp.round[i] = eps * (64 * (sum + k.amplitude[i]) + 1024 * (std::fabs(t0) / dt + 1) * rate);
+  }
+}
+
+// The certified value of foot i (as searched: the gap free, the indentation indenting).
+Point cert_point(const StepPoly& sp, const Segment& seg, int i, double t, double sn, double cs) {
+  const double s = (t - sp.t0) / sp.dt;
+  const double* c = sp.c[i];
+  const double q = c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))));
+  const double dq = (c[1] + s * (2 * c[2] + s * (3 * c[3] + s * (4 * c[4] + s * 5 * c[5])))) / sp.dt;
+  const double g = q + seg.S[i] * sn + seg.C[i] * cs, r = dq + seg.S[i] * cs - seg.C[i] * sn;
+  return seg.on[i] ? Point{t, sp.offset[i] - g, -r} : Point{t, sp.offset[i] + g, r};
+}
+
+// A search node during contact: the sampled Point the search brackets and locates on
+// (calc_state with the state's own rate, a divided value for a foot whose event is at
+// 0, as before) and the certified one from the step's quintic.
+struct ContactNode {
+  Point s, c;
+};
+inline const Point& sampled(const ContactNode& n) { return n.s; }
+
+struct ContactTest {
+  const StepPoly& sp;
+  const Segment& seg;
+  int i;
+  double A;           // the foot's amplitude: |u_i''''|, |u_i''| <= A
+  double sampled_B4;  // the feet-only bound of the sampled test
+  double slack, h_min, graze;
+  int max_depth;
+
+  // B4 w^4 / 384 on [ta, tb], B4 from the bound above.
+  double bound(double ta, double tb) const {
+    const double* c = sp.c[i];
+    const double fa = 24 * c[4] + 120 * c[5] * ((ta - sp.t0) / sp.dt);
+    const double fb = 24 * c[4] + 120 * c[5] * ((tb - sp.t0) / sp.dt);
+    const double dt2 = sp.dt * sp.dt, w = tb - ta;
+    return (std::max(std::fabs(fa), std::fabs(fb)) / (dt2 * dt2) + A) * (w * w * w * w / 384.0);
+  }
+  double beta(double ta, double tb) const { return bound(ta, tb) + slack + sp.round[i]; }
+  // No zero of the certified value on (a, b]: with M2 >= |v''| on the step, v is within
+  // M2 w^2 / 8 of its chord (the common case, cheap); or its Hermite interpolant clears
+  // the bound; or it rises from a >= 0, v(t) >= v(a) + v'(a) (t - a) - M2 (t - a)^2 / 2 > 0
+  // up to a + v'(a) / M2, and the interpolant clears the rest.
+  bool certified(const Point& a, const Point& b) const {
+    const double w = b.t - a.t, M2 = sp.m2[i] + A, allowance = slack + sp.round[i];
+    if (std::min(a.v, b.v) - M2 * w * w / 8 - allowance > 0) return true;
+    double where;
+    if (hermite_min(a, b, where) - beta(a.t, b.t) > 0) return true;
+    if (!(a.v >= 0 && a.d > 0)) return false;
+    const double tc = a.t + a.d / M2;
+    if (!(tc < b.t)) return true;
+    if (!(tc > a.t)) return false;
+    const Point m = cert_point(sp, seg, i, tc, std::sin(tc), std::cos(tc));
+    return hermite_min(m, b, where) - beta(tc, b.t) > 0;
+  }
+  // The sampled test first: where the certified one has nothing to add, the search path,
+  // and so every event it locates, stays where it was.
+  bool clears(const ContactNode& a, const ContactNode& b, double hmin) const {
+    const double w = b.s.t - a.s.t;
+    return hmin - (sampled_B4 * w * w * w * w / 384.0 + slack) > 0 && certified(a.c, b.c);
+  }
+  // Finest once finest_search_periods wide with the bound below graze_tolerance.
+  Stop stop(const ContactNode& a, const ContactNode& b, int depth) const {
+    const double ta = a.s.t, tb = b.s.t, tm = 0.5 * (ta + tb);
+    if (depth >= max_depth || !(tm > ta && tm < tb)) return Stop::must;
+    return (tb - ta <= h_min && bound(ta, tb) <= graze) ? Stop::finest : Stop::refine;
+  }
+  double lowest(const ContactNode& a, const ContactNode& b) const {
+    double where;
+    hermite_min(a.c, b.c, where);
+    return where;
+  }
+  bool one_crossing(const ContactNode& a, const ContactNode& b) const {
+    return !dips_and_returns(a.c, b.c, beta(a.c.t, b.c.t));
+  }
+};
 
 // ---------------------------------------------------------------------------------
 // Flight: y = y0 + v0 t - G t^2/2, p = p0 + q0 t; gap_i = c0 + c1 t - G t^2 / 2 + u_i(t).
@@ -252,7 +443,7 @@ std::optional<double> flight_onset(const K& k, const Segment& seg, const Vec& x0
   while (pa.t < t_end) {
     const double tb = std::min(pa.t + h, t_end);
     const Point pb = g.point(tb);
-    if (auto r = first_root(point, value, pa, pb, a, slack, k.finest_step)) return r;
+    if (auto r = first_root(point, value, pa, pb, FlightTest{a, slack, k.finest_step})) return r;
     if (k.G == 0 && g.c1 >= 0 && g.quadratic(tb) > a) return std::nullopt;
     pa = pb;
   }
@@ -272,7 +463,8 @@ CompliantEngine::CompliantEngine(const ContactSystem& system, const CompliantOpt
   require(options.abs_tolerance > 0 && options.rel_tolerance >= 0 && options.max_step_periods > 0 &&
               options.contact_steps >= 1 && options.samples_per_step >= 1 && options.reanchor_periods >= 1 &&
               options.steady_tolerance >= 0 && options.steady_periods >= 1 && options.max_steps >= 1 &&
-              options.gap_tolerance >= 0 && options.flight_scan_intervals >= 1 && options.finest_search_periods > 0,
+              options.gap_tolerance >= 0 && options.flight_scan_intervals >= 1 && options.finest_search_periods > 0 &&
+              options.graze_tolerance >= 0 && options.max_bisections >= 1,
           "tolerances, steps and sample counts must be positive");
   require(std::isnan(options.chi) || (options.chi >= 0 && std::isfinite(options.chi)), "chi must be finite and >= 0");
   require(system.restitution > 0 || !std::isnan(options.chi),
@@ -313,6 +505,31 @@ CompliantEngine::CompliantEngine(const ContactSystem& system, const CompliantOpt
   k.gap_tol = options.gap_tolerance;
   k.scan_step = two_pi / options.flight_scan_intervals;
   k.finest_step = two_pi * options.finest_search_periods;
+  // The contact search's sampled test (see ContactTest): the feet-only bound it has always
+  // used, kept in front of the certified test so that the search path is unchanged where
+  // that one has nothing to add; the slack covers the dense output's own error.
+  for (int i = 0; i < k.feet; ++i) k.sampled_B4[i] = 2.0 * k.amplitude[i] + 1e-12;
+  k.search_slack = options.abs_tolerance + 1e-15;
+  // The certified test's quintic fit (fit_step): interior nodes a and 1 - a, the samples
+  // j / ns nearest 0.3 and 0.7 when there are three or more per step (a well-conditioned
+  // fit), else a = 1/3. Weights of c_2..c_5 on (d0, d1, y1, ya, yb) from solving the six
+  // conditions in closed form (D = a (a - 1), E = 2a - 1).
+  const int ns = options.samples_per_step;
+  k.fit_of = ns >= 3 ? ns : 3;
+  k.fit_at[0] = ns >= 3 ? std::max(1, static_cast<int>(std::lround(0.3 * ns))) : 1;
+  k.fit_at[1] = k.fit_of - k.fit_at[0];
+  {
+    const double a = static_cast<double>(k.fit_at[0]) / k.fit_of, D = a * (a - 1), E = 2 * a - 1, D2 = D * D;
+    const double fw[4][5] = {
+        {-(2 * a * a - 2 * a - 1) / D, -1, (3 * a * a - 3 * a - 1) / D, 1 / (a * D * E), 1 / ((a - 1) * D * E)},
+        {(a * a - a - 3) / D, (a * a - a - 1) / D, -(2 * a * a * a * a - 4 * a * a * a - 2 * a * a + 4 * a + 1) / D2,
+         -(2 * a - 3) / (D2 * E), -(2 * a + 1) / (D2 * E)},
+        {3 / D, 2 / D, -(5 * a * a - 5 * a - 2) / D2, (a - 3) / (D2 * E), (a + 2) / (D2 * E)},
+        {-1 / D, -1 / D, (2 * a * a - 2 * a - 1) / D2, 1 / (D2 * E), -1 / (D2 * E)},
+    };
+    for (int n = 0; n < 4; ++n)
+      for (int j = 0; j < 5; ++j) k.fit_weight[n][j] = fw[n][j];
+  }
 }
 
 double CompliantEngine::contact_force(const State& s, int foot) const {
@@ -420,9 +637,8 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
   stepper.initialize(x, 0.0, 0.25 * max_dt);
 
   // Per-foot value whose first zero is the next event: the gap of a free foot, the
-  // indentation of an indenting one; with its derivative.
-  auto foot_point = [&](const Vec& xs, double t, int i) {
-    const double sn = std::sin(t), cs = std::cos(t);
+  // indentation of an indenting one; with its derivative (sn, cs: sin t, cos t).
+  auto foot_point = [&](const Vec& xs, double t, double sn, double cs, int i) {
     const double g = gap_of(k, seg, xs, i, sn, cs), r = rate_of(k, seg, xs, i, sn, cs);
     return on[i] ? Point{t, -g, -r} : Point{t, g, r};
   };
@@ -432,36 +648,44 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
   const double t_guard = o.tangential_start_guard;
   bool divided[max_feet] = {};
   double guard[max_feet] = {};
-  auto eval_point = [&](const Vec& xv, double t, int i) {
-    const Point p = foot_point(xv, t, i);
+  auto eval_point = [&](const Vec& xv, double t, double sn, double cs, int i) {
+    const Point p = foot_point(xv, t, sn, cs, i);
     if (!divided[i]) return p;
     const double q = p.v / t;
     return Point{t, q, (p.d - q) / t};
   };
-  Vec xs;
-  auto dense_point = [&](double t, int i) {
+  // The current step's quintics for the certified test (see ContactTest), and the
+  // search node at t: the sampled Point from the dense output, the certified one.
+  StepPoly poly;
+  double start_offset[max_feet] = {};  // a divided foot's value below 0 at t = 0, negated
+  Vec xs, xa, xb;
+  auto dense_node = [&](double t, int i) {
     stepper.calc_state(t, xs);
-    return eval_point(xs, t, i);
+    const double sn = std::sin(t), cs = std::cos(t);
+    return ContactNode{eval_point(xs, t, sn, cs, i), cert_point(poly, seg, i, t, sn, cs)};
   };
   auto dense_value = [&](double t, int i) {
     stepper.calc_state(t, xs);
-    return eval_point(xs, t, i).v;
+    return eval_point(xs, t, std::sin(t), std::cos(t), i).v;
   };
 
   // Samples: the last one per foot, and the last two force samples for the peak.
-  Point last[max_feet];
+  ContactNode last[max_feet] = {};  // the certified Point is filled in at each step's start
   double fl_t[max_feet][2], fl_f[max_feet][2];
   {
     Vec dx;
     rhs(x, dx, 0.0);
     for (int i = 0; i < k.feet; ++i) {
-      last[i] = foot_point(x, 0.0, i);
-      if (std::fabs(last[i].v) <= 1e3 * k.gap_tol) {
-        if (last[i].d > t_guard) {
+      last[i].s = foot_point(x, 0.0, 0.0, 1.0, i);
+      if (std::fabs(last[i].s.v) <= 1e3 * k.gap_tol) {
+        if (last[i].s.d > t_guard) {
           // v''(0): the gap's acceleration, y'' + r p'' + u'' (u'' = -u), signed like v.
           const double g2 = dx[iV] + k.lever[i] * dx[iQ] - seg.C[i];
           divided[i] = true;
-          last[i] = Point{0.0, last[i].d, 0.5 * (on[i] ? -g2 : g2)};
+          // Certified over the first step as v - min(v(0), 0): a start below 0 within the
+          // touching tolerance is this same event at 0.
+          start_offset[i] = std::max(-last[i].s.v, 0.0);
+          last[i].s = Point{0.0, last[i].s.d, 0.5 * (on[i] ? -g2 : g2)};
         } else {
           guard[i] = t_guard;
         }
@@ -499,10 +723,8 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
   double t_period = two_pi;
   Vec x_period = x, x_window = x;
   int steady = 0;  // consecutive periods that repeated to steady_tolerance, since x_window
-  const double slack = o.abs_tolerance + 1e-15;
-  double B4[max_feet];
-  for (int i = 0; i < k.feet; ++i) B4[i] = 2.0 * k.amplitude[i] + 1e-12;
 
+  double sn0 = 0, cs0 = 1;  // sin, cos of the step's start
   for (long steps = 0;; ++steps) {
     if (steps >= o.max_steps) throw NumericalError("compliant engine: step limit exceeded in one advance()");
     std::pair<double, double> span;
@@ -512,6 +734,15 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
       throw NumericalError("compliant engine: step size control failed");
     }
     const double t0 = span.first, t1 = span.second;
+    // The fit's nodes (the same expressions as the samples', so that those can be reused).
+    const double ta = t0 + (t1 - t0) * k.fit_at[0] / k.fit_of, tb = t0 + (t1 - t0) * k.fit_at[1] / k.fit_of;
+    stepper.calc_state(ta, xa);
+    stepper.calc_state(tb, xb);
+    fit_step(k, poly, t0, t1, stepper.previous_state(), xa, xb, stepper.current_state());
+    for (int i = 0; i < k.feet; ++i) {
+      poly.offset[i] = (divided[i] && t0 == 0) ? start_offset[i] : 0.0;
+      if (last[i].s.t == t0) last[i].c = cert_point(poly, seg, i, t0, sn0, cs0);
+    }
     const int ns = o.samples_per_step;
     double t_event = 0;
     int foot_event = -1;
@@ -520,22 +751,29 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
       double t = j == ns ? t1 : t0 + (t1 - t0) * j / ns;
       if (t >= t_h) { t = t_h; at_horizon = true; }
       if (t == t1) xs = stepper.current_state();
+      else if (t == ta) xs = xa;
+      else if (t == tb) xs = xb;
       else stepper.calc_state(t, xs);
       const Vec xj = xs;
+      const double sn = std::sin(t), cs = std::cos(t);
+      if (t == t1) sn0 = sn, cs0 = cs;  // the next step's start
+      ContactNode nj[max_feet];
       for (int i = 0; i < k.feet; ++i) {
         if (t <= guard[i]) continue;
         if (guard[i] > 0) {  // first sample past the guard: search from the guard on
-          last[i] = dense_point(guard[i], i);
-          if (last[i].v <= 0) {
+          last[i] = dense_node(guard[i], i);
+          if (last[i].s.v <= 0) {
             if (foot_event < 0 || guard[i] < t_event) { t_event = guard[i]; foot_event = i; }
             continue;
           }
           guard[i] = 0;
         }
-        const Point pj = eval_point(xj, t, i);
-        const std::optional<double> r = first_root([&](double tt) { return dense_point(tt, i); },
-                                                   [&](double tt) { return dense_value(tt, i); }, last[i], pj,
-                                                   B4[i], slack, k.finest_step);
+        nj[i] = ContactNode{eval_point(xj, t, sn, cs, i), cert_point(poly, seg, i, t, sn, cs)};
+        const ContactTest test{poly, seg, i, k.amplitude[i], k.sampled_B4[i], k.search_slack,
+                               k.finest_step, o.graze_tolerance, o.max_bisections};
+        const std::optional<double> r = first_root([&](double tt) { return dense_node(tt, i); },
+                                                   [&](double tt) { return dense_value(tt, i); }, last[i], nj[i],
+                                                   test);
         if (r && (foot_event < 0 || *r < t_event)) {
           t_event = *r;
           foot_event = i;
@@ -545,9 +783,8 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
         at_horizon = false;
         break;
       }
-      const double sn = std::sin(t), cs = std::cos(t);
       for (int i = 0; i < k.feet; ++i) {
-        if (t > guard[i]) last[i] = eval_point(xj, t, i);
+        if (t > guard[i]) last[i] = nj[i];
         note_force(i, t, force_of(k, seg, xj, i, sn, cs));
       }
     }
@@ -611,12 +848,13 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
         for (int i = 0; i < k.feet; ++i) {
           divided[i] = false;
           guard[i] = 0;
-          last[i] = foot_point(xp, 0.0, i);
+          last[i].s = foot_point(xp, 0.0, 0.0, 1.0, i);
           fl_t[i][0] = fl_t[i][1] = 0.0;
           fl_f[i][0] = fl_f[i][1] = force_of(k, seg, xp, i, 0.0, 1.0);
         }
         t_period = two_pi;
         x_period = xp;
+        sn0 = 0, cs0 = 1;
         if (!(t_h > 0)) return emit(EventKind::horizon, -1, 0.0, xp);
         continue;
       }

@@ -21,12 +21,29 @@
 // approach speed. Every step's dense output is sampled; onsets (a free foot's gap
 // reaching 0) and releases (an indenting foot's indentation returning to 0) are found
 // from sign changes and from Hermite dips between samples, and located by bisection
-// on calc_state. Unlike the flight search this is not a guarantee: the dip test bounds
-// the gap's fourth derivative by the feet's sinusoids alone, while during contact the
-// Hertz force adds to it (unboundedly as the indentation vanishes); what resolves the
-// contact dynamics is the step bound (contact_steps per contact time, samples_per_step
-// samples per step). The impulse each foot takes (the force integrated as extra ODE
-// states) and its peak force come with every event.
+// on calc_state. This search is guaranteed too, on the solution the events are located
+// on: within a step the dense output is Dormand-Prince's continuous extension, a quintic
+// in time per component, so the body part of a gap, Y + r_i theta, is a quintic q_i
+// (fitted per step from six conditions) and on any interval between samples
+//
+//     |gap_i''''| <= max |q_i''''| + A_i,   q_i'''' linear in time: max at the ends,
+//
+// which holds the Hertz forces of every indenting foot (they enter through the stage
+// derivatives). The exact solution has no such bound (a force's second derivative grows
+// as d^(-1/2) when an indentation vanishes); the polynomial's is finite, and what
+// separates it from the exact solution is the integration error, which the tolerances
+// control. An interval is cleared only if the sampled test (the feet-only bound 2 A_i on
+// the sampled values and rates, as before: it keeps the search path, and so every event
+// located, where it was) and this certified one both clear it (a value rising from 0 at
+// the start is cleared by the quadratic bound from the same quintic's |q_i''|). What
+// cannot be cleared is bisected until finest_search_periods wide with its interpolation
+// bound below graze_tolerance; a root is then taken where a look finds the value <= 0,
+// and only if the certified interpolant shows no dip-and-return before it. So no
+// excursion of a gap below 0 between samples deeper than about
+// 2 (graze_tolerance + abs_tolerance) (units of the largest foot amplitude) goes
+// unseen, and the event reported is the first zero to that allowance. The impulse
+// each foot takes (the force integrated as extra ODE states) and its peak force come
+// with every event.
 //
 // Events. Onset and release are reported with the existing kinds: onset as
 // EventKind::impact (velocity_before = velocity_after = the gap rate at onset, < 0),
@@ -94,6 +111,14 @@ struct CompliantOptions {
   // A foot whose gap leaves an event tangentially (zero rate) is not searched for its
   // next event before this dimensionless time (rad of drive phase).
   double tangential_start_guard = 1e-9;
+  // The contact search's certified test (see Method above) stops refining an interval it
+  // cannot clear once the interval is finest_search_periods wide and its interpolation
+  // bound B4 w^4 / 384 is below graze_tolerance (dimensionless): a dip of the gap
+  // shallower than about 2 (this + abs_tolerance) may count as a graze, not a contact.
+  // Much below abs_tolerance the dense output itself would not resolve it.
+  double graze_tolerance = 1e-10;
+  // ...or at this depth of bisection in any case (or at a double's resolution in time).
+  int max_bisections = 60;
 };
 
 
@@ -145,6 +170,10 @@ class CompliantEngine {
     double gap_tol = 0;     // CompliantOptions::gap_tolerance
     double scan_step = 0;   // rad, the flight scan interval
     double finest_step = 0;  // rad, the finest interval of the guaranteed search
+    double sampled_B4[max_feet] = {};  // the contact search's sampled test (compliant_engine.cpp)
+    double search_slack = 0;           // its allowance, and the certified test's, for the dense output's error
+    int fit_at[2] = {1, 2}, fit_of = 3;  // the certified test's fit nodes, s = fit_at / fit_of
+    double fit_weight[4][5] = {};        // c_2..c_5 of that fit on (d0, d1, y1, ya, yb)
   };
 
   ContactSystem system_;
