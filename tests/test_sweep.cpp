@@ -157,6 +157,27 @@ const std::string& slow_reference() {
   return csv;
 }
 
+// A whole single-threaded sweep of `s` with the real evaluate_point, as CSV rows split
+// into fields (the header first; the `#` preamble left out).
+std::vector<std::vector<std::string>> sweep_rows(const Study& s) {
+  SweepOptions o;
+  o.threads = 1;  // evaluate empty: the real evaluate_point
+  std::string text = csv_preamble(s, Shard{});
+  run_sweep(s, o, [&text](std::string_view chunk) { text.append(chunk); });
+  std::vector<std::vector<std::string>> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("#", 0) == 0) continue;
+    std::vector<std::string> f;
+    std::string field;
+    std::istringstream ls(line);
+    while (std::getline(ls, field, ',')) f.push_back(field);
+    if (!line.empty() && line.back() == ',') f.emplace_back();
+    out.push_back(f);
+  }
+  return out;
+}
+
 }  // namespace
 
 TEST_CASE("sweep: rows come in grid order whatever the thread count, chunking and shard split", "[sweep]") {
@@ -246,21 +267,7 @@ axes = [ {key = "contact.model", values = ["rigid", "compliant"]},
 transient = 60
 impacts = 60
 )", "compliant.toml");
-  SweepOptions o;
-  o.threads = 1;  // evaluate empty: the real evaluate_point
-  std::string text = csv_preamble(s, Shard{});
-  run_sweep(s, o, [&text](std::string_view chunk) { text.append(chunk); });
-  std::vector<std::vector<std::string>> lines;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("#", 0) == 0) continue;
-    std::vector<std::string> f;
-    std::string field;
-    std::istringstream ls(line);
-    while (std::getline(ls, field, ',')) f.push_back(field);
-    if (!line.empty() && line.back() == ',') f.emplace_back();
-    lines.push_back(f);
-  }
+  const std::vector<std::vector<std::string>> lines = sweep_rows(s);
   REQUIRE(lines.size() == 5);
   const std::vector<std::string> header = {
       "index", "contact.model", "floor.material", "class", "period", "cycles", "lyapunov", "floquet_modulus",
@@ -634,25 +641,7 @@ contact.restitution = 0.3
 transient = 300
 impacts = 100
 )";
-  auto rows = [](const Study& s) {
-    SweepOptions o;
-    o.threads = 1;  // evaluate empty: the real evaluate_point
-    std::string text = csv_preamble(s, Shard{});
-    run_sweep(s, o, [&text](std::string_view chunk) { text.append(chunk); });
-    std::vector<std::vector<std::string>> out;
-    std::istringstream in(text);
-    for (std::string line; std::getline(in, line);) {
-      if (line.rfind("#", 0) == 0) continue;
-      std::vector<std::string> f;
-      std::string field;
-      std::istringstream ls(line);
-      while (std::getline(ls, field, ',')) f.push_back(field);
-      if (!line.empty() && line.back() == ',') f.emplace_back();
-      out.push_back(f);
-    }
-    return out;
-  };
-  const auto lines = rows(parse_study(base, "pitch.toml"));
+  const auto lines = sweep_rows(parse_study(base, "pitch.toml"));
   REQUIRE(lines.size() == 3);
   const std::vector<std::string>& header = lines[0];
   auto at = [&header](const std::string& name) {
@@ -672,7 +661,7 @@ impacts = 100
   CHECK(std::stod(nominal[at("max_pitch_run_rad")]) > 0.1);
   CHECK(std::stod(nominal[at("max_pitch_run_rad")]) >= std::stod(nominal[at("max_pitch_rad")]));
   // The bound is the study's: below the low-drive orbit's pitch, it is out of the model too.
-  const auto tight = rows(parse_study(base + "small_angle_limit = 1e-6\n", "pitch.toml"));
+  const auto tight = sweep_rows(parse_study(base + "small_angle_limit = 1e-6\n", "pitch.toml"));
   REQUIRE(tight.size() == 3);
   CHECK(std::stod(low[at("max_pitch_run_rad")]) > 1e-6);
   CHECK(tight[1][at("class")] == "out_of_model");
