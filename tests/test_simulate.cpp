@@ -455,19 +455,26 @@ TEST_CASE("a chatter tail beside a stuck foot is shared between the feet through
 // 2. Other contracts of simulate()
 // ---------------------------------------------------------------------------------------
 
-TEST_CASE("a body released at rest below Gamma = 1 comes to rest on the table and carries its weight",
-          "[simulate][rest][table]") {
-  // A resting ball never leaves a table with Gamma < 1 (model.md s.4). The run reaches its
-  // time bound (1e8 periods) within the transient, so the window is the stretch since the
-  // last event, all of it stuck: N = m (g + s'') = m g (1 - Gamma sin phi).
-  const double gamma = 0.8;
-  Design d = table_design(gamma, 0.5);
+// A ball dropped from 1 nm onto a table with Gamma = 0.8 < 1, e = 0.5: it comes to rest
+// and rides the table for the rest of the run (the two resting-table tests below).
+constexpr double resting_table_gamma = 0.8;
+Run resting_table_run() {
+  Design d = table_design(resting_table_gamma, 0.5);
   set_key(d, "init.height", "1e-9");
   validate(d);
   SimulateOptions o;
   o.transient = 50;
   o.impacts = 50;
-  const Run r = run(d, o);
+  return run(d, o);
+}
+
+TEST_CASE("a body released at rest below Gamma = 1 comes to rest on the table and carries its weight",
+          "[simulate][rest][table]") {
+  // A resting ball never leaves a table with Gamma < 1 (model.md s.4). The run reaches its
+  // time bound (1e8 periods) within the transient, so the window is the stretch since the
+  // last event, all of it stuck: N = m (g + s'') = m g (1 - Gamma sin phi).
+  const double gamma = resting_table_gamma;
+  const Run r = resting_table_run();
   const Window w = kept_window(r);
   const SimulationSummary& s = r.summary;
   CHECK(s.classification.motion == MotionClass::resting);
@@ -626,14 +633,7 @@ TEST_CASE("KNOWN BUG (issue 14): max_height_m misses the body's rise while a foo
   // interval is never considered, so here max_height_m is the height at the sticking event
   // (-6.4e-11 m against A = 2.2e-10 m when this test was written). The same loss occurs on
   // any orbit whose body height peaks while stuck (e.g. a crawler resting on both feet).
-  const double gamma = 0.8;
-  Design d = table_design(gamma, 0.5);
-  set_key(d, "init.height", "1e-9");
-  validate(d);
-  SimulateOptions o;
-  o.transient = 50;
-  o.impacts = 50;
-  const Run r = run(d, o);
+  const Run r = resting_table_run();
   REQUIRE(r.summary.classification.motion == MotionClass::resting);
   REQUIRE(r.summary.contact_fraction[0] == Approx(1.0).epsilon(1e-12));
   CHECK(r.summary.max_height_m == Approx(r.plant.feet[0].amplitude_m).epsilon(1e-9));
