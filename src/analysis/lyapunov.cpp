@@ -7,76 +7,63 @@
 #include "gallop/analysis/section_point.hpp"
 
 namespace gallop {
+namespace detail {
 
-LyapunovObserver::LyapunovObserver(const TangentModel& model, const State& initial, std::int64_t skip, int batches)
-    : model_(&model), batches_(std::max(1, batches)), skip_(std::max<std::int64_t>(0, skip)), previous_(initial) {
-  const int d = model.dim();
-  frame_ = TangentMatrix::Identity(d, d);
-  // A generic first vector (not aligned with any coordinate), then orthonormalised.
-  for (int i = 0; i < d; ++i) frame_(i, 0) = 1.0 / (1.0 + i);
-  const Eigen::MatrixXd start = frame_;
+Eigen::MatrixXd initial_frame(int d) {
+  Eigen::MatrixXd start = Eigen::MatrixXd::Identity(d, d);
+  for (int i = 0; i < d; ++i) start(i, 0) = 1.0 / (1.0 + i);
   Eigen::HouseholderQR<Eigen::MatrixXd> qr(start);
-  frame_ = qr.householderQ() * Eigen::MatrixXd::Identity(d, d);
-  pending_ = TangentMatrix::Identity(d, d);
-  step_rank_ = d;
-  sums_.assign(static_cast<std::size_t>(d), 0.0);
-  start_ = initial.time;
-  last_ = initial.time;
+  return qr.householderQ() * Eigen::MatrixXd::Identity(d, d);
+}
+
+void positive_qr(const Eigen::MatrixXd& A, Eigen::MatrixXd& Q, Eigen::MatrixXd& R) {
+  const auto d = A.cols();
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
+  R = qr.matrixQR().topRows(d).triangularView<Eigen::Upper>();
+  Q = qr.householderQ() * Eigen::MatrixXd::Identity(A.rows(), d);
+  for (Eigen::Index i = 0; i < d; ++i)
+    if (R(i, i) < 0) {
+      Q.col(i) = -Q.col(i);
+      R.row(i) = -R.row(i);
+    }
+}
+
+LyapunovSums::LyapunovSums(int dim, const State& initial, double omega, std::int64_t skip, int batches)
+    : dim_(dim),
+      omega_(omega),
+      batches_(std::max(1, batches)),
+      skip_(std::max<std::int64_t>(0, skip)),
+      start_(initial.time),
+      last_(initial.time),
+      sums_(static_cast<std::size_t>(dim), 0.0) {
   if (skip_ == 0) accumulating_ = true;
 }
 
-bool LyapunovObserver::operator()(const Event& ev) {
-  const TangentModel& m = *model_;
-  const double dt = ev.time.seconds_since(previous_.time, m.omega());
-  pending_ = m.jump(previous_, ev) * m.flight(dt) * pending_;
-  if (ev.kind != EventKind::horizon)
-    step_rank_ = std::min(step_rank_, m.projector_rank(m.stuck_set(ev.state)));
-  previous_ = ev.state;
-  if (is_section_point(ev.kind)) {
-    ++seen_;
-    renormalise();
-    last_ = ev.time;
-    if (!accumulating_ && seen_ >= skip_) {
-      accumulating_ = true;
-      start_ = ev.time;
+void LyapunovSums::point(const SimTime& time, const Eigen::MatrixXd& R, int rank) {
+  ++seen_;
+  if (accumulating_) {
+    for (int i = 0; i < dim_; ++i) {
+      // Directions a sticking projection removed: exactly zero growth (log -inf).
+      const double g = i >= rank ? -std::numeric_limits<double>::infinity() : std::log(std::fabs(R(i, i)));
+      sums_[static_cast<std::size_t>(i)] += g;
+      if (i == 0) {
+        largest_.push_back(g);
+        if (!(R(0, 0) != 0) || rank == 0) superstable_ = true;
+      }
     }
   }
-  return true;
-}
-
-void LyapunovObserver::renormalise() {
-  const TangentModel& m = *model_;
-  const int d = m.dim();
-  const TangentVector& w = m.weights();
-  // The map in scaled coordinates, applied to the frame.
-  Eigen::MatrixXd A = w.asDiagonal() * Eigen::MatrixXd(pending_) * w.cwiseInverse().asDiagonal() * Eigen::MatrixXd(frame_);
-  pending_ = TangentMatrix::Identity(d, d);
-  const int rank = step_rank_;
-  step_rank_ = d;
-  Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
-  Eigen::MatrixXd R = qr.matrixQR().triangularView<Eigen::Upper>();
-  Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(d, d);
-  // Keep the frame's orientation (R with a positive diagonal).
-  for (int i = 0; i < d; ++i)
-    if (R(i, i) < 0) Q.col(i) = -Q.col(i);
-  frame_ = Q;
-  if (!accumulating_) return;
-  for (int i = 0; i < d; ++i) {
-    // Directions a sticking projection removed: exactly zero growth (log -inf).
-    const double g = i >= rank ? -std::numeric_limits<double>::infinity() : std::log(std::fabs(R(i, i)));
-    sums_[static_cast<std::size_t>(i)] += g;
-    if (i == 0) {
-      largest_.push_back(g);
-      if (!(R(0, 0) != 0) || rank == 0) superstable_ = true;
-    }
+  last_ = time;
+  if (!accumulating_ && seen_ >= skip_) {
+    accumulating_ = true;
+    start_ = time;
   }
 }
 
-LyapunovEstimate LyapunovObserver::estimate() const {
+LyapunovEstimate LyapunovSums::estimate() const {
   LyapunovEstimate out;
   const auto n = static_cast<std::int64_t>(largest_.size());
   out.points = n;
-  out.periods = last_.seconds_since(start_, model_->omega()) * model_->omega() / (2 * 3.14159265358979323846);
+  out.periods = last_.seconds_since(start_, omega_) * omega_ / (2 * 3.14159265358979323846);
   out.superstable = superstable_;
   if (n < 1) return out;
   out.computed = true;
@@ -102,6 +89,92 @@ LyapunovEstimate LyapunovObserver::estimate() const {
     var /= static_cast<double>(b - 1);
     out.error = std::sqrt(var / static_cast<double>(b));
   }
+  return out;
+}
+
+}  // namespace detail
+
+LyapunovObserver::LyapunovObserver(const TangentModel& model, const State& initial, std::int64_t skip, int batches)
+    : LyapunovSums(model.dim(), initial, model.omega(), skip, batches), model_(&model), previous_(initial) {
+  const int d = model.dim();
+  frame_ = detail::initial_frame(d);
+  pending_ = TangentMatrix::Identity(d, d);
+  step_rank_ = d;
+}
+
+bool LyapunovObserver::operator()(const Event& ev) {
+  const TangentModel& m = *model_;
+  const double dt = ev.time.seconds_since(previous_.time, m.omega());
+  pending_ = m.jump(previous_, ev) * m.flight(dt) * pending_;
+  if (ev.kind != EventKind::horizon)
+    step_rank_ = std::min(step_rank_, m.projector_rank(m.stuck_set(ev.state)));
+  previous_ = ev.state;
+  if (is_section_point(ev.kind)) renormalise(ev.time);
+  return true;
+}
+
+void LyapunovObserver::renormalise(const SimTime& time) {
+  const TangentModel& m = *model_;
+  const int d = m.dim();
+  const TangentVector& w = m.weights();
+  // The map in scaled coordinates, applied to the frame.
+  const Eigen::MatrixXd A =
+      w.asDiagonal() * Eigen::MatrixXd(pending_) * w.cwiseInverse().asDiagonal() * Eigen::MatrixXd(frame_);
+  pending_ = TangentMatrix::Identity(d, d);
+  const int rank = step_rank_;
+  step_rank_ = d;
+  Eigen::MatrixXd Q, R;
+  detail::positive_qr(A, Q, R);
+  frame_ = Q;
+  point(time, R, rank);
+}
+
+CarriedLyapunovObserver::CarriedLyapunovObserver(const ContactSystem& system, const State& initial,
+                                                 std::int64_t skip, int batches)
+    : LyapunovSums(system.pitch ? 4 : 2, initial, system.omega, skip, batches),
+      weights_(tangent_weights(system)),
+      tangent_(dim_, system.feet, dim_) {
+  // The frame in physical coordinates: orthonormal in the weighted norm.
+  tangent_.body = weights_.cwiseInverse().asDiagonal() * detail::initial_frame(dim_);
+}
+
+bool CarriedLyapunovObserver::operator()(const Event& ev) {
+  if (!tangent_.valid) lost_ = true;
+  if (lost_ || !is_section_point(ev.kind)) return true;
+  // The frame the engine mapped here, in scaled coordinates: A = Q R. The new frame is
+  // Q (W^-1 Q physically); the approach-speed rows are recombined by R^-1 with it.
+  const Eigen::MatrixXd A = weights_.asDiagonal() * Eigen::MatrixXd(tangent_.body);
+  if (!A.allFinite()) {
+    lost_ = true;  // the carried vectors overflowed: no exponent
+    return true;
+  }
+  Eigen::MatrixXd Q, R;
+  detail::positive_qr(A, Q, R);
+  tangent_.body = weights_.cwiseInverse().asDiagonal() * Q;
+  // Column by column, new_i = (old_i - sum_{j<i} R_ji new_j) / R_ii. A direction that
+  // contracted to the rounding level of the largest (a contact so damped that two
+  // directions differ by 1e16 within one section interval) has a Q column that is no
+  // image of the old ones: its approach-speed memory is dropped. Its growth is then
+  // the rounding level's, not its own: the spectrum below the largest exponent is a
+  // bound there, the largest is not affected.
+  const Eigen::MatrixXd old = tangent_.approach;
+  Eigen::MatrixXd fresh = Eigen::MatrixXd::Zero(old.rows(), old.cols());
+  const double floor = 64 * std::numeric_limits<double>::epsilon() * std::fabs(R(0, 0));
+  for (int i = 0; i < dim_; ++i) {
+    if (!(std::fabs(R(i, i)) > floor)) continue;
+    Eigen::VectorXd column = old.col(i);
+    for (int j = 0; j < i; ++j) column -= R(j, i) * fresh.col(j);
+    fresh.col(i) = column / R(i, i);
+  }
+  tangent_.approach = fresh;
+  point(ev.time, R, dim_);
+  return true;
+}
+
+LyapunovEstimate CarriedLyapunovObserver::estimate() const {
+  if (!lost_) return LyapunovSums::estimate();
+  LyapunovEstimate out;
+  out.periods = last_.seconds_since(start_, omega_) * omega_ / (2 * 3.14159265358979323846);
   return out;
 }
 

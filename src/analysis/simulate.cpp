@@ -254,6 +254,22 @@ struct NoAnalysis {
   void finish(SimulationSummary&, const SimulateOptions&) const {}
 };
 
+// The Lyapunov exponents of an engine that carries its own tangent vectors, and the
+// split of a non-repeating section by them (no Floquet multipliers: Newton shooting
+// needs a linearisation).
+struct CarriedAnalysis {
+  CarriedLyapunovObserver lyapunov;
+  CarriedAnalysis(const ContactSystem& system, const State& start, const SimulateOptions& options)
+      : lyapunov(system, start, options.transient) {}
+  bool operator()(const Event& ev) { return lyapunov(ev); }
+  void finish(SimulationSummary& s, const SimulateOptions& options) const {
+    s.lyapunov = lyapunov.estimate();
+    Classification& c = s.classification;
+    if (c.motion == MotionClass::aperiodic && s.lyapunov.computed)
+      c.motion = split_aperiodic(s.lyapunov.per_point, s.lyapunov.error, options.classify);
+  }
+};
+
 template <ContactEngine Engine, class Analysis>
 SimulationSummary summarise(const Engine& engine, State state, const SimulateOptions& options, const EventTap& tap,
                             Analysis* analysis) {
@@ -323,6 +339,12 @@ SimulationSummary summarise(const Engine& engine, const Design& design, const Si
     if (options.stability) {
       StabilityObserver<Engine> stability(engine, start, options);
       return summarise(engine, start, options, tap, &stability);
+    }
+  } else if constexpr (TangentCarryingEngine<Engine>) {
+    if (options.stability) {
+      CarriedAnalysis analysis(engine.system(), start, options);
+      const WithTangent<Engine> carrying{&engine, &analysis.lyapunov.tangent()};
+      return summarise(carrying, start, options, tap, &analysis);
     }
   }
   return summarise(engine, start, options, tap, static_cast<NoAnalysis*>(nullptr));

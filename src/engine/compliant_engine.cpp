@@ -95,6 +95,62 @@ struct Rhs {
 };
 
 // ---------------------------------------------------------------------------------
+// Tangent vectors (compliant_engine.hpp, "Tangent vectors"), dimensionless like the
+// state: rows y, y', p, p', then each foot's approach speed w; a column per vector.
+using Tangent = Eigen::Matrix<double, 4 + max_feet, 4>;
+constexpr int iW(int i) { return 4 + i; }
+
+// The Hertz forces' derivatives at (x, t): df_i = -a_i (dy + l_i dp) - b_i (dy' + l_i dp') + c_i dw_i.
+struct ForceGradient {
+  double a[max_feet] = {}, b[max_feet] = {}, c[max_feet] = {};
+};
+
+ForceGradient force_gradient(const K& k, const Segment& s, const Vec& x, double sn, double cs) {
+  ForceGradient g;
+  for (int i = 0; i < k.feet; ++i) {
+    if (!s.on[i]) continue;
+    const double d = -gap_of(k, s, x, i, sn, cs);
+    if (!(d > 0)) continue;
+    const double r = rate_of(k, s, x, i, sn, cs), damping = 1.0 - k.chi * r * s.inv_w[i];
+    if (!(damping > 0)) continue;  // force_of clamps the force at 0 here: no gradient
+    const double root = std::sqrt(d), d15 = d * root;
+    g.a[i] = 1.5 * k.kappa * root * damping;
+    g.b[i] = k.kappa * d15 * k.chi * s.inv_w[i];
+    g.c[i] = k.kappa * d15 * k.chi * r * s.inv_w[i] * s.inv_w[i];
+  }
+  return g;
+}
+
+// X' = A(t) X, the variational equations of Rhs (the approach speeds are constant).
+Tangent tangent_rate(const K& k, const ForceGradient& g, const Tangent& X, int columns) {
+  Tangent dX = Tangent::Zero();
+  for (int c = 0; c < columns; ++c) {
+    double fy = 0, fp = 0;
+    for (int i = 0; i < k.feet; ++i) {
+      const double l = k.lever[i];
+      const double df = -g.a[i] * (X(iY, c) + l * X(iP, c)) - g.b[i] * (X(iV, c) + l * X(iQ, c)) + g.c[i] * X(iW(i), c);
+      fy += df;
+      fp += l * df;
+    }
+    dX(iY, c) = X(iV, c);
+    dX(iV, c) = fy;
+    dX(iP, c) = X(iQ, c);
+    dX(iQ, c) = k.mu * fp;
+  }
+  return dX;
+}
+
+// One classical Runge-Kutta step of h, A(t) given at the start, the midpoint and the end.
+void tangent_rk4(const K& k, Tangent& X, int columns, double h, const ForceGradient& ga, const ForceGradient& gm,
+                 const ForceGradient& gb) {
+  const Tangent k1 = tangent_rate(k, ga, X, columns);
+  const Tangent k2 = tangent_rate(k, gm, X + (0.5 * h) * k1, columns);
+  const Tangent k3 = tangent_rate(k, gm, X + (0.5 * h) * k2, columns);
+  const Tangent k4 = tangent_rate(k, gb, X + h * k3, columns);
+  X += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+}
+
+// ---------------------------------------------------------------------------------
 // First root of a smooth function sampled as Points (value and derivative), with a test
 // that can exclude a root between two of them: between two points a function with
 // |f''''| <= B4 is within B4 w^4 / 384 of its cubic Hermite interpolant.
@@ -539,7 +595,7 @@ double CompliantEngine::contact_force(const State& s, int foot) const {
   return law.force(-system_.gap(s, foot), -system_.gap_rate(s, foot), v0);
 }
 
-Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
+Event CompliantEngine::advance(State& state, const SimTime& horizon, CarriedTangent* tangent) const {
   const K& k = k_;
   const CompliantOptions& o = options_;
   const double L = k.length, w_unit = L * k.omega;
@@ -565,6 +621,18 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
   double t_h = horizon.phase_since(anchor);
   double peak[max_feet] = {};
 
+  // Tangent vectors, dimensionless while they are carried (SI units per unit of the
+  // state's components: body_unit).
+  bool carry = tangent && tangent->valid;
+  const int columns = carry ? static_cast<int>(tangent->body.cols()) : 0;
+  const int body_rows = k.pitch ? 4 : 2;
+  const double body_unit[4] = {L, w_unit, L / k.lever_ref, w_unit / k.lever_ref};
+  Tangent X = Tangent::Zero();
+  for (int c = 0; c < columns; ++c) {
+    for (int r = 0; r < body_rows; ++r) X(r, c) = tangent->body(r, c) / body_unit[r];
+    for (int i = 0; i < k.feet; ++i) X(iW(i), c) = tangent->approach(i, c) / w_unit;
+  }
+
   // The event at local time t with dimensionless state xe; updates `state`.
   auto emit = [&](EventKind kind, int foot, double t, const Vec& xe) {
     Event ev;
@@ -576,6 +644,28 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
       ev.impulse[i] = xe[iJ(i)] * impulse_unit;
       peak[i] = std::max(peak[i], force_of(k, seg, xe, i, sn, cs));
       ev.peak_force[i] = peak[i] * force_unit;
+    }
+    if (carry && foot >= 0) {
+      if (kind == EventKind::impact) {
+        // Onset: the contact's v0 = -g' is read at an onset time that moves with the
+        // state, t* = -grad g . dx / g'; so dv0 = -(grad g' - (g'' / g') grad g) . dx,
+        // with g'' the gap's acceleration there (the other feet's forces in it). A v0
+        // clamped to its floor does not move.
+        const double l = k.lever[foot], r = rate_of(k, seg, xe, foot, sn, cs);
+        double acc = -k.G - (seg.S[foot] * sn + seg.C[foot] * cs), torque = 0;
+        for (int i = 0; i < k.feet; ++i) {
+          const double f = force_of(k, seg, xe, i, sn, cs);
+          acc += f;
+          torque += k.lever[i] * f;
+        }
+        acc += l * k.mu * torque;
+        const bool clamped = !(-r > k.min_w);
+        for (int c = 0; c < columns; ++c)
+          X(iW(foot), c) =
+              clamped ? 0.0 : -((X(iV, c) + l * X(iQ, c)) - acc / r * (X(iY, c) + l * X(iP, c)));
+      } else if (kind == EventKind::liftoff) {
+        for (int c = 0; c < columns; ++c) X(iW(foot), c) = 0;
+      }
     }
     if (foot >= 0) {
       ev.velocity_before = ev.velocity_after = ev.rate_before[foot];
@@ -598,6 +688,10 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
       const bool fo = i < k.feet && on[i];
       state.contact[i] = fo ? FootContact::stuck : FootContact::free;
       state.approach_speed[i] = fo ? w[i] * w_unit : 0.0;
+    }
+    for (int c = 0; c < columns && carry; ++c) {
+      for (int r = 0; r < body_rows; ++r) tangent->body(r, c) = X(r, c) * body_unit[r];
+      for (int i = 0; i < k.feet; ++i) tangent->approach(i, c) = X(iW(i), c) * w_unit;
     }
     ev.time = state.time;
     ev.state = state;
@@ -624,6 +718,10 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
         if (*r < best || foot < 0) { best = *r; foot = i; }
       }
     const Vec xe = flight_state(k, x, best);
+    for (int c = 0; c < columns; ++c) {
+      X(iY, c) += best * X(iV, c);
+      X(iP, c) += best * X(iQ, c);
+    }
     return emit(foot >= 0 ? EventKind::impact : EventKind::horizon, foot, best, xe);
   }
 
@@ -724,6 +822,23 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
   Vec x_period = x, x_window = x;
   int steady = 0;  // consecutive periods that repeated to steady_tolerance, since x_window
 
+  // The tangent vectors follow the samples: at tan_t, where the force gradient is tan_g;
+  // X_period is X at t_period (where the local time may restart).
+  double tan_t = 0;
+  ForceGradient tan_g = carry ? force_gradient(k, seg, x, 0.0, 1.0) : ForceGradient{};
+  Tangent X_period = X;
+  Vec xm;
+  auto carry_to = [&](double t, const Vec& xt, double sn, double cs) {
+    if (!carry || !(t > tan_t)) return;
+    const double tm = 0.5 * (tan_t + t);
+    stepper.calc_state(tm, xm);
+    const ForceGradient gm = force_gradient(k, seg, xm, std::sin(tm), std::cos(tm));
+    const ForceGradient gb = force_gradient(k, seg, xt, sn, cs);
+    tangent_rk4(k, X, columns, t - tan_t, tan_g, gm, gb);
+    tan_t = t;
+    tan_g = gb;
+  };
+
   double sn0 = 0, cs0 = 1;  // sin, cos of the step's start
   for (long steps = 0;; ++steps) {
     if (steps >= o.max_steps) throw NumericalError("compliant engine: step limit exceeded in one advance()");
@@ -787,10 +902,22 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
         if (t > guard[i]) last[i] = nj[i];
         note_force(i, t, force_of(k, seg, xj, i, sn, cs));
       }
+      if (carry && t_period > tan_t && t_period <= t) {
+        if (t_period < t) {
+          Vec xq;
+          stepper.calc_state(t_period, xq);
+          carry_to(t_period, xq, std::sin(t_period), std::cos(t_period));
+        } else {
+          carry_to(t, xj, sn, cs);
+        }
+        X_period = X;
+      }
+      carry_to(t, xj, sn, cs);
     }
     if (foot_event >= 0) {
       stepper.calc_state(t_event, xs);
       const Vec xe = xs;
+      carry_to(t_event, xe, std::sin(t_event), std::cos(t_event));
       return emit(on[foot_event] ? EventKind::liftoff : EventKind::impact, foot_event, t_event, xe);
     }
     if (at_horizon) {
@@ -816,6 +943,7 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
       }
       for (int i = 0; i < k.feet; ++i) peak_period[i] = 0;
       double restart_at = -1;
+      bool skipped = false;
       if (o.steady_skip && steady >= o.steady_periods) {
         // Every period repeated, and the state did not drift over the whole window
         // either (a slow contraction would): a periodic steady state, to the tolerance.
@@ -833,6 +961,7 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
           }
           anchor = anchor.shifted(t_period + whole * two_pi);
           restart_at = t_period;
+          skipped = true;
           steady = 0;
         }
       }
@@ -855,6 +984,14 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon) const {
         t_period = two_pi;
         x_period = xp;
         sn0 = 0, cs0 = 1;
+        if (carry && skipped) {
+          carry = false;  // the periods skipped were not integrated
+          tangent->valid = false;
+        } else if (carry) {
+          X = X_period;
+          tan_t = 0;
+          tan_g = force_gradient(k, seg, xp, 0.0, 1.0);
+        }
         if (!(t_h > 0)) return emit(EventKind::horizon, -1, 0.0, xp);
         continue;
       }

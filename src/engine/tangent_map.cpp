@@ -13,16 +13,19 @@ constexpr int iY = 0, iV = 1, iT = 2, iW = 3;
 
 }  // namespace
 
-TangentModel::TangentModel(const ContactSystem& system, double grazing_rate) : system_(system) {
-  rate_scale_ = grazing_rate * system.speed_scale();
-  weights_ = TangentVector::Ones(dim());
-  weights_(iY) = system.omega;
+TangentVector tangent_weights(const ContactSystem& system) {
+  TangentVector w = TangentVector::Ones(system.pitch ? 4 : 2);
+  w(iY) = system.omega;
   if (system.pitch) {
     const double rho = std::sqrt(system.inertia / system.mass);
-    weights_(iT) = system.omega * rho;
-    weights_(iW) = rho;
+    w(iT) = system.omega * rho;
+    w(iW) = rho;
   }
+  return w;
 }
+
+TangentModel::TangentModel(const ContactSystem& system, double grazing_rate)
+    : system_(system), rate_scale_(grazing_rate * system.speed_scale()), weights_(tangent_weights(system)) {}
 
 TangentVector TangentModel::to_vector(const BodyState& b) const {
   TangentVector x(dim());

@@ -18,7 +18,7 @@ namespace gallop {
 //                  or one longer than max_period points: "not settled within the run";
 //                  -inf, a heave-only sticking phase, lands here)
 //   quasiperiodic  otherwise: lambda within lambda_0 + k sigma of zero
-//   aperiodic      no exponent (not computed, e.g. the compliant engine, or NaN): undecided
+//   aperiodic      no exponent (not computed, e.g. stability off or the tangent lost, or NaN): undecided
 // with k = lyapunov_sigmas and lambda_0 = lyapunov_zero of ClassifyOptions.
 enum class MotionClass : std::uint8_t {
   periodic,   // the section repeats with P impacts over K drive periods

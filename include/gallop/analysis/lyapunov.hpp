@@ -15,10 +15,18 @@
 // directions (the constraint and its rate): the two smallest exponents are then
 // -infinity, exactly (the rank of the projection is known; QR of the rank-deficient map
 // would only give rounding-sized diagonals).
+//
+// The compliant engine's flow between events is an ODE's: it carries the frame through
+// its own integration (carried_tangent.hpp), and CarriedLyapunovObserver renormalises it
+// at the section points (its impacts are the contact onsets) the same way.
 #include <cstdint>
 #include <limits>
 #include <vector>
 
+#include <Eigen/Dense>
+
+#include "gallop/engine/carried_tangent.hpp"
+#include "gallop/engine/engine_concept.hpp"
 #include "gallop/engine/event.hpp"
 #include "gallop/engine/tangent_map.hpp"
 
@@ -26,7 +34,7 @@ namespace gallop {
 
 struct LyapunovEstimate {
   static constexpr double none = std::numeric_limits<double>::quiet_NaN();
-  bool computed = false;       // false: too few points in the window (or not a rigid run)
+  bool computed = false;       // false: too few points in the window (or the tangent was lost)
   double per_point = none;     // largest exponent, per section point (impact or chatter-to-stick)
   double per_period = none;    // the same per drive period
   double error = none;         // standard error of per_point (batch means; NaN with < 2 batches)
@@ -36,7 +44,42 @@ struct LyapunovEstimate {
   bool superstable = false;    // a step mapped the whole tangent space to 0 (exponent -inf)
 };
 
-class LyapunovObserver {
+namespace detail {
+
+// Benettin's bookkeeping, common to both observers below: the section points seen, the
+// transient skipped, and the log growth of every direction at every point of the window.
+class LyapunovSums {
+ public:
+  LyapunovEstimate estimate() const;
+
+ protected:
+  LyapunovSums(int dim, const State& initial, double omega, std::int64_t skip, int batches);
+  // A section point at `time`: R is the upper-triangular factor (positive diagonal) of
+  // the map since the last point applied to the orthonormal frame, `rank` an exact bound
+  // on that map's rank (directions past it grew by exactly 0: log -inf).
+  void point(const SimTime& time, const Eigen::MatrixXd& R, int rank);
+
+  int dim_;
+  double omega_;
+  int batches_;
+  std::int64_t skip_;
+  std::int64_t seen_ = 0;  // section points seen
+  bool accumulating_ = false;
+  SimTime start_, last_;
+  std::vector<double> sums_;
+  std::vector<double> largest_;  // log growth of the first vector at each point of the window
+  bool superstable_ = false;
+};
+
+// A generic orthonormal frame of dimension d (its first vector along no coordinate).
+Eigen::MatrixXd initial_frame(int d);
+// A = Q R with R's diagonal made positive (the frame keeps its orientation).
+void positive_qr(const Eigen::MatrixXd& A, Eigen::MatrixXd& Q, Eigen::MatrixXd& R);
+
+}  // namespace detail
+
+// The rigid engine's exponents, from its linearisation (tangent_map.hpp).
+class LyapunovObserver : public detail::LyapunovSums {
  public:
   // `skip`: section points used only to align the frame before the exponents are
   // accumulated (the transient). `initial`: the state the run starts from.
@@ -45,24 +88,48 @@ class LyapunovObserver {
   // Feed every event of the run, in order (bool: usable as a run() observer).
   bool operator()(const Event& ev);
 
-  LyapunovEstimate estimate() const;
-
  private:
-  void renormalise();
+  void renormalise(const SimTime& time);
 
   const TangentModel* model_;
-  int batches_;
-  std::int64_t skip_;
   State previous_;
   TangentMatrix frame_;    // orthonormal columns (scaled coordinates)
   TangentMatrix pending_;  // product of the maps since the last renormalisation (physical coordinates)
-  std::int64_t seen_ = 0;  // section points seen
-  bool accumulating_ = false;
-  SimTime start_, last_;
-  std::vector<double> sums_;
-  std::vector<double> largest_;  // log growth of the first vector at each point of the window
-  bool superstable_ = false;
   int step_rank_ = 0;  // exact rank bound of pending_ (a sticking projection since the last point lowers it)
+};
+
+// The exponents of an engine that carries the tangent vectors itself (engine_concept.hpp,
+// TangentCarryingEngine: the compliant engine): this observer owns the frame, hands it
+// to the engine (tangent(); with_tangent() below wraps the engine so that run() does
+// that), and re-orthonormalises it at every section point in the same norm as the rigid
+// one. The approach-speed rows of the frame (carried_tangent.hpp) are not in the norm:
+// they are recombined with their columns. If the engine could not carry the frame
+// (CarriedTangent::valid false), no exponent is computed.
+class CarriedLyapunovObserver : public detail::LyapunovSums {
+ public:
+  CarriedLyapunovObserver(const ContactSystem& system, const State& initial, std::int64_t skip, int batches = 8);
+  CarriedLyapunovObserver(const CarriedLyapunovObserver&) = delete;
+  CarriedLyapunovObserver& operator=(const CarriedLyapunovObserver&) = delete;
+
+  bool operator()(const Event& ev);
+  LyapunovEstimate estimate() const;
+  CarriedTangent& tangent() { return tangent_; }
+
+ private:
+  TangentVector weights_;
+  CarriedTangent tangent_;
+  bool lost_ = false;
+};
+
+// An engine that carries tangent vectors, seen as a plain ContactEngine that always
+// carries `tangent` (for run() and simulate(); both must outlive it).
+template <TangentCarryingEngine Engine>
+struct WithTangent {
+  static constexpr bool compliant = Engine::compliant;
+  const Engine* engine;
+  CarriedTangent* tangent;
+  Event advance(State& state, const SimTime& horizon) const { return engine->advance(state, horizon, tangent); }
+  const ContactSystem& system() const { return engine->system(); }
 };
 
 }  // namespace gallop

@@ -24,9 +24,11 @@ struct SimulateOptions {
   // (a nominal-crawler flight lasts ~1e4 periods, so the bound binds only on a stall).
   std::int64_t max_periods = 0;
   ClassifyOptions classify;
-  // Engines with a linearisation (the rigid one): the Lyapunov exponents of the kept window, the split of a
-  // non-repeating section into chaotic / quasiperiodic / unsettled, and the Floquet
-  // multipliers of a periodic motion (stability.hpp).
+  // The Lyapunov exponents of the kept window and the split of a non-repeating section
+  // into chaotic / quasiperiodic / unsettled (every engine: the rigid one's
+  // linearisation, the compliant one's carried tangent vectors), and for an engine with
+  // a linearisation (the rigid one) the Floquet multipliers of a periodic motion
+  // (stability.hpp).
   bool stability = true;
   // Start from this state instead of design.init (orbit continuation); nullopt: design.init.
   std::optional<State> initial;
@@ -64,7 +66,7 @@ struct SimulationSummary {
   std::vector<double> contact_force_mean_n;
   std::vector<double> contact_force_peak_n;
   std::vector<SectionPoint> section;     // the kept impact map
-  LyapunovEstimate lyapunov;       // rigid contact with options.stability (else not computed)
+  LyapunovEstimate lyapunov;       // with options.stability (rigid and compliant contact)
   FloquetResult floquet;           // when `equations` is periodic (rigid contact with options.stability)
   State final_state;               // where the run ended
 };

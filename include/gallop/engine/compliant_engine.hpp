@@ -62,6 +62,21 @@
 // from the peak of the repeating periods, so that a steady state reports its own peak,
 // not that of the decay which led to it).
 //
+// Tangent vectors (advance with a CarriedTangent, carried_tangent.hpp; the Lyapunov
+// exponents need them). Between events the variational equations of the body,
+// delta x' = (df/dx) delta x + (df/dv0) delta v0, are integrated along each accepted
+// step's dense output by the classical Runge-Kutta method, one RK4 step per sample
+// interval (the midpoint from calc_state), so the event search, its steps and every
+// event are the same with or without them. Flight is closed form. Onset and release
+// need no saltation of x: the Hertz force and its derivative vanish at d = 0, so the
+// vector field is continuous there. The onset does set the contact's damping speed
+// v0 = -g' from the state: delta v0 = -(grad g' - (g'' / g') grad g) . delta x (the
+// onset time moves by -grad g . delta x / g'), 0 where v0 is clamped to
+// min_approach_speed. The force's gradient grows as d^(1/2) from an onset, which RK4
+// integrates to about (steps per contact)^(-3/2) relative: a tangent, not an event,
+// is affected. A steady-state skip makes the carried vectors invalid (CarriedTangent::
+// valid): the periods skipped were not integrated.
+//
 // Model/workspace split: a CompliantEngine is constant after construction and can be
 // shared by threads; all mutable state lives in the caller's State (including the
 // approach speeds of the current contacts, State::approach_speed). Nothing allocates
@@ -70,6 +85,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "gallop/engine/carried_tangent.hpp"
 #include "gallop/engine/event.hpp"
 #include "gallop/engine/hertz_contact.hpp"
 #include "gallop/engine/contact_system.hpp"
@@ -136,7 +152,11 @@ class CompliantEngine {
   // approaching it; an indenting foot flagged with no indentation and leaving) first
   // yields the event that resolves it, at that same time. Throws NumericalError when the
   // step controller fails or max_steps is exceeded.
-  Event advance(State& state, const SimTime& horizon) const;
+  Event advance(State& state, const SimTime& horizon) const { return advance(state, horizon, nullptr); }
+  // The same, also mapping `tangent`'s columns forward to the event (see "Tangent
+  // vectors" above; null: none). Its dimensions must be the body's (2 or 4 rows) and the
+  // feet's.
+  Event advance(State& state, const SimTime& horizon, CarriedTangent* tangent) const;
 
   // The contact force of foot i in state s (0 unless it is stuck = indenting), N.
   double contact_force(const State& s, int foot) const;

@@ -9,10 +9,14 @@
 //                       impulses only, its sustained forces are the system's stuck forces).
 //   LinearisableEngine  a ContactEngine that also gives its exact linearisation
 //                       (tangent_map.hpp): Lyapunov exponents, Floquet multipliers and
-//                       Newton shooting need it. The rigid engine has it; the compliant
-//                       engine does not (yet), and analysis then skips what needs it.
+//                       Newton shooting need it. The rigid engine has it.
+//   TangentCarryingEngine  a ContactEngine that maps tangent vectors forward itself,
+//                       advance(State&, horizon, CarriedTangent*) (carried_tangent.hpp):
+//                       Lyapunov exponents need only that. The compliant engine has it
+//                       (its flow between events is an ODE's, with no closed form).
 #include <concepts>
 
+#include "gallop/engine/carried_tangent.hpp"
 #include "gallop/engine/contact_system.hpp"
 #include "gallop/engine/event.hpp"
 #include "gallop/engine/tangent_map.hpp"
@@ -30,5 +34,11 @@ template <class E>
 concept LinearisableEngine = ContactEngine<E> && requires(const E& engine) {
   { engine.linearisation() } -> std::same_as<TangentModel>;
 };
+
+template <class E>
+concept TangentCarryingEngine =
+    ContactEngine<E> && requires(const E& engine, State& state, const SimTime& horizon, CarriedTangent* tangent) {
+      { engine.advance(state, horizon, tangent) } -> std::same_as<Event>;
+    };
 
 }  // namespace gallop

@@ -47,6 +47,10 @@ namespace gallop {
 using TangentMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 4, 4>;
 using TangentVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 4, 1>;
 
+// Weights of the norm Lyapunov estimators renormalise with (omega Y, Y', omega rho theta,
+// rho theta', rho the radius of gyration): every component a speed.
+TangentVector tangent_weights(const ContactSystem& system);
+
 class TangentModel {
  public:
   // The linearisation of the rigid engine on `system` (RigidEngine::linearisation()):
@@ -80,8 +84,7 @@ class TangentModel {
   double foot_velocity(int foot, double phase) const { return system_.foot_velocity(foot, std::sin(phase), std::cos(phase)); }
   double lever(int foot) const { return system_.lever[foot]; }
 
-  // Weights of the norm the Lyapunov estimator renormalises with (omega Y, Y',
-  // omega rho theta, rho theta', rho the radius of gyration): every component a speed.
+  // tangent_weights(system()).
   const TangentVector& weights() const { return weights_; }
 
   unsigned stuck_set(const State& s) const { return system_.stuck_set(s); }
