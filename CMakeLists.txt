@@ -54,7 +54,18 @@ gallop_layer(sweep    DEPENDS gallop_analysis TBB::tbb Threads::Threads)
 gallop_layer(bench    DEPENDS gallop_sweep)
 
 file(GLOB_RECURSE GALLOP_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
-add_executable(gallop ${GALLOP_CLI_SOURCES})
+# The version every output records (provenance.hpp): `git describe --always --dirty`
+# at build time, the project version without git.
+set(GALLOP_VERSION_CPP ${CMAKE_BINARY_DIR}/generated/gallop_version.cpp)
+add_custom_target(gallop_version_stamp
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUT=${GALLOP_VERSION_CPP}
+          -DPROJECT_VERSION=${PROJECT_VERSION} -P ${CMAKE_SOURCE_DIR}/cmake/gallop_version.cmake
+  BYPRODUCTS ${GALLOP_VERSION_CPP}
+  COMMENT "gallop version (git describe)" VERBATIM)
+add_executable(gallop ${GALLOP_CLI_SOURCES} ${GALLOP_VERSION_CPP})
+add_dependencies(gallop gallop_version_stamp)
+target_include_directories(gallop PRIVATE ${CMAKE_SOURCE_DIR}/src/cli)
+target_compile_definitions(gallop PRIVATE GALLOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(gallop PRIVATE gallop_bench CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_target_properties(gallop PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
@@ -76,7 +87,9 @@ if(GALLOP_TESTS)
   endif()
   target_compile_definitions(gallop_tests PRIVATE
     GALLOP_BINARY="$<TARGET_FILE:gallop>"
-    GALLOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    GALLOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    GALLOP_CMAKE_COMMAND="${CMAKE_COMMAND}"
+    GALLOP_PROJECT_VERSION="${PROJECT_VERSION}")
   add_dependencies(gallop_tests gallop)
   catch_discover_tests(gallop_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
   # Layering is enforced by the build: the same probe build against gallop_engine fails

@@ -52,4 +52,29 @@ inline int count_lines(const std::string& s) {
   return n;
 }
 
+// Lines that are not `#` comments (the provenance lines every output file starts with).
+inline int count_data_lines(const std::string& s) {
+  int n = 0;
+  bool start = true;
+  for (char c : s) {
+    if (start && c == '#') n -= 1;  // cancelled by its own '\n'
+    if (c == '\n') ++n;
+    start = c == '\n';
+  }
+  return n;
+}
+
+// `text` without its `#` comment lines.
+inline std::string without_comments(const std::string& text) {
+  std::string out;
+  std::size_t at = 0;
+  while (at < text.size()) {
+    std::size_t end = text.find('\n', at);
+    end = end == std::string::npos ? text.size() : end + 1;
+    if (text[at] != '#') out.append(text, at, end - at);
+    at = end;
+  }
+  return out;
+}
+
 }  // namespace gallop::test

@@ -34,7 +34,7 @@ std::vector<std::string> split(const std::string& line) {
 }
 
 std::vector<Row> read_rows(const std::string& text, std::string* header) {
-  std::istringstream in(text);
+  std::istringstream in(without_comments(text));
   std::string line;
   std::getline(in, line);
   if (header) *header = line;
@@ -96,8 +96,27 @@ TEST_CASE("orbit writes one row with empty fields for a resting step", "[cli][or
   auto r = run_cli("orbit --set model.kind=table --set init.height=1e-9 --vary table.gamma=0.2:0.6:3 --out " + out);
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
-  const std::string text = slurp(out);
+  const std::string text = without_comments(slurp(out));
   CHECK(text == "value,class,period,cycles,phase,velocity,foot\n0.2,resting,0,0,,,\n0.4,resting,0,0,,,\n0.6,resting,0,0,,,\n");
+}
+
+TEST_CASE("orbit CSV starts with what made it: version, vary=KEY, command, non-default keys, run options",
+          "[cli][orbit][provenance]") {
+  const std::string dir = scratch_dir();
+  const std::string out = dir + "/orbit_prov.csv", section = dir + "/orbit_prov_section.csv";
+  auto r = run_cli("orbit --set model.kind=table --set init.height=1e-9 --vary table.gamma=0.2:0.6:3 --transient 10 "
+                   "--out " + out + " --section " + section);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  for (const std::string& text : {slurp(out), slurp(section)}) {
+    CHECK(text.rfind("# gallop orbit", 0) == 0);
+    CHECK(text.find(" version=") < text.find('\n'));
+    CHECK(text.find("\n# vary=table.gamma from=0.2 to=0.6 steps=3 direction=up\n") != std::string::npos);
+    CHECK(text.find("\n# command: ") != std::string::npos);
+    CHECK(text.find(" orbit --set model.kind=table --set init.height=1e-9 --vary table.gamma=0.2:0.6:3") != std::string::npos);
+    CHECK(text.find("\n# non_default: model.kind=table init.height=1e-09\n") != std::string::npos);
+    CHECK(text.find("\n# run: impacts=64 max_events=0 max_periods=0 small_angle_limit=0.1 transient=10\n") != std::string::npos);
+  }
 }
 
 TEST_CASE("orbit writes out_of_model in the class column where the pitch passed the small-angle bound", "[cli][orbit][pitch]") {
@@ -196,7 +215,8 @@ TEST_CASE("orbit cli: --events and --section log every step, value first", "[orb
   auto r = run_cli("orbit" + table + " --vary table.gamma=1.45:1.5:3 --transient 50 --impacts 8 --out " + out +
                    " --events " + events + " --section " + section);
   REQUIRE(r.exit_code == 0);
-  const std::string ev = slurp(events), sec = slurp(section), diagram = slurp(out);
+  const std::string ev = without_comments(slurp(events)), sec = without_comments(slurp(section)),
+                    diagram = without_comments(slurp(out));
   CHECK(ev.rfind("value,time_s,cycle,phase,foot,kind,velocity_before,velocity_after,height,velocity,pitch,pitch_rate\n", 0) == 0);
   CHECK(sec.rfind("value,cycle,phase,velocity,foot,kind\n", 0) == 0);
   // Period-1 impacts only (no lift-offs): one section row per diagram row, 3 steps x 8.

@@ -178,3 +178,19 @@ TEST_CASE("list elements: feet.positions[i] sets one foot and reads back", "[des
   set_key(d, "feet.positions[0]", "-0.01");
   CHECK_THROWS_WITH(validate(d), gallop::test::contains_text("feet.positions"));
 }
+
+TEST_CASE("non_default_keys lists exactly the keys that differ from the defaults, in key order", "[design][provenance]") {
+  Design d;
+  CHECK(non_default_keys(d).empty());
+  set_assignment(d, "contact.restitution=0.3");
+  set_assignment(d, "model.kind=table");
+  set_assignment(d, "drive.voltage=30");  // the default value: not listed
+  const auto keys = non_default_keys(d);
+  REQUIRE(keys.size() == 2);
+  CHECK(keys[0] == std::make_pair(std::string("model.kind"), std::string("table")));
+  CHECK(keys[1] == std::make_pair(std::string("contact.restitution"), std::string("0.3")));
+  // Every key listed round-trips: applying them to a default design gives the same design.
+  Design again;
+  for (const auto& [k, v] : keys) set_key(again, k, v);
+  CHECK(non_default_keys(again) == keys);
+}

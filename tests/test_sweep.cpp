@@ -112,7 +112,7 @@ bool exists(const std::string& p) {
   return fs::exists(p, ec);
 }
 
-int count_newlines(const std::string& path) { return count_lines(slurp(path)); }
+int count_newlines(const std::string& path) { return count_data_lines(slurp(path)); }
 
 // The binary in the background (exec'd by sh, so the pid is gallop's own).
 pid_t spawn(const std::string& args, const std::string& base) {
@@ -125,14 +125,14 @@ pid_t spawn(const std::string& args, const std::string& base) {
   return pid;
 }
 
-// Wait until `partial` holds at least `rows` rows (beyond the two preamble lines) while
+// Wait until `partial` holds at least `rows` rows (beyond the header and the `#` lines) while
 // `pid` runs; false if the sweep ended first.
 bool wait_for_rows(pid_t pid, const std::string& partial, int rows) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
   while (std::chrono::steady_clock::now() < deadline) {
     int status = 0;
     if (waitpid(pid, &status, WNOHANG) == pid) return false;
-    if (exists(partial) && count_newlines(partial) >= 2 + rows) return true;
+    if (exists(partial) && count_newlines(partial) >= 1 + rows) return true;
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   return false;
@@ -437,7 +437,7 @@ TEST_CASE("sweep cli: the CSV is byte-identical for 1 and 2 threads and for a 3-
   auto r2 = run_cli("sweep " + study + " --threads 2 --out " + scratch("t2.csv"));
   REQUIRE(r2.exit_code == 0);
   const std::string one = slurp(scratch("t1.csv"));
-  CHECK(count_lines(one) == 2 + 200);
+  CHECK(count_data_lines(one) == 1 + 200);
   CHECK(one.rfind("# gallop sweep format=2 points=200 shard=1/1 fingerprint=", 0) == 0);
   CHECK(slurp(scratch("t2.csv")) == one);
   // Shards without --out get their default names next to the study.
@@ -604,7 +604,7 @@ TEST_CASE("sweep cli: merge errors exit 2 naming the file and leave the output u
   }
   auto ok = run_cli("merge " + shard("m", 3) + " " + shard("m", 1) + " " + shard("m", 2) + " --out " + out);
   CHECK(ok.exit_code == 0);
-  CHECK(count_lines(slurp(out)) == 202);
+  CHECK(count_data_lines(slurp(out)) == 201);
 }
 
 TEST_CASE("sweep cli: tools/sweep_parallel.sh (or a plain shell loop) shards and merges", "[sweep][cli]") {

@@ -74,6 +74,37 @@ def parse_first_line(line):
     return meta
 
 
+def parse_provenance(comments):
+    """The `#` lines of a gallop output as one dict: `# k=v k=v` lines give their
+    fields (the first one wins), `# name: text` lines (command, non_default, fixed,
+    run) give name -> text; `# gallop WHAT version=V` gives made_by=WHAT too."""
+    meta = {}
+    for line in comments:
+        text = line[1:].strip()
+        head, sep, rest = text.partition(":")
+        if sep and " " not in head and "=" not in head:
+            meta.setdefault(head, rest.strip())
+            continue
+        if text.startswith("gallop "):
+            words = text.split()
+            made_by = " ".join(w for w in words[1:] if "=" not in w)
+            meta.setdefault("made_by", made_by)
+        for k, v in parse_first_line(line).items():
+            meta.setdefault(k, v)
+    return meta
+
+
+def provenance_subtitle(meta, width=110):
+    """One line for a figure: the non-default (or fixed) keys and the gallop version."""
+    keys = meta.get("non_default") or meta.get("fixed") or ""
+    parts = []
+    if keys:
+        parts.append(keys if len(keys) <= width else keys[:width - 3] + "...")
+    if meta.get("version"):
+        parts.append(f"gallop {meta['version']}")
+    return "; ".join(parts)
+
+
 def _split_lines(path):
     """(comment lines, non-empty data lines) of a gallop CSV."""
     try:
@@ -98,6 +129,8 @@ def read_sweep(path):
     """(meta, axis_keys, rows) of a sweep CSV; rows are dicts of strings."""
     comments, body = _split_lines(path)
     meta = parse_first_line(comments[0]) if comments else {}
+    for k, v in parse_provenance(comments[1:]).items():  # version, study, fixed, run
+        meta.setdefault(k, v)
     if not body:
         raise InputError(f"{path}: no header line (not a gallop sweep CSV)")
     reader = csv.reader(body)
@@ -116,9 +149,7 @@ def read_sweep(path):
 def read_orbit(path):
     """(meta, rows) of a `gallop orbit` CSV: value,class,period,cycles,phase,velocity,foot."""
     comments, body = _split_lines(path)
-    meta = {}
-    for line in comments:
-        meta.update(parse_first_line(line))
+    meta = parse_provenance(comments)
     if not body:
         raise InputError(f"{path}: empty (no header line)")
     reader = csv.reader(body)

@@ -41,7 +41,7 @@ def main(argv):
     feet = modes["feet"]
     rows = []
     with open(sec_path) as f:
-        for r in csv.DictReader(f):
+        for r in csv.DictReader(line for line in f if not line.startswith("#")):
             if r["kind"] != "impact":
                 print(f"{sec_path}: a '{r['kind']}' event: only pure-impact heave-only runs are handled", file=sys.stderr)
                 return 1

@@ -361,8 +361,10 @@ def main(argv=None):
                frameon=False)
     ax2.legend(handles=h2, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, fontsize=8.5, frameon=False)
     shard = meta.get("shard", "1/1")
-    title = a.title or f"{os.path.basename(a.csv)}: {n} points" + ("" if shard == "1/1" else f" (shard {shard})")
-    fig.suptitle(title)
+    name = meta.get("study") or os.path.basename(a.csv)
+    title = a.title or f"{name}: {n} points" + ("" if shard == "1/1" else f" (shard {shard})")
+    sub = "" if a.title else gc.provenance_subtitle(meta)
+    fig.suptitle(title + (f"\n{sub}" if sub else ""), fontsize=None if not sub else 11)
     fig.tight_layout()
     gc.save_figure(fig, a.out, a.dpi, PROG)
     return 0

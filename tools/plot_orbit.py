@@ -150,7 +150,9 @@ def main(argv=None):
             ax.set_xscale("log")
     strip.set_xlim(bounds[0], bounds[-1])
     strip.set_xlabel(gc.label(key) if key else "varied value (gallop orbit --vary KEY)")
-    fig.suptitle(a.title or f"{os.path.basename(a.csv)}: {len(uniq)} values, {n} section points")
+    sub = "" if a.title else gc.provenance_subtitle(meta)
+    fig.suptitle(a.title or f"{os.path.basename(a.csv)}: {len(uniq)} values, {n} section points" +
+                 (f"\n{sub}" if sub else ""))
     fig.tight_layout()
     gc.save_figure(fig, a.out, a.dpi, PROG)
     return 0

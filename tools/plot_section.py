@@ -9,7 +9,8 @@ point (impacts, chatter-to-stick, lift-offs), `phase` omega t in [0, 2 pi),
 approach), `foot` counted from 0. Each panel plots the phase mod 2 pi against the
 impact speed |velocity|, coloured by foot (non-impact events as crosses). A periodic
 motion is a few points; a chaotic one a cloud. Several CSVs make a grid of panels,
-each titled by the matching --title (default: the file name).
+each titled by the matching --title (default: the file name and the non-default
+design keys from its `# non_default:` header line).
 """
 import argparse
 import csv
@@ -37,7 +38,10 @@ def read_section(path):
     except OSError as e:
         fail(f"{path}: cannot be read ({e.strerror})")
     with f:
-        lines = [ln for ln in f if not ln.startswith("#")]
+        all_lines = list(f)
+    lines = [ln for ln in all_lines if not ln.startswith("#")]
+    read_section.keys[path] = next((ln.split(":", 1)[1].strip() for ln in all_lines
+                                    if ln.startswith("# non_default:")), "")
     reader = csv.DictReader(lines)
     need = {"phase", "velocity", "foot", "kind"}
     if reader.fieldnames is None or not need.issubset(reader.fieldnames):
@@ -49,6 +53,9 @@ def read_section(path):
         except (TypeError, ValueError):
             fail(f"{path}:{lineno}: field phase/velocity/foot is not a number")
     return pts
+
+
+read_section.keys = {}  # path -> its non-default design keys (from the `#` header)
 
 
 def panel(ax, pts, title, vlog):
@@ -100,7 +107,8 @@ def main(argv):
     fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 3.8 * rows), squeeze=False)
     for k, pts in enumerate(sections):
         ax = axes[k // cols][k % cols]
-        title = a.title[k] if a.title else os.path.basename(a.csv[k])
+        keys = read_section.keys.get(a.csv[k], "")
+        title = a.title[k] if a.title else os.path.basename(a.csv[k]) + (f"\n{keys}" if keys else "")
         if not pts:
             ax.set_title(f"{title} (empty)")
             continue

@@ -9,6 +9,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "provenance.hpp"
 #include "gallop/bench/engine_bench.hpp"
 #include "gallop/design/errors.hpp"
 #include "gallop/bench/sweep_bench.hpp"
@@ -66,6 +67,7 @@ int run_bench(CLI::App* cmd, const BenchArgs& a) {
       {"sweep_seconds_1_thread", sweep.seconds_1},
       {"sweep_seconds_2_threads", sweep.seconds_n},
       {"hardware_threads", std::thread::hardware_concurrency()},
+      {"provenance", provenance_json(&design, {{"seconds", a.seconds}, {"odeint_events", a.odeint_events}})},
   };
   if (a.json) {
     std::cout << j.dump(2) << "\n";

@@ -5,6 +5,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "provenance.hpp"
 #include "gallop/beam/beam.hpp"
 
 namespace gallop::cli {
@@ -38,7 +39,8 @@ void add_modes_command(CLI::App& app, Action& action) {
                          {"drive_frequency_hz", r.drive_frequency_hz},
                          {"mass_kg", p.body.mass_kg},
                          {"com_x_m", p.body.com_x_m},
-                         {"pitch_inertia_kgm2", p.body.pitch_inertia_kgm2}};
+                         {"pitch_inertia_kgm2", p.body.pitch_inertia_kgm2},
+                         {"provenance", provenance_json(&design)}};
         std::cout << j.dump(2) << "\n";
         return 0;
       }

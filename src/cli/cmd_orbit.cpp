@@ -14,6 +14,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "provenance.hpp"
 #include "gallop/design/errors.hpp"
 #include "gallop/analysis/orbit_diagram.hpp"
 
@@ -86,8 +87,18 @@ int run_orbit(CLI::App* cmd, const OrbitArgs& a) {
   OutputFile events, section;  // optional: every event, and the whole kept section, of every step
   if (!a.events_path.empty()) events = OutputFile(a.events_path, "--events");
   if (!a.section_path.empty()) section = OutputFile(a.section_path, "--section");
-  if (events.is_open()) events.stream() << "value," << event_csv_header << "\n";
-  if (section.is_open()) section.stream() << "value," << section_csv_header << "\n";
+  // Every file starts with what made it; `# vary=KEY ...` names the value column's key.
+  const nlohmann::json run{{"transient", a.transient},     {"impacts", a.impacts},
+                           {"max_events", a.max_events},   {"max_periods", a.max_periods},
+                           {"small_angle_limit", a.small_angle_limit}};
+  const std::vector<std::string> vary_line = {"vary=" + vary.key + " from=" + format_double(vary.from) +
+                                              " to=" + format_double(vary.to) + " steps=" + std::to_string(vary.steps) +
+                                              " direction=" + (vary.down ? "down" : "up")};
+  if (events.is_open())
+    events.stream() << provenance_comment("orbit events", &design, run, vary_line) << "value," << event_csv_header << "\n";
+  if (section.is_open())
+    section.stream() << provenance_comment("orbit section", &design, run, vary_line) << "value," << section_csv_header
+                     << "\n";
   OrbitEventTap tap;
   if (events.is_open())
     tap = [&events](std::int64_t, const std::string& value, double omega, const Event& ev) {
@@ -103,7 +114,7 @@ int run_orbit(CLI::App* cmd, const OrbitArgs& a) {
 
   const bool progress = isatty(STDERR_FILENO);
   std::ofstream& csv = out.stream();
-  csv << "value,class,period,cycles,phase,velocity,foot\n";
+  csv << provenance_comment("orbit", &design, run, vary_line) << "value,class,period,cycles,phase,velocity,foot\n";
   orbit_diagram(design, vary, opt, [&](const OrbitStep& step) {
     const Classification& c = step.summary.classification;
     const std::string head = step.value_text + "," + to_string(c.motion) + "," + std::to_string(c.period) + "," +

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "provenance.hpp"
 #include "gallop/design/design_keys.hpp"
 #include "gallop/design/floor_presets.hpp"
 #include <nlohmann/json.hpp>
@@ -23,7 +24,7 @@ void add_params_command(CLI::App& app, Action& action) {
         nlohmann::json floors = nlohmann::json::array();
         for (const auto& f : floor_presets)
           floors.push_back({{"material", f.name}, {"youngs_modulus_pa", f.youngs_modulus}, {"poisson", f.poisson}, {"source", f.source}});
-        std::cout << nlohmann::json{{"keys", j}, {"floor_presets", floors}}.dump(2) << "\n";
+        std::cout << nlohmann::json{{"keys", j}, {"floor_presets", floors}, {"provenance", provenance_json(nullptr)}}.dump(2) << "\n";
         return 0;
       }
       std::cout << std::left << std::setw(24) << "key" << std::setw(18) << "default" << std::setw(9) << "unit"

@@ -6,6 +6,7 @@
 #include "cli_common.hpp"
 #include "cli_stability.hpp"
 #include "commands.hpp"
+#include "provenance.hpp"
 #include "gallop/beam/beam.hpp"
 #include "gallop/design/errors.hpp"
 #include "gallop/analysis/simulate.hpp"
@@ -52,14 +53,19 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
   opt.classify.small_angle_limit_rad = a.small_angle_limit;
   const double omega = beam.plant.omega_rad_s;
 
+  const nlohmann::json run{{"transient", a.transient},
+                           {"impacts", a.impacts},
+                           {"max_events", a.max_events},
+                           {"max_periods", a.max_periods},
+                           {"small_angle_limit", a.small_angle_limit}};
   EventTap tap;
   if (events.is_open()) {
-    events.stream() << event_csv_header << "\n";
+    events.stream() << provenance_comment("simulate events", &design, run) << event_csv_header << "\n";
     tap = [&events, omega](const Event& ev) { events.stream() << event_csv_row(ev, omega) << "\n"; };
   }
   SimulationSummary s = simulate(design, beam, opt, tap);
   if (section.is_open()) {
-    section.stream() << section_csv_header << "\n";
+    section.stream() << provenance_comment("simulate section", &design, run) << section_csv_header << "\n";
     for (const auto& p : s.section) section.stream() << section_csv_row(p) << "\n";
   }
   if (events.is_open()) events.commit();
@@ -95,6 +101,7 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
     for (const auto& f : beam.plant.feet) gammas.push_back(f.gamma);
     j["gamma"] = gammas;
     add_stability_json(j, s);
+    j["provenance"] = provenance_json(&design, run);
     std::cout << j.dump(2) << "\n";
     return 0;
   }

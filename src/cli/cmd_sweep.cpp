@@ -28,6 +28,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "provenance.hpp"
 #include "gallop/design/errors.hpp"
 #include "gallop/sweep/study.hpp"
 #include "gallop/sweep/sweep.hpp"
@@ -218,6 +219,14 @@ class ProgressLine {
   Clock::time_point start_ = Clock::now(), last_{};
 };
 
+// The provenance lines of a sweep CSV: only what every shard and thread count shares
+// (so merged shards keep the whole run's bytes): version, study, its [fixed] and [run].
+std::vector<std::string> sweep_notes(const Study& study) {
+  std::vector<std::string> notes{std::string("version=") + gallop_version()};
+  for (std::string& n : study_notes(study)) notes.push_back(std::move(n));
+  return notes;
+}
+
 int run_sweep_command(const SweepArgs& a) {
   if (a.threads < 0) throw InputError("--threads", std::to_string(a.threads) + " must be >= 1");
   const Shard shard = a.shard.empty() ? Shard{} : parse_shard(a.shard);
@@ -259,7 +268,7 @@ int run_sweep_command(const SweepArgs& a) {
     scan = scan_partial(in, study, shard, partial.path());
   }
   partial.truncate_to(scan.valid_bytes);
-  if (scan.valid_bytes == 0) partial.append(csv_preamble(study, shard));
+  if (scan.valid_bytes == 0) partial.append(csv_preamble(study, shard, sweep_notes(study)));
   partial.sync();
 
   const bool tty = isatty(STDERR_FILENO);

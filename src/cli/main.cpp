@@ -3,13 +3,15 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "provenance.hpp"
 #include "gallop/design/errors.hpp"
 
 int main(int argc, char** argv) {
   using namespace gallop::cli;
   CLI::App app{"gallop: vertical periodicity of a galloping piezoelectric crawler (event-driven contact model)"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "gallop 0.1.0");
+  record_command(argc, argv);
+  app.set_version_flag("--version", std::string("gallop ") + gallop_version());
   Action action;
   add_params_command(app, action);
   add_modes_command(app, action);

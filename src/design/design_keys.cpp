@@ -251,6 +251,16 @@ std::vector<KeyInfo> design_keys() {
   return out;
 }
 
+std::vector<std::pair<std::string, std::string>> non_default_keys(const Design& design) {
+  const Design nominal;
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& s : key_specs()) {
+    std::string value = s.get(design);
+    if (value != s.get(nominal)) out.emplace_back(s.name, std::move(value));
+  }
+  return out;
+}
+
 namespace {
 
 // An element of a list key, `feet.positions[1]`: lets a study sweep one foot at a time

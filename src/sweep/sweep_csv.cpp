@@ -5,6 +5,7 @@
 #include <map>
 #include <sstream>
 
+#include "gallop/design/design_keys.hpp"
 #include "gallop/design/errors.hpp"
 #include "sweep_internal.hpp"
 
@@ -114,9 +115,9 @@ std::int64_t shard_size(std::int64_t total, const Shard& shard) {
 
 int csv_columns(const Study& study) { return 1 + static_cast<int>(study.axes.size()) + result_column_count; }
 
-std::string csv_preamble(const Study& study, const Shard& shard) {
-  std::string s = first_line_text(hex(study.fingerprint), study.points, shard);
-  s += "index";
+namespace {
+std::string column_header(const Study& study) {
+  std::string s = "index";
   for (const Axis& a : study.axes) {
     s += ',';
     append_field(s, a.key);
@@ -125,8 +126,84 @@ std::string csv_preamble(const Study& study, const Shard& shard) {
     s += ',';
     s += c;
   }
+  return s;
+}
+
+// Where reading the preamble of a sweep CSV (first line, `#` lines, column header) ends.
+enum class Preamble { ok, torn, foreign };
+struct PreambleRead {
+  Preamble state = Preamble::torn;
+  std::uint64_t bytes = 0;  // the whole preamble's, when ok
+  std::string got, want;    // the first differing line, when foreign
+};
+PreambleRead read_preamble(std::istream& in, const Study& study, const Shard& shard) {
+  PreambleRead r;
+  std::string want_first = first_line_text(hex(study.fingerprint), study.points, shard);
+  want_first.pop_back();
+  const std::string want_header = column_header(study);
+  std::string line;
+  bool terminated = false;
+  if (!read_line(in, line, terminated)) return r;
+  if (!terminated) {
+    if (want_first.compare(0, line.size(), line) == 0) return r;  // torn first line
+  }
+  if (!terminated || line != want_first) {
+    r.state = Preamble::foreign;
+    r.got = line;
+    r.want = want_first;
+    return r;
+  }
+  r.bytes = line.size() + 1;
+  while (read_line(in, line, terminated)) {
+    if (!terminated) return {};  // torn within the preamble: rewrite it
+    r.bytes += line.size() + 1;
+    if (!line.empty() && line[0] == '#') continue;  // provenance (any, or none: older files)
+    if (line == want_header) {
+      r.state = Preamble::ok;
+      return r;
+    }
+    r.state = Preamble::foreign;
+    r.got = line;
+    r.want = want_header;
+    return r;
+  }
+  return {};
+}
+}  // namespace
+
+std::string csv_preamble(const Study& study, const Shard& shard, const std::vector<std::string>& notes) {
+  std::string s = first_line_text(hex(study.fingerprint), study.points, shard);
+  for (const std::string& n : notes) {
+    s += "# ";
+    for (char c : n) s += c == '\n' || c == '\r' ? ' ' : c;
+    s += '\n';
+  }
+  s += column_header(study);
   s += '\n';
   return s;
+}
+
+std::vector<std::string> study_notes(const Study& study) {
+  std::vector<std::string> notes;
+  std::string name = study.source;
+  const std::size_t slash = name.find_last_of('/');
+  if (slash != std::string::npos) name = name.substr(slash + 1);
+  notes.push_back("study=" + name + " fingerprint=" + hex(study.fingerprint));
+  std::string fixed = "fixed:";
+  for (const auto& [k, v] : non_default_keys(study.base)) fixed += " " + k + "=" + v;
+  notes.push_back(fixed);
+  const SimulateOptions& r = study.run.simulate;
+  std::string run = "run: transient=" + std::to_string(r.transient) + " impacts=" + std::to_string(r.impacts) +
+                    " max_events=" + std::to_string(r.max_events) + " max_periods=" + std::to_string(r.max_periods) +
+                    " max_period=" + std::to_string(r.classify.max_period) +
+                    " repeats=" + std::to_string(r.classify.repeats) + " phase_tolerance=";
+  detail::append_shortest(run, r.classify.phase_tolerance);
+  run += " velocity_tolerance=";
+  detail::append_shortest(run, r.classify.velocity_tolerance);
+  run += " small_angle_limit=";
+  detail::append_shortest(run, r.classify.small_angle_limit_rad);
+  notes.push_back(run);
+  return notes;
 }
 
 void append_csv_row(std::string& out, const Study& study, std::int64_t index, const PointResult& r) {
@@ -194,19 +271,13 @@ void append_csv_row(std::string& out, const Study& study, std::int64_t index, co
 }
 
 PartialScan scan_partial(std::istream& in, const Study& study, const Shard& shard, const std::string& name) {
-  const std::string expected = csv_preamble(study, shard);
-  std::string head(expected.size(), '\0');
-  in.read(head.data(), static_cast<std::streamsize>(head.size()));
-  head.resize(static_cast<std::size_t>(in.gcount()));
-  if (head != expected) {
-    if (head.size() < expected.size() && expected.compare(0, head.size(), head) == 0) return {};  // torn preamble
-    std::string got = head.substr(0, head.find('\n'));
-    std::string want = expected.substr(0, expected.find('\n'));
-    throw InputError(name, "belongs to another study, shard or version (its first line '" + got + "', this run's '" +
-                               want + "'); delete it to start over");
-  }
+  const PreambleRead pre = read_preamble(in, study, shard);
+  if (pre.state == Preamble::torn) return {};  // rewrite from scratch
+  if (pre.state == Preamble::foreign)
+    throw InputError(name, "belongs to another study, shard or version (its line '" + pre.got + "', this run's '" +
+                               pre.want + "'); delete it to start over");
   PartialScan scan;
-  scan.valid_bytes = expected.size();
+  scan.valid_bytes = pre.bytes;
   const std::int64_t size = shard_size(study.points, shard);
   const int columns = csv_columns(study);
   std::string line;
@@ -223,24 +294,23 @@ PartialScan scan_partial(std::istream& in, const Study& study, const Shard& shar
 }
 
 bool has_preamble(std::istream& in, const Study& study, const Shard& shard) {
-  const std::string expected = csv_preamble(study, shard);
-  std::string head(expected.size(), '\0');
-  in.read(head.data(), static_cast<std::streamsize>(head.size()));
-  return static_cast<std::size_t>(in.gcount()) == expected.size() && head == expected;
+  return read_preamble(in, study, shard).state == Preamble::ok;
 }
 
 std::int64_t merge_shards(const std::vector<MergeInput>& inputs, std::ostream& out) {
   if (inputs.empty()) throw InputError("merge", "no shard files given");
   struct Source {
-    const MergeInput* input;
+    const MergeInput* input = nullptr;
     FirstLine first;
     std::int64_t line = 2;  // lines read so far
     std::int64_t rows = 0;
+    std::string notes;      // its provenance lines
   };
   std::vector<Source> sources;
   std::string header;
   for (const MergeInput& m : inputs) {
-    Source s{&m, {}};
+    Source s;
+    s.input = &m;
     std::string line1, line2;
     bool t1 = false, t2 = false;
     if (!read_line(*m.in, line1, t1) || !t1 || !parse_first_line(line1, s.first))
@@ -248,7 +318,14 @@ std::int64_t merge_shards(const std::vector<MergeInput>& inputs, std::ostream& o
     if (s.first.format != detail::sweep_format_version)
       throw InputError(m.name, "has CSV format " + std::to_string(s.first.format) + ", this gallop writes format " +
                                    std::to_string(detail::sweep_format_version));
-    if (!read_line(*m.in, line2, t2) || !t2) throw InputError(m.name, "has no column header");
+    for (;;) {  // provenance `#` lines, then the column header
+      if (!read_line(*m.in, line2, t2) || !t2) throw InputError(m.name, "has no column header");
+      ++s.line;
+      if (line2.empty() || line2[0] != '#') break;
+      s.notes += line2;
+      s.notes += '\n';
+    }
+    --s.line;
     if (!sources.empty()) {
       const Source& f = sources.front();
       if (s.first.fingerprint != f.first.fingerprint || s.first.points != f.first.points || line2 != header)
@@ -280,7 +357,9 @@ std::int64_t merge_shards(const std::vector<MergeInput>& inputs, std::ostream& o
   int columns = 1;
   for (char c : header) columns += c == ',';
 
-  out << first_line_text(sources.front().first.fingerprint, total, Shard{1, 1}) << header << '\n';
+  // The whole run's preamble: shard 1's provenance lines (they hold nothing shard-specific).
+  out << first_line_text(sources.front().first.fingerprint, total, Shard{1, 1}) << by_shard.front()->notes << header
+      << '\n';
   std::string line;
   bool terminated = false;
   for (std::int64_t g = 0; g < total; ++g) {

@@ -4,6 +4,7 @@
 // `--set KEY=VALUE`, `--config FILE.toml`, study files and `gallop params`.
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "gallop/design/design.hpp"
@@ -20,6 +21,11 @@ struct KeyInfo {
 // Every key, in a stable documented order, with the nominal defaults.
 std::vector<KeyInfo> design_keys();
 bool is_design_key(std::string_view key);
+
+// The keys whose value in `design` differs from the default (a default-constructed
+// Design), in the order of design_keys(), as (key, value in set_key syntax): what a
+// run's provenance records as its non-default design.
+std::vector<std::pair<std::string, std::string>> non_default_keys(const Design& design);
 
 // Parse `value` into `key`. Throws InputError(key, reason) for an unknown key, an
 // unparsable value, NaN or infinity. Range checks that involve other keys are left

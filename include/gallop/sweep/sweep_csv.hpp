@@ -37,8 +37,15 @@ inline std::int64_t shard_point(const Shard& shard, std::int64_t ordinal) {
   return shard.index - 1 + ordinal * shard.count;
 }
 
-// The first line (format, size, shard, fingerprint) and the column header, both with '\n'.
-std::string csv_preamble(const Study& study, const Shard& shard);
+// The first line (format, size, shard, fingerprint), one `# NOTE` line per note (the
+// provenance: what made the file; nothing that depends on the shard or the threads, so
+// a merge of shards keeps the whole run's bytes) and the column header, each with '\n'.
+// Resume and merge accept any `#` lines (or none, as older files have) between the
+// first line and the header; merge keeps shard 1's.
+std::string csv_preamble(const Study& study, const Shard& shard, const std::vector<std::string>& notes = {});
+// The study's own provenance notes: its file name and fingerprint, its non-default
+// [fixed] keys and its [run] options.
+std::vector<std::string> study_notes(const Study& study);
 int csv_columns(const Study& study);
 // One row, with '\n', appended to `out`.
 void append_csv_row(std::string& out, const Study& study, std::int64_t index, const PointResult& result);
