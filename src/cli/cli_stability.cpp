@@ -5,15 +5,19 @@
 
 namespace gallop::cli {
 
-nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+nlohmann::json json_number(double v) {
+  if (std::isfinite(v)) return v;
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return nullptr;
+}
 
 void add_stability_json(nlohmann::json& j, const SimulationSummary& s) {
   const LyapunovEstimate& l = s.lyapunov;
-  j["lyapunov"] = number_or_null(l.per_point);
-  j["lyapunov_per_period"] = number_or_null(l.per_period);
-  j["lyapunov_error"] = number_or_null(l.error);
+  j["lyapunov"] = json_number(l.per_point);
+  j["lyapunov_per_period"] = json_number(l.per_period);
+  j["lyapunov_error"] = json_number(l.error);
   nlohmann::json spectrum = nlohmann::json::array();
-  for (double x : l.spectrum) spectrum.push_back(number_or_null(x));
+  for (double x : l.spectrum) spectrum.push_back(json_number(x));
   j["lyapunov_spectrum"] = spectrum;
   j["lyapunov_superstable"] = l.superstable;
   j["lyapunov_points"] = l.points;
@@ -21,7 +25,7 @@ void add_stability_json(nlohmann::json& j, const SimulationSummary& s) {
   nlohmann::json mult = nlohmann::json::array();
   for (const auto& m : f.multipliers) mult.push_back({{"re", m.real()}, {"im", m.imag()}, {"modulus", std::abs(m)}});
   j["floquet"] = mult;
-  j["floquet_modulus_max"] = f.computed ? number_or_null(f.max_modulus) : nlohmann::json(nullptr);
+  j["floquet_modulus_max"] = f.computed ? json_number(f.max_modulus) : nlohmann::json(nullptr);
   j["floquet_method"] = f.method;
   if (!f.note.empty()) j["floquet_note"] = f.note;
   if (j.contains("tolerance") && j["tolerance"].is_object()) {

@@ -7,10 +7,13 @@
 
 namespace gallop::cli {
 
-// A finite number, or null (NaN, -inf of a superstable motion).
-nlohmann::json number_or_null(double v);
+// JSON has no infinity: a finite number is a number, an infinite one the string "-inf"
+// or "inf" (the CSV's text for it, so JSON and CSV agree: the -inf exponent of a
+// superstable motion is "-inf" in both), NaN (not computed) null (an empty CSV field).
+nlohmann::json json_number(double v);
 
-// Adds `lyapunov` (largest exponent per section point, or null), `lyapunov_per_period`,
+// Adds `lyapunov` (largest exponent per section point, "-inf" when superstable, null
+// when not computed), `lyapunov_per_period`,
 // `lyapunov_error`, `lyapunov_spectrum`, `lyapunov_superstable`, `floquet` (a list of
 // {re, im}, empty unless periodic), `floquet_modulus_max` (null unless periodic),
 // `floquet_method`, and the classifier's Lyapunov thresholds under `tolerance`.
