@@ -433,7 +433,9 @@ TEST_CASE("sweep cli: the CSV is byte-identical for 1 and 2 threads and for a 3-
   write_file(study, table_study);
   auto r1 = run_cli("sweep " + study + " --threads 1 --out " + scratch("t1.csv"));
   REQUIRE(r1.exit_code == 0);
-  CHECK(r1.err.empty());  // quiet when stderr is not a terminal
+  // Off a terminal: no progress line in a short run, the closing summary only.
+  CHECK(r1.err.rfind("gallop sweep: 200 points (200 computed) in ", 0) == 0);
+  CHECK(r1.err.find("gallop: wrote " + scratch("t1.csv") + "\n") != std::string::npos);
   auto r2 = run_cli("sweep " + study + " --threads 2 --out " + scratch("t2.csv"));
   REQUIRE(r2.exit_code == 0);
   const std::string one = slurp(scratch("t1.csv"));

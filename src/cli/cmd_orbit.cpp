@@ -14,6 +14,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "progress.hpp"
 #include "provenance.hpp"
 #include "gallop/design/errors.hpp"
 #include "gallop/analysis/orbit_diagram.hpp"
@@ -30,6 +31,7 @@ struct OrbitArgs {
   long long max_events = 0;
   long long max_periods = 0;  // 0: as simulate (1e5 per requested point, at least 1e8)
   double small_angle_limit = ClassifyOptions{}.small_angle_limit_rad;
+  bool quiet = false;
 };
 
 void check_count(const char* option, long long value, long long max) {
@@ -112,7 +114,7 @@ int run_orbit(CLI::App* cmd, const OrbitArgs& a) {
   opt.max_periods = a.max_periods;
   opt.classify.small_angle_limit_rad = a.small_angle_limit;
 
-  const bool progress = isatty(STDERR_FILENO);
+  Progress progress("orbit", "steps", a.quiet);
   std::ofstream& csv = out.stream();
   csv << provenance_comment("orbit", &design, run, vary_line) << "value,class,period,cycles,phase,velocity,foot\n";
   orbit_diagram(design, vary, opt, [&](const OrbitStep& step) {
@@ -129,12 +131,10 @@ int run_orbit(CLI::App* cmd, const OrbitArgs& a) {
     if (rows == 0) csv << head << ",,\n";
     if (section.is_open())
       for (const SectionPoint& p : step.summary.section) section.stream() << step.value_text << "," << section_csv_row(p) << "\n";
-    if (progress)
-      std::fprintf(stderr, "\rgallop orbit: step %lld/%lld  %s = %s  %s      ", static_cast<long long>(step.index + 1),
-                   static_cast<long long>(vary.steps), vary.key.c_str(), step.value_text.c_str(), to_string(c.motion));
+    progress.update(step.index + 1, vary.steps, 0, vary.key + " = " + step.value_text + "  " + to_string(c.motion));
     return true;
   }, tap);
-  if (progress) std::fprintf(stderr, "\n");
+  progress.clear();
   if (events.is_open()) events.commit();
   if (section.is_open()) section.commit();
   out.commit();
@@ -149,6 +149,7 @@ void add_orbit_command(CLI::App& app, Action& action) {
   args.design.add_to(*cmd);
   cmd->add_option("--vary", args.vary, "KEY=FROM:TO:STEPS: STEPS values from FROM to TO inclusive")->required();
   cmd->add_option("--out", args.out, "the CSV file: value,class,period,cycles,phase,velocity,foot")->required();
+  cmd->add_flag("--quiet", args.quiet, "no progress on standard error");
   cmd->add_flag("--down", args.down, "walk TO -> FROM instead of FROM -> TO");
   cmd->add_option("--events", args.events_path, "write every event of every step to this CSV file (value first)");
   cmd->add_option("--section", args.section_path,

@@ -25,9 +25,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "progress.hpp"
 #include "provenance.hpp"
 #include "gallop/design/errors.hpp"
 #include "gallop/sweep/study.hpp"
@@ -46,6 +48,7 @@ struct SweepArgs {
   std::string shard;
   std::string out;
   bool resume = false;
+  bool quiet = false;
 };
 
 std::atomic<bool> stop_requested{false};
@@ -180,45 +183,6 @@ class PartialFile {
   Clock::time_point last_sync_ = Clock::now();
 };
 
-std::string clock_text(double seconds) {
-  if (!(seconds >= 0) || seconds > 1e8) return "--:--:--";
-  long s = static_cast<long>(seconds + 0.5);
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
-  return buf;
-}
-
-// One updating line on a terminal: points done / total, rate, time left.
-class ProgressLine {
- public:
-  explicit ProgressLine(bool enabled) : enabled_(enabled) {}
-  void update(const SweepProgress& p, bool force = false) {
-    if (!enabled_) return;
-    auto now = Clock::now();
-    if (!force && now - last_ < std::chrono::milliseconds(200)) return;
-    last_ = now;
-    const double elapsed = std::chrono::duration<double>(now - start_).count();
-    const double rate = elapsed > 0 ? static_cast<double>(p.done - p.resumed) / elapsed : 0;
-    const double left = rate > 0 ? static_cast<double>(p.total - p.done) / rate : -1;
-    std::fprintf(stderr, "\r\033[Ksweep: %lld / %lld points (%.1f%%)  %.3g points/s  %s left",
-                 static_cast<long long>(p.done), static_cast<long long>(p.total),
-                 p.total ? 100.0 * static_cast<double>(p.done) / static_cast<double>(p.total) : 100.0, rate,
-                 clock_text(left).c_str());
-    std::fflush(stderr);
-    shown_ = true;
-  }
-  void clear() {
-    if (shown_) std::fprintf(stderr, "\r\033[K");
-    shown_ = false;
-  }
-  double elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
-
- private:
-  bool enabled_;
-  bool shown_ = false;
-  Clock::time_point start_ = Clock::now(), last_{};
-};
-
 // The provenance lines of a sweep CSV: only what every shard and thread count shares
 // (so merged shards keep the whole run's bytes): version, study, its [fixed] and [run].
 std::vector<std::string> sweep_notes(const Study& study) {
@@ -271,20 +235,32 @@ int run_sweep_command(const SweepArgs& a) {
   if (scan.valid_bytes == 0) partial.append(csv_preamble(study, shard, sweep_notes(study)));
   partial.sync();
 
-  const bool tty = isatty(STDERR_FILENO);
-  ProgressLine progress(tty);
+  // Progress (a terminal line, else a line every GALLOP_PROGRESS_INTERVAL s) and the
+  // closing summary's class counts, the resumed rows' included.
+  Progress progress("sweep", "points", a.quiet);
+  std::map<std::string, std::int64_t> classes;
+  const int class_field = 1 + static_cast<int>(study.axes.size());
+  if (scan.rows > 0 && !a.quiet) {
+    std::ifstream in(partial.path(), std::ios::binary);
+    std::string kept(scan.valid_bytes, '\0');
+    in.read(kept.data(), static_cast<std::streamsize>(kept.size()));
+    count_classes(kept, class_field, classes);
+  }
   SweepOptions options;
   options.threads = threads;
   options.shard = shard;
   options.first = scan.rows;
   stop_requested.store(false);
   options.stop = &stop_requested;
-  options.progress = [&progress](const SweepProgress& p) { progress.update(p); };
+  options.progress = [&progress](const SweepProgress& p) { progress.update(p.done, p.total, p.resumed); };
 
   SweepOutcome outcome;
   {
     StopSignals signals;
-    outcome = run_sweep(study, options, [&partial](std::string_view rows) { partial.append(rows); });
+    outcome = run_sweep(study, options, [&](std::string_view rows) {
+      partial.append(rows);
+      if (!a.quiet) count_classes(rows, class_field, classes);
+    });
   }
   progress.clear();
   const std::int64_t total = shard_size(study.points, shard);
@@ -303,10 +279,9 @@ int run_sweep_command(const SweepArgs& a) {
     return 128 + (sig ? sig : SIGINT);
   }
   partial.finish();
-  if (tty)
-    std::fprintf(stderr, "gallop: wrote %s (%lld points, %lld computed in %.1f s on %d thread%s)\n", out.c_str(),
-                 static_cast<long long>(total), static_cast<long long>(total - scan.rows), progress.elapsed(), threads,
-                 threads == 1 ? "" : "s");
+  if (!a.quiet)
+    std::fprintf(stderr, "%sgallop: wrote %s\n",
+                 sweep_summary(classes, total - scan.rows, progress.elapsed(), threads).c_str(), out.c_str());
   return 0;
 }
 
@@ -319,6 +294,7 @@ void add_sweep_command(CLI::App& app, Action& action) {
   cmd->add_option("--threads", args.threads, "worker threads (default: every core)")->check(CLI::Range(1, 4096));
   cmd->add_option("--shard", args.shard, "run only shard K of N: the points with index % N == K-1");
   cmd->add_option("--out", args.out, "CSV file (default: [output] csv of the study, else STUDY.csv next to it)");
+  cmd->add_flag("--quiet", args.quiet, "no progress lines and no closing summary on standard error");
   cmd->add_flag("--resume", args.resume, "continue an interrupted sweep from OUT.partial (safe to always pass)");
   cmd->callback([&action] { action = [] { return run_sweep_command(args); }; });
 }
