@@ -4,7 +4,11 @@
 // period-1 orbit (recomputed here from Gamma, e and K alone, not from gallop).
 #include "catch_compat.hpp"
 
+#include <sys/wait.h>
+
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <complex>
 #include <numbers>
 #include <string>
@@ -207,4 +211,32 @@ TEST_CASE("a regression row may expect out_of_model, with P = K = 0 and no multi
   // And it must say P = K = 0, as every non-periodic row.
   CHECK(parse_error(header + "# source\nmodel.pitch=true,50,50,out_of_model,1,1,,1e-6\n").rfind("f.csv:3: field 'period'", 0) ==
         0);
+}
+
+TEST_CASE("gallop regress finds its default file from any folder, or under --root", "[regression][cli]") {
+  const std::string dir = scratch_dir();
+  // From a folder that has no results/: the repository's file, found from the binary.
+  const std::string elsewhere = dir + "/elsewhere";
+  std::filesystem::create_directories(elsewhere);
+  const std::string base = dir + "/regress_elsewhere";
+  const std::string cmd = "cd " + elsewhere + " && " + GALLOP_BINARY + " regress >" + base + ".out 2>" + base + ".err";
+  const int status = std::system(cmd.c_str());
+  INFO(slurp(base + ".err"));
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 0);
+  const std::string out = slurp(base + ".out");
+  CHECK(out.find("results/known_stable_points.csv:") != std::string::npos);
+  CHECK(out.find(" 0 failed") != std::string::npos);
+  // --root DIR: DIR/results/known_stable_points.csv, whatever the working folder.
+  const std::string root = dir + "/a_root";
+  std::filesystem::create_directories(root + "/results");
+  write_file(root + "/results/known_stable_points.csv",
+             header + good_row);
+  auto r = run_cli("regress --root " + root);
+  CHECK(r.out.find(root + "/results/known_stable_points.csv:") != std::string::npos);
+  CHECK(r.out.find("regress: 1 rows") != std::string::npos);
+  // A --root without the file: exit 2 naming it.
+  r = run_cli("regress --root " + elsewhere);
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("--root " + elsewhere) != std::string::npos);
 }

@@ -1,11 +1,16 @@
-// gallop regress [FILE]: re-runs every known stable point (regression.hpp) and checks
+// gallop regress [FILE] [--root DIR]: re-runs every known stable point (regression.hpp) and checks
 // its class, P, K and Floquet multipliers. One line per row; exit 0 when every row
 // passes, 1 on any mismatch, 2 on a malformed file (naming FILE:LINE and the field).
+// Without FILE: DIR/results/known_stable_points.csv with --root, else the first of
+// ./results/..., the binary's folder/../results/... (build/gallop in the repository)
+// and the source tree it was built from, so it runs from any folder.
 #include <chrono>
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <filesystem>
 #include <string>
+#include <system_error>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -17,10 +22,38 @@
 namespace gallop::cli {
 namespace {
 
+constexpr const char* default_file = "results/known_stable_points.csv";
+
 struct RegressArgs {
-  std::string path = "results/known_stable_points.csv";
+  std::string path;  // empty: the repository's default_file
+  std::string root;
   bool verbose = false;
 };
+
+// The file to check: FILE as given; else under --root; else the first that exists of
+// the working folder's, the binary's repository's and the source tree's default_file.
+std::string regress_file(const RegressArgs& a) {
+  namespace fs = std::filesystem;
+  if (!a.path.empty()) return a.path;
+  std::error_code ec;
+  if (!a.root.empty()) {
+    if (!fs::is_directory(a.root, ec)) throw InputError("--root " + a.root, "is not a folder");
+    const fs::path p = fs::path(a.root) / default_file;
+    if (!fs::is_regular_file(p, ec))
+      throw InputError("--root " + a.root, "has no " + std::string(default_file) + " (the repository's root?)");
+    return p.string();
+  }
+  std::vector<fs::path> tried{fs::path(default_file)};
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) tried.push_back(exe.parent_path().parent_path() / default_file);
+  tried.push_back(fs::path(GALLOP_SOURCE_DIR) / default_file);
+  std::string list;
+  for (const fs::path& p : tried) {
+    if (fs::is_regular_file(p, ec)) return p.lexically_normal().string();
+    list += (list.empty() ? "" : ", ") + p.lexically_normal().string();
+  }
+  throw InputError(default_file, "not found (tried " + list + "); give FILE or --root DIR");
+}
 
 std::string join(const std::vector<std::string>& v, const char* sep) {
   std::string s;
@@ -45,7 +78,9 @@ std::string format_multipliers(const std::vector<std::complex<double>>& m) {
   return s;
 }
 
-int run_regress(const RegressArgs& a) {
+int run_regress(const RegressArgs& given) {
+  RegressArgs a = given;
+  a.path = regress_file(given);
   const std::string text = read_text_file(a.path);
   const std::vector<RegressionRow> rows = parse_regression(text, a.path);  // exit 2 on a bad file
   const auto t0 = std::chrono::steady_clock::now();
@@ -90,8 +125,11 @@ int run_regress(const RegressArgs& a) {
 void add_regress_command(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("regress", "re-run the known stable points and check class, P, K and Floquet multipliers");
   static RegressArgs args;
-  cmd->add_option("file", args.path, "known stable points (CSV; format in include/gallop/regression.hpp)")
-      ->capture_default_str();
+  cmd->add_option("file", args.path,
+                  "known stable points (CSV; format in include/gallop/regression.hpp; default: "
+                  "results/known_stable_points.csv of --root, of the working folder, or of the repository gallop was "
+                  "built in)");
+  cmd->add_option("--root", args.root, "the repository's root folder, where results/known_stable_points.csv is");
   cmd->add_flag("--verbose", args.verbose, "also print the computed multipliers of passing rows");
   cmd->callback([&action] { action = [] { return run_regress(args); }; });
 }
