@@ -4,6 +4,7 @@ tools/summarize_sweep.py.
 
 A sweep CSV (see the header comment of studies/quickstart.toml) is
     # gallop sweep format=2 points=T shard=K/N fingerprint=HEX
+    # version=V / # study=FILE fingerprint=HEX / # fixed: K=V ... / # run: ...
     index,<axis keys...>,class,period,cycles,lyapunov,...
     rows in grid order (a shard holds every N-th point).
 Columns are read by name, so format 1 files (no out_of_model class, no
