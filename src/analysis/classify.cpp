@@ -66,6 +66,7 @@ Classification classify(const std::vector<SectionPoint>& pts, bool resting, bool
     out.cycles = k;
     out.period = static_cast<int>(std::count_if(pts.end() - p, pts.end(),
                                                 [](const SectionPoint& s) { return is_section_point(s.kind); }));
+    out.sticks = std::any_of(pts.end() - p, pts.end(), [](const SectionPoint& s) { return s.kind == EventKind::stick; });
     return out;
   }
   out.motion = complete && n > opt.repeats ? MotionClass::aperiodic : MotionClass::unsettled;

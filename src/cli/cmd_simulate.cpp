@@ -78,6 +78,7 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
                      {"period", c.period},
                      {"cycles", c.cycles},
                      {"pattern_points", c.points},
+                     {"sticks", c.sticks},
                      {"impacts", s.impacts},
                      {"chatter_impacts", s.chatter_impacts},
                      {"events", s.events},
@@ -89,7 +90,7 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
                      // What the small-angle equations did (the class itself unless
                      // out_of_model); lyapunov and floquet are of this motion.
                      {"equations", {{"class", to_string(q.motion)}, {"period", q.period}, {"cycles", q.cycles},
-                                    {"pattern_points", q.points}}},
+                                    {"pattern_points", q.points}, {"sticks", q.sticks}}},
                      {"contact_fraction", s.contact_fraction},
                      {"contact_force_mean_n", s.contact_force_mean_n},
                      {"contact_force_peak_n", s.contact_force_peak_n},
@@ -107,7 +108,8 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
   }
   std::printf("class          %s", to_string(c.motion));
   if (c.motion == MotionClass::periodic)
-    std::printf(" (P = %d impacts over K = %lld drive periods)", c.period, static_cast<long long>(c.cycles));
+    std::printf(" (P = %d impacts over K = %lld drive periods, %s)", c.period, static_cast<long long>(c.cycles),
+                c.sticks ? "a foot sticks on the orbit" : "pure flight and impacts");
   if (c.motion == MotionClass::out_of_model) {
     std::printf(" (the pitch reached %.3g rad, beyond the small-angle bound %.3g rad: not a crawler's motion)",
                 s.max_pitch_run_rad, c.options.small_angle_limit_rad);

@@ -53,10 +53,10 @@ nlohmann::json provenance_json(const Design* design, const nlohmann::json& run) 
 }
 
 std::string provenance_comment(const std::string& what, const Design* design, const nlohmann::json& run,
-                               const std::vector<std::string>& extra) {
+                               const std::vector<std::string>& extra, bool with_command) {
   std::string s = "# gallop " + what + " version=" + gallop_version() + "\n";
   for (const std::string& e : extra) s += "# " + e + "\n";
-  s += "# command: " + command_line() + "\n";
+  if (with_command) s += "# command: " + command_line() + "\n";
   s += "# non_default:";
   if (design)
     for (const auto& [k, v] : non_default_keys(*design)) s += " " + k + "=" + shell_word(v);

@@ -30,9 +30,11 @@ nlohmann::json provenance_json(const Design* design, const nlohmann::json& run =
 //   # non_default: key=value ...
 //   # run: option=value ...
 // `extra` lines (without '#') go after the first line.
+// Without `with_command` the command line is left out (an output that must be the same
+// bytes whatever --threads it was run with).
 std::string provenance_comment(const std::string& what, const Design* design,
                                const nlohmann::json& run = nlohmann::json::object(),
-                               const std::vector<std::string>& extra = {});
+                               const std::vector<std::string>& extra = {}, bool with_command = true);
 
 // A JSON value as `key=value` text: strings bare, numbers as JSON writes them.
 std::string option_text(const nlohmann::json& value);

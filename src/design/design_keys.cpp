@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <sstream>
@@ -201,6 +202,7 @@ const std::vector<KeySpec>& key_specs() {
       GALLOP_DOUBLE_KEY("init.velocity", init.velocity, "m/s", "initial vertical velocity of the body (up positive)"),
       GALLOP_DOUBLE_KEY("init.pitch", init.pitch, "rad", "initial pitch angle (model.pitch=true)"),
       GALLOP_DOUBLE_KEY("init.pitch_rate", init.pitch_rate, "rad/s", "initial pitch rate (model.pitch=true)"),
+      GALLOP_DOUBLE_KEY("init.phase", init.phase, "rad", "drive phase omega t at release, in [0, 2 pi)"),
   };
   return specs;
 }
@@ -403,6 +405,8 @@ void validate(const Design& d) {
   require_range("init.velocity", d.init.velocity, -100, 100, "must be within +/-100 m/s");
   require_range("init.pitch", d.init.pitch, -0.1, 0.1, "must be within +/-0.1 rad (small-angle model)");
   require_range("init.pitch_rate", d.init.pitch_rate, -1e5, 1e5, "must be within +/-1e5 rad/s");
+  if (!(d.init.phase >= 0 && d.init.phase < 2 * std::numbers::pi))
+    throw InputError("init.phase", "must be in [0, 2 pi) rad (the drive phase at release)");
 }
 
 }  // namespace gallop

@@ -32,17 +32,19 @@ RigidEngine make_rigid_engine(const Design& design, const BeamResponse& beam) {
 
 State initial_state(const Design& design, const ContactSystem& system) {
   State s;
+  s.time = SimTime::from_phase(design.init.phase);
   s.body.height = design.init.height;
   s.body.velocity = design.init.velocity;
   if (system.pitch) {
     s.body.pitch = design.init.pitch;
     s.body.pitch_rate = design.init.pitch_rate;
   }
+  const double sp = std::sin(s.time.phase), cp = std::cos(s.time.phase);
   for (int i = 0; i < system.feet; ++i) {
-    const double gap = system.gap(s.body, i, 0.0, 1.0);
+    const double gap = system.gap(s.body, i, sp, cp);
     if (gap < 0)
       throw InputError("init.height", "puts foot " + std::to_string(i) + " " + std::to_string(-gap * 1e6) +
-                                          " um below the floor at t = 0 (foot amplitude " +
+                                          " um below the floor at release (foot amplitude " +
                                           std::to_string(system.amplitude[i] * 1e6) + " um)");
   }
   return s;

@@ -54,6 +54,11 @@ struct Classification {
   int period = 0;             // P: impacts (and chatter-to-stick events) in the repeating pattern
   std::int64_t cycles = 0;    // K: drive periods the pattern spans
   int points = 0;             // section points in the pattern (impacts, sticks and lift-offs)
+  // Periodic: a foot sticks on the orbit (the pattern has a stick event, a chatter tail
+  // or a landing at zero rate: the body rides the floor part of every cycle), else the
+  // orbit is pure flight and impacts. A compliant contact is an indentation, reported as
+  // onset and release, never as sticking: false there.
+  bool sticks = false;
   ClassifyOptions options;    // the tolerances used, for the output
 };
 

@@ -72,6 +72,7 @@ struct Initial {
   double velocity = 0.0;      // m/s
   double pitch = 0.0;         // rad
   double pitch_rate = 0.0;    // rad/s
+  double phase = 0.0;         // drive phase omega t at release, rad in [0, 2 pi)
 };
 
 struct ModelOptions {

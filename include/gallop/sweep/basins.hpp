@@ -1,0 +1,88 @@
+#pragma once
+// A basin census (model.md s.8): many release states of one design, each simulated and
+// named by the attractor it settles on (analysis/attractor.hpp), then grouped. The
+// release states are a grid over some of the release-state keys (init.height,
+// init.velocity, init.pitch, init.pitch_rate, init.phase) or uniform random samples in a
+// box over them; every other key is the design's. The fraction of the states that
+// reach each attractor estimates the relative volume of its basin in the box, with
+// standard error sqrt(f (1 - f) / N) (exact for random samples; for a grid, the same
+// number as a guide). On a grid the share of states with a grid neighbour on another
+// attractor measures how interleaved the basins are (1: every state sits on a
+// boundary at this resolution).
+//
+// Determinism: a state's values come from its index alone (random samples from a
+// counter-based generator keyed by the seed), its simulation from its design, and the
+// grouping runs in index order: the census is the same for any thread count.
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "gallop/analysis/attractor.hpp"
+#include "gallop/design/design.hpp"
+#include "gallop/sweep/sweep_point.hpp"
+
+namespace gallop {
+
+// The keys a census varies.
+bool is_release_key(std::string_view key);
+const std::vector<std::string>& release_keys();
+
+struct ReleaseAxis {
+  std::string key;
+  double from = 0, to = 0;
+  std::int64_t count = 1;  // grid: values from, ..., to evenly (1: from alone); random: unused
+};
+
+struct BasinSpec {
+  std::vector<ReleaseAxis> axes;  // a grid (the first axis varies slowest), or the random box
+  bool random = false;
+  std::int64_t samples = 0;       // random: states drawn uniformly in the box
+  std::uint64_t seed = 0;
+  AttractorOptions attractor;
+};
+
+// Largest number of release states a census runs.
+inline constexpr std::int64_t max_basin_states = 10'000'000;
+
+// Checks the spec against `base` (a validated design): release keys only, each at most
+// once, finite ranges inside the key's own range (FROM < TO unless one grid value),
+// counts >= 1, a total within max_basin_states, and every state above the floor at its
+// release. Throws InputError naming the key or option.
+void validate_basin_spec(const Design& base, const BasinSpec& spec);
+
+std::int64_t basin_states(const BasinSpec& spec);
+// The axis values of state `index`, in spec.axes order.
+std::vector<double> release_values(const BasinSpec& spec, std::int64_t index);
+// `base` with those values set.
+Design release_design(const Design& base, const BasinSpec& spec, const std::vector<double>& values);
+
+struct BasinAttractor {
+  int id = 0;
+  AttractorSignature signature;         // its representative's (the first state on it)
+  std::int64_t representative = 0;     // that state's index
+  std::int64_t count = 0;
+  double fraction = 0, fraction_stderr = 0;
+  double floquet_modulus_max = std::numeric_limits<double>::quiet_NaN();  // representative's (NaN: none)
+  double lyapunov = std::numeric_limits<double>::quiet_NaN();             // representative's, per point
+};
+
+struct BasinCensus {
+  std::int64_t states = 0;
+  std::vector<int> attractor;          // per state: its attractor id
+  std::vector<BasinAttractor> attractors;
+  double boundary_share = std::numeric_limits<double>::quiet_NaN();  // grid only
+};
+
+struct BasinProgress {
+  std::int64_t done = 0, total = 0;
+};
+
+// Run the census on `threads` worker threads (0: all available). `progress` is called
+// on the calling thread between blocks of states.
+BasinCensus run_basins(const Design& base, const RunOptions& run, const BasinSpec& spec, int threads,
+                       const std::function<void(const BasinProgress&)>& progress = {});
+
+}  // namespace gallop
