@@ -17,6 +17,7 @@
 #include "gallop/analysis/simulate.hpp"
 #include "gallop/beam/beam.hpp"
 #include "gallop/engine/engine_factory.hpp"
+#include "gallop/design/errors.hpp"
 #include "gallop/sweep/basins.hpp"
 
 using namespace gallop;
@@ -257,4 +258,41 @@ TEST_CASE("a periodic motion says whether a foot sticks on the orbit", "[basins]
   REQUIRE(flight.classification.motion == MotionClass::periodic);
   CHECK(flight.classification.period == 1);
   CHECK_FALSE(flight.classification.sticks);
+}
+
+TEST_CASE("attractors followed over Gamma keep their branch across the closed-form windows", "[basins]") {
+  // e = 0.7 (model.md s.4): the n = 1 orbit is stable below Gamma 1.171, the n = 2 one
+  // above 1.109. Followed over Gamma = 1.0 .. 1.3, the n = 1 orbit is one branch from
+  // 1.0 to its last step below 1.171 and absent above; the n = 2 orbit one branch from
+  // its first step above 1.109 on.
+  Design d = table(1.0, 0.7);
+  d.init.height = 1.4e-4;
+  const BasinSpec spec = velocity_phase_grid(12);
+  OrbitVary vary;
+  vary.key = "table.gamma";
+  vary.from = 1.0;
+  vary.to = 1.3;
+  vary.steps = 7;
+  check_basin_vary(d, spec, vary);
+  std::set<int> n1_branches, n2_branches;
+  std::vector<double> n1_at, n2_at;
+  follow_basins(d, RunOptions{}, spec, vary, 2, [&](const BasinStep& step) {
+    const double gamma = std::stod(step.value_text);
+    for (std::size_t k = 0; k < step.census.attractors.size(); ++k) {
+      const AttractorSignature& s = step.census.attractors[k].signature;
+      if (s.motion != MotionClass::periodic || s.period != 1) continue;
+      if (s.cycles == 1) n1_branches.insert(step.branch[k]), n1_at.push_back(gamma);
+      if (s.cycles == 2) n2_branches.insert(step.branch[k]), n2_at.push_back(gamma);
+    }
+  });
+  CHECK(n1_branches.size() == 1);
+  CHECK(n2_branches.size() == 1);
+  CHECK(n1_at == std::vector<double>{1.0, 1.05, 1.1, 1.15});
+  REQUIRE_FALSE(n2_at.empty());
+  CHECK(n2_at.front() > 1.109);
+  CHECK(n2_at.back() == Approx(1.3));
+  // A release key cannot be the parameter.
+  OrbitVary bad = vary;
+  bad.key = "init.velocity";
+  CHECK_THROWS_AS(check_basin_vary(d, spec, bad), InputError);
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace gallop {
@@ -77,6 +78,63 @@ bool same_attractor(const AttractorSignature& a, const AttractorSignature& b, co
     return shared >= o.overlap;
   }
   return true;  // resting, unsettled, out_of_model: one group per class
+}
+
+double attractor_distance(const AttractorSignature& a, const AttractorSignature& b) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  if (a.motion != b.motion) return inf;
+  if (a.motion == MotionClass::periodic) {
+    const std::size_t n = a.pattern.size();
+    if (a.period != b.period || a.cycles != b.cycles || a.sticks != b.sticks || b.pattern.size() != n) return inf;
+    double speed = 1e-300;
+    for (const auto& p : a.pattern) speed = std::max(speed, std::fabs(p.velocity));
+    for (const auto& p : b.pattern) speed = std::max(speed, std::fabs(p.velocity));
+    double best = inf;
+    for (std::size_t shift = 0; shift < n; ++shift) {
+      double d = 0;
+      for (std::size_t j = 0; j < n && d < inf; ++j) {
+        const SectionPoint& p = a.pattern[j];
+        const SectionPoint& q = b.pattern[(j + shift) % n];
+        if (p.foot != q.foot || p.kind != q.kind) d = inf;
+        else d = std::max(d, std::fabs(std::remainder(p.time.phase - q.time.phase, two_pi)) +
+                                 std::fabs(p.velocity - q.velocity) / speed);
+      }
+      best = std::min(best, d);
+    }
+    return best;
+  }
+  if (has_occupancy(a.motion)) {
+    double shared = 0;
+    for (std::size_t i = 0; i < std::min(a.occupancy.size(), b.occupancy.size()); ++i)
+      shared += std::min(a.occupancy[i], b.occupancy[i]);
+    return 1 - shared;
+  }
+  return 0;
+}
+
+std::vector<int> follow_attractors(const std::vector<AttractorSignature>& previous, const std::vector<int>& previous_branch,
+                                   const std::vector<AttractorSignature>& current, int& next_branch) {
+  struct Pair {
+    double d;
+    std::size_t cur, prev;
+  };
+  std::vector<Pair> pairs;
+  for (std::size_t c = 0; c < current.size(); ++c)
+    for (std::size_t p = 0; p < previous.size(); ++p) {
+      const double d = attractor_distance(previous[p], current[c]);
+      if (d < std::numeric_limits<double>::infinity()) pairs.push_back({d, c, p});
+    }
+  std::stable_sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) { return x.d < y.d; });
+  std::vector<int> branch(current.size(), -1);
+  std::vector<bool> taken(previous.size(), false);
+  for (const Pair& q : pairs)
+    if (branch[q.cur] < 0 && !taken[q.prev]) {
+      branch[q.cur] = previous_branch[q.prev];
+      taken[q.prev] = true;
+    }
+  for (int& b : branch)
+    if (b < 0) b = next_branch++;
+  return branch;
 }
 
 std::vector<int> group_attractors(const std::vector<AttractorSignature>& signatures, const AttractorOptions& o) {

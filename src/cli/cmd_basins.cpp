@@ -4,6 +4,9 @@
 //
 //   gallop basins [DESIGN] [RUN] --grid KEY=FROM:TO:N ... --out FILE.csv
 //   gallop basins [DESIGN] [RUN] --samples N --seed S --range KEY=FROM:TO ... --out FILE.csv
+//   ... --vary KEY=FROM:TO:STEPS: a census at every step, attractors followed from step
+//       to step (follow_basins); the CSV then has one row per step and attractor:
+//       value,branch,class,period,cycles,sticks,states,fraction,fraction_stderr,floquet_modulus_max
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -28,7 +31,7 @@ struct BasinArgs {
   std::vector<std::string> grid, ranges;
   long long samples = 0;
   unsigned long long seed = 1;
-  std::string out;
+  std::string out, vary;
   bool json = false, quiet = false;
   int threads = 0;
   long long transient = 200;
@@ -90,6 +93,69 @@ nlohmann::json number_json(double v) {
   return v;
 }
 
+// KEY=FROM:TO:STEPS, as gallop orbit's --vary.
+OrbitVary parse_vary_option(const std::string& text) {
+  const ReleaseAxis x = parse_axis(text, "--vary", true);
+  OrbitVary v;
+  v.key = x.key;
+  v.from = x.from;
+  v.to = x.to;
+  v.steps = x.count;
+  if (v.steps < 1 || v.steps > max_orbit_steps)
+    throw InputError("--vary " + v.key, "STEPS must be in [1, " + std::to_string(max_orbit_steps) + "]");
+  return v;
+}
+
+// --vary: one census per step, attractors followed along.
+int follow(const Design& design, const RunOptions& run, const BasinSpec& spec, const OrbitVary& vary, const BasinArgs& a,
+           OutputFile& out, const nlohmann::json& run_json, const std::string& release) {
+  Progress progress("basins", "steps", a.quiet);
+  std::ofstream& csv = out.stream();
+  csv << provenance_comment("basins", &design, run_json,
+                            {release, "vary=" + vary.key + " from=" + shortest_decimal(vary.from) + " to=" +
+                                          shortest_decimal(vary.to) + " steps=" + std::to_string(vary.steps)},
+                            false)
+      << "value,branch,class,period,cycles,sticks,states,fraction,fraction_stderr,floquet_modulus_max\n";
+  nlohmann::json steps = nlohmann::json::array();
+  follow_basins(design, run, spec, vary, a.threads, [&](const BasinStep& step) {
+    nlohmann::json list = nlohmann::json::array();
+    for (std::size_t k = 0; k < step.census.attractors.size(); ++k) {
+      const BasinAttractor& at = step.census.attractors[k];
+      const AttractorSignature& s = at.signature;
+      csv << step.value_text << "," << step.branch[k] << "," << to_string(s.motion) << "," << s.period << ","
+          << s.cycles << "," << (s.sticks ? "true" : "false") << "," << at.count << "," << shortest_decimal(at.fraction)
+          << "," << shortest_decimal(at.fraction_stderr) << "," << number_text(at.floquet_modulus_max) << "\n";
+      list.push_back({{"branch", step.branch[k]}, {"class", to_string(s.motion)}, {"period", s.period},
+                      {"cycles", s.cycles}, {"sticks", s.sticks}, {"states", at.count}, {"fraction", at.fraction},
+                      {"fraction_stderr", at.fraction_stderr},
+                      {"floquet_modulus_max", number_json(at.floquet_modulus_max)}});
+    }
+    steps.push_back({{"value", step.value_text}, {"attractors", list},
+                     {"boundary_share", number_json(step.census.boundary_share)}});
+    progress.update(step.index + 1, vary.steps, 0,
+                    vary.key + " = " + step.value_text + "  " + std::to_string(step.census.attractors.size()) +
+                        " attractors");
+  });
+  progress.clear();
+  out.commit();
+  if (a.json) {
+    nlohmann::json j{{"vary", vary.key}, {"steps", steps}, {"sampling", spec.random ? "random" : "grid"}};
+    j["provenance"] = provenance_json(&design, run_json);
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::printf("%lld steps of %s; per step the attractors (branch: class P/K, share of the states):\n",
+                static_cast<long long>(vary.steps), vary.key.c_str());
+    for (const auto& st : steps) {
+      std::printf("  %s =", st["value"].get<std::string>().c_str());
+      for (const auto& at : st["attractors"])
+        std::printf("  %d: %s %d/%lld %.1f %%", at["branch"].get<int>(), at["class"].get<std::string>().c_str(),
+                    at["period"].get<int>(), at["cycles"].get<long long>(), 100 * at["fraction"].get<double>());
+      std::printf("\n");
+    }
+  }
+  return 0;
+}
+
 int run_basins_command(CLI::App* cmd, const BasinArgs& a) {
   check_count("--transient", a.transient, 1'000'000'000LL);
   check_count("--impacts", a.impacts, 10'000'000LL);
@@ -111,7 +177,13 @@ int run_basins_command(CLI::App* cmd, const BasinArgs& a) {
   spec.seed = a.seed;
   for (const std::string& g : a.grid) spec.axes.push_back(parse_axis(g, "--grid", true));
   for (const std::string& r : a.ranges) spec.axes.push_back(parse_axis(r, "--range", false));
-  validate_basin_spec(design, spec);
+  OrbitVary vary;
+  if (a.vary.empty()) {
+    validate_basin_spec(design, spec);
+  } else {
+    vary = parse_vary_option(a.vary);
+    check_basin_vary(design, spec, vary);  // the spec at the first and last step
+  }
   OutputFile out(a.out, "--out");
 
   RunOptions run;
@@ -121,14 +193,6 @@ int run_basins_command(CLI::App* cmd, const BasinArgs& a) {
   run.simulate.max_periods = a.max_periods;
   run.simulate.classify.small_angle_limit_rad = a.small_angle_limit;
 
-  Progress progress("basins", "states", a.quiet);
-  const BasinCensus census = run_basins(design, run, spec, a.threads, [&](const BasinProgress& p) {
-    progress.update(p.done, p.total);
-  });
-  progress.clear();
-
-  // The CSV: what made it (no command line: the same bytes for any --threads), one row
-  // per release state.
   const nlohmann::json run_json{{"transient", a.transient},   {"impacts", a.impacts},
                                 {"max_events", a.max_events}, {"max_periods", a.max_periods},
                                 {"small_angle_limit", a.small_angle_limit}};
@@ -137,6 +201,16 @@ int run_basins_command(CLI::App* cmd, const BasinArgs& a) {
   for (const ReleaseAxis& x : spec.axes)
     release += " " + x.key + "=" + shortest_decimal(x.from) + ":" + shortest_decimal(x.to) +
                (random ? "" : ":" + std::to_string(x.count));
+  if (!a.vary.empty()) return follow(design, run, spec, vary, a, out, run_json, release);
+
+  Progress progress("basins", "states", a.quiet);
+  const BasinCensus census = run_basins(design, run, spec, a.threads, [&](const BasinProgress& p) {
+    progress.update(p.done, p.total);
+  });
+  progress.clear();
+
+  // The CSV: what made it (no command line: the same bytes for any --threads), one row
+  // per release state.
   std::ofstream& csv = out.stream();
   csv << provenance_comment("basins", &design, run_json, {release}, false) << "index";
   for (const ReleaseAxis& x : spec.axes) csv << "," << x.key;
@@ -204,6 +278,8 @@ void add_basins_command(CLI::App& app, Action& action) {
   cmd->add_option("--range", args.ranges, "KEY=FROM:TO: a side of the random box (repeatable)");
   cmd->add_option("--out", args.out, "the CSV file: one row per release state with its attractor")->required();
   cmd->add_flag("--json", args.json, "the attractors as JSON on standard output");
+  cmd->add_option("--vary", args.vary,
+                  "KEY=FROM:TO:STEPS: a census at every step of a design key, attractors followed along");
   cmd->add_flag("--quiet", args.quiet, "no progress on standard error");
   cmd->add_option("--threads", args.threads, "worker threads (0: all cores available)")->capture_default_str();
   cmd->add_option("--transient", args.transient, "section points discarded per release state")->capture_default_str();

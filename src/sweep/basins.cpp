@@ -206,4 +206,42 @@ BasinCensus run_basins(const Design& base, const RunOptions& run, const BasinSpe
   return out;
 }
 
+void check_basin_vary(const Design& base, const BasinSpec& spec, const OrbitVary& vary) {
+  if (is_release_key(vary.key))
+    throw InputError("--vary " + vary.key, "is a release-state key: vary a design key, and grid or sample the release");
+  check_orbit_vary(base, vary);
+  // Each step's design must admit every release state (heights above the feet, say).
+  for (std::int64_t i = 0; i < vary.steps; i += std::max<std::int64_t>(1, vary.steps - 1)) {
+    Design d = base;
+    set_key(d, vary.key, orbit_value_text(vary, i));
+    try {
+      validate_basin_spec(d, spec);
+    } catch (const InputError& e) {
+      throw InputError("--vary " + vary.key + "=" + orbit_value_text(vary, i), e.culprit() + ": " + e.reason());
+    }
+  }
+}
+
+void follow_basins(const Design& base, const RunOptions& run, const BasinSpec& spec, const OrbitVary& vary, int threads,
+                   const std::function<void(const BasinStep&)>& on_step) {
+  std::vector<AttractorSignature> previous;
+  std::vector<int> previous_branch;
+  int next_branch = 0;
+  for (std::int64_t i = 0; i < vary.steps; ++i) {
+    BasinStep step;
+    step.index = i;
+    step.value_text = orbit_value_text(vary, i);
+    Design d = base;
+    set_key(d, vary.key, step.value_text);
+    validate_basin_spec(d, spec);
+    step.census = run_basins(d, run, spec, threads);
+    std::vector<AttractorSignature> current;
+    for (const BasinAttractor& a : step.census.attractors) current.push_back(a.signature);
+    step.branch = follow_attractors(previous, previous_branch, current, next_branch);
+    previous = std::move(current);
+    previous_branch = step.branch;
+    on_step(step);
+  }
+}
+
 }  // namespace gallop

@@ -59,6 +59,21 @@ AttractorSignature attractor_signature(const Classification& c, const std::vecto
 
 bool same_attractor(const AttractorSignature& a, const AttractorSignature& b, const AttractorOptions& options = {});
 
+// How far apart two attractors are when one follows the other over a parameter (basin
+// continuation: the section points move with it, so same_attractor's tolerance would
+// lose them): infinity unless they are of one kind (class; for periodic orbits also P,
+// K, sticks and the feet and kinds of the pattern up to a cyclic shift), else the
+// largest phase difference (rad) plus relative velocity difference at the best cyclic
+// shift (periodic), 1 - the occupancies' overlap (chaotic, quasiperiodic, aperiodic),
+// or 0 (the other classes).
+double attractor_distance(const AttractorSignature& a, const AttractorSignature& b);
+
+// Branch ids of `current` attractors following `previous` ones (their branch ids in
+// `previous_branch`): greedily by increasing distance, each previous attractor continued
+// by at most one current one; the others get new ids from `next_branch` (incremented).
+std::vector<int> follow_attractors(const std::vector<AttractorSignature>& previous, const std::vector<int>& previous_branch,
+                                   const std::vector<AttractorSignature>& current, int& next_branch);
+
 // The attractor of every signature: ids 0, 1, ... in order of first appearance, each
 // signature matched against the first signature (the representative) of every earlier
 // group in id order.

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "gallop/analysis/attractor.hpp"
+#include "gallop/analysis/orbit_diagram.hpp"
 #include "gallop/design/design.hpp"
 #include "gallop/sweep/sweep_point.hpp"
 
@@ -84,5 +85,21 @@ struct BasinProgress {
 // on the calling thread between blocks of states.
 BasinCensus run_basins(const Design& base, const RunOptions& run, const BasinSpec& spec, int threads,
                        const std::function<void(const BasinProgress&)>& progress = {});
+
+// Attractors followed over one design key (basin continuation, after Datseris, Luiz
+// and Parlitz 2023): a census at every step of `vary` (the same release states at
+// every step), each attractor continuing the nearest one of its kind at the step
+// before (follow_attractors), so a branch id names one attractor along the parameter.
+struct BasinStep {
+  std::int64_t index = 0;
+  std::string value_text;
+  BasinCensus census;
+  std::vector<int> branch;  // per attractor of census: its branch id
+};
+// `vary.key` must be a numeric design key other than the release keys (check_orbit_vary
+// and this: InputError naming --vary).
+void check_basin_vary(const Design& base, const BasinSpec& spec, const OrbitVary& vary);
+void follow_basins(const Design& base, const RunOptions& run, const BasinSpec& spec, const OrbitVary& vary, int threads,
+                   const std::function<void(const BasinStep&)>& on_step);
 
 }  // namespace gallop
