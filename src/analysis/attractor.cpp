@@ -83,6 +83,23 @@ bool same_attractor(const AttractorSignature& a, const AttractorSignature& b, co
 double attractor_distance(const AttractorSignature& a, const AttractorSignature& b) {
   constexpr double inf = std::numeric_limits<double>::infinity();
   if (a.motion != b.motion) return inf;
+  if (a.motion == MotionClass::periodic && a.sticks && b.sticks && a.cycles == b.cycles) {
+    // Orbits that stick once per pattern: the number of chatter impacts before the
+    // stick (P) changes with the parameter while the orbit does not, so they follow by
+    // where their stick and lift-off events are.
+    auto phase_of = [](const AttractorSignature& s, EventKind k) {
+      for (const auto& p : s.pattern)
+        if (p.kind == k) return p.time.phase;
+      return -1.0;
+    };
+    double d = 0;
+    for (EventKind k : {EventKind::stick, EventKind::liftoff}) {
+      const double pa = phase_of(a, k), pb = phase_of(b, k);
+      if ((pa < 0) != (pb < 0)) return inf;
+      if (pa >= 0) d += std::fabs(std::remainder(pa - pb, two_pi));
+    }
+    return d;
+  }
   if (a.motion == MotionClass::periodic) {
     const std::size_t n = a.pattern.size();
     if (a.period != b.period || a.cycles != b.cycles || a.sticks != b.sticks || b.pattern.size() != n) return inf;

@@ -62,9 +62,11 @@ bool same_attractor(const AttractorSignature& a, const AttractorSignature& b, co
 // How far apart two attractors are when one follows the other over a parameter (basin
 // continuation: the section points move with it, so same_attractor's tolerance would
 // lose them): infinity unless they are of one kind (class; for periodic orbits also P,
-// K, sticks and the feet and kinds of the pattern up to a cyclic shift), else the
-// largest phase difference (rad) plus relative velocity difference at the best cyclic
-// shift (periodic), 1 - the occupancies' overlap (chaotic, quasiperiodic, aperiodic),
+// K, sticks and the feet and kinds of the pattern up to a cyclic shift; orbits that
+// stick follow whatever their P, the chatter impacts before the stick being counted in
+// it), else the largest phase difference (rad) plus relative velocity difference at the
+// best cyclic shift (periodic; sticking: the phase differences of the stick and
+// lift-off), 1 - the occupancies' overlap (chaotic, quasiperiodic, aperiodic),
 // or 0 (the other classes).
 double attractor_distance(const AttractorSignature& a, const AttractorSignature& b);
 
