@@ -11,10 +11,16 @@ Columns are read by name, so format 1 files (no out_of_model class, no
 max_pitch_run_rad column) read as well.
 """
 import csv
+import json
 import math
+import os
+import re
+import subprocess
 import sys
 
-# Units of the design keys (as `gallop params` prints them), for axis labels.
+# Units of the design keys (as `gallop params --json` prints them), for axis labels.
+# units() asks the binary first (every key it knows, with its unit); this table is the
+# fallback when no binary can be run.
 UNITS = {
     "table.gamma": "-", "table.frequency": "Hz", "table.mass": "kg",
     "stator.length": "m", "stator.width": "m", "stator.thickness": "m",
@@ -29,15 +35,92 @@ UNITS = {
     "init.height": "m", "init.velocity": "m/s", "init.pitch": "rad", "init.pitch_rate": "rad/s",
 }
 
-# Plain-words names shown before the key in axis labels.
+# Plain-words names (with their mathtext symbol) shown before the key in axis labels.
 NAMES = {
-    "table.gamma": "table acceleration Gamma",
-    "contact.restitution": "restitution e",
-    "drive.voltage": "drive voltage",
-    "stator.length": "stator length",
-    "damping.zeta": "modal damping",
+    "table.gamma": r"table acceleration $\Gamma$",
+    "table.frequency": r"table frequency $f$",
+    "contact.restitution": r"restitution $e$",
+    "contact.stiffness": r"Hertz stiffness $K$",
+    "drive.voltage": r"drive voltage $V$",
+    "drive.frequency": r"drive frequency $f$",
+    "drive.amplitude_scale": "amplitude scale",
+    "stator.length": r"stator length $L$",
+    "damping.zeta": r"modal damping $\zeta$",
     "init.height": "release height",
+    "feet.positions": "foot position",
+    "feet.fractions": "foot position / length",
 }
+
+# One palette for the motion classes, used by every figure (map, orbit strip, one-axis
+# strips), and a separate one for P/K values and feet that shares no hue with it: the
+# classes are greens, oranges, reds, pink, sand and black; P/K values blues, yellows and
+# slates. A colour means one thing in every panel of every figure.
+CLASS_ORDER = ["periodic", "resting", "quasiperiodic", "chaotic", "aperiodic", "unsettled", "out_of_model", "failed"]
+CLASS_COLOURS = {
+    "periodic": "#009E73",       # bluish green
+    "resting": "#D8C8A0",        # sand
+    "quasiperiodic": "#E69F00",  # orange
+    "chaotic": "#D55E00",        # vermillion
+    "aperiodic": "#8B5A2B",      # brown
+    "unsettled": "#CC79A7",      # reddish purple
+    "out_of_model": "#000000",   # pitch past the small-angle bound: not a crawler's motion
+    "failed": "#FF00FF",
+}
+UNKNOWN_CLASS_COLOUR = "#BBBBBB"
+PERIOD_COLOURS = ["#08306B", "#2171B5", "#6BAED6", "#C6DBEF", "#F0E442",
+                  "#B59F00", "#FFF7B0", "#3F4A7A", "#00CFFF", "#9FB3C8"]
+OTHER_PERIODIC = "#8C8C8C"
+NOT_PERIODIC = "#EEEEEE"
+FOOT_COLOURS = ["#2171B5", "#B59F00", "#3F4A7A", "#6BAED6"]
+
+
+def mathtext_unit(unit):
+    """'kg/m^3' -> 'kg/m$^{3}$' (matplotlib mathtext superscripts)."""
+    return re.sub(r"\^([-0-9.]+)", r"$^{\1}$", unit)
+
+
+_UNITS_FROM_BINARY = None
+
+
+def find_gallop():
+    """The gallop binary: $GALLOP, else build/gallop of this checkout; None if neither runs."""
+    cand = [os.environ.get("GALLOP", ""),
+            os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "build", "gallop")]
+    for c in cand:
+        if c and os.path.isfile(c) and os.access(c, os.X_OK):
+            return c
+    return None
+
+
+def run_gallop_json(args, timeout=20):
+    """`gallop ARGS --json` parsed, or None when there is no binary or it fails."""
+    exe = find_gallop()
+    if exe is None:
+        return None
+    try:
+        out = subprocess.run([exe] + args + ["--json"], capture_output=True, text=True, timeout=timeout)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    if out.returncode != 0:
+        return None
+    try:
+        return json.loads(out.stdout)
+    except ValueError:
+        return None
+
+
+def unit_of(key):
+    """A design key's unit: from `gallop params --json` when a binary runs, else UNITS."""
+    global _UNITS_FROM_BINARY
+    if _UNITS_FROM_BINARY is None:
+        j = run_gallop_json(["params"])
+        _UNITS_FROM_BINARY = {}
+        if isinstance(j, dict):
+            for k in j.get("keys", []):
+                if isinstance(k, dict) and "key" in k and "unit" in k:
+                    _UNITS_FROM_BINARY[k["key"]] = k["unit"]
+    return _UNITS_FROM_BINARY.get(key, UNITS.get(key, ""))
+
 
 RESULT_COLUMNS_START = "class"
 
@@ -52,14 +135,14 @@ def fail(prog, message):
 
 
 def label(key, unit=None, component=None):
-    """Axis label: 'name (key) [unit]'."""
-    unit = UNITS.get(key) if unit is None else unit
+    """Axis label: 'name (key) [unit]', the name and unit in mathtext."""
+    unit = unit_of(key) if unit is None else unit
     name = NAMES.get(key)
     text = key if component is None else f"{key}[{component}]"
     if name:
         text = f"{name} ({text})"
     if unit and unit != "-":
-        text += f" [{unit}]"
+        text += f" [{mathtext_unit(unit)}]"
     return text
 
 
@@ -121,7 +204,7 @@ def _split_lines(path):
 def save_figure(fig, path, dpi, prog):
     """Write a matplotlib figure, or fail with one line naming the file."""
     try:
-        fig.savefig(path, dpi=dpi)
+        fig.savefig(path, dpi=dpi, bbox_inches="tight", pad_inches=0.15)
     except OSError as e:
         fail(prog, f"{path}: cannot write ({e.strerror})")
 

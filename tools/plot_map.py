@@ -5,7 +5,8 @@
 
 The CSV is any `gallop sweep` (or merged shards) output with two axes, or one
 list-valued axis of two components (e.g. feet.positions = [front, rear]), which
-is drawn as two axes. The first axis goes on x, the second on y (--swap
+is drawn as two axes. A one-axis sweep is drawn as two strips over its axis (class,
+P/K; string values such as floor.material as categories). The first axis goes on x, the second on y (--swap
 exchanges them); an axis whose values are log-spaced is drawn on a log scale.
 Lengths in metres are drawn in mm. Points a shard did not compute stay blank.
 
@@ -18,6 +19,20 @@ out_of_model (heave + pitch maps): the body's pitch passed the small-angle bound
 (0.1 rad unless the study's [run] small_angle_limit says otherwise) somewhere in the
 run, so the small-angle equations say nothing about a crawler there; it has its own
 colour and legend entry in both panels.
+
+Shared palettes (tools/gallop_csv.py): the classes in one set of colours in every
+figure, P/K values in another that shares no hue with it (blues, yellows, slates).
+Axis labels come from the CSV's key names, with the units `gallop params --json`
+gives (build/gallop or $GALLOP; a built-in table when no binary runs), in mathtext.
+
+Foot-position axes (feet.positions[i]) get dashed lines at the nodes of the drive
+mode, from `gallop modes --json` with the CSV's `# fixed:` keys (the analytic mode-1
+nodes, 0.2242 L and 0.7758 L, when no binary runs; --nodes no: none).
+A drive.voltage axis gets a Gamma_0 scale (the gamma_0 column) on the opposite side;
+when Gamma_0 per volt changes along the other axis (stator.length), the scale is that
+of the first --mark's line (else the middle one) and lines of constant Gamma_0 are
+drawn. Points past the small-angle bound (class out_of_model, or max_pitch_run_rad
+above the run's small_angle_limit) are hatched in both panels.
 
 --table-windows draws the table-limit (bouncing-ball) closed forms of
 model.md s.4 over a table.gamma x contact.restitution map:
@@ -53,23 +68,14 @@ from matplotlib.lines import Line2D  # noqa: E402
 
 PROG = "plot_map"
 
-CLASS_ORDER = ["periodic", "resting", "quasiperiodic", "chaotic", "aperiodic", "unsettled", "out_of_model", "failed"]
-CLASS_COLOURS = {
-    "periodic": "#2ca02c",
-    "resting": "#7f7f7f",
-    "quasiperiodic": "#ff7f0e",
-    "chaotic": "#d62728",
-    "aperiodic": "#8c564b",
-    "unsettled": "#9467bd",
-    "out_of_model": "#17becf",  # pitch past the small-angle bound: not a crawler's motion
-    "failed": "#000000",
-}
+CLASS_ORDER = gc.CLASS_ORDER
+CLASS_COLOURS = gc.CLASS_COLOURS
 CLASS_LABELS = {"out_of_model": "out_of_model (pitch past the small-angle bound)"}
 OUT_OF_MODEL = "out_of_model"
-PERIOD_COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
-                  "#8c564b", "#e377c2", "#bcbd22", "#637939", "#393b79"]
-OTHER_PERIODIC = "#4d4d4d"
-NOT_PERIODIC = "#e8e8e8"
+PERIOD_COLOURS = gc.PERIOD_COLOURS
+OTHER_PERIODIC = gc.OTHER_PERIODIC
+NOT_PERIODIC = gc.NOT_PERIODIC
+HATCH_COLOUR = "#9A9A9A"  # the small-angle shading: visible on black and on white
 
 
 def pct(f):
@@ -91,14 +97,15 @@ def cell_edges(values, log):
 
 def display_scale(key):
     """(factor, unit) to draw an axis with: metres -> mm, else as is."""
-    unit = gc.UNITS.get(key, "")
+    unit = gc.unit_of(key)
     if unit == "m":
         return 1e3, "mm"
     return 1.0, unit
 
 
 def axis_columns(axes, rows, path):
-    """[(label_key, component or None, values per row)] for the two drawn axes."""
+    """[(label_key, component or None, values per row)] for the drawn axes: two for a
+    map, one (numbers, or strings drawn as categories) for a one-axis sweep."""
     if len(axes) == 2:
         out = []
         for key in axes:
@@ -116,8 +123,145 @@ def axis_columns(axes, rows, path):
                 return [(key, i, [float(p[i]) for p in parts]) for i in (0, 1)]
             except ValueError:
                 pass
-        gc.fail(PROG, f"{path}: one axis ({key}) that is not a list of two numbers: a map needs two axes")
-    gc.fail(PROG, f"{path}: {len(axes)} axes ({','.join(axes)}): a map needs two")
+        try:
+            return [(key, None, [float(r[key]) for r in rows])]
+        except ValueError:
+            return [(key, None, [r[key] for r in rows])]  # categories (floor.material, lists)
+    gc.fail(PROG, f"{path}: {len(axes)} axes ({','.join(axes)}): a map draws one or two")
+
+
+def cell_centres_grid(rows, xv, yv, xi, yi, column, shape):
+    """A column's numbers on the map grid (NaN where missing or not a number)."""
+    g = np.full(shape, np.nan)
+    for r, x, y in zip(rows, xv, yv):
+        try:
+            g[yi[y], xi[x]] = gc.to_float(r.get(column, ""))
+        except ValueError:
+            pass
+    return g
+
+
+def parse_fixed(meta):
+    """The `# fixed: K=V ...` provenance line as [(key, value)] (empty if absent)."""
+    out = []
+    for word in (meta.get("fixed") or meta.get("non_default") or "").split():
+        if "=" in word:
+            k, v = word.split("=", 1)
+            out.append((k, v))
+    return out
+
+
+# Nodes of the first bending mode of a uniform free-free Euler-Bernoulli beam, as a
+# fraction of its length (cos(bL) cosh(bL) = 1, bL = 4.7300); used when no gallop
+# binary can say where the drive mode's nodes are.
+EB_MODE1_NODE_FRACTIONS = (0.2241575, 0.7758425)
+
+
+def mode_nodes(meta):
+    """(nodes in m, description) of the mode the crawler is driven at: from `gallop modes
+    --json` with the CSV's fixed keys, else the analytic mode 1 of the uniform beam."""
+    fixed = parse_fixed(meta)
+    args = ["modes"]
+    for k, v in fixed:
+        if not k.startswith("feet."):  # the feet are massless: the modes do not depend on them
+            args += ["--set", f"{k}={v}"]
+    j = gc.run_gallop_json(args)
+    if isinstance(j, dict) and j.get("modes"):
+        f = j.get("drive_frequency_hz")
+        modes = [m for m in j["modes"] if m.get("nodes_m")]
+        if modes:
+            m = min(modes, key=lambda m: abs(m["frequency_hz"] - f)) if f else modes[0]
+            return list(m["nodes_m"]), f"nodes of mode {m.get('n', '?')} ({m['frequency_hz'] / 1e3:.1f} kHz)"
+    length = dict(fixed).get("stator.length")
+    try:
+        length = float(length) if length is not None else 0.028
+    except ValueError:
+        length = 0.028
+    return [length * f for f in EB_MODE1_NODE_FRACTIONS], "nodes of bending mode 1 (uniform beam)"
+
+
+def gamma_lines(rows, key, vals, other):
+    """For a drive.voltage axis: {other-axis value: gamma_0 / voltage}, when that ratio is
+    one constant along each line of the other axis (None otherwise)."""
+    if key != "drive.voltage":
+        return None
+    r = {}
+    for row, v, o in zip(rows, vals, other):
+        g = gc.to_float(row.get("gamma_0", ""))
+        if math.isnan(g) or v <= 0:
+            return None
+        r.setdefault(o, []).append(g / v)
+    out = {}
+    for o, lst in r.items():
+        if max(lst) - min(lst) > 1e-6 * max(lst):
+            return None
+        out[o] = lst[0]
+    return out or None
+
+
+def categorical_strips(a, meta, key, vals, rows):
+    """A one-axis sweep: the class and the P/K of every value, as two strips over the axis."""
+    numeric = all(isinstance(v, float) for v in vals)
+    n = len(rows)
+    if numeric:
+        fac, unit = display_scale(key)
+        uniq = sorted(set(vals))
+        log = a.logx == "yes" or (a.logx == "auto" and gc.is_log_spaced(uniq))
+        if log and uniq[0] <= 0:
+            gc.fail(PROG, f"{a.csv}: a log axis needs positive values")
+        edges = cell_edges(uniq, log) * fac
+        pos = {v: i for i, v in enumerate(uniq)}
+    else:
+        fac, unit, log = 1.0, "", False
+        uniq = list(dict.fromkeys(vals))
+        edges = np.arange(len(uniq) + 1) - 0.5
+        pos = {v: i for i, v in enumerate(uniq)}
+    pk = {}
+    for r in rows:
+        if r["class"] == "periodic":
+            k = period_key(r, a.period_by)
+            pk[k] = pk.get(k, 0) + 1
+    top = sorted(k for k, _ in sorted(pk.items(), key=lambda kv: (-kv[1], kv[0]))[:max(0, a.periods)])
+    pcol = {k: PERIOD_COLOURS[i % len(PERIOD_COLOURS)] for i, k in enumerate(top)}
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(11, 4.4), sharex=True)
+    for r, v in zip(rows, vals):
+        i = pos[v]
+        c = r["class"]
+        ax1.axvspan(edges[i], edges[i + 1], color=CLASS_COLOURS.get(c, gc.UNKNOWN_CLASS_COLOUR), lw=0)
+        if c == "periodic":
+            col = pcol.get(period_key(r, a.period_by), OTHER_PERIODIC)
+        else:
+            col = CLASS_COLOURS[OUT_OF_MODEL] if c == OUT_OF_MODEL else NOT_PERIODIC
+        ax2.axvspan(edges[i], edges[i + 1], color=col, lw=0)
+    for ax, what in ((ax1, "motion class"), (ax2, "P/K" if a.period_by == "pk" else "P")):
+        ax.set_yticks([])
+        ax.set_ylabel(what, rotation=0, ha="right", va="center")
+        ax.set_xlim(edges[0], edges[-1])
+        if log:
+            ax.set_xscale("log")
+    if not numeric:
+        ax2.set_xticks(range(len(uniq)))
+        ax2.set_xticklabels(uniq, rotation=30 if max(len(u) for u in uniq) > 8 else 0)
+    ax2.set_xlabel(a.xlabel or gc.label(key, unit=unit))
+    fr = gc.class_fractions(rows)
+    present = [c for c in CLASS_ORDER if c in fr] + sorted(set(fr) - set(CLASS_ORDER))
+    h1 = [Patch(color=CLASS_COLOURS.get(c, gc.UNKNOWN_CLASS_COLOUR), label=f"{c} {pct(fr[c])}") for c in present]
+    h2 = [Patch(color=pcol[k], label=(f"P/K={k[0]}/{k[1]} " if a.period_by == "pk" else f"P={k[0]} ") + pct(pk[k] / n))
+          for k in top]
+    other = sum(pk.values()) - sum(pk[k] for k in top)
+    if other:
+        h2.append(Patch(color=OTHER_PERIODIC, label=f"other periodic {pct(other / n)}"))
+    h2.append(Patch(color=NOT_PERIODIC, label="not periodic"))
+    ax1.legend(handles=h1, loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8, frameon=False,
+               ncol=1 if len(h1) <= 4 else 2)
+    ax2.legend(handles=h2, loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8, frameon=False,
+               ncol=1 if len(h2) <= 4 else 2)
+    name = meta.get("study") or os.path.basename(a.csv)
+    sub = "" if a.title else gc.provenance_subtitle(meta)
+    fig.suptitle((a.title or f"{name}: {n} points, one axis") + (f"\n{sub}" if sub else ""), fontsize=11)
+    fig.tight_layout()
+    gc.save_figure(fig, a.out, a.dpi, PROG)
+    return 0
 
 
 def table_windows(ax, xkey, ykey, nmax, e_range, g_range):
@@ -154,21 +298,6 @@ def period_key(row, by):
     return (int(row["period"]), int(row["cycles"])) if by == "pk" else (int(row["period"]), 0)
 
 
-def gamma_ratio(rows, key, vals):
-    """gamma_0 / value when that is one constant along a drive.voltage axis, else None."""
-    if key != "drive.voltage":
-        return None
-    r = []
-    for row, v in zip(rows, vals):
-        g = gc.to_float(row.get("gamma_0", ""))
-        if math.isnan(g) or v <= 0:
-            return None
-        r.append(g / v)
-    if not r or max(r) - min(r) > 1e-6 * max(r):
-        return None
-    return r[0]
-
-
 def load_overlay(path):
     import importlib.util
     spec = importlib.util.spec_from_file_location("gallop_plot_overlay", path)
@@ -182,6 +311,18 @@ def load_overlay(path):
     if not hasattr(mod, "overlay"):
         gc.fail(PROG, f"{path}: overlay module has no function overlay(ax, info)")
     return mod.overlay
+
+
+def small_angle_limit(meta):
+    """The run's out_of_model bound (the `# run:` line's small_angle_limit, else 0.1 rad)."""
+    for src in (meta.get("run", ""), " ".join(f"{k}={v}" for k, v in meta.items())):
+        for word in src.replace(",", " ").split():
+            if word.startswith("small_angle_limit="):
+                try:
+                    return float(word.split("=", 1)[1])
+                except ValueError:
+                    pass
+    return 0.1
 
 
 def main(argv=None):
@@ -203,9 +344,11 @@ def main(argv=None):
     p.add_argument("--windows", type=int, default=4, help="n = 1..N for --table-windows (default 4)")
     p.add_argument("--mark", action="append", default=[], metavar="X,Y[,LABEL]",
                    help="mark a point (axis units of the CSV, SI); repeatable")
+    p.add_argument("--nodes", choices=["auto", "no"], default="auto",
+                   help="foot-position axes: lines at the drive mode's nodes (gallop modes --json; default auto)")
     p.add_argument("--overlay", default=None, metavar="FILE.py",
                    help="module with overlay(ax, info), called for each panel")
-    p.add_argument("--dpi", type=int, default=130)
+    p.add_argument("--dpi", type=int, default=160, help="resolution of the PNG (default 160)")
     a = p.parse_args(argv)
 
     try:
@@ -215,6 +358,8 @@ def main(argv=None):
     if not rows:
         gc.fail(PROG, f"{a.csv}: no data rows")
     cols = axis_columns(axes, rows, a.csv)
+    if len(cols) == 1:
+        return categorical_strips(a, meta, cols[0][0], cols[0][2], rows)
     if a.swap:
         cols = cols[::-1]
     (xkey, xcomp, xv), (ykey, ycomp, yv) = cols
@@ -265,9 +410,11 @@ def main(argv=None):
     fr = gc.class_fractions(rows)
     xe = cell_edges(xs, xlog) * xfac
     ye = cell_edges(ys, ylog) * yfac
+    xc = np.asarray(xs) * xfac
+    yc = np.asarray(ys) * yfac
 
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(14, 6.2), sharex=True, sharey=True)
-    cmap1 = ListedColormap([CLASS_COLOURS.get(c, "#bbbbbb") for c in present])
+    cmap1 = ListedColormap([CLASS_COLOURS.get(c, gc.UNKNOWN_CLASS_COLOUR) for c in present])
     ax1.pcolormesh(xe, ye, np.ma.masked_invalid(cgrid), cmap=cmap1,
                    norm=BoundaryNorm(np.arange(len(present) + 1) - 0.5, len(present)), shading="flat")
     pcols = [NOT_PERIODIC, OTHER_PERIODIC, CLASS_COLOURS[OUT_OF_MODEL]] + \
@@ -280,7 +427,8 @@ def main(argv=None):
             return override
         text = gc.label(key, unit=unit, component=comp)
         if key == "feet.positions" and comp is not None:
-            text = f"{'front' if comp == 0 else 'rear'} foot, {key}[{comp}]" + (f" [{unit}]" if unit else "")
+            text = f"{'front' if comp == 0 else 'rear'} foot position $x_{comp}$ ({key}[{comp}])" + \
+                (f" [{gc.mathtext_unit(unit)}]" if unit else "")
         return text
 
     for ax in (ax1, ax2):
@@ -292,24 +440,84 @@ def main(argv=None):
         ax.set_ylim(ye[0], ye[-1])
         ax.set_xlabel(axis_label(xkey, xcomp, xunit, a.xlabel))
     ax1.set_ylabel(axis_label(ykey, ycomp, yunit, a.ylabel))
-    # A drive.voltage axis along which the feet's Gamma is proportional to the voltage
-    # gets a second scale: foot 0's Gamma (the gamma_0 column).
-    for key, vals, fac, which in ((xkey, xv, xfac, "x"), (ykey, yv, yfac, "y")):
-        ratio = gamma_ratio(rows, key, vals)
-        if ratio is None:
+    extra = []
+
+    # The small-angle model exceeded (heave + pitch maps): out_of_model, or a whole-run
+    # pitch past the bound, hatched over both panels.
+    limit = small_angle_limit(meta)
+    pitch = cell_centres_grid(rows, xv, yv, xi, yi, "max_pitch_run_rad", cgrid.shape)
+    exceeded = (np.nan_to_num(pitch, nan=0.0) > limit) | (cgrid == cidx.get(OUT_OF_MODEL, -1))
+    if exceeded.any():
+        for ax in (ax1, ax2):
+            hz = ax.pcolor(xe, ye, np.ma.masked_where(~exceeded, np.ones_like(cgrid)), facecolor="none",
+                           edgecolor=HATCH_COLOUR, hatch="////", linewidth=0, zorder=2)
+            hz.set_facecolor("none")
+        extra.append(Patch(facecolor="w", edgecolor=HATCH_COLOUR, hatch="////",
+                           label=f"small-angle model exceeded ($|\\theta| > {limit:g}$ rad)"))
+
+    # Foot-position axes: lines at the nodes of the drive mode (a foot between them moves
+    # in antiphase with one outside them).
+    if a.nodes == "auto" and "feet.positions" in (xkey, ykey):
+        nodes, what = mode_nodes(meta)
+        for ax in (ax1, ax2):
+            for node in nodes:
+                if xkey == "feet.positions" and xe[0] <= node * xfac <= xe[-1]:
+                    ax.axvline(node * xfac, color="w", lw=2.2, zorder=3)
+                    ax.axvline(node * xfac, color="k", lw=1.0, ls="--", zorder=3)
+                if ykey == "feet.positions" and ye[0] <= node * yfac <= ye[-1]:
+                    ax.axhline(node * yfac, color="w", lw=2.2, zorder=3)
+                    ax.axhline(node * yfac, color="k", lw=1.0, ls="--", zorder=3)
+        shown = [f"{v * 1e3:.3f}" for v in nodes]
+        extra.append(Line2D([], [], color="k", ls="--", label=f"{what}: {', '.join(shown)} mm"))
+
+    # A drive.voltage axis gets a second scale, foot 0's Gamma (the gamma_0 column): its
+    # own when Gamma / V is one constant over the map, else that of a reference line of the
+    # other axis (the first --mark's, or the middle one), with iso-Gamma contours drawn.
+    gamma_text = r"foot 0: $\Gamma_0 = A_0\omega^2/g$ (gamma_0)"
+    for key, vals, other, fac, ofac, which in ((xkey, xv, yv, xfac, yfac, "x"), (ykey, yv, xv, yfac, xfac, "y")):
+        lines = gamma_lines(rows, key, vals, other)
+        if lines is None:
             continue
+        ratios = list(lines.values())
+        label = gamma_text
+        if max(ratios) - min(ratios) > 1e-6 * max(ratios):
+            want = None
+            if a.mark:
+                try:
+                    mparts = a.mark[0].split(",")
+                    want = float(mparts[1] if which == "x" else mparts[0])
+                except (ValueError, IndexError):
+                    want = None
+            okeys = sorted(lines)
+            ref = min(okeys, key=lambda o: abs(o - want)) if want is not None else okeys[len(okeys) // 2]
+            ratio = lines[ref]
+            okey = ykey if which == "x" else xkey
+            oscale, ounit = display_scale(okey)
+            label = r"foot 0: $\Gamma_0$ at " + f"{okey} = {ref * oscale:g} {ounit}".rstrip() + \
+                r""
+            ggrid = cell_centres_grid(rows, xv, yv, xi, yi, "gamma_0", cgrid.shape)
+            levels = [v for v in (1, 1.5, 3, 10, 100, 1000, 1e4) if np.nanmin(ggrid) < v < np.nanmax(ggrid)]
+            if levels:
+                for ax in (ax1, ax2):
+                    ax.contour(xc, yc, ggrid, levels=levels, colors="w", linewidths=2.0, zorder=3)
+                    cs = ax.contour(xc, yc, ggrid, levels=levels, colors="k", linewidths=0.8, zorder=3)
+                    for t in ax.clabel(cs, fmt=lambda v: f"$\\Gamma_0$={v:g}", fontsize=7.5, inline=True):
+                        t.set_bbox(dict(boxstyle="round,pad=0.1", fc="w", ec="none", alpha=0.8))
+                extra.append(Line2D([], [], color="k", lw=0.8, label=r"foot 0: $\Gamma_0$ = const."))
+        else:
+            ratio = ratios[0]
         k = ratio / fac
         fwd, inv = (lambda v, k=k: v * k), (lambda g, k=k: g / k)
         for ax in (ax1, ax2):
             sec = ax.secondary_xaxis("top", functions=(fwd, inv)) if which == "x" else \
                 ax.secondary_yaxis("right", functions=(fwd, inv))
-            (sec.set_xlabel if which == "x" else sec.set_ylabel)("foot 0: Gamma_0 = A_0 omega^2 / g (gamma_0)",
-                                                                 fontsize=9)
-    ax1.set_title("motion class")
-    ax2.set_title("period of the periodic points: P impacts / K drive periods" if a.period_by == "pk" else
-                  "period of the periodic points: P impacts in the pattern (any K)")
+            (sec.set_xlabel if which == "x" else sec.set_ylabel)(label, fontsize=9)
+    pad = 14 if a.mark else 6  # room for a mark on the top edge
+    ax1.set_title("motion class", pad=pad)
+    ax2.set_title(pad=pad, label="period of the periodic points: $P$ impacts / $K$ drive periods" if a.period_by == "pk" else
+                  "period of the periodic points: $P$ impacts in the pattern (any $K$)")
 
-    h1 = [Patch(color=CLASS_COLOURS.get(c, "#bbbbbb"), label=f"{CLASS_LABELS.get(c, c)} {pct(fr.get(c, 0))}")
+    h1 = [Patch(color=CLASS_COLOURS.get(c, gc.UNKNOWN_CLASS_COLOUR), label=f"{CLASS_LABELS.get(c, c)} {pct(fr.get(c, 0))}")
           for c in present]
     h2 = [Patch(color=PERIOD_COLOURS[i % len(PERIOD_COLOURS)],
                 label=(f"P/K={k[0]}/{k[1]} " if a.period_by == "pk" else f"P={k[0]} ") + pct(pk[k] / n)) for i, k in enumerate(top)]
@@ -320,7 +528,6 @@ def main(argv=None):
         h2.append(Patch(color=CLASS_COLOURS[OUT_OF_MODEL], label=f"out of model {pct(fr[OUT_OF_MODEL])}"))
     h2.append(Patch(color=NOT_PERIODIC, label="not periodic"))
 
-    extra = []
     if a.table_windows:
         lo_e = min(ys if ykey == "contact.restitution" else xs)
         hi_e = max(ys if ykey == "contact.restitution" else xs)
@@ -328,7 +535,8 @@ def main(argv=None):
         gfac = xfac if xkey == "table.gamma" else yfac
         g_range = (cell_edges(gvals, xlog if xkey == "table.gamma" else ylog)[[0, -1]] * gfac)
         for ax in (ax1, ax2):
-            extra = table_windows(ax, xkey, ykey, a.windows, (lo_e, hi_e), g_range)
+            windows = table_windows(ax, xkey, ykey, a.windows, (lo_e, hi_e), g_range)
+        extra += windows
 
     for m in a.mark:
         parts = m.split(",", 2)
@@ -339,7 +547,9 @@ def main(argv=None):
         if a.swap and len(axes) == 1:
             mx, my = my, mx
         for ax in (ax1, ax2):
-            ax.plot([mx * xfac], [my * yfac], marker="*", ms=14, mfc="yellow", mec="k", ls="none")
+            # not clipped: a mark on the last row or column is drawn whole, over the frame
+            ax.plot([mx * xfac], [my * yfac], marker="*", ms=15, mfc="#FFE600", mec="k", mew=1.0, ls="none",
+                    clip_on=False, zorder=10)
             if len(parts) > 2:
                 # label to the left of a mark in the right quarter of the axis
                 fx = (math.log(mx * xfac / xe[0]) / math.log(xe[-1] / xe[0])) if xlog else \
@@ -347,9 +557,9 @@ def main(argv=None):
                 fy = (math.log(my * yfac / ye[0]) / math.log(ye[-1] / ye[0])) if ylog else \
                     (my * yfac - ye[0]) / (ye[-1] - ye[0])
                 left = fx > 0.75
-                ax.annotate(parts[2], (mx * xfac, my * yfac), xytext=(-8 if left else 8, -16 if fy > 0.85 else 8),
-                            textcoords="offset points", ha="right" if left else "left",
-                            fontsize=9, bbox=dict(boxstyle="round,pad=0.2", fc="w", ec="k", alpha=0.8))
+                ax.annotate(parts[2], (mx * xfac, my * yfac), xytext=(-10 if left else 10, -18 if fy > 0.85 else 10),
+                            textcoords="offset points", ha="right" if left else "left", annotation_clip=False,
+                            fontsize=9, zorder=11, bbox=dict(boxstyle="round,pad=0.2", fc="w", ec="k", alpha=0.85))
 
     if a.overlay:
         hook = load_overlay(a.overlay)
@@ -357,8 +567,8 @@ def main(argv=None):
             hook(ax, {"panel": panel, "xkey": xkey, "ykey": ykey, "xscale": xfac, "yscale": yfac,
                       "rows": rows, "meta": meta})
 
-    ax1.legend(handles=h1 + extra, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, fontsize=8.5,
-               frameon=False)
+    ax1.legend(handles=h1 + extra, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3 if len(extra) < 2 else 2,
+               fontsize=8.5, frameon=False)
     ax2.legend(handles=h2, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, fontsize=8.5, frameon=False)
     shard = meta.get("shard", "1/1")
     name = meta.get("study") or os.path.basename(a.csv)

@@ -31,11 +31,8 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
 PROG = "plot_orbit"
-FOOT_COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728"]
-CLASS_COLOURS = {
-    "periodic": "#2ca02c", "resting": "#7f7f7f", "quasiperiodic": "#ff7f0e", "chaotic": "#d62728",
-    "aperiodic": "#8c564b", "unsettled": "#9467bd", "out_of_model": "#17becf", "failed": "#000000",
-}
+FOOT_COLOURS = gc.FOOT_COLOURS  # no hue of the class palette (the strip below)
+CLASS_COLOURS = gc.CLASS_COLOURS
 
 
 def main(argv=None):
@@ -49,7 +46,7 @@ def main(argv=None):
     p.add_argument("--vlog", action="store_true", help="velocity panel: |velocity| on a log scale")
     p.add_argument("--title", default=None)
     p.add_argument("--size", type=float, default=None, help="marker size (default from the point count)")
-    p.add_argument("--dpi", type=int, default=130)
+    p.add_argument("--dpi", type=int, default=160, help="resolution of the PNG (default 160)")
     a = p.parse_args(argv)
     panels = [x.strip() for x in a.panels.split(",") if x.strip()]
     if not panels or any(x not in ("phase", "velocity") for x in panels):
@@ -101,14 +98,14 @@ def main(argv=None):
         if what == "phase":
             ax.set_ylim(0, 2 * math.pi)
             ax.set_yticks([0, math.pi / 2, math.pi, 3 * math.pi / 2, 2 * math.pi])
-            ax.set_yticklabels(["0", "pi/2", "pi", "3pi/2", "2pi"])
-            ax.set_ylabel("impact phase omega t mod 2 pi [rad]")
+            ax.set_yticklabels(["0", r"$\pi/2$", r"$\pi$", r"$3\pi/2$", r"$2\pi$"])
+            ax.set_ylabel(r"impact phase $\omega t$ mod $2\pi$ [rad]")
         else:
             if a.vlog:
                 ax.set_yscale("log")
-                ax.set_ylabel("|relative velocity before impact| [m/s]")
+                ax.set_ylabel(r"$|\dot y_{rel}|$ before impact [m/s]")
             else:
-                ax.set_ylabel("relative velocity before impact [m/s]")
+                ax.set_ylabel(r"relative velocity $\dot y_{rel}$ before impact [m/s]")
         ax.grid(alpha=0.3)
     handles = [Line2D([], [], marker="o", ls="none", color=FOOT_COLOURS[f % len(FOOT_COLOURS)] if f >= 0 else "k",
                       label=f"foot {f}" if f >= 0 else "foot ?") for f in feet]
@@ -133,7 +130,7 @@ def main(argv=None):
     last = None
     for i, v in enumerate(uniq):
         c, P, K = per_value[v]
-        strip.axvspan(bounds[i], bounds[i + 1], color=CLASS_COLOURS.get(c, "#bbbbbb"), lw=0)
+        strip.axvspan(bounds[i], bounds[i + 1], color=CLASS_COLOURS.get(c, gc.UNKNOWN_CLASS_COLOUR), lw=0)
         if c not in present:
             present.append(c)
         label = f"{P}/{K}" if c == "periodic" else None
@@ -143,7 +140,7 @@ def main(argv=None):
         last = label
     strip.set_yticks([])
     strip.set_ylabel("class", rotation=0, ha="right", va="center")
-    strip.legend(handles=[Patch(color=CLASS_COLOURS.get(c, "#bbbbbb"), label=c) for c in present],
+    strip.legend(handles=[Patch(color=CLASS_COLOURS.get(c, gc.UNKNOWN_CLASS_COLOUR), label=c) for c in present],
                  loc="lower right", bbox_to_anchor=(1.0, 1.02), ncol=len(present), fontsize=8, frameon=False)
     if xlog:
         for ax in axs:

@@ -18,13 +18,16 @@ import math
 import os
 import sys
 
-import matplotlib
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import gallop_csv as gc  # noqa: E402
+
+import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 PROG = "plot_section"
-FOOT_COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728"]
+FOOT_COLOURS = gc.FOOT_COLOURS
 
 
 def fail(msg):
@@ -75,9 +78,9 @@ def panel(ax, pts, title, vlog):
                        label=f"foot {foot}" + ("" if kind == "impact" else f" {kind}"))
     ax.set_xlim(0, 2 * math.pi)
     ax.set_xticks([0, math.pi / 2, math.pi, 3 * math.pi / 2, 2 * math.pi])
-    ax.set_xticklabels(["0", "π/2", "π", "3π/2", "2π"])
-    ax.set_xlabel("impact phase ωt mod 2π (rad)")
-    ax.set_ylabel("impact speed |relative velocity| (m/s)")
+    ax.set_xticklabels(["0", r"$\pi/2$", r"$\pi$", r"$3\pi/2$", r"$2\pi$"])
+    ax.set_xlabel(r"impact phase $\omega t$ mod $2\pi$ [rad]")
+    ax.set_ylabel(r"impact speed $|\dot y_{rel}|$ [m/s]")
     if vlog:
         ax.set_yscale("log")
     ax.set_title(f"{title}  ({len(pts)} points)", fontsize=9)
@@ -86,12 +89,14 @@ def panel(ax, pts, title, vlog):
 
 
 def main(argv):
-    ap = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="tools/plot section", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("csv", nargs="+", help="section CSV(s) from gallop simulate --section")
     ap.add_argument("--out", required=True, help="output PNG")
     ap.add_argument("--title", action="append", default=[], help="panel title, once per CSV")
     ap.add_argument("--vlog", action="store_true", help="impact speed on a log scale")
     ap.add_argument("--columns", type=int, default=0, help="panels per row (default: up to 3)")
+    ap.add_argument("--dpi", type=int, default=160, help="resolution of the PNG (default 160)")
     a = ap.parse_args(argv)
     if a.title and len(a.title) != len(a.csv):
         fail(f"--title: given {len(a.title)} times for {len(a.csv)} CSV files")
@@ -117,7 +122,7 @@ def main(argv):
         axes[k // cols][k % cols].axis("off")
     fig.tight_layout()
     tmp = a.out + ".tmp.png"
-    fig.savefig(tmp, dpi=120)
+    fig.savefig(tmp, dpi=a.dpi, bbox_inches="tight", pad_inches=0.15)
     os.replace(tmp, a.out)
     return 0
 
