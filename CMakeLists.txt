@@ -108,4 +108,7 @@ if(GALLOP_TESTS)
   # The shipped known stable points (results/known_stable_points.csv) must all pass.
   add_test(NAME gallop_regress_known_stable_points COMMAND gallop regress
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  # The numbers README.md and results/README.md quote are the shipped results' (issue 14).
+  add_test(NAME readme_numbers COMMAND ${CMAKE_SOURCE_DIR}/tools/check_readme_numbers.sh --root ${CMAKE_SOURCE_DIR})
+  set_tests_properties(readme_numbers PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 30)
 endif()

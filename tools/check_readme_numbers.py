@@ -1,0 +1,353 @@
+#!/usr/bin/env python3
+"""Check that the numbers README.md and results/README.md quote are the shipped results'.
+
+    tools/check_readme_numbers.sh            (finds a Python with numpy; CTest: readme_numbers)
+    /usr/bin/python3 tools/check_readme_numbers.py [--root DIR] [--verbose]
+
+Every check recomputes one quoted figure from results/ (the sweep CSVs, the nominal
+runs' summary.csv, the compliant floors CSV, timings.txt, the commands of
+tools/results_studies.sh) and asks that the README quote it in exactly the words of
+its template, the number formatted as the README prints it. The READMEs wrap lines, so
+both sides are compared with runs of white space collapsed to one space. A failure
+names the file, the expected text, and what the file says there instead when a
+template with the number left open matches. Exit 0: all quoted; 1: some differ; 2: a
+file is missing or malformed.
+"""
+import argparse
+import csv
+import math
+import os
+import re
+import statistics
+import sys
+
+import numpy as np
+
+# Nodes of bending mode 1 of the nominal stator (gallop modes: a uniform free-free beam,
+# 0.2241575 L and 0.7758425 L of L = 28 mm); a foot between them is "inner".
+NODES_M = (0.028 * 0.2241575, 0.028 * 0.7758425)
+
+
+class Checker:
+    def __init__(self, root, verbose):
+        self.root = root
+        self.verbose = verbose
+        self.texts = {}
+        self.failures = []
+        self.count = 0
+
+    def text(self, rel):
+        if rel not in self.texts:
+            with open(os.path.join(self.root, rel), encoding="utf-8") as f:
+                # shell line continuations and line wraps read as one space
+                self.texts[rel] = re.sub(r"\s+", " ", f.read().replace("\\\n", " "))
+        return self.texts[rel]
+
+    def quoted(self, rel, template, *values, why=""):
+        """`template` with each {} replaced by the matching value must be in file `rel`."""
+        self.count += 1
+        expected = template.format(*values)
+        body = self.text(rel)
+        if expected in body:
+            if self.verbose:
+                print(f"ok   {rel}: {expected}")
+            return
+        # What the file says instead: the template with the numbers left open.
+        parts = [re.escape(p) for p in re.sub(r"\s+", " ", template).split("{}")]
+        pattern = r"([-+0-9.e]+)".join(parts)
+        m = re.search(pattern, body)
+        instead = f"; it says '{m.group(0)}'" if m else "; no text of that form found"
+        self.failures.append(f"{rel}: expected '{expected}'{instead}" + (f" ({why})" if why else ""))
+        if self.verbose:
+            print(f"FAIL {self.failures[-1]}")
+
+
+def load_sweep(root, rel):
+    """A sweep CSV as a dict of numpy columns (strings for class, floats elsewhere)."""
+    path = os.path.join(root, rel)
+    with open(path, newline="") as f:
+        reader = csv.DictReader(line for line in f if not line.startswith("#"))
+        rows = list(reader)
+    if not rows:
+        raise ValueError(f"{rel}: no rows")
+    cols = {}
+    for k in rows[0]:
+        vals = [r[k] for r in rows]
+        try:
+            cols[k] = np.array([float(v) if v != "" else np.nan for v in vals])
+        except ValueError:
+            cols[k] = np.array(vals)
+    return cols
+
+
+def pct(x, digits=1):
+    return f"{100 * x:.{digits}f}"
+
+
+def share(mask, sel):
+    n = int(np.count_nonzero(sel))
+    return np.count_nonzero(mask & sel) / n if n else float("nan")
+
+
+def check_quickstart(c, root):
+    q = load_sweep(root, "results/quickstart.csv")
+    g, cls = q["gamma_0"], q["class"]
+    per, cha = cls == "periodic", cls == "chaotic"
+    n = len(cls)
+    c.quoted("README.md", "({} points, about {} s on 2 cores", n, timing(root, "quickstart")[0],
+             why="results/timings.txt, wall time rounded to 10 s")
+    c.quoted("README.md", "foot Gamma below 1.5 is periodic at {} % of the points", f"{100 * share(per, g < 1.5):.0f}")
+    above10 = share(per, g >= 10)
+    c.quoted("README.md", "above 10 at {} 1 %", "under" if above10 < 0.01 else "over")
+    top = float(np.max(g[per]))
+    c.quoted("README.md", "above {} never", f"{math.ceil(top)}", why=f"largest periodic Gamma_0 {top:.3f}")
+    c.quoted("results/README.md", "No point above Gamma {} is periodic", f"{math.ceil(top)}")
+    c.quoted("results/README.md", "{}% of the points are periodic, {}% chaotic, {}% unsettled",
+             pct(per.mean()), pct(cha.mean()), pct((cls == "unsettled").mean()))
+    bands = [("< 1", 0, 1), ("1 - 1.5", 1, 1.5), ("1.5 - 3", 1.5, 3), ("3 - 10", 3, 10), ("10 - 100", 10, 100)]
+    for label, lo, hi in bands:
+        sel = (g >= lo) & (g < hi)
+        c.quoted("results/README.md", f"| {label} | {{}} | {{}}% | {{}}% |", int(sel.sum()), pct(share(per, sel)),
+                 pct(share(cha, sel)))
+    sel = g >= 100
+    c.quoted("results/README.md", "| >= 100 | {} | {} | {}% |", int(sel.sum()),
+             "0" if share(per, sel) == 0 else pct(share(per, sel)) + "%", f"{100 * share(cha, sel):g}")
+    pk = lambda p, k: per & (q["period"] == p) & (q["cycles"] == k)  # noqa: E731
+    c.quoted("results/README.md", "(2/1, {}% of the map) or 1/1 ({}%)", pct(pk(2, 1).mean()), pct(pk(1, 1).mean()))
+    nominal = (q["drive.voltage"] == 30) & (np.abs(q["contact.restitution"] - 0.6) < 1e-12)
+    c.quoted("results/README.md", "At the nominal point the impact map's Lyapunov exponent is {} per impact",
+             f"{float(q['lyapunov'][nominal][0]):.1f}")
+    for e in (0.4, 0.6):
+        sel = np.abs(q["contact.restitution"] - e) < 1e-9
+        onset = float(np.min(g[sel & cha]))
+        g1 = math.pi * (1 - e) / (1 + e)
+        pd = math.sqrt(g1 ** 2 + (2 * (1 + e * e) / (1 + e) ** 2) ** 2)
+        c.quoted("results/README.md", f"{{}} against {{}} for e = {e}", f"{onset:.2f}", f"{pd:.2f}")
+
+
+def check_pitch(c, root):
+    q = load_sweep(root, "results/quickstart_pitch.csv")
+    g, cls, e = q["gamma_0"], q["class"], q["contact.restitution"]
+    oom = cls == "out_of_model"
+    c.quoted("README.md", "on the quickstart_pitch map {} % of the points", pct(oom.mean()))
+    shares = [(k, (cls == k).mean()) for k in ("chaotic", "resting", "periodic", "quasiperiodic", "unsettled")]
+    c.quoted("results/README.md", "19.9% of the points are out_of_model ({}), " + ", ".join(f"{{}}% {k}" for k, _ in shares),
+             int(oom.sum()), *[pct(s) for _, s in shares])
+    lo_e, hi_e = float(np.min(g[oom & (np.abs(e - 0.1) < 1e-9)])), float(np.min(g[oom & (np.abs(e - 0.9) < 1e-9)]))
+    c.quoted("README.md", "foot Gamma ~{} at e = 0.9 to ~{} at e = 0.1", f"{round(hi_e, -1):.0f}", f"{round(lo_e, -1):.0f}")
+    c.quoted("results/README.md", "foot Gamma_0 ~ {} ({} V) at e = 0.1 to ~ {} ({} V) at e = 0.9",
+             f"{round(lo_e, -1):.0f}", f"{float(np.min(q['drive.voltage'][oom & (np.abs(e - 0.1) < 1e-9)])):.1f}",
+             f"{round(hi_e, -1):.0f}", f"{float(np.min(q['drive.voltage'][oom & (np.abs(e - 0.9) < 1e-9)])):.2f}")
+    c.quoted("results/README.md", "none below Gamma_0 = {}, {}% of the points for 100 <= Gamma_0 < 1000, {}% at Gamma_0 >= 1000",
+             f"{math.floor(float(np.min(g[oom])) / 10) * 10}", pct(share(oom, (g >= 100) & (g < 1000))),
+             pct(share(oom, g >= 1000)))
+    c.quoted("results/README.md", "where the rest ({}%) is chaotic", pct(share(cls == "chaotic", g >= 1000)))
+    c.quoted("results/README.md", "{} of the out_of_model points passed the bound only in the transient",
+             int(np.count_nonzero(oom & (q["max_pitch_rad"] <= 0.1))))
+    per = cls == "periodic"
+    c.quoted("results/README.md", "the largest pitch of any periodic run is {} rad",
+             f"{float(np.max(q['max_pitch_run_rad'][per])):.3f}")
+    below1 = g < 1
+    c.quoted("results/README.md", "({}% resting, {}% periodic)", pct(share(cls == "resting", below1)), pct(share(per, below1)))
+    bands = [(1, 1.5), (1.5, 3), (3, 10), (10, 100), (100, 1000)]
+    vals = [pct(share(per, (g >= lo) & (g < hi))) for lo, hi in bands]
+    c.quoted("results/README.md", "{}% for 1 <= Gamma_0 < 1.5, {}% for 1.5-3, {}% for 3-10, {}% for 10-100, {}% for 100-1000",
+             *vals)
+    c.quoted("results/README.md", "(scattered points up to Gamma_0 = {})", f"{float(np.max(g[per])):.0f}")
+    within = ~oom
+    c.quoted("results/README.md", "Among the points that stay within the bound, {}% are chaotic, {}% resting and {}% periodic",
+             pct(share(cls == "chaotic", within)), pct(share(cls == "resting", within)), pct(share(per, within)))
+
+
+def quadrant(cols):
+    f_in = (cols["feet.positions[0]"] > NODES_M[0]) & (cols["feet.positions[0]"] < NODES_M[1])
+    r_in = (cols["feet.positions[1]"] > NODES_M[0]) & (cols["feet.positions[1]"] < NODES_M[1])
+    return f_in & r_in, ~f_in & ~r_in, f_in != r_in
+
+
+def check_feet(c, root):
+    q = load_sweep(root, "results/feet_nominal.csv")
+    cls = q["class"]
+    per, uns, cha = cls == "periodic", cls == "unsettled", cls == "chaotic"
+    c.quoted("results/README.md", "At 30 V (2809 points: {}% chaotic, {}% unsettled, {}% periodic)",
+             pct(cha.mean()), pct(uns.mean()), pct(per.mean()))
+    inner, outer, anti = quadrant(q)
+    c.quoted("results/README.md", "is chaotic: {} of {} points", int(np.count_nonzero(anti & cha)), int(anti.sum()))
+    for name, sel in (("inner/inner", inner), ("outer/outer", outer)):
+        c.quoted("results/README.md", f"{name} {{}}% periodic, {{}}% unsettled, {{}}% chaotic ({{}} points)",
+                 pct(share(per, sel)), pct(share(uns, sel)), pct(share(cha, sel)), int(sel.sum()))
+    P, K = q["period"][per], q["cycles"][per]
+    med = statistics.median(K.tolist())
+    c.quoted("results/README.md", "P = {}-{} impacts over K = {} to {} drive periods (median {}",
+             int(P.min()), int(P.max()), int(K.min()), f"{K.max():.1e}".replace("e+0", "e").replace("e+", "e"),
+             f"{med:.1e}".replace("e+0", "e").replace("e+", "e"))
+    c.quoted("results/README.md", "(median largest height {} m)", f"{statistics.median(q['max_height_m'].tolist()):.1f}")
+
+    q = load_sweep(root, "results/feet_low_drive.csv")
+    cls = q["class"]
+    per, uns, cha = cls == "periodic", cls == "unsettled", cls == "chaotic"
+    c.quoted("results/README.md", "{}% chaotic, {}% unsettled, {}% periodic, {}% resting) periodic motion appears",
+             pct(cha.mean()), pct(uns.mean()), pct(per.mean()), pct((cls == "resting").mean()))
+    inner, outer, anti = quadrant(q)
+    c.quoted("results/README.md", "mostly unsettled (inner/inner {}%, outer/outer {}%) with about a quarter periodic ({}%, {}%)",
+             pct(share(uns, inner)), pct(share(uns, outer)), pct(share(per, inner)), pct(share(per, outer)))
+    fi = q["feet.positions[0]"] > NODES_M[0]
+    anti_shares = [share(per, anti & fi), share(per, anti & ~fi)]
+    c.quoted("results/README.md", "the antiphase quadrants are {}% chaotic and {}-{}% periodic",
+             f"{100 * share(cha, anti):.0f}", f"{100 * min(anti_shares):.0f}", f"{100 * max(anti_shares):.0f}")
+
+
+def check_stator(c, root):
+    q = load_sweep(root, "results/stator_length.csv")
+    g, cls = q["gamma_0"], q["class"]
+    per = cls == "periodic"
+    c.quoted("results/README.md", "{}% periodic, {}% chaotic, {}% unsettled. The periodic region",
+             pct(per.mean()), pct((cls == "chaotic").mean()), pct((cls == "unsettled").mean()))
+    perv = {L: float(np.median(g[np.abs(q["stator.length"] - L) < 1e-9] / q["drive.voltage"][np.abs(q["stator.length"] - L) < 1e-9]))
+            for L in (0.020, 0.028, 0.040)}
+    c.quoted("results/README.md", "({}/V at 20 mm, {}/V at 28 mm, {}/V at 40 mm)",
+             f"{perv[0.020]:.0f}", f"{perv[0.028]:.0f}", f"{perv[0.040]:.0f}")
+    b = [share(per, sel) for sel in (g < 1, (g >= 1) & (g < 1.5), (g >= 1.5) & (g < 3), (g >= 3) & (g < 10),
+                                     (g >= 10) & (g < 100))]
+    c.quoted("results/README.md", "{}% of the points with Gamma_0 < 1 and {}% with 1 <= Gamma_0 < 1.5 are periodic, {}% "
+             "between 1.5 and 3, {}% between 3 and 10, {}% between 10 and 100", *[pct(x) for x in b])
+    c.quoted("results/README.md", "(largest periodic Gamma_0: {})", f"{float(np.max(g[per])):.1f}")
+
+
+def check_table(c, root):
+    q = load_sweep(root, "results/table_limit.csv")
+    g, e, cls = q["table.gamma"], q["contact.restitution"], q["class"]
+    per = cls == "periodic"
+    shares = [pct((cls == k).mean()) for k in ("periodic", "unsettled", "chaotic", "resting")]
+    c.quoted("results/README.md", "{} points: {}% periodic, {}% unsettled, {}% chaotic, {}% resting", len(cls), *shares)
+    inside, total, window, reached = [], [], [], []
+    for n in range(1, 5):
+        gn = n * math.pi * (1 - e) / (1 + e)
+        gpd = np.sqrt(gn ** 2 + (2 * (1 + e ** 2) / (1 + e) ** 2) ** 2)
+        win = (g >= gn) & (g <= gpd)
+        orbit = per & (q["period"] == 1) & (q["cycles"] == n)
+        inside.append(int(np.count_nonzero(orbit & win)))
+        total.append(int(orbit.sum()))
+        window.append(int(win.sum()))
+        reached.append(np.count_nonzero(orbit & win) / win.sum())
+    c.quoted("results/README.md", "(n = 1: {} of {}; n = 2: {} of {}; n = 3: {} of {}; n = 4: {} of {})",
+             *[x for pair in zip(inside, total) for x in pair])
+    c.quoted("results/README.md", "the period-doubled orbit 2/2 takes over ({}% of the map)",
+             pct((per & (q["period"] == 2) & (q["cycles"] == 2)).mean()))
+    c.quoted("results/README.md", "{}% of the n = 1 window's {} points, {}% of n = 2 ({}), {}% of n = 3 ({}), {}% of n = 4 ({})",
+             *[x for pair in zip([f"{100 * r:.0f}" for r in reached], window) for x in pair])
+    above = g > 1
+    low, high, mid = above & (e < 0.5), above & (e >= 0.75), above & (e >= 0.5) & (e < 0.75)
+    cols = [share(per, low & (g == v)) for v in np.unique(g[above])]
+    c.quoted("results/README.md", "for e < 0.5, {}% of the points above Gamma 1 are periodic ({}-{}% at each Gamma from {} to {})",
+             pct(share(per, low)), f"{100 * min(cols):.0f}", f"{100 * max(cols):.0f}", f"{float(np.min(g[above])):g}",
+             f"{float(np.max(g)):g}")
+    c.quoted("results/README.md", "For e >= 0.75 the map above Gamma 1 is {}% chaotic and {}% unsettled; in between "
+             "(0.5-0.75) unsettled ({}%) and periodic ({}%) share it", pct(share(cls == "chaotic", high)),
+             pct(share(cls == "unsettled", high)), pct(share(cls == "unsettled", mid)), pct(share(per, mid)))
+
+
+def check_nominal(c, root):
+    with open(os.path.join(root, "results/nominal/summary.csv"), newline="") as f:
+        rows = {r["run"]: r for r in csv.DictReader(f)}
+    lyap = [float(rows[f"heave_e{e}"]["lyapunov_per_impact"]) for e in ("0.3", "0.6", "0.9")]
+    c.quoted("README.md", "exponent of {} to {} per impact", f"{min(lyap):.1f}", f"{max(lyap):.1f}")
+    pitch = [float(rows[f"pitch_e{e}"]["max_pitch_run_rad"]) for e in ("0.3", "0.6", "0.9")]
+    c.quoted("README.md", "small-angle model, {} to {} rad", f"{pitch[0]:.1f}", f"{pitch[2]:.0f}")
+    c.quoted("results/README.md", "its pitch reaches {}, {} and {} rad", f"{pitch[0]:.1f}", f"{pitch[1]:.1f}", f"{pitch[2]:.0f}")
+
+
+def check_compliant(c, root):
+    q = load_sweep(root, "results/compliant/floors.csv")
+    at1 = q["drive.amplitude_scale"] == 1
+    heave, pitch = q["model.pitch"] == "false", q["model.pitch"] == "true"
+    lyap = []
+    for floor, name in (("delrin", "Delrin"), ("nylon", "Nylon"), ("plexiglas", "Plexiglas")):
+        fl = q["floor.material"] == floor
+        h = np.flatnonzero(fl & at1 & heave)[0]
+        p = np.flatnonzero(fl & at1 & pitch)[0]
+        cf = lambda i, k: 100 * q[f"contact_fraction_{k}"][i]  # noqa: E731
+        force = lambda i, k: q[f"contact_force_mean_{k}"][i] / q[f"contact_fraction_{k}"][i]  # noqa: E731
+        c.quoted("README.md", f"| {name} | {{}} | {{}} | {{}} | {{}} / {{}} | {{}} / {{}} | {{}} / {{}} | {{}} / {{}} |",
+                 *README_THESIS[floor], f"{cf(h, 0):.1f}", f"{cf(h, 1):.1f}", f"{force(h, 0):.2f}", f"{force(h, 1):.2f}",
+                 f"{cf(p, 0):.1f}", f"{cf(p, 1):.1f}", q["class"][h], q["class"][p])
+        lyap.append(q["lyapunov"][h])
+    c.quoted("README.md", "every floor is chaotic, with {}-{} per contact", f"{min(lyap):.2f}", f"{max(lyap):.2f}")
+    i = np.flatnonzero(at1 & heave)
+    weight = q["contact_force_mean_0"][i] + q["contact_force_mean_1"][i]
+    c.quoted("README.md", "The feet carry the weight on average ({} N)", f"{float(np.mean(weight)):.3f}")
+
+
+# The thesis' columns of the README's floors table (Paper II, Tables 3 and 4), as quoted.
+README_THESIS = {"delrin": ("15 / 30", "0.8 / 0.5", "32 / 51"), "nylon": ("18 / 33", "1.2 / 0.8", "32 / 51"),
+                 "plexiglas": ("30 / 60", "2.7 / 1.1", "32 / 51")}
+
+
+def timing(root, study):
+    """(wall rounded to 10 s, cpu rounded to 1 s) of a study in results/timings.txt."""
+    with open(os.path.join(root, "results/timings.txt")) as f:
+        for line in f:
+            m = re.match(rf"{re.escape(study)}\s+wall\s+([0-9.]+) s\s+cpu\s+([0-9.]+) s", line)
+            if m:
+                return f"{round(float(m.group(1)), -1):.0f}", f"{float(m.group(2)):.0f}"
+    raise ValueError(f"results/timings.txt: no line for {study}")
+
+
+def check_timings(c, root):
+    cpu = {s: timing(root, s)[1] for s in ("quickstart", "quickstart_pitch", "feet_nominal", "feet_low_drive",
+                                           "stator_length", "table_limit")}
+    c.quoted("results/README.md", "7865 points, {} CPU-s, about {} s on 2 cores)", cpu["quickstart"], timing(root, "quickstart")[0])
+    c.quoted("results/README.md", "(the same 7865-point grid with `model.pitch = true`; {} CPU-s)", cpu["quickstart_pitch"])
+    c.quoted("results/README.md", "(2809 points each, {} and {} CPU-s)", cpu["feet_nominal"], cpu["feet_low_drive"])
+    c.quoted("results/README.md", "(3321 points, {} CPU-s)", cpu["stator_length"])
+    c.quoted("results/README.md", "(26016 points, {} CPU-s)", cpu["table_limit"])
+    walls, cpus = 0.0, 0.0
+    with open(os.path.join(root, "results/timings.txt")) as f:
+        for line in f:
+            m = re.match(r"\S+\s+wall\s+([0-9.]+) s\s+cpu\s+([0-9.]+) s", line)
+            if m:
+                walls += float(m.group(1))
+                cpus += float(m.group(2))
+    c.quoted("results/README.md", "About {} CPU-minutes in all (about {} minutes on 2 cores;", f"{cpus / 60:.0f}",
+             f"{walls / 60:.1f}")
+    c.quoted("README.md", "regenerated by `tools/results_studies.sh` (about {} minutes on 2 cores)", f"{walls / 60:.1f}")
+
+
+def check_commands(c, root):
+    """The README's commands are the ones that drew the shipped figures."""
+    with open(os.path.join(root, "tools/results_studies.sh")) as f:
+        script = f.read()
+    title = re.search(r'^\s*quickstart\) echo "([^"]*)" ;;', script, re.M).group(1)
+    marks = re.search(r'^\s*quickstart \| quickstart_pitch\) echo "([^"]*)" ;;', script, re.M).group(1)
+    c.quoted("README.md", 'tools/plot map studies/quickstart.csv --out map.png {} --title "{}"', marks, title,
+             why="tools/results_studies.sh draws results/quickstart.png so")
+    orbit = re.search(r'"\$gallop" orbit (.*?) --out "\$orbit.csv"', script, re.S).group(1)
+    orbit = re.sub(r"\s*\\\n\s*", " ", orbit)
+    c.quoted("README.md", "build/gallop orbit {} --out orbit.csv", orbit, why="tools/results_studies.sh's orbit run")
+    c.quoted("results/README.md", "gallop orbit {} --out results/orbit_table_e0.5.csv", orbit)
+
+
+def main(argv):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--root", default=os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    ap.add_argument("--verbose", "-v", action="store_true", help="list every check")
+    a = ap.parse_args(argv)
+    c = Checker(a.root, a.verbose)
+    try:
+        for check in (check_quickstart, check_pitch, check_feet, check_stator, check_table, check_nominal,
+                      check_compliant, check_timings, check_commands):
+            check(c, a.root)
+    except (OSError, ValueError, KeyError, AttributeError, IndexError) as e:
+        print(f"check_readme_numbers: cannot recompute ({type(e).__name__}: {e})", file=sys.stderr)
+        return 2
+    if c.failures:
+        print(f"check_readme_numbers: {len(c.failures)} of {c.count} quoted numbers differ from results/:", file=sys.stderr)
+        for f in c.failures:
+            print("  " + f, file=sys.stderr)
+        return 1
+    print(f"check_readme_numbers: all {c.count} quoted numbers match results/")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
