@@ -10,6 +10,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "provenance.hpp"
+#include "gallop/bench/basin_bench.hpp"
 #include "gallop/bench/engine_bench.hpp"
 #include "gallop/design/errors.hpp"
 #include "gallop/bench/sweep_bench.hpp"
@@ -46,6 +47,9 @@ int run_bench(CLI::App* cmd, const BenchArgs& a) {
   CompliantRate compliant = measure_compliant_rate(design, a.seconds / 4);
   say("sweep on 1 and 2 threads");
   SweepSpeedup sweep = measure_sweep_speedup(speedup_study(), 2);
+  say("basin census, table limit and nominal crawler, 2 threads");
+  const BasinRate basin_table = measure_basin_rate(true, design, 4000, 2);
+  const BasinRate basin_crawler = measure_basin_rate(false, design, 2000, 2);
 
   nlohmann::json j{
       {"impacts_per_second", rate.impacts_per_second()},
@@ -66,6 +70,12 @@ int run_bench(CLI::App* cmd, const BenchArgs& a) {
       {"sweep_points", sweep.points},
       {"sweep_seconds_1_thread", sweep.seconds_1},
       {"sweep_seconds_2_threads", sweep.seconds_n},
+      {"basin_states_per_second", basin_table.states_per_second()},
+      {"basin_states", basin_table.states},
+      {"basin_attractors", basin_table.attractors},
+      {"basin_states_per_second_crawler", basin_crawler.states_per_second()},
+      {"basin_states_crawler", basin_crawler.states},
+      {"basin_threads", basin_table.threads},
       {"hardware_threads", std::thread::hardware_concurrency()},
       {"provenance", provenance_json(&design, {{"seconds", a.seconds}, {"odeint_events", a.odeint_events}})},
   };
@@ -85,6 +95,10 @@ int run_bench(CLI::App* cmd, const BenchArgs& a) {
               static_cast<long long>(compliant.onsets), compliant.seconds);
   std::printf("sweep                 %lld points: %.2f s on 1 thread, %.2f s on 2: speedup %.2f\n",
               static_cast<long long>(sweep.points), sweep.seconds_1, sweep.seconds_n, sweep.speedup);
+  std::printf("basin census          %.3g release states/s on the table limit (%lld states, %d attractors), "
+              "%.3g on the nominal crawler (%lld states), %d threads\n",
+              basin_table.states_per_second(), static_cast<long long>(basin_table.states), basin_table.attractors,
+              basin_crawler.states_per_second(), static_cast<long long>(basin_crawler.states), basin_table.threads);
   return 0;
 }
 
