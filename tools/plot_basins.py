@@ -20,10 +20,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.colors import ListedColormap  # noqa: E402
 
-# Categorical, colour-blind safe (Okabe-Ito, then Paul Tol's muted), 16 attractors
-# before it repeats.
+# Categorical (Okabe-Ito, then Paul Tol's muted, bright and light sets): 32 attractors
+# before a colour repeats.
 PALETTE = ["#0072B2", "#E69F00", "#009E73", "#CC79A7", "#56B4E9", "#D55E00", "#F0E442", "#000000",
-           "#332288", "#88CCEE", "#44AA99", "#117733", "#999933", "#DDCC77", "#CC6677", "#882255"]
+           "#332288", "#88CCEE", "#44AA99", "#117733", "#999933", "#DDCC77", "#CC6677", "#882255",
+           "#AA4499", "#6699CC", "#997700", "#EE99AA", "#004488", "#BB5566", "#DDAA33", "#666666",
+           "#77AADD", "#EE8866", "#AAAA00", "#BBCCEE", "#225522", "#FFAABB", "#99DDFF", "#44BB99"]
 
 
 def read(path):
@@ -93,12 +95,18 @@ def fraction_diagram(comments, rows, out, title):
     for r in rows:
         if r["value"] not in values:
             values.append(r["value"])
-    branches, names = [], {}
+    branches, names, periods = [], {}, {}
     for r in rows:
         b = int(r["branch"])
+        periods.setdefault(b, set()).add(int(r["period"]))
         if b not in names:
             branches.append(b)
             names[b] = label(r)
+    for b in branches:  # a sticking orbit's P (its chatter count) may change along the branch
+        if len(periods[b]) > 1:
+            r = next(x for x in rows if int(x["branch"]) == b)
+            names[b] = "periodic %d-%d/%s%s" % (min(periods[b]), max(periods[b]), r["cycles"],
+                                                " sticks" if r.get("sticks") == "true" else "")
     share = {b: [0.0] * len(values) for b in branches}
     for r in rows:
         share[int(r["branch"])][values.index(r["value"])] = float(r["fraction"])
