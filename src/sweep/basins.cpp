@@ -154,16 +154,24 @@ BasinCensus run_basins(const Design& base, const RunOptions& run, const BasinSpe
     floquet[k] = s.floquet.computed ? s.floquet.max_modulus : std::numeric_limits<double>::quiet_NaN();
     lyapunov[k] = s.lyapunov.computed ? s.lyapunov.per_point : std::numeric_limits<double>::quiet_NaN();
   };
-  tbb::task_arena arena(sweep_threads(threads));
   constexpr std::int64_t block = 256;
-  for (std::int64_t first = 0; first < n; first += block) {
-    const std::int64_t last = std::min(n, first + block);
-    arena.execute([&] {
-      tbb::parallel_for(tbb::blocked_range<std::int64_t>(first, last, 1), [&](const tbb::blocked_range<std::int64_t>& r) {
-        for (std::int64_t i = r.begin(); i != r.end(); ++i) simulate_state(i);
+  if (threads == 1) {  // on the caller's thread (a sweep point's census runs inside the sweep's workers)
+    for (std::int64_t i = 0; i < n; ++i) {
+      simulate_state(i);
+      if (progress && ((i + 1) % block == 0 || i + 1 == n)) progress(BasinProgress{i + 1, n});
+    }
+  } else {
+    tbb::task_arena arena(sweep_threads(threads));
+    for (std::int64_t first = 0; first < n; first += block) {
+      const std::int64_t last = std::min(n, first + block);
+      arena.execute([&] {
+        tbb::parallel_for(tbb::blocked_range<std::int64_t>(first, last, 1),
+                          [&](const tbb::blocked_range<std::int64_t>& r) {
+                            for (std::int64_t i = r.begin(); i != r.end(); ++i) simulate_state(i);
+                          });
       });
-    });
-    if (progress) progress(BasinProgress{last, n});
+      if (progress) progress(BasinProgress{last, n});
+    }
   }
 
   BasinCensus out;

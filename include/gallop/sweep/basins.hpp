@@ -22,28 +22,11 @@
 
 #include "gallop/analysis/attractor.hpp"
 #include "gallop/analysis/orbit_diagram.hpp"
+#include "gallop/sweep/basin_spec.hpp"
 #include "gallop/design/design.hpp"
 #include "gallop/sweep/sweep_point.hpp"
 
 namespace gallop {
-
-// The keys a census varies.
-bool is_release_key(std::string_view key);
-const std::vector<std::string>& release_keys();
-
-struct ReleaseAxis {
-  std::string key;
-  double from = 0, to = 0;
-  std::int64_t count = 1;  // grid: values from, ..., to evenly (1: from alone); random: unused
-};
-
-struct BasinSpec {
-  std::vector<ReleaseAxis> axes;  // a grid (the first axis varies slowest), or the random box
-  bool random = false;
-  std::int64_t samples = 0;       // random: states drawn uniformly in the box
-  std::uint64_t seed = 0;
-  AttractorOptions attractor;
-};
 
 // Largest number of release states a census runs.
 inline constexpr std::int64_t max_basin_states = 10'000'000;
