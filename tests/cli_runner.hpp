@@ -29,11 +29,18 @@ inline std::string scratch_dir() {
   return dir.string();
 }
 
+// The gallop binary under test: the build's, or $GALLOP_TEST_BINARY (to check that a
+// new test fails on an older binary).
+inline std::string gallop_binary() {
+  const char* env = std::getenv("GALLOP_TEST_BINARY");
+  return env && *env ? env : GALLOP_BINARY;
+}
+
 // `args` is passed to /bin/sh, so quote as in a shell.
 inline CliResult run_cli(const std::string& args) {
   static int counter = 0;
   std::string base = scratch_dir() + "/run" + std::to_string(counter++);
-  std::string cmd = std::string(GALLOP_BINARY) + " " + args + " >" + base + ".out 2>" + base + ".err </dev/null";
+  std::string cmd = gallop_binary() + " " + args + " >" + base + ".out 2>" + base + ".err </dev/null";
   int status = std::system(cmd.c_str());
   CliResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -1,8 +1,11 @@
 #include "cli_common.hpp"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <charconv>
+#include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -83,24 +86,74 @@ std::string section_csv_row(const SectionPoint& p) {
 
 void protect_input(const std::string& path) { inputs_of_run().push_back(canonical_or_plain(path)); }
 
+OutputTarget resolve_output(const std::string& path, const std::string& culprit) {
+  namespace fs = std::filesystem;
+  OutputTarget t;
+  std::string p = path;
+  for (int hops = 0;; ++hops) {
+    struct stat st {};
+    if (::lstat(p.c_str(), &st) != 0) {
+      if (errno != ENOENT)
+        throw InputError(culprit, std::string("cannot be written (") + std::strerror(errno) + ")");
+      t.kind = OutputTarget::Kind::absent;
+      break;
+    }
+    if (S_ISLNK(st.st_mode)) {
+      if (hops >= 40) throw InputError(culprit, "is a symlink loop (more than 40 links)");
+      std::error_code ec;
+      fs::path target = fs::read_symlink(p, ec);
+      if (ec) throw InputError(culprit, "is a symlink that cannot be read (" + ec.message() + ")");
+      p = target.is_absolute() ? target.string() : (fs::path(p).parent_path() / target).string();
+      continue;
+    }
+    const std::string via = p == path ? "" : " (the symlink's target " + p + ")";
+    if (S_ISREG(st.st_mode)) t.kind = OutputTarget::Kind::regular;
+    else if (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode)) {
+      t.kind = OutputTarget::Kind::stream;
+      t.char_device = S_ISCHR(st.st_mode);
+    } else if (S_ISDIR(st.st_mode)) throw InputError(culprit, "is a directory" + via);
+    else if (S_ISSOCK(st.st_mode)) throw InputError(culprit, "is a socket" + via + ", not a file: refusing to replace it");
+    else if (S_ISBLK(st.st_mode))
+      throw InputError(culprit, "is a block device" + via + ": refusing to write to or replace it");
+    else throw InputError(culprit, "is not a regular file" + via + ": refusing to replace it");
+    break;
+  }
+  t.path = p;
+  if (t.kind != OutputTarget::Kind::stream) {
+    std::error_code ec;
+    const fs::path parent = fs::path(p).parent_path();
+    if (!parent.empty() && !fs::is_directory(parent, ec))
+      throw InputError(culprit, "its folder " + parent.string() + " does not exist");
+  }
+  return t;
+}
+
 OutputFile::OutputFile(const std::string& path, const std::string& option_name) : path_(path) {
   namespace fs = std::filesystem;
-  std::error_code ec;
   if (path.empty()) throw InputError(option_name, "empty file name");
-  if (fs::is_directory(path, ec)) throw InputError(option_name + " " + path, "is a directory");
-  fs::path parent = fs::path(path).parent_path();
-  if (!parent.empty() && !fs::is_directory(parent, ec))
-    throw InputError(option_name + " " + path, "its folder " + parent.string() + " does not exist");
-  const fs::path key = canonical_or_plain(path);
+  const std::string culprit = option_name + " " + path;
+  const OutputTarget target = resolve_output(path, culprit);
+  const fs::path key = canonical_or_plain(target.path);
   for (const fs::path& in : inputs_of_run())
-    if (in == key) throw InputError(option_name + " " + path, "is an input of this run; it would be overwritten");
-  for (const fs::path& out : outputs_of_run())
-    if (out == key) throw InputError(option_name + " " + path, "is already another output of this run");
-  outputs_of_run().push_back(key);
+    if (in == key) throw InputError(culprit, "is an input of this run; it would be overwritten");
+  if (!target.char_device) {  // /dev/null may take any number of outputs
+    for (const fs::path& out : outputs_of_run())
+      if (out == key) throw InputError(culprit, "is already another output of this run");
+    outputs_of_run().push_back(key);
+  }
+  if (target.kind == OutputTarget::Kind::stream) {
+    stream_.open(target.path, std::ios::binary | std::ios::out);
+    if (!stream_) throw InputError(culprit, std::string("cannot be written (") + std::strerror(errno) + ")");
+    return;
+  }
+  path_ = target.path;  // a symlink's target is replaced; the link stays
   static int serial = 0;  // distinct temporaries for every output of the process
-  temp_ = path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(serial++);
+  temp_ = path_ + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(serial++);
   stream_.open(temp_, std::ios::binary | std::ios::trunc);
-  if (!stream_) throw InputError(option_name + " " + path, "cannot be written (no permission?)");
+  if (!stream_) {
+    temp_.clear();
+    throw InputError(culprit, "cannot be written (no permission?)");
+  }
 }
 
 OutputFile::~OutputFile() {
@@ -114,6 +167,12 @@ void OutputFile::commit() {
   stream_.flush();
   bool ok = static_cast<bool>(stream_);
   stream_.close();
+  ok = ok && !stream_.fail();
+  if (temp_.empty()) {  // written through
+    if (!ok) throw InputError(path_, "writing failed");
+    committed_ = true;
+    return;
+  }
   if (!ok || std::rename(temp_.c_str(), path_.c_str()) != 0) {
     std::remove(temp_.c_str());
     throw InputError(path_, "writing failed (disk full?)");

@@ -38,9 +38,25 @@ std::string section_csv_row(const SectionPoint& p);
 // the same run may replace it.
 void protect_input(const std::string& path);
 
-// A file written under a temporary name next to its destination and renamed into
-// place by commit(): a run that fails or is killed leaves the old file untouched.
-// The constructor checks the destination is writable before any work starts.
+// Where an output path really goes. A symlink is followed (to its final target, which
+// is then replaced, so the link stays); a character device or FIFO is a stream, written
+// through (no temporary, no rename: /dev/null stays /dev/null); a missing path or a
+// regular file is written under a temporary name and renamed into place. Anything else
+// that exists (a directory, a socket, a block device) is refused with InputError naming
+// `culprit`, as is a path whose folder does not exist.
+struct OutputTarget {
+  enum class Kind { absent, regular, stream };
+  Kind kind = Kind::absent;
+  std::string path;   // symlinks resolved
+  bool char_device = false;
+};
+OutputTarget resolve_output(const std::string& path, const std::string& culprit);
+
+// A file written under a temporary name next to its destination (a symlink's target)
+// and renamed into place by commit(): a run that fails or is killed leaves the old file
+// untouched. A character
+// device or FIFO is written through instead. The constructor checks the destination is
+// writable before any work starts.
 class OutputFile {
  public:
   OutputFile() = default;
@@ -56,7 +72,7 @@ class OutputFile {
   void commit();
 
  private:
-  std::string path_, temp_;
+  std::string path_, temp_;  // temp_ empty: a stream written through
   std::ofstream stream_;
   bool committed_ = false;
 };

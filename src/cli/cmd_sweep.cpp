@@ -11,7 +11,10 @@
 //   (the partial is still consistent: a torn last line is dropped on resume);
 // - --resume reads OUT.partial, checks its first line (study fingerprint, shard),
 //   keeps the complete rows in grid order, drops a torn or corrupt tail and continues,
-//   so a run killed at any moment (even SIGKILL) ends with the same bytes.
+//   so a run killed at any moment (even SIGKILL) ends with the same bytes;
+// - OUT a symlink: followed, the partial sits beside its target, the link stays; OUT a
+//   character device or FIFO: rows written through, no partial, nothing to resume;
+//   anything else that is not a regular file (directory, socket, block device): refused.
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
@@ -191,6 +194,61 @@ std::vector<std::string> sweep_notes(const Study& study) {
   return notes;
 }
 
+// OUT is a character device or a FIFO (/dev/null, a pipe to another program): the rows
+// are written through in grid order as they complete; there is no partial file, so an
+// interrupted run cannot be resumed (--resume has nothing to continue).
+int run_sweep_to_stream(const SweepArgs& a, const Study& study, const Shard& shard, int threads,
+                        const std::string& out, const std::string& culprit) {
+  const int fd = ::open(out.c_str(), O_WRONLY | O_CLOEXEC);
+  if (fd < 0) throw InputError(culprit, std::string("cannot be written (") + std::strerror(errno) + ")");
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  auto write_all = [&](std::string_view data) {
+    while (!data.empty()) {
+      ssize_t n = ::write(fd, data.data(), data.size());
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) throw InputError(culprit, std::string("writing failed (") + std::strerror(errno) + ")");
+      data.remove_prefix(static_cast<std::size_t>(n));
+    }
+  };
+  write_all(csv_preamble(study, shard, sweep_notes(study)));
+  Progress progress("sweep", "points", a.quiet);
+  std::map<std::string, std::int64_t> classes;
+  const int class_field = 1 + static_cast<int>(study.axes.size());
+  SweepOptions options;
+  options.threads = threads;
+  options.shard = shard;
+  stop_requested.store(false);
+  options.stop = &stop_requested;
+  options.progress = [&progress](const SweepProgress& p) { progress.update(p.done, p.total, p.resumed); };
+  SweepOutcome outcome;
+  {
+    StopSignals signals;
+    outcome = run_sweep(study, options, [&](std::string_view rows) {
+      write_all(rows);
+      if (!a.quiet) count_classes(rows, class_field, classes);
+    });
+  }
+  progress.clear();
+  const std::int64_t total = shard_size(study.points, shard);
+  if (outcome.failed)
+    std::fprintf(stderr, "gallop: %lld points failed (class 'failed' in the CSV); the first, point %lld: %s\n",
+                 static_cast<long long>(outcome.failed), static_cast<long long>(outcome.first_failed),
+                 outcome.first_failure.c_str());
+  if (!outcome.complete) {
+    const int sig = stop_signal.load();
+    std::fprintf(stderr, "gallop: interrupted after %lld of %lld points, written to %s (a stream: nothing to resume)\n",
+                 static_cast<long long>(outcome.done), static_cast<long long>(total), out.c_str());
+    return 128 + (sig ? sig : SIGINT);
+  }
+  if (!a.quiet)
+    std::fprintf(stderr, "%sgallop: wrote %s\n", sweep_summary(classes, total, progress.elapsed(), threads).c_str(),
+                 out.c_str());
+  return 0;
+}
+
 int run_sweep_command(const SweepArgs& a) {
   if (a.threads < 0) throw InputError("--threads", std::to_string(a.threads) + " must be >= 1");
   const Shard shard = a.shard.empty() ? Shard{} : parse_shard(a.shard);
@@ -198,16 +256,17 @@ int run_sweep_command(const SweepArgs& a) {
   const int threads = sweep_threads(a.threads);
   check_grid(study, threads);  // every point's design, before any file is touched
 
-  const std::string out = output_path(a, study, shard);
-  const std::string culprit = a.out.empty() ? out : "--out " + out;
+  const std::string named_out = output_path(a, study, shard);
+  const std::string culprit = a.out.empty() ? named_out : "--out " + named_out;
+  // A symlink is followed: its target gets OUT.partial beside it and is replaced, the
+  // link stays. A character device or FIFO is written through (no partial, no resume).
+  const OutputTarget target = resolve_output(named_out, culprit);
+  const std::string out = target.path;
   std::error_code ec;
-  if (fs::is_directory(out, ec)) throw InputError(culprit, "is a directory");
-  const fs::path parent = fs::path(out).parent_path();
-  if (!parent.empty() && !fs::is_directory(parent, ec))
-    throw InputError(culprit, "its folder " + parent.string() + " does not exist");
-  for (const std::string& target : {out, out + ".partial"})
-    if (fs::weakly_canonical(target, ec) == fs::weakly_canonical(a.study, ec))
+  for (const std::string& t : {out, out + ".partial"})
+    if (fs::weakly_canonical(t, ec) == fs::weakly_canonical(a.study, ec))
       throw InputError(culprit, "is the study file itself; it would be overwritten");
+  if (target.kind == OutputTarget::Kind::stream) return run_sweep_to_stream(a, study, shard, threads, out, culprit);
 
   PartialFile partial(out, culprit);
   const bool had_partial = partial.exists();

@@ -1,0 +1,196 @@
+// Outputs that never destroy anything (issue 14): devices and FIFOs are written through,
+// symlinks followed and their targets replaced, anything else that is not a regular file
+// refused; a finished CSV of another study, or a merge's own input, is never replaced;
+// a run killed by SIGINT/SIGTERM leaves no temporary, and a SIGKILL's is cleaned next time.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
+#include <sys/un.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <thread>
+
+#include "catch_compat.hpp"
+#include "cli_runner.hpp"
+
+using namespace gallop::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+// The text without its `#` provenance lines.
+std::string without_notes(const std::string& text) {
+  std::string out;
+  std::size_t at = 0;
+  while (at < text.size()) {
+    std::size_t end = text.find('\n', at);
+    end = end == std::string::npos ? text.size() : end + 1;
+    if (text[at] != '#') out.append(text, at, end - at);
+    at = end;
+  }
+  return out;
+}
+
+std::string fresh_dir(const std::string& name) {
+  const std::string dir = scratch_dir() + "/" + name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+mode_t file_type(const std::string& path) {
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) != 0) return 0;
+  return st.st_mode & S_IFMT;
+}
+
+const char* quick_simulate = "simulate --set model.kind=table --set table.gamma=2 --transient 5 --impacts 5";
+
+const char* tiny_study = "axes = [ {key = \"table.gamma\", values = [2, 2.5]} ]\n[fixed]\nmodel.kind = \"table\"\n"
+                         "init.height = 1e-7\n[run]\ntransient = 5\nimpacts = 5\n";
+
+// Reads everything written into a FIFO while a command runs: holds a reader and a spare
+// writer open (so neither gallop's open nor the reads block or hit EOF early), drains it
+// from a thread, and returns what arrived once the command ended.
+std::string through_fifo(const std::string& fifo, const std::string& args, int& exit_code) {
+  const int rd = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
+  REQUIRE(rd >= 0);
+  const int spare = ::open(fifo.c_str(), O_WRONLY);
+  REQUIRE(spare >= 0);
+  ::fcntl(rd, F_SETFL, 0);  // blocking reads from here on
+  std::string got;
+  std::thread reader([&] {
+    char buf[4096];
+    for (;;) {
+      ssize_t n = ::read(rd, buf, sizeof buf);
+      if (n <= 0) break;
+      got.append(buf, static_cast<std::size_t>(n));
+    }
+  });
+  exit_code = run_cli(args).exit_code;
+  ::close(spare);  // EOF once gallop's bytes (if any came this way) are read
+  reader.join();
+  ::close(rd);
+  return got;
+}
+
+std::vector<std::string> temps_in(const std::string& dir) {
+  std::vector<std::string> found;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().filename().string().find(".tmp.") != std::string::npos) found.push_back(e.path().string());
+  return found;
+}
+
+}  // namespace
+
+TEST_CASE("outputs: a character device is written through and stays a device", "[cli][outputs]") {
+  const std::string dir = fresh_dir("chardev");
+  // Our own /dev/null-like node first (root can make one): a writer that replaces it
+  // damages only this node, and then /dev/null itself is not tried.
+  const std::string node = dir + "/null";
+  const bool own_node = ::mknod(node.c_str(), S_IFCHR | 0666, makedev(1, 3)) == 0;
+  if (own_node) {
+    for (const std::string& args : {std::string(quick_simulate) + " --events " + node,
+                                    std::string(quick_simulate) + " --section " + node + " --events " + node}) {
+      INFO(args);
+      CHECK(run_cli(args).exit_code == 0);
+      REQUIRE(file_type(node) == S_IFCHR);
+    }
+    write_file(dir + "/study.toml", tiny_study);
+    CHECK(run_cli("sweep " + dir + "/study.toml --threads 1 --out " + node).exit_code == 0);
+    REQUIRE(file_type(node) == S_IFCHR);
+    CHECK(!fs::exists(node + ".partial"));
+  }
+  if (own_node || ::geteuid() != 0) {  // as root, only once the writer has proved safe
+    CHECK(run_cli(std::string(quick_simulate) + " --events /dev/null").exit_code == 0);
+    CHECK(file_type("/dev/null") == S_IFCHR);
+  }
+  CHECK(temps_in(dir).empty());
+}
+
+TEST_CASE("outputs: a FIFO gets the bytes and stays a FIFO", "[cli][outputs]") {
+  const std::string dir = fresh_dir("fifo");
+  const std::string fifo = dir + "/pipe";
+  REQUIRE(::mkfifo(fifo.c_str(), 0644) == 0);
+  int code = -1;
+  std::string got = through_fifo(fifo, std::string(quick_simulate) + " --section " + fifo, code);
+  CHECK(code == 0);
+  CHECK(without_notes(got).rfind("cycle,phase,velocity,foot,kind\n", 0) == 0);
+  CHECK(count_lines(without_notes(got)) == 6);
+  CHECK(file_type(fifo) == S_IFIFO);
+
+  write_file(dir + "/study.toml", tiny_study);
+  got = through_fifo(fifo, "sweep " + dir + "/study.toml --threads 1 --out " + fifo, code);
+  CHECK(code == 0);
+  CHECK(got.rfind("# gallop sweep format=", 0) == 0);
+  CHECK(count_lines(without_notes(got)) == 3);  // header, two points
+  CHECK(file_type(fifo) == S_IFIFO);
+  CHECK(!fs::exists(fifo + ".partial"));
+  CHECK(temps_in(dir).empty());
+}
+
+TEST_CASE("outputs: a symlink stays and its target gets the content", "[cli][outputs]") {
+  const std::string dir = fresh_dir("symlink");
+  fs::create_directories(dir + "/sub");
+  write_file(dir + "/sub/target.csv", "old\n");
+  fs::create_symlink("sub/target.csv", dir + "/link.csv");  // relative, into another folder
+  CHECK(run_cli(std::string(quick_simulate) + " --section " + dir + "/link.csv").exit_code == 0);
+  CHECK(file_type(dir + "/link.csv") == S_IFLNK);
+  CHECK(fs::read_symlink(dir + "/link.csv") == "sub/target.csv");
+  CHECK(without_notes(slurp(dir + "/sub/target.csv")).rfind("cycle,phase,velocity,foot,kind\n", 0) == 0);
+
+  // A dangling link creates its target.
+  fs::create_symlink("sub/new.csv", dir + "/dangling.csv");
+  CHECK(run_cli(std::string(quick_simulate) + " --events " + dir + "/dangling.csv").exit_code == 0);
+  CHECK(file_type(dir + "/dangling.csv") == S_IFLNK);
+  CHECK(file_type(dir + "/sub/new.csv") == S_IFREG);
+
+  // sweep and merge through links too.
+  write_file(dir + "/study.toml", tiny_study);
+  fs::create_symlink("sub/map.csv", dir + "/map.csv");
+  REQUIRE(run_cli("sweep " + dir + "/study.toml --threads 1 --out " + dir + "/map.csv").exit_code == 0);
+  CHECK(file_type(dir + "/map.csv") == S_IFLNK);
+  const std::string map = slurp(dir + "/sub/map.csv");
+  CHECK(count_lines(without_notes(map)) == 3);
+  fs::create_symlink("sub/merged.csv", dir + "/merged.csv");
+  CHECK(run_cli("merge " + dir + "/sub/map.csv --out " + dir + "/merged.csv").exit_code == 0);
+  CHECK(file_type(dir + "/merged.csv") == S_IFLNK);
+  CHECK(slurp(dir + "/sub/merged.csv") == map);
+  CHECK(temps_in(dir).empty());
+  CHECK(temps_in(dir + "/sub").empty());
+}
+
+TEST_CASE("outputs: a directory, a socket or a link to a directory is refused with exit code 2", "[cli][outputs][input]") {
+  const std::string dir = fresh_dir("refused");
+  fs::create_directories(dir + "/folder");
+  fs::create_symlink("folder", dir + "/to_folder");
+  const std::string sock = dir + "/sock";
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  std::strncpy(addr.sun_path, sock.c_str(), sizeof addr.sun_path - 1);
+  REQUIRE(::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0);
+  write_file(dir + "/study.toml", tiny_study);
+  for (const std::string& target : {dir + "/folder", dir + "/to_folder", sock}) {
+    for (const std::string& args : {std::string(quick_simulate) + " --events " + target,
+                                    std::string(quick_simulate) + " --section " + target,
+                                    "sweep " + dir + "/study.toml --out " + target,
+                                    "orbit --set model.kind=table --vary table.gamma=2:3:2 --transient 5 --impacts 5 --out " + target}) {
+      INFO(args);
+      auto r = run_cli(args);
+      CHECK(r.exit_code == 2);
+      CHECK(count_lines(r.err) == 1);
+      CHECK(r.err.find(target) != std::string::npos);
+    }
+  }
+  CHECK(file_type(sock) == S_IFSOCK);
+  CHECK(file_type(dir + "/to_folder") == S_IFLNK);
+  CHECK(fs::is_empty(dir + "/folder"));
+  ::close(fd);
+}
