@@ -54,6 +54,8 @@ const char* quick_simulate = "simulate --set model.kind=table --set table.gamma=
 
 const char* tiny_study = "axes = [ {key = \"table.gamma\", values = [2, 2.5]} ]\n[fixed]\nmodel.kind = \"table\"\n"
                          "init.height = 1e-7\n[run]\ntransient = 5\nimpacts = 5\n";
+const char* other_study = "axes = [ {key = \"table.gamma\", values = [2, 3]} ]\n[fixed]\nmodel.kind = \"table\"\n"
+                          "init.height = 1e-7\n[run]\ntransient = 5\nimpacts = 5\n";
 
 // Reads everything written into a FIFO while a command runs: holds a reader and a spare
 // writer open (so neither gallop's open nor the reads block or hit EOF early), drains it
@@ -193,4 +195,67 @@ TEST_CASE("outputs: a directory, a socket or a link to a directory is refused wi
   CHECK(file_type(dir + "/to_folder") == S_IFLNK);
   CHECK(fs::is_empty(dir + "/folder"));
   ::close(fd);
+}
+
+TEST_CASE("outputs: a sweep never replaces another study's finished CSV without --force", "[cli][outputs][input]") {
+  const std::string dir = fresh_dir("foreign");
+  write_file(dir + "/study.toml", tiny_study);
+  write_file(dir + "/other.toml", other_study);
+  const std::string done = dir + "/done.csv";
+  REQUIRE(run_cli("sweep " + dir + "/study.toml --threads 1 --out " + done).exit_code == 0);
+  const std::string finished = slurp(done);
+  // Another study, and a file that is no sweep CSV at all: refused, untouched.
+  auto r = run_cli("sweep " + dir + "/other.toml --threads 1 --out " + done);
+  CHECK(r.exit_code == 2);
+  CHECK(count_lines(r.err) == 1);
+  CHECK(r.err.find(done) != std::string::npos);
+  CHECK(r.err.find("--force") != std::string::npos);
+  CHECK(slurp(done) == finished);
+  CHECK(!fs::exists(done + ".partial"));
+  write_file(dir + "/notes.txt", "my notes\n");
+  r = run_cli("sweep " + dir + "/study.toml --threads 1 --out " + dir + "/notes.txt");
+  CHECK(r.exit_code == 2);
+  CHECK(slurp(dir + "/notes.txt") == "my notes\n");
+  // The same study may rerun onto its own file (or find it complete with --resume).
+  CHECK(run_cli("sweep " + dir + "/study.toml --threads 1 --out " + done).exit_code == 0);
+  CHECK(run_cli("sweep " + dir + "/study.toml --threads 1 --resume --out " + done).exit_code == 0);
+  CHECK(slurp(done) == finished);
+  // --force replaces it.
+  CHECK(run_cli("sweep " + dir + "/other.toml --threads 1 --force --out " + done).exit_code == 0);
+  CHECK(slurp(done) != finished);
+  CHECK(slurp(done).rfind("# gallop sweep format=", 0) == 0);
+}
+
+TEST_CASE("outputs: merge never writes onto its own input, and another study's file only with --force",
+          "[cli][outputs][input]") {
+  const std::string dir = fresh_dir("merge_self");
+  write_file(dir + "/study.toml", tiny_study);
+  write_file(dir + "/other.toml", other_study);
+  const std::string a = dir + "/a.csv", b = dir + "/b.csv", other = dir + "/other.csv";
+  REQUIRE(run_cli("sweep " + dir + "/study.toml --threads 1 --shard 1/2 --out " + a).exit_code == 0);
+  REQUIRE(run_cli("sweep " + dir + "/study.toml --threads 1 --shard 2/2 --out " + b).exit_code == 0);
+  REQUIRE(run_cli("sweep " + dir + "/other.toml --threads 1 --out " + other).exit_code == 0);
+  const std::string a_text = slurp(a), other_text = slurp(other);
+  fs::create_symlink("a.csv", dir + "/link_a.csv");
+  fs::create_hard_link(a, dir + "/hard_a.csv");
+  for (const std::string& out : {a, dir + "/link_a.csv", dir + "/hard_a.csv", dir + "/./a.csv"})
+    for (const char* force : {"", " --force"}) {
+      const std::string args = "merge " + a + " " + b + " --out " + out + force;
+      INFO(args);
+      auto r = run_cli(args);
+      CHECK(r.exit_code == 2);
+      CHECK(count_lines(r.err) == 1);
+      CHECK(r.err.find("own input") != std::string::npos);
+      CHECK(slurp(a) == a_text);
+    }
+  auto r = run_cli("merge " + a + " " + b + " --out " + other);
+  CHECK(r.exit_code == 2);
+  CHECK(count_lines(r.err) == 1);
+  CHECK(r.err.find("--force") != std::string::npos);
+  CHECK(slurp(other) == other_text);
+  // Its own study's merged file may be rewritten; --force replaces another's.
+  REQUIRE(run_cli("merge " + a + " " + b + " --out " + dir + "/whole.csv").exit_code == 0);
+  CHECK(run_cli("merge " + b + " " + a + " --out " + dir + "/whole.csv").exit_code == 0);
+  CHECK(run_cli("merge " + a + " " + b + " --out " + other + " --force").exit_code == 0);
+  CHECK(slurp(other) == slurp(dir + "/whole.csv"));
 }

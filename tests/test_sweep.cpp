@@ -604,7 +604,10 @@ TEST_CASE("sweep cli: merge errors exit 2 naming the file and leave the output u
     CHECK_THAT(r.err, gallop::test::starts_with_text("gallop: " + c.culprit));
     CHECK(slurp(out) == "keep\n");
   }
-  auto ok = run_cli("merge " + shard("m", 3) + " " + shard("m", 1) + " " + shard("m", 2) + " --out " + out);
+  // "keep" is no merged CSV of this study: replacing it takes --force.
+  CHECK(run_cli("merge " + shard("m", 3) + " " + shard("m", 1) + " " + shard("m", 2) + " --out " + out).exit_code == 2);
+  CHECK(slurp(out) == "keep\n");
+  auto ok = run_cli("merge " + shard("m", 3) + " " + shard("m", 1) + " " + shard("m", 2) + " --out " + out + " --force");
   CHECK(ok.exit_code == 0);
   CHECK(count_data_lines(slurp(out)) == 201);
 }

@@ -26,7 +26,7 @@ mkdir -p "$out"
 for s in floors voltage_stiffness; do
   rm -f "$out/$s.csv.partial"  # start afresh; the old CSV is replaced only when the new one is complete
   echo "results_compliant: $s" >&2
-  "$gallop" sweep "$root/studies/compliant_$s.toml" --threads "$threads" --out "$out/$s.csv"
+  "$gallop" sweep "$root/studies/compliant_$s.toml" --threads "$threads" --out "$out/$s.csv" --force  # regenerating: replace the old map
 done
 # Marks: the nominal 30 V on the Delrin preset's K (Nylon and Plexiglas sit within 8 %)
 # and on the steel preset's.

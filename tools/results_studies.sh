@@ -66,7 +66,7 @@ for s in $studies; do
     TIMEFORMAT='%R %U %S'
     resume=()
     [ -f "$csv.partial" ] && resume=(--resume)  # an interrupted run: continue it; else start afresh
-    { time "$gallop" sweep "$root/studies/$s.toml" --threads "$threads" --out "$csv" "${resume[@]}" 2>&3; } 3>&2 2> "$root/results/.time.$s"
+    { time "$gallop" sweep "$root/studies/$s.toml" --threads "$threads" --out "$csv" --force "${resume[@]}" 2>&3; } 3>&2 2> "$root/results/.time.$s"
     read -r wall user sys < "$root/results/.time.$s"
     rm -f "$root/results/.time.$s"
     # One line per study: a rerun of one study replaces its line.

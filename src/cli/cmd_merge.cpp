@@ -1,8 +1,10 @@
-// gallop merge SHARD.csv... --out FILE: interleave the shards of one study back into
+// gallop merge SHARD.csv... --out FILE [--force]: interleave the shards of one study back into
 // grid order (byte-identical to the unsharded run); FILE is written under a temporary
 // name and renamed into place only when every shard checked out complete.
 #include <sys/resource.h>
 #include <unistd.h>
+
+#include <sys/stat.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -20,6 +22,7 @@ namespace {
 struct MergeArgs {
   std::vector<std::string> shards;
   std::string out;
+  bool force = false;
 };
 
 // Every shard is open at once (the rows interleave): allow as many files as the hard limit.
@@ -44,8 +47,28 @@ int run_merge(const MergeArgs& a) {
     inputs.push_back({path, f.get()});
     files.push_back(std::move(f));
   }
+  // The output is never one of the inputs (same file after symlinks, or same inode),
+  // --force or not: the merge reads them while it writes. An existing output is replaced
+  // only by the merge of its own study, unless --force.
+  if (a.out.empty()) throw InputError("--out", "empty file name");
+  const OutputTarget target = resolve_output(a.out, "--out " + a.out);
+  struct stat out_st {};
+  const bool out_exists = ::stat(target.path.c_str(), &out_st) == 0;
+  for (const std::string& path : a.shards) {
+    struct stat in_st {};
+    std::error_code e1, e2;
+    const bool same_inode = out_exists && ::stat(path.c_str(), &in_st) == 0 && in_st.st_dev == out_st.st_dev &&
+                            in_st.st_ino == out_st.st_ino;
+    if (same_inode || std::filesystem::weakly_canonical(path, e1) == std::filesystem::weakly_canonical(target.path, e2))
+      throw InputError("--out " + a.out, "is the input " + path + " itself; the merge would overwrite its own input");
+  }
   OutputFile out(a.out, "--out");
-  const std::int64_t points = merge_shards(inputs, out.stream());
+  const std::int64_t points = merge_shards(inputs, out.stream());  // the shards' errors first
+  if (target.kind == OutputTarget::Kind::regular && !a.force) {
+    std::ifstream existing(target.path, std::ios::binary), first(a.shards.front(), std::ios::binary);
+    if (!existing || !first || !same_study_whole(existing, first))
+      throw InputError("--out " + a.out, "exists and is not a merged sweep CSV of this study: pass --force to replace it");
+  }
   out.commit();
   if (isatty(STDERR_FILENO))
     std::fprintf(stderr, "gallop: merged %zu files, %lld points, into %s\n", a.shards.size(),
@@ -60,6 +83,7 @@ void add_merge_command(CLI::App& app, Action& action) {
   static MergeArgs args;
   cmd->add_option("shards", args.shards, "shard CSV files, in any order")->required();
   cmd->add_option("--out", args.out, "merged CSV file")->required();
+  cmd->add_flag("--force", args.force, "replace an existing --out that is not this study's merged CSV (never an input)");
   cmd->callback([&action] { action = [] { return run_merge(args); }; });
 }
 

@@ -1,4 +1,4 @@
-// gallop sweep STUDY.toml [--threads N] [--shard K/N] [--out FILE] [--resume]
+// gallop sweep STUDY.toml [--threads N] [--shard K/N] [--out FILE] [--resume] [--quiet] [--force]
 //
 // File policy (the sweep library only produces rows in grid order):
 // - the study and every grid point's design are validated before any file is touched;
@@ -12,6 +12,8 @@
 // - --resume reads OUT.partial, checks its first line (study fingerprint, shard),
 //   keeps the complete rows in grid order, drops a torn or corrupt tail and continues,
 //   so a run killed at any moment (even SIGKILL) ends with the same bytes;
+// - an existing OUT is replaced only by a rerun of the same study and shard (its first
+//   line, with the fingerprint, matches), unless --force;
 // - OUT a symlink: followed, the partial sits beside its target, the link stays; OUT a
 //   character device or FIFO: rows written through, no partial, nothing to resume;
 //   anything else that is not a regular file (directory, socket, block device): refused.
@@ -52,6 +54,7 @@ struct SweepArgs {
   std::string out;
   bool resume = false;
   bool quiet = false;
+  bool force = false;
 };
 
 std::atomic<bool> stop_requested{false};
@@ -119,6 +122,7 @@ std::string shell_quoted(const std::string& s) {
 std::string resume_command(const SweepArgs& a) {
   std::string cmd = "gallop sweep " + shell_quoted(a.study) + " --resume";
   if (!a.out.empty()) cmd += " --out " + shell_quoted(a.out);
+  if (a.force) cmd += " --force";
   if (!a.shard.empty()) cmd += " --shard " + a.shard;
   if (a.threads > 0) cmd += " --threads " + std::to_string(a.threads);
   return cmd;
@@ -267,6 +271,14 @@ int run_sweep_command(const SweepArgs& a) {
     if (fs::weakly_canonical(t, ec) == fs::weakly_canonical(a.study, ec))
       throw InputError(culprit, "is the study file itself; it would be overwritten");
   if (target.kind == OutputTarget::Kind::stream) return run_sweep_to_stream(a, study, shard, threads, out, culprit);
+  // An existing finished file is replaced only by a rerun of its own study (same
+  // fingerprint and shard), unless --force.
+  if (target.kind == OutputTarget::Kind::regular && !a.force) {
+    std::ifstream done(out, std::ios::binary);
+    if (!done || !has_preamble(done, study, shard))
+      throw InputError(culprit, "exists and is not this study's sweep CSV (another study, shard or file): "
+                                "pass --force to replace it");
+  }
 
   PartialFile partial(out, culprit);
   const bool had_partial = partial.exists();
@@ -355,6 +367,7 @@ void add_sweep_command(CLI::App& app, Action& action) {
   cmd->add_option("--out", args.out, "CSV file (default: [output] csv of the study, else STUDY.csv next to it)");
   cmd->add_flag("--quiet", args.quiet, "no progress lines and no closing summary on standard error");
   cmd->add_flag("--resume", args.resume, "continue an interrupted sweep from OUT.partial (safe to always pass)");
+  cmd->add_flag("--force", args.force, "replace an existing OUT that is not this study's sweep CSV");
   cmd->callback([&action] { action = [] { return run_sweep_command(args); }; });
 }
 

@@ -297,6 +297,16 @@ bool has_preamble(std::istream& in, const Study& study, const Shard& shard) {
   return read_preamble(in, study, shard).state == Preamble::ok;
 }
 
+bool same_study_whole(std::istream& whole, std::istream& shard) {
+  std::string a, b;
+  bool ta = false, tb = false;
+  FirstLine fa, fb;
+  if (!read_line(whole, a, ta) || !ta || !parse_first_line(a, fa)) return false;
+  if (!read_line(shard, b, tb) || !tb || !parse_first_line(b, fb)) return false;
+  return fa.format == fb.format && fa.fingerprint == fb.fingerprint && fa.points == fb.points &&
+         fa.shard.index == 1 && fa.shard.count == 1;
+}
+
 std::int64_t merge_shards(const std::vector<MergeInput>& inputs, std::ostream& out) {
   if (inputs.empty()) throw InputError("merge", "no shard files given");
   struct Source {

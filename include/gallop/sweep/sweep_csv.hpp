@@ -61,6 +61,10 @@ PartialScan scan_partial(std::istream& in, const Study& study, const Shard& shar
 // Does `in` start with the preamble of this study and shard? (a finished output file).
 bool has_preamble(std::istream& in, const Study& study, const Shard& shard);
 
+// Is `whole` a whole (shard 1/1) sweep CSV of the study `shard` (any shard) is from?
+// Both are read from their start: first lines only.
+bool same_study_whole(std::istream& whole, std::istream& shard);
+
 struct MergeInput {
   std::string name;  // for messages
   std::istream* in = nullptr;
