@@ -82,6 +82,16 @@ std::string through_fifo(const std::string& fifo, const std::string& args, int& 
   return got;
 }
 
+pid_t spawn_cli(const std::string& args, const std::string& base) {
+  const std::string cmd = "exec " + gallop_binary() + " " + args + " >" + base + ".out 2>" + base + ".err </dev/null";
+  pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
 std::vector<std::string> temps_in(const std::string& dir) {
   std::vector<std::string> found;
   for (const auto& e : fs::directory_iterator(dir))
@@ -258,4 +268,66 @@ TEST_CASE("outputs: merge never writes onto its own input, and another study's f
   CHECK(run_cli("merge " + b + " " + a + " --out " + dir + "/whole.csv").exit_code == 0);
   CHECK(run_cli("merge " + a + " " + b + " --out " + other + " --force").exit_code == 0);
   CHECK(slurp(other) == slurp(dir + "/whole.csv"));
+}
+
+TEST_CASE("outputs: SIGTERM or SIGINT during simulate --events or orbit --out removes the temporary",
+          "[cli][outputs][signal]") {
+  struct Case {
+    std::string args;
+    int sig;
+  };
+  const std::string dir = fresh_dir("signal");
+  const std::string out = dir + "/big.csv";
+  const std::vector<Case> cases = {
+      {"simulate --transient 100000000 --impacts 100 --events " + out, SIGTERM},
+      {"simulate --transient 100000000 --impacts 100 --events " + out, SIGINT},
+      {"orbit --set model.kind=table --vary table.gamma=2:3:1000 --transient 10000000 --out " + out, SIGTERM},
+  };
+  for (const Case& c : cases) {
+    INFO(c.args << " signal " << c.sig);
+    const pid_t pid = spawn_cli(c.args, dir + "/run");
+    // Wait until the temporary exists (and, for simulate, holds events).
+    bool writing = false;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (!writing && std::chrono::steady_clock::now() < deadline) {
+      for (const std::string& t : temps_in(dir)) {
+        std::error_code ec;
+        writing = writing || c.args.rfind("orbit", 0) == 0 || fs::file_size(t, ec) > 0;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    CHECK(writing);
+    ::kill(pid, c.sig);
+    int status = 0;
+    REQUIRE(::waitpid(pid, &status, 0) == pid);
+    CHECK(WIFSIGNALED(status));
+    CHECK(WTERMSIG(status) == c.sig);
+    CHECK(temps_in(dir).empty());
+    CHECK(!fs::exists(out));
+  }
+}
+
+TEST_CASE("outputs: the next run removes temporaries that a killed run's dead process left", "[cli][outputs][signal]") {
+  const std::string dir = fresh_dir("stale");
+  const pid_t dead = fork();
+  if (dead == 0) _exit(0);
+  REQUIRE(dead > 0);
+  ::waitpid(dead, nullptr, 0);  // now a pid nobody has
+  REQUIRE(::kill(dead, 0) != 0);
+  const std::string f = dir + "/events.csv", d = std::to_string(dead);
+  const std::string stale = f + ".tmp." + d + ".0", stale2 = f + ".tmp." + d + ".12";
+  const std::vector<std::string> kept = {f + ".tmp." + std::to_string(::getpid()) + ".0",  // alive
+                                         f + ".tmp." + d + ".x", f + ".tmp." + d + ".0.bak", f + ".tmp." + d,
+                                         dir + "/other.csv.tmp." + d + ".0", f + ".tmp.-" + d + ".0"};
+  for (const std::string& p : kept) write_file(p, "keep\n");
+  write_file(stale, "stale\n");
+  write_file(stale2, "stale\n");
+  REQUIRE(run_cli(std::string(quick_simulate) + " --events " + f).exit_code == 0);
+  CHECK(!fs::exists(stale));
+  CHECK(!fs::exists(stale2));
+  for (const std::string& p : kept) {
+    INFO(p);
+    CHECK(slurp(p) == "keep\n");
+  }
+  CHECK(without_notes(slurp(f)).rfind("time_s,", 0) == 0);
 }

@@ -1,15 +1,18 @@
 #include "cli_common.hpp"
 
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <charconv>
+#include <csignal>
 #include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
+#include <atomic>
 
 #include "gallop/design/design_keys.hpp"
 #include "gallop/design/design_toml.hpp"
@@ -128,6 +131,81 @@ OutputTarget resolve_output(const std::string& path, const std::string& culprit)
   return t;
 }
 
+void remove_stale_temps(const std::string& final_path) {
+  namespace fs = std::filesystem;
+  const fs::path fp(final_path);
+  const std::string prefix = fp.filename().string() + ".tmp.";
+  const fs::path dir = fp.parent_path().empty() ? fs::path(".") : fp.parent_path();
+  std::error_code ec;
+  fs::directory_iterator it(dir, ec), end;
+  for (; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    // Exactly PID.N, both decimal.
+    const std::string rest = name.substr(prefix.size());
+    const std::size_t dot = rest.find('.');
+    if (dot == 0 || dot == std::string::npos || dot + 1 == rest.size()) continue;
+    if (rest.find_first_not_of("0123456789") != dot || rest.find_first_not_of("0123456789", dot + 1) != std::string::npos)
+      continue;
+    if (dot > 9) continue;  // not a pid
+    const long pid = std::stol(rest.substr(0, dot));
+    if (pid <= 0 || pid == static_cast<long>(::getpid())) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // alive, or not ours to judge
+    struct stat st {};
+    if (::lstat(it->path().c_str(), &st) != 0 || !S_ISREG(st.st_mode)) continue;
+    ::unlink(it->path().c_str());
+  }
+}
+
+namespace {
+// The temporaries of this process, for the signal handler: fixed storage, no allocation.
+constexpr int max_temps = 64;
+constexpr std::size_t max_temp_path = 4096;
+char temp_paths[max_temps][max_temp_path];
+volatile std::sig_atomic_t temp_in_use[max_temps];
+
+extern "C" void remove_temps_and_reraise(int sig) {
+  for (int i = 0; i < max_temps; ++i)
+    if (temp_in_use[i]) ::unlink(temp_paths[i]);
+  ::signal(sig, SIG_DFL);
+  ::raise(sig);
+}
+
+void install_temp_cleanup() {
+  static bool installed = false;
+  if (installed) return;
+  installed = true;
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+    struct sigaction old {};
+    if (::sigaction(sig, nullptr, &old) != 0 || old.sa_handler == SIG_IGN) continue;  // keep nohup's and sh's "ignore"
+    struct sigaction sa {};
+    sa.sa_handler = remove_temps_and_reraise;
+    sigfillset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND;
+    ::sigaction(sig, &sa, nullptr);
+  }
+}
+}  // namespace
+
+TempGuard::TempGuard(const std::string& path) {
+  if (path.size() >= max_temp_path) return;
+  install_temp_cleanup();
+  for (int i = 0; i < max_temps; ++i)
+    if (!temp_in_use[i]) {
+      std::memcpy(temp_paths[i], path.c_str(), path.size() + 1);
+      std::atomic_signal_fence(std::memory_order_seq_cst);
+      temp_in_use[i] = 1;
+      slot_ = i;
+      return;
+    }
+}
+
+void TempGuard::release() {
+  if (slot_ >= 0) temp_in_use[slot_] = 0;
+  std::atomic_signal_fence(std::memory_order_seq_cst);
+  slot_ = -1;
+}
+
 OutputFile::OutputFile(const std::string& path, const std::string& option_name) : path_(path) {
   namespace fs = std::filesystem;
   if (path.empty()) throw InputError(option_name, "empty file name");
@@ -147,10 +225,13 @@ OutputFile::OutputFile(const std::string& path, const std::string& option_name) 
     return;
   }
   path_ = target.path;  // a symlink's target is replaced; the link stays
+  remove_stale_temps(path_);
   static int serial = 0;  // distinct temporaries for every output of the process
   temp_ = path_ + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(serial++);
+  guard_ = TempGuard(temp_);
   stream_.open(temp_, std::ios::binary | std::ios::trunc);
   if (!stream_) {
+    guard_.release();
     temp_.clear();
     throw InputError(culprit, "cannot be written (no permission?)");
   }
@@ -160,6 +241,7 @@ OutputFile::~OutputFile() {
   if (!committed_ && !temp_.empty()) {
     stream_.close();
     std::remove(temp_.c_str());
+    guard_.release();
   }
 }
 
@@ -175,8 +257,10 @@ void OutputFile::commit() {
   }
   if (!ok || std::rename(temp_.c_str(), path_.c_str()) != 0) {
     std::remove(temp_.c_str());
+    guard_.release();
     throw InputError(path_, "writing failed (disk full?)");
   }
+  guard_.release();
   committed_ = true;
 }
 

@@ -52,9 +52,38 @@ struct OutputTarget {
 };
 OutputTarget resolve_output(const std::string& path, const std::string& culprit);
 
+// Removes the temporaries `final_path.tmp.PID.N` that a killed run (SIGKILL, power loss)
+// left next to `final_path`: only names of exactly that form whose PID is not alive.
+void remove_stale_temps(const std::string& final_path);
+
+// A temporary output path removed if SIGINT, SIGTERM or SIGHUP kill the process (the
+// handler unlinks every registered path, then re-raises the signal with its default
+// disposition). Registration is a fixed table of char arrays, async-signal-safe.
+class TempGuard {
+ public:
+  TempGuard() = default;
+  explicit TempGuard(const std::string& path);
+  ~TempGuard() { release(); }
+  TempGuard(const TempGuard&) = delete;
+  TempGuard& operator=(const TempGuard&) = delete;
+  TempGuard(TempGuard&& o) noexcept : slot_(o.slot_) { o.slot_ = -1; }
+  TempGuard& operator=(TempGuard&& o) noexcept {
+    if (this != &o) {
+      release();
+      slot_ = o.slot_;
+      o.slot_ = -1;
+    }
+    return *this;
+  }
+  void release();  // the path is no longer a temporary (renamed, or removed)
+
+ private:
+  int slot_ = -1;
+};
+
 // A file written under a temporary name next to its destination (a symlink's target)
 // and renamed into place by commit(): a run that fails or is killed leaves the old file
-// untouched. A character
+// untouched, and a run killed by SIGINT/SIGTERM removes its temporary. A character
 // device or FIFO is written through instead. The constructor checks the destination is
 // writable before any work starts.
 class OutputFile {
@@ -74,6 +103,7 @@ class OutputFile {
  private:
   std::string path_, temp_;  // temp_ empty: a stream written through
   std::ofstream stream_;
+  TempGuard guard_;
   bool committed_ = false;
 };
 
