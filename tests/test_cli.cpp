@@ -200,3 +200,31 @@ TEST_CASE("simulate --json reports a pitching nominal crawler out_of_model, with
   CHECK(h["class"] != "out_of_model");
   CHECK(h["max_pitch_run_rad"].get<double>() == 0);
 }
+
+// The kept window is held in memory: --impacts beyond the cap (1 GiB at 128 B a point)
+// is refused before any work, naming --impacts and the limit; `timeout` bounds a binary
+// that would instead start and grow until memory runs out.
+TEST_CASE("a kept window that would exceed the memory cap is refused up front", "[cli][input]") {
+  const std::string dir = scratch_dir();
+  write_file(dir + "/huge_impacts.toml", "axes = [ {key = \"table.gamma\", values = [2]} ]\n[fixed]\n"
+                                         "model.kind = \"table\"\n[run]\nimpacts = 1000000000\n");
+  for (const std::string& args : {std::string("simulate --impacts 1000000000"),
+                                  std::string("simulate --impacts 8388609 --transient 0"),
+                                  "orbit --set model.kind=table --vary table.gamma=2:3:2 --impacts 9000000 --out " + dir +
+                                      "/never.csv",
+                                  "sweep " + dir + "/huge_impacts.toml --out " + dir + "/never.csv"}) {
+    INFO(args);
+    const std::string base = dir + "/huge";
+    const int status = std::system(("timeout 5 " + gallop_binary() + " " + args + " >" + base + ".out 2>" + base +
+                                    ".err </dev/null").c_str());
+    CHECK(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 2);
+    const std::string err = slurp(base + ".err");
+    CHECK(count_lines(err) == 1);
+    CHECK((err.find("--impacts") != std::string::npos || err.find("impacts") != std::string::npos));
+    CHECK(err.find("8388608") != std::string::npos);
+    CHECK(!std::filesystem::exists(dir + "/never.csv"));
+  }
+  CHECK(run_cli("simulate --set model.kind=table --set table.gamma=2 --transient 0 --impacts 8388608 --max-events 10")
+            .exit_code == 0);  // at the cap: accepted (and bounded here by --max-events)
+}

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <atomic>
 
+#include "gallop/analysis/simulate.hpp"
 #include "gallop/design/design_keys.hpp"
 #include "gallop/design/design_toml.hpp"
 #include "gallop/design/errors.hpp"
@@ -262,6 +263,13 @@ void OutputFile::commit() {
   }
   guard_.release();
   committed_ = true;
+}
+
+void check_kept_points(long long impacts) {
+  if (impacts > max_kept_points)
+    throw InputError("--impacts", std::to_string(impacts) + " exceeds the limit " + std::to_string(max_kept_points) +
+                                      ": the kept window is held in memory, up to " +
+                                      std::to_string(kept_window_bytes_per_point) + " B a point, capped at 1 GiB");
 }
 
 void check_small_angle_limit(double rad) {

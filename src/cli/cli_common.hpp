@@ -107,6 +107,9 @@ class OutputFile {
   bool committed_ = false;
 };
 
+// --impacts N (simulate, orbit): at most max_kept_points (the kept window's memory cap).
+void check_kept_points(long long impacts);
+
 // --small-angle-limit RAD (simulate, orbit): a positive, finite bound on |theta|.
 void check_small_angle_limit(double rad);
 

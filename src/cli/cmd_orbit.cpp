@@ -77,7 +77,8 @@ OrbitVary parse_vary(const std::string& text, bool down) {
 
 int run_orbit(CLI::App* cmd, const OrbitArgs& a) {
   check_count("--transient", a.transient, 1'000'000'000LL);
-  check_count("--impacts", a.impacts, 10'000'000LL);
+  check_count("--impacts", a.impacts, 1'000'000'000LL);
+  check_kept_points(a.impacts);
   check_count("--max-events", a.max_events, 10'000'000'000LL);
   check_count("--max-periods", a.max_periods, 1'000'000'000'000LL);
   if (a.impacts == 0) throw InputError("--impacts", "must keep at least one impact");

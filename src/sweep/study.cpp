@@ -243,7 +243,7 @@ void parse_run(const std::string& source, const toml::table& t, RunOptions& run)
     const std::string field(k.str());
     const std::string what = "run." + field;
     if (field == "transient") s.transient = get_integer(source, v, what, 0, max_count);
-    else if (field == "impacts") s.impacts = get_integer(source, v, what, 1, max_count);
+    else if (field == "impacts") s.impacts = get_integer(source, v, what, 1, max_kept_points);  // memory cap, simulate.hpp
     else if (field == "max_events") s.max_events = get_integer(source, v, what, 0, 10 * max_count);
     else if (field == "max_periods") s.max_periods = get_integer(source, v, what, 0, 1000 * max_count);
     else if (field == "max_period") s.classify.max_period = static_cast<int>(get_integer(source, v, what, 1, 4096));

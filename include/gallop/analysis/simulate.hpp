@@ -16,6 +16,14 @@
 
 namespace gallop {
 
+// The kept window (SimulateOptions::impacts) is held in memory: the classifier reads
+// the whole section, --section and orbit write it. A kept point is at most two section
+// entries (a stick and its lift-off) of 32 B, doubled by vector growth: 128 B, so this
+// bound keeps one run's window under 1 GiB. Callers refuse more (exit 2).
+inline constexpr std::int64_t kept_window_bytes_per_point = 128;
+inline constexpr std::int64_t max_kept_points = (std::int64_t{1} << 30) / kept_window_bytes_per_point;  // 8388608
+static_assert(sizeof(SectionPoint) <= kept_window_bytes_per_point / 4);
+
 struct SimulateOptions {
   std::int64_t transient = 200;  // section points (impacts, sticks) discarded first
   std::int64_t impacts = 200;    // section points kept and classified
