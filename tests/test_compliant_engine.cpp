@@ -553,3 +553,31 @@ TEST_CASE("compliant engine refuses options that break its preconditions", "[com
   o.samples_per_step = 0;
   CHECK_THROWS_AS(CompliantEngine(ContactSystem(p, false, 0.5), o), std::invalid_argument);
 }
+
+// A floor so soft (K = 1e-6) that the body sinks for ever without an event or a steady
+// state: past its step budget the engine ends the run as step_limit (no exception), so
+// simulate reports the run unsettled with that run_end instead of failing.
+TEST_CASE("compliant engine: a run that exhausts the step budget ends step_limit, not with an error", "[compliant]") {
+  for (const char* model : {"crawler", "table"}) {
+    INFO(model);
+    Design design;
+    set_key(design, "model.kind", model);
+    set_key(design, "contact.model", "compliant");
+    if (std::string(model) == "crawler") set_key(design, "contact.stiffness", "1e-6");
+    else set_key(design, "table.mass", "1e6");
+    validate(design);
+    const BeamResponse beam = analyze(design);
+    CompliantOptions opts = compliant_options(design);
+    opts.max_steps = 2000;
+    const ContactSystem system = contact_system(design, beam);
+    const CompliantEngine engine(system, opts);
+    State state = initial_state(design, system);
+    RunLimits limits;
+    limits.max_events = 1000;
+    RunResult rr;
+    REQUIRE_NOTHROW(rr = run(engine, state, limits, [](const Event&) { return true; }));
+    CHECK(rr.end == RunEnd::step_limit);
+    CHECK(std::string(to_string(rr.end)) == "step_limit");
+    CHECK(std::isfinite(state.body.height));
+  }
+}

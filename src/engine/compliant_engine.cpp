@@ -841,7 +841,14 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon, CarriedTang
 
   double sn0 = 0, cs0 = 1;  // sin, cos of the step's start
   for (long steps = 0;; ++steps) {
-    if (steps >= o.max_steps) throw NumericalError("compliant engine: step limit exceeded in one advance()");
+    if (steps >= o.max_steps) {  // give up: a horizon event that says so (the run ends step_limit)
+      const Vec xe = stepper.current_state();
+      const double t = stepper.current_time();
+      carry_to(t, xe, std::sin(t), std::cos(t));  // (a no-op: the samples carried it to the step's end)
+      Event ev = emit(EventKind::horizon, -1, t, xe);
+      ev.step_limit = true;
+      return ev;
+    }
     std::pair<double, double> span;
     try {
       span = stepper.do_step(rhs);

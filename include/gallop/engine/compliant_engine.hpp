@@ -116,7 +116,7 @@ struct CompliantOptions {
   int steady_periods = 32;
   bool steady_skip = true;
   int reanchor_periods = 64;  // restart the local time at least this often (drive periods)
-  long max_steps = 20'000'000;  // per advance(); exceeded: NumericalError
+  long max_steps = 20'000'000;  // per advance(); exceeded: a horizon event with step_limit set
   // Contact logic, dimensionless (lengths in units of the largest foot amplitude): a
   // gap this small counts as touching.
   double gap_tolerance = 1e-12;
@@ -151,7 +151,8 @@ class CompliantEngine {
   // it. A state inconsistent at its own time (a free foot below the floor and
   // approaching it; an indenting foot flagged with no indentation and leaving) first
   // yields the event that resolves it, at that same time. Throws NumericalError when the
-  // step controller fails or max_steps is exceeded.
+  // step controller fails; past max_steps it returns a horizon event with step_limit set
+  // (the state where it stopped), so the run ends RunEnd::step_limit.
   Event advance(State& state, const SimTime& horizon) const { return advance(state, horizon, nullptr); }
   // The same, also mapping `tangent`'s columns forward to the event (see "Tangent
   // vectors" above; null: none). Its dimensions must be the body's (2 or 4 rows) and the

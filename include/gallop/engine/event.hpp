@@ -51,6 +51,10 @@ struct Event {
   double velocity_after = 0;        // gap rate just after
   bool simultaneous = false;        // both feet struck together (two-contact impact)
   int chatter_impacts = 0;          // impacts summed analytically into a `stick` event
+  // A horizon event where the engine gave up before the time bound: its per-advance step
+  // budget ran out (a compliant run that cannot reach an event or settle). run() ends
+  // with RunEnd::step_limit.
+  bool step_limit = false;
   // Every foot's gap rate just before the event, and the impulse each foot took
   // (N s; rigid engines: non-zero only at impacts, for the feet of the contact problem;
   // compliant engine: each foot's contact force integrated since the previous event).

@@ -15,13 +15,15 @@ struct RunLimits {
   std::int64_t max_periods = 100'000'000;
 };
 
-enum class RunEnd : std::uint8_t { observer, max_events, horizon };
-// observer: the observer had seen enough; max_events / horizon: the event or time bound.
+enum class RunEnd : std::uint8_t { observer, max_events, horizon, step_limit };
+// observer: the observer had seen enough; max_events / horizon: the event or time bound;
+// step_limit: the engine's step budget for one advance ran out (Event::step_limit).
 inline const char* to_string(RunEnd e) {
   switch (e) {
     case RunEnd::observer: return "observer";
     case RunEnd::max_events: return "max_events";
     case RunEnd::horizon: return "max_periods";
+    case RunEnd::step_limit: return "step_limit";
   }
   return "?";
 }
@@ -39,7 +41,7 @@ RunResult run(const Engine& engine, State& state, const RunLimits& limits, Obser
   while (result.events < limits.max_events) {
     Event ev = engine.advance(state, horizon);
     if (ev.kind == EventKind::horizon) {
-      result.end = RunEnd::horizon;
+      result.end = ev.step_limit ? RunEnd::step_limit : RunEnd::horizon;
       observer(ev);
       return result;
     }
