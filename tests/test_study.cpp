@@ -1,6 +1,8 @@
 // Study files: axes, grid order, [fixed] and [run], the fingerprint, and strict
 // validation naming file, line and key. (Test names start with "sweep" for ctest -R sweep.)
 #include "catch_compat.hpp"
+#include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -251,5 +253,79 @@ axes = [ {key = "feet.fractions[1]", values = [0.8]} ]
   } catch (const InputError& e) {
     CHECK(std::string(e.what()).find("frac.toml:2") != std::string::npos);
     CHECK(std::string(e.what()).find("feet.fractions[1]") != std::string::npos);
+  }
+}
+
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+// "at grid point N of M": N, or -1.
+long long reported_point(const std::string& what) {
+  const auto at = what.find("at grid point ");
+  return at == std::string::npos ? -1 : std::atoll(what.c_str() + at + 14);
+}
+}  // namespace
+
+TEST_CASE("sweep study: an impossible grid is refused at once, before its values are made", "[sweep][study]") {
+  std::string text = "axes = [\n";
+  for (const char* key : {"drive.voltage", "damping.zeta", "init.velocity", "init.height", "stator.width",
+                          "stator.thickness", "stator.density", "stator.youngs_modulus", "pzt.density",
+                          "pzt.thickness", "table.gamma", "table.mass", "table.frequency", "feet.radius",
+                          "init.pitch_rate", "pzt.youngs_modulus"})
+    text += std::string("  {key = \"") + key + "\", from = 1e-3, to = 2e-3, steps = 1000000},\n";
+  text += "]\n";
+  const auto t0 = std::chrono::steady_clock::now();
+  const Failure f = failure_of(text);
+  CHECK(seconds_since(t0) < 1.0);  // it was 25 s and 1 GB: all 16 axes made, then refused
+  CHECK(f.culprit == "s.toml:3: axes");  // the second axis already passes 1e10 points
+  CHECK(f.what.find("more than 10000000000 points") != std::string::npos);
+}
+
+TEST_CASE("sweep study: a 1e8-point grid of keys validated alone is checked per axis value", "[sweep][study]") {
+  const Study s = parse(R"(
+axes = [ {key = "drive.voltage", from = 1, to = 30, steps = 10000},
+         {key = "damping.zeta", from = 1e-3, to = 1e-2, steps = 10000} ]
+)");
+  REQUIRE(s.points == 100'000'000);
+  const auto t0 = std::chrono::steady_clock::now();
+  CHECK_NOTHROW(check_grid(s, 2));
+  CHECK(seconds_since(t0) < 1.0);  // point by point it was ~37 s
+}
+
+// The per-value check finds the same first bad point, with the same message, as a check
+// of every point: lone axes, joint axes (the stator length with the feet on it) and both.
+TEST_CASE("sweep study: the first bad point is the one a point-by-point check finds", "[sweep][study]") {
+  const std::vector<std::string> studies = {
+      // a lone axis bad at value 3, ahead of a joint one (stride 2)
+      "axes = [ {key = \"drive.voltage\", values = [1, 2, 3, 2e4, 5]},\n"
+      "         {key = \"stator.length\", values = [0.028, 0.03]} ]\n",
+      // joint: the rear foot is off a short stator only
+      "axes = [ {key = \"damping.zeta\", values = [0.01, 0.02]},\n"
+      "         {key = \"stator.length\", values = [0.028, 0.021, 0.03]},\n"
+      "         {key = \"feet.positions[1]\", values = [0.02, 0.022]} ]\n",
+      // both: the joint failure comes first in grid order
+      "axes = [ {key = \"stator.length\", values = [0.028, 0.016]},\n"
+      "         {key = \"drive.voltage\", values = [1, 2e4]} ]\n",
+      // both: the lone failure comes first
+      "axes = [ {key = \"drive.voltage\", values = [1, 2e4]},\n"
+      "         {key = \"stator.length\", values = [0.028, 0.016]} ]\n",
+      // the base (fixed) is bad unless a joint axis fixes it
+      "axes = [ {key = \"stator.length\", values = [0.01, 0.028]},\n"
+      "         {key = \"drive.voltage\", values = [1, 2, 2e4]} ]\n",
+  };
+  for (const std::string& text : studies) {
+    INFO(text);
+    const Study s = parse(text);
+    long long brute = -1;
+    for (std::int64_t i = 0; i < s.points && brute < 0; ++i) {
+      try {
+        validate(point_design(s, i));
+      } catch (const InputError&) {
+        brute = i;
+      }
+    }
+    const Failure f = failure_of(text);
+    CHECK(reported_point(f.what) == brute);
   }
 }

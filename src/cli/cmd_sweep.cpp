@@ -22,6 +22,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -31,6 +32,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -258,7 +260,24 @@ int run_sweep_command(const SweepArgs& a) {
   const Shard shard = a.shard.empty() ? Shard{} : parse_shard(a.shard);
   const Study study = parse_study(read_text_file(a.study), a.study);
   const int threads = sweep_threads(a.threads);
-  check_grid(study, threads);  // every point's design, before any file is touched
+  {
+    // Every point's design, before any file is touched; a check that takes long says so
+    // (after 2 s, as the sweep's progress: a terminal line, else a line every
+    // GALLOP_PROGRESS_INTERVAL s; --quiet silences it).
+    const auto start = Clock::now();
+    std::optional<Progress> progress;
+    try {
+      check_grid(study, threads, [&](std::int64_t checked, std::int64_t total) {
+        if (a.quiet || Clock::now() - start < std::chrono::seconds(2)) return;
+        if (!progress) progress.emplace("sweep: validating", "designs", false);
+        progress->update(checked, total);
+      });
+    } catch (const InputError&) {
+      if (progress) progress->clear();  // the error's one line stands alone
+      throw;
+    }
+    if (progress) progress->clear();
+  }
 
   const std::string named_out = output_path(a, study, shard);
   const std::string culprit = a.out.empty() ? named_out : "--out " + named_out;

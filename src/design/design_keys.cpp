@@ -341,6 +341,21 @@ double floor_poisson(const Design& d) {
   return p ? p->poisson : std::nan("");
 }
 
+bool validated_alone(std::string_view key) {
+  // Keep in step with validate(): only keys checked by their own range (or not at all).
+  static constexpr std::string_view alone[] = {
+      "model.pitch",      "model.beam",        "model.fe_elements",     "table.gamma",
+      "table.frequency",  "table.mass",        "stator.width",          "stator.thickness",
+      "stator.youngs_modulus", "stator.density", "stator.poisson",      "pzt.thickness",
+      "pzt.youngs_modulus", "pzt.density",     "pzt.d31",               "feet.radius",
+      "drive.voltage",    "drive.amplitude_scale", "damping.zeta",      "contact.stiffness",
+      "init.height",      "init.velocity",     "init.pitch",            "init.pitch_rate",
+      "init.phase"};
+  for (std::string_view k : alone)
+    if (k == key) return true;
+  return false;
+}
+
 void validate(const Design& d) {
   // Sizes: positive, and below a metre (the model is a millimetre-scale ultrasonic stator).
   require_positive("stator.length", d.stator.length, 1.0, "m");

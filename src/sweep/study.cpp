@@ -4,7 +4,9 @@
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/task_arena.h>
 
+#include <algorithm>
 #include <atomic>
+#include <mutex>
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -150,6 +152,22 @@ void check_value(const std::string& source, const toml::node& node, const std::s
   }
 }
 
+// The grid with this axis (of `size` values) after the `earlier` ones: refused at once
+// beyond max_study_points, before the axis' values are made.
+void check_grid_size(const std::string& source, const Axis& axis, std::int64_t size, const std::vector<Axis>& earlier) {
+  std::int64_t points = size;
+  for (const Axis& a : earlier) {
+    if (points > max_study_points / a.size())
+      throw InputError(source + ":" + std::to_string(axis.line) + ": axes",
+                       "the grid has more than " + std::to_string(max_study_points) + " points (axis " + axis.key +
+                           " of " + std::to_string(size) + " values makes it so)");
+    points *= a.size();
+  }
+  if (points > max_study_points)
+    throw InputError(source + ":" + std::to_string(axis.line) + ": axes",
+                     "the grid has more than " + std::to_string(max_study_points) + " points");
+}
+
 Axis parse_axis(const std::string& source, const toml::node& node, std::size_t index, const std::set<std::string>& seen,
                 const std::vector<Axis>& earlier) {
   const std::string name = "axes[" + std::to_string(index) + "]";
@@ -189,6 +207,7 @@ Axis parse_axis(const std::string& source, const toml::node& node, std::size_t i
     if (!arr) fail(source, *values, name + ".values", std::string("expected an array, got ") + type_name(*values));
     if (arr->empty()) fail(source, *values, name + ".values", axis.key + ": empty axis (no values)");
     axis.scale = AxisScale::list;
+    check_grid_size(source, axis, static_cast<std::int64_t>(arr->size()), earlier);
     for (std::size_t j = 0; j < arr->size(); ++j) {
       const toml::node& e = *arr->get(j);
       std::string text = value_text(source, e, name + ".values[" + std::to_string(j) + "]");
@@ -219,6 +238,7 @@ Axis parse_axis(const std::string& source, const toml::node& node, std::size_t i
     fail(source, axis.from > 0 ? *to : *from, name + (axis.from > 0 ? ".to" : ".from"),
          axis.key + ": a log axis needs positive bounds, got from = " + shortest_decimal(axis.from) +
              ", to = " + shortest_decimal(axis.to));
+  check_grid_size(source, axis, axis.steps, earlier);  // before any value is made
   // Each value must parse for its key (e.g. an integer key on a non-integer step).
   axis.values.reserve(static_cast<std::size_t>(axis.steps));
   for (std::int64_t i = 0; i < axis.steps; ++i) {
@@ -342,6 +362,23 @@ Study parse_study(std::string_view toml_text, const std::string& source) {
   auto arr = axes->as_array();
   if (!arr) fail(source, *axes, "axes", std::string("expected an array of tables, got ") + type_name(*axes));
   if (arr->empty()) fail(source, *axes, "axes", "a study needs at least one axis");
+  // The grid's size from the axes' steps and value counts alone: an impossible grid is
+  // refused before any axis' values are made (parse_axis checks each axis in full).
+  {
+    std::int64_t points = 1;
+    for (std::size_t i = 0; i < arr->size(); ++i) {
+      const toml::table* t = arr->get(i)->as_table();
+      if (!t) continue;
+      std::int64_t n = 0;
+      if (const toml::node* v = t->get("values"); v && v->as_array()) n = static_cast<std::int64_t>(v->as_array()->size());
+      else if (const toml::node* st = t->get("steps"); st && st->as_integer()) n = st->as_integer()->get();
+      if (n < 1 || n > max_axis_steps) continue;
+      if (points > max_study_points / n)
+        throw InputError(source + ":" + std::to_string(line_of(*arr->get(i))) + ": axes",
+                         "the grid has more than " + std::to_string(max_study_points) + " points");
+      points *= n;
+    }
+  }
   std::set<std::string> seen;
   for (std::size_t i = 0; i < arr->size(); ++i) {
     study.axes.push_back(parse_axis(source, *arr->get(i), i, seen, study.axes));
@@ -396,30 +433,117 @@ Design point_design(const Study& study, std::int64_t index) {
   return d;
 }
 
-void check_grid(const Study& study, int threads) {
-  std::atomic<std::int64_t> first_bad{study.points};
+namespace {
+
+// The first bad index of [0, n) in increasing order, in parallel: `bad(i, d)` says
+// whether item i is bad (d: a scratch design per task). n if none.
+template <class Bad>
+std::int64_t first_bad_of(std::int64_t n, int threads, std::atomic<std::int64_t>& checked, std::int64_t total,
+                          const GridCheckProgress& progress, std::mutex& progress_mutex, Bad bad) {
+  std::atomic<std::int64_t> first{n};
   auto scan = [&] {
-    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, study.points, 1024),
-                      [&](const tbb::blocked_range<std::int64_t>& r) {
-                        Design d;
-                        for (std::int64_t i = r.begin(); i != r.end(); ++i) {
-                          if (i >= first_bad.load(std::memory_order_relaxed)) return;
-                          try {
-                            point_design(study, i, d);
-                            validate(d);
-                          } catch (const InputError&) {
-                            std::int64_t cur = first_bad.load();
-                            while (i < cur && !first_bad.compare_exchange_weak(cur, i)) {
-                            }
-                            return;
-                          }
-                        }
-                      });
+    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, n, 1024), [&](const tbb::blocked_range<std::int64_t>& r) {
+      Design d;
+      for (std::int64_t i = r.begin(); i != r.end(); ++i) {
+        if (i >= first.load(std::memory_order_relaxed)) break;
+        if (bad(i, d)) {
+          std::int64_t cur = first.load();
+          while (i < cur && !first.compare_exchange_weak(cur, i)) {
+          }
+          break;
+        }
+      }
+      const std::int64_t done = checked.fetch_add(static_cast<std::int64_t>(r.size())) + static_cast<std::int64_t>(r.size());
+      if (progress && progress_mutex.try_lock()) {
+        progress(std::min(done, total), total);
+        progress_mutex.unlock();
+      }
+    });
   };
   if (threads > 0) tbb::task_arena(threads).execute(scan);
   else scan();
-  const std::int64_t bad = first_bad.load();
+  return first.load();
+}
+
+bool invalid(const Design& d) {
+  try {
+    validate(d);
+    return false;
+  } catch (const InputError&) {
+    return true;
+  }
+}
+
+}  // namespace
+
+void check_grid(const Study& study, int threads, const GridCheckProgress& progress) {
+  // Strides of the grid index; the axes split into those validated alone (each value
+  // once) and the rest, whose sub-grid is checked point by point.
+  const std::size_t na = study.axes.size();
+  std::vector<std::int64_t> stride(na, 1);
+  for (std::size_t a = na - 1; a-- > 0;) stride[a] = stride[a + 1] * study.axes[a + 1].size();
+  std::vector<std::size_t> alone, joint;
+  for (std::size_t a = 0; a < na; ++a) (validated_alone(study.axes[a].key) ? alone : joint).push_back(a);
+  std::int64_t joint_points = 1;
+  for (std::size_t a : joint) joint_points *= study.axes[a].size();
+  std::int64_t alone_values = 0;
+  for (std::size_t a : alone) alone_values += study.axes[a].size();
+  const std::int64_t total = joint_points + alone_values;
+  std::atomic<std::int64_t> checked{0};
+  std::mutex progress_mutex;
+
+  // The joint axes at sub-grid point j (grid order), set on `d` = base.
+  auto set_joint = [&](std::int64_t j, Design& d) {
+    d = study.base;
+    for (std::size_t k = joint.size(); k-- > 0;) {
+      const Axis& axis = study.axes[joint[k]];
+      set_key(d, axis.key, axis.value(j % axis.size()));
+      j /= axis.size();
+    }
+  };
+  auto grid_index = [&](std::int64_t j) {  // joint sub-grid point j, the other axes at 0
+    std::int64_t index = 0;
+    for (std::size_t k = joint.size(); k-- > 0;) {
+      const std::size_t a = joint[k];
+      index += (j % study.axes[a].size()) * stride[a];
+      j /= study.axes[a].size();
+    }
+    return index;
+  };
+  std::int64_t bad = study.points;
+  const std::int64_t first_joint_bad =
+      first_bad_of(joint_points, threads, checked, total, progress, progress_mutex, [&](std::int64_t j, Design& d) {
+        set_joint(j, d);
+        return invalid(d);
+      });
+  if (first_joint_bad < joint_points) bad = grid_index(first_joint_bad);
+  // A valid joint point to check the lone values on (a lone key's check reads no other
+  // key, so its value is valid on this design iff it is valid everywhere).
+  // (None valid at joint point 0: grid point 0 is the first bad one already.)
+  if (first_joint_bad > 0) {
+    Design on;
+    set_joint(0, on);
+    for (std::size_t a : alone) {
+      const Axis& axis = study.axes[a];
+      const std::int64_t j = first_bad_of(axis.size(), threads, checked, total, progress, progress_mutex,
+                                          [&](std::int64_t v, Design& d) {
+                                            d = on;
+                                            set_key(d, axis.key, axis.value(v));
+                                            return invalid(d);
+                                          });
+      if (j < axis.size()) bad = std::min(bad, j * stride[a]);
+    }
+  }
   if (bad >= study.points) return;
+  if (!invalid(point_design(study, bad))) {
+    // Cannot happen while validated_alone() matches validate(); be safe: every point.
+    bad = first_bad_of(study.points, threads, checked, total, progress, progress_mutex,
+                       [&](std::int64_t i, Design& d) {
+                         point_design(study, i, d);
+                         return invalid(d);
+                       });
+    if (bad >= study.points) return;
+  }
   // Redo the first bad point serially for its message, and point at the culprit's line.
   const std::vector<std::int64_t> c = point_coordinates(study, bad);
   std::string at;

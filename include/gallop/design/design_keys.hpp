@@ -40,6 +40,13 @@ std::string get_key(const Design& design, std::string_view key);
 // (feet and patch on the stator, ...). Throws InputError naming the first culprit.
 void validate(const Design& design);
 
+// Keys whose check in validate() reads no other key and that set_key stores in their own
+// field only: a value of such a key is valid in every design or in none, so a sweep
+// validates each such axis value once instead of at every grid point. Every other key
+// (the stator length with the patch and feet on it, drive.mode with model.modes, the
+// floor preset with its constants, ...) is checked together with the others.
+bool validated_alone(std::string_view key);
+
 // Resolved floor constants (preset unless overridden).
 double floor_youngs_modulus(const Design& design);
 double floor_poisson(const Design& design);

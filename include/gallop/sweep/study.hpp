@@ -6,6 +6,7 @@
 // materialised: point i has coordinates i = c_0 n_1 n_2 ... + c_1 n_2 ... + c_last,
 // the first axis varying slowest (nested loops in the order the axes are written).
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 #include <string_view>
@@ -65,7 +66,11 @@ Design point_design(const Study& study, std::int64_t index);
 
 // Validate the design of every grid point (in parallel on `threads` threads, 0 = all
 // cores) and throw InputError for the first bad point in grid order, naming the file,
-// the line of the culprit key (its axis or its [fixed] entry) and the key.
-void check_grid(const Study& study, int threads = 0);
+// the line of the culprit key (its axis or its [fixed] entry) and the key. An axis over
+// a key validated_alone() is checked once per value; only the sub-grid of the other
+// axes is checked point by point. `progress` (if set) is called now and then, from any
+// thread but never concurrently, with the designs checked and the total to check.
+using GridCheckProgress = std::function<void(std::int64_t checked, std::int64_t total)>;
+void check_grid(const Study& study, int threads = 0, const GridCheckProgress& progress = {});
 
 }  // namespace gallop
