@@ -280,3 +280,42 @@ TEST_CASE("timing of one analyze() call", "[.][timing]") {
     WARN((kind == BeamKind::fe ? "fe" : "analytic") << " analyze(): " << ms << " ms");
   }
 }
+
+// Derived quantities are range-checked like keys, blaming the key that moved them.
+TEST_CASE("analyze refuses a derived drive frequency outside drive.frequency's range, naming the key", "[beam][analyze][input]") {
+  struct Case {
+    std::vector<std::string> sets;
+    std::string culprit;
+  };
+  const std::vector<Case> cases = {
+      {{"stator.density=1e-300"}, "stator.density"},      // 2.7e156 Hz
+      {{"stator.thickness=1e-300"}, "stator.thickness"},  // 0 Hz
+      {{"stator.length=1e-9", "pzt.length=1e-10", "feet.fractions=0.2,0.8"}, "stator.length"},  // 2.4e19 Hz
+      {{"stator.youngs_modulus=1e13", "stator.density=1e-3", "stator.length=1e-4", "pzt.length=1e-5",
+        "feet.fractions=0.2,0.8"},
+       "stator.length"},
+  };
+  for (const Case& c : cases) {
+    Design d;
+    for (const std::string& s : c.sets) set_assignment(d, s);
+    INFO(c.sets.front());
+    try {
+      (void)analyze(d);
+      FAIL("accepted");
+    } catch (const InputError& e) {
+      CHECK(e.culprit() == c.culprit);
+      CHECK(e.reason().find("drive.frequency") != std::string::npos);
+      CHECK(e.reason().find(c.culprit + "=") != std::string::npos);
+    }
+  }
+  // An explicit drive.frequency in range is the user's and stays accepted, whatever the modes.
+  Design d;
+  set_assignment(d, "stator.density=1e-300");
+  set_assignment(d, "drive.frequency=30000");
+  CHECK_NOTHROW(analyze(d));
+  // And the nominal design, the FE frame too, passes.
+  CHECK_NOTHROW(analyze(Design{}));
+  Design fe;
+  set_assignment(fe, "model.beam=fe");
+  CHECK_NOTHROW(analyze(fe));
+}

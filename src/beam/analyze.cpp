@@ -1,7 +1,9 @@
 // analyze(): a design in, its modes and the feet's steady motion out (beam.hpp).
 #include <cmath>
+#include <cstdio>
 #include <complex>
 #include <numbers>
+#include <initializer_list>
 #include <string>
 
 #include "gallop/beam/beam.hpp"
@@ -115,14 +117,100 @@ BeamResponse crawler_fe(const Design& d, const RigidBody& body) {
   return r;
 }
 
+std::string format_double(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+// The key most likely to have caused an out-of-range derived quantity: of those it
+// depends on, the one whose change from its default moves the quantity the most, i.e.
+// decades away from the default times the quantity's power law exponent in that key.
+struct Influence {
+  const char* key;
+  double exponent;
+};
+std::string culprit_of(const Design& d, std::initializer_list<Influence> keys) {
+  const Design nominal;
+  std::string best = keys.begin()->key;
+  double largest = -1;
+  for (const Influence& k : keys) {
+    double v = 0, v0 = 0;
+    try {
+      v = std::stod(get_key(d, k.key));
+      v0 = std::stod(get_key(nominal, k.key));
+    } catch (const std::exception&) {
+      continue;  // not numeric, or unset
+    }
+    const double a = std::fabs(v), a0 = std::fabs(v0);
+    const double decades = a > 0 && a0 > 0 ? std::fabs(std::log10(a / a0)) : (a == a0 ? 0.0 : 1e300);
+    if (decades * k.exponent > largest) {
+      largest = decades * k.exponent;
+      best = k.key;
+    }
+  }
+  return best;
+}
+
+std::string key_text(const Design& d, const std::string& key) {
+  try {
+    return key + "=" + get_key(d, key);
+  } catch (const std::exception&) {
+    return key;
+  }
+}
+
+// The derived quantities a run needs, range-checked like the keys (validate() checks
+// the keys; their combination can still put the drive, the mass or the feet's motion
+// outside anything meaningful): the drive frequency a mode gives inside drive.frequency's
+// own range (0, 1e8] Hz, a positive finite mass and pitch inertia, finite feet motion.
+void check_derived(const Design& d, const BeamResponse& r) {
+  // A bending frequency goes as h / L^2 sqrt(E / rho) (the patch adds a layer in the FE frame).
+  const std::initializer_list<Influence> frequency = {
+      {"stator.length", 2},        {"stator.thickness", 1},   {"stator.youngs_modulus", 0.5},
+      {"stator.density", 0.5},     {"pzt.thickness", 0.5},    {"pzt.youngs_modulus", 0.25},
+      {"pzt.density", 0.25}};
+  // The mass goes as each layer's volume times its density.
+  const std::initializer_list<Influence> mass = {
+      {"stator.length", 1}, {"stator.thickness", 1}, {"stator.width", 1}, {"stator.density", 1},
+      {"pzt.length", 1},    {"pzt.thickness", 1},    {"pzt.density", 1}};
+  const double f = r.drive_frequency_hz;
+  if (std::isnan(d.drive.frequency) && !(f > 0 && f <= 1e8)) {
+    const std::string key = culprit_of(d, frequency);
+    throw InputError(key, key_text(d, key) + " puts the drive (mode " + std::to_string(d.drive.mode) + ") at " +
+                              format_double(f) + " Hz, outside drive.frequency's range (0, 1e8] Hz");
+  }
+  const auto& b = r.plant.body;
+  if (!(b.mass_kg > 0 && std::isfinite(b.mass_kg)) || !(b.pitch_inertia_kgm2 >= 0 && std::isfinite(b.pitch_inertia_kgm2))) {
+    const std::string key = culprit_of(d, mass);
+    throw InputError(key, key_text(d, key) + " gives a body mass of " + format_double(b.mass_kg) + " kg and pitch inertia " +
+                              format_double(b.pitch_inertia_kgm2) + " kg m^2: must be positive and finite");
+  }
+  for (std::size_t i = 0; i < r.plant.feet.size(); ++i) {
+    const FootMotion& m = r.plant.feet[i];
+    if (std::isfinite(m.amplitude_m) && std::isfinite(m.gamma) && std::isfinite(m.phase_rad)) continue;
+    // Amplitude: linear in the drive, inverse in the damping and the beam's stiffness.
+    const std::string key = culprit_of(d, {{"drive.voltage", 1}, {"drive.amplitude_scale", 1}, {"pzt.d31", 1},
+                                           {"damping.zeta", 1}, {"stator.youngs_modulus", 1}, {"stator.thickness", 2},
+                                           {"stator.width", 1}, {"stator.length", 2}, {"stator.density", 1},
+                                           {"pzt.length", 1}, {"pzt.thickness", 1}, {"pzt.youngs_modulus", 1}});
+    throw InputError(key, key_text(d, key) + " gives foot " + std::to_string(i) + " an amplitude of " +
+                              format_double(m.amplitude_m) + " m (Gamma " + format_double(m.gamma) +
+                              "): must be finite");
+  }
+}
+
 }  // namespace
 
 BeamResponse analyze(const Design& design) {
-  // validate() is the one range check; below, only what needs the computed modes.
+  // validate() is the one range check of the keys; below, only what needs the computed
+  // modes: the derived quantities (check_derived).
   validate(design);
   if (design.model.kind == ModelKind::table) return table_limit(design);
   const RigidBody body = rigid_body(design);
-  return design.model.beam == BeamKind::fe ? crawler_fe(design, body) : crawler_analytic(design, body);
+  BeamResponse r = design.model.beam == BeamKind::fe ? crawler_fe(design, body) : crawler_analytic(design, body);
+  check_derived(design, r);
+  return r;
 }
 
 }  // namespace gallop
