@@ -230,3 +230,29 @@ TEST_CASE("a kept window that would exceed the memory cap is refused up front", 
   CHECK(run_cli("simulate --set model.kind=table --set table.gamma=2 --transient 0 --impacts 8388608 --max-events 10")
             .exit_code == 0);  // at the cap: accepted (and bounded here by --max-events)
 }
+
+// A compliant floor too soft for the body's weight (the static sink (m g / K)^(2/3)
+// beyond the foot radius, outside Hertz's law) is refused at once, naming the key; it
+// used to run ~15 s and exit 1 ("step limit exceeded in one advance()").
+TEST_CASE("a compliant floor that would bury the feet is refused up front", "[cli][input][compliant]") {
+  const std::string dir = scratch_dir();
+  struct Case {
+    std::string args, culprit;
+  };
+  for (const Case& c : {Case{"simulate --set contact.model=compliant --set contact.stiffness=1e-6", "contact.stiffness"},
+                        Case{"simulate --set model.kind=table --set contact.model=compliant --set table.mass=1e6",
+                             "table.mass"}}) {
+    INFO(c.args);
+    const std::string base = dir + "/soft";
+    const int status = std::system(("timeout 5 " + gallop_binary() + " " + c.args + " >" + base + ".out 2>" + base +
+                                    ".err </dev/null").c_str());
+    CHECK(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 2);
+    const std::string err = slurp(base + ".err");
+    CHECK(count_lines(err) == 1);
+    CHECK(err.rfind("gallop: " + c.culprit + ": ", 0) == 0);
+    CHECK(err.find("feet.radius") != std::string::npos);
+  }
+  // A soft but physical floor (the shipped studies' softest, 1e7) still runs.
+  CHECK(run_cli("simulate --set contact.model=compliant --set contact.stiffness=1e7 --transient 5 --impacts 5").exit_code == 0);
+}

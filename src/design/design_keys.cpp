@@ -175,7 +175,8 @@ const std::vector<KeySpec>& key_specs() {
        [](const Design& d) { return std::string(d.contact.model == ContactModel::rigid ? "rigid" : "compliant"); }},
       GALLOP_DOUBLE_KEY("contact.restitution", contact.restitution, "-",
                         "Newton's coefficient of restitution e, 0 <= e < 1 (e > 0 with compliant contact)"),
-      {"contact.stiffness", "N/m^1.5", "Hertz constant K (empty: (4/3) E* sqrt(R) from feet.radius and the floor)",
+      {"contact.stiffness", "N/m^1.5", "Hertz constant K (empty: (4/3) E* sqrt(R) from feet.radius and the floor); "
+       "at least m g / feet.radius^1.5, so the body's weight sinks a foot by less than its radius (Hertz's premise)",
        [](Design& d, std::string_view k, std::string_view v) {
          d.contact.stiffness = trim(v).empty() ? std::nan("") : parse_double(k, v);
        },

@@ -1,8 +1,10 @@
 #include "gallop/engine/engine_factory.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
+#include "gallop/design/design_keys.hpp"
 #include "gallop/design/errors.hpp"
 #include "gallop/engine/hertz_contact.hpp"
 
@@ -20,9 +22,45 @@ CompliantOptions compliant_options(const Design& design) {
   return o;
 }
 
+namespace {
+
+std::string short_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+// Hertz's law F = K d^1.5 describes a sphere's tip pressed in by much less than its
+// radius. The body's whole weight on one foot sinks it by (m g / K)^(2/3) at rest: past
+// feet.radius the foot is buried and the law (and the model) does not hold; such a run
+// also never settles (the body sinks for ever at any stiffness so low). Refused up front.
+void check_static_indentation(const Design& design, const BeamResponse& beam, double stiffness) {
+  const double weight = beam.plant.body.mass_kg * beam.plant.gravity;
+  const double sink = std::pow(weight / stiffness, 2.0 / 3.0);
+  if (sink <= design.feet.radius) return;
+  const Design nominal;
+  std::string key = !std::isnan(design.contact.stiffness) ? "contact.stiffness" : "floor.youngs_modulus";
+  if (design.model.kind == ModelKind::table && design.table.mass != nominal.table.mass &&
+      (std::isnan(design.contact.stiffness) ||
+       std::fabs(std::log10(design.table.mass / nominal.table.mass)) >
+           std::fabs(std::log10(design.contact.stiffness / contact_stiffness(nominal)))))
+    key = "table.mass";
+  throw InputError(key, key + "=" + get_key(design, key) + ": the body's weight (" + short_number(weight) +
+                            " N) on a foot would sink it " + short_number(sink) + " m into the floor (K = " +
+                            short_number(stiffness) + " N/m^1.5), beyond feet.radius " +
+                            short_number(design.feet.radius) +
+                            " m: outside the Hertz law's small indentation (needs K >= m g / R^1.5 = " +
+                            short_number(weight / std::pow(design.feet.radius, 1.5)) + " N/m^1.5)");
+}
+
+}  // namespace
+
 Engine make_engine(const Design& design, const BeamResponse& beam) {
-  if (design.contact.model == ContactModel::compliant)
-    return Engine(std::in_place_type<CompliantEngine>, contact_system(design, beam), compliant_options(design));
+  if (design.contact.model == ContactModel::compliant) {
+    const CompliantOptions options = compliant_options(design);
+    check_static_indentation(design, beam, options.stiffness);
+    return Engine(std::in_place_type<CompliantEngine>, contact_system(design, beam), options);
+  }
   return Engine(std::in_place_type<RigidEngine>, contact_system(design, beam));
 }
 
