@@ -256,7 +256,7 @@ TEST_CASE("sweep: a point that throws is a failed row and the sweep goes on", "[
   CHECK(out.failed == 37);
   CHECK(out.first_failed == 4);
   CHECK(out.first_failure == "no convergence");
-  CHECK(rows.find("\n4,5,0.9,failed,,,,,,,,,,,,,,,,\n") != std::string::npos);  // 16 empty result fields
+  CHECK(rows.find("\n4,5,0.9,failed,,,,,,,,,,,,,,,,,\n") != std::string::npos);  // 17 empty result fields
 }
 
 TEST_CASE("sweep: the header names every column and contact.model=compliant sweeps like any key", "[sweep]") {
@@ -273,7 +273,7 @@ impacts = 60
       "index", "contact.model", "floor.material", "class", "period", "cycles", "lyapunov", "floquet_modulus",
       "max_height_m", "contact_fraction_0", "contact_fraction_1", "gamma_0", "gamma_1", "impacts",
       "contact_force_mean_0", "contact_force_mean_1", "contact_force_peak_0", "contact_force_peak_1",
-      "max_pitch_rad", "max_pitch_run_rad"};
+      "max_pitch_rad", "max_pitch_run_rad", "sticks"};
   CHECK(lines[0] == header);
   auto col = [&header](const std::vector<std::string>& row, const std::string& name) {
     const auto at = std::find(header.begin(), header.end(), name) - header.begin();
@@ -440,7 +440,7 @@ TEST_CASE("sweep cli: the CSV is byte-identical for 1 and 2 threads and for a 3-
   REQUIRE(r2.exit_code == 0);
   const std::string one = slurp(scratch("t1.csv"));
   CHECK(count_data_lines(one) == 1 + 200);
-  CHECK(one.rfind("# gallop sweep format=2 points=200 shard=1/1 fingerprint=", 0) == 0);
+  CHECK(one.rfind("# gallop sweep format=3 points=200 shard=1/1 fingerprint=", 0) == 0);
   CHECK(slurp(scratch("t2.csv")) == one);
   // Shards without --out get their default names next to the study.
   std::string shards;
@@ -671,4 +671,68 @@ impacts = 100
   CHECK(std::stod(low[at("max_pitch_run_rad")]) > 1e-6);
   CHECK(tight[1][at("class")] == "out_of_model");
   CHECK(tight[1][at("max_pitch_run_rad")] == low[at("max_pitch_run_rad")]);
+}
+
+TEST_CASE("sweep: a [basins] table adds each point's census, the same for any thread count", "[sweep][basins]") {
+  // The table at e = 0.7 over Gamma: at 1.0 part of the releases come to rest, at 1.14
+  // (the n = 1 and n = 2 windows overlap, model.md s.4) every release reaches a periodic
+  // orbit, several of them; the columns say so, and 1 and 2 threads write the same bytes.
+  const char* text = R"(
+axes = [{key = "table.gamma", values = [1.0, 1.14]}]
+[fixed]
+model.kind = "table"
+table.frequency = 50
+contact.restitution = 0.7
+init.height = 1.4e-4
+[basins]
+samples = 48
+seed = 3
+ranges = [{key = "init.velocity", from = 0.02, to = 0.3}, {key = "init.phase", from = 0, to = 6.283185307179586}]
+)";
+  const Study s = parse_study(text, "basins.toml");
+  REQUIRE(s.run.has_basins());
+  auto csv = [&](int threads) {
+    std::string out;
+    SweepOptions o;
+    o.threads = threads;
+    run_sweep(s, o, [&out](std::string_view rows) { out.append(rows); });
+    return out;
+  };
+  const std::string one = csv(1), two = csv(2);
+  CHECK(one == two);
+  const std::vector<std::vector<std::string>> lines = sweep_rows(s);
+  REQUIRE(lines.size() == 3);
+  const std::vector<std::string>& h = lines[0];
+  const auto col = [&h](const std::string& name) {
+    return static_cast<std::size_t>(std::find(h.begin(), h.end(), name) - h.begin());
+  };
+  REQUIRE(col("chaotic_fraction") == h.size() - 1);
+  REQUIRE(col("attractors") == col("sticks") + 1);
+  const std::vector<std::string>& rest = lines[1];  // Gamma = 1: some releases rest
+  const std::vector<std::string>& multi = lines[2];  // Gamma = 1.14
+  CHECK(std::stod(rest[col("periodic_fraction")]) < 1);
+  CHECK(std::stod(multi[col("periodic_fraction")]) == 1);
+  CHECK(std::stoi(multi[col("attractors")]) >= 2);
+  CHECK(std::stod(multi[col("top_fraction")]) > 1.0 / std::stoi(multi[col("attractors")]));
+  CHECK(multi[col("top_class")] == "periodic");
+  // Bad [basins]: a key that is not a release key, a missing field, an empty range.
+  const std::pair<const char*, const char*> bad[] = {
+      {"[basins]\nsamples = 4\nranges = [{key = \"drive.voltage\", from = 0, to = 1}]\n", "basins.ranges.key"},
+      {"[basins]\nranges = [{key = \"init.phase\", from = 0, to = 1}]\n", "samples"},
+      {"[basins]\nsamples = 4\nranges = [{key = \"init.phase\", from = 1, to = 1}]\n", "basins.ranges.init.phase"},
+      {"[basins]\nsamples = 4\nranges = [{key = \"init.phase\", from = 0, to = 9}]\n", "basins.ranges.init.phase"},
+      {"[basins]\nsamples = 0\nranges = [{key = \"init.phase\", from = 0, to = 1}]\n", "basins.samples"},
+      {"[basins]\nsamples = 4\nseeds = 1\nranges = [{key = \"init.phase\", from = 0, to = 1}]\n", "basins.seeds"},
+  };
+  for (const auto& [table, culprit] : bad) {
+    const std::string t = std::string("axes = [{key = \"table.gamma\", values = [1.0]}]\n") + table;
+    INFO(t);
+    try {
+      parse_study(t, "bad.toml");
+      FAIL("accepted");
+    } catch (const InputError& e) {
+      CHECK(std::string(e.what()).find(culprit) != std::string::npos);
+      CHECK(std::string(e.what()).find("bad.toml") != std::string::npos);
+    }
+  }
 }

@@ -55,9 +55,10 @@ NAMES = {
 # strips), and a separate one for P/K values and feet that shares no hue with it: the
 # classes are greens, oranges, reds, pink, sand and black; P/K values blues, yellows and
 # slates. A colour means one thing in every panel of every figure.
-CLASS_ORDER = ["periodic", "resting", "quasiperiodic", "chaotic", "aperiodic", "unsettled", "out_of_model", "failed"]
+CLASS_ORDER = ["periodic", "periodic, sticks", "resting", "quasiperiodic", "chaotic", "aperiodic", "unsettled", "out_of_model", "failed"]
 CLASS_COLOURS = {
-    "periodic": "#009E73",       # bluish green
+    "periodic": "#009E73",       # bluish green: pure flight and impacts
+    "periodic, sticks": "#7FD4B0",  # light green: a foot sticks on the orbit (the body rides the floor)
     "resting": "#D8C8A0",        # sand
     "quasiperiodic": "#E69F00",  # orange
     "chaotic": "#D55E00",        # vermillion
@@ -270,10 +271,19 @@ def is_log_spaced(values):
     return const_ratio and not const_diff
 
 
-def class_fractions(rows):
-    """{class: fraction} in order of frequency."""
+def shown_class(r):
+    """The class a map colours: periodic split by whether a foot sticks on the orbit
+    (the `sticks` column of CSV format 3; older files: never)."""
+    if r["class"] == "periodic" and r.get("sticks") == "true":
+        return "periodic, sticks"
+    return r["class"]
+
+
+def class_fractions(rows, shown=False):
+    """{class: fraction} in order of frequency (shown: the classes a map colours)."""
     counts = {}
     for r in rows:
-        counts[r["class"]] = counts.get(r["class"], 0) + 1
+        c = shown_class(r) if shown else r["class"]
+        counts[c] = counts.get(c, 0) + 1
     n = max(1, len(rows))
     return {k: c / n for k, c in sorted(counts.items(), key=lambda kv: -kv[1])}

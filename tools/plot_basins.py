@@ -6,7 +6,8 @@ A census CSV (one row per release state: index,<keys...>,attractor,class,period,
 cycles,sticks) gives the basin map: each release state coloured by its attractor,
 over the two release keys of a grid (or a scatter of random samples; one key: a strip).
 A --vary CSV (value,branch,class,...,fraction,...) gives the basin-fraction diagram:
-each attractor branch's share of the release states, stacked, over the parameter.
+each attractor branch's share of the release states, stacked, over the parameter. A
+sweep CSV of a study with a [basins] table gives its periodic_fraction over the two axes.
 The attractor palette is categorical and deliberately not the class palette of
 `tools/plot map`: here a colour names one attractor, not a kind of motion.
 """
@@ -127,6 +128,44 @@ def fraction_diagram(comments, rows, out, title):
     fig.savefig(out, dpi=150, bbox_inches="tight")
 
 
+def sweep_fraction_map(comments, fields, rows, out, title):
+    """A sweep CSV with [basins] columns: periodic_fraction over its two axes."""
+    import math
+    keys = fields[1:fields.index("class")]
+    if len(keys) != 2:
+        print("tools/plot basins: a [basins] sweep map needs two axes (this one has %d)" % len(keys), file=sys.stderr)
+        sys.exit(2)
+    xs = sorted({float(r[keys[0]]) for r in rows})
+    ys = sorted({float(r[keys[1]]) for r in rows})
+    grid = [[float("nan")] * len(xs) for _ in ys]
+    for r in rows:
+        if r["class"] == "failed" or r["periodic_fraction"] == "":
+            continue
+        grid[ys.index(float(r[keys[1]]))][xs.index(float(r[keys[0]]))] = float(r["periodic_fraction"])
+    logx = xs[0] > 0 and xs[-1] / xs[0] > 100
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+
+    def edges(v, log):
+        if len(v) == 1:
+            return [v[0] * 0.9, v[0] * 1.1] if log else [v[0] - 0.5, v[0] + 0.5]
+        t = [math.log10(x) for x in v] if log else list(v)
+        mid = [(a + b) / 2 for a, b in zip(t, t[1:])]
+        e = [2 * t[0] - mid[0]] + mid + [2 * t[-1] - mid[-1]]
+        return [10 ** x for x in e] if log else e
+
+    mesh = ax.pcolormesh(edges(xs, logx), edges(ys, False), grid, cmap="viridis", vmin=0, vmax=1, shading="flat")
+    if logx:
+        ax.set_xscale("log")
+    ax.set_xlabel(keys[0])
+    ax.set_ylabel(keys[1])
+    fig.colorbar(mesh, ax=ax, label="share of release states reaching a periodic motion")
+    ax.set_title(title or "periodic share over release states", fontsize=10)
+    basins = next((c for c in comments if c.startswith("basins:")), "")
+    if basins:
+        fig.text(0.01, 0.01, basins, fontsize=6, color="0.4")
+    fig.savefig(out, dpi=150, bbox_inches="tight")
+
+
 def main():
     p = argparse.ArgumentParser(prog="tools/plot basins", description=__doc__.split("\n\n")[0])
     p.add_argument("csv")
@@ -143,6 +182,8 @@ def main():
         sys.exit(2)
     if fields and fields[0] == "value" and "branch" in fields:
         fraction_diagram(comments, rows, a.out, a.title)
+    elif fields and fields[0] == "index" and "periodic_fraction" in fields:
+        sweep_fraction_map(comments, fields, rows, a.out, a.title)
     elif fields and fields[0] == "index" and "attractor" in fields:
         census_map(comments, fields, rows, a.out, a.title)
     else:

@@ -227,7 +227,7 @@ def categorical_strips(a, meta, key, vals, rows):
     for r, v in zip(rows, vals):
         i = pos[v]
         c = r["class"]
-        ax1.axvspan(edges[i], edges[i + 1], color=CLASS_COLOURS.get(c, gc.UNKNOWN_CLASS_COLOUR), lw=0)
+        ax1.axvspan(edges[i], edges[i + 1], color=CLASS_COLOURS.get(gc.shown_class(r), gc.UNKNOWN_CLASS_COLOUR), lw=0)
         if c == "periodic":
             col = pcol.get(period_key(r, a.period_by), OTHER_PERIODIC)
         else:
@@ -243,7 +243,7 @@ def categorical_strips(a, meta, key, vals, rows):
         ax2.set_xticks(range(len(uniq)))
         ax2.set_xticklabels(uniq, rotation=30 if max(len(u) for u in uniq) > 8 else 0)
     ax2.set_xlabel(a.xlabel or gc.label(key, unit=unit))
-    fr = gc.class_fractions(rows)
+    fr = gc.class_fractions(rows, shown=True)
     present = [c for c in CLASS_ORDER if c in fr] + sorted(set(fr) - set(CLASS_ORDER))
     h1 = [Patch(color=CLASS_COLOURS.get(c, gc.UNKNOWN_CLASS_COLOUR), label=f"{c} {pct(fr[c])}") for c in present]
     h2 = [Patch(color=pcol[k], label=(f"P/K={k[0]}/{k[1]} " if a.period_by == "pk" else f"P={k[0]} ") + pct(pk[k] / n))
@@ -382,7 +382,7 @@ def main(argv=None):
     xi = {v: i for i, v in enumerate(xs)}
     yi = {v: i for i, v in enumerate(ys)}
 
-    classes = [r["class"] for r in rows]
+    classes = [gc.shown_class(r) for r in rows]
     present = [c for c in CLASS_ORDER if c in classes] + sorted(set(classes) - set(CLASS_ORDER))
     cidx = {c: i for i, c in enumerate(present)}
     cgrid = np.full((len(ys), len(xs)), np.nan)
@@ -400,14 +400,14 @@ def main(argv=None):
     pidx = {k: i + 3 for i, k in enumerate(top)}
     for r, x, y in zip(rows, xv, yv):
         j, i = xi[x], yi[y]
-        cgrid[i, j] = cidx[r["class"]]
+        cgrid[i, j] = cidx[gc.shown_class(r)]
         if r["class"] == "periodic":
             pgrid[i, j] = pidx.get(period_key(r, a.period_by), 1)
         else:
             pgrid[i, j] = 2 if r["class"] == OUT_OF_MODEL else 0
 
     n = len(rows)
-    fr = gc.class_fractions(rows)
+    fr = gc.class_fractions(rows, shown=True)
     xe = cell_edges(xs, xlog) * xfac
     ye = cell_edges(ys, ylog) * yfac
     xc = np.asarray(xs) * xfac

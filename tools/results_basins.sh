@@ -11,7 +11,10 @@
 #
 #   tools/results_basins.sh
 #
-# Environment: GALLOP (default build/gallop), THREADS (default 2). About 30 s on 2 cores.
+#   results/quickstart_basins.csv/.png  studies/quickstart_basins.toml: voltage x restitution,
+#                                 share of 32 releases per point that reach a periodic motion
+#
+# Environment: GALLOP (default build/gallop), THREADS (default 2). About 1 minute on 2 cores.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 gallop="${GALLOP:-$root/build/gallop}"
@@ -45,4 +48,10 @@ b --set contact.restitution=0.6 --set drive.voltage=3.5e-3 --grid init.height=1e
   --grid init.velocity=0:2e-4:24 --out "$out/low_e0.6_map.csv" --json >"$out/low_e0.6_map.json"
 "$root/tools/plot" basins "$out/low_e0.6_map.csv" --out "$out/low_e0.6_map.png" \
   --title "crawler at 3.5 mV, e = 0.6: attractor of each release (phase 0)"
-echo "results_basins: wrote $out" >&2
+# The quickstart map over release states (studies/quickstart_basins.toml, about 30 s).
+rm -f "$root/results/quickstart_basins.csv.partial"
+"$gallop" sweep "$root/studies/quickstart_basins.toml" --threads "$threads" --force --quiet \
+  --out "$root/results/quickstart_basins.csv"
+"$root/tools/plot" basins "$root/results/quickstart_basins.csv" --out "$root/results/quickstart_basins.png" \
+  --title "nominal crawler: share of 32 releases (3-50 um, any phase) reaching a periodic motion"
+echo "results_basins: wrote $out and results/quickstart_basins.csv" >&2

@@ -17,6 +17,7 @@
 #include "gallop/design/design_keys.hpp"
 #include "gallop/design/design_toml.hpp"
 #include "gallop/design/errors.hpp"
+#include "gallop/sweep/basins.hpp"
 #include "sweep_internal.hpp"
 
 namespace gallop {
@@ -257,6 +258,60 @@ void collect_fixed_lines(const toml::table& t, const std::string& prefix, std::m
   }
 }
 
+// [basins]: samples, seed, ranges = [{key, from, to}, ...] over release-state keys.
+void parse_basins(const std::string& source, const toml::table& t, BasinSpec& spec) {
+  spec.random = true;
+  spec.samples = 0;
+  spec.seed = 1;
+  const toml::node* ranges = nullptr;
+  for (auto&& [k, v] : t) {
+    const std::string field(k.str());
+    const std::string what = "basins." + field;
+    if (field == "samples") spec.samples = get_integer(source, v, what, 1, 100'000);
+    else if (field == "seed") spec.seed = static_cast<std::uint64_t>(get_integer(source, v, what, 0, std::numeric_limits<std::int64_t>::max()));
+    else if (field == "ranges") ranges = &v;
+    else fail(source, v, what, "unknown field; [basins] has " + join_fields({"samples", "seed", "ranges"}));
+  }
+  if (spec.samples == 0) throw InputError(source, "[basins] needs samples = N (release states per point, >= 1)");
+  if (!ranges) throw InputError(source, "[basins] needs ranges = [{key = \"init.height\", from = ..., to = ...}, ...]");
+  const toml::array* arr = ranges->as_array();
+  if (!arr || arr->empty()) fail(source, *ranges, "basins.ranges", "expected a non-empty array of {key, from, to} tables");
+  for (const toml::node& n : *arr) {
+    const toml::table& r = get_table(source, n, "basins.ranges");
+    ReleaseAxis a;
+    const toml::node *key = nullptr, *from = nullptr, *to = nullptr;
+    for (auto&& [k, v] : r) {
+      const std::string field(k.str());
+      if (field == "key") key = &v;
+      else if (field == "from") from = &v;
+      else if (field == "to") to = &v;
+      else fail(source, v, "basins.ranges." + field, "unknown field; a range has " + join_fields({"key", "from", "to"}));
+    }
+    if (!key || !from || !to) fail(source, n, "basins.ranges", "a range needs key, from and to");
+    a.key = get_string(source, *key, "basins.ranges.key");
+    a.from = get_number(source, *from, "basins.ranges.from");
+    a.to = get_number(source, *to, "basins.ranges.to");
+    if (!is_release_key(a.key))
+      fail(source, *key, "basins.ranges.key",
+           "'" + a.key + "' is not a release-state key (init.height, init.velocity, init.pitch, init.pitch_rate, "
+                         "init.phase)");
+    for (const ReleaseAxis& b : spec.axes)
+      if (b.key == a.key) fail(source, *key, "basins.ranges.key", "'" + a.key + "' is given twice");
+    if (!(a.from < a.to)) fail(source, *from, "basins.ranges." + a.key, "from must be below to");
+    // Each end must be a valid value of its key (its own range, as validate() checks it).
+    for (double x : {a.from, std::nextafter(a.to, a.from)}) {
+      Design d;
+      set_key(d, a.key, shortest_decimal(x));
+      try {
+        validate(d);
+      } catch (const InputError& e) {
+        if (e.culprit() == a.key) fail(source, *from, "basins.ranges." + a.key, e.reason());
+      }
+    }
+    spec.axes.push_back(a);
+  }
+}
+
 void parse_run(const std::string& source, const toml::table& t, RunOptions& run) {
   SimulateOptions& s = run.simulate;
   for (auto&& [k, v] : t) {
@@ -330,6 +385,18 @@ std::uint64_t study_fingerprint(const Study& s) {
   field(shortest_decimal(r.classify.velocity_tolerance));
   field(shortest_decimal(r.classify.small_angle_limit_rad));
   h.add("\n");
+  if (s.run.has_basins()) {
+    const BasinSpec& b = s.run.basins;
+    field("basins");
+    field(std::to_string(b.samples));
+    field(std::to_string(b.seed));
+    for (const ReleaseAxis& a : b.axes) {
+      field(a.key);
+      field(shortest_decimal(a.from));
+      field(shortest_decimal(a.to));
+    }
+    h.add("\n");
+  }
   return h.value();
 }
 
@@ -353,10 +420,11 @@ Study parse_study(std::string_view toml_text, const std::string& source) {
     else if (name == "axes") axes = &v;
     else if (name == "fixed") fixed = &get_table(source, v, "[fixed]");
     else if (name == "run") parse_run(source, get_table(source, v, "[run]"), study.run);
+    else if (name == "basins") parse_basins(source, get_table(source, v, "[basins]"), study.run.basins);
     else if (name == "output") parse_output(source, get_table(source, v, "[output]"), study);
     else
       fail(source, v, name, "unknown table or field; a study has " +
-                                join_fields({"description", "axes", "[fixed]", "[run]", "[output]"}));
+                                join_fields({"description", "axes", "[fixed]", "[run]", "[basins]", "[output]"}));
   }
   if (!axes) throw InputError(source, "no axes: a study needs axes = [{key = ..., ...}, ...] or [[axes]] tables");
   auto arr = axes->as_array();

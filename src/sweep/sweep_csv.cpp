@@ -20,8 +20,12 @@ constexpr const char* result_columns[] = {"class",        "period",
                                           "impacts",
                                           "contact_force_mean_0", "contact_force_mean_1",
                                           "contact_force_peak_0", "contact_force_peak_1",
-                                          "max_pitch_rad", "max_pitch_run_rad"};
+                                          "max_pitch_rad", "max_pitch_run_rad", "sticks"};
 constexpr int result_column_count = sizeof result_columns / sizeof *result_columns;
+// With a [basins] table (RunOptions::has_basins), after those.
+constexpr const char* basin_columns[] = {"attractors", "periodic_fraction", "top_fraction", "top_class",
+                                         "top_period",  "top_cycles",        "chaotic_fraction"};
+constexpr int basin_column_count = sizeof basin_columns / sizeof *basin_columns;
 static_assert(max_feet == 2, "the CSV has two contact_fraction, gamma, contact_force_mean and contact_force_peak columns");
 
 void append_field(std::string& out, std::string_view text) {
@@ -113,7 +117,11 @@ std::int64_t shard_size(std::int64_t total, const Shard& shard) {
   return total > first ? (total - first + shard.count - 1) / shard.count : 0;
 }
 
-int csv_columns(const Study& study) { return 1 + static_cast<int>(study.axes.size()) + result_column_count; }
+static int result_columns_of(const Study& study) {
+  return result_column_count + (study.run.has_basins() ? basin_column_count : 0);
+}
+
+int csv_columns(const Study& study) { return 1 + static_cast<int>(study.axes.size()) + result_columns_of(study); }
 
 namespace {
 std::string column_header(const Study& study) {
@@ -126,6 +134,11 @@ std::string column_header(const Study& study) {
     s += ',';
     s += c;
   }
+  if (study.run.has_basins())
+    for (const char* c : basin_columns) {
+      s += ',';
+      s += c;
+    }
   return s;
 }
 
@@ -203,6 +216,17 @@ std::vector<std::string> study_notes(const Study& study) {
   run += " small_angle_limit=";
   detail::append_shortest(run, r.classify.small_angle_limit_rad);
   notes.push_back(run);
+  if (study.run.has_basins()) {
+    const BasinSpec& bs = study.run.basins;
+    std::string basins = "basins: samples=" + std::to_string(bs.samples) + " seed=" + std::to_string(bs.seed);
+    for (const ReleaseAxis& a : bs.axes) {
+      basins += " " + a.key + "=";
+      detail::append_shortest(basins, a.from);
+      basins += ":";
+      detail::append_shortest(basins, a.to);
+    }
+    notes.push_back(basins);
+  }
   return notes;
 }
 
@@ -230,7 +254,7 @@ void append_csv_row(std::string& out, const Study& study, std::int64_t index, co
   out += ',';
   if (r.failed) {
     out += "failed";
-    out.append(result_column_count - 1, ',');
+    out.append(static_cast<std::size_t>(result_columns_of(study) - 1), ',');
     out += '\n';
     return;
   }
@@ -267,6 +291,24 @@ void append_csv_row(std::string& out, const Study& study, std::int64_t index, co
   append_number(out, r.max_pitch_rad);
   out += ',';
   append_number(out, r.max_pitch_run_rad);
+  out += r.sticks ? ",true" : ",false";
+  if (study.run.has_basins()) {
+    const PointBasins& b = r.basins;
+    out += ',';
+    detail::append_integer(out, b.attractors);
+    out += ',';
+    append_number(out, b.periodic_fraction);
+    out += ',';
+    append_number(out, b.top_fraction);
+    out += ',';
+    out += to_string(b.top_class);
+    out += ',';
+    detail::append_integer(out, b.top_period);
+    out += ',';
+    detail::append_integer(out, b.top_cycles);
+    out += ',';
+    append_number(out, b.chaotic_fraction);
+  }
   out += '\n';
 }
 

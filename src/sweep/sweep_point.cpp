@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "gallop/beam/beam.hpp"
+#include "gallop/sweep/basins.hpp"
 
 namespace gallop {
 
@@ -15,6 +16,7 @@ PointResult evaluate_point(const Design& design, const RunOptions& run) {
   if (c.motion == MotionClass::periodic) {
     r.period = c.period;
     r.cycles = c.cycles;
+    r.sticks = c.sticks;
   }
   r.max_height_m = s.max_height_m;
   r.max_pitch_rad = s.max_pitch_rad;
@@ -33,6 +35,28 @@ PointResult evaluate_point(const Design& design, const RunOptions& run) {
   // equations', kept as computed; the class says it is not a crawler's.
   if (s.lyapunov.computed) r.lyapunov = s.lyapunov.per_point;
   if (s.floquet.computed) r.floquet_modulus = s.floquet.max_modulus;
+  if (run.has_basins()) {
+    // On this thread: the sweep's workers are the parallelism. A release state below
+    // the floor at this point's amplitudes throws InputError (a failed row naming it).
+    const BasinCensus census = run_basins(design, run, run.basins, 1);
+    PointBasins& b = r.basins;
+    b.attractors = static_cast<int>(census.attractors.size());
+    const BasinAttractor* top = nullptr;
+    std::int64_t periodic = 0, chaotic = 0;  // shares from counts: exact 0 and 1
+    for (const BasinAttractor& a : census.attractors) {
+      if (a.signature.motion == MotionClass::periodic) periodic += a.count;
+      if (a.signature.motion == MotionClass::chaotic) chaotic += a.count;
+      if (!top || a.count > top->count) top = &a;
+    }
+    b.periodic_fraction = static_cast<double>(periodic) / static_cast<double>(census.states);
+    b.chaotic_fraction = static_cast<double>(chaotic) / static_cast<double>(census.states);
+    if (top) {
+      b.top_fraction = top->fraction;
+      b.top_class = top->signature.motion;
+      b.top_period = top->signature.period;
+      b.top_cycles = top->signature.cycles;
+    }
+  }
   return r;
 }
 

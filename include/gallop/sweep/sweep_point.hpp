@@ -11,13 +11,28 @@
 #include "gallop/design/design.hpp"
 #include "gallop/engine/event.hpp"
 #include "gallop/analysis/simulate.hpp"
+#include "gallop/sweep/basin_spec.hpp"
 
 namespace gallop {
 
 // The [run] table of a study: how every point is simulated.
 struct RunOptions {
   SimulateOptions simulate;  // transient, impacts, event and time bounds, classifier tolerances
-  // The analysis issue adds its switches here (Lyapunov exponent, Floquet solve).
+  // A study's [basins] table: with samples > 0 every point also runs a census of that
+  // many random release states (the same states at every point), basins.hpp.
+  BasinSpec basins;
+  bool has_basins() const { return basins.samples > 0; }
+};
+
+// What a point's census found (PointResult::basins).
+struct PointBasins {
+  int attractors = 0;
+  double periodic_fraction = 0, chaotic_fraction = 0;
+  // The attractor most release states reach (the lowest id among equals).
+  double top_fraction = 0;
+  MotionClass top_class = MotionClass::unsettled;
+  int top_period = 0;
+  std::int64_t top_cycles = 0;
 };
 
 struct PointResult {
@@ -41,6 +56,8 @@ struct PointResult {
   double max_pitch_rad = none;
   double max_pitch_run_rad = none;
   std::int64_t impacts = 0;          // Newton impacts simulated
+  bool sticks = false;               // periodic: a foot sticks on the orbit (Classification::sticks)
+  PointBasins basins;                // RunOptions::has_basins()
 };
 
 // Analyse the beam, simulate, classify. Deterministic: the same design and options give
