@@ -201,6 +201,13 @@ TEST_CASE("gallop basins: the CSV is the same bytes for 1 and 2 threads", "[basi
   CHECK(a == b);
   CHECK(gallop::test::count_data_lines(a) == 65);  // header + 64 states
   CHECK(a.find("index,init.velocity,init.phase,attractor,class,period,cycles,sticks\n") != std::string::npos);
+  // What made it, as every output says (architecture.md): the command, without the
+  // options that cannot change these bytes.
+  CHECK(a.rfind("# gallop basins version=", 0) == 0);
+  CHECK(a.find("\n# command: ") != std::string::npos);
+  CHECK(a.find("--grid init.velocity=0.02:0.3:8") != std::string::npos);
+  CHECK(a.find("--threads") == std::string::npos);
+  CHECK(a.find("--quiet") == std::string::npos);
   const auto j = nlohmann::json::parse(r2.out);
   CHECK(j["states"] == 64);
   double total = 0;
@@ -227,6 +234,7 @@ TEST_CASE("gallop basins refuses bad input with exit 2, naming it, and writes no
       {t + "--samples 10", "--range"},
       {t + "--set init.height=1e-5 --samples 10 --range init.phase=1:2", "--range"},  // below the table at release
       {t + "--grid init.velocity=0:1:100000 --grid init.phase=0:6:1000", "--grid"},
+      {t + "--grid init.velocity=0:1:3 --impacts 9000000", "--impacts"},  // past the kept window's memory cap
   };
   for (const auto& [args, culprit] : cases) {
     std::filesystem::remove(out);

@@ -24,19 +24,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The text without its `#` provenance lines.
-std::string without_notes(const std::string& text) {
-  std::string out;
-  std::size_t at = 0;
-  while (at < text.size()) {
-    std::size_t end = text.find('\n', at);
-    end = end == std::string::npos ? text.size() : end + 1;
-    if (text[at] != '#') out.append(text, at, end - at);
-    at = end;
-  }
-  return out;
-}
-
 std::string fresh_dir(const std::string& name) {
   const std::string dir = scratch_dir() + "/" + name;
   fs::remove_all(dir);
@@ -133,15 +120,15 @@ TEST_CASE("outputs: a FIFO gets the bytes and stays a FIFO", "[cli][outputs]") {
   int code = -1;
   std::string got = through_fifo(fifo, std::string(quick_simulate) + " --section " + fifo, code);
   CHECK(code == 0);
-  CHECK(without_notes(got).rfind("cycle,phase,velocity,foot,kind\n", 0) == 0);
-  CHECK(count_lines(without_notes(got)) == 6);
+  CHECK(without_comments(got).rfind("cycle,phase,velocity,foot,kind\n", 0) == 0);
+  CHECK(count_lines(without_comments(got)) == 6);
   CHECK(file_type(fifo) == S_IFIFO);
 
   write_file(dir + "/study.toml", tiny_study);
   got = through_fifo(fifo, "sweep " + dir + "/study.toml --threads 1 --out " + fifo, code);
   CHECK(code == 0);
   CHECK(got.rfind("# gallop sweep format=", 0) == 0);
-  CHECK(count_lines(without_notes(got)) == 3);  // header, two points
+  CHECK(count_lines(without_comments(got)) == 3);  // header, two points
   CHECK(file_type(fifo) == S_IFIFO);
   CHECK(!fs::exists(fifo + ".partial"));
   CHECK(temps_in(dir).empty());
@@ -155,7 +142,7 @@ TEST_CASE("outputs: a symlink stays and its target gets the content", "[cli][out
   CHECK(run_cli(std::string(quick_simulate) + " --section " + dir + "/link.csv").exit_code == 0);
   CHECK(file_type(dir + "/link.csv") == S_IFLNK);
   CHECK(fs::read_symlink(dir + "/link.csv") == "sub/target.csv");
-  CHECK(without_notes(slurp(dir + "/sub/target.csv")).rfind("cycle,phase,velocity,foot,kind\n", 0) == 0);
+  CHECK(without_comments(slurp(dir + "/sub/target.csv")).rfind("cycle,phase,velocity,foot,kind\n", 0) == 0);
 
   // A dangling link creates its target.
   fs::create_symlink("sub/new.csv", dir + "/dangling.csv");
@@ -169,7 +156,7 @@ TEST_CASE("outputs: a symlink stays and its target gets the content", "[cli][out
   REQUIRE(run_cli("sweep " + dir + "/study.toml --threads 1 --out " + dir + "/map.csv").exit_code == 0);
   CHECK(file_type(dir + "/map.csv") == S_IFLNK);
   const std::string map = slurp(dir + "/sub/map.csv");
-  CHECK(count_lines(without_notes(map)) == 3);
+  CHECK(count_lines(without_comments(map)) == 3);
   fs::create_symlink("sub/merged.csv", dir + "/merged.csv");
   CHECK(run_cli("merge " + dir + "/sub/map.csv --out " + dir + "/merged.csv").exit_code == 0);
   CHECK(file_type(dir + "/merged.csv") == S_IFLNK);
@@ -329,5 +316,5 @@ TEST_CASE("outputs: the next run removes temporaries that a killed run's dead pr
     INFO(p);
     CHECK(slurp(p) == "keep\n");
   }
-  CHECK(without_notes(slurp(f)).rfind("time_s,", 0) == 0);
+  CHECK(without_comments(slurp(f)).rfind("time_s,", 0) == 0);
 }

@@ -80,11 +80,6 @@ ReleaseAxis parse_axis(const std::string& text, const std::string& option, bool 
   return a;
 }
 
-void check_count(const char* option, long long value, long long max) {
-  if (value < 0) throw InputError(option, std::to_string(value) + " is negative");
-  if (value > max) throw InputError(option, std::to_string(value) + " exceeds the limit " + std::to_string(max));
-}
-
 std::string number_text(double v) { return std::isnan(v) ? "" : shortest_decimal(v); }
 
 nlohmann::json number_json(double v) {
@@ -92,6 +87,10 @@ nlohmann::json number_json(double v) {
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
   return v;
 }
+
+// The command line as far as it decides the CSV's bytes: without --threads, --quiet,
+// --json and --out (the CSV is the same for any thread count, wherever it is written).
+std::string reproducible_command() { return command_line_without({"--threads", "--out"}, {"--quiet", "--json"}); }
 
 // KEY=FROM:TO:STEPS, as gallop orbit's --vary.
 OrbitVary parse_vary_option(const std::string& text) {
@@ -111,10 +110,11 @@ int follow(const Design& design, const RunOptions& run, const BasinSpec& spec, c
            OutputFile& out, const nlohmann::json& run_json, const std::string& release) {
   Progress progress("basins", "steps", a.quiet);
   std::ofstream& csv = out.stream();
+  const std::string command = reproducible_command();
   csv << provenance_comment("basins", &design, run_json,
                             {release, "vary=" + vary.key + " from=" + shortest_decimal(vary.from) + " to=" +
                                           shortest_decimal(vary.to) + " steps=" + std::to_string(vary.steps)},
-                            false)
+                            &command)
       << "value,branch,class,period,cycles,sticks,states,fraction,fraction_stderr,floquet_modulus_max\n";
   nlohmann::json steps = nlohmann::json::array();
   follow_basins(design, run, spec, vary, a.threads, [&](const BasinStep& step) {
@@ -157,13 +157,8 @@ int follow(const Design& design, const RunOptions& run, const BasinSpec& spec, c
 }
 
 int run_basins_command(CLI::App* cmd, const BasinArgs& a) {
-  check_count("--transient", a.transient, 1'000'000'000LL);
-  check_count("--impacts", a.impacts, 10'000'000LL);
-  check_count("--max-events", a.max_events, 10'000'000'000LL);
-  check_count("--max-periods", a.max_periods, 1'000'000'000'000LL);
-  if (a.impacts == 0) throw InputError("--impacts", "must keep at least one impact");
+  check_run_options(a.transient, a.impacts, a.max_events, a.max_periods, a.small_angle_limit);
   if (a.threads < 0) throw InputError("--threads", std::to_string(a.threads) + " must be >= 1");
-  check_small_angle_limit(a.small_angle_limit);
   const bool random = a.samples != 0 || !a.ranges.empty();
   if (random && !a.grid.empty()) throw InputError("--grid", "give either --grid or --samples with --range, not both");
   if (!random && a.grid.empty()) throw InputError("--grid", "give --grid KEY=FROM:TO:N, or --samples N with --range KEY=FROM:TO");
@@ -209,10 +204,11 @@ int run_basins_command(CLI::App* cmd, const BasinArgs& a) {
   });
   progress.clear();
 
-  // The CSV: what made it (no command line: the same bytes for any --threads), one row
+  // The CSV: what made it (the command without what does not change its bytes), one row
   // per release state.
+  const std::string command = reproducible_command();
   std::ofstream& csv = out.stream();
-  csv << provenance_comment("basins", &design, run_json, {release}, false) << "index";
+  csv << provenance_comment("basins", &design, run_json, {release}, &command) << "index";
   for (const ReleaseAxis& x : spec.axes) csv << "," << x.key;
   csv << ",attractor,class,period,cycles,sticks\n";
   for (std::int64_t i = 0; i < census.states; ++i) {

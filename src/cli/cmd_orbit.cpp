@@ -34,11 +34,6 @@ struct OrbitArgs {
   bool quiet = false;
 };
 
-void check_count(const char* option, long long value, long long max) {
-  if (value < 0) throw InputError(option, std::to_string(value) + " is negative");
-  if (value > max) throw InputError(option, std::to_string(value) + " exceeds the limit " + std::to_string(max));
-}
-
 // KEY=FROM:TO:STEPS
 OrbitVary parse_vary(const std::string& text, bool down) {
   const std::string form = "'" + text + "' is not KEY=FROM:TO:STEPS (e.g. table.gamma=1:2:101)";
@@ -76,13 +71,7 @@ OrbitVary parse_vary(const std::string& text, bool down) {
 }
 
 int run_orbit(CLI::App* cmd, const OrbitArgs& a) {
-  check_count("--transient", a.transient, 1'000'000'000LL);
-  check_count("--impacts", a.impacts, 1'000'000'000LL);
-  check_kept_points(a.impacts);
-  check_count("--max-events", a.max_events, 10'000'000'000LL);
-  check_count("--max-periods", a.max_periods, 1'000'000'000'000LL);
-  if (a.impacts == 0) throw InputError("--impacts", "must keep at least one impact");
-  check_small_angle_limit(a.small_angle_limit);
+  check_run_options(a.transient, a.impacts, a.max_events, a.max_periods, a.small_angle_limit);
   const Design design = a.design.build(*cmd);
   const OrbitVary vary = parse_vary(a.vary, a.down);
   check_orbit_vary(design, vary);

@@ -25,20 +25,8 @@ struct SimulateArgs {
   bool json = false;
 };
 
-// Counts a user may ask for: non-negative, and below what any machine finishes.
-void check_count(const char* option, long long value, long long max) {
-  if (value < 0) throw InputError(option, std::to_string(value) + " is negative");
-  if (value > max) throw InputError(option, std::to_string(value) + " exceeds the limit " + std::to_string(max));
-}
-
 int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
-  check_count("--transient", a.transient, 1'000'000'000LL);
-  check_count("--impacts", a.impacts, 1'000'000'000LL);
-  check_kept_points(a.impacts);
-  check_count("--max-events", a.max_events, 10'000'000'000LL);
-  check_count("--max-periods", a.max_periods, 1'000'000'000'000LL);
-  if (a.impacts == 0) throw InputError("--impacts", "must keep at least one impact");
-  check_small_angle_limit(a.small_angle_limit);
+  check_run_options(a.transient, a.impacts, a.max_events, a.max_periods, a.small_angle_limit);
   Design design = a.design.build(*cmd);
   // Output files are opened (as temporaries) before any work, so a bad path fails fast.
   OutputFile events, section;

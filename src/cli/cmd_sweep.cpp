@@ -24,6 +24,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <functional>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -200,6 +201,32 @@ std::vector<std::string> sweep_notes(const Study& study) {
   return notes;
 }
 
+// Run the sweep under the stop signals (SIGINT/SIGTERM finish the points started, then
+// stop), hand its rows to `write`, count their classes for the closing summary, and say
+// how many points failed. Both outputs (a stream, a partial file) go through here.
+SweepOutcome run_counted(const Study& study, SweepOptions options, bool quiet, Progress& progress,
+                         std::map<std::string, std::int64_t>& classes,
+                         const std::function<void(std::string_view)>& write) {
+  const int class_field = 1 + static_cast<int>(study.axes.size());
+  stop_requested.store(false);
+  options.stop = &stop_requested;
+  options.progress = [&progress](const SweepProgress& p) { progress.update(p.done, p.total, p.resumed); };
+  SweepOutcome outcome;
+  {
+    StopSignals signals;
+    outcome = run_sweep(study, options, [&](std::string_view rows) {
+      write(rows);
+      if (!quiet) count_classes(rows, class_field, classes);
+    });
+  }
+  progress.clear();
+  if (outcome.failed)
+    std::fprintf(stderr, "gallop: %lld points failed (class 'failed' in the CSV); the first, point %lld: %s\n",
+                 static_cast<long long>(outcome.failed), static_cast<long long>(outcome.first_failed),
+                 outcome.first_failure.c_str());
+  return outcome;
+}
+
 // OUT is a character device or a FIFO (/dev/null, a pipe to another program): the rows
 // are written through in grid order as they complete; there is no partial file, so an
 // interrupted run cannot be resumed (--resume has nothing to continue).
@@ -222,27 +249,11 @@ int run_sweep_to_stream(const SweepArgs& a, const Study& study, const Shard& sha
   write_all(csv_preamble(study, shard, sweep_notes(study)));
   Progress progress("sweep", "points", a.quiet);
   std::map<std::string, std::int64_t> classes;
-  const int class_field = 1 + static_cast<int>(study.axes.size());
   SweepOptions options;
   options.threads = threads;
   options.shard = shard;
-  stop_requested.store(false);
-  options.stop = &stop_requested;
-  options.progress = [&progress](const SweepProgress& p) { progress.update(p.done, p.total, p.resumed); };
-  SweepOutcome outcome;
-  {
-    StopSignals signals;
-    outcome = run_sweep(study, options, [&](std::string_view rows) {
-      write_all(rows);
-      if (!a.quiet) count_classes(rows, class_field, classes);
-    });
-  }
-  progress.clear();
+  const SweepOutcome outcome = run_counted(study, options, a.quiet, progress, classes, write_all);
   const std::int64_t total = shard_size(study.points, shard);
-  if (outcome.failed)
-    std::fprintf(stderr, "gallop: %lld points failed (class 'failed' in the CSV); the first, point %lld: %s\n",
-                 static_cast<long long>(outcome.failed), static_cast<long long>(outcome.first_failed),
-                 outcome.first_failure.c_str());
   if (!outcome.complete) {
     const int sig = stop_signal.load();
     std::fprintf(stderr, "gallop: interrupted after %lld of %lld points, written to %s (a stream: nothing to resume)\n",
@@ -340,24 +351,9 @@ int run_sweep_command(const SweepArgs& a) {
   options.threads = threads;
   options.shard = shard;
   options.first = scan.rows;
-  stop_requested.store(false);
-  options.stop = &stop_requested;
-  options.progress = [&progress](const SweepProgress& p) { progress.update(p.done, p.total, p.resumed); };
-
-  SweepOutcome outcome;
-  {
-    StopSignals signals;
-    outcome = run_sweep(study, options, [&](std::string_view rows) {
-      partial.append(rows);
-      if (!a.quiet) count_classes(rows, class_field, classes);
-    });
-  }
-  progress.clear();
+  const SweepOutcome outcome =
+      run_counted(study, options, a.quiet, progress, classes, [&partial](std::string_view rows) { partial.append(rows); });
   const std::int64_t total = shard_size(study.points, shard);
-  if (outcome.failed)
-    std::fprintf(stderr, "gallop: %lld points failed (class 'failed' in the CSV); the first, point %lld: %s\n",
-                 static_cast<long long>(outcome.failed), static_cast<long long>(outcome.first_failed),
-                 outcome.first_failure.c_str());
   if (!outcome.complete) {
     partial.sync();
     const int sig = stop_signal.load();

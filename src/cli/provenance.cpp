@@ -41,6 +41,27 @@ std::string command_line() {
   return s;
 }
 
+std::string command_line_without(const std::vector<std::string>& valued, const std::vector<std::string>& flags) {
+  auto in = [](const std::vector<std::string>& list, const std::string& w) {
+    for (const std::string& x : list)
+      if (w == x || (w.size() > x.size() && w.compare(0, x.size(), x) == 0 && w[x.size()] == '=')) return true;
+    return false;
+  };
+  std::string s;
+  const std::vector<std::string>& words = argv_words();
+  for (std::size_t i = 0; i < words.size(); ++i) {
+    const std::string& w = words[i];
+    if (in(flags, w)) continue;
+    if (in(valued, w)) {
+      if (w.find('=') == std::string::npos) ++i;  // its value is the next word
+      continue;
+    }
+    if (!s.empty()) s += ' ';
+    s += shell_word(w);
+  }
+  return s;
+}
+
 std::string option_text(const nlohmann::json& value) {
   return value.is_string() ? value.get<std::string>() : value.dump();
 }
@@ -53,10 +74,10 @@ nlohmann::json provenance_json(const Design* design, const nlohmann::json& run) 
 }
 
 std::string provenance_comment(const std::string& what, const Design* design, const nlohmann::json& run,
-                               const std::vector<std::string>& extra, bool with_command) {
+                               const std::vector<std::string>& extra, const std::string* command) {
   std::string s = "# gallop " + what + " version=" + gallop_version() + "\n";
   for (const std::string& e : extra) s += "# " + e + "\n";
-  if (with_command) s += "# command: " + command_line() + "\n";
+  s += "# command: " + (command ? *command : command_line()) + "\n";
   s += "# non_default:";
   if (design)
     for (const auto& [k, v] : non_default_keys(*design)) s += " " + k + "=" + shell_word(v);

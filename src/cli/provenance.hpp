@@ -19,6 +19,9 @@ const char* gallop_project_version();
 void record_command(int argc, const char* const* argv);
 const std::vector<std::string>& command_words();
 std::string command_line();  // shell-quoted, one line
+// The same without the options in `valued` (each with its value, also as --opt=value)
+// and the flags in `flags`: the command as far as it decides an output's bytes.
+std::string command_line_without(const std::vector<std::string>& valued, const std::vector<std::string>& flags);
 
 // {"version", "command" (argv), "non_default" {key: value}, "run" {option: value}};
 // design may be null (a command without one).
@@ -30,11 +33,11 @@ nlohmann::json provenance_json(const Design* design, const nlohmann::json& run =
 //   # non_default: key=value ...
 //   # run: option=value ...
 // `extra` lines (without '#') go after the first line.
-// Without `with_command` the command line is left out (an output that must be the same
-// bytes whatever --threads it was run with).
+// `command`: the command line to record instead of command_line() (an output that must
+// be the same bytes whatever --threads it was run with records command_line_without).
 std::string provenance_comment(const std::string& what, const Design* design,
                                const nlohmann::json& run = nlohmann::json::object(),
-                               const std::vector<std::string>& extra = {}, bool with_command = true);
+                               const std::vector<std::string>& extra = {}, const std::string* command = nullptr);
 
 // A JSON value as `key=value` text: strings bare, numbers as JSON writes them.
 std::string option_text(const nlohmann::json& value);
