@@ -256,3 +256,51 @@ TEST_CASE("a compliant floor that would bury the feet is refused up front", "[cl
   // A soft but physical floor (the shipped studies' softest, 1e7) still runs.
   CHECK(run_cli("simulate --set contact.model=compliant --set contact.stiffness=1e7 --transient 5 --impacts 5").exit_code == 0);
 }
+
+TEST_CASE("say what the user meant: empty names, file lines, dead axes, shards and partials", "[cli][input]") {
+  const std::string dir = scratch_dir() + "/meant";
+  std::filesystem::create_directories(dir);
+  const auto one_line_exit_2 = [](const CliResult& r, const std::string& start) {
+    CHECK(r.exit_code == 2);
+    CHECK(count_lines(r.err) == 1);
+    CHECK_THAT(r.err, starts_with_text(start));
+  };
+  // An empty file name is refused, never read as "the default".
+  write_file(dir + "/t.toml", "axes = [ {key = \"table.gamma\", values = [1, 1.5]} ]\n[fixed]\nmodel.kind = \"table\"\n"
+                              "[run]\ntransient = 10\nimpacts = 10\n");
+  one_line_exit_2(run_cli("sweep " + dir + "/t.toml --out ''"), "gallop: --out: empty file name");
+  CHECK_FALSE(std::filesystem::exists(dir + "/t.csv"));
+  one_line_exit_2(run_cli("simulate --events ''"), "gallop: --events: empty file name");
+  one_line_exit_2(run_cli("orbit --vary drive.voltage=1:2:2 --out ''"), "gallop: --out: empty file name");
+  // A --config value out of range names its file and line.
+  write_file(dir + "/bad.toml", "[contact]\nrestitution = 1.5\n");
+  one_line_exit_2(run_cli("simulate --config " + dir + "/bad.toml"), "gallop: " + dir + "/bad.toml:2: contact.restitution:");
+  // ... unless a later --set replaced it.
+  CHECK(run_cli("simulate --config " + dir + "/bad.toml --set contact.restitution=0.5 --impacts 10 --transient 0").exit_code == 0);
+  // An orbit diagram over a key that changes nothing, or a foot that does not exist.
+  one_line_exit_2(run_cli("orbit --vary table.gamma=1:2:3 --out " + dir + "/o.csv"),
+                  "gallop: table.gamma: varying it cannot change anything");
+  one_line_exit_2(run_cli("orbit --vary 'feet.positions[2]=0.001:0.002:3' --out " + dir + "/o.csv"),
+                  "gallop: feet.positions[2]: there is no foot 2");
+  CHECK_FALSE(std::filesystem::exists(dir + "/o.csv"));
+  // Merge: a shard with CRLF line ends or a renamed column says so (the fingerprints agree).
+  REQUIRE(run_cli("sweep " + dir + "/t.toml --shard 1/2 --quiet --out " + dir + "/s1.csv").exit_code == 0);
+  REQUIRE(run_cli("sweep " + dir + "/t.toml --shard 2/2 --quiet --out " + dir + "/s2.csv").exit_code == 0);
+  std::string crlf;
+  for (char c : slurp(dir + "/s2.csv")) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+  write_file(dir + "/s2_crlf.csv", crlf);
+  one_line_exit_2(run_cli("merge " + dir + "/s1.csv " + dir + "/s2_crlf.csv --out " + dir + "/m.csv"),
+                  "gallop: " + dir + "/s2_crlf.csv: has Windows line ends (CRLF");
+  std::string renamed = slurp(dir + "/s2.csv");
+  renamed.replace(renamed.find("\nindex,"), 7, "\nidx,");
+  write_file(dir + "/s2_renamed.csv", renamed);
+  const CliResult r = run_cli("merge " + dir + "/s1.csv " + dir + "/s2_renamed.csv --out " + dir + "/m.csv");
+  one_line_exit_2(r, "gallop: " + dir + "/s2_renamed.csv: has the same study's fingerprint but another column header");
+  CHECK_THAT(r.err, contains_text("column 1 is 'idx'"));
+  CHECK_FALSE(std::filesystem::exists(dir + "/m.csv"));
+  CHECK(run_cli("merge " + dir + "/s1.csv " + dir + "/s2.csv --out " + dir + "/m.csv").exit_code == 0);
+  // A folder where the sweep keeps its partial rows is named as that, not as --out.
+  std::filesystem::create_directories(dir + "/p.csv.partial");
+  one_line_exit_2(run_cli("sweep " + dir + "/t.toml --out " + dir + "/p.csv"),
+                  "gallop: " + dir + "/p.csv.partial: is a directory where this sweep keeps its partial rows");
+}

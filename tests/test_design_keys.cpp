@@ -194,3 +194,112 @@ TEST_CASE("non_default_keys lists exactly the keys that differ from the defaults
   for (const auto& [k, v] : keys) set_key(again, k, v);
   CHECK(non_default_keys(again) == keys);
 }
+
+TEST_CASE("feet.positions and feet.fractions: the later of the two wins", "[design][input]") {
+  Design d;
+  set_assignment(d, "feet.fractions=0.3,0.8");
+  set_assignment(d, "feet.positions=0.001,0.002");
+  CHECK(d.foot_positions() == std::vector<double>{0.001, 0.002});
+  set_assignment(d, "feet.fractions=0.25,0.5");
+  CHECK(d.foot_positions() == std::vector<double>{0.25 * d.stator.length, 0.5 * d.stator.length});
+  // One element of the replaced list cannot be set: which foot it moves is not clear.
+  try {
+    set_key(d, "feet.positions[0]", "0.001");
+    FAIL("accepted");
+  } catch (const InputError& e) {
+    CHECK(e.culprit() == "feet.positions[0]");
+    CHECK_THAT(e.reason(), gallop::test::contains_text("feet.fractions[0]"));
+  }
+  // In one file the keys have no order: both is refused, naming both lines.
+  try {
+    Design f;
+    apply_design_toml(f, "feet.positions = [0.001, 0.002]\nfeet.fractions = [0.3, 0.8]\n", "both.toml");
+    FAIL("accepted");
+  } catch (const InputError& e) {
+    CHECK(e.culprit() == "both.toml:2: feet.fractions");
+    CHECK_THAT(e.reason(), gallop::test::contains_text("both.toml:1"));
+  }
+}
+
+TEST_CASE("messages: typos get the nearest key, numbers beyond a double say so", "[design][input]") {
+  const auto reason = [](const char* key, const char* value) {
+    Design d;
+    try {
+      set_key(d, key, value);
+    } catch (const InputError& e) {
+      return e.reason();
+    }
+    return std::string("(no error)");
+  };
+  CHECK_THAT(reason("drive.voltag", "3"), gallop::test::contains_text("did you mean drive.voltage?"));
+  CHECK_THAT(reason("stator.lenght", "3"), gallop::test::contains_text("did you mean stator.length?"));
+  CHECK_THAT(reason("voltage", "3"), gallop::test::contains_text("did you mean drive.voltage?"));  // its leaf
+  CHECK_THAT(reason("zzzz.qqqq", "3"), gallop::test::contains_text("gallop params lists them"));
+  CHECK_THAT(reason("drive.voltage", "1e-400"), gallop::test::contains_text("closer to 0 than 2.2e-308"));
+  CHECK_THAT(reason("drive.voltage", "-1e400"), gallop::test::contains_text("larger than 1.8e308"));
+  CHECK_THAT(reason("drive.voltage", "1e-3x"), gallop::test::contains_text("is not a number"));
+  CHECK_THAT(reason("feet.positions[2]", "0.01"), gallop::test::contains_text("there is no foot 2"));
+}
+
+TEST_CASE("validate: a constraint between two keys names the one that was changed", "[design][input]") {
+  CHECK(culprit_of([] {
+          Design d;
+          d.stator.length = 0.01;  // shorter than the nominal patch
+          validate(d);
+        }) == "stator.length");
+  CHECK(culprit_of([] {
+          Design d;
+          d.pzt.length = 0.03;  // longer than the nominal stator
+          validate(d);
+        }) == "pzt.length");
+  CHECK(culprit_of([] {
+          Design d;
+          d.pzt.length = 0.005;
+          d.stator.length = 0.02;  // the rear foot (23.1 mm) is now off the stator
+          validate(d);
+        }) == "stator.length");
+  CHECK(culprit_of([] {
+          Design d;
+          d.feet.positions = {0.008, 0.03};  // the foot moved off the nominal stator
+          validate(d);
+        }) == "feet.positions");
+}
+
+TEST_CASE("key_without_effect: keys that cannot change a design's results, and what decides it", "[design][input]") {
+  const Design crawler;
+  Design table;
+  table.model.kind = ModelKind::table;
+  const auto dead = [](const Design& d, const char* key) { return key_without_effect(d, key).has_value(); };
+  CHECK(dead(crawler, "table.gamma"));
+  CHECK(key_without_effect(crawler, "table.gamma")->deciding == std::vector<std::string>{"model.kind"});
+  CHECK(dead(table, "drive.voltage"));
+  CHECK(dead(table, "feet.positions[0]"));
+  CHECK(dead(crawler, "init.pitch"));  // heave-only
+  CHECK(dead(crawler, "floor.material"));  // rigid contact
+  CHECK(dead(crawler, "contact.stiffness"));
+  CHECK(dead(crawler, "stator.poisson"));  // analytic beam, rigid contact
+  CHECK(dead(crawler, "model.fe_elements"));
+  Design fixed_frequency;
+  fixed_frequency.drive.frequency = 30e3;
+  CHECK(dead(fixed_frequency, "drive.mode"));
+  CHECK_FALSE(dead(crawler, "drive.mode"));
+  Design fractions;
+  fractions.feet.fractions = {0.3, 0.8};
+  CHECK(dead(fractions, "feet.positions[1]"));
+  CHECK_FALSE(dead(fractions, "feet.fractions[1]"));
+  // Live: the crawler's own keys; the stator's steel in Hertz's constant of a compliant
+  // table; the floor with compliant contact unless contact.stiffness is given.
+  for (const char* key : {"drive.voltage", "stator.length", "feet.positions[0]", "contact.restitution", "init.height",
+                          "init.phase", "damping.zeta", "stator.youngs_modulus"})
+    CHECK_FALSE(dead(crawler, key));
+  Design compliant_table = table;
+  compliant_table.contact.model = ContactModel::compliant;
+  CHECK_FALSE(dead(compliant_table, "stator.youngs_modulus"));
+  CHECK_FALSE(dead(compliant_table, "stator.poisson"));
+  CHECK_FALSE(dead(compliant_table, "floor.material"));
+  CHECK_FALSE(dead(table, "table.mass"));  // the contact forces scale with it
+  compliant_table.contact.stiffness = 1e9;
+  CHECK(dead(compliant_table, "floor.material"));
+  CHECK(dead(compliant_table, "stator.youngs_modulus"));
+  CHECK_FALSE(dead(compliant_table, "feet.radius"));  // Hertz's premise still reads it
+}

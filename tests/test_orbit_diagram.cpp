@@ -121,7 +121,7 @@ TEST_CASE("orbit diagram input is checked before any work", "[orbit_diagram][inp
   }
   // A step that makes another key invalid names that key in the reason.
   try {
-    Design base = d;
+    Design base;  // the crawler (on cascade_design(), the table, stator.length is refused as changing nothing)
     base.pzt.length = 20e-3;
     check_orbit_vary(base, {"stator.length", 28e-3, 10e-3, 3, false});
     FAIL("no error");

@@ -40,8 +40,10 @@ TEST_CASE("sweep study: linear, log and list axes give the documented values", "
 axes = [ {key = "drive.voltage", from = 10, to = 50, steps = 9},
          {key = "contact.restitution", from = 0.3, to = 0.9, steps = 7},
          {key = "damping.zeta", from = 1e-4, to = 1e-1, steps = 4, scale = "log"},
-         {key = "floor.material", values = ["delrin", "steel"]},
+         {key = "floor.material", values = ["delrin", "steel"]},  # a compliant floor: [fixed] below
          {key = "feet.positions", values = [[0.008, 0.0231], [0.006]]} ]
+[fixed]
+contact.model = "compliant"
 )");
   REQUIRE(s.axes.size() == 5);
   CHECK(s.points == 9 * 7 * 4 * 2 * 2);
@@ -181,7 +183,7 @@ TEST_CASE("sweep study: malformed studies name the file, line and key", "[sweep]
       {"axes = [ {key=\"floor.material\", values=[\"delrin\", \"granite\"]} ]\n", "s.toml:1: floor.material"},
       {"axes = [ {key=\"drive.voltage\", from=10, to=50, steps=9, scale=\"cubic\"} ]\n", "s.toml:1: axes[0].scale"},
       {one_axis + "[run\nimpacts = 3\n", "s.toml:2"},
-      {"\n\naxes = [ {key=\"stator.length\", from=0.01, to=0.03, steps=5} ]\n", "s.toml:3: pzt.length"},
+      {"\n\naxes = [ {key=\"stator.length\", from=0.01, to=0.03, steps=5} ]\n", "s.toml:3: stator.length"},
       {"axes = [ {key=\"drive.voltage\", values=[10], from=3} ]\n", "s.toml:1: axes[0]"},
       {"axes = [ {key=\"drive.voltage\", from=10, steps=3} ]\n", "s.toml:1: axes[0]"},
       {"axes = [ {from=10, to=20, steps=3} ]\n", "s.toml:1: axes[0]"},
@@ -212,7 +214,7 @@ axes = [ {key = "drive.voltage", from = 10, to = 50, steps = 200},
          {key = "contact.restitution", from = 0.1, to = 1.0, steps = 100} ]
 )");
   CHECK(f.culprit == "s.toml:3: contact.restitution");
-  CHECK(f.what.find("grid point 99 of 20000") != std::string::npos);
+  CHECK(f.what.find("grid point 100 of 20000 (index 99:") != std::string::npos);  // counted from 1, as "of" counts
   CHECK(f.what.find("drive.voltage=10, contact.restitution=1") != std::string::npos);
 }
 
@@ -260,10 +262,10 @@ namespace {
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
-// "at grid point N of M": N, or -1.
+// "at grid point N of M (index N - 1: ...)": the index, or -1.
 long long reported_point(const std::string& what) {
   const auto at = what.find("at grid point ");
-  return at == std::string::npos ? -1 : std::atoll(what.c_str() + at + 14);
+  return at == std::string::npos ? -1 : std::atoll(what.c_str() + at + 14) - 1;
 }
 }  // namespace
 
@@ -328,4 +330,53 @@ TEST_CASE("sweep study: the first bad point is the one a point-by-point check fi
     const Failure f = failure_of(text);
     CHECK(reported_point(f.what) == brute);
   }
+}
+
+TEST_CASE("sweep study: an axis that cannot change anything is refused, naming its line and why", "[sweep][study][input]") {
+  struct Case {
+    std::string text, culprit, why;
+  };
+  const std::vector<Case> cases = {
+      {"axes = [ {key = \"drive.voltage\", values = [1, 2]},\n"
+       "         {key = \"table.gamma\", values = [1, 2]} ]\n",
+       "s.toml:2: table.gamma", "model.kind=table only"},
+      {"axes = [ {key = \"drive.mode\", values = [1, 2]} ]\n[fixed]\ndrive.frequency = 30000\n", "s.toml:1: drive.mode",
+       "drive.frequency is set"},
+      {"axes = [ {key = \"feet.positions[0]\", from = 0.001, to = 0.002, steps = 3} ]\n[fixed]\nfeet.fractions = [0.3, 0.8]\n",
+       "s.toml:1: feet.positions[0]", "feet.fractions is set"},
+      {"axes = [ {key = \"contact.stiffness\", values = [1e8, 1e9]} ]\n", "s.toml:1: contact.stiffness",
+       "contact.model=compliant only"},
+  };
+  for (const Case& c : cases) {
+    INFO(c.text);
+    const Failure f = failure_of(c.text);
+    CHECK(f.culprit == c.culprit);
+    CHECK_THAT(f.what, gallop::test::contains_text("this axis cannot change anything"));
+    CHECK_THAT(f.what, gallop::test::contains_text(c.why));
+  }
+  // Kept when another axis varies what decides it: table.gamma along model.kind.
+  const Study s = parse(
+      "axes = [ {key = \"model.kind\", values = [\"crawler\", \"table\"]},\n"
+      "         {key = \"table.gamma\", values = [1, 2]} ]\n");
+  CHECK(s.points == 4);
+  CHECK_NOTHROW(check_grid(s, 1));
+}
+
+TEST_CASE("sweep study: spaces around an axis key are dropped, as --set drops them", "[sweep][study][input]") {
+  const Study s = parse("axes = [ {key = \"  table.gamma \", values = [1, 2]} ]\n[fixed]\nmodel.kind = \"table\"\n");
+  CHECK(s.axes[0].key == "table.gamma");
+  CHECK(point_design(s, 1).table.gamma == 2);
+}
+
+TEST_CASE("sweep study: a release that buries a foot is refused up front, not left to failed rows", "[sweep][study][input]") {
+  // init.height = 0 at init.phase 0: the rear foot's vibration points down at any voltage.
+  const Failure f = failure_of(
+      "axes = [ {key = \"drive.voltage\", values = [1, 2]},\n"
+      "         {key = \"init.height\", values = [1e-5, 0]} ]\n");
+  CHECK(f.culprit == "s.toml:2: init.height");
+  CHECK_THAT(f.what, gallop::test::contains_text("at grid point 2 of 4 (index 1: drive.voltage=1, init.height=0)"));
+  CHECK_THAT(f.what, gallop::test::contains_text("init.height must be at least"));
+  // The same as a fixed key names its [fixed] line.
+  const Failure g = failure_of("axes = [ {key = \"drive.voltage\", values = [1, 2]} ]\n[fixed]\ninit.height = 0\n");
+  CHECK(g.culprit == "s.toml:3: init.height");
 }

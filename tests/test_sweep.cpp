@@ -538,7 +538,7 @@ TEST_CASE("sweep cli: bad study files exit 2 naming the culprit and leave the ou
       {"b17", "axes = [ {key=\"model.pitch\", values=[false, \"maybe\"]} ]\n", "b17.toml:1: model.pitch"},
       {"b18", "axes = [ {key=\"floor.material\", values=[\"steel\", \"granite\"]} ]\n", "b18.toml:1: floor.material"},
       {"b19", axis + "[run\n", "b19.toml:4"},
-      {"b20", "axes = [ {key=\"stator.length\", values=[0.028, 0.01]} ]\n", "b20.toml:1: pzt.length"},
+      {"b20", "axes = [ {key=\"stator.length\", values=[0.028, 0.01]} ]\n", "b20.toml:1: stator.length"},
   };
   for (const Case& c : cases) {
     INFO(c.name << ": " << c.text);

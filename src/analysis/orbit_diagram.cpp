@@ -13,8 +13,8 @@
 namespace gallop {
 namespace {
 
-bool accepts(const std::string& key, const char* text, std::string* read_back = nullptr) {
-  Design d;
+bool accepts(const Design& on, const std::string& key, const char* text, std::string* read_back = nullptr) {
+  Design d = on;
   try {
     set_key(d, key, text);
     if (read_back) *read_back = get_key(d, key);
@@ -26,12 +26,12 @@ bool accepts(const std::string& key, const char* text, std::string* read_back = 
 
 }  // namespace
 
-bool is_numeric_key(const std::string& key) {
+bool is_numeric_key(const std::string& key, const Design& on) {
   if (!is_design_key(key)) return false;
   std::string back;
   // A number reads back as itself (a boolean reads "true"; a name is refused) and a
   // list of two is refused (list keys take one too).
-  return accepts(key, "1", &back) && back == "1" && !accepts(key, "1,2");
+  return accepts(on, key, "1", &back) && back == "1" && !accepts(on, key, "1,2");
 }
 
 std::string orbit_value_text(const OrbitVary& v, std::int64_t i) {
@@ -40,7 +40,10 @@ std::string orbit_value_text(const OrbitVary& v, std::int64_t i) {
 
 void check_orbit_vary(const Design& base, const OrbitVary& v) {
   if (!is_design_key(v.key)) throw InputError(v.key, "unknown design key (gallop params lists them)");
-  if (!is_numeric_key(v.key)) throw InputError(v.key, "is not a numeric key: an orbit diagram varies one number");
+  (void)get_key(base, v.key);  // a list element the design lacks (feet.positions[2]) says so
+  if (!is_numeric_key(v.key, base)) throw InputError(v.key, "is not a numeric key: an orbit diagram varies one number");
+  if (const auto dead = key_without_effect(base, v.key))
+    throw InputError(v.key, "varying it cannot change anything: " + dead->reason);
   if (v.steps < 1) throw InputError(v.key, "steps = " + std::to_string(v.steps) + " must be >= 1");
   if (v.steps > max_orbit_steps)
     throw InputError(v.key, "steps = " + std::to_string(v.steps) + " exceeds the limit " + std::to_string(max_orbit_steps));

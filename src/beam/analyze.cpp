@@ -188,7 +188,10 @@ void check_derived(const Design& d, const BeamResponse& r) {
   }
   for (std::size_t i = 0; i < r.plant.feet.size(); ++i) {
     const FootMotion& m = r.plant.feet[i];
-    if (std::isfinite(m.amplitude_m) && std::isfinite(m.gamma) && std::isfinite(m.phase_rad)) continue;
+    // Linear beam theory: a foot's deflection is small against the beam itself.
+    if (std::isfinite(m.amplitude_m) && std::isfinite(m.gamma) && std::isfinite(m.phase_rad) &&
+        m.amplitude_m <= d.stator.length)
+      continue;
     // Amplitude: linear in the drive, inverse in the damping and the beam's stiffness.
     const std::string key = culprit_of(d, {{"drive.voltage", 1}, {"drive.amplitude_scale", 1}, {"pzt.d31", 1},
                                            {"damping.zeta", 1}, {"stator.youngs_modulus", 1}, {"stator.thickness", 2},
@@ -196,7 +199,7 @@ void check_derived(const Design& d, const BeamResponse& r) {
                                            {"pzt.length", 1}, {"pzt.thickness", 1}, {"pzt.youngs_modulus", 1}});
     throw InputError(key, key_text(d, key) + " gives foot " + std::to_string(i) + " an amplitude of " +
                               format_double(m.amplitude_m) + " m (Gamma " + format_double(m.gamma) +
-                              "): must be finite");
+                              "): must be finite and below the stator's length (linear beam theory)");
   }
 }
 

@@ -30,17 +30,29 @@ void DesignOptions::add_to(CLI::App& app) {
 
 Design DesignOptions::build(const CLI::App& app) const {
   Design design;
+  KeyOrigins origins;  // the --config line that set each key last (a later --set drops it)
   size_t next_config = 0, next_set = 0;
   for (const CLI::Option* opt : app.parse_order()) {
     if (opt == config_opt && next_config < configs.size()) {
       const std::string& path = configs[next_config++];
-      apply_design_toml(design, read_text_file(path), path);
+      apply_design_toml(design, read_text_file(path), path, &origins);
       protect_input(path);
     } else if (opt == set_opt && next_set < sets.size()) {
-      set_assignment(design, sets[next_set++]);
+      const std::string& assignment = sets[next_set++];
+      set_assignment(design, assignment);
+      std::string key = assignment.substr(0, assignment.find('='));
+      key.erase(0, key.find_first_not_of(" \t"));
+      key.erase(key.find_last_not_of(" \t") + 1);
+      origins.erase(key.substr(0, key.find('[')));
     }
   }
-  validate(design);
+  try {
+    validate(design);
+  } catch (const InputError& e) {
+    const auto at = origins.find(e.culprit());
+    if (at == origins.end()) throw;
+    throw InputError(at->second + ": " + e.culprit(), e.reason());
+  }
   return design;
 }
 

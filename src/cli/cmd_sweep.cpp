@@ -134,7 +134,7 @@ std::string resume_command(const SweepArgs& a) {
 // OUT.partial: append-only, locked, fdatasync'd.
 class PartialFile {
  public:
-  PartialFile(const std::string& out, const std::string& culprit) : out_(out), path_(out + ".partial"), culprit_(culprit) {}
+  explicit PartialFile(const std::string& out) : out_(out), path_(out + ".partial") {}
   ~PartialFile() {
     if (fd_ >= 0) ::close(fd_);
   }
@@ -149,8 +149,13 @@ class PartialFile {
 
   // Open (creating it if needed) and take the lock; `keep` bytes are kept, the rest cut.
   void open_locked() {
+    // The partial is its own file: a problem with it (a folder of that name, no
+    // permission) names it, not --out.
+    std::error_code ec;
+    if (fs::is_directory(path_, ec))
+      throw InputError(path_, "is a directory where this sweep keeps its partial rows: move it away");
     fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw InputError(culprit_, std::string("cannot be written (") + std::strerror(errno) + ")");
+    if (fd_ < 0) throw InputError(path_, std::string("cannot be written (") + std::strerror(errno) + ")");
     if (::flock(fd_, LOCK_EX | LOCK_NB) != 0)
       throw InputError(path_, "another gallop sweep is writing it (locked)");
   }
@@ -188,7 +193,7 @@ class PartialFile {
   [[noreturn]] void fail() {
     throw InputError(path_, std::string("writing failed (") + std::strerror(errno) + ")");
   }
-  std::string out_, path_, culprit_;
+  std::string out_, path_;
   int fd_ = -1;
   Clock::time_point last_sync_ = Clock::now();
 };
@@ -310,7 +315,7 @@ int run_sweep_command(const SweepArgs& a) {
                                 "pass --force to replace it");
   }
 
-  PartialFile partial(out, culprit);
+  PartialFile partial(out);
   const bool had_partial = partial.exists();
   if (had_partial) {
     partial.open_locked();  // fails if a running sweep holds it

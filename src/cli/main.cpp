@@ -46,6 +46,20 @@ int main(int argc, char** argv) {
     std::cerr << "gallop: " << e.what() << "\n";
     return 2;
   }
+  // An empty file name ("--out ''", an unset shell variable) is a mistake, never "the default".
+  for (const CLI::App* sub : app.get_subcommands())
+    for (const CLI::Option* opt : sub->get_options()) {
+      static const char* const file_options[] = {"--out", "--events", "--section", "--config", "--root",
+                                                 "file",  "study",    "shards"};
+      bool is_file = false;
+      for (const char* name : file_options) is_file = is_file || opt->get_name() == name;
+      if (!is_file) continue;
+      for (const std::string& value : opt->results())
+        if (value.empty()) {
+          std::cerr << "gallop: " << opt->get_name() << ": empty file name\n";
+          return 2;
+        }
+    }
   try {
     return action ? action() : 0;
   } catch (const gallop::InputError& e) {

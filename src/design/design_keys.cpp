@@ -1,6 +1,8 @@
 #include "gallop/design/design_keys.hpp"
 
+#include <algorithm>
 #include <charconv>
+#include <cstdlib>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -26,6 +28,14 @@ double parse_double(std::string_view key, std::string_view text) {
   if (!t.empty() && t.front() == '+') t.remove_prefix(1);
   double v = 0;
   auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+  if (ec == std::errc::result_out_of_range && ptr == t.data() + t.size()) {
+    // A number, but beyond a double: say which way (strtod tells underflow by a tiny result).
+    const double approx = std::strtod(std::string(t).c_str(), nullptr);
+    throw InputError(std::string(key), "'" + std::string(text) + "' is beyond a double's range (" +
+                                           (std::fabs(approx) < 1 ? "closer to 0 than 2.2e-308; write 0 for zero"
+                                                                  : "larger than 1.8e308") +
+                                           ")");
+  }
   if (t.empty() || ec != std::errc() || ptr != t.data() + t.size())
     throw InputError(std::string(key), "'" + std::string(text) + "' is not a number");
   if (!std::isfinite(v))
@@ -149,7 +159,12 @@ const std::vector<KeySpec>& key_specs() {
        },
        [](const Design& d) { return format_double(d.pzt.start); }},
       {"feet.positions", "m", "comma list of foot positions from the stator's end; feet.positions[i] is foot i alone",
-       [](Design& d, std::string_view k, std::string_view v) { d.feet.positions = parse_list(k, v); },
+       // feet.fractions replaces feet.positions while set: setting the positions later
+       // drops the fractions, so the later of the two wins.
+       [](Design& d, std::string_view k, std::string_view v) {
+         d.feet.positions = parse_list(k, v);
+         d.feet.fractions.clear();
+       },
        [](const Design& d) { return format_list(d.feet.positions); }},
       {"feet.fractions", "-", "comma list of foot positions as x/L; when set it replaces feet.positions; feet.fractions[i] is foot i",
        [](Design& d, std::string_view k, std::string_view v) { d.feet.fractions = parse_list(k, v); },
@@ -217,9 +232,31 @@ const KeySpec* find_spec(std::string_view key) {
   return nullptr;
 }
 
+// Edit distance with transpositions (optimal string alignment): "drive.voltag" is 1
+// from "drive.voltage", "stator.lenght" 1 from "stator.length".
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::vector<std::size_t>> d(a.size() + 1, std::vector<std::size_t>(b.size() + 1));
+  for (std::size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i)
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  return d[a.size()][b.size()];
+}
+
 std::string nearest_key(std::string_view key) {
-  // Suggest a key with the same last component or the same table, for typos.
+  // A typo (the closest key within a quarter of its length, at least 2 edits), else a key
+  // with the same last component in another table ("voltage" -> "drive.voltage").
   std::string best;
+  std::size_t best_distance = std::max<std::size_t>(2, key.size() / 4) + 1;
+  for (const auto& s : key_specs()) {
+    const std::size_t dist = edit_distance(key, s.name);
+    if (dist < best_distance) best_distance = dist, best = s.name;
+  }
+  if (!best.empty()) return best;
   size_t dot = key.rfind('.');
   std::string_view leaf = dot == std::string_view::npos ? key : key.substr(dot + 1);
   for (const auto& s : key_specs()) {
@@ -289,10 +326,14 @@ std::optional<ListElement> parse_list_element(std::string_view key) {
 }
 
 double& list_element(Design& design, const ListElement& e, std::string_view key) {
+  if (e.name == "feet.positions" && !design.feet.fractions.empty())
+    throw InputError(std::string(key), "feet.fractions is set and replaces feet.positions; use feet.fractions[" +
+                                           std::to_string(e.index) + "] (or set feet.positions as a whole list)");
   std::vector<double>& list = *e.list(design);
   if (e.index >= list.size())
-    throw InputError(std::string(key), e.name + " has " + std::to_string(list.size()) +
-                                           " entries; set the whole list first (e.g. [fixed] " + e.name + ")");
+    throw InputError(std::string(key), "there is no foot " + std::to_string(e.index) + ": " + e.name + " has " +
+                                           std::to_string(list.size()) + (list.size() == 1 ? " entry" : " entries") +
+                                           " (feet count from 0; set the whole list first to add one)");
   return list[e.index];
 }
 
@@ -329,6 +370,53 @@ std::string get_key(const Design& design, std::string_view key) {
   const KeySpec* spec = find_spec(key);
   if (!spec) throw InputError(std::string(key), "unknown key");
   return spec->get(design);
+}
+
+std::optional<KeyWithoutEffect> key_without_effect(const Design& d, std::string_view key_text) {
+  std::string_view key = trim(key_text);
+  if (const std::size_t open = key.find('['); open != std::string_view::npos) key = key.substr(0, open);
+  const auto is = [&](std::initializer_list<std::string_view> names) {
+    for (std::string_view n : names)
+      if (key == n) return true;
+    return false;
+  };
+  const auto in_table = [&](std::string_view table) { return key.substr(0, key.find('.')) == table; };
+  const auto none = [](std::string reason, std::vector<std::string> deciding) {
+    return std::optional<KeyWithoutEffect>(KeyWithoutEffect{std::move(reason), std::move(deciding)});
+  };
+  const bool crawler = d.model.kind == ModelKind::crawler;
+  const bool compliant = d.contact.model == ContactModel::compliant;
+  // Hertz's constant from the foot (the stator's steel) and the floor, unless contact.stiffness gives it.
+  const bool hertz_from_materials = compliant && std::isnan(d.contact.stiffness);
+  const std::string k(key);
+
+  if (is({"stator.youngs_modulus", "stator.poisson"})) {
+    const bool beam_reads = crawler && (key == "stator.youngs_modulus" || d.model.beam == BeamKind::fe);
+    if (beam_reads || hertz_from_materials) return std::nullopt;
+    return none(k + " enters only " + (key == "stator.poisson" ? "the FE beam (model.beam=fe) and " : "the crawler's beam and ") +
+                    "Hertz's constant of compliant contact without contact.stiffness",
+                {"model.kind", "model.beam", "contact.model", "contact.stiffness"});
+  }
+  const bool crawler_only = in_table("stator") || in_table("pzt") || in_table("drive") || in_table("damping") ||
+                            is({"feet.positions", "feet.fractions", "model.pitch", "model.beam", "model.modes",
+                                "model.fe_elements", "init.pitch", "init.pitch_rate"});
+  if (!crawler && crawler_only)
+    return none(k + " belongs to the crawler's beam and body; model.kind=table has none", {"model.kind"});
+  if (crawler && in_table("table"))
+    return none(k + " applies to model.kind=table only (this is the crawler)", {"model.kind"});
+  if (crawler && !d.model.pitch && is({"init.pitch", "init.pitch_rate"}))
+    return none(k + " needs model.pitch=true (the body is heave-only)", {"model.kind", "model.pitch"});
+  if (crawler && key == "drive.mode" && !std::isnan(d.drive.frequency))
+    return none("drive.frequency is set and overrides drive.mode", {"drive.frequency"});
+  if (crawler && key == "feet.positions" && !d.feet.fractions.empty())
+    return none("feet.fractions is set and replaces feet.positions", {"feet.fractions"});
+  if (crawler && key == "model.fe_elements" && d.model.beam != BeamKind::fe)
+    return none("model.fe_elements needs model.beam=fe", {"model.beam"});
+  if (!compliant && (in_table("floor") || is({"contact.stiffness", "feet.radius"})))
+    return none(k + " applies to contact.model=compliant only (contact is rigid)", {"contact.model"});
+  if (compliant && !std::isnan(d.contact.stiffness) && in_table("floor"))
+    return none("contact.stiffness is set, so the floor's material does not enter", {"contact.model", "contact.stiffness"});
+  return std::nullopt;
 }
 
 double floor_youngs_modulus(const Design& d) {
@@ -371,9 +459,16 @@ void validate(const Design& d) {
   require_positive("pzt.density", d.pzt.density, 1e5, "kg/m^3");
   require_range("pzt.d31", d.pzt.d31, -1e-8, 1e-8, "must be within +/-1e-8 m/V");
   if (d.pzt.d31 == 0) throw InputError("pzt.d31", "0 gives no drive");
-  if (d.pzt.length > d.stator.length)
+  // A constraint between two keys names the one the user changed (the other at its default).
+  const Design nominal;
+  const bool stator_shortened = d.stator.length != nominal.stator.length;
+  if (d.pzt.length > d.stator.length) {
+    if (stator_shortened && d.pzt.length == nominal.pzt.length)
+      throw InputError("stator.length", format_double(d.stator.length) + " m is shorter than the patch (pzt.length " +
+                                            format_double(d.pzt.length) + " m)");
     throw InputError("pzt.length", format_double(d.pzt.length) + " m is longer than stator.length " +
                                        format_double(d.stator.length) + " m");
+  }
   if (!std::isnan(d.pzt.start)) {
     if (d.pzt.start < 0 || d.pzt.start + d.pzt.length > d.stator.length * (1 + 1e-12))
       throw InputError("pzt.start", format_double(d.pzt.start) + " m puts the patch outside the stator [0, " +
@@ -386,7 +481,9 @@ void validate(const Design& d) {
       throw InputError(feet_key, "the crawler has one or two feet, got " + std::to_string(feet.size()));
     for (double x : feet)
       if (!(x >= 0 && x <= d.stator.length))
-        throw InputError(feet_key, "a foot at " + format_double(x) + " m is outside the stator [0, " +
+        throw InputError(stator_shortened && d.feet.fractions.empty() && d.feet.positions == nominal.feet.positions
+                             ? "stator.length"
+                             : feet_key, "a foot at " + format_double(x) + " m is outside the stator [0, " +
                                        format_double(d.stator.length) + "] m");
   }
   require_positive("feet.radius", d.feet.radius, 1.0, "m");
@@ -417,7 +514,8 @@ void validate(const Design& d) {
   require_range("table.gamma", d.table.gamma, 0, 1e6, "must be in [0, 1e6]");
   require_positive("table.frequency", d.table.frequency, 1e8, "Hz");
   require_positive("table.mass", d.table.mass, 1e6, "kg");
-  require_range("init.height", d.init.height, 0, 10.0, "must be in [0, 10] m (0 = resting on the feet)");
+  require_range("init.height", d.init.height, 0, 10.0,
+                "must be in [0, 10] m above the resting height (where the undeflected feet touch the floor)");
   require_range("init.velocity", d.init.velocity, -100, 100, "must be within +/-100 m/s");
   require_range("init.pitch", d.init.pitch, -0.1, 0.1, "must be within +/-0.1 rad (small-angle model)");
   require_range("init.pitch_rate", d.init.pitch_rate, -1e5, 1e5, "must be within +/-1e5 rad/s");

@@ -26,12 +26,15 @@ std::string scalar_text(const toml::node& node, const std::string& culprit) {
   throw InputError(culprit, "expected a number, boolean or string");
 }
 
-void apply_node(Design& design, const toml::node& node, const std::string& key, const std::string& source) {
+void apply_node(Design& design, const toml::node& node, const std::string& key, const std::string& source,
+                KeyOrigins& origins) {
   if (auto tbl = node.as_table()) {
-    for (auto&& [k, child] : *tbl) apply_node(design, child, key.empty() ? std::string(k.str()) : key + "." + std::string(k.str()), source);
+    for (auto&& [k, child] : *tbl)
+      apply_node(design, child, key.empty() ? std::string(k.str()) : key + "." + std::string(k.str()), source, origins);
     return;
   }
   std::string culprit = where(source, node) + ": " + key;
+  origins[key] = where(source, node);
   // Re-raise a key error with the file and line in front of the key.
   auto at_culprit = [&](auto&& action) {
     try {
@@ -52,11 +55,18 @@ void apply_node(Design& design, const toml::node& node, const std::string& key, 
 
 }  // namespace
 
-void apply_design_table(Design& design, const toml::table& table, const std::string& source) {
-  for (auto&& [k, child] : table) apply_node(design, child, std::string(k.str()), source);
+void apply_design_table(Design& design, const toml::table& table, const std::string& source, KeyOrigins* origins) {
+  KeyOrigins here;
+  for (auto&& [k, child] : table) apply_node(design, child, std::string(k.str()), source, here);
+  // A file has no order among its keys, so "later wins" cannot choose between the two.
+  if (here.count("feet.positions") && here.count("feet.fractions"))
+    throw InputError(here["feet.fractions"] + ": feet.fractions",
+                     "feet.fractions replaces feet.positions (set on " + here["feet.positions"] + "); keep one");
+  if (origins)
+    for (auto& [key, at] : here) (*origins)[key] = at;
 }
 
-void apply_design_toml(Design& design, std::string_view toml_text, const std::string& source) {
+void apply_design_toml(Design& design, std::string_view toml_text, const std::string& source, KeyOrigins* origins) {
   toml::table table;
   try {
     table = toml::parse(toml_text, source);
@@ -64,7 +74,7 @@ void apply_design_toml(Design& design, std::string_view toml_text, const std::st
     const auto& b = err.source().begin;
     throw InputError(source + ":" + std::to_string(b.line), std::string(err.description()));
   }
-  apply_design_table(design, table, source);
+  apply_design_table(design, table, source, origins);
 }
 
 }  // namespace gallop

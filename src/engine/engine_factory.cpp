@@ -78,12 +78,26 @@ State initial_state(const Design& design, const ContactSystem& system) {
     s.body.pitch_rate = design.init.pitch_rate;
   }
   const double sp = std::sin(s.time.phase), cp = std::cos(s.time.phase);
+  // The gap is linear in the height: the lowest height that leaves every foot on or above
+  // the floor at release is the height minus the smallest gap.
+  double lowest_gap = 0;
+  int lowest = -1;
   for (int i = 0; i < system.feet; ++i) {
     const double gap = system.gap(s.body, i, sp, cp);
-    if (gap < 0)
-      throw InputError("init.height", "puts foot " + std::to_string(i) + " " + std::to_string(-gap * 1e6) +
-                                          " um below the floor at release (foot amplitude " +
-                                          std::to_string(system.amplitude[i] * 1e6) + " um)");
+    if (gap < lowest_gap) lowest_gap = gap, lowest = i;
+  }
+  if (lowest >= 0) {
+    // Printed to 6 digits rounded up, so that the height it names does release.
+    const double needed = design.init.height - lowest_gap;
+    const double unit = std::pow(10.0, std::floor(std::log10(needed)) - 5);
+    const double shown = std::ceil(needed / unit * (1 + 1e-12)) * unit;
+    char text[320];
+    std::snprintf(text, sizeof text,
+                  "%.6g m puts foot %d %.4g um below the floor at release (its vibration at init.phase %.6g rad, "
+                  "amplitude %.4g um%s): init.height must be at least %.6g m here",
+                  design.init.height, lowest, -lowest_gap * 1e6, design.init.phase, system.amplitude[lowest] * 1e6,
+                  system.pitch && design.init.pitch != 0 ? ", with init.pitch" : "", shown);
+    throw InputError("init.height", text);
   }
   return s;
 }

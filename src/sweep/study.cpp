@@ -18,6 +18,7 @@
 #include "gallop/design/design_toml.hpp"
 #include "gallop/design/errors.hpp"
 #include "gallop/sweep/basins.hpp"
+#include "gallop/sweep/sweep_point.hpp"
 #include "sweep_internal.hpp"
 
 namespace gallop {
@@ -192,7 +193,10 @@ Axis parse_axis(const std::string& source, const toml::node& node, std::size_t i
     else fail(source, v, name + "." + field, "unknown field; an axis has " + join_fields({"key", "from", "to", "steps", "scale", "values"}));
   }
   if (!key) fail(source, node, name, "needs key = \"DESIGN.KEY\"");
+  // Spaces around a key are what set_key ignores too ("  table.gamma " is table.gamma).
   axis.key = get_string(source, *key, name + ".key");
+  axis.key.erase(0, axis.key.find_first_not_of(" \t"));
+  axis.key.erase(axis.key.find_last_not_of(" \t") + 1);
   if (!is_design_key(axis.key)) check_value(source, *key, axis.key, "", "");  // throws: unknown key, with a hint
   if (seen.count(axis.key)) {
     int other = 0;
@@ -463,6 +467,18 @@ Study parse_study(std::string_view toml_text, const std::string& source) {
                          "is fixed and also swept by the axis on line " + std::to_string(a.line) + "; keep one");
     }
   }
+  // An axis that cannot change any result gives identical rows: refuse it, unless another
+  // axis varies what decides that (model.kind, contact.model, ...).
+  for (const Axis& a : study.axes) {
+    const auto dead = key_without_effect(study.base, a.key);
+    if (!dead) continue;
+    bool decided_by_an_axis = false;
+    for (const Axis& b : study.axes)
+      for (const std::string& k : dead->deciding) decided_by_an_axis = decided_by_an_axis || b.key == k;
+    if (!decided_by_an_axis)
+      throw InputError(source + ":" + std::to_string(a.line) + ": " + a.key,
+                       "this axis cannot change anything: " + dead->reason);
+  }
   std::int64_t points = 1;
   for (const Axis& a : study.axes) {
     if (points > max_study_points / a.size())
@@ -542,6 +558,56 @@ bool invalid(const Design& d) {
   }
 }
 
+// A bad grid point's error, at the line of the culprit key (its axis value or its
+// [fixed] entry), with the point counted from 1 and its coordinates.
+InputError at_grid_point(const Study& study, std::int64_t bad, const InputError& e) {
+  const std::vector<std::int64_t> c = point_coordinates(study, bad);
+  std::string at;
+  for (std::size_t a = 0; a < study.axes.size(); ++a)
+    at += (a ? ", " : "") + study.axes[a].key + "=" + study.axes[a].value(c[a]);
+  const std::string& key = e.culprit();
+  const std::string& reason = e.reason();
+  int line = 0;
+  for (std::size_t a = 0; a < study.axes.size() && !line; ++a) {
+    const Axis& axis = study.axes[a];
+    if (axis.key == key) line = axis.scale == AxisScale::list ? axis.value_lines[c[a]] : axis.line;
+  }
+  if (!line) {
+    auto it = study.fixed_lines.find(key);
+    if (it != study.fixed_lines.end()) line = it->second;
+  }
+  // A key the study leaves at its default: point at the axis the reason mentions.
+  for (std::size_t a = 0; a < study.axes.size() && !line; ++a)
+    if (reason.find(study.axes[a].key) != std::string::npos) line = study.axes[a].line;
+  if (!line) line = study.axes.front().line;
+  return InputError(study.source + ":" + std::to_string(line) + ": " + key,
+                    "at grid point " + std::to_string(bad + 1) + " of " + std::to_string(study.points) + " (index " +
+                        std::to_string(bad) + ": " + at + "): " + reason);
+}
+
+// A point can pass validate() and still not start: the derived quantities, Hertz's
+// premise, a foot below the floor at release (init.height = 0 while a foot's vibration
+// points down). Checked up front on grid point 0 and along every axis through it (at
+// most 256 values per axis, both ends included): a value that cannot start there is
+// refused before any work, not left to failed rows. Other combinations that cannot
+// start remain failed rows naming the reason.
+void check_starts(const Study& study, const std::vector<std::int64_t>& stride) {
+  constexpr std::int64_t max_values = 256;
+  auto check = [&](std::int64_t index) {
+    try {
+      check_point_starts(point_design(study, index), study.run);
+    } catch (const InputError& e) {
+      throw at_grid_point(study, index, e);
+    }
+  };
+  check(0);
+  for (std::size_t a = 0; a < study.axes.size(); ++a) {
+    const std::int64_t n = study.axes[a].size();
+    const std::int64_t checks = std::min(n, max_values);
+    for (std::int64_t k = 1; k < checks; ++k) check((checks == n ? k : k * (n - 1) / (checks - 1)) * stride[a]);
+  }
+}
+
 }  // namespace
 
 void check_grid(const Study& study, int threads, const GridCheckProgress& progress) {
@@ -602,7 +668,10 @@ void check_grid(const Study& study, int threads, const GridCheckProgress& progre
       if (j < axis.size()) bad = std::min(bad, j * stride[a]);
     }
   }
-  if (bad >= study.points) return;
+  if (bad >= study.points) {
+    check_starts(study, stride);
+    return;
+  }
   if (!invalid(point_design(study, bad))) {
     // Cannot happen while validated_alone() matches validate(); be safe: every point.
     bad = first_bad_of(study.points, threads, checked, total, progress, progress_mutex,
@@ -610,34 +679,16 @@ void check_grid(const Study& study, int threads, const GridCheckProgress& progre
                          point_design(study, i, d);
                          return invalid(d);
                        });
-    if (bad >= study.points) return;
+    if (bad >= study.points) {
+      check_starts(study, stride);
+      return;
+    }
   }
   // Redo the first bad point serially for its message, and point at the culprit's line.
-  const std::vector<std::int64_t> c = point_coordinates(study, bad);
-  std::string at;
-  for (std::size_t a = 0; a < study.axes.size(); ++a)
-    at += (a ? ", " : "") + study.axes[a].key + "=" + study.axes[a].value(c[a]);
   try {
     validate(point_design(study, bad));
   } catch (const InputError& e) {
-    const std::string& key = e.culprit();
-    const std::string& reason = e.reason();
-    int line = 0;
-    for (std::size_t a = 0; a < study.axes.size() && !line; ++a) {
-      const Axis& axis = study.axes[a];
-      if (axis.key == key) line = axis.scale == AxisScale::list ? axis.value_lines[c[a]] : axis.line;
-    }
-    if (!line) {
-      auto it = study.fixed_lines.find(key);
-      if (it != study.fixed_lines.end()) line = it->second;
-    }
-    // A key the study leaves at its default: point at the axis the reason mentions.
-    for (std::size_t a = 0; a < study.axes.size() && !line; ++a)
-      if (reason.find(study.axes[a].key) != std::string::npos) line = study.axes[a].line;
-    if (!line) line = study.axes.front().line;
-    throw InputError(study.source + ":" + std::to_string(line) + ": " + key,
-                     "at grid point " + std::to_string(bad) + " of " + std::to_string(study.points) + " (" + at +
-                         "): " + reason);
+    throw at_grid_point(study, bad, e);
   }
 }
 

@@ -1,5 +1,6 @@
 #include "gallop/sweep/sweep_csv.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cstdio>
 #include <map>
@@ -349,6 +350,32 @@ bool same_study_whole(std::istream& whole, std::istream& shard) {
          fa.shard.index == 1 && fa.shard.count == 1;
 }
 
+namespace {
+// Why a shard's column header is not the first shard's, in words: line ends changed by an
+// editor or a transfer, or the first column that differs.
+std::string header_difference(const std::string& got, const std::string& want, const std::string& want_name) {
+  if (!got.empty() && got.back() == '\r')
+    return "has Windows line ends (CRLF; gallop writes LF): the same study, but edited or copied as text; "
+           "convert it back (e.g. dos2unix)";
+  const auto split = [](const std::string& line) {
+    std::vector<std::string> fields(1);
+    for (char c : line) {
+      if (c == ',') fields.emplace_back();
+      else fields.back().push_back(c);
+    }
+    return fields;
+  };
+  const std::vector<std::string> a = split(got), b = split(want);
+  for (std::size_t i = 0; i < std::max(a.size(), b.size()); ++i) {
+    const std::string x = i < a.size() ? "'" + a[i] + "'" : "none", y = i < b.size() ? "'" + b[i] + "'" : "none";
+    if (x != y)
+      return "has the same study's fingerprint but another column header: column " + std::to_string(i + 1) + " is " + x +
+             ", in " + want_name + " " + y;
+  }
+  return "has another column header than " + want_name;
+}
+}  // namespace
+
 std::int64_t merge_shards(const std::vector<MergeInput>& inputs, std::ostream& out) {
   if (inputs.empty()) throw InputError("merge", "no shard files given");
   struct Source {
@@ -380,10 +407,11 @@ std::int64_t merge_shards(const std::vector<MergeInput>& inputs, std::ostream& o
     --s.line;
     if (!sources.empty()) {
       const Source& f = sources.front();
-      if (s.first.fingerprint != f.first.fingerprint || s.first.points != f.first.points || line2 != header)
+      if (s.first.fingerprint != f.first.fingerprint || s.first.points != f.first.points)
         throw InputError(m.name, "is from another study than " + f.input->name + " (fingerprint " + s.first.fingerprint +
                                      ", " + std::to_string(s.first.points) + " points; " + f.input->name + ": " +
                                      f.first.fingerprint + ", " + std::to_string(f.first.points) + " points)");
+      if (line2 != header) throw InputError(m.name, header_difference(line2, header, f.input->name));
       if (s.first.shard.count != f.first.shard.count)
         throw InputError(m.name, "is shard " + std::to_string(s.first.shard.index) + "/" + std::to_string(s.first.shard.count) +
                                      " but " + f.input->name + " is of a split into " + std::to_string(f.first.shard.count));

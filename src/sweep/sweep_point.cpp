@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "gallop/beam/beam.hpp"
+#include "gallop/engine/engine_factory.hpp"
 #include "gallop/sweep/basins.hpp"
 
 namespace gallop {
@@ -58,6 +59,13 @@ PointResult evaluate_point(const Design& design, const RunOptions& run) {
     }
   }
   return r;
+}
+
+void check_point_starts(const Design& design, const RunOptions& run) {
+  const BeamResponse beam = analyze(design);
+  const Engine engine = make_engine(design, beam);
+  (void)initial_state(design, contact_system(design, beam));
+  if (run.has_basins()) validate_basin_spec(design, run.basins);
 }
 
 }  // namespace gallop

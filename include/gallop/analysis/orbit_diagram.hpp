@@ -38,12 +38,14 @@ struct OrbitVary {
 // `to`, between them the shortest decimal within rounding of the equally spaced value.
 std::string orbit_value_text(const OrbitVary& vary, std::int64_t i);
 
-// True for a design key that takes one number (not a name, a boolean or a list).
-bool is_numeric_key(const std::string& key);
+// True for a design key that takes one number (not a name, a boolean or a list) in the
+// design `on` (a list element must exist there).
+bool is_numeric_key(const std::string& key, const Design& on = Design{});
 
-// Everything that can be checked before work starts: a numeric key, steps in
-// [1, max_orbit_steps], finite bounds, and every step's design (base with the key set)
-// passing validate(). Throws InputError naming the key (and the step's value).
+// Everything that can be checked before work starts: a numeric key that can change
+// something in `base` (key_without_effect), steps in [1, max_orbit_steps], finite
+// bounds, and every step's design (base with the key set) passing validate(). Throws
+// InputError naming the key (and the step's value).
 void check_orbit_vary(const Design& base, const OrbitVary& vary);
 
 struct OrbitStep {

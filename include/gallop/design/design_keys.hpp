@@ -2,6 +2,7 @@
 // The flat key space over Design (`stator.length`, `contact.restitution`, ...): the
 // one place that knows every key's name, unit, meaning and physical range. Used by
 // `--set KEY=VALUE`, `--config FILE.toml`, study files and `gallop params`.
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -46,6 +47,17 @@ void validate(const Design& design);
 // (the stator length with the patch and feet on it, drive.mode with model.modes, the
 // floor preset with its constants, ...) is checked together with the others.
 bool validated_alone(std::string_view key);
+
+// Why `key` cannot change anything `design` computes (nullopt when it can): a table key
+// on the crawler or a crawler key on the table, drive.mode under a set drive.frequency,
+// feet.positions under feet.fractions, a compliant-only key with rigid contact, ...
+// `deciding` lists the keys that make it so: a study that also varies one of those keeps
+// the key as an axis. `key` may be a list element (feet.positions[1]).
+struct KeyWithoutEffect {
+  std::string reason;
+  std::vector<std::string> deciding;
+};
+std::optional<KeyWithoutEffect> key_without_effect(const Design& design, std::string_view key);
 
 // Resolved floor constants (preset unless overridden).
 double floor_youngs_modulus(const Design& design);

@@ -68,7 +68,9 @@ Design point_design(const Study& study, std::int64_t index);
 // cores) and throw InputError for the first bad point in grid order, naming the file,
 // the line of the culprit key (its axis or its [fixed] entry) and the key. An axis over
 // a key validated_alone() is checked once per value; only the sub-grid of the other
-// axes is checked point by point. `progress` (if set) is called now and then, from any
+// axes is checked point by point. Then grid point 0 and the axes through it (up to 256
+// values each) must also start a run (check_point_starts: derived quantities, feet above
+// the floor at release). `progress` (if set) is called now and then, from any
 // thread but never concurrently, with the designs checked and the total to check.
 using GridCheckProgress = std::function<void(std::int64_t checked, std::int64_t total)>;
 void check_grid(const Study& study, int threads = 0, const GridCheckProgress& progress = {});

@@ -65,4 +65,9 @@ struct PointResult {
 // layers below throw (InputError, NumericalError); the sweep records a failed point.
 PointResult evaluate_point(const Design& design, const RunOptions& run);
 
+// The checks a point's run makes before its first event, without the run: the beam's
+// derived quantities, the engine (compliant: Hertz's premise), the release state above
+// the floor (and, with [basins], every release state). Throws InputError naming the key.
+void check_point_starts(const Design& design, const RunOptions& run);
+
 }  // namespace gallop
