@@ -120,3 +120,33 @@ TEST_CASE("a pitching run past the small-angle bound is out_of_model whatever it
   CHECK(small_angle_class(strict, true, 2e-3).motion == MotionClass::out_of_model);
   CHECK(small_angle_class(periodic, true, 2e-3).motion == MotionClass::periodic);
 }
+
+TEST_CASE("an unsettled result says why: run ended, few points, contracting, superstable", "[classify]") {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0, 6);
+  std::vector<SectionPoint> random;
+  for (int i = 0; i < 50; ++i) random.push_back(impact(i, u(rng), -0.5 - 0.1 * u(rng)));
+  // A bound ended the run before the window filled.
+  CHECK(classify(random, false, false).unsettled == UnsettledReason::run_ended);
+  // A complete window of 3 points cannot show 3 repeats.
+  const std::vector<SectionPoint> three(random.begin(), random.begin() + 3);
+  const Classification few = classify(three, false, true);
+  CHECK(few.motion == MotionClass::unsettled);
+  CHECK(few.unsettled == UnsettledReason::few_points);
+  // Aperiodic, split by the exponent: contracting (finite and negative beyond its error),
+  // superstable (-inf); chaotic and quasiperiodic carry no reason.
+  const Classification aperiodic = classify(random, false, true);
+  REQUIRE(aperiodic.motion == MotionClass::aperiodic);
+  CHECK(aperiodic.unsettled == UnsettledReason::none);
+  const Classification contracting = split_aperiodic(aperiodic, -0.5, 0.01);
+  CHECK(contracting.motion == MotionClass::unsettled);
+  CHECK(contracting.unsettled == UnsettledReason::contracting);
+  const Classification superstable = split_aperiodic(aperiodic, -INFINITY, NAN);
+  CHECK(superstable.motion == MotionClass::unsettled);
+  CHECK(superstable.unsettled == UnsettledReason::superstable);
+  CHECK(split_aperiodic(aperiodic, 0.5, 0.01).unsettled == UnsettledReason::none);
+  CHECK(split_aperiodic(aperiodic, 0.0, 0.01).motion == MotionClass::quasiperiodic);
+  CHECK(std::string(to_string(UnsettledReason::superstable)) == "superstable");
+  // Periodic and resting results are never given a reason.
+  CHECK(classify(random, true, true).unsettled == UnsettledReason::none);
+}

@@ -11,6 +11,7 @@
 
 #include "gallop/beam/beam.hpp"
 #include "gallop/engine/compliant_engine.hpp"
+#include "gallop/engine/engine_factory.hpp"
 #include "gallop/design/design_keys.hpp"
 #include "gallop/bench/engine_bench.hpp"
 #include "gallop/engine/hertz_contact.hpp"
@@ -190,6 +191,59 @@ TEST_CASE("static indentation of the crawler on its two feet matches Hertz under
     CHECK(eng.system().gap(s, 0) == Approx(-d0).epsilon(1e-6));
     CHECK(eng.system().gap(s, 1) == Approx(-d1).epsilon(1e-6));
     if (pitch) CHECK(F0 > 1.4 * F1);  // the front foot sits nearer the centre of mass
+  }
+}
+
+TEST_CASE("simulate() on a compliant floor reports the floor: mean indentation and max height at rest", "[compliant]") {
+  // Resting on its Hertz contact, the mean indentation over the kept window is the static
+  // sink (m g / K)^(2/3), and the body's highest point is that far below its rigid-floor
+  // resting height, for K over twelve decades. The table is at rest (Gamma = 0), so its
+  // frequency is only the time unit: set near the contact's own, sqrt(1.5 K d0^0.5 / m)
+  // over 2 pi, so that every K costs the same few periods. feet.radius = 1 m keeps the
+  // softest floor within Hertz's premise (sink < radius).
+  for (double K : {1.0, 1e3, 1e6, 1e9, 1e12}) {
+    INFO("K = " << K);
+    Design d;
+    d.model.kind = ModelKind::table;
+    d.table.gamma = 0;
+    d.table.mass = 1e-3;
+    d.contact.model = ContactModel::compliant;
+    d.contact.restitution = 0.5;
+    d.contact.stiffness = K;
+    d.feet.radius = 1;
+    const double sink = static_indentation(d.table.mass * g0, K);
+    d.table.frequency = std::sqrt(1.5 * K * std::sqrt(sink) / d.table.mass) / (2 * pi);
+    d.init.height = 0.1 * sink;
+    SimulateOptions so;
+    so.transient = 1000;  // more than its bounces: the kept window is its rest (from the last landing)
+    so.impacts = 5;
+    const SimulationSummary r = simulate(d, analyze(d), so);
+    CHECK(r.classification.motion == MotionClass::resting);
+    REQUIRE(r.mean_indentation_m.size() == 1);
+    CHECK(r.mean_indentation_m[0] == Approx(sink).epsilon(0.01));
+    CHECK(r.max_height_m == Approx(-sink).epsilon(0.01));
+  }
+  // The crawler at 0 V on both feet: each foot's mean indentation is the lever rule's,
+  // d_i = (F_i / K)^(2/3) with F_0 = m g r_1 / (r_1 - r_0) (heave-only: half the weight).
+  for (bool pitch : {false, true}) {
+    Design d;
+    d.contact.model = ContactModel::compliant;
+    d.model.pitch = pitch;
+    d.drive.voltage = 0;
+    d.init.height = 0.3e-6;
+    const BeamResponse beam = analyze(d);
+    SimulateOptions so;
+    so.transient = 0;
+    so.impacts = 5;
+    const SimulationSummary r = simulate(d, beam, so);
+    CHECK(r.classification.motion == MotionClass::resting);
+    const Plant& p = beam.plant;
+    const double W = p.body.mass_kg * p.gravity, K = compliant_options(d).stiffness;
+    const double r0 = p.feet[0].lever_m, r1 = p.feet[1].lever_m;
+    const double F0 = pitch ? W * r1 / (r1 - r0) : W / 2;
+    REQUIRE(r.mean_indentation_m.size() == 2);
+    CHECK(r.mean_indentation_m[0] == Approx(static_indentation(F0, K)).epsilon(0.01));
+    CHECK(r.mean_indentation_m[1] == Approx(static_indentation(W - F0, K)).epsilon(0.01));
   }
 }
 

@@ -256,7 +256,7 @@ TEST_CASE("sweep: a point that throws is a failed row and the sweep goes on", "[
   CHECK(out.failed == 37);
   CHECK(out.first_failed == 4);
   CHECK(out.first_failure == "no convergence");
-  CHECK(rows.find("\n4,5,0.9,failed,,,,,,,,,,,,,,,,,\n") != std::string::npos);  // 17 empty result fields
+  CHECK(rows.find("\n4,5,0.9,failed,,,,,,,,,,,,,,,,,,,,\n") != std::string::npos);  // 20 empty result fields
 }
 
 TEST_CASE("sweep: the header names every column and contact.model=compliant sweeps like any key", "[sweep]") {
@@ -273,7 +273,7 @@ impacts = 60
       "index", "contact.model", "floor.material", "class", "period", "cycles", "lyapunov", "floquet_modulus",
       "max_height_m", "contact_fraction_0", "contact_fraction_1", "gamma_0", "gamma_1", "impacts",
       "contact_force_mean_0", "contact_force_mean_1", "contact_force_peak_0", "contact_force_peak_1",
-      "max_pitch_rad", "max_pitch_run_rad", "sticks"};
+      "max_pitch_rad", "max_pitch_run_rad", "sticks", "unsettled_reason", "mean_indentation_0", "mean_indentation_1"};
   CHECK(lines[0] == header);
   auto col = [&header](const std::vector<std::string>& row, const std::string& name) {
     const auto at = std::find(header.begin(), header.end(), name) - header.begin();
@@ -293,9 +293,13 @@ impacts = 60
     CHECK(m0 >= 0);
     CHECK(m1 >= 0);
     CHECK(m0 + m1 == Approx(weight).epsilon(0.3));
+    const auto indentation_at = std::find(header.begin(), header.end(), "mean_indentation_0") - header.begin();
+    if (row[1] == "rigid") CHECK(row[indentation_at].empty());
     if (row[1] == "compliant") {
       for (int i = 0; i < 2; ++i) {
         const std::string k = std::to_string(i);
+        CHECK(col(row, "mean_indentation_" + k) > 0);
+        CHECK(col(row, "mean_indentation_" + k) < 1e-5);  // a few 0.1 um under the crawler's weight
         CHECK(col(row, "contact_fraction_" + k) > 0);
         CHECK(col(row, "contact_fraction_" + k) < 1);
         CHECK(col(row, "contact_force_peak_" + k) > col(row, "contact_force_mean_" + k));
@@ -440,7 +444,7 @@ TEST_CASE("sweep cli: the CSV is byte-identical for 1 and 2 threads and for a 3-
   REQUIRE(r2.exit_code == 0);
   const std::string one = slurp(scratch("t1.csv"));
   CHECK(count_data_lines(one) == 1 + 200);
-  CHECK(one.rfind("# gallop sweep format=3 points=200 shard=1/1 fingerprint=", 0) == 0);
+  CHECK(one.rfind("# gallop sweep format=4 points=200 shard=1/1 fingerprint=", 0) == 0);
   CHECK(slurp(scratch("t2.csv")) == one);
   // Shards without --out get their default names next to the study.
   std::string shards;
@@ -707,7 +711,7 @@ ranges = [{key = "init.velocity", from = 0.02, to = 0.3}, {key = "init.phase", f
     return static_cast<std::size_t>(std::find(h.begin(), h.end(), name) - h.begin());
   };
   REQUIRE(col("chaotic_fraction") == h.size() - 1);
-  REQUIRE(col("attractors") == col("sticks") + 1);
+  REQUIRE(col("attractors") == col("mean_indentation_1") + 1);
   const std::vector<std::string>& rest = lines[1];  // Gamma = 1: some releases rest
   const std::vector<std::string>& multi = lines[2];  // Gamma = 1.14
   CHECK(std::stod(rest[col("periodic_fraction")]) < 1);

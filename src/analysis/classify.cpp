@@ -70,7 +70,28 @@ Classification classify(const std::vector<SectionPoint>& pts, bool resting, bool
     return out;
   }
   out.motion = complete && n > opt.repeats ? MotionClass::aperiodic : MotionClass::unsettled;
+  if (out.motion == MotionClass::unsettled) out.unsettled = complete ? UnsettledReason::few_points : UnsettledReason::run_ended;
   return out;
+}
+
+Classification split_aperiodic(const Classification& c, double lyapunov, double error) {
+  if (c.motion != MotionClass::aperiodic) return c;
+  Classification out = c;
+  out.motion = split_aperiodic(lyapunov, error, c.options);
+  if (out.motion == MotionClass::unsettled)
+    out.unsettled = std::isinf(lyapunov) ? UnsettledReason::superstable : UnsettledReason::contracting;
+  return out;
+}
+
+const char* to_string(UnsettledReason r) {
+  switch (r) {
+    case UnsettledReason::none: return "";
+    case UnsettledReason::run_ended: return "run_ended";
+    case UnsettledReason::few_points: return "few_points";
+    case UnsettledReason::contracting: return "contracting";
+    case UnsettledReason::superstable: return "superstable";
+  }
+  return "?";
 }
 
 MotionClass split_aperiodic(double lyapunov, double error, const ClassifyOptions& opt) {

@@ -160,6 +160,7 @@ struct SummaryObserver {
   std::vector<double> stuck_seconds;
   std::vector<double> impulse;  // N s over the window, per foot
   std::vector<double> peak;     // N, per foot
+  std::vector<double> sunk;     // m s over the window, per foot (compliant)
 
   bool operator()(const Event& ev) {
     if (tap) tap(ev);
@@ -168,7 +169,9 @@ struct SummaryObserver {
       // body on its compliant feet): the window is the stretch since the last event.
       keeping = true;
       window_start = previous.time;
-      out.max_height_m = previous.body.height;
+      // Compliant: the engine's highest point of the interval (of its steady periods when
+      // it skipped to the bound), not the landing that began it.
+      out.max_height_m = std::isnan(ev.max_height) ? previous.body.height : ev.max_height;
     }
     const double pitch = interval_pitch(previous, ev);
     out.max_pitch_run_rad = std::max(out.max_pitch_run_rad, pitch);
@@ -220,7 +223,13 @@ struct SummaryObserver {
     const double dt = next.time.seconds_since(s.time, system.omega), gravity = system.gravity;
     bool free = std::all_of(s.contact.begin(), s.contact.end(), [](FootContact c) { return c == FootContact::free; });
     double h = s.body.height;
-    out.max_height_m = std::max(out.max_height_m, h);
+    if (!std::isnan(next.max_height)) {
+      // Compliant: the engine samples the body between its events.
+      out.max_height_m = std::max(out.max_height_m, next.max_height);
+      for (size_t i = 0; i < sunk.size(); ++i) sunk[i] += next.indentation_time[i];
+    } else {
+      out.max_height_m = std::max(out.max_height_m, h);
+    }
     if (free && s.body.velocity > 0) {
       double t_apex = s.body.velocity / gravity;
       double t = std::min(t_apex, dt);
@@ -262,11 +271,10 @@ struct CarriedAnalysis {
   CarriedAnalysis(const ContactSystem& system, const State& start, const SimulateOptions& options)
       : lyapunov(system, start, options.transient) {}
   bool operator()(const Event& ev) { return lyapunov(ev); }
-  void finish(SimulationSummary& s, const SimulateOptions& options) const {
+  void finish(SimulationSummary& s, const SimulateOptions&) const {
     s.lyapunov = lyapunov.estimate();
     Classification& c = s.classification;
-    if (c.motion == MotionClass::aperiodic && s.lyapunov.computed)
-      c.motion = split_aperiodic(s.lyapunov.per_point, s.lyapunov.error, options.classify);
+    if (s.lyapunov.computed) c = split_aperiodic(c, s.lyapunov.per_point, s.lyapunov.error);
   }
 };
 
@@ -291,7 +299,7 @@ SimulationSummary summarise(const Engine& engine, State state, const SimulateOpt
   const std::size_t nf = static_cast<std::size_t>(system.feet);
   SummaryObserver obs{options, analysis ? analysed : tap, system, out, state, rigid ? &*rigid : nullptr, 0, false,
                       state.time, std::vector<double>(nf, 0.0), std::vector<double>(nf, 0.0),
-                      std::vector<double>(nf, 0.0)};
+                      std::vector<double>(nf, 0.0), std::vector<double>(nf, 0.0)};
   out.max_pitch_run_rad = system.pitch ? std::fabs(state.body.pitch) : 0.0;
   if (options.transient == 0) {
     obs.keeping = true;
@@ -310,15 +318,22 @@ SimulationSummary summarise(const Engine& engine, State state, const SimulateOpt
   out.contact_fraction.assign(nf, 0.0);
   out.contact_force_mean_n.assign(nf, 0.0);
   out.contact_force_peak_n.assign(nf, 0.0);
+  if (!rigid) out.mean_indentation_m.assign(nf, 0.0);
   if (window > 0)
     for (size_t i = 0; i < nf; ++i) {
       out.contact_fraction[i] = obs.stuck_seconds[i] / window;
       out.contact_force_mean_n[i] = obs.impulse[i] / window;
       out.contact_force_peak_n[i] = obs.peak[i];
+      if (!rigid) out.mean_indentation_m[i] = obs.sunk[i] / window;
     }
 
-  // Resting: the run reached its time bound with a foot stuck and nothing more happening.
-  bool resting = rr.end == RunEnd::horizon && system.stuck_set(state) != 0;
+  // Resting: the run reached its time bound with a foot stuck and nothing more happening;
+  // or, whatever bound ended it, every foot stayed on the floor through the whole kept
+  // window without one section point (plainly at rest, not unsettled).
+  const bool on_floor_throughout =
+      window > 0 && out.kept == 0 &&
+      std::all_of(out.contact_fraction.begin(), out.contact_fraction.end(), [](double f) { return f >= 1 - 1e-12; });
+  bool resting = (rr.end == RunEnd::horizon && system.stuck_set(state) != 0) || on_floor_throughout;
   bool complete = out.kept >= options.impacts;
   out.classification = classify(out.section, resting, complete, options.classify);
   if (analysis) analysis->finish(out, options);
@@ -356,6 +371,12 @@ SimulationSummary simulate(const Design& design, const BeamResponse& beam, const
                            const EventTap& tap) {
   return std::visit([&](const auto& engine) { return summarise(engine, design, options, tap); },
                     make_engine(design, beam));
+}
+
+std::string unsettled_reason(const SimulationSummary& s) {
+  if (s.classification.motion != MotionClass::unsettled) return "";
+  if (s.classification.unsettled == UnsettledReason::run_ended) return to_string(s.end);
+  return to_string(s.classification.unsettled);
 }
 
 }  // namespace gallop

@@ -75,11 +75,10 @@ FloquetResult floquet_of_pattern(const Engine& engine, const TangentModel& model
 }
 
 template <LinearisableEngine Engine>
-void StabilityObserver<Engine>::finish(SimulationSummary& s, const SimulateOptions& options) const {
+void StabilityObserver<Engine>::finish(SimulationSummary& s, const SimulateOptions&) const {
   s.lyapunov = lyapunov_.estimate();
   Classification& c = s.classification;
-  if (c.motion == MotionClass::aperiodic && s.lyapunov.computed)
-    c.motion = split_aperiodic(s.lyapunov.per_point, s.lyapunov.error, options.classify);
+  if (s.lyapunov.computed) c = split_aperiodic(c, s.lyapunov.per_point, s.lyapunov.error);
   if (c.motion == MotionClass::periodic) {
     const std::vector<Event> events(recent_.begin(), recent_.end());
     s.floquet = floquet_of_pattern(*engine_, model_, before_recent_, events, c.points, c.cycles);

@@ -14,6 +14,22 @@
 namespace gallop::cli {
 namespace {
 
+// What to change when a run is unsettled (UnsettledReason).
+std::string unsettled_hint(const SimulationSummary& s) {
+  const std::string longest = "no repeat of at most " + std::to_string(s.classification.options.max_period) +
+                              " points (a study's [run] max_period) was seen";
+  switch (s.classification.unsettled) {
+    case UnsettledReason::run_ended: return "a bound ended the run before the kept window filled; raise it";
+    case UnsettledReason::few_points: return "too few points kept to see a repeat; raise --impacts";
+    case UnsettledReason::contracting: return "still converging onto an orbit, " + longest + "; raise --transient";
+    case UnsettledReason::superstable:
+      return "a sticking phase in the window collapsed the tangent map, but " + longest + "; raise --impacts";
+    case UnsettledReason::none: break;
+  }
+  return "";
+}
+
+
 struct SimulateArgs {
   DesignOptions design;
   long long transient = 200;
@@ -85,8 +101,10 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
                      {"contact_force_peak_n", s.contact_force_peak_n},
                      {"simulated_s", s.simulated_s},
                      {"run_end", to_string(s.end)},
+                     {"unsettled_reason", unsettled_reason(s)},
                      {"drive_frequency_hz", beam.drive_frequency_hz},
                      {"tolerance", {{"phase_rad", c.options.phase_tolerance}, {"velocity_relative", c.options.velocity_tolerance}}}};
+    if (!s.mean_indentation_m.empty()) j["mean_indentation_m"] = s.mean_indentation_m;
     nlohmann::json gammas = nlohmann::json::array();
     for (const auto& f : beam.plant.feet) gammas.push_back(f.gamma);
     j["gamma"] = gammas;
@@ -99,6 +117,7 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
   if (c.motion == MotionClass::periodic)
     std::printf(" (P = %d impacts over K = %lld drive periods, %s)", c.period, static_cast<long long>(c.cycles),
                 c.sticks ? "a foot sticks on the orbit" : "pure flight and impacts");
+  if (c.motion == MotionClass::unsettled) std::printf(" (%s: %s)", unsettled_reason(s).c_str(), unsettled_hint(s).c_str());
   if (c.motion == MotionClass::out_of_model) {
     std::printf(" (the pitch reached %.3g rad, beyond the small-angle bound %.3g rad: not a crawler's motion)",
                 s.max_pitch_run_rad, c.options.small_angle_limit_rad);
@@ -112,7 +131,12 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
               static_cast<long long>(s.events), static_cast<long long>(s.kept));
   std::printf("simulated      %.6g s at %.3f kHz (run ended: %s)\n", s.simulated_s, beam.drive_frequency_hz / 1e3,
               to_string(s.end));
-  std::printf("max height     %.6g m (kept window)\n", s.max_height_m);
+  std::printf("max height     %.6g m (kept window, above the resting height on a rigid floor)\n", s.max_height_m);
+  if (!s.mean_indentation_m.empty()) {
+    std::printf("indentation    ");
+    for (size_t i = 0; i < s.mean_indentation_m.size(); ++i) std::printf("foot %zu: %.4g m  ", i, s.mean_indentation_m[i]);
+    std::printf("(mean over the kept window)\n");
+  }
   if (design.model.pitch)
     std::printf("max pitch      %.6g rad (kept window), %.6g rad (whole run; small-angle bound %.3g rad)\n",
                 s.max_pitch_rad, s.max_pitch_run_rad, c.options.small_angle_limit_rad);

@@ -212,7 +212,7 @@ std::vector<std::string> sweep_notes(const Study& study) {
 SweepOutcome run_counted(const Study& study, SweepOptions options, bool quiet, Progress& progress,
                          std::map<std::string, std::int64_t>& classes,
                          const std::function<void(std::string_view)>& write) {
-  const int class_field = 1 + static_cast<int>(study.axes.size());
+  const int class_field = class_column(study);
   stop_requested.store(false);
   options.stop = &stop_requested;
   options.progress = [&progress](const SweepProgress& p) { progress.update(p.done, p.total, p.resumed); };
@@ -221,7 +221,7 @@ SweepOutcome run_counted(const Study& study, SweepOptions options, bool quiet, P
     StopSignals signals;
     outcome = run_sweep(study, options, [&](std::string_view rows) {
       write(rows);
-      if (!quiet) count_classes(rows, class_field, classes);
+      if (!quiet) count_classes(rows, class_field, classes, unsettled_reason_column(study));
     });
   }
   progress.clear();
@@ -345,12 +345,12 @@ int run_sweep_command(const SweepArgs& a) {
   // closing summary's class counts, the resumed rows' included.
   Progress progress("sweep", "points", a.quiet);
   std::map<std::string, std::int64_t> classes;
-  const int class_field = 1 + static_cast<int>(study.axes.size());
+  const int class_field = class_column(study);
   if (scan.rows > 0 && !a.quiet) {
     std::ifstream in(partial.path(), std::ios::binary);
     std::string kept(scan.valid_bytes, '\0');
     in.read(kept.data(), static_cast<std::streamsize>(kept.size()));
-    count_classes(kept, class_field, classes);
+    count_classes(kept, class_field, classes, unsettled_reason_column(study));
   }
   SweepOptions options;
   options.threads = threads;

@@ -72,7 +72,8 @@ void Progress::clear() {
 
 double Progress::elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
 
-void count_classes(std::string_view text, int class_field, std::map<std::string, std::int64_t>& counts) {
+void count_classes(std::string_view text, int class_field, std::map<std::string, std::int64_t>& counts,
+                   int reason_field) {
   std::size_t at = 0;
   while (at < text.size()) {
     std::size_t end = text.find('\n', at);
@@ -81,14 +82,19 @@ void count_classes(std::string_view text, int class_field, std::map<std::string,
     at = end + 1;
     if (line.empty() || line[0] < '0' || line[0] > '9') continue;
     int field = 0;
-    bool quoted = false;
+    bool quoted = false, unsettled = false;
     std::size_t start = 0;
     for (std::size_t i = 0; i <= line.size(); ++i) {
       const bool sep = i == line.size() || (line[i] == ',' && !quoted);
       if (i < line.size() && line[i] == '"') quoted = !quoted;
       if (!sep) continue;
+      const std::string_view value = line.substr(start, i - start);
       if (field == class_field) {
-        ++counts[std::string(line.substr(start, i - start))];
+        ++counts[std::string(value)];
+        unsettled = value == "unsettled";
+        if (!unsettled || reason_field <= class_field) break;
+      } else if (field == reason_field) {
+        ++counts["unsettled:" + std::string(value)];
         break;
       }
       ++field;
@@ -99,10 +105,18 @@ void count_classes(std::string_view text, int class_field, std::map<std::string,
 
 std::string sweep_summary(const std::map<std::string, std::int64_t>& counts, std::int64_t computed, double seconds,
                           int threads) {
+  // Classes; "unsettled:REASON" keys break the unsettled ones down.
   std::int64_t total = 0;
-  for (const auto& [c, n] : counts) total += n;
-  std::vector<std::pair<std::int64_t, std::string>> by_share;
-  for (const auto& [c, n] : counts) by_share.emplace_back(-n, c);
+  std::vector<std::pair<std::int64_t, std::string>> by_share, reasons;
+  for (const auto& [c, n] : counts) {
+    if (c.rfind("unsettled:", 0) == 0) {
+      reasons.emplace_back(-n, c.substr(10));
+      continue;
+    }
+    total += n;
+    by_share.emplace_back(-n, c);
+  }
+  std::sort(reasons.begin(), reasons.end());
   std::sort(by_share.begin(), by_share.end());
   auto share = [total](std::int64_t n) { return total ? 100.0 * static_cast<double>(n) / static_cast<double>(total) : 0; };
   char buf[512];
@@ -122,10 +136,25 @@ std::string sweep_summary(const std::map<std::string, std::int64_t>& counts, std
   if (unsettled != counts.end() && unsettled->second > 0) {
     std::snprintf(buf, sizeof buf,
                   "gallop sweep: %.1f%% unsettled (%lld point%s): their runs did not settle into a class within the "
-                  "study's [run] bounds; raise [run] transient and impacts (and max_events, max_periods if the runs "
-                  "end on them) to classify more of them\n",
+                  "study's [run] bounds",
                   share(unsettled->second), static_cast<long long>(unsettled->second), unsettled->second == 1 ? "" : "s");
     s += buf;
+    if (reasons.empty()) {
+      s += "; raise [run] transient and impacts (and max_events, max_periods if the runs end on them) to classify "
+           "more of them\n";
+      return s;
+    }
+    // Each reason (the CSV's unsettled_reason) with what to raise for it.
+    s += ":\n";
+    for (const auto& [neg, reason] : reasons) {
+      const char* hint = reason == "contracting"   ? "still converging onto an orbit: raise [run] transient"
+                         : reason == "superstable" ? "a sticking phase, but no repeat of at most [run] max_period "
+                                                     "points seen: raise [run] impacts or max_period"
+                         : reason == "few_points"  ? "too few points kept: raise [run] impacts"
+                                                   : "the run ended on this bound before its window filled: raise it";
+      std::snprintf(buf, sizeof buf, "gallop sweep:   %s %lld (%s)\n", reason.c_str(), static_cast<long long>(-neg), hint);
+      s += buf;
+    }
   }
   return s;
 }

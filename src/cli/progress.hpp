@@ -40,8 +40,10 @@ class Progress {
 };
 
 // Counts the class field (field `class_field`, from 0) of every row of sweep CSV text
-// (lines that start with a digit: the `#` lines and the header are skipped).
-void count_classes(std::string_view csv_text, int class_field, std::map<std::string, std::int64_t>& counts);
+// (lines that start with a digit: the `#` lines and the header are skipped); with a
+// `reason_field`, unsettled rows are also counted as "unsettled:REASON".
+void count_classes(std::string_view csv_text, int class_field, std::map<std::string, std::int64_t>& counts,
+                   int reason_field = -1);
 
 // The closing lines of a sweep: how many points, in what wall time, each class's share,
 // and for unsettled points what to raise. Each line ends in '\n'.

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <stdexcept>
@@ -621,6 +622,29 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon, CarriedTang
   double t_h = horizon.phase_since(anchor);
   double peak[max_feet] = {};
 
+  // Reported, not integrated: the body's highest point and each foot's indentation
+  // integrated over local time since the previous event, by the trapezoid rule over the
+  // dense-output samples (and the period boundaries, where a steady skip extrapolates
+  // them as it does the impulses).
+  double top = x[iY], top_period = x[iY], top_window = x[iY];
+  double sunk[max_feet] = {}, sunk_at_period[max_feet] = {}, sunk_prev_period[max_feet] = {},
+         sunk_window[max_feet] = {};
+  double sample_t = 0, sample_d[max_feet] = {};
+  auto indentation = [&](const Vec& xt, int i, double sn, double cs) {
+    return on[i] ? std::max(0.0, -gap_of(k, seg, xt, i, sn, cs)) : 0.0;
+  };
+  auto sample_to = [&](double t, const Vec& xt, double sn, double cs) {
+    top = std::max(top, xt[iY]);
+    top_period = std::max(top_period, xt[iY]);
+    for (int i = 0; i < k.feet; ++i) {
+      const double d = indentation(xt, i, sn, cs);
+      if (t > sample_t) sunk[i] += 0.5 * (sample_d[i] + d) * (t - sample_t);
+      sample_d[i] = d;
+    }
+    sample_t = std::max(sample_t, t);
+  };
+  for (int i = 0; i < k.feet; ++i) sample_d[i] = indentation(x, i, 0.0, 1.0);
+
   // Tangent vectors, dimensionless while they are carried (SI units per unit of the
   // state's components: body_unit).
   bool carry = tangent && tangent->valid;
@@ -639,7 +663,10 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon, CarriedTang
     ev.kind = kind;
     ev.foot = foot;
     const double sn = std::sin(t), cs = std::cos(t);
+    sample_to(t, xe, sn, cs);
+    ev.max_height = top * L;
     for (int i = 0; i < k.feet; ++i) {
+      ev.indentation_time[i] = sunk[i] * L / k.omega;
       ev.rate_before[i] = rate_of(k, seg, xe, i, sn, cs) * w_unit;
       ev.impulse[i] = xe[iJ(i)] * impulse_unit;
       peak[i] = std::max(peak[i], force_of(k, seg, xe, i, sn, cs));
@@ -909,6 +936,17 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon, CarriedTang
         if (t > guard[i]) last[i] = nj[i];
         note_force(i, t, force_of(k, seg, xj, i, sn, cs));
       }
+      if (sample_t < t_period && t_period <= t) {
+        if (t_period < t) {
+          Vec xq;
+          stepper.calc_state(t_period, xq);
+          sample_to(t_period, xq, std::sin(t_period), std::cos(t_period));
+        } else {
+          sample_to(t, xj, sn, cs);
+        }
+        std::copy(sunk, sunk + max_feet, sunk_at_period);
+      }
+      sample_to(t, xj, sn, cs);
       if (carry && t_period > tan_t && t_period <= t) {
         if (t_period < t) {
           Vec xq;
@@ -941,14 +979,17 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon, CarriedTang
       if (diff <= o.steady_tolerance) {
         if (steady == 0) {
           x_window = x_period;
-          for (int i = 0; i < k.feet; ++i) peak_window[i] = 0;
+          for (int i = 0; i < k.feet; ++i) peak_window[i] = 0, sunk_window[i] = sunk_prev_period[i];
+          top_window = -std::numeric_limits<double>::infinity();
         }
         for (int i = 0; i < k.feet; ++i) peak_window[i] = std::max(peak_window[i], peak_period[i]);
+        top_window = std::max(top_window, top_period);
         ++steady;
       } else {
         steady = 0;
       }
       for (int i = 0; i < k.feet; ++i) peak_period[i] = 0;
+      top_period = xp[iY];
       double restart_at = -1;
       bool skipped = false;
       if (o.steady_skip && steady >= o.steady_periods) {
@@ -962,10 +1003,12 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon, CarriedTang
         } else if (whole >= 1) {
           for (int i = 0; i < k.feet; ++i) {
             xp[iJ(i)] += whole * (xp[iJ(i)] - x_window[iJ(i)]) / steady;
+            sunk_at_period[i] += whole * (sunk_at_period[i] - sunk_window[i]) / steady;
             // The skipped periods repeat the steady window: the peak reported from here on
-            // is theirs, not that of the decay which led to them.
+            // is theirs, not that of the decay which led to them (so is the highest point).
             peak[i] = peak_window[i];
           }
+          top = top_window;
           anchor = anchor.shifted(t_period + whole * two_pi);
           restart_at = t_period;
           skipped = true;
@@ -991,6 +1034,12 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon, CarriedTang
         t_period = two_pi;
         x_period = xp;
         sn0 = 0, cs0 = 1;
+        // The integration restarts at the boundary: so do the reported integrals.
+        for (int i = 0; i < k.feet; ++i) {
+          sunk[i] = sunk_prev_period[i] = sunk_at_period[i];
+          sample_d[i] = indentation(xp, i, 0.0, 1.0);
+        }
+        sample_t = 0;
         if (carry && skipped) {
           carry = false;  // the periods skipped were not integrated
           tangent->valid = false;
@@ -1004,6 +1053,7 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon, CarriedTang
       }
       x_period = xp;
       t_period += two_pi;
+      std::copy(sunk_at_period, sunk_at_period + max_feet, sunk_prev_period);
     }
   }
 }

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <map>
 #include <sstream>
+#include <string_view>
 
 #include "gallop/design/design_keys.hpp"
 #include "gallop/design/errors.hpp"
@@ -21,13 +22,15 @@ constexpr const char* result_columns[] = {"class",        "period",
                                           "impacts",
                                           "contact_force_mean_0", "contact_force_mean_1",
                                           "contact_force_peak_0", "contact_force_peak_1",
-                                          "max_pitch_rad", "max_pitch_run_rad", "sticks"};
+                                          "max_pitch_rad", "max_pitch_run_rad", "sticks",
+                                          "unsettled_reason", "mean_indentation_0", "mean_indentation_1"};
 constexpr int result_column_count = sizeof result_columns / sizeof *result_columns;
 // With a [basins] table (RunOptions::has_basins), after those.
 constexpr const char* basin_columns[] = {"attractors", "periodic_fraction", "top_fraction", "top_class",
                                          "top_period",  "top_cycles",        "chaotic_fraction"};
 constexpr int basin_column_count = sizeof basin_columns / sizeof *basin_columns;
-static_assert(max_feet == 2, "the CSV has two contact_fraction, gamma, contact_force_mean and contact_force_peak columns");
+static_assert(max_feet == 2, "the CSV has two contact_fraction, gamma, contact_force_mean, contact_force_peak and "
+                              "mean_indentation columns");
 
 void append_field(std::string& out, std::string_view text) {
   if (text.find_first_of(",\"\n\r") == std::string_view::npos) {
@@ -116,6 +119,13 @@ bool read_line(std::istream& in, std::string& line, bool& terminated) {
 std::int64_t shard_size(std::int64_t total, const Shard& shard) {
   const std::int64_t first = shard.index - 1;
   return total > first ? (total - first + shard.count - 1) / shard.count : 0;
+}
+
+int class_column(const Study& study) { return 1 + static_cast<int>(study.axes.size()); }
+int unsettled_reason_column(const Study& study) {
+  int at = 0;
+  while (std::string_view(result_columns[at]) != "unsettled_reason") ++at;
+  return class_column(study) + at;
 }
 
 static int result_columns_of(const Study& study) {
@@ -293,6 +303,12 @@ void append_csv_row(std::string& out, const Study& study, std::int64_t index, co
   out += ',';
   append_number(out, r.max_pitch_run_rad);
   out += r.sticks ? ",true" : ",false";
+  out += ',';
+  out += r.unsettled_reason;
+  for (int i = 0; i < max_feet; ++i) {
+    out += ',';
+    append_number(out, i < r.feet ? r.mean_indentation[i] : PointResult::none);
+  }
   if (study.run.has_basins()) {
     const PointBasins& b = r.basins;
     out += ',';

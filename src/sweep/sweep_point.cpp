@@ -30,6 +30,9 @@ PointResult evaluate_point(const Design& design, const RunOptions& run) {
     if (static_cast<std::size_t>(i) < s.contact_force_peak_n.size()) r.contact_force_peak[i] = s.contact_force_peak_n[i];
   }
   r.impacts = s.impacts;
+  r.unsettled_reason = unsettled_reason(s);
+  for (int i = 0; i < r.feet && static_cast<std::size_t>(i) < s.mean_indentation_m.size(); ++i)
+    r.mean_indentation[i] = s.mean_indentation_m[i];
   // Largest Lyapunov exponent per section point (-inf: superstable, a heave-only sticking
   // phase; NaN: not computed) and the largest Floquet multiplier modulus when periodic
   // (the CSV writes it only then). Out_of_model: the exponent is the small-angle

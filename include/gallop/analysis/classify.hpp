@@ -34,6 +34,18 @@ enum class MotionClass : std::uint8_t {
 };
 const char* to_string(MotionClass c);
 
+// Why a run is unsettled (none for every other class):
+//   run_ended    a bound (events, periods, the compliant engine's step budget) ended the
+//                run before the kept window filled: raise the bound, or shorten the run
+//   few_points   the window holds too few points to see a repeat (impacts <= repeats)
+//   contracting  lambda < 0 beyond its error: converging onto an orbit not yet reached to
+//                the tolerance: a longer transient settles it
+//   superstable  lambda = -inf: a sticking phase in the window collapsed the tangent map
+//                (the lift-off phase is fixed by the feet), but no repeat was seen: the
+//                pattern is longer than max_period points or than the window
+enum class UnsettledReason : std::uint8_t { none, run_ended, few_points, contracting, superstable };
+const char* to_string(UnsettledReason r);
+
 struct ClassifyOptions {
   double phase_tolerance = 1e-6;     // rad, on omega t mod 2 pi
   double velocity_tolerance = 1e-6;  // relative to the largest |velocity| kept
@@ -59,6 +71,7 @@ struct Classification {
   // orbit is pure flight and impacts. A compliant contact is an indentation, reported as
   // onset and release, never as sticking: false there.
   bool sticks = false;
+  UnsettledReason unsettled = UnsettledReason::none;  // why, when motion is unsettled
   ClassifyOptions options;    // the tolerances used, for the output
 };
 
@@ -72,6 +85,9 @@ Classification classify(const std::vector<SectionPoint>& points, bool resting, b
 // per section point and that estimate's standard error (NaN error: treated as 0; NaN
 // exponent: stays aperiodic). See MotionClass for the rule.
 MotionClass split_aperiodic(double lyapunov, double error, const ClassifyOptions& options = {});
+// The same split on a classification: an unsettled result says why (contracting or
+// superstable). A classification that is not aperiodic is returned as it is.
+Classification split_aperiodic(const Classification& aperiodic, double lyapunov, double error);
 
 // The class of a run given the classification of its equations' motion and the largest
 // |theta| over the WHOLE run, transient included (once the small-angle model is left,

@@ -58,7 +58,11 @@ struct SimulationSummary {
   std::int64_t kept = 0;           // section points kept after the transient
   RunEnd end = RunEnd::horizon;
   double simulated_s = 0;          // simulated time of the whole run
-  double max_height_m = 0;         // highest body position in the kept window
+  // The body's highest point in the kept window, above its resting height on a rigid
+  // floor (the undeflected feet touching it; init.height's reference). On a compliant
+  // floor a body that sinks in by more than its feet lift it stays below that: then
+  // negative (mean_indentation_m says by how much the floor gives).
+  double max_height_m = 0;
   // Largest |theta| in the kept window, and over the whole run from the initial state
   // (heave + pitch; 0 heave-only). The gaps are linear in theta (model.md s.3), a
   // small-angle model: the run's largest one decides out_of_model. Rigid contact: exact
@@ -73,6 +77,9 @@ struct SimulationSummary {
   // only, impacts being impulsive), N.
   std::vector<double> contact_force_mean_n;
   std::vector<double> contact_force_peak_n;
+  // Compliant contact, per foot: the floor's indentation averaged over the kept window
+  // (m; resting, the static sink (m g / K)^(2/3) for one foot). Empty with rigid contact.
+  std::vector<double> mean_indentation_m;
   std::vector<SectionPoint> section;     // the kept impact map
   LyapunovEstimate lyapunov;       // with options.stability (rigid and compliant contact)
   FloquetResult floquet;           // when `equations` is periodic (rigid contact with options.stability)
@@ -84,5 +91,10 @@ using EventTap = std::function<void(const Event&)>;
 
 SimulationSummary simulate(const Design& design, const BeamResponse& beam, const SimulateOptions& options,
                            const EventTap& tap = {});
+
+// Why an unsettled run is unsettled, as the CSV and JSON say it: the bound that ended it
+// (max_events, max_periods, step_limit), few_points, contracting or superstable
+// (UnsettledReason); "" for every other class.
+std::string unsettled_reason(const SimulationSummary& summary);
 
 }  // namespace gallop

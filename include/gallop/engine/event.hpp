@@ -1,6 +1,7 @@
 #pragma once
 // The state of the rigid body and the events the contact engines report to observers.
 #include <array>
+#include <limits>
 #include <cstdint>
 
 #include "gallop/motion/sim_time.hpp"
@@ -62,6 +63,11 @@ struct Event {
   std::array<double, max_feet> impulse{};
   // Compliant engine: each foot's largest contact force since the previous event, N.
   std::array<double, max_feet> peak_force{};
+  // Compliant engine, since the previous event: each foot's indentation of the floor
+  // integrated over time (m s), and the body's highest point (m; NaN from the rigid
+  // engines, whose flights the observer solves in closed form).
+  std::array<double, max_feet> indentation_time{};
+  double max_height = std::numeric_limits<double>::quiet_NaN();
   State state;                      // the state just after the event
 };
 

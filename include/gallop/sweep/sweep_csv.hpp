@@ -47,6 +47,9 @@ std::string csv_preamble(const Study& study, const Shard& shard, const std::vect
 // [fixed] keys and its [run] options.
 std::vector<std::string> study_notes(const Study& study);
 int csv_columns(const Study& study);
+// The field (from 0) of the class and of the unsettled_reason column in a row.
+int class_column(const Study& study);
+int unsettled_reason_column(const Study& study);
 // One row, with '\n', appended to `out`.
 void append_csv_row(std::string& out, const Study& study, std::int64_t index, const PointResult& result);
 

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <string>
 
 #include "gallop/analysis/classify.hpp"
 #include "gallop/design/design.hpp"
@@ -57,6 +58,10 @@ struct PointResult {
   double max_pitch_run_rad = none;
   std::int64_t impacts = 0;          // Newton impacts simulated
   bool sticks = false;               // periodic: a foot sticks on the orbit (Classification::sticks)
+  std::string unsettled_reason;      // unsettled: why (unsettled_reason() of simulate.hpp), else ""
+  // Compliant contact: each foot's mean indentation of the floor over the kept window, m
+  // (NaN with rigid contact).
+  std::array<double, max_feet> mean_indentation{none, none};
   PointBasins basins;                // RunOptions::has_basins()
 };
 
