@@ -1,7 +1,9 @@
 // The cluster recipes of tools/: the Slurm job-array script, run against a stand-in
 // sbatch (tests/fake_slurm/sbatch) that executes the array tasks and the dependent merge
-// job in order, and the GNU parallel recipe's argument checks. The merged CSV must be
-// byte-identical to a plain `gallop sweep` of the same study.
+// job in order, and a stand-in sinfo (tests/fake_slurm/sinfo) for the partition's nodes,
+// and the GNU parallel recipe's argument checks. The merged CSV must be byte-identical to
+// a plain `gallop sweep` of the same study. tests/slurm_cluster.sh does the same on a
+// real single-node Slurm.
 #include "catch_compat.hpp"
 #include <cstdlib>
 #include <filesystem>
@@ -32,9 +34,11 @@ int shell(const std::string& cmd) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-std::string slurm_env(const std::string& state) {
+// The stand-in cluster: a default partition of 2-CPU nodes, a big one and a starved one.
+std::string slurm_env(const std::string& state,
+                      const std::string& nodes = "short* 2 4000;long 8 64000;tiny 1 100") {
   return "PATH=" + std::string(GALLOP_SOURCE_DIR) + "/tests/fake_slurm:$PATH FAKE_SLURM_STATE=" + state +
-         " GALLOP=" + GALLOP_BINARY + " ";
+         " FAKE_SLURM_NODES='" + nodes + "' GALLOP=" + GALLOP_BINARY + " ";
 }
 
 }  // namespace
@@ -84,4 +88,47 @@ TEST_CASE("cluster scripts refuse bad arguments with exit code 2", "[cluster]") 
   }
   // No sbatch on PATH: a clear refusal, not a half-submitted job.
   CHECK(shell("PATH=/usr/bin:/bin " + tools + "sweep_slurm.sh s.toml 2 o.csv >/dev/null 2>&1") == 2);
+}
+
+TEST_CASE("slurm: without -c a task asks for what the partition's nodes have, or nothing is submitted",
+          "[cluster]") {
+  // A bad study: each task fails at once, so only the submission is exercised.
+  const std::string study = scratch("slurm_fit.toml");
+  write_file(study, "axes = [ {key = \"table.gama\", values = [2]} ]\n");
+  const std::string out = scratch("slurm_fit_out.csv"), state = scratch("slurm_fit_state");
+  const std::string script = std::string(GALLOP_SOURCE_DIR) + "/tools/sweep_slurm.sh " + study + " 2 " + out;
+  // What the array job got: min(4, the most CPUs a node has, its memory / 256M), or the user's.
+  struct Fit {
+    std::string env, options, cpus;
+  };
+  for (const Fit& f : {Fit{"", "", "2"}, Fit{"", "-p long", "4"}, Fit{"", "--partition=tiny,long", "4"},
+                       Fit{"SBATCH_PARTITION=long", "", "4"}, Fit{"", "-p tiny --mem-per-cpu=64M", "1"},
+                       Fit{"", "-p long -c 3", "3"}, Fit{"", "--cpus-per-task=8", "8"}}) {
+    INFO(f.env + " " + f.options);
+    fs::remove_all(state);
+    CHECK(shell(slurm_env(state) + f.env + " " + script + " " + f.options + " >/dev/null 2>&1") == 0);
+    CHECK(slurp(state + "/cpus_1001") == f.cpus + "\n");
+  }
+  // -c given: sinfo is not even asked (here it would fail).
+  fs::remove_all(state);
+  CHECK(shell(slurm_env(state, "") + script + " -c 2 >/dev/null 2>&1") == 0);
+  CHECK(slurp(state + "/cpus_1001") == "2\n");
+
+  // Nothing fits, or Slurm cannot say: exit 2, one line naming the reason, no job.
+  struct Refusal {
+    std::string nodes, options, reason;
+  };
+  for (const Refusal& r : {Refusal{"short* 2 4000;tiny 1 100", "-p tiny", "256M of memory"},
+                           Refusal{"short* 2 4000", "-p nope", "no nodes in partition 'nope'"},
+                           Refusal{"short 2 4000", "", "no nodes in the default partition"},
+                           Refusal{"", "-p short", "Unable to contact slurm controller"}}) {
+    INFO(r.nodes + " / " + r.options);
+    fs::remove_all(state);
+    const std::string log = scratch("slurm_fit.log");
+    CHECK(shell(slurm_env(state, r.nodes) + script + " " + r.options + " >" + log + " 2>&1") == 2);
+    const std::string text = slurp(log);
+    CHECK(count_lines(text) == 1);
+    CHECK(text.find(r.reason) != std::string::npos);
+    CHECK_FALSE(fs::exists(state + "/last_id"));
+  }
 }

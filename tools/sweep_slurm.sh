@@ -6,16 +6,19 @@
 #
 # Submits `sbatch --array=1-N` of this same script (shard mode), then the merge. The
 # #SBATCH lines below are defaults for both; command-line options override them. Each
-# task runs `gallop sweep --shard K/N --threads $SLURM_CPUS_PER_TASK --resume`:
-# a task that hits its time limit or is preempted gets SIGTERM, writes what it finished
-# and stops; --requeue puts it back in the queue and --resume continues it. Re-running
-# this script after a failure resumes every unfinished shard and redoes nothing done.
-# The study, the output folder and the binary must be on a file system all nodes share.
+# task runs `gallop sweep --shard K/N --threads $SLURM_CPUS_PER_TASK --resume`. Without
+# -c/--cpus-per-task a task asks for 4 CPUs, or the most one node of the partition (-p,
+# else the default one) has, as sinfo reports, and 256M of memory per CPU; when no node
+# can hold even one CPU's share, or sinfo fails, nothing is submitted (exit 2).
+# A preempted or `scontrol requeue`d task gets SIGTERM, writes what it finished and
+# stops; --requeue puts it back in the queue and --resume continues it. Re-running this
+# script after a failure (a time limit, a cancel) resumes every unfinished shard and
+# redoes nothing done. The study, the output folder and the binary must be on a file
+# system all nodes share.
 #
 # Environment: GALLOP (the binary; default build/gallop of this checkout, else gallop on PATH).
 #
 #SBATCH --job-name=gallop-sweep
-#SBATCH --cpus-per-task=4
 #SBATCH --mem-per-cpu=256M
 #SBATCH --time=04:00:00
 #SBATCH --requeue
@@ -29,6 +32,28 @@ find_gallop() {
   elif [ -x "$here/build/gallop" ]; then echo "$here/build/gallop"
   else command -v gallop
   fi
+}
+
+# CPUs per task when the user chose none: 4, or the most that one node of partition $1
+# (empty: the default one) has and holds at 256M each (the #SBATCH --mem-per-cpu above;
+# $2 non-empty: the user set the memory), so the array never pends for good with
+# Reason=PartitionConfig. Prints the count, or one line why none fits and returns 1.
+fit_cpus() {
+  local part=$1 user_mem=$2 nodes fit where="the default partition"
+  [ -z "$part" ] || where="partition '$part'"
+  if [ -n "$part" ]; then nodes=$(sinfo -h -N -p "$part" -o '%c %m' 2>&1)
+  else nodes=$(sinfo -h -N -o '%P %c %m' 2>&1) && nodes=$(awk '$1 ~ /[*]$/ {print $2, $3}' <<<"$nodes")
+  fi || { echo "sweep_slurm: cannot ask Slurm what $where offers (sinfo: ${nodes//$'\n'/ }); pass --cpus-per-task=N" >&2; return 1; }
+  [ -n "$nodes" ] || { echo "sweep_slurm: sinfo lists no nodes in $where; pass -p PARTITION" >&2; return 1; }
+  # Per node: min(4, its CPUs, its RealMemory MB / 256); the best node's count.
+  fit=$(awk -v mem="$user_mem" '{ c = $1 + 0; if (c > 4) c = 4; if (mem == "" && int($2 / 256) < c) c = int($2 / 256)
+                                   if (c > best) best = c; if ($2 + 0 > most) most = $2 + 0 }
+                                 END { print best + 0, most + 0 }' <<<"$nodes")
+  if [ "${fit% *}" -ge 1 ]; then echo "${fit% *}"; return 0; fi
+  if [ -n "$user_mem" ]; then echo "sweep_slurm: sinfo reports no CPUs in $where; pass --cpus-per-task=N" >&2
+  else echo "sweep_slurm: no node in $where has 256M of memory for one CPU (the most: ${fit#* }M); pass --mem-per-cpu=SIZE" >&2
+  fi
+  return 1
 }
 
 mode=${1:-}
@@ -49,11 +74,11 @@ case $mode in
     echo "sweep_slurm: wrote $out"
     ;;
   "" | -h | --help)
-    sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//' >&2
+    sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//' >&2
     exit 2
     ;;
   *)
-    [ $# -ge 3 ] || { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+    [ $# -ge 3 ] || { sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
     study=$1 n=$2 out=$3
     shift 3
     case $n in '' | *[!0-9]* | 0) echo "sweep_slurm: N must be a positive integer, got '$n'" >&2; exit 2 ;; esac
@@ -65,12 +90,31 @@ case $mode in
     study=$(abs "$study") out=$(abs "$out") gallop=$(abs "$gallop") script=$(abs "$0")
     # A bad study fails every task at once with exit 2 (each validates every grid point
     # before computing), and the merge is then cancelled (afterok, kill-on-invalid-dep).
+    # What the extra options ask for: the partition, CPUs per task, memory (later wins, as in sbatch).
+    part=${SBATCH_PARTITION:-} cpus="" user_mem=${SBATCH_MEM_PER_CPU:-${SBATCH_MEM_PER_NODE:-}} prev=""
+    for o in "$@"; do
+      case $prev in
+        -p | --partition) part=$o ;;
+        -c | --cpus-per-task) cpus=$o ;;
+        --mem | --mem-per-cpu | --mem-per-gpu) user_mem=$o ;;
+      esac
+      case $o in
+        --partition=*) part=${o#*=} ;;
+        -p?*) part=${o#-p} ;;
+        --cpus-per-task=*) cpus=${o#*=} ;;
+        -c?*) cpus=${o#-c} ;;
+        --mem=* | --mem-per-cpu=* | --mem-per-gpu=*) user_mem=${o#*=} ;;
+      esac
+      prev=$o
+    done
+    fit=()
+    if [ -z "$cpus" ]; then cpus=$(fit_cpus "$part" "$user_mem") || exit 2; fit=(--cpus-per-task="$cpus"); fi
     logs=$(dirname "$out")
-    array=$(sbatch --parsable --array="1-$n" --output="$logs/slurm-%A_%a.out" "$@" \
+    array=$(sbatch --parsable --array="1-$n" --output="$logs/slurm-%A_%a.out" "${fit[@]}" "$@" \
       "$script" __shard "$gallop" "$study" "$n" "$out")
     array=${array%%;*}
     merge=$(sbatch --parsable --dependency="afterok:$array" --kill-on-invalid-dep=yes --cpus-per-task=1 \
       --time=01:00:00 --output="$logs/slurm-%j-merge.out" "$@" "$script" __merge "$gallop" "$n" "$out")
-    echo "sweep_slurm: array job $array ($n shards), merge job ${merge%%;*} -> $out"
+    echo "sweep_slurm: array job $array ($n shards, $cpus CPUs each), merge job ${merge%%;*} -> $out"
     ;;
 esac
