@@ -111,4 +111,11 @@ if(GALLOP_TESTS)
   # The numbers README.md and results/README.md quote are the shipped results' (issue 14).
   add_test(NAME readme_numbers COMMAND ${CMAKE_SOURCE_DIR}/tools/check_readme_numbers.sh --root ${CMAKE_SOURCE_DIR})
   set_tests_properties(readme_numbers PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 30)
+  # tools/sweep_slurm.sh on a real single-node Slurm it starts itself (needs root, slurm-wlm
+  # and munge; else skipped). Serial: the requeue lands mid-run and it wants both CPUs. Not
+  # in the sanitizer build: it tests the script and Slurm, which that build does not change.
+  if(NOT GALLOP_SANITIZE)
+    add_test(NAME slurm_real_cluster COMMAND ${CMAKE_SOURCE_DIR}/tests/slurm_cluster.sh $<TARGET_FILE:gallop>)
+    set_tests_properties(slurm_real_cluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
+  endif()
 endif()

@@ -10,8 +10,9 @@
 # -c/--cpus-per-task a task asks for 4 CPUs, or the most one node of the partition (-p,
 # else the default one) has, as sinfo reports, and 256M of memory per CPU; when no node
 # can hold even one CPU's share, or sinfo fails, nothing is submitted (exit 2).
-# A preempted or `scontrol requeue`d task gets SIGTERM, writes what it finished and
-# stops; --requeue puts it back in the queue and --resume continues it. Re-running this
+# A task Slurm requeues (preemption with PreemptMode=REQUEUE, `scontrol requeue`) gets
+# SIGTERM, writes what it finished and stops; --requeue lets it back into the queue and
+# --resume continues it. Re-running this
 # script after a failure (a time limit, a cancel) resumes every unfinished shard and
 # redoes nothing done. The study, the output folder and the binary must be on a file
 # system all nodes share.
@@ -74,11 +75,11 @@ case $mode in
     echo "sweep_slurm: wrote $out"
     ;;
   "" | -h | --help)
-    sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//' >&2
+    sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//' >&2
     exit 2
     ;;
   *)
-    [ $# -ge 3 ] || { sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+    [ $# -ge 3 ] || { sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
     study=$1 n=$2 out=$3
     shift 3
     case $n in '' | *[!0-9]* | 0) echo "sweep_slurm: N must be a positive integer, got '$n'" >&2; exit 2 ;; esac
