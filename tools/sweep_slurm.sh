@@ -7,15 +7,14 @@
 # Submits `sbatch --array=1-N` of this same script (shard mode), then the merge. The
 # #SBATCH lines below are defaults for both; command-line options override them. Each
 # task runs `gallop sweep --shard K/N --threads $SLURM_CPUS_PER_TASK --resume`. Without
-# -c/--cpus-per-task a task asks for 4 CPUs, or the most one node of the partition (-p,
-# else the default one) has, as sinfo reports, and 256M of memory per CPU; when no node
-# can hold even one CPU's share, or sinfo fails, nothing is submitted (exit 2).
-# A task Slurm requeues (preemption with PreemptMode=REQUEUE, `scontrol requeue`) gets
-# SIGTERM, writes what it finished and stops; --requeue lets it back into the queue and
-# --resume continues it. Re-running this
-# script after a failure (a time limit, a cancel) resumes every unfinished shard and
-# redoes nothing done. The study, the output folder and the binary must be on a file
-# system all nodes share.
+# -c/--cpus-per-task a task asks for 4 CPUs, or fewer: the most that one node of the
+# partition (-p, else the default one) has and holds at 256M each, as sinfo reports; when
+# no node holds one CPU's 256M, or sinfo fails, nothing is submitted (exit 2). A task
+# Slurm requeues (preemption with PreemptMode=REQUEUE, `scontrol requeue`) gets SIGTERM,
+# writes what it finished and stops; --requeue lets it back into the queue and --resume
+# continues it. Re-running this script after a failure (a time limit, a cancel) resumes
+# every unfinished shard and redoes nothing done. The study, the output folder and the
+# binary must be on a file system all nodes share.
 #
 # Environment: GALLOP (the binary; default build/gallop of this checkout, else gallop on PATH).
 #
@@ -75,11 +74,11 @@ case $mode in
     echo "sweep_slurm: wrote $out"
     ;;
   "" | -h | --help)
-    sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//' >&2
+    sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//' >&2
     exit 2
     ;;
   *)
-    [ $# -ge 3 ] || { sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+    [ $# -ge 3 ] || { sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
     study=$1 n=$2 out=$3
     shift 3
     case $n in '' | *[!0-9]* | 0) echo "sweep_slurm: N must be a positive integer, got '$n'" >&2; exit 2 ;; esac
@@ -89,8 +88,6 @@ case $mode in
     # Absolute paths: the jobs may start in another working directory.
     abs() { case $1 in /*) echo "$1" ;; *) echo "$PWD/$1" ;; esac; }
     study=$(abs "$study") out=$(abs "$out") gallop=$(abs "$gallop") script=$(abs "$0")
-    # A bad study fails every task at once with exit 2 (each validates every grid point
-    # before computing), and the merge is then cancelled (afterok, kill-on-invalid-dep).
     # What the extra options ask for: the partition, CPUs per task, memory (later wins, as in sbatch).
     part=${SBATCH_PARTITION:-} cpus="" user_mem=${SBATCH_MEM_PER_CPU:-${SBATCH_MEM_PER_NODE:-}} prev=""
     for o in "$@"; do
@@ -110,6 +107,8 @@ case $mode in
     done
     fit=()
     if [ -z "$cpus" ]; then cpus=$(fit_cpus "$part" "$user_mem") || exit 2; fit=(--cpus-per-task="$cpus"); fi
+    # A bad study fails every task at once with exit 2 (each validates every grid point
+    # before computing), and the merge is then cancelled (afterok, kill-on-invalid-dep).
     logs=$(dirname "$out")
     array=$(sbatch --parsable --array="1-$n" --output="$logs/slurm-%A_%a.out" "${fit[@]}" "$@" \
       "$script" __shard "$gallop" "$study" "$n" "$out")
