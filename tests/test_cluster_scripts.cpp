@@ -87,7 +87,8 @@ TEST_CASE("cluster scripts refuse bad arguments with exit code 2", "[cluster]") 
     CHECK(shell(slurm_env(state) + tools + args + " >/dev/null 2>&1") == 2);
   }
   // No sbatch on PATH: a clear refusal, not a half-submitted job.
-  CHECK(shell("PATH=/usr/bin:/bin " + tools + "sweep_slurm.sh s.toml 2 o.csv >/dev/null 2>&1") == 2);
+  // (An empty PATH, the shell named directly: this machine may have a real sbatch in /usr/bin.)
+  CHECK(shell("PATH=/nonexistent /bin/bash " + tools + "sweep_slurm.sh s.toml 2 o.csv >/dev/null 2>&1") == 2);
 }
 
 TEST_CASE("slurm: without -c a task asks for what the partition's nodes have, or nothing is submitted",
