@@ -26,6 +26,16 @@ namespace {
 constexpr double pi = std::numbers::pi;
 constexpr double g0 = 9.80665;
 
+// The nominal crawler on a compliant floor with the drive off, dropped from 0.3 um.
+Design crawler_at_rest(bool pitch) {
+  Design d;
+  d.contact.model = ContactModel::compliant;
+  d.model.pitch = pitch;
+  d.drive.voltage = 0;
+  d.init.height = 0.3e-6;
+  return d;
+}
+
 // One foot that does not move, under no gravity: an isolated impact.
 Plant still_foot(double mass) {
   Plant p;
@@ -161,11 +171,7 @@ TEST_CASE("static indentation of the crawler on its two feet matches Hertz under
   // pitch: the feet share the weight by the lever rule, F_0 = m g r_1 / (r_1 - r_0), and
   // indent by d_i = (F_i / K)^(2/3), which fixes Y and theta (d_i = -(Y + r_i theta)).
   for (bool pitch : {false, true}) {
-    Design d;
-    d.contact.model = ContactModel::compliant;
-    d.model.pitch = pitch;
-    d.drive.voltage = 0;
-    d.init.height = 0.3e-6;
+    const Design d = crawler_at_rest(pitch);
     const BeamResponse beam = analyze(d);
     const Plant& p = beam.plant;
     const CompliantEngine eng(contact_system(d, beam), compliant_options(d));  // the production factory
@@ -226,11 +232,7 @@ TEST_CASE("simulate() on a compliant floor reports the floor: mean indentation a
   // The crawler at 0 V on both feet: each foot's mean indentation is the lever rule's,
   // d_i = (F_i / K)^(2/3) with F_0 = m g r_1 / (r_1 - r_0) (heave-only: half the weight).
   for (bool pitch : {false, true}) {
-    Design d;
-    d.contact.model = ContactModel::compliant;
-    d.model.pitch = pitch;
-    d.drive.voltage = 0;
-    d.init.height = 0.3e-6;
+    const Design d = crawler_at_rest(pitch);
     const BeamResponse beam = analyze(d);
     SimulateOptions so;
     so.transient = 0;

@@ -936,27 +936,27 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon, CarriedTang
         if (t > guard[i]) last[i] = nj[i];
         note_force(i, t, force_of(k, seg, xj, i, sn, cs));
       }
-      if (sample_t < t_period && t_period <= t) {
+      // A period boundary in this sample interval: the reported integrals and the tangent
+      // vectors are taken there too (a steady skip or a re-anchoring restarts from it).
+      const bool report_boundary = sample_t < t_period && t_period <= t;
+      const bool carry_boundary = carry && t_period > tan_t && t_period <= t;
+      if (report_boundary || carry_boundary) {
+        Vec xq = xj;
+        double sq = sn, cq = cs;
         if (t_period < t) {
-          Vec xq;
           stepper.calc_state(t_period, xq);
-          sample_to(t_period, xq, std::sin(t_period), std::cos(t_period));
-        } else {
-          sample_to(t, xj, sn, cs);
+          sq = std::sin(t_period), cq = std::cos(t_period);
         }
-        std::copy(sunk, sunk + max_feet, sunk_at_period);
+        if (report_boundary) {
+          sample_to(t_period, xq, sq, cq);
+          std::copy(sunk, sunk + max_feet, sunk_at_period);
+        }
+        if (carry_boundary) {
+          carry_to(t_period, xq, sq, cq);
+          X_period = X;
+        }
       }
       sample_to(t, xj, sn, cs);
-      if (carry && t_period > tan_t && t_period <= t) {
-        if (t_period < t) {
-          Vec xq;
-          stepper.calc_state(t_period, xq);
-          carry_to(t_period, xq, std::sin(t_period), std::cos(t_period));
-        } else {
-          carry_to(t, xj, sn, cs);
-        }
-        X_period = X;
-      }
       carry_to(t, xj, sn, cs);
     }
     if (foot_event >= 0) {
