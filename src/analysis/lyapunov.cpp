@@ -9,18 +9,19 @@
 namespace gallop {
 namespace detail {
 
-Eigen::MatrixXd initial_frame(int d) {
-  Eigen::MatrixXd start = Eigen::MatrixXd::Identity(d, d);
+// Fixed-capacity matrices (at most 4 x 4): no heap allocation at every section point.
+TangentMatrix initial_frame(int d) {
+  TangentMatrix start = TangentMatrix::Identity(d, d);
   for (int i = 0; i < d; ++i) start(i, 0) = 1.0 / (1.0 + i);
-  Eigen::HouseholderQR<Eigen::MatrixXd> qr(start);
-  return qr.householderQ() * Eigen::MatrixXd::Identity(d, d);
+  Eigen::HouseholderQR<TangentMatrix> qr(start);
+  return qr.householderQ() * TangentMatrix::Identity(d, d);
 }
 
-void positive_qr(const Eigen::MatrixXd& A, Eigen::MatrixXd& Q, Eigen::MatrixXd& R) {
+void positive_qr(const TangentMatrix& A, TangentMatrix& Q, TangentMatrix& R) {
   const auto d = A.cols();
-  Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
+  Eigen::HouseholderQR<TangentMatrix> qr(A);
   R = qr.matrixQR().topRows(d).triangularView<Eigen::Upper>();
-  Q = qr.householderQ() * Eigen::MatrixXd::Identity(A.rows(), d);
+  Q = qr.householderQ() * TangentMatrix::Identity(A.rows(), d);
   for (Eigen::Index i = 0; i < d; ++i)
     if (R(i, i) < 0) {
       Q.col(i) = -Q.col(i);
@@ -39,7 +40,7 @@ LyapunovSums::LyapunovSums(int dim, const State& initial, double omega, std::int
   if (skip_ == 0) accumulating_ = true;
 }
 
-void LyapunovSums::point(const SimTime& time, const Eigen::MatrixXd& R, int rank) {
+void LyapunovSums::point(const SimTime& time, const TangentMatrix& R, int rank) {
   ++seen_;
   if (accumulating_) {
     for (int i = 0; i < dim_; ++i) {
@@ -118,12 +119,11 @@ void LyapunovObserver::renormalise(const SimTime& time) {
   const int d = m.dim();
   const TangentVector& w = m.weights();
   // The map in scaled coordinates, applied to the frame.
-  const Eigen::MatrixXd A =
-      w.asDiagonal() * Eigen::MatrixXd(pending_) * w.cwiseInverse().asDiagonal() * Eigen::MatrixXd(frame_);
+  const TangentMatrix A = w.asDiagonal() * pending_ * w.cwiseInverse().asDiagonal() * frame_;
   pending_ = TangentMatrix::Identity(d, d);
   const int rank = step_rank_;
   step_rank_ = d;
-  Eigen::MatrixXd Q, R;
+  TangentMatrix Q, R;
   detail::positive_qr(A, Q, R);
   frame_ = Q;
   point(time, R, rank);
@@ -143,12 +143,12 @@ bool CarriedLyapunovObserver::operator()(const Event& ev) {
   if (lost_ || !is_section_point(ev.kind)) return true;
   // The frame the engine mapped here, in scaled coordinates: A = Q R. The new frame is
   // Q (W^-1 Q physically); the approach-speed rows are recombined by R^-1 with it.
-  const Eigen::MatrixXd A = weights_.asDiagonal() * Eigen::MatrixXd(tangent_.body);
+  const TangentMatrix A = weights_.asDiagonal() * tangent_.body;
   if (!A.allFinite()) {
     lost_ = true;  // the carried vectors overflowed: no exponent
     return true;
   }
-  Eigen::MatrixXd Q, R;
+  TangentMatrix Q, R;
   detail::positive_qr(A, Q, R);
   tangent_.body = weights_.cwiseInverse().asDiagonal() * Q;
   // Column by column, new_i = (old_i - sum_{j<i} R_ji new_j) / R_ii. A direction that

@@ -12,6 +12,7 @@
 #include "provenance.hpp"
 #include "gallop/bench/basin_bench.hpp"
 #include "gallop/bench/engine_bench.hpp"
+#include "gallop/bench/regime_bench.hpp"
 #include "gallop/design/errors.hpp"
 #include "gallop/bench/sweep_bench.hpp"
 
@@ -23,11 +24,13 @@ struct BenchArgs {
   bool json = false;
   double seconds = 2.0;
   long long odeint_events = 6;
+  double regime_seconds = 0.5;
 };
 
 int run_bench(CLI::App* cmd, const BenchArgs& a) {
   if (!(a.seconds > 0 && a.seconds <= 3600)) throw InputError("--seconds", "must be in (0, 3600]");
   if (a.odeint_events < 2 || a.odeint_events > 1'000'000) throw InputError("--odeint-events", "must be in [2, 1e6]");
+  if (!(a.regime_seconds > 0 && a.regime_seconds <= 600)) throw InputError("--regime-seconds", "must be in (0, 600]");
   Design design = a.design.build(*cmd);
   auto say = [&](const char* what) {
     if (!a.json) std::fprintf(stderr, "bench: %s...\n", what);
@@ -47,6 +50,9 @@ int run_bench(CLI::App* cmd, const BenchArgs& a) {
   CompliantRate compliant = measure_compliant_rate(design, a.seconds / 4);
   say("sweep on 1 and 2 threads");
   SweepSpeedup sweep = measure_sweep_speedup(speedup_study(), 2);
+  say("regimes: engine, simulate and the lab-frame Odeint peer");
+  std::vector<RegimeRate> regimes;
+  for (const BenchRegime& r : bench_regimes()) regimes.push_back(measure_regime(r, a.regime_seconds));
   say("basin census, table limit and nominal crawler, 2 threads");
   const BasinRate basin_table = measure_basin_rate(true, design, 4000, 2);
   const BasinRate basin_crawler = measure_basin_rate(false, design, 2000, 2);
@@ -77,8 +83,22 @@ int run_bench(CLI::App* cmd, const BenchArgs& a) {
       {"basin_states_crawler", basin_crawler.states},
       {"basin_threads", basin_table.threads},
       {"hardware_threads", std::thread::hardware_concurrency()},
-      {"provenance", provenance_json(&design, {{"seconds", a.seconds}, {"odeint_events", a.odeint_events}})},
+      {"provenance", provenance_json(&design, {{"seconds", a.seconds},
+                                               {"odeint_events", a.odeint_events},
+                                               {"regime_seconds", a.regime_seconds}})},
   };
+  nlohmann::json rj = nlohmann::json::array();
+  for (const RegimeRate& r : regimes)
+    rj.push_back({{"regime", r.name},
+                  {"engine_impacts_per_second", r.engine_impacts_per_second},
+                  {"simulate_impacts_per_second", r.simulate_impacts_per_second},
+                  {"peer_impacts_per_second", r.peer_impacts_per_second},
+                  {"peer_ratio", r.peer_ratio},
+                  {"peer_compared_events", r.compared_events},
+                  {"peer_max_phase_error_rad", r.max_phase_error_rad},
+                  {"peer_max_velocity_error_relative", r.max_velocity_error_relative}});
+  j["regimes"] = rj;
+  j["peer"] = "lab-frame Odeint dopri5 dense output, rtol = atol = 1e-10, max step T/20 (regime_bench.hpp)";
   if (a.json) {
     std::cout << j.dump(2) << "\n";
     return 0;
@@ -95,6 +115,12 @@ int run_bench(CLI::App* cmd, const BenchArgs& a) {
               static_cast<long long>(compliant.onsets), compliant.seconds);
   std::printf("sweep                 %lld points: %.2f s on 1 thread, %.2f s on 2: speedup %.2f\n",
               static_cast<long long>(sweep.points), sweep.seconds_1, sweep.seconds_n, sweep.speedup);
+  std::printf("regimes               impacts/s: engine, simulate, lab-frame Odeint peer (ratio; events compared, "
+              "largest phase error)\n");
+  for (const RegimeRate& r : regimes)
+    std::printf("  %-22s %9.3g %9.3g %9.3g  (%8.3g; %lld, %.1e rad)\n", r.name.c_str(), r.engine_impacts_per_second,
+                r.simulate_impacts_per_second, r.peer_impacts_per_second, r.peer_ratio,
+                static_cast<long long>(r.compared_events), r.max_phase_error_rad);
   std::printf("basin census          %.3g release states/s on the table limit (%lld states, %d attractors), "
               "%.3g on the nominal crawler (%lld states), %d threads\n",
               basin_table.states_per_second(), static_cast<long long>(basin_table.states), basin_table.attractors,
@@ -110,6 +136,9 @@ void add_bench_command(CLI::App& app, Action& action) {
   args.design.add_to(*cmd);
   cmd->add_option("--seconds", args.seconds, "minimum wall time of the engine measurement")->capture_default_str();
   cmd->add_option("--odeint-events", args.odeint_events, "events integrated by Odeint for the ratio")->capture_default_str();
+  cmd->add_option("--regime-seconds", args.regime_seconds,
+                  "wall time of each of a regime's three measurements (engine, simulate, peer)")
+      ->capture_default_str();
   cmd->add_flag("--json", args.json, "one JSON object instead of the table");
   cmd->callback([&action, cmd] { action = [cmd] { return run_bench(cmd, args); }; });
 }

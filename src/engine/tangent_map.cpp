@@ -25,7 +25,9 @@ TangentVector tangent_weights(const ContactSystem& system) {
 }
 
 TangentModel::TangentModel(const ContactSystem& system, double grazing_rate)
-    : system_(system), rate_scale_(grazing_rate * system.speed_scale()), weights_(tangent_weights(system)) {}
+    : system_(system), rate_scale_(grazing_rate * system.speed_scale()), weights_(tangent_weights(system)) {
+  for (unsigned mask = 0; mask < blocks_.size(); ++mask) blocks_[mask] = make_block(mask);
+}
 
 TangentVector TangentModel::to_vector(const BodyState& b) const {
   TangentVector x(dim());
@@ -52,37 +54,42 @@ TangentMatrix TangentModel::flight(double dt) const {
   return F;
 }
 
-namespace {
-
-// Rows J_i = (1, r_i) of the feet in `mask` (acting on (Y, theta) or on (Y', theta')),
-// M^-1, and the pseudo-inverse of the system's Delassus block W_AA = J M^-1 J^T (a
-// heave-only pair is rank one).
-struct Contacts {
-  int n = 0;
-  int foot[max_feet] = {};
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, max_feet, 2> J;  // n x 2
-  Eigen::Matrix2d Minv = Eigen::Matrix2d::Zero();
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, max_feet, max_feet> Wp;  // pseudo-inverse of W_AA
-};
-
-Contacts contacts(const ContactSystem& sys, unsigned mask) {
-  Contacts c;
+TangentModel::ContactBlock TangentModel::make_block(unsigned mask) const {
+  const ContactSystem& sys = system_;
+  ContactBlock c;
   for (int i = 0; i < sys.feet; ++i)
     if (has(mask, i)) c.foot[c.n++] = i;
   c.J.resize(c.n, 2);
-  Eigen::MatrixXd W(c.n, c.n);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, max_feet, max_feet> W(c.n, c.n);
   for (int k = 0; k < c.n; ++k) {
     c.J(k, 0) = 1;
     c.J(k, 1) = sys.lever[c.foot[k]];
     for (int l = 0; l < c.n; ++l) W(k, l) = sys.delassus.w[c.foot[k]][c.foot[l]];
   }
-  c.Minv(0, 0) = sys.inv_mass;
-  c.Minv(1, 1) = sys.inv_inertia;
-  if (c.n > 0) c.Wp = W.completeOrthogonalDecomposition().pseudoInverse();
+  Eigen::Matrix2d Minv = Eigen::Matrix2d::Zero();
+  Minv(0, 0) = sys.inv_mass;
+  Minv(1, 1) = sys.inv_inertia;
+  const int d = dim();
+  c.projector = TangentMatrix::Identity(d, d);
+  if (c.n == 0) return c;
+  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, max_feet, max_feet> Wp =
+      W.completeOrthogonalDecomposition().pseudoInverse();
+  c.MJW = Minv * c.J.transpose() * Wp;
+  // Rank of the constraints: heave-only any stuck foot fixes Y; with pitch two feet fix both.
+  const int dofs = pitch() ? 2 : 1;
+  const int rank = pitch() ? std::min(c.n, 2) : 1;
+  if (rank >= dofs) {
+    c.projector = TangentMatrix::Zero(d, d);  // exactly: the state is fixed by the time
+    return c;
+  }
+  // Q = I - M^-1 J^T W^+ J on (Y, theta) and, the same, on (Y', theta').
+  const Eigen::Matrix2d Q = Eigen::Matrix2d::Identity() - c.MJW * c.J;
+  TangentMatrix& P = c.projector;
+  P.setZero();
+  P(iY, iY) = Q(0, 0), P(iY, iT) = Q(0, 1), P(iT, iY) = Q(1, 0), P(iT, iT) = Q(1, 1);
+  P(iV, iV) = Q(0, 0), P(iV, iW) = Q(0, 1), P(iW, iV) = Q(1, 0), P(iW, iW) = Q(1, 1);
   return c;
 }
-
-}  // namespace
 
 TangentVector TangentModel::field(const BodyState& b, double phase, unsigned stuck) const {
   double aY = -system_.gravity, aT = 0;
@@ -106,22 +113,7 @@ TangentVector TangentModel::field(const BodyState& b, double phase, unsigned stu
   return out;
 }
 
-TangentMatrix TangentModel::projector(unsigned stuck) const {
-  const int d = dim();
-  TangentMatrix P = TangentMatrix::Identity(d, d);
-  if (!stuck) return P;
-  const Contacts c = contacts(system_, stuck);
-  const int dofs = pitch() ? 2 : 1;
-  // Rank of the constraints: heave-only any stuck foot fixes Y; with pitch two feet fix both.
-  const int rank = pitch() ? std::min(c.n, 2) : 1;
-  if (rank >= dofs) return TangentMatrix::Zero(d, d);  // exactly: the state is fixed by the time
-  // Q = I - M^-1 J^T W^+ J on (Y, theta) and, the same, on (Y', theta').
-  const Eigen::Matrix2d Q = Eigen::Matrix2d::Identity() - c.Minv * c.J.transpose() * c.Wp * c.J;
-  P.setZero();
-  P(iY, iY) = Q(0, 0), P(iY, iT) = Q(0, 1), P(iT, iY) = Q(1, 0), P(iT, iT) = Q(1, 1);
-  P(iV, iV) = Q(0, 0), P(iV, iW) = Q(0, 1), P(iW, iV) = Q(1, 0), P(iW, iW) = Q(1, 1);
-  return P;
-}
+TangentMatrix TangentModel::projector(unsigned stuck) const { return blocks_[stuck].projector; }
 
 int TangentModel::projector_rank(unsigned stuck) const {
   if (!stuck) return dim();
@@ -147,15 +139,15 @@ TangentMatrix TangentModel::jump(const State& before, const Event& ev) const {
   const double phase = ev.time.phase, sp = std::sin(phase), cp = std::cos(phase);
 
   // R_x and R_t from the Newton impact of the active set.
-  const Contacts c = contacts(system_, active);
-  Eigen::VectorXd Cd(c.n), uacc(c.n);
+  const ContactBlock& c = blocks_[active];
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, max_feet, 1> Cd(c.n), uacc(c.n);
   for (int k = 0; k < c.n; ++k) {
     const int i = c.foot[k];
     Cd(k) = ev.rate_before[static_cast<std::size_t>(i)] < -rate_scale_ ? 1.0 + system_.restitution : 1.0;
     uacc(k) = system_.foot_acceleration(i, sp, cp);
   }
   // d vel+ / d vel- = I - K J, d vel+ / dt = -K u_A'', K = M^-1 J^T W^+ C.
-  const Eigen::MatrixXd K = c.Minv * c.J.transpose() * c.Wp * Cd.asDiagonal();  // 2 x n
+  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 2, max_feet> K = c.MJW * Cd.asDiagonal();  // 2 x n
   const Eigen::Matrix2d Dv = Eigen::Matrix2d::Identity() - K * c.J;
   const Eigen::Vector2d Dt = -K * uacc;
   TangentMatrix R = TangentMatrix::Identity(d, d);

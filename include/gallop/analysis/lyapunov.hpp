@@ -57,7 +57,7 @@ class LyapunovSums {
   // A section point at `time`: R is the upper-triangular factor (positive diagonal) of
   // the map since the last point applied to the orthonormal frame, `rank` an exact bound
   // on that map's rank (directions past it grew by exactly 0: log -inf).
-  void point(const SimTime& time, const Eigen::MatrixXd& R, int rank);
+  void point(const SimTime& time, const TangentMatrix& R, int rank);
 
   int dim_;
   double omega_;
@@ -72,9 +72,9 @@ class LyapunovSums {
 };
 
 // A generic orthonormal frame of dimension d (its first vector along no coordinate).
-Eigen::MatrixXd initial_frame(int d);
+TangentMatrix initial_frame(int d);
 // A = Q R with R's diagonal made positive (the frame keeps its orientation).
-void positive_qr(const Eigen::MatrixXd& A, Eigen::MatrixXd& Q, Eigen::MatrixXd& R);
+void positive_qr(const TangentMatrix& A, TangentMatrix& Q, TangentMatrix& R);
 
 }  // namespace detail
 

@@ -37,6 +37,8 @@
 // time independent of the state, with the force (so the field) continuous there: the
 // identity. A grazing contact (|g'-| below the rate resolution) has a square-root
 // singular map and is passed with the identity too.
+#include <array>
+
 #include <Eigen/Dense>
 
 #include "gallop/engine/contact_system.hpp"
@@ -91,9 +93,22 @@ class TangentModel {
   TangentVector to_vector(const BodyState& b) const;
 
  private:
+  // Per set of feet (bit i: foot i): the rows J_i = (1, r_i), M^-1 J^T W^+ (W = J M^-1 J^T
+  // the Delassus block; a heave-only pair is rank one) and the constraint projector. They
+  // depend on the system alone: computed once, not at every event.
+  struct ContactBlock {
+    int n = 0;
+    int foot[max_feet] = {};
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, max_feet, 2> J;    // n x 2
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 2, max_feet> MJW;  // 2 x n
+    TangentMatrix projector;
+  };
+  ContactBlock make_block(unsigned mask) const;
+
   ContactSystem system_;
   double rate_scale_ = 0;  // m/s: a rate this small is zero (grazing)
   TangentVector weights_;
+  std::array<ContactBlock, 1u << max_feet> blocks_;
 };
 
 }  // namespace gallop
