@@ -6,6 +6,9 @@
 #include "catch_compat.hpp"
 
 #include <cmath>
+#include <cstring>
+#include <random>
+#include <vector>
 #include <limits>
 #include <string>
 #include <numbers>
@@ -167,4 +170,44 @@ TEST_CASE("Lyapunov observer fed directly counts the window after the skip", "[l
   CHECK(l.error < 1e-6);
   const Map2 J = period1_jacobian(1, e, gamma, p.omega_rad_s, p.gravity);
   CHECK(l.per_point == Approx(std::log(std::abs(J.eig_large()))).margin(1e-6));
+}
+
+TEST_CASE("the 2 x 2 renormalisation QR gives Eigen's Householder QR bit for bit", "[lyapunov]") {
+  // positive_qr's 2 x 2 path repeats Eigen's operations in their order; the heave-only
+  // results depend on these bits. Random matrices over many decades and signs, and the
+  // cases where Eigen skips the reflection (a zero or subnormal lower-left entry).
+  std::mt19937_64 rng(2026);
+  std::uniform_real_distribution<double> mantissa(-1, 1);
+  std::uniform_int_distribution<int> exponent(-160, 160);
+  auto entry = [&] { return mantissa(rng) * std::pow(10.0, exponent(rng) / 10.0); };
+  std::vector<TangentMatrix> cases;
+  for (int n = 0; n < 20000; ++n) {
+    TangentMatrix A(2, 2);
+    A << entry(), entry(), entry(), entry();
+    if (n % 7 == 0) A(1, 0) = 0;
+    if (n % 11 == 0) A(1, 0) = 1e-160;  // squared below DBL_MIN
+    if (n % 13 == 0) A.row(0).setZero();
+    if (n % 17 == 0) A.setZero();  // a sticking phase's rank-0 map
+    cases.push_back(A);
+  }
+  int mismatches = 0;
+  for (const TangentMatrix& A : cases) {
+    TangentMatrix Q, R;
+    detail::positive_qr(A, Q, R);
+    Eigen::HouseholderQR<TangentMatrix> qr(A);
+    TangentMatrix Re = qr.matrixQR().topRows(2).triangularView<Eigen::Upper>();
+    TangentMatrix Qe = qr.householderQ() * TangentMatrix::Identity(2, 2);
+    for (Eigen::Index i = 0; i < 2; ++i)
+      if (Re(i, i) < 0) {
+        Qe.col(i) = -Qe.col(i);
+        Re.row(i) = -Re.row(i);
+      }
+    for (int k = 0; k < 4; ++k)
+      if (std::memcmp(&Q(k % 2, k / 2), &Qe(k % 2, k / 2), sizeof(double)) != 0 ||
+          std::memcmp(&R(k % 2, k / 2), &Re(k % 2, k / 2), sizeof(double)) != 0) {
+        ++mismatches;
+        break;
+      }
+  }
+  CHECK(mismatches == 0);
 }

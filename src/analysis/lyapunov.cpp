@@ -17,8 +17,42 @@ TangentMatrix initial_frame(int d) {
   return qr.householderQ() * TangentMatrix::Identity(d, d);
 }
 
+namespace {
+// A 2 x 2 Householder QR, the operations of Eigen's householder_qr_inplace_unblocked and
+// householderQ() in their order (so the same bits), without their generic blocks: heave-only
+// runs renormalise at every section point, and this was a fifth of simulate()'s time.
+void householder_qr_2x2(const TangentMatrix& A, TangentMatrix& Q, TangentMatrix& R) {
+  const double a = A(0, 0), b = A(0, 1), c = A(1, 0), e = A(1, 1);
+  double beta = a, tau = 0, v = 0, r01 = b, r11 = e;
+  const double tail = c * c;
+  if (!(tail <= std::numeric_limits<double>::min())) {  // else H = I (Eigen's tolerance)
+    beta = std::sqrt(a * a + tail);
+    if (a >= 0) beta = -beta;
+    v = c / (a - beta);
+    tau = (beta - a) / beta;
+    const double t = v * e + b;  // H applied to the second column
+    r01 = b - tau * t;
+    r11 = e - (tau * v) * t;
+  }
+  R.resize(2, 2);
+  R << beta, r01, 0, r11;
+  Q.resize(2, 2);
+  if (tau != 0) Q << 1 - tau, -(tau * v), -(tau * v), 1 - (tau * v) * v;
+  else Q.setIdentity();
+}
+}  // namespace
+
 void positive_qr(const TangentMatrix& A, TangentMatrix& Q, TangentMatrix& R) {
   const auto d = A.cols();
+  if (A.rows() == 2 && d == 2) {
+    householder_qr_2x2(A, Q, R);
+    for (Eigen::Index i = 0; i < d; ++i)
+      if (R(i, i) < 0) {
+        Q.col(i) = -Q.col(i);
+        R.row(i) = -R.row(i);
+      }
+    return;
+  }
   Eigen::HouseholderQR<TangentMatrix> qr(A);
   R = qr.matrixQR().topRows(d).triangularView<Eigen::Upper>();
   Q = qr.householderQ() * TangentMatrix::Identity(A.rows(), d);
