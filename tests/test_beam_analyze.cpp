@@ -319,3 +319,22 @@ TEST_CASE("analyze refuses a derived drive frequency outside drive.frequency's r
   set_assignment(fe, "model.beam=fe");
   CHECK_NOTHROW(analyze(fe));
 }
+
+TEST_CASE("analyze refuses a foot amplitude beyond the stator's length, naming the key that made it", "[beam][analyze][input]") {
+  // E = 1e-300 Pa keeps Gamma (the drive follows the mode) but makes the beam so soft that
+  // a foot would swing 1e305 m: linear beam theory's small deflection is long gone. It
+  // was blamed on init.height (the foot "below the floor at release").
+  Design d;
+  set_assignment(d, "stator.youngs_modulus=1e-300");
+  try {
+    (void)analyze(d);
+    FAIL("accepted");
+  } catch (const InputError& e) {
+    CHECK(e.culprit() == "stator.youngs_modulus");
+    CHECK_THAT(e.reason(), gallop::test::contains_text("below the stator's length"));
+  }
+  // The largest drive the keys allow on the nominal beam stays within it.
+  Design loud;
+  set_assignment(loud, "drive.voltage=1e4");
+  CHECK_NOTHROW(analyze(loud));
+}
