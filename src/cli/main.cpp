@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   add_merge_command(app, action);
   add_regress_command(app, action);
   add_bench_command(app, action);
+  add_calibrate_command(app, action);
   if (argc < 2) {
     std::cerr << "gallop: a command is required (gallop --help lists them)\n";
     return 2;
