@@ -71,6 +71,8 @@ ReturnMap return_map(const Engine& engine, const TangentModel& model, int foot, 
   for (std::int64_t n = 0; n < max_events; ++n) {
     const Event ev = engine.advance(st, horizon);
     ++out.events;
+    out.itinerary = out.itinerary * 1099511628211ULL + 1 + static_cast<std::uint64_t>(ev.kind) * max_feet +
+                    static_cast<std::uint64_t>(ev.foot < 0 ? 0 : ev.foot);
     if (ev.kind == EventKind::horizon) {
       out.failure = "no impact before the time bound";
       return out;

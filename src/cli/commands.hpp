@@ -17,5 +17,6 @@ void add_merge_command(CLI::App& app, Action& action);
 void add_orbit_command(CLI::App& app, Action& action);
 void add_regress_command(CLI::App& app, Action& action);
 void add_basins_command(CLI::App& app, Action& action);
+void add_continue_command(CLI::App& app, Action& action);
 
 }  // namespace gallop::cli

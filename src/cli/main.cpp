@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   add_simulate_command(app, action);
   add_orbit_command(app, action);
   add_basins_command(app, action);
+  add_continue_command(app, action);
   add_sweep_command(app, action);
   add_merge_command(app, action);
   add_regress_command(app, action);

@@ -47,6 +47,10 @@ struct ReturnMap {
   TangentMatrix jacobian;       // dz1/dz0 (when asked for)
   bool sticks = false;          // the trajectory stuck on the way
   int events = 0;
+  // The kinds and feet of its events in order, folded into one number: two maps with the
+  // same itinerary took the same sequence of impacts, sticks and lift-offs (continuation
+  // ends a branch where it changes: grazing, sticking).
+  std::uint64_t itinerary = 0;
 };
 
 // Run the engine from section point z of `foot` through `impacts` Newton impacts.

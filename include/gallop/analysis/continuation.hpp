@@ -1,0 +1,140 @@
+#pragma once
+// Pseudo-arclength continuation of periodic orbits of the rigid contact model in one
+// parameter (model.md s.9; Keller's method, as in Kuznetsov ch. 10 and Dankowicz &
+// Schilder's "Recipes for Continuation").
+//
+// Unknowns: the section point z of periodic_orbit.hpp (phi, Y' [, theta, theta']) and a
+// parameter lambda. A P-impact orbit over K drive periods solves
+//
+//     G(z, lambda) = F^P(z; lambda) - z - (2 pi K, 0, ...) = 0,
+//
+// a curve in (z, lambda) that is followed through folds, along stable and unstable
+// parts alike:
+//   - scaling: phase in rad, every velocity-like component over the orbit's speed scale
+//     (periodic_orbit.cpp's residual: max(|Y'|, g / omega) at the start, with the
+//     tangent weights), lambda over `parameter_scale` (default |to - from|); every
+//     norm, tangent and step below is in these scaled units;
+//   - G_z = DF - I from return_map's analytic Jacobian; G_lambda by a central difference
+//     in lambda, step `difference_step` x parameter_scale, shrunk tenfold (up to 8 times)
+//     while the scaled change of G over it exceeds 1e-2, one-sided at the interval's ends;
+//   - tangent: the kernel of [G_z, G_lambda], from the bordered system [J; t_prev^T] t = e,
+//     which keeps the orientation (t . t_prev > 0); the first along sign(to - from);
+//   - predictor x + ds t, Newton corrector on [G; t . (x - x_prev) - ds]; a step is
+//     refused (and halved) when Newton fails, its point lies farther than ds from the
+//     predictor, the tangent turns by more than ~37 degrees, or the orbit's itinerary
+//     (the kinds and feet of its events, sticking or not) changed; after a corrector
+//     that converged in <= 3 iterations the step grows by 1.5 up to max_step;
+//   - the branch ends where lambda leaves [min(from, to), max(from, to)] (the end point
+//     placed on the bound), after max_steps points, or where the itinerary changes or
+//     the return map fails (a grazing impact or sticking enters the orbit): the last
+//     good point is then bisected to that boundary, to locate_tolerance relative in lambda.
+//
+// Test functions on the multipliers mu_i of DF at every point:
+//     fold   prod (mu_i - 1)              = det(DF - I)
+//     flip   prod (mu_i + 1)              = det(DF + I)
+//     NS     prod_{i<j} (mu_i mu_j - 1)   (bialternate product; only with pitch, dim 4:
+//                                          heave-only det DF = e^(2P) < 1)
+// A sign change between two points is located by Illinois regula falsi on the arclength
+// from the first, with a full corrector at each trial, until lambda is known to
+// locate_tolerance relative; the point is inserted on the branch with its `special`.
+// A Neimark-Sacker zero whose pair is real (a neutral saddle) is not reported.
+//
+// Branch switching (switch_depth > 0): at a flip the doubled branch (2P impacts over 2K
+// periods) starts from the flip point displaced along the -1 eigenvector, orthogonally
+// to the P branch's tangent in the 2-D kernel there, and is continued likewise,
+// recursively while depth remains.
+//
+// Numerics only: no I/O; InputError from the engine family (a design it cannot build)
+// propagates.
+#include <complex>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "gallop/analysis/periodic_orbit.hpp"
+#include "gallop/engine/engine_concept.hpp"
+#include "gallop/engine/rigid_engine.hpp"
+
+namespace gallop {
+
+// The engine at parameter value lambda (the CLI: the design with the varied key set,
+// through the engine factory). Called for every lambda the continuation visits.
+template <LinearisableEngine Engine>
+using EngineFamily = std::function<Engine(double lambda)>;
+
+enum class SpecialPoint { none, fold, flip, neimark_sacker, grazing, sticking };
+const char* to_string(SpecialPoint s);
+
+struct ContinuationOptions {
+  double from = 0, to = 0;      // the parameter interval; the branch starts at the start orbit's lambda
+  double parameter_scale = 0;   // 0: |to - from|
+  std::int64_t max_steps = 1000;  // points per branch
+  double step = 1e-2;           // first scaled arclength step
+  double min_step = 1e-9;
+  double max_step = 5e-2;
+  int corrector_iterations = 12;
+  // Scaled residual a corrector must reach; raised to the rounding floor of the phase
+  // over the orbit's span (32 eps 2 pi K), which binds for long flights.
+  double tolerance = 1e-11;
+  double locate_tolerance = 1e-10;  // special points and branch ends, relative in lambda
+  double difference_step = 1e-6;    // G_lambda, relative to parameter_scale
+  int switch_depth = 0;             // flips at which the doubled branch is followed, recursively
+  std::int64_t max_events = 100000; // per return map
+};
+
+struct BranchPoint {
+  int branch = 0;               // index into ContinuationResult::branches
+  double value = 0;             // lambda
+  double arclength = 0;         // scaled, from the branch's start
+  SectionState z;               // the orbit's section point (phase in [0, 2 pi))
+  int foot = 0;
+  int impacts = 0;              // P
+  std::int64_t cycles = 0;      // K
+  TangentMatrix jacobian;       // DF at z
+  std::vector<std::complex<double>> multipliers;  // largest modulus first
+  bool stable = false;          // every |mu| < 1
+  bool sticks = false;          // a foot sticks on the orbit
+  SpecialPoint special = SpecialPoint::none;
+};
+
+struct Bifurcation {
+  SpecialPoint type = SpecialPoint::none;
+  int branch = 0;
+  std::size_t point = 0;        // index into ContinuationResult::points
+  double value = 0;
+  int impacts = 0;
+  std::int64_t cycles = 0;
+  int switched_to = -1;         // a flip: the doubled branch started there (-1: none)
+};
+
+struct Branch {
+  int parent = -1;              // the branch it was switched from (-1: the start orbit's)
+  int impacts = 0;
+  std::int64_t cycles = 0;
+  std::size_t first = 0, count = 0;  // its points
+  std::string end;              // "interval", "max_steps", "grazing", "sticking", "failure: ..."
+};
+
+struct ContinuationResult {
+  std::vector<BranchPoint> points;     // branch by branch, in arclength order
+  std::vector<Bifurcation> bifurcations;
+  std::vector<Branch> branches;
+  // Feigenbaum's ratio (l_k - l_{k-1}) / (l_{k+1} - l_k) of the last three flips of the
+  // period-doubling cascade (the flips of the successively doubled branches, in order of
+  // P); NaN with fewer than three.
+  double feigenbaum_ratio = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> cascade;         // those flips' lambdas, P = start's, 2 P, 4 P, ...
+};
+
+// Continue the converged periodic orbit `start` of engine_at(lambda0) (solve_periodic_orbit).
+// Throws NumericalError if `start` is not converged.
+template <LinearisableEngine Engine>
+ContinuationResult continue_orbit(const EngineFamily<Engine>& engine_at, const PeriodicOrbit& start, double lambda0,
+                                  const ContinuationOptions& options);
+
+extern template ContinuationResult continue_orbit(const EngineFamily<RigidEngine>&, const PeriodicOrbit&, double,
+                                                  const ContinuationOptions&);
+
+}  // namespace gallop

@@ -1,0 +1,324 @@
+// gallop continue: pseudo-arclength continuation of a periodic orbit over one numeric
+// design key (continuation.hpp), through folds, along stable and unstable parts, with its
+// special points located (fold, flip, Neimark-Sacker, grazing, sticking) and, with
+// --switch DEPTH, the period-doubled branches followed from each flip.
+//
+// The start: the periodic orbit at KEY = FROM, found by simulating the design there
+// (RUN options) and refining its last impact by Newton; with --orbit P/K the orbit of P
+// impacts over K drive periods, from the simulated one if it is that, else from a scan of
+// impact phases (64 per foot, velocity g pi K / (omega P)), the stable one first.
+//
+// --out: `#` provenance lines, then one row per branch point
+//   value,phase,velocity,pitch,pitch_rate,P,K,mult_re_0,mult_im_0,...,stable,special,branch,foot
+// value the key's value; (phase in [0, 2 pi), velocity Y' just after the impact, pitch,
+// pitch_rate) the orbit's first section point (periodic_orbit.hpp; pitch columns 0
+// heave-only); P impacts over K periods; the multipliers, largest modulus first (2
+// heave-only, 4 with pitch); stable true when every |mu| < 1; special empty or fold, flip,
+// neimark_sacker, grazing, sticking; branch the index of the branch (0 the start's, then
+// the doubled ones in the order they were started), foot the section's foot.
+// --json: one object on standard output (architecture.md's `continue --json`).
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <optional>
+#include <tuple>
+#include <string>
+#include <string_view>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "provenance.hpp"
+#include "gallop/analysis/continuation.hpp"
+#include "gallop/analysis/orbit_diagram.hpp"
+#include "gallop/analysis/periodic_orbit.hpp"
+#include "gallop/analysis/simulate.hpp"
+#include "gallop/beam/beam.hpp"
+#include "gallop/design/design_keys.hpp"
+#include "gallop/design/errors.hpp"
+#include "gallop/engine/engine_factory.hpp"
+
+namespace gallop::cli {
+namespace {
+
+struct ContinueArgs {
+  DesignOptions design;
+  std::string vary, out, orbit;
+  bool json = false, quiet = false, force = false;
+  int switch_depth = 0;
+  long long max_steps = 1000;
+  double step = ContinuationOptions{}.step;
+  long long transient = 200;
+  long long impacts = 64;
+  long long max_events = 0;
+  long long max_periods = 0;
+  double small_angle_limit = ClassifyOptions{}.small_angle_limit_rad;
+};
+
+struct Range {
+  std::string key;
+  double from = 0, to = 0;
+};
+
+double parse_number(std::string_view s, const std::string& culprit, const char* what) {
+  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
+  double x = 0;
+  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), x);
+  if (s.empty() || ec != std::errc() || p != s.data() + s.size() || !std::isfinite(x))
+    throw InputError(culprit, std::string(what) + " '" + std::string(s) + "' is not a finite number");
+  return x;
+}
+
+// KEY=FROM:TO, a numeric design key, FROM != TO, both ends valid designs.
+Range parse_range(const std::string& option, const std::string& text, const Design& design) {
+  const std::string form = "'" + text + "' is not KEY=FROM:TO (e.g. table.gamma=1.2:1.8)";
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) throw InputError(option, form);
+  Range r;
+  r.key = text.substr(0, eq);
+  const std::string_view rest = std::string_view(text).substr(eq + 1);
+  const auto colon = rest.find(':');
+  if (colon == std::string_view::npos || rest.find(':', colon + 1) != std::string_view::npos)
+    throw InputError(option, form);
+  const std::string culprit = option + " " + r.key;
+  if (!is_design_key(r.key)) throw InputError(culprit, "unknown design key (gallop params lists them)");
+  if (!is_numeric_key(r.key)) throw InputError(culprit, "is not a numeric key: continuation varies one number");
+  r.from = parse_number(rest.substr(0, colon), culprit, "FROM");
+  r.to = parse_number(rest.substr(colon + 1), culprit, "TO");
+  if (r.from == r.to) throw InputError(culprit, "FROM = TO: the interval is empty");
+  OrbitVary ends;
+  ends.key = r.key;
+  ends.from = r.from;
+  ends.to = r.to;
+  ends.steps = 2;
+  check_orbit_vary(design, ends);
+  return r;
+}
+
+// P/K
+std::pair<int, long long> parse_orbit(const std::string& text) {
+  const auto slash = text.find('/');
+  int p = 0;
+  long long k = 0;
+  bool ok = slash != std::string::npos;
+  if (ok) {
+    auto [a, ea] = std::from_chars(text.data(), text.data() + slash, p);
+    auto [b, eb] = std::from_chars(text.data() + slash + 1, text.data() + text.size(), k);
+    ok = ea == std::errc() && a == text.data() + slash && eb == std::errc() && b == text.data() + text.size();
+  }
+  if (!ok) throw InputError("--orbit", "'" + text + "' is not P/K (impacts / drive periods, e.g. 1/1)");
+  if (p < 1 || p > 64 || k < 1 || k > 1'000'000'000LL)
+    throw InputError("--orbit", "'" + text + "': P must be in [1, 64] and K in [1, 1e9]");
+  return {p, k};
+}
+
+Design design_at(const Design& base, const std::string& key, double value) {
+  Design d = base;
+  set_key(d, key, format_double(value));
+  validate(d);
+  return d;
+}
+
+// The orbit to start from at KEY = FROM (see the top of the file).
+PeriodicOrbit start_orbit(const ContinueArgs& a, const Design& d0, const Range& vary) {
+  const BeamResponse beam = analyze(d0);
+  const RigidEngine engine = make_rigid_engine(d0, beam);
+  const TangentModel model = engine.linearisation();
+  SimulateOptions opt;
+  opt.transient = a.transient;
+  opt.impacts = a.impacts;
+  opt.max_events = a.max_events;
+  opt.max_periods = a.max_periods;
+  opt.classify.small_angle_limit_rad = a.small_angle_limit;
+  // The last impact with every foot free: where Newton starts.
+  std::optional<Event> last;
+  const SimulationSummary sum = simulate(d0, beam, opt, [&last](const Event& ev) {
+    if (ev.kind == EventKind::impact && ev.state.contact[0] == FootContact::free &&
+        ev.state.contact[1] == FootContact::free)
+      last = ev;
+  });
+  const Classification& c = sum.equations;
+  int want_p = 0;
+  long long want_k = 0;
+  if (!a.orbit.empty()) std::tie(want_p, want_k) = parse_orbit(a.orbit);
+  const std::string at = vary.key + " = " + format_double(vary.from);
+  if (c.motion == MotionClass::periodic && (a.orbit.empty() || (c.period == want_p && c.cycles == want_k)) && last) {
+    SectionState guess;
+    guess.phase = last->time.phase;
+    guess.velocity = last->state.body.velocity;
+    guess.pitch = last->state.body.pitch;
+    guess.pitch_rate = last->state.body.pitch_rate;
+    const PeriodicOrbit o = solve_periodic_orbit(engine, model, last->foot, guess, c.period, c.cycles);
+    if (o.converged) return o;
+    if (a.orbit.empty())
+      throw InputError("--vary " + vary.key, "Newton does not converge on the periodic orbit simulated at " + at +
+                                                 ": give --orbit P/K");
+  }
+  if (a.orbit.empty())
+    throw InputError("--vary " + vary.key, "the motion simulated at " + at + " is " + to_string(c.motion) +
+                                               ", not periodic: give --orbit P/K");
+  // A scan of impact phases for the P/K orbit; a stable one first.
+  const double v = model.gravity() * std::numbers::pi * static_cast<double>(want_k) /
+                   (model.omega() * static_cast<double>(want_p));
+  PeriodicOrbit found;
+  for (int foot = 0; foot < model.feet(); ++foot)
+    for (int i = 0; i < 64; ++i) {
+      SectionState guess;
+      guess.phase = 2 * std::numbers::pi * i / 64;
+      guess.velocity = v;
+      const PeriodicOrbit o = solve_periodic_orbit(engine, model, foot, guess, want_p, want_k);
+      if (!o.converged) continue;
+      if (o.max_modulus < 1) return o;
+      if (!found.converged) found = o;
+    }
+  if (found.converged) return found;
+  throw InputError("--orbit", "no " + a.orbit + " orbit found at " + at);
+}
+
+nlohmann::json complex_list(const std::vector<std::complex<double>>& mu) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const auto& m : mu) j.push_back({m.real(), m.imag()});
+  return j;
+}
+
+int run_continue(CLI::App* cmd, const ContinueArgs& a) {
+  check_run_options(a.transient, a.impacts, a.max_events, a.max_periods, a.small_angle_limit);
+  check_count("--max-steps", a.max_steps, 10'000'000);
+  if (a.max_steps < 2) throw InputError("--max-steps", "must be at least 2");
+  if (!(a.step > 0 && a.step <= 1)) throw InputError("--step", "must be in (0, 1] (scaled arclength)");
+  if (a.switch_depth < 0 || a.switch_depth > 12) throw InputError("--switch", "DEPTH must be in [0, 12]");
+  if (!a.orbit.empty()) parse_orbit(a.orbit);
+  const Design design = a.design.build(*cmd);
+  if (design.contact.model != ContactModel::rigid)
+    throw InputError("contact.model", "continuation needs the rigid engine (its linearisation)");
+  const Range vary = parse_range("--vary", a.vary, design);
+  // The output is refused before any work: a file that is not a continuation branch is
+  // replaced only with --force.
+  {
+    const OutputTarget target = resolve_output(a.out, "--out " + a.out);
+    if (target.kind == OutputTarget::Kind::regular && !a.force &&
+        read_text_file(target.path).rfind("# gallop continue", 0) != 0)
+      throw InputError("--out " + a.out, "exists and is not a continuation CSV: pass --force to replace it");
+  }
+  const Design d0 = design_at(design, vary.key, vary.from);
+  const PeriodicOrbit start = start_orbit(a, d0, vary);
+
+  ContinuationOptions o;
+  o.from = vary.from;
+  o.to = vary.to;
+  o.max_steps = a.max_steps;
+  o.step = a.step;
+  o.switch_depth = a.switch_depth;
+  const std::string key = vary.key;
+  const EngineFamily<RigidEngine> family = [&design, key](double value) {
+    const Design d = design_at(design, key, value);
+    return make_rigid_engine(d, analyze(d));
+  };
+  const ContinuationResult r = continue_orbit(family, start, vary.from, o);
+
+  OutputFile out(a.out, "--out");
+  const nlohmann::json run{{"transient", a.transient},   {"impacts", a.impacts},
+                           {"max_events", a.max_events}, {"max_periods", a.max_periods},
+                           {"small_angle_limit", a.small_angle_limit}, {"max_steps", a.max_steps},
+                           {"step", a.step},             {"switch", a.switch_depth},
+                           {"orbit", a.orbit}};
+  const std::vector<std::string> vary_line = {"vary=" + vary.key + " from=" + format_double(vary.from) +
+                                              " to=" + format_double(vary.to)};
+  std::ofstream& csv = out.stream();
+  csv << provenance_comment("continue", &design, run, vary_line) << "value,phase,velocity,pitch,pitch_rate,P,K";
+  const std::size_t dim = r.points.empty() ? 0 : r.points.front().multipliers.size();
+  for (std::size_t i = 0; i < dim; ++i) csv << ",mult_re_" << i << ",mult_im_" << i;
+  csv << ",stable,special,branch,foot\n";
+  for (const BranchPoint& p : r.points) {
+    csv << format_double(p.value) << "," << format_double(p.z.phase) << "," << format_double(p.z.velocity) << ","
+        << format_double(p.z.pitch) << "," << format_double(p.z.pitch_rate) << "," << p.impacts << "," << p.cycles;
+    for (std::size_t i = 0; i < dim; ++i)
+      csv << "," << format_double(i < p.multipliers.size() ? p.multipliers[i].real() : 0) << ","
+          << format_double(i < p.multipliers.size() ? p.multipliers[i].imag() : 0);
+    csv << "," << (p.stable ? "true" : "false") << "," << to_string(p.special) << "," << p.branch << "," << p.foot
+        << "\n";
+  }
+  out.commit();
+
+  nlohmann::json bif = nlohmann::json::array();
+  for (const Bifurcation& b : r.bifurcations) {
+    const BranchPoint& p = r.points[b.point];
+    bif.push_back({{"type", to_string(b.type)},
+                   {"value", b.value},
+                   {"branch", b.branch},
+                   {"period", b.impacts},
+                   {"cycles", b.cycles},
+                   {"phase", p.z.phase},
+                   {"velocity", p.z.velocity},
+                   {"multipliers", complex_list(p.multipliers)}});
+  }
+  nlohmann::json branches = nlohmann::json::array();
+  for (const Branch& b : r.branches)
+    branches.push_back({{"parent", b.parent}, {"period", b.impacts}, {"cycles", b.cycles}, {"points", b.count},
+                        {"end", b.end}});
+  if (a.json) {
+    nlohmann::json j{{"key", vary.key},
+                     {"from", vary.from},
+                     {"to", vary.to},
+                     {"points", r.points.size()},
+                     {"bifurcations", bif},
+                     {"branches", branches},
+                     {"start", {{"period", start.impacts}, {"cycles", start.cycles}, {"foot", start.foot},
+                                {"phase", start.z.phase}, {"velocity", start.z.velocity},
+                                {"stable", start.max_modulus < 1}}},
+                     {"cascade", r.cascade},
+                     {"feigenbaum_ratio", std::isfinite(r.feigenbaum_ratio) ? nlohmann::json(r.feigenbaum_ratio)
+                                                                            : nlohmann::json(nullptr)},
+                     {"provenance", provenance_json(&design, run)}};
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("continuation of the %d/%lld orbit over %s from %s to %s: %zu points on %zu branch%s\n", start.impacts,
+              static_cast<long long>(start.cycles), vary.key.c_str(), format_double(vary.from).c_str(),
+              format_double(vary.to).c_str(), r.points.size(), r.branches.size(), r.branches.size() == 1 ? "" : "es");
+  for (std::size_t i = 0; i < r.branches.size(); ++i)
+    std::printf("  branch %zu: P/K = %d/%lld, %zu points, ends: %s\n", i, r.branches[i].impacts,
+                static_cast<long long>(r.branches[i].cycles), r.branches[i].count, r.branches[i].end.c_str());
+  for (const Bifurcation& b : r.bifurcations)
+    std::printf("  %-15s %s = %.12g  (branch %d, P/K = %d/%lld)\n", to_string(b.type), vary.key.c_str(), b.value,
+                b.branch, b.impacts, static_cast<long long>(b.cycles));
+  if (std::isfinite(r.feigenbaum_ratio))
+    std::printf("  Feigenbaum ratio of the last three flips: %.6g (4.669 in the limit)\n", r.feigenbaum_ratio);
+  return 0;
+}
+
+}  // namespace
+
+void add_continue_command(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("continue", "pseudo-arclength continuation of a periodic orbit over one numeric key");
+  static ContinueArgs args;
+  args.design.add_to(*cmd);
+  cmd->add_option("--vary", args.vary, "KEY=FROM:TO: the numeric design key and its interval")->required();
+  cmd->add_option("--out", args.out,
+                  "the branch CSV: value,phase,velocity,pitch,pitch_rate,P,K,mult_re_i,mult_im_i...,stable,special,branch,foot")
+      ->required();
+  cmd->add_flag("--json", args.json, "one JSON object on standard output (bifurcations, points, branches)");
+  cmd->add_option("--orbit", args.orbit, "P/K: start from the orbit of P impacts over K drive periods at FROM");
+  cmd->add_option("--switch", args.switch_depth, "at each flip follow the doubled branch, recursively to DEPTH")
+      ->capture_default_str();
+  cmd->add_option("--max-steps", args.max_steps, "points per branch")->capture_default_str();
+  cmd->add_option("--step", args.step, "first step, scaled arclength (phase rad, velocity / speed scale, KEY / |TO - FROM|)")
+      ->capture_default_str();
+  cmd->add_flag("--force", args.force, "replace an existing --out that is not a continuation CSV");
+  cmd->add_flag("--quiet", args.quiet, "no progress on standard error");
+  cmd->add_option("--transient", args.transient, "section points discarded by the simulation at FROM")
+      ->capture_default_str();
+  cmd->add_option("--impacts", args.impacts, "section points kept by the simulation at FROM")->capture_default_str();
+  cmd->add_option("--max-events", args.max_events, "bound on events of the simulation at FROM (0: 8 x (transient + impacts) + 1000)")
+      ->capture_default_str();
+  cmd->add_option("--max-periods", args.max_periods, "bound on simulated drive periods at FROM (0: 1e5 per requested point, at least 1e8)")
+      ->capture_default_str();
+  cmd->add_option("--small-angle-limit", args.small_angle_limit,
+                  "rad: a heave + pitch run whose |theta| exceeds this is out_of_model")
+      ->capture_default_str();
+  cmd->callback([&action, cmd] { action = [cmd] { return run_continue(cmd, args); }; });
+}
+
+}  // namespace gallop::cli

@@ -1,0 +1,124 @@
+// `gallop continue` end to end (architecture.md): the branch CSV and the JSON contract on
+// the table limit, whose period-1 orbit folds at the closed-form Gamma_1 = pi (1-e)/(1+e)
+// and flips at Gamma_1,PD; bad input exits 2 with one line naming the culprit and
+// touches no file.
+#include "catch_compat.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli_runner.hpp"
+
+using namespace gallop::test;
+
+namespace {
+
+// Released near the period-1 orbit (at rest it settles on a chattering, sticking one).
+const std::string table = " --set model.kind=table --set contact.restitution=0.5 --set table.gamma=1.3"
+                          " --set init.height=1e-10 --set init.velocity=1.6e-4";
+const double e = 0.5;
+const double gamma_1 = std::numbers::pi * (1 - e) / (1 + e);
+const double gamma_1_pd = std::sqrt(gamma_1 * gamma_1 + std::pow(2 * (1 + e * e) / ((1 + e) * (1 + e)), 2));
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string field;
+  std::istringstream ss(line);
+  while (std::getline(ss, field, ',')) out.push_back(field);
+  if (!line.empty() && line.back() == ',') out.push_back("");
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("continue writes the branch CSV and JSON with the fold and the flip of the table limit", "[cli][continuation]") {
+  const std::string dir = scratch_dir();
+  const std::string out = dir + "/branch.csv";
+  auto r = run_cli("continue" + table + " --vary table.gamma=1.3:0.8 --json --out " + out);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j["bifurcations"].size() == 1);
+  CHECK(j["bifurcations"][0]["type"] == "fold");
+  CHECK(std::fabs(j["bifurcations"][0]["value"].get<double>() - gamma_1) / gamma_1 < 1e-8);
+  CHECK(j["branches"][0]["end"] == "interval");
+  CHECK(j["feigenbaum_ratio"].is_null());
+  const std::string text = slurp(out);
+  CHECK(text.rfind("# gallop continue", 0) == 0);
+  CHECK(count_data_lines(text) == j["points"].get<int>() + 1);
+  std::istringstream in(without_comments(text));
+  std::string header, line;
+  std::getline(in, header);
+  CHECK(header == "value,phase,velocity,pitch,pitch_rate,P,K,mult_re_0,mult_im_0,mult_re_1,mult_im_1,stable,special,branch,foot");
+  int folds = 0;
+  while (std::getline(in, line)) {
+    const auto f = split(line);
+    REQUIRE(f.size() == 15);
+    const double value = std::stod(f[0]), phase = std::stod(f[1]);
+    // cos(phi) = Gamma_1 / Gamma on both parts of the branch.
+    CHECK(std::cos(phase) == Approx(gamma_1 / value).epsilon(1e-9));
+    CHECK(f[5] == "1");
+    CHECK(f[6] == "1");
+    CHECK((f[11] == "true") == (std::sin(phase) > 0));  // the node above the fold, the saddle below
+    folds += f[12] == "fold";
+  }
+  CHECK(folds == 1);
+
+  // Upward: the flip at Gamma_1,PD, printed as a table without --json.
+  r = run_cli("continue" + table + " --vary table.gamma=1.3:1.7 --out " + out);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.out.find("flip") != std::string::npos);
+  r = run_cli("continue" + table + " --vary table.gamma=1.3:1.7 --json --out " + out);
+  const auto j2 = nlohmann::json::parse(r.out);
+  REQUIRE(j2["bifurcations"].size() == 1);
+  CHECK(j2["bifurcations"][0]["type"] == "flip");
+  CHECK(std::fabs(j2["bifurcations"][0]["value"].get<double>() - gamma_1_pd) / gamma_1_pd < 1e-8);
+}
+
+TEST_CASE("continue refuses bad input with exit 2 naming it and touches no file", "[cli][continuation]") {
+  const std::string dir = scratch_dir();
+  const std::string fresh = dir + "/never_written.csv";
+  const std::string kept = dir + "/kept.csv";
+  write_file(kept, "# gallop continue version=old\nprecious\n");
+  struct Case {
+    std::string args, culprit;
+  };
+  const std::vector<Case> cases = {
+      {"--vary model.kind=1:2", "model.kind"},                // not a numeric key
+      {"--vary table.gamma=abc:2", "table.gamma"},            // FROM not a number
+      {"--vary table.gamma=1.3:1.3", "FROM = TO"},            // empty interval
+      {"--vary no.such_key=1:2", "no.such_key"},              // unknown key
+      {"--vary table.gamma=1.3", "--vary"},                   // not KEY=FROM:TO
+      // One impact every 4 periods needs Gamma >= Gamma_4 = 4 pi / 3 = 4.19: none at 1.3.
+      {"--vary table.gamma=1.3:1.5 --orbit 1/4", "--orbit"},
+      {"--vary table.gamma=1.3:1.5 --orbit x", "--orbit"},
+      {"--vary table.gamma=1.3:1.5 --max-steps 1", "--max-steps"},
+      {"--vary table.gamma=1.3:1.5 --step 0", "--step"},
+  };
+  for (const Case& c : cases) {
+    for (const std::string& out : {fresh, kept}) {
+      CAPTURE(c.args, out);
+      auto r = run_cli("continue" + table + " " + c.args + " --out " + out);
+      CHECK(r.exit_code == 2);
+      CHECK(r.err.find(c.culprit) != std::string::npos);
+      CHECK(count_lines(r.err) == 1);
+      CHECK_FALSE(std::filesystem::exists(fresh));
+      CHECK(slurp(kept) == "# gallop continue version=old\nprecious\n");
+    }
+  }
+  // A file that is not a continuation CSV is replaced only with --force.
+  const std::string other = dir + "/other.csv";
+  write_file(other, "not a branch\n");
+  auto r = run_cli("continue" + table + " --vary table.gamma=1.3:1.5 --out " + other);
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("--force") != std::string::npos);
+  CHECK(slurp(other) == "not a branch\n");
+  r = run_cli("continue" + table + " --vary table.gamma=1.3:1.5 --force --out " + other);
+  CHECK(r.exit_code == 0);
+  CHECK(slurp(other).rfind("# gallop continue", 0) == 0);
+}

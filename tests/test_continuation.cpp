@@ -1,0 +1,133 @@
+// Pseudo-arclength continuation of periodic orbits (continuation.hpp) against the closed
+// forms of the bouncing ball (model.md s.4, s.9): the period-1 orbit of one impact every
+// n periods is born in a fold at Gamma_n = n pi (1 - e) / (1 + e), where a saddle
+// (a real multiplier above +1) and a node emerge; the node flips at Gamma_n,PD; the
+// product of the multipliers is e^2 all along.
+#include "catch_compat.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "gallop/analysis/continuation.hpp"
+#include "gallop/analysis/periodic_orbit.hpp"
+#include "gallop/engine/rigid_engine.hpp"
+#include "table_limit.hpp"
+
+using namespace gallop;
+using namespace gallop::test;
+
+namespace {
+
+constexpr double pi = std::numbers::pi;
+
+// The table limit's engine at Gamma = lambda, restitution e: the production factory's.
+EngineFamily<RigidEngine> table_family(double e) {
+  return [e](double gamma) {
+    const Design d = table_design(gamma, e);
+    return make_rigid_engine(d, analyze(d));
+  };
+}
+
+// The stable period-1 orbit of one impact every n periods at gamma, by Newton from the
+// closed form perturbed (phase +0.01 rad, velocity +1 %).
+PeriodicOrbit period1(double gamma, double e, int n) {
+  const RigidEngine engine = table_family(e)(gamma);
+  const TangentModel model = engine.linearisation();
+  SectionState guess;
+  guess.phase = std::acos(gamma_n(n, e) / gamma) + 0.01;
+  guess.velocity = n * pi * model.gravity() / model.omega() * 1.01;
+  return solve_periodic_orbit(engine, model, 0, guess, 1, n);
+}
+
+const Bifurcation* first_of(const ContinuationResult& r, SpecialPoint type, int branch = 0) {
+  for (const Bifurcation& b : r.bifurcations)
+    if (b.type == type && b.branch == branch) return &b;
+  return nullptr;
+}
+
+}  // namespace
+
+TEST_CASE("continuation finds the fold of the period-1 orbit at Gamma_n and the saddle beyond it",
+          "[continuation][table]") {
+  for (double e : {0.3, 0.5, 0.8}) {
+    for (int n = 1; n <= 4; ++n) {
+      const double gn = gamma_n(n, e), pd = gamma_pd(n, e);
+      const double start = gn + 0.3 * (pd - gn);
+      CAPTURE(e, n, gn, start);
+      const PeriodicOrbit orbit = period1(start, e, n);
+      INFO(orbit.failure);
+      REQUIRE(orbit.converged);
+      REQUIRE(orbit.max_modulus < 1);
+      ContinuationOptions o;
+      o.from = start;
+      o.to = 0.5 * gn;
+      o.max_step = 0.01;  // a dozen points or more on the saddle's short arc
+      const ContinuationResult r = continue_orbit(table_family(e), orbit, start, o);
+      REQUIRE(r.branches.size() == 1);
+      INFO(r.branches[0].end);
+      const Bifurcation* fold = first_of(r, SpecialPoint::fold);
+      REQUIRE(fold != nullptr);
+      CHECK(std::fabs(fold->value - gn) / gn < 1e-8);
+      // The branch turns there and comes back up to `start` as the saddle.
+      CHECK(r.branches[0].end == "interval");
+      CHECK(r.points.back().value == Approx(start).epsilon(1e-12));
+      bool past = false;
+      int saddles = 0;
+      for (const BranchPoint& p : r.points) {
+        CAPTURE(p.value, p.z.phase);
+        REQUIRE(p.multipliers.size() == 2);
+        // det DF = e^2 at every point of the branch.
+        CHECK(std::abs(p.multipliers[0] * p.multipliers[1] - e * e) < 1e-10);
+        // The orbit on both parts: cos(phi) = Gamma_n / Gamma, V = n pi g / omega.
+        CHECK(std::cos(p.z.phase) == Approx(gn / p.value).epsilon(1e-9));
+        if (p.special == SpecialPoint::fold) {
+          past = true;
+          continue;
+        }
+        if (!past) {
+          CHECK(std::sin(p.z.phase) > 0);
+          CHECK(p.stable);
+        } else {
+          // The saddle: sin(phi) < 0 and a real multiplier above +1.
+          CHECK(std::sin(p.z.phase) < 0);
+          CHECK(p.multipliers[0].imag() == 0);
+          CHECK(p.multipliers[0].real() > 1);
+          CHECK_FALSE(p.stable);
+          ++saddles;
+        }
+      }
+      CHECK(saddles >= 5);
+    }
+  }
+}
+
+TEST_CASE("continuation finds the flip of the period-1 orbit at Gamma_n_PD", "[continuation][table]") {
+  for (double e : {0.3, 0.5, 0.8}) {
+    for (int n = 1; n <= 4; ++n) {
+      const double gn = gamma_n(n, e), pd = gamma_pd(n, e);
+      const double start = gn + 0.3 * (pd - gn);
+      CAPTURE(e, n, pd);
+      const PeriodicOrbit orbit = period1(start, e, n);
+      REQUIRE(orbit.converged);
+      ContinuationOptions o;
+      o.from = start;
+      o.to = pd + 0.5 * (pd - gn);
+      const ContinuationResult r = continue_orbit(table_family(e), orbit, start, o);
+      INFO(r.branches[0].end);
+      const Bifurcation* flip = first_of(r, SpecialPoint::flip);
+      REQUIRE(flip != nullptr);
+      CHECK(std::fabs(flip->value - pd) / pd < 1e-8);
+      CHECK(first_of(r, SpecialPoint::fold) == nullptr);
+      const BranchPoint& at = r.points[flip->point];
+      // There the multipliers are -1 and det / (-1) = -e^2.
+      CHECK(std::abs(at.multipliers[0] + 1.0) < 1e-7);
+      CHECK(std::abs(at.multipliers[1] + e * e) < 1e-7);
+      for (const BranchPoint& p : r.points) {
+        CHECK(std::abs(p.multipliers[0] * p.multipliers[1] - e * e) < 1e-10);
+        // Stable before the flip, unstable (a multiplier below -1) after it.
+        if (p.value < pd * (1 - 1e-6)) CHECK(p.stable);
+        if (p.value > pd * (1 + 1e-6)) CHECK(p.multipliers[0].real() < -1);
+      }
+    }
+  }
+}
