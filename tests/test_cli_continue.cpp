@@ -80,6 +80,25 @@ TEST_CASE("continue writes the branch CSV and JSON with the fold and the flip of
   CHECK(std::fabs(j2["bifurcations"][0]["value"].get<double>() - gamma_1_pd) / gamma_1_pd < 1e-8);
 }
 
+TEST_CASE("continue --switch follows the doubled branches and reports Feigenbaum's ratio", "[cli][continuation]") {
+  const std::string out = scratch_dir() + "/cascade.csv";
+  auto r = run_cli("continue" + table + " --vary table.gamma=1.3:2 --switch 3 --json --out " + out);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j["cascade"].size() == 4);
+  CHECK(std::fabs(j["cascade"][0].get<double>() - gamma_1_pd) / gamma_1_pd < 1e-8);
+  REQUIRE(j["feigenbaum_ratio"].is_number());
+  CHECK(std::fabs(j["feigenbaum_ratio"].get<double>() - 4.6692016) / 4.6692016 < 0.05);
+  REQUIRE(j["branches"].size() == 4);
+  CHECK(j["branches"][3]["period"] == 8);
+  // The CSV tells the branches apart; the table prints the ratio.
+  CHECK(slurp(out).find(",8,8,") != std::string::npos);
+  r = run_cli("continue" + table + " --vary table.gamma=1.3:2 --switch 3 --out " + out);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.out.find("Feigenbaum ratio") != std::string::npos);
+}
+
 TEST_CASE("continue refuses bad input with exit 2 naming it and touches no file", "[cli][continuation]") {
   const std::string dir = scratch_dir();
   const std::string fresh = dir + "/never_written.csv";

@@ -131,3 +131,41 @@ TEST_CASE("continuation finds the flip of the period-1 orbit at Gamma_n_PD", "[c
     }
   }
 }
+
+TEST_CASE("branch switching at the flips follows the period-doubling cascade to Feigenbaum's ratio",
+          "[continuation][table][cascade]") {
+  // n = 1, e = 0.5: the period-1 orbit flips at Gamma_1,PD; there the 2/2 orbit is born,
+  // which flips in turn, and so on; the distances between successive flips shrink by
+  // Feigenbaum's delta = 4.669... (universal for a one-hump dissipative map).
+  const double e = 0.5, start = 1.3;
+  const PeriodicOrbit orbit = period1(start, e, 1);
+  REQUIRE(orbit.converged);
+  ContinuationOptions o;
+  o.from = start;
+  o.to = 2.0;
+  o.switch_depth = 3;
+  const ContinuationResult r = continue_orbit(table_family(e), orbit, start, o);
+  REQUIRE(r.branches.size() == 4);
+  for (std::size_t b = 0; b < 4; ++b) {
+    CAPTURE(b, r.branches[b].end);
+    CHECK(r.branches[b].impacts == (1 << b));
+    CHECK(r.branches[b].cycles == (1 << b));
+    CHECK(r.branches[b].parent == static_cast<int>(b) - 1);
+  }
+  REQUIRE(r.cascade.size() == 4);
+  CHECK(std::fabs(r.cascade[0] - gamma_pd(1, e)) / gamma_pd(1, e) < 1e-8);
+  for (std::size_t k = 1; k < 4; ++k) CHECK(r.cascade[k] > r.cascade[k - 1]);
+  const double delta = (r.cascade[2] - r.cascade[1]) / (r.cascade[3] - r.cascade[2]);
+  CHECK(r.feigenbaum_ratio == delta);
+  CHECK(std::fabs(delta - 4.6692016) / 4.6692016 < 0.05);
+  for (const BranchPoint& p : r.points) {
+    CAPTURE(p.branch, p.value);
+    // det DF^P = e^(2P) on every branch.
+    std::complex<double> prod = 1;
+    for (const auto& m : p.multipliers) prod *= m;
+    CHECK(std::abs(prod - std::pow(e, 2 * p.impacts)) < 1e-10);
+    // Supercritical: each doubled orbit is stable from its birth to its own flip.
+    if (p.branch > 0 && p.value > r.cascade[p.branch - 1] * (1 + 1e-6) && p.value < r.cascade[p.branch] * (1 - 1e-6))
+      CHECK(p.stable);
+  }
+}
