@@ -169,3 +169,63 @@ TEST_CASE("branch switching at the flips follows the period-doubling cascade to 
       CHECK(p.stable);
   }
 }
+
+namespace {
+
+// The saddle of n = 1 (phi0 = -acos(Gamma_1 / Gamma)) grazes the table mid-flight where
+// the relative flight gap(tau) = Gamma sin phi0 + pi tau - tau^2/2 - Gamma sin(phi0 + tau)
+// (dimensionless: tau = omega t, heights over g / omega^2) first touches zero at an
+// interior minimum: gap = gap' = 0. Solved here by bisection in Gamma on the value at the
+// interior minimum (Newton on gap' = 0 from a scan).
+double saddle_grazing_gamma(double e) {
+  const double g1 = gamma_n(1, e);
+  auto interior_min = [&](double gamma) {
+    const double p0 = -std::acos(g1 / gamma);
+    auto gap = [&](double t) { return gamma * std::sin(p0) + pi * t - t * t / 2 - gamma * std::sin(p0 + t); };
+    auto d1 = [&](double t) { return pi - t - gamma * std::cos(p0 + t); };
+    auto d2 = [&](double t) { return -1 + gamma * std::sin(p0 + t); };
+    double best = 0.5, v = gap(0.5);
+    for (int i = 1; i < 4000; ++i) {
+      const double t = 2 * pi * i / 4000;
+      if (t > 0.2 && t < 2 * pi - 0.2 && gap(t) < v) v = gap(t), best = t;
+    }
+    for (int it = 0; it < 50; ++it) best -= d1(best) / d2(best);
+    return gap(best);
+  };
+  double lo = 2.0, hi = 3.0;  // the interior minimum is positive at 2 and negative at 3 for e = 0.5
+  REQUIRE(interior_min(lo) > 0);
+  REQUIRE(interior_min(hi) < 0);
+  for (int it = 0; it < 100; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (interior_min(mid) > 0 ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+TEST_CASE("continuation ends the saddle branch where it grazes the table", "[continuation][table][grazing]") {
+  const double e = 0.5, start = 1.3;
+  const double graze = saddle_grazing_gamma(e);
+  CAPTURE(graze);
+  // The saddle at `start`, by Newton from its closed form (sin(phi) < 0).
+  const RigidEngine engine = table_family(e)(start);
+  const TangentModel model = engine.linearisation();
+  SectionState guess;
+  guess.phase = 2 * pi - std::acos(gamma_n(1, e) / start) + 0.01;
+  guess.velocity = pi * model.gravity() / model.omega();
+  const PeriodicOrbit orbit = solve_periodic_orbit(engine, model, 0, guess, 1, 1);
+  REQUIRE(orbit.converged);
+  REQUIRE(std::sin(orbit.z.phase) < 0);
+  ContinuationOptions o;
+  o.from = start;
+  o.to = 4.0;
+  const ContinuationResult r = continue_orbit(table_family(e), orbit, start, o);
+  REQUIRE(r.branches.size() == 1);
+  CHECK(r.branches[0].end == "grazing");
+  REQUIRE(r.bifurcations.size() == 1);
+  CHECK(r.bifurcations[0].type == SpecialPoint::grazing);
+  CHECK(r.points.back().special == SpecialPoint::grazing);
+  CHECK(std::fabs(r.bifurcations[0].value - graze) / graze < 1e-8);
+  for (const BranchPoint& p : r.points) CHECK_FALSE(p.stable);
+}

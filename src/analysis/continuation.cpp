@@ -101,9 +101,12 @@ class Tracer {
         good = tn && tn->dot(*t) >= 0.8;
       }
       if (!good) {
+        // A changed sequence of events, or a map whose end impact is not the
+        // continuation of the orbit's (the phase residual jumps: an earlier impact
+        // joined, a grazing), at the predictor or at the corrected point.
         const bool sequence_changed = (a.ok && (a.s.map.itinerary != s0.map.itinerary ||
                                                 a.s.map.sticks != s0.map.sticks)) ||
-                                      a.first_changed(s0);
+                                      a.first_changed(s0) || std::fabs(a.first_phase_residual) > 1.0;
         if (!sequence_changed && ds > o_.min_step) {
           ds = std::max(0.5 * ds, 0.5 * o_.min_step);
           continue;
@@ -112,8 +115,28 @@ class Tracer {
           end = "failure: no corrector converges (" + a.failure + ")";
           break;
         }
-        // The impact sequence changes within ds: bisect to where it does and end there.
+        // Bisect to where the sequence changes and end there, unless the branch goes on
+        // from the point found (the failure was Newton's, not the orbit's).
         Boundary b = boundary(corr, s0, *t, ds);
+        if (b.found) {
+          const auto tb = tangent(b.s, *t);
+          if (tb) {
+            const double probe = std::max(4 * (b.sigma_bad - b.sigma), o_.min_step);
+            const Eigen::VectorXd pb = b.s.x + probe * *tb;
+            Attempt av = corr.solve(pb, *tb, tb->dot(b.s.x) + probe);
+            if (av.ok && av.s.map.itinerary == s0.map.itinerary && av.s.map.sticks == s0.map.sticks &&
+                (av.s.x - pb).norm() <= probe && std::fabs(av.first_phase_residual) <= 1.0) {
+              locate_between(sys, corr, s0, *t, psi, b.s, b.sigma, id, arclength, flips);
+              arclength += b.sigma;
+              push(sys, b.s, id, arclength, SpecialPoint::none);
+              psi = test_values(sys.scaled_df(b.s));
+              s0 = std::move(b.s);
+              t = tb;
+              ds = std::max(0.25 * ds, o_.min_step);
+              continue;
+            }
+          }
+        }
         const SpecialPoint kind = b.sticks ? SpecialPoint::sticking : SpecialPoint::grazing;
         if (b.found) {
           locate_between(sys, corr, s0, *t, psi, b.s, b.sigma, id, arclength, flips);
@@ -282,7 +305,7 @@ class Tracer {
   struct Boundary {
     bool found = false;
     bool sticks = false;
-    double sigma = 0;
+    double sigma = 0, sigma_bad = 0;
     Sample s;
   };
   // Bisect (0, sigma_bad) for the last arclength whose corrected orbit keeps s0's itinerary.
@@ -314,6 +337,7 @@ class Tracer {
     out.sticks = beyond.map.sticks != s0.map.sticks || beyond.map.failure.find("stuck") != std::string::npos;
     out.found = have;
     out.sigma = a;
+    out.sigma_bad = b;
     out.s = std::move(sa);
     return out;
   }

@@ -14,6 +14,7 @@
 
 #include "gallop/analysis/continuation.hpp"
 #include "gallop/analysis/periodic_orbit.hpp"
+#include "gallop/design/errors.hpp"
 
 namespace gallop::continuation_detail {
 
@@ -114,7 +115,18 @@ class OrbitSystem {
     s.x = x;
     const double lambda = lambda_of(x);
     const SectionState z = z_of(x);
-    s.map = map_at(z, lambda, true);
+    // A Newton iterate far outside the interval is a failed trial, not a design to build
+    // (the family may refuse it: a negative Gamma, e >= 1).
+    if (!(lambda >= lo_ - 0.5 * ls_ && lambda <= hi_ + 0.5 * ls_)) {
+      s.map.failure = "the parameter left the interval";
+      return s;
+    }
+    try {
+      s.map = map_at(z, lambda, true);
+    } catch (const InputError& e) {
+      s.map.failure = e.what();
+      return s;
+    }
     if (!s.map.ok) return s;
     s.h = residual(z, s.map);
     s.norm = s.h.cwiseAbs().maxCoeff();
@@ -139,13 +151,17 @@ class OrbitSystem {
     for (int shrink = 0; shrink < 9; ++shrink, h *= 0.1) {
       const bool up = lambda + h <= hi_, down = lambda - h >= lo_;
       std::optional<Eigen::VectorXd> gp, gm;
-      if (up) {
-        const ReturnMap r = map_at(z, lambda + h, false);
-        if (r.ok) gp = residual(z, r);
-      }
-      if (down) {
-        const ReturnMap r = map_at(z, lambda - h, false);
-        if (r.ok) gm = residual(z, r);
+      try {
+        if (up) {
+          const ReturnMap r = map_at(z, lambda + h, false);
+          if (r.ok) gp = residual(z, r);
+        }
+        if (down) {
+          const ReturnMap r = map_at(z, lambda - h, false);
+          if (r.ok) gm = residual(z, r);
+        }
+      } catch (const InputError&) {
+        return std::nullopt;
       }
       Eigen::VectorXd diff;
       double span = 0;
@@ -179,6 +195,7 @@ struct Attempt {
   bool first_map_ok = false;
   std::uint64_t first_itinerary = 0;
   bool first_sticks = false;
+  double first_phase_residual = 0;  // rad
   bool first_changed(const Sample& ref) const {
     return !first_map_ok || first_itinerary != ref.map.itinerary || first_sticks != ref.map.sticks;
   }
@@ -203,6 +220,7 @@ class Corrector {
         a.first_map_ok = a.s.map.ok;
         a.first_itinerary = a.s.map.itinerary;
         a.first_sticks = a.s.map.sticks;
+        if (a.s.map.ok) a.first_phase_residual = a.s.h(0);
       }
       if (!a.s.ok) {
         a.failure = a.s.map.ok ? "no parameter derivative" : a.s.map.failure;
