@@ -1,0 +1,73 @@
+#pragma once
+// Two-parameter continuation of a fold or a flip of a periodic orbit (model.md s.9): the
+// curve in the (lambda, mu) plane along which the orbit keeps a multiplier at +1 (fold)
+// or -1 (flip), e.g. the exact edges of a period-1 window over drive.voltage x
+// contact.restitution.
+//
+// Extended system in the scaled unknowns of continuation.hpp, x = (z, lambda, mu):
+//
+//     G(z, lambda, mu) = F^P(z) - z - (2 pi K, 0, ...) = 0     (dim equations)
+//     psi(z, lambda, mu) = det(S^-1 DF S - I) = 0              fold
+//                       or det(S^-1 DF S + I) = 0              flip
+//
+// a curve continued by the same pseudo-arclength predictor-corrector as a branch.
+// G_z = DF - I is analytic; G_lambda, G_mu and the whole gradient of psi (it needs second
+// derivatives of F) are central differences: psi from the analytic DF at z +/- h e_i
+// (h = 1e-6 scaled), the parameters with continuation.hpp's rule. The differences only
+// shape Newton's steps: a converged point solves G = 0 and psi = 0 to the tolerance.
+// The curve ends where lambda or mu leaves its interval, after max_steps points, where
+// the orbit's itinerary changes (grazing, sticking), or where no corrector converges.
+//
+// Numerics only: no I/O.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "gallop/analysis/continuation.hpp"
+#include "gallop/analysis/periodic_orbit.hpp"
+#include "gallop/engine/engine_concept.hpp"
+#include "gallop/engine/rigid_engine.hpp"
+
+namespace gallop {
+
+// The engine at parameter values (lambda, mu).
+template <LinearisableEngine Engine>
+using EngineFamily2 = std::function<Engine(double lambda, double mu)>;
+
+struct CurveOptions {
+  double from = 0, to = 0;     // lambda's interval
+  double from2 = 0, to2 = 0;   // mu's interval; the curve starts towards to2
+  double scale = 0, scale2 = 0;  // 0: |to - from|, |to2 - from2|
+  std::int64_t max_steps = 1000;
+  double step = 1e-2, min_step = 1e-9, max_step = 5e-2;
+  int corrector_iterations = 12;
+  double tolerance = 1e-11;
+  double difference_step = 1e-6;
+  std::int64_t max_events = 100000;
+};
+
+struct CurvePoint {
+  double value = 0, value2 = 0;  // lambda, mu
+  SectionState z;                // phase in [0, 2 pi)
+  int foot = 0, impacts = 0;
+  std::int64_t cycles = 0;
+  std::vector<std::complex<double>> multipliers;
+};
+
+struct SpecialPointCurve {
+  SpecialPoint type = SpecialPoint::none;
+  std::vector<CurvePoint> points;
+  std::string end;  // "interval", "max_steps", "grazing", "sticking", "failure: ..."
+};
+
+// Follow the fold or flip `start` (a point of a branch found at mu = mu0, e.g. by
+// continue_orbit) in (lambda, mu). Throws std::invalid_argument for another type and
+// NumericalError if the extended system does not converge at the start.
+template <LinearisableEngine Engine>
+SpecialPointCurve follow_special_point(const EngineFamily2<Engine>& engine_at, const BranchPoint& start, double mu0,
+                                       const CurveOptions& options);
+
+extern template SpecialPointCurve follow_special_point(const EngineFamily2<RigidEngine>&, const BranchPoint&, double,
+                                                       const CurveOptions&);
+
+}  // namespace gallop
