@@ -99,6 +99,37 @@ TEST_CASE("continue --switch follows the doubled branches and reports Feigenbaum
   CHECK(r.out.find("Feigenbaum ratio") != std::string::npos);
 }
 
+TEST_CASE("continue --vary2 --follow flip writes the flip curve Gamma_1,PD(e)", "[cli][continuation]") {
+  const std::string out = scratch_dir() + "/flip_curve.csv";
+  auto r = run_cli("continue" + table +
+                   " --vary table.gamma=1.2:1.7 --vary2 contact.restitution=0.5:0.65 --follow flip --json --out " + out);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["end"] == "interval");
+  std::istringstream in(without_comments(slurp(out)));
+  std::string header, line;
+  std::getline(in, header);
+  CHECK(header == "value,value2,phase,velocity,pitch,pitch_rate,P,K,mult_re_0,mult_im_0,mult_re_1,mult_im_1");
+  int rows = 0;
+  double last_e = 0;
+  while (std::getline(in, line)) {
+    const auto f = split(line);
+    REQUIRE(f.size() == 12);
+    const double gamma = std::stod(f[0]), ee = std::stod(f[1]);
+    const double gn = std::numbers::pi * (1 - ee) / (1 + ee), b = 2 * (1 + ee * ee) / ((1 + ee) * (1 + ee));
+    const double pd = std::sqrt(gn * gn + b * b);
+    CAPTURE(gamma, ee);
+    CHECK(std::fabs(gamma - pd) / pd < 1e-8);
+    CHECK(std::stod(f[8]) == Approx(-1).margin(1e-6));
+    last_e = ee;
+    ++rows;
+  }
+  CHECK(rows == j["points"].get<int>());
+  CHECK(rows >= 10);
+  CHECK(last_e == Approx(0.65).epsilon(1e-12));
+}
+
 TEST_CASE("continue refuses bad input with exit 2 naming it and touches no file", "[cli][continuation]") {
   const std::string dir = scratch_dir();
   const std::string fresh = dir + "/never_written.csv";
@@ -118,6 +149,12 @@ TEST_CASE("continue refuses bad input with exit 2 naming it and touches no file"
       {"--vary table.gamma=1.3:1.5 --orbit x", "--orbit"},
       {"--vary table.gamma=1.3:1.5 --max-steps 1", "--max-steps"},
       {"--vary table.gamma=1.3:1.5 --step 0", "--step"},
+      {"--vary table.gamma=1.3:1.5 --vary2 contact.restitution=0.5:0.6", "--vary2"},  // without --follow
+      {"--vary table.gamma=1.3:1.5 --vary2 contact.restitution=0.5:0.6 --follow grazing", "--follow"},
+      {"--vary table.gamma=1.3:1.5 --vary2 table.gamma=0.5:0.6 --follow flip", "--vary2"},
+      {"--vary table.gamma=1.3:1.5 --vary2 contact.restitution=0.5:1.5 --follow flip", "contact.restitution"},
+      // No flip between 1.3 and 1.5: Gamma_1,PD = 1.527 at e = 0.5.
+      {"--vary table.gamma=1.3:1.5 --vary2 contact.restitution=0.5:0.6 --follow flip", "--follow"},
   };
   for (const Case& c : cases) {
     for (const std::string& out : {fresh, kept}) {

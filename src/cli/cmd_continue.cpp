@@ -17,6 +17,11 @@
 // neimark_sacker, grazing, sticking; branch the index of the branch (0 the start's, then
 // the doubled ones in the order they were started), foot the section's foot.
 // --json: one object on standard output (architecture.md's `continue --json`).
+//
+// --vary2 KEY2=FROM:TO --follow fold|flip: the branch over KEY is continued at KEY2 = FROM
+// (the start orbit simulated there), its first fold or flip is followed in the (KEY, KEY2)
+// plane (special_point_curve.hpp), and --out gets the curve instead of the branch:
+//   value,value2,phase,velocity,pitch,pitch_rate,P,K,mult_re_0,mult_im_0,...
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -34,6 +39,7 @@
 #include "gallop/analysis/continuation.hpp"
 #include "gallop/analysis/orbit_diagram.hpp"
 #include "gallop/analysis/periodic_orbit.hpp"
+#include "gallop/analysis/special_point_curve.hpp"
 #include "gallop/analysis/simulate.hpp"
 #include "gallop/beam/beam.hpp"
 #include "gallop/design/design_keys.hpp"
@@ -45,7 +51,7 @@ namespace {
 
 struct ContinueArgs {
   DesignOptions design;
-  std::string vary, out, orbit;
+  std::string vary, out, orbit, vary2, follow;
   bool json = false, quiet = false, force = false;
   int switch_depth = 0;
   long long max_steps = 1000;
@@ -183,6 +189,94 @@ nlohmann::json complex_list(const std::vector<std::complex<double>>& mu) {
   return j;
 }
 
+nlohmann::json run_options(const ContinueArgs& a) {
+  return {{"transient", a.transient}, {"impacts", a.impacts}, {"max_events", a.max_events},
+          {"max_periods", a.max_periods}, {"small_angle_limit", a.small_angle_limit}, {"max_steps", a.max_steps},
+          {"step", a.step}, {"switch", a.switch_depth}, {"orbit", a.orbit}, {"follow", a.follow}};
+}
+
+nlohmann::json bifurcations_json(const ContinuationResult& r) {
+  nlohmann::json bif = nlohmann::json::array();
+  for (const Bifurcation& b : r.bifurcations) {
+    const BranchPoint& p = r.points[b.point];
+    bif.push_back({{"type", to_string(b.type)},
+                   {"value", b.value},
+                   {"branch", b.branch},
+                   {"period", b.impacts},
+                   {"cycles", b.cycles},
+                   {"phase", p.z.phase},
+                   {"velocity", p.z.velocity},
+                   {"multipliers", complex_list(p.multipliers)}});
+  }
+  return bif;
+}
+
+// --vary2 / --follow: the curve of the first `follow` point of branch 0 of `r` (found at
+// KEY2 = FROM2) in the (KEY, KEY2) plane.
+int write_curve(const ContinueArgs& a, const Design& design, const Range& vary, const Range& vary2,
+                SpecialPoint follow, const ContinuationResult& r) {
+  const BranchPoint* start = nullptr;
+  for (const BranchPoint& p : r.points)
+    if (p.branch == 0 && p.special == follow) {
+      start = &p;
+      break;
+    }
+  if (!start)
+    throw InputError("--follow", std::string("no ") + to_string(follow) + " on the branch over " + vary.key + " from " +
+                                     format_double(vary.from) + " to " + format_double(vary.to) + " at " + vary2.key +
+                                     " = " + format_double(vary2.from));
+  CurveOptions o;
+  o.from = vary.from;
+  o.to = vary.to;
+  o.from2 = vary2.from;
+  o.to2 = vary2.to;
+  o.max_steps = a.max_steps;
+  o.step = a.step;
+  const std::string key = vary.key, key2 = vary2.key;
+  const EngineFamily2<RigidEngine> family = [&design, key, key2](double value, double value2) {
+    const Design d = design_at(design_at(design, key2, value2), key, value);
+    return make_rigid_engine(d, analyze(d));
+  };
+  const SpecialPointCurve c = follow_special_point(family, *start, vary2.from, o);
+
+  OutputFile out(a.out, "--out");
+  const nlohmann::json run = run_options(a);
+  const std::vector<std::string> vary_line = {"vary=" + key + " from=" + format_double(vary.from) + " to=" +
+                                              format_double(vary.to) + " vary2=" + key2 + " from=" +
+                                              format_double(vary2.from) + " to=" + format_double(vary2.to) +
+                                              " follow=" + a.follow};
+  std::ofstream& csv = out.stream();
+  csv << provenance_comment("continue", &design, run, vary_line) << "value,value2,phase,velocity,pitch,pitch_rate,P,K";
+  const std::size_t dim = start->multipliers.size();
+  for (std::size_t i = 0; i < dim; ++i) csv << ",mult_re_" << i << ",mult_im_" << i;
+  csv << "\n";
+  for (const CurvePoint& p : c.points) {
+    csv << format_double(p.value) << "," << format_double(p.value2) << "," << format_double(p.z.phase) << ","
+        << format_double(p.z.velocity) << "," << format_double(p.z.pitch) << "," << format_double(p.z.pitch_rate)
+        << "," << p.impacts << "," << p.cycles;
+    for (std::size_t i = 0; i < dim; ++i)
+      csv << "," << format_double(i < p.multipliers.size() ? p.multipliers[i].real() : 0) << ","
+          << format_double(i < p.multipliers.size() ? p.multipliers[i].imag() : 0);
+    csv << "\n";
+  }
+  out.commit();
+  if (a.json) {
+    nlohmann::json j{{"key", key},
+                     {"key2", key2},
+                     {"follow", a.follow},
+                     {"points", c.points.size()},
+                     {"end", c.end},
+                     {"start", {{"value", start->value}, {"value2", vary2.from}}},
+                     {"bifurcations", bifurcations_json(r)},
+                     {"provenance", provenance_json(&design, run)}};
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("%s curve over (%s, %s) from (%.12g, %s): %zu points, ends: %s\n", a.follow.c_str(), key.c_str(),
+              key2.c_str(), start->value, format_double(vary2.from).c_str(), c.points.size(), c.end.c_str());
+  return 0;
+}
+
 int run_continue(CLI::App* cmd, const ContinueArgs& a) {
   check_run_options(a.transient, a.impacts, a.max_events, a.max_periods, a.small_angle_limit);
   check_count("--max-steps", a.max_steps, 10'000'000);
@@ -194,6 +288,23 @@ int run_continue(CLI::App* cmd, const ContinueArgs& a) {
   if (design.contact.model != ContactModel::rigid)
     throw InputError("contact.model", "continuation needs the rigid engine (its linearisation)");
   const Range vary = parse_range("--vary", a.vary, design);
+  // Two parameters: the special point found on the branch at KEY2 = FROM2, then its curve.
+  std::optional<Range> vary2;
+  SpecialPoint follow = SpecialPoint::none;
+  if (a.vary2.empty() != a.follow.empty())
+    throw InputError(a.vary2.empty() ? "--follow" : "--vary2", "--vary2 KEY2=FROM:TO and --follow go together");
+  if (!a.vary2.empty()) {
+    if (a.follow == "fold") follow = SpecialPoint::fold;
+    else if (a.follow == "flip") follow = SpecialPoint::flip;
+    else if (a.follow == "grazing")
+      throw InputError("--follow", "grazing curves are not implemented yet: fold or flip");
+    else
+      throw InputError("--follow", "'" + a.follow + "' is not fold or flip");
+    vary2 = parse_range("--vary2", a.vary2, design);
+    if (vary2->key == vary.key) throw InputError("--vary2 " + vary2->key, "is the key --vary varies already");
+    if (a.switch_depth > 0) throw InputError("--switch", "branch switching and --vary2 do not combine");
+  }
+  const Design base = vary2 ? design_at(design, vary2->key, vary2->from) : design;
   // The output is refused before any work: a file that is not a continuation branch is
   // replaced only with --force.
   {
@@ -202,7 +313,7 @@ int run_continue(CLI::App* cmd, const ContinueArgs& a) {
         read_text_file(target.path).rfind("# gallop continue", 0) != 0)
       throw InputError("--out " + a.out, "exists and is not a continuation CSV: pass --force to replace it");
   }
-  const Design d0 = design_at(design, vary.key, vary.from);
+  const Design d0 = design_at(base, vary.key, vary.from);
   const PeriodicOrbit start = start_orbit(a, d0, vary);
 
   ContinuationOptions o;
@@ -212,18 +323,15 @@ int run_continue(CLI::App* cmd, const ContinueArgs& a) {
   o.step = a.step;
   o.switch_depth = a.switch_depth;
   const std::string key = vary.key;
-  const EngineFamily<RigidEngine> family = [&design, key](double value) {
-    const Design d = design_at(design, key, value);
+  const EngineFamily<RigidEngine> family = [&base, key](double value) {
+    const Design d = design_at(base, key, value);
     return make_rigid_engine(d, analyze(d));
   };
   const ContinuationResult r = continue_orbit(family, start, vary.from, o);
+  if (vary2) return write_curve(a, design, vary, *vary2, follow, r);
 
   OutputFile out(a.out, "--out");
-  const nlohmann::json run{{"transient", a.transient},   {"impacts", a.impacts},
-                           {"max_events", a.max_events}, {"max_periods", a.max_periods},
-                           {"small_angle_limit", a.small_angle_limit}, {"max_steps", a.max_steps},
-                           {"step", a.step},             {"switch", a.switch_depth},
-                           {"orbit", a.orbit}};
+  const nlohmann::json run = run_options(a);
   const std::vector<std::string> vary_line = {"vary=" + vary.key + " from=" + format_double(vary.from) +
                                               " to=" + format_double(vary.to)};
   std::ofstream& csv = out.stream();
@@ -242,18 +350,7 @@ int run_continue(CLI::App* cmd, const ContinueArgs& a) {
   }
   out.commit();
 
-  nlohmann::json bif = nlohmann::json::array();
-  for (const Bifurcation& b : r.bifurcations) {
-    const BranchPoint& p = r.points[b.point];
-    bif.push_back({{"type", to_string(b.type)},
-                   {"value", b.value},
-                   {"branch", b.branch},
-                   {"period", b.impacts},
-                   {"cycles", b.cycles},
-                   {"phase", p.z.phase},
-                   {"velocity", p.z.velocity},
-                   {"multipliers", complex_list(p.multipliers)}});
-  }
+  const nlohmann::json bif = bifurcations_json(r);
   nlohmann::json branches = nlohmann::json::array();
   for (const Branch& b : r.branches)
     branches.push_back({{"parent", b.parent}, {"period", b.impacts}, {"cycles", b.cycles}, {"points", b.count},
@@ -306,6 +403,9 @@ void add_continue_command(CLI::App& app, Action& action) {
   cmd->add_option("--max-steps", args.max_steps, "points per branch")->capture_default_str();
   cmd->add_option("--step", args.step, "first step, scaled arclength (phase rad, velocity / speed scale, KEY / |TO - FROM|)")
       ->capture_default_str();
+  cmd->add_option("--vary2", args.vary2,
+                  "KEY2=FROM:TO: follow the --follow point of the branch found at KEY2 = FROM in the (KEY, KEY2) plane");
+  cmd->add_option("--follow", args.follow, "fold | flip: the special point --vary2 follows");
   cmd->add_flag("--force", args.force, "replace an existing --out that is not a continuation CSV");
   cmd->add_flag("--quiet", args.quiet, "no progress on standard error");
   cmd->add_option("--transient", args.transient, "section points discarded by the simulation at FROM")
