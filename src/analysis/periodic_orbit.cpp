@@ -228,9 +228,33 @@ PeriodicOrbit solve_periodic_orbit(const Engine& engine, const TangentModel& mod
   return out;
 }
 
+template <LinearisableEngine Engine>
+PeriodicOrbit scan_periodic_orbit(const Engine& engine, const TangentModel& model, int impacts, std::int64_t cycles,
+                                  int phases, const NewtonOptions& options) {
+  const double v = model.gravity() * std::numbers::pi * static_cast<double>(cycles) /
+                   (model.omega() * static_cast<double>(impacts));
+  PeriodicOrbit found;
+  for (int foot = 0; foot < model.feet(); ++foot)
+    for (int i = 0; i < phases; ++i) {
+      SectionState guess;
+      guess.phase = two_pi * i / phases;
+      guess.velocity = v;
+      PeriodicOrbit o = solve_periodic_orbit(engine, model, foot, guess, impacts, cycles, options);
+      if (!o.converged) continue;
+      if (o.max_modulus < 1) return o;
+      if (!found.converged) found = std::move(o);
+    }
+  if (!found.converged)
+    found.failure = "no " + std::to_string(impacts) + "/" + std::to_string(cycles) + " orbit from " +
+                    std::to_string(phases) + " phases per foot";
+  return found;
+}
+
 template ReturnMap return_map(const RigidEngine&, const TangentModel&, int, const SectionState&, int, bool,
                               std::int64_t);
 template PeriodicOrbit solve_periodic_orbit(const RigidEngine&, const TangentModel&, int, const SectionState&, int,
                                             std::int64_t, const NewtonOptions&);
+template PeriodicOrbit scan_periodic_orbit(const RigidEngine&, const TangentModel&, int, std::int64_t, int,
+                                           const NewtonOptions&);
 
 }  // namespace gallop

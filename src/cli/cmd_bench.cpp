@@ -1,7 +1,8 @@
 // gallop bench: the engine's impacts per second on the nominal crawler, its speed ratio
 // against the Odeint integrator at matched accuracy, the compliant engine's drive
-// periods per second (nominal crawler on the design's floor, Delrin by default) and the
-// sweep's 2-thread speedup, all measured in this one run.
+// periods per second (nominal crawler on the design's floor, Delrin by default), the
+// sweep's 2-thread speedup, the basin census rate and the continuation's branch points
+// per second (continuation_bench.hpp), all measured in this one run.
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -11,6 +12,7 @@
 #include "commands.hpp"
 #include "provenance.hpp"
 #include "gallop/bench/basin_bench.hpp"
+#include "gallop/bench/continuation_bench.hpp"
 #include "gallop/bench/engine_bench.hpp"
 #include "gallop/design/errors.hpp"
 #include "gallop/bench/sweep_bench.hpp"
@@ -50,6 +52,8 @@ int run_bench(CLI::App* cmd, const BenchArgs& a) {
   say("basin census, table limit and nominal crawler, 2 threads");
   const BasinRate basin_table = measure_basin_rate(true, design, 4000, 2);
   const BasinRate basin_crawler = measure_basin_rate(false, design, 2000, 2);
+  say("continuation, nominal crawler");
+  const ContinuationRate continuation = measure_continuation_rate(design, 1000);
 
   nlohmann::json j{
       {"impacts_per_second", rate.impacts_per_second()},
@@ -76,6 +80,11 @@ int run_bench(CLI::App* cmd, const BenchArgs& a) {
       {"basin_states_per_second_crawler", basin_crawler.states_per_second()},
       {"basin_states_crawler", basin_crawler.states},
       {"basin_threads", basin_table.threads},
+      {"continuation_points_per_second", continuation.points_per_second()},
+      {"continuation_points", continuation.points},
+      {"continuation_seconds", continuation.seconds},
+      {"continuation_cycles", continuation.cycles},
+      {"continuation_end", continuation.end},
       {"hardware_threads", std::thread::hardware_concurrency()},
       {"provenance", provenance_json(&design, {{"seconds", a.seconds}, {"odeint_events", a.odeint_events}})},
   };
@@ -99,6 +108,10 @@ int run_bench(CLI::App* cmd, const BenchArgs& a) {
               "%.3g on the nominal crawler (%lld states), %d threads\n",
               basin_table.states_per_second(), static_cast<long long>(basin_table.states), basin_table.attractors,
               basin_crawler.states_per_second(), static_cast<long long>(basin_crawler.states), basin_table.threads);
+  std::printf("continuation          %.3g branch points/s on the nominal crawler's 1/%lld orbit over drive.voltage "
+              "(%lld points in %.2f s, ends: %s)\n",
+              continuation.points_per_second(), static_cast<long long>(continuation.cycles),
+              static_cast<long long>(continuation.points), continuation.seconds, continuation.end.c_str());
   return 0;
 }
 

@@ -166,19 +166,7 @@ PeriodicOrbit start_orbit(const ContinueArgs& a, const Design& d0, const Range& 
     throw InputError("--vary " + vary.key, "the motion simulated at " + at + " is " + to_string(c.motion) +
                                                ", not periodic: give --orbit P/K");
   // A scan of impact phases for the P/K orbit; a stable one first.
-  const double v = model.gravity() * std::numbers::pi * static_cast<double>(want_k) /
-                   (model.omega() * static_cast<double>(want_p));
-  PeriodicOrbit found;
-  for (int foot = 0; foot < model.feet(); ++foot)
-    for (int i = 0; i < 64; ++i) {
-      SectionState guess;
-      guess.phase = 2 * std::numbers::pi * i / 64;
-      guess.velocity = v;
-      const PeriodicOrbit o = solve_periodic_orbit(engine, model, foot, guess, want_p, want_k);
-      if (!o.converged) continue;
-      if (o.max_modulus < 1) return o;
-      if (!found.converged) found = o;
-    }
+  const PeriodicOrbit found = scan_periodic_orbit(engine, model, want_p, want_k);
   if (found.converged) return found;
   throw InputError("--orbit", "no " + a.orbit + " orbit found at " + at);
 }

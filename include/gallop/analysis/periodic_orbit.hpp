@@ -94,6 +94,15 @@ PeriodicOrbit solve_periodic_orbit(const Engine& engine, const TangentModel& mod
                                    const SectionState& guess, int impacts, std::int64_t cycles,
                                    const NewtonOptions& options = {});
 
+// A P-impact orbit over K drive periods without a simulated one to start from: Newton
+// from a scan of `phases` impact phases per foot, at the post-impact velocity
+// Y' = g pi K / (omega P) of a body that returns to a still floor 2 pi K / (omega P)
+// later. The first stable orbit found, else the first converged one; not converged
+// (failure says so) when there is none.
+template <LinearisableEngine Engine>
+PeriodicOrbit scan_periodic_orbit(const Engine& engine, const TangentModel& model, int impacts, std::int64_t cycles,
+                                  int phases = 64, const NewtonOptions& options = {});
+
 // The Floquet multipliers of a periodic motion found by simulation (stability.hpp).
 struct FloquetResult {
   bool computed = false;
@@ -120,5 +129,7 @@ extern template ReturnMap return_map(const RigidEngine&, const TangentModel&, in
                                      std::int64_t);
 extern template PeriodicOrbit solve_periodic_orbit(const RigidEngine&, const TangentModel&, int,
                                                    const SectionState&, int, std::int64_t, const NewtonOptions&);
+extern template PeriodicOrbit scan_periodic_orbit(const RigidEngine&, const TangentModel&, int, std::int64_t, int,
+                                                  const NewtonOptions&);
 
 }  // namespace gallop
