@@ -251,6 +251,25 @@ def read_orbit(path):
     return meta, header, rows
 
 
+def read_curve(path):
+    """(meta, rows) of a `gallop continue --vary2 ... --follow fold|flip` CSV:
+    value,value2,phase,... with meta's vary / vary2 / follow from its `# vary=` line."""
+    comments, body = _split_lines(path)
+    meta = parse_provenance(comments)
+    if not body:
+        raise InputError(f"{path}: empty (no header line)")
+    reader = csv.reader(body)
+    header = next(reader)
+    if header[:2] != ["value", "value2"] or "vary2" not in meta:
+        raise InputError(f"{path}: not a gallop continue curve CSV (header value,value2,... and a # vary=... vary2= line)")
+    rows = []
+    for n, fields in enumerate(reader, start=2):
+        if len(fields) != len(header):
+            raise InputError(f"{path}: line {n}: {len(fields)} fields, header has {len(header)}")
+        rows.append(dict(zip(header, fields)))
+    return meta, rows
+
+
 def to_float(text):
     """CSV number -> float (empty: NaN; 'inf', '-inf' as Python reads them)."""
     if text is None or text == "":

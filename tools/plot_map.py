@@ -42,6 +42,10 @@ model.md s.4 over a table.gamma x contact.restitution map:
     Gamma_n,PD(e) = sqrt(Gamma_n^2 + (2(1+e^2)/(1+e)^2)^2)    (dashed; it period-doubles)
 for n = 1..4 (--windows N for more).
 
+--curves FILE.csv (repeatable) draws the curves of `gallop continue --vary2 KEY2=FROM:TO
+--follow fold|flip` (the exact edges of a periodic window, e.g. where the period-1 orbit
+folds into being and where it flips) over a map whose two axes are KEY and KEY2.
+
 Overlay hook: --overlay FILE.py loads FILE.py and calls its
 `overlay(ax, info)` for each panel, with info = {"panel": "class"|"period",
 "xkey", "ykey", "xscale", "yscale" (factor applied to the axis values, e.g. 1e3
@@ -346,6 +350,8 @@ def main(argv=None):
                    help="mark a point (axis units of the CSV, SI); repeatable")
     p.add_argument("--nodes", choices=["auto", "no"], default="auto",
                    help="foot-position axes: lines at the drive mode's nodes (gallop modes --json; default auto)")
+    p.add_argument("--curves", action="append", default=[], metavar="FILE.csv",
+                   help="a gallop continue --vary2 curve CSV to draw over both panels (repeatable)")
     p.add_argument("--overlay", default=None, metavar="FILE.py",
                    help="module with overlay(ax, info), called for each panel")
     p.add_argument("--dpi", type=int, default=160, help="resolution of the PNG (default 160)")
@@ -537,6 +543,25 @@ def main(argv=None):
         for ax in (ax1, ax2):
             windows = table_windows(ax, xkey, ykey, a.windows, (lo_e, hi_e), g_range)
         extra += windows
+
+    curve_styles = {"fold": ("-", "#D81B60"), "flip": ("--", "#1E88E5")}
+    for path in a.curves:
+        try:
+            cmeta, crows = gc.read_curve(path)
+        except gc.InputError as e:
+            gc.fail(PROG, str(e))
+        k1, k2 = cmeta.get("vary"), cmeta.get("vary2")
+        if {k1, k2} != {xkey, ykey}:
+            gc.fail(PROG, f"--curves {path}: its keys {k1}, {k2} are not the map's axes {xkey}, {ykey}")
+        v1 = [gc.to_float(r["value"]) for r in crows]
+        v2 = [gc.to_float(r["value2"]) for r in crows]
+        cx, cy = (v1, v2) if k1 == xkey else (v2, v1)
+        follow = cmeta.get("follow", "curve")
+        ls, colour = curve_styles.get(follow, ("-", "k"))
+        for ax in (ax1, ax2):
+            ax.plot([v * xfac for v in cx], [v * yfac for v in cy], ls, color="w", lw=2.6, zorder=6)
+            ax.plot([v * xfac for v in cx], [v * yfac for v in cy], ls, color=colour, lw=1.4, zorder=7)
+        extra.append(Line2D([], [], color=colour, ls=ls, lw=1.4, label=f"{follow} curve ({os.path.basename(path)})"))
 
     for m in a.mark:
         parts = m.split(",", 2)
