@@ -160,10 +160,11 @@ TEST_CASE("branch switching at the flips follows the period-doubling cascade to 
   CHECK(std::fabs(delta - 4.6692016) / 4.6692016 < 0.05);
   for (const BranchPoint& p : r.points) {
     CAPTURE(p.branch, p.value);
-    // det DF^P = e^(2P) on every branch.
+    // det DF^P = e^(2P) on every branch (the product of the eigenvalues rounds like the
+    // largest one squared: far up the unstable 8/8 branch it is 1e2).
     std::complex<double> prod = 1;
     for (const auto& m : p.multipliers) prod *= m;
-    CHECK(std::abs(prod - std::pow(e, 2 * p.impacts)) < 1e-10);
+    CHECK(std::abs(prod - std::pow(e, 2 * p.impacts)) < 1e-10 * std::max(1.0, std::norm(p.multipliers[0])));
     // Supercritical: each doubled orbit is stable from its birth to its own flip.
     if (p.branch > 0 && p.value > r.cascade[p.branch - 1] * (1 + 1e-6) && p.value < r.cascade[p.branch] * (1 - 1e-6))
       CHECK(p.stable);
@@ -228,4 +229,37 @@ TEST_CASE("continuation ends the saddle branch where it grazes the table", "[con
   CHECK(r.points.back().special == SpecialPoint::grazing);
   CHECK(std::fabs(r.bifurcations[0].value - graze) / graze < 1e-8);
   for (const BranchPoint& p : r.points) CHECK_FALSE(p.stable);
+}
+
+TEST_CASE("continuation resolves the period-1 window of a flight of 12940 periods (the crawler's Gamma ~ 1e4)",
+          "[continuation][table][operating_drive]") {
+  // At the crawler's drive (30.507 kHz, e = 0.6, Gamma ~ 1e4) the window of the orbit of
+  // one impact every n periods is Gamma_n,PD - Gamma_n = 5.6e-5 wide at n = 12940: both
+  // edges are found to 1e-3 of that width (1e-13 of Gamma).
+  const double e = 0.6;
+  for (int n : {1000, 12940}) {
+    const double gn = gamma_n(n, e), pd = gamma_pd(n, e), width = pd - gn, mid = 0.5 * (gn + pd);
+    CAPTURE(n, width);
+    const EngineFamily<RigidEngine> family = [e](double gamma) {
+      const Design d = table_design(gamma, e, 30507);
+      return make_rigid_engine(d, analyze(d));
+    };
+    const RigidEngine engine = family(mid);
+    const TangentModel model = engine.linearisation();
+    SectionState guess;
+    guess.phase = std::acos(gn / mid);
+    guess.velocity = n * pi * model.gravity() / model.omega();
+    const PeriodicOrbit orbit = solve_periodic_orbit(engine, model, 0, guess, 1, n);
+    REQUIRE(orbit.converged);
+    for (bool down : {true, false}) {
+      ContinuationOptions o;
+      o.from = mid;
+      o.to = down ? gn - 2 * width : pd + 2 * width;
+      const ContinuationResult r = continue_orbit(family, orbit, mid, o);
+      INFO(r.branches[0].end);
+      const Bifurcation* b = first_of(r, down ? SpecialPoint::fold : SpecialPoint::flip);
+      REQUIRE(b != nullptr);
+      CHECK(std::fabs(b->value - (down ? gn : pd)) < 1e-3 * width);
+    }
+  }
 }

@@ -76,7 +76,7 @@ class Tracer {
     out_.branches.push_back(br);
     if (parent_flip >= 0) out_.bifurcations[static_cast<std::size_t>(parent_flip)].switched_to = id;
 
-    const Corrector<OrbitSystem<Engine>> corr(sys, o_.corrector_iterations, sys.tolerance());
+    const Corrector<OrbitSystem<Engine>> corr(sys, o_.corrector_iterations);
     std::optional<Eigen::VectorXd> t = tangent(s0, direction);
     std::string end;
     if (!t) end = "failure: no tangent at the start";
@@ -349,7 +349,7 @@ class Tracer {
     // The flip point again (sample with derivatives), and its tangent on the P branch.
     Eigen::VectorXd e = Eigen::VectorXd::Zero(sys.n());
     e(sys.n() - 1) = 1;
-    const Corrector<OrbitSystem<Engine>> corr(sys, o_.corrector_iterations, sys.tolerance());
+    const Corrector<OrbitSystem<Engine>> corr(sys, o_.corrector_iterations);
     Attempt af = corr.solve(sys.x_of(p.z, p.value), e, p.value / sys.lambda_scale());
     if (!af.ok) return;
     const auto t1 = tangent(af.s, e);
@@ -366,13 +366,13 @@ class Tracer {
     if (!(t2.norm() > 1e-12)) return;
     t2.normalize();
     const OrbitSystem<Engine> doubled = sys.doubled();
-    const Corrector<OrbitSystem<Engine>> corr2(doubled, o_.corrector_iterations, doubled.tolerance());
+    const Corrector<OrbitSystem<Engine>> corr2(doubled, o_.corrector_iterations);
     for (double eps : {1e-3, 1e-4, 1e-2, 1e-5}) {
       Attempt a = corr2.solve(af.s.x + eps * t2, t2, t2.dot(af.s.x) + eps);
       if (!a.ok) continue;
       // Not the P orbit traversed twice: its P-residual is far from zero.
       const Sample single = sys.sample(a.s.x, false);
-      if (single.ok && single.norm < 1e3 * sys.tolerance()) continue;
+      if (single.ok && single.norm < 1e3) continue;
       run(doubled, std::move(a.s), t2, id, depth - 1, static_cast<int>(f));
       return;
     }
@@ -414,12 +414,12 @@ ContinuationResult continue_orbit(const EngineFamily<Engine>& engine_at, const P
   const double scale = options.parameter_scale > 0 ? options.parameter_scale : std::fabs(options.to - options.from);
   const Engine engine0 = engine_at(lambda0);
   const TangentModel model0 = engine0.linearisation();
-  OrbitSystem<Engine> sys(engine_at, model0, start.foot, start.impacts, start.cycles, start.z.velocity, scale,
+  OrbitSystem<Engine> sys(engine_at, model0, start.foot, start.impacts, start.cycles, scale,
                           std::min(options.from, options.to), std::max(options.from, options.to), options);
   // The start point with its derivatives: a corrector at lambda0 fixed.
   Eigen::VectorXd e = Eigen::VectorXd::Zero(sys.n());
   e(sys.n() - 1) = 1;
-  const Corrector<OrbitSystem<Engine>> corr(sys, options.corrector_iterations, sys.tolerance());
+  const Corrector<OrbitSystem<Engine>> corr(sys, options.corrector_iterations);
   Attempt a = corr.solve(sys.x_of(start.z, lambda0), e, lambda0 / scale);
   if (!a.ok) throw NumericalError("continuation: the start orbit does not converge at the start value (" + a.failure + ")");
   const Eigen::VectorXd direction = (options.to > options.from ? 1.0 : -1.0) * e;

@@ -37,14 +37,17 @@ template <class Engine>
 class OrbitSystem {
  public:
   OrbitSystem(const EngineFamily<Engine>& family, const TangentModel& model0, int foot, int impacts,
-              std::int64_t cycles, double velocity0, double lambda_scale, double lo, double hi,
+              std::int64_t cycles, double lambda_scale, double lo, double hi,
               const ContinuationOptions& o)
       : family_(&family), foot_(foot), impacts_(impacts), cycles_(cycles), d_(model0.dim()), ls_(lambda_scale),
         lo_(lo), hi_(hi), o_(&o) {
-    const double vs = std::max(std::fabs(velocity0), model0.gravity() / model0.omega());
+    // Velocities in units of g / omega, the table limit's (Gamma, phase and velocity then
+    // enter the impact map with entries of order one near its windows, whatever K).
+    const double vs = model0.gravity() / model0.omega();
     scale_ = Eigen::VectorXd::Ones(d_);
     for (int i = 1; i < d_; ++i) scale_(i) = vs / model0.weights()(i);
-    tol_ = std::max(o.tolerance, 32 * std::numeric_limits<double>::epsilon() * two_pi * static_cast<double>(cycles));
+    system_ = model0.system();
+    set_tolerances();
   }
 
   // The same orbit equations for 2P impacts over 2K periods (branch switching at a flip).
@@ -52,7 +55,7 @@ class OrbitSystem {
     OrbitSystem s = *this;
     s.impacts_ *= 2;
     s.cycles_ *= 2;
-    s.tol_ = std::max(o_->tolerance, 32 * std::numeric_limits<double>::epsilon() * two_pi * static_cast<double>(s.cycles_));
+    s.set_tolerances();
     return s;
   }
 
@@ -61,7 +64,21 @@ class OrbitSystem {
   int foot() const { return foot_; }
   int impacts() const { return impacts_; }
   std::int64_t cycles() const { return cycles_; }
-  double tolerance() const { return tol_; }
+  // max |g_i| / tolerance_i of the residual g of map r: at most 1 when converged (see
+  // set_tolerances).
+  double weighted_norm(const Eigen::VectorXd& g, const ReturnMap& r) const {
+    double n = std::fabs(g(0)) / tol_phase_;
+    // The impact time's rounding moves the post-impact velocity by the struck foot's
+    // acceleration (times 1 + e) plus gravity, per unit of time.
+    const double a = std::fabs(system_.foot_acceleration(foot_, std::sin(r.end.phase), std::cos(r.end.phase)));
+    const double per_phase = ((1 + system_.restitution) * a + system_.gravity) / system_.omega / scale_(1);
+    // And a post-impact velocity is a sum of speeds of the size of the flight's |Y'|
+    // (measured: about 100 eps |Y'| after 1e4 periods): 256 eps |Y'| allowed.
+    const double rounding = 256 * std::numeric_limits<double>::epsilon() * std::fabs(r.z.velocity) / scale_(1);
+    const double tv = std::max({o_->tolerance, tol_phase_ * per_phase, rounding});
+    for (int i = 1; i < d_; ++i) n = std::max(n, std::fabs(g(i)) / tv);
+    return n;
+  }
   double lambda_scale() const { return ls_; }
   const Eigen::VectorXd& scale() const { return scale_; }
   double lambda_of(const Eigen::VectorXd& x) const { return x(d_) * ls_; }
@@ -129,7 +146,7 @@ class OrbitSystem {
     }
     if (!s.map.ok) return s;
     s.h = residual(z, s.map);
-    s.norm = s.h.cwiseAbs().maxCoeff();
+    s.norm = weighted_norm(s.h, s.map);
     if (!derivatives) {
       s.ok = true;
       return s;
@@ -183,7 +200,16 @@ class OrbitSystem {
   double ls_, lo_, hi_;
   const ContinuationOptions* o_;
   Eigen::VectorXd scale_;
-  double tol_ = 0;
+  double tol_phase_ = 0;
+  ContactSystem system_;
+
+  // The options' tolerance, raised to the rounding floor of the map: the end time of a
+  // flight of K periods is a double of seconds, good to about eps 2 pi K rad of phase
+  // (8 eps 2 pi (K + P) allowed), and the velocities follow it (weighted_norm).
+  void set_tolerances() {
+    tol_phase_ = std::max(o_->tolerance, 8 * std::numeric_limits<double>::epsilon() * two_pi *
+                                             (static_cast<double>(cycles_) + impacts_));
+  }
 };
 
 struct Attempt {
@@ -206,62 +232,82 @@ struct Attempt {
 template <class System>
 class Corrector {
  public:
-  Corrector(const System& sys, int iterations, double tolerance) : sys_(sys), it_(iterations), tol_(tolerance) {}
+  // The system's samples carry the tolerance-weighted norm of their residual (<= 1: converged).
+  Corrector(const System& sys, int iterations) : sys_(sys), it_(iterations) {}
   const System& system() const { return sys_; }
 
   Attempt solve(const Eigen::VectorXd& x0, const Eigen::VectorXd& c, double target) const {
     Attempt a;
     Eigen::VectorXd x = x0;
-    const int n = static_cast<int>(x.size());
     double last = std::numeric_limits<double>::infinity();
+    std::optional<Sample> best;
+    constexpr double stall = 10;
+    const double ctol = 1e-12 * std::max(1.0, std::fabs(target));
     for (int it = 0; it <= it_; ++it) {
       a.s = sys_.sample(x, true);
       if (it == 0) {
         a.first_map_ok = a.s.map.ok;
         a.first_itinerary = a.s.map.itinerary;
         a.first_sticks = a.s.map.sticks;
-        if (a.s.map.ok) a.first_phase_residual = a.s.h(0);
+        if (a.s.map.ok && a.s.h.size() > 0) a.first_phase_residual = a.s.h(0);
       }
       if (!a.s.ok) {
         a.failure = a.s.map.ok ? "no parameter derivative" : a.s.map.failure;
         return a;
       }
       const double constraint = c.dot(x) - target;
-      const double norm = std::max(a.s.norm, std::fabs(constraint));
       a.iterations = it;
-      if (norm <= tol_) {
+      if (a.s.norm <= 1 && std::fabs(constraint) <= ctol) {
+        polish(a, c, target);
         a.ok = true;
         return a;
       }
-      if (it == it_ || !(norm < 1e6 * last) ) break;
-      last = std::min(last, norm);
-      Eigen::MatrixXd A(n, n);
-      A.topRows(n - 1) = a.s.dh;
-      A.row(n - 1) = c.transpose();
-      Eigen::VectorXd r(n);
-      r.head(n - 1) = a.s.h;
-      r(n - 1) = constraint;
-      const Eigen::VectorXd dx = A.colPivHouseholderQr().solve(-r);
+      // At the rounding floor (near a fold the map's rounding moves the orbit most):
+      // Newton no longer gains, within a factor `stall` of the tolerance: take the best.
+      if (best && a.s.norm > 0.5 * best->norm && best->norm <= stall) {
+        a.s = std::move(*best);
+        a.ok = true;
+        return a;
+      }
+      if (!best || a.s.norm < best->norm) best = a.s;
+      if (it == it_ || !(a.s.norm < 1e6 * last)) break;
+      last = std::min(last, a.s.norm);
+      const Eigen::VectorXd dx = step(a.s, c, constraint);
       if (!dx.allFinite()) {
         a.failure = "singular corrector system";
         return a;
       }
       x += dx;
-      // At the rounding floor: a step that no longer moves x counts as converged.
-      if (dx.cwiseAbs().maxCoeff() <= 1e-15 * std::max(1.0, x.cwiseAbs().maxCoeff()) && norm <= 1e3 * tol_) {
-        a.s = sys_.sample(x, true);
-        a.ok = a.s.ok;
-        return a;
-      }
     }
-    a.failure = "no convergence (residual " + std::to_string(a.s.norm) + ")";
+    a.failure = "no convergence (weighted residual " + std::to_string(a.s.norm) + ")";
     return a;
   }
 
  private:
+  Eigen::VectorXd step(const Sample& s, const Eigen::VectorXd& c, double constraint) const {
+    const int n = static_cast<int>(s.x.size());
+    Eigen::MatrixXd A(n, n);
+    A.topRows(n - 1) = s.dh;
+    A.row(n - 1) = c.transpose();
+    Eigen::VectorXd r(n);
+    r.head(n - 1) = s.h;
+    r(n - 1) = constraint;
+    return A.colPivHouseholderQr().solve(-r);
+  }
+  // Converged: Newton steps on while they still halve the residual (at most two), so a
+  // point is as exact as the map's rounding allows, not merely within the tolerance.
+  void polish(Attempt& a, const Eigen::VectorXd& c, double target) const {
+    for (int k = 0; k < 2; ++k) {
+      const Eigen::VectorXd dx = step(a.s, c, c.dot(a.s.x) - target);
+      if (!dx.allFinite()) return;
+      Sample t = sys_.sample(a.s.x + dx, true);
+      if (!t.ok || !(t.norm < 0.5 * a.s.norm) || t.map.itinerary != a.s.map.itinerary) return;
+      a.s = std::move(t);
+    }
+  }
+
   const System& sys_;
   int it_;
-  double tol_;
 };
 
 // The unit tangent of the solution curve at s: the kernel of s.dh, oriented along prev.

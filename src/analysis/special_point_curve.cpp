@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 
@@ -34,7 +35,7 @@ class CurveSystem {
         flip_(flip),
         o_(o),
         branch_options_(as_branch_options(o)),
-        orbit_(unused_, model0, p.foot, p.impacts, p.cycles, p.z.velocity, scale_of(o.scale, o.from, o.to),
+        orbit_(unused_, model0, p.foot, p.impacts, p.cycles, scale_of(o.scale, o.from, o.to),
                std::min(o.from, o.to), std::max(o.from, o.to), branch_options_),
         ls_(scale_of(o.scale, o.from, o.to)),
         ms_(scale_of(o.scale2, o.from2, o.to2)),
@@ -43,7 +44,6 @@ class CurveSystem {
 
   int dim() const { return orbit_.dim(); }
   int n() const { return orbit_.dim() + 2; }
-  double tolerance() const { return orbit_.tolerance(); }
   const OrbitSystem<Engine>& orbit() const { return orbit_; }
   double lambda_of(const Eigen::VectorXd& x) const { return x(dim()) * ls_; }
   double mu_of(const Eigen::VectorXd& x) const { return x(dim() + 1) * ms_; }
@@ -103,7 +103,10 @@ class CurveSystem {
       return s;
     }
     s.h = *h;
-    s.norm = s.h.cwiseAbs().maxCoeff();
+    // psi is a determinant of DF_s -/+ I: its rounding grows with the entries squared.
+    const double df = orbit_.scaled_df(s).cwiseAbs().maxCoeff();
+    const double psi_tol = std::max(o_.tolerance, 64 * std::numeric_limits<double>::epsilon() * (1 + df * df));
+    s.norm = std::max(orbit_.weighted_norm(s.h.head(dim()), s.map), std::fabs(s.h(dim())) / psi_tol);
     if (!derivatives) {
       s.ok = true;
       return s;
@@ -173,7 +176,7 @@ SpecialPointCurve follow_special_point(const EngineFamily2<Engine>& engine_at, c
   const Engine engine0 = engine_at(start.value, mu0);
   const TangentModel model0 = engine0.linearisation();
   const CurveSystem<Engine> sys(engine_at, model0, start, start.special == SpecialPoint::flip, options);
-  const Corrector<CurveSystem<Engine>> corr(sys, options.corrector_iterations, sys.tolerance());
+  const Corrector<CurveSystem<Engine>> corr(sys, options.corrector_iterations);
   const int n = sys.n();
   Eigen::VectorXd e_mu = Eigen::VectorXd::Zero(n);
   e_mu(n - 1) = 1;

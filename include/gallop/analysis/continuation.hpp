@@ -10,10 +10,15 @@
 //
 // a curve in (z, lambda) that is followed through folds, along stable and unstable
 // parts alike:
-//   - scaling: phase in rad, every velocity-like component over the orbit's speed scale
-//     (periodic_orbit.cpp's residual: max(|Y'|, g / omega) at the start, with the
-//     tangent weights), lambda over `parameter_scale` (default |to - from|); every
+//   - scaling: phase in rad, every velocity-like component in units of g / omega (the
+//     table limit's dimensionless velocity: near a window of any K the map's entries
+//     are then of order one), lambda over `parameter_scale` (default |to - from|); every
 //     norm, tangent and step below is in these scaled units;
+//   - convergence: every residual within `tolerance`, raised to the map's rounding floor
+//     (the end time of a K-period flight is good to about eps 2 pi K rad; a post-impact
+//     velocity moves with it by the struck foot's acceleration), then Newton steps on
+//     while they still halve the residual; a Newton that stalls within 10 x the
+//     tolerance takes its best point;
 //   - G_z = DF - I from return_map's analytic Jacobian; G_lambda by a central difference
 //     in lambda, step `difference_step` x parameter_scale, shrunk tenfold (up to 8 times)
 //     while the scaled change of G over it exceeds 1e-2, one-sided at the interval's ends;
