@@ -103,10 +103,12 @@ class Tracer {
       if (!good) {
         // A changed sequence of events, or a map whose end impact is not the
         // continuation of the orbit's (the phase residual jumps: an earlier impact
-        // joined, a grazing), at the predictor or at the corrected point.
+        // joined, a grazing), at the predictor or at the corrected point, or a map that
+        // failed on the way (another foot struck first).
         const bool sequence_changed = (a.ok && (a.s.map.itinerary != s0.map.itinerary ||
                                                 a.s.map.sticks != s0.map.sticks)) ||
-                                      a.first_changed(s0) || std::fabs(a.first_phase_residual) > 1.0;
+                                      a.first_changed(s0) || std::fabs(a.first_phase_residual) > 1.0 ||
+                                      (!a.ok && !a.s.map.ok);
         if (!sequence_changed && ds > o_.min_step) {
           ds = std::max(0.5 * ds, 0.5 * o_.min_step);
           continue;
