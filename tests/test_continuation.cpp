@@ -10,6 +10,7 @@
 
 #include "gallop/analysis/continuation.hpp"
 #include "gallop/analysis/periodic_orbit.hpp"
+#include "gallop/analysis/simulate.hpp"
 #include "gallop/engine/rigid_engine.hpp"
 #include "table_limit.hpp"
 
@@ -262,4 +263,69 @@ TEST_CASE("continuation resolves the period-1 window of a flight of 12940 period
       CHECK(std::fabs(b->value - (down ? gn : pd)) < 1e-3 * width);
     }
   }
+}
+
+TEST_CASE("a stable single-foot window of the nominal crawler near 30 V is the table limit's, confirmed by simulate",
+          "[continuation][crawler]") {
+  // Heave-only, foot 0 alone striking: the bouncing ball on foot 0's motion, so the 1/K
+  // gait is stable for Gamma_K <= Gamma_0 <= Gamma_K,PD, Gamma_0 proportional to the
+  // drive voltage. K = 12940 at e = 0.6 puts that window 0.73 mV below 30 V, 1.6e-7 V wide.
+  const Design nominal;
+  const double e = nominal.contact.restitution;
+  const Plant plant = analyze(nominal).plant;
+  const double gamma_per_volt =
+      plant.feet[0].amplitude_m * plant.omega_rad_s * plant.omega_rad_s / plant.gravity / nominal.drive.voltage;
+  const int k = 12940;
+  const double v_fold = gamma_n(k, e) / gamma_per_volt, v_flip = gamma_pd(k, e) / gamma_per_volt;
+  const double width = v_flip - v_fold, mid = 0.5 * (v_fold + v_flip);
+  CAPTURE(v_fold, v_flip, width);
+  REQUIRE(std::fabs(mid - 30) < 0.01);
+  const EngineFamily<RigidEngine> family = [&nominal](double volts) {
+    Design d = nominal;
+    d.drive.voltage = volts;
+    return make_rigid_engine(d, analyze(d));
+  };
+  const RigidEngine engine = family(mid);
+  const TangentModel model = engine.linearisation();
+  const PeriodicOrbit orbit = scan_periodic_orbit(engine, model, 1, k);
+  REQUIRE(orbit.converged);
+  CHECK(orbit.foot == 0);
+  CHECK(orbit.max_modulus < 1);
+  double lower = 0, upper = 0;
+  for (bool down : {true, false}) {
+    ContinuationOptions o;
+    o.from = mid;
+    o.to = down ? v_fold - 2 * width : v_flip + 2 * width;
+    const ContinuationResult r = continue_orbit(family, orbit, mid, o);
+    REQUIRE_FALSE(r.bifurcations.empty());
+    const Bifurcation& b = r.bifurcations.front();
+    INFO(to_string(b.type));
+    (down ? lower : upper) = b.value;
+    if (down) CHECK((b.type == SpecialPoint::fold || b.type == SpecialPoint::grazing));
+    else CHECK(b.type == SpecialPoint::flip);
+    for (std::size_t i = 0; i < b.point; ++i) CHECK(r.points[i].stable);  // the stretch up to the edge
+  }
+  CHECK(std::fabs(lower - v_fold) < 2e-3 * width);
+  CHECK(std::fabs(upper - v_flip) < 1e-4 * width);
+  // simulate released on the orbit just after its impact: the 1/K gait inside the
+  // window, something else three widths past the flip.
+  auto simulated = [&](double volts) {
+    Design d = nominal;
+    d.drive.voltage = volts;
+    const BeamResponse beam = analyze(d);
+    const TangentModel m = make_rigid_engine(d, beam).linearisation();
+    State s = section_to_state(m, 0, orbit.z);
+    const double dt = 1e-3 / m.omega();
+    s.body.height += s.body.velocity * dt - 0.5 * m.gravity() * dt * dt;
+    s.body.velocity -= m.gravity() * dt;
+    s.time = s.time.advanced(dt, m.omega());
+    SimulateOptions opt;
+    opt.initial = s;
+    return simulate(d, beam, opt).classification;
+  };
+  const Classification inside = simulated(mid), outside = simulated(v_flip + 3 * width);
+  CHECK(inside.motion == MotionClass::periodic);
+  CHECK(inside.period == 1);
+  CHECK(inside.cycles == k);
+  CHECK_FALSE((outside.motion == MotionClass::periodic && outside.period == 1 && outside.cycles == k));
 }
