@@ -99,7 +99,7 @@ TEST_CASE("continue --switch follows the doubled branches and reports Feigenbaum
   CHECK(r.out.find("Feigenbaum ratio") != std::string::npos);
 }
 
-TEST_CASE("continue --vary2 --follow flip writes the flip curve Gamma_1,PD(e)", "[cli][continuation]") {
+TEST_CASE("continue --vary2 --follow flip writes the flip curve Gamma_1_PD(e)", "[cli][continuation]") {
   const std::string out = scratch_dir() + "/flip_curve.csv";
   auto r = run_cli("continue" + table +
                    " --vary table.gamma=1.2:1.7 --vary2 contact.restitution=0.5:0.65 --follow flip --json --out " + out);

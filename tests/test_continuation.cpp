@@ -265,7 +265,7 @@ TEST_CASE("continuation resolves the period-1 window of a flight of 12940 period
   }
 }
 
-TEST_CASE("a stable single-foot window of the nominal crawler near 30 V is the table limit's, confirmed by simulate",
+TEST_CASE("a stable single-foot window of the nominal crawler near 30 V is the table limit's and simulate confirms it",
           "[continuation][crawler]") {
   // Heave-only, foot 0 alone striking: the bouncing ball on foot 0's motion, so the 1/K
   // gait is stable for Gamma_K <= Gamma_0 <= Gamma_K,PD, Gamma_0 proportional to the
