@@ -329,3 +329,43 @@ TEST_CASE("a stable single-foot window of the nominal crawler near 30 V is the t
   CHECK(inside.cycles == k);
   CHECK_FALSE((outside.motion == MotionClass::periodic && outside.period == 1 && outside.cycles == k));
 }
+
+TEST_CASE("with pitch the crawler's 2/1 gait is continued in the 4-D section with det DF = e^4 all along",
+          "[continuation][crawler][pitch]") {
+  // Heave + pitch at a few millivolts: the alternating gait of one impact of each foot per
+  // drive period. Each Newton impact's saltation has det e^2 with pitch too
+  // (tangent_map.hpp), so the product of the four multipliers is e^(2P) = e^4.
+  Design d;
+  d.model.pitch = true;
+  d.drive.voltage = 0.0035;
+  const double e = d.contact.restitution;
+  const EngineFamily<RigidEngine> family = [d](double volts) {
+    Design at = d;
+    at.drive.voltage = volts;
+    return make_rigid_engine(at, analyze(at));
+  };
+  const RigidEngine engine = family(d.drive.voltage);
+  const TangentModel model = engine.linearisation();
+  const PeriodicOrbit orbit = scan_periodic_orbit(engine, model, 2, 1);
+  REQUIRE(orbit.converged);
+  ContinuationOptions o;
+  o.from = 0.0035;
+  o.to = 0.006;
+  const ContinuationResult r = continue_orbit(family, orbit, o.from, o);
+  REQUIRE(r.points.size() >= 10);
+  int flips = 0;
+  for (const BranchPoint& p : r.points) {
+    CAPTURE(p.value);
+    REQUIRE(p.multipliers.size() == 4);
+    std::complex<double> prod = 1;
+    for (const auto& m : p.multipliers) prod *= m;
+    CHECK(std::abs(prod - std::pow(e, 4)) < 1e-10);
+    if (p.special == SpecialPoint::flip) {
+      ++flips;
+      double nearest = 1e9;
+      for (const auto& m : p.multipliers) nearest = std::min(nearest, std::abs(m + 1.0));
+      CHECK(nearest < 1e-7);
+    }
+  }
+  CHECK(flips >= 1);
+}
