@@ -94,6 +94,17 @@ TEST_CASE("continue --switch follows the doubled branches and reports Feigenbaum
   CHECK(j["branches"][3]["period"] == 8);
   // The CSV tells the branches apart; the table prints the ratio.
   CHECK(slurp(out).find(",8,8,") != std::string::npos);
+  // --section: P rows per branch point, 1 + 2 + 4 + 8 per point of each branch.
+  const std::string sec = scratch_dir() + "/cascade_section.csv";
+  r = run_cli("continue" + table + " --vary table.gamma=1.3:2 --switch 3 --json --out " + out + " --section " + sec);
+  REQUIRE(r.exit_code == 0);
+  const auto j3 = nlohmann::json::parse(r.out);
+  long long expected = 0;
+  for (const auto& b : j3["branches"]) expected += b["points"].get<long long>() * b["period"].get<long long>();
+  const std::string sec_text = slurp(sec);
+  CHECK(sec_text.rfind("# gallop continue section", 0) == 0);
+  CHECK(count_data_lines(sec_text) == expected + 1);
+  CHECK(without_comments(sec_text).rfind("point,branch,value,impact,phase,velocity,pitch,pitch_rate,foot\n", 0) == 0);
   r = run_cli("continue" + table + " --vary table.gamma=1.3:2 --switch 3 --out " + out);
   REQUIRE(r.exit_code == 0);
   CHECK(r.out.find("Feigenbaum ratio") != std::string::npos);

@@ -161,6 +161,12 @@ TEST_CASE("branch switching at the flips follows the period-doubling cascade to 
   CHECK(std::fabs(delta - 4.6692016) / 4.6692016 < 0.05);
   for (const BranchPoint& p : r.points) {
     CAPTURE(p.branch, p.value);
+    // The orbit's P impacts, the first its section point; a doubled orbit's impacts apart
+    // (it is not the P/2 orbit twice) once past its birth.
+    REQUIRE(p.orbit.size() == static_cast<std::size_t>(p.impacts));
+    CHECK(p.orbit[0].z.phase == Approx(p.z.phase).margin(1e-12));
+    if (p.branch > 0 && p.value > r.cascade[p.branch - 1] * (1 + 1e-3))
+      CHECK(std::fabs(p.orbit[0].z.velocity - p.orbit[p.impacts / 2].z.velocity) > 1e-9 * std::fabs(p.z.velocity));
     // det DF^P = e^(2P) on every branch (the product of the eigenvalues rounds like the
     // largest one squared: far up the unstable 8/8 branch it is 1e2).
     std::complex<double> prod = 1;

@@ -209,6 +209,11 @@ class Tracer {
     p.stable = !p.multipliers.empty() && std::abs(p.multipliers.front()) < 1;
     p.sticks = s.map.sticks;
     p.special = special;
+    try {
+      p.orbit = sys.impacts_at(z, p.value);
+    } catch (const InputError&) {
+      p.orbit.clear();
+    }
     out_.points.push_back(std::move(p));
     if (special != SpecialPoint::none && special != SpecialPoint::grazing && special != SpecialPoint::sticking)
       bifurcation(special, id);

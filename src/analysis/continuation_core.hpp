@@ -127,6 +127,27 @@ class OrbitSystem {
     return return_map(engine, model, foot_, z, impacts_, jacobian, o_->max_events);
   }
 
+  // The orbit's impacts from z at lambda: the engine run on from the section state,
+  // each Newton impact recorded until P of them.
+  std::vector<OrbitImpact> impacts_at(const SectionState& z, double lambda) const {
+    std::vector<OrbitImpact> out;
+    const Engine engine = (*family_)(lambda);
+    const TangentModel model = engine.linearisation();
+    State st = section_to_state(model, foot_, z);
+    out.push_back({z, foot_});
+    out.back().z.phase = st.time.phase;
+    const SimTime horizon{st.time.cycle + 4 * cycles_ + 4, st.time.phase};
+    for (std::int64_t n = 0; n < o_->max_events && static_cast<int>(out.size()) < impacts_; ++n) {
+      const Event ev = engine.advance(st, horizon);
+      if (ev.kind == EventKind::horizon) break;
+      if (ev.kind != EventKind::impact) continue;
+      SectionState zi{ev.time.phase, ev.state.body.velocity, ev.state.body.pitch, ev.state.body.pitch_rate};
+      if (d_ == 2) zi.pitch = zi.pitch_rate = 0;
+      out.push_back({zi, ev.foot});
+    }
+    return out;
+  }
+
   Sample sample(const Eigen::VectorXd& x, bool derivatives) const {
     Sample s;
     s.x = x;

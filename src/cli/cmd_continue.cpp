@@ -16,6 +16,9 @@
 // heave-only, 4 with pitch); stable true when every |mu| < 1; special empty or fold, flip,
 // neimark_sacker, grazing, sticking; branch the index of the branch (0 the start's, then
 // the doubled ones in the order they were started), foot the section's foot.
+// --section FILE: every impact of each branch point's orbit, one row each
+//   point,branch,value,impact,phase,velocity,pitch,pitch_rate,foot
+// (point the row of --out, impact 0 its section point, then the orbit's next P - 1).
 // --json: one object on standard output (architecture.md's `continue --json`).
 //
 // --vary2 KEY2=FROM:TO --follow fold|flip: the branch over KEY is continued at KEY2 = FROM
@@ -51,7 +54,7 @@ namespace {
 
 struct ContinueArgs {
   DesignOptions design;
-  std::string vary, out, orbit, vary2, follow;
+  std::string vary, out, orbit, vary2, follow, section;
   bool json = false, quiet = false, force = false;
   int switch_depth = 0;
   long long max_steps = 1000;
@@ -319,6 +322,8 @@ int run_continue(CLI::App* cmd, const ContinueArgs& a) {
   if (vary2) return write_curve(a, design, vary, *vary2, follow, r);
 
   OutputFile out(a.out, "--out");
+  OutputFile section;
+  if (!a.section.empty()) section = OutputFile(a.section, "--section");
   const nlohmann::json run = run_options(a);
   const std::vector<std::string> vary_line = {"vary=" + vary.key + " from=" + format_double(vary.from) +
                                               " to=" + format_double(vary.to)};
@@ -335,6 +340,21 @@ int run_continue(CLI::App* cmd, const ContinueArgs& a) {
           << format_double(i < p.multipliers.size() ? p.multipliers[i].imag() : 0);
     csv << "," << (p.stable ? "true" : "false") << "," << to_string(p.special) << "," << p.branch << "," << p.foot
         << "\n";
+  }
+  if (section.is_open()) {
+    std::ofstream& sec = section.stream();
+    sec << provenance_comment("continue section", &design, run, vary_line)
+        << "point,branch,value,impact,phase,velocity,pitch,pitch_rate,foot\n";
+    for (std::size_t i = 0; i < r.points.size(); ++i) {
+      const BranchPoint& p = r.points[i];
+      for (std::size_t k = 0; k < p.orbit.size(); ++k) {
+        const OrbitImpact& o = p.orbit[k];
+        sec << i << "," << p.branch << "," << format_double(p.value) << "," << k << "," << format_double(o.z.phase) << ","
+            << format_double(o.z.velocity) << "," << format_double(o.z.pitch) << "," << format_double(o.z.pitch_rate)
+            << "," << o.foot << "\n";
+      }
+    }
+    section.commit();
   }
   out.commit();
 
@@ -391,6 +411,8 @@ void add_continue_command(CLI::App& app, Action& action) {
   cmd->add_option("--max-steps", args.max_steps, "points per branch")->capture_default_str();
   cmd->add_option("--step", args.step, "first step, scaled arclength (phase rad, velocity / speed scale, KEY / |TO - FROM|)")
       ->capture_default_str();
+  cmd->add_option("--section", args.section,
+                  "every impact of every branch point's orbit: point,branch,value,impact,phase,velocity,pitch,pitch_rate,foot");
   cmd->add_option("--vary2", args.vary2,
                   "KEY2=FROM:TO: follow the --follow point of the branch found at KEY2 = FROM in the (KEY, KEY2) plane");
   cmd->add_option("--follow", args.follow, "fold | flip: the special point --vary2 follows");

@@ -89,6 +89,12 @@ struct ContinuationOptions {
   std::int64_t max_events = 100000; // per return map
 };
 
+// One impact of a periodic orbit: the state just after it (section coordinates of its foot).
+struct OrbitImpact {
+  SectionState z;               // phase in [0, 2 pi)
+  int foot = 0;
+};
+
 struct BranchPoint {
   int branch = 0;               // index into ContinuationResult::branches
   double value = 0;             // lambda
@@ -102,6 +108,7 @@ struct BranchPoint {
   bool stable = false;          // every |mu| < 1
   bool sticks = false;          // a foot sticks on the orbit
   SpecialPoint special = SpecialPoint::none;
+  std::vector<OrbitImpact> orbit;  // its P impacts in order, the first at z (free impacts only)
 };
 
 struct Bifurcation {
