@@ -31,8 +31,11 @@
 //     that converged in <= 3 iterations the step grows by 1.5 up to max_step;
 //   - the branch ends where lambda leaves [min(from, to), max(from, to)] (the end point
 //     placed on the bound), after max_steps points, or where the itinerary changes or
-//     the return map fails (a grazing impact or sticking enters the orbit): the last
-//     good point is then bisected to that boundary, to locate_tolerance relative in lambda.
+//     the return map fails or its end impact jumps (a grazing impact, another foot
+//     struck first, or sticking enters the orbit): the last good point is then bisected
+//     to that boundary, to locate_tolerance relative in lambda, and the branch ends there
+//     unless a probe step past it converges on the same itinerary (then Newton, not the
+//     orbit, had failed, and the branch goes on).
 //
 // Test functions on the multipliers mu_i of DF at every point:
 //     fold   prod (mu_i - 1)              = det(DF - I)
@@ -49,8 +52,9 @@
 // to the P branch's tangent in the 2-D kernel there, and is continued likewise,
 // recursively while depth remains.
 //
-// Numerics only: no I/O; InputError from the engine family (a design it cannot build)
-// propagates.
+// Numerics only: no I/O. InputError from the engine family at the start value
+// propagates; elsewhere a value the family refuses (a Newton iterate past a key's range)
+// is a failed trial, as is one more than half the interval outside it.
 #include <complex>
 #include <cstdint>
 #include <functional>
