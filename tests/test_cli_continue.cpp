@@ -161,7 +161,7 @@ TEST_CASE("continue refuses bad input with exit 2 naming it and touches no file"
       {"--vary table.gamma=1.3:1.5 --max-steps 1", "--max-steps"},
       {"--vary table.gamma=1.3:1.5 --step 0", "--step"},
       {"--vary table.gamma=1.3:1.5 --vary2 contact.restitution=0.5:0.6", "--vary2"},  // without --follow
-      {"--vary table.gamma=1.3:1.5 --vary2 contact.restitution=0.5:0.6 --follow grazing", "--follow"},
+      {"--vary table.gamma=1.3:1.5 --vary2 contact.restitution=0.5:0.6 --follow graze", "--follow"},
       {"--vary table.gamma=1.3:1.5 --vary2 table.gamma=0.5:0.6 --follow flip", "--vary2"},
       {"--vary table.gamma=1.3:1.5 --vary2 contact.restitution=0.5:1.5 --follow flip", "contact.restitution"},
       // No flip between 1.3 and 1.5: Gamma_1,PD = 1.527 at e = 0.5.

@@ -20,6 +20,22 @@ namespace gallop::continuation_detail {
 
 inline constexpr double two_pi = 2 * std::numbers::pi;
 
+// The change of f over one step h from f(+h), f(-h), f(0): central, (f(+h) - f(-h)) / 2,
+// or one-sided where a side is missing or the two sides disagree (a side across a
+// grazing, where the map jumps): then the side that changes least.
+inline std::optional<Eigen::VectorXd> difference(const std::optional<Eigen::VectorXd>& fp,
+                                                 const std::optional<Eigen::VectorXd>& fm, const Eigen::VectorXd& f0) {
+  if (fp && fm) {
+    const Eigen::VectorXd up = *fp - f0, down = f0 - *fm;
+    const double scale = std::max(up.cwiseAbs().maxCoeff(), down.cwiseAbs().maxCoeff());
+    if ((up - down).cwiseAbs().maxCoeff() <= 0.5 * scale + 1e-300) return Eigen::VectorXd(0.5 * (up + down));
+    return up.cwiseAbs().maxCoeff() <= down.cwiseAbs().maxCoeff() ? up : down;
+  }
+  if (fp) return Eigen::VectorXd(*fp - f0);
+  if (fm) return Eigen::VectorXd(f0 - *fm);
+  return std::nullopt;
+}
+
 // One evaluation of a system at the scaled unknowns x.
 struct Sample {
   bool ok = false;
@@ -201,14 +217,10 @@ class OrbitSystem {
       } catch (const InputError&) {
         return std::nullopt;
       }
-      Eigen::VectorXd diff;
-      double span = 0;
-      if (gp && gm) diff = *gp - *gm, span = 2 * h;
-      else if (gp) diff = *gp - g0, span = h;
-      else if (gm) diff = g0 - *gm, span = h;
-      else continue;
-      if (diff.cwiseAbs().maxCoeff() > 1e-2 && shrink < 8) continue;
-      return Eigen::VectorXd(diff / span * ls_);
+      const auto diff = difference(gp, gm, g0);
+      if (!diff) continue;
+      if (diff->cwiseAbs().maxCoeff() > 1e-2 && shrink < 8) continue;
+      return Eigen::VectorXd(*diff / h * ls_);
     }
     return std::nullopt;
   }

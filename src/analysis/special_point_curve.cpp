@@ -7,12 +7,17 @@
 #include <stdexcept>
 
 #include "continuation_core.hpp"
+#include "gallop/analysis/flight_clearance.hpp"
 #include "gallop/design/errors.hpp"
 
 namespace gallop {
 namespace {
 
 using namespace continuation_detail;
+
+// A grazing curve is held this clearance (units of g / omega^2) on the orbit's side: past
+// it the map has the extra impact and the orbit equations jump, so Newton must not cross.
+constexpr double grazing_margin = 1e-8;
 
 ContinuationOptions as_branch_options(const CurveOptions& o) {
   ContinuationOptions c;
@@ -29,10 +34,10 @@ ContinuationOptions as_branch_options(const CurveOptions& o) {
 template <class Engine>
 class CurveSystem {
  public:
-  CurveSystem(const EngineFamily2<Engine>& family, const TangentModel& model0, const BranchPoint& p, bool flip,
+  CurveSystem(const EngineFamily2<Engine>& family, const TangentModel& model0, const BranchPoint& p, SpecialPoint kind,
               const CurveOptions& o)
       : family_(&family),
-        flip_(flip),
+        kind_(kind),
         o_(o),
         branch_options_(as_branch_options(o)),
         orbit_(unused_, model0, p.foot, p.impacts, p.cycles, scale_of(o.scale, o.from, o.to),
@@ -61,11 +66,17 @@ class CurveSystem {
   }
   SectionState z_of(const Eigen::VectorXd& x) const { return orbit_.z_of(x); }
 
-  double psi(const ReturnMap& r) const {
+  // The test function: det(DF_s -/+ I) (fold, flip) or the flight clearance (grazing).
+  double psi(const Engine& engine, const TangentModel& model, const SectionState& z, const ReturnMap& r) const {
+    if (kind_ == SpecialPoint::grazing) {
+      const Clearance c = flight_clearance(engine, model, orbit_.foot(), z, orbit_.impacts(), o_.max_events);
+      // Held a hair on the orbit's side (the far side's map has the extra impact).
+      return c.ok ? c.gap - grazing_margin : std::numeric_limits<double>::quiet_NaN();
+    }
     const Eigen::VectorXd& s = orbit_.scale();
     const Eigen::MatrixXd df = s.cwiseInverse().asDiagonal() * Eigen::MatrixXd(r.jacobian) * s.asDiagonal();
     const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(dim(), dim());
-    return (flip_ ? Eigen::MatrixXd(df + I) : Eigen::MatrixXd(df - I)).determinant();
+    return (kind_ == SpecialPoint::flip ? Eigen::MatrixXd(df + I) : Eigen::MatrixXd(df - I)).determinant();
   }
 
   // (G_s, psi) at (z, lambda, mu); nullopt when the map fails or the family refuses.
@@ -82,7 +93,8 @@ class CurveSystem {
       }
       Eigen::VectorXd h(dim() + 1);
       h.head(dim()) = orbit_.residual(z, r);
-      h(dim()) = psi(r);
+      h(dim()) = psi(engine, model, z, r);
+      if (!std::isfinite(h(dim()))) return std::nullopt;
       if (keep) *keep = std::move(r);
       return h;
     } catch (const InputError& e) {
@@ -103,9 +115,14 @@ class CurveSystem {
       return s;
     }
     s.h = *h;
-    // psi is a determinant of DF_s -/+ I: its rounding grows with the entries squared.
+    // psi is a determinant of DF_s -/+ I, whose rounding grows with the entries squared,
+    // or a gap in units of g / omega^2, a difference of heights of the flight's size.
     const double df = orbit_.scaled_df(s).cwiseAbs().maxCoeff();
-    const double psi_tol = std::max(o_.tolerance, 64 * std::numeric_limits<double>::epsilon() * (1 + df * df));
+    const double v = std::fabs(z.velocity) / orbit_.scale()(1);  // in units of g / omega
+    const double psi_tol =
+        kind_ == SpecialPoint::grazing
+            ? std::max(o_.tolerance, 64 * std::numeric_limits<double>::epsilon() * (1 + v * v))
+            : std::max(o_.tolerance, 64 * std::numeric_limits<double>::epsilon() * (1 + df * df));
     s.norm = std::max(orbit_.weighted_norm(s.h.head(dim()), s.map), std::fabs(s.h(dim())) / psi_tol);
     if (!derivatives) {
       s.ok = true;
@@ -120,11 +137,9 @@ class CurveSystem {
       Eigen::VectorXd xp = x, xm = x;
       xp(i) += hz;
       xm(i) -= hz;
-      const auto hp = equations(z_of(xp), lambda, mu, nullptr), hm = equations(z_of(xm), lambda, mu, nullptr);
-      if (hp && hm) s.dh(d, i) = ((*hp)(d) - (*hm)(d)) / (2 * hz);
-      else if (hp) s.dh(d, i) = ((*hp)(d) - s.h(d)) / hz;
-      else if (hm) s.dh(d, i) = (s.h(d) - (*hm)(d)) / hz;
-      else return s;
+      const auto diff = difference(equations(z_of(xp), lambda, mu, nullptr), equations(z_of(xm), lambda, mu, nullptr), s.h);
+      if (!diff) return s;
+      s.dh(d, i) = (*diff)(d) / hz;
     }
     // The parameters: central differences of (G, psi), shrunk while G moves too much.
     for (int k = 0; k < 2; ++k) {
@@ -133,15 +148,11 @@ class CurveSystem {
       bool done = false;
       for (int shrink = 0; shrink < 9 && !done; ++shrink, step *= 0.1) {
         const double dl = k == 0 ? step : 0, dm = k == 1 ? step : 0;
-        const auto hp = equations(z, lambda + dl, mu + dm, nullptr), hm = equations(z, lambda - dl, mu - dm, nullptr);
-        Eigen::VectorXd diff;
-        double span = 0;
-        if (hp && hm) diff = *hp - *hm, span = 2 * step;
-        else if (hp) diff = *hp - s.h, span = step;
-        else if (hm) diff = s.h - *hm, span = step;
-        else continue;
-        if (diff.head(d).cwiseAbs().maxCoeff() > 1e-2 && shrink < 8) continue;
-        s.dh.col(d + k) = diff / span * scale;
+        const auto diff =
+            difference(equations(z, lambda + dl, mu + dm, nullptr), equations(z, lambda - dl, mu - dm, nullptr), s.h);
+        if (!diff) continue;
+        if (diff->head(d).cwiseAbs().maxCoeff() > 1e-2 && shrink < 8) continue;
+        s.dh.col(d + k) = *diff / step * scale;
         done = true;
       }
       if (!done) return s;
@@ -154,7 +165,7 @@ class CurveSystem {
   static double scale_of(double given, double a, double b) { return given > 0 ? given : std::fabs(b - a); }
 
   const EngineFamily2<Engine>* family_;
-  bool flip_;
+  SpecialPoint kind_;
   CurveOptions o_;
   ContinuationOptions branch_options_;
   EngineFamily<Engine> unused_;
@@ -167,15 +178,16 @@ class CurveSystem {
 template <LinearisableEngine Engine>
 SpecialPointCurve follow_special_point(const EngineFamily2<Engine>& engine_at, const BranchPoint& start, double mu0,
                                        const CurveOptions& options) {
-  if (start.special != SpecialPoint::fold && start.special != SpecialPoint::flip)
-    throw std::invalid_argument("follow_special_point: the start is not a fold or a flip");
+  if (start.special != SpecialPoint::fold && start.special != SpecialPoint::flip &&
+      start.special != SpecialPoint::grazing)
+    throw std::invalid_argument("follow_special_point: the start is not a fold, a flip or a grazing");
   if (!(options.from != options.to) || !(options.from2 != options.to2))
     throw std::invalid_argument("follow_special_point: an empty parameter interval");
   SpecialPointCurve out;
   out.type = start.special;
   const Engine engine0 = engine_at(start.value, mu0);
   const TangentModel model0 = engine0.linearisation();
-  const CurveSystem<Engine> sys(engine_at, model0, start, start.special == SpecialPoint::flip, options);
+  const CurveSystem<Engine> sys(engine_at, model0, start, start.special, options);
   const Corrector<CurveSystem<Engine>> corr(sys, options.corrector_iterations);
   const int n = sys.n();
   Eigen::VectorXd e_mu = Eigen::VectorXd::Zero(n);

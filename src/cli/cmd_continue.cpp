@@ -21,9 +21,10 @@
 // (point the row of --out, impact 0 its section point, then the orbit's next P - 1).
 // --json: one object on standard output (architecture.md's `continue --json`).
 //
-// --vary2 KEY2=FROM:TO --follow fold|flip: the branch over KEY is continued at KEY2 = FROM
-// (the start orbit simulated there), its first fold or flip is followed in the (KEY, KEY2)
-// plane (special_point_curve.hpp), and --out gets the curve instead of the branch:
+// --vary2 KEY2=FROM:TO --follow fold|flip|grazing: the branch over KEY is continued at
+// KEY2 = FROM (the start orbit simulated there), its first fold, flip or grazing is
+// followed in the (KEY, KEY2) plane (special_point_curve.hpp), and --out gets the curve
+// instead of the branch:
 //   value,value2,phase,velocity,pitch,pitch_rate,P,K,mult_re_0,mult_im_0,...
 #include <charconv>
 #include <cmath>
@@ -287,10 +288,9 @@ int run_continue(CLI::App* cmd, const ContinueArgs& a) {
   if (!a.vary2.empty()) {
     if (a.follow == "fold") follow = SpecialPoint::fold;
     else if (a.follow == "flip") follow = SpecialPoint::flip;
-    else if (a.follow == "grazing")
-      throw InputError("--follow", "grazing curves are not implemented yet: fold or flip");
+    else if (a.follow == "grazing") follow = SpecialPoint::grazing;
     else
-      throw InputError("--follow", "'" + a.follow + "' is not fold or flip");
+      throw InputError("--follow", "'" + a.follow + "' is not fold, flip or grazing");
     vary2 = parse_range("--vary2", a.vary2, design);
     if (vary2->key == vary.key) throw InputError("--vary2 " + vary2->key, "is the key --vary varies already");
     if (a.switch_depth > 0) throw InputError("--switch", "branch switching and --vary2 do not combine");
@@ -415,7 +415,7 @@ void add_continue_command(CLI::App& app, Action& action) {
                   "every impact of every branch point's orbit: point,branch,value,impact,phase,velocity,pitch,pitch_rate,foot");
   cmd->add_option("--vary2", args.vary2,
                   "KEY2=FROM:TO: follow the --follow point of the branch found at KEY2 = FROM in the (KEY, KEY2) plane");
-  cmd->add_option("--follow", args.follow, "fold | flip: the special point --vary2 follows");
+  cmd->add_option("--follow", args.follow, "fold | flip | grazing: the special point --vary2 follows");
   cmd->add_flag("--force", args.force, "replace an existing --out that is not a continuation CSV");
   cmd->add_flag("--quiet", args.quiet, "no progress on standard error");
   cmd->add_option("--transient", args.transient, "section points discarded by the simulation at FROM")

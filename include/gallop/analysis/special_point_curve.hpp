@@ -1,14 +1,16 @@
 #pragma once
-// Two-parameter continuation of a fold or a flip of a periodic orbit (model.md s.9): the
-// curve in the (lambda, mu) plane along which the orbit keeps a multiplier at +1 (fold)
-// or -1 (flip), e.g. the exact edges of a period-1 window over drive.voltage x
-// contact.restitution.
+// Two-parameter continuation of a fold, a flip or a grazing of a periodic orbit (model.md
+// s.9): the curve in the (lambda, mu) plane along which the orbit keeps a multiplier at +1
+// (fold) or -1 (flip), or a foot touching the floor mid-flight (grazing): e.g. the exact
+// edges of a period-1 window over drive.voltage x contact.restitution.
 //
 // Extended system in the scaled unknowns of continuation.hpp, x = (z, lambda, mu):
 //
 //     G(z, lambda, mu) = F^P(z) - z - (2 pi K, 0, ...) = 0     (dim equations)
 //     psi(z, lambda, mu) = det(S^-1 DF S - I) = 0              fold
 //                       or det(S^-1 DF S + I) = 0              flip
+//                       or the flight clearance = 0            grazing (flight_clearance.hpp:
+//                          the smallest interior minimum of a free foot's gap)
 //
 // a curve continued by the same pseudo-arclength predictor-corrector as a branch.
 // G_z = DF - I is analytic; G_lambda, G_mu and the whole gradient of psi (it needs second
@@ -60,7 +62,7 @@ struct SpecialPointCurve {
   std::string end;  // "interval", "max_steps", "grazing", "sticking", "failure: ..."
 };
 
-// Follow the fold or flip `start` (a point of a branch found at mu = mu0, e.g. by
+// Follow the fold, flip or grazing `start` (a point of a branch found at mu = mu0, e.g. by
 // continue_orbit) in (lambda, mu). Throws std::invalid_argument for another type and
 // NumericalError if the extended system does not converge at the start.
 template <LinearisableEngine Engine>
