@@ -43,12 +43,12 @@ struct Sample {
   Eigen::VectorXd h;   // scaled residual (n - 1 equations)
   Eigen::MatrixXd dh;  // its Jacobian, (n - 1) x n (when asked for)
   ReturnMap map;       // the orbit's return map at x (DF, itinerary, sticking)
-  double norm = std::numeric_limits<double>::infinity();  // max |h_i|
+  double norm = std::numeric_limits<double>::infinity();  // max |h_i| / tolerance_i (<= 1: converged)
 };
 
 // G(z, lambda) = F^P(z; lambda) - z - (2 pi K, 0, ...), scaled: unknowns x = (z_i / s_i,
-// lambda / s_lambda), s_0 = 1 (phase in rad), s_i = v_s / w_i (velocity-like over the speed
-// scale v_s with the tangent weights w), equations G_i / s_i.
+// lambda / s_lambda), s_0 = 1 (phase in rad), s_i = v_s / w_i (velocity-like components in
+// units of v_s = g / omega, with the tangent weights w), equations G_i / s_i.
 template <class Engine>
 class OrbitSystem {
  public:
