@@ -17,6 +17,7 @@ void add_merge_command(CLI::App& app, Action& action);
 void add_orbit_command(CLI::App& app, Action& action);
 void add_regress_command(CLI::App& app, Action& action);
 void add_basins_command(CLI::App& app, Action& action);
+void add_continue_command(CLI::App& app, Action& action);
 void add_calibrate_command(CLI::App& app, Action& action);
 
 }  // namespace gallop::cli
