@@ -11,6 +11,7 @@
 #   feet_low_drive    front x rear foot position at 10 mV
 #   stator_length     stator length x drive voltage, feet fixed on the mode shape
 #   table_limit       the bouncing ball over Gamma x e, closed-form windows drawn
+#   thesis_calibrated drive voltage x restitution at the thesis' LDV-calibrated amplitude
 #
 # Environment:
 #   GALLOP   the binary (default: build/gallop of this checkout)
@@ -24,7 +25,7 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 gallop="${GALLOP:-$root/build/gallop}"
 threads="${THREADS:-2}"
-all="quickstart quickstart_pitch feet_nominal feet_low_drive stator_length table_limit"
+all="quickstart quickstart_pitch feet_nominal feet_low_drive stator_length table_limit thesis_calibrated"
 if [ -z "${PLOT_ONLY:-}" ] && [ ! -x "$gallop" ]; then
   echo "results_studies: $gallop: not an executable (build first, or set GALLOP)" >&2
   exit 2
@@ -36,7 +37,7 @@ done
 
 plot_args() {
   case $1 in
-    quickstart | quickstart_pitch) echo "--mark 30,0.6,nominal" ;;
+    quickstart | quickstart_pitch | thesis_calibrated) echo "--mark 30,0.6,nominal" ;;
     feet_nominal) echo "--mark 0.008,0.0231,nominal --period-by p" ;;
     feet_low_drive) echo "--mark 0.008,0.0231,nominal" ;;
     stator_length) echo "--mark 0.028,30,nominal" ;;
@@ -51,6 +52,7 @@ title() {
     feet_low_drive) echo "front x rear foot position at 10 mV, e = 0.6, heave only (studies/feet_low_drive.toml)" ;;
     stator_length) echo "stator length x drive voltage, feet on the mode shape, e = 0.6 (studies/stator_length.toml)" ;;
     table_limit) echo "table limit (bouncing ball) with the closed-form windows of model.md s.4 (studies/table_limit.toml)" ;;
+    thesis_calibrated) echo "drive voltage x restitution at the LDV-calibrated amplitude, heave only (studies/thesis_calibrated.toml)" ;;
   esac
 }
 
