@@ -318,7 +318,7 @@ def check_commands(c, root):
     with open(os.path.join(root, "tools/results_studies.sh")) as f:
         script = f.read()
     title = re.search(r'^\s*quickstart\) echo "([^"]*)" ;;', script, re.M).group(1)
-    marks = re.search(r'^\s*quickstart \| quickstart_pitch\) echo "([^"]*)" ;;', script, re.M).group(1)
+    marks = re.search(r'^\s*quickstart \| quickstart_pitch(?: \| \w+)*\) echo "([^"]*)" ;;', script, re.M).group(1)
     c.quoted("README.md", 'tools/plot map studies/quickstart.csv --out map.png {} --title "{}"', marks, title,
              why="tools/results_studies.sh draws results/quickstart.png so")
     orbit = re.search(r'"\$gallop" orbit (.*?) --out "\$orbit.csv"', script, re.S).group(1)
