@@ -178,6 +178,16 @@ TEST_CASE("continue refuses bad input with exit 2 naming it and touches no file"
       CHECK(slurp(kept) == "# gallop continue version=old\nprecious\n");
     }
   }
+  // On the crawler: a foot that does not exist, and a key that changes nothing there.
+  for (const auto& [args, says] : std::vector<std::pair<std::string, std::string>>{
+           {"--vary 'feet.positions[2]=0.001:0.002'", "there is no foot 2"},
+           {"--vary table.gamma=1:2", "varying it cannot change anything"}}) {
+    CAPTURE(args);
+    auto r = run_cli("continue " + args + " --out " + fresh);
+    CHECK(r.exit_code == 2);
+    CHECK(r.err.find(says) != std::string::npos);
+    CHECK_FALSE(std::filesystem::exists(fresh));
+  }
   // A file that is not a continuation CSV is replaced only with --force.
   const std::string other = dir + "/other.csv";
   write_file(other, "not a branch\n");

@@ -94,7 +94,8 @@ Range parse_range(const std::string& option, const std::string& text, const Desi
     throw InputError(option, form);
   const std::string culprit = option + " " + r.key;
   if (!is_design_key(r.key)) throw InputError(culprit, "unknown design key (gallop params lists them)");
-  if (!is_numeric_key(r.key)) throw InputError(culprit, "is not a numeric key: continuation varies one number");
+  (void)get_key(design, r.key);  // a list element the design lacks (feet.positions[2]) says so
+  if (!is_numeric_key(r.key, design)) throw InputError(culprit, "is not a numeric key: continuation varies one number");
   r.from = parse_number(rest.substr(0, colon), culprit, "FROM");
   r.to = parse_number(rest.substr(colon + 1), culprit, "TO");
   if (r.from == r.to) throw InputError(culprit, "FROM = TO: the interval is empty");
