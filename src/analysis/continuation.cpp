@@ -215,6 +215,7 @@ class Tracer {
       p.orbit.clear();
     }
     out_.points.push_back(std::move(p));
+    if (o_.on_point) o_.on_point(out_.points.size(), out_.branches.size());
     if (special != SpecialPoint::none && special != SpecialPoint::grazing && special != SpecialPoint::sticking)
       bifurcation(special, id);
   }

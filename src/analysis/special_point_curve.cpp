@@ -207,6 +207,7 @@ SpecialPointCurve follow_special_point(const EngineFamily2<Engine>& engine_at, c
     c.cycles = start.cycles;
     c.multipliers = multipliers_of(p.map.jacobian);
     out.points.push_back(std::move(c));
+    if (options.on_point) options.on_point(out.points.size());
   };
   push(s);
   std::optional<Eigen::VectorXd> t = tangent(s, (options.to2 > options.from2 ? 1.0 : -1.0) * e_mu);

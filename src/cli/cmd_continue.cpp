@@ -39,6 +39,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "progress.hpp"
 #include "provenance.hpp"
 #include "gallop/analysis/continuation.hpp"
 #include "gallop/analysis/orbit_diagram.hpp"
@@ -230,7 +231,12 @@ int write_curve(const ContinueArgs& a, const Design& design, const Range& vary, 
     const Design d = design_at(design_at(design, key2, value2), key, value);
     return make_rigid_engine(d, analyze(d));
   };
+  Progress progress("continue", "curve points", a.quiet);
+  o.on_point = [&progress, &o](std::size_t points) {
+    progress.update(static_cast<std::int64_t>(points), o.max_steps);
+  };
   const SpecialPointCurve c = follow_special_point(family, *start, vary2.from, o);
+  progress.clear();
 
   OutputFile out(a.out, "--out");
   const nlohmann::json run = run_options(a);
@@ -319,7 +325,13 @@ int run_continue(CLI::App* cmd, const ContinueArgs& a) {
     const Design d = design_at(base, key, value);
     return make_rigid_engine(d, analyze(d));
   };
+  // Progress: the points so far against the bound, max-steps per branch found so far.
+  Progress progress("continue", "branch points", a.quiet);
+  o.on_point = [&progress, &o](std::size_t points, std::size_t branches) {
+    progress.update(static_cast<std::int64_t>(points), o.max_steps * static_cast<std::int64_t>(branches));
+  };
   const ContinuationResult r = continue_orbit(family, start, vary.from, o);
+  progress.clear();
   if (vary2) return write_curve(a, design, vary, *vary2, follow, r);
 
   OutputFile out(a.out, "--out");

@@ -91,6 +91,8 @@ struct ContinuationOptions {
   double difference_step = 1e-6;    // G_lambda, relative to parameter_scale
   int switch_depth = 0;             // flips at which the doubled branch is followed, recursively
   std::int64_t max_events = 100000; // per return map
+  // Called after every accepted point with the points and branches so far (progress).
+  std::function<void(std::size_t points, std::size_t branches)> on_point;
 };
 
 // One impact of a periodic orbit: the state just after it (section coordinates of its foot).

@@ -46,6 +46,8 @@ struct CurveOptions {
   double tolerance = 1e-11;
   double difference_step = 1e-6;
   std::int64_t max_events = 100000;
+  // Called after every accepted point of the curve with the points so far (progress).
+  std::function<void(std::size_t points)> on_point;
 };
 
 struct CurvePoint {
