@@ -23,8 +23,16 @@ inline std::string slurp(const std::string& path) {
   return ss.str();
 }
 
+// This test process's scratch folder. A folder of the same name left by an earlier run
+// whose process had this PID (PIDs wrap: CI runs the suite twice) is emptied on first use,
+// so no test reads another run's files (a stale t1.csv of another study made a sweep refuse
+// to replace it).
 inline std::string scratch_dir() {
-  auto dir = std::filesystem::temp_directory_path() / ("gallop_tests_" + std::to_string(::getpid()));
+  static const std::filesystem::path dir = [] {
+    auto d = std::filesystem::temp_directory_path() / ("gallop_tests_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(d);
+    return d;
+  }();
   std::filesystem::create_directories(dir);
   return dir.string();
 }
