@@ -275,7 +275,24 @@ TEST_CASE("key_without_effect: keys that cannot change a design's results, and w
   CHECK(dead(table, "drive.voltage"));
   CHECK(dead(table, "feet.positions[0]"));
   CHECK(dead(crawler, "init.pitch"));  // heave-only
-  CHECK(dead(crawler, "floor.material"));  // rigid contact
+  CHECK(dead(crawler, "floor.youngs_modulus"));  // rigid contact
+  // The floor's material sets the friction coefficient of a rigid heave-only run unless
+  // friction.coefficient is given; friction is not modelled with pitch or compliant contact.
+  CHECK_FALSE(dead(crawler, "floor.material"));
+  CHECK_FALSE(dead(crawler, "friction.coefficient"));
+  CHECK_FALSE(dead(crawler, "feet.height"));
+  Design given_mu;
+  given_mu.friction.coefficient = 0.4;
+  CHECK(dead(given_mu, "floor.material"));
+  Design pitched;
+  pitched.model.pitch = true;
+  CHECK(dead(pitched, "friction.coefficient"));
+  CHECK(dead(pitched, "feet.height"));
+  CHECK(key_without_effect(pitched, "friction.coefficient")->reason.find("model.pitch=true") != std::string::npos);
+  CHECK(dead(pitched, "floor.material"));
+  CHECK(dead(table, "feet.height"));
+  CHECK_FALSE(dead(table, "table.tangential_gamma"));
+  CHECK(dead(crawler, "table.tangential_gamma"));
   CHECK(dead(crawler, "contact.stiffness"));
   CHECK(dead(crawler, "stator.poisson"));  // analytic beam, rigid contact
   CHECK(dead(crawler, "model.fe_elements"));

@@ -37,8 +37,12 @@ Classification classify(const std::vector<SectionPoint>& pts, bool resting, bool
     return out;
   }
   double vscale = 0;
+  double sscale = 0;
   for (const auto& p : pts) vscale = std::max(vscale, std::fabs(p.velocity));
+  for (const auto& p : pts) sscale = std::max(sscale, std::fabs(p.surge_velocity));
   const double vtol = opt.velocity_tolerance * std::max(vscale, 1e-300);
+  // The gait (surge velocity) repeats to the same relative tolerance, on the larger scale.
+  const double stol = opt.velocity_tolerance * std::max({vscale, sscale, 1e-300});
   const int n = static_cast<int>(pts.size());
   const int max_p = std::min(opt.max_period, n / (opt.repeats + 1));
   for (int p = 1; p <= max_p; ++p) {
@@ -53,6 +57,7 @@ Classification classify(const std::vector<SectionPoint>& pts, bool resting, bool
       if (a.foot != b.foot || a.kind != b.kind) { ok = false; break; }
       if (phase_distance(a.time.phase, b.time.phase) > opt.phase_tolerance) { ok = false; break; }
       if (std::fabs(a.velocity - b.velocity) > vtol) { ok = false; break; }
+      if (std::fabs(a.surge_velocity - b.surge_velocity) > stol) { ok = false; break; }
       // Whole cycles between the two: phases match, so round the cycle difference.
       std::int64_t dk = a.time.cycle - b.time.cycle;
       if (a.time.phase - b.time.phase > std::numbers::pi) dk += 1;

@@ -3,10 +3,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
+#include <utility>
 #include <optional>
 #include <variant>
 
 #include "gallop/analysis/stability.hpp"
+#include "gallop/design/design_keys.hpp"
 #include "gallop/engine/engine_factory.hpp"
 #include "gallop/engine/impact_law.hpp"
 
@@ -161,14 +164,23 @@ struct SummaryObserver {
   std::vector<double> impulse;  // N s over the window, per foot
   std::vector<double> peak;     // N, per foot
   std::vector<double> sunk;     // m s over the window, per foot (compliant)
+  std::vector<double> sliding;  // s over the window, per foot (friction)
+  // The surge at the window's start and at the ends of its batches (speed_stderr_m_s).
+  std::vector<std::pair<SimTime, double>> batch_marks;
+  std::int64_t kept_points = 0;
+
+  void start_window(const SimTime& t, double surge) {
+    keeping = true;
+    window_start = t;
+    batch_marks.assign(1, {t, surge});
+  }
 
   bool operator()(const Event& ev) {
     if (tap) tap(ev);
     if (ev.kind == EventKind::horizon && !keeping) {
       // The run reached its time bound within the transient (it came to rest, e.g. a
       // body on its compliant feet): the window is the stretch since the last event.
-      keeping = true;
-      window_start = previous.time;
+      start_window(previous.time, previous.body.surge);
       // Compliant: the engine's highest point of the interval (of its steady periods when
       // it skipped to the bound), not the landing that began it.
       out.max_height_m = std::isnan(ev.max_height) ? previous.body.height : ev.max_height;
@@ -186,10 +198,10 @@ struct SummaryObserver {
     if (is_section_event(ev.kind)) {
       const bool is_point = is_section_point(ev.kind);
       if (keeping) out.section.push_back(section_point(ev));
+      if (keeping && is_point) mark_batch(ev);
       if (is_point) ++points_seen;
       if (!keeping && points_seen >= options.transient) {
-        keeping = true;
-        window_start = ev.time;
+        start_window(ev.time, ev.state.body.surge);
         out.max_height_m = ev.state.body.height;
       }
       if (keeping && is_point && points_seen >= options.transient + options.impacts) {
@@ -197,6 +209,16 @@ struct SummaryObserver {
       }
     }
     return true;
+  }
+
+  // The kept window's section points in speed_batches stretches of equal counts: the
+  // surge at the end of each (the last ends with the run).
+  static constexpr std::int64_t speed_batches = 16;
+  void mark_batch(const Event& ev) {
+    ++kept_points;
+    const std::int64_t b = static_cast<std::int64_t>(batch_marks.size());
+    if (b < speed_batches && kept_points * speed_batches >= b * options.impacts)
+      batch_marks.emplace_back(ev.time, ev.state.body.surge);
   }
 
   std::size_t count_points() const {
@@ -235,8 +257,10 @@ struct SummaryObserver {
       double t = std::min(t_apex, dt);
       out.max_height_m = std::max(out.max_height_m, h + s.body.velocity * t - 0.5 * gravity * t * t);
     }
-    for (size_t i = 0; i < stuck_seconds.size(); ++i)
+    for (size_t i = 0; i < stuck_seconds.size(); ++i) {
       if (s.contact[i] == FootContact::stuck) stuck_seconds[i] += dt;
+      sliding[i] += next.slip_time[i];
+    }
     if (rigid && next.kind == EventKind::stick && next.chatter_impacts > 0)
       rigid->chatter_tail(s, next.foot, dt, impulse.data(), peak.data());
     else if (rigid)
@@ -256,6 +280,31 @@ struct SummaryObserver {
     }
   }
 };
+
+// Speed, its standard error by batch means, and the feet's sliding shares over the
+// window (simulate() clears them where friction is not modelled).
+void surge_summary(const SummaryObserver& obs, const State& end, double window, SimulationSummary& out) {
+  const double omega = obs.system.omega;
+  out.speed_m_s = (end.body.surge - obs.batch_marks.front().second) / window;
+  std::vector<std::pair<SimTime, double>> marks = obs.batch_marks;
+  marks.emplace_back(end.time, end.body.surge);
+  std::vector<double> speeds;
+  for (std::size_t b = 1; b < marks.size(); ++b) {
+    const double dt = marks[b].first.seconds_since(marks[b - 1].first, omega);
+    if (dt > 0) speeds.push_back((marks[b].second - marks[b - 1].second) / dt);
+  }
+  if (speeds.size() >= 2) {
+    double mean = 0, var = 0;
+    for (double v : speeds) mean += v;
+    mean /= static_cast<double>(speeds.size());
+    for (double v : speeds) var += (v - mean) * (v - mean);
+    var /= static_cast<double>(speeds.size() - 1);
+    out.speed_stderr_m_s = std::sqrt(var / static_cast<double>(speeds.size()));
+  }
+  out.slip_fraction.assign(obs.sliding.size(), std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t i = 0; i < obs.sliding.size(); ++i)
+    if (obs.stuck_seconds[i] > 0) out.slip_fraction[i] = std::min(1.0, obs.sliding[i] / obs.stuck_seconds[i]);
+}
 
 // No analysis beyond the summary (an engine without a linearisation, or stability off).
 struct NoAnalysis {
@@ -299,11 +348,10 @@ SimulationSummary summarise(const Engine& engine, State state, const SimulateOpt
   const std::size_t nf = static_cast<std::size_t>(system.feet);
   SummaryObserver obs{options, analysis ? analysed : tap, system, out, state, rigid ? &*rigid : nullptr, 0, false,
                       state.time, std::vector<double>(nf, 0.0), std::vector<double>(nf, 0.0),
-                      std::vector<double>(nf, 0.0), std::vector<double>(nf, 0.0)};
+                      std::vector<double>(nf, 0.0), std::vector<double>(nf, 0.0), std::vector<double>(nf, 0.0)};
   out.max_pitch_run_rad = system.pitch ? std::fabs(state.body.pitch) : 0.0;
   if (options.transient == 0) {
-    obs.keeping = true;
-    obs.window_start = state.time;
+    obs.start_window(state.time, state.body.surge);
     out.max_height_m = state.body.height;
     out.max_pitch_rad = out.max_pitch_run_rad;
   }
@@ -326,6 +374,7 @@ SimulationSummary summarise(const Engine& engine, State state, const SimulateOpt
       out.contact_force_peak_n[i] = obs.peak[i];
       if (!rigid) out.mean_indentation_m[i] = obs.sunk[i] / window;
     }
+  if (rigid && window > 0) surge_summary(obs, state, window, out);
 
   // Resting: the run reached its time bound with a foot stuck and nothing more happening;
   // or, whatever bound ended it, every foot stayed on the floor through the whole kept
@@ -369,8 +418,13 @@ SimulationSummary summarise(const Engine& engine, const Design& design, const Si
 
 SimulationSummary simulate(const Design& design, const BeamResponse& beam, const SimulateOptions& options,
                            const EventTap& tap) {
-  return std::visit([&](const auto& engine) { return summarise(engine, design, options, tap); },
-                    make_engine(design, beam));
+  SimulationSummary out = std::visit([&](const auto& engine) { return summarise(engine, design, options, tap); },
+                                     make_engine(design, beam));
+  if (!friction_modelled(design)) {
+    out.speed_m_s = out.speed_stderr_m_s = std::numeric_limits<double>::quiet_NaN();
+    out.slip_fraction.clear();
+  }
+  return out;
 }
 
 std::string unsettled_reason(const SimulationSummary& s) {

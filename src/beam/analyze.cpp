@@ -33,6 +33,11 @@ BeamResponse table_limit(const Design& d) {
   // u(t) = -s(t) = A sin(omega t + pi).
   foot.phase_rad = std::numbers::pi;
   foot.gamma = t.gamma;
+  // The table's horizontal motion s_h = A_h sin(omega t), in phase with the vertical: the
+  // foot moves relative to the table by -s_h (kept as a non-negative amplitude).
+  const double horizontal = t.tangential_gamma * standard_gravity / (omega * omega);
+  foot.tangential_amplitude_m = std::fabs(horizontal);
+  foot.tangential_phase_rad = horizontal > 0 ? std::numbers::pi : 0.0;
   r.plant.feet.push_back(foot);
   return r;
 }
@@ -78,7 +83,8 @@ BeamResponse crawler_analytic(const Design& d, const RigidBody& body) {
   r.plant.omega_rad_s = omega;
   r.plant.body = body;
   for (double x : d.foot_positions())
-    r.plant.feet.push_back(foot_motion(x, body.com_x_m, beam.deflection(eta, x), beam.bottom_fibre_axial(eta, x), omega,
+    r.plant.feet.push_back(foot_motion(x, body.com_x_m, beam.deflection(eta, x),
+                                       beam.axial_at_depth(eta, x, 0.5 * d.stator.thickness + d.feet.height), omega,
                                        d.drive.amplitude_scale));
   return r;
 }
@@ -107,11 +113,12 @@ BeamResponse crawler_fe(const Design& d, const RigidBody& body) {
   r.drive_frequency_hz = omega / two_pi;
   r.plant.omega_rad_s = omega;
   r.plant.body = body;
-  const double half_thickness = 0.5 * d.stator.thickness;
+  const double tip_depth = 0.5 * d.stator.thickness + d.feet.height;
   for (double x : d.foot_positions()) {
     const FrameDisplacementPhasor u = frame.displacement(q, x);
-    // The foot's tip is on the bottom fibre, z = -h/2: u_x = u0 - z theta = u0 + (h/2) theta.
-    r.plant.feet.push_back(foot_motion(x, body.com_x_m, u.transverse, u.axial + half_thickness * u.rotation, omega,
+    // The foot's tip is at z = -(h/2 + feet.height) below the reference line (the
+    // stator's mid-plane): u_x = u0 - z theta = u0 + (h/2 + height) theta.
+    r.plant.feet.push_back(foot_motion(x, body.com_x_m, u.transverse, u.axial + tip_depth * u.rotation, omega,
                                        d.drive.amplitude_scale));
   }
   return r;

@@ -112,9 +112,13 @@ std::complex<double> FreeFreeBeam::deflection(const std::vector<std::complex<dou
 }
 
 std::complex<double> FreeFreeBeam::bottom_fibre_axial(const std::vector<std::complex<double>>& eta, double x) const {
+  return axial_at_depth(eta, x, 0.5 * thickness_);
+}
+std::complex<double> FreeFreeBeam::axial_at_depth(const std::vector<std::complex<double>>& eta, double x,
+                                                  double depth) const {
   std::complex<double> z = 0;
   for (std::size_t i = 0; i < eta.size(); ++i) z += eta[i] * modes_.at(i).slope(x);
-  return 0.5 * thickness_ * z;
+  return depth * z;
 }
 
 double patch_moment_amplitude(const Design& d) {

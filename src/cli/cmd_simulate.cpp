@@ -1,4 +1,5 @@
 // gallop simulate: one trajectory from init.height / init.velocity, summarised and classified.
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -10,6 +11,7 @@
 #include "gallop/beam/beam.hpp"
 #include "gallop/design/errors.hpp"
 #include "gallop/analysis/simulate.hpp"
+#include "gallop/design/design_keys.hpp"
 
 namespace gallop::cli {
 namespace {
@@ -105,6 +107,15 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
                      {"drive_frequency_hz", beam.drive_frequency_hz},
                      {"tolerance", {{"phase_rad", c.options.phase_tolerance}, {"velocity_relative", c.options.velocity_tolerance}}}};
     if (!s.mean_indentation_m.empty()) j["mean_indentation_m"] = s.mean_indentation_m;
+    // Friction: null where it is not modelled (pitch, compliant contact), with the reason.
+    const auto number_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+    j["speed_m_s"] = number_or_null(s.speed_m_s);
+    j["speed_stderr_m_s"] = number_or_null(s.speed_stderr_m_s);
+    nlohmann::json slips = nlohmann::json::array();
+    for (double f : s.slip_fraction) slips.push_back(number_or_null(f));
+    j["slip_fraction"] = s.slip_fraction.empty() ? nlohmann::json(nullptr) : slips;
+    if (friction_modelled(design)) j["friction_coefficient"] = friction_coefficient(design);
+    else j["speed_note"] = "friction is modelled for rigid, heave-only contact only (model.pitch=false, contact.model=rigid)";
     nlohmann::json gammas = nlohmann::json::array();
     for (const auto& f : beam.plant.feet) gammas.push_back(f.gamma);
     j["gamma"] = gammas;
@@ -147,6 +158,15 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
   for (size_t i = 0; i < s.contact_force_mean_n.size(); ++i)
     std::printf("foot %zu: mean %.4g N, peak %.4g N  ", i, s.contact_force_mean_n[i], s.contact_force_peak_n[i]);
   std::printf("\n");
+  if (std::isfinite(s.speed_m_s)) {
+    std::printf("speed          %.6g m/s +/- %.2g (kept window, along +x; mu = %.3g)\n", s.speed_m_s,
+                std::isfinite(s.speed_stderr_m_s) ? s.speed_stderr_m_s : 0.0, friction_coefficient(design));
+    std::printf("sliding        ");
+    for (size_t i = 0; i < s.slip_fraction.size(); ++i) std::printf("foot %zu: %.4f  ", i, s.slip_fraction[i]);
+    std::printf("(share of each foot's persistent contact spent sliding)\n");
+  } else {
+    std::printf("speed          not modelled (friction needs rigid, heave-only contact)\n");
+  }
   std::printf("tolerance      phase %.1e rad, velocity %.1e relative\n", c.options.phase_tolerance,
               c.options.velocity_tolerance);
   print_stability(s);

@@ -142,6 +142,8 @@ const std::vector<KeySpec>& key_specs() {
       GALLOP_DOUBLE_KEY("table.gamma", table.gamma, "-", "peak table acceleration / g (model.kind=table)"),
       GALLOP_DOUBLE_KEY("table.frequency", table.frequency, "Hz", "table vibration frequency (model.kind=table)"),
       GALLOP_DOUBLE_KEY("table.mass", table.mass, "kg", "ball mass (model.kind=table; matters for compliant contact)"),
+      GALLOP_DOUBLE_KEY("table.tangential_gamma", table.tangential_gamma, "-",
+                        "peak horizontal table acceleration / g, in phase with the vertical (a straight inclined stroke)"),
       GALLOP_DOUBLE_KEY("stator.length", stator.length, "m", "stator beam length L"),
       GALLOP_DOUBLE_KEY("stator.width", stator.width, "m", "stator beam width b"),
       GALLOP_DOUBLE_KEY("stator.thickness", stator.thickness, "m", "stator beam thickness h"),
@@ -170,6 +172,8 @@ const std::vector<KeySpec>& key_specs() {
        [](Design& d, std::string_view k, std::string_view v) { d.feet.fractions = parse_list(k, v); },
        [](const Design& d) { return format_list(d.feet.fractions); }},
       GALLOP_DOUBLE_KEY("feet.radius", feet.radius, "m", "foot tip radius (compliant contact)"),
+      GALLOP_DOUBLE_KEY("feet.height", feet.height, "m",
+                        "the feet's own height below the stator (their tips move horizontally by (h/2 + height) w')"),
       GALLOP_DOUBLE_KEY("drive.voltage", drive.voltage, "V", "drive voltage amplitude V0"),
       GALLOP_INT_KEY("drive.mode", drive.mode, "-", "drive at the natural frequency of this mode of the chosen beam model (frequency order)"),
       {"drive.frequency", "Hz", "drive frequency; when set it overrides drive.mode (empty: use drive.mode)",
@@ -196,7 +200,14 @@ const std::vector<KeySpec>& key_specs() {
          d.contact.stiffness = trim(v).empty() ? std::nan("") : parse_double(k, v);
        },
        [](const Design& d) { return format_double(d.contact.stiffness); }},
-      {"floor.material", "-", "floor preset: delrin | nylon | plexiglas | steel (sets the two keys below unless they are given)",
+      {"friction.coefficient", "-", "Coulomb friction coefficient of the feet on the floor (empty: the floor preset's; "
+       "rigid heave-only contact)",
+       [](Design& d, std::string_view k, std::string_view v) {
+         d.friction.coefficient = trim(v).empty() ? std::nan("") : parse_double(k, v);
+       },
+       [](const Design& d) { return format_double(d.friction.coefficient); }},
+      {"floor.material", "-", "floor preset: delrin | nylon | plexiglas | steel (sets the floor's elastic constants and "
+       "friction coefficient unless they are given)",
        [](Design& d, std::string_view k, std::string_view v) {
          v = trim(v);
          if (!find_floor_preset(v))
@@ -398,7 +409,7 @@ std::optional<KeyWithoutEffect> key_without_effect(const Design& d, std::string_
                 {"model.kind", "model.beam", "contact.model", "contact.stiffness"});
   }
   const bool crawler_only = in_table("stator") || in_table("pzt") || in_table("drive") || in_table("damping") ||
-                            is({"feet.positions", "feet.fractions", "model.pitch", "model.beam", "model.modes",
+                            is({"feet.positions", "feet.fractions", "feet.height", "model.pitch", "model.beam", "model.modes",
                                 "model.fe_elements", "init.pitch", "init.pitch_rate"});
   if (!crawler && crawler_only)
     return none(k + " belongs to the crawler's beam and body; model.kind=table has none", {"model.kind"});
@@ -412,6 +423,15 @@ std::optional<KeyWithoutEffect> key_without_effect(const Design& d, std::string_
     return none("feet.fractions is set and replaces feet.positions", {"feet.fractions"});
   if (crawler && key == "model.fe_elements" && d.model.beam != BeamKind::fe)
     return none("model.fe_elements needs model.beam=fe", {"model.beam"});
+  const bool friction = friction_modelled(d);
+  if (is({"friction.coefficient", "feet.height", "table.tangential_gamma"}) && !friction)
+    return none(k + " enters only the friction and surge of rigid, heave-only contact (not modelled with " +
+                    (compliant ? "contact.model=compliant" : "model.pitch=true") + " yet)",
+                {"model.pitch", "contact.model"});
+  if (key == "floor.material" && friction && std::isnan(d.friction.coefficient)) return std::nullopt;
+  if (key == "floor.material" && friction && !compliant)
+    return none("friction.coefficient is set and contact is rigid, so the floor's material does not enter",
+                {"contact.model", "friction.coefficient"});
   if (!compliant && (in_table("floor") || is({"contact.stiffness", "feet.radius"})))
     return none(k + " applies to contact.model=compliant only (contact is rigid)", {"contact.model"});
   if (compliant && !std::isnan(d.contact.stiffness) && in_table("floor"))
@@ -430,6 +450,15 @@ double floor_poisson(const Design& d) {
   return p ? p->poisson : std::nan("");
 }
 
+double friction_coefficient(const Design& d) {
+  if (!std::isnan(d.friction.coefficient)) return d.friction.coefficient;
+  const FloorPreset* p = find_floor_preset(d.floor.material);
+  return p ? p->friction : std::nan("");
+}
+bool friction_modelled(const Design& d) {
+  return d.contact.model == ContactModel::rigid && (d.model.kind == ModelKind::table || !d.model.pitch);
+}
+
 bool validated_alone(std::string_view key) {
   // Keep in step with validate(): only keys checked by their own range (or not at all).
   static constexpr std::string_view alone[] = {
@@ -439,7 +468,7 @@ bool validated_alone(std::string_view key) {
       "pzt.youngs_modulus", "pzt.density",     "pzt.d31",               "feet.radius",
       "drive.voltage",    "drive.amplitude_scale", "damping.zeta",      "contact.stiffness",
       "init.height",      "init.velocity",     "init.pitch",            "init.pitch_rate",
-      "init.phase"};
+      "init.phase",       "feet.height",       "table.tangential_gamma", "friction.coefficient"};
   for (std::string_view k : alone)
     if (k == key) return true;
   return false;
@@ -512,6 +541,10 @@ void validate(const Design& d) {
   require_positive("floor.youngs_modulus", floor_youngs_modulus(d), 1e13, "Pa");
   require_range("floor.poisson", floor_poisson(d), -0.999, 0.4999, "must be in (-1, 0.5)");
   require_range("table.gamma", d.table.gamma, 0, 1e6, "must be in [0, 1e6]");
+  require_range("table.tangential_gamma", d.table.tangential_gamma, -1e6, 1e6, "must be within +/-1e6");
+  require_range("feet.height", d.feet.height, 0, 1.0, "must be in [0, 1] m");
+  if (!std::isnan(d.friction.coefficient))
+    require_range("friction.coefficient", d.friction.coefficient, 0, 10, "must be in [0, 10]");
   require_positive("table.frequency", d.table.frequency, 1e8, "Hz");
   require_positive("table.mass", d.table.mass, 1e6, "kg");
   require_range("init.height", d.init.height, 0, 10.0,

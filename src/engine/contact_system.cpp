@@ -13,7 +13,7 @@ void require(bool condition, const char* what) {
 
 }  // namespace
 
-ContactSystem::ContactSystem(const Plant& plant, bool with_pitch, double e) {
+ContactSystem::ContactSystem(const Plant& plant, bool with_pitch, double e, double mu) {
   const int n = static_cast<int>(plant.feet.size());
   require(n >= 1 && n <= max_feet, "the plant must have one or two feet");
   require(plant.omega_rad_s > 0 && std::isfinite(plant.omega_rad_s), "the drive frequency must be positive and finite");
@@ -22,8 +22,11 @@ ContactSystem::ContactSystem(const Plant& plant, bool with_pitch, double e) {
   require(!with_pitch || (plant.body.pitch_inertia_kgm2 > 0 && std::isfinite(plant.body.pitch_inertia_kgm2)),
           "heave + pitch needs a positive, finite pitch inertia");
   require(e >= 0 && e < 1, "the restitution must be in [0, 1)");
+  require(mu >= 0 && std::isfinite(mu), "the friction coefficient must be non-negative and finite");
+  require(!with_pitch || mu == 0, "friction needs heave-only (the friction moment on pitch is not modelled)");
   for (const FootMotion& f : plant.feet)
-    require(std::isfinite(f.amplitude_m) && std::isfinite(f.phase_rad) && std::isfinite(f.lever_m),
+    require(std::isfinite(f.amplitude_m) && std::isfinite(f.phase_rad) && std::isfinite(f.lever_m) &&
+                std::isfinite(f.tangential_amplitude_m) && std::isfinite(f.tangential_phase_rad),
             "the feet's motion must be finite");
 
   feet = n;
@@ -35,6 +38,7 @@ ContactSystem::ContactSystem(const Plant& plant, bool with_pitch, double e) {
   inv_mass = 1.0 / mass;
   inv_inertia = pitch ? 1.0 / inertia : 0.0;
   restitution = e;
+  friction = mu;
   for (int i = 0; i < n; ++i) {
     const FootMotion& f = plant.feet[static_cast<std::size_t>(i)];
     lever[i] = pitch ? f.lever_m : 0.0;
@@ -43,6 +47,8 @@ ContactSystem::ContactSystem(const Plant& plant, bool with_pitch, double e) {
     us[i] = f.amplitude_m * std::cos(f.phase_rad);
     uc[i] = f.amplitude_m * std::sin(f.phase_rad);
     amplitude_max = std::max(amplitude_max, std::fabs(f.amplitude_m));
+    ts[i] = f.tangential_amplitude_m * std::cos(f.tangential_phase_rad);
+    tc[i] = f.tangential_amplitude_m * std::sin(f.tangential_phase_rad);
   }
   delassus.n = n;
   for (int i = 0; i < n; ++i)

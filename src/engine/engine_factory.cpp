@@ -13,7 +13,10 @@ namespace gallop {
 bool pitch_of(const Design& design) { return design.model.pitch && design.model.kind == ModelKind::crawler; }
 
 ContactSystem contact_system(const Design& design, const BeamResponse& beam) {
-  return ContactSystem(beam.plant, pitch_of(design), design.contact.restitution);
+  // Friction acts in the model only where it is modelled (friction_modelled); the
+  // compliant engine reads the same system and applies none.
+  const double mu = friction_modelled(design) ? friction_coefficient(design) : 0.0;
+  return ContactSystem(beam.plant, pitch_of(design), design.contact.restitution, mu);
 }
 
 CompliantOptions compliant_options(const Design& design) {

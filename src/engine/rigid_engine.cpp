@@ -34,8 +34,10 @@
 #include <string>
 
 #include "gallop/design/errors.hpp"
+#include "gallop/engine/friction.hpp"
 #include "gallop/engine/impact_law.hpp"
 #include "gallop/motion/motion.hpp"
+#include "harmonic_arc.hpp"
 
 namespace gallop {
 namespace {
@@ -54,6 +56,9 @@ struct Konst {
   const ContactSystem& sys;
   const RigidOptions& opt;
   double gap_tol, rate_tol, simultaneous_dt, root_time_tol;  // absolute: m, m/s, s, s
+  FrictionResolution friction() const {
+    return FrictionResolution{rate_tol, opt.tangency_half_width, opt.arc_phase_tolerance, root_time_tol};
+  }
 };
 
 // c0 + c1 tau + c2 tau^2 + s sin(Phi) + c cos(Phi), Phi = Phi0 + omega tau.
@@ -84,76 +89,11 @@ inline Qs integrate2(const Qs& acc, double x0, double v0, double sp0, double cp0
   return Qs{x0 + S0 * iw2, v0 + dS0 / w, 0.5 * acc.c0, -acc.s * iw2, -acc.c * iw2};
 }
 
-inline double wrap(double x) {
-  x = std::fmod(x, two_pi);
-  if (x < 0) x += two_pi;
-  if (x >= two_pi) x -= two_pi;
-  return x;
-}
-
-// Sign structure over the drive phase of h(Phi) = c0 + s sin Phi + c cos Phi: where it
-// is negative (an arc of the cycle, the same every period). Negative arcs narrower than
-// 2 arc_min are tangencies (h touches zero) and count as never negative; positive arcs
-// that narrow as always negative. At both ends of the negative arc a phase tolerance
-// eps decides: within eps before its start h counts as non-positive (about to lose
-// contact force), within eps before its end as positive (about to regain it). These
-// two zones partition the cycle, so for one contact exactly one of "stick" and "fly"
-// is admissible at any phase.
-struct Arc {
-  enum Kind : unsigned char { normal, never, always };
-  Kind kind = never;
-  double start = 0;  // Phi where the negative arc opens
-  double width = 0;  // its length, 2 D
-};
-
-Arc make_arc(const Qs& h, double arc_min) {
-  Arc a;
-  double R = std::hypot(h.s, h.c);
-  if (!(R > 0)) {
-    a.kind = h.c0 > 0 ? Arc::never : Arc::always;
-    return a;
-  }
-  double ratio = h.c0 / R;
-  if (ratio >= 1) return a;
-  if (ratio <= -1) {
-    a.kind = Arc::always;
-    return a;
-  }
-  double D = std::acos(ratio);
-  if (D < arc_min) return a;
-  if (D > pi - arc_min) {
-    a.kind = Arc::always;
-    return a;
-  }
-  // h = c0 + R sin(Phi + phi), negative for Phi + phi in (3 pi/2 - D, 3 pi/2 + D).
-  a.kind = Arc::normal;
-  a.start = wrap(1.5 * pi - D - std::atan2(h.c, h.s));
-  a.width = 2 * D;
-  return a;
-}
-// h <= 0 now, or about to be.
-inline bool nonpos_now(const Arc& a, double Phi, double eps) {
-  if (a.kind != Arc::normal) return a.kind == Arc::always;
-  double p = wrap(Phi - a.start);
-  return p >= two_pi - eps || p < a.width - eps;
-}
-// Time until h is non-positive (0 when nonpos_now).
-inline double time_to_nonpos(const Arc& a, double Phi, double eps, double w) {
-  if (a.kind == Arc::never) return inf;
-  if (a.kind == Arc::always) return 0;
-  double p = wrap(Phi - a.start);
-  if (p >= two_pi - eps || p < a.width - eps) return 0;
-  return (two_pi - p) / w;
-}
-// Time until h is positive again (0 unless nonpos_now).
-inline double time_to_positive(const Arc& a, double Phi, double eps, double w) {
-  if (a.kind == Arc::never) return 0;
-  if (a.kind == Arc::always) return inf;
-  double p = wrap(Phi - a.start);
-  if (p >= two_pi - eps) return (two_pi - p + a.width - eps) / w;
-  if (p < a.width - eps) return (a.width - eps - p) / w;
-  return 0;
-}
+using detail::Arc;
+using detail::nonpos_now;
+using detail::time_to_nonpos;
+using detail::time_to_positive;
+inline Arc make_arc(const Qs& h, double arc_min) { return detail::make_arc(h.c0, h.s, h.c, arc_min); }
 
 // Normal forces of the stuck set A (constant + sinusoid): W_AA N = -a_free (ContactSystem).
 struct Forces {
@@ -166,6 +106,20 @@ Forces stuck_forces(const Konst& k, unsigned A) {
   f.ok = sf.ok;
   for (int i = 0; i < k.sys.feet; ++i) f.N[i] = qs(sf.force[i]);
   return f;
+}
+
+// The surge over `duration` from st.time with the feet of A stuck under forces f
+// (friction.hpp); the vertical state is the caller's.
+void advance_surge(const Konst& k, unsigned A, const Forces& f, State& st, double duration,
+                   std::array<double, max_feet>& slip_time) {
+  std::array<Harmonic, max_feet> normal{};
+  for (int i = 0; i < k.sys.feet; ++i) normal[i] = Harmonic{f.N[i].c0, f.N[i].s, f.N[i].c};
+  advance_surge(k.sys, k.friction(), A, normal, st.time, duration, st.body, st.slip, slip_time);
+}
+// A foot that leaves persistent contact forgets its slip.
+inline void release_slip(State& st, int feet) {
+  for (int i = 0; i < feet; ++i)
+    if (st.contact[static_cast<std::size_t>(i)] != FootContact::stuck) st.slip[static_cast<std::size_t>(i)] = 0;
 }
 
 // Gap acceleration of free foot j while the feet of A are stuck with forces f.
@@ -425,6 +379,7 @@ Event change_contacts(const Konst& k, State& st, unsigned S, unsigned C, unsigne
   snap(k, st.body, C, A, sp, cp);
   for (int i = 0; i < k.sys.feet; ++i)
     if (has(C, i)) st.contact[static_cast<size_t>(i)] = has(A, i) ? FootContact::stuck : FootContact::free;
+  release_slip(st, k.sys.feet);
   ev.kind = stuck_new ? EventKind::stick : EventKind::liftoff;
   ev.foot = stuck_new ? lowest(stuck_new) : lowest(released);
   ev.velocity_before = ev.rate_before[ev.foot];
@@ -488,6 +443,7 @@ Event resolve_contact(const Konst& k, State& st, unsigned hit, int primary, doub
     snap(k, st.body, A, A, sp, cp);
     for (int i = 0; i < k.sys.feet; ++i)
       if (has(C, i)) st.contact[static_cast<size_t>(i)] = has(A, i) ? FootContact::stuck : FootContact::free;
+    release_slip(st, k.sys.feet);
     if (A & hit) {
       ev.kind = EventKind::stick;
       if (!has(A, primary)) ev.foot = primary = lowest(A & hit);
@@ -513,9 +469,11 @@ Event resolve_contact(const Konst& k, State& st, unsigned hit, int primary, doub
   }
   st.body.velocity += dy;
   st.body.pitch_rate += dth;
+  apply_friction_impulse(k.sys, imp.impulse, sp, cp, k.rate_tol, st.body);
   for (int i = 0; i < k.sys.feet; ++i)
     if (has(S, i) && imp.rate_after[i] > rate_resolution(k, st.body, i))
       st.contact[static_cast<size_t>(i)] = FootContact::free;
+  release_slip(st, k.sys.feet);
   unsigned still = 0;
   for (int i = 0; i < k.sys.feet; ++i)
     if (st.contact[static_cast<size_t>(i)] == FootContact::stuck) still |= bit(i);
@@ -626,11 +584,17 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
     ev.rate_before[i] = -v[i];
     for (int j = 0; j < n; ++j)
       if (j != i) ev.rate_before[j] = k.sys.gap_rate(b, j, sp1, cp1);
+    // The tail's friction as that of persistent contact over it (its bounces' impulses
+    // sum to the stuck force's integral there, at the chatter tolerance).
+    advance_surge(k, A0, f0, st, tail, ev.slip_time);
+    b.surge = st.body.surge;
+    b.surge_velocity = st.body.surge_velocity;
     st.time = t1;
     st.body = b;
     snap(k, st.body, A0, A, sp1, cp1);
     for (int j = 0; j < n; ++j)
       if (has(A0, j)) st.contact[static_cast<size_t>(j)] = has(A, j) ? FootContact::stuck : FootContact::free;
+    release_slip(st, n);
     ev.kind = EventKind::stick;
     ev.foot = i;
     ev.velocity_before = -v[i];
@@ -673,10 +637,11 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
   if (!(best <= T)) {
     // Nothing before the horizon.
     double sp1 = std::sin(horizon.phase), cp1 = std::cos(horizon.phase);
+    Event ev;
+    advance_surge(k, S, fS, st, T, ev.slip_time);
     st.time = horizon;
     eval_body(k, m, T, sp1, cp1, st.body);
     snap(k, st.body, S, S, sp1, cp1);
-    Event ev;
     fill_rates(k, st.body, sp1, cp1, ev);
     ev.time = st.time;
     ev.state = st;
@@ -685,13 +650,17 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
 
   SimTime t1 = st.time.advanced(best, k.sys.omega);
   double sp1 = std::sin(t1.phase), cp1 = std::cos(t1.phase);
+  std::array<double, max_feet> slip_time{};
+  advance_surge(k, S, fS, st, best, slip_time);
   st.time = t1;
   eval_body(k, m, best, sp1, cp1, st.body);
   if (liftoff) {
     Event ev;
+    ev.slip_time = slip_time;
     snap(k, st.body, S, S, sp1, cp1);
     fill_rates(k, st.body, sp1, cp1, ev);
     st.contact[static_cast<size_t>(foot)] = FootContact::free;
+    st.slip[static_cast<size_t>(foot)] = 0;
     ev.kind = EventKind::liftoff;
     ev.foot = foot;
     ev.velocity_before = ev.rate_before[foot];
@@ -703,7 +672,9 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
   unsigned hit = 0;
   for (int j = 0; j < n; ++j)
     if (t_hit[j] <= best + k.simultaneous_dt) hit |= bit(j);
-  return resolve_contact(k, st, hit, foot, sp1, cp1);
+  Event ev = resolve_contact(k, st, hit, foot, sp1, cp1);
+  ev.slip_time = slip_time;
+  return ev;
 }
 
 }  // namespace gallop

@@ -21,8 +21,13 @@ struct SectionPoint {
   int foot = 0;
   EventKind kind = EventKind::impact;
   double velocity = 0;  // relative velocity before the event (impact: approach rate)
+  // The body's surge velocity X' just after the event: a periodic gait repeats it too
+  // (constant without friction).
+  double surge_velocity = 0;
 };
 
-inline SectionPoint section_point(const Event& ev) { return {ev.time, ev.foot, ev.kind, ev.velocity_before}; }
+inline SectionPoint section_point(const Event& ev) {
+  return {ev.time, ev.foot, ev.kind, ev.velocity_before, ev.state.body.surge_velocity};
+}
 
 }  // namespace gallop

@@ -3,6 +3,7 @@
 // state, discard a transient, keep a window of section points and classify them.
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -18,10 +19,10 @@ namespace gallop {
 
 // The kept window (SimulateOptions::impacts) is held in memory: the classifier reads
 // the whole section, --section and orbit write it. A kept point is at most two section
-// entries (a stick and its lift-off) of 32 B, doubled by vector growth: 128 B, so this
+// entries (a stick and its lift-off) of 40 B, doubled by vector growth: 160 B, so this
 // bound keeps one run's window under 1 GiB. Callers refuse more (exit 2).
-inline constexpr std::int64_t kept_window_bytes_per_point = 128;
-inline constexpr std::int64_t max_kept_points = (std::int64_t{1} << 30) / kept_window_bytes_per_point;  // 8388608
+inline constexpr std::int64_t kept_window_bytes_per_point = 160;
+inline constexpr std::int64_t max_kept_points = (std::int64_t{1} << 30) / kept_window_bytes_per_point;  // 6710886
 static_assert(sizeof(SectionPoint) <= kept_window_bytes_per_point / 4);
 
 struct SimulateOptions {
@@ -80,6 +81,15 @@ struct SimulationSummary {
   // Compliant contact, per foot: the floor's indentation averaged over the kept window
   // (m; resting, the static sink (m g / K)^(2/3) for one foot). Empty with rigid contact.
   std::vector<double> mean_indentation_m;
+  // Friction (rigid heave-only contact, friction_modelled): the body's mean forward
+  // speed over the kept window (its surge travelled / the window's time, m/s, along the
+  // stator's +x) and its standard error (batch means over 16 stretches of the window's
+  // section points); per foot the share of its persistent-contact time spent sliding
+  // (NaN for a foot never in persistent contact). NaN and empty where friction is not
+  // modelled.
+  double speed_m_s = std::numeric_limits<double>::quiet_NaN();
+  double speed_stderr_m_s = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> slip_fraction;
   std::vector<SectionPoint> section;     // the kept impact map
   LyapunovEstimate lyapunov;       // with options.stability (rigid and compliant contact)
   FloquetResult floquet;           // when `equations` is periodic (rigid contact with options.stability)

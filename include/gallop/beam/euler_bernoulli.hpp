@@ -73,6 +73,8 @@ class FreeFreeBeam {
   // stay plane and normal: a fibre at height z above the neutral axis moves by -z u'(x)
   // along +x, so the bottom fibre (z = -h/2) moves by +(h/2) u'(x).
   std::complex<double> bottom_fibre_axial(const std::vector<std::complex<double>>& eta, double x) const;
+  // The same for a point at `depth` below the neutral axis (a foot's tip: h/2 + its height).
+  std::complex<double> axial_at_depth(const std::vector<std::complex<double>>& eta, double x, double depth) const;
 
  private:
   double length_, thickness_, flexural_rigidity_, mass_per_length_;

@@ -11,7 +11,9 @@ struct FootMotion {
   // Vertical motion of the foot relative to the rigid body: u(t) = amplitude sin(omega t + phase).
   double amplitude_m = 0;
   double phase_rad = 0;
-  // Tangential (axial, bottom fibre) motion, for friction work: w(t) = amp sin(omega t + phase).
+  // Horizontal motion of the foot's tip relative to the rigid body, along +x (model.md
+  // s.7: the tip at depth c = h/2 + feet.height moves by c w'; FE: plus the axial
+  // displacement): w(t) = amp sin(omega t + phase).
   double tangential_amplitude_m = 0;
   double tangential_phase_rad = 0;
   double gamma = 0;               // amplitude * omega^2 / g

@@ -36,6 +36,11 @@ struct Feet {
   std::vector<double> positions = {8.0e-3, 23.1e-3};  // m from the stator's end
   std::vector<double> fractions;                       // x/L; non-empty replaces positions
   double radius = 0.5e-3;                              // m, foot tip radius (compliant contact)
+  // m, the foot's own height below the stator's bottom face: its tip is at depth
+  // c = h/2 + height below the neutral axis and moves horizontally by c w'(x) (model.md
+  // s.7). The thesis gives no foot dimensions (Paper I Table 1 lists none): 0 puts the
+  // tip on the bottom fibre.
+  double height = 0.0;
 };
 
 struct Drive {
@@ -55,6 +60,12 @@ struct Contact {
   double stiffness = std::numeric_limits<double>::quiet_NaN();  // N/m^1.5; NaN = from floor
 };
 
+struct Friction {  // Coulomb friction between the feet and the floor (model.md s.7)
+  // Static = kinetic coefficient; NaN = the floor preset's (floor_presets.hpp: the
+  // thesis' tilt-test values, Paper II Table 4).
+  double coefficient = std::numeric_limits<double>::quiet_NaN();
+};
+
 struct Floor {
   std::string material = "delrin";  // preset for the two values below (floor_presets.hpp)
   double youngs_modulus = std::numeric_limits<double>::quiet_NaN();  // Pa; NaN = the preset's
@@ -65,6 +76,9 @@ struct TableLimit {  // model.kind = table: one foot on a sinusoidally vibrating
   double gamma = 2.0;        // peak table acceleration / g
   double frequency = 30e3;   // Hz
   double mass = 1e-3;        // kg (only the compliant contact needs it)
+  // Peak horizontal table acceleration / g, in phase with the vertical one: the table
+  // then vibrates along a straight inclined line (the vibratory conveyor, model.md s.7).
+  double tangential_gamma = 0.0;
 };
 
 struct Initial {
@@ -92,6 +106,7 @@ struct Design {
   Drive drive;
   Damping damping;
   Contact contact;
+  Friction friction;
   Floor floor;
   TableLimit table;
   Initial init;

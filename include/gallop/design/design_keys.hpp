@@ -62,5 +62,12 @@ std::optional<KeyWithoutEffect> key_without_effect(const Design& design, std::st
 // Resolved floor constants (preset unless overridden).
 double floor_youngs_modulus(const Design& design);
 double floor_poisson(const Design& design);
+// The Coulomb coefficient of the feet on the floor: friction.coefficient, else the floor
+// preset's.
+double friction_coefficient(const Design& design);
+// Whether friction and the body's surge are modelled for this design: rigid contact,
+// heave-only (the friction moment on pitch and compliant stick-slip are not modelled
+// yet). Otherwise friction.coefficient has no effect and no speed is reported.
+bool friction_modelled(const Design& design);
 
 }  // namespace gallop

@@ -45,7 +45,9 @@ class ContactSystem {
   ContactSystem() = default;
   // Heave-only (`pitch` false) sets every lever and 1/I_G to zero. Throws
   // std::invalid_argument on a plant that breaks the preconditions above.
-  ContactSystem(const Plant& plant, bool pitch, double restitution);
+  // `friction` is the Coulomb coefficient of the feet on the floor; it needs heave-only
+  // (the friction moment on pitch is not modelled): with pitch it must be 0.
+  ContactSystem(const Plant& plant, bool pitch, double restitution, double friction = 0);
 
   int feet = 0;
   bool pitch = false;
@@ -56,12 +58,16 @@ class ContactSystem {
   double inv_mass = 0;     // 1/m
   double inv_inertia = 0;  // 1/I_G (0 heave-only)
   double restitution = 0;  // Newton's e
+  double friction = 0;     // Coulomb's mu (heave-only)
   std::array<double, max_feet> lever{};      // r_i = x_i - x_G (0 heave-only)
   std::array<double, max_feet> amplitude{};  // A_i
   std::array<double, max_feet> phase{};      // psi_i
   std::array<double, max_feet> us{};         // A_i cos psi_i
   std::array<double, max_feet> uc{};         // A_i sin psi_i
   double amplitude_max = 0;                  // max |A_i|
+  // The foot tips' horizontal motion relative to the body, h_i = ts_i sin Phi + tc_i cos Phi.
+  std::array<double, max_feet> ts{};
+  std::array<double, max_feet> tc{};
   Delassus delassus;                         // W
 
   // Length and speed scales of the motion: the largest foot amplitude plus the
@@ -74,6 +80,12 @@ class ContactSystem {
   double foot_position(int i, double sp, double cp) const { return us[i] * sp + uc[i] * cp; }
   double foot_velocity(int i, double sp, double cp) const { return omega * (us[i] * cp - uc[i] * sp); }
   double foot_acceleration(int i, double sp, double cp) const { return -omega * omega * foot_position(i, sp, cp); }
+  double tip_position(int i, double sp, double cp) const { return ts[i] * sp + tc[i] * cp; }
+  double tip_velocity(int i, double sp, double cp) const { return omega * (ts[i] * cp - tc[i] * sp); }
+  // Slip velocity of foot i on the floor: X' plus the tip's horizontal velocity.
+  double slip_velocity(const BodyState& b, int i, double sp, double cp) const {
+    return b.surge_velocity + tip_velocity(i, sp, cp);
+  }
 
   // Gap and gap rate of foot i for body state b at drive phase Phi (sp = sin Phi, cp = cos Phi).
   double gap(const BodyState& b, int i, double sp, double cp) const {

@@ -15,6 +15,10 @@ struct BodyState {
   double velocity = 0;    // Y', m/s
   double pitch = 0;       // theta, rad (stays 0 in heave-only runs)
   double pitch_rate = 0;  // theta', rad/s
+  // Surge (model.md s.7): X, the body's horizontal position along the stator's +x from
+  // where it started, and X'. Driven by friction only; without friction X' is constant.
+  double surge = 0;           // m
+  double surge_velocity = 0;  // m/s
 };
 
 enum class FootContact : std::uint8_t { free, stuck };
@@ -26,6 +30,10 @@ struct State {
   // Compliant contact only (compliant_engine.hpp): a foot indenting the floor is `stuck`,
   // and this is the approach speed v0 of its current contact, m/s (0 when free).
   std::array<double, max_feet> approach_speed{};
+  // Friction (rigid engine), for a foot in persistent contact: +1 / -1 while it slides
+  // forward / backward (slip velocity X' + the tip's horizontal velocity), 0 while it
+  // grips (no slip). 0 for a free foot.
+  std::array<std::int8_t, max_feet> slip{};
 };
 
 enum class EventKind : std::uint8_t {
@@ -67,6 +75,9 @@ struct Event {
   // integrated over time (m s), and the body's highest point (m; NaN from the rigid
   // engines, whose flights the observer solves in closed form).
   std::array<double, max_feet> indentation_time{};
+  // Rigid engine with friction, since the previous event: the time each foot spent in
+  // persistent contact sliding on the floor, s (the rest of its contact time it gripped).
+  std::array<double, max_feet> slip_time{};
   double max_height = std::numeric_limits<double>::quiet_NaN();
   State state;                      // the state just after the event
 };

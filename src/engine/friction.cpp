@@ -1,0 +1,282 @@
+// Coulomb friction and the surge of a heave-only rigid body (friction.hpp, model.md s.7).
+#include "gallop/engine/friction.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <string>
+
+#include "gallop/design/errors.hpp"
+#include "gallop/motion/motion.hpp"
+#include "harmonic_arc.hpp"
+
+namespace gallop {
+namespace {
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+inline bool has(unsigned mask, int i) { return (mask >> i) & 1u; }
+
+// X(tau) = c0 + c1 tau + c2 tau^2 + s sin Phi + c cos Phi, Phi = Phi0 + omega tau.
+struct Trajectory {
+  double c0 = 0, c1 = 0, c2 = 0, s = 0, c = 0;
+  double value(double tau, double sp, double cp) const { return c0 + tau * (c1 + tau * c2) + s * sp + c * cp; }
+  double rate(double tau, double sp, double cp, double w) const { return c1 + 2 * c2 * tau + w * (s * cp - c * sp); }
+};
+// The trajectory with X(0) = x0, X'(0) = v0 under X'' = acc (constant + sinusoid).
+Trajectory integrate(const Harmonic& acc, double x0, double v0, double sp0, double cp0, double w) {
+  const double iw2 = 1.0 / (w * w);
+  const double S0 = acc.s * sp0 + acc.c * cp0, dS0 = acc.s * cp0 - acc.c * sp0;
+  return Trajectory{x0 + S0 * iw2, v0 + dS0 / w, 0.5 * acc.c0, -acc.s * iw2, -acc.c * iw2};
+}
+
+inline void add(Harmonic& y, double a, const Harmonic& x) {
+  y.c0 += a * x.c0;
+  y.s += a * x.s;
+  y.c += a * x.c;
+}
+
+struct Context {
+  const ContactSystem& sys;
+  const FrictionResolution& res;
+  unsigned stuck;
+  const std::array<Harmonic, max_feet>& normal;
+};
+
+// The tangential force foot g must carry to grip (X'' = -h_g''), the other stuck feet
+// sliding as `slip` says: F_g = -m h_g'' + mu sum_j sigma_j N_j.
+Harmonic grip_force(const Context& k, int g, const std::array<std::int8_t, max_feet>& slip) {
+  const double mw2 = k.sys.mass * k.sys.omega * k.sys.omega;
+  Harmonic F{0, mw2 * k.sys.ts[g], mw2 * k.sys.tc[g]};
+  for (int j = 0; j < k.sys.feet; ++j)
+    if (j != g && has(k.stuck, j)) add(F, k.sys.friction * slip[j], k.normal[j]);
+  return F;
+}
+// The cone's two margins mu N_g + F_g (>= 0) and mu N_g - F_g (>= 0) as arcs.
+struct Cone {
+  detail::Arc plus, minus;
+};
+Cone cone(const Context& k, int g, const std::array<std::int8_t, max_feet>& slip) {
+  const Harmonic F = grip_force(k, g, slip);
+  Harmonic plus{}, minus{};
+  add(plus, k.sys.friction, k.normal[g]);
+  add(minus, k.sys.friction, k.normal[g]);
+  add(plus, 1.0, F);
+  add(minus, -1.0, F);
+  return Cone{detail::make_arc(plus.c0, plus.s, plus.c, k.res.arc_min),
+              detail::make_arc(minus.c0, minus.s, minus.c, k.res.arc_min)};
+}
+// Which way a foot at zero slip slides when the cone cannot hold it: the missing force
+// points forward (F_g > mu N: the body lags the tip, s < 0) or backward.
+std::int8_t slide_direction(const Cone& c, double Phi, double eps) {
+  return detail::nonpos_now(c.minus, Phi, eps) ? std::int8_t{-1} : std::int8_t{1};
+}
+
+// The feet's states at the current instant: a clear slip slides its way; a foot at zero
+// slip keeps a direction it was given (it just broke away or reversed), or grips if the
+// cone holds it (one foot at most), or slides the way the missing force says.
+void decide(const Context& k, const BodyState& b, double Phi, double sp, double cp,
+            std::array<std::int8_t, max_feet>& slip) {
+  std::array<bool, max_feet> zero{};
+  for (int i = 0; i < k.sys.feet; ++i) {
+    if (!has(k.stuck, i)) continue;
+    const double s = k.sys.slip_velocity(b, i, sp, cp);
+    zero[i] = std::fabs(s) <= k.res.slip_tolerance;
+    if (!zero[i]) slip[i] = s > 0 ? 1 : -1;
+  }
+  bool gripping = false;
+  for (int i = 0; i < k.sys.feet; ++i) {
+    if (!has(k.stuck, i) || !zero[i] || slip[i] != 0) continue;
+    const Cone c = cone(k, i, slip);
+    const bool holds = !detail::nonpos_now(c.plus, Phi, k.res.arc_eps) && !detail::nonpos_now(c.minus, Phi, k.res.arc_eps);
+    if (holds && !gripping) gripping = true;
+    else slip[i] = slide_direction(c, Phi, k.res.arc_eps);
+  }
+}
+
+// A function of tau as a Motion: c0 + c1 tau + S sin Phi + C cos Phi, times sign.
+Motion motion_of(double c0, double c1, double S, double C, double sign, double Phi0, double w) {
+  Motion f;
+  f.c0 = sign * c0;
+  f.c1 = sign * c1;
+  f.omega = w;
+  f.amp = std::hypot(S, C);
+  f.phase = Phi0 + std::atan2(sign * C, sign * S);
+  return f;
+}
+
+// The surge over `left` seconds from `now`, friction event by friction event.
+void advance_events(const Context& k, SimTime now, double left, BodyState& b, std::array<std::int8_t, max_feet>& slip,
+                    std::array<double, max_feet>& slip_time) {
+  const ContactSystem& sys = k.sys;
+  const double w = sys.omega;
+  int stalls = 0;
+  while (left > 0) {
+    const double Phi = now.phase, sp = std::sin(Phi), cp = std::cos(Phi);
+    decide(k, b, Phi, sp, cp, slip);
+    int grip = -1;
+    for (int i = 0; i < sys.feet && grip < 0; ++i)
+      if (has(k.stuck, i) && slip[i] == 0) grip = i;
+
+    RootOptions ro;
+    ro.time_tolerance = k.res.root_time_tol;
+    double dt = left;
+    int zero_foot = -1;   // a sliding foot whose slip reaches zero at dt
+    bool cone_end = false;
+    std::int8_t breakaway = 0;
+    if (grip >= 0) {
+      const Cone c = cone(k, grip, slip);
+      const double tp = detail::time_to_nonpos(c.plus, Phi, k.res.arc_eps, w);
+      const double tm = detail::time_to_nonpos(c.minus, Phi, k.res.arc_eps, w);
+      if (std::min(tp, tm) < dt) dt = std::min(tp, tm), cone_end = true, breakaway = tm <= tp ? -1 : 1;
+      for (int j = 0; j < sys.feet; ++j) {
+        if (j == grip || !has(k.stuck, j)) continue;
+        // s_j = h_j' - h_g' while g grips
+        const double S = -w * (sys.tc[j] - sys.tc[grip]), C = w * (sys.ts[j] - sys.ts[grip]);
+        const Motion f = motion_of(0, 0, S, C, slip[j], Phi, w);
+        const auto r = first_root(f, 0, dt, f.value(0) <= k.res.slip_tolerance, ro);
+        if (r && *r < dt) dt = *r, zero_foot = j, cone_end = false;
+      }
+      const SimTime t1 = now.advanced(dt, w);
+      const double sp1 = std::sin(t1.phase), cp1 = std::cos(t1.phase);
+      b.surge -= sys.tip_position(grip, sp1, cp1) - sys.tip_position(grip, sp, cp);
+      b.surge_velocity = -sys.tip_velocity(grip, sp1, cp1);
+      for (int j = 0; j < sys.feet; ++j)
+        if (j != grip && has(k.stuck, j)) slip_time[j] += dt;
+      if (cone_end) slip[grip] = breakaway;
+      if (zero_foot >= 0) slip[zero_foot] = 0;  // decided next: it slides the other way (one grip at a time)
+      now = t1;
+    } else {
+      Harmonic acc{};
+      for (int i = 0; i < sys.feet; ++i)
+        if (has(k.stuck, i)) add(acc, -sys.friction * sys.inv_mass * slip[i], k.normal[i]);
+      const Trajectory X = integrate(acc, b.surge, b.surge_velocity, sp, cp, w);
+      for (int i = 0; i < sys.feet; ++i) {
+        if (!has(k.stuck, i)) continue;
+        // s_i = X' + h_i': X' = X.c1 + 2 X.c2 tau + w (X.s cos Phi - X.c sin Phi)
+        const double S = -w * X.c - w * sys.tc[i], C = w * X.s + w * sys.ts[i];
+        Motion f = motion_of(X.c1, 2 * X.c2, S, C, slip[i], Phi, w);
+        std::optional<double> r;
+        if (f.value(0) > k.res.slip_tolerance) {
+          r = first_root(f, 0, dt, false, ro);
+        } else {
+          // sliding starts at zero slip: after a reversal its rate is non-zero (order 1);
+          // at a breakaway from grip the rate is zero too (order 2)
+          const double accel_scale = sys.friction * sys.gravity + w * w * std::hypot(sys.ts[i], sys.tc[i]);
+          ro.root_order = f.derivative(0) > 1e-9 * accel_scale ? 1 : 2;
+          r = first_root(f, 0, dt, true, ro);  // the known root at tau = 0
+          ro.root_order = 1;
+        }
+        if (r && *r < dt) dt = *r, zero_foot = i;
+      }
+      const SimTime t1 = now.advanced(dt, w);
+      const double sp1 = std::sin(t1.phase), cp1 = std::cos(t1.phase);
+      b.surge = X.value(dt, sp1, cp1);
+      b.surge_velocity = X.rate(dt, sp1, cp1, w);
+      for (int i = 0; i < sys.feet; ++i)
+        if (has(k.stuck, i)) slip_time[i] += dt;
+      if (zero_foot >= 0) {
+        b.surge_velocity = -sys.tip_velocity(zero_foot, sp1, cp1);  // exactly zero slip
+        slip[zero_foot] = 0;  // grips if the cone holds, else reverses (decide)
+      }
+      now = t1;
+    }
+    if (dt > 0) {
+      stalls = 0;
+    } else if (++stalls > 8) {
+      throw NumericalError("friction: no progress at drive phase " + std::to_string(now.phase) +
+                           " rad (a stick-slip decision that does not advance time)");
+    }
+    left -= dt;
+  }
+}
+
+}  // namespace
+
+void advance_surge(const ContactSystem& sys, const FrictionResolution& res, unsigned stuck,
+                   const std::array<Harmonic, max_feet>& normal, const SimTime& start, double duration, BodyState& b,
+                   std::array<std::int8_t, max_feet>& slip, std::array<double, max_feet>& slip_time) {
+  if (!(duration > 0)) return;
+  if (stuck == 0 || sys.friction == 0) {
+    b.surge += b.surge_velocity * duration;
+    for (int i = 0; i < sys.feet; ++i)
+      if (has(stuck, i)) slip_time[i] += duration;  // frictionless feet slide
+    return;
+  }
+  const Context k{sys, res, stuck, normal};
+  const double period = 2 * std::numbers::pi / sys.omega;
+  constexpr double whole_periods_before_skip = 64;
+  if (duration <= whole_periods_before_skip * period) {
+    advance_events(k, start, duration, b, slip, slip_time);
+    return;
+  }
+  // A long persistent contact: period by period until the surge repeats, then the whole
+  // periods left at once (the stuck set, and so the forcing, is periodic here).
+  SimTime now = start;
+  double left = duration;
+  while (left > 2 * period) {
+    const BodyState before = b;
+    const auto slip_before = slip;
+    const auto time_before = slip_time;
+    advance_events(k, now, period, b, slip, slip_time);
+    now = SimTime{now.cycle + 1, now.phase};
+    left -= period;
+    const double tol = std::max(res.slip_tolerance, 8 * std::numeric_limits<double>::epsilon() * std::fabs(b.surge_velocity));
+    if (slip == slip_before && std::fabs(b.surge_velocity - before.surge_velocity) <= tol) {
+      const double n = std::floor(left / period) - 1;
+      if (n > 0) {
+        b.surge += n * (b.surge - before.surge);
+        for (int i = 0; i < sys.feet; ++i) slip_time[i] += n * (slip_time[i] - time_before[i]);
+        now = SimTime{now.cycle + static_cast<std::int64_t>(n), now.phase};
+        left -= n * period;
+      }
+      break;
+    }
+  }
+  advance_events(k, now, left, b, slip, slip_time);
+}
+
+void apply_friction_impulse(const ContactSystem& sys, const std::array<double, max_feet>& normal_impulse, double sp,
+                            double cp, double slip_tolerance, BodyState& b) {
+  if (sys.friction == 0) return;
+  // The impact process in the normal impulse p in [0, 1] (each foot's normal impulse
+  // grows as p P_i): dX'/dp = -(mu/m) sum_i P_i sign(s_i), a foot at zero slip taking
+  // whatever part of its cone mu P_i keeps it there. Piecewise linear in p: at most one
+  // breakpoint per foot.
+  std::array<double, max_feet> s{}, cap{};
+  std::array<int, max_feet> dir{};  // +1 / -1 sliding, 0 held at zero slip
+  for (int i = 0; i < sys.feet; ++i) {
+    s[i] = sys.slip_velocity(b, i, sp, cp);
+    cap[i] = normal_impulse[i] > 0 ? sys.friction * normal_impulse[i] * sys.inv_mass : 0.0;  // m/s per unit p
+    dir[i] = std::fabs(s[i]) <= slip_tolerance ? 0 : (s[i] > 0 ? 1 : -1);
+  }
+  double dv = 0, p_left = 1;
+  for (int pass = 0; pass <= 2 * max_feet && p_left > 0; ++pass) {
+    double rate = 0, hold = 0;
+    for (int i = 0; i < sys.feet; ++i) {
+      if (!(cap[i] > 0)) continue;
+      if (dir[i] == 0) hold += cap[i];
+      else rate -= cap[i] * dir[i];
+    }
+    if (std::fabs(rate) <= hold) break;  // the zero-slip feet hold: the slips stay where they are
+    rate -= std::copysign(hold, rate);
+    for (int i = 0; i < sys.feet; ++i)
+      if (cap[i] > 0 && dir[i] == 0) dir[i] = rate > 0 ? 1 : -1;  // dragged off zero slip
+    double dp = p_left;
+    int reached = -1;
+    for (int i = 0; i < sys.feet; ++i) {
+      if (!(cap[i] > 0) || dir[i] * rate >= 0) continue;  // moving away from zero slip
+      const double p = std::fabs(s[i] + dv) / std::fabs(rate);
+      if (p < dp) dp = p, reached = i;
+    }
+    dv += rate * dp;
+    p_left -= dp;
+    if (reached >= 0) {
+      dv = -s[reached];  // exactly zero slip
+      dir[reached] = 0;
+    }
+  }
+  b.surge_velocity += dv;
+}
+
+}  // namespace gallop
