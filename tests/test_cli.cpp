@@ -211,7 +211,7 @@ TEST_CASE("a kept window that would exceed the memory cap is refused up front", 
   write_file(dir + "/huge_impacts.toml", "axes = [ {key = \"table.gamma\", values = [2]} ]\n[fixed]\n"
                                          "model.kind = \"table\"\n[run]\nimpacts = 1000000000\n");
   for (const std::string& args : {std::string("simulate --impacts 1000000000"),
-                                  std::string("simulate --impacts 8388609 --transient 0"),
+                                  std::string("simulate --impacts 6710887 --transient 0"),
                                   "orbit --set model.kind=table --vary table.gamma=2:3:2 --impacts 9000000 --out " + dir +
                                       "/never.csv",
                                   "sweep " + dir + "/huge_impacts.toml --out " + dir + "/never.csv"}) {
@@ -224,10 +224,10 @@ TEST_CASE("a kept window that would exceed the memory cap is refused up front", 
     const std::string err = slurp(base + ".err");
     CHECK(count_lines(err) == 1);
     CHECK((err.find("--impacts") != std::string::npos || err.find("impacts") != std::string::npos));
-    CHECK(err.find("8388608") != std::string::npos);
+    CHECK(err.find("6710886") != std::string::npos);
     CHECK(!std::filesystem::exists(dir + "/never.csv"));
   }
-  CHECK(run_cli("simulate --set model.kind=table --set table.gamma=2 --transient 0 --impacts 8388608 --max-events 10")
+  CHECK(run_cli("simulate --set model.kind=table --set table.gamma=2 --transient 0 --impacts 6710886 --max-events 10")
             .exit_code == 0);  // at the cap: accepted (and bounded here by --max-events)
 }
 

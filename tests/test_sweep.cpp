@@ -256,7 +256,7 @@ TEST_CASE("sweep: a point that throws is a failed row and the sweep goes on", "[
   CHECK(out.failed == 37);
   CHECK(out.first_failed == 4);
   CHECK(out.first_failure == "no convergence");
-  CHECK(rows.find("\n4,5,0.9,failed,,,,,,,,,,,,,,,,,,,,\n") != std::string::npos);  // 20 empty result fields
+  CHECK(rows.find("\n4,5,0.9,failed,,,,,,,,,,,,,,,,,,,,,,,,,\n") != std::string::npos);  // 25 empty result fields
 }
 
 TEST_CASE("sweep: the header names every column and contact.model=compliant sweeps like any key", "[sweep]") {
@@ -273,7 +273,8 @@ impacts = 60
       "index", "contact.model", "floor.material", "class", "period", "cycles", "lyapunov", "floquet_modulus",
       "max_height_m", "contact_fraction_0", "contact_fraction_1", "gamma_0", "gamma_1", "impacts",
       "contact_force_mean_0", "contact_force_mean_1", "contact_force_peak_0", "contact_force_peak_1",
-      "max_pitch_rad", "max_pitch_run_rad", "sticks", "unsettled_reason", "mean_indentation_0", "mean_indentation_1"};
+      "max_pitch_rad", "max_pitch_run_rad", "sticks", "unsettled_reason", "mean_indentation_0", "mean_indentation_1",
+      "speed_m_s", "speed_stderr_m_s", "slip_fraction_0", "slip_fraction_1", "gait_repeats"};
   CHECK(lines[0] == header);
   auto col = [&header](const std::vector<std::string>& row, const std::string& name) {
     const auto at = std::find(header.begin(), header.end(), name) - header.begin();
@@ -306,9 +307,14 @@ impacts = 60
       }
     }
   }
-  // The floor preset only matters to the compliant contact.
-  CHECK(std::vector<std::string>(lines[1].begin() + 3, lines[1].end()) ==
-        std::vector<std::string>(lines[2].begin() + 3, lines[2].end()));
+  // With rigid contact the floor preset sets only the friction coefficient (0.25 on Delrin,
+  // 0.5 on Plexiglas): heave-only, friction drives the surge and not the vertical motion,
+  // so every column before the speed is the same and the speed is not.
+  const auto speed_at = std::find(header.begin(), header.end(), "speed_m_s") - header.begin();
+  CHECK(std::vector<std::string>(lines[1].begin() + 3, lines[1].begin() + speed_at) ==
+        std::vector<std::string>(lines[2].begin() + 3, lines[2].begin() + speed_at));
+  CHECK(lines[1][speed_at] != lines[2][speed_at]);
+  CHECK(lines[3][speed_at].empty());  // compliant: friction not modelled
   CHECK(std::vector<std::string>(lines[3].begin() + 3, lines[3].end()) !=
         std::vector<std::string>(lines[4].begin() + 3, lines[4].end()));
 }
@@ -444,7 +450,7 @@ TEST_CASE("sweep cli: the CSV is byte-identical for 1 and 2 threads and for a 3-
   REQUIRE(r2.exit_code == 0);
   const std::string one = slurp(scratch("t1.csv"));
   CHECK(count_data_lines(one) == 1 + 200);
-  CHECK(one.rfind("# gallop sweep format=4 points=200 shard=1/1 fingerprint=", 0) == 0);
+  CHECK(one.rfind("# gallop sweep format=5 points=200 shard=1/1 fingerprint=", 0) == 0);
   CHECK(slurp(scratch("t2.csv")) == one);
   // Shards without --out get their default names next to the study.
   std::string shards;
@@ -711,7 +717,7 @@ ranges = [{key = "init.velocity", from = 0.02, to = 0.3}, {key = "init.phase", f
     return static_cast<std::size_t>(std::find(h.begin(), h.end(), name) - h.begin());
   };
   REQUIRE(col("chaotic_fraction") == h.size() - 1);
-  REQUIRE(col("attractors") == col("mean_indentation_1") + 1);
+  REQUIRE(col("attractors") == col("gait_repeats") + 1);
   const std::vector<std::string>& rest = lines[1];  // Gamma = 1: some releases rest
   const std::vector<std::string>& multi = lines[2];  // Gamma = 1.14
   CHECK(std::stod(rest[col("periodic_fraction")]) < 1);

@@ -57,7 +57,6 @@ Classification classify(const std::vector<SectionPoint>& pts, bool resting, bool
       if (a.foot != b.foot || a.kind != b.kind) { ok = false; break; }
       if (phase_distance(a.time.phase, b.time.phase) > opt.phase_tolerance) { ok = false; break; }
       if (std::fabs(a.velocity - b.velocity) > vtol) { ok = false; break; }
-      if (std::fabs(a.surge_velocity - b.surge_velocity) > stol) { ok = false; break; }
       // Whole cycles between the two: phases match, so round the cycle difference.
       std::int64_t dk = a.time.cycle - b.time.cycle;
       if (a.time.phase - b.time.phase > std::numbers::pi) dk += 1;
@@ -72,6 +71,9 @@ Classification classify(const std::vector<SectionPoint>& pts, bool resting, bool
     out.period = static_cast<int>(std::count_if(pts.end() - p, pts.end(),
                                                 [](const SectionPoint& s) { return is_section_point(s.kind); }));
     out.sticks = std::any_of(pts.end() - p, pts.end(), [](const SectionPoint& s) { return s.kind == EventKind::stick; });
+    out.gait_repeats = true;
+    for (int j = first; j < n; ++j)
+      if (std::fabs(pts[j].surge_velocity - pts[j - p].surge_velocity) > stol) out.gait_repeats = false;
     return out;
   }
   out.motion = complete && n > opt.repeats ? MotionClass::aperiodic : MotionClass::unsettled;

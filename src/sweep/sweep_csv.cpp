@@ -23,14 +23,16 @@ constexpr const char* result_columns[] = {"class",        "period",
                                           "contact_force_mean_0", "contact_force_mean_1",
                                           "contact_force_peak_0", "contact_force_peak_1",
                                           "max_pitch_rad", "max_pitch_run_rad", "sticks",
-                                          "unsettled_reason", "mean_indentation_0", "mean_indentation_1"};
+                                          "unsettled_reason", "mean_indentation_0", "mean_indentation_1",
+                                          "speed_m_s",    "speed_stderr_m_s",
+                                          "slip_fraction_0", "slip_fraction_1", "gait_repeats"};
 constexpr int result_column_count = sizeof result_columns / sizeof *result_columns;
 // With a [basins] table (RunOptions::has_basins), after those.
 constexpr const char* basin_columns[] = {"attractors", "periodic_fraction", "top_fraction", "top_class",
                                          "top_period",  "top_cycles",        "chaotic_fraction"};
 constexpr int basin_column_count = sizeof basin_columns / sizeof *basin_columns;
 static_assert(max_feet == 2, "the CSV has two contact_fraction, gamma, contact_force_mean, contact_force_peak and "
-                              "mean_indentation columns");
+                              "mean_indentation and slip_fraction columns");
 
 void append_field(std::string& out, std::string_view text) {
   if (text.find_first_of(",\"\n\r") == std::string_view::npos) {
@@ -309,6 +311,16 @@ void append_csv_row(std::string& out, const Study& study, std::int64_t index, co
     out += ',';
     append_number(out, i < r.feet ? r.mean_indentation[i] : PointResult::none);
   }
+  out += ',';
+  append_number(out, r.speed_m_s);
+  out += ',';
+  append_number(out, r.speed_stderr_m_s);
+  for (int i = 0; i < max_feet; ++i) {
+    out += ',';
+    append_number(out, i < r.feet ? r.slip_fraction[i] : PointResult::none);
+  }
+  out += ',';
+  if (r.motion == MotionClass::periodic && !std::isnan(r.speed_m_s)) out += r.gait_repeats ? "true" : "false";
   if (study.run.has_basins()) {
     const PointBasins& b = r.basins;
     out += ',';

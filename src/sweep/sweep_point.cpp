@@ -33,6 +33,11 @@ PointResult evaluate_point(const Design& design, const RunOptions& run) {
   r.unsettled_reason = unsettled_reason(s);
   for (int i = 0; i < r.feet && static_cast<std::size_t>(i) < s.mean_indentation_m.size(); ++i)
     r.mean_indentation[i] = s.mean_indentation_m[i];
+  r.speed_m_s = s.speed_m_s;
+  r.speed_stderr_m_s = s.speed_stderr_m_s;
+  for (int i = 0; i < r.feet && static_cast<std::size_t>(i) < s.slip_fraction.size(); ++i)
+    r.slip_fraction[i] = s.slip_fraction[i];
+  r.gait_repeats = c.motion == MotionClass::periodic && c.gait_repeats;
   // Largest Lyapunov exponent per section point (-inf: superstable, a heave-only sticking
   // phase; NaN: not computed) and the largest Floquet multiplier modulus when periodic
   // (the CSV writes it only then). Out_of_model: the exponent is the small-angle

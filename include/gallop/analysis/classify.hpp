@@ -71,6 +71,13 @@ struct Classification {
   // orbit is pure flight and impacts. A compliant contact is an indentation, reported as
   // onset and release, never as sticking: false there.
   bool sticks = false;
+  // Periodic: the gait repeats too, i.e. the body's surge velocity X' at the pattern's
+  // section events repeats with it (to the velocity tolerance, on the larger of the
+  // vertical and surge velocity scales). The class is the vertical motion's (model.md
+  // s.5); with friction X' can drift while the vertical motion repeats (feet sliding
+  // against each other leave X' neutral), and that is a periodic class with a gait that
+  // does not repeat. Always true without friction (X' constant).
+  bool gait_repeats = false;
   UnsettledReason unsettled = UnsettledReason::none;  // why, when motion is unsettled
   ClassifyOptions options;    // the tolerances used, for the output
 };
