@@ -15,6 +15,7 @@
 #include "gallop/bench/continuation_bench.hpp"
 #include "gallop/bench/engine_bench.hpp"
 #include "gallop/bench/regime_bench.hpp"
+#include "gallop/design/design_keys.hpp"
 #include "gallop/design/errors.hpp"
 #include "gallop/bench/sweep_bench.hpp"
 
@@ -42,6 +43,20 @@ int run_bench(CLI::App* cmd, const BenchArgs& a) {
   Design heave = design;
   heave.model.pitch = false;
   EngineRate rate = measure_engine_rate(heave, 1'000'000, a.seconds);
+  // Friction's cost, measured against the same runs without it (mu = 0) in this run:
+  // the nominal crawler (friction at impacts only: it never sticks) and a sticking one
+  // (feet at L/4 and 3L/4, 8 mV: both feet slide in persistent contact 47 % of the time).
+  say("event-driven engine, heave-only, friction off (mu = 0)");
+  Design frictionless = heave;
+  frictionless.friction.coefficient = 0.0;
+  const EngineRate rate_frictionless = measure_engine_rate(frictionless, 500'000, a.seconds / 2);
+  Design sticking = heave;
+  sticking.feet.fractions = {0.25, 0.75};
+  sticking.drive.voltage = 0.008;
+  say("event-driven engine, sticking crawler, friction on and off");
+  const EngineRate rate_sticking = measure_engine_rate(sticking, 100'000, a.seconds / 4);
+  sticking.friction.coefficient = 0.0;
+  const EngineRate rate_sticking_frictionless = measure_engine_rate(sticking, 100'000, a.seconds / 4);
   say("event-driven engine, heave + pitch");
   Design pitch = design;
   pitch.model.pitch = true;
@@ -66,6 +81,13 @@ int run_bench(CLI::App* cmd, const BenchArgs& a) {
       {"impacts_per_second_pitch", rate_pitch.impacts_per_second()},
       {"engine_impacts", rate.impacts},
       {"engine_seconds", rate.seconds},
+      {"friction_coefficient", friction_coefficient(heave)},
+      {"impacts_per_second_no_friction", rate_frictionless.impacts_per_second()},
+      {"friction_cost", rate_frictionless.impacts_per_second() / rate.impacts_per_second()},
+      {"impacts_per_second_sticking", rate_sticking.impacts_per_second()},
+      {"impacts_per_second_sticking_no_friction", rate_sticking_frictionless.impacts_per_second()},
+      {"friction_cost_sticking",
+       rate_sticking_frictionless.impacts_per_second() / rate_sticking.impacts_per_second()},
       {"odeint_ratio", cmp.ratio()},
       {"odeint_impacts_per_second", cmp.odeint.impacts_per_second()},
       {"odeint_compared_events", cmp.compared_events},
@@ -115,6 +137,12 @@ int run_bench(CLI::App* cmd, const BenchArgs& a) {
   std::printf("event-driven engine   %.3g impacts/s heave-only (%lld impacts in %.2f s), %.3g impacts/s heave+pitch\n",
               rate.impacts_per_second(), static_cast<long long>(rate.impacts), rate.seconds,
               rate_pitch.impacts_per_second());
+  std::printf("friction              mu = %.3g: %.3g impacts/s without it (cost x%.2f); sticking crawler %.3g with, "
+              "%.3g without (cost x%.2f)\n",
+              friction_coefficient(heave), rate_frictionless.impacts_per_second(),
+              rate_frictionless.impacts_per_second() / rate.impacts_per_second(), rate_sticking.impacts_per_second(),
+              rate_sticking_frictionless.impacts_per_second(),
+              rate_sticking_frictionless.impacts_per_second() / rate_sticking.impacts_per_second());
   std::printf("odeint integrator     %.3g impacts/s; engine/odeint = %.3g at matched accuracy "
               "(%lld events agree to %.2g periods, velocities to %.2g)\n",
               cmp.odeint.impacts_per_second(), cmp.ratio(), static_cast<long long>(cmp.compared_events),

@@ -1,0 +1,122 @@
+#!/usr/bin/env python3
+"""The forward speed next to the thesis' Tables 3 and 4 (Paper II), and the reverse drive.
+
+  GALLOP=build/gallop tools/friction_tables.py --out-dir results/friction
+
+Runs `gallop simulate --json` for the three floors of the tables (Delrin, Nylon,
+Plexiglas: mu = 0.25 / 0.30 / 0.50, the floor presets) at e = 0.3, 0.6, 0.9, at the
+model's own amplitude and at the thesis' LDV-calibrated one
+(drive.amplitude_scale = 0.17454867847972394, studies/thesis_calibrated.toml), rigid
+heave-only contact with Coulomb friction; then the reverse drive (the FE frame's first
+extensional mode, drive.mode = 3, with the thesis' reverse damping 0.000466, and the
+analytic beam's mode 2 for contrast). Writes thesis_tables.csv (every run) and
+thesis_tables.md (the tables side by side). Deterministic: the same binary gives the
+same files.
+"""
+import argparse
+import csv
+import json
+import os
+import subprocess
+import sys
+
+CALIBRATED = "0.17454867847972394"
+FLOORS = [("delrin", 0.25, "0.08", "15% / 30%", "0.048"), ("nylon", 0.30, "0.08", "18% / 33%", "0.067"),
+          ("plexiglas", 0.50, "0.11", "30% / 60%", "0.110")]
+RUN = ["--transient", "2000", "--impacts", "1000"]
+
+
+def gallop():
+    exe = os.environ.get("GALLOP") or os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                                                   "build", "gallop")
+    if not (os.path.isfile(exe) and os.access(exe, os.X_OK)):
+        sys.exit(f"tools/friction_tables.py: no gallop binary at {exe} (build it, or set GALLOP)")
+    return exe
+
+
+def simulate(exe, sets):
+    args = [exe, "simulate"] + [a for kv in sets for a in ("--set", kv)] + RUN + ["--json"]
+    out = subprocess.run(args, capture_output=True, text=True)
+    if out.returncode != 0:
+        sys.exit(f"tools/friction_tables.py: {' '.join(args)} failed: {out.stderr.strip()}")
+    return json.loads(out.stdout)
+
+
+def fmt(v, spec):
+    return "" if v is None else format(v, spec)
+
+
+def main(argv):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--out-dir", required=True)
+    a = p.parse_args(argv)
+    exe = gallop()
+    os.makedirs(a.out_dir, exist_ok=True)
+    rows = []
+    for amplitude, scale in (("model", "1"), ("calibrated", CALIBRATED)):
+        for floor, mu, *_ in FLOORS:
+            for e in ("0.3", "0.6", "0.9"):
+                j = simulate(exe, [f"drive.amplitude_scale={scale}", f"floor.material={floor}",
+                                   f"contact.restitution={e}"])
+                rows.append(dict(case="forward", amplitude=amplitude, floor=floor, mu=mu, restitution=e, beam="analytic",
+                                 mode="1", frequency_hz=j["drive_frequency_hz"], gamma_0=j["gamma"][0],
+                                 gamma_1=j["gamma"][1], cls=j["class"], period=j["period"], cycles=j["cycles"],
+                                 speed=j["speed_m_s"], stderr=j["speed_stderr_m_s"],
+                                 contact_0=j["contact_fraction"][0], contact_1=j["contact_fraction"][1],
+                                 version=j["provenance"]["version"]))
+    reverse = [("fe", "1", None), ("fe", "3", "0.000466"), ("analytic", "2", None)]
+    for amplitude, scale in (("model", "1"), ("calibrated", CALIBRATED)):
+        for beam, mode, zeta in reverse:
+            sets = [f"drive.amplitude_scale={scale}", f"model.beam={beam}", f"drive.mode={mode}",
+                    "floor.material=delrin", "contact.restitution=0.6"]
+            if zeta:
+                sets.append(f"damping.zeta={zeta}")
+            j = simulate(exe, sets)
+            rows.append(dict(case="forward" if mode == "1" else "reverse", amplitude=amplitude, floor="delrin", mu=0.25,
+                             restitution="0.6", beam=beam, mode=mode, frequency_hz=j["drive_frequency_hz"],
+                             gamma_0=j["gamma"][0], gamma_1=j["gamma"][1], cls=j["class"], period=j["period"],
+                             cycles=j["cycles"], speed=j["speed_m_s"], stderr=j["speed_stderr_m_s"],
+                             contact_0=j["contact_fraction"][0], contact_1=j["contact_fraction"][1],
+                             version=j["provenance"]["version"]))
+    fields = ["case", "amplitude", "beam", "mode", "frequency_hz", "floor", "mu", "restitution", "gamma_0", "gamma_1",
+              "cls", "period", "cycles", "speed", "stderr", "contact_0", "contact_1"]
+    with open(os.path.join(a.out_dir, "thesis_tables.csv"), "w", newline="") as f:
+        f.write(f"# gallop friction tables version={rows[0]['version']} run: {' '.join(RUN)}\n")
+        f.write("# made by: GALLOP=build/gallop tools/friction_tables.py --out-dir results/friction\n")
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow([k if k != "cls" else "class" for k in fields] )
+        for r in rows:
+            w.writerow([r[k] if not isinstance(r[k], float) else repr(r[k]) for k in fields])
+    with open(os.path.join(a.out_dir, "thesis_tables.md"), "w") as f:
+        f.write("<!-- made by tools/friction_tables.py; gallop " + rows[0]["version"] + " -->\n")
+        f.write("| floor (mu) | thesis FEA (Table 3) | thesis measured (Table 4) | gallop, calibrated amplitude, "
+                "e = 0.3 / 0.6 / 0.9 (m/s) | gallop, model amplitude, e = 0.3 / 0.6 / 0.9 (m/s) | "
+                "duty cycle front / rear: thesis FEA; measured 32% / 51%; gallop |\n|---|---|---|---|---|---|\n")
+        for floor, mu, fea, duty, measured in FLOORS:
+            def speeds(amplitude):
+                sel = [r for r in rows if r["case"] == "forward" and r["beam"] == "analytic" and r["floor"] == floor
+                       and r["amplitude"] == amplitude]
+                return " / ".join(f"{r['speed']:.3f} +/- {r['stderr']:.3f}" for r in sel)
+            cal = [r for r in rows if r["case"] == "forward" and r["beam"] == "analytic" and r["floor"] == floor
+                   and r["amplitude"] == "calibrated"]
+            duty_model = max(max(r["contact_0"], r["contact_1"]) for r in cal)
+            f.write(f"| {floor} ({mu:.2f}) | {fea} | {measured} | {speeds('calibrated')} | {speeds('model')} | "
+                    f"{duty}; gallop {100 * duty_model:.0f}% (largest of the runs) |\n")
+        f.write("\n| drive | beam, mode | frequency (kHz) | foot Gamma | gallop speed, calibrated (m/s) | "
+                "gallop speed, model amplitude (m/s) | thesis |\n|---|---|---|---|---|---|---|\n")
+        for beam, mode, zeta in reverse:
+            sel = {r["amplitude"]: r for r in rows if r["beam"] == beam and r["mode"] == mode and
+                   (r["case"] == "reverse" or beam == "fe") and r["floor"] == "delrin" and r["restitution"] == "0.6"
+                   and not (beam == "analytic" and mode == "1")}
+            m, c = sel["model"], sel["calibrated"]
+            what = "forward (mode 1)" if mode == "1" else "reverse"
+            thesis = {"1": "0.08 FEA, 0.048 measured (Delrin)", "3": "-0.0007 FEA (Delrin), about -0.001 measured",
+                      "2": "(the analytic beam's mode 2 is not the thesis' reverse mode)"}[mode]
+            f.write(f"| {what} | {beam}, {mode}{', zeta ' + zeta if zeta else ''} | {m['frequency_hz'] / 1e3:.2f} | "
+                    f"{c['gamma_0']:.3g} / {c['gamma_1']:.3g} (calibrated) | {c['speed']:.4g} +/- {c['stderr']:.2g} | "
+                    f"{m['speed']:.4g} +/- {m['stderr']:.2g} | {thesis} |\n")
+    print(f"tools/friction_tables.py: wrote {a.out_dir}/thesis_tables.csv and thesis_tables.md ({len(rows)} runs)")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
