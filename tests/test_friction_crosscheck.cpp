@@ -601,8 +601,19 @@ Result run_case(const Design& design, int n_events, std::int64_t horizon_periods
     // local: from the engine's surge at the previous event
     double X = prev.body.surge, V = prev.body.surge_velocity;
     std::array<double, 2> slip{}, slip_g{};
-    const Reference::Mode mode = ref.interval(mask, prev.time.phase, span, X, V, slip, r.c, true);
-    const Reference::Mode mode_g = ref.interval(mask, prev.time.phase, span, Xg, Vg, slip_g, r.c, false);
+    // A summed chatter tail: the chattering foot's force scaled so that its integral over
+    // the tail is the bounces' total normal impulse, int N - m_eff v (friction.hpp).
+    std::array<double, 2> scale{1.0, 1.0};
+    if (chatter && span > 0) {
+      const double v = sys.gap_rate(prev, ev.foot);
+      const Harmonic N = sys.stuck_forces(mask).force[ev.foot];
+      const double sa = std::sin(prev.time.phase), ca = std::cos(prev.time.phase);
+      const double sb = std::sin(ev.time.phase), cb = std::cos(ev.time.phase);
+      const double integral = N.integral(sys.omega, span, sa, ca, sb, cb);
+      if (integral > 0) scale[ev.foot] = 1 - sys.effective_mass(ev.foot) * v / integral;
+    }
+    const Reference::Mode mode = ref.interval(mask, prev.time.phase, span, X, V, slip, r.c, true, scale);
+    const Reference::Mode mode_g = ref.interval(mask, prev.time.phase, span, Xg, Vg, slip_g, r.c, false, scale);
     (void)mode_g;
     int with_impulse = 0;
     for (int i = 0; i < sys.feet; ++i) with_impulse += ev.impulse[i] > 0;

@@ -33,10 +33,13 @@ using K = CompliantKernel::K;
 constexpr double two_pi = 2.0 * std::numbers::pi;
 
 // Dimensionless state: y, y', p, p' (p = theta lever_ref / length), then each foot's
-// contact force integrated over local time (impulse / (m length omega)).
-using Vec = std::array<double, 4 + max_feet>;
+// contact force integrated over local time (impulse / (m length omega)), then (with
+// friction only, else held at 0) that impulse integrated once more, which gives the
+// surge travelled while sliding in closed form.
+using Vec = std::array<double, 4 + 2 * max_feet>;
 constexpr int iY = 0, iV = 1, iP = 2, iQ = 3;
 constexpr int iJ(int i) { return 4 + i; }
+constexpr int iI(int i) { return 4 + max_feet + i; }
 
 
 
@@ -44,6 +47,7 @@ constexpr int iJ(int i) { return 4 + i; }
 // indent the floor: u_i(tau) = S_i sin tau + C_i cos tau.
 struct Segment {
   double S[max_feet] = {}, C[max_feet] = {};
+  double TS[max_feet] = {}, TC[max_feet] = {};  // the tips' horizontal motion h_i = TS sin tau + TC cos tau
   bool on[max_feet] = {};
   double inv_w[max_feet] = {};  // 1 / (dimensionless approach speed)
 };
@@ -54,6 +58,8 @@ Segment make_segment(const K& k, double phi0, const bool* on, const double* w) {
     const double a = phi0 + k.phase[i];
     s.S[i] = k.amplitude[i] * std::cos(a);
     s.C[i] = k.amplitude[i] * std::sin(a);
+    s.TS[i] = k.ts[i] * std::cos(phi0) - k.tc[i] * std::sin(phi0);
+    s.TC[i] = k.ts[i] * std::sin(phi0) + k.tc[i] * std::cos(phi0);
     s.on[i] = on[i];
     s.inv_w[i] = on[i] ? 1.0 / w[i] : 0.0;
   }
@@ -85,6 +91,7 @@ struct Rhs {
       double f = 0;
       if (i < k.feet) f = force_of(k, s, x, i, sn, cs);
       dx[iJ(i)] = f;
+      dx[iI(i)] = k.friction > 0 ? x[iJ(i)] : 0.0;
       fy += f;
       fp += k.lever[i] * f;
     }
@@ -92,6 +99,175 @@ struct Rhs {
     dx[iV] = -k.G + fy;
     dx[iP] = x[iQ];
     dx[iQ] = k.mu * fp;
+  }
+};
+
+// ---------------------------------------------------------------------------------
+// Coulomb friction on a compliant floor, heave-only (friction.hpp's model): the normal
+// forces do not depend on the surge, so the surge rides along the integration. While the
+// feet of the contact slide (directions sigma_i), X'' = -mu sum sigma_i F_i and so
+//     X'(t) = X'_ref - mu sum sigma_i (J_i(t) - J_i,ref),
+//     X(t)  = X_ref + X'_ref (t - t_ref) - mu sum sigma_i (I_i(t) - I_i,ref - J_i,ref (t - t_ref)),
+// with J the impulse states and I their integral (Vec): exact to the integration's
+// tolerance. While foot g grips, X' = -h_g'. A slip zero or a cone exit (the force
+// foot g needs, -m h_g'' + mu sum_(j sliding) sigma_j F_j, leaving |.| <= mu F_g) is
+// looked for at the samples and located by bisection on the dense output: located to
+// the dense output's precision, seen at the samples' resolution (a slip that touches
+// zero and returns between two samples is not).
+struct SurgeTracker {
+  const K* kp;
+  const Segment* seg = nullptr;
+  double x = 0, v = 0;                   // X / length, X' / (length omega)
+  std::array<std::int8_t, max_feet> slip{};
+  double t_ref = 0, t_last = 0;          // the reference time of the formulas, the last time checked
+  double J_ref[max_feet] = {}, I_ref[max_feet] = {};
+  double slid[max_feet] = {};            // dimensionless time each foot slid since the advance began
+  bool fresh[max_feet] = {};             // its function starts at zero here: not an event until it rises
+
+  bool on(int i) const { return seg->on[i]; }
+  double tip_rate(int i, double sn, double cs) const { return seg->TS[i] * cs - seg->TC[i] * sn; }
+  double tip_pos(int i, double sn, double cs) const { return seg->TS[i] * sn + seg->TC[i] * cs; }
+  int grip() const {
+    if (!(kp->friction > 0)) return -1;
+    for (int i = 0; i < kp->feet; ++i)
+      if (on(i) && slip[i] == 0) return i;
+    return -1;
+  }
+  double rate(const Vec& xt, double sn, double cs) const {
+    const int g = grip();
+    if (g >= 0) return -tip_rate(g, sn, cs);
+    double r = v;
+    for (int i = 0; i < kp->feet; ++i)
+      if (on(i)) r -= kp->friction * slip[i] * (xt[iJ(i)] - J_ref[i]);
+    return r;
+  }
+  double position(const Vec& xt, double t, double sn, double cs) const {
+    const int g = grip();
+    if (g >= 0) return x - (tip_pos(g, sn, cs) - tip_pos(g, std::sin(t_ref), std::cos(t_ref)));
+    double p = x + v * (t - t_ref);
+    for (int i = 0; i < kp->feet; ++i)
+      if (on(i)) p -= kp->friction * slip[i] * (xt[iI(i)] - I_ref[i] - J_ref[i] * (t - t_ref));
+    return p;
+  }
+  // The force foot g needs to grip (dimensionless, per unit mass), the others sliding.
+  double grip_force(const Vec& xt, int g, double sn, double cs) const {
+    double F = tip_pos(g, sn, cs);  // -h_g'' = h_g
+    for (int j = 0; j < kp->feet; ++j)
+      if (j != g && on(j)) F += kp->friction * slip[j] * force_of(*kp, *seg, xt, j, sn, cs);
+    return F;
+  }
+  // The smallest of the functions whose first zero is the next friction event (> 0: none
+  // yet), the foot it belongs to and, for a cone exit, the way the foot then slides.
+  struct Margin {
+    double value = std::numeric_limits<double>::infinity();
+    int foot = -1;
+    std::int8_t breakaway = 0;
+  };
+  Margin margin(const Vec& xt, double sn, double cs) const {
+    Margin m;
+    auto take = [&](double value, int foot, std::int8_t dir) {
+      if (fresh[foot] && !(value > 0)) return;
+      if (value < m.value) m = Margin{value, foot, dir};
+    };
+    const int g = grip();
+    if (g >= 0) {
+      const double F = grip_force(xt, g, sn, cs), cap = kp->friction * force_of(*kp, *seg, xt, g, sn, cs);
+      take(cap - F, g, -1);
+      take(cap + F, g, 1);
+      for (int j = 0; j < kp->feet; ++j)
+        if (j != g && on(j)) take(slip[j] * (tip_rate(j, sn, cs) - tip_rate(g, sn, cs)), j, 0);
+    } else {
+      const double r = rate(xt, sn, cs);
+      for (int i = 0; i < kp->feet; ++i)
+        if (on(i)) take(slip[i] * (r + tip_rate(i, sn, cs)), i, 0);
+    }
+    return m;
+  }
+  // New reference at t: the formulas restart from the surge there.
+  void rebase(const Vec& xt, double t) {
+    const double sn = std::sin(t), cs = std::cos(t);
+    x = position(xt, t, sn, cs);
+    v = rate(xt, sn, cs);
+    t_ref = t;
+    for (int i = 0; i < kp->feet; ++i) J_ref[i] = xt[iJ(i)], I_ref[i] = xt[iI(i)];
+  }
+  // The feet in contact at t whose direction is open: a clear slip slides its way; zero
+  // slip grips if the cone holds (one foot at most), else slides as the missing force says.
+  void decide(const Vec& xt, double t) {
+    const double sn = std::sin(t), cs = std::cos(t), tol = 1e-12 * (1 + std::fabs(v));
+    bool gripping = false;
+    for (int i = 0; i < kp->feet; ++i) {
+      if (!on(i)) {
+        slip[i] = 0;
+        continue;
+      }
+      const double s = v + tip_rate(i, sn, cs);
+      if (std::fabs(s) > tol) slip[i] = s > 0 ? 1 : -1;
+    }
+    for (int i = 0; i < kp->feet; ++i) {
+      if (!on(i) || slip[i] != 0) continue;
+      if (std::fabs(v + tip_rate(i, sn, cs)) > tol) continue;
+      const double F = grip_force(xt, i, sn, cs), cap = kp->friction * force_of(*kp, *seg, xt, i, sn, cs);
+      if (!gripping && std::fabs(F) < cap) {
+        gripping = true;
+        v = -tip_rate(i, sn, cs);
+      } else {
+        slip[i] = F > 0 ? -1 : 1;
+        fresh[i] = true;
+      }
+    }
+  }
+  void accrue(double t) {
+    const int g = grip();
+    for (int i = 0; i < kp->feet; ++i)
+      if (on(i) && i != g) slid[i] += t - t_last;
+    t_last = t;
+  }
+  // Carry the surge to local time t (state xt there), locating every friction event in
+  // (t_last, t] on the dense output `dense(t, out)`.
+  template <class Dense>
+  void track_to(double t, const Vec& xt, const Dense& dense) {
+    if (!(t > t_last)) return;
+    Vec xm;
+    for (int events = 0; events < 64; ++events) {
+      const Margin m = margin(xt, std::sin(t), std::cos(t));
+      if (m.value > 0) {
+        clear_fresh(xt, t);
+        accrue(t);
+        return;
+      }
+      double lo = t_last, hi = t;
+      for (int it = 0; it < 100 && hi - lo > 1e-15 * (1 + hi); ++it) {
+        const double mid = 0.5 * (lo + hi);
+        dense(mid, xm);
+        (margin(xm, std::sin(mid), std::cos(mid)).value > 0 ? lo : hi) = mid;
+      }
+      dense(hi, xm);
+      const Margin at = margin(xm, std::sin(hi), std::cos(hi));
+      const int foot = at.foot >= 0 ? at.foot : m.foot;
+      const std::int8_t dir = at.foot >= 0 ? at.breakaway : m.breakaway;
+      accrue(hi);
+      rebase(xm, hi);
+      for (int i = 0; i < kp->feet; ++i) fresh[i] = false;
+      if (dir != 0) {
+        slip[foot] = dir;  // a cone exit: foot slides the way the missing force says
+        fresh[foot] = true;
+      } else {
+        slip[foot] = 0;  // a slip zero: grips or reverses
+        decide(xm, hi);
+      }
+    }
+    throw NumericalError("compliant engine: more than 64 friction events within one sample interval");
+  }
+  // A fresh function that has risen above zero at t is live again (the others are > 0
+  // there, so a non-positive margin without it excluded is its own).
+  void clear_fresh(const Vec& xt, double t) {
+    const double sn = std::sin(t), cs = std::cos(t);
+    for (int i = 0; i < kp->feet; ++i) {
+      if (!fresh[i]) continue;
+      fresh[i] = false;
+      if (!(margin(xt, sn, cs).value > 0)) fresh[i] = true;
+    }
   }
 };
 
@@ -524,11 +700,13 @@ CompliantEngine::CompliantEngine(const ContactSystem& system, const CompliantOpt
               options.graze_tolerance >= 0 && options.max_bisections >= 1,
           "tolerances, steps and sample counts must be positive");
   require(std::isnan(options.chi) || (options.chi >= 0 && std::isfinite(options.chi)), "chi must be finite and >= 0");
+  require(!system.pitch || system.friction == 0, "friction needs heave-only");
   require(system.restitution > 0 || !std::isnan(options.chi),
           "e = 0 needs an infinite damping factor in the compliant law (validate() refuses it)");
 
   K& k = k_;
   k.feet = system.feet;
+  k.friction = system.friction;
   k.pitch = system.pitch;
   k.omega = system.omega;
   k.gravity = system.gravity;
@@ -550,6 +728,8 @@ CompliantEngine::CompliantEngine(const ContactSystem& system, const CompliantOpt
   for (int i = 0; i < k.feet; ++i) {
     k.lever[i] = k.pitch ? system.lever[i] / k.lever_ref : 0.0;
     k.amplitude[i] = system.amplitude[i] / L;
+    k.ts[i] = system.ts[i] / L;
+    k.tc[i] = system.tc[i] / L;
     k.phase[i] = system.phase[i];
     k.m_eff_ratio[i] = 1.0 / (1.0 + k.mu * k.lever[i] * k.lever[i]);
   }
@@ -620,6 +800,13 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon, CarriedTang
   SimTime anchor = state.time;
   Segment seg = make_segment(k, anchor.phase, on, w);
   double t_h = horizon.phase_since(anchor);
+  // The surge (SurgeTracker): X' constant without friction or in flight.
+  const bool friction = k.friction > 0;
+  SurgeTracker surge{&k, &seg};
+  surge.x = state.body.surge / L;
+  surge.v = state.body.surge_velocity / w_unit;
+  surge.slip = state.slip;
+  if (friction) surge.decide(x, 0.0);
   double peak[max_feet] = {};
 
   // Reported, not integrated: the body's highest point and each foot's indentation
@@ -705,6 +892,12 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon, CarriedTang
       }
     }
     state.time = (kind == EventKind::horizon && t == t_h) ? horizon : anchor.shifted(t);
+    state.body.surge = surge.position(xe, t, sn, cs) * L;
+    state.body.surge_velocity = surge.rate(xe, sn, cs) * w_unit;
+    for (int i = 0; i < max_feet; ++i) {
+      state.slip[i] = i < k.feet && on[i] && friction ? surge.slip[i] : 0;
+      if (i < k.feet) ev.slip_time[i] = surge.slid[i] / k.omega;
+    }
     state.body.height = xe[iY] * L;
     state.body.velocity = xe[iV] * w_unit;
     if (k.pitch) {
@@ -760,6 +953,8 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon, CarriedTang
   using Stepper = decltype(odeint::make_dense_output(1.0, 1.0, 1.0, odeint::runge_kutta_dopri5<Vec>()));
   Stepper stepper = odeint::make_dense_output(o.abs_tolerance, o.rel_tolerance, max_dt, odeint::runge_kutta_dopri5<Vec>());
   stepper.initialize(x, 0.0, 0.25 * max_dt);
+  const auto dense = [&stepper](double t, Vec& out) { stepper.calc_state(t, out); };
+  SurgeTracker surge_at_period = surge, surge_prev_period = surge, surge_window = surge;
 
   // Per-foot value whose first zero is the next event: the gap of a free foot, the
   // indentation of an indenting one; with its derivative (sn, cs: sin t, cos t).
@@ -950,6 +1145,11 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon, CarriedTang
         if (report_boundary) {
           sample_to(t_period, xq, sq, cq);
           std::copy(sunk, sunk + max_feet, sunk_at_period);
+          if (friction) {
+            surge.track_to(t_period, xq, dense);
+            surge.rebase(xq, t_period);
+          }
+          surge_at_period = surge;
         }
         if (carry_boundary) {
           carry_to(t_period, xq, sq, cq);
@@ -958,16 +1158,19 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon, CarriedTang
       }
       sample_to(t, xj, sn, cs);
       carry_to(t, xj, sn, cs);
+      if (friction) surge.track_to(t, xj, dense);
     }
     if (foot_event >= 0) {
       stepper.calc_state(t_event, xs);
       const Vec xe = xs;
       carry_to(t_event, xe, std::sin(t_event), std::cos(t_event));
+      if (friction) surge.track_to(t_event, xe, dense);
       return emit(on[foot_event] ? EventKind::liftoff : EventKind::impact, foot_event, t_event, xe);
     }
     if (at_horizon) {
       stepper.calc_state(t_h, xs);
       const Vec xe = xs;
+      if (friction) surge.track_to(t_h, xe, dense);
       return emit(EventKind::horizon, -1, t_h, xe);
     }
     // Whole periods passed in this step: steady-state test, skip, re-anchor.
@@ -976,9 +1179,14 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon, CarriedTang
       Vec xp = xs;
       double diff = 0;
       for (int c = 0; c < 4; ++c) diff += std::fabs(xp[c] - x_period[c]);
+      if (friction) {  // the surge must repeat too before periods are skipped
+        diff += std::fabs(surge_at_period.v - surge_prev_period.v);
+        if (surge_at_period.slip != surge_prev_period.slip) diff = std::numeric_limits<double>::infinity();
+      }
       if (diff <= o.steady_tolerance) {
         if (steady == 0) {
           x_window = x_period;
+          surge_window = surge_prev_period;
           for (int i = 0; i < k.feet; ++i) peak_window[i] = 0, sunk_window[i] = sunk_prev_period[i];
           top_window = -std::numeric_limits<double>::infinity();
         }
@@ -1001,6 +1209,9 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon, CarriedTang
         if (drift > o.steady_tolerance) {
           steady = 0;
         } else if (whole >= 1) {
+          surge_at_period.x += whole * (surge_at_period.x - surge_window.x) / steady;
+          for (int i = 0; i < k.feet; ++i)
+            surge_at_period.slid[i] += whole * (surge_at_period.slid[i] - surge_window.slid[i]) / steady;
           for (int i = 0; i < k.feet; ++i) {
             xp[iJ(i)] += whole * (xp[iJ(i)] - x_window[iJ(i)]) / steady;
             sunk_at_period[i] += whole * (sunk_at_period[i] - sunk_window[i]) / steady;
@@ -1023,6 +1234,12 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon, CarriedTang
         // New local origin at this period boundary (same phase modulo 2 pi when skipping).
         t_h = horizon.phase_since(anchor);
         seg = make_segment(k, anchor.phase, on, w);
+        // The surge restarts from the boundary too (the samples past it are integrated again).
+        for (int i = 0; i < k.feet; ++i) xp[iI(i)] = 0;
+        surge = surge_at_period;
+        surge.t_ref = surge.t_last = 0;
+        for (int i = 0; i < k.feet; ++i) surge.J_ref[i] = xp[iJ(i)], surge.I_ref[i] = 0;
+        surge_prev_period = surge_at_period = surge;
         stepper.initialize(xp, 0.0, std::min(max_dt, t1 - t0));
         for (int i = 0; i < k.feet; ++i) {
           divided[i] = false;
@@ -1054,6 +1271,7 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon, CarriedTang
       x_period = xp;
       t_period += two_pi;
       std::copy(sunk_at_period, sunk_at_period + max_feet, sunk_prev_period);
+      surge_prev_period = surge_at_period;
     }
   }
 }

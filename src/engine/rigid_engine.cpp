@@ -584,9 +584,18 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
     ev.rate_before[i] = -v[i];
     for (int j = 0; j < n; ++j)
       if (j != i) ev.rate_before[j] = k.sys.gap_rate(b, j, sp1, cp1);
-    // The tail's friction as that of persistent contact over it (its bounces' impulses
-    // sum to the stuck force's integral there, at the chatter tolerance).
-    advance_surge(k, A0, f0, st, tail, ev.slip_time);
+    // The tail's friction as that of persistent contact over it, with foot i's force
+    // scaled so that it delivers the tail's own normal impulse m_eff v (1 + e) / (1 - e)
+    // (the bounces' sum) rather than its integral 2 m_eff v / (1 - e): the projection
+    // above already took the rebound's m_eff v out of the body.
+    Forces ff = f0;
+    {
+      const Harmonic N{f0.N[i].c0, f0.N[i].s, f0.N[i].c};
+      const double delivered = N.integral(k.sys.omega, tail * k.sys.omega, sp0, cp0, sp1, cp1);
+      const double scale = delivered > 0 ? 1 - k.sys.effective_mass(i) * v[i] / delivered : 1.0;
+      ff.N[i].c0 *= scale, ff.N[i].s *= scale, ff.N[i].c *= scale;
+    }
+    advance_surge(k, A0, ff, st, tail, ev.slip_time);
     b.surge = st.body.surge;
     b.surge_velocity = st.body.surge_velocity;
     st.time = t1;

@@ -183,6 +183,8 @@ class CompliantEngine {
     double chi = 0;
     double lever[max_feet] = {};      // r_i / lever_ref (0 heave-only)
     double amplitude[max_feet] = {};  // A_i / length
+    double friction = 0;              // Coulomb's mu (heave-only)
+    double ts[max_feet] = {}, tc[max_feet] = {};  // the tips' horizontal motion / length (ContactSystem)
     double phase[max_feet] = {};      // psi_i
     double m_eff_ratio[max_feet] = {};  // m_eff / m = 1 / (1 + mu lever^2)
     double min_w = 0;       // dimensionless floor on the approach speed

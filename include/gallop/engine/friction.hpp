@@ -20,6 +20,9 @@
 //                  energy, and for one foot it is s+ = sign(s-) max(|s-| - mu P/m, 0),
 //                  where Newton's, Poisson's and Stronge's hypotheses all agree (W_nt = 0).
 //
+// A chattering tail summed by the engine (a Zeno sequence of bounces) is charged as
+// persistent contact over the tail, with the chattering foot's force scaled to deliver
+// the bounces' total normal impulse m_eff v (1 + e) / (1 - e).
 // At a slip zero a foot grips when the cone holds, else its slip reverses; a grip ends
 // where a cone margin reaches zero and the foot slides the way the missing force points.
 // Within a long interval of persistent contact (the table below Gamma 1, a resting
