@@ -276,7 +276,7 @@ TEST_CASE("key_without_effect: keys that cannot change a design's results, and w
   CHECK(dead(table, "feet.positions[0]"));
   CHECK(dead(crawler, "init.pitch"));  // heave-only
   CHECK(dead(crawler, "floor.youngs_modulus"));  // rigid contact
-  // The floor's material sets the friction coefficient of a rigid heave-only run unless
+  // The floor's material sets the friction coefficient of a heave-only run unless
   // friction.coefficient is given; friction is not modelled with pitch or compliant contact.
   CHECK_FALSE(dead(crawler, "floor.material"));
   CHECK_FALSE(dead(crawler, "friction.coefficient"));

@@ -208,8 +208,55 @@ TEST_CASE("friction: simulate reports speed, its error and sliding shares only w
   CHECK(p.slip_fraction.empty());
   Design compliant = d;
   compliant.contact.model = ContactModel::compliant;
-  CHECK_FALSE(friction_modelled(compliant));
+  CHECK(friction_modelled(compliant));
 }
+
+namespace {
+
+// The conveyor on a compliant floor: a slow table (50 Hz) on a stiff floor, whose contact
+// resonance is far above the drive, so that the normal force follows the table's
+// acceleration as on a rigid floor. Mean speed over `periods` after `transient`, g / omega.
+double compliant_conveyor_speed(double gamma_v, double gamma_h, double mu, double stiffness, int transient,
+                                int periods) {
+  Design d = conveyor_design(gamma_v, gamma_h, mu);
+  d.table.frequency = 50;
+  d.init.height = 1e-7;
+  d.contact.model = ContactModel::compliant;
+  d.contact.stiffness = stiffness;
+  const BeamResponse beam = analyze(d);
+  const CompliantEngine engine(contact_system(d, beam), compliant_options(d));
+  State s = initial_state(d, engine.system());
+  const auto run_to = [&](std::int64_t cycle) {
+    const SimTime horizon{cycle, 0.0};
+    while (s.time < horizon) engine.advance(s, horizon);
+  };
+  run_to(transient);
+  const double x0 = s.body.surge;
+  run_to(transient + periods);
+  const double omega = engine.system().omega, seconds = 2 * std::numbers::pi * periods / omega;
+  return (s.body.surge - x0) / seconds / (standard_gravity / omega);
+}
+
+}  // namespace
+
+TEST_CASE("friction on a compliant floor: the conveyor's speed converges to the rigid one as the floor stiffens",
+          "[friction][compliant]") {
+  // Permanent sliding: the closed form; stick-slip: the exact orbit.
+  const double sliding = test::conveyor::conveyor_sliding_closed_form(0.5, 5.0, 0.25).mean_speed;
+  const double soft = compliant_conveyor_speed(0.5, 5.0, 0.25, 1e8, 100, 200);
+  const double stiff = compliant_conveyor_speed(0.5, 5.0, 0.25, 1e10, 100, 200);
+  CHECK(std::fabs(stiff - sliding) < 5e-4 * sliding);
+  CHECK(std::fabs(stiff - sliding) < std::fabs(soft - sliding));
+  const auto ref = test::conveyor::conveyor_stick_slip_reference(0.5, 1.0, 0.5);
+  REQUIRE(ref.valid);
+  const double gripping = compliant_conveyor_speed(0.5, 1.0, 0.5, 1e10, 50, 200);
+  CHECK(gripping == Approx(ref.mean_speed).epsilon(5e-4));
+  // Mirrored stroke, mirrored speed; no friction, no speed.
+  CHECK(compliant_conveyor_speed(0.5, -1.0, 0.5, 1e9, 20, 40) ==
+        Approx(-compliant_conveyor_speed(0.5, 1.0, 0.5, 1e9, 20, 40)).epsilon(1e-9));
+  CHECK(compliant_conveyor_speed(0.5, 1.0, 0.0, 1e9, 20, 40) == 0.0);
+}
+
 
 TEST_CASE("friction: bad friction input exits 2 naming the key", "[friction][cli][input]") {
   for (const char* bad : {"friction.coefficient=-0.1", "friction.coefficient=nan", "friction.coefficient=11",

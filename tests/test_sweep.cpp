@@ -314,7 +314,7 @@ impacts = 60
   CHECK(std::vector<std::string>(lines[1].begin() + 3, lines[1].begin() + speed_at) ==
         std::vector<std::string>(lines[2].begin() + 3, lines[2].begin() + speed_at));
   CHECK(lines[1][speed_at] != lines[2][speed_at]);
-  CHECK(lines[3][speed_at].empty());  // compliant: friction not modelled
+  CHECK_FALSE(lines[3][speed_at].empty());  // compliant contact: friction too (heave-only)
   CHECK(std::vector<std::string>(lines[3].begin() + 3, lines[3].end()) !=
         std::vector<std::string>(lines[4].begin() + 3, lines[4].end()));
 }

@@ -374,7 +374,7 @@ SimulationSummary summarise(const Engine& engine, State state, const SimulateOpt
       out.contact_force_peak_n[i] = obs.peak[i];
       if (!rigid) out.mean_indentation_m[i] = obs.sunk[i] / window;
     }
-  if (rigid && window > 0) surge_summary(obs, state, window, out);
+  if (window > 0) surge_summary(obs, state, window, out);
 
   // Resting: the run reached its time bound with a foot stuck and nothing more happening;
   // or, whatever bound ended it, every foot stayed on the floor through the whole kept

@@ -115,7 +115,7 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
     for (double f : s.slip_fraction) slips.push_back(number_or_null(f));
     j["slip_fraction"] = s.slip_fraction.empty() ? nlohmann::json(nullptr) : slips;
     if (friction_modelled(design)) j["friction_coefficient"] = friction_coefficient(design);
-    else j["speed_note"] = "friction is modelled for rigid, heave-only contact only (model.pitch=false, contact.model=rigid)";
+    else j["speed_note"] = "friction is modelled for a heave-only body only (model.pitch=false)";
     nlohmann::json gammas = nlohmann::json::array();
     for (const auto& f : beam.plant.feet) gammas.push_back(f.gamma);
     j["gamma"] = gammas;
@@ -165,7 +165,7 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
     for (size_t i = 0; i < s.slip_fraction.size(); ++i) std::printf("foot %zu: %.4f  ", i, s.slip_fraction[i]);
     std::printf("(share of each foot's persistent contact spent sliding)\n");
   } else {
-    std::printf("speed          not modelled (friction needs rigid, heave-only contact)\n");
+    std::printf("speed          not modelled (friction needs a heave-only body, model.pitch=false)\n");
   }
   std::printf("tolerance      phase %.1e rad, velocity %.1e relative\n", c.options.phase_tolerance,
               c.options.velocity_tolerance);

@@ -201,7 +201,7 @@ const std::vector<KeySpec>& key_specs() {
        },
        [](const Design& d) { return format_double(d.contact.stiffness); }},
       {"friction.coefficient", "-", "Coulomb friction coefficient of the feet on the floor (empty: the floor preset's; "
-       "rigid heave-only contact)",
+       "heave-only body)",
        [](Design& d, std::string_view k, std::string_view v) {
          d.friction.coefficient = trim(v).empty() ? std::nan("") : parse_double(k, v);
        },
@@ -425,9 +425,8 @@ std::optional<KeyWithoutEffect> key_without_effect(const Design& d, std::string_
     return none("model.fe_elements needs model.beam=fe", {"model.beam"});
   const bool friction = friction_modelled(d);
   if (is({"friction.coefficient", "feet.height", "table.tangential_gamma"}) && !friction)
-    return none(k + " enters only the friction and surge of rigid, heave-only contact (not modelled with " +
-                    (compliant ? "contact.model=compliant" : "model.pitch=true") + " yet)",
-                {"model.pitch", "contact.model"});
+    return none(k + " enters only the friction and surge of a heave-only body (not modelled with model.pitch=true yet)",
+                {"model.pitch"});
   if (key == "floor.material" && friction && std::isnan(d.friction.coefficient)) return std::nullopt;
   if (key == "floor.material" && friction && !compliant)
     return none("friction.coefficient is set and contact is rigid, so the floor's material does not enter",
@@ -455,9 +454,7 @@ double friction_coefficient(const Design& d) {
   const FloorPreset* p = find_floor_preset(d.floor.material);
   return p ? p->friction : std::nan("");
 }
-bool friction_modelled(const Design& d) {
-  return d.contact.model == ContactModel::rigid && (d.model.kind == ModelKind::table || !d.model.pitch);
-}
+bool friction_modelled(const Design& d) { return d.model.kind == ModelKind::table || !d.model.pitch; }
 
 bool validated_alone(std::string_view key) {
   // Keep in step with validate(): only keys checked by their own range (or not at all).

@@ -13,8 +13,7 @@ namespace gallop {
 bool pitch_of(const Design& design) { return design.model.pitch && design.model.kind == ModelKind::crawler; }
 
 ContactSystem contact_system(const Design& design, const BeamResponse& beam) {
-  // Friction acts in the model only where it is modelled (friction_modelled); the
-  // compliant engine reads the same system and applies none.
+  // Friction acts in the model only where it is modelled (friction_modelled: heave-only).
   const double mu = friction_modelled(design) ? friction_coefficient(design) : 0.0;
   return ContactSystem(beam.plant, pitch_of(design), design.contact.restitution, mu);
 }

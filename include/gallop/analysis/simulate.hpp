@@ -81,7 +81,7 @@ struct SimulationSummary {
   // Compliant contact, per foot: the floor's indentation averaged over the kept window
   // (m; resting, the static sink (m g / K)^(2/3) for one foot). Empty with rigid contact.
   std::vector<double> mean_indentation_m;
-  // Friction (rigid heave-only contact, friction_modelled): the body's mean forward
+  // Friction (a heave-only body, friction_modelled): the body's mean forward
   // speed over the kept window (its surge travelled / the window's time, m/s, along the
   // stator's +x) and its standard error (batch means over 16 stretches of the window's
   // section points); per foot the share of its persistent-contact time spent sliding

@@ -65,9 +65,9 @@ double floor_poisson(const Design& design);
 // The Coulomb coefficient of the feet on the floor: friction.coefficient, else the floor
 // preset's.
 double friction_coefficient(const Design& design);
-// Whether friction and the body's surge are modelled for this design: rigid contact,
-// heave-only (the friction moment on pitch and compliant stick-slip are not modelled
-// yet). Otherwise friction.coefficient has no effect and no speed is reported.
+// Whether friction and the body's surge are modelled for this design: a heave-only body,
+// rigid or compliant contact (the friction moment on pitch is not modelled yet).
+// Otherwise friction.coefficient has no effect and no speed is reported.
 bool friction_modelled(const Design& design);
 
 }  // namespace gallop

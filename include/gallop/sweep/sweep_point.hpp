@@ -62,7 +62,7 @@ struct PointResult {
   // Compliant contact: each foot's mean indentation of the floor over the kept window, m
   // (NaN with rigid contact).
   std::array<double, max_feet> mean_indentation{none, none};
-  // Friction (rigid heave-only contact; NaN where not modelled): mean forward speed and
+  // Friction (a heave-only body; NaN where not modelled): mean forward speed and
   // its standard error, m/s; each foot's sliding share of its persistent contact; whether
   // a periodic point's gait (surge velocity) repeats with it (Classification::gait_repeats).
   double speed_m_s = none;
