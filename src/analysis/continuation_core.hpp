@@ -19,6 +19,8 @@
 namespace gallop::continuation_detail {
 
 inline constexpr double two_pi = 2 * std::numbers::pi;
+// The largest rounding floor (rad; scaled velocity) a converged orbit may claim.
+inline constexpr double rounding_cap = 1e-6;
 
 // The change of f over one step h from f(+h), f(-h), f(0): central, (f(+h) - f(-h)) / 2,
 // or one-sided where a side is missing or the two sides disagree (a side across a
@@ -93,6 +95,17 @@ class OrbitSystem {
     const double rounding = 256 * std::numeric_limits<double>::epsilon() * std::fabs(r.z.velocity) / scale_(1);
     const double tv = std::max({o_->tolerance, tol_phase_ * per_phase, rounding});
     for (int i = 1; i < d_; ++i) n = std::max(n, std::fabs(g(i)) / tv);
+    // Where DF amplifies the rounding of the inputs and of intermediate impact times more
+    // than these allow (an orbit of several impacts: the alternating two-foot gaits), that
+    // floor (periodic_orbit.hpp), at most rounding_cap: near a grazing DF grows without
+    // bound, and the linear estimate with it.
+    if (impacts_ > 1 && r.jacobian.rows() == d_) {
+      const TangentVector f = rounding_floor(r.jacobian, r.z, cycles_, r.events);
+      double m = std::fabs(g(0)) / std::clamp(f(0), tol_phase_, std::max(tol_phase_, rounding_cap));
+      for (int i = 1; i < d_; ++i)
+        m = std::max(m, std::fabs(g(i)) / std::clamp(f(i) / scale_(i), tv, std::max(tv, rounding_cap)));
+      n = std::min(n, m);
+    }
     return n;
   }
   double lambda_scale() const { return ls_; }

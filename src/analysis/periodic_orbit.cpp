@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace gallop {
@@ -140,12 +141,27 @@ TangentMatrix monodromy(const TangentModel& model, const State& start, const std
   return Phi;
 }
 
+TangentVector rounding_floor(const TangentMatrix& jacobian, const SectionState& z, std::int64_t cycles, int events) {
+  const int d = static_cast<int>(jacobian.rows());
+  constexpr double eps = std::numeric_limits<double>::epsilon();
+  TangentVector in(d);
+  in(0) = two_pi * static_cast<double>(cycles + std::max(events, 1));
+  in(1) = std::fabs(z.velocity);
+  if (d == 4) {
+    in(2) = std::fabs(z.pitch);
+    in(3) = std::fabs(z.pitch_rate);
+  }
+  return 2 * eps * (jacobian.cwiseAbs() * in);
+}
+
 namespace {
 
-// The residual F(z) - z - (2 pi K, 0, ...), exact in the whole cycles, and its scaled norm.
+// The residual F(z) - z - (2 pi K, 0, ...), exact in the whole cycles, and its scaled norm;
+// floor: the norm the map's rounding alone gives it (rounding_floor).
 struct Residual {
   TangentVector g;
   double norm = 0;
+  double floor = 0;
 };
 Residual residual(const TangentModel& model, const SectionState& z, const ReturnMap& r, std::int64_t cycles) {
   Residual out;
@@ -163,6 +179,13 @@ Residual residual(const TangentModel& model, const SectionState& z, const Return
   double n = std::fabs(out.g(0));
   for (int i = 1; i < d; ++i) n = std::max(n, std::fabs(out.g(i)) * w(i) / vs);
   out.norm = n;
+  if (r.jacobian.rows() == d) {
+    const TangentVector f = rounding_floor(r.jacobian, z, cycles, r.events);
+    double fl = f(0);
+    for (int i = 1; i < d; ++i) fl = std::max(fl, f(i) * w(i) / vs);
+    // At most 1e-6 (near a grazing DF grows without bound, and the linear estimate with it).
+    out.floor = std::min(fl, 1e-6);
+  }
   return out;
 }
 
@@ -209,7 +232,7 @@ PeriodicOrbit solve_periodic_orbit(const Engine& engine, const TangentModel& mod
     }
     if (!accepted) {
       // Rounding floor reached: accept if the residual is already tiny.
-      if (res.norm < options.floor_factor * options.tolerance) break;
+      if (res.norm < options.floor_factor * options.tolerance || res.norm <= res.floor) break;
       out.failure = "Newton stalled at residual " + std::to_string(res.norm);
       break;
     }
@@ -220,7 +243,7 @@ PeriodicOrbit solve_periodic_orbit(const Engine& engine, const TangentModel& mod
   out.jacobian = r.jacobian;
   out.multipliers = multipliers_of(r.jacobian);
   out.max_modulus = out.multipliers.empty() ? 0 : std::abs(out.multipliers.front());
-  out.converged = res.norm < options.floor_factor * options.tolerance;
+  out.converged = res.norm < options.floor_factor * options.tolerance || res.norm <= res.floor;
   if (out.converged) out.failure.clear();
   else if (out.failure.empty()) out.failure = "no convergence in " + std::to_string(options.max_iterations) + " iterations";
   // Report the section phase in [0, 2 pi).

@@ -15,7 +15,7 @@
 // carries the perturbation, and the section's time coordinate enters through the
 // event time (the start shifted along the post-impact field, the end time from the
 // struck foot's gap). Newton solves F(z) = z + (2 pi K, 0, ...) with DF - I, damped by
-// step halving. The Floquet multipliers are the eigenvalues of DF at the solution.
+// step halving, to NewtonOptions' tolerance or, when rounding binds, rounding_floor. The Floquet multipliers are the eigenvalues of DF at the solution.
 #include <complex>
 #include <cstdint>
 #include <limits>
@@ -115,6 +115,14 @@ struct FloquetResult {
   double residual = std::numeric_limits<double>::quiet_NaN();  // Newton's scaled residual
   std::string note;             // why Newton was not used, when it was not
 };
+
+// The residual F(z) - z - (2 pi K, 0, ...) that rounding alone leaves, per component
+// (unscaled: rad, m/s, ...): the inputs are doubles, good to eps relative, and the flight
+// times to eps of the elapsed phase 2 pi (K + events); DF carries both to the end,
+// 2 eps (|DF_i0| 2 pi (K + events) + sum_j>0 |DF_ij| |z_j|). On a 1/K orbit it is below
+// the fixed tolerances; an orbit whose intermediate impacts amplify (an alternating
+// two-foot gait: |dphi/dY'| ~ 1e8 s/m) cannot be solved more finely than this.
+TangentVector rounding_floor(const TangentMatrix& jacobian, const SectionState& z, std::int64_t cycles, int events);
 
 // Eigenvalues of a tangent matrix, largest modulus first.
 std::vector<std::complex<double>> multipliers_of(const TangentMatrix& m);
