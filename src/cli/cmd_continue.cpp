@@ -6,7 +6,10 @@
 // The start: the periodic orbit at KEY = FROM, found by simulating the design there
 // (RUN options) and refining its last impact by Newton; with --orbit P/K the orbit of P
 // impacts over K drive periods, from the simulated one if it is that, else from a scan of
-// impact phases (64 per foot, velocity g pi K / (omega P)), the stable one first.
+// impact phases (64 per foot, velocity g pi K / (omega P)), the stable one first; with
+// --guess FOOT:PHASE:VELOCITY[:PITCH:PITCH_RATE] too, Newton from that section point only
+// (orbits no scan reaches: the crawler's alternating two-foot gaits, seeded by
+// tools/crawler_windows.py).
 //
 // --out: `#` provenance lines, then one row per branch point
 //   value,phase,velocity,pitch,pitch_rate,P,K,mult_re_0,mult_im_0,...,stable,special,branch,foot
@@ -36,6 +39,7 @@
 #include <tuple>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -56,7 +60,7 @@ namespace {
 
 struct ContinueArgs {
   DesignOptions design;
-  std::string vary, out, orbit, vary2, follow, section;
+  std::string vary, out, orbit, vary2, follow, section, guess;
   bool json = false, quiet = false, force = false;
   int switch_depth = 0;
   long long max_steps = 1000;
@@ -126,6 +130,36 @@ std::pair<int, long long> parse_orbit(const std::string& text) {
   return {p, k};
 }
 
+// --guess FOOT:PHASE:VELOCITY[:PITCH:PITCH_RATE]: a section point of foot FOOT (phase rad,
+// Y' m/s just after its impact; theta rad, theta' rad/s with pitch) Newton starts from.
+struct Guess {
+  int foot = 0;
+  SectionState z;
+};
+Guess parse_guess(const std::string& text) {
+  const std::string form = "'" + text + "' is not FOOT:PHASE:VELOCITY[:PITCH:PITCH_RATE]";
+  std::vector<std::string_view> parts;
+  std::string_view rest(text);
+  for (;;) {
+    const auto c = rest.find(':');
+    parts.push_back(rest.substr(0, c));
+    if (c == std::string_view::npos) break;
+    rest.remove_prefix(c + 1);
+  }
+  if (parts.size() != 3 && parts.size() != 5) throw InputError("--guess", form);
+  Guess g;
+  const double foot = parse_number(parts[0], "--guess", "FOOT");
+  if (!(foot == 0 || foot == 1)) throw InputError("--guess", form + ": FOOT is 0 or 1");
+  g.foot = static_cast<int>(foot);
+  g.z.phase = parse_number(parts[1], "--guess", "PHASE");
+  g.z.velocity = parse_number(parts[2], "--guess", "VELOCITY");
+  if (parts.size() == 5) {
+    g.z.pitch = parse_number(parts[3], "--guess", "PITCH");
+    g.z.pitch_rate = parse_number(parts[4], "--guess", "PITCH_RATE");
+  }
+  return g;
+}
+
 Design design_at(const Design& base, const std::string& key, double value) {
   Design d = base;
   set_key(d, key, format_double(value));
@@ -138,6 +172,17 @@ PeriodicOrbit start_orbit(const ContinueArgs& a, const Design& d0, const Range& 
   const BeamResponse beam = analyze(d0);
   const RigidEngine engine = make_rigid_engine(d0, beam);
   const TangentModel model = engine.linearisation();
+  if (!a.guess.empty()) {
+    // Newton from the given section point only: no simulation, no scan.
+    const auto [want_p, want_k] = parse_orbit(a.orbit);
+    const Guess g = parse_guess(a.guess);
+    if (g.foot >= model.feet()) throw InputError("--guess", "FOOT " + std::to_string(g.foot) + ": the design has " +
+                                                                std::to_string(model.feet()) + " foot/feet");
+    const PeriodicOrbit o = solve_periodic_orbit(engine, model, g.foot, g.z, want_p, want_k);
+    if (o.converged) return o;
+    throw InputError("--guess", "Newton from " + a.guess + " does not converge on a " + a.orbit + " orbit at " +
+                                    vary.key + " = " + format_double(vary.from) + " (" + o.failure + ")");
+  }
   SimulateOptions opt;
   opt.transient = a.transient;
   opt.impacts = a.impacts;
@@ -186,7 +231,7 @@ nlohmann::json complex_list(const std::vector<std::complex<double>>& mu) {
 nlohmann::json run_options(const ContinueArgs& a) {
   return {{"transient", a.transient}, {"impacts", a.impacts}, {"max_events", a.max_events},
           {"max_periods", a.max_periods}, {"small_angle_limit", a.small_angle_limit}, {"max_steps", a.max_steps},
-          {"step", a.step}, {"switch", a.switch_depth}, {"orbit", a.orbit}, {"follow", a.follow}};
+          {"step", a.step}, {"switch", a.switch_depth}, {"orbit", a.orbit}, {"follow", a.follow}, {"guess", a.guess}};
 }
 
 nlohmann::json bifurcations_json(const ContinuationResult& r) {
@@ -283,6 +328,10 @@ int run_continue(CLI::App* cmd, const ContinueArgs& a) {
   if (!(a.step > 0 && a.step <= 1)) throw InputError("--step", "must be in (0, 1] (scaled arclength)");
   if (a.switch_depth < 0 || a.switch_depth > 12) throw InputError("--switch", "DEPTH must be in [0, 12]");
   if (!a.orbit.empty()) parse_orbit(a.orbit);
+  if (!a.guess.empty()) {
+    if (a.orbit.empty()) throw InputError("--guess", "needs --orbit P/K (the orbit Newton looks for)");
+    parse_guess(a.guess);
+  }
   const Design design = a.design.build(*cmd);
   if (design.contact.model != ContactModel::rigid)
     throw InputError("contact.model", "continuation needs the rigid engine (its linearisation)");
@@ -419,6 +468,9 @@ void add_continue_command(CLI::App& app, Action& action) {
       ->required();
   cmd->add_flag("--json", args.json, "one JSON object on standard output (bifurcations, points, branches)");
   cmd->add_option("--orbit", args.orbit, "P/K: start from the orbit of P impacts over K drive periods at FROM");
+  cmd->add_option("--guess", args.guess,
+                  "FOOT:PHASE:VELOCITY[:PITCH:PITCH_RATE]: with --orbit, Newton from this section point of FOOT at FROM "
+                  "(phase rad, velocities just after its impact) instead of a simulation or a scan");
   cmd->add_option("--switch", args.switch_depth, "at each flip follow the doubled branch, recursively to DEPTH")
       ->capture_default_str();
   cmd->add_option("--max-steps", args.max_steps, "points per branch")->capture_default_str();
