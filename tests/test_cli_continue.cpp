@@ -5,6 +5,8 @@
 #include "catch_compat.hpp"
 
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -108,6 +110,90 @@ TEST_CASE("continue --switch follows the doubled branches and reports Feigenbaum
   r = run_cli("continue" + table + " --vary table.gamma=1.3:2 --switch 3 --out " + out);
   REQUIRE(r.exit_code == 0);
   CHECK(r.out.find("Feigenbaum ratio") != std::string::npos);
+}
+
+TEST_CASE("continue --out writes every section point of a P-impact orbit, each the flight and impact of the last",
+          "[cli][continuation]") {
+  // The cascade to the 4/4 branch: rows carry phase_k, velocity_k, ... for k < P (empty
+  // beyond), and on the table (s = A sin(omega t), A = Gamma g / omega^2) each point is the
+  // closed-form image of the one before: the parabola from s(phi_k) with Y' = v_k lands on
+  // the table at phi_{k+1} after tau = (phi_{k+1} - phi_k + 2 pi n) / omega, and Newton's law
+  // gives v_{k+1} = (1 + e) s'(phi_{k+1}) - e (v_k - g tau); the last point returns to the first.
+  const std::string out = scratch_dir() + "/points.csv";
+  auto r = run_cli("continue" + table + " --vary table.gamma=1.3:1.75 --switch 2 --json --out " + out);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  std::istringstream in(without_comments(slurp(out)));
+  std::string header, line;
+  std::getline(in, header);
+  const auto names = split(header);
+  REQUIRE(names.size() == 15 + 3 * 5);
+  CHECK(names[15] == "phase_1");
+  CHECK(names.back() == "foot_3");
+  const double g = 9.80665, omega = 2 * std::numbers::pi * 30000.0;
+  int rows_by_p[5] = {0, 0, 0, 0, 0};
+  while (std::getline(in, line)) {
+    const auto f = split(line);
+    REQUIRE(f.size() == names.size());
+    const int p = std::stoi(f[5]);
+    REQUIRE((p == 1 || p == 2 || p == 4));
+    ++rows_by_p[p];
+    const double gamma = std::stod(f[0]), a = gamma * g / (omega * omega);
+    std::vector<double> phi{std::stod(f[1])}, v{std::stod(f[2])};
+    for (int k = 1; k < 4; ++k) {
+      const std::size_t c = 15 + 5 * static_cast<std::size_t>(k - 1);
+      if (k >= p) {
+        for (std::size_t i = c; i < c + 5; ++i) CHECK(f[i].empty());
+        continue;
+      }
+      phi.push_back(std::stod(f[c]));
+      v.push_back(std::stod(f[c + 1]));
+      CHECK(f[c + 4] == "0");
+    }
+    for (int k = 0; k < p; ++k) {
+      const double p0 = phi[k], v0 = v[k], p1 = phi[(k + 1) % p], v1 = v[(k + 1) % p];
+      // The flight of n whole periods plus the phase difference that best lands on the table.
+      double best = 1e300, tau_best = 0;
+      for (int n = 0; n <= 3; ++n) {
+        const double tau = (p1 - p0 + 2 * std::numbers::pi * n) / omega;
+        if (tau <= 0) continue;
+        const double miss = a * std::sin(p0) + v0 * tau - 0.5 * g * tau * tau - a * std::sin(p1);
+        if (std::fabs(miss) < std::fabs(best)) best = miss, tau_best = tau;
+      }
+      CAPTURE(gamma, p, k);
+      CHECK(std::fabs(best) < 1e-9 * a);
+      const double v_next = (1 + e) * a * omega * std::cos(p1) - e * (v0 - g * tau_best);
+      CHECK(std::fabs(v_next - v1) < 1e-8 * std::fabs(v1));
+    }
+  }
+  CHECK(rows_by_p[1] > 0);
+  CHECK(rows_by_p[2] > 0);
+  CHECK(rows_by_p[4] > 0);
+
+  // tools/gallop_csv.py's read_branch gives each row its P points, the --section file's.
+  const std::string sec = scratch_dir() + "/points_section.csv";
+  r = run_cli("continue" + table + " --vary table.gamma=1.3:1.75 --switch 2 --json --out " + out + " --section " + sec);
+  REQUIRE(r.exit_code == 0);
+  const std::string script = scratch_dir() + "/read_branch.py";
+  {
+    std::ofstream py(script);
+    py << "import csv, sys\n"
+          "sys.path.insert(0, sys.argv[1])\n"
+          "import gallop_csv as gc\n"
+          "_, rows = gc.read_branch(sys.argv[2])\n"
+          "sec = [r for r in csv.DictReader(l for l in open(sys.argv[3]) if not l.startswith('#'))]\n"
+          "assert len(sec) == sum(int(r['P']) for r in rows), (len(sec), len(rows))\n"
+          "for s in sec:\n"
+          "    p = rows[int(s['point'])]['points'][int(s['impact'])]\n"
+          "    assert p['phase'] == float(s['phase']) and p['velocity'] == float(s['velocity']), (s, p)\n"
+          "    assert p['foot'] == int(s['foot'])\n"
+          "print('read_branch', len(rows), len(sec))\n";
+  }
+  const std::string cmd = "python3 " + script + " " + std::string(GALLOP_SOURCE_DIR) + "/tools " + out + " " + sec +
+                          " > " + scratch_dir() + "/read_branch.out 2>&1";
+  const int rc = std::system(cmd.c_str());
+  INFO(slurp(scratch_dir() + "/read_branch.out"));
+  CHECK(rc == 0);
 }
 
 TEST_CASE("continue --vary2 --follow flip writes the flip curve Gamma_1_PD(e)", "[cli][continuation]") {

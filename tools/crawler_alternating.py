@@ -38,6 +38,9 @@ import os
 import subprocess
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import gallop_csv as gc  # noqa: E402
+
 G = 9.80665
 V_LO, V_HI = 29.0, 31.0
 S_GRID = (0.1, 0.3, 0.5, 0.7, 1.0, 1.5)
@@ -168,19 +171,16 @@ def lstsq(xs, ys, deg):
 def refine(g, e, k, seed, scratch):
     """gallop's Newton from the closed-form seed: (multipliers, feet of the orbit) or None."""
     v, th0, _, v0p = seed
-    out, sec = scratch + ".csv", scratch + ".sec.csv"
+    out = scratch + ".csv"
     r = run([g, "continue", "--set", f"contact.restitution={e}", "--vary", f"drive.voltage={v!r}:{v + 1e-9!r}",
              "--orbit", f"2/{k}", "--guess", f"0:{th0!r}:{v0p!r}", "--max-steps", "2", "--quiet", "--force",
-             "--out", out, "--section", sec], check=False)
+             "--out", out], check=False)
     if r.returncode != 0:
         return None
-    rows = [l for l in open(out) if not l.startswith("#")]
-    first = next(csv.DictReader(rows))
-    srows = list(csv.DictReader(l for l in open(sec) if not l.startswith("#")))
-    feet = [int(s["foot"]) for s in srows if s["point"] == "0"]
+    _, rows = gc.read_branch(out)
     os.remove(out)
-    os.remove(sec)
-    return [float(first["mult_re_0"]), float(first["mult_re_1"])], feet
+    first = rows[0]
+    return [float(first["mult_re_0"]), float(first["mult_re_1"])], [q["foot"] for q in first["points"]]
 
 
 def continue_edge(g, e, k, seed, to, scratch):

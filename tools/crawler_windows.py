@@ -28,6 +28,9 @@ import os
 import subprocess
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import gallop_csv as gc  # noqa: E402
+
 V_LO, V_HI = 29.0, 31.0
 
 
@@ -45,9 +48,7 @@ def closed_form(k, e):
 
 
 def branch_rows(path):
-    with open(path) as f:
-        lines = [line for line in f if not line.startswith("#")]
-    return list(csv.DictReader(lines))
+    return gc.read_branch(path)[1]
 
 
 def main():

@@ -1,6 +1,7 @@
 """Reading gallop's CSV outputs without pandas (Debian's python3 has numpy and
-matplotlib only). Used by tools/plot_map.py, tools/plot_orbit.py and
-tools/summarize_sweep.py.
+matplotlib only). Used by tools/plot_map.py, tools/plot_orbit.py,
+tools/summarize_sweep.py, tools/crawler_windows.py and tools/crawler_alternating.py
+(read_branch: a `gallop continue` branch with every section point of each orbit).
 
 A sweep CSV (see the header comment of studies/quickstart.toml) is
     # gallop sweep format=2 points=T shard=K/N fingerprint=HEX
@@ -267,6 +268,35 @@ def read_curve(path):
         if len(fields) != len(header):
             raise InputError(f"{path}: line {n}: {len(fields)} fields, header has {len(header)}")
         rows.append(dict(zip(header, fields)))
+    return meta, rows
+
+
+def read_branch(path):
+    """(meta, rows) of a `gallop continue --out` branch CSV (value,phase,velocity,...,foot
+    [,phase_k,velocity_k,pitch_k,pitch_rate_k,foot_k for k = 1 .. Pmax - 1]); each row also
+    gets "points": its orbit's P section points in order, dicts of floats phase, velocity,
+    pitch, pitch_rate and an int foot (point 0 from phase,velocity,pitch,pitch_rate,foot)."""
+    comments, body = _split_lines(path)
+    meta = parse_provenance(comments)
+    if not body:
+        raise InputError(f"{path}: empty (no header line)")
+    reader = csv.reader(body)
+    header = next(reader)
+    if header[:3] != ["value", "phase", "velocity"] or "P" not in header or "foot" not in header:
+        raise InputError(f"{path}: not a gallop continue branch CSV (header value,phase,velocity,...,P,K,...,foot)")
+    rows = []
+    for n, fields in enumerate(reader, start=2):
+        if len(fields) != len(header):
+            raise InputError(f"{path}: line {n}: {len(fields)} fields, header has {len(header)}")
+        r = dict(zip(header, fields))
+        suffixes = [""] + [f"_{k}" for k in range(1, int(r["P"]))]
+        r["points"] = []
+        for sfx in suffixes:
+            if f"phase{sfx}" not in r or r[f"phase{sfx}"] == "":
+                raise InputError(f"{path}: line {n}: P = {r['P']} but no phase{sfx}")
+            r["points"].append({k: float(r[f"{k}{sfx}"]) for k in ("phase", "velocity", "pitch", "pitch_rate")})
+            r["points"][-1]["foot"] = int(r[f"foot{sfx}"])
+        rows.append(r)
     return meta, rows
 
 

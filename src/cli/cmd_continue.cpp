@@ -13,12 +13,17 @@
 //
 // --out: `#` provenance lines, then one row per branch point
 //   value,phase,velocity,pitch,pitch_rate,P,K,mult_re_0,mult_im_0,...,stable,special,branch,foot
+//   [,phase_1,velocity_1,pitch_1,pitch_rate_1,foot_1,...,foot_{Pmax-1}]
 // value the key's value; (phase in [0, 2 pi), velocity Y' just after the impact, pitch,
 // pitch_rate) the orbit's first section point (periodic_orbit.hpp; pitch columns 0
 // heave-only); P impacts over K periods; the multipliers, largest modulus first (2
 // heave-only, 4 with pitch); stable true when every |mu| < 1; special empty or fold, flip,
 // neimark_sacker, grazing, sticking; branch the index of the branch (0 the start's, then
-// the doubled ones in the order they were started), foot the section's foot.
+// the doubled ones in the order they were started), foot the section's foot. Then the
+// orbit's other section points in order, the state just after its k-th impact after the
+// first (phase_k in [0, 2 pi), velocity_k, pitch_k, pitch_rate_k, foot_k the foot struck),
+// for k = 1 .. Pmax - 1, Pmax the largest P in the file (none when every P is 1); empty
+// where k >= the row's P.
 // --section FILE: every impact of each branch point's orbit, one row each
 //   point,branch,value,impact,phase,velocity,pitch,pitch_rate,foot
 // (point the row of --out, impact 0 its section point, then the orbit's next P - 1).
@@ -29,6 +34,7 @@
 // followed in the (KEY, KEY2) plane (special_point_curve.hpp), and --out gets the curve
 // instead of the branch:
 //   value,value2,phase,velocity,pitch,pitch_rate,P,K,mult_re_0,mult_im_0,...
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -393,15 +399,31 @@ int run_continue(CLI::App* cmd, const ContinueArgs& a) {
   csv << provenance_comment("continue", &design, run, vary_line) << "value,phase,velocity,pitch,pitch_rate,P,K";
   const std::size_t dim = r.points.empty() ? 0 : r.points.front().multipliers.size();
   for (std::size_t i = 0; i < dim; ++i) csv << ",mult_re_" << i << ",mult_im_" << i;
-  csv << ",stable,special,branch,foot\n";
+  csv << ",stable,special,branch,foot";
+  // The orbit's further section points, 1 .. P - 1 of the largest P in the file.
+  int max_p = 1;
+  for (const BranchPoint& p : r.points) max_p = std::max(max_p, p.impacts);
+  for (int k = 1; k < max_p; ++k)
+    csv << ",phase_" << k << ",velocity_" << k << ",pitch_" << k << ",pitch_rate_" << k << ",foot_" << k;
+  csv << "\n";
   for (const BranchPoint& p : r.points) {
     csv << format_double(p.value) << "," << format_double(p.z.phase) << "," << format_double(p.z.velocity) << ","
         << format_double(p.z.pitch) << "," << format_double(p.z.pitch_rate) << "," << p.impacts << "," << p.cycles;
     for (std::size_t i = 0; i < dim; ++i)
       csv << "," << format_double(i < p.multipliers.size() ? p.multipliers[i].real() : 0) << ","
           << format_double(i < p.multipliers.size() ? p.multipliers[i].imag() : 0);
-    csv << "," << (p.stable ? "true" : "false") << "," << to_string(p.special) << "," << p.branch << "," << p.foot
-        << "\n";
+    csv << "," << (p.stable ? "true" : "false") << "," << to_string(p.special) << "," << p.branch << "," << p.foot;
+    for (int k = 1; k < max_p; ++k) {
+      const std::size_t i = static_cast<std::size_t>(k);
+      if (k < p.impacts && i < p.orbit.size()) {
+        const OrbitImpact& o = p.orbit[i];
+        csv << "," << format_double(o.z.phase) << "," << format_double(o.z.velocity) << "," << format_double(o.z.pitch)
+            << "," << format_double(o.z.pitch_rate) << "," << o.foot;
+      } else {
+        csv << ",,,,,";
+      }
+    }
+    csv << "\n";
   }
   if (section.is_open()) {
     std::ofstream& sec = section.stream();
@@ -464,7 +486,8 @@ void add_continue_command(CLI::App& app, Action& action) {
   args.design.add_to(*cmd);
   cmd->add_option("--vary", args.vary, "KEY=FROM:TO: the numeric design key and its interval")->required();
   cmd->add_option("--out", args.out,
-                  "the branch CSV: value,phase,velocity,pitch,pitch_rate,P,K,mult_re_i,mult_im_i...,stable,special,branch,foot")
+                  "the branch CSV: value,phase,velocity,pitch,pitch_rate,P,K,mult_re_i,mult_im_i...,stable,special,branch,foot"
+                  "[,phase_k,velocity_k,pitch_k,pitch_rate_k,foot_k for the orbit's section points k = 1 .. P - 1]")
       ->required();
   cmd->add_flag("--json", args.json, "one JSON object on standard output (bifurcations, points, branches)");
   cmd->add_option("--orbit", args.orbit, "P/K: start from the orbit of P impacts over K drive periods at FROM");
