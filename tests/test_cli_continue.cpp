@@ -227,6 +227,61 @@ TEST_CASE("continue --vary2 --follow flip writes the flip curve Gamma_1_PD(e)", 
   CHECK(last_e == Approx(0.65).epsilon(1e-12));
 }
 
+TEST_CASE("continue --guess starts Newton from the given section point: the table's period-1 orbit",
+          "[cli][continuation]") {
+  // The period-1 orbit of the table at Gamma: cos(phi) = Gamma_1 / Gamma, sin(phi) > 0 for
+  // the stable one (the branch test above), post-impact velocity g pi / omega; Newton
+  // from 1 % off finds it.
+  const std::string out = scratch_dir() + "/guess.csv";
+  const double g = 9.80665, omega = 2 * std::numbers::pi * 30000.0, gamma = 1.3;
+  const double phi = std::acos(gamma_1 / gamma), v = std::numbers::pi * g / omega;
+  auto r = run_cli("continue" + table + " --vary table.gamma=1.3:1.4 --orbit 1/1 --guess 0:" +
+                   std::to_string(phi + 0.01) + ":" + std::to_string(v * 1.01) + " --json --out " + out);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(std::fabs(j["start"]["phase"].get<double>() - phi) < 1e-9);
+  CHECK(std::fabs(j["start"]["velocity"].get<double>() - v) < 1e-9 * v);
+  CHECK(j["start"]["stable"] == true);
+}
+
+TEST_CASE("continue starts on a simulated orbit that chatters into sticking: Newton's P counts its impacts",
+          "[cli][continuation][sticking]") {
+  // Released at rest at Gamma = 1.3 the ball settles on complete chattering (lift-off where
+  // Gamma sin(phi) = 1, a flight, a chatter summed into sticking); the classifier's P counts
+  // the stick among its section points, the return map only impacts: P for Newton is the
+  // number of impact events one drive period of the simulated run holds.
+  const std::string t = " --set model.kind=table --set contact.restitution=0.5 --set table.gamma=1.3";
+  const std::string ev = scratch_dir() + "/stick_events.csv", out = scratch_dir() + "/stick.csv";
+  auto s = run_cli("simulate" + t + " --json --events " + ev);
+  REQUIRE(s.exit_code == 0);
+  const auto js = nlohmann::json::parse(s.out);
+  REQUIRE(js["class"] == "periodic");
+  REQUIRE(js["sticks"] == true);
+  REQUIRE(js["cycles"] == 1);
+  // Impacts in the run's last whole drive period (cycle column).
+  std::istringstream in(without_comments(slurp(ev)));
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::pair<long long, std::string>> rows;
+  while (std::getline(in, line)) {
+    const auto f = split(line);
+    rows.emplace_back(std::stoll(f[1]), f[4]);
+  }
+  REQUIRE(!rows.empty());
+  const long long last = rows.back().first - 1;
+  int impacts = 0;
+  for (const auto& [cycle, kind] : rows) impacts += cycle == last && kind == "impact";
+  CHECK(impacts >= 5);
+  auto r = run_cli("continue" + t + " --vary table.gamma=1.3:1.35 --json --out " + out);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["start"]["period"] == impacts);
+  CHECK(j["start"]["cycles"] == 1);
+  CHECK(j["start"]["stable"] == true);
+}
+
 TEST_CASE("continue refuses bad input with exit 2 naming it and touches no file", "[cli][continuation]") {
   const std::string dir = scratch_dir();
   const std::string fresh = dir + "/never_written.csv";
@@ -252,6 +307,10 @@ TEST_CASE("continue refuses bad input with exit 2 naming it and touches no file"
       {"--vary table.gamma=1.3:1.5 --vary2 contact.restitution=0.5:1.5 --follow flip", "contact.restitution"},
       // No flip between 1.3 and 1.5: Gamma_1,PD = 1.527 at e = 0.5.
       {"--vary table.gamma=1.3:1.5 --vary2 contact.restitution=0.5:0.6 --follow flip", "--follow"},
+      {"--vary table.gamma=1.3:1.5 --guess 0:1:0.1", "--guess"},                     // without --orbit
+      {"--vary table.gamma=1.3:1.5 --orbit 1/1 --guess 0:1", "--guess"},             // malformed
+      {"--vary table.gamma=1.3:1.5 --orbit 1/1 --guess 2:1:1e-4", "--guess"},        // no foot 2
+      {"--vary table.gamma=1.3:1.5 --orbit 1/4 --guess 0:4.5:3.3e-4", "--guess"},    // no 1/4 orbit there
   };
   for (const Case& c : cases) {
     for (const std::string& out : {fresh, kept}) {

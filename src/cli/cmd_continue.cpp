@@ -36,6 +36,7 @@
 //   value,value2,phase,velocity,pitch,pitch_rate,P,K,mult_re_0,mult_im_0,...
 #include <algorithm>
 #include <charconv>
+#include <deque>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -196,25 +197,53 @@ PeriodicOrbit start_orbit(const ContinueArgs& a, const Design& d0, const Range& 
   opt.max_periods = a.max_periods;
   opt.classify.small_angle_limit_rad = a.small_angle_limit;
   // The last impact with every foot free: where Newton starts.
-  std::optional<Event> last;
-  const SimulationSummary sum = simulate(d0, beam, opt, [&last](const Event& ev) {
+  // The free impacts of the run's last stretch (every foot free): where Newton starts.
+  std::deque<Event> recent;
+  const SimulationSummary sum = simulate(d0, beam, opt, [&recent](const Event& ev) {
     if (ev.kind == EventKind::impact && ev.state.contact[0] == FootContact::free &&
-        ev.state.contact[1] == FootContact::free)
-      last = ev;
+        ev.state.contact[1] == FootContact::free) {
+      recent.push_back(ev);
+      if (recent.size() > 64) recent.pop_front();
+    }
   });
   const Classification& c = sum.equations;
   int want_p = 0;
   long long want_k = 0;
   if (!a.orbit.empty()) std::tie(want_p, want_k) = parse_orbit(a.orbit);
   const std::string at = vary.key + " = " + format_double(vary.from);
-  if (c.motion == MotionClass::periodic && (a.orbit.empty() || (c.period == want_p && c.cycles == want_k)) && last) {
-    SectionState guess;
-    guess.phase = last->time.phase;
-    guess.velocity = last->state.body.velocity;
-    guess.pitch = last->state.body.pitch;
-    guess.pitch_rate = last->state.body.pitch_rate;
-    const PeriodicOrbit o = solve_periodic_orbit(engine, model, last->foot, guess, c.period, c.cycles);
-    if (o.converged) return o;
+  if (c.motion == MotionClass::periodic && (a.orbit.empty() || (c.period == want_p && c.cycles == want_k)) &&
+      !recent.empty()) {
+    // The last impact first; on an orbit that chatters into sticking that one (the last
+    // before the accumulation) may not survive a perturbation, so then the orbit's other
+    // impacts, the fastest rebound first (the first after its lift-off).
+    // The return map counts Newton impacts, the classifier section points (a sticking
+    // orbit's stick or lift-off among them): P for Newton is the impacts of the last K periods.
+    const Event& end = recent.back();
+    int impacts = 0;
+    for (auto it = recent.rbegin(); it != recent.rend(); ++it) {
+      const double back = 2 * std::numbers::pi * static_cast<double>(end.time.cycle - it->time.cycle) +
+                          (end.time.phase - it->time.phase);
+      if (back > 2 * std::numbers::pi * static_cast<double>(c.cycles) - 1e-9) break;
+      ++impacts;
+    }
+    const int newton_p = c.sticks && impacts > 0 ? impacts : c.period;
+    std::vector<Event> tries{recent.back()};
+    std::vector<Event> rest(recent.size() > static_cast<std::size_t>(newton_p) ? recent.end() - newton_p
+                                                                                : recent.begin(),
+                            recent.end() - 1);
+    std::stable_sort(rest.begin(), rest.end(), [](const Event& x, const Event& y) {
+      return std::fabs(x.state.body.velocity) > std::fabs(y.state.body.velocity);
+    });
+    tries.insert(tries.end(), rest.begin(), rest.end());
+    for (const Event& ev : tries) {
+      SectionState guess;
+      guess.phase = ev.time.phase;
+      guess.velocity = ev.state.body.velocity;
+      guess.pitch = ev.state.body.pitch;
+      guess.pitch_rate = ev.state.body.pitch_rate;
+      const PeriodicOrbit o = solve_periodic_orbit(engine, model, ev.foot, guess, newton_p, c.cycles);
+      if (o.converged) return o;
+    }
     if (a.orbit.empty())
       throw InputError("--vary " + vary.key, "Newton does not converge on the periodic orbit simulated at " + at +
                                                  ": give --orbit P/K");
