@@ -282,6 +282,66 @@ TEST_CASE("continue starts on a simulated orbit that chatters into sticking: New
   CHECK(j["start"]["stable"] == true);
 }
 
+TEST_CASE("a chattering orbit's branch goes on where the resolved chatter count changes, without a special point",
+          "[cli][continuation][sticking]") {
+  // Complete chattering on the table (e = 0.5) from Gamma = 1.3 upward: the return map
+  // resolves 11 impacts before the chatter tail is summed, 12 past Gamma ~ 1.4286. The
+  // orbit sticks on both sides, so the branch goes on with P = 12 and no grazing is
+  // reported. Checked by simulation, released at rest on the table at phase 0.5 (where it
+  // is held: Gamma sin 0.5 < 1): periodic over one period, sticking, with the classifier's
+  // P one more than the branch's (it counts the stick) on each branch, and the count
+  // changing across the branch's end, 1e-6 relative either side.
+  const std::string t = " --set model.kind=table --set contact.restitution=0.5 --set table.gamma=1.3";
+  const std::string out = scratch_dir() + "/chatter.csv";
+  auto r = run_cli("continue" + t + " --vary table.gamma=1.3:1.48 --json --out " + out);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j["branches"].size() == 2);
+  CHECK(j["branches"][0]["period"] == 11);
+  CHECK(j["branches"][0]["end"] == "chatter count: 11 -> 12 impacts");
+  CHECK(j["branches"][1]["period"] == 12);
+  CHECK(j["branches"][1]["parent"] == 0);
+  CHECK(j["branches"][1]["end"] == "interval");
+  CHECK(j["bifurcations"].empty());
+  // The branches' values from the CSV.
+  std::istringstream in(without_comments(slurp(out)));
+  std::string line;
+  std::getline(in, line);
+  double lo[2] = {1e9, 1e9}, hi[2] = {-1e9, -1e9};
+  while (std::getline(in, line)) {
+    const auto f = split(line);
+    const int b = std::stoi(f[13]);
+    REQUIRE((b == 0 || b == 1));
+    lo[b] = std::min(lo[b], std::stod(f[0]));
+    hi[b] = std::max(hi[b], std::stod(f[0]));
+  }
+  const double g = 9.80665, omega = 2 * std::numbers::pi * 30000.0;
+  auto simulated = [&](double gamma) {
+    const double a = gamma * g / (omega * omega);
+    std::ostringstream cmd;
+    cmd.precision(17);
+    cmd << "simulate --set model.kind=table --set contact.restitution=0.5 --set table.gamma=" << gamma
+        << " --set init.height=" << a * std::sin(0.5) << " --set init.velocity=" << a * omega * std::cos(0.5)
+        << " --set init.phase=0.5 --json";
+    auto s = run_cli(cmd.str());
+    REQUIRE(s.exit_code == 0);
+    return nlohmann::json::parse(s.out);
+  };
+  for (int b = 0; b < 2; ++b) {
+    CAPTURE(b, lo[b], hi[b]);
+    const auto js = simulated(0.5 * (lo[b] + hi[b]));
+    CHECK(js["class"] == "periodic");
+    CHECK(js["sticks"] == true);
+    CHECK(js["cycles"] == 1);
+    CHECK(js["period"] == 12 + b);
+  }
+  const double end = hi[0];
+  CHECK(std::fabs(lo[1] - end) < 1e-9 * end);
+  CHECK(simulated(end * (1 - 1e-6))["period"] == 12);
+  CHECK(simulated(end * (1 + 1e-6))["period"] == 13);
+}
+
 TEST_CASE("continue refuses bad input with exit 2 naming it and touches no file", "[cli][continuation]") {
   const std::string dir = scratch_dir();
   const std::string fresh = dir + "/never_written.csv";

@@ -85,6 +85,12 @@ class Tracer {
     TestValues psi = test_values(sys.scaled_df(s0));
     double ds = o_.step;
     std::vector<std::size_t> flips;
+    struct Next {
+      OrbitSystem<Engine> sys;
+      Sample s;
+      Eigen::VectorXd t;
+    };
+    std::optional<Next> next;  // the same orbit with another resolved chatter count
     while (end.empty()) {
       if (static_cast<std::int64_t>(out_.points.size() - out_.branches[id].first) >= o_.max_steps) {
         end = "max_steps";
@@ -139,6 +145,33 @@ class Tracer {
             }
           }
         }
+        // An orbit that sticks on both sides, whose map now ends one impact early or late:
+        // the engine resolved one chatter impact more or fewer before summing the tail (the
+        // count moves with the parameter), not a grazing. The same orbit goes on with P +/- 1
+        // impacts, on a branch of its own; no special point.
+        if (b.found && s0.map.sticks && !b.sticks && reseats_ < 64) {
+          const auto tb = tangent(b.s, *t);
+          for (int dp : {+1, -1}) {
+            if (!tb || sys.impacts() + dp < 1) continue;
+            OrbitSystem<Engine> other = sys.with_impacts(sys.impacts() + dp);
+            const Corrector<OrbitSystem<Engine>> c2(other, o_.corrector_iterations);
+            const double probe = std::max(4 * (b.sigma_bad - b.sigma), o_.min_step);
+            const Eigen::VectorXd pb = b.s.x + probe * *tb;
+            Attempt av = c2.solve(pb, *tb, tb->dot(b.s.x) + probe);
+            if (!(av.ok && av.s.map.sticks && (av.s.x - pb).norm() <= probe)) continue;
+            const double lam = sys.lambda_of(av.s.x);
+            if (lam < lo() || lam > hi()) continue;  // past the interval: the branch ends there
+            locate_between(sys, corr, s0, *t, psi, b.s, b.sigma, id, arclength, flips);
+            arclength += b.sigma;
+            push(sys, b.s, id, arclength, SpecialPoint::none);
+            ++reseats_;
+            end = "chatter count: " + std::to_string(sys.impacts()) + " -> " + std::to_string(other.impacts()) +
+                  " impacts";
+            next.emplace(Next{std::move(other), std::move(av.s), *tb});
+            break;
+          }
+          if (next) break;
+        }
         const SpecialPoint kind = b.sticks ? SpecialPoint::sticking : SpecialPoint::grazing;
         if (b.found) {
           locate_between(sys, corr, s0, *t, psi, b.s, b.sigma, id, arclength, flips);
@@ -179,8 +212,9 @@ class Tracer {
     }
     out_.branches[id].count = out_.points.size() - out_.branches[id].first;
     out_.branches[id].end = end;
-    if (depth <= 0) return;
-    for (std::size_t f : flips) switch_at(sys, f, id, depth);
+    if (depth > 0)
+      for (std::size_t f : flips) switch_at(sys, f, id, depth);
+    if (next) run(next->sys, std::move(next->s), next->t, id, depth, -1);
   }
 
  private:
@@ -388,6 +422,7 @@ class Tracer {
 
   const ContinuationOptions& o_;
   ContinuationResult& out_;
+  int reseats_ = 0;  // branches continued with another resolved chatter count
 };
 
 // The cascade: the first flip of the start branch, then the first flip of the branch

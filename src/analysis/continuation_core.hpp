@@ -68,6 +68,15 @@ class OrbitSystem {
     set_tolerances();
   }
 
+  // The same orbit equations for `impacts` impacts over the same K periods (a chattering
+  // orbit whose resolved chatter count changed).
+  OrbitSystem with_impacts(int impacts) const {
+    OrbitSystem s = *this;
+    s.impacts_ = impacts;
+    s.set_tolerances();
+    return s;
+  }
+
   // The same orbit equations for 2P impacts over 2K periods (branch switching at a flip).
   OrbitSystem doubled() const {
     OrbitSystem s = *this;

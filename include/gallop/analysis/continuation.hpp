@@ -35,7 +35,11 @@
 //     struck first, or sticking enters the orbit): the last good point is then bisected
 //     to that boundary, to locate_tolerance relative in lambda, and the branch ends there
 //     unless a probe step past it converges on the same itinerary (then Newton, not the
-//     orbit, had failed, and the branch goes on).
+//     orbit, had failed, and the branch goes on). An orbit that chatters into sticking
+//     whose map sticks on both sides but ends one impact early or late there has not
+//     changed: the engine resolved one chatter impact more or fewer before summing the
+//     tail. It goes on as a new branch with P +/- 1 impacts (end "chatter count: P -> P'
+//     impacts", no special point).
 //
 // Test functions on the multipliers mu_i of DF at every point:
 //     fold   prod (mu_i - 1)              = det(DF - I)
@@ -132,7 +136,8 @@ struct Branch {
   int impacts = 0;
   std::int64_t cycles = 0;
   std::size_t first = 0, count = 0;  // its points
-  std::string end;              // "interval", "max_steps", "grazing", "sticking", "failure: ..."
+  std::string end;              // "interval", "max_steps", "grazing", "sticking", "chatter count: P -> P' impacts",
+                                // "failure: ..."
 };
 
 struct ContinuationResult {
