@@ -5,6 +5,7 @@
 #include "catch_compat.hpp"
 
 #include <cmath>
+#include <complex>
 #include <cstdlib>
 #include <fstream>
 #include <filesystem>
@@ -340,6 +341,68 @@ TEST_CASE("a chattering orbit's branch goes on where the resolved chatter count 
   CHECK(std::fabs(lo[1] - end) < 1e-9 * end);
   CHECK(simulated(end * (1 - 1e-6))["period"] == 12);
   CHECK(simulated(end * (1 + 1e-6))["period"] == 13);
+}
+
+TEST_CASE("continue --guess solves the crawler's alternating 2/K gait near 30 V, each strike the closed-form image "
+          "of the last", "[cli][continuation][crawler]") {
+  // The widest stable 2/K window at e = 0.3 (results/continuation/alternating.csv), seeded
+  // by tools/crawler_alternating.py's closed form. Newton there needs the map's rounding
+  // floor (dphi/dY' ~ 1e8 s/m). Heave-only, each flight is a parabola between the
+  // heights -u_i and each strike Newton's law: foot 1's strike follows from foot 0's, and
+  // foot 0's from foot 1's K periods after the first; the multipliers' product is e^4.
+  const double e = 0.3, volts = 29.91331601723463;
+  const long long k = 11387;
+  const std::string set = " --set contact.restitution=0.3";
+  const std::string out = scratch_dir() + "/alternating.csv";
+  std::ostringstream cmd;
+  cmd.precision(17);
+  cmd << "continue" << set << " --vary drive.voltage=" << volts << ":" << volts + 1e-12 << " --orbit 2/" << k
+      << " --guess 0:1.5707828212748385:0.9408133558553167 --max-steps 2 --json --out " << out;
+  auto r = run_cli(cmd.str());
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["start"]["stable"] == true);
+  std::istringstream in(without_comments(slurp(out)));
+  std::string header, line;
+  std::getline(in, header);
+  REQUIRE(std::getline(in, line));
+  const auto f = split(line);
+  REQUIRE(f.size() == 20);
+  CHECK(f[14] == "0");
+  CHECK(f[19] == "1");
+  const std::complex<double> m0(std::stod(f[7]), std::stod(f[8])), m1(std::stod(f[9]), std::stod(f[10]));
+  CHECK(std::abs(m0 * m1 - std::pow(e, 4)) < 1e-6);
+  auto md = run_cli("modes" + set + " --set drive.voltage=29.91331601723463 --json");
+  REQUIRE(md.exit_code == 0);
+  const auto modes = nlohmann::json::parse(md.out);
+  const double omega = 2 * std::numbers::pi * modes["drive_frequency_hz"].get<double>(), g = 9.80665;
+  double amp[2], psi[2];
+  for (int i = 0; i < 2; ++i) {
+    amp[i] = modes["feet"][i]["amplitude_m"].get<double>();
+    psi[i] = modes["feet"][i]["phase_rad"].get<double>();
+  }
+  auto u = [&](int i, double th) { return amp[i] * std::sin(th + psi[i]); };
+  auto ud = [&](int i, double th) { return amp[i] * omega * std::cos(th + psi[i]); };
+  const double th[2] = {std::stod(f[1]), std::stod(f[15])}, v[2] = {std::stod(f[2]), std::stod(f[16])};
+  // Flight from strike a (foot a) to strike b (foot b): n whole periods plus the phase
+  // difference, n the nearest to the ballistic 2 v / g.
+  auto check = [&](int a, int b) {
+    const double ballistic = 2 * v[a] / g * omega;
+    const double d = std::fmod(th[b] - th[a] + 2 * std::numbers::pi * 10, 2 * std::numbers::pi);
+    const double n = std::round((ballistic - d) / (2 * std::numbers::pi));
+    const double tau = (d + 2 * std::numbers::pi * n) / omega;
+    const double miss = -u(a, th[a]) + v[a] * tau - 0.5 * g * tau * tau + u(b, th[b]);
+    CAPTURE(a, b, n, miss);
+    CHECK(std::fabs(miss) < 1e-6 * amp[b]);
+    const double before = v[a] - g * tau;
+    const double after = -e * (before + ud(b, th[b])) - ud(b, th[b]);
+    CHECK(std::fabs(after - v[b]) < 1e-8 * std::fabs(v[b]));
+    return n;
+  };
+  const double n01 = check(0, 1), n10 = check(1, 0);
+  // The two flights span K periods (plus the phases that close the loop).
+  CHECK(std::llround(n01 + n10) + 1 == k);
 }
 
 TEST_CASE("continue refuses bad input with exit 2 naming it and touches no file", "[cli][continuation]") {
