@@ -5,6 +5,9 @@
 #include "catch_compat.hpp"
 
 #include <cmath>
+#include <complex>
+#include <cstdlib>
+#include <fstream>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -110,6 +113,90 @@ TEST_CASE("continue --switch follows the doubled branches and reports Feigenbaum
   CHECK(r.out.find("Feigenbaum ratio") != std::string::npos);
 }
 
+TEST_CASE("continue --out writes every section point of a P-impact orbit, each the flight and impact of the last",
+          "[cli][continuation]") {
+  // The cascade to the 4/4 branch: rows carry phase_k, velocity_k, ... for k < P (empty
+  // beyond), and on the table (s = A sin(omega t), A = Gamma g / omega^2) each point is the
+  // closed-form image of the one before: the parabola from s(phi_k) with Y' = v_k lands on
+  // the table at phi_{k+1} after tau = (phi_{k+1} - phi_k + 2 pi n) / omega, and Newton's law
+  // gives v_{k+1} = (1 + e) s'(phi_{k+1}) - e (v_k - g tau); the last point returns to the first.
+  const std::string out = scratch_dir() + "/points.csv";
+  auto r = run_cli("continue" + table + " --vary table.gamma=1.3:1.75 --switch 2 --json --out " + out);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  std::istringstream in(without_comments(slurp(out)));
+  std::string header, line;
+  std::getline(in, header);
+  const auto names = split(header);
+  REQUIRE(names.size() == 15 + 3 * 5);
+  CHECK(names[15] == "phase_1");
+  CHECK(names.back() == "foot_3");
+  const double g = 9.80665, omega = 2 * std::numbers::pi * 30000.0;
+  int rows_by_p[5] = {0, 0, 0, 0, 0};
+  while (std::getline(in, line)) {
+    const auto f = split(line);
+    REQUIRE(f.size() == names.size());
+    const int p = std::stoi(f[5]);
+    REQUIRE((p == 1 || p == 2 || p == 4));
+    ++rows_by_p[p];
+    const double gamma = std::stod(f[0]), a = gamma * g / (omega * omega);
+    std::vector<double> phi{std::stod(f[1])}, v{std::stod(f[2])};
+    for (int k = 1; k < 4; ++k) {
+      const std::size_t c = 15 + 5 * static_cast<std::size_t>(k - 1);
+      if (k >= p) {
+        for (std::size_t i = c; i < c + 5; ++i) CHECK(f[i].empty());
+        continue;
+      }
+      phi.push_back(std::stod(f[c]));
+      v.push_back(std::stod(f[c + 1]));
+      CHECK(f[c + 4] == "0");
+    }
+    for (int k = 0; k < p; ++k) {
+      const double p0 = phi[k], v0 = v[k], p1 = phi[(k + 1) % p], v1 = v[(k + 1) % p];
+      // The flight of n whole periods plus the phase difference that best lands on the table.
+      double best = 1e300, tau_best = 0;
+      for (int n = 0; n <= 3; ++n) {
+        const double tau = (p1 - p0 + 2 * std::numbers::pi * n) / omega;
+        if (tau <= 0) continue;
+        const double miss = a * std::sin(p0) + v0 * tau - 0.5 * g * tau * tau - a * std::sin(p1);
+        if (std::fabs(miss) < std::fabs(best)) best = miss, tau_best = tau;
+      }
+      CAPTURE(gamma, p, k);
+      CHECK(std::fabs(best) < 1e-9 * a);
+      const double v_next = (1 + e) * a * omega * std::cos(p1) - e * (v0 - g * tau_best);
+      CHECK(std::fabs(v_next - v1) < 1e-8 * std::fabs(v1));
+    }
+  }
+  CHECK(rows_by_p[1] > 0);
+  CHECK(rows_by_p[2] > 0);
+  CHECK(rows_by_p[4] > 0);
+
+  // tools/gallop_csv.py's read_branch gives each row its P points, the --section file's.
+  const std::string sec = scratch_dir() + "/points_section.csv";
+  r = run_cli("continue" + table + " --vary table.gamma=1.3:1.75 --switch 2 --json --out " + out + " --section " + sec);
+  REQUIRE(r.exit_code == 0);
+  const std::string script = scratch_dir() + "/read_branch.py";
+  {
+    std::ofstream py(script);
+    py << "import csv, sys\n"
+          "sys.path.insert(0, sys.argv[1])\n"
+          "import gallop_csv as gc\n"
+          "_, rows = gc.read_branch(sys.argv[2])\n"
+          "sec = [r for r in csv.DictReader(l for l in open(sys.argv[3]) if not l.startswith('#'))]\n"
+          "assert len(sec) == sum(int(r['P']) for r in rows), (len(sec), len(rows))\n"
+          "for s in sec:\n"
+          "    p = rows[int(s['point'])]['points'][int(s['impact'])]\n"
+          "    assert p['phase'] == float(s['phase']) and p['velocity'] == float(s['velocity']), (s, p)\n"
+          "    assert p['foot'] == int(s['foot'])\n"
+          "print('read_branch', len(rows), len(sec))\n";
+  }
+  const std::string cmd = "python3 " + script + " " + std::string(GALLOP_SOURCE_DIR) + "/tools " + out + " " + sec +
+                          " > " + scratch_dir() + "/read_branch.out 2>&1";
+  const int rc = std::system(cmd.c_str());
+  INFO(slurp(scratch_dir() + "/read_branch.out"));
+  CHECK(rc == 0);
+}
+
 TEST_CASE("continue --vary2 --follow flip writes the flip curve Gamma_1_PD(e)", "[cli][continuation]") {
   const std::string out = scratch_dir() + "/flip_curve.csv";
   auto r = run_cli("continue" + table +
@@ -141,6 +228,183 @@ TEST_CASE("continue --vary2 --follow flip writes the flip curve Gamma_1_PD(e)", 
   CHECK(last_e == Approx(0.65).epsilon(1e-12));
 }
 
+TEST_CASE("continue --guess starts Newton from the given section point: the table's period-1 orbit",
+          "[cli][continuation]") {
+  // The period-1 orbit of the table at Gamma: cos(phi) = Gamma_1 / Gamma, sin(phi) > 0 for
+  // the stable one (the branch test above), post-impact velocity g pi / omega; Newton
+  // from 1 % off finds it.
+  const std::string out = scratch_dir() + "/guess.csv";
+  const double g = 9.80665, omega = 2 * std::numbers::pi * 30000.0, gamma = 1.3;
+  const double phi = std::acos(gamma_1 / gamma), v = std::numbers::pi * g / omega;
+  auto r = run_cli("continue" + table + " --vary table.gamma=1.3:1.4 --orbit 1/1 --guess 0:" +
+                   std::to_string(phi + 0.01) + ":" + std::to_string(v * 1.01) + " --json --out " + out);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(std::fabs(j["start"]["phase"].get<double>() - phi) < 1e-9);
+  CHECK(std::fabs(j["start"]["velocity"].get<double>() - v) < 1e-9 * v);
+  CHECK(j["start"]["stable"] == true);
+}
+
+TEST_CASE("continue starts on a simulated orbit that chatters into sticking: Newton's P counts its impacts",
+          "[cli][continuation][sticking]") {
+  // Released at rest at Gamma = 1.3 the ball settles on complete chattering (lift-off where
+  // Gamma sin(phi) = 1, a flight, a chatter summed into sticking); the classifier's P counts
+  // the stick among its section points, the return map only impacts: P for Newton is the
+  // number of impact events one drive period of the simulated run holds.
+  const std::string t = " --set model.kind=table --set contact.restitution=0.5 --set table.gamma=1.3";
+  const std::string ev = scratch_dir() + "/stick_events.csv", out = scratch_dir() + "/stick.csv";
+  auto s = run_cli("simulate" + t + " --json --events " + ev);
+  REQUIRE(s.exit_code == 0);
+  const auto js = nlohmann::json::parse(s.out);
+  REQUIRE(js["class"] == "periodic");
+  REQUIRE(js["sticks"] == true);
+  REQUIRE(js["cycles"] == 1);
+  // Impacts in the run's last whole drive period (cycle column).
+  std::istringstream in(without_comments(slurp(ev)));
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::pair<long long, std::string>> rows;
+  while (std::getline(in, line)) {
+    const auto f = split(line);
+    rows.emplace_back(std::stoll(f[1]), f[4]);
+  }
+  REQUIRE(!rows.empty());
+  const long long last = rows.back().first - 1;
+  int impacts = 0;
+  for (const auto& [cycle, kind] : rows) impacts += cycle == last && kind == "impact";
+  CHECK(impacts >= 5);
+  auto r = run_cli("continue" + t + " --vary table.gamma=1.3:1.35 --json --out " + out);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["start"]["period"] == impacts);
+  CHECK(j["start"]["cycles"] == 1);
+  CHECK(j["start"]["stable"] == true);
+}
+
+TEST_CASE("a chattering orbit's branch goes on where the resolved chatter count changes, without a special point",
+          "[cli][continuation][sticking]") {
+  // Complete chattering on the table (e = 0.5) from Gamma = 1.3 upward: the return map
+  // resolves 11 impacts before the chatter tail is summed, 12 past Gamma ~ 1.4286. The
+  // orbit sticks on both sides, so the branch goes on with P = 12 and no grazing is
+  // reported. Checked by simulation, released at rest on the table at phase 0.5 (where it
+  // is held: Gamma sin 0.5 < 1): periodic over one period, sticking, with the classifier's
+  // P one more than the branch's (it counts the stick) on each branch, and the count
+  // changing across the branch's end, 1e-6 relative either side.
+  const std::string t = " --set model.kind=table --set contact.restitution=0.5 --set table.gamma=1.3";
+  const std::string out = scratch_dir() + "/chatter.csv";
+  auto r = run_cli("continue" + t + " --vary table.gamma=1.3:1.48 --json --out " + out);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j["branches"].size() == 2);
+  CHECK(j["branches"][0]["period"] == 11);
+  CHECK(j["branches"][0]["end"] == "chatter count: 11 -> 12 impacts");
+  CHECK(j["branches"][1]["period"] == 12);
+  CHECK(j["branches"][1]["parent"] == 0);
+  CHECK(j["branches"][1]["end"] == "interval");
+  CHECK(j["bifurcations"].empty());
+  // The branches' values from the CSV.
+  std::istringstream in(without_comments(slurp(out)));
+  std::string line;
+  std::getline(in, line);
+  double lo[2] = {1e9, 1e9}, hi[2] = {-1e9, -1e9};
+  while (std::getline(in, line)) {
+    const auto f = split(line);
+    const int b = std::stoi(f[13]);
+    REQUIRE((b == 0 || b == 1));
+    lo[b] = std::min(lo[b], std::stod(f[0]));
+    hi[b] = std::max(hi[b], std::stod(f[0]));
+  }
+  const double g = 9.80665, omega = 2 * std::numbers::pi * 30000.0;
+  auto simulated = [&](double gamma) {
+    const double a = gamma * g / (omega * omega);
+    std::ostringstream cmd;
+    cmd.precision(17);
+    cmd << "simulate --set model.kind=table --set contact.restitution=0.5 --set table.gamma=" << gamma
+        << " --set init.height=" << a * std::sin(0.5) << " --set init.velocity=" << a * omega * std::cos(0.5)
+        << " --set init.phase=0.5 --json";
+    auto s = run_cli(cmd.str());
+    REQUIRE(s.exit_code == 0);
+    return nlohmann::json::parse(s.out);
+  };
+  for (int b = 0; b < 2; ++b) {
+    CAPTURE(b, lo[b], hi[b]);
+    const auto js = simulated(0.5 * (lo[b] + hi[b]));
+    CHECK(js["class"] == "periodic");
+    CHECK(js["sticks"] == true);
+    CHECK(js["cycles"] == 1);
+    CHECK(js["period"] == 12 + b);
+  }
+  const double end = hi[0];
+  CHECK(std::fabs(lo[1] - end) < 1e-9 * end);
+  CHECK(simulated(end * (1 - 1e-6))["period"] == 12);
+  CHECK(simulated(end * (1 + 1e-6))["period"] == 13);
+}
+
+TEST_CASE("continue --guess solves the crawler's alternating 2/K gait near 30 V, each strike the closed-form image "
+          "of the last", "[cli][continuation][crawler]") {
+  // The widest stable 2/K window at e = 0.3 (results/continuation/alternating.csv), seeded
+  // by tools/crawler_alternating.py's closed form. Newton there needs the map's rounding
+  // floor (dphi/dY' ~ 1e8 s/m). Heave-only, each flight is a parabola between the
+  // heights -u_i and each strike Newton's law: foot 1's strike follows from foot 0's, and
+  // foot 0's from foot 1's K periods after the first; the multipliers' product is e^4.
+  const double e = 0.3, volts = 29.91331601723463;
+  const long long k = 11387;
+  const std::string set = " --set contact.restitution=0.3";
+  const std::string out = scratch_dir() + "/alternating.csv";
+  std::ostringstream cmd;
+  cmd.precision(17);
+  cmd << "continue" << set << " --vary drive.voltage=" << volts << ":" << volts + 1e-12 << " --orbit 2/" << k
+      << " --guess 0:1.5707828212748385:0.9408133558553167 --max-steps 2 --json --out " << out;
+  auto r = run_cli(cmd.str());
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["start"]["stable"] == true);
+  std::istringstream in(without_comments(slurp(out)));
+  std::string header, line;
+  std::getline(in, header);
+  REQUIRE(std::getline(in, line));
+  const auto f = split(line);
+  REQUIRE(f.size() == 20);
+  CHECK(f[14] == "0");
+  CHECK(f[19] == "1");
+  const std::complex<double> m0(std::stod(f[7]), std::stod(f[8])), m1(std::stod(f[9]), std::stod(f[10]));
+  CHECK(std::abs(m0 * m1 - std::pow(e, 4)) < 1e-6);
+  auto md = run_cli("modes" + set + " --set drive.voltage=29.91331601723463 --json");
+  REQUIRE(md.exit_code == 0);
+  const auto modes = nlohmann::json::parse(md.out);
+  const double omega = 2 * std::numbers::pi * modes["drive_frequency_hz"].get<double>(), g = 9.80665;
+  double amp[2], psi[2];
+  for (int i = 0; i < 2; ++i) {
+    amp[i] = modes["feet"][i]["amplitude_m"].get<double>();
+    psi[i] = modes["feet"][i]["phase_rad"].get<double>();
+  }
+  auto u = [&](int i, double th) { return amp[i] * std::sin(th + psi[i]); };
+  auto ud = [&](int i, double th) { return amp[i] * omega * std::cos(th + psi[i]); };
+  const double th[2] = {std::stod(f[1]), std::stod(f[15])}, v[2] = {std::stod(f[2]), std::stod(f[16])};
+  // Flight from strike a (foot a) to strike b (foot b): n whole periods plus the phase
+  // difference, n the nearest to the ballistic 2 v / g.
+  auto check = [&](int a, int b) {
+    const double ballistic = 2 * v[a] / g * omega;
+    const double d = std::fmod(th[b] - th[a] + 2 * std::numbers::pi * 10, 2 * std::numbers::pi);
+    const double n = std::round((ballistic - d) / (2 * std::numbers::pi));
+    const double tau = (d + 2 * std::numbers::pi * n) / omega;
+    const double miss = -u(a, th[a]) + v[a] * tau - 0.5 * g * tau * tau + u(b, th[b]);
+    CAPTURE(a, b, n, miss);
+    CHECK(std::fabs(miss) < 1e-6 * amp[b]);
+    const double before = v[a] - g * tau;
+    const double after = -e * (before + ud(b, th[b])) - ud(b, th[b]);
+    CHECK(std::fabs(after - v[b]) < 1e-8 * std::fabs(v[b]));
+    return n;
+  };
+  const double n01 = check(0, 1), n10 = check(1, 0);
+  // The two flights span K periods (plus the phases that close the loop).
+  CHECK(std::llround(n01 + n10) + 1 == k);
+}
+
 TEST_CASE("continue refuses bad input with exit 2 naming it and touches no file", "[cli][continuation]") {
   const std::string dir = scratch_dir();
   const std::string fresh = dir + "/never_written.csv";
@@ -166,6 +430,10 @@ TEST_CASE("continue refuses bad input with exit 2 naming it and touches no file"
       {"--vary table.gamma=1.3:1.5 --vary2 contact.restitution=0.5:1.5 --follow flip", "contact.restitution"},
       // No flip between 1.3 and 1.5: Gamma_1,PD = 1.527 at e = 0.5.
       {"--vary table.gamma=1.3:1.5 --vary2 contact.restitution=0.5:0.6 --follow flip", "--follow"},
+      {"--vary table.gamma=1.3:1.5 --guess 0:1:0.1", "--guess"},                     // without --orbit
+      {"--vary table.gamma=1.3:1.5 --orbit 1/1 --guess 0:1", "--guess"},             // malformed
+      {"--vary table.gamma=1.3:1.5 --orbit 1/1 --guess 2:1:1e-4", "--guess"},        // no foot 2
+      {"--vary table.gamma=1.3:1.5 --orbit 1/4 --guess 0:4.5:3.3e-4", "--guess"},    // no 1/4 orbit there
   };
   for (const Case& c : cases) {
     for (const std::string& out : {fresh, kept}) {

@@ -6,16 +6,24 @@
 // The start: the periodic orbit at KEY = FROM, found by simulating the design there
 // (RUN options) and refining its last impact by Newton; with --orbit P/K the orbit of P
 // impacts over K drive periods, from the simulated one if it is that, else from a scan of
-// impact phases (64 per foot, velocity g pi K / (omega P)), the stable one first.
+// impact phases (64 per foot, velocity g pi K / (omega P)), the stable one first; with
+// --guess FOOT:PHASE:VELOCITY[:PITCH:PITCH_RATE] too, Newton from that section point only
+// (orbits no scan reaches: the crawler's alternating two-foot gaits, seeded by
+// tools/crawler_windows.py).
 //
 // --out: `#` provenance lines, then one row per branch point
 //   value,phase,velocity,pitch,pitch_rate,P,K,mult_re_0,mult_im_0,...,stable,special,branch,foot
+//   [,phase_1,velocity_1,pitch_1,pitch_rate_1,foot_1,...,foot_{Pmax-1}]
 // value the key's value; (phase in [0, 2 pi), velocity Y' just after the impact, pitch,
 // pitch_rate) the orbit's first section point (periodic_orbit.hpp; pitch columns 0
 // heave-only); P impacts over K periods; the multipliers, largest modulus first (2
 // heave-only, 4 with pitch); stable true when every |mu| < 1; special empty or fold, flip,
 // neimark_sacker, grazing, sticking; branch the index of the branch (0 the start's, then
-// the doubled ones in the order they were started), foot the section's foot.
+// the doubled ones in the order they were started), foot the section's foot. Then the
+// orbit's other section points in order, the state just after its k-th impact after the
+// first (phase_k in [0, 2 pi), velocity_k, pitch_k, pitch_rate_k, foot_k the foot struck),
+// for k = 1 .. Pmax - 1, Pmax the largest P in the file (none when every P is 1); empty
+// where k >= the row's P.
 // --section FILE: every impact of each branch point's orbit, one row each
 //   point,branch,value,impact,phase,velocity,pitch,pitch_rate,foot
 // (point the row of --out, impact 0 its section point, then the orbit's next P - 1).
@@ -26,7 +34,9 @@
 // followed in the (KEY, KEY2) plane (special_point_curve.hpp), and --out gets the curve
 // instead of the branch:
 //   value,value2,phase,velocity,pitch,pitch_rate,P,K,mult_re_0,mult_im_0,...
+#include <algorithm>
 #include <charconv>
+#include <deque>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -36,6 +46,7 @@
 #include <tuple>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -56,7 +67,7 @@ namespace {
 
 struct ContinueArgs {
   DesignOptions design;
-  std::string vary, out, orbit, vary2, follow, section;
+  std::string vary, out, orbit, vary2, follow, section, guess;
   bool json = false, quiet = false, force = false;
   int switch_depth = 0;
   long long max_steps = 1000;
@@ -126,6 +137,36 @@ std::pair<int, long long> parse_orbit(const std::string& text) {
   return {p, k};
 }
 
+// --guess FOOT:PHASE:VELOCITY[:PITCH:PITCH_RATE]: a section point of foot FOOT (phase rad,
+// Y' m/s just after its impact; theta rad, theta' rad/s with pitch) Newton starts from.
+struct Guess {
+  int foot = 0;
+  SectionState z;
+};
+Guess parse_guess(const std::string& text) {
+  const std::string form = "'" + text + "' is not FOOT:PHASE:VELOCITY[:PITCH:PITCH_RATE]";
+  std::vector<std::string_view> parts;
+  std::string_view rest(text);
+  for (;;) {
+    const auto c = rest.find(':');
+    parts.push_back(rest.substr(0, c));
+    if (c == std::string_view::npos) break;
+    rest.remove_prefix(c + 1);
+  }
+  if (parts.size() != 3 && parts.size() != 5) throw InputError("--guess", form);
+  Guess g;
+  const double foot = parse_number(parts[0], "--guess", "FOOT");
+  if (!(foot == 0 || foot == 1)) throw InputError("--guess", form + ": FOOT is 0 or 1");
+  g.foot = static_cast<int>(foot);
+  g.z.phase = parse_number(parts[1], "--guess", "PHASE");
+  g.z.velocity = parse_number(parts[2], "--guess", "VELOCITY");
+  if (parts.size() == 5) {
+    g.z.pitch = parse_number(parts[3], "--guess", "PITCH");
+    g.z.pitch_rate = parse_number(parts[4], "--guess", "PITCH_RATE");
+  }
+  return g;
+}
+
 Design design_at(const Design& base, const std::string& key, double value) {
   Design d = base;
   set_key(d, key, format_double(value));
@@ -138,6 +179,17 @@ PeriodicOrbit start_orbit(const ContinueArgs& a, const Design& d0, const Range& 
   const BeamResponse beam = analyze(d0);
   const RigidEngine engine = make_rigid_engine(d0, beam);
   const TangentModel model = engine.linearisation();
+  if (!a.guess.empty()) {
+    // Newton from the given section point only: no simulation, no scan.
+    const auto [want_p, want_k] = parse_orbit(a.orbit);
+    const Guess g = parse_guess(a.guess);
+    if (g.foot >= model.feet()) throw InputError("--guess", "FOOT " + std::to_string(g.foot) + ": the design has " +
+                                                                std::to_string(model.feet()) + " foot/feet");
+    const PeriodicOrbit o = solve_periodic_orbit(engine, model, g.foot, g.z, want_p, want_k);
+    if (o.converged) return o;
+    throw InputError("--guess", "Newton from " + a.guess + " does not converge on a " + a.orbit + " orbit at " +
+                                    vary.key + " = " + format_double(vary.from) + " (" + o.failure + ")");
+  }
   SimulateOptions opt;
   opt.transient = a.transient;
   opt.impacts = a.impacts;
@@ -145,25 +197,53 @@ PeriodicOrbit start_orbit(const ContinueArgs& a, const Design& d0, const Range& 
   opt.max_periods = a.max_periods;
   opt.classify.small_angle_limit_rad = a.small_angle_limit;
   // The last impact with every foot free: where Newton starts.
-  std::optional<Event> last;
-  const SimulationSummary sum = simulate(d0, beam, opt, [&last](const Event& ev) {
+  // The free impacts of the run's last stretch (every foot free): where Newton starts.
+  std::deque<Event> recent;
+  const SimulationSummary sum = simulate(d0, beam, opt, [&recent](const Event& ev) {
     if (ev.kind == EventKind::impact && ev.state.contact[0] == FootContact::free &&
-        ev.state.contact[1] == FootContact::free)
-      last = ev;
+        ev.state.contact[1] == FootContact::free) {
+      recent.push_back(ev);
+      if (recent.size() > 64) recent.pop_front();
+    }
   });
   const Classification& c = sum.equations;
   int want_p = 0;
   long long want_k = 0;
   if (!a.orbit.empty()) std::tie(want_p, want_k) = parse_orbit(a.orbit);
   const std::string at = vary.key + " = " + format_double(vary.from);
-  if (c.motion == MotionClass::periodic && (a.orbit.empty() || (c.period == want_p && c.cycles == want_k)) && last) {
-    SectionState guess;
-    guess.phase = last->time.phase;
-    guess.velocity = last->state.body.velocity;
-    guess.pitch = last->state.body.pitch;
-    guess.pitch_rate = last->state.body.pitch_rate;
-    const PeriodicOrbit o = solve_periodic_orbit(engine, model, last->foot, guess, c.period, c.cycles);
-    if (o.converged) return o;
+  if (c.motion == MotionClass::periodic && (a.orbit.empty() || (c.period == want_p && c.cycles == want_k)) &&
+      !recent.empty()) {
+    // The last impact first; on an orbit that chatters into sticking that one (the last
+    // before the accumulation) may not survive a perturbation, so then the orbit's other
+    // impacts, the fastest rebound first (the first after its lift-off).
+    // The return map counts Newton impacts, the classifier section points (a sticking
+    // orbit's stick or lift-off among them): P for Newton is the impacts of the last K periods.
+    const Event& end = recent.back();
+    int impacts = 0;
+    for (auto it = recent.rbegin(); it != recent.rend(); ++it) {
+      const double back = 2 * std::numbers::pi * static_cast<double>(end.time.cycle - it->time.cycle) +
+                          (end.time.phase - it->time.phase);
+      if (back > 2 * std::numbers::pi * static_cast<double>(c.cycles) - 1e-9) break;
+      ++impacts;
+    }
+    const int newton_p = c.sticks && impacts > 0 ? impacts : c.period;
+    std::vector<Event> tries{recent.back()};
+    std::vector<Event> rest(recent.size() > static_cast<std::size_t>(newton_p) ? recent.end() - newton_p
+                                                                                : recent.begin(),
+                            recent.end() - 1);
+    std::stable_sort(rest.begin(), rest.end(), [](const Event& x, const Event& y) {
+      return std::fabs(x.state.body.velocity) > std::fabs(y.state.body.velocity);
+    });
+    tries.insert(tries.end(), rest.begin(), rest.end());
+    for (const Event& ev : tries) {
+      SectionState guess;
+      guess.phase = ev.time.phase;
+      guess.velocity = ev.state.body.velocity;
+      guess.pitch = ev.state.body.pitch;
+      guess.pitch_rate = ev.state.body.pitch_rate;
+      const PeriodicOrbit o = solve_periodic_orbit(engine, model, ev.foot, guess, newton_p, c.cycles);
+      if (o.converged) return o;
+    }
     if (a.orbit.empty())
       throw InputError("--vary " + vary.key, "Newton does not converge on the periodic orbit simulated at " + at +
                                                  ": give --orbit P/K");
@@ -186,7 +266,7 @@ nlohmann::json complex_list(const std::vector<std::complex<double>>& mu) {
 nlohmann::json run_options(const ContinueArgs& a) {
   return {{"transient", a.transient}, {"impacts", a.impacts}, {"max_events", a.max_events},
           {"max_periods", a.max_periods}, {"small_angle_limit", a.small_angle_limit}, {"max_steps", a.max_steps},
-          {"step", a.step}, {"switch", a.switch_depth}, {"orbit", a.orbit}, {"follow", a.follow}};
+          {"step", a.step}, {"switch", a.switch_depth}, {"orbit", a.orbit}, {"follow", a.follow}, {"guess", a.guess}};
 }
 
 nlohmann::json bifurcations_json(const ContinuationResult& r) {
@@ -283,6 +363,10 @@ int run_continue(CLI::App* cmd, const ContinueArgs& a) {
   if (!(a.step > 0 && a.step <= 1)) throw InputError("--step", "must be in (0, 1] (scaled arclength)");
   if (a.switch_depth < 0 || a.switch_depth > 12) throw InputError("--switch", "DEPTH must be in [0, 12]");
   if (!a.orbit.empty()) parse_orbit(a.orbit);
+  if (!a.guess.empty()) {
+    if (a.orbit.empty()) throw InputError("--guess", "needs --orbit P/K (the orbit Newton looks for)");
+    parse_guess(a.guess);
+  }
   const Design design = a.design.build(*cmd);
   if (design.contact.model != ContactModel::rigid)
     throw InputError("contact.model", "continuation needs the rigid engine (its linearisation)");
@@ -344,15 +428,31 @@ int run_continue(CLI::App* cmd, const ContinueArgs& a) {
   csv << provenance_comment("continue", &design, run, vary_line) << "value,phase,velocity,pitch,pitch_rate,P,K";
   const std::size_t dim = r.points.empty() ? 0 : r.points.front().multipliers.size();
   for (std::size_t i = 0; i < dim; ++i) csv << ",mult_re_" << i << ",mult_im_" << i;
-  csv << ",stable,special,branch,foot\n";
+  csv << ",stable,special,branch,foot";
+  // The orbit's further section points, 1 .. P - 1 of the largest P in the file.
+  int max_p = 1;
+  for (const BranchPoint& p : r.points) max_p = std::max(max_p, p.impacts);
+  for (int k = 1; k < max_p; ++k)
+    csv << ",phase_" << k << ",velocity_" << k << ",pitch_" << k << ",pitch_rate_" << k << ",foot_" << k;
+  csv << "\n";
   for (const BranchPoint& p : r.points) {
     csv << format_double(p.value) << "," << format_double(p.z.phase) << "," << format_double(p.z.velocity) << ","
         << format_double(p.z.pitch) << "," << format_double(p.z.pitch_rate) << "," << p.impacts << "," << p.cycles;
     for (std::size_t i = 0; i < dim; ++i)
       csv << "," << format_double(i < p.multipliers.size() ? p.multipliers[i].real() : 0) << ","
           << format_double(i < p.multipliers.size() ? p.multipliers[i].imag() : 0);
-    csv << "," << (p.stable ? "true" : "false") << "," << to_string(p.special) << "," << p.branch << "," << p.foot
-        << "\n";
+    csv << "," << (p.stable ? "true" : "false") << "," << to_string(p.special) << "," << p.branch << "," << p.foot;
+    for (int k = 1; k < max_p; ++k) {
+      const std::size_t i = static_cast<std::size_t>(k);
+      if (k < p.impacts && i < p.orbit.size()) {
+        const OrbitImpact& o = p.orbit[i];
+        csv << "," << format_double(o.z.phase) << "," << format_double(o.z.velocity) << "," << format_double(o.z.pitch)
+            << "," << format_double(o.z.pitch_rate) << "," << o.foot;
+      } else {
+        csv << ",,,,,";
+      }
+    }
+    csv << "\n";
   }
   if (section.is_open()) {
     std::ofstream& sec = section.stream();
@@ -415,10 +515,14 @@ void add_continue_command(CLI::App& app, Action& action) {
   args.design.add_to(*cmd);
   cmd->add_option("--vary", args.vary, "KEY=FROM:TO: the numeric design key and its interval")->required();
   cmd->add_option("--out", args.out,
-                  "the branch CSV: value,phase,velocity,pitch,pitch_rate,P,K,mult_re_i,mult_im_i...,stable,special,branch,foot")
+                  "the branch CSV: value,phase,velocity,pitch,pitch_rate,P,K,mult_re_i,mult_im_i...,stable,special,branch,foot"
+                  "[,phase_k,velocity_k,pitch_k,pitch_rate_k,foot_k for the orbit's section points k = 1 .. P - 1]")
       ->required();
   cmd->add_flag("--json", args.json, "one JSON object on standard output (bifurcations, points, branches)");
   cmd->add_option("--orbit", args.orbit, "P/K: start from the orbit of P impacts over K drive periods at FROM");
+  cmd->add_option("--guess", args.guess,
+                  "FOOT:PHASE:VELOCITY[:PITCH:PITCH_RATE]: with --orbit, Newton from this section point of FOOT at FROM "
+                  "(phase rad, velocities just after its impact) instead of a simulation or a scan");
   cmd->add_option("--switch", args.switch_depth, "at each flip follow the doubled branch, recursively to DEPTH")
       ->capture_default_str();
   cmd->add_option("--max-steps", args.max_steps, "points per branch")->capture_default_str();
