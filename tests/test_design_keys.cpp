@@ -316,7 +316,10 @@ TEST_CASE("key_without_effect: keys that cannot change a design's results, and w
   CHECK_FALSE(dead(compliant_table, "floor.material"));
   CHECK_FALSE(dead(table, "table.mass"));  // the contact forces scale with it
   compliant_table.contact.stiffness = 1e9;
+  CHECK_FALSE(dead(compliant_table, "floor.material"));  // it still sets the friction coefficient
+  compliant_table.friction.coefficient = 0.3;
   CHECK(dead(compliant_table, "floor.material"));
+  CHECK(dead(compliant_table, "floor.youngs_modulus"));
   CHECK(dead(compliant_table, "stator.youngs_modulus"));
   CHECK_FALSE(dead(compliant_table, "feet.radius"));  // Hertz's premise still reads it
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 #include <string>
+#include <variant>
 
 #include "catch_compat.hpp"
 #include "cli_runner.hpp"
@@ -266,5 +267,38 @@ TEST_CASE("friction: bad friction input exits 2 naming the key", "[friction][cli
     CHECK(r.exit_code == 2);
     const std::string key(bad, std::string(bad).find('='));
     CHECK(r.err.find(key) != std::string::npos);
+  }
+}
+
+TEST_CASE("friction never changes a heave-only body's vertical motion, rigid or compliant", "[friction]") {
+  // W_nt = 0: the normal forces drive the surge, never the reverse; every event's time and
+  // vertical state are the same bits with and without friction.
+  for (const ContactModel model : {ContactModel::rigid, ContactModel::compliant}) {
+    Design with;
+    with.contact.model = model;
+    with.friction.coefficient = 0.5;
+    Design without = with;
+    without.friction.coefficient = 0.0;
+    const BeamResponse beam = analyze(with);
+    const Engine a = make_engine(with, beam), b = make_engine(without, beam);
+    std::visit(
+        [&](const auto& ea) {
+          const auto& eb = std::get<std::decay_t<decltype(ea)>>(b);
+          State sa = initial_state(with, ea.system()), sb = initial_state(without, eb.system());
+          const SimTime horizon{1'000'000'000, 0};
+          bool moved = false;
+          for (int n = 0; n < (model == ContactModel::rigid ? 2000 : 300); ++n) {
+            const Event xa = ea.advance(sa, horizon), xb = eb.advance(sb, horizon);
+            REQUIRE(xa.kind == xb.kind);
+            REQUIRE(xa.time.cycle == xb.time.cycle);
+            REQUIRE(xa.time.phase == xb.time.phase);
+            REQUIRE(sa.body.height == sb.body.height);
+            REQUIRE(sa.body.velocity == sb.body.velocity);
+            REQUIRE(sb.body.surge_velocity == 0.0);
+            moved = moved || sa.body.surge_velocity != 0;
+          }
+          CHECK(moved);
+        },
+        a);
   }
 }

@@ -434,7 +434,7 @@ std::optional<KeyWithoutEffect> key_without_effect(const Design& d, std::string_
   if (!compliant && (in_table("floor") || is({"contact.stiffness", "feet.radius"})))
     return none(k + " applies to contact.model=compliant only (contact is rigid)", {"contact.model"});
   if (compliant && !std::isnan(d.contact.stiffness) && in_table("floor"))
-    return none("contact.stiffness is set, so the floor's material does not enter", {"contact.model", "contact.stiffness"});
+    return none("contact.stiffness is set, so the floor's material does not enter", {"contact.model", "contact.stiffness", "friction.coefficient"});
   return std::nullopt;
 }
 

@@ -33,13 +33,10 @@ using K = CompliantKernel::K;
 constexpr double two_pi = 2.0 * std::numbers::pi;
 
 // Dimensionless state: y, y', p, p' (p = theta lever_ref / length), then each foot's
-// contact force integrated over local time (impulse / (m length omega)), then (with
-// friction only, else held at 0) that impulse integrated once more, which gives the
-// surge travelled while sliding in closed form.
-using Vec = std::array<double, 4 + 2 * max_feet>;
+// contact force integrated over local time (impulse / (m length omega)).
+using Vec = std::array<double, 4 + max_feet>;
 constexpr int iY = 0, iV = 1, iP = 2, iQ = 3;
 constexpr int iJ(int i) { return 4 + i; }
-constexpr int iI(int i) { return 4 + max_feet + i; }
 
 
 
@@ -91,7 +88,6 @@ struct Rhs {
       double f = 0;
       if (i < k.feet) f = force_of(k, s, x, i, sn, cs);
       dx[iJ(i)] = f;
-      dx[iI(i)] = k.friction > 0 ? x[iJ(i)] : 0.0;
       fy += f;
       fp += k.lever[i] * f;
     }
@@ -107,9 +103,11 @@ struct Rhs {
 // forces do not depend on the surge, so the surge rides along the integration. While the
 // feet of the contact slide (directions sigma_i), X'' = -mu sum sigma_i F_i and so
 //     X'(t) = X'_ref - mu sum sigma_i (J_i(t) - J_i,ref),
-//     X(t)  = X_ref + X'_ref (t - t_ref) - mu sum sigma_i (I_i(t) - I_i,ref - J_i,ref (t - t_ref)),
-// with J the impulse states and I their integral (Vec): exact to the integration's
-// tolerance. While foot g grips, X' = -h_g'. A slip zero or a cone exit (the force
+//     X(t)  = X_ref + X'_ref (t - t_ref) - mu sum sigma_i (int_ref^t J_i - J_i,ref (t - t_ref)),
+// with J the impulse states, integrated by 3-point Gauss-Legendre per sample interval on
+// the dense output (exact for its polynomial of degree <= 5): exact to the integration's
+// tolerance, and the integration itself (steps, events) is the same with or without
+// friction. While foot g grips, X' = -h_g'. A slip zero or a cone exit (the force
 // foot g needs, -m h_g'' + mu sum_(j sliding) sigma_j F_j, leaving |.| <= mu F_g) is
 // looked for at the samples and located by bisection on the dense output: located to
 // the dense output's precision, seen at the samples' resolution (a slip that touches
@@ -120,7 +118,8 @@ struct SurgeTracker {
   double x = 0, v = 0;                   // X / length, X' / (length omega)
   std::array<std::int8_t, max_feet> slip{};
   double t_ref = 0, t_last = 0;          // the reference time of the formulas, the last time checked
-  double J_ref[max_feet] = {}, I_ref[max_feet] = {};
+  double J_ref[max_feet] = {};
+  double IJ[max_feet] = {};              // int of J_i from t_ref to t_last
   double slid[max_feet] = {};            // dimensionless time each foot slid since the advance began
   bool fresh[max_feet] = {};             // its function starts at zero here: not an event until it rises
 
@@ -146,15 +145,27 @@ struct SurgeTracker {
     if (g >= 0) return x - (tip_pos(g, sn, cs) - tip_pos(g, std::sin(t_ref), std::cos(t_ref)));
     double p = x + v * (t - t_ref);
     for (int i = 0; i < kp->feet; ++i)
-      if (on(i)) p -= kp->friction * slip[i] * (xt[iI(i)] - I_ref[i] - J_ref[i] * (t - t_ref));
+      if (on(i)) p -= kp->friction * slip[i] * (IJ[i] - J_ref[i] * (t - t_ref));
+    (void)xt;
     return p;
   }
   // The force foot g needs to grip (dimensionless, per unit mass), the others sliding.
   double grip_force(const Vec& xt, int g, double sn, double cs) const {
     double F = tip_pos(g, sn, cs);  // -h_g'' = h_g
     for (int j = 0; j < kp->feet; ++j)
-      if (j != g && on(j)) F += kp->friction * slip[j] * force_of(*kp, *seg, xt, j, sn, cs);
+      if (j != g && on(j) && slip[j] != 0) F += kp->friction * slip[j] * force_of(*kp, *seg, xt, j, sn, cs);
     return F;
+  }
+  // The cone of the gripping feet: foot g's, and a second foot's whose tip moves as g's
+  // does (the same_tips case: both grip together, the load shared).
+  double grip_cap(const Vec& xt, double sn, double cs) const {
+    double cap = 0;
+    for (int j = 0; j < kp->feet; ++j)
+      if (on(j) && slip[j] == 0) cap += kp->friction * force_of(*kp, *seg, xt, j, sn, cs);
+    return cap;
+  }
+  bool same_tips() const {
+    return kp->feet == 2 && seg->TS[0] == seg->TS[1] && seg->TC[0] == seg->TC[1];
   }
   // The smallest of the functions whose first zero is the next friction event (> 0: none
   // yet), the foot it belongs to and, for a cone exit, the way the foot then slides.
@@ -165,17 +176,19 @@ struct SurgeTracker {
   };
   Margin margin(const Vec& xt, double sn, double cs) const {
     Margin m;
+    // A fresh slip function starts at zero; it is excluded while within rounding of it,
+    // so that a direction decided wrongly at a degenerate instant is still corrected.
     auto take = [&](double value, int foot, std::int8_t dir) {
-      if (fresh[foot] && !(value > 0)) return;
+      if (fresh[foot] && !(value > 0) && value > -1e-9 * (1 + std::fabs(v))) return;
       if (value < m.value) m = Margin{value, foot, dir};
     };
     const int g = grip();
     if (g >= 0) {
-      const double F = grip_force(xt, g, sn, cs), cap = kp->friction * force_of(*kp, *seg, xt, g, sn, cs);
+      const double F = grip_force(xt, g, sn, cs), cap = grip_cap(xt, sn, cs);
       take(cap - F, g, -1);
       take(cap + F, g, 1);
       for (int j = 0; j < kp->feet; ++j)
-        if (j != g && on(j)) take(slip[j] * (tip_rate(j, sn, cs) - tip_rate(g, sn, cs)), j, 0);
+        if (j != g && on(j) && slip[j] != 0) take(slip[j] * (tip_rate(j, sn, cs) - tip_rate(g, sn, cs)), j, 0);
     } else {
       const double r = rate(xt, sn, cs);
       for (int i = 0; i < kp->feet; ++i)
@@ -189,7 +202,7 @@ struct SurgeTracker {
     x = position(xt, t, sn, cs);
     v = rate(xt, sn, cs);
     t_ref = t;
-    for (int i = 0; i < kp->feet; ++i) J_ref[i] = xt[iJ(i)], I_ref[i] = xt[iI(i)];
+    for (int i = 0; i < kp->feet; ++i) J_ref[i] = xt[iJ(i)], IJ[i] = 0;
   }
   // The feet in contact at t whose direction is open: a clear slip slides its way; zero
   // slip grips if the cone holds (one foot at most), else slides as the missing force says.
@@ -207,20 +220,37 @@ struct SurgeTracker {
     for (int i = 0; i < kp->feet; ++i) {
       if (!on(i) || slip[i] != 0) continue;
       if (std::fabs(v + tip_rate(i, sn, cs)) > tol) continue;
-      const double F = grip_force(xt, i, sn, cs), cap = kp->friction * force_of(*kp, *seg, xt, i, sn, cs);
-      if (!gripping && std::fabs(F) < cap) {
+      if (gripping && same_tips()) continue;  // grips with the first, on the joint cone
+      const double F = grip_force(xt, i, sn, cs);
+      double cap = kp->friction * force_of(*kp, *seg, xt, i, sn, cs);
+      if (same_tips())
+        for (int j = i + 1; j < kp->feet; ++j)
+          if (on(j) && slip[j] == 0) cap += kp->friction * force_of(*kp, *seg, xt, j, sn, cs);
+      if (!gripping && std::fabs(F) <= cap) {  // (F = cap = 0: a contact just begun, at rest)
         gripping = true;
         v = -tip_rate(i, sn, cs);
       } else {
         slip[i] = F > 0 ? -1 : 1;
         fresh[i] = true;
+        if (same_tips())
+          for (int j = i + 1; j < kp->feet; ++j)
+            if (on(j) && slip[j] == 0) slip[j] = slip[i], fresh[j] = true;
       }
     }
   }
-  void accrue(double t) {
-    const int g = grip();
+  // Sliding time and int J from t_last to t (the position() of t needs it).
+  template <class Dense>
+  void accrue(double t, const Dense& dense) {
+    if (!(t > t_last)) return;
+    const double half = 0.5 * (t - t_last), mid = 0.5 * (t + t_last), off = half * std::sqrt(0.6);
+    const double node[3] = {mid - off, mid, mid + off}, weight[3] = {5.0 / 9, 8.0 / 9, 5.0 / 9};
+    Vec xg;
+    for (int q = 0; q < 3; ++q) {
+      dense(node[q], xg);
+      for (int i = 0; i < kp->feet; ++i) IJ[i] += half * weight[q] * xg[iJ(i)];
+    }
     for (int i = 0; i < kp->feet; ++i)
-      if (on(i) && i != g) slid[i] += t - t_last;
+      if (on(i) && slip[i] != 0) slid[i] += t - t_last;
     t_last = t;
   }
   // Carry the surge to local time t (state xt there), locating every friction event in
@@ -233,7 +263,7 @@ struct SurgeTracker {
       const Margin m = margin(xt, std::sin(t), std::cos(t));
       if (m.value > 0) {
         clear_fresh(xt, t);
-        accrue(t);
+        accrue(t, dense);
         return;
       }
       double lo = t_last, hi = t;
@@ -246,12 +276,13 @@ struct SurgeTracker {
       const Margin at = margin(xm, std::sin(hi), std::cos(hi));
       const int foot = at.foot >= 0 ? at.foot : m.foot;
       const std::int8_t dir = at.foot >= 0 ? at.breakaway : m.breakaway;
-      accrue(hi);
+      accrue(hi, dense);
       rebase(xm, hi);
       for (int i = 0; i < kp->feet; ++i) fresh[i] = false;
       if (dir != 0) {
-        slip[foot] = dir;  // a cone exit: foot slides the way the missing force says
-        fresh[foot] = true;
+        // a cone exit: the gripping feet slide the way the missing force says
+        for (int i = 0; i < kp->feet; ++i)
+          if (on(i) && slip[i] == 0) slip[i] = dir, fresh[i] = true;
       } else {
         slip[foot] = 0;  // a slip zero: grips or reverses
         decide(xm, hi);
@@ -1235,10 +1266,9 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon, CarriedTang
         t_h = horizon.phase_since(anchor);
         seg = make_segment(k, anchor.phase, on, w);
         // The surge restarts from the boundary too (the samples past it are integrated again).
-        for (int i = 0; i < k.feet; ++i) xp[iI(i)] = 0;
         surge = surge_at_period;
         surge.t_ref = surge.t_last = 0;
-        for (int i = 0; i < k.feet; ++i) surge.J_ref[i] = xp[iJ(i)], surge.I_ref[i] = 0;
+        for (int i = 0; i < k.feet; ++i) surge.J_ref[i] = xp[iJ(i)], surge.IJ[i] = 0;
         surge_prev_period = surge_at_period = surge;
         stepper.initialize(xp, 0.0, std::min(max_dt, t1 - t0));
         for (int i = 0; i < k.feet; ++i) {

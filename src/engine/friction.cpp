@@ -56,11 +56,19 @@ Harmonic grip_force(const Context& k, int g, const std::array<std::int8_t, max_f
 struct Cone {
   detail::Arc plus, minus;
 };
+// Two feet whose tips move alike (zero drive, or identical feet) grip together, on the
+// joint cone of both normal forces.
+bool same_tips(const ContactSystem& sys) {
+  return sys.feet == 2 && sys.ts[0] == sys.ts[1] && sys.tc[0] == sys.tc[1];
+}
 Cone cone(const Context& k, int g, const std::array<std::int8_t, max_feet>& slip) {
   const Harmonic F = grip_force(k, g, slip);
   Harmonic plus{}, minus{};
-  add(plus, k.sys.friction, k.normal[g]);
-  add(minus, k.sys.friction, k.normal[g]);
+  for (int j = 0; j < k.sys.feet; ++j)
+    if (has(k.stuck, j) && (j == g || (slip[j] == 0 && same_tips(k.sys)))) {
+      add(plus, k.sys.friction, k.normal[j]);
+      add(minus, k.sys.friction, k.normal[j]);
+    }
   add(plus, 1.0, F);
   add(minus, -1.0, F);
   return Cone{detail::make_arc(plus.c0, plus.s, plus.c, k.res.arc_min),
@@ -87,10 +95,17 @@ void decide(const Context& k, const BodyState& b, double Phi, double sp, double 
   bool gripping = false;
   for (int i = 0; i < k.sys.feet; ++i) {
     if (!has(k.stuck, i) || !zero[i] || slip[i] != 0) continue;
+    if (gripping && same_tips(k.sys)) continue;  // grips with the first, on the joint cone
     const Cone c = cone(k, i, slip);
     const bool holds = !detail::nonpos_now(c.plus, Phi, k.res.arc_eps) && !detail::nonpos_now(c.minus, Phi, k.res.arc_eps);
-    if (holds && !gripping) gripping = true;
-    else slip[i] = slide_direction(c, Phi, k.res.arc_eps);
+    if (holds && !gripping) {
+      gripping = true;
+    } else {
+      slip[i] = slide_direction(c, Phi, k.res.arc_eps);
+      if (same_tips(k.sys))
+        for (int j = i + 1; j < k.sys.feet; ++j)
+          if (has(k.stuck, j) && slip[j] == 0) slip[j] = slip[i];
+    }
   }
 }
 
@@ -130,7 +145,7 @@ void advance_events(const Context& k, SimTime now, double left, BodyState& b, st
       const double tm = detail::time_to_nonpos(c.minus, Phi, k.res.arc_eps, w);
       if (std::min(tp, tm) < dt) dt = std::min(tp, tm), cone_end = true, breakaway = tm <= tp ? -1 : 1;
       for (int j = 0; j < sys.feet; ++j) {
-        if (j == grip || !has(k.stuck, j)) continue;
+        if (j == grip || !has(k.stuck, j) || slip[j] == 0) continue;
         // s_j = h_j' - h_g' while g grips
         const double S = -w * (sys.tc[j] - sys.tc[grip]), C = w * (sys.ts[j] - sys.ts[grip]);
         const Motion f = motion_of(0, 0, S, C, slip[j], Phi, w);
@@ -142,8 +157,10 @@ void advance_events(const Context& k, SimTime now, double left, BodyState& b, st
       b.surge -= sys.tip_position(grip, sp1, cp1) - sys.tip_position(grip, sp, cp);
       b.surge_velocity = -sys.tip_velocity(grip, sp1, cp1);
       for (int j = 0; j < sys.feet; ++j)
-        if (j != grip && has(k.stuck, j)) slip_time[j] += dt;
-      if (cone_end) slip[grip] = breakaway;
+        if (has(k.stuck, j) && slip[j] != 0) slip_time[j] += dt;
+      if (cone_end)
+        for (int j = 0; j < sys.feet; ++j)
+          if (has(k.stuck, j) && slip[j] == 0) slip[j] = breakaway;
       if (zero_foot >= 0) slip[zero_foot] = 0;  // decided next: it slides the other way (one grip at a time)
       now = t1;
     } else {
