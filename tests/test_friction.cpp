@@ -33,12 +33,10 @@ Design conveyor_design(double gamma_v, double gamma_h, double mu) {
   return d;
 }
 
-// The engine's mean surge speed over `periods` drive periods after `transient` ones, in
+// An engine's mean surge speed over `periods` drive periods after `transient` ones, in
 // units of g / omega (the reference's).
-double engine_conveyor_speed(const Design& d, int transient, int periods) {
-  const BeamResponse beam = analyze(d);
-  const RigidEngine engine = make_rigid_engine(d, beam);
-  State s = initial_state(d, engine.system());
+template <class Engine>
+double mean_surge_speed(const Engine& engine, State s, int transient, int periods) {
   const auto run_to = [&](std::int64_t cycle) {
     const SimTime horizon{cycle, 0.0};
     while (s.time < horizon) engine.advance(s, horizon);
@@ -48,6 +46,12 @@ double engine_conveyor_speed(const Design& d, int transient, int periods) {
   run_to(transient + periods);
   const double omega = engine.system().omega, seconds = 2 * std::numbers::pi * periods / omega;
   return (s.body.surge - x0) / seconds / (standard_gravity / omega);
+}
+
+double engine_conveyor_speed(const Design& d, int transient, int periods) {
+  const BeamResponse beam = analyze(d);
+  const RigidEngine engine = make_rigid_engine(d, beam);
+  return mean_surge_speed(engine, initial_state(d, engine.system()), transient, periods);
 }
 
 }  // namespace
@@ -226,16 +230,7 @@ double compliant_conveyor_speed(double gamma_v, double gamma_h, double mu, doubl
   d.contact.stiffness = stiffness;
   const BeamResponse beam = analyze(d);
   const CompliantEngine engine(contact_system(d, beam), compliant_options(d));
-  State s = initial_state(d, engine.system());
-  const auto run_to = [&](std::int64_t cycle) {
-    const SimTime horizon{cycle, 0.0};
-    while (s.time < horizon) engine.advance(s, horizon);
-  };
-  run_to(transient);
-  const double x0 = s.body.surge;
-  run_to(transient + periods);
-  const double omega = engine.system().omega, seconds = 2 * std::numbers::pi * periods / omega;
-  return (s.body.surge - x0) / seconds / (standard_gravity / omega);
+  return mean_surge_speed(engine, initial_state(d, engine.system()), transient, periods);
 }
 
 }  // namespace

@@ -53,17 +53,19 @@ def main(argv):
     exe = gallop()
     os.makedirs(a.out_dir, exist_ok=True)
     rows = []
-    for amplitude, scale in (("model", "1"), ("calibrated", CALIBRATED)):
-        for floor, mu, *_ in FLOORS:
-            for e in ("0.3", "0.6", "0.9"):
-                j = simulate(exe, [f"drive.amplitude_scale={scale}", f"floor.material={floor}",
-                                   f"contact.restitution={e}"])
-                rows.append(dict(case="forward", amplitude=amplitude, floor=floor, mu=mu, restitution=e, beam="analytic",
-                                 mode="1", frequency_hz=j["drive_frequency_hz"], gamma_0=j["gamma"][0],
-                                 gamma_1=j["gamma"][1], cls=j["class"], period=j["period"], cycles=j["cycles"],
-                                 speed=j["speed_m_s"], stderr=j["speed_stderr_m_s"],
-                                 contact_0=j["contact_fraction"][0], contact_1=j["contact_fraction"][1],
-                                 version=j["provenance"]["version"]))
+    for contact in ("rigid", "compliant"):
+        for amplitude, scale in (("model", "1"), ("calibrated", CALIBRATED)):
+            for floor, mu, *_ in FLOORS:
+                for e in ("0.3", "0.6", "0.9"):
+                    j = simulate(exe, [f"contact.model={contact}", f"drive.amplitude_scale={scale}",
+                                       f"floor.material={floor}", f"contact.restitution={e}"])
+                    rows.append(dict(case="forward", contact=contact, amplitude=amplitude, floor=floor, mu=mu,
+                                     restitution=e, beam="analytic", mode="1", frequency_hz=j["drive_frequency_hz"],
+                                     gamma_0=j["gamma"][0], gamma_1=j["gamma"][1], cls=j["class"],
+                                     period=j["period"], cycles=j["cycles"], speed=j["speed_m_s"],
+                                     stderr=j["speed_stderr_m_s"], contact_0=j["contact_fraction"][0],
+                                     contact_1=j["contact_fraction"][1], slip_0=j["slip_fraction"][0],
+                                     slip_1=j["slip_fraction"][1], version=j["provenance"]["version"]))
     reverse = [("fe", "1", None), ("fe", "3", "0.000466"), ("analytic", "2", None)]
     for amplitude, scale in (("model", "1"), ("calibrated", CALIBRATED)):
         for beam, mode, zeta in reverse:
@@ -72,14 +74,15 @@ def main(argv):
             if zeta:
                 sets.append(f"damping.zeta={zeta}")
             j = simulate(exe, sets)
-            rows.append(dict(case="forward" if mode == "1" else "reverse", amplitude=amplitude, floor="delrin", mu=0.25,
+            rows.append(dict(case="forward" if mode == "1" else "reverse", contact="rigid", amplitude=amplitude,
+                             floor="delrin", mu=0.25, slip_0=j["slip_fraction"][0], slip_1=j["slip_fraction"][1],
                              restitution="0.6", beam=beam, mode=mode, frequency_hz=j["drive_frequency_hz"],
                              gamma_0=j["gamma"][0], gamma_1=j["gamma"][1], cls=j["class"], period=j["period"],
                              cycles=j["cycles"], speed=j["speed_m_s"], stderr=j["speed_stderr_m_s"],
                              contact_0=j["contact_fraction"][0], contact_1=j["contact_fraction"][1],
                              version=j["provenance"]["version"]))
-    fields = ["case", "amplitude", "beam", "mode", "frequency_hz", "floor", "mu", "restitution", "gamma_0", "gamma_1",
-              "cls", "period", "cycles", "speed", "stderr", "contact_0", "contact_1"]
+    fields = ["case", "contact", "amplitude", "beam", "mode", "frequency_hz", "floor", "mu", "restitution", "gamma_0",
+              "gamma_1", "cls", "period", "cycles", "speed", "stderr", "contact_0", "contact_1", "slip_0", "slip_1"]
     with open(os.path.join(a.out_dir, "thesis_tables.csv"), "w", newline="") as f:
         f.write(f"# gallop friction tables version={rows[0]['version']} run: {' '.join(RUN)}\n")
         f.write("# made by: GALLOP=build/gallop tools/friction_tables.py --out-dir results/friction\n")
@@ -89,20 +92,29 @@ def main(argv):
             w.writerow([r[k] if not isinstance(r[k], float) else repr(r[k]) for k in fields])
     with open(os.path.join(a.out_dir, "thesis_tables.md"), "w") as f:
         f.write("<!-- made by tools/friction_tables.py; gallop " + rows[0]["version"] + " -->\n")
-        f.write("| floor (mu) | thesis FEA (Table 3) | thesis measured (Table 4) | gallop, calibrated amplitude, "
-                "e = 0.3 / 0.6 / 0.9 (m/s) | gallop, model amplitude, e = 0.3 / 0.6 / 0.9 (m/s) | "
-                "duty cycle front / rear: thesis FEA; measured 32% / 51%; gallop |\n|---|---|---|---|---|---|\n")
-        for floor, mu, fea, duty, measured in FLOORS:
-            def speeds(amplitude):
-                sel = [r for r in rows if r["case"] == "forward" and r["beam"] == "analytic" and r["floor"] == floor
-                       and r["amplitude"] == amplitude]
-                return " / ".join(f"{r['speed']:.3f} +/- {r['stderr']:.3f}" for r in sel)
-            cal = [r for r in rows if r["case"] == "forward" and r["beam"] == "analytic" and r["floor"] == floor
-                   and r["amplitude"] == "calibrated"]
-            duty_model = max(max(r["contact_0"], r["contact_1"]) for r in cal)
-            f.write(f"| {floor} ({mu:.2f}) | {fea} | {measured} | {speeds('calibrated')} | {speeds('model')} | "
-                    f"{duty}; gallop {100 * duty_model:.0f}% (largest of the runs) |\n")
-        f.write("\n| drive | beam, mode | frequency (kHz) | foot Gamma | gallop speed, calibrated (m/s) | "
+
+        def forward(contact, amplitude, floor):
+            return [r for r in rows if r["case"] == "forward" and r["beam"] == "analytic" and r["contact"] == contact
+                    and r["amplitude"] == amplitude and r["floor"] == floor]
+
+        def speeds(sel):
+            return " / ".join(f"{r['speed']:.3f}" for r in sel)
+
+        for amplitude, what in (("calibrated", "at the thesis' LDV-calibrated amplitude (feet 0.45 um, Gamma ~1700)"),
+                                ("model", "at the model's own amplitude (feet 2.6 um, Gamma ~1e4)")):
+            f.write(f"\nSpeed {what}, m/s, at e = 0.3 / 0.6 / 0.9 (standard errors in thesis_tables.csv); "
+                    "duty cycle = each foot's share of time in contact (front / rear), at e = 0.6:\n\n")
+            f.write("| floor (mu) | thesis FEA (Table 3) | thesis measured (Table 4) | gallop rigid | gallop compliant "
+                    "(Hertz) | duty: thesis FEA | duty: measured | duty: gallop rigid | duty: gallop compliant |\n"
+                    "|---|---|---|---|---|---|---|---|---|\n")
+            for floor, mu, fea, duty, measured in FLOORS:
+                rig, com = forward("rigid", amplitude, floor), forward("compliant", amplitude, floor)
+                d_r = [r for r in rig if r["restitution"] == "0.6"][0]
+                d_c = [r for r in com if r["restitution"] == "0.6"][0]
+                f.write(f"| {floor} ({mu:.2f}) | {fea} | {measured} | {speeds(rig)} | {speeds(com)} | {duty} | 32% / 51% | "
+                        f"{100 * d_r['contact_0']:.0f}% / {100 * d_r['contact_1']:.0f}% | "
+                        f"{100 * d_c['contact_0']:.0f}% / {100 * d_c['contact_1']:.0f}% |\n")
+        f.write("\nThe reverse drive, rigid floor, Delrin, e = 0.6:\n\n| drive | beam, mode | frequency (kHz) | foot Gamma | gallop speed, calibrated (m/s) | "
                 "gallop speed, model amplitude (m/s) | thesis |\n|---|---|---|---|---|---|---|\n")
         for beam, mode, zeta in reverse:
             sel = {r["amplitude"]: r for r in rows if r["beam"] == beam and r["mode"] == mode and
