@@ -55,6 +55,12 @@
 // of the contact. Event::impulse carries, per foot, the force integrated since the
 // previous event (N s) and Event::peak_force its largest value there (N).
 //
+// Friction (ContactSystem::friction, heave-only): the surge rides the integration as a
+// passenger of the normal forces (compliant_engine.cpp, SurgeTracker), with slip zeros
+// and friction-cone exits seen at the samples and located by bisection on the dense
+// output; the integration itself, and so every event, is the same with or without it.
+// A steady skip also waits for the surge velocity to repeat.
+//
 // Steady contact without events (feet that never leave the floor, the body resting at
 // Gamma = 0) is detected on the stroboscopic map: when the state repeats over whole
 // drive periods to steady_tolerance (CompliantOptions), the remaining whole periods to

@@ -5,6 +5,11 @@
 // events every gap and normal force is a closed-form Motion, so the engine jumps
 // from event to event exactly.
 //
+// With friction (ContactSystem::friction, heave-only) the body's surge X, X' and each
+// stuck foot's slip state are advanced over every interval and at every impact
+// (friction.hpp); the vertical motion does not depend on them (the same bits with or
+// without friction), and each event carries the feet's sliding time since the last.
+//
 // Model/workspace split: a RigidEngine is constant after construction and can be
 // shared by threads; all mutable state lives in the caller's State.
 #include <cstdint>
