@@ -17,7 +17,7 @@
 #   GALLOP   the binary (default: build/gallop of this checkout)
 #   THREADS  sweep threads (default: 2)
 #   PLOT_ONLY=1  no sweeps: redraw the PNGs and summary.md from the CSVs already there
-# About 1.6 minutes on 2 cores (3 CPU-minutes; results/timings.txt) for all of them. A sweep that was
+# About 1.7 minutes on 2 cores (3 CPU-minutes; results/timings.txt) for all of them. A sweep that was
 # interrupted (results/NAME.csv.partial left behind) continues where it stopped; the
 # others are recomputed from scratch. The thesis' nominal
 # runs (results/nominal/) are made by tools/results_nominal.sh, not here.

@@ -838,6 +838,8 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon, CarriedTang
   surge.v = state.body.surge_velocity / w_unit;
   surge.slip = state.slip;
   if (friction) surge.decide(x, 0.0);
+  bool on_at_start[max_feet] = {};
+  std::copy(on, on + max_feet, on_at_start);
   double peak[max_feet] = {};
 
   // Reported, not integrated: the body's highest point and each foot's indentation
@@ -922,12 +924,15 @@ Event CompliantEngine::advance(State& state, const SimTime& horizon, CarriedTang
         w[foot] = 0;
       }
     }
-    state.time = (kind == EventKind::horizon && t == t_h) ? horizon : anchor.shifted(t);
+    const SimTime event_time = (kind == EventKind::horizon && t == t_h) ? horizon : anchor.shifted(t);
+    if (!friction)  // frictionless feet slide all the time they are down (as the rigid engine says)
+      for (int i = 0; i < k.feet; ++i) ev.slip_time[i] = on_at_start[i] ? event_time.seconds_since(state.time, k.omega) : 0;
+    state.time = event_time;
     state.body.surge = surge.position(xe, t, sn, cs) * L;
     state.body.surge_velocity = surge.rate(xe, sn, cs) * w_unit;
     for (int i = 0; i < max_feet; ++i) {
       state.slip[i] = i < k.feet && on[i] && friction ? surge.slip[i] : 0;
-      if (i < k.feet) ev.slip_time[i] = surge.slid[i] / k.omega;
+      if (i < k.feet && friction) ev.slip_time[i] = surge.slid[i] / k.omega;
     }
     state.body.height = xe[iY] * L;
     state.body.velocity = xe[iV] * w_unit;
