@@ -34,6 +34,8 @@ def main(argv):
     p.add_argument("--title", default=None)
     p.add_argument("--swap", action="store_true", help="first axis on y, second on x")
     p.add_argument("--dpi", type=int, default=160)
+    p.add_argument("--mark", action="append", default=[], metavar="X,Y[,LABEL]",
+                   help="mark a point of a two-axis map (axis units of the CSV, SI); repeatable")
     a = p.parse_args(argv)
     try:
         meta, axes, rows = gc.read_sweep(a.csv)
@@ -95,6 +97,24 @@ def main(argv):
             ax.set_xscale("log")
         if gc.is_log_spaced(ys):
             ax.set_yscale("log")
+        for m in a.mark:
+            parts = m.split(",", 2)
+            try:
+                mx, my = float(parts[0]), float(parts[1])
+            except (ValueError, IndexError):
+                gc.fail(PROG, f"--mark {m}: expected X,Y[,LABEL]")
+            if a.swap:
+                mx, my = my, mx
+            ax.plot([mx], [my], marker="*", ms=15, mfc="#FFE600", mec="k", mew=1.0, ls="none", clip_on=False,
+                    zorder=10)
+            if len(parts) > 2:
+                # to the left of a mark in the right quarter of the axis
+                lo, hi = xs[0], xs[-1]
+                fx = (math.log(mx / lo) / math.log(hi / lo)) if gc.is_log_spaced(xs) else (mx - lo) / (hi - lo or 1)
+                left = fx > 0.75
+                ax.annotate(parts[2], (mx, my), xytext=(-10 if left else 10, 10), textcoords="offset points",
+                            ha="right" if left else "left", fontsize=9, zorder=11,
+                            bbox=dict(boxstyle="round,pad=0.2", fc="w", ec="k", alpha=0.85))
         if px or qx:
             ax.legend(frameon=False, loc="upper right", fontsize=8)
     ax.set_title(title, fontsize=10)

@@ -32,9 +32,11 @@ for s in speed_feet speed_voltage_mu; do
     'BEGIN { printf "%-18s wall %7.1f s  cpu %7.1f s  threads %s\n", s, w, u + y, t }' >> "$timings"
 done
 "$root/tools/plot" speed "$out/speed_feet.csv" --out "$out/speed_feet.png" \
-  --title "forward speed over foot positions, calibrated amplitude, 30 V, e = 0.6, Delrin (studies/speed_feet.toml)"
+  --title "forward speed over foot positions, calibrated amplitude, 30 V, e = 0.6, Delrin (studies/speed_feet.toml)" \
+  --mark 0.008,0.0231,nominal
 "$root/tools/plot" speed "$out/speed_voltage_mu.csv" --out "$out/speed_voltage_mu.png" \
-  --title "forward speed over drive voltage x friction, calibrated amplitude, e = 0.6 (studies/speed_voltage_mu.toml)"
+  --title "forward speed over drive voltage x friction, calibrated amplitude, e = 0.6 (studies/speed_voltage_mu.toml)" \
+  --mark 30,0.25,Delrin
 echo "== thesis_tables" >&2
 { time GALLOP="$gallop" python3 "$root/tools/friction_tables.py" --out-dir "$out" 2>&3; } 3>&2 2> "$out/.time"
 read -r wall user sys < "$out/.time"
