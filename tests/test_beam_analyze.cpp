@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <complex>
 
 #include "gallop/beam/beam.hpp"
 #include "gallop/design/design_keys.hpp"
@@ -51,6 +52,31 @@ TEST_CASE("analytic nominal crawler: drive at f1, feet in antiphase, Gamma ~ 1e4
     CHECK(f.lever_m == Approx(f.x_m - r.plant.body.com_x_m).epsilon(1e-14));
   }
   CHECK(r.plant.body.com_x_m == Approx(14e-3).epsilon(1e-14));
+}
+
+TEST_CASE("a foot's own height moves its tip by (h/2 + height) times the slope, analytic and FE",
+          "[beam][analyze]") {
+  // Plane sections: a point at depth c below the neutral axis moves by c w' (analytic) or
+  // u0 + c theta (FE frame): the tip's horizontal phasor is affine in c, and for the analytic
+  // beam proportional to it; the vertical motion does not change.
+  for (const BeamKind beam : {BeamKind::analytic, BeamKind::fe}) {
+    INFO((beam == BeamKind::fe ? "fe" : "analytic"));
+    Design d;
+    d.model.beam = beam;
+    const double half = 0.5 * d.stator.thickness;
+    std::complex<double> z[3];
+    double vertical[3];
+    for (int k = 0; k < 3; ++k) {
+      d.feet.height = k * half;  // c = h/2, h, 3h/2
+      const FootMotion f = analyze(d).plant.feet[0];
+      z[k] = std::polar(f.tangential_amplitude_m, f.tangential_phase_rad);
+      vertical[k] = f.amplitude_m;
+    }
+    CHECK(std::abs(z[2] - 2.0 * z[1] + z[0]) <= 1e-9 * std::abs(z[0]));  // affine in c
+    CHECK(vertical[1] == vertical[0]);
+    CHECK(vertical[2] == vertical[0]);
+    if (beam == BeamKind::analytic) CHECK(std::abs(z[1] - 2.0 * z[0]) <= 1e-12 * std::abs(z[0]));  // c w'
+  }
 }
 
 TEST_CASE("analytic: end amplitude ~12 um and tangential motion (h/2) u'", "[beam][analyze]") {

@@ -150,3 +150,24 @@ TEST_CASE("an unsettled result says why: run ended, few points, contracting, sup
   // Periodic and resting results are never given a reason.
   CHECK(classify(random, true, true).unsettled == UnsettledReason::none);
 }
+
+TEST_CASE("the class is the vertical motion's; gait_repeats says whether the surge repeats with it", "[classify]") {
+  // The same vertical period-2 orbit, its surge velocity X' at the section events either
+  // repeating with it (a gait) or drifting by much more than the velocity tolerance.
+  for (const bool drifting : {false, true}) {
+    std::vector<SectionPoint> pts;
+    for (int i = 0; i < 40; ++i) {
+      SectionPoint p = impact(3 * i, i % 2 ? 1.5 : 0.5, i % 2 ? -0.6 : -0.4);
+      p.surge_velocity = (i % 2 ? 0.03 : 0.05) + (drifting ? 1e-3 * i : 0.0);
+      pts.push_back(p);
+    }
+    const Classification c = classify(pts, false, true);
+    CHECK(c.motion == MotionClass::periodic);
+    CHECK(c.period == 2);
+    CHECK(c.gait_repeats == !drifting);
+  }
+  // Without friction X' stays 0: every periodic orbit's gait repeats.
+  std::vector<SectionPoint> pts;
+  for (int i = 0; i < 20; ++i) pts.push_back(impact(i, 1.0, -0.5));
+  CHECK(classify(pts, false, true).gait_repeats);
+}

@@ -297,3 +297,30 @@ TEST_CASE("friction never changes a heave-only body's vertical motion, rigid or 
         a);
   }
 }
+
+TEST_CASE("simulate's speed is the surge travelled per time over its window, with a small error on a periodic gait",
+          "[friction]") {
+  // A bouncing table on an inclined stroke with a periodic gait (P = 7 over K = 1: chatter,
+  // sticking and sliding each period): the speed is the surge advanced per drive period,
+  // measured here on the engine alone over whole periods.
+  Design d = conveyor_design(1.2, 1.0, 0.3);
+  d.contact.restitution = 0.3;
+  d.table.frequency = 50;
+  d.init.height = 0.0;
+  d.init.velocity = 0.1;
+  SimulateOptions o;
+  o.transient = 200;
+  o.impacts = 400;
+  const SimulationSummary s = simulate(d, analyze(d), o);
+  REQUIRE(s.classification.motion == MotionClass::periodic);
+  CHECK(s.classification.gait_repeats);
+  const BeamResponse beam = analyze(d);
+  const RigidEngine engine = make_rigid_engine(d, beam);
+  const double direct = mean_surge_speed(engine, initial_state(d, engine.system()), 200, 1000) *
+                        (standard_gravity / engine.system().omega);
+  CHECK(s.speed_m_s == Approx(direct).epsilon(1e-3));
+  CHECK(s.speed_stderr_m_s < 1e-2 * std::fabs(s.speed_m_s));
+  REQUIRE(s.slip_fraction.size() == 1);
+  CHECK(s.slip_fraction[0] > 0);
+  CHECK(s.slip_fraction[0] <= 1);
+}

@@ -203,6 +203,25 @@ def _split_lines(path):
     return comments, body
 
 
+def _rows(path, reader, header):
+    """The data rows after a header line, as dicts; a row of another width names its line."""
+    rows = []
+    for n, fields in enumerate(reader, start=2):
+        if len(fields) != len(header):
+            raise InputError(f"{path}: line {n}: {len(fields)} fields, header has {len(header)}")
+        rows.append(dict(zip(header, fields)))
+    return rows
+
+
+def parse_mark(prog, text):
+    """(x, y, label or None) of a --mark X,Y[,LABEL]; fails naming the option otherwise."""
+    parts = text.split(",", 2)
+    try:
+        return float(parts[0]), float(parts[1]), (parts[2] if len(parts) > 2 else None)
+    except (ValueError, IndexError):
+        fail(prog, f"--mark {text}: expected X,Y[,LABEL]")
+
+
 def save_figure(fig, path, dpi, prog):
     """Write a matplotlib figure, or fail with one line naming the file."""
     try:
@@ -244,11 +263,7 @@ def read_orbit(path):
     missing = [c for c in need if c not in header]
     if missing:
         raise InputError(f"{path}: header lacks column(s) {','.join(missing)} (expected {','.join(need)})")
-    rows = []
-    for n, fields in enumerate(reader, start=2):
-        if len(fields) != len(header):
-            raise InputError(f"{path}: line {n}: {len(fields)} fields, header has {len(header)}")
-        rows.append(dict(zip(header, fields)))
+    rows = _rows(path, reader, header)
     return meta, header, rows
 
 
@@ -263,11 +278,7 @@ def read_curve(path):
     header = next(reader)
     if header[:2] != ["value", "value2"] or "vary2" not in meta:
         raise InputError(f"{path}: not a gallop continue curve CSV (header value,value2,... and a # vary=... vary2= line)")
-    rows = []
-    for n, fields in enumerate(reader, start=2):
-        if len(fields) != len(header):
-            raise InputError(f"{path}: line {n}: {len(fields)} fields, header has {len(header)}")
-        rows.append(dict(zip(header, fields)))
+    rows = _rows(path, reader, header)
     return meta, rows
 
 

@@ -564,25 +564,21 @@ def main(argv=None):
         extra.append(Line2D([], [], color=colour, ls=ls, lw=1.4, label=f"{follow} curve ({os.path.basename(path)})"))
 
     for m in a.mark:
-        parts = m.split(",", 2)
-        try:
-            mx, my = float(parts[0]), float(parts[1])
-        except (ValueError, IndexError):
-            gc.fail(PROG, f"--mark {m}: expected X,Y[,LABEL]")
+        mx, my, mark_label = gc.parse_mark(PROG, m)
         if a.swap and len(axes) == 1:
             mx, my = my, mx
         for ax in (ax1, ax2):
             # not clipped: a mark on the last row or column is drawn whole, over the frame
             ax.plot([mx * xfac], [my * yfac], marker="*", ms=15, mfc="#FFE600", mec="k", mew=1.0, ls="none",
                     clip_on=False, zorder=10)
-            if len(parts) > 2:
+            if mark_label is not None:
                 # label to the left of a mark in the right quarter of the axis
                 fx = (math.log(mx * xfac / xe[0]) / math.log(xe[-1] / xe[0])) if xlog else \
                     (mx * xfac - xe[0]) / (xe[-1] - xe[0])
                 fy = (math.log(my * yfac / ye[0]) / math.log(ye[-1] / ye[0])) if ylog else \
                     (my * yfac - ye[0]) / (ye[-1] - ye[0])
                 left = fx > 0.75
-                ax.annotate(parts[2], (mx * xfac, my * yfac), xytext=(-10 if left else 10, -18 if fy > 0.85 else 10),
+                ax.annotate(mark_label, (mx * xfac, my * yfac), xytext=(-10 if left else 10, -18 if fy > 0.85 else 10),
                             textcoords="offset points", ha="right" if left else "left", annotation_clip=False,
                             fontsize=9, zorder=11, bbox=dict(boxstyle="round,pad=0.2", fc="w", ec="k", alpha=0.85))
 

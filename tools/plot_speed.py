@@ -98,21 +98,17 @@ def main(argv):
         if gc.is_log_spaced(ys):
             ax.set_yscale("log")
         for m in a.mark:
-            parts = m.split(",", 2)
-            try:
-                mx, my = float(parts[0]), float(parts[1])
-            except (ValueError, IndexError):
-                gc.fail(PROG, f"--mark {m}: expected X,Y[,LABEL]")
+            mx, my, mark_label = gc.parse_mark(PROG, m)
             if a.swap:
                 mx, my = my, mx
             ax.plot([mx], [my], marker="*", ms=15, mfc="#FFE600", mec="k", mew=1.0, ls="none", clip_on=False,
                     zorder=10)
-            if len(parts) > 2:
+            if mark_label is not None:
                 # to the left of a mark in the right quarter of the axis
                 lo, hi = xs[0], xs[-1]
                 fx = (math.log(mx / lo) / math.log(hi / lo)) if gc.is_log_spaced(xs) else (mx - lo) / (hi - lo or 1)
                 left = fx > 0.75
-                ax.annotate(parts[2], (mx, my), xytext=(-10 if left else 10, 10), textcoords="offset points",
+                ax.annotate(mark_label, (mx, my), xytext=(-10 if left else 10, 10), textcoords="offset points",
                             ha="right" if left else "left", fontsize=9, zorder=11,
                             bbox=dict(boxstyle="round,pad=0.2", fc="w", ec="k", alpha=0.85))
         if px or qx:
