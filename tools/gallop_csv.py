@@ -203,6 +203,15 @@ def _split_lines(path):
     return comments, body
 
 
+def _open_table(path):
+    """(provenance, row reader, header) of a gallop CSV whose first data line is its header."""
+    comments, body = _split_lines(path)
+    if not body:
+        raise InputError(f"{path}: empty (no header line)")
+    reader = csv.reader(body)
+    return parse_provenance(comments), reader, next(reader)
+
+
 def _rows(path, reader, header):
     """The data rows after a header line, as dicts; a row of another width names its line."""
     rows = []
@@ -253,12 +262,7 @@ def read_sweep(path):
 
 def read_orbit(path):
     """(meta, rows) of a `gallop orbit` CSV: value,class,period,cycles,phase,velocity,foot."""
-    comments, body = _split_lines(path)
-    meta = parse_provenance(comments)
-    if not body:
-        raise InputError(f"{path}: empty (no header line)")
-    reader = csv.reader(body)
-    header = next(reader)
+    meta, reader, header = _open_table(path)
     need = ["value", "class", "period", "cycles", "phase", "velocity", "foot"]
     missing = [c for c in need if c not in header]
     if missing:
@@ -270,12 +274,7 @@ def read_orbit(path):
 def read_curve(path):
     """(meta, rows) of a `gallop continue --vary2 ... --follow fold|flip` CSV:
     value,value2,phase,... with meta's vary / vary2 / follow from its `# vary=` line."""
-    comments, body = _split_lines(path)
-    meta = parse_provenance(comments)
-    if not body:
-        raise InputError(f"{path}: empty (no header line)")
-    reader = csv.reader(body)
-    header = next(reader)
+    meta, reader, header = _open_table(path)
     if header[:2] != ["value", "value2"] or "vary2" not in meta:
         raise InputError(f"{path}: not a gallop continue curve CSV (header value,value2,... and a # vary=... vary2= line)")
     rows = _rows(path, reader, header)
@@ -287,12 +286,7 @@ def read_branch(path):
     [,phase_k,velocity_k,pitch_k,pitch_rate_k,foot_k for k = 1 .. Pmax - 1]); each row also
     gets "points": its orbit's P section points in order, dicts of floats phase, velocity,
     pitch, pitch_rate and an int foot (point 0 from phase,velocity,pitch,pitch_rate,foot)."""
-    comments, body = _split_lines(path)
-    meta = parse_provenance(comments)
-    if not body:
-        raise InputError(f"{path}: empty (no header line)")
-    reader = csv.reader(body)
-    header = next(reader)
+    meta, reader, header = _open_table(path)
     if header[:3] != ["value", "phase", "velocity"] or "P" not in header or "foot" not in header:
         raise InputError(f"{path}: not a gallop continue branch CSV (header value,phase,velocity,...,P,K,...,foot)")
     rows = []
