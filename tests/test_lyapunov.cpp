@@ -93,11 +93,18 @@ TEST_CASE("Lyapunov exponent is positive in chaotic bouncing and the spectrum su
   // Far above the period-doubling cascade (Gamma_1,PD = 1.17 for e = 0.7, 1.07 for 0.8).
   for (Case c : {Case{0.7, 2.5}, Case{0.8, 9.0}}) {
     CAPTURE(c.e, c.gamma);
-    Design d = table_design(c.gamma, c.e);
-    set_key(d, "init.height", "1e-9");
-    set_key(d, "init.velocity", "3e-4");
-    const SimulationSummary s = run(d, 200, 1000);
-    REQUIRE(s.chatter_impacts == 0);  // only Newton impacts: the det argument applies
+    // A run with Newton impacts only (the det argument applies); a chaotic run may land
+    // softly enough to chatter somewhere, so the first of a few releases without that.
+    SimulationSummary s;
+    bool newton_only = false;
+    for (const char* release : {"3e-4", "5e-4", "7e-4", "1e-3", "2e-3", "3e-3"}) {
+      Design d = table_design(c.gamma, c.e);
+      set_key(d, "init.height", "1e-9");
+      set_key(d, "init.velocity", release);
+      s = run(d, 200, 1000);
+      if ((newton_only = s.chatter_impacts == 0)) break;
+    }
+    REQUIRE(newton_only);
     REQUIRE(s.lyapunov.computed);
     CAPTURE(s.lyapunov.per_point, s.lyapunov.error, s.lyapunov.spectrum);
     CHECK(s.lyapunov.per_point > 0.3);
@@ -210,4 +217,43 @@ TEST_CASE("the 2 x 2 renormalisation QR gives Eigen's Householder QR bit for bit
       }
   }
   CHECK(mismatches == 0);
+}
+
+TEST_CASE("the 4 x 4 renormalisation QR is a Householder QR with a positive diagonal", "[lyapunov]") {
+  // Heave + pitch renormalises with positive_qr's own 4 x 4 reflections: against Eigen's
+  // (the same reflections, summed in another order) and the defining properties, over
+  // random matrices across decades, graded ones (directions 1e16 apart, as a strongly
+  // contracting contact leaves them) and rank-deficient ones (a sticking projection).
+  std::mt19937_64 rng(2027);
+  std::uniform_real_distribution<double> mantissa(-1, 1);
+  std::uniform_int_distribution<int> exponent(-80, 80);
+  for (int n = 0; n < 5000; ++n) {
+    TangentMatrix A(4, 4);
+    const double scale = std::pow(10.0, exponent(rng) / 10.0);
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) A(i, j) = scale * mantissa(rng);
+    if (n % 5 == 1)
+      for (int j = 0; j < 4; ++j) A.col(j) *= std::pow(1e-5, j);  // graded columns
+    if (n % 7 == 2) A.col(3) = A.col(0) * 0.5 + A.col(1) * 0.25;  // rank 3
+    if (n % 11 == 3) A.block(1, 0, 3, 1).setZero();               // a column already reduced
+    if (n % 13 == 4) A.setZero();
+    TangentMatrix Q, R;
+    detail::positive_qr(A, Q, R);
+    REQUIRE(Q.rows() == 4);
+    REQUIRE(R.cols() == 4);
+    const double norm = std::max(A.norm(), std::numeric_limits<double>::min());
+    CHECK((Q * R - A).norm() <= 1e-14 * norm);
+    CHECK((Q.transpose() * Q - TangentMatrix::Identity(4, 4)).norm() <= 1e-14);
+    for (int i = 0; i < 4; ++i) {
+      CHECK(R(i, i) >= 0);
+      for (int j = 0; j < i; ++j) CHECK(R(i, j) == 0);
+    }
+    Eigen::HouseholderQR<TangentMatrix> qr(A);
+    TangentMatrix Re = qr.matrixQR().triangularView<Eigen::Upper>();
+    for (int i = 0; i < 4; ++i)
+      if (Re(i, i) < 0) Re.row(i) = -Re.row(i);
+    // each row of R to the rounding of the columns it combines
+    for (int i = 0; i < 4; ++i)
+      for (int j = i; j < 4; ++j) CHECK(std::fabs(R(i, j) - Re(i, j)) <= 1e-13 * A.col(j).norm() + 1e-300);
+  }
 }

@@ -40,6 +40,53 @@ void householder_qr_2x2(const TangentMatrix& A, TangentMatrix& Q, TangentMatrix&
   if (tau != 0) Q << 1 - tau, -(tau * v), -(tau * v), 1 - (tau * v) * v;
   else Q.setIdentity();
 }
+// A 4 x 4 Householder QR on plain arrays (heave + pitch renormalises at every section
+// point, and Eigen's generic blocks were a fifth of simulate()'s time there). Column k's
+// reflector H = I - tau v v^T, v = (1, x_{k+1..3} / (x_k - beta)), tau = (beta - x_k) / beta
+// as Eigen's makeHouseholder (beta = -sign(x_k) |x|; none when the tail is below DBL_MIN);
+// Q = H_0 H_1 H_2 applied to the identity.
+void householder_qr_4x4(const TangentMatrix& A, TangentMatrix& Q, TangentMatrix& R) {
+  double a[4][4], v[3][4] = {}, tau[3] = {};
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) a[i][j] = A(i, j);
+  for (int k = 0; k < 3; ++k) {
+    double tail = 0;
+    for (int i = k + 1; i < 4; ++i) tail += a[i][k] * a[i][k];
+    if (tail <= std::numeric_limits<double>::min()) continue;  // H = I
+    const double x = a[k][k];
+    double beta = std::sqrt(x * x + tail);
+    if (x >= 0) beta = -beta;
+    v[k][k] = 1;
+    for (int i = k + 1; i < 4; ++i) v[k][i] = a[i][k] / (x - beta);
+    tau[k] = (beta - x) / beta;
+    a[k][k] = beta;
+    for (int i = k + 1; i < 4; ++i) a[i][k] = 0;
+    for (int j = k + 1; j < 4; ++j) {
+      double t = 0;
+      for (int i = k; i < 4; ++i) t += v[k][i] * a[i][j];
+      t *= tau[k];
+      for (int i = k; i < 4; ++i) a[i][j] -= t * v[k][i];
+    }
+  }
+  double q[4][4] = {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}};
+  for (int k = 2; k >= 0; --k) {
+    if (tau[k] == 0) continue;
+    for (int j = 0; j < 4; ++j) {
+      double t = 0;
+      for (int i = k; i < 4; ++i) t += v[k][i] * q[i][j];
+      t *= tau[k];
+      for (int i = k; i < 4; ++i) q[i][j] -= t * v[k][i];
+    }
+  }
+  Q.resize(4, 4);
+  R.resize(4, 4);
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      Q(i, j) = q[i][j];
+      R(i, j) = j >= i ? a[i][j] : 0.0;
+    }
+}
+
 }  // namespace
 
 void positive_qr(const TangentMatrix& A, TangentMatrix& Q, TangentMatrix& R) {
@@ -53,9 +100,13 @@ void positive_qr(const TangentMatrix& A, TangentMatrix& Q, TangentMatrix& R) {
       }
     return;
   }
-  Eigen::HouseholderQR<TangentMatrix> qr(A);
-  R = qr.matrixQR().topRows(d).triangularView<Eigen::Upper>();
-  Q = qr.householderQ() * TangentMatrix::Identity(A.rows(), d);
+  if (A.rows() == 4 && d == 4) {
+    householder_qr_4x4(A, Q, R);
+  } else {
+    Eigen::HouseholderQR<TangentMatrix> qr(A);
+    R = qr.matrixQR().topRows(d).triangularView<Eigen::Upper>();
+    Q = qr.householderQ() * TangentMatrix::Identity(A.rows(), d);
+  }
   for (Eigen::Index i = 0; i < d; ++i)
     if (R(i, i) < 0) {
       Q.col(i) = -Q.col(i);
@@ -140,7 +191,11 @@ LyapunovObserver::LyapunovObserver(const TangentModel& model, const State& initi
 bool LyapunovObserver::operator()(const Event& ev) {
   const TangentModel& m = *model_;
   const double dt = ev.time.seconds_since(previous_.time, m.omega());
-  pending_ = m.jump(previous_, ev) * m.flight(dt) * pending_;
+  // The flight's map in closed form (positions gain dt times the rates: the same sums
+  // as the product with flight(dt), without its multiplications by 1 and 0).
+  pending_.row(0) += dt * pending_.row(1);
+  if (m.dim() == 4) pending_.row(2) += dt * pending_.row(3);
+  pending_ = m.jump(previous_, ev) * pending_;
   if (ev.kind != EventKind::horizon)
     step_rank_ = std::min(step_rank_, m.projector_rank(m.stuck_set(ev.state)));
   previous_ = ev.state;

@@ -12,6 +12,7 @@
 #include "gallop/design/design_keys.hpp"
 #include "gallop/engine/engine_factory.hpp"
 #include "gallop/engine/impact_law.hpp"
+#include "gallop/motion/phase_sincos.hpp"
 
 namespace gallop {
 
@@ -46,7 +47,9 @@ struct RigidForces {
     const StuckForces f = system.stuck_forces(mask);
     const double omega = system.omega, pa = from.time.phase, span = omega * dt;
     const SimTime end = from.time.advanced(dt, omega);
-    const double sa = std::sin(pa), ca = std::cos(pa), sb = std::sin(end.phase), cb = std::cos(end.phase);
+    double sa, ca, sb, cb;
+    phase_sincos(pa, sa, ca);
+    phase_sincos(end.phase, sb, cb);
     for (int i = 0; i < system.feet; ++i) {
       if (!(mask >> i & 1u)) continue;
       const Harmonic& N = f.force[i];
@@ -63,7 +66,8 @@ struct RigidForces {
   // solution splits the tail evenly, as the Newton impacts of the two feet were.
   std::array<double, max_feet> tail_impulse(const State& from, int foot, unsigned& A) const {
     A = system.stuck_set(from) | (1u << foot);
-    const double sp = std::sin(from.time.phase), cp = std::cos(from.time.phase);
+    double sp, cp;
+    phase_sincos(from.time.phase, sp, cp);
     std::array<double, max_feet> rate{}, z{};
     for (int i = 0; i < system.feet; ++i) rate[i] = system.gap_rate(from.body, i, sp, cp);
     if (!system.pitch) {

@@ -37,6 +37,7 @@
 #include "gallop/engine/friction.hpp"
 #include "gallop/engine/impact_law.hpp"
 #include "gallop/motion/motion.hpp"
+#include "gallop/motion/phase_sincos.hpp"
 #include "harmonic_arc.hpp"
 
 namespace gallop {
@@ -255,8 +256,14 @@ inline double gap_resolution(const Konst& k, const BodyState& b, int i) {
   return k.gap_tol + 8 * eps * (std::fabs(b.height) + std::fabs(k.sys.lever[i] * b.pitch) + std::fabs(k.sys.amplitude[i]));
 }
 
-// The gap of free foot j in mode m as a Motion in tau.
-Motion gap_motion(const Konst& k, const Mode& m, int j, double Phi0) {
+// The gap of free foot j in mode m as a Motion in tau, with sin and cos of its sinusoid's
+// phase at tau = 0 from those of the drive phase (sp0, cp0), by angle addition.
+struct GapMotion {
+  Motion f;
+  double sin0 = 0, cos0 = 1;
+  double value0() const { return f.c0 + f.amp * sin0; }  // the gap at tau = 0
+};
+GapMotion gap_motion(const Konst& k, const Mode& m, int j, double Phi0, double sp0, double cp0) {
   Qs q = m.Y;
   q_axpy(q, k.sys.lever[j], m.th);
   q.s += k.sys.us[j];
@@ -273,7 +280,12 @@ Motion gap_motion(const Konst& k, const Mode& m, int j, double Phi0) {
     f.amp = std::hypot(q.s, q.c);
     f.phase = Phi0 + std::atan2(q.c, q.s);
   }
-  return f;
+  GapMotion g{f};
+  if (f.amp > 0) {  // amp sin(Phi + phi) = s sin(Phi) + c cos(Phi)
+    g.sin0 = (q.s * sp0 + q.c * cp0) / f.amp;
+    g.cos0 = (q.s * cp0 - q.c * sp0) / f.amp;
+  }
+  return g;
 }
 
 // Where the quadratic part of a concave gap comes down to within |amp| of the floor
@@ -298,7 +310,8 @@ inline double rate_resolution(const Konst& k, const BodyState& b, int i) {
 // First contact of free foot j within (0, hi] (gap f in mode m), or inf. `resolution`
 // is the rounding level of the gap at tau = 0 (gap_resolution).
 double search_gap(const Konst& k, const Mode& m, int j, Start start, double Phi0, double hi, double resolution,
-                  Motion f) {
+                  const GapMotion& g) {
+  const Motion& f = g.f;
   if (start == Start::clear && f.c2 <= 0 && std::isfinite(hi)) {
     // concave quadratic part: its minimum over (0, hi] is at an end; no contact is
     // possible while it stays above |amp| (a cheap skip before the guaranteed search)
@@ -308,11 +321,13 @@ double search_gap(const Konst& k, const Mode& m, int j, Start start, double Phi0
   RootOptions ro;
   ro.time_tolerance = k.root_time_tol;
   ro.touch_tolerance = resolution;  // a grazing minimum within rounding of zero is a contact
+  ro.sin_at_lo = g.sin0;            // searches that start at tau = 0
+  ro.cos_at_lo = g.cos0;
   std::optional<double> r;
   switch (start) {
     case Start::clear:
       // never a "root" at tau = 0 for a foot clear of the floor
-      ro.touch_tolerance = std::min(ro.touch_tolerance, 0.5 * f.value(0));
+      ro.touch_tolerance = std::min(ro.touch_tolerance, 0.5 * g.value0());
       r = first_root(f, 0, hi, false, ro);
       break;
     case Start::rising:
@@ -327,6 +342,7 @@ double search_gap(const Konst& k, const Mode& m, int j, Start start, double Phi0
       double fc = f.value(tc);
       if (fc <= resolution) return tc;  // a sliver of flight, below resolution
       ro.touch_tolerance = std::min(ro.touch_tolerance, 0.5 * fc);
+      ro.sin_at_lo = ro.cos_at_lo = std::numeric_limits<double>::quiet_NaN();  // starts at tc
       r = first_root(f, tc, hi, false, ro);
       break;
     }
@@ -493,7 +509,8 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
   const int n = k.sys.feet;
   double T = horizon.seconds_since(st.time, k.sys.omega);
   const double Phi0 = st.time.phase;
-  const double sp0 = std::sin(Phi0), cp0 = std::cos(Phi0);
+  double sp0, cp0;
+  phase_sincos(Phi0, sp0, cp0);
 
   if (!(T > 0)) {
     Event ev;
@@ -572,11 +589,13 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
     bool clear = true;
     for (int j = 0; j < n && clear; ++j)
       if (!has(A0, j))
-        clear = !(search_gap(k, m0, j, start[j], Phi0, tail, gap_resolution(k, b, j), gap_motion(k, m0, j, Phi0)) <=
+        clear = !(search_gap(k, m0, j, start[j], Phi0, tail, gap_resolution(k, b, j),
+                             gap_motion(k, m0, j, Phi0, sp0, cp0)) <=
                   tail);
     if (!clear) continue;
     SimTime t1 = st.time.advanced(tail, k.sys.omega);
-    double sp1 = std::sin(t1.phase), cp1 = std::cos(t1.phase);
+    double sp1, cp1;
+    phase_sincos(t1.phase, sp1, cp1);
     eval_body(k, m0, tail, sp1, cp1, b);
     unsigned A = stuck_set(k, A0, t1.phase);
     if (!has(A, i)) continue;
@@ -625,13 +644,13 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
       if (t < best) best = t, foot = i, liftoff = true;
     }
   std::array<double, max_feet> t_hit{inf, inf};
-  std::array<Motion, max_feet> gaps{};
+  std::array<GapMotion, max_feet> gaps{};
   std::array<int, max_feet> order{0, 1};
   std::array<double, max_feet> key{0, 0};
   for (int j = 0; j < n; ++j)
     if (!has(S, j)) {
-      gaps[j] = gap_motion(k, m, j, Phi0);
-      key[j] = band_entry(gaps[j]);
+      gaps[j] = gap_motion(k, m, j, Phi0, sp0, cp0);
+      key[j] = band_entry(gaps[j].f);
     }
   if (n == 2 && key[1] < key[0]) order = {1, 0};
   for (int o = 0; o < n; ++o) {
@@ -645,7 +664,8 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
 
   if (!(best <= T)) {
     // Nothing before the horizon.
-    double sp1 = std::sin(horizon.phase), cp1 = std::cos(horizon.phase);
+    double sp1, cp1;
+    phase_sincos(horizon.phase, sp1, cp1);
     Event ev;
     advance_surge(k, S, fS, st, T, ev.slip_time);
     st.time = horizon;
@@ -658,7 +678,8 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
   }
 
   SimTime t1 = st.time.advanced(best, k.sys.omega);
-  double sp1 = std::sin(t1.phase), cp1 = std::cos(t1.phase);
+  double sp1, cp1;
+  phase_sincos(t1.phase, sp1, cp1);
   std::array<double, max_feet> slip_time{};
   advance_surge(k, S, fS, st, best, slip_time);
   st.time = t1;

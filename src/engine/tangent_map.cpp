@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "gallop/motion/phase_sincos.hpp"
+
 namespace gallop {
 namespace {
 
@@ -95,7 +97,8 @@ TangentVector TangentModel::field(const BodyState& b, double phase, unsigned stu
   double aY = -system_.gravity, aT = 0;
   if (stuck) {
     const StuckForces f = system_.stuck_forces(stuck);
-    const double sp = std::sin(phase), cp = std::cos(phase);
+    double sp, cp;
+    phase_sincos(phase, sp, cp);
     for (int i = 0; i < system_.feet; ++i) {
       if (!has(stuck, i)) continue;
       const double N = f.force[i].value(sp, cp);
@@ -136,7 +139,9 @@ TangentMatrix TangentModel::jump(const State& before, const Event& ev) const {
   for (int i = 0; i < feet(); ++i)
     if (ev.impulse[static_cast<std::size_t>(i)] > 0) active |= 1u << i;
   if (p < 0 || !(std::fabs(vminus) > rate_scale_) || !active) return projector(S1);  // grazing touch
-  const double phase = ev.time.phase, sp = std::sin(phase), cp = std::cos(phase);
+  double sp, cp;
+  const double phase = ev.time.phase;
+  phase_sincos(phase, sp, cp);
 
   // R_x and R_t from the Newton impact of the active set.
   const ContactBlock& c = blocks_[active];
