@@ -28,7 +28,10 @@
 //  * roots are polished on a bracket where r crosses zero once: Halley steps (r'' comes
 //    free with every sample) from the end that moved last, a probe half a tolerance past
 //    a converged end, bisection if the bracket stops halving. The right end (r <= 0) is
-//    returned.
+//    returned. A prediction that the last sample's Taylor bound (|r'''| <= |amp|
+//    omega^3) already brackets within the tolerance ends the search unsampled; where
+//    the rounding of r is wider than the tolerance (long flights), a sample at the
+//    prediction that is not positive does.
 // Cost: samples near an evaluated one are obtained by rotating its sin and cos with the
 // series (no libm call), samples at inflection points from sin = kappa, cos = +-cos(alpha).
 #include "gallop/motion/motion.hpp"
