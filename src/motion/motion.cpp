@@ -557,26 +557,31 @@ class Finder {
     return value > slack ? 1 : (value < -slack ? -1 : 0);
   }
 
-  // Halley's prediction c from the sample e, when it closes the bracket without more
-  // sampling: e's Taylor bound gives r > 0 half a tolerance before c and r < 0 half a
-  // tolerance after (inside (x, y)); the root is then the right end. One step from a
-  // sample 1e-5 rad from the root (|R| ~ 1e-16 |amp|) certifies a bracket of 1e-13 rad
-  // (|r| ~ |r'| 5e-14 at its ends). `rounding_limited` is set instead when the rounding
-  // of r spans more than that bracket (|r'| tol / 2 below twice e's rounding: a long
-  // flight whose quadratic terms cancel to the gap) while the expansion puts c on the
-  // root to within that rounding: a sample at c then is as good as any, and the root
-  // if it is not positive. NaN otherwise.
+  // Halley's prediction c from the sample e, when it ends the search without more
+  // sampling, else NaN:
+  //  * e's Taylor bound gives r > 0 half a tolerance before c and r < 0 half a tolerance
+  //    after (inside (x, y)): the right end. One step from a sample 1e-5 rad from the
+  //    root (|R| ~ 1e-16 |amp|) certifies a bracket of 1e-13 rad (|r| ~ |r'| 5e-14 at
+  //    its ends).
+  //  * The rounding of r spans more than that bracket (|r'| tol / 2 below twice e's
+  //    rounding: a long flight whose quadratic terms cancel to the gap) and the
+  //    expansion puts c on the root within that rounding: c with `rounding_limited`
+  //    set. No bracket could be narrower than that rounding; the caller samples c and
+  //    takes it when r(c) <= 0 as computed (r(c) = 0 up to the rounding of r, and on
+  //    the floor's side: the engine and the continuation read the sign).
   double certified_root(const Sample& e, const Sample& x, const Sample& y, bool& rounding_limited) const {
     rounding_limited = false;
     if (e.h == 0 && K > 0) return kNaN;  // the known root at lo: r and r' vanish there
     const double c = halley(e);
     if (!(c > x.h && c < y.h)) return kNaN;
     const double half = 0.5 * tol(c), t = c - e.h;
-    if (std::fabs(e.d) * half <= 2 * noise(e)) {
+    const double rounding = noise(e), slope_half = std::fabs(e.d) * half;
+    if (slope_half <= 2 * rounding) {
       double model_error;
       const double value = taylor(e, t, model_error);
-      rounding_limited = model_error <= noise(e) && std::fabs(value) <= noise(e);
-      return rounding_limited ? c : kNaN;
+      if (!(model_error <= rounding && std::fabs(value) <= rounding)) return kNaN;
+      rounding_limited = true;
+      return c;
     }
     if (c - half > x.h && taylor_sign(e, t - half) <= 0) return kNaN;
     if (c + half < y.h && taylor_sign(e, t + half) >= 0) return kNaN;
@@ -600,7 +605,7 @@ class Finder {
       const double root = certified_root(from_x ? x : y, x, y, rounding_limited);
       if (root == root && !rounding_limited) return root;
       double c = root;
-      if (!rounding_limited) {
+      if (!rounding_limited && !(c == c)) {
         c = step_from(from_x, x, y, tl);
         if (!(c == c)) c = step_from(!from_x, x, y, tl);
         // Halley converging from one side leaves the other end in place; bisect only when
