@@ -52,10 +52,13 @@ inline bool has(unsigned mask, int i) { return (mask >> i) & 1u; }
 inline int lowest(unsigned mask) { return mask & 1u ? 0 : (mask & 2u ? 1 : -1); }
 inline int popcount(unsigned mask) { return static_cast<int>(mask & 1u) + static_cast<int>((mask >> 1) & 1u); }
 
-// What the helpers below read: the contact system and the engine's resolution.
+struct Tables;
+// What the helpers below read: the contact system, the engine's resolution and its
+// per-stuck-set tables.
 struct Konst {
   const ContactSystem& sys;
   const RigidOptions& opt;
+  const Tables& tab;
   double gap_tol, rate_tol, simultaneous_dt, root_time_tol;  // absolute: m, m/s, s, s
   FrictionResolution friction() const {
     return FrictionResolution{rate_tol, opt.tangency_half_width, opt.arc_phase_tolerance, root_time_tol};
@@ -101,13 +104,36 @@ struct Forces {
   std::array<Qs, max_feet> N{};
   bool ok = true;  // false: a heave-only pair of feet that cannot both stay on the floor
 };
-Forces stuck_forces(const Konst& k, unsigned A) {
-  const StuckForces sf = k.sys.stuck_forces(A);
+Forces compute_stuck_forces(const ContactSystem& sys, unsigned A) {
+  const StuckForces sf = sys.stuck_forces(A);
   Forces f;
   f.ok = sf.ok;
-  for (int i = 0; i < k.sys.feet; ++i) f.N[i] = qs(sf.force[i]);
+  for (int i = 0; i < sys.feet; ++i) f.N[i] = qs(sf.force[i]);
   return f;
 }
+
+// Gap acceleration of free foot j while the feet of A are stuck with forces f.
+inline Qs gap_accel(const ContactSystem& sys, unsigned A, const Forces& f, int j) {
+  Qs F = free_accel(sys, j);
+  for (int i = 0; i < sys.feet; ++i)
+    if (has(A, i)) q_axpy(F, sys.delassus.w[j][i], f.N[i]);
+  return F;
+}
+
+// What a stuck set A fixes whatever the state, computed once per engine by the same
+// expressions the events used (so the same bits): the stuck feet's forces and the arcs
+// where they are negative, the free feet's gap accelerations and their arcs, and the
+// amplitude and phase offset of each free foot's gap sinusoid in that mode.
+struct Tables {
+  std::array<Forces, 4> forces{};
+  std::array<std::array<Arc, max_feet>, 4> force_arc{}, accel_arc{};
+  std::array<std::array<double, max_feet>, 4> gap_amp{}, gap_phase{};
+};
+inline const Forces& stuck_forces(const Konst& k, unsigned A) { return k.tab.forces[A]; }
+
+}  // namespace
+struct RigidTables : Tables {};
+namespace {
 
 // The surge over `duration` from st.time with the feet of A stuck under forces f
 // (friction.hpp); the vertical state is the caller's.
@@ -123,28 +149,21 @@ inline void release_slip(State& st, int feet) {
     if (st.contact[static_cast<std::size_t>(i)] != FootContact::stuck) st.slip[static_cast<std::size_t>(i)] = 0;
 }
 
-// Gap acceleration of free foot j while the feet of A are stuck with forces f.
-inline Qs gap_accel(const Konst& k, unsigned A, const Forces& f, int j) {
-  Qs F = free_accel(k.sys, j);
-  for (int i = 0; i < k.sys.feet; ++i)
-    if (has(A, i)) q_axpy(F, k.sys.delassus.w[j][i], f.N[i]);
-  return F;
-}
 
 // Does free foot j (gap 0, rate 0) leave the floor while the feet of A stay stuck?
 // Decided on the force j would carry if it stuck too (A + j), so that it is the exact
 // complement of "j can stick"; on the gap acceleration when A + j cannot all stick.
-bool separates(const Konst& k, unsigned A, const Forces& fA, int j, double Phi) {
-  Forces fB = stuck_forces(k, A | bit(j));
-  if (fB.ok) return nonpos_now(make_arc(fB.N[j], k.opt.tangency_half_width), Phi, k.opt.arc_phase_tolerance);
-  return !nonpos_now(make_arc(gap_accel(k, A, fA, j), k.opt.tangency_half_width), Phi, k.opt.arc_phase_tolerance);
+bool separates(const Konst& k, unsigned A, int j, double Phi) {
+  const unsigned B = A | bit(j);
+  if (k.tab.forces[B].ok) return nonpos_now(k.tab.force_arc[B][j], Phi, k.opt.arc_phase_tolerance);
+  return !nonpos_now(k.tab.accel_arc[A][j], Phi, k.opt.arc_phase_tolerance);
 }
 // How long free foot j (gap 0, rate 0) keeps a positive gap acceleration, with A stuck.
-double separation_time(const Konst& k, unsigned A, const Forces& fA, int j, double Phi) {
-  const double arc_min = k.opt.tangency_half_width, eps = k.opt.arc_phase_tolerance;
-  Forces fB = stuck_forces(k, A | bit(j));
-  if (fB.ok) return time_to_positive(make_arc(fB.N[j], arc_min), Phi, eps, k.sys.omega);
-  return time_to_nonpos(make_arc(gap_accel(k, A, fA, j), arc_min), Phi, eps, k.sys.omega);
+double separation_time(const Konst& k, unsigned A, int j, double Phi) {
+  const double eps = k.opt.arc_phase_tolerance;
+  const unsigned B = A | bit(j);
+  if (k.tab.forces[B].ok) return time_to_positive(k.tab.force_arc[B][j], Phi, eps, k.sys.omega);
+  return time_to_nonpos(k.tab.accel_arc[A][j], Phi, eps, k.sys.omega);
 }
 
 // Acceleration-level contact problem of the feet in C (all at gap 0 and rate 0): the
@@ -153,12 +172,11 @@ unsigned stuck_set(const Konst& k, unsigned C, double Phi) {
   const unsigned order[4] = {0u, 1u, 2u, 3u};
   for (unsigned A : order) {
     if ((A & ~C) != 0) continue;
-    Forces f = stuck_forces(k, A);
-    if (!f.ok) continue;
+    if (!k.tab.forces[A].ok) continue;
     bool ok = true;
     for (int i = 0; i < k.sys.feet && ok; ++i) {
-      if (has(A, i)) ok = !nonpos_now(make_arc(f.N[i], k.opt.tangency_half_width), Phi, k.opt.arc_phase_tolerance);
-      else if (has(C, i)) ok = separates(k, A, f, i, Phi);
+      if (has(A, i)) ok = !nonpos_now(k.tab.force_arc[A][i], Phi, k.opt.arc_phase_tolerance);
+      else if (has(C, i)) ok = separates(k, A, i, Phi);
     }
     if (ok) return A;
   }
@@ -277,8 +295,8 @@ GapMotion gap_motion(const Konst& k, const Mode& m, int j, double Phi0, double s
     f.amp = k.sys.amplitude[j];
     f.phase = Phi0 + k.sys.phase[j];
   } else {
-    f.amp = std::hypot(q.s, q.c);
-    f.phase = Phi0 + std::atan2(q.c, q.s);
+    f.amp = k.tab.gap_amp[m.stuck][j];  // std::hypot(q.s, q.c)
+    f.phase = Phi0 + k.tab.gap_phase[m.stuck][j];  // Phi0 + std::atan2(q.c, q.s)
   }
   GapMotion g{f};
   if (f.amp > 0) {  // amp sin(Phi + phi) = s sin(Phi) + c cos(Phi)
@@ -337,7 +355,7 @@ double search_gap(const Konst& k, const Mode& m, int j, Start start, double Phi0
       break;
     case Start::resting: {
       // The gap stays positive while its acceleration does (gap and rate start at 0).
-      double tc = separation_time(k, m.stuck, m.f, j, Phi0);
+      double tc = separation_time(k, m.stuck, j, Phi0);
       if (!(tc < hi)) return inf;
       double fc = f.value(tc);
       if (fc <= resolution) return tc;  // a sliver of flight, below resolution
@@ -378,6 +396,29 @@ RigidEngine::RigidEngine(const ContactSystem& system, const RigidOptions& option
   rate_tol_ = options.rate_tolerance * speed;
   simultaneous_dt_ = options.simultaneous_phase / system.omega;
   root_time_tol_ = options.root_phase_tolerance / system.omega;
+
+  auto tables = std::make_shared<RigidTables>();
+  const Konst k{system_, options_, *tables, gap_tol_, rate_tol_, simultaneous_dt_, root_time_tol_};
+  const double arc_min = options_.tangency_half_width;
+  for (unsigned A = 0; A < 4; ++A) tables->forces[A] = compute_stuck_forces(system_, A);
+  for (unsigned A = 0; A < 4; ++A) {
+    const Forces& f = tables->forces[A];
+    const Mode m = make_mode(k, A, f, BodyState{}, 0.0, 1.0);  // its sinusoids do not depend on the state
+    for (int j = 0; j < system_.feet; ++j) {
+      if (has(A, j)) {
+        tables->force_arc[A][j] = make_arc(f.N[j], arc_min);
+        continue;
+      }
+      tables->accel_arc[A][j] = make_arc(gap_accel(system_, A, f, j), arc_min);
+      Qs q = m.Y;
+      q_axpy(q, system_.lever[j], m.th);
+      q.s += system_.us[j];
+      q.c += system_.uc[j];
+      tables->gap_amp[A][j] = std::hypot(q.s, q.c);
+      tables->gap_phase[A][j] = std::atan2(q.c, q.s);
+    }
+  }
+  tables_ = std::move(tables);
 }
 
 namespace {
@@ -505,7 +546,7 @@ Event resolve_contact(const Konst& k, State& st, unsigned hit, int primary, doub
 }  // namespace
 
 Event RigidEngine::advance(State& st, const SimTime& horizon) const {
-  const Konst k{system_, options_, gap_tol_, rate_tol_, simultaneous_dt_, root_time_tol_};
+  const Konst k{system_, options_, *tables_, gap_tol_, rate_tol_, simultaneous_dt_, root_time_tol_};
   const int n = k.sys.feet;
   double T = horizon.seconds_since(st.time, k.sys.omega);
   const double Phi0 = st.time.phase;
@@ -549,12 +590,12 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
   if (approaching) return resolve_contact(k, st, approaching | resting | rising, lowest(approaching), sp0, cp0);
 
   // Stuck feet's forces; zero-rate feet: who sticks, who separates.
-  Forces fS = stuck_forces(k, S);
+  const Forces& fS = stuck_forces(k, S);
   std::array<Arc, max_feet> arcS{};
   bool release = false;
   for (int i = 0; i < n; ++i)
     if (has(S, i)) {
-      arcS[i] = make_arc(fS.N[i], k.opt.tangency_half_width);
+      arcS[i] = k.tab.force_arc[S][i];
       release = release || nonpos_now(arcS[i], Phi0, k.opt.arc_phase_tolerance);
     }
   if (resting || release) {
@@ -567,7 +608,7 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
   // towards the floor; sum the geometric series of bounces to its accumulation point.
   for (int i = 0; i < n; ++i) {
     if (!has(rising, i)) continue;
-    Qs F = gap_accel(k, S, fS, i);
+    Qs F = gap_accel(k.sys, S, fS, i);
     double a = F.c0 + F.s * sp0 + F.c * cp0;
     if (!(a < 0)) continue;
     double flight = 2 * v[i] / -a;
@@ -581,7 +622,7 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
                     (v[i] <= k.opt.chatter_velocity && tail * k.sys.omega <= k.opt.chatter_tail_phase);
     if (!summable || !(tail < T)) continue;
     unsigned A0 = S | bit(i);
-    Forces f0 = stuck_forces(k, A0);
+    const Forces& f0 = stuck_forces(k, A0);
     if (!f0.ok) continue;
     BodyState b = st.body;
     project(k, b, A0, sp0, cp0, true);

@@ -13,6 +13,7 @@
 // Model/workspace split: a RigidEngine is constant after construction and can be
 // shared by threads; all mutable state lives in the caller's State.
 #include <cstdint>
+#include <memory>
 
 #include "gallop/engine/contact_system.hpp"
 #include "gallop/engine/event.hpp"
@@ -60,6 +61,8 @@ struct RigidOptions {
   double grazing_rate = 1e-9;
 };
 
+struct RigidTables;  // what each stuck set fixes, once per engine (rigid_engine.cpp)
+
 class RigidEngine {
  public:
   static constexpr bool compliant = false;  // events carry Newton impulses (engine_concept.hpp)
@@ -99,6 +102,7 @@ class RigidEngine {
   double gap_tol_ = 0, rate_tol_ = 0;  // m, m/s
   double simultaneous_dt_ = 0;         // s
   double root_time_tol_ = 0;           // s
+  std::shared_ptr<const RigidTables> tables_;
 };
 
 }  // namespace gallop
