@@ -354,6 +354,8 @@ SimulationSummary summarise(const Engine& engine, State state, const SimulateOpt
                       state.time, std::vector<double>(nf, 0.0), std::vector<double>(nf, 0.0),
                       std::vector<double>(nf, 0.0), std::vector<double>(nf, 0.0), std::vector<double>(nf, 0.0)};
   out.max_pitch_run_rad = system.pitch ? std::fabs(state.body.pitch) : 0.0;
+  // The window's section points at once rather than by doublings (each a copy).
+  out.section.reserve(static_cast<std::size_t>(std::clamp<std::int64_t>(options.impacts + 16, 0, max_kept_points)));
   if (options.transient == 0) {
     obs.start_window(state.time, state.body.surge);
     out.max_height_m = state.body.height;

@@ -1,6 +1,9 @@
 // gallop: where a piezoelectric ultrasonic crawler moves periodically, and where it does not.
 #include <CLI/CLI.hpp>
 #include <iostream>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "commands.hpp"
 #include "provenance.hpp"
@@ -8,6 +11,14 @@
 
 int main(int argc, char** argv) {
   using namespace gallop::cli;
+#if defined(__GLIBC__)
+  // simulate() keeps its window's section points (tens of MB at a sweep point); glibc
+  // would give every such block back to the kernel when freed and fault the next
+  // point's in page by page (a tenth of a simulation's time, measured by `gallop
+  // bench`). Freed memory stays with the process instead, up to its high-water mark.
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#endif
   CLI::App app{"gallop: vertical periodicity of a galloping piezoelectric crawler (event-driven contact model)"};
   app.require_subcommand(1);
   record_command(argc, argv);
