@@ -195,7 +195,16 @@ bool LyapunovObserver::operator()(const Event& ev) {
   // as the product with flight(dt), without its multiplications by 1 and 0).
   pending_.row(0) += dt * pending_.row(1);
   if (m.dim() == 4) pending_.row(2) += dt * pending_.row(3);
-  pending_ = m.jump(previous_, ev) * pending_;
+  if (m.dim() == 2) {  // heave-only: the 2 x 2 product written out (two-term sums: Eigen's bits)
+    const TangentMatrix J = m.jump(previous_, ev);
+    const double p00 = pending_(0, 0), p01 = pending_(0, 1), p10 = pending_(1, 0), p11 = pending_(1, 1);
+    pending_(0, 0) = J(0, 0) * p00 + J(0, 1) * p10;
+    pending_(0, 1) = J(0, 0) * p01 + J(0, 1) * p11;
+    pending_(1, 0) = J(1, 0) * p00 + J(1, 1) * p10;
+    pending_(1, 1) = J(1, 0) * p01 + J(1, 1) * p11;
+  } else {
+    pending_ = m.jump(previous_, ev) * pending_;
+  }
   if (ev.kind != EventKind::horizon)
     step_rank_ = std::min(step_rank_, m.projector_rank(m.stuck_set(ev.state)));
   previous_ = ev.state;
@@ -208,8 +217,21 @@ void LyapunovObserver::renormalise(const SimTime& time) {
   const int d = m.dim();
   const TangentVector& w = m.weights();
   // The map in scaled coordinates, applied to the frame.
-  const TangentMatrix A = w.asDiagonal() * pending_ * w.cwiseInverse().asDiagonal() * frame_;
-  pending_ = TangentMatrix::Identity(d, d);
+  TangentMatrix A;
+  if (d == 2) {  // written out, in Eigen's order of operations
+    const double i0 = 1 / w(0), i1 = 1 / w(1);
+    const double b00 = w(0) * pending_(0, 0) * i0, b01 = w(0) * pending_(0, 1) * i1;
+    const double b10 = w(1) * pending_(1, 0) * i0, b11 = w(1) * pending_(1, 1) * i1;
+    A.resize(2, 2);
+    A(0, 0) = b00 * frame_(0, 0) + b01 * frame_(1, 0);
+    A(0, 1) = b00 * frame_(0, 1) + b01 * frame_(1, 1);
+    A(1, 0) = b10 * frame_(0, 0) + b11 * frame_(1, 0);
+    A(1, 1) = b10 * frame_(0, 1) + b11 * frame_(1, 1);
+    pending_(0, 0) = 1, pending_(0, 1) = 0, pending_(1, 0) = 0, pending_(1, 1) = 1;
+  } else {
+    A = w.asDiagonal() * pending_ * w.cwiseInverse().asDiagonal() * frame_;
+    pending_ = TangentMatrix::Identity(d, d);
+  }
   const int rank = step_rank_;
   step_rank_ = d;
   TangentMatrix Q, R;
