@@ -9,6 +9,7 @@
 
 #include "gallop/design/errors.hpp"
 #include "gallop/motion/motion.hpp"
+#include "gallop/motion/phase_sincos.hpp"
 #include "harmonic_arc.hpp"
 
 namespace gallop {
@@ -127,7 +128,9 @@ void advance_events(const Context& k, SimTime now, double left, BodyState& b, st
   const double w = sys.omega;
   int stalls = 0;
   while (left > 0) {
-    const double Phi = now.phase, sp = std::sin(Phi), cp = std::cos(Phi);
+    const double Phi = now.phase;
+    double sp, cp;
+    phase_sincos(Phi, sp, cp);
     decide(k, b, Phi, sp, cp, slip);
     int grip = -1;
     for (int i = 0; i < sys.feet && grip < 0; ++i)
@@ -153,7 +156,8 @@ void advance_events(const Context& k, SimTime now, double left, BodyState& b, st
         if (r && *r < dt) dt = *r, zero_foot = j, cone_end = false;
       }
       const SimTime t1 = now.advanced(dt, w);
-      const double sp1 = std::sin(t1.phase), cp1 = std::cos(t1.phase);
+      double sp1, cp1;
+      phase_sincos(t1.phase, sp1, cp1);
       b.surge -= sys.tip_position(grip, sp1, cp1) - sys.tip_position(grip, sp, cp);
       b.surge_velocity = -sys.tip_velocity(grip, sp1, cp1);
       for (int j = 0; j < sys.feet; ++j)
@@ -187,7 +191,8 @@ void advance_events(const Context& k, SimTime now, double left, BodyState& b, st
         if (r && *r < dt) dt = *r, zero_foot = i;
       }
       const SimTime t1 = now.advanced(dt, w);
-      const double sp1 = std::sin(t1.phase), cp1 = std::cos(t1.phase);
+      double sp1, cp1;
+      phase_sincos(t1.phase, sp1, cp1);
       b.surge = X.value(dt, sp1, cp1);
       b.surge_velocity = X.rate(dt, sp1, cp1, w);
       for (int i = 0; i < sys.feet; ++i)
