@@ -725,23 +725,13 @@ TEST_CASE("first_root agrees with a brute-force reference on random motions",
       continue;
     }
     const Scan s = reference(m, lo, hi, ral);
-    auto check = [&](const std::optional<double>& root, bool count) {
-      std::string bad = check_against_reference(m, lo, hi, ral, root, s);
-      if (!bad.empty() && opt.touch_tolerance > 0 && root) {
-        // a grazing root within touch_tolerance is a root by definition
-        const double F = ral ? double(diff_ld(m, *root, lo)) : double(f_ld(m, *root));
-        if (F <= opt.touch_tolerance + 16 * noise_at(m, *root)) bad.clear(), grazing += count;
-      }
-      return bad;
-    };
-    CHECK(check(r, true) == "");
-    // The caller's sin and cos at lo (RootOptions::sin_at_lo, as the engine passes them,
-    // correct to an ulp or two) find a root as good.
-    RootOptions known = opt;
-    const LD theta = LD(m.omega) * lo + m.phase;
-    known.sin_at_lo = double(std::sin(theta));
-    known.cos_at_lo = double(std::cos(theta));
-    CHECK(check(first_root(m, lo, hi, ral, known), false) == "");
+    std::string bad = check_against_reference(m, lo, hi, ral, r, s);
+    if (!bad.empty() && opt.touch_tolerance > 0 && r) {
+      // a grazing root within touch_tolerance is a root by definition
+      const double F = ral ? double(diff_ld(m, *r, lo)) : double(f_ld(m, *r));
+      if (F <= opt.touch_tolerance + 16 * noise_at(m, *r)) bad.clear(), ++grazing;
+    }
+    CHECK(bad == "");
     if (r) {
       ++with_root;
       // well-conditioned crossings agree with the reference's bisection

@@ -274,14 +274,8 @@ inline double gap_resolution(const Konst& k, const BodyState& b, int i) {
   return k.gap_tol + 8 * eps * (std::fabs(b.height) + std::fabs(k.sys.lever[i] * b.pitch) + std::fabs(k.sys.amplitude[i]));
 }
 
-// The gap of free foot j in mode m as a Motion in tau, with sin and cos of its sinusoid's
-// phase at tau = 0 from those of the drive phase (sp0, cp0), by angle addition.
-struct GapMotion {
-  Motion f;
-  double sin0 = 0, cos0 = 1;
-  double value0() const { return f.c0 + f.amp * sin0; }  // the gap at tau = 0
-};
-GapMotion gap_motion(const Konst& k, const Mode& m, int j, double Phi0, double sp0, double cp0) {
+// The gap of free foot j in mode m as a Motion in tau.
+Motion gap_motion(const Konst& k, const Mode& m, int j, double Phi0) {
   Qs q = m.Y;
   q_axpy(q, k.sys.lever[j], m.th);
   q.s += k.sys.us[j];
@@ -298,12 +292,7 @@ GapMotion gap_motion(const Konst& k, const Mode& m, int j, double Phi0, double s
     f.amp = k.tab.gap_amp[m.stuck][j];  // std::hypot(q.s, q.c)
     f.phase = Phi0 + k.tab.gap_phase[m.stuck][j];  // Phi0 + std::atan2(q.c, q.s)
   }
-  GapMotion g{f};
-  if (f.amp > 0) {  // amp sin(Phi + phi) = s sin(Phi) + c cos(Phi)
-    g.sin0 = (q.s * sp0 + q.c * cp0) / f.amp;
-    g.cos0 = (q.s * cp0 - q.c * sp0) / f.amp;
-  }
-  return g;
+  return f;
 }
 
 // Where the quadratic part of a concave gap comes down to within |amp| of the floor
@@ -328,8 +317,7 @@ inline double rate_resolution(const Konst& k, const BodyState& b, int i) {
 // First contact of free foot j within (0, hi] (gap f in mode m), or inf. `resolution`
 // is the rounding level of the gap at tau = 0 (gap_resolution).
 double search_gap(const Konst& k, const Mode& m, int j, Start start, double Phi0, double hi, double resolution,
-                  const GapMotion& g) {
-  const Motion& f = g.f;
+                  const Motion& f) {
   if (start == Start::clear && f.c2 <= 0 && std::isfinite(hi)) {
     // concave quadratic part: its minimum over (0, hi] is at an end; no contact is
     // possible while it stays above |amp| (a cheap skip before the guaranteed search)
@@ -339,13 +327,11 @@ double search_gap(const Konst& k, const Mode& m, int j, Start start, double Phi0
   RootOptions ro;
   ro.time_tolerance = k.root_time_tol;
   ro.touch_tolerance = resolution;  // a grazing minimum within rounding of zero is a contact
-  ro.sin_at_lo = g.sin0;            // searches that start at tau = 0
-  ro.cos_at_lo = g.cos0;
   std::optional<double> r;
   switch (start) {
     case Start::clear:
       // never a "root" at tau = 0 for a foot clear of the floor
-      ro.touch_tolerance = std::min(ro.touch_tolerance, 0.5 * g.value0());
+      ro.touch_tolerance = std::min(ro.touch_tolerance, 0.5 * f.value(0));
       r = first_root(f, 0, hi, false, ro);
       break;
     case Start::rising:
@@ -360,7 +346,6 @@ double search_gap(const Konst& k, const Mode& m, int j, Start start, double Phi0
       double fc = f.value(tc);
       if (fc <= resolution) return tc;  // a sliver of flight, below resolution
       ro.touch_tolerance = std::min(ro.touch_tolerance, 0.5 * fc);
-      ro.sin_at_lo = ro.cos_at_lo = std::numeric_limits<double>::quiet_NaN();  // starts at tc
       r = first_root(f, tc, hi, false, ro);
       break;
     }
@@ -631,7 +616,7 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
     for (int j = 0; j < n && clear; ++j)
       if (!has(A0, j))
         clear = !(search_gap(k, m0, j, start[j], Phi0, tail, gap_resolution(k, b, j),
-                             gap_motion(k, m0, j, Phi0, sp0, cp0)) <=
+                             gap_motion(k, m0, j, Phi0)) <=
                   tail);
     if (!clear) continue;
     SimTime t1 = st.time.advanced(tail, k.sys.omega);
@@ -685,13 +670,13 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
       if (t < best) best = t, foot = i, liftoff = true;
     }
   std::array<double, max_feet> t_hit{inf, inf};
-  std::array<GapMotion, max_feet> gaps{};
+  std::array<Motion, max_feet> gaps{};
   std::array<int, max_feet> order{0, 1};
   std::array<double, max_feet> key{0, 0};
   for (int j = 0; j < n; ++j)
     if (!has(S, j)) {
-      gaps[j] = gap_motion(k, m, j, Phi0, sp0, cp0);
-      key[j] = band_entry(gaps[j].f);
+      gaps[j] = gap_motion(k, m, j, Phi0);
+      key[j] = band_entry(gaps[j]);
     }
   if (n == 2 && key[1] < key[0]) order = {1, 0};
   for (int o = 0; o < n; ++o) {

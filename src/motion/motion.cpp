@@ -28,10 +28,7 @@
 //  * roots are polished on a bracket where r crosses zero once: Halley steps (r'' comes
 //    free with every sample) from the end that moved last, a probe half a tolerance past
 //    a converged end, bisection if the bracket stops halving. The right end (r <= 0) is
-//    returned. A prediction that the last sample's Taylor bound (|r'''| <= |amp|
-//    omega^3) already brackets within the tolerance ends the search unsampled; where
-//    the rounding of r is wider than the tolerance (long flights), a sample at the
-//    prediction that is not positive does.
+//    returned.
 // Cost: samples near an evaluated one are obtained by rotating its sin and cos with the
 // series (no libm call), samples at inflection points from sin = kappa, cos = +-cos(alpha).
 #include "gallop/motion/motion.hpp"
@@ -193,11 +190,7 @@ class Finder {
     aww_ = aw_ * w;
     if (amp != 0) {
       theta_ = reduce(w * lo + ph);
-      if (o.sin_at_lo == o.sin_at_lo && o.cos_at_lo == o.cos_at_lo) {
-        st_ = o.sin_at_lo;
-        ct_ = o.cos_at_lo;
-        known_lo_trig_ = true;
-      } else if (K > 0) {  // K = 0 needs sin theta only when lo is inside the band
+      if (K > 0) {  // K = 0 needs sin theta only when lo is inside the band
         st_ = std::sin(theta_);
         ct_ = std::cos(theta_);
       }
@@ -308,7 +301,6 @@ class Finder {
   Sample at(double h) const {
     if (amp_ == 0) return plain(h, 0, 0);
     if (use_near_lo(h)) return near_lo(h);
-    if (h == 0 && known_lo_trig_) return plain(0, st_, ct_);
     const double psi = theta_ + w_ * h;
     return plain(h, std::sin(psi), std::cos(psi));
   }
@@ -537,57 +529,6 @@ class Finder {
     return (c > x.h && c < y.h) ? c : kNaN;
   }
 
-  // r at e.h + t from the Taylor expansion at the sample e, r = e.v + e.d t + e.dd t^2 / 2
-  // + R with |R| <= |r'''| |t|^3 / 6 and |r'''| <= |amp| omega^3 (P is quadratic), and the
-  // bound on what that misses besides the rounding of e.v: R and the rounding of e's
-  // derivatives times t (their terms' magnitudes, a few ulps each).
-  double taylor(const Sample& e, double t, double& model_error) const {
-    const double at = std::fabs(t);
-    const double slope_mag = std::fabs(p1_) + std::fabs(q1_) + 2 * (std::fabs(p2_) + std::fabs(q2_)) * std::fabs(e.h) +
-                             std::fabs(aw_) + std::fabs(e.d);
-    const double curve_mag = 2 * (std::fabs(p2_) + std::fabs(q2_)) + std::fabs(aww_);
-    model_error = std::fabs(aww_) * w_ * at * at * at / 6 * (1 + 1e-6) + 8 * kEps * at * (slope_mag + at * curve_mag);
-    return e.v + t * (e.d + 0.5 * t * e.dd);
-  }
-  // The sign of r at e.h + t where the expansion decides it (twice e's rounding over), else 0.
-  int taylor_sign(const Sample& e, double t) const {
-    double model_error;
-    const double value = taylor(e, t, model_error);
-    const double slack = model_error + 2 * noise(e);
-    return value > slack ? 1 : (value < -slack ? -1 : 0);
-  }
-
-  // Halley's prediction c from the sample e, when it ends the search without more
-  // sampling, else NaN:
-  //  * e's Taylor bound gives r > 0 half a tolerance before c and r < 0 half a tolerance
-  //    after (inside (x, y)): the right end. One step from a sample 1e-5 rad from the
-  //    root (|R| ~ 1e-16 |amp|) certifies a bracket of 1e-13 rad (|r| ~ |r'| 5e-14 at
-  //    its ends).
-  //  * The rounding of r spans more than that bracket (|r'| tol / 2 below twice e's
-  //    rounding: a long flight whose quadratic terms cancel to the gap) and the
-  //    expansion puts c on the root within that rounding: c with `rounding_limited`
-  //    set. No bracket could be narrower than that rounding; the caller samples c and
-  //    takes it when r(c) <= 0 as computed (r(c) = 0 up to the rounding of r, and on
-  //    the floor's side: the engine and the continuation read the sign).
-  double certified_root(const Sample& e, const Sample& x, const Sample& y, bool& rounding_limited) const {
-    rounding_limited = false;
-    if (e.h == 0 && K > 0) return kNaN;  // the known root at lo: r and r' vanish there
-    const double c = halley(e);
-    if (!(c > x.h && c < y.h)) return kNaN;
-    const double half = 0.5 * tol(c), t = c - e.h;
-    const double rounding = noise(e), slope_half = std::fabs(e.d) * half;
-    if (slope_half <= 2 * rounding) {
-      double model_error;
-      const double value = taylor(e, t, model_error);
-      if (!(model_error <= rounding && std::fabs(value) <= rounding)) return kNaN;
-      rounding_limited = true;
-      return c;
-    }
-    if (c - half > x.h && taylor_sign(e, t - half) <= 0) return kNaN;
-    if (c + half < y.h && taylor_sign(e, t + half) >= 0) return kNaN;
-    return std::min(c + half, y.h);
-  }
-
   double solve(Sample x, Sample y) const {
     Sample ax = x, ay = y;  // samples are rotated from these anchors, never chained
     // first from the end predicting the shorter Newton step (from the known root at 0: the
@@ -601,26 +542,19 @@ class Finder {
       const double w = y.h - x.h;
       const double tl = tol(y.h);
       if (w <= tl) break;
-      bool rounding_limited;
-      const double root = certified_root(from_x ? x : y, x, y, rounding_limited);
-      if (root == root && !rounding_limited) return root;
-      double c = root;
-      if (!rounding_limited && !(c == c)) {
-        c = step_from(from_x, x, y, tl);
-        if (!(c == c)) c = step_from(!from_x, x, y, tl);
-        // Halley converging from one side leaves the other end in place; bisect only when
-        // the steps themselves stop shrinking fast (twice in a row), or there is no step
-        const double step = (c == c) ? std::min(c - x.h, y.h - c) : kInf;
-        slow = step > 0.25 * last_step ? slow + 1 : 0;
-        last_step = step;
-        if (!(c == c) || slow >= 2) {
-          c = x.h + 0.5 * w;
-          slow = 0;
-          last_step = 0.5 * w;
-        }
+      double c = step_from(from_x, x, y, tl);
+      if (!(c == c)) c = step_from(!from_x, x, y, tl);
+      // Halley converging from one side leaves the other end in place; bisect only when
+      // the steps themselves stop shrinking fast (twice in a row), or there is no step
+      const double step = (c == c) ? std::min(c - x.h, y.h - c) : kInf;
+      slow = step > 0.25 * last_step ? slow + 1 : 0;
+      last_step = step;
+      if (!(c == c) || slow >= 2) {
+        c = x.h + 0.5 * w;
+        slow = 0;
+        last_step = 0.5 * w;
       }
       const Sample p = at(c, c - ax.h < ay.h - c ? ax : ay);
-      if (rounding_limited && p.v <= 0) return c;
       from_x = p.v > 0;
       if (p.gen == 0) (from_x ? ax : ay) = p;
       if (from_x) x = p;
@@ -639,7 +573,6 @@ class Finder {
   double lead_ = 0, next_ = 0, lead_over_fact_ = 0;  // K >= 1: r^(K)(0) and r^(K+1)(0)
   double safe_ = 0;                                    // K >= 1: r > 0 on (0, safe_]
   bool finite_ = true;
-  bool known_lo_trig_ = false;  // st_, ct_ given by the caller (RootOptions::sin_at_lo)
   // convexity pieces
   bool single_ = true, single_convex_ = true, up_convex_ = false;
   double beta1_ = 0, w_up_ = 0, kappa_ = 0, cos_alpha_ = 1;
