@@ -72,8 +72,8 @@ Cone cone(const Context& k, int g, const std::array<std::int8_t, max_feet>& slip
     }
   add(plus, 1.0, F);
   add(minus, -1.0, F);
-  return Cone{detail::make_arc(plus.c0, plus.s, plus.c, k.res.arc_min),
-              detail::make_arc(minus.c0, minus.s, minus.c, k.res.arc_min)};
+  return Cone{detail::make_arc_remembered(plus.c0, plus.s, plus.c, k.res.arc_min),
+              detail::make_arc_remembered(minus.c0, minus.s, minus.c, k.res.arc_min)};
 }
 // Which way a foot at zero slip slides when the cone cannot hold it: the missing force
 // points forward (F_g > mu N: the body lags the tip, s < 0) or backward.

@@ -55,6 +55,23 @@ inline Arc make_arc(double c0, double s, double c, double arc_min) {
   a.width = 2 * D;
   return a;
 }
+// make_arc remembered for the last four harmonics asked for on this thread (the same
+// bits: a pure function of its arguments). A persistent contact asks for the same
+// friction cone at every stick-slip event, and each costs an acos, an atan2 and a hypot.
+inline Arc make_arc_remembered(double c0, double s, double c, double arc_min) {
+  struct Entry {
+    double c0 = std::numeric_limits<double>::quiet_NaN(), s = 0, c = 0, arc_min = 0;
+    Arc arc;
+  };
+  thread_local Entry cache[4];
+  thread_local int next = 0;
+  for (const Entry& e : cache)
+    if (e.c0 == c0 && e.s == s && e.c == c && e.arc_min == arc_min) return e.arc;
+  const Arc a = make_arc(c0, s, c, arc_min);
+  cache[next] = Entry{c0, s, c, arc_min, a};
+  next = (next + 1) & 3;
+  return a;
+}
 // h <= 0 now, or about to be.
 inline bool nonpos_now(const Arc& a, double Phi, double eps) {
   constexpr double two_pi = 2 * std::numbers::pi;
