@@ -128,6 +128,40 @@ int TangentModel::projector_rank(unsigned stuck) const {
   return std::max(0, dim() - 2 * rank);
 }
 
+// jump() heave-only, its 2 x 2 algebra written out: the products and sums of the generic
+// path below in their order (sums of two terms: the same bits), without Eigen's
+// dynamic-size machinery (a sixth of simulate()'s analysis on the crawler). Only Y' is
+// reflected, and only Y has a gap gradient (n = (1, 0)).
+TangentMatrix TangentModel::heave_jump(const State& before, const Event& ev, const ContactBlock& c, unsigned S0,
+                                       unsigned S1, double phase, double sp, double cp) const {
+  (void)before;
+  double dv = 0, dt = 0;  // (K J)(0, 0) and (-K u'')(0)
+  for (int k = 0; k < c.n; ++k) {
+    const int i = c.foot[k];
+    const double Cd = ev.rate_before[static_cast<std::size_t>(i)] < -rate_scale_ ? 1.0 + system_.restitution : 1.0;
+    const double K = c.MJW(0, k) * Cd;
+    dv = k == 0 ? K * c.J(k, 0) : dv + K * c.J(k, 0);
+    dt = k == 0 ? -K * system_.foot_acceleration(i, sp, cp) : dt + -K * system_.foot_acceleration(i, sp, cp);
+  }
+  const double R11 = 1.0 - dv, Rt1 = dt;
+  BodyState bm = ev.state.body;
+  for (int i = 0; i < feet(); ++i) bm.velocity -= system_.inv_mass * ev.impulse[static_cast<std::size_t>(i)];
+  const TangentVector fm = field(bm, phase, S0), fp = field(ev.state.body, phase, S1);
+  const double vminus = ev.velocity_before;
+  // R fm, R = [[1, 0], [0, R11]]; u = (fp - R fm - Rt) / v-; S = R + u (1, 0)
+  const double Rfm0 = 1.0 * fm(0) + 0.0 * fm(1), Rfm1 = 0.0 * fm(0) + R11 * fm(1);
+  const double u0 = ((fp(0) - Rfm0) - 0.0) / vminus, u1 = ((fp(1) - Rfm1) - Rt1) / vminus;
+  TangentMatrix S(2, 2);
+  S(0, 0) = 1.0 + u0 * 1.0, S(0, 1) = 0.0 + u0 * 0.0;
+  S(1, 0) = 0.0 + u1 * 1.0, S(1, 1) = R11 + u1 * 0.0;
+  if (!S1) return S;
+  const TangentMatrix& P = blocks_[S1].projector;
+  TangentMatrix out(2, 2);
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j) out(i, j) = P(i, 0) * S(0, j) + P(i, 1) * S(1, j);
+  return out;
+}
+
 TangentMatrix TangentModel::jump(const State& before, const Event& ev) const {
   const int d = dim();
   const unsigned S0 = stuck_set(before), S1 = stuck_set(ev.state);
@@ -145,6 +179,7 @@ TangentMatrix TangentModel::jump(const State& before, const Event& ev) const {
 
   // R_x and R_t from the Newton impact of the active set.
   const ContactBlock& c = blocks_[active];
+  if (!pitch()) return heave_jump(before, ev, c, S0, S1, phase, sp, cp);
   Eigen::Matrix<double, Eigen::Dynamic, 1, 0, max_feet, 1> Cd(c.n), uacc(c.n);
   for (int k = 0; k < c.n; ++k) {
     const int i = c.foot[k];
