@@ -195,16 +195,18 @@ bool LyapunovObserver::operator()(const Event& ev) {
   // as the product with flight(dt), without its multiplications by 1 and 0).
   pending_.row(0) += dt * pending_.row(1);
   if (m.dim() == 4) pending_.row(2) += dt * pending_.row(3);
-  if (m.dim() == 2) {  // heave-only: the 2 x 2 product written out (two-term sums: Eigen's bits)
-    const TangentMatrix J = m.jump(previous_, ev);
-    const double p00 = pending_(0, 0), p01 = pending_(0, 1), p10 = pending_(1, 0), p11 = pending_(1, 1);
-    pending_(0, 0) = J(0, 0) * p00 + J(0, 1) * p10;
-    pending_(0, 1) = J(0, 0) * p01 + J(0, 1) * p11;
-    pending_(1, 0) = J(1, 0) * p00 + J(1, 1) * p10;
-    pending_(1, 1) = J(1, 0) * p01 + J(1, 1) * p11;
-  } else {
-    pending_ = m.jump(previous_, ev) * pending_;
-  }
+  // pending = J pending, written out (d <= 4; heave-only sums of two terms: Eigen's bits)
+  const TangentMatrix J = m.jump(previous_, ev);
+  const int d = m.dim();
+  double P[4][4];
+  for (int i = 0; i < d; ++i)
+    for (int j = 0; j < d; ++j) P[i][j] = pending_(i, j);
+  for (int i = 0; i < d; ++i)
+    for (int j = 0; j < d; ++j) {
+      double sum = J(i, 0) * P[0][j];
+      for (int k = 1; k < d; ++k) sum += J(i, k) * P[k][j];
+      pending_(i, j) = sum;
+    }
   if (ev.kind != EventKind::horizon)
     step_rank_ = std::min(step_rank_, m.projector_rank(m.stuck_set(ev.state)));
   previous_ = ev.state;
@@ -217,21 +219,18 @@ void LyapunovObserver::renormalise(const SimTime& time) {
   const int d = m.dim();
   const TangentVector& w = m.weights();
   // The map in scaled coordinates, applied to the frame.
-  TangentMatrix A;
-  if (d == 2) {  // written out, in Eigen's order of operations
-    const double i0 = 1 / w(0), i1 = 1 / w(1);
-    const double b00 = w(0) * pending_(0, 0) * i0, b01 = w(0) * pending_(0, 1) * i1;
-    const double b10 = w(1) * pending_(1, 0) * i0, b11 = w(1) * pending_(1, 1) * i1;
-    A.resize(2, 2);
-    A(0, 0) = b00 * frame_(0, 0) + b01 * frame_(1, 0);
-    A(0, 1) = b00 * frame_(0, 1) + b01 * frame_(1, 1);
-    A(1, 0) = b10 * frame_(0, 0) + b11 * frame_(1, 0);
-    A(1, 1) = b10 * frame_(0, 1) + b11 * frame_(1, 1);
-    pending_(0, 0) = 1, pending_(0, 1) = 0, pending_(1, 0) = 0, pending_(1, 1) = 1;
-  } else {
-    A = w.asDiagonal() * pending_ * w.cwiseInverse().asDiagonal() * frame_;
-    pending_ = TangentMatrix::Identity(d, d);
-  }
+  // written out (heave-only in Eigen's order of operations: the same bits)
+  TangentMatrix A(d, d);
+  double B[4][4];
+  for (int i = 0; i < d; ++i)
+    for (int j = 0; j < d; ++j) B[i][j] = w(i) * pending_(i, j) * (1 / w(j));
+  for (int i = 0; i < d; ++i)
+    for (int j = 0; j < d; ++j) {
+      double sum = B[i][0] * frame_(0, j);
+      for (int k = 1; k < d; ++k) sum += B[i][k] * frame_(k, j);
+      A(i, j) = sum;
+    }
+  pending_.setIdentity(d, d);
   const int rank = step_rank_;
   step_rank_ = d;
   TangentMatrix Q, R;

@@ -352,7 +352,9 @@ SimulationSummary summarise(const Engine& engine, State state, const SimulateOpt
   const std::size_t nf = static_cast<std::size_t>(system.feet);
   SummaryObserver obs{options, analysis ? analysed : tap, system, out, state, rigid ? &*rigid : nullptr, 0, false,
                       state.time, std::vector<double>(nf, 0.0), std::vector<double>(nf, 0.0),
-                      std::vector<double>(nf, 0.0), std::vector<double>(nf, 0.0), std::vector<double>(nf, 0.0)};
+                      std::vector<double>(nf, 0.0), std::vector<double>(nf, 0.0), std::vector<double>(nf, 0.0),
+                      {},
+                      0};
   out.max_pitch_run_rad = system.pitch ? std::fabs(state.body.pitch) : 0.0;
   // The window's section points at once rather than by doublings (each a copy).
   out.section.reserve(static_cast<std::size_t>(std::clamp<std::int64_t>(options.impacts + 16, 0, max_kept_points)));
