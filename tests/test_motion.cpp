@@ -9,6 +9,7 @@
 #include "catch_compat.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <iomanip>
 #include <limits>
 #include <numbers>
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "gallop/design/errors.hpp"
+#include "gallop/motion/phase_sincos.hpp"
 #include "gallop/motion/motion.hpp"
 
 using gallop::first_root;
@@ -752,4 +754,35 @@ TEST_CASE("first_root agrees with a brute-force reference on random motions",
   INFO("with root " << with_root << ", without " << without << ", at lo " << at_lo
                     << ", grazing " << grazing);
   CHECK(at_lo > 0);
+}
+
+TEST_CASE("phase_sincos gives std::sin and std::cos bit for bit, remembered or not", "[motion]") {
+  // The engine, the tangent map and the observers ask for an event's phase in turn; the
+  // two-entry memory must never hand out another phase's values.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> U(0, 2 * kPi);
+  std::vector<double> phases;
+  for (int i = 0; i < 2000; ++i) phases.push_back(U(rng));
+  int mismatches = 0;
+  auto check = [&](double p) {
+    double s, c;
+    gallop::phase_sincos(p, s, c);
+    const double es = std::sin(p), ec = std::cos(p);
+    if (std::memcmp(&s, &es, sizeof s) != 0 || std::memcmp(&c, &ec, sizeof c) != 0) ++mismatches;
+  };
+  for (std::size_t i = 0; i + 2 < phases.size(); ++i) {
+    check(phases[i]);      // new
+    check(phases[i]);      // remembered
+    check(phases[i + 1]);  // new, the other entry
+    check(phases[i]);      // the first, still remembered
+    check(phases[i + 2]);  // evicts one of them
+    check(std::nextafter(phases[i + 2], 10.0));  // one ulp away: not the same phase
+  }
+  check(0.0);
+  check(-0.0);  // equal to 0.0, and sin(-0) = -0: must not be served sin(+0)
+  double s = 1, c = 1;
+  gallop::phase_sincos(std::numeric_limits<double>::quiet_NaN(), s, c);
+  CHECK(std::isnan(s));
+  CHECK(std::isnan(c));
+  CHECK(mismatches == 0);
 }

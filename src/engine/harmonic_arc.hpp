@@ -8,7 +8,9 @@
 // non-positive (about to lose its sign), within eps before its end as positive. These
 // two zones partition the cycle, so of two complementary decisions (stick or fly, grip
 // or slide) exactly one is admissible at any phase.
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 
@@ -59,16 +61,20 @@ inline Arc make_arc(double c0, double s, double c, double arc_min) {
 // bits: a pure function of its arguments). A persistent contact asks for the same
 // friction cone at every stick-slip event, and each costs an acos, an atan2 and a hypot.
 inline Arc make_arc_remembered(double c0, double s, double c, double arc_min) {
+  // keyed on the bits (the sign of a zero changes atan2)
   struct Entry {
-    double c0 = std::numeric_limits<double>::quiet_NaN(), s = 0, c = 0, arc_min = 0;
+    bool used = false;
+    std::uint64_t key[4] = {};
     Arc arc;
   };
   thread_local Entry cache[4];
   thread_local int next = 0;
+  const std::uint64_t key[4] = {std::bit_cast<std::uint64_t>(c0), std::bit_cast<std::uint64_t>(s),
+                                std::bit_cast<std::uint64_t>(c), std::bit_cast<std::uint64_t>(arc_min)};
   for (const Entry& e : cache)
-    if (e.c0 == c0 && e.s == s && e.c == c && e.arc_min == arc_min) return e.arc;
+    if (e.used && e.key[0] == key[0] && e.key[1] == key[1] && e.key[2] == key[2] && e.key[3] == key[3]) return e.arc;
   const Arc a = make_arc(c0, s, c, arc_min);
-  cache[next] = Entry{c0, s, c, arc_min, a};
+  cache[next] = Entry{true, {key[0], key[1], key[2], key[3]}, a};
   next = (next + 1) & 3;
   return a;
 }
