@@ -321,10 +321,11 @@ TEST_CASE("analyze refuses a derived drive frequency outside drive.frequency's r
         "feet.fractions=0.2,0.8"},
        "stator.length"},
   };
-  for (const Case& c : cases) {
+  for (const Case& c : cases) for (const char* beam : {"analytic", "fe"}) {
     Design d;
     for (const std::string& s : c.sets) set_assignment(d, s);
-    INFO(c.sets.front());
+    set_assignment(d, std::string("model.beam=") + beam);  // the FE frame fails to solve: the same key
+    INFO(c.sets.front() << " " << beam);
     try {
       (void)analyze(d);
       FAIL("accepted");

@@ -57,6 +57,7 @@ TEST_CASE("bad input is rejected with exit code 2 naming the culprit", "[cli][in
       {"modes --set model.pitch=maybe", "model.pitch"},
       {"modes --set stator.thickness=1e9", "stator.thickness"},
       {"modes --set stator.density=1e-300", "stator.density"},  // a 2.7e156 Hz drive (derived: analyze)
+      {"modes --set model.beam=fe --set stator.density=1e-300", "stator.density"},  // the FE frame's solve fails
       {"simulate --set stator.length=1e-9 --set pzt.length=1e-10 --set feet.fractions=0.2,0.8", "stator.length"},
       {"modes --set floor.material=granite", "floor.material"},
       {"modes --set noequals", "--set noequals"},

@@ -218,7 +218,19 @@ BeamResponse analyze(const Design& design) {
   validate(design);
   if (design.model.kind == ModelKind::table) return table_limit(design);
   const RigidBody body = rigid_body(design);
-  BeamResponse r = design.model.beam == BeamKind::fe ? crawler_fe(design, body) : crawler_analytic(design, body);
+  if (design.model.beam == BeamKind::fe) {
+    try {
+      BeamResponse r = crawler_fe(design, body);
+      check_derived(design, r);
+      return r;
+    } catch (const NumericalError&) {
+      // Keys absurd enough to break the frame's eigenproblem (a density of 1e-300) put
+      // the analytic beam's drive or body out of range too: name the key, as there.
+      check_derived(design, crawler_analytic(design, body));
+      throw;
+    }
+  }
+  BeamResponse r = crawler_analytic(design, body);
   check_derived(design, r);
   return r;
 }
