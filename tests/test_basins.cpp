@@ -304,3 +304,30 @@ TEST_CASE("attractors followed over Gamma keep their branch across the closed-fo
   bad.key = "init.velocity";
   CHECK_THROWS_AS(check_basin_vary(d, spec, bad), InputError);
 }
+
+TEST_CASE("a release grid over one whole period of the drive phase has N distinct phases", "[basins][input]") {
+  // The phase is periodic: FROM:FROM+2pi:N is N phases 2 pi / N apart (the end is the
+  // start again, and 2 pi itself is outside init.phase's [0, 2 pi)). Any other span keeps
+  // both ends, and a grid that ends past the range is still refused.
+  Design d;
+  d.model.kind = ModelKind::table;
+  d.table.gamma = 1.14;
+  d.contact.restitution = 0.7;
+  d.init.height = 1.4e-4;
+  BasinSpec spec;
+  const double two_pi = 2 * std::numbers::pi;
+  spec.axes = {{"init.velocity", 0.02, 0.3, 2}, {"init.phase", 0.0, two_pi, 4}};
+  REQUIRE(spec.axes[1].periodic());
+  REQUIRE_NOTHROW(validate_basin_spec(d, spec));
+  REQUIRE(basin_states(spec) == 8);
+  for (std::int64_t i = 0; i < 4; ++i) CHECK(release_values(spec, i)[1] == Approx(two_pi * static_cast<double>(i) / 4));
+  CHECK(release_values(spec, 3)[1] < two_pi);
+  spec.axes[1] = {"init.phase", 0.5, 0.5 + two_pi, 3};  // 0.5, 0.5 + 2 pi / 3, 0.5 + 4 pi / 3: all below 2 pi
+  CHECK(spec.axes[1].periodic());
+  CHECK_NOTHROW(validate_basin_spec(d, spec));
+  spec.axes[1] = {"init.phase", 0.5, 0.5 + two_pi, 100};  // its last phase, 0.5 + 0.99 (2 pi), is past 2 pi
+  CHECK_THROWS_AS(validate_basin_spec(d, spec), InputError);
+  spec.axes[1] = {"init.phase", 0.0, 6.2, 3};  // not a whole period: both ends, as before
+  CHECK_FALSE(spec.axes[1].periodic());
+  CHECK(release_values(spec, 2)[1] == 6.2);
+}

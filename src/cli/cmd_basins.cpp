@@ -268,7 +268,9 @@ void add_basins_command(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("basins", "attractors reached from many release states, and their basins' shares");
   static BasinArgs args;
   args.design.add_to(*cmd);
-  cmd->add_option("--grid", args.grid, "KEY=FROM:TO:N over a release-state key (repeatable; the first varies slowest)");
+  cmd->add_option("--grid", args.grid,
+                  "KEY=FROM:TO:N over a release-state key, both ends included (repeatable; the first varies slowest); "
+                  "init.phase over one whole period, FROM:FROM+2pi, gives N distinct phases 2 pi / N apart");
   cmd->add_option("--samples", args.samples, "N release states drawn uniformly in the --range box");
   cmd->add_option("--seed", args.seed, "seed of the random release states")->capture_default_str();
   cmd->add_option("--range", args.ranges, "KEY=FROM:TO: a side of the random box (repeatable)");

@@ -39,6 +39,11 @@ double uniform(std::uint64_t seed, std::int64_t index, std::size_t axis) {
 
 }  // namespace
 
+bool ReleaseAxis::periodic() const {
+  constexpr double two_pi = 2 * std::numbers::pi;
+  return key == "init.phase" && std::fabs((to - from) - two_pi) <= 1e-12 * two_pi;
+}
+
 const std::vector<std::string>& release_keys() {
   static const std::vector<std::string> keys = {"init.height", "init.velocity", "init.pitch", "init.pitch_rate",
                                                 "init.phase"};
@@ -69,6 +74,10 @@ std::vector<double> release_values(const BasinSpec& spec, std::int64_t index) {
     const ReleaseAxis& a = spec.axes[j];
     const std::int64_t i = index % a.count;
     index /= a.count;
+    if (a.periodic()) {
+      v[j] = a.from + (a.to - a.from) * static_cast<double>(i) / static_cast<double>(a.count);
+      continue;
+    }
     v[j] = a.count == 1 ? a.from
                         : (i == a.count - 1 ? a.to
                                             : a.from + (a.to - a.from) * static_cast<double>(i) /
@@ -101,8 +110,12 @@ void validate_basin_spec(const Design& base, const BasinSpec& spec) {
     if (a.key == "init.pitch" || a.key == "init.pitch_rate")
       if (!pitch_of(base)) throw InputError(name, "needs model.pitch=true (a heave-only body has no pitch)");
     // Both ends must be valid values of the key (the key's own range, in validate()); a
-    // random box's upper end is open.
-    for (double x : {a.from, spec.random ? std::nextafter(a.to, a.from) : a.to}) {
+    // random box's upper end is open; a whole period of the drive phase ends a step short.
+    const double last = spec.random ? std::nextafter(a.to, a.from)
+                        : a.periodic() ? a.from + (a.to - a.from) * static_cast<double>(a.count - 1) /
+                                                  static_cast<double>(a.count)
+                                       : a.to;
+    for (double x : {a.from, last}) {
       Design d = base;
       *release_field(d, a.key) = x;
       try {

@@ -19,6 +19,9 @@ struct ReleaseAxis {
   std::string key;
   double from = 0, to = 0;
   std::int64_t count = 1;  // grid: values from, ..., to evenly (1: from alone); random: unused
+  // A grid of init.phase over one whole period (to = from + 2 pi): the drive phase is
+  // periodic, so its N values are from + 2 pi k / N, k < N (the end is the start again).
+  bool periodic() const;
 };
 
 struct BasinSpec {
