@@ -149,7 +149,6 @@ inline void release_slip(State& st, int feet) {
     if (st.contact[static_cast<std::size_t>(i)] != FootContact::stuck) st.slip[static_cast<std::size_t>(i)] = 0;
 }
 
-
 // Does free foot j (gap 0, rate 0) leave the floor while the feet of A stay stuck?
 // Decided on the force j would carry if it stuck too (A + j), so that it is the exact
 // complement of "j can stick"; on the gap acceleration when A + j cannot all stick.

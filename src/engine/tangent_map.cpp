@@ -132,9 +132,8 @@ int TangentModel::projector_rank(unsigned stuck) const {
 // path below in their order (sums of two terms: the same bits), without Eigen's
 // dynamic-size machinery (a sixth of simulate()'s analysis on the crawler). Only Y' is
 // reflected, and only Y has a gap gradient (n = (1, 0)).
-TangentMatrix TangentModel::heave_jump(const State& before, const Event& ev, const ContactBlock& c, unsigned S0,
-                                       unsigned S1, double phase, double sp, double cp) const {
-  (void)before;
+TangentMatrix TangentModel::heave_jump(const Event& ev, const ContactBlock& c, unsigned S0, unsigned S1, double phase,
+                                       double sp, double cp) const {
   double dv = 0, dt = 0;  // (K J)(0, 0) and (-K u'')(0)
   for (int k = 0; k < c.n; ++k) {
     const int i = c.foot[k];
@@ -179,7 +178,7 @@ TangentMatrix TangentModel::jump(const State& before, const Event& ev) const {
 
   // R_x and R_t from the Newton impact of the active set.
   const ContactBlock& c = blocks_[active];
-  if (!pitch()) return heave_jump(before, ev, c, S0, S1, phase, sp, cp);
+  if (!pitch()) return heave_jump(ev, c, S0, S1, phase, sp, cp);
   Eigen::Matrix<double, Eigen::Dynamic, 1, 0, max_feet, 1> Cd(c.n), uacc(c.n);
   for (int k = 0; k < c.n; ++k) {
     const int i = c.foot[k];

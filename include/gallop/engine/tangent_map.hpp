@@ -104,8 +104,9 @@ class TangentModel {
     TangentMatrix projector;
   };
   ContactBlock make_block(unsigned mask) const;
-  TangentMatrix heave_jump(const State& before, const Event& ev, const ContactBlock& c, unsigned S0, unsigned S1,
-                           double phase, double sp, double cp) const;
+  // jump() of an impact, heave-only (tangent_map.cpp)
+  TangentMatrix heave_jump(const Event& ev, const ContactBlock& c, unsigned S0, unsigned S1, double phase, double sp,
+                           double cp) const;
 
   ContactSystem system_;
   double rate_scale_ = 0;  // m/s: a rate this small is zero (grazing)
