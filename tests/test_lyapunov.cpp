@@ -222,7 +222,7 @@ TEST_CASE("the 2 x 2 renormalisation QR gives Eigen's Householder QR bit for bit
 TEST_CASE("the 4 x 4 renormalisation QR is a Householder QR with a positive diagonal", "[lyapunov]") {
   // Heave + pitch renormalises with positive_qr's own 4 x 4 reflections: against Eigen's
   // (the same reflections, summed in another order) and the defining properties, over
-  // random matrices across decades, graded ones (directions 1e16 apart, as a strongly
+  // random matrices across decades, graded ones (columns 1e15 apart, as a strongly
   // contracting contact leaves them) and rank-deficient ones (a sticking projection).
   std::mt19937_64 rng(2027);
   std::uniform_real_distribution<double> mantissa(-1, 1);
