@@ -309,11 +309,7 @@ TEST_CASE("a release grid over one whole period of the drive phase has N distinc
   // The phase is periodic: FROM:FROM+2pi:N is N phases 2 pi / N apart (the end is the
   // start again, and 2 pi itself is outside init.phase's [0, 2 pi)). Any other span keeps
   // both ends, and a grid that ends past the range is still refused.
-  Design d;
-  d.model.kind = ModelKind::table;
-  d.table.gamma = 1.14;
-  d.contact.restitution = 0.7;
-  d.init.height = 1.4e-4;
+  const Design d = table(1.14, 0.7);
   BasinSpec spec;
   const double two_pi = 2 * std::numbers::pi;
   spec.axes = {{"init.velocity", 0.02, 0.3, 2}, {"init.phase", 0.0, two_pi, 4}};
