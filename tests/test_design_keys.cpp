@@ -284,12 +284,22 @@ TEST_CASE("key_without_effect: keys that cannot change a design's results, and w
   Design given_mu;
   given_mu.friction.coefficient = 0.4;
   CHECK(dead(given_mu, "floor.material"));
+  // With pitch (rigid floor) friction acts once friction.coefficient is set: setting it
+  // matters, the keys only friction reads do not until then; compliant, it is not modelled.
   Design pitched;
   pitched.model.pitch = true;
-  CHECK(dead(pitched, "friction.coefficient"));
+  CHECK_FALSE(dead(pitched, "friction.coefficient"));
   CHECK(dead(pitched, "feet.height"));
-  CHECK(key_without_effect(pitched, "friction.coefficient")->reason.find("model.pitch=true") != std::string::npos);
+  CHECK(key_without_effect(pitched, "feet.height")->reason.find("friction.coefficient is set") != std::string::npos);
   CHECK(dead(pitched, "floor.material"));
+  Design pitched_mu = pitched;
+  pitched_mu.friction.coefficient = 0.3;
+  CHECK_FALSE(dead(pitched_mu, "feet.height"));
+  CHECK_FALSE(dead(pitched_mu, "friction.coefficient"));
+  Design pitched_compliant = pitched_mu;
+  pitched_compliant.contact.model = ContactModel::compliant;
+  CHECK(dead(pitched_compliant, "friction.coefficient"));
+  CHECK(key_without_effect(pitched_compliant, "friction.coefficient")->reason.find("compliant") != std::string::npos);
   CHECK(dead(table, "feet.height"));
   CHECK_FALSE(dead(table, "table.tangential_gamma"));
   CHECK(dead(crawler, "table.tangential_gamma"));

@@ -408,7 +408,8 @@ SimulationSummary summarise(const Engine& engine, const Design& design, const Si
                             const EventTap& tap) {
   const State start = options.initial ? *options.initial : initial_state(design, engine.system());
   if constexpr (LinearisableEngine<Engine>) {
-    if (options.stability) {
+    // (coupled friction, heave + pitch: no linearisation yet; the summary only)
+    if (options.stability && !engine.system().coupled) {
       StabilityObserver<Engine> stability(engine, start, options);
       return summarise(engine, start, options, tap, &stability);
     }

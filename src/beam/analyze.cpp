@@ -65,6 +65,11 @@ double drive_omega(const Design& d, const std::vector<ModeInfo>& modes) {
   return two_pi * modes[d.drive.mode - 1].frequency_hz;
 }
 
+// Each foot's tip depth below the centre of mass (com_height above the stator's bottom face).
+void set_depths(const Design& d, double com_height, BeamResponse& r) {
+  for (FootMotion& f : r.plant.feet) f.depth_m = com_height + d.feet.height;
+}
+
 BeamResponse crawler_analytic(const Design& d, const RigidBody& body) {
   const FreeFreeBeam beam(d.stator, d.model.modes);
   BeamResponse r;
@@ -217,11 +222,13 @@ BeamResponse analyze(const Design& design) {
   // modes: the derived quantities (check_derived).
   validate(design);
   if (design.model.kind == ModelKind::table) return table_limit(design);
-  const RigidBody body = rigid_body(design);
+  const MassProperties mass = mass_properties(design);
+  const RigidBody& body = mass.body;
   if (design.model.beam == BeamKind::fe) {
     try {
       BeamResponse r = crawler_fe(design, body);
       check_derived(design, r);
+      set_depths(design, mass.com_height_m, r);
       return r;
     } catch (const NumericalError&) {
       // Keys absurd enough to break the frame's eigenproblem (a density of 1e-300) put
@@ -232,6 +239,7 @@ BeamResponse analyze(const Design& design) {
   }
   BeamResponse r = crawler_analytic(design, body);
   check_derived(design, r);
+  set_depths(design, mass.com_height_m, r);
   return r;
 }
 

@@ -16,6 +16,14 @@
 namespace gallop::cli {
 namespace {
 
+// Why a design reports no speed (friction_modelled is false).
+std::string friction_note(const Design& design) {
+  if (design.contact.model == ContactModel::compliant)
+    return "friction with model.pitch=true is modelled on a rigid floor only (contact.model=rigid)";
+  return "with model.pitch=true friction acts only where friction.coefficient is set (its moment couples into the "
+         "vertical motion)";
+}
+
 // What to change when a run is unsettled (UnsettledReason).
 std::string unsettled_hint(const SimulationSummary& s) {
   const std::string longest = "no repeat of at most " + std::to_string(s.classification.options.max_period) +
@@ -115,7 +123,7 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
     for (double f : s.slip_fraction) slips.push_back(number_or_null(f));
     j["slip_fraction"] = s.slip_fraction.empty() ? nlohmann::json(nullptr) : slips;
     if (friction_modelled(design)) j["friction_coefficient"] = friction_coefficient(design);
-    else j["speed_note"] = "friction is modelled for a heave-only body only (model.pitch=false)";
+    else j["speed_note"] = friction_note(design);
     nlohmann::json gammas = nlohmann::json::array();
     for (const auto& f : beam.plant.feet) gammas.push_back(f.gamma);
     j["gamma"] = gammas;
@@ -165,7 +173,7 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
     for (size_t i = 0; i < s.slip_fraction.size(); ++i) std::printf("foot %zu: %.4f  ", i, s.slip_fraction[i]);
     std::printf("(share of each foot's persistent contact spent sliding)\n");
   } else {
-    std::printf("speed          not modelled (friction needs a heave-only body, model.pitch=false)\n");
+    std::printf("speed          not modelled (%s)\n", friction_note(design).c_str());
   }
   std::printf("tolerance      phase %.1e rad, velocity %.1e relative\n", c.options.phase_tolerance,
               c.options.velocity_tolerance);

@@ -424,9 +424,18 @@ std::optional<KeyWithoutEffect> key_without_effect(const Design& d, std::string_
   if (crawler && key == "model.fe_elements" && d.model.beam != BeamKind::fe)
     return none("model.fe_elements needs model.beam=fe", {"model.beam"});
   const bool friction = friction_modelled(d);
+  if (key == "friction.coefficient" && crawler && d.model.pitch) {
+    if (!compliant) return std::nullopt;  // setting it is what turns the coupled friction on
+    return none(k + " enters only the friction and surge, not modelled with model.pitch=true on a compliant floor yet",
+                {"model.pitch", "contact.model"});
+  }
+  if (is({"feet.height", "table.tangential_gamma", "floor.material"}) && !friction && crawler && d.model.pitch && !compliant)
+    return none(k + " enters only the friction and surge; with model.pitch=true friction acts only where "
+                    "friction.coefficient is set",
+                {"model.pitch", "friction.coefficient"});
   if (is({"friction.coefficient", "feet.height", "table.tangential_gamma"}) && !friction)
-    return none(k + " enters only the friction and surge of a heave-only body (not modelled with model.pitch=true yet)",
-                {"model.pitch"});
+    return none(k + " enters only the friction and surge, not modelled with model.pitch=true on a compliant floor yet",
+                {"model.pitch", "contact.model"});
   if (key == "floor.material" && friction && std::isnan(d.friction.coefficient)) return std::nullopt;
   if (key == "floor.material" && friction && !compliant)
     return none("friction.coefficient is set and contact is rigid, so the floor's material does not enter",
@@ -454,7 +463,10 @@ double friction_coefficient(const Design& d) {
   const FloorPreset* p = find_floor_preset(d.floor.material);
   return p ? p->friction : std::nan("");
 }
-bool friction_modelled(const Design& d) { return d.model.kind == ModelKind::table || !d.model.pitch; }
+bool friction_modelled(const Design& d) {
+  return d.model.kind == ModelKind::table || !d.model.pitch ||
+         (d.contact.model == ContactModel::rigid && !std::isnan(d.friction.coefficient));
+}
 
 bool validated_alone(std::string_view key) {
   // Keep in step with validate(): only keys checked by their own range (or not at all).

@@ -13,9 +13,19 @@ namespace gallop {
 bool pitch_of(const Design& design) { return design.model.pitch && design.model.kind == ModelKind::crawler; }
 
 ContactSystem contact_system(const Design& design, const BeamResponse& beam) {
-  // Friction acts in the model only where it is modelled (friction_modelled: heave-only).
+  // Friction acts in the model only where it is modelled (friction_modelled).
   const double mu = friction_modelled(design) ? friction_coefficient(design) : 0.0;
-  return ContactSystem(beam.plant, pitch_of(design), design.contact.restitution, mu);
+  ContactSystem system(beam.plant, pitch_of(design), design.contact.restitution, mu);
+  if (!system.painleve_free) {
+    char text[400];
+    std::snprintf(text, sizeof text,
+                  "mu = %.3g with model.pitch=true: the friction moment (tip depth %.3g m, lever %.3g m) would make a "
+                  "sliding foot's normal force push it into the floor (the Painleve paradox: mu d r / I_G against "
+                  "1/m + r^2 / I_G); lower friction.coefficient",
+                  mu, system.depth[0], system.lever[0]);
+    throw InputError("friction.coefficient", text);
+  }
+  return system;
 }
 
 CompliantOptions compliant_options(const Design& design) {

@@ -35,6 +35,7 @@
 
 #include "gallop/design/errors.hpp"
 #include "gallop/engine/friction.hpp"
+#include "gallop/engine/friction_impact.hpp"
 #include "gallop/engine/impact_law.hpp"
 #include "gallop/motion/motion.hpp"
 #include "gallop/motion/phase_sincos.hpp"
@@ -53,6 +54,15 @@ inline int lowest(unsigned mask) { return mask & 1u ? 0 : (mask & 2u ? 1 : -1); 
 inline int popcount(unsigned mask) { return static_cast<int>(mask & 1u) + static_cast<int>((mask >> 1) & 1u); }
 
 struct Tables;
+// The table entry of a stuck set: the set itself, or with coupled friction (heave +
+// pitch, ContactSystem::coupled) the set and its feet's slip pattern, each stuck foot
+// sliding forward (+1), backward (-1) or gripping (0).
+inline int mode_index(unsigned A, const std::array<std::int8_t, max_feet>& slip) {
+  const int s0 = A & 1u ? slip[0] + 1 : 1, s1 = A & 2u ? slip[1] + 1 : 1;
+  return static_cast<int>(A) + 4 * (s0 + 3 * s1);
+}
+constexpr int table_size = 4 * 9;
+
 // What the helpers below read: the contact system, the engine's resolution and its
 // per-stuck-set tables.
 struct Konst {
@@ -60,9 +70,13 @@ struct Konst {
   const RigidOptions& opt;
   const Tables& tab;
   double gap_tol, rate_tol, simultaneous_dt, root_time_tol;  // absolute: m, m/s, s, s
+  // Coupled: the slip pattern the tables are read with (each foot's, were it stuck:
+  // decided at the start of an advance, the stuck feet's kept in the state).
+  std::array<std::int8_t, max_feet> slip{};
   FrictionResolution friction() const {
     return FrictionResolution{rate_tol, opt.tangency_half_width, opt.arc_phase_tolerance, root_time_tol};
   }
+  int mode(unsigned A) const { return sys.coupled ? mode_index(A, slip) : static_cast<int>(A); }
 };
 
 // c0 + c1 tau + c2 tau^2 + s sin(Phi) + c cos(Phi), Phi = Phi0 + omega tau.
@@ -99,9 +113,10 @@ using detail::time_to_nonpos;
 using detail::time_to_positive;
 inline Arc make_arc(const Qs& h, double arc_min) { return detail::make_arc(h.c0, h.s, h.c, arc_min); }
 
-// Normal forces of the stuck set A (constant + sinusoid): W_AA N = -a_free (ContactSystem).
+// Normal forces of the stuck set A (constant + sinusoid): W_AA N = -a_free (ContactSystem);
+// coupled, with the tangential forces F of the slip pattern solved together.
 struct Forces {
-  std::array<Qs, max_feet> N{};
+  std::array<Qs, max_feet> N{}, F{};
   bool ok = true;  // false: a heave-only pair of feet that cannot both stay on the floor
 };
 Forces compute_stuck_forces(const ContactSystem& sys, unsigned A) {
@@ -111,12 +126,22 @@ Forces compute_stuck_forces(const ContactSystem& sys, unsigned A) {
   for (int i = 0; i < sys.feet; ++i) f.N[i] = qs(sf.force[i]);
   return f;
 }
+Forces compute_stuck_forces(const ContactSystem& sys, unsigned A, const std::array<std::int8_t, max_feet>& slip) {
+  const StuckForces sf = sys.stuck_forces(A, slip);
+  Forces f;
+  f.ok = sf.ok;
+  for (int i = 0; i < sys.feet; ++i) f.N[i] = qs(sf.force[i]), f.F[i] = qs(sf.tangential[i]);
+  return f;
+}
 
 // Gap acceleration of free foot j while the feet of A are stuck with forces f.
 inline Qs gap_accel(const ContactSystem& sys, unsigned A, const Forces& f, int j) {
   Qs F = free_accel(sys, j);
   for (int i = 0; i < sys.feet; ++i)
-    if (has(A, i)) q_axpy(F, sys.delassus.w[j][i], f.N[i]);
+    if (has(A, i)) {
+      q_axpy(F, sys.delassus.w[j][i], f.N[i]);
+      if (sys.coupled) q_axpy(F, sys.w_nt(j, i), f.F[i]);
+    }
   return F;
 }
 
@@ -124,12 +149,16 @@ inline Qs gap_accel(const ContactSystem& sys, unsigned A, const Forces& f, int j
 // expressions the events used (so the same bits): the stuck feet's forces and the arcs
 // where they are negative, the free feet's gap accelerations and their arcs, and the
 // amplitude and phase offset of each free foot's gap sinusoid in that mode.
+// Indexed by Konst::mode (the stuck set, with coupled friction its slip pattern too);
+// coupled, also the gripping foot's friction cone margins mu N_g + F_g and mu N_g - F_g
+// (the pair's joint cone when both grip).
 struct Tables {
-  std::array<Forces, 4> forces{};
-  std::array<std::array<Arc, max_feet>, 4> force_arc{}, accel_arc{};
-  std::array<std::array<double, max_feet>, 4> gap_amp{}, gap_phase{};
+  std::array<Forces, table_size> forces{};
+  std::array<std::array<Arc, max_feet>, table_size> force_arc{}, accel_arc{};
+  std::array<std::array<double, max_feet>, table_size> gap_amp{}, gap_phase{};
+  std::array<Arc, table_size> cone_plus{}, cone_minus{};
 };
-inline const Forces& stuck_forces(const Konst& k, unsigned A) { return k.tab.forces[A]; }
+inline const Forces& stuck_forces(const Konst& k, unsigned A) { return k.tab.forces[k.mode(A)]; }
 
 }  // namespace
 struct RigidTables : Tables {};
@@ -137,8 +166,14 @@ namespace {
 
 // The surge over `duration` from st.time with the feet of A stuck under forces f
 // (friction.hpp); the vertical state is the caller's.
+// Coupled, the surge is the mode's (eval_body) and only the sliding time is counted here.
 void advance_surge(const Konst& k, unsigned A, const Forces& f, State& st, double duration,
                    std::array<double, max_feet>& slip_time) {
+  if (k.sys.coupled) {
+    for (int i = 0; i < k.sys.feet; ++i)
+      if (has(A, i) && k.slip[i] != 0) slip_time[i] += duration;
+    return;
+  }
   std::array<Harmonic, max_feet> normal{};
   for (int i = 0; i < k.sys.feet; ++i) normal[i] = Harmonic{f.N[i].c0, f.N[i].s, f.N[i].c};
   advance_surge(k.sys, k.friction(), A, normal, st.time, duration, st.body, st.slip, slip_time);
@@ -153,16 +188,16 @@ inline void release_slip(State& st, int feet) {
 // Decided on the force j would carry if it stuck too (A + j), so that it is the exact
 // complement of "j can stick"; on the gap acceleration when A + j cannot all stick.
 bool separates(const Konst& k, unsigned A, int j, double Phi) {
-  const unsigned B = A | bit(j);
+  const int B = k.mode(A | bit(j));
   if (k.tab.forces[B].ok) return nonpos_now(k.tab.force_arc[B][j], Phi, k.opt.arc_phase_tolerance);
-  return !nonpos_now(k.tab.accel_arc[A][j], Phi, k.opt.arc_phase_tolerance);
+  return !nonpos_now(k.tab.accel_arc[k.mode(A)][j], Phi, k.opt.arc_phase_tolerance);
 }
 // How long free foot j (gap 0, rate 0) keeps a positive gap acceleration, with A stuck.
 double separation_time(const Konst& k, unsigned A, int j, double Phi) {
   const double eps = k.opt.arc_phase_tolerance;
-  const unsigned B = A | bit(j);
+  const int B = k.mode(A | bit(j));
   if (k.tab.forces[B].ok) return time_to_positive(k.tab.force_arc[B][j], Phi, eps, k.sys.omega);
-  return time_to_nonpos(k.tab.accel_arc[A][j], Phi, eps, k.sys.omega);
+  return time_to_nonpos(k.tab.accel_arc[k.mode(A)][j], Phi, eps, k.sys.omega);
 }
 
 // Acceleration-level contact problem of the feet in C (all at gap 0 and rate 0): the
@@ -171,10 +206,11 @@ unsigned stuck_set(const Konst& k, unsigned C, double Phi) {
   const unsigned order[4] = {0u, 1u, 2u, 3u};
   for (unsigned A : order) {
     if ((A & ~C) != 0) continue;
-    if (!k.tab.forces[A].ok) continue;
+    const int mA = k.mode(A);
+    if (!k.tab.forces[mA].ok) continue;
     bool ok = true;
     for (int i = 0; i < k.sys.feet && ok; ++i) {
-      if (has(A, i)) ok = !nonpos_now(k.tab.force_arc[A][i], Phi, k.opt.arc_phase_tolerance);
+      if (has(A, i)) ok = !nonpos_now(k.tab.force_arc[mA][i], Phi, k.opt.arc_phase_tolerance);
       else if (has(C, i)) ok = separates(k, A, i, Phi);
     }
     if (ok) return A;
@@ -190,29 +226,37 @@ unsigned stuck_set(const Konst& k, unsigned C, double Phi) {
   return solve_lcp(k.sys.delassus, b, C, lcp_relative_tolerance * scale).active & C;
 }
 
-// The body's trajectory with the feet of A stuck.
+// The body's trajectory with the feet of A stuck (coupled friction: its surge X too).
 struct Mode {
   unsigned stuck = 0;
+  int index = 0;  // the tables' entry (Konst::mode)
   Forces f;
-  Qs Y, th;
+  Qs Y, th, X;
 };
 Mode make_mode(const Konst& k, unsigned A, const Forces& f, const BodyState& b, double sp0, double cp0) {
   Mode m;
   m.stuck = A;
+  m.index = k.mode(A);
   m.f = f;
   if (A == 0) {
     m.Y = Qs{b.height, b.velocity, -0.5 * k.sys.gravity, 0, 0};
     m.th = Qs{b.pitch, b.pitch_rate, 0, 0, 0};
+    m.X = Qs{b.surge, b.surge_velocity, 0, 0, 0};
     return m;
   }
-  Qs ya{-k.sys.gravity, 0, 0, 0, 0}, ta{};
+  Qs ya{-k.sys.gravity, 0, 0, 0, 0}, ta{}, xa{};
   for (int i = 0; i < k.sys.feet; ++i)
     if (has(A, i)) {
       q_axpy(ya, k.sys.inv_mass, f.N[i]);
       q_axpy(ta, k.sys.inv_inertia * k.sys.lever[i], f.N[i]);
+      if (k.sys.coupled) {
+        q_axpy(ta, k.sys.inv_inertia * k.sys.depth[i], f.F[i]);
+        q_axpy(xa, k.sys.inv_mass, f.F[i]);
+      }
     }
   m.Y = integrate2(ya, b.height, b.velocity, sp0, cp0, k.sys.omega);
   m.th = integrate2(ta, b.pitch, b.pitch_rate, sp0, cp0, k.sys.omega);
+  if (k.sys.coupled) m.X = integrate2(xa, b.surge, b.surge_velocity, sp0, cp0, k.sys.omega);
   return m;
 }
 inline void eval_body(const Konst& k, const Mode& m, double tau, double sp, double cp, BodyState& b) {
@@ -221,6 +265,10 @@ inline void eval_body(const Konst& k, const Mode& m, double tau, double sp, doub
   if (k.sys.pitch) {
     b.pitch = q_val(m.th, tau, sp, cp);
     b.pitch_rate = q_der(m.th, tau, sp, cp, k.sys.omega);
+  }
+  if (k.sys.coupled) {
+    b.surge = q_val(m.X, tau, sp, cp);
+    b.surge_velocity = q_der(m.X, tau, sp, cp, k.sys.omega);
   }
 }
 
@@ -288,8 +336,8 @@ Motion gap_motion(const Konst& k, const Mode& m, int j, double Phi0) {
     f.amp = k.sys.amplitude[j];
     f.phase = Phi0 + k.sys.phase[j];
   } else {
-    f.amp = k.tab.gap_amp[m.stuck][j];  // std::hypot(q.s, q.c)
-    f.phase = Phi0 + k.tab.gap_phase[m.stuck][j];  // Phi0 + std::atan2(q.c, q.s)
+    f.amp = k.tab.gap_amp[m.index][j];  // std::hypot(q.s, q.c)
+    f.phase = Phi0 + k.tab.gap_phase[m.index][j];  // Phi0 + std::atan2(q.c, q.s)
   }
   return f;
 }
@@ -381,31 +429,132 @@ RigidEngine::RigidEngine(const ContactSystem& system, const RigidOptions& option
   simultaneous_dt_ = options.simultaneous_phase / system.omega;
   root_time_tol_ = options.root_phase_tolerance / system.omega;
 
+  if (system.coupled && !system.painleve_free)
+    throw std::invalid_argument("rigid engine: friction this strong makes the coupled contact ill posed (Painleve)");
   auto tables = std::make_shared<RigidTables>();
-  const Konst k{system_, options_, *tables, gap_tol_, rate_tol_, simultaneous_dt_, root_time_tol_};
+  Konst k{system_, options_, *tables, gap_tol_, rate_tol_, simultaneous_dt_, root_time_tol_};
   const double arc_min = options_.tangency_half_width;
-  for (unsigned A = 0; A < 4; ++A) tables->forces[A] = compute_stuck_forces(system_, A);
-  for (unsigned A = 0; A < 4; ++A) {
-    const Forces& f = tables->forces[A];
-    const Mode m = make_mode(k, A, f, BodyState{}, 0.0, 1.0);  // its sinusoids do not depend on the state
-    for (int j = 0; j < system_.feet; ++j) {
-      if (has(A, j)) {
-        tables->force_arc[A][j] = make_arc(f.N[j], arc_min);
-        continue;
+  // One entry per stuck set; coupled, per stuck set and slip pattern (3 x 3 patterns,
+  // a free foot's slip ignored).
+  const int patterns = system_.coupled ? 9 : 1;
+  for (int pattern = 0; pattern < patterns; ++pattern) {
+    k.slip = {static_cast<std::int8_t>(pattern % 3 - 1), static_cast<std::int8_t>(pattern / 3 - 1)};
+    for (unsigned A = 0; A < 4; ++A) {
+      const int mi = k.mode(A);
+      Forces& f = tables->forces[mi];
+      f = system_.coupled ? compute_stuck_forces(system_, A, k.slip) : compute_stuck_forces(system_, A);
+      const Mode m = make_mode(k, A, f, BodyState{}, 0.0, 1.0);  // its sinusoids do not depend on the state
+      for (int j = 0; j < system_.feet; ++j) {
+        if (has(A, j)) {
+          tables->force_arc[mi][j] = make_arc(f.N[j], arc_min);
+          continue;
+        }
+        tables->accel_arc[mi][j] = make_arc(gap_accel(system_, A, f, j), arc_min);
+        Qs q = m.Y;
+        q_axpy(q, system_.lever[j], m.th);
+        q.s += system_.us[j];
+        q.c += system_.uc[j];
+        tables->gap_amp[mi][j] = std::hypot(q.s, q.c);
+        tables->gap_phase[mi][j] = std::atan2(q.c, q.s);
       }
-      tables->accel_arc[A][j] = make_arc(gap_accel(system_, A, f, j), arc_min);
-      Qs q = m.Y;
-      q_axpy(q, system_.lever[j], m.th);
-      q.s += system_.us[j];
-      q.c += system_.uc[j];
-      tables->gap_amp[A][j] = std::hypot(q.s, q.c);
-      tables->gap_phase[A][j] = std::atan2(q.c, q.s);
+      if (!system_.coupled) continue;
+      Qs plus{}, minus{};  // the gripping feet's cone: mu sum N_g +- sum F_g
+      for (int g = 0; g < system_.feet; ++g)
+        if (has(A, g) && k.slip[g] == 0) {
+          q_axpy(plus, system_.friction, f.N[g]);
+          q_axpy(minus, system_.friction, f.N[g]);
+          q_axpy(plus, 1.0, f.F[g]);
+          q_axpy(minus, -1.0, f.F[g]);
+        }
+      tables->cone_plus[mi] = make_arc(plus, arc_min);
+      tables->cone_minus[mi] = make_arc(minus, arc_min);
     }
   }
   tables_ = std::move(tables);
 }
 
 namespace {
+
+// Coupled friction: the slip direction each free foot would have were it stuck now (its
+// slip's sign; 0, gripping, at zero slip).
+void refresh_free_slips(Konst& k, const State& st, double sp, double cp) {
+  for (int i = 0; i < k.sys.feet; ++i) {
+    if (st.contact[static_cast<size_t>(i)] == FootContact::stuck) continue;
+    const double s = k.sys.slip_velocity(st.body, i, sp, cp);
+    k.slip[i] = std::fabs(s) <= k.rate_tol ? std::int8_t{0} : (s > 0 ? std::int8_t{1} : std::int8_t{-1});
+  }
+}
+
+// Coupled friction, at the start of an interval: each stuck foot's slip state (friction.hpp's
+// rules with the coupled forces): a clear slip slides its way; a foot at zero slip keeps a
+// direction it was given (it just broke away or reversed), else grips if its cone holds,
+// else slides the way the missing force points. One foot grips at a time (two tips that
+// move apart cannot both); when both are at zero slip, the first whose cone holds grips
+// with the other sliding the way the tips part; feet whose tips move alike grip together
+// on their joint cone.
+void decide_slips(Konst& k, State& st, double Phi, double sp, double cp) {
+  const ContactSystem& sys = k.sys;
+  refresh_free_slips(k, st, sp, cp);
+  unsigned S = 0, zero = 0;
+  for (int i = 0; i < sys.feet; ++i) {
+    if (st.contact[static_cast<size_t>(i)] != FootContact::stuck) continue;
+    S |= bit(i);
+    const double s = sys.slip_velocity(st.body, i, sp, cp);
+    if (std::fabs(s) > k.rate_tol) st.slip[static_cast<size_t>(i)] = s > 0 ? 1 : -1;
+    else if (st.slip[static_cast<size_t>(i)] == 0) zero |= bit(i);
+    k.slip[i] = st.slip[static_cast<size_t>(i)];
+  }
+  if (zero == 0) return;
+  const double eps = k.opt.arc_phase_tolerance;
+  const auto holds = [&](int mi) {
+    return k.tab.forces[mi].ok && !nonpos_now(k.tab.cone_plus[mi], Phi, eps) && !nonpos_now(k.tab.cone_minus[mi], Phi, eps);
+  };
+  // the missing force points forward (F_g > mu N: the body lags the tip, s < 0) or back
+  const auto missing = [&](int mi) { return nonpos_now(k.tab.cone_minus[mi], Phi, eps) ? std::int8_t{-1} : std::int8_t{1}; };
+  const auto set = [&](int i, std::int8_t v) { st.slip[static_cast<size_t>(i)] = v, k.slip[i] = v; };
+  const bool same_tips = sys.feet == 2 && sys.ts[0] == sys.ts[1] && sys.tc[0] == sys.tc[1] && sys.depth[0] == sys.depth[1];
+  if (zero == 3u && same_tips) {
+    const int mi = k.mode(S);  // both 0: the joint grip
+    if (!holds(mi)) set(0, missing(mi)), set(1, missing(mi));
+    return;
+  }
+  std::array<std::int8_t, max_feet> own{1, 1};
+  for (int i = 0; i < sys.feet; ++i) {
+    if (!has(zero, i)) continue;
+    const int j = 1 - i;
+    if (sys.feet == 2 && has(zero, j)) {
+      // while i grips, j's slip moves as its tip parts from i's: h_j'' - h_i''
+      const double w2 = sys.omega * sys.omega;
+      const double rel = -w2 * ((sys.ts[j] - sys.ts[i]) * sp + (sys.tc[j] - sys.tc[i]) * cp);
+      k.slip[j] = rel < 0 ? std::int8_t{-1} : std::int8_t{1};
+    }
+    k.slip[i] = 0;
+    const int mi = k.mode(S);
+    if (holds(mi)) {
+      if (sys.feet == 2 && has(zero, j)) st.slip[static_cast<size_t>(j)] = k.slip[j];
+      return;
+    }
+    own[i] = missing(mi);
+    k.slip[i] = own[i];
+    if (sys.feet == 2 && has(zero, j)) k.slip[j] = 0;
+  }
+  for (int i = 0; i < sys.feet; ++i)
+    if (has(zero, i)) set(i, own[i]);
+}
+
+// Coupled friction: foot i's slip velocity in mode m as a Motion in tau, times `sign`.
+Motion slip_motion(const Konst& k, const Mode& m, int i, double sign, double Phi0) {
+  const double w = k.sys.omega, d = k.sys.depth[i];
+  Motion f;
+  f.omega = w;
+  f.c0 = sign * (m.X.c1 + d * m.th.c1);
+  f.c1 = sign * 2 * (m.X.c2 + d * m.th.c2);
+  // w (q.s cos Phi - q.c sin Phi) for X + d theta, plus the tip's w (ts cos Phi - tc sin Phi)
+  const double S = -w * (m.X.c + d * m.th.c + k.sys.tc[i]), C = w * (m.X.s + d * m.th.s + k.sys.ts[i]);
+  f.amp = std::hypot(S, C);
+  f.phase = Phi0 + std::atan2(sign * C, sign * S);
+  return f;
+}
 
 void fill_rates(const Konst& k, const BodyState& b, double sp, double cp, Event& ev) {
   for (int i = 0; i < k.sys.feet; ++i) ev.rate_before[i] = k.sys.gap_rate(b, i, sp, cp);
@@ -434,7 +583,9 @@ Event change_contacts(const Konst& k, State& st, unsigned S, unsigned C, unsigne
 // The feet of `hit` touch the floor now (the state is at the event time): snap them,
 // then solve the contact problem with the stuck feet (Newton impact LCP, or the
 // acceleration-level problem for a zero-rate landing).
-Event resolve_contact(const Konst& k, State& st, unsigned hit, int primary, double sp, double cp) {
+Event resolve_contact(const Konst& k_in, State& st, unsigned hit, int primary, double sp, double cp) {
+  Konst k = k_in;
+  if (k.sys.coupled) refresh_free_slips(k, st, sp, cp);
   Event ev;
   unsigned S = 0;
   for (int i = 0; i < k.sys.feet; ++i)
@@ -498,19 +649,28 @@ Event resolve_contact(const Konst& k, State& st, unsigned hit, int primary, doub
     return ev;
   }
   ImpactSolution imp;
-  if (C == bit(primary)) {  // one contact: Newton's law in closed form
-    imp.impulse[primary] = newton_impulse(v[primary], k.sys.restitution, k.sys.delassus.w[primary][primary]);
+  if (k.sys.coupled) {
+    // The impact process with friction (Stronge's restitution): the friction moment
+    // changes the normal rates too
+    double rtol = 0;
+    for (int i = 0; i < k.sys.feet; ++i) rtol = std::max(rtol, rate_resolution(k, st.body, i));
+    imp.impulse = friction_impact(k.sys, C, sp, cp, rtol, k.rate_tol, st.body).normal;
+    for (int i = 0; i < k.sys.feet; ++i) imp.rate_after[i] = k.sys.gap_rate(st.body, i, sp, cp);
   } else {
-    imp = newton_impact(k.sys.delassus, v, C, k.sys.restitution);
+    if (C == bit(primary)) {  // one contact: Newton's law in closed form
+      imp.impulse[primary] = newton_impulse(v[primary], k.sys.restitution, k.sys.delassus.w[primary][primary]);
+    } else {
+      imp = newton_impact(k.sys.delassus, v, C, k.sys.restitution);
+    }
+    double dy = 0, dth = 0;
+    for (int i = 0; i < k.sys.feet; ++i) {
+      dy += k.sys.inv_mass * imp.impulse[i];
+      dth += k.sys.inv_inertia * k.sys.lever[i] * imp.impulse[i];
+    }
+    st.body.velocity += dy;
+    st.body.pitch_rate += dth;
+    apply_friction_impulse(k.sys, imp.impulse, sp, cp, k.rate_tol, st.body);
   }
-  double dy = 0, dth = 0;
-  for (int i = 0; i < k.sys.feet; ++i) {
-    dy += k.sys.inv_mass * imp.impulse[i];
-    dth += k.sys.inv_inertia * k.sys.lever[i] * imp.impulse[i];
-  }
-  st.body.velocity += dy;
-  st.body.pitch_rate += dth;
-  apply_friction_impulse(k.sys, imp.impulse, sp, cp, k.rate_tol, st.body);
   for (int i = 0; i < k.sys.feet; ++i)
     if (has(S, i) && imp.rate_after[i] > rate_resolution(k, st.body, i))
       st.contact[static_cast<size_t>(i)] = FootContact::free;
@@ -527,10 +687,9 @@ Event resolve_contact(const Konst& k, State& st, unsigned hit, int primary, doub
   return ev;
 }
 
-}  // namespace
-
-Event RigidEngine::advance(State& st, const SimTime& horizon) const {
-  const Konst k{system_, options_, *tables_, gap_tol_, rate_tol_, simultaneous_dt_, root_time_tol_};
+// One interval of the engine: its event, or (coupled friction) a slip reaching zero or a
+// grip ending first, after which `friction_event` is set and the state is left there.
+Event advance_once(Konst& k, State& st, const SimTime& horizon, bool& friction_event) {
   const int n = k.sys.feet;
   double T = horizon.seconds_since(st.time, k.sys.omega);
   const double Phi0 = st.time.phase;
@@ -569,6 +728,8 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
       start[i] = Start::rising;
     }
   }
+
+  if (k.sys.coupled) decide_slips(k, st, Phi0, sp0, cp0);
 
   // A free foot on the floor and moving into it: impact now.
   if (approaching) return resolve_contact(k, st, approaching | resting | rising, lowest(approaching), sp0, cp0);
@@ -638,10 +799,21 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
       const double delivered = N.integral(k.sys.omega, tail * k.sys.omega, sp0, cp0, sp1, cp1);
       const double scale = delivered > 0 ? 1 - k.sys.effective_mass(i) * v[i] / delivered : 1.0;
       ff.N[i].c0 *= scale, ff.N[i].s *= scale, ff.N[i].c *= scale;
+      ff.F[i].c0 *= scale, ff.F[i].s *= scale, ff.F[i].c *= scale;
     }
     advance_surge(k, A0, ff, st, tail, ev.slip_time);
-    b.surge = st.body.surge;
-    b.surge_velocity = st.body.surge_velocity;
+    if (!k.sys.coupled) {
+      b.surge = st.body.surge;
+      b.surge_velocity = st.body.surge_velocity;
+    } else {
+      // coupled: the surge with the tail's friction so scaled (the vertical, m0's, keeps
+      // its constraint; the moment's share of the scaling is below the tail's resolution)
+      BodyState start = st.body;
+      project(k, start, A0, sp0, cp0, true);
+      const Mode mx = make_mode(k, A0, ff, start, sp0, cp0);
+      b.surge = q_val(mx.X, tail, sp1, cp1);
+      b.surge_velocity = q_der(mx.X, tail, sp1, cp1, k.sys.omega);
+    }
     st.time = t1;
     st.body = b;
     snap(k, st.body, A0, A, sp1, cp1);
@@ -687,6 +859,62 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
     if (t < best) best = t, foot = j, liftoff = false;
   }
 
+  if (k.sys.coupled && S != 0) {
+    // Coupled friction: the first slip zero of a sliding stuck foot, or end of the grip.
+    const double hi = std::min(T, best);
+    double t_friction = inf;
+    int slip_foot = -1;  // reaches zero slip (else a grip ends)
+    std::int8_t breakaway = 0;
+    RootOptions ro;
+    ro.time_tolerance = k.root_time_tol;
+    for (int i = 0; i < n; ++i) {
+      if (!has(S, i) || k.slip[i] == 0) continue;
+      const Motion f = slip_motion(k, m, i, k.slip[i], Phi0);
+      std::optional<double> r;
+      if (f.value(0) > k.rate_tol) {
+        r = first_root(f, 0, hi, false, ro);
+      } else {
+        // sliding from zero slip: after a reversal its rate is non-zero (order 1), after a
+        // breakaway from grip zero too (order 2)
+        const double accel_scale =
+            k.sys.friction * k.sys.gravity + k.sys.omega * k.sys.omega * std::hypot(k.sys.ts[i], k.sys.tc[i]);
+        RootOptions r0 = ro;
+        r0.root_order = f.derivative(0) > 1e-9 * accel_scale ? 1 : 2;
+        r = first_root(f, 0, hi, true, r0);
+      }
+      if (r && *r < t_friction) t_friction = *r, slip_foot = i;
+    }
+    if ((has(S, 0) && k.slip[0] == 0) || (n == 2 && has(S, 1) && k.slip[1] == 0)) {
+      const double eps = k.opt.arc_phase_tolerance;
+      const double tp = time_to_nonpos(k.tab.cone_plus[m.index], Phi0, eps, k.sys.omega);
+      const double tm = time_to_nonpos(k.tab.cone_minus[m.index], Phi0, eps, k.sys.omega);
+      if (std::min(tp, tm) < t_friction) t_friction = std::min(tp, tm), slip_foot = -1, breakaway = tm <= tp ? -1 : 1;
+    }
+    if (t_friction < best && t_friction <= T) {
+      SimTime t1 = st.time.advanced(t_friction, k.sys.omega);
+      double sp1, cp1;
+      phase_sincos(t1.phase, sp1, cp1);
+      Event ev;
+      advance_surge(k, S, fS, st, t_friction, ev.slip_time);
+      st.time = t1;
+      eval_body(k, m, t_friction, sp1, cp1, st.body);
+      snap(k, st.body, S, S, sp1, cp1);
+      if (slip_foot >= 0) {
+        // exactly zero slip; then it grips if its cone holds, else reverses (decide_slips)
+        st.body.surge_velocity =
+            -k.sys.tip_velocity(slip_foot, sp1, cp1) - k.sys.depth[slip_foot] * st.body.pitch_rate;
+        st.slip[static_cast<size_t>(slip_foot)] = 0;
+      } else {
+        for (int i = 0; i < n; ++i)
+          if (has(S, i) && k.slip[i] == 0) st.slip[static_cast<size_t>(i)] = breakaway;
+      }
+      friction_event = true;
+      ev.time = st.time;
+      ev.state = st;
+      return ev;
+    }
+  }
+
   if (!(best <= T)) {
     // Nothing before the horizon.
     double sp1, cp1;
@@ -730,6 +958,71 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
   Event ev = resolve_contact(k, st, hit, foot, sp1, cp1);
   ev.slip_time = slip_time;
   return ev;
+}
+
+}  // namespace
+
+Event RigidEngine::advance(State& st, const SimTime& horizon) const {
+  Konst k{system_, options_, *tables_, gap_tol_, rate_tol_, simultaneous_dt_, root_time_tol_};
+  bool friction_event = false;
+  if (!system_.coupled) return advance_once(k, st, horizon, friction_event);
+  // Coupled friction: slip zeros and grip ends change the forces, so they end intervals;
+  // they are not section points, so they stay inside one advance (their sliding time
+  // carried to the event that ends it).
+  std::array<double, max_feet> slip_time{};
+  // A long persistent contact repeats its stick-slip cycle every period once the gait
+  // has settled: a friction event that finds the state of one a period earlier (same
+  // phase, contacts, slips and body state, X' to rounding) skips the whole periods left
+  // but one at once, as friction.hpp does heave-only (the motion is periodic there, and
+  // that period held friction events only).
+  struct Mark {
+    State state;
+    std::array<double, max_feet> slip_time;
+  };
+  std::array<Mark, 8> marks{};
+  int nmarks = 0, next_mark = 0;
+  bool skipped = false;
+  int stalls = 0;
+  const double period = 2 * pi / system_.omega;
+  for (;;) {
+    const SimTime before = st.time;
+    friction_event = false;
+    Event ev = advance_once(k, st, horizon, friction_event);
+    for (int i = 0; i < system_.feet; ++i) slip_time[i] += ev.slip_time[i];
+    if (!friction_event) {
+      ev.slip_time = slip_time;
+      return ev;
+    }
+    stalls = st.time.cycle == before.cycle && st.time.phase == before.phase ? stalls + 1 : 0;
+    if (stalls > 8)
+      throw NumericalError("rigid engine: a stick-slip decision that does not advance time, at drive phase " +
+                           std::to_string(st.time.phase) + " rad");
+    if (skipped) continue;
+    for (int m = 0; m < nmarks; ++m) {
+      const State& a = marks[m].state;
+      const auto close = [](double x, double y, double scale) { return std::fabs(x - y) <= 1e-12 * scale; };
+      const double L = system_.length_scale(), V = system_.speed_scale(), R = system_.pitch ? 1.0 : 0.0;
+      if (a.time.cycle + 1 != st.time.cycle || std::fabs(a.time.phase - st.time.phase) > 1e-9 || a.contact != st.contact ||
+          a.slip != st.slip || !close(a.body.height, st.body.height, L) || !close(a.body.velocity, st.body.velocity, V) ||
+          !close(a.body.pitch, st.body.pitch, R) || !close(a.body.pitch_rate, st.body.pitch_rate, R * system_.omega) ||
+          std::fabs(a.body.surge_velocity - st.body.surge_velocity) >
+              std::max(rate_tol_, 8 * std::numeric_limits<double>::epsilon() * std::fabs(st.body.surge_velocity)))
+        continue;
+      const double n = std::floor(horizon.seconds_since(st.time, system_.omega) / period) - 1;
+      if (n > 0) {
+        st.body.surge += n * (st.body.surge - a.body.surge);
+        for (int i = 0; i < system_.feet; ++i) slip_time[i] += n * (slip_time[i] - marks[m].slip_time[i]);
+        st.time = SimTime{st.time.cycle + static_cast<std::int64_t>(n), st.time.phase};
+      }
+      skipped = true;
+      break;
+    }
+    if (!skipped) {
+      marks[static_cast<std::size_t>(next_mark)] = Mark{st, slip_time};
+      next_mark = (next_mark + 1) % 8;
+      nmarks = std::min(nmarks + 1, 8);
+    }
+  }
 }
 
 }  // namespace gallop

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "gallop/design/errors.hpp"
 #include "gallop/motion/phase_sincos.hpp"
 
 namespace gallop {
@@ -28,6 +29,10 @@ TangentVector tangent_weights(const ContactSystem& system) {
 
 TangentModel::TangentModel(const ContactSystem& system, double grazing_rate)
     : system_(system), rate_scale_(grazing_rate * system.speed_scale()), weights_(tangent_weights(system)) {
+  if (system.coupled)
+    throw InputError("friction.coefficient",
+                     "friction with model.pitch=true has no linearisation yet (Floquet multipliers, Newton shooting, "
+                     "continuation): set friction.coefficient=0 or model.pitch=false for this command");
   for (unsigned mask = 0; mask < blocks_.size(); ++mask) blocks_[mask] = make_block(mask);
 }
 

@@ -16,6 +16,10 @@ struct FootMotion {
   // displacement): w(t) = amp sin(omega t + phase).
   double tangential_amplitude_m = 0;
   double tangential_phase_rad = 0;
+  // Depth of the foot's tip below the body's centre of mass (its lever for the moment of
+  // a tangential force, model.md s.7): the centre's height above the stator's bottom
+  // face plus feet.height. 0 for the table (no pitch).
+  double depth_m = 0;
   double gamma = 0;               // amplitude * omega^2 / g
 };
 

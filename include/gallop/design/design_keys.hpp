@@ -66,7 +66,10 @@ double floor_poisson(const Design& design);
 // preset's.
 double friction_coefficient(const Design& design);
 // Whether friction and the body's surge are modelled for this design: a heave-only body,
-// rigid or compliant contact (the friction moment on pitch is not modelled yet).
+// rigid or compliant contact (mu from friction.coefficient or the floor preset); heave +
+// pitch on a rigid floor when friction.coefficient is set (the friction moment then
+// couples into the vertical motion, which has no linearisation yet, so the floor preset's
+// mu is not applied unasked; the compliant engine's friction moment is not modelled).
 // Otherwise friction.coefficient has no effect and no speed is reported.
 bool friction_modelled(const Design& design);
 

@@ -8,6 +8,12 @@
 //   free gap acceleration (no contact force)     a_i = -g + u_i''
 //   stuck-foot forces of a stuck set S           W_SS N_S = -a_S   (model.md s.3, thesis Eqs. 18-21)
 //
+// With friction (model.md s.7) each foot's tip also slips: s_i = X' + d_i theta' + h_i'(Phi),
+// d_i the tip's depth below the centre of mass, h_i the tip's horizontal motion. A
+// tangential force F_j at foot j then turns the body too (moment d_j F_j), so with pitch
+// the normal and tangential directions couple through the rest of the Delassus matrix:
+//   W_nt(i, j) = r_i d_j / I_G,  W_tn(i, j) = d_i r_j / I_G,  W_tt(i, j) = 1/m + d_i d_j / I_G
+// (heave-only every d_i theta' and W_nt vanish: friction drives the surge and nothing else).
 // Phi = omega t mod 2 pi is the absolute drive phase; sinusoids are stored against it,
 // so they are evaluated from the exact phase of a SimTime (sim_time.hpp).
 //
@@ -16,6 +22,7 @@
 // (std::invalid_argument), not an InputError.
 #include <array>
 #include <cmath>
+#include <cstdint>
 
 #include "gallop/beam/plant.hpp"
 #include "gallop/engine/event.hpp"
@@ -37,6 +44,9 @@ struct Harmonic {
 // The forces of a stuck set, per foot (zero off the set).
 struct StuckForces {
   std::array<Harmonic, max_feet> force{};
+  // Coupled systems (stuck_forces with a slip pattern): the tangential force on each
+  // stuck foot, -mu sign(s) N while it slides, the force that keeps it gripping else.
+  std::array<Harmonic, max_feet> tangential{};
   bool ok = true;  // false: a heave-only pair that cannot both stay on the floor (inconsistent)
 };
 
@@ -45,8 +55,7 @@ class ContactSystem {
   ContactSystem() = default;
   // Heave-only (`pitch` false) sets every lever and 1/I_G to zero. Throws
   // std::invalid_argument on a plant that breaks the preconditions above.
-  // `friction` is the Coulomb coefficient of the feet on the floor; it needs heave-only
-  // (the friction moment on pitch is not modelled): with pitch it must be 0.
+  // `friction` is the Coulomb coefficient of the feet on the floor.
   ContactSystem(const Plant& plant, bool pitch, double restitution, double friction = 0);
 
   int feet = 0;
@@ -58,8 +67,16 @@ class ContactSystem {
   double inv_mass = 0;     // 1/m
   double inv_inertia = 0;  // 1/I_G (0 heave-only)
   double restitution = 0;  // Newton's e
-  double friction = 0;     // Coulomb's mu (heave-only)
+  double friction = 0;     // Coulomb's mu
+  // Heave + pitch with friction: the friction moment couples the tangential and normal
+  // directions (W_nt != 0), and the engines resolve both together.
+  bool coupled = false;
+  // Coupled: no sliding pattern makes a normal force's own compliance negative (the
+  // Painleve paradox: mu d_i r_i / I_G against 1/m + r_i^2 / I_G), so sustained contact
+  // and impacts with friction are well posed. Always true when not coupled.
+  bool painleve_free = true;
   std::array<double, max_feet> lever{};      // r_i = x_i - x_G (0 heave-only)
+  std::array<double, max_feet> depth{};      // d_i, tip below the centre of mass (0 heave-only)
   std::array<double, max_feet> amplitude{};  // A_i
   std::array<double, max_feet> phase{};      // psi_i
   std::array<double, max_feet> us{};         // A_i cos psi_i
@@ -76,15 +93,22 @@ class ContactSystem {
   double speed_scale() const;
 
   double effective_mass(int i) const { return 1.0 / delassus.w[i][i]; }
+  // The coupling blocks of the Delassus matrix (header comment): rate change at contact i
+  // per unit impulse at contact j, normal (n) or tangential (t).
+  double w_nt(int i, int j) const { return lever[i] * depth[j] * inv_inertia; }
+  double w_tn(int i, int j) const { return depth[i] * lever[j] * inv_inertia; }
+  double w_tt(int i, int j) const { return inv_mass + depth[i] * depth[j] * inv_inertia; }
 
   double foot_position(int i, double sp, double cp) const { return us[i] * sp + uc[i] * cp; }
   double foot_velocity(int i, double sp, double cp) const { return omega * (us[i] * cp - uc[i] * sp); }
   double foot_acceleration(int i, double sp, double cp) const { return -omega * omega * foot_position(i, sp, cp); }
   double tip_position(int i, double sp, double cp) const { return ts[i] * sp + tc[i] * cp; }
   double tip_velocity(int i, double sp, double cp) const { return omega * (ts[i] * cp - tc[i] * sp); }
-  // Slip velocity of foot i on the floor: X' plus the tip's horizontal velocity.
+  // Slip velocity of foot i on the floor: X' plus the tip's horizontal velocity (plus
+  // d_i theta' with pitch).
   double slip_velocity(const BodyState& b, int i, double sp, double cp) const {
-    return b.surge_velocity + tip_velocity(i, sp, cp);
+    const double s = b.surge_velocity + tip_velocity(i, sp, cp);
+    return pitch ? s + depth[i] * b.pitch_rate : s;
   }
 
   // Gap and gap rate of foot i for body state b at drive phase Phi (sp = sin Phi, cp = cos Phi).
@@ -107,6 +131,12 @@ class ContactSystem {
   // The normal forces of the feet of `stuck` (bit i: foot i) held at g = g' = 0.
   // A heave-only pair (W singular) gets the minimum-norm, even split of the load.
   StuckForces stuck_forces(unsigned stuck) const;
+  // Coupled: the normal and tangential forces of the feet of `stuck` with foot i sliding
+  // forward (slip[i] = +1: friction -mu N_i), backward (-1) or gripping (0: its slip held
+  // at zero). Both feet gripping share one tangential force equally (their tips move
+  // alike: the only way both can grip). Solves the gap (and gripping slip) accelerations
+  // to zero with the whole Delassus matrix.
+  StuckForces stuck_forces(unsigned stuck, const std::array<std::int8_t, max_feet>& slip) const;
 
   // The set of stuck feet of a state, as a bit mask.
   unsigned stuck_set(const State& s) const {
