@@ -166,10 +166,13 @@ namespace {
 
 // The surge over `duration` from st.time with the feet of A stuck under forces f
 // (friction.hpp); the vertical state is the caller's.
-// Coupled, the surge is the mode's (eval_body) and only the sliding time is counted here.
+// Coupled, the surge is the mode's (eval_body) and only the sliding time is counted here,
+// except over a chatter tail (`tail`): there the surge follows friction.hpp's law under the
+// tail's normal forces, as heave-only (the tail's friction moment on the pitch, over a
+// fraction chatter_tail_phase of a radian, is not resolved).
 void advance_surge(const Konst& k, unsigned A, const Forces& f, State& st, double duration,
-                   std::array<double, max_feet>& slip_time) {
-  if (k.sys.coupled) {
+                   std::array<double, max_feet>& slip_time, bool tail = false) {
+  if (k.sys.coupled && !tail) {
     for (int i = 0; i < k.sys.feet; ++i)
       if (has(A, i) && k.slip[i] != 0) slip_time[i] += duration;
     return;
@@ -740,7 +743,7 @@ Event advance_once(Konst& k, State& st, const SimTime& horizon, bool& friction_e
   bool release = false;
   for (int i = 0; i < n; ++i)
     if (has(S, i)) {
-      arcS[i] = k.tab.force_arc[S][i];
+      arcS[i] = k.tab.force_arc[k.mode(S)][i];
       release = release || nonpos_now(arcS[i], Phi0, k.opt.arc_phase_tolerance);
     }
   if (resting || release) {
@@ -799,21 +802,10 @@ Event advance_once(Konst& k, State& st, const SimTime& horizon, bool& friction_e
       const double delivered = N.integral(k.sys.omega, tail * k.sys.omega, sp0, cp0, sp1, cp1);
       const double scale = delivered > 0 ? 1 - k.sys.effective_mass(i) * v[i] / delivered : 1.0;
       ff.N[i].c0 *= scale, ff.N[i].s *= scale, ff.N[i].c *= scale;
-      ff.F[i].c0 *= scale, ff.F[i].s *= scale, ff.F[i].c *= scale;
     }
-    advance_surge(k, A0, ff, st, tail, ev.slip_time);
-    if (!k.sys.coupled) {
-      b.surge = st.body.surge;
-      b.surge_velocity = st.body.surge_velocity;
-    } else {
-      // coupled: the surge with the tail's friction so scaled (the vertical, m0's, keeps
-      // its constraint; the moment's share of the scaling is below the tail's resolution)
-      BodyState start = st.body;
-      project(k, start, A0, sp0, cp0, true);
-      const Mode mx = make_mode(k, A0, ff, start, sp0, cp0);
-      b.surge = q_val(mx.X, tail, sp1, cp1);
-      b.surge_velocity = q_der(mx.X, tail, sp1, cp1, k.sys.omega);
-    }
+    advance_surge(k, A0, ff, st, tail, ev.slip_time, true);
+    b.surge = st.body.surge;
+    b.surge_velocity = st.body.surge_velocity;
     st.time = t1;
     st.body = b;
     snap(k, st.body, A0, A, sp1, cp1);

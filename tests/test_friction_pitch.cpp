@@ -1,0 +1,330 @@
+// Friction with pitch (friction_impact.hpp, the rigid engine's coupled stick-slip modes;
+// model.md s.7), tested against physics: the impact's work on the contacts over random
+// states, a sliding impact in closed form, Stronge's impact process integrated here in
+// small steps of impulse, the uncoupled limit against the heave-only law, the engine with
+// zero tip depth against the heave-only friction law event by event, and mirror symmetry.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <random>
+#include <string>
+
+#include "catch_compat.hpp"
+#include "cli_runner.hpp"
+#include "gallop/analysis/simulate.hpp"
+#include "gallop/beam/beam.hpp"
+#include "gallop/engine/engine_factory.hpp"
+#include "gallop/engine/friction.hpp"
+#include "gallop/engine/friction_impact.hpp"
+#include "gallop/engine/impact_law.hpp"
+
+using namespace gallop;
+using gallop::test::run_cli;
+
+namespace {
+
+// The nominal crawler at the thesis' LDV-calibrated amplitude (studies/thesis_calibrated).
+Design pitch_design(double mu, double voltage) {
+  Design d;
+  d.model.pitch = true;
+  d.friction.coefficient = mu;
+  d.drive.amplitude_scale = 0.17454867847972394;
+  d.drive.voltage = voltage;
+  return d;
+}
+ContactSystem pitch_system(const Design& d) { return contact_system(d, analyze(d)); }
+
+// The body's kinetic energy and the contact velocities, written out here from the
+// geometry (not from ContactSystem's Delassus blocks).
+double kinetic(const ContactSystem& s, const BodyState& b) {
+  return 0.5 * s.mass * (b.velocity * b.velocity + b.surge_velocity * b.surge_velocity) +
+         0.5 * s.inertia * b.pitch_rate * b.pitch_rate;
+}
+double normal_rate(const ContactSystem& s, const BodyState& b, int i, double sp, double cp) {
+  return b.velocity + s.lever[i] * b.pitch_rate + s.foot_velocity(i, sp, cp);
+}
+double slip(const ContactSystem& s, const BodyState& b, int i, double sp, double cp) {
+  return b.surge_velocity + s.depth[i] * b.pitch_rate + s.tip_velocity(i, sp, cp);
+}
+
+// Body rates (Y', theta') that give the two feet the normal rates v0, v1.
+void set_normal_rates(const ContactSystem& s, BodyState& b, double v0, double v1, double sp, double cp) {
+  const double a0 = v0 - s.foot_velocity(0, sp, cp), a1 = v1 - s.foot_velocity(1, sp, cp);
+  b.pitch_rate = (a1 - a0) / (s.lever[1] - s.lever[0]);
+  b.velocity = a0 - s.lever[0] * b.pitch_rate;
+}
+
+}  // namespace
+
+TEST_CASE("friction with pitch: an impact never does positive work on the contacts, stays in its cones, "
+          "and leaves no foot approaching",
+          "[friction][pitch]") {
+  ContactSystem sys = pitch_system(pitch_design(0.3, 10));
+  REQUIRE(sys.coupled);
+  REQUIRE(sys.depth[0] > 0);
+  std::mt19937_64 rng(20261224);
+  std::uniform_real_distribution<double> u(-1, 1), phase(0, 2 * std::numbers::pi), unit(0, 1);
+  const double V = sys.speed_scale(), energy = sys.mass * V * V;
+  int held = 0, stopped = 0, slid = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    sys.restitution = unit(rng) * 0.99;
+    sys.friction = 0.02 + 0.6 * unit(rng);
+    const double Phi = phase(rng), sp = std::sin(Phi), cp = std::cos(Phi);
+    const int p = trial % 2, h = 1 - p;
+    const bool with_held = trial % 3 != 0;
+    BodyState b;
+    const double vp = -V * (0.01 + unit(rng));
+    const double vh = with_held ? (trial % 5 == 0 ? 0.0 : V * unit(rng) * 0.1) : V * unit(rng);
+    if (p == 0) set_normal_rates(sys, b, vp, vh, sp, cp);
+    else set_normal_rates(sys, b, vh, vp, sp, cp);
+    b.surge_velocity = V * u(rng) * (trial % 4 == 0 ? 1e-3 : 1.0);
+    const unsigned contacts = (1u << p) | (with_held ? 1u << h : 0u);
+    const BodyState before = b;
+    const std::array<double, 2> s_before{slip(sys, b, 0, sp, cp), slip(sys, b, 1, sp, cp)};
+    const FrictionImpact imp = friction_impact(sys, contacts, sp, cp, 1e-12 * V, 1e-12 * V, b);
+    // The impulses' work on the contact velocities: the body's energy change plus what
+    // the moving feet did, sum_i (u_i' P_n,i + h_i' P_t,i).
+    double feet_work = 0;
+    for (int i = 0; i < 2; ++i)
+      feet_work += sys.foot_velocity(i, sp, cp) * imp.normal[i] + sys.tip_velocity(i, sp, cp) * imp.tangential[i];
+    INFO("trial " << trial << " e " << sys.restitution << " mu " << sys.friction);
+    CHECK(kinetic(sys, b) - kinetic(sys, before) + feet_work <= 1e-12 * energy);
+    for (int i = 0; i < 2; ++i) {
+      CHECK(imp.normal[i] >= 0);
+      CHECK(std::fabs(imp.tangential[i]) <= sys.friction * imp.normal[i] * (1 + 1e-9) + 1e-18);
+      if (contacts >> i & 1u) CHECK(normal_rate(sys, b, i, sp, cp) >= -1e-10 * V);
+    }
+    if (with_held && imp.normal[h] > 0) ++held;
+    const double s_after = slip(sys, b, p, sp, cp);
+    if (std::fabs(s_after) <= 1e-9 * V && std::fabs(s_before[p]) > 1e-6 * V) ++stopped;
+    if (s_after * s_before[p] > 0) ++slid;
+  }
+  CHECK(held > 200);      // the stuck foot takes impulse
+  CHECK(stopped > 1000);  // friction stops the slip within the impact
+  CHECK(slid > 1000);     // or the foot slides through it
+}
+
+TEST_CASE("friction with pitch: an impact sliding throughout has Newton's normal answer and the cone's tangential "
+          "one, in closed form",
+          "[friction][pitch]") {
+  ContactSystem sys = pitch_system(pitch_design(0.3, 10));
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(0, 1), phase(0, 2 * std::numbers::pi);
+  const double V = sys.speed_scale();
+  for (int trial = 0; trial < 200; ++trial) {
+    sys.restitution = unit(rng) * 0.95;
+    const int p = trial % 2;
+    const double Phi = phase(rng), sp = std::sin(Phi), cp = std::cos(Phi);
+    BodyState b;
+    const double v = -V * (0.1 + unit(rng));
+    b.velocity = v - sys.lever[p] * b.pitch_rate - sys.foot_velocity(p, sp, cp);
+    const double sigma = trial % 4 < 2 ? 1.0 : -1.0;
+    b.surge_velocity = sigma * 1e3 * V;  // far too fast for the impact to stop it
+    const double s0 = slip(sys, b, p, sp, cp);
+    // Delassus entries from the geometry: 1/m + r^2/I, r d/I, d r/I, 1/m + d^2/I.
+    const double r = sys.lever[p], d = sys.depth[p], m = sys.mass, I = sys.inertia, mu = sys.friction;
+    const double Wnn = 1 / m + r * r / I, Wnt = r * d / I, Wtn = d * r / I, Wtt = 1 / m + d * d / I;
+    const double P = -(1 + sys.restitution) * v / (Wnn - mu * sigma * Wnt);
+    const FrictionImpact imp = friction_impact(sys, 1u << p, sp, cp, 1e-12 * V, 1e-12 * V, b);
+    CHECK(imp.normal[p] == Approx(P).epsilon(1e-12));
+    CHECK(imp.tangential[p] == Approx(-mu * sigma * P).epsilon(1e-12));
+    CHECK(normal_rate(sys, b, p, sp, cp) == Approx(-sys.restitution * v).epsilon(1e-10).margin(1e-14 * V));
+    CHECK(slip(sys, b, p, sp, cp) - s0 == Approx((Wtn - mu * sigma * Wtt) * P).epsilon(1e-9));
+  }
+}
+
+TEST_CASE("friction with pitch: one foot's impact is Stronge's impact process, integrated here in small steps",
+          "[friction][pitch]") {
+  ContactSystem sys = pitch_system(pitch_design(0.3, 10));
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> unit(0, 1), u(-1, 1);
+  const double V = sys.speed_scale();
+  int checked = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    sys.restitution = 0.1 + 0.8 * unit(rng);
+    sys.friction = 0.1 + 0.5 * unit(rng);
+    const int p = trial % 2;
+    const double sp = 0, cp = 1;  // phase 0: the feet's velocities enter as constants
+    BodyState b;
+    const double v = -V * (0.2 + unit(rng));
+    b.velocity = v - sys.foot_velocity(p, sp, cp);
+    // slips from well inside to well outside what the impact can stop
+    b.surge_velocity = V * u(rng) * 0.5 - sys.tip_velocity(p, sp, cp);
+    const double r = sys.lever[p], d = sys.depth[p], m = sys.mass, I = sys.inertia, mu = sys.friction;
+    const double Wnn = 1 / m + r * r / I, Wnt = r * d / I, Wtn = d * r / I, Wtt = 1 / m + d * d / I;
+    // The process in steps dP of the normal impulse: friction opposes the slip, or
+    // holds it at zero while the cone allows; compression ends at v_n = 0, restitution
+    // when its normal work is e^2 that of compression.
+    double vn = normal_rate(sys, b, p, sp, cp), s = slip(sys, b, p, sp, cp);
+    const double dP = -v / Wnn * 1e-6;
+    double Wc = 0, Wr = 0;
+    bool compressing = true;
+    for (long k = 0; k < 100'000'000; ++k) {
+      double dPt = -mu * (s > 0 ? 1 : -1) * dP;
+      const double s_next = s + Wtn * dP + Wtt * dPt;
+      if (s_next * s < 0 || s == 0) {  // would cross zero: stick if the cone holds the slip at zero
+        const double hold = -(s + Wtn * dP) / Wtt;
+        if (std::fabs(hold) <= mu * dP) dPt = hold;
+        else dPt = std::copysign(mu * dP, hold);  // at the cone's edge, towards zero slip
+      }
+      const double vn_next = vn + Wnn * dP + Wnt * dPt;
+      (compressing ? Wc : Wr) += 0.5 * (vn + vn_next) * dP;
+      vn = vn_next;
+      s = s + Wtn * dP + Wtt * dPt;
+      if (compressing && vn >= 0) compressing = false;
+      if (!compressing && Wr >= -sys.restitution * sys.restitution * Wc) break;
+    }
+    const FrictionImpact imp = friction_impact(sys, 1u << p, sp, cp, 1e-12 * V, 1e-12 * V, b);
+    INFO("trial " << trial);
+    CHECK(normal_rate(sys, b, p, sp, cp) == Approx(vn).margin(1e-4 * V));
+    CHECK(slip(sys, b, p, sp, cp) == Approx(s).margin(1e-4 * V));
+    CHECK(imp.normal[p] > 0);
+    ++checked;
+  }
+  CHECK(checked == 40);
+}
+
+TEST_CASE("friction with pitch: without the pitch's compliance the impact is the heave-only law's", "[friction][pitch]") {
+  ContactSystem sys = pitch_system(pitch_design(0.3, 10));
+  sys.inv_inertia = 0;  // W_nt = 0, W = 1/m: the uncoupled body
+  for (auto& row : sys.delassus.w)
+    for (double& w : row) w = sys.inv_mass;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> unit(0, 1), u(-1, 1), phase(0, 2 * std::numbers::pi);
+  const double V = sys.speed_scale();
+  for (int trial = 0; trial < 2000; ++trial) {
+    sys.restitution = unit(rng) * 0.95;
+    const int p = trial % 2;
+    const double Phi = phase(rng), sp = std::sin(Phi), cp = std::cos(Phi);
+    BodyState b;
+    b.velocity = -V * (0.01 + unit(rng)) - sys.foot_velocity(p, sp, cp);
+    b.surge_velocity = V * u(rng);
+    BodyState heave = b;
+    const FrictionImpact imp = friction_impact(sys, 1u << p, sp, cp, 1e-12 * V, 1e-12 * V, b);
+    std::array<double, max_feet> P{};
+    P[p] = newton_impulse(sys.gap_rate(heave, p, sp, cp), sys.restitution, sys.inv_mass);
+    heave.velocity += P[p] * sys.inv_mass;
+    apply_friction_impulse(sys, P, sp, cp, 1e-12 * V, heave);
+    CHECK(imp.normal[p] == Approx(P[p]).epsilon(1e-12));
+    CHECK(b.velocity == Approx(heave.velocity).margin(1e-12 * V));
+    CHECK(b.surge_velocity == Approx(heave.surge_velocity).margin(1e-12 * V));
+  }
+}
+
+TEST_CASE("friction with pitch: with the tips on the centre of mass' level the engine is the heave-only friction "
+          "law's, event by event",
+          "[friction][pitch]") {
+  // Tip depth 0: friction exerts no moment, so the vertical motion ignores it and the
+  // surge follows friction.hpp's law (which the engine uses when not coupled). The
+  // coupled engine (stick-slip modes, Stronge impacts) must agree event by event.
+  for (const double voltage : {0.003, 1.0, 10.0}) {
+    const Design d = pitch_design(0.3, voltage);
+    ContactSystem coupled = pitch_system(d);
+    coupled.depth = {0, 0};
+    ContactSystem reference = coupled;
+    reference.coupled = false;
+    const RigidEngine a_engine(coupled), b_engine(reference);
+    State a = initial_state(d, coupled);
+    const SimTime horizon{100'000'000, 0};
+    const double V = coupled.speed_scale();
+    int sticks = 0, sliding = 0;
+    for (int n = 0; n < 3000; ++n) {
+      State b = a;
+      const Event ea = a_engine.advance(a, horizon), eb = b_engine.advance(b, horizon);
+      INFO("voltage " << voltage << " event " << n << " " << to_string(ea.kind));
+      REQUIRE(ea.kind == eb.kind);
+      REQUIRE(ea.foot == eb.foot);
+      REQUIRE(a.time.cycle == b.time.cycle);
+      CHECK(a.time.phase == Approx(b.time.phase).margin(1e-9));
+      CHECK(a.body.velocity == Approx(b.body.velocity).margin(1e-9 * V));
+      CHECK(a.body.pitch_rate * coupled.lever[1] == Approx(b.body.pitch_rate * coupled.lever[1]).margin(1e-9 * V));
+      // (the run's last event, at the horizon after ~1e8 periods of persistent contact with
+      // the feet sliding against each other, where X' creeps below rounding per period:
+      // the two skip those periods from different instants)
+      const double X_tol = ea.kind == EventKind::horizon ? 1e-7 * V : 1e-9 * V;
+      CHECK(a.body.surge_velocity == Approx(b.body.surge_velocity).margin(X_tol));
+      for (int i = 0; i < 2; ++i) CHECK(ea.slip_time[i] == Approx(eb.slip_time[i]).epsilon(1e-9).margin(1e-9 / coupled.omega));
+      sticks += ea.kind == EventKind::stick;
+      sliding += ea.slip_time[0] > 0 || ea.slip_time[1] > 0;
+      if (a.time.cycle > 50'000'000) break;
+    }
+    CHECK(sticks > 0);
+    CHECK(sliding > 0);
+  }
+}
+
+TEST_CASE("friction with pitch: the mirrored crawler travels the other way, event by event", "[friction][pitch]") {
+  // x -> -x: levers and the tips' horizontal motion negated; then theta -> -theta and
+  // X -> -X, with the same normal motion (the gaps' r_i theta unchanged).
+  const Design d = pitch_design(0.3, 3.0);
+  const ContactSystem sys = pitch_system(d);
+  ContactSystem mirrored = sys;
+  for (int i = 0; i < 2; ++i) {
+    mirrored.lever[i] = -sys.lever[i];
+    mirrored.ts[i] = -sys.ts[i];
+    mirrored.tc[i] = -sys.tc[i];
+  }
+  const RigidEngine engine(sys), mirror(mirrored);
+  const auto reflect = [](State s) {
+    s.body.pitch = -s.body.pitch, s.body.pitch_rate = -s.body.pitch_rate;
+    s.body.surge = -s.body.surge, s.body.surge_velocity = -s.body.surge_velocity;
+    for (auto& v : s.slip) v = static_cast<std::int8_t>(-v);
+    return s;
+  };
+  State a = initial_state(d, sys);
+  const SimTime horizon{100'000'000, 0};
+  const double V = sys.speed_scale();
+  double travelled = 0;
+  for (int n = 0; n < 3000; ++n) {
+    State b = reflect(a);
+    const double x0 = a.body.surge;
+    const Event ea = engine.advance(a, horizon), eb = mirror.advance(b, horizon);
+    INFO("event " << n);
+    REQUIRE(ea.kind == eb.kind);
+    REQUIRE(a.time.cycle == b.time.cycle);
+    CHECK(a.time.phase == Approx(b.time.phase).margin(1e-9));
+    CHECK(a.body.surge_velocity == Approx(-b.body.surge_velocity).margin(1e-9 * V));
+    CHECK(a.body.surge - x0 == Approx(-(b.body.surge + x0)).margin(1e-9 * V / sys.omega));
+    travelled += a.body.surge - x0;
+  }
+  CHECK(std::fabs(travelled) > 0);
+}
+
+TEST_CASE("friction with pitch: simulate reports the speed; commands that need a linearisation and paradoxical "
+          "friction exit 2 naming friction.coefficient",
+          "[friction][pitch][cli]") {
+  SimulateOptions o;
+  o.transient = 200;
+  o.impacts = 200;
+  const Design d = pitch_design(0.3, 3.0);
+  const SimulationSummary s = simulate(d, analyze(d), o);
+  CHECK(std::isfinite(s.speed_m_s));
+  CHECK(std::isfinite(s.speed_stderr_m_s));
+  CHECK(s.speed_m_s != 0);
+  CHECK(s.slip_fraction.size() == 2);
+  CHECK_FALSE(s.lyapunov.computed);  // no linearisation of the coupled model yet
+  // Explicit mu = 0 with pitch: no thrust from rest.
+  const Design frictionless = pitch_design(0.0, 3.0);
+  CHECK(simulate(frictionless, analyze(frictionless), o).speed_m_s == 0.0);
+  // The floor preset's mu is not applied to a pitching body unasked.
+  Design preset = pitch_design(0.3, 3.0);
+  preset.friction.coefficient = std::nan("");
+  CHECK(std::isnan(simulate(preset, analyze(preset), o).speed_m_s));
+
+  const std::string pitch = " --set model.pitch=true --set drive.amplitude_scale=0.17 --set drive.voltage=3";
+  const auto j = run_cli("simulate --json" + pitch + " --set friction.coefficient=0.3 --transient 100 --impacts 100");
+  REQUIRE(j.exit_code == 0);
+  CHECK(j.out.find("\"speed_m_s\": null") == std::string::npos);
+  const auto none = run_cli("simulate --json" + pitch + " --transient 100 --impacts 100");
+  REQUIRE(none.exit_code == 0);
+  CHECK(none.out.find("\"speed_m_s\": null") != std::string::npos);
+  CHECK(none.out.find("friction.coefficient is set") != std::string::npos);
+  for (const std::string cmd : {"continue" + pitch + " --set friction.coefficient=0.3 --vary drive.voltage=3:4 --out " +
+                                    (std::filesystem::temp_directory_path() / "gallop_pitch_friction_continue.csv").string(),
+                                "simulate" + pitch + " --set feet.height=0.05 --set friction.coefficient=1"}) {
+    INFO(cmd);
+    const auto r = run_cli(cmd);
+    CHECK(r.exit_code == 2);
+    CHECK(r.err.find("friction.coefficient") != std::string::npos);
+  }
+}
