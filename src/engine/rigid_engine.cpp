@@ -803,9 +803,17 @@ Event advance_once(Konst& k, State& st, const SimTime& horizon, bool& friction_e
       const double scale = delivered > 0 ? 1 - k.sys.effective_mass(i) * v[i] / delivered : 1.0;
       ff.N[i].c0 *= scale, ff.N[i].s *= scale, ff.N[i].c *= scale;
     }
-    advance_surge(k, A0, ff, st, tail, ev.slip_time, true);
-    b.surge = st.body.surge;
-    b.surge_velocity = st.body.surge_velocity;
+    {
+      // Coupled, with theta' held at its value over the tail: the slip is X' + d theta' + h',
+      // so friction.hpp's law runs on X' + d theta' (the feet share one depth d).
+      const double turn = k.sys.coupled ? k.sys.depth[0] * st.body.pitch_rate : 0.0;
+      State tail_state = st;
+      if (k.sys.coupled) tail_state.body.surge_velocity += turn, tail_state.body.pitch_rate = 0;
+      advance_surge(k, A0, ff, tail_state, tail, ev.slip_time, true);
+      st.slip = tail_state.slip;
+      b.surge = tail_state.body.surge - turn * tail;
+      b.surge_velocity = tail_state.body.surge_velocity - turn;
+    }
     st.time = t1;
     st.body = b;
     snap(k, st.body, A0, A, sp1, cp1);

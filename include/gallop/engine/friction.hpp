@@ -1,5 +1,7 @@
 #pragma once
-// Coulomb friction and the body's surge for a heave-only rigid body (model.md s.7).
+// Coulomb friction and the body's surge for a heave-only rigid body (model.md s.7); with
+// pitch the rigid engine couples friction into the vertical motion itself
+// (rigid_engine.cpp, friction_impact.hpp) and uses this law over chatter tails only.
 //
 // Heave-only, the normal and tangential directions decouple (Delassus W_nt = 0): the
 // normal forces and impulses come from the vertical dynamics unchanged, and drive the

@@ -5,10 +5,15 @@
 // events every gap and normal force is a closed-form Motion, so the engine jumps
 // from event to event exactly.
 //
-// With friction (ContactSystem::friction, heave-only) the body's surge X, X' and each
-// stuck foot's slip state are advanced over every interval and at every impact
-// (friction.hpp); the vertical motion does not depend on them (the same bits with or
-// without friction), and each event carries the feet's sliding time since the last.
+// With friction (ContactSystem::friction) the body's surge X, X' and each stuck foot's
+// slip state are advanced over every interval and at every impact, and each event carries
+// the feet's sliding time since the last. Heave-only (friction.hpp) the vertical motion
+// does not depend on them (the same bits with or without friction). Heave + pitch
+// (ContactSystem::coupled) the friction moment turns the body: each stuck set is
+// tabulated per slip pattern (normal and tangential forces solved together), slip zeros
+// and grip ends end intervals inside one advance, and impacts follow the impact process
+// with Stronge's restitution (friction_impact.hpp). No linearisation then: constructing
+// the TangentModel of a coupled system throws InputError naming friction.coefficient.
 //
 // Model/workspace split: a RigidEngine is constant after construction and can be
 // shared by threads; all mutable state lives in the caller's State.
