@@ -290,6 +290,62 @@ TEST_CASE("friction with pitch: the mirrored crawler travels the other way, even
   CHECK(std::fabs(travelled) > 0);
 }
 
+TEST_CASE("friction with pitch: the engine's sustained forces and impulses balance the body's momentum, and its "
+          "largest pitch bounds the pitch between events",
+          "[friction][pitch]") {
+  // Vertical momentum: between chatter tails (whose rate-zeroing impulse the engine does
+  // not report), the Newton impulses plus the persistent-contact force integrals equal
+  // m (Y'(t1) - Y'(t0)) + m g (t1 - t0).
+  const Design d = pitch_design(0.3, 0.02);
+  const ContactSystem sys = pitch_system(d);
+  const RigidEngine engine(sys);
+  State st = initial_state(d, sys);
+  const SimTime horizon{100'000'000, 0};
+  State start = st;
+  double impulse = 0;
+  int segments = 0, sustained_events = 0;
+  for (int n = 0; n < 4000; ++n) {
+    const Event ev = engine.advance(st, horizon);
+    if (ev.kind == EventKind::stick && ev.chatter_impacts > 0) {
+      start = st, impulse = 0;
+      continue;
+    }
+    for (int i = 0; i < 2; ++i) impulse += ev.impulse[i] + ev.sustained_impulse[i];
+    sustained_events += ev.sustained_impulse[0] > 0 || ev.sustained_impulse[1] > 0;
+    if (n % 50 == 49) {
+      const double dt = st.time.seconds_since(start.time, sys.omega);
+      const double expected = sys.mass * (st.body.velocity - start.body.velocity) + sys.mass * sys.gravity * dt;
+      CHECK(impulse == Approx(expected).epsilon(1e-9).margin(1e-9 * sys.mass * sys.speed_scale()));
+      ++segments;
+      start = st, impulse = 0;
+    }
+  }
+  CHECK(segments > 20);
+  CHECK(sustained_events > 100);
+
+  // The largest |theta| of each interval against theta sampled 64 times a period by the
+  // same engine from the same state, stopped at horizons (the same motion, cut more often).
+  State a = initial_state(d, sys);
+  int compared = 0;
+  for (int n = 0; n < 300; ++n) {
+    State b = a;
+    const Event ev = engine.advance(a, horizon);
+    if (std::isnan(ev.max_pitch) || ev.kind == EventKind::horizon) continue;
+    double sampled = std::fabs(b.body.pitch);
+    while (b.time < a.time) {
+      SimTime next = b.time.shifted(2 * std::numbers::pi / 64);
+      if (a.time < next) next = a.time;
+      engine.advance(b, next);
+      sampled = std::max(sampled, std::fabs(b.body.pitch));
+    }
+    INFO("event " << n << " " << to_string(ev.kind));
+    CHECK(sampled <= ev.max_pitch * (1 + 1e-9) + 1e-15);
+    CHECK(ev.max_pitch <= sampled * (1 + 1e-3) + 1e-15);
+    ++compared;
+  }
+  CHECK(compared > 200);
+}
+
 TEST_CASE("friction with pitch: simulate reports the speed; commands that need a linearisation and paradoxical "
           "friction exit 2 naming friction.coefficient",
           "[friction][pitch][cli]") {
@@ -319,7 +375,7 @@ TEST_CASE("friction with pitch: simulate reports the speed; commands that need a
   REQUIRE(none.exit_code == 0);
   CHECK(none.out.find("\"speed_m_s\": null") != std::string::npos);
   CHECK(none.out.find("friction.coefficient is set") != std::string::npos);
-  for (const std::string cmd : {"continue" + pitch + " --set friction.coefficient=0.3 --vary drive.voltage=3:4 --out " +
+  for (const std::string& cmd : {"continue" + pitch + " --set friction.coefficient=0.3 --vary drive.voltage=3:4 --out " +
                                     (std::filesystem::temp_directory_path() / "gallop_pitch_friction_continue.csv").string(),
                                 "simulate" + pitch + " --set feet.height=0.05 --set friction.coefficient=1"}) {
     INFO(cmd);

@@ -19,18 +19,11 @@ namespace gallop {
 namespace {
 
 constexpr double two_pi = 6.283185307179586476925286766559;
-constexpr double half_pi = 1.5707963267948966192313216916398;
 
 // Largest c0 + s sin(Phi) + c cos(Phi) over Phi in [pa, pa + span] (sa, ca and sb, cb:
 // sin and cos at the two ends).
 double harmonic_max(const Harmonic& h, double pa, double span, double sa, double ca, double sb, double cb) {
-  double top = std::max(h.value(sa, ca), h.value(sb, cb));
-  // c0 + R sin(Phi + beta) peaks at Phi = pi/2 - beta (mod 2 pi).
-  const double R = std::hypot(h.s, h.c), beta = std::atan2(h.c, h.s);
-  double star = std::fmod(half_pi - beta - pa, two_pi);
-  if (star < 0) star += two_pi;
-  if (span >= two_pi || star <= span) top = h.c0 + R;
-  return top;
+  return h.max_over(pa, span, sa, ca, sb, cb);
 }
 
 // Contact forces of the rigid model in the kept window: Newton impulses from the
@@ -236,6 +229,8 @@ struct SummaryObserver {
   double interval_pitch(const State& s, const Event& next) const {
     if (!system.pitch) return 0;
     const double end = next.state.body.pitch;
+    // coupled friction: the engine's own (its modes change inside the interval)
+    if (!std::isnan(next.max_pitch)) return std::max({next.max_pitch, std::fabs(s.body.pitch), std::fabs(end)});
     const bool tail = next.kind == EventKind::stick && next.chatter_impacts > 0;
     const unsigned stuck = system.stuck_set(s);
     if (!rigid || (stuck == 0 && !tail)) return std::max(std::fabs(s.body.pitch), std::fabs(end));
@@ -265,10 +260,17 @@ struct SummaryObserver {
       if (s.contact[i] == FootContact::stuck) stuck_seconds[i] += dt;
       sliding[i] += next.slip_time[i];
     }
-    if (rigid && next.kind == EventKind::stick && next.chatter_impacts > 0)
+    if (rigid && next.kind == EventKind::stick && next.chatter_impacts > 0) {
       rigid->chatter_tail(s, next.foot, dt, impulse.data(), peak.data());
-    else if (rigid)
+    } else if (rigid && system.coupled) {
+      // coupled friction: the engine's own account (the slip pattern sets the forces)
+      for (size_t i = 0; i < impulse.size(); ++i) {
+        impulse[i] += next.sustained_impulse[i];
+        peak[i] = std::max(peak[i], next.peak_force[i]);
+      }
+    } else if (rigid) {
       rigid->stuck_interval(s, system.stuck_set(s), dt, impulse.data(), peak.data());
+    }
   }
 
   // The contact impulse an event closes (compliant: the force integrated since the

@@ -61,6 +61,14 @@ int run_bench(CLI::App* cmd, const BenchArgs& a) {
   Design pitch = design;
   pitch.model.pitch = true;
   EngineRate rate_pitch = measure_engine_rate(pitch, 200'000, a.seconds / 2);
+  // With pitch, friction (set explicitly: the floor preset's mu, as heave-only) couples
+  // into the vertical motion: stick-slip modes and Stronge's impact process.
+  say("event-driven engine, heave + pitch with friction");
+  Design pitch_friction = pitch;
+  pitch_friction.friction.coefficient = friction_coefficient(heave);
+  pitch.friction.coefficient = 0.0;
+  const EngineRate rate_pitch_frictionless = measure_engine_rate(pitch, 200'000, a.seconds / 4);
+  const EngineRate rate_pitch_friction = measure_engine_rate(pitch_friction, 200'000, a.seconds / 4);
   say("Odeint integrator over the same trajectory");
   OdeintComparison cmp = compare_with_odeint(heave, a.odeint_events);
   say("compliant-contact engine");
@@ -88,6 +96,9 @@ int run_bench(CLI::App* cmd, const BenchArgs& a) {
       {"impacts_per_second_sticking_no_friction", rate_sticking_frictionless.impacts_per_second()},
       {"friction_cost_sticking",
        rate_sticking_frictionless.impacts_per_second() / rate_sticking.impacts_per_second()},
+      {"impacts_per_second_pitch_friction", rate_pitch_friction.impacts_per_second()},
+      {"friction_cost_pitch",
+       rate_pitch_frictionless.impacts_per_second() / rate_pitch_friction.impacts_per_second()},
       {"odeint_ratio", cmp.ratio()},
       {"odeint_impacts_per_second", cmp.odeint.impacts_per_second()},
       {"odeint_compared_events", cmp.compared_events},
@@ -143,6 +154,9 @@ int run_bench(CLI::App* cmd, const BenchArgs& a) {
               rate_frictionless.impacts_per_second() / rate.impacts_per_second(), rate_sticking.impacts_per_second(),
               rate_sticking_frictionless.impacts_per_second(),
               rate_sticking_frictionless.impacts_per_second() / rate_sticking.impacts_per_second());
+  std::printf("friction with pitch   %.3g impacts/s with, %.3g without (cost x%.2f: coupled stick-slip, Stronge impacts)\n",
+              rate_pitch_friction.impacts_per_second(), rate_pitch_frictionless.impacts_per_second(),
+              rate_pitch_frictionless.impacts_per_second() / rate_pitch_friction.impacts_per_second());
   std::printf("odeint integrator     %.3g impacts/s; engine/odeint = %.3g at matched accuracy "
               "(%lld events agree to %.2g periods, velocities to %.2g)\n",
               cmp.odeint.impacts_per_second(), cmp.ratio(), static_cast<long long>(cmp.compared_events),

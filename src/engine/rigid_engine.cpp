@@ -559,6 +559,61 @@ Motion slip_motion(const Konst& k, const Mode& m, int i, double sign, double Phi
   return f;
 }
 
+// Coupled friction: what `dt` seconds of mode m from phase Phi0 add to the event's
+// sustained forces (their integral and peak per stuck foot) and its largest |theta| (at
+// the ends and at the zeros of theta', a line plus a sinusoid, found by the guaranteed
+// root finder where they can matter).
+void account_mode(const Konst& k, const Mode& m, double Phi0, double sp0, double cp0, double dt, double sp1,
+                  double cp1, Event& ev) {
+  const double w = k.sys.omega;
+  for (int i = 0; i < k.sys.feet; ++i) {
+    if (!has(m.stuck, i)) continue;
+    const Harmonic N{m.f.N[i].c0, m.f.N[i].s, m.f.N[i].c};
+    ev.sustained_impulse[i] += N.integral(w, w * dt, sp0, cp0, sp1, cp1);
+    ev.peak_force[i] = std::max(ev.peak_force[i], N.max_over(Phi0, w * dt, sp0, cp0, sp1, cp1));
+  }
+  const Qs& th = m.th;
+  const auto theta_at = [&](double tau) { return std::fabs(q_val(th, tau, std::sin(Phi0 + w * tau), std::cos(Phi0 + w * tau))); };
+  double top = std::max(std::fabs(q_val(th, 0, sp0, cp0)), std::fabs(q_val(th, dt, sp1, cp1)));
+  if (m.stuck != 0 && dt > 0) {
+    Motion rate;  // theta'(tau)
+    rate.c0 = th.c1;
+    rate.c1 = 2 * th.c2;
+    rate.omega = w;
+    rate.amp = w * std::hypot(th.s, th.c);
+    rate.phase = Phi0 + std::atan2(w * th.s, -w * th.c);
+    RootOptions ro;
+    ro.time_tolerance = k.root_time_tol;
+    // theta = quadratic + sinusoid: where the quadratic is monotone, theta(tau + T) -
+    // theta(tau) keeps one sign, so its extremes over such a stretch lie within a period
+    // of the stretch's ends. Search theta' = 0 there only.
+    const double period = 2 * pi / w;
+    double cuts[3] = {0, dt, dt};
+    int ncuts = 2;
+    if (th.c2 != 0) {
+      const double vertex = -th.c1 / (2 * th.c2);
+      if (vertex > 0 && vertex < dt) cuts[1] = vertex, cuts[2] = dt, ncuts = 3, top = std::max(top, theta_at(vertex));
+    }
+    for (int c = 0; c + 1 < ncuts; ++c) {
+      const double lo_s = cuts[c], hi_s = cuts[c + 1];
+      const double windows[2][2] = {{lo_s, std::min(lo_s + period, hi_s)}, {std::max(hi_s - period, lo_s), hi_s}};
+      for (int wdx = 0; wdx < 2; ++wdx) {
+        double lo = windows[wdx][0];
+        const double hi = windows[wdx][1];
+        if (wdx == 1 && windows[1][0] <= windows[0][1]) lo = windows[0][1];  // overlap: searched already
+        bool at_root = false;
+        for (int extremes = 0; extremes < 16 && lo < hi; ++extremes) {
+          const auto r = first_root(rate, lo, hi, at_root, ro);
+          if (!r || !(*r < hi)) break;
+          top = std::max(top, theta_at(*r));
+          lo = *r, at_root = true;
+        }
+      }
+    }
+  }
+  ev.max_pitch = std::isnan(ev.max_pitch) ? top : std::max(ev.max_pitch, top);
+}
+
 void fill_rates(const Konst& k, const BodyState& b, double sp, double cp, Event& ev) {
   for (int i = 0; i < k.sys.feet; ++i) ev.rate_before[i] = k.sys.gap_rate(b, i, sp, cp);
 }
@@ -896,6 +951,7 @@ Event advance_once(Konst& k, State& st, const SimTime& horizon, bool& friction_e
       phase_sincos(t1.phase, sp1, cp1);
       Event ev;
       advance_surge(k, S, fS, st, t_friction, ev.slip_time);
+      account_mode(k, m, Phi0, sp0, cp0, t_friction, sp1, cp1, ev);
       st.time = t1;
       eval_body(k, m, t_friction, sp1, cp1, st.body);
       snap(k, st.body, S, S, sp1, cp1);
@@ -921,6 +977,7 @@ Event advance_once(Konst& k, State& st, const SimTime& horizon, bool& friction_e
     phase_sincos(horizon.phase, sp1, cp1);
     Event ev;
     advance_surge(k, S, fS, st, T, ev.slip_time);
+    if (k.sys.coupled) account_mode(k, m, Phi0, sp0, cp0, T, sp1, cp1, ev);
     st.time = horizon;
     eval_body(k, m, T, sp1, cp1, st.body);
     snap(k, st.body, S, S, sp1, cp1);
@@ -935,11 +992,15 @@ Event advance_once(Konst& k, State& st, const SimTime& horizon, bool& friction_e
   phase_sincos(t1.phase, sp1, cp1);
   std::array<double, max_feet> slip_time{};
   advance_surge(k, S, fS, st, best, slip_time);
+  Event sustained;  // coupled: the interval's forces and pitch
+  if (k.sys.coupled) account_mode(k, m, Phi0, sp0, cp0, best, sp1, cp1, sustained);
   st.time = t1;
   eval_body(k, m, best, sp1, cp1, st.body);
   if (liftoff) {
     Event ev;
     ev.slip_time = slip_time;
+    ev.sustained_impulse = sustained.sustained_impulse, ev.peak_force = sustained.peak_force;
+    ev.max_pitch = sustained.max_pitch;
     snap(k, st.body, S, S, sp1, cp1);
     fill_rates(k, st.body, sp1, cp1, ev);
     st.contact[static_cast<size_t>(foot)] = FootContact::free;
@@ -957,6 +1018,8 @@ Event advance_once(Konst& k, State& st, const SimTime& horizon, bool& friction_e
     if (t_hit[j] <= best + k.simultaneous_dt) hit |= bit(j);
   Event ev = resolve_contact(k, st, hit, foot, sp1, cp1);
   ev.slip_time = slip_time;
+  ev.sustained_impulse = sustained.sustained_impulse, ev.peak_force = sustained.peak_force;
+  ev.max_pitch = sustained.max_pitch;
   return ev;
 }
 
@@ -969,7 +1032,8 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
   // Coupled friction: slip zeros and grip ends change the forces, so they end intervals;
   // they are not section points, so they stay inside one advance (their sliding time
   // carried to the event that ends it).
-  std::array<double, max_feet> slip_time{};
+  std::array<double, max_feet> slip_time{}, sustained{}, peak{};
+  double max_pitch = std::numeric_limits<double>::quiet_NaN();
   // A long persistent contact repeats its stick-slip cycle every period once the gait
   // has settled: a friction event that finds the state of one a period earlier (same
   // phase, contacts, slips and body state, X' to rounding) skips the whole periods left
@@ -977,7 +1041,7 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
   // that period held friction events only).
   struct Mark {
     State state;
-    std::array<double, max_feet> slip_time;
+    std::array<double, max_feet> slip_time, sustained;
   };
   std::array<Mark, 8> marks{};
   int nmarks = 0, next_mark = 0;
@@ -988,9 +1052,17 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
     const SimTime before = st.time;
     friction_event = false;
     Event ev = advance_once(k, st, horizon, friction_event);
-    for (int i = 0; i < system_.feet; ++i) slip_time[i] += ev.slip_time[i];
+    for (int i = 0; i < system_.feet; ++i) {
+      slip_time[i] += ev.slip_time[i];
+      sustained[i] += ev.sustained_impulse[i];
+      peak[i] = std::max(peak[i], ev.peak_force[i]);
+    }
+    if (!std::isnan(ev.max_pitch)) max_pitch = std::isnan(max_pitch) ? ev.max_pitch : std::max(max_pitch, ev.max_pitch);
     if (!friction_event) {
       ev.slip_time = slip_time;
+      ev.sustained_impulse = sustained;
+      ev.peak_force = peak;
+      ev.max_pitch = max_pitch;
       return ev;
     }
     stalls = st.time.cycle == before.cycle && st.time.phase == before.phase ? stalls + 1 : 0;
@@ -1011,14 +1083,17 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
       const double n = std::floor(horizon.seconds_since(st.time, system_.omega) / period) - 1;
       if (n > 0) {
         st.body.surge += n * (st.body.surge - a.body.surge);
-        for (int i = 0; i < system_.feet; ++i) slip_time[i] += n * (slip_time[i] - marks[m].slip_time[i]);
+        for (int i = 0; i < system_.feet; ++i) {
+          slip_time[i] += n * (slip_time[i] - marks[m].slip_time[i]);
+          sustained[i] += n * (sustained[i] - marks[m].sustained[i]);
+        }
         st.time = SimTime{st.time.cycle + static_cast<std::int64_t>(n), st.time.phase};
       }
       skipped = true;
       break;
     }
     if (!skipped) {
-      marks[static_cast<std::size_t>(next_mark)] = Mark{st, slip_time};
+      marks[static_cast<std::size_t>(next_mark)] = Mark{st, slip_time, sustained};
       next_mark = (next_mark + 1) % 8;
       nmarks = std::min(nmarks + 1, 8);
     }

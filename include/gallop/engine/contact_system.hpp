@@ -20,9 +20,11 @@
 // The plant is a precondition, not user input: design validation (design_keys.hpp)
 // guarantees it, and a plant that violates it is a programming error
 // (std::invalid_argument), not an InputError.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <numbers>
 
 #include "gallop/beam/plant.hpp"
 #include "gallop/engine/event.hpp"
@@ -38,6 +40,17 @@ struct Harmonic {
   // Time integral from phase Phi_a (sin, cos: sa, ca) to Phi_b = Phi_a + span (sb, cb).
   double integral(double omega, double span, double sa, double ca, double sb, double cb) const {
     return (c0 * span - s * (cb - ca) + c * (sb - sa)) / omega;
+  }
+  // Largest value over Phi in [Phi_a, Phi_a + span] (sin and cos at the ends as above).
+  double max_over(double phase_a, double span, double sa, double ca, double sb, double cb) const {
+    constexpr double two_pi = 2 * std::numbers::pi;
+    double top = std::max(value(sa, ca), value(sb, cb));
+    // c0 + R sin(Phi + beta) peaks at Phi = pi/2 - beta (mod 2 pi).
+    const double R = std::hypot(s, c), beta = std::atan2(c, s);
+    double star = std::fmod(0.25 * two_pi - beta - phase_a, two_pi);
+    if (star < 0) star += two_pi;
+    if (span >= two_pi || star <= span) top = c0 + R;
+    return top;
   }
 };
 

@@ -79,6 +79,13 @@ struct Event {
   // persistent contact sliding on the floor, s (the rest of its contact time it gripped).
   std::array<double, max_feet> slip_time{};
   double max_height = std::numeric_limits<double>::quiet_NaN();
+  // Rigid engine with coupled friction (heave + pitch, ContactSystem::coupled), since the
+  // previous event: each foot's persistent-contact normal force integrated over time (N s)
+  // and its peak (in peak_force), and the largest |theta| (rad; NaN from the other
+  // engines). The forces there depend on the slip pattern, which changes inside the
+  // interval; the other rigid runs' observers take them from ContactSystem::stuck_forces.
+  std::array<double, max_feet> sustained_impulse{};
+  double max_pitch = std::numeric_limits<double>::quiet_NaN();
   State state;                      // the state just after the event
 };
 
