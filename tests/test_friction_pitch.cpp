@@ -9,6 +9,8 @@
 #include <random>
 #include <string>
 
+#include <boost/numeric/odeint.hpp>
+
 #include "catch_compat.hpp"
 #include "cli_runner.hpp"
 #include "gallop/analysis/simulate.hpp"
@@ -344,6 +346,104 @@ TEST_CASE("friction with pitch: the engine's sustained forces and impulses balan
     ++compared;
   }
   CHECK(compared > 200);
+}
+
+TEST_CASE("friction with pitch: sliding persistent contact follows Newton-Euler's equations, integrated here by "
+          "Odeint",
+          "[friction][pitch]") {
+  // From states of a run where a foot is stuck and sliding, a short stretch (0.05 rad of
+  // drive phase, no event in it) of the engine against Y'' = -g + sum N / m,
+  // theta'' = sum (r N + d F) / I, X'' = sum F / m with F = -mu sigma N, the normal forces
+  // solved here at every step from the stuck feet's constraints Y'' + r theta'' + u'' = 0.
+  namespace odeint = boost::numeric::odeint;
+  const Design d = pitch_design(0.5, 0.02);
+  const ContactSystem sys = pitch_system(d);
+  const RigidEngine engine(sys);
+  const double w = sys.omega, m = sys.mass, I = sys.inertia, g = sys.gravity, mu = sys.friction;
+  const double V = sys.speed_scale(), L = sys.length_scale();
+  State st = initial_state(d, sys);
+  const SimTime far{100'000'000, 0};
+  int compared = 0;
+  for (int n = 0; n < 6000 && compared < 200; ++n) {
+    engine.advance(st, far);
+    const double Phi0 = st.time.phase;
+    std::array<double, 2> sigma{};
+    bool sliding = false, clear = true;
+    for (int i = 0; i < 2; ++i) {
+      if (st.contact[static_cast<size_t>(i)] != FootContact::stuck) continue;
+      const double s = slip(sys, st.body, i, std::sin(Phi0), std::cos(Phi0));
+      if (std::fabs(s) < 1e-6 * V) clear = false;
+      sigma[static_cast<size_t>(i)] = s > 0 ? 1 : -1;
+      sliding = true;
+    }
+    if (!sliding || !clear) continue;
+    const unsigned stuck = sys.stuck_set(st);
+    // y = (Y, Y', theta, theta', X, X'), t in seconds from the stretch's start
+    using Y6 = std::array<double, 6>;
+    const auto rhs = [&](const Y6& y, Y6& dy, double t) {
+      const double ph = Phi0 + w * t, sn = std::sin(ph), cs = std::cos(ph);
+      double u2[2], N[2] = {0, 0};
+      for (int i = 0; i < 2; ++i) u2[i] = -w * w * (sys.us[i] * sn + sys.uc[i] * cs);
+      // the normal forces: a linear system in N (one or two stuck feet)
+      const auto accel = [&](const double* Nv, double& yy, double& tt) {
+        yy = -g, tt = 0;
+        for (int i = 0; i < 2; ++i) {
+          const double F = -mu * sigma[static_cast<size_t>(i)] * Nv[i];
+          yy += Nv[i] / m;
+          tt += (sys.lever[i] * Nv[i] + sys.depth[i] * F) / I;
+        }
+      };
+      double A[2][2] = {}, b[2] = {};
+      const int feet_in[2] = {stuck & 1u ? 0 : 1, 1};
+      const int k = stuck == 3u ? 2 : 1;
+      for (int r = 0; r < k; ++r) {
+        const int i = feet_in[r];
+        double zero[2] = {0, 0}, yy0, tt0;
+        accel(zero, yy0, tt0);
+        b[r] = -(yy0 + sys.lever[i] * tt0 + u2[i]);
+        for (int c = 0; c < k; ++c) {
+          double unit[2] = {0, 0}, yy, tt;
+          unit[feet_in[c]] = 1;
+          accel(unit, yy, tt);
+          A[r][c] = (yy - yy0) + sys.lever[i] * (tt - tt0);
+        }
+      }
+      if (k == 1) N[feet_in[0]] = b[0] / A[0][0];
+      else {
+        const double det = A[0][0] * A[1][1] - A[0][1] * A[1][0];
+        N[0] = (b[0] * A[1][1] - A[0][1] * b[1]) / det;
+        N[1] = (A[0][0] * b[1] - A[1][0] * b[0]) / det;
+      }
+      double yy, tt, xx = 0;
+      accel(N, yy, tt);
+      for (int i = 0; i < 2; ++i) xx += -mu * sigma[static_cast<size_t>(i)] * N[i] / m;
+      dy = {y[1], yy, y[3], tt, y[5], xx};
+    };
+    const BodyState b0 = st.body;
+    Y6 y{b0.height, b0.velocity, b0.pitch, b0.pitch_rate, b0.surge, b0.surge_velocity};
+    const double dt = 0.05 / w;
+    odeint::integrate_adaptive(odeint::make_controlled<odeint::runge_kutta_dopri5<Y6>>(1e-14, 1e-14), rhs, y, 0.0, dt,
+                               dt / 50);
+    State a = st;
+    const Event ev = engine.advance(a, st.time.shifted(0.05));
+    if (ev.kind != EventKind::horizon) continue;
+    bool same = true;  // no slip reversed within the stretch
+    for (int i = 0; i < 2; ++i)
+      if (stuck >> i & 1u)
+        same = same && slip(sys, a.body, i, std::sin(a.time.phase), std::cos(a.time.phase)) * sigma[static_cast<size_t>(i)] > 0;
+    if (!same) continue;
+    INFO("event " << n << " stuck " << stuck);
+    CHECK(a.body.height == Approx(y[0]).margin(1e-9 * L));
+    CHECK(a.body.velocity == Approx(y[1]).margin(1e-9 * V));
+    CHECK(a.body.pitch * sys.lever[1] == Approx(y[2] * sys.lever[1]).margin(1e-9 * L));
+    CHECK(a.body.pitch_rate * sys.lever[1] == Approx(y[3] * sys.lever[1]).margin(1e-9 * V));
+    CHECK(a.body.surge == Approx(y[4]).margin(1e-9 * L));
+    CHECK(a.body.surge_velocity == Approx(y[5]).margin(1e-9 * V));
+    // and the change it made is not negligible at that resolution
+    CHECK(std::fabs(y[5] - b0.surge_velocity) > 1e-6 * V);
+    ++compared;
+  }
+  CHECK(compared >= 50);
 }
 
 TEST_CASE("friction with pitch: simulate reports the speed; commands that need a linearisation and paradoxical "
