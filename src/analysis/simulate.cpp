@@ -431,6 +431,9 @@ SimulationSummary simulate(const Design& design, const BeamResponse& beam, const
                            const EventTap& tap) {
   SimulationSummary out = std::visit([&](const auto& engine) { return summarise(engine, design, options, tap); },
                                      make_engine(design, beam));
+  if (options.stability && contact_system(design, beam).coupled)
+    out.stability_note = "friction with model.pitch=true has no linearisation yet: no Lyapunov exponents or Floquet "
+                         "multipliers (a non-repeating section stays aperiodic)";
   if (!friction_modelled(design)) {
     out.speed_m_s = out.speed_stderr_m_s = std::numeric_limits<double>::quiet_NaN();
     out.slip_fraction.clear();

@@ -28,6 +28,7 @@ void add_stability_json(nlohmann::json& j, const SimulationSummary& s) {
   j["floquet_modulus_max"] = f.computed ? json_number(f.max_modulus) : nlohmann::json(nullptr);
   j["floquet_method"] = f.method;
   if (!f.note.empty()) j["floquet_note"] = f.note;
+  if (!s.stability_note.empty()) j["stability_note"] = s.stability_note;
   if (j.contains("tolerance") && j["tolerance"].is_object()) {
     j["tolerance"]["lyapunov_zero"] = s.classification.options.lyapunov_zero;
     j["tolerance"]["lyapunov_sigmas"] = s.classification.options.lyapunov_sigmas;
@@ -35,6 +36,7 @@ void add_stability_json(nlohmann::json& j, const SimulationSummary& s) {
 }
 
 void print_stability(const SimulationSummary& s) {
+  if (!s.stability_note.empty()) std::printf("stability      not computed: %s\n", s.stability_note.c_str());
   const LyapunovEstimate& l = s.lyapunov;
   if (l.computed) {
     if (l.superstable)

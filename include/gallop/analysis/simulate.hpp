@@ -5,6 +5,7 @@
 #include <functional>
 #include <limits>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "gallop/analysis/classify.hpp"
@@ -93,6 +94,9 @@ struct SimulationSummary {
   std::vector<SectionPoint> section;     // the kept impact map
   LyapunovEstimate lyapunov;       // with options.stability (rigid and compliant contact)
   FloquetResult floquet;           // when `equations` is periodic (rigid contact with options.stability)
+  // Why no stability analysis ran although options.stability asked for it (empty
+  // otherwise): friction with pitch has no linearisation yet.
+  std::string stability_note;
   State final_state;               // where the run ended
 };
 
