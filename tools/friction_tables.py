@@ -7,7 +7,9 @@ Runs `gallop simulate --json` for the three floors of the tables (Delrin, Nylon,
 Plexiglas: mu = 0.25 / 0.30 / 0.50, the floor presets) at e = 0.3, 0.6, 0.9, at the
 model's own amplitude and at the thesis' LDV-calibrated one
 (drive.amplitude_scale = 0.17454867847972394, studies/thesis_calibrated.toml), rigid
-heave-only contact with Coulomb friction; then the reverse drive (the FE frame's first
+heave-only contact with Coulomb friction, and rigid heave + pitch (the friction moment
+coupled in; friction.coefficient set to the floor's mu, which a pitching body needs); then
+the reverse drive (the FE frame's first
 extensional mode, drive.mode = 3, with the thesis' reverse damping 0.000466, and the
 analytic beam's mode 2 for contrast). Writes thesis_tables.csv (every run) and
 thesis_tables.md (the tables side by side). Deterministic: the same binary gives the
@@ -53,12 +55,15 @@ def main(argv):
     exe = gallop()
     os.makedirs(a.out_dir, exist_ok=True)
     rows = []
-    for contact in ("rigid", "compliant"):
+    for contact in ("rigid", "compliant", "rigid_pitch"):
         for amplitude, scale in (("model", "1"), ("calibrated", CALIBRATED)):
             for floor, mu, *_ in FLOORS:
                 for e in ("0.3", "0.6", "0.9"):
-                    j = simulate(exe, [f"contact.model={contact}", f"drive.amplitude_scale={scale}",
-                                       f"floor.material={floor}", f"contact.restitution={e}"])
+                    sets = [f"contact.model={contact.split('_')[0]}", f"drive.amplitude_scale={scale}",
+                            f"floor.material={floor}", f"contact.restitution={e}"]
+                    if contact == "rigid_pitch":
+                        sets += ["model.pitch=true", f"friction.coefficient={mu}"]
+                    j = simulate(exe, sets)
                     rows.append(dict(case="forward", contact=contact, amplitude=amplitude, floor=floor, mu=mu,
                                      restitution=e, beam="analytic", mode="1", frequency_hz=j["drive_frequency_hz"],
                                      gamma_0=j["gamma"][0], gamma_1=j["gamma"][1], cls=j["class"],
@@ -68,13 +73,15 @@ def main(argv):
                                      slip_1=j["slip_fraction"][1], version=j["provenance"]["version"]))
     reverse = [("fe", "1", None), ("fe", "3", "0.000466"), ("analytic", "2", None)]
     for amplitude, scale in (("model", "1"), ("calibrated", CALIBRATED)):
-        for beam, mode, zeta in reverse:
+        for (beam, mode, zeta), contact in [(r, "rigid") for r in reverse] + [(reverse[1], "rigid_pitch")]:
             sets = [f"drive.amplitude_scale={scale}", f"model.beam={beam}", f"drive.mode={mode}",
                     "floor.material=delrin", "contact.restitution=0.6"]
             if zeta:
                 sets.append(f"damping.zeta={zeta}")
+            if contact == "rigid_pitch":
+                sets += ["model.pitch=true", "friction.coefficient=0.25"]
             j = simulate(exe, sets)
-            rows.append(dict(case="forward" if mode == "1" else "reverse", contact="rigid", amplitude=amplitude,
+            rows.append(dict(case="forward" if mode == "1" else "reverse", contact=contact, amplitude=amplitude,
                              floor="delrin", mu=0.25, slip_0=j["slip_fraction"][0], slip_1=j["slip_fraction"][1],
                              restitution="0.6", beam=beam, mode=mode, frequency_hz=j["drive_frequency_hz"],
                              gamma_0=j["gamma"][0], gamma_1=j["gamma"][1], cls=j["class"], period=j["period"],
@@ -98,30 +105,36 @@ def main(argv):
                     and r["amplitude"] == amplitude and r["floor"] == floor]
 
         def speeds(sel):
-            return " / ".join(f"{r['speed']:.3f}" for r in sel)
+            return " / ".join(f"{r['speed']:.3f}" + ("*" if r["cls"] == "out_of_model" else "") for r in sel)
 
         for amplitude, what in (("calibrated", "at the thesis' LDV-calibrated amplitude (feet 0.45 um, Gamma ~1700)"),
                                 ("model", "at the model's own amplitude (feet 2.6 um, Gamma ~1e4)")):
             f.write(f"\nSpeed {what}, m/s, at e = 0.3 / 0.6 / 0.9 (standard errors in thesis_tables.csv); "
                     "duty cycle = each foot's share of time in contact (front / rear), at e = 0.6:\n\n")
             f.write("| floor (mu) | thesis FEA (Table 3) | thesis measured (Table 4) | gallop rigid | gallop compliant "
-                    "(Hertz) | duty: thesis FEA | duty: measured | duty: gallop rigid | duty: gallop compliant |\n"
-                    "|---|---|---|---|---|---|---|---|---|\n")
+                    "(Hertz) | gallop rigid, heave + pitch | duty: thesis FEA | duty: measured | duty: gallop rigid | "
+                    "duty: gallop compliant | duty: gallop rigid + pitch |\n"
+                    "|---|---|---|---|---|---|---|---|---|---|---|\n")
             for floor, mu, fea, duty, measured in FLOORS:
                 rig, com = forward("rigid", amplitude, floor), forward("compliant", amplitude, floor)
+                pit = forward("rigid_pitch", amplitude, floor)
                 d_r = [r for r in rig if r["restitution"] == "0.6"][0]
                 d_c = [r for r in com if r["restitution"] == "0.6"][0]
-                f.write(f"| {floor} ({mu:.2f}) | {fea} | {measured} | {speeds(rig)} | {speeds(com)} | {duty} | 32% / 51% | "
+                d_p = [r for r in pit if r["restitution"] == "0.6"][0]
+                f.write(f"| {floor} ({mu:.2f}) | {fea} | {measured} | {speeds(rig)} | {speeds(com)} | {speeds(pit)} | "
+                        f"{duty} | 32% / 51% | "
                         f"{100 * d_r['contact_0']:.0f}% / {100 * d_r['contact_1']:.0f}% | "
-                        f"{100 * d_c['contact_0']:.0f}% / {100 * d_c['contact_1']:.0f}% |\n")
+                        f"{100 * d_c['contact_0']:.0f}% / {100 * d_c['contact_1']:.0f}% | "
+                        f"{100 * d_p['contact_0']:.0f}% / {100 * d_p['contact_1']:.0f}% |\n")
+            f.write("\n\\* the pitch passed 0.1 rad: `out_of_model`, the small-angle equations' speed, not a crawler's.\n")
         f.write("\nThe reverse drive, rigid floor, Delrin, e = 0.6:\n\n| drive | beam, mode | frequency (kHz) | foot Gamma | gallop speed, calibrated (m/s) | "
                 "gallop speed, model amplitude (m/s) | thesis |\n|---|---|---|---|---|---|---|\n")
-        for beam, mode, zeta in reverse:
+        for (beam, mode, zeta), contact in [(r, "rigid") for r in reverse] + [(reverse[1], "rigid_pitch")]:
             sel = {r["amplitude"]: r for r in rows if r["beam"] == beam and r["mode"] == mode and
                    (r["case"] == "reverse" or beam == "fe") and r["floor"] == "delrin" and r["restitution"] == "0.6"
-                   and not (beam == "analytic" and mode == "1")}
+                   and not (beam == "analytic" and mode == "1") and r["contact"] == contact}
             m, c = sel["model"], sel["calibrated"]
-            what = "forward (mode 1)" if mode == "1" else "reverse"
+            what = ("forward (mode 1)" if mode == "1" else "reverse") + (", heave + pitch" if contact == "rigid_pitch" else "")
             thesis = {"1": "0.08 FEA, 0.048 measured (Delrin)", "3": "-0.0007 FEA (Delrin), about -0.001 measured",
                       "2": "(the analytic beam's mode 2 is not the thesis' reverse mode)"}[mode]
             f.write(f"| {what} | {beam}, {mode}{', zeta ' + zeta if zeta else ''} | {m['frequency_hz'] / 1e3:.2f} | "
