@@ -129,7 +129,7 @@ Piece make_piece(const ContactSystem& sys, int p, int h, Tangential tp, bool act
   v = std::fmax(v, tangential_ok(p, tp, 1.0, pc.dt[p]));
   if (h >= 0) {
     if (active) {
-      v = std::fmax(v, std::fmax(0.0, -pc.dn[h]) * scale / scale);
+      v = std::fmax(v, std::fmax(0.0, -pc.dn[h]));  // dP_n,h / dP: dimensionless already
       v = std::fmax(v, tangential_ok(h, th, pc.dn[h], pc.dt[h]));
     } else if (now.normal[h] <= rate_tol) {
       v = std::fmax(v, std::fmax(0.0, -pc.rate.normal[h]) / scale);
