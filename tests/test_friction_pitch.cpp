@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <random>
 #include <string>
+#include <vector>
 
 #include <boost/numeric/odeint.hpp>
 
@@ -446,6 +447,122 @@ TEST_CASE("friction with pitch: sliding persistent contact follows Newton-Euler'
   CHECK(compared >= 50);
 }
 
+TEST_CASE("friction with pitch: the tangents the engine carries are the derivatives of its flow, by central "
+          "differences over stretches with impacts, persistent sliding and slip zeros",
+          "[friction][pitch]") {
+  // Central differences (steps of 1e-9 of each coordinate's scale: chattering stretches
+  // are strongly curved) of the engine's state at a fixed time against the columns it
+  // carries, over runs that meet the same events and stay linear at that step (growth
+  // below 1e5). (a) From halfway through a flight (every
+  // perturbation admissible) up to just after each of the next impacts; (b) from states in
+  // persistent contact on one foot, along the directions that keep the foot on the floor
+  // (theta with Y = -r theta, theta' with Y' = -r theta', and X'), over 3 rad of drive
+  // phase with slip zeros and lift-offs. A summed chatter tail is not compared: sticking
+  // projects the tangents onto the constraint (tangent_map.hpp's rule), which leaves out
+  // how the tail's length depends on the state.
+  const Design d = pitch_design(0.3, 0.05);
+  const ContactSystem sys = pitch_system(d);
+  const RigidEngine engine(sys);
+  const double V = sys.speed_scale(), L = sys.length_scale(), rho = std::sqrt(sys.inertia / sys.mass);
+  const double scale[5] = {L, V, L / rho, V / rho, V};
+  const SimTime far{100'000'000, 0};
+  using Vec5 = std::array<double, 5>;
+  const auto coords = [](State& x) {
+    return std::array<double*, 5>{&x.body.height, &x.body.velocity, &x.body.pitch, &x.body.pitch_rate,
+                                  &x.body.surge_velocity};
+  };
+  // The worst disagreement, relative to each column's largest scaled entry; -1 when the
+  // perturbed runs meet other events.
+  const auto compare = [&](const State& x0, const SimTime& end, const std::vector<Vec5>& dirs, double& slid) {
+    const auto run = [&](State x, CarriedTangent* t, std::vector<int>& kinds) {
+      kinds.clear();
+      slid = 0;
+      while (x.time < end) {
+        const Event ev = t ? engine.advance(x, end, t) : engine.advance(x, end);
+        slid += ev.slip_time[0] + ev.slip_time[1];
+        if (ev.kind != EventKind::horizon) kinds.push_back(static_cast<int>(ev.kind) * 4 + ev.foot);
+        if (ev.kind == EventKind::stick && ev.chatter_impacts > 0) kinds.push_back(-1);
+      }
+      return x;
+    };
+    REQUIRE(dirs.size() <= 4);
+    CarriedTangent t(4, 2, 4);
+    for (size_t c = 0; c < dirs.size(); ++c) {
+      for (int r = 0; r < 4; ++r) t.body(r, static_cast<Eigen::Index>(c)) = dirs[c][static_cast<size_t>(r)];
+      t.surge(0, static_cast<Eigen::Index>(c)) = dirs[c][4];
+    }
+    std::vector<int> kinds, ku, kd;
+    run(x0, &t, kinds);
+    const double slid_nominal = slid;
+    if (!t.valid || std::count(kinds.begin(), kinds.end(), -1) > 0) return -1.0;
+    double worst = 0;
+    for (size_t c = 0; c < dirs.size(); ++c) {
+      double step = 0;  // 1e-9 of the direction's scale
+      for (int r = 0; r < 5; ++r)
+        if (dirs[c][static_cast<size_t>(r)] != 0) step = std::max(step, 1e-9 * scale[r] / std::fabs(dirs[c][static_cast<size_t>(r)]));
+      State up = x0, dn = x0;
+      const auto pu = coords(up), pd = coords(dn);
+      for (int r = 0; r < 5; ++r) *pu[static_cast<size_t>(r)] += step * dirs[c][static_cast<size_t>(r)], *pd[static_cast<size_t>(r)] -= step * dirs[c][static_cast<size_t>(r)];
+      State a = run(up, nullptr, ku), b = run(dn, nullptr, kd);
+      if (ku != kinds || kd != kinds || a.contact != b.contact) return -1.0;
+      const auto va = coords(a), vb = coords(b);
+      Vec5 fd{};
+      double size = 0;
+      for (int r = 0; r < 5; ++r) {
+        // per unit of the direction in scaled coordinates (its step is 1e-9 of that)
+        fd[static_cast<size_t>(r)] = (*va[static_cast<size_t>(r)] - *vb[static_cast<size_t>(r)]) / (2 * step) / scale[r] * step / 1e-9;
+        size = std::max(size, std::fabs(fd[static_cast<size_t>(r)]));
+      }
+      if (size > 1e5) return -1.0;  // so sensitive that a step of 1e-9 is no longer linear
+      for (int r = 0; r < 5; ++r) {
+        const double carried =
+            (r < 4 ? t.body(r, static_cast<Eigen::Index>(c)) : t.surge(0, static_cast<Eigen::Index>(c))) / scale[r] * step / 1e-9;
+        worst = std::max(worst, std::fabs(carried - fd[static_cast<size_t>(r)]) / size);
+      }
+    }
+    slid = slid_nominal;
+    return worst;
+  };
+
+  State s = initial_state(d, sys);
+  int flights = 0, contacts = 0, with_slip_events = 0;
+  for (int n = 0; n < 4000 && (flights < 20 || contacts < 20); ++n) {
+    engine.advance(s, far);
+    const unsigned S = sys.stuck_set(s);
+    double slid = 0;
+    if (S == 0 && n % 5 == 0 && n >= 20 && flights < 20) {  // past the release's first bounces
+      State x0 = s, next = s;
+      engine.advance(next, far);
+      engine.advance(x0, s.time.shifted(0.5 * next.time.phase_since(s.time)));
+      State walk = x0;
+      // the body's four coordinates, then X' alone (a carried tangent has four columns)
+      const std::vector<Vec5> body{{1, 0, 0, 0, 0}, {0, 1, 0, 0, 0}, {0, 0, 1, 0, 0}, {0, 0, 0, 1, 0}}, surge{{0, 0, 0, 0, 1}};
+      for (int k = 0; k < 4; ++k) {
+        const Event ev = engine.advance(walk, far);
+        if (ev.kind != EventKind::impact) break;
+        const double w1 = compare(x0, walk.time.shifted(1e-4), body, slid), w2 = compare(x0, walk.time.shifted(1e-4), surge, slid);
+        if (w1 < 0 || w2 < 0) break;
+        const double worst = std::max(w1, w2);
+        INFO("flight from event " << n << ", " << k + 1 << " impacts");
+        CHECK(worst < 1e-3);
+        ++flights;
+      }
+    } else if ((S == 1u || S == 2u) && contacts < 20) {
+      const double r = sys.lever[S == 1u ? 0 : 1];
+      const std::vector<Vec5> dirs{{-r, 0, 1, 0, 0}, {0, -r, 0, 1, 0}, {0, 0, 0, 0, 1}};
+      const double worst = compare(s, s.time.shifted(3.0), dirs, slid);
+      if (worst < 0) continue;
+      INFO("contact from event " << n);
+      CHECK(worst < 1e-3);
+      ++contacts;
+      with_slip_events += slid > 0 && slid < 2 * 3.0 / sys.omega;  // some sliding, not all of it
+    }
+  }
+  CHECK(flights >= 20);
+  CHECK(contacts >= 20);
+  CHECK(with_slip_events >= 5);
+}
+
 TEST_CASE("friction with pitch: simulate reports the speed; commands that need a linearisation and paradoxical "
           "friction exit 2 naming friction.coefficient",
           "[friction][pitch][cli]") {
@@ -458,7 +575,10 @@ TEST_CASE("friction with pitch: simulate reports the speed; commands that need a
   CHECK(std::isfinite(s.speed_stderr_m_s));
   CHECK(s.speed_m_s != 0);
   CHECK(s.slip_fraction.size() == 2);
-  CHECK_FALSE(s.lyapunov.computed);  // no linearisation of the coupled model yet
+  // no linearisation of the coupled model yet: Lyapunov exponents from carried tangents,
+  // no Floquet multipliers
+  CHECK(s.lyapunov.computed);
+  CHECK_FALSE(s.floquet.computed);
   // Explicit mu = 0 with pitch: no thrust from rest.
   const Design frictionless = pitch_design(0.0, 3.0);
   CHECK(simulate(frictionless, analyze(frictionless), o).speed_m_s == 0.0);

@@ -243,7 +243,8 @@ CarriedLyapunovObserver::CarriedLyapunovObserver(const ContactSystem& system, co
                                                  std::int64_t skip, int batches)
     : LyapunovSums(system.pitch ? 4 : 2, initial, system.omega, skip, batches),
       weights_(tangent_weights(system)),
-      tangent_(dim_, system.feet, dim_) {
+      tangent_(dim_, system.feet, dim_),
+      surge_in_norm_(system.coupled) {
   // The frame in physical coordinates: orthonormal in the weighted norm.
   tangent_.body = weights_.cwiseInverse().asDiagonal() * detail::initial_frame(dim_);
 }
@@ -251,6 +252,25 @@ CarriedLyapunovObserver::CarriedLyapunovObserver(const ContactSystem& system, co
 bool CarriedLyapunovObserver::operator()(const Event& ev) {
   if (!tangent_.valid) lost_ = true;
   if (lost_ || !is_section_point(ev.kind)) return true;
+  if (surge_in_norm_) {
+    // [W body; surge] = Q R over the five coordinates (no approach rows: rigid contact)
+    Eigen::MatrixXd A(dim_ + 1, dim_);
+    A << weights_.asDiagonal() * tangent_.body, tangent_.surge;
+    if (!A.allFinite()) {
+      lost_ = true;
+      return true;
+    }
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
+    Eigen::MatrixXd R = qr.matrixQR().topRows(dim_).triangularView<Eigen::Upper>();
+    Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(dim_ + 1, dim_);
+    for (int i = 0; i < dim_; ++i)
+      if (R(i, i) < 0) Q.col(i) = -Q.col(i), R.row(i) = -R.row(i);
+    tangent_.body = weights_.cwiseInverse().asDiagonal() * Q.topRows(dim_);
+    tangent_.surge = Q.bottomRows(1);
+    const TangentMatrix Rt = R;
+    point(ev.time, Rt, dim_);
+    return true;
+  }
   // The frame the engine mapped here, in scaled coordinates: A = Q R. The new frame is
   // Q (W^-1 Q physically); the approach-speed rows are recombined by R^-1 with it.
   const TangentMatrix A = weights_.asDiagonal() * tangent_.body;
@@ -267,7 +287,8 @@ bool CarriedLyapunovObserver::operator()(const Event& ev) {
   // image of the old ones: its approach-speed memory is dropped. Its growth is then
   // the rounding level's, not its own: the spectrum below the largest exponent is a
   // bound there, the largest is not affected.
-  const Eigen::MatrixXd old = tangent_.approach;
+  Eigen::MatrixXd old(tangent_.approach.rows() + 1, tangent_.approach.cols());
+  old << tangent_.approach, tangent_.surge;
   Eigen::MatrixXd fresh = Eigen::MatrixXd::Zero(old.rows(), old.cols());
   const double floor = 64 * std::numeric_limits<double>::epsilon() * std::fabs(R(0, 0));
   for (int i = 0; i < dim_; ++i) {
@@ -276,7 +297,8 @@ bool CarriedLyapunovObserver::operator()(const Event& ev) {
     for (int j = 0; j < i; ++j) column -= R(j, i) * fresh.col(j);
     fresh.col(i) = column / R(i, i);
   }
-  tangent_.approach = fresh;
+  tangent_.approach = fresh.topRows(tangent_.approach.rows());
+  tangent_.surge = fresh.bottomRows(1);
   point(ev.time, R, dim_);
   return true;
 }

@@ -410,12 +410,13 @@ SimulationSummary summarise(const Engine& engine, const Design& design, const Si
                             const EventTap& tap) {
   const State start = options.initial ? *options.initial : initial_state(design, engine.system());
   if constexpr (LinearisableEngine<Engine>) {
-    // (coupled friction, heave + pitch: no linearisation yet; the summary only)
+    // (coupled friction, heave + pitch: no linearisation yet; the tangents it carries)
     if (options.stability && !engine.system().coupled) {
       StabilityObserver<Engine> stability(engine, start, options);
       return summarise(engine, start, options, tap, &stability);
     }
-  } else if constexpr (TangentCarryingEngine<Engine>) {
+  }
+  if constexpr (TangentCarryingEngine<Engine>) {
     if (options.stability) {
       CarriedAnalysis analysis(engine.system(), start, options);
       const WithTangent<Engine> carrying{&engine, &analysis.lyapunov.tangent()};
@@ -432,8 +433,8 @@ SimulationSummary simulate(const Design& design, const BeamResponse& beam, const
   SimulationSummary out = std::visit([&](const auto& engine) { return summarise(engine, design, options, tap); },
                                      make_engine(design, beam));
   if (options.stability && contact_system(design, beam).coupled)
-    out.stability_note = "friction with model.pitch=true has no linearisation yet: no Lyapunov exponents or Floquet "
-                         "multipliers (a non-repeating section stays aperiodic)";
+    out.stability_note = "friction with model.pitch=true has no linearisation yet: Lyapunov exponents from the "
+                         "tangents the engine carries, no Floquet multipliers";
   if (!friction_modelled(design)) {
     out.speed_m_s = out.speed_stderr_m_s = std::numeric_limits<double>::quiet_NaN();
     out.slip_fraction.clear();

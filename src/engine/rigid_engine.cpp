@@ -1023,22 +1023,207 @@ Event advance_once(Konst& k, State& st, const SimTime& horizon, bool& friction_e
   return ev;
 }
 
-}  // namespace
 
-Event RigidEngine::advance(State& st, const SimTime& horizon) const {
-  Konst k{system_, options_, *tables_, gap_tol_, rate_tol_, simultaneous_dt_, root_time_tol_};
+// ---------------------------------------------------------------------------------
+// Coupled friction's tangent vectors (carried_tangent.hpp, with X' in the surge row):
+// mapped through each sub-interval of the engine from the states before and after it,
+// so that the engine itself is the same code with or without them. Between events the
+// forces depend on the phase alone (the flow's Jacobian is free flight's); a slip zero
+// (its time depends on the state) crosses with the saltation of the force's jump; an
+// impact with the saltation of the impact process (its Jacobian by central differences
+// of the closed-form process, which is piecewise smooth in the velocities and the phase);
+// sticking projects onto the constraints (a gripping foot's slip too); lift-off and a
+// grip's end (their times fixed by the phase, the forces continuous) are the identity.
+
+// The vector field (Y', Y'', theta', theta'', X'') of the mode in force for stuck set A
+// (table entry mi) at body state b and phase (sp, cp).
+std::array<double, 5> coupled_field(const Konst& k, unsigned A, int mi, const BodyState& b, double sp, double cp) {
+  const ContactSystem& sys = k.sys;
+  double aY = -sys.gravity, aT = 0, aX = 0;
+  const Forces& f = k.tab.forces[mi];
+  for (int i = 0; i < sys.feet; ++i) {
+    if (!has(A, i)) continue;
+    const double N = q_val(f.N[i], 0, sp, cp), F = q_val(f.F[i], 0, sp, cp);
+    aY += sys.inv_mass * N;
+    aT += sys.inv_inertia * (sys.lever[i] * N + sys.depth[i] * F);
+    aX += sys.inv_mass * F;
+  }
+  return {b.velocity, aY, b.pitch_rate, aT, aX};
+}
+
+// k with the slip pattern decide_slips gives state s at its time (on copies).
+Konst decided(const Konst& k, const State& s) {
+  Konst out = k;
+  State c = s;
+  double sp, cp;
+  phase_sincos(s.time.phase, sp, cp);
+  decide_slips(out, c, s.time.phase, sp, cp);
+  return out;
+}
+
+struct CoupledTangent {
+  const Konst& k;
+  CarriedTangent& t;
+  int columns() const { return static_cast<int>(t.body.cols()); }
+  double get(int row, int c) const { return row < 4 ? t.body(row, c) : t.surge(0, c); }
+  void set(int row, int c, double v) { (row < 4 ? t.body(row, c) : t.surge(0, c)) = v; }
+
+  void flow(double dt) {
+    if (!(dt > 0)) return;
+    t.body.row(0) += dt * t.body.row(1);
+    t.body.row(2) += dt * t.body.row(3);
+  }
+  // x += u (n . x) for every column
+  void rank_one(const std::array<double, 5>& u, const std::array<double, 5>& n) {
+    for (int c = 0; c < columns(); ++c) {
+      double nx = 0;
+      for (int r = 0; r < 5; ++r) nx += n[r] * get(r, c);
+      for (int r = 0; r < 5; ++r) set(r, c, get(r, c) + u[r] * nx);
+    }
+  }
+  // onto the constraints of stuck set A (M-orthogonally, positions and velocities), and a
+  // gripping foot's slip X' + d theta' + h' = 0
+  void project(unsigned A, const Konst& after) {
+    const ContactSystem& sys = k.sys;
+    if (A == 3u) {
+      t.body.setZero();
+    } else if (A != 0) {
+      const int i = lowest(A);
+      const double W = sys.delassus.w[i][i], a = sys.inv_mass / W, b = sys.inv_inertia * sys.lever[i] / W;
+      for (int c = 0; c < columns(); ++c)
+        for (int r : {0, 1}) {  // (Y, theta) and (Y', theta')
+          const double y = t.body(r, c), th = t.body(r + 2, c), g = y + sys.lever[i] * th;
+          t.body(r, c) = y - a * g;
+          t.body(r + 2, c) = th - b * g;
+        }
+    }
+    for (int g = 0; g < sys.feet; ++g)
+      if (has(A, g) && after.slip[g] == 0) {
+        for (int c = 0; c < columns(); ++c) t.surge(0, c) = -sys.depth[g] * t.body(3, c);
+        break;
+      }
+  }
+};
+
+// Post-impact body velocities (Y', theta', X') of the impact process from pre-impact
+// velocities v and phase Phi.
+std::array<double, 3> impact_velocities(const Konst& k, BodyState b, unsigned C, const std::array<double, 3>& v,
+                                        double Phi, double rtol) {
+  b.velocity = v[0], b.pitch_rate = v[1], b.surge_velocity = v[2];
+  friction_impact(k.sys, C, std::sin(Phi), std::cos(Phi), rtol, k.rate_tol, b);
+  return {b.velocity, b.pitch_rate, b.surge_velocity};
+}
+
+// Carry the tangent through one sub-interval of advance_once: from `before` to the event
+// `ev`, the state `after` just after it.
+void carry(const Konst& k, const State& before, const Event& ev, const State& after, bool friction_event,
+           CarriedTangent& tangent) {
+  const ContactSystem& sys = k.sys;
+  CoupledTangent T{k, tangent};
+  const unsigned S0 = sys.stuck_set(before), S1 = sys.stuck_set(after);
+  const Konst kb = decided(k, before);
+  const int mb = kb.mode(S0);
+  const double dt = after.time.seconds_since(before.time, sys.omega);
+  T.flow(dt);
+  double sp, cp;
+  const double Phi = after.time.phase;
+  phase_sincos(Phi, sp, cp);
+  if (friction_event) {
+    for (int i = 0; i < sys.feet; ++i) {
+      if (!has(S0, i) || kb.slip[i] == 0 || after.slip[static_cast<size_t>(i)] != 0) continue;
+      // foot i's slip reached zero: the saltation of the forces' jump
+      const Konst ka = decided(k, after);
+      const int ma = ka.mode(S1);
+      const auto fm = coupled_field(kb, S0, mb, after.body, sp, cp), fp = coupled_field(ka, S1, ma, after.body, sp, cp);
+      const double tip_acc = -sys.omega * sys.omega * (sys.ts[i] * sp + sys.tc[i] * cp);
+      const double sdot = fm[4] + sys.depth[i] * fm[3] + tip_acc;
+      if (!(std::fabs(sdot) > 0)) return;
+      std::array<double, 5> u{};
+      for (int r = 0; r < 5; ++r) u[r] = (fp[r] - fm[r]) / sdot;
+      T.rank_one(u, {0, 0, 0, sys.depth[i], 1});
+      return;
+    }
+    return;  // a grip ended: the identity
+  }
+  const Konst ka = decided(k, after);
+  const int ma = ka.mode(S1);
+  if (ev.kind == EventKind::stick) {
+    T.project(S1, ka);
+    return;
+  }
+  if (ev.kind != EventKind::impact || ev.foot < 0) return;  // lift-off, horizon: the identity
+  const int p = ev.foot;
+  const double vminus = ev.velocity_before;
+  if (!(std::fabs(vminus) > 1e-9 * sys.speed_scale())) {  // a grazing touch
+    T.project(S1, ka);
+    return;
+  }
+  // The state just before the impact: the interval's mode from `before`.
+  double sp0, cp0;
+  phase_sincos(before.time.phase, sp0, cp0);
+  BodyState pre = before.body;
+  if (dt > 0) {
+    const Mode m = make_mode(kb, S0, k.tab.forces[mb], before.body, sp0, cp0);
+    eval_body(kb, m, dt, sp, cp, pre);
+  }
+  unsigned C = S0 | bit(p);
+  double rtol = 0;
+  for (int i = 0; i < sys.feet; ++i) {
+    if (sys.gap(pre, i, sp, cp) <= gap_resolution(k, pre, i)) C |= bit(i);
+    rtol = std::max(rtol, rate_resolution(k, pre, i));
+  }
+  // R_x on the velocities and R_t, by central differences
+  const std::array<double, 3> v0{pre.velocity, pre.pitch_rate, pre.surge_velocity};
+  const double lever = std::max({std::fabs(sys.lever[0]), std::fabs(sys.lever[sys.feet - 1]), sys.depth[0], 1e-6});
+  const double h[3] = {1e-7 * sys.speed_scale(), 1e-7 * sys.speed_scale() / lever, 1e-7 * sys.speed_scale()};
+  double J[3][3], Rt[3];
+  for (int c = 0; c < 3; ++c) {
+    std::array<double, 3> up = v0, dn = v0;
+    up[c] += h[c], dn[c] -= h[c];
+    const auto a = impact_velocities(k, pre, C, up, Phi, rtol), b = impact_velocities(k, pre, C, dn, Phi, rtol);
+    for (int r = 0; r < 3; ++r) J[r][c] = (a[r] - b[r]) / (2 * h[c]);
+  }
+  {
+    const double hp = 1e-7;
+    const auto a = impact_velocities(k, pre, C, v0, Phi + hp, rtol), b = impact_velocities(k, pre, C, v0, Phi - hp, rtol);
+    for (int r = 0; r < 3; ++r) Rt[r] = sys.omega * (a[r] - b[r]) / (2 * hp);
+  }
+  // S = R + (f+ - R f- - R_t) n^T / g'-, n the striker's gap gradient (1, 0, r_p, 0, 0)
+  const auto fm = coupled_field(kb, S0, mb, pre, sp, cp), fp = coupled_field(ka, S1, ma, after.body, sp, cp);
+  const int vel[3] = {1, 3, 4};  // rows of Y', theta', X'
+  std::array<double, 5> Rfm = fm;
+  for (int r = 0; r < 3; ++r) {
+    Rfm[vel[r]] = 0;
+    for (int c = 0; c < 3; ++c) Rfm[vel[r]] += J[r][c] * fm[vel[c]];
+  }
+  std::array<double, 5> u{};
+  for (int r = 0; r < 5; ++r) u[r] = (fp[r] - Rfm[r]) / vminus;
+  for (int r = 0; r < 3; ++r) u[vel[r]] -= Rt[r] / vminus;
+  const std::array<double, 5> n{1, 0, sys.lever[p], 0, 0};
+  for (int c = 0; c < T.columns(); ++c) {
+    double x[5], nx = 0;
+    for (int r = 0; r < 5; ++r) x[r] = T.get(r, c), nx += n[r] * x[r];
+    double y[5] = {x[0], 0, x[2], 0, 0};
+    for (int r = 0; r < 3; ++r)
+      for (int q = 0; q < 3; ++q) y[vel[r]] += J[r][q] * x[vel[q]];
+    for (int r = 0; r < 5; ++r) T.set(r, c, y[r] + u[r] * nx);
+  }
+  if (S1) T.project(S1, ka);
+}
+
+// Coupled friction: slip zeros and grip ends change the forces, so they end intervals;
+// they are not section points, so they stay inside one advance (their sliding time
+// carried to the event that ends it). With `tangent`, its columns are carried along.
+Event advance_coupled(Konst& k, State& st, const SimTime& horizon, CarriedTangent* tangent, double rate_tol) {
+  const ContactSystem& system = k.sys;
   bool friction_event = false;
-  if (!system_.coupled) return advance_once(k, st, horizon, friction_event);
-  // Coupled friction: slip zeros and grip ends change the forces, so they end intervals;
-  // they are not section points, so they stay inside one advance (their sliding time
-  // carried to the event that ends it).
   std::array<double, max_feet> slip_time{}, sustained{}, peak{};
   double max_pitch = std::numeric_limits<double>::quiet_NaN();
   // A long persistent contact repeats its stick-slip cycle every period once the gait
   // has settled: a friction event that finds the state of one a period earlier (same
   // phase, contacts, slips and body state, X' to rounding) skips the whole periods left
   // but one at once, as friction.hpp does heave-only (the motion is periodic there, and
-  // that period held friction events only).
+  // that period held friction events only). Carried tangents cannot follow the skip.
   struct Mark {
     State state;
     std::array<double, max_feet> slip_time, sustained;
@@ -1047,12 +1232,13 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
   int nmarks = 0, next_mark = 0;
   bool skipped = false;
   int stalls = 0;
-  const double period = 2 * pi / system_.omega;
+  const double period = 2 * pi / system.omega;
   for (;;) {
-    const SimTime before = st.time;
+    const State before = st;
     friction_event = false;
     Event ev = advance_once(k, st, horizon, friction_event);
-    for (int i = 0; i < system_.feet; ++i) {
+    if (tangent && tangent->valid) carry(k, before, ev, st, friction_event, *tangent);
+    for (int i = 0; i < system.feet; ++i) {
       slip_time[i] += ev.slip_time[i];
       sustained[i] += ev.sustained_impulse[i];
       peak[i] = std::max(peak[i], ev.peak_force[i]);
@@ -1065,7 +1251,7 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
       ev.max_pitch = max_pitch;
       return ev;
     }
-    stalls = st.time.cycle == before.cycle && st.time.phase == before.phase ? stalls + 1 : 0;
+    stalls = st.time.cycle == before.time.cycle && st.time.phase == before.time.phase ? stalls + 1 : 0;
     if (stalls > 8)
       throw NumericalError("rigid engine: a stick-slip decision that does not advance time, at drive phase " +
                            std::to_string(st.time.phase) + " rad");
@@ -1073,21 +1259,22 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
     for (int m = 0; m < nmarks; ++m) {
       const State& a = marks[m].state;
       const auto close = [](double x, double y, double scale) { return std::fabs(x - y) <= 1e-12 * scale; };
-      const double L = system_.length_scale(), V = system_.speed_scale(), R = system_.pitch ? 1.0 : 0.0;
+      const double L = system.length_scale(), V = system.speed_scale(), R = system.pitch ? 1.0 : 0.0;
       if (a.time.cycle + 1 != st.time.cycle || std::fabs(a.time.phase - st.time.phase) > 1e-9 || a.contact != st.contact ||
           a.slip != st.slip || !close(a.body.height, st.body.height, L) || !close(a.body.velocity, st.body.velocity, V) ||
-          !close(a.body.pitch, st.body.pitch, R) || !close(a.body.pitch_rate, st.body.pitch_rate, R * system_.omega) ||
+          !close(a.body.pitch, st.body.pitch, R) || !close(a.body.pitch_rate, st.body.pitch_rate, R * system.omega) ||
           std::fabs(a.body.surge_velocity - st.body.surge_velocity) >
-              std::max(rate_tol_, 8 * std::numeric_limits<double>::epsilon() * std::fabs(st.body.surge_velocity)))
+              std::max(rate_tol, 8 * std::numeric_limits<double>::epsilon() * std::fabs(st.body.surge_velocity)))
         continue;
-      const double n = std::floor(horizon.seconds_since(st.time, system_.omega) / period) - 1;
+      const double n = std::floor(horizon.seconds_since(st.time, system.omega) / period) - 1;
       if (n > 0) {
         st.body.surge += n * (st.body.surge - a.body.surge);
-        for (int i = 0; i < system_.feet; ++i) {
+        for (int i = 0; i < system.feet; ++i) {
           slip_time[i] += n * (slip_time[i] - marks[m].slip_time[i]);
           sustained[i] += n * (sustained[i] - marks[m].sustained[i]);
         }
         st.time = SimTime{st.time.cycle + static_cast<std::int64_t>(n), st.time.phase};
+        if (tangent) tangent->valid = false;
       }
       skipped = true;
       break;
@@ -1098,6 +1285,21 @@ Event RigidEngine::advance(State& st, const SimTime& horizon) const {
       nmarks = std::min(nmarks + 1, 8);
     }
   }
+}
+
+}  // namespace
+
+Event RigidEngine::advance(State& st, const SimTime& horizon) const {
+  Konst k{system_, options_, *tables_, gap_tol_, rate_tol_, simultaneous_dt_, root_time_tol_};
+  bool friction_event = false;
+  if (!system_.coupled) return advance_once(k, st, horizon, friction_event);
+  return advance_coupled(k, st, horizon, nullptr, rate_tol_);
+}
+
+Event RigidEngine::advance(State& st, const SimTime& horizon, CarriedTangent* tangent) const {
+  if (!system_.coupled) throw std::logic_error("rigid engine: carried tangents are for coupled friction only (else linearisation())");
+  Konst k{system_, options_, *tables_, gap_tol_, rate_tol_, simultaneous_dt_, root_time_tol_};
+  return advance_coupled(k, st, horizon, tangent, rate_tol_);
 }
 
 }  // namespace gallop

@@ -119,6 +119,10 @@ class CarriedLyapunovObserver : public detail::LyapunovSums {
   TangentVector weights_;
   CarriedTangent tangent_;
   bool lost_ = false;
+  // Coupled friction (the rigid engine with pitch): X' is a coordinate of the hybrid
+  // state (the surge row), so it is in the norm and the QR too (a speed: weight 1); the
+  // columns follow the leading exponents of the 5-dimensional state.
+  bool surge_in_norm_ = false;
 };
 
 // An engine that carries tangent vectors, seen as a plain ContactEngine that always

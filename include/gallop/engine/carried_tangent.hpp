@@ -24,13 +24,19 @@ namespace gallop {
 struct CarriedTangent {
   TangentMatrix body;  // dim x columns, SI units (m, m/s, rad, rad/s per unit perturbation)
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, max_feet, 4> approach;  // feet x columns, m/s
+  // The rigid engine with coupled friction (heave + pitch): the perturbation of X', which
+  // the slip and so the friction forces depend on; like the approach speeds, carried
+  // with the columns but not part of their norm (zero and unused elsewhere).
+  Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, 4> surge;
   // False once the engine skipped time it could not carry the columns through (the
   // compliant engine's skip of a steady state's whole periods): they mean nothing after.
   bool valid = true;
 
   // `columns` tangent vectors of a body of dimension `dim` with `feet` feet, all zero.
   CarriedTangent(int dim, int feet, int columns)
-      : body(TangentMatrix::Zero(dim, columns)), approach(decltype(approach)::Zero(feet, columns)) {}
+      : body(TangentMatrix::Zero(dim, columns)),
+        approach(decltype(approach)::Zero(feet, columns)),
+        surge(decltype(surge)::Zero(1, columns)) {}
   CarriedTangent() = default;
 };
 

@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <memory>
 
+#include "gallop/engine/carried_tangent.hpp"
 #include "gallop/engine/contact_system.hpp"
 #include "gallop/engine/event.hpp"
 #include "gallop/engine/tangent_map.hpp"
@@ -94,6 +95,11 @@ class RigidEngine {
   // Never allocates; throws nothing but the NumericalError of first_root in its
   // pathological case (a gap hovering within rounding of a tangency for ~1e6 periods).
   Event advance(State& state, const SimTime& horizon) const;
+  // Coupled friction (ContactSystem::coupled) only: the same, carrying `tangent`'s columns
+  // (body rows Y, Y', theta, theta' and X' in its surge row) through the interval: the
+  // analysis' Lyapunov exponents where linearisation() has no model yet. Throws
+  // std::logic_error on an uncoupled system (its tangents are linearisation()'s).
+  Event advance(State& state, const SimTime& horizon, CarriedTangent* tangent) const;
 
   const ContactSystem& system() const { return system_; }
   const RigidOptions& options() const { return options_; }
