@@ -187,6 +187,61 @@ TEST_CASE("friction with pitch: one foot's impact is Stronge's impact process, i
   CHECK(checked == 40);
 }
 
+TEST_CASE("friction with pitch: the impact's Jacobian is the derivative of its velocities, by central differences",
+          "[friction][pitch]") {
+  ContactSystem sys = pitch_system(pitch_design(0.3, 10));
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> unit(0, 1), u(-1, 1), phase(0, 2 * std::numbers::pi);
+  const double V = sys.speed_scale(), rho = std::sqrt(sys.inertia / sys.mass);
+  int compared = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    sys.restitution = unit(rng) * 0.9;
+    const int p = trial % 2, h = 1 - p;
+    const bool held = trial % 3 == 0;
+    const double Phi = phase(rng), sp = std::sin(Phi), cp = std::cos(Phi);
+    BodyState b;
+    if (p == 0) set_normal_rates(sys, b, -V * (0.05 + unit(rng)), held ? 0.0 : V, sp, cp);
+    else set_normal_rates(sys, b, held ? 0.0 : V, -V * (0.05 + unit(rng)), sp, cp);
+    b.surge_velocity = V * u(rng);
+    const unsigned C = (1u << p) | (held ? 1u << h : 0u);
+    const double tol = 1e-12 * V;
+    const FrictionImpactJacobian J = friction_impact_jacobian(sys, C, Phi, tol, tol, b);
+    BodyState direct = b;
+    friction_impact(sys, C, sp, cp, tol, tol, direct);
+    CHECK(J.velocity[0] == direct.velocity);
+    CHECK(J.velocity[1] == direct.pitch_rate);
+    CHECK(J.velocity[2] == direct.surge_velocity);
+    const double steps[4] = {1e-6 * V, 1e-6 * V / rho, 1e-6 * V, 1e-6};
+    bool smooth = true;
+    double fd[3][4];
+    for (int c = 0; c < 4 && smooth; ++c) {
+      double out[2][3];
+      for (int side = 0; side < 2; ++side) {
+        BodyState x = b;
+        const double dx = side ? -steps[c] : steps[c];
+        double ph = Phi;
+        if (c == 0) x.velocity += dx;
+        if (c == 1) x.pitch_rate += dx;
+        if (c == 2) x.surge_velocity += dx;
+        if (c == 3) ph += dx;
+        friction_impact(sys, C, std::sin(ph), std::cos(ph), tol, tol, x);
+        out[side][0] = x.velocity, out[side][1] = x.pitch_rate, out[side][2] = x.surge_velocity;
+      }
+      for (int r = 0; r < 3; ++r) fd[r][c] = (out[0][r] - out[1][r]) / (2 * steps[c]);
+    }
+    // the process is piecewise smooth: where a piece boundary lies within the steps the
+    // two sides' derivatives differ, so compare with one-sided agreement only
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) {
+        const double scale = (c == 3 ? V : 1.0) * (r == 1 ? 1 / rho : 1.0) + std::fabs(fd[r][c]);
+        if (std::fabs(J.derivative[r][c] - fd[r][c]) > 1e-4 * scale) smooth = false;
+      }
+    compared += smooth;
+  }
+  // nearly every random impact is away from a piece boundary
+  CHECK(compared >= 390);
+}
+
 TEST_CASE("friction with pitch: without the pitch's compliance the impact is the heave-only law's", "[friction][pitch]") {
   ContactSystem sys = pitch_system(pitch_design(0.3, 10));
   sys.inv_inertia = 0;  // W_nt = 0, W = 1/m: the uncoupled body

@@ -1030,8 +1030,8 @@ Event advance_once(Konst& k, State& st, const SimTime& horizon, bool& friction_e
 // so that the engine itself is the same code with or without them. Between events the
 // forces depend on the phase alone (the flow's Jacobian is free flight's); a slip zero
 // (its time depends on the state) crosses with the saltation of the force's jump; an
-// impact with the saltation of the impact process (its Jacobian by central differences
-// of the closed-form process, which is piecewise smooth in the velocities and the phase);
+// impact with the saltation of the impact process (its Jacobian differentiated along the
+// process's pieces, friction_impact_jacobian);
 // sticking projects onto the constraints (a gripping foot's slip too); lift-off and a
 // grip's end (their times fixed by the phase, the forces continuous) are the identity.
 
@@ -1105,15 +1105,6 @@ struct CoupledTangent {
   }
 };
 
-// Post-impact body velocities (Y', theta', X') of the impact process from pre-impact
-// velocities v and phase Phi.
-std::array<double, 3> impact_velocities(const Konst& k, BodyState b, unsigned C, const std::array<double, 3>& v,
-                                        double Phi, double rtol) {
-  b.velocity = v[0], b.pitch_rate = v[1], b.surge_velocity = v[2];
-  friction_impact(k.sys, C, std::sin(Phi), std::cos(Phi), rtol, k.rate_tol, b);
-  return {b.velocity, b.pitch_rate, b.surge_velocity};
-}
-
 // Carry the tangent through one sub-interval of advance_once: from `before` to the event
 // `ev`, the state `after` just after it.
 void carry(const Konst& k, const State& before, const Event& ev, const State& after, bool friction_event,
@@ -1172,21 +1163,12 @@ void carry(const Konst& k, const State& before, const Event& ev, const State& af
     if (sys.gap(pre, i, sp, cp) <= gap_resolution(k, pre, i)) C |= bit(i);
     rtol = std::max(rtol, rate_resolution(k, pre, i));
   }
-  // R_x on the velocities and R_t, by central differences
-  const std::array<double, 3> v0{pre.velocity, pre.pitch_rate, pre.surge_velocity};
-  const double lever = std::max({std::fabs(sys.lever[0]), std::fabs(sys.lever[sys.feet - 1]), sys.depth[0], 1e-6});
-  const double h[3] = {1e-7 * sys.speed_scale(), 1e-7 * sys.speed_scale() / lever, 1e-7 * sys.speed_scale()};
+  // R_x on the velocities and R_t: the impact process differentiated along its pieces
+  const FrictionImpactJacobian D = friction_impact_jacobian(sys, C, Phi, rtol, k.rate_tol, pre);
   double J[3][3], Rt[3];
-  for (int c = 0; c < 3; ++c) {
-    std::array<double, 3> up = v0, dn = v0;
-    up[c] += h[c], dn[c] -= h[c];
-    const auto a = impact_velocities(k, pre, C, up, Phi, rtol), b = impact_velocities(k, pre, C, dn, Phi, rtol);
-    for (int r = 0; r < 3; ++r) J[r][c] = (a[r] - b[r]) / (2 * h[c]);
-  }
-  {
-    const double hp = 1e-7;
-    const auto a = impact_velocities(k, pre, C, v0, Phi + hp, rtol), b = impact_velocities(k, pre, C, v0, Phi - hp, rtol);
-    for (int r = 0; r < 3; ++r) Rt[r] = sys.omega * (a[r] - b[r]) / (2 * hp);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) J[r][c] = D.derivative[r][c];
+    Rt[r] = sys.omega * D.derivative[r][3];
   }
   // S = R + (f+ - R f- - R_t) n^T / g'-, n the striker's gap gradient (1, 0, r_p, 0, 0)
   const auto fm = coupled_field(kb, S0, mb, pre, sp, cp), fp = coupled_field(ka, S1, ma, after.body, sp, cp);

@@ -49,4 +49,14 @@ struct FrictionImpact {
 FrictionImpact friction_impact(const ContactSystem& sys, unsigned contacts, double sp, double cp, double rate_tol,
                                double slip_tol, BodyState& b);
 
+// The same impact's body velocities after it, (Y', theta', X'), and their derivatives
+// with respect to the velocities before it and the drive phase, (Y', theta', X', Phi):
+// exact along the impact's pieces (forward-mode differentiation of the same process).
+struct FrictionImpactJacobian {
+  double velocity[3] = {};
+  double derivative[3][4] = {};
+};
+FrictionImpactJacobian friction_impact_jacobian(const ContactSystem& sys, unsigned contacts, double phase,
+                                                double rate_tol, double slip_tol, const BodyState& b);
+
 }  // namespace gallop
