@@ -618,6 +618,30 @@ TEST_CASE("friction with pitch: the tangents the engine carries are the derivati
   CHECK(with_slip_events >= 5);
 }
 
+TEST_CASE("friction with pitch: as mu goes to 0 the carried tangents' exponent is the frictionless model's",
+          "[friction][pitch]") {
+  // The same chaotic crawler (3 V): frictionless, its exponent from the closed-form
+  // linearisation (TangentModel); with mu = 1e-9 and 1e-12 (coupled), from the tangents
+  // the engine carries (X' in their norm). The trajectories part (chaos), the exponents,
+  // statistics of the attractor, agree within their errors.
+  SimulateOptions o;
+  o.transient = 2000;
+  o.impacts = 1000;
+  const auto exponent = [&](double mu) {
+    const Design d = pitch_design(mu, 3.0);
+    return simulate(d, analyze(d), o).lyapunov;
+  };
+  const LyapunovEstimate reference = exponent(0.0);
+  REQUIRE(reference.computed);
+  REQUIRE(reference.per_point > 1);  // chaotic: a non-trivial exponent to compare
+  for (const double mu : {1e-9, 1e-12}) {
+    const LyapunovEstimate l = exponent(mu);
+    INFO("mu " << mu);
+    REQUIRE(l.computed);
+    CHECK(std::fabs(l.per_point - reference.per_point) <= 4 * std::hypot(l.error, reference.error));
+  }
+}
+
 TEST_CASE("friction with pitch: simulate reports the speed; commands that need a linearisation and paradoxical "
           "friction exit 2 naming friction.coefficient",
           "[friction][pitch][cli]") {

@@ -420,7 +420,11 @@ SimulationSummary summarise(const Engine& engine, const Design& design, const Si
     if (options.stability) {
       CarriedAnalysis analysis(engine.system(), start, options);
       const WithTangent<Engine> carrying{&engine, &analysis.lyapunov.tangent()};
-      return summarise(carrying, start, options, tap, &analysis);
+      SimulationSummary out = summarise(carrying, start, options, tap, &analysis);
+      if (engine.system().coupled)
+        out.stability_note = "friction with model.pitch=true has no linearisation yet: Lyapunov exponents from the "
+                             "tangents the engine carries, no Floquet multipliers";
+      return out;
     }
   }
   return summarise(engine, start, options, tap, static_cast<NoAnalysis*>(nullptr));
@@ -432,9 +436,6 @@ SimulationSummary simulate(const Design& design, const BeamResponse& beam, const
                            const EventTap& tap) {
   SimulationSummary out = std::visit([&](const auto& engine) { return summarise(engine, design, options, tap); },
                                      make_engine(design, beam));
-  if (options.stability && contact_system(design, beam).coupled)
-    out.stability_note = "friction with model.pitch=true has no linearisation yet: Lyapunov exponents from the "
-                         "tangents the engine carries, no Floquet multipliers";
   if (!friction_modelled(design)) {
     out.speed_m_s = out.speed_stderr_m_s = std::numeric_limits<double>::quiet_NaN();
     out.slip_fraction.clear();
