@@ -137,6 +137,8 @@ void LyapunovSums::point(const SimTime& time, const TangentMatrix& R, int rank) 
         if (!(R(0, 0) != 0) || rank == 0) superstable_ = true;
       }
     }
+    all_minus_infinity_ = std::all_of(sums_.begin(), sums_.end(),
+                                      [](double x) { return x == -std::numeric_limits<double>::infinity(); });
   }
   last_ = time;
   if (!accumulating_ && seen_ >= skip_) {
@@ -189,6 +191,16 @@ LyapunovObserver::LyapunovObserver(const TangentModel& model, const State& initi
 }
 
 bool LyapunovObserver::operator()(const Event& ev) {
+  if (all_minus_infinity_) {
+    // -inf + anything finite is -inf: the spectrum is settled, only the points are counted
+    // (the tangent products and QR, the bulk of the cost of a sticking run, stop).
+    if (is_section_point(ev.kind)) {
+      ++seen_;
+      largest_.push_back(-std::numeric_limits<double>::infinity());
+      last_ = ev.time;
+    }
+    return true;
+  }
   const TangentModel& m = *model_;
   const double dt = ev.time.seconds_since(previous_.time, m.omega());
   // The flight's map in closed form (positions gain dt times the rates: the same sums

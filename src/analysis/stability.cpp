@@ -12,19 +12,31 @@ StabilityObserver<Engine>::StabilityObserver(const Engine& engine, const State& 
       model_(engine.linearisation()),
       lyapunov_(model_, initial, options.transient),
       before_recent_(initial),
-      keep_(static_cast<std::size_t>(std::max(1, options.classify.max_period)) + 2) {}
+      keep_(static_cast<std::size_t>(std::max(1, options.classify.max_period)) + 2) {
+  recent_.reserve(keep_);
+}
 
 template <LinearisableEngine Engine>
 bool StabilityObserver<Engine>::operator()(const Event& ev) {
   lyapunov_(ev);
   if (is_section_event(ev.kind)) {
-    recent_.push_back(ev);
-    if (recent_.size() > keep_) {
-      before_recent_ = recent_.front().state;
-      recent_.pop_front();
+    if (recent_.size() < keep_) {
+      recent_.push_back(ev);
+    } else {
+      before_recent_ = recent_[oldest_].state;
+      recent_[oldest_] = ev;
+      oldest_ = (oldest_ + 1) % keep_;
     }
   }
   return true;
+}
+
+template <LinearisableEngine Engine>
+std::vector<Event> StabilityObserver<Engine>::recent_in_order() const {
+  std::vector<Event> out;
+  out.reserve(recent_.size());
+  for (std::size_t i = 0; i < recent_.size(); ++i) out.push_back(recent_[(oldest_ + i) % recent_.size()]);
+  return out;
 }
 
 template <LinearisableEngine Engine>
@@ -80,7 +92,7 @@ void StabilityObserver<Engine>::finish(SimulationSummary& s, const SimulateOptio
   Classification& c = s.classification;
   if (s.lyapunov.computed) c = split_aperiodic(c, s.lyapunov.per_point, s.lyapunov.error);
   if (c.motion == MotionClass::periodic) {
-    const std::vector<Event> events(recent_.begin(), recent_.end());
+    const std::vector<Event> events = recent_in_order();
     s.floquet = floquet_of_pattern(*engine_, model_, before_recent_, events, c.points, c.cycles);
     // Near a flip (a multiplier close to -1) a stable orbit of q points converges so
     // slowly that the section repeats after 2q points within the tolerance while

@@ -155,6 +155,9 @@ inline Qs gap_accel(const ContactSystem& sys, unsigned A, const Forces& f, int j
 struct Tables {
   std::array<Forces, table_size> forces{};
   std::array<std::array<Arc, max_feet>, table_size> force_arc{}, accel_arc{};
+  // a free foot's gap acceleration and |g'''| bound (|sinusoid| omega): the chatter test's
+  std::array<std::array<Qs, max_feet>, table_size> accel{};
+  std::array<std::array<double, max_feet>, table_size> jerk{};
   std::array<std::array<double, max_feet>, table_size> gap_amp{}, gap_phase{};
   std::array<Arc, table_size> cone_plus{}, cone_minus{};
 };
@@ -452,7 +455,9 @@ RigidEngine::RigidEngine(const ContactSystem& system, const RigidOptions& option
           tables->force_arc[mi][j] = make_arc(f.N[j], arc_min);
           continue;
         }
-        tables->accel_arc[mi][j] = make_arc(gap_accel(system_, A, f, j), arc_min);
+        tables->accel[mi][j] = gap_accel(system_, A, f, j);
+        tables->jerk[mi][j] = std::hypot(tables->accel[mi][j].s, tables->accel[mi][j].c) * system_.omega;
+        tables->accel_arc[mi][j] = make_arc(tables->accel[mi][j], arc_min);
         Qs q = m.Y;
         q_axpy(q, system_.lever[j], m.th);
         q.s += system_.us[j];
@@ -811,13 +816,13 @@ Event advance_once(Konst& k, State& st, const SimTime& horizon, bool& friction_e
   // towards the floor; sum the geometric series of bounces to its accumulation point.
   for (int i = 0; i < n; ++i) {
     if (!has(rising, i)) continue;
-    Qs F = gap_accel(k.sys, S, fS, i);
+    const Qs& F = k.tab.accel[k.mode(S)][i];  // gap_accel(k.sys, S, fS, i)
     double a = F.c0 + F.s * sp0 + F.c * cp0;
     if (!(a < 0)) continue;
     double flight = 2 * v[i] / -a;
     double e = k.sys.restitution;
     double tail = flight / (1 - e);
-    double jerk = std::hypot(F.s, F.c) * k.sys.omega;  // bound on |g'''|
+    double jerk = k.tab.jerk[k.mode(S)][i];  // bound on |g'''|
     // The velocity criterion alone is not enough: with a tiny |a| (near a zero of the
     // contact force) the tail would span a large part of a period, over which a can change
     // sign and the foot truly lift off. Below chatter_velocity it still must be short.
@@ -900,11 +905,12 @@ Event advance_once(Konst& k, State& st, const SimTime& horizon, bool& friction_e
   std::array<int, max_feet> order{0, 1};
   std::array<double, max_feet> key{0, 0};
   for (int j = 0; j < n; ++j)
-    if (!has(S, j)) {
-      gaps[j] = gap_motion(k, m, j, Phi0);
-      key[j] = band_entry(gaps[j]);
-    }
-  if (n == 2 && key[1] < key[0]) order = {1, 0};
+    if (!has(S, j)) gaps[j] = gap_motion(k, m, j, Phi0);
+  if (n == 2 && S == 0) {  // two searches: the one that lands first bounds the other
+    key[0] = band_entry(gaps[0]);
+    key[1] = band_entry(gaps[1]);
+    if (key[1] < key[0]) order = {1, 0};
+  }
   for (int o = 0; o < n; ++o) {
     int j = order[o];
     if (has(S, j)) continue;

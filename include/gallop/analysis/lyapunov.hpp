@@ -69,6 +69,9 @@ class LyapunovSums {
   std::vector<double> sums_;
   std::vector<double> largest_;  // log growth of the first vector at each point of the window
   bool superstable_ = false;
+  // Every sum is -inf (a sticking projection removed all directions while accumulating):
+  // no later point can change the estimate but by counting, so the tangents may stop.
+  bool all_minus_infinity_ = false;
 };
 
 // A generic orthonormal frame of dimension d (its first vector along no coordinate).

@@ -10,7 +10,7 @@
 // converging orbit near a flip, multiplier close to -1, repeats after 2q points within
 // the tolerance first) is reported with that shorter period.
 #include <cstdint>
-#include <deque>
+#include <vector>
 
 #include "gallop/analysis/lyapunov.hpp"
 #include "gallop/analysis/periodic_orbit.hpp"
@@ -41,9 +41,13 @@ class StabilityObserver {
   const Engine* engine_;
   TangentModel model_;
   LyapunovObserver lyapunov_;
-  std::deque<Event> recent_;  // the last section events (no horizon), and the one before them
-  State before_recent_;       // the state the oldest of `recent_` was reached from
+  // The last keep_ section events (no horizon) in a ring (an event is too large for a
+  // deque's blocks: it allocated at every event): recent_[oldest_] is the oldest once full.
+  std::vector<Event> recent_;
+  std::size_t oldest_ = 0;
+  State before_recent_;  // the state the oldest of them was reached from
   std::size_t keep_;
+  std::vector<Event> recent_in_order() const;
 };
 
 // Floquet multipliers of the periodic motion whose last `pattern` events are the end of
