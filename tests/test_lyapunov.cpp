@@ -257,3 +257,26 @@ TEST_CASE("the 4 x 4 renormalisation QR is a Householder QR with a positive diag
       for (int j = i; j < 4; ++j) CHECK(std::fabs(R(i, j) - Re(i, j)) <= 1e-13 * A.col(j).norm() + 1e-300);
   }
 }
+
+TEST_CASE("a sticking run's spectrum is -inf and its window is still counted to the end", "[lyapunov][table]") {
+  // e = 0.3 at Gamma = 1.2: chatter to sticking every cycle (model.md s.3), so a sticking
+  // projection removes every direction early in the window. The observer stops mapping
+  // tangents then (nothing can change a -inf sum), but the window's points and periods
+  // are still those of the whole kept section.
+  Design d = table_design(1.2, 0.3);
+  set_key(d, "init.height", "1e-9");
+  set_key(d, "init.velocity", "0.1");
+  const SimulationSummary s = run(d, 300, 400);
+  REQUIRE(s.chatter_impacts > 0);
+  REQUIRE(s.lyapunov.computed);
+  CHECK(s.lyapunov.superstable);
+  for (double x : s.lyapunov.spectrum) CHECK(x == -std::numeric_limits<double>::infinity());
+  CHECK(s.lyapunov.points == s.kept);
+  CHECK(s.kept == 400);
+  REQUIRE(s.section.size() >= 2);
+  const double omega = analyze(d).plant.omega_rad_s;
+  const double span = s.section.back().time.seconds_since(s.section.front().time, omega) * omega / (2 * pi);
+  // from the last transient point to the last kept one: the kept span plus one interval
+  CHECK(s.lyapunov.periods >= span);
+  CHECK(s.lyapunov.periods <= span * (1 + 2.0 / static_cast<double>(s.kept)) + 1);
+}

@@ -383,8 +383,11 @@ double search_gap(const Konst& k, const Mode& m, int j, Start start, double Phi0
   std::optional<double> r;
   switch (start) {
     case Start::clear:
-      // never a "root" at tau = 0 for a foot clear of the floor
-      ro.touch_tolerance = std::min(ro.touch_tolerance, 0.5 * f.value(0));
+      // never a "root" at tau = 0 for a foot clear of the floor. f(0) = c0 + amp sin(phase)
+      // is at least c0 - |amp| as computed (rounding is monotone): skip its sine when that
+      // already leaves the tolerance as it is.
+      if (!(0.5 * (f.c0 - std::fabs(f.amp)) > ro.touch_tolerance))
+        ro.touch_tolerance = std::min(ro.touch_tolerance, 0.5 * f.value(0));
       r = first_root(f, 0, hi, false, ro);
       break;
     case Start::rising:

@@ -233,8 +233,13 @@ class Finder {
   bool finite() const { return finite_; }
 
   // f falls to or below zero right after lo: the precondition fails, contact persists.
-  bool contact_at_lo() const {
-    if (K == 0) return !(p0_ > std::fabs(amp_) || at(0).v > 0);
+  bool contact_at_lo() {
+    if (K == 0) {
+      if (p0_ > std::fabs(amp_)) return false;
+      start_ = at(0);  // the walk starts here when lo is inside the band: one sine, not two
+      have_start_ = true;
+      return !(start_.v > 0);
+    }
     if (lead_ < 0) return true;
     return lead_ == 0 && K < 3 && next_ < 0;
   }
@@ -414,7 +419,7 @@ class Finder {
 
   std::optional<double> walk(double hs, double he, long& pieces) const {
     if (he <= safe_) return std::nullopt;  // all of it too close to the known root at lo
-    Sample x = at(hs);
+    Sample x = have_start_ && hs == 0 && !std::signbit(hs) ? start_ : at(hs);
     if (hs > 0 && x.v <= 0) return hs;  // at the band's entry f >= touch up to rounding
     double cap = cap_after(hs);
     const double stop = periodic_stop(hs);
@@ -573,6 +578,8 @@ class Finder {
   double lead_ = 0, next_ = 0, lead_over_fact_ = 0;  // K >= 1: r^(K)(0) and r^(K+1)(0)
   double safe_ = 0;                                    // K >= 1: r > 0 on (0, safe_]
   bool finite_ = true;
+  Sample start_;  // K = 0: the sample at lo, when contact_at_lo needed it
+  bool have_start_ = false;
   // convexity pieces
   bool single_ = true, single_convex_ = true, up_convex_ = false;
   double beta1_ = 0, w_up_ = 0, kappa_ = 0, cos_alpha_ = 1;
