@@ -192,8 +192,10 @@ LyapunovObserver::LyapunovObserver(const TangentModel& model, const State& initi
 
 bool LyapunovObserver::operator()(const Event& ev) {
   if (all_minus_infinity_) {
-    // -inf + anything finite is -inf: the spectrum is settled, only the points are counted
-    // (the tangent products and QR, the bulk of the cost of a sticking run, stop).
+    // -inf plus any finite log growth is -inf: the spectrum is settled, only the points are
+    // counted (the tangent products and QR, the bulk of a sticking run's analysis, stop).
+    // The same bits as mapping on, unless a later growth overflowed to +inf (-inf + inf:
+    // NaN there, -inf here); the batch means are not formed for a -inf exponent.
     if (is_section_point(ev.kind)) {
       ++seen_;
       largest_.push_back(-std::numeric_limits<double>::infinity());
