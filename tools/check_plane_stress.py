@@ -28,7 +28,7 @@ import scipy.optimize
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-# Nominal design (docs: /work/shared/design/model.md, sections 1-2), SI units.
+# Nominal design (docs/model.md s.1-2), SI units.
 L, B, H = 28e-3, 10e-3, 5e-3
 E, RHO, NU = 170e9, 7850.0, 0.3
 LP, HP, EP, RHOP, NUP = 15.45e-3, 0.5e-3, 61e9, 7700.0, 0.3  # patch nu: the frame's choice (stator nu)

@@ -1,6 +1,6 @@
 #pragma once
 // Analytic free-free Euler-Bernoulli beam: modes and the steady response to the
-// patch's two end couples (shared/design/model.md section 2, misprints corrected).
+// patch's two end couples (docs/model.md s.2, misprints corrected).
 //
 // Conventions: x runs along the stator from its end (0 <= x <= L), u is the transverse
 // displacement, positive up (away from the floor). A steady response is a complex

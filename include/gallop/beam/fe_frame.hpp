@@ -1,6 +1,6 @@
 #pragma once
 // Finite-element planar frame of the stator with the patch as a second layer
-// (shared/design/model.md section 2, last paragraph): axial u0, transverse w and
+// (docs/model.md s.2, the FE frame): axial u0, transverse w and
 // section rotation theta on one reference line, the stator's mid-plane.
 //
 // Kinematics (x along the stator, z up, theta counter-clockwise):

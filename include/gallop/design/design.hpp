@@ -1,6 +1,6 @@
 #pragma once
 // The device as value types, SI units. Defaults are the nominal design of
-// shared/design/model.md section 1 (thesis Paper I Table 1, misprints corrected).
+// docs/model.md s.1 (thesis Paper I Table 1, misprints corrected).
 #include <cmath>
 #include <limits>
 #include <string>
