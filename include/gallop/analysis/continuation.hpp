@@ -1,60 +1,15 @@
 #pragma once
 // Pseudo-arclength continuation of periodic orbits of the rigid contact model in one
-// parameter (model.md s.9; Keller's method, as in Kuznetsov ch. 10 and Dankowicz &
-// Schilder's "Recipes for Continuation").
-//
-// Unknowns: the section point z of periodic_orbit.hpp (phi, Y' [, theta, theta']) and a
-// parameter lambda. A P-impact orbit over K drive periods solves
-//
-//     G(z, lambda) = F^P(z; lambda) - z - (2 pi K, 0, ...) = 0,
-//
-// a curve in (z, lambda) that is followed through folds, along stable and unstable
-// parts alike:
-//   - scaling: phase in rad, every velocity-like component in units of g / omega (the
-//     table limit's dimensionless velocity: near a window of any K the map's entries
-//     are then of order one), lambda over `parameter_scale` (default |to - from|); every
-//     norm, tangent and step below is in these scaled units;
-//   - convergence: every residual within `tolerance`, raised to the map's rounding floor
-//     (the end time of a K-period flight is good to about eps 2 pi K rad; a post-impact
-//     velocity moves with it by the struck foot's acceleration), then Newton steps on
-//     while they still halve the residual; a Newton that stalls within 10 x the
-//     tolerance takes its best point;
-//   - G_z = DF - I from return_map's analytic Jacobian; G_lambda by a central difference
-//     in lambda, step `difference_step` x parameter_scale, shrunk tenfold (up to 8 times)
-//     while the scaled change of G over it exceeds 1e-2, one-sided at the interval's ends;
-//   - tangent: the kernel of [G_z, G_lambda], from the bordered system [J; t_prev^T] t = e,
-//     which keeps the orientation (t . t_prev > 0); the first along sign(to - from);
-//   - predictor x + ds t, Newton corrector on [G; t . (x - x_prev) - ds]; a step is
-//     refused (and halved) when Newton fails, its point lies farther than ds from the
-//     predictor, the tangent turns by more than ~37 degrees, or the orbit's itinerary
-//     (the kinds and feet of its events, sticking or not) changed; after a corrector
-//     that converged in <= 3 iterations the step grows by 1.5 up to max_step;
-//   - the branch ends where lambda leaves [min(from, to), max(from, to)] (the end point
-//     placed on the bound), after max_steps points, or where the itinerary changes or
-//     the return map fails or its end impact jumps (a grazing impact, another foot
-//     struck first, or sticking enters the orbit): the last good point is then bisected
-//     to that boundary, to locate_tolerance relative in lambda, and the branch ends there
-//     unless a probe step past it converges on the same itinerary (then Newton, not the
-//     orbit, had failed, and the branch goes on). An orbit that chatters into sticking
-//     whose map sticks on both sides but ends one impact early or late there has not
-//     changed: the engine resolved one chatter impact more or fewer before summing the
-//     tail. It goes on as a new branch with P +/- 1 impacts (end "chatter count: P -> P'
-//     impacts", no special point).
-//
-// Test functions on the multipliers mu_i of DF at every point:
-//     fold   prod (mu_i - 1)              = det(DF - I)
-//     flip   prod (mu_i + 1)              = det(DF + I)
-//     NS     prod_{i<j} (mu_i mu_j - 1)   (bialternate product; only with pitch, dim 4:
-//                                          heave-only det DF = e^(2P) < 1)
-// A sign change between two points is located by Illinois regula falsi on the arclength
-// from the first, with a full corrector at each trial, until lambda is known to
-// locate_tolerance relative; the point is inserted on the branch with its `special`.
-// A Neimark-Sacker zero whose pair is real (a neutral saddle) is not reported.
-//
-// Branch switching (switch_depth > 0): at a flip the doubled branch (2P impacts over 2K
-// periods) starts from the flip point displaced along the -1 eigenvector, orthogonally
-// to the P branch's tangent in the 2-D kernel there, and is continued likewise,
-// recursively while depth remains.
+// parameter (docs/model.md s.9): the curve G(z, lambda) = F^P(z; lambda) - z - (2 pi K, 0, ...)
+// = 0 in (section point z of periodic_orbit.hpp, parameter lambda), followed through
+// folds, along stable and unstable parts alike. Folds, flips and Neimark-Sacker points
+// are located by test functions on the multipliers of DF (det(DF - I), det(DF + I), the
+// bialternate product) to locate_tolerance relative in lambda; a branch ends where lambda
+// leaves [from, to], after max_steps points, or where the orbit's itinerary changes
+// (grazing, sticking; a changed chatter count goes on as a new branch with P +/- 1); at
+// a flip the doubled branch is followed while switch_depth remains. Units: phase in rad,
+// velocities over g / omega, lambda over parameter_scale. Scaling, convergence floor,
+// step control and location: docs/methods.md, "Continuation".
 //
 // Numerics only: no I/O. InputError from the engine family at the start value
 // propagates; elsewhere a value the family refuses (a Newton iterate past a key's range)

@@ -5,12 +5,8 @@
 // zero relative velocity between two impacts, so the impact sequence changes there) and
 // smooth in the section point and the parameters near such a point, which makes it the
 // test function the two-parameter continuation follows for a grazing curve.
-//
-// Each flight is closed form (flight: Y'' = -g, theta'' = 0; each foot a sinusoid), so the
-// gap of foot i is searched only where the body is within reach of it (Y + r_i theta at
-// most the foot's amplitude plus a margin, a quadratic's two end stretches), sampled 32
-// times per drive period there and each sign change of gap' from - to + bisected.
-// Flights with a stuck foot are skipped (their gaps are held at zero).
+// Flights with a stuck foot are skipped (their gaps are held at zero). Method:
+// docs/methods.md, "Flight clearance".
 #include <cstdint>
 #include <limits>
 

@@ -8,13 +8,10 @@
 // chatter-to-stick event: the P of the classifier) and, the largest, per drive period.
 //
 // The tangent norm weighs every component as a speed (omega Y, Y', omega rho theta,
-// rho theta'); the exponents do not depend on it, finite-window estimates barely.
-// The error is the standard error of the mean over `batches` equal blocks of the window.
-// A heave-only sticking phase maps every perturbation to zero (tangent_map.hpp): the
-// exponent is then -infinity (`superstable`). With pitch one stuck foot removes two
-// directions (the constraint and its rate): the two smallest exponents are then
-// -infinity, exactly (the rank of the projection is known; QR of the rank-deficient map
-// would only give rounding-sized diagonals).
+// rho theta'); the error is the standard error of the mean over `batches` equal blocks
+// of the window. A heave-only sticking phase gives -infinity (`superstable`); with pitch
+// one stuck foot makes the two smallest exponents -infinity, exactly (docs/methods.md,
+// "Lyapunov exponents").
 //
 // The compliant engine's flow between events is an ODE's: it carries the frame through
 // its own integration (carried_tangent.hpp), and CarriedLyapunovObserver renormalises it

@@ -10,12 +10,10 @@
 // phi = omega t mod 2 pi the impact phase; the height follows from the contact,
 // Y = -r_p theta - u_p(phi). The return map F takes z through the engine's own events
 // until the `impacts`-th following Newton impact (which must again be of foot p), K
-// drive periods later for a periodic orbit. Its Jacobian DF is analytic: the tangent
-// model (tangent_map.hpp: flights, saltation at impacts, projections at sticking)
-// carries the perturbation, and the section's time coordinate enters through the
-// event time (the start shifted along the post-impact field, the end time from the
-// struck foot's gap). Newton solves F(z) = z + (2 pi K, 0, ...) with DF - I, damped by
-// step halving, to NewtonOptions' tolerance or, when rounding binds, rounding_floor. The Floquet multipliers are the eigenvalues of DF at the solution.
+// drive periods later for a periodic orbit. Its Jacobian DF is analytic (tangent_map.hpp;
+// docs/methods.md, "Periodic orbits"). Newton solves F(z) = z + (2 pi K, 0, ...) with
+// DF - I, damped by step halving, to NewtonOptions' tolerance or, when rounding binds,
+// rounding_floor. The Floquet multipliers are the eigenvalues of DF at the solution.
 #include <complex>
 #include <cstdint>
 #include <limits>
@@ -117,11 +115,9 @@ struct FloquetResult {
 };
 
 // The residual F(z) - z - (2 pi K, 0, ...) that rounding alone leaves, per component
-// (unscaled: rad, m/s, ...): the inputs are doubles, good to eps relative, and the flight
-// times to eps of the elapsed phase 2 pi (K + events); DF carries both to the end,
-// 2 eps (|DF_i0| 2 pi (K + events) + sum_j>0 |DF_ij| |z_j|). On a 1/K orbit it is below
-// the fixed tolerances; an orbit whose intermediate impacts amplify (an alternating
-// two-foot gait: |dphi/dY'| ~ 1e8 s/m) cannot be solved more finely than this.
+// (unscaled: rad, m/s, ...): 2 eps (|DF_i0| 2 pi (K + events) + sum_j>0 |DF_ij| |z_j|).
+// Why: an orbit whose impacts amplify (an alternating two-foot gait) cannot be solved
+// more finely (docs/methods.md, "Periodic orbits").
 TangentVector rounding_floor(const TangentMatrix& jacobian, const SectionState& z, std::int64_t cycles, int events);
 
 // Eigenvalues of a tangent matrix, largest modulus first.

@@ -12,11 +12,9 @@
 //                       or the flight clearance = 0            grazing (flight_clearance.hpp:
 //                          the smallest interior minimum of a free foot's gap)
 //
-// a curve continued by the same pseudo-arclength predictor-corrector as a branch.
-// G_z = DF - I is analytic; G_lambda, G_mu and the whole gradient of psi (it needs second
-// derivatives of F) are central differences: psi from the analytic DF at z +/- h e_i
-// (h = 1e-6 scaled), the parameters with continuation.hpp's rule. The differences only
-// shape Newton's steps: a converged point solves G = 0 and psi = 0 to the tolerance.
+// a curve continued by the same pseudo-arclength predictor-corrector as a branch (its
+// derivatives: docs/methods.md, "Two-parameter curves"); a converged point solves G = 0
+// and psi = 0 to the tolerance.
 // The curve ends where lambda or mu leaves its interval, after max_steps points, where
 // the orbit's itinerary changes (grazing, sticking), or where no corrector converges.
 //

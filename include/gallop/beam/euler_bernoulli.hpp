@@ -30,9 +30,7 @@ class FreeFreeMode {
   double shape(double x) const;                   // U_n(x)
   double slope(double x) const;                   // U_n'(x)
   double curvature(double x) const;               // U_n''(x)
-  // N_n = integral of U_n^2 over [0, L]. Closed form: for U'''' = beta^4 U with
-  // U'' = U''' = 0 at both ends, 4 beta^4 N = [x (beta^4 U^2 - 2 U'U''' + U''^2)
-  // + 3 U U''' - U'U'']_0^L = L beta^4 U(L)^2, so N_n = L U_n(L)^2 / 4.
+  // N_n = integral of U_n^2 over [0, L] = L U_n(L)^2 / 4 (closed form: docs/methods.md).
   double norm() const;
   // The n + 1 zeros of U_n inside (0, L), ascending, to ~1e-15 L.
   std::vector<double> nodes() const;

@@ -1,32 +1,11 @@
 #pragma once
 // Finite-element planar frame of the stator with the patch as a second layer
-// (docs/model.md s.2, the FE frame): axial u0, transverse w and
-// section rotation theta on one reference line, the stator's mid-plane.
-//
-// Kinematics (x along the stator, z up, theta counter-clockwise):
-//   u_x(x, z) = u0(x) - z theta(x),  u_z = w(x),  strain eps = u0' - z theta',
-//   shear strain gamma = w' - theta (zero in the shear-rigid / Euler-Bernoulli limit).
-// Section resultants over the layers (stator z in [-h/2, h/2], patch z in [h/2, h/2 + h_p]):
-//   A11, B11, D11 = sum b int E (1, z, z^2) dz,  I0, I1, I2 = sum b int rho (1, z, z^2) dz,
-//   kappa G A with kappa = 10 (1 + nu) / (12 + 11 nu) (the patch gets the stator's nu: the
-//   design has no PZT Poisson ratio).
-// Strain energy  1/2 int A11 u0'^2 - 2 B11 u0' theta' + D11 theta'^2 + kGA gamma^2 dx,
-// kinetic energy 1/2 int I0 (u0_t^2 + w_t^2) - 2 I1 u0_t theta_t + I2 theta_t^2 dx.
-//
-// Element: two nodes (u0, w, theta) plus one internal axial bubble. w and theta use the
-// interdependent (Friedman-Kosmatka / Reddy IIE) interpolation, cubic w and quadratic theta
-// tied by phi = 12 D/(kGA l^2) with D = D11 - B11^2/A11: it is the exact static solution of
-// a uniform Timoshenko element, so there is no shear locking, and at phi = 0 it is exactly
-// the Hermite-cubic Euler-Bernoulli element. u0 is quadratic (linear + bubble) so its strain
-// u0' is linear like theta' and the layer coupling B11 u0' theta' is represented evenly.
-// Consistent mass with the same functions, 4-point Gauss (exact for these polynomials).
-// Element boundaries fall on the patch ends and on the feet, so no section is smeared.
-//
-// Drive: a patch voltage V gives the free strain d31 V / h_p, hence (virtual work of the
-// patch stress E_p d31 V/h_p over the patch) an axial force N_p = b d31 E_p V and a moment
-// N_p z_p about the reference line, z_p = (h + h_p)/2: nodal loads
-//   axial  -N_p at x1, +N_p at x2;   couple  +N_p z_p at x1, -N_p z_p at x2.
-// They are self-equilibrated, so the rigid-body modes are not driven.
+// (docs/model.md s.2, the FE frame): axial u0, transverse w and section rotation theta
+// (counter-clockwise) on one reference line, the stator's mid-plane; u_x = u0 - z theta.
+// Timoshenko bending without shear locking (interdependent interpolation), the patch's
+// stiffness, mass and drive (axial force b d31 E_p V and its moment at the patch ends)
+// over [x1, x2]. Why: the stubby stator (L/h = 5.6) needs shear, rotary inertia and
+// axial modes. Element, energies and loads: docs/methods.md, "FE frame".
 #include <array>
 #include <complex>
 #include <vector>
@@ -114,11 +93,8 @@ struct FeMode {
 
 // Elastic modes in frequency order from K q = omega^2 M q, the three zero-frequency
 // rigid-body modes of the free-free frame dropped. `count` < 0: every elastic mode of the
-// mesh, solved dense (Eigen::GeneralizedSelfAdjointEigenSolver after a Jacobi scaling to
-// unit mass diagonal; O(n^3), fine to a few hundred DOFs). Otherwise the first `count`
-// (fewer if the mesh has fewer) by shift-inverted subspace iteration with Rayleigh-Ritz
-// (Bathe) on the sparse banded matrices: O(n) per iteration, so fine meshes stay cheap
-// (meshes too small for that to pay, 3 (count + 3) > DOFs, are solved dense as well).
+// mesh (dense, O(n^3)); otherwise the first `count`, fewer if the mesh has fewer
+// (subspace iteration on the banded matrices, O(n) per iteration; docs/methods.md).
 // Throws NumericalError if the rigid-body modes are not found at zero frequency or the
 // iteration does not converge.
 std::vector<FeMode> elastic_modes(const FeFrame& frame, int count = -1);

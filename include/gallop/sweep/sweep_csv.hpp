@@ -2,17 +2,11 @@
 // The sweep CSV: its layout, shards, the resume scan of a partial file and the merge of
 // shard files. Everything works on streams the caller opens (no file policy here).
 //
-// Layout (every sweep CSV, whole or shard, finished or partial):
-//   # gallop sweep format=2 points=T shard=K/N fingerprint=0123456789abcdef
-//   index,<axis key>...,class,period,cycles,lyapunov,floquet_modulus,max_height_m,
-//         contact_fraction_0,contact_fraction_1,gamma_0,gamma_1,impacts,
-//         contact_force_mean_0,contact_force_mean_1,contact_force_peak_0,contact_force_peak_1,
-//         max_pitch_rad,max_pitch_run_rad
-//   one row per point in increasing index (grid order); empty field = not available
-// Format 2 (format 1 had neither out_of_model nor max_pitch_run_rad): class may be
-// out_of_model (a heave + pitch point whose |theta| passed the study's small-angle bound
-// anywhere in its run; P = K = 0, no Floquet modulus; its lyapunov is the small-angle
-// equations'), and max_pitch_run_rad is the largest |theta| of the whole run.
+// Layout (every sweep CSV, whole or shard, finished or partial): the parsed first line
+// `# gallop sweep format=F points=T shard=K/N fingerprint=HEX`, the provenance `#` lines,
+// the header `index,<axis key>...,class,period,...`, then one row per point in increasing
+// index (grid order); empty field = not available. Columns, units and the current
+// format: docs/architecture.md, "The sweep CSV".
 // A whole run is shard 1/1, so a merge of shards is byte-identical to it.
 #include <cstdint>
 #include <istream>
