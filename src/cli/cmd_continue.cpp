@@ -27,7 +27,7 @@
 // --section FILE: every impact of each branch point's orbit, one row each
 //   point,branch,value,impact,phase,velocity,pitch,pitch_rate,foot
 // (point the row of --out, impact 0 its section point, then the orbit's next P - 1).
-// --json: one object on standard output (architecture.md's `continue --json`).
+// --json: one object on standard output (docs/architecture.md's `continue --json`).
 //
 // --vary2 KEY2=FROM:TO --follow fold|flip|grazing: the branch over KEY is continued at
 // KEY2 = FROM (the start orbit simulated there), its first fold, flip or grazing is
