@@ -343,10 +343,90 @@ TEST_CASE("a chattering orbit's branch goes on where the resolved chatter count 
   CHECK(simulated(end * (1 + 1e-6))["period"] == 13);
 }
 
+TEST_CASE("continue finds the crawler's single-foot 1/K windows near 30 V where the table limit puts them",
+          "[cli][continuation][crawler]") {
+  // Heave-only, while only foot i strikes (once every K periods) the crawler is the
+  // bouncing ball of model.md s.4 on foot i's motion, Gamma_i proportional to the
+  // voltage, so the stable window is Gamma_K <= Gamma_i <= Gamma_K,PD. Continued from its
+  // middle, down and up, it ends at the first special point either side: the flip at
+  // Gamma_K,PD above; below, for foot 0 the fold at Gamma_K (or a grazing of foot 1 right
+  // at it), for foot 1 a grazing (foot 0 struck first) a little above the fold.
+  // `simulate` released on the orbit stays on it in the middle and not 3 widths past the flip.
+  const double e = 0.3, g = 9.80665;
+  const std::string set = " --set contact.restitution=0.3";
+  auto md = run_cli("modes --set drive.voltage=30 --json");
+  REQUIRE(md.exit_code == 0);
+  const auto modes30 = nlohmann::json::parse(md.out);
+  struct Window {
+    int foot;
+    long long k;
+    double below, above;  // the lower edge's bounds, in widths from the fold at Gamma_K
+  };
+  for (const Window& w : {Window{0, 5810, -2e-3, 2e-3}, Window{1, 5234, 0, 3e-2}}) {
+    CAPTURE(w.foot, w.k);
+    const double per_volt = modes30["feet"][w.foot]["gamma"].get<double>() / 30;
+    const double gk = static_cast<double>(w.k) * std::numbers::pi * (1 - e) / (1 + e);
+    const double b = 2 * (1 + e * e) / ((1 + e) * (1 + e));
+    const double v_k = gk / per_volt, v_pd = std::sqrt(gk * gk + b * b) / per_volt;
+    const double width = v_pd - v_k, mid = 0.5 * (v_k + v_pd);
+    const std::string out = scratch_dir() + "/window.csv";
+    auto first_special = [&](double to) {
+      std::ostringstream cmd;
+      cmd.precision(17);
+      cmd << "continue" << set << " --vary drive.voltage=" << mid << ":" << to << " --orbit 1/" << w.k
+          << " --json --force --out " << out;
+      auto r = run_cli(cmd.str());
+      INFO(r.err);
+      REQUIRE(r.exit_code == 0);
+      const auto j = nlohmann::json::parse(r.out);
+      CHECK(j["start"]["foot"] == w.foot);
+      CHECK(j["start"]["stable"] == true);
+      REQUIRE(!j["bifurcations"].empty());
+      CHECK(j["bifurcations"][0]["branch"] == 0);
+      return j;
+    };
+    const auto down = first_special(v_k - 2 * width);
+    const auto up = first_special(v_pd + 2 * width);
+    const std::string lower_kind = down["bifurcations"][0]["type"];
+    const double lower = down["bifurcations"][0]["value"], upper = up["bifurcations"][0]["value"];
+    CAPTURE(lower_kind, (lower - v_k) / width, (upper - v_pd) / width);
+    CHECK(up["bifurcations"][0]["type"] == "flip");
+    CHECK(std::fabs(upper - v_pd) < 1e-4 * width);
+    CHECK((w.foot == 0 ? (lower_kind == "fold" || lower_kind == "grazing") : lower_kind == "grazing"));
+    CHECK(lower - v_k >= w.below * width);
+    CHECK(lower - v_k <= w.above * width);
+    // Released 1e-3 rad after the orbit's impact, on its flight.
+    std::ostringstream mv;
+    mv.precision(17);
+    mv << "modes --set drive.voltage=" << mid << " --json";
+    auto mm = run_cli(mv.str());
+    REQUIRE(mm.exit_code == 0);
+    const auto modes = nlohmann::json::parse(mm.out);
+    const double omega = 2 * std::numbers::pi * modes["drive_frequency_hz"].get<double>();
+    const double amp = modes["feet"][w.foot]["amplitude_m"], psi = modes["feet"][w.foot]["phase_rad"];
+    const double phase = down["start"]["phase"], velocity = down["start"]["velocity"], dt = 1e-3 / omega;
+    auto simulated = [&](double volts) {
+      std::ostringstream cmd;
+      cmd.precision(17);
+      cmd << "simulate" << set << " --set drive.voltage=" << volts
+          << " --set init.height=" << -amp * std::sin(phase + psi) + velocity * dt - 0.5 * g * dt * dt
+          << " --set init.velocity=" << velocity - g * dt << " --set init.phase=" << phase + 1e-3 << " --json";
+      auto r = run_cli(cmd.str());
+      REQUIRE(r.exit_code == 0);
+      const auto j = nlohmann::json::parse(r.out);
+      return j["class"].get<std::string>() + " " + std::to_string(j["period"].get<int>()) + "/" +
+             std::to_string(j["cycles"].get<long long>());
+    };
+    const std::string gait = "periodic 1/" + std::to_string(w.k);
+    CHECK(simulated(mid) == gait);
+    CHECK(simulated(v_pd + 3 * width) != gait);
+  }
+}
+
 TEST_CASE("continue --guess solves the crawler's alternating 2/K gait near 30 V, each strike the closed-form image "
           "of the last", "[cli][continuation][crawler]") {
-  // The widest stable 2/K window at e = 0.3 (results/continuation/alternating.csv), seeded
-  // by tools/crawler_alternating.py's closed form. Newton there needs the map's rounding
+  // The widest stable 2/K window at e = 0.3 (results/continuation/README.md), Newton
+  // seeded with a section point of its orbit. Newton there needs the map's rounding
   // floor (dphi/dY' ~ 1e8 s/m). Heave-only, each flight is a parabola between the
   // heights -u_i and each strike Newton's law: foot 1's strike follows from foot 0's, and
   // foot 0's from foot 1's K periods after the first; the multipliers' product is e^4.

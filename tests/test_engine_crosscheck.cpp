@@ -15,7 +15,7 @@
 
 #include "gallop/beam/beam.hpp"
 #include "gallop/design/design.hpp"
-#include "gallop/engine/odeint_rigid.hpp"
+#include "gallop/engine/reference/odeint_rigid.hpp"
 #include "gallop/analysis/simulate.hpp"
 #include "gallop/engine/engine_factory.hpp"
 #include "gallop/engine/rigid_engine.hpp"

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "gallop/design/errors.hpp"
-#include "gallop/engine/odeint_rigid.hpp"
+#include "gallop/engine/reference/odeint_rigid.hpp"
 
 using namespace gallop;
 

@@ -67,6 +67,73 @@ class Tracer {
   // `direction` (a scaled unknown vector the first tangent must not oppose).
   void run(const OrbitSystem<Engine>& sys, Sample s0, const Eigen::VectorXd& direction, int parent, int depth,
            int parent_flip) {
+    const int id = open_branch(sys, parent, parent_flip);
+    const Corrector<OrbitSystem<Engine>> corr(sys, o_.corrector_iterations);
+    Walk w{sys, corr, id, std::move(s0)};
+    w.t = tangent(w.s0, direction);
+    if (!w.t) w.end = "failure: no tangent at the start";
+    push(sys, w.s0, id, w.arclength, SpecialPoint::none);
+    w.psi = test_values(sys.scaled_df(w.s0));
+    w.ds = o_.step;
+    while (w.end.empty()) {
+      if (static_cast<std::int64_t>(out_.points.size() - out_.branches[id].first) >= o_.max_steps) {
+        w.end = "max_steps";
+        break;
+      }
+      ArclengthStep st = arclength_step(corr, w.s0, *w.t, w.ds);
+      if (!st.accepted()) {
+        on_rejected(w, st.a);
+        continue;
+      }
+      const double lam = sys.lambda_of(st.a.s.x);
+      if (lam < lo() || lam > hi()) {
+        end_on_bound(w, st.a);
+        break;
+      }
+      move_to(w, std::move(st.a.s), w.ds, *st.next_tangent);
+      if (st.a.iterations <= 3) w.ds = std::min(1.5 * w.ds, o_.max_step);
+    }
+    out_.branches[id].count = out_.points.size() - out_.branches[id].first;
+    out_.branches[id].end = w.end;
+    if (depth > 0)
+      for (std::size_t f : w.flips) switch_at(sys, f, id, depth);
+    if (w.next) run(w.next->sys, std::move(w.next->s), w.next->t, id, depth, -1);
+  }
+
+ private:
+  double lo() const { return std::min(o_.from, o_.to); }
+  double hi() const { return std::max(o_.from, o_.to); }
+  double lambda_tolerance(double lambda) const {
+    return o_.locate_tolerance * std::max(std::fabs(lambda), 1e-6 * std::fabs(o_.to - o_.from));
+  }
+
+  struct Boundary {
+    bool found = false;
+    bool sticks = false;
+    double sigma = 0, sigma_bad = 0;
+    Sample s;
+  };
+  struct Next {
+    OrbitSystem<Engine> sys;
+    Sample s;
+    Eigen::VectorXd t;
+  };
+  // One branch's walk: its last point and what the walk has found so far.
+  struct Walk {
+    const OrbitSystem<Engine>& sys;
+    const Corrector<OrbitSystem<Engine>>& corr;
+    int id;
+    Sample s0;                         // the last point
+    std::optional<Eigen::VectorXd> t;  // its unit tangent
+    TestValues psi{};                  // its test values
+    double ds = 0;                     // the next step, scaled arclength
+    double arclength = 0;              // of s0 along the branch
+    std::vector<std::size_t> flips;    // the branch's flips (indices into bifurcations)
+    std::string end;                   // why the branch ended; empty while it goes on
+    std::optional<Next> next;          // the same orbit with another resolved chatter count
+  };
+
+  int open_branch(const OrbitSystem<Engine>& sys, int parent, int parent_flip) {
     const int id = static_cast<int>(out_.branches.size());
     Branch br;
     br.parent = parent;
@@ -75,153 +142,109 @@ class Tracer {
     br.first = out_.points.size();
     out_.branches.push_back(br);
     if (parent_flip >= 0) out_.bifurcations[static_cast<std::size_t>(parent_flip)].switched_to = id;
-
-    const Corrector<OrbitSystem<Engine>> corr(sys, o_.corrector_iterations);
-    std::optional<Eigen::VectorXd> t = tangent(s0, direction);
-    std::string end;
-    if (!t) end = "failure: no tangent at the start";
-    double arclength = 0;
-    push(sys, s0, id, arclength, SpecialPoint::none);
-    TestValues psi = test_values(sys.scaled_df(s0));
-    double ds = o_.step;
-    std::vector<std::size_t> flips;
-    struct Next {
-      OrbitSystem<Engine> sys;
-      Sample s;
-      Eigen::VectorXd t;
-    };
-    std::optional<Next> next;  // the same orbit with another resolved chatter count
-    while (end.empty()) {
-      if (static_cast<std::int64_t>(out_.points.size() - out_.branches[id].first) >= o_.max_steps) {
-        end = "max_steps";
-        break;
-      }
-      const Eigen::VectorXd& x = s0.x;
-      const Eigen::VectorXd pred = x + ds * *t;
-      Attempt a = corr.solve(pred, *t, t->dot(x) + ds);
-      bool good = a.ok && a.s.map.itinerary == s0.map.itinerary && a.s.map.sticks == s0.map.sticks &&
-                  (a.s.x - pred).norm() <= ds;
-      std::optional<Eigen::VectorXd> tn;
-      if (good) {
-        tn = tangent(a.s, *t);
-        good = tn && tn->dot(*t) >= 0.8;
-      }
-      if (!good) {
-        // A changed sequence of events, or a map whose end impact is not the
-        // continuation of the orbit's (the phase residual jumps: an earlier impact
-        // joined, a grazing), at the predictor or at the corrected point, or a map that
-        // failed on the way (another foot struck first).
-        const bool sequence_changed = (a.ok && (a.s.map.itinerary != s0.map.itinerary ||
-                                                a.s.map.sticks != s0.map.sticks)) ||
-                                      a.first_changed(s0) || std::fabs(a.first_phase_residual) > 1.0 ||
-                                      (!a.ok && !a.s.map.ok);
-        if (!sequence_changed && ds > o_.min_step) {
-          ds = std::max(0.5 * ds, 0.5 * o_.min_step);
-          continue;
-        }
-        if (!sequence_changed) {
-          end = "failure: no corrector converges (" + a.failure + ")";
-          break;
-        }
-        // Bisect to where the sequence changes and end there, unless the branch goes on
-        // from the point found (the failure was Newton's, not the orbit's).
-        Boundary b = boundary(corr, s0, *t, ds);
-        if (b.found) {
-          const auto tb = tangent(b.s, *t);
-          if (tb) {
-            const double probe = std::max(4 * (b.sigma_bad - b.sigma), o_.min_step);
-            const Eigen::VectorXd pb = b.s.x + probe * *tb;
-            Attempt av = corr.solve(pb, *tb, tb->dot(b.s.x) + probe);
-            if (av.ok && av.s.map.itinerary == s0.map.itinerary && av.s.map.sticks == s0.map.sticks &&
-                (av.s.x - pb).norm() <= probe && std::fabs(av.first_phase_residual) <= 1.0) {
-              locate_between(sys, corr, s0, *t, psi, b.s, b.sigma, id, arclength, flips);
-              arclength += b.sigma;
-              push(sys, b.s, id, arclength, SpecialPoint::none);
-              psi = test_values(sys.scaled_df(b.s));
-              s0 = std::move(b.s);
-              t = tb;
-              ds = std::max(0.25 * ds, o_.min_step);
-              continue;
-            }
-          }
-        }
-        // An orbit that sticks on both sides, whose map now ends one impact early or late:
-        // the engine resolved one chatter impact more or fewer before summing the tail (the
-        // count moves with the parameter), not a grazing. The same orbit goes on with P +/- 1
-        // impacts, on a branch of its own; no special point.
-        if (b.found && s0.map.sticks && !b.sticks && reseats_ < 64) {
-          const auto tb = tangent(b.s, *t);
-          for (int dp : {+1, -1}) {
-            if (!tb || sys.impacts() + dp < 1) continue;
-            OrbitSystem<Engine> other = sys.with_impacts(sys.impacts() + dp);
-            const Corrector<OrbitSystem<Engine>> c2(other, o_.corrector_iterations);
-            const double probe = std::max(4 * (b.sigma_bad - b.sigma), o_.min_step);
-            const Eigen::VectorXd pb = b.s.x + probe * *tb;
-            Attempt av = c2.solve(pb, *tb, tb->dot(b.s.x) + probe);
-            if (!(av.ok && av.s.map.sticks && (av.s.x - pb).norm() <= probe)) continue;
-            const double lam = sys.lambda_of(av.s.x);
-            if (lam < lo() || lam > hi()) continue;  // past the interval: the branch ends there
-            locate_between(sys, corr, s0, *t, psi, b.s, b.sigma, id, arclength, flips);
-            arclength += b.sigma;
-            push(sys, b.s, id, arclength, SpecialPoint::none);
-            ++reseats_;
-            end = "chatter count: " + std::to_string(sys.impacts()) + " -> " + std::to_string(other.impacts()) +
-                  " impacts";
-            next.emplace(Next{std::move(other), std::move(av.s), *tb});
-            break;
-          }
-          if (next) break;
-        }
-        const SpecialPoint kind = b.sticks ? SpecialPoint::sticking : SpecialPoint::grazing;
-        if (b.found) {
-          locate_between(sys, corr, s0, *t, psi, b.s, b.sigma, id, arclength, flips);
-          arclength += b.sigma;
-          push(sys, b.s, id, arclength, kind);
-        } else {
-          out_.points.back().special = kind;
-        }
-        bifurcation(kind, id);
-        end = to_string(kind);
-        break;
-      }
-      // Beyond the interval: the end point on its bound.
-      const double lam = sys.lambda_of(a.s.x);
-      if (lam < lo() || lam > hi()) {
-        const double bound = lam < lo() ? lo() : hi();
-        Eigen::VectorXd e = Eigen::VectorXd::Zero(sys.n());
-        e(sys.n() - 1) = 1;
-        const double l0 = sys.lambda_of(x);
-        const double frac = std::clamp((bound - l0) / (lam - l0), 0.0, 1.0);
-        Attempt ab = corr.solve(x + frac * (a.s.x - x), e, bound / sys.lambda_scale());
-        if (ab.ok && ab.s.map.itinerary == s0.map.itinerary) {
-          const double sigma = t->dot(ab.s.x - x);
-          locate_between(sys, corr, s0, *t, psi, ab.s, sigma, id, arclength, flips);
-          arclength += sigma;
-          push(sys, ab.s, id, arclength, SpecialPoint::none);
-        }
-        end = "interval";
-        break;
-      }
-      locate_between(sys, corr, s0, *t, psi, a.s, ds, id, arclength, flips);
-      arclength += ds;
-      push(sys, a.s, id, arclength, SpecialPoint::none);
-      psi = test_values(sys.scaled_df(a.s));
-      s0 = std::move(a.s);
-      t = tn;
-      if (a.iterations <= 3) ds = std::min(1.5 * ds, o_.max_step);
-    }
-    out_.branches[id].count = out_.points.size() - out_.branches[id].first;
-    out_.branches[id].end = end;
-    if (depth > 0)
-      for (std::size_t f : flips) switch_at(sys, f, id, depth);
-    if (next) run(next->sys, std::move(next->s), next->t, id, depth, -1);
+    return id;
   }
 
- private:
-  double lo() const { return std::min(o_.from, o_.to); }
-  double hi() const { return std::max(o_.from, o_.to); }
-  double lambda_tolerance(double lambda) const {
-    return o_.locate_tolerance * std::max(std::fabs(lambda), 1e-6 * std::fabs(o_.to - o_.from));
+  // The point s, sigma along the tangent from the walk's last point: the special points
+  // between them located, then s pushed as `kind`.
+  void record(Walk& w, const Sample& s, double sigma, SpecialPoint kind) {
+    locate_between(w.sys, w.corr, w.s0, *w.t, w.psi, s, sigma, w.id, w.arclength, w.flips);
+    w.arclength += sigma;
+    push(w.sys, s, w.id, w.arclength, kind);
+  }
+  // ... and the walk goes on from s, along tangent tn.
+  void move_to(Walk& w, Sample s, double sigma, const Eigen::VectorXd& tn) {
+    record(w, s, sigma, SpecialPoint::none);
+    w.psi = test_values(w.sys.scaled_df(s));
+    w.s0 = std::move(s);
+    w.t = tn;
+  }
+
+  // A step not accepted: a smaller step, or the point where the sequence of events
+  // changes, where the branch ends (grazing, sticking), goes on past it (the failure was
+  // Newton's), or goes on with another resolved chatter count.
+  void on_rejected(Walk& w, const Attempt& a) {
+    // A changed sequence of events, or a map whose end impact is not the continuation of
+    // the orbit's (the phase residual jumps: an earlier impact joined, a grazing), at the
+    // predictor or at the corrected point, or a map that failed on the way (another foot
+    // struck first).
+    const Sample& s0 = w.s0;
+    const bool sequence_changed =
+        (a.ok && (a.s.map.itinerary != s0.map.itinerary || a.s.map.sticks != s0.map.sticks)) ||
+        a.first_changed(s0) || std::fabs(a.first_phase_residual) > 1.0 || (!a.ok && !a.s.map.ok);
+    if (!sequence_changed && w.ds > o_.min_step) {
+      w.ds = std::max(0.5 * w.ds, 0.5 * o_.min_step);
+      return;
+    }
+    if (!sequence_changed) {
+      w.end = "failure: no corrector converges (" + a.failure + ")";
+      return;
+    }
+    Boundary b = boundary(w.corr, s0, *w.t, w.ds);
+    if (b.found && past_boundary(w, b)) return;
+    if (b.found && w.s0.map.sticks && !b.sticks && reseats_ < 64 && reseat(w, b)) return;
+    const SpecialPoint kind = b.sticks ? SpecialPoint::sticking : SpecialPoint::grazing;
+    if (b.found)
+      record(w, b.s, b.sigma, kind);
+    else
+      out_.points.back().special = kind;
+    bifurcation(kind, w.id);
+    w.end = to_string(kind);
+  }
+
+  // The branch goes on from the boundary point b when a probe a little past it converges
+  // on the same sequence of events: then the walk moves to b, with a smaller step.
+  bool past_boundary(Walk& w, Boundary& b) {
+    const auto tb = tangent(b.s, *w.t);
+    if (!tb) return false;
+    const double probe = std::max(4 * (b.sigma_bad - b.sigma), o_.min_step);
+    const Eigen::VectorXd pb = b.s.x + probe * *tb;
+    const Attempt av = w.corr.solve(pb, *tb, tb->dot(b.s.x) + probe);
+    if (!keeps_sequence(av, w.s0, pb, probe) || std::fabs(av.first_phase_residual) > 1.0) return false;
+    move_to(w, std::move(b.s), b.sigma, *tb);
+    w.ds = std::max(0.25 * w.ds, o_.min_step);
+    return true;
+  }
+
+  // An orbit that sticks on both sides, whose map now ends one impact early or late: the
+  // engine resolved one chatter impact more or fewer before summing the tail (the count
+  // moves with the parameter), not a grazing. The same orbit goes on with P +/- 1
+  // impacts, on a branch of its own (w.next); no special point.
+  bool reseat(Walk& w, const Boundary& b) {
+    const auto tb = tangent(b.s, *w.t);
+    for (int dp : {+1, -1}) {
+      if (!tb || w.sys.impacts() + dp < 1) continue;
+      OrbitSystem<Engine> other = w.sys.with_impacts(w.sys.impacts() + dp);
+      const Corrector<OrbitSystem<Engine>> c2(other, o_.corrector_iterations);
+      const double probe = std::max(4 * (b.sigma_bad - b.sigma), o_.min_step);
+      const Eigen::VectorXd pb = b.s.x + probe * *tb;
+      Attempt av = c2.solve(pb, *tb, tb->dot(b.s.x) + probe);
+      if (!(av.ok && av.s.map.sticks && (av.s.x - pb).norm() <= probe)) continue;
+      const double lam = w.sys.lambda_of(av.s.x);
+      if (lam < lo() || lam > hi()) continue;  // past the interval: the branch ends there
+      record(w, b.s, b.sigma, SpecialPoint::none);
+      ++reseats_;
+      w.end = "chatter count: " + std::to_string(w.sys.impacts()) + " -> " + std::to_string(other.impacts()) +
+              " impacts";
+      w.next.emplace(Next{std::move(other), std::move(av.s), *tb});
+      return true;
+    }
+    return false;
+  }
+
+  // The accepted point a lies beyond the interval: the end point on the bound it crossed.
+  void end_on_bound(Walk& w, const Attempt& a) {
+    const OrbitSystem<Engine>& sys = w.sys;
+    const Eigen::VectorXd& x = w.s0.x;
+    const double lam = sys.lambda_of(a.s.x);
+    const double bound = lam < lo() ? lo() : hi();
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(sys.n());
+    e(sys.n() - 1) = 1;
+    const double l0 = sys.lambda_of(x);
+    const double frac = std::clamp((bound - l0) / (lam - l0), 0.0, 1.0);
+    const Attempt ab = w.corr.solve(x + frac * (a.s.x - x), e, bound / sys.lambda_scale());
+    if (ab.ok && ab.s.map.itinerary == w.s0.map.itinerary) record(w, ab.s, w.t->dot(ab.s.x - x), SpecialPoint::none);
+    w.end = "interval";
   }
 
   void push(const OrbitSystem<Engine>& sys, const Sample& s, int id, double arclength, SpecialPoint special) {
@@ -344,12 +367,6 @@ class Tracer {
     return Root{b, std::move(sb)};
   }
 
-  struct Boundary {
-    bool found = false;
-    bool sticks = false;
-    double sigma = 0, sigma_bad = 0;
-    Sample s;
-  };
   // Bisect (0, sigma_bad) for the last arclength whose corrected orbit keeps s0's itinerary.
   Boundary boundary(const Corrector<OrbitSystem<Engine>>& corr, const Sample& s0, const Eigen::VectorXd& t,
                     double sigma_bad) const {
@@ -363,9 +380,7 @@ class Tracer {
       if ((std::fabs(la - lb) <= lambda_tolerance(la) && b - a <= 1e-6) || b - a <= 1e-15) break;
       const double c = 0.5 * (a + b);
       Attempt at = corr.solve(s0.x + c * t, t, t.dot(s0.x) + c);
-      const bool good = at.ok && at.s.map.itinerary == s0.map.itinerary && at.s.map.sticks == s0.map.sticks &&
-                        (at.s.x - (s0.x + c * t)).norm() <= c;
-      if (good) {
+      if (keeps_sequence(at, s0, s0.x + c * t, c)) {
         a = c;
         sa = std::move(at.s);
         have = true;

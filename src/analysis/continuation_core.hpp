@@ -1,8 +1,8 @@
 #pragma once
 // Internal to the continuation (continuation.cpp, special_point_curve.cpp): the orbit
 // equations G(z, lambda) = 0 in scaled unknowns, the Newton corrector on them plus one
-// linear constraint, and the tangent of the solution curve. continuation.hpp states
-// the method.
+// linear constraint, the tangent of the solution curve and the predictor-corrector step
+// along it. continuation.hpp states the method.
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -378,6 +378,33 @@ inline std::optional<Eigen::VectorXd> tangent(const Sample& s, const Eigen::Vect
   t.normalize();
   if (t.dot(prev) < 0) t = -t;
   return t;
+}
+
+// A corrected point that continues s0's orbit: converged on the same sequence of events
+// (itinerary, sticking) and within `ds` of the predictor `pred` it started from.
+inline bool keeps_sequence(const Attempt& a, const Sample& s0, const Eigen::VectorXd& pred, double ds) {
+  return a.ok && a.s.map.itinerary == s0.map.itinerary && a.s.map.sticks == s0.map.sticks &&
+         (a.s.x - pred).norm() <= ds;
+}
+
+// One pseudo-arclength step of `ds` from the converged sample s0 along its unit tangent t:
+// the predictor s0.x + ds t corrected on the plane t . x = t . s0.x + ds, accepted when it
+// keeps s0's sequence of events and the new tangent turns by less than acos(0.8).
+struct ArclengthStep {
+  Attempt a;                                    // the corrector's attempt
+  std::optional<Eigen::VectorXd> next_tangent;  // set when the step is accepted
+  bool accepted() const { return next_tangent.has_value(); }
+};
+
+template <class System>
+ArclengthStep arclength_step(const Corrector<System>& corr, const Sample& s0, const Eigen::VectorXd& t, double ds) {
+  ArclengthStep step;
+  const Eigen::VectorXd pred = s0.x + ds * t;
+  step.a = corr.solve(pred, t, t.dot(s0.x) + ds);
+  if (!keeps_sequence(step.a, s0, pred, ds)) return step;
+  std::optional<Eigen::VectorXd> tn = tangent(step.a.s, t);
+  if (tn && tn->dot(t) >= 0.8) step.next_tangent = std::move(tn);
+  return step;
 }
 
 }  // namespace gallop::continuation_detail

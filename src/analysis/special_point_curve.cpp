@@ -221,16 +221,9 @@ SpecialPointCurve follow_special_point(const EngineFamily2<Engine>& engine_at, c
       out.end = "max_steps";
       break;
     }
-    const Eigen::VectorXd pred = s.x + ds * *t;
-    Attempt a = corr.solve(pred, *t, t->dot(s.x) + ds);
-    bool good = a.ok && a.s.map.itinerary == s.map.itinerary && a.s.map.sticks == s.map.sticks &&
-                (a.s.x - pred).norm() <= ds;
-    std::optional<Eigen::VectorXd> tn;
-    if (good) {
-      tn = tangent(a.s, *t);
-      good = tn && tn->dot(*t) >= 0.8;
-    }
-    if (!good) {
+    ArclengthStep step = arclength_step(corr, s, *t, ds);
+    Attempt& a = step.a;
+    if (!step.accepted()) {
       if (ds > options.min_step) {
         ds *= 0.5;
         continue;
@@ -263,7 +256,7 @@ SpecialPointCurve follow_special_point(const EngineFamily2<Engine>& engine_at, c
     }
     push(a.s);
     s = std::move(a.s);
-    t = tn;
+    t = step.next_tangent;
     if (a.iterations <= 3) ds = std::min(1.5 * ds, options.max_step);
   }
   return out;

@@ -7,7 +7,7 @@
 
 #include "gallop/beam/beam.hpp"
 #include "gallop/engine/engine_factory.hpp"
-#include "gallop/engine/odeint_rigid.hpp"
+#include "gallop/engine/reference/odeint_rigid.hpp"
 #include "gallop/engine/run.hpp"
 
 namespace gallop {

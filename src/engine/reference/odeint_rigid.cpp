@@ -23,13 +23,14 @@
 // the state jumps to the horizon (a resting body would otherwise be stepped forever).
 //
 // Independence: nothing here calls RigidEngine or the Motion root finder.
-#include "gallop/engine/odeint_rigid.hpp"
+#include "gallop/engine/reference/odeint_rigid.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -215,6 +216,7 @@ struct Body {
 // With Integ the state also carries the feet (u_i, u_i'), integrated as u'' = -u.
 template <bool Integ>
 struct Frame {
+  static constexpr bool integrated = Integ;
   static constexpr int N = Integ ? 8 : 4;
   using Vec = std::array<double, N>;
 
@@ -333,6 +335,13 @@ class Integrator {
   Event advance(State& st, const SimTime& horizon) const;
 
  private:
+  // The first sign change of the feet's event functions in (s_prev, s]: the foot (-1 for
+  // none) and its local time.
+  struct Crossing {
+    int foot = -1;
+    double s = inf;
+  };
+
   const Scales& sc_;
   const ContactSystem& sys_;
   const OdeintOptions& oo_;
@@ -403,6 +412,18 @@ class Integrator {
     }
     return ev;
   }
+
+  template <class Fr>
+  std::optional<Event> start_event(const State& st, const SimTime& anchor, const Fr& fr,
+                                   const typename Fr::Vec& x, Flags& departing) const;
+  template <class Fr>
+  bool rests_forever(const SimTime& anchor, const Fr& fr) const;
+  template <class Fr>
+  Event step_to_event(const State& st, const SimTime& horizon, SimTime anchor, Fr fr,
+                      const typename Fr::Vec& x, const Flags& departing) const;
+  template <class Fr, class Stepper>
+  Crossing first_crossing(const Fr& fr, const Stepper& stepper, const typename Fr::Vec& x,
+                          const Pair& prev, const Pair& val, double s_prev, double s) const;
 
   template <class Fr>
   Event impact_event(const State& st, const SimTime& anchor, const Fr& fr,
@@ -517,107 +538,120 @@ Event Integrator::liftoff_event(const State& st, const SimTime& anchor, const Fr
 template <bool Integ>
 Event Integrator::advance(State& st, const SimTime& horizon) const {
   using Fr = Frame<Integ>;
-  using Vec = typename Fr::Vec;
-  const int nf = sc_.feet;
   if (!(st.time < horizon)) {
     Event ev;
     ev.time = st.time;
     ev.state = st;
     return ev;
   }
-  SimTime anchor = st.time;
+  const SimTime anchor = st.time;
   Fr fr;
   fr.sc = &sc_;
   fr.phase0 = anchor.phase;
   fr.ref = to_body(st);
-  for (int i = 0; i < nf; ++i) fr.stuck[i] = st.contact[i] == FootContact::stuck;
-  Vec x{};
+  for (int i = 0; i < sc_.feet; ++i) fr.stuck[i] = st.contact[i] == FootContact::stuck;
+  typename Fr::Vec x{};
   if constexpr (Integ) {
-    for (int i = 0; i < nf; ++i) {
+    for (int i = 0; i < sc_.feet; ++i) {
       x[iU(i)] = sc_.amplitude[i] * std::sin(anchor.phase + sc_.phase[i]);
       x[iV(i)] = sc_.amplitude[i] * std::cos(anchor.phase + sc_.phase[i]);
     }
   }
+  Flags departing{false, false};
+  std::optional<Event> ev = start_event(st, anchor, fr, x, departing);
+  if (!ev && rests_forever(anchor, fr)) {
+    // The projection puts every foot on the floor at the horizon.
+    const unsigned all = fr.stuck_mask();
+    ev = finish(st, fr.ref, horizon, all, all, all, 0);
+  }
+  if (!ev) ev = step_to_event(st, horizon, anchor, fr, x, departing);
+  st = ev->state;
+  return *ev;
+}
+
+// The configuration at the start: a held foot that no longer carries load lifts off, a
+// free foot touching the floor and approaching it is struck, one at rest and pressed onto
+// it sticks; the free feet touching it and leaving are marked `departing`.
+template <class Fr>
+std::optional<Event> Integrator::start_event(const State& st, const SimTime& anchor, const Fr& fr,
+                                             const typename Fr::Vec& x, Flags& departing) const {
+  const int nf = sc_.feet;
   const double acc_tol = this->acc_tol();
-
-  auto done = [&](Event ev) {
-    st = ev.state;
-    return ev;
-  };
-
-  // --- The configuration at the start: held feet that no longer carry load, free feet
-  // touching the floor.
   if (fr.stuck_mask()) {
     Pair f;
     const unsigned held = force_lcp(sc_, fr.stuck_mask(), fr.rhs_b(x, 0.0), acc_tol, f);
     if (held != fr.stuck_mask()) {
       const unsigned released = fr.stuck_mask() & ~held;
-      return done(liftoff_event(st, anchor, fr, x, 0.0, (released & 1u) ? 0 : 1));
+      return liftoff_event(st, anchor, fr, x, 0.0, (released & 1u) ? 0 : 1);
     }
   }
-  Flags departing{false, false};
-  {
-    const Pair f = fr.forces(x, 0.0);
-    int now = -1, resting = -1;
-    double now_rate = inf;
-    for (int i = 0; i < nf; ++i) {
-      if (fr.stuck[i]) continue;
-      const double g = fr.gap(i, x, 0.0);
-      if (g > oo_.gap_tolerance) continue;
-      if (g < -oo_.penetration_limit)
-        throw NumericalError("odeint rigid: foot " + std::to_string(i) +
-                             " starts below the floor (gap " + std::to_string(g * sc_.length) +
-                             " m)");
-      const double v = fr.rate(i, x, 0.0);
-      const double a = fr.free_accel(i, x, 0.0, f);
-      if (v > oo_.rate_tolerance || (v >= -oo_.rate_tolerance && a >= -acc_tol)) {
-        departing[i] = true;  // leaving the floor (just struck, or just lifted off)
-      } else if (v >= -oo_.rate_tolerance) {
-        resting = i;  // on the floor at rest and pressed onto it
-      } else if (v < now_rate) {
-        now = i;  // on the floor and approaching it
-        now_rate = v;
-      }
+  const Pair f = fr.forces(x, 0.0);
+  int now = -1, resting = -1;
+  double now_rate = inf;
+  for (int i = 0; i < nf; ++i) {
+    if (fr.stuck[i]) continue;
+    const double g = fr.gap(i, x, 0.0);
+    if (g > oo_.gap_tolerance) continue;
+    if (g < -oo_.penetration_limit)
+      throw NumericalError("odeint rigid: foot " + std::to_string(i) +
+                           " starts below the floor (gap " + std::to_string(g * sc_.length) +
+                           " m)");
+    const double v = fr.rate(i, x, 0.0);
+    const double a = fr.free_accel(i, x, 0.0, f);
+    if (v > oo_.rate_tolerance || (v >= -oo_.rate_tolerance && a >= -acc_tol)) {
+      departing[i] = true;  // leaving the floor (just struck, or just lifted off)
+    } else if (v >= -oo_.rate_tolerance) {
+      resting = i;  // on the floor at rest and pressed onto it
+    } else if (v < now_rate) {
+      now = i;  // on the floor and approaching it
+      now_rate = v;
     }
-    if (now >= 0) return done(impact_event(st, anchor, fr, x, 0.0, now));
-    if (resting >= 0) return done(stick_event(st, anchor, fr, x, 0.0, resting));
   }
+  if (now >= 0) return impact_event(st, anchor, fr, x, 0.0, now);
+  if (resting >= 0) return stick_event(st, anchor, fr, x, 0.0, resting);
+  return std::nullopt;
+}
 
-  // --- Resting for good: every foot held, the body slaved to the feet, and every force
-  // bounded away from zero (each is c + alpha sin(s) + beta cos(s)). No event can come;
-  // skip to the horizon.
+// Resting for good: every foot held, the body slaved to the feet, and every force
+// bounded away from zero (each is c + alpha sin(s) + beta cos(s)). No event can come.
+template <class Fr>
+bool Integrator::rests_forever(const SimTime& anchor, const Fr& fr) const {
+  const int nf = sc_.feet;
   const bool slaved = (!sys_.pitch && nf == 1 && fr.stuck[0]) ||
                       (sys_.pitch && nf == 2 && fr.stuck[0] && fr.stuck[1]);
-  if (slaved) {
-    Frame<false> ex;
-    ex.sc = &sc_;
-    ex.phase0 = anchor.phase;
-    ex.stuck = fr.stuck;
-    const std::array<double, 4> z{};
-    const Pair f0 = ex.forces(z, 0.0), f1 = ex.forces(z, 0.5 * std::numbers::pi),
-               f2 = ex.forces(z, std::numbers::pi);
-    bool forever = true;
-    for (int i = 0; i < nf; ++i) {
-      const double c = 0.5 * (f0[i] + f2[i]);
-      const double beta = 0.5 * (f0[i] - f2[i]);
-      const double alpha = f1[i] - c;
-      if (c - std::hypot(alpha, beta) <= acc_tol) forever = false;
-    }
-    // The projection puts every foot on the floor at the horizon.
-    if (forever) {
-      const unsigned all = fr.stuck_mask();
-      return done(finish(st, fr.ref, horizon, all, all, all, 0));
-    }
+  if (!slaved) return false;
+  Frame<false> ex;
+  ex.sc = &sc_;
+  ex.phase0 = anchor.phase;
+  ex.stuck = fr.stuck;
+  const std::array<double, 4> z{};
+  const Pair f0 = ex.forces(z, 0.0), f1 = ex.forces(z, 0.5 * std::numbers::pi),
+             f2 = ex.forces(z, std::numbers::pi);
+  const double acc_tol = this->acc_tol();
+  bool forever = true;
+  for (int i = 0; i < nf; ++i) {
+    const double c = 0.5 * (f0[i] + f2[i]);
+    const double beta = 0.5 * (f0[i] - f2[i]);
+    const double alpha = f1[i] - c;
+    if (c - std::hypot(alpha, beta) <= acc_tol) forever = false;
   }
+  return forever;
+}
 
-  // --- Time stepping.
+// Time stepping from x at the anchor to the first sign change of an event function
+// (impact or lift-off there) or to the horizon, re-anchoring on the way.
+template <class Fr>
+Event Integrator::step_to_event(const State& st, const SimTime& horizon, SimTime anchor, Fr fr,
+                                const typename Fr::Vec& x, const Flags& departing) const {
+  using Vec = typename Fr::Vec;
+  const int nf = sc_.feet;
   const double max_dt = two_pi * oo_.max_step_periods;
   // Re-anchor often while a foot is held: the reference parabola then drifts from the body.
   const double reanchor_span =
       fr.stuck_mask() ? two_pi : two_pi * static_cast<double>(oo_.reanchor_periods);
   auto stepper = odeint::make_dense_output(oo_.abs_tolerance, oo_.rel_tolerance, max_dt,
                                            odeint::runge_kutta_dopri5<Vec>());
-  stepper.initialize(x, 0.0, Integ ? 0.25 * max_dt : max_dt);
+  stepper.initialize(x, 0.0, Fr::integrated ? 0.25 * max_dt : max_dt);
   double s_h = horizon.phase_since(anchor);
   const int samples = std::max(0, oo_.samples_per_step);
 
@@ -628,13 +662,6 @@ Event Integrator::advance(State& st, const SimTime& horizon) const {
   double s_prev = 0.0;
   Vec xs;
   Pair val;
-  auto value_at = [&](int i, double t) {
-    Vec xt;
-    stepper.calc_state(t, xt);
-    if (fr.stuck[i]) return fr.forces(xt, t)[i];
-    return fr.gap(i, xt, t);
-  };
-
   for (long step = 0;; ++step) {
     if (step >= oo_.max_steps)
       throw NumericalError("odeint rigid: no event within " + std::to_string(oo_.max_steps) +
@@ -656,59 +683,18 @@ Event Integrator::advance(State& st, const SimTime& horizon) const {
       else
         stepper.calc_state(s, xs);
       fr.event_values(xs, s, val);
-      // The first sign change in (s_prev, s] over all feet.
-      int first = -1;
-      double s_root = inf;
-      for (int i = 0; i < nf; ++i) {
-        if (!(val[i] <= 0)) continue;
-        if (!(prev[i] > 0)) {
-          if (!fr.stuck[i] && val[i] < -oo_.penetration_limit)
-            throw NumericalError("odeint rigid: foot " + std::to_string(i) +
-                                 " went below the floor undetected");
-          continue;
-        }
-        auto fn = [&](double t) { return value_at(i, t); };
-        double lo = s_prev, flo;
-        if (prev[i] == inf) {
-          // Departing foot: find a point of its flight above the floor before the sample
-          // (the apex of the parabola it left on, else by halving).
-          flo = -1;
-          const double v0 = fr.rate(i, x, 0.0);
-          const double a0 = fr.free_accel(i, x, 0.0, fr.forces(x, 0.0));
-          if (v0 > 0 && a0 < 0 && v0 / -a0 < s) {
-            lo = v0 / -a0;
-            flo = fn(lo);
-          }
-          for (int h = 0; h < 60 && !(flo > 0); ++h) {
-            lo = s_prev + (s - s_prev) * std::ldexp(1.0, -(h + 1));
-            flo = fn(lo);
-          }
-          if (!(flo > 0)) {  // unresolved: the bracket's low end is the departure itself
-            lo = s_prev;
-            flo = std::numeric_limits<double>::min();
-          }
-        } else {
-          flo = fn(s_prev);  // the exact value (a sample may hold a lower bound)
-          if (!(flo > 0)) flo = std::numeric_limits<double>::min();
-        }
-        const double r = brent(fn, lo, s, flo, fn(s), oo_.root_tolerance);
-        if (r < s_root) {
-          s_root = r;
-          first = i;
-        }
-      }
-      if (first >= 0) {
-        stepper.calc_state(s_root, xs);
-        if (fr.stuck[first]) return done(liftoff_event(st, anchor, fr, xs, s_root, first));
-        return done(impact_event(st, anchor, fr, xs, s_root, first));
+      const Crossing c = first_crossing(fr, stepper, x, prev, val, s_prev, s);
+      if (c.foot >= 0) {
+        stepper.calc_state(c.s, xs);
+        if (fr.stuck[c.foot]) return liftoff_event(st, anchor, fr, xs, c.s, c.foot);
+        return impact_event(st, anchor, fr, xs, c.s, c.foot);
       }
       prev = val;
       s_prev = s;
     }
     if (at_horizon) {
       stepper.calc_state(sb, xs);
-      return done(finish(st, fr.body(xs, sb), horizon, fr.stuck_mask(), fr.stuck_mask(),
-                         fr.stuck_mask(), 0));
+      return finish(st, fr.body(xs, sb), horizon, fr.stuck_mask(), fr.stuck_mask(), fr.stuck_mask(), 0);
     }
     if (span.second > reanchor_span) {
       // Re-anchor: local time back to zero, a new reference flight, the stepper restarted.
@@ -720,7 +706,7 @@ Event Integrator::advance(State& st, const SimTime& horizon) const {
       s_h -= shift;
       s_prev = 0.0;
       Vec x0{};
-      if constexpr (Integ) {
+      if constexpr (Fr::integrated) {
         for (int i = 0; i < nf; ++i) {
           x0[iU(i)] = xc[iU(i)];
           x0[iV(i)] = xc[iV(i)];
@@ -729,6 +715,60 @@ Event Integrator::advance(State& st, const SimTime& horizon) const {
       stepper.initialize(x0, 0.0, stepper.current_time_step());
     }
   }
+}
+
+// The first sign change in (s_prev, s] over all feet (event values prev at s_prev, val
+// at s), each located by Brent's method on the stepper's dense output.
+template <class Fr, class Stepper>
+Integrator::Crossing Integrator::first_crossing(const Fr& fr, const Stepper& stepper,
+                                                const typename Fr::Vec& x, const Pair& prev,
+                                                const Pair& val, double s_prev, double s) const {
+  using Vec = typename Fr::Vec;
+  Crossing out;
+  for (int i = 0; i < sc_.feet; ++i) {
+    if (!(val[i] <= 0)) continue;
+    if (!(prev[i] > 0)) {
+      if (!fr.stuck[i] && val[i] < -oo_.penetration_limit)
+        throw NumericalError("odeint rigid: foot " + std::to_string(i) +
+                             " went below the floor undetected");
+      continue;
+    }
+    auto fn = [&](double t) {
+      Vec xt;
+      stepper.calc_state(t, xt);
+      if (fr.stuck[i]) return fr.forces(xt, t)[i];
+      return fr.gap(i, xt, t);
+    };
+    double lo = s_prev, flo;
+    if (prev[i] == inf) {
+      // Departing foot: find a point of its flight above the floor before the sample
+      // (the apex of the parabola it left on, else by halving).
+      flo = -1;
+      const double v0 = fr.rate(i, x, 0.0);
+      const double a0 = fr.free_accel(i, x, 0.0, fr.forces(x, 0.0));
+      if (v0 > 0 && a0 < 0 && v0 / -a0 < s) {
+        lo = v0 / -a0;
+        flo = fn(lo);
+      }
+      for (int h = 0; h < 60 && !(flo > 0); ++h) {
+        lo = s_prev + (s - s_prev) * std::ldexp(1.0, -(h + 1));
+        flo = fn(lo);
+      }
+      if (!(flo > 0)) {  // unresolved: the bracket's low end is the departure itself
+        lo = s_prev;
+        flo = std::numeric_limits<double>::min();
+      }
+    } else {
+      flo = fn(s_prev);  // the exact value (a sample may hold a lower bound)
+      if (!(flo > 0)) flo = std::numeric_limits<double>::min();
+    }
+    const double r = brent(fn, lo, s, flo, fn(s), oo_.root_tolerance);
+    if (r < out.s) {
+      out.s = r;
+      out.foot = i;
+    }
+  }
+  return out;
 }
 
 }  // namespace
