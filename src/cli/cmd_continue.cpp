@@ -8,8 +8,8 @@
 // impacts over K drive periods, from the simulated one if it is that, else from a scan of
 // impact phases (64 per foot, velocity g pi K / (omega P)), the stable one first; with
 // --guess FOOT:PHASE:VELOCITY[:PITCH:PITCH_RATE] too, Newton from that section point only
-// (orbits no scan reaches: the crawler's alternating two-foot gaits, seeded by
-// tools/crawler_windows.py).
+// (orbits no scan reaches: the crawler's alternating two-foot gaits,
+// results/continuation/README.md).
 //
 // --out: `#` provenance lines, then one row per branch point
 //   value,phase,velocity,pitch,pitch_rate,P,K,mult_re_0,mult_im_0,...,stable,special,branch,foot
