@@ -69,7 +69,7 @@ class Tracer {
            int parent_flip) {
     const int id = open_branch(sys, parent, parent_flip);
     const Corrector<OrbitSystem<Engine>> corr(sys, o_.corrector_iterations);
-    Walk w{sys, corr, id, std::move(s0)};
+    Walk w(sys, corr, id, std::move(s0));
     w.t = tangent(w.s0, direction);
     if (!w.t) w.end = "failure: no tangent at the start";
     push(sys, w.s0, id, w.arclength, SpecialPoint::none);
@@ -120,6 +120,8 @@ class Tracer {
   };
   // One branch's walk: its last point and what the walk has found so far.
   struct Walk {
+    Walk(const OrbitSystem<Engine>& system, const Corrector<OrbitSystem<Engine>>& corrector, int branch, Sample start)
+        : sys(system), corr(corrector), id(branch), s0(std::move(start)) {}
     const OrbitSystem<Engine>& sys;
     const Corrector<OrbitSystem<Engine>>& corr;
     int id;
@@ -192,15 +194,27 @@ class Tracer {
     w.end = to_string(kind);
   }
 
+  // The corrector a little past the boundary point b along its tangent tb (4 brackets of
+  // the bisection, at least min_step): where the branch would go on.
+  struct Probe {
+    double sigma;
+    Eigen::VectorXd x;  // the predictor
+    Attempt a;
+  };
+  Probe probe_past(const Corrector<OrbitSystem<Engine>>& corr, const Boundary& b, const Eigen::VectorXd& tb) const {
+    const double sigma = std::max(4 * (b.sigma_bad - b.sigma), o_.min_step);
+    Eigen::VectorXd x = b.s.x + sigma * tb;
+    Attempt a = corr.solve(x, tb, tb.dot(b.s.x) + sigma);
+    return Probe{sigma, std::move(x), std::move(a)};
+  }
+
   // The branch goes on from the boundary point b when a probe a little past it converges
   // on the same sequence of events: then the walk moves to b, with a smaller step.
   bool past_boundary(Walk& w, Boundary& b) {
     const auto tb = tangent(b.s, *w.t);
     if (!tb) return false;
-    const double probe = std::max(4 * (b.sigma_bad - b.sigma), o_.min_step);
-    const Eigen::VectorXd pb = b.s.x + probe * *tb;
-    const Attempt av = w.corr.solve(pb, *tb, tb->dot(b.s.x) + probe);
-    if (!keeps_sequence(av, w.s0, pb, probe) || std::fabs(av.first_phase_residual) > 1.0) return false;
+    const Probe p = probe_past(w.corr, b, *tb);
+    if (!keeps_sequence(p.a, w.s0, p.x, p.sigma) || std::fabs(p.a.first_phase_residual) > 1.0) return false;
     move_to(w, std::move(b.s), b.sigma, *tb);
     w.ds = std::max(0.25 * w.ds, o_.min_step);
     return true;
@@ -216,17 +230,15 @@ class Tracer {
       if (!tb || w.sys.impacts() + dp < 1) continue;
       OrbitSystem<Engine> other = w.sys.with_impacts(w.sys.impacts() + dp);
       const Corrector<OrbitSystem<Engine>> c2(other, o_.corrector_iterations);
-      const double probe = std::max(4 * (b.sigma_bad - b.sigma), o_.min_step);
-      const Eigen::VectorXd pb = b.s.x + probe * *tb;
-      Attempt av = c2.solve(pb, *tb, tb->dot(b.s.x) + probe);
-      if (!(av.ok && av.s.map.sticks && (av.s.x - pb).norm() <= probe)) continue;
-      const double lam = w.sys.lambda_of(av.s.x);
+      Probe p = probe_past(c2, b, *tb);
+      if (!(p.a.ok && p.a.s.map.sticks && (p.a.s.x - p.x).norm() <= p.sigma)) continue;
+      const double lam = w.sys.lambda_of(p.a.s.x);
       if (lam < lo() || lam > hi()) continue;  // past the interval: the branch ends there
       record(w, b.s, b.sigma, SpecialPoint::none);
       ++reseats_;
       w.end = "chatter count: " + std::to_string(w.sys.impacts()) + " -> " + std::to_string(other.impacts()) +
               " impacts";
-      w.next.emplace(Next{std::move(other), std::move(av.s), *tb});
+      w.next.emplace(Next{std::move(other), std::move(p.a.s), *tb});
       return true;
     }
     return false;
