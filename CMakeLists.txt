@@ -110,7 +110,7 @@ if(GALLOP_TESTS)
   add_test(NAME gallop_regress_known_stable_points COMMAND gallop regress
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   # The numbers README.md and results/README.md quote are the shipped results' (issue 14).
-  add_test(NAME readme_numbers COMMAND ${CMAKE_SOURCE_DIR}/tools/check_readme_numbers.sh --root ${CMAKE_SOURCE_DIR})
+  add_test(NAME readme_numbers COMMAND ${CMAKE_SOURCE_DIR}/tools/plot check-readme-numbers --root ${CMAKE_SOURCE_DIR})
   set_tests_properties(readme_numbers PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 30)
   # tools/sweep_slurm.sh on a real single-node Slurm it starts itself (needs root, slurm-wlm
   # and munge; else skipped). Serial: the requeue lands mid-run and it wants both CPUs. Not

@@ -171,7 +171,7 @@ TEST_CASE("continue --out writes every section point of a P-impact orbit, each t
   CHECK(rows_by_p[2] > 0);
   CHECK(rows_by_p[4] > 0);
 
-  // tools/gallop_csv.py's read_branch gives each row its P points, the --section file's.
+  // read_branch (tools/gallop_tools/readers.py) gives each row its P points, the --section file's.
   const std::string sec = scratch_dir() + "/points_section.csv";
   r = run_cli("continue" + table + " --vary table.gamma=1.3:1.75 --switch 2 --json --out " + out + " --section " + sec);
   REQUIRE(r.exit_code == 0);
@@ -180,8 +180,8 @@ TEST_CASE("continue --out writes every section point of a P-impact orbit, each t
     std::ofstream py(script);
     py << "import csv, sys\n"
           "sys.path.insert(0, sys.argv[1])\n"
-          "import gallop_csv as gc\n"
-          "_, rows = gc.read_branch(sys.argv[2])\n"
+          "from gallop_tools import readers\n"
+          "_, rows = readers.read_branch(sys.argv[2])\n"
           "sec = [r for r in csv.DictReader(l for l in open(sys.argv[3]) if not l.startswith('#'))]\n"
           "assert len(sec) == sum(int(r['P']) for r in rows), (len(sec), len(rows))\n"
           "for s in sec:\n"

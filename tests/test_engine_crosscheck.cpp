@@ -237,7 +237,7 @@ TEST_CASE("crosscheck: inelastic two-foot runs, sticks and lift-offs, 400 events
 // is chaotic (Lyapunov exponent ~8.7 per impact, so a 1e-12 difference is O(1) after
 // four impacts): the odeint stepper is restarted from RigidEngine's state before every
 // flight and must land on the same foot at the same time, with the same impact speed.
-// Together with tools/lyapunov_check.py (the exponent from the section data alone), this
+// Together with tools/plot lyapunov-check (the exponent from the section data alone), this
 // is the evidence that the nominal crawler's chaos is the rigid model's, not the engine's.
 TEST_CASE("crosscheck: the nominal design's first 20 impacts flight by flight",
           "[crosscheck][odeint_rigid][nominal]") {

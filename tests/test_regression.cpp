@@ -25,7 +25,7 @@ using namespace gallop::test;
 namespace {
 
 const std::string header = "keys,transient,impacts,class,period,cycles,multipliers,tolerance\n";
-// e = 0.5, n = 1, Gamma = 1.45: real multipliers, closed form (tools/table_stable_points.py).
+// e = 0.5, n = 1, Gamma = 1.45: real multipliers, closed form (tools/plot stable-points).
 const std::string good_row =
     "# closed form e=0.5 n=1 Gamma=1.45\n"
     "model.kind=table table.gamma=1.45 contact.restitution=0.5 init.height=8.58603e-10 "

@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Bifurcation (orbit) diagram from a `gallop orbit --out FILE` CSV.
 
     tools/plot orbit CSV --out PNG [--key KEY] [--panels phase,velocity] [--logx yes|no|auto]
@@ -17,63 +16,54 @@ value's class (periodic / chaotic / ...), with P/K annotated where it changes.
 import argparse
 import math
 import os
-import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import gallop_csv as gc  # noqa: E402
+import numpy as np
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 
-import matplotlib  # noqa: E402
+from . import figure as fg
+from . import readers as rd
+from .figure import FOOT_COLOURS, class_colour, plt  # the feet's colours share no hue with the class strip's
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.lines import Line2D  # noqa: E402
-from matplotlib.patches import Patch  # noqa: E402
-
-PROG = "plot_orbit"
-FOOT_COLOURS = gc.FOOT_COLOURS  # no hue of the class palette (the strip below)
-CLASS_COLOURS = gc.CLASS_COLOURS
+PROG = "tools/plot orbit"
 
 
-def main(argv=None):
-    p = argparse.ArgumentParser(prog="tools/plot orbit", description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+def main(argv):
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("csv", help="gallop orbit CSV")
-    p.add_argument("--out", required=True, help="PNG to write")
+    fg.add_figure_args(p)
     p.add_argument("--key", default=None, help="the varied design key, for the x label")
     p.add_argument("--panels", default="phase,velocity", help="phase, velocity or both (default phase,velocity)")
-    p.add_argument("--logx", choices=["auto", "yes", "no"], default="auto")
+    fg.add_log_arg(p, "x")
     p.add_argument("--vlog", action="store_true", help="velocity panel: |velocity| on a log scale")
-    p.add_argument("--title", default=None)
     p.add_argument("--size", type=float, default=None, help="marker size (default from the point count)")
-    p.add_argument("--dpi", type=int, default=160, help="resolution of the PNG (default 160)")
     a = p.parse_args(argv)
     panels = [x.strip() for x in a.panels.split(",") if x.strip()]
     if not panels or any(x not in ("phase", "velocity") for x in panels):
-        gc.fail(PROG, f"--panels {a.panels}: expected phase, velocity or phase,velocity")
+        rd.fail(PROG, f"--panels {a.panels}: expected phase, velocity or phase,velocity")
 
     try:
-        meta, header, rows = gc.read_orbit(a.csv)
-    except gc.InputError as e:
-        gc.fail(PROG, str(e))
+        meta, header, rows = rd.read_orbit(a.csv)
+    except rd.InputError as e:
+        rd.fail(PROG, str(e))
     key = a.key or meta.get("vary") or meta.get("key")
     if key and "=" in key:
         key = key.split("=", 1)[0]
     try:
         value = np.array([float(r["value"]) for r in rows])
-        phase = np.array([gc.to_float(r["phase"]) for r in rows])
-        vel = np.array([gc.to_float(r["velocity"]) for r in rows])
+        phase = np.array([rd.to_float(r["phase"]) for r in rows])
+        vel = np.array([rd.to_float(r["velocity"]) for r in rows])
         foot = np.array([int(r["foot"]) if r["foot"] != "" else -1 for r in rows])
     except ValueError as e:
-        gc.fail(PROG, f"{a.csv}: a value, phase, velocity or foot field is not a number ({e})")
+        rd.fail(PROG, f"{a.csv}: a value, phase, velocity or foot field is not a number ({e})")
     classes = [r["class"] for r in rows]
 
     uniq = sorted(set(value.tolist()))
     if not uniq:
-        gc.fail(PROG, f"{a.csv}: no data rows")
-    xlog = a.logx == "yes" or (a.logx == "auto" and gc.is_log_spaced(uniq))
+        rd.fail(PROG, f"{a.csv}: no data rows")
+    xlog = fg.log_axis(a.logx, uniq)
     if xlog and uniq[0] <= 0:
-        gc.fail(PROG, f"{a.csv}: --logx needs positive values")
+        rd.fail(PROG, f"{a.csv}: --logx needs positive values")
 
     # one class (and P/K) per value: the first row of that value
     per_value = {}
@@ -113,24 +103,12 @@ def main(argv=None):
 
     # class strip
     strip = axs[-1]
-    edges = np.array(uniq, dtype=float)
-    if len(edges) > 1:
-        if xlog:
-            le = np.log(edges)
-            mid = np.exp((le[:-1] + le[1:]) / 2)
-            lo, hi = edges[0] ** 2 / mid[0], edges[-1] ** 2 / mid[-1]
-        else:
-            mid = (edges[:-1] + edges[1:]) / 2
-            lo, hi = 2 * edges[0] - mid[0], 2 * edges[-1] - mid[-1]
-        bounds = np.concatenate([[lo], mid, [hi]])
-    else:
-        w = abs(edges[0]) * 0.05 or 0.5
-        bounds = np.array([edges[0] - w, edges[0] + w])
+    bounds = fg.cell_edges(uniq, xlog)
     present = []
     last = None
     for i, v in enumerate(uniq):
         c, P, K = per_value[v]
-        strip.axvspan(bounds[i], bounds[i + 1], color=CLASS_COLOURS.get(c, gc.UNKNOWN_CLASS_COLOUR), lw=0)
+        strip.axvspan(bounds[i], bounds[i + 1], color=class_colour(c), lw=0)
         if c not in present:
             present.append(c)
         label = f"{P}/{K}" if c == "periodic" else None
@@ -140,20 +118,17 @@ def main(argv=None):
         last = label
     strip.set_yticks([])
     strip.set_ylabel("class", rotation=0, ha="right", va="center")
-    strip.legend(handles=[Patch(color=CLASS_COLOURS.get(c, gc.UNKNOWN_CLASS_COLOUR), label=c) for c in present],
+    strip.legend(handles=[Patch(color=class_colour(c), label=c) for c in present],
                  loc="lower right", bbox_to_anchor=(1.0, 1.02), ncol=len(present), fontsize=8, frameon=False)
     if xlog:
         for ax in axs:
             ax.set_xscale("log")
     strip.set_xlim(bounds[0], bounds[-1])
-    strip.set_xlabel(gc.label(key) if key else "varied value (gallop orbit --vary KEY)")
-    sub = "" if a.title else gc.provenance_subtitle(meta)
+    strip.set_xlabel(fg.label(key) if key else "varied value (gallop orbit --vary KEY)")
+    sub = "" if a.title else fg.provenance_subtitle(meta)
     fig.suptitle(a.title or f"{os.path.basename(a.csv)}: {len(uniq)} values, {n} section points" +
                  (f"\n{sub}" if sub else ""))
     fig.tight_layout()
-    gc.save_figure(fig, a.out, a.dpi, PROG)
+    fg.save_figure(fig, a.out, a.dpi, PROG)
     return 0
 
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -10,41 +10,30 @@ filled. Points where friction is not modelled (empty speed) stay blank.
 """
 import argparse
 import math
-import sys
 
-import matplotlib
+from matplotlib.colors import TwoSlopeNorm
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.colors import TwoSlopeNorm  # noqa: E402
-
-import gallop_csv as gc  # noqa: E402
+from . import figure as fg
+from . import readers as rd
+from .figure import plt
+from .readers import to_float as number
 
 PROG = "tools/plot speed"
-
-
-def number(text):
-    return float(text) if text not in ("", None) else math.nan
 
 
 def main(argv):
     p = argparse.ArgumentParser(prog=PROG, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("csv", help="sweep CSV with a speed_m_s column (gallop sweep, format 5)")
-    p.add_argument("--out", required=True, help="PNG to write")
-    p.add_argument("--title", default=None)
-    p.add_argument("--swap", action="store_true", help="first axis on y, second on x")
-    p.add_argument("--dpi", type=int, default=160)
-    p.add_argument("--mark", action="append", default=[], metavar="X,Y[,LABEL]",
-                   help="mark a point of a two-axis map (axis units of the CSV, SI); repeatable")
+    fg.add_figure_args(p, mark=True, swap=True)
     a = p.parse_args(argv)
     try:
-        meta, axes, rows = gc.read_sweep(a.csv)
-    except gc.InputError as e:
-        gc.fail(PROG, str(e))
+        meta, axes, rows = rd.read_sweep(a.csv)
+    except rd.InputError as e:
+        rd.fail(PROG, str(e))
     if not rows or "speed_m_s" not in rows[0]:
-        gc.fail(PROG, f"{a.csv}: no speed_m_s column (a sweep CSV of format 5 or later has it)")
+        rd.fail(PROG, f"{a.csv}: no speed_m_s column (a sweep CSV of format 5 or later has it)")
     if len(axes) not in (1, 2):
-        gc.fail(PROG, f"{a.csv}: {len(axes)} axes; a speed plot takes one or two")
+        rd.fail(PROG, f"{a.csv}: {len(axes)} axes; a speed plot takes one or two")
     speed = [number(r["speed_m_s"]) for r in rows]
     periodic = [r["class"] == "periodic" for r in rows]
     gait = [r.get("gait_repeats") == "true" for r in rows]
@@ -59,9 +48,9 @@ def main(argv):
         ax.plot([xi for xi, q in zip(x, periodic) if q], [s for s, q in zip(speed, periodic) if q], "o",
                 color="#D55E00", ms=4, label="vertically periodic")
         ax.axhline(0, color="0.3", lw=0.6)
-        ax.set_xlabel(gc.label(axes[0]))
+        ax.set_xlabel(fg.label(axes[0]))
         ax.set_ylabel("mean forward speed (m/s)")
-        if gc.is_log_spaced(sorted(set(x))):
+        if fg.is_log_spaced(sorted(set(x))):
             ax.set_xscale("log")
         ax.legend(frameon=False)
     else:
@@ -73,17 +62,11 @@ def main(argv):
             grid[ys.index(number(r[ky]))][xs.index(number(r[kx]))] = s
         finite = [s for s in speed if not math.isnan(s)]
         if not finite:
-            gc.fail(PROG, f"{a.csv}: every speed is empty (friction not modelled in this study)")
+            rd.fail(PROG, f"{a.csv}: every speed is empty (friction not modelled in this study)")
         top = max(abs(min(finite)), abs(max(finite)), 1e-300)
         norm = TwoSlopeNorm(vmin=-top, vcenter=0.0, vmax=top)
 
-        def edges(v):
-            if len(v) == 1:
-                return [v[0] - 0.5, v[0] + 0.5]
-            mids = [(v[i] + v[i + 1]) / 2 for i in range(len(v) - 1)]
-            return [2 * v[0] - mids[0]] + mids + [2 * v[-1] - mids[-1]]
-
-        mesh = ax.pcolormesh(edges(xs), edges(ys), grid, cmap="RdBu_r", norm=norm, shading="flat")
+        mesh = ax.pcolormesh(fg.cell_edges(xs, False), fg.cell_edges(ys, False), grid, cmap="RdBu_r", norm=norm, shading="flat")
         fig.colorbar(mesh, ax=ax, label="mean forward speed (m/s, +x)")
         px = [number(r[kx]) for r, q, g in zip(rows, periodic, gait) if q and g]
         py = [number(r[ky]) for r, q, g in zip(rows, periodic, gait) if q and g]
@@ -91,34 +74,23 @@ def main(argv):
         qx = [number(r[kx]) for r, q, g in zip(rows, periodic, gait) if q and not g]
         qy = [number(r[ky]) for r, q, g in zip(rows, periodic, gait) if q and not g]
         ax.plot(qx, qy, "o", mfc="none", mec="black", ms=4, lw=0.5, label="periodic, surge drifts")
-        ax.set_xlabel(gc.label(kx))
-        ax.set_ylabel(gc.label(ky))
-        if gc.is_log_spaced(xs):
+        ax.set_xlabel(fg.label(kx))
+        ax.set_ylabel(fg.label(ky))
+        if fg.is_log_spaced(xs):
             ax.set_xscale("log")
-        if gc.is_log_spaced(ys):
+        if fg.is_log_spaced(ys):
             ax.set_yscale("log")
         for m in a.mark:
-            mx, my, mark_label = gc.parse_mark(PROG, m)
+            mx, my, mark_label = fg.parse_mark(PROG, m)
             if a.swap:
                 mx, my = my, mx
-            ax.plot([mx], [my], marker="*", ms=15, mfc="#FFE600", mec="k", mew=1.0, ls="none", clip_on=False,
-                    zorder=10)
-            if mark_label is not None:
-                # to the left of a mark in the right quarter of the axis
-                lo, hi = xs[0], xs[-1]
-                fx = (math.log(mx / lo) / math.log(hi / lo)) if gc.is_log_spaced(xs) else (mx - lo) / (hi - lo or 1)
-                left = fx > 0.75
-                ax.annotate(mark_label, (mx, my), xytext=(-10 if left else 10, 10), textcoords="offset points",
-                            ha="right" if left else "left", fontsize=9, zorder=11,
-                            bbox=dict(boxstyle="round,pad=0.2", fc="w", ec="k", alpha=0.85))
+            xlog = fg.is_log_spaced(xs)
+            fg.draw_mark(ax, mx, my, mark_label, fg.axis_fraction(mx, xs[0], xs[-1], xlog) if mark_label else 0.0)
         if px or qx:
             ax.legend(frameon=False, loc="upper right", fontsize=8)
     ax.set_title(title, fontsize=10)
-    sub = gc.provenance_subtitle(meta)
+    sub = fg.provenance_subtitle(meta)
     if sub:
         fig.text(0.01, 0.005, sub, fontsize=6, color="0.35", va="bottom")
-    gc.save_figure(fig, a.out, a.dpi, PROG)
-
-
-if __name__ == "__main__":
-    main(sys.argv[1:])
+    fg.save_figure(fig, a.out, a.dpi, PROG)
+    return 0

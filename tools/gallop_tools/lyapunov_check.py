@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Independent estimates of the largest Lyapunov exponent (per impact) of a heave-only
 crawler run, from its impact-map section alone (`gallop simulate --section FILE.csv`)
 and the feet's motion (`gallop modes --json`). Shares no code with gallop's tangent
@@ -20,32 +19,43 @@ a = -u_j'', whose growth per impact is ~ |2 (1+e) a / g| = 2 (1+e) Gamma_j |sin(
 "bouncing_ball" averages ln of that over the recorded impacts, and "bouncing_ball_uniform"
 is ln((1+e) Gamma) for a uniform impact phase (<ln|sin|> = -ln 2), Gamma the feet's mean.
 
-Usage: tools/lyapunov_check.py SECTION.csv MODES.json RESTITUTION
+Usage: tools/plot lyapunov-check SECTION.csv MODES.json RESTITUTION
 """
-import csv
+import argparse
 import json
 import math
 import sys
 
+from . import readers as rd
+
+PROG = "tools/plot lyapunov-check"
 G = 9.80665
 
 
 def main(argv):
-    if len(argv) != 3:
-        print(__doc__.strip().splitlines()[-1], file=sys.stderr)
-        return 2
-    sec_path, modes_path, e = argv[0], argv[1], float(argv[2])
-    with open(modes_path) as f:
-        modes = json.load(f)
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("section", help="gallop simulate --section CSV of a heave-only run")
+    p.add_argument("modes", help="gallop modes --json of the same crawler")
+    p.add_argument("restitution", type=float)
+    a = p.parse_args(argv)
+    sec_path, e = a.section, a.restitution
+    try:
+        with open(a.modes) as f:
+            modes = json.load(f)
+    except (OSError, ValueError) as err:
+        rd.fail(PROG, f"{a.modes}: cannot read ({err})")
+    try:
+        _, points = rd.read_section(sec_path)
+    except rd.InputError as err:
+        rd.fail(PROG, str(err))
     w = 2 * math.pi * modes["drive_frequency_hz"]
     feet = modes["feet"]
     rows = []
-    with open(sec_path) as f:
-        for r in csv.DictReader(line for line in f if not line.startswith("#")):
-            if r["kind"] != "impact":
-                print(f"{sec_path}: a '{r['kind']}' event: only pure-impact heave-only runs are handled", file=sys.stderr)
-                return 1
-            rows.append((int(r["cycle"]), float(r["phase"]), float(r["velocity"]), int(r["foot"])))
+    for r in points:
+        if r["kind"] != "impact":
+            print(f"{sec_path}: a '{r['kind']}' event: only pure-impact heave-only runs are handled", file=sys.stderr)
+            return 1
+        rows.append((r["cycle"], r["phase"], r["velocity"], r["foot"]))
     if len(rows) < 3:
         print(f"{sec_path}: fewer than 3 impacts", file=sys.stderr)
         return 1
@@ -93,6 +103,3 @@ def main(argv):
     print(json.dumps(out, indent=2))
     return 0
 
-
-if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))

@@ -1,10 +1,9 @@
-#!/usr/bin/env python3
 """Closed-form period-1 orbits of the bouncing ball on a sinusoidal table (model.md s.4)
 and their Floquet multipliers: the table-limit rows of results/known_stable_points.csv.
 
 No gallop code is used; only the standard library. Usage:
-    tools/table_stable_points.py [--frequency HZ] E:N:GAMMA ...     (prints CSV rows)
-    tools/table_stable_points.py                                    (the shipped rows)
+    tools/plot stable-points [--frequency HZ] E:N:GAMMA ...     (prints CSV rows)
+    tools/plot stable-points                                    (the shipped rows)
 The comment line of each row names the arguments that regenerate it (with
 --frequency 60 for the 60 Hz rows).
 
@@ -31,9 +30,13 @@ under the change of section coordinates (t, v) -> (phase, Y').
 Initial state: on the orbit at t = 0 (in flight since the impact at phi* - 2 pi n),
 rounded to 6 significant digits, so the run starts a small distance off the orbit.
 """
+import argparse
 import cmath
 import math
-import sys
+
+from . import readers as rd
+
+PROG = "tools/plot stable-points"
 
 G = 9.80665
 
@@ -70,7 +73,7 @@ def row(e, n, gamma, freq):
             f"init.height={o['y0']:.6g} init.velocity={o['v0']:.6g}")
     mu = " ".join(fmt_mu(m) for m in o["mu"])
     fopt = "" if freq == 30e3 else f"--frequency {freq:g} "
-    comment = (f"# closed form (tools/table_stable_points.py {fopt}{e:g}:{n}:{gamma:g}): e = {e:g}, n = {n}, "
+    comment = (f"# closed form (tools/plot stable-points {fopt}{e:g}:{n}:{gamma:g}): e = {e:g}, n = {n}, "
                f"Gamma_n = {o['gn']:.6g} < Gamma = {gamma:g} < Gamma_n,PD = {o['gpd']:.6g}; "
                f"phi* = {o['phi']:.9g} rad, tr J = {o['tr']:.9g}, det J = e^2 = {e*e:g}")
     return comment + "\n" + f"{keys},200,30,periodic,1,{n},{mu},1e-7"
@@ -84,26 +87,29 @@ SHIPPED = [
 SHIPPED_60HZ = [(0.5, 1, 1.2), (0.3, 1, 2.1)]  # a 60 Hz table; 0.3:1:2.1 just below the flip
 
 
+def spec(text):
+    """E:N:GAMMA -> (e, n, Gamma)."""
+    try:
+        e, n, g = text.split(":")
+        return float(e), int(n), float(g)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text}: expected E:N:GAMMA (e.g. 0.5:1:1.45)")
+
+
 def main(argv):
-    freq = 30e3
-    specs = []
-    args = list(argv)
-    while args:
-        a = args.pop(0)
-        if a == "--frequency":
-            freq = float(args.pop(0))
-        else:
-            e, n, g = a.split(":")
-            specs.append((float(e), int(n), float(g)))
-    if specs:
-        for e, n, g in specs:
-            print(row(e, n, g, freq))
-        return
-    for e, n, g in SHIPPED:
-        print(row(e, n, g, 30e3))
-    for e, n, g in SHIPPED_60HZ:
-        print(row(e, n, g, 60.0))
-
-
-if __name__ == "__main__":
-    main(sys.argv[1:])
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--frequency", type=float, default=30e3, help="table frequency in Hz (default 30e3)")
+    p.add_argument("specs", nargs="*", type=spec, metavar="E:N:GAMMA", help="default: the shipped rows")
+    a = p.parse_args(argv)
+    try:
+        if a.specs:
+            for e, n, g in a.specs:
+                print(row(e, n, g, a.frequency))
+            return 0
+        for e, n, g in SHIPPED:
+            print(row(e, n, g, 30e3))
+        for e, n, g in SHIPPED_60HZ:
+            print(row(e, n, g, 60.0))
+    except ValueError as err:
+        rd.fail(PROG, str(err))
+    return 0

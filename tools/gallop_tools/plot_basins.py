@@ -12,14 +12,15 @@ The attractor palette is categorical and deliberately not the class palette of
 `tools/plot map`: here a colour names one attractor, not a kind of motion.
 """
 import argparse
-import csv
-import sys
 
-import matplotlib
+from matplotlib.colors import ListedColormap
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.colors import ListedColormap  # noqa: E402
+from . import figure as fg
+from . import readers as rd
+from .figure import plt
+
+PROG = "tools/plot basins"
+PAD_INCHES = 0.1  # these figures' margin (the others': 0.15)
 
 # Categorical (Okabe-Ito, then Paul Tol's muted, bright and light sets): 32 attractors
 # before a colour repeats.
@@ -29,22 +30,7 @@ PALETTE = ["#0072B2", "#E69F00", "#009E73", "#CC79A7", "#56B4E9", "#D55E00", "#F
            "#77AADD", "#EE8866", "#AAAA00", "#BBCCEE", "#225522", "#FFAABB", "#99DDFF", "#44BB99"]
 
 
-def read(path):
-    comments, rows = [], []
-    with open(path, newline="") as f:
-        lines = [l for l in f]
-    body = []
-    for l in lines:
-        if l.startswith("#"):
-            comments.append(l[1:].strip())
-        else:
-            body.append(l)
-    reader = csv.DictReader(body)
-    rows = list(reader)
-    return comments, reader.fieldnames or [], rows
-
-
-def label(r):
+def attractor_name(r):
     text = r["class"]
     if r["class"] == "periodic":
         text += " %s/%s" % (r["period"], r["cycles"])
@@ -53,19 +39,17 @@ def label(r):
     return text
 
 
-def subtitle(comments):
-    for c in comments:
-        if c.startswith("non_default:"):
-            return c[len("non_default:"):].strip()
-    return ""
+def footnote(fig, text):
+    if text:
+        fig.text(0.01, 0.01, text, fontsize=6, color="0.4")
 
 
-def census_map(comments, fields, rows, out, title):
+def census_map(meta, fields, rows, title):
     keys = fields[1:fields.index("attractor")]
     ids = [int(r["attractor"]) for r in rows]
     names = {}
     for r in rows:
-        names.setdefault(int(r["attractor"]), label(r))
+        names.setdefault(int(r["attractor"]), attractor_name(r))
     count = {i: ids.count(i) for i in names}
     n = max(names) + 1
     cmap = ListedColormap([PALETTE[i % len(PALETTE)] for i in range(n)])
@@ -85,13 +69,11 @@ def census_map(comments, fields, rows, out, title):
                for i in sorted(names)]
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1), fontsize=8, frameon=False)
     ax.set_title(title or "attractor of each release state", fontsize=10)
-    sub = subtitle(comments)
-    if sub:
-        fig.text(0.01, 0.01, sub, fontsize=6, color="0.4")
-    fig.savefig(out, dpi=150, bbox_inches="tight")
+    footnote(fig, meta.get("non_default", ""))
+    return fig
 
 
-def fraction_diagram(comments, rows, out, title):
+def fraction_diagram(meta, rows, title):
     values = []
     for r in rows:
         if r["value"] not in values:
@@ -102,7 +84,7 @@ def fraction_diagram(comments, rows, out, title):
         periods.setdefault(b, set()).add(int(r["period"]))
         if b not in names:
             branches.append(b)
-            names[b] = label(r)
+            names[b] = attractor_name(r)
     for b in branches:  # a sticking orbit's P (its chatter count) may change along the branch
         if len(periods[b]) > 1:
             r = next(x for x in rows if int(x["branch"]) == b)
@@ -115,26 +97,21 @@ def fraction_diagram(comments, rows, out, title):
     fig, ax = plt.subplots(figsize=(7, 4.5))
     ax.stackplot(x, [share[b] for b in branches], colors=[PALETTE[b % len(PALETTE)] for b in branches],
                  labels=["%d: %s" % (b, names[b]) for b in branches], step=None)
-    vary = next((c for c in comments if c.startswith("vary=")), "vary=value")
-    ax.set_xlabel(vary.split()[0][len("vary="):])
+    ax.set_xlabel(meta.get("vary", "value"))
     ax.set_ylabel("share of release states")
     ax.set_ylim(0, 1)
     ax.set_xlim(min(x), max(x))
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1), fontsize=8, frameon=False)
     ax.set_title(title or "basin fractions, attractors followed over the parameter", fontsize=10)
-    sub = subtitle(comments)
-    if sub:
-        fig.text(0.01, 0.01, sub, fontsize=6, color="0.4")
-    fig.savefig(out, dpi=150, bbox_inches="tight")
+    footnote(fig, meta.get("non_default", ""))
+    return fig
 
 
-def sweep_fraction_map(comments, fields, rows, out, title):
+def sweep_fraction_map(meta, fields, rows, title):
     """A sweep CSV with [basins] columns: periodic_fraction over its two axes."""
-    import math
     keys = fields[1:fields.index("class")]
     if len(keys) != 2:
-        print("tools/plot basins: a [basins] sweep map needs two axes (this one has %d)" % len(keys), file=sys.stderr)
-        sys.exit(2)
+        rd.fail(PROG, "a [basins] sweep map needs two axes (this one has %d)" % len(keys))
     xs = sorted({float(r[keys[0]]) for r in rows})
     ys = sorted({float(r[keys[1]]) for r in rows})
     grid = [[float("nan")] * len(xs) for _ in ys]
@@ -144,52 +121,35 @@ def sweep_fraction_map(comments, fields, rows, out, title):
         grid[ys.index(float(r[keys[1]]))][xs.index(float(r[keys[0]]))] = float(r["periodic_fraction"])
     logx = xs[0] > 0 and xs[-1] / xs[0] > 100
     fig, ax = plt.subplots(figsize=(7, 4.5))
-
-    def edges(v, log):
-        if len(v) == 1:
-            return [v[0] * 0.9, v[0] * 1.1] if log else [v[0] - 0.5, v[0] + 0.5]
-        t = [math.log10(x) for x in v] if log else list(v)
-        mid = [(a + b) / 2 for a, b in zip(t, t[1:])]
-        e = [2 * t[0] - mid[0]] + mid + [2 * t[-1] - mid[-1]]
-        return [10 ** x for x in e] if log else e
-
-    mesh = ax.pcolormesh(edges(xs, logx), edges(ys, False), grid, cmap="viridis", vmin=0, vmax=1, shading="flat")
+    mesh = ax.pcolormesh(fg.cell_edges(xs, logx), fg.cell_edges(ys, False), grid, cmap="viridis", vmin=0, vmax=1,
+                         shading="flat")
     if logx:
         ax.set_xscale("log")
     ax.set_xlabel(keys[0])
     ax.set_ylabel(keys[1])
     fig.colorbar(mesh, ax=ax, label="share of release states reaching a periodic motion")
     ax.set_title(title or "periodic share over release states", fontsize=10)
-    basins = next((c for c in comments if c.startswith("basins:")), "")
-    if basins:
-        fig.text(0.01, 0.01, basins, fontsize=6, color="0.4")
-    fig.savefig(out, dpi=150, bbox_inches="tight")
+    if "basins" in meta:
+        footnote(fig, f"basins: {meta['basins']}")
+    return fig
 
 
-def main():
-    p = argparse.ArgumentParser(prog="tools/plot basins", description=__doc__.split("\n\n")[0])
+def main(argv):
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0])
     p.add_argument("csv")
-    p.add_argument("--out", required=True)
-    p.add_argument("--title", default="")
-    a = p.parse_args()
+    fg.add_figure_args(p, dpi=150)
+    a = p.parse_args(argv)
     try:
-        comments, fields, rows = read(a.csv)
-    except OSError as e:
-        print("tools/plot basins: %s: %s" % (a.csv, e.strerror), file=sys.stderr)
-        sys.exit(2)
+        kind, meta, fields, rows = rd.read_basins(a.csv)
+    except rd.InputError as e:
+        rd.fail(PROG, str(e))
     if not rows:
-        print("tools/plot basins: %s: no rows" % a.csv, file=sys.stderr)
-        sys.exit(2)
-    if fields and fields[0] == "value" and "branch" in fields:
-        fraction_diagram(comments, rows, a.out, a.title)
-    elif fields and fields[0] == "index" and "periodic_fraction" in fields:
-        sweep_fraction_map(comments, fields, rows, a.out, a.title)
-    elif fields and fields[0] == "index" and "attractor" in fields:
-        census_map(comments, fields, rows, a.out, a.title)
+        rd.fail(PROG, "%s: no rows" % a.csv)
+    if kind == "fractions":
+        fig = fraction_diagram(meta, rows, a.title)
+    elif kind == "sweep":
+        fig = sweep_fraction_map(meta, fields, rows, a.title)
     else:
-        print("tools/plot basins: %s: not a gallop basins CSV (header %s)" % (a.csv, ",".join(fields[:3])), file=sys.stderr)
-        sys.exit(2)
-
-
-if __name__ == "__main__":
-    main()
+        fig = census_map(meta, fields, rows, a.title)
+    fg.save_figure(fig, a.out, a.dpi, PROG, pad_inches=PAD_INCHES)
+    return 0

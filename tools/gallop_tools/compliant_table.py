@@ -1,7 +1,6 @@
-#!/usr/bin/env python3
 """Markdown table of results/compliant/floors.csv beside the thesis' Paper II tables.
 
-    python3 tools/compliant_table.py results/compliant/floors.csv --out results/compliant/floors_table.md
+    tools/plot compliant-table results/compliant/floors.csv --out results/compliant/floors_table.md
 
 One row per floor x body (heave-only, heave + pitch) x drive.amplitude_scale: the
 vertical class, the duty cycle per foot (contact fraction, the thesis' Eq. 9,
@@ -12,8 +11,11 @@ thesis' FEA (Table 3) and measured (Table 4) duty cycles and FEA forces for that
 Only the standard library: no matplotlib needed.
 """
 import argparse
-import csv
 import sys
+
+from . import readers as rd
+
+PROG = "tools/plot compliant-table"
 
 # Paper II, Table 3 (FEA; duty cycle front/rear %, contact force front/rear N) and
 # Table 4 (measured duty cycle front/rear %), per floor.
@@ -22,14 +24,8 @@ MEASURED = {"delrin": (32, 51), "nylon": (32, 51), "plexiglas": (32, 51)}
 NOMINAL_FOOT_AMPLITUDE_UM = (2.71, 2.44)  # model.md s.2, amplitude_scale = 1
 
 
-def rows_of(path):
-    with open(path, newline="") as f:
-        return list(csv.DictReader(line for line in f if not line.startswith("#")))
-
-
 def num(r, k):
-    v = r.get(k, "")
-    return float(v) if v not in ("", None) else float("nan")
+    return rd.to_float(r.get(k, ""))
 
 
 def cls(r):
@@ -39,21 +35,19 @@ def cls(r):
 
 
 def main(argv):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
     ap.add_argument("csv")
     ap.add_argument("--out", help="write here instead of standard output")
     a = ap.parse_args(argv)
     try:
-        rows = rows_of(a.csv)
-    except OSError as e:
-        print(f"compliant_table: {a.csv}: {e.strerror}", file=sys.stderr)
-        return 2
+        _, _, rows = rd.read_sweep(a.csv)
+    except rd.InputError as e:
+        rd.fail(PROG, str(e))
     need = ["floor.material", "model.pitch", "drive.amplitude_scale", "class", "contact_fraction_0",
             "contact_fraction_1", "contact_force_mean_0", "contact_force_mean_1", "contact_force_peak_0",
             "contact_force_peak_1"]
     if not rows or any(k not in rows[0] for k in need):
-        print(f"compliant_table: {a.csv}: not a floors CSV (needs columns {', '.join(need)})", file=sys.stderr)
-        return 2
+        rd.fail(PROG, f"{a.csv}: not a floors CSV (needs columns {', '.join(need)})")
     out = []
     out.append("| floor | body | amplitude scale (foot 0 / 1, um) | class | duty cycle front / rear % "
                "| mean force in contact front / rear N | time-mean force front / rear N | peak force front / rear N "
@@ -86,6 +80,3 @@ def main(argv):
         sys.stdout.write(text)
     return 0
 
-
-if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))

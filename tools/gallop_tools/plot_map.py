@@ -20,7 +20,7 @@ out_of_model (heave + pitch maps): the body's pitch passed the small-angle bound
 run, so the small-angle equations say nothing about a crawler there; it has its own
 colour and legend entry in both panels.
 
-Shared palettes (tools/gallop_csv.py): the classes in one set of colours in every
+Shared palettes (tools/gallop_tools/figure.py): the classes in one set of colours in every
 figure, P/K values in another that shares no hue with it (blues, yellows, slates).
 Axis labels come from the CSV's key names, with the units `gallop params --json`
 gives (build/gallop or $GALLOP; a built-in table when no binary runs), in mathtext.
@@ -52,33 +52,24 @@ Overlay hook: --overlay FILE.py loads FILE.py and calls its
 for mm), "rows": the CSV rows (dicts of strings), "meta": the first-line fields}.
 --mark X,Y[,LABEL] (repeatable) marks a point, in the CSV's units (SI).
 """
-import re
 import argparse
 import math
 import os
-import sys
+import re
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import gallop_csv as gc  # noqa: E402
+import numpy as np
+from matplotlib.colors import ListedColormap, BoundaryNorm
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 
-import matplotlib  # noqa: E402
+from . import figure as fg
+from . import readers as rd
+from .figure import CLASS_COLOURS, CLASS_ORDER, NOT_PERIODIC, OTHER_PERIODIC, PERIOD_COLOURS, cell_edges, plt
+from .gallop import run_json, unit_of
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.colors import ListedColormap, BoundaryNorm  # noqa: E402
-from matplotlib.patches import Patch  # noqa: E402
-from matplotlib.lines import Line2D  # noqa: E402
-
-PROG = "plot_map"
-
-CLASS_ORDER = gc.CLASS_ORDER
-CLASS_COLOURS = gc.CLASS_COLOURS
+PROG = "tools/plot map"
 CLASS_LABELS = {"out_of_model": "out_of_model (pitch past the small-angle bound)"}
 OUT_OF_MODEL = "out_of_model"
-PERIOD_COLOURS = gc.PERIOD_COLOURS
-OTHER_PERIODIC = gc.OTHER_PERIODIC
-NOT_PERIODIC = gc.NOT_PERIODIC
 HATCH_COLOUR = "#9A9A9A"  # the small-angle shading: visible on black and on white
 
 
@@ -86,22 +77,9 @@ def pct(f):
     return f"{100 * f:.1f}%" if f == 0 or f >= 0.001 else f"{100 * f:.2g}%"
 
 
-def cell_edges(values, log):
-    v = np.asarray(values, dtype=float)
-    if len(v) == 1:
-        w = abs(v[0]) * 0.05 or 0.5
-        return np.array([v[0] / 1.1, v[0] * 1.1]) if log else np.array([v[0] - w, v[0] + w])
-    if log:
-        lv = np.log(v)
-        mid = (lv[:-1] + lv[1:]) / 2
-        return np.exp(np.concatenate([[2 * lv[0] - mid[0]], mid, [2 * lv[-1] - mid[-1]]]))
-    mid = (v[:-1] + v[1:]) / 2
-    return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
-
-
 def display_scale(key):
     """(factor, unit) to draw an axis with: metres -> mm, else as is."""
-    unit = gc.unit_of(key)
+    unit = unit_of(key)
     if unit == "m":
         return 1e3, "mm"
     return 1.0, unit
@@ -116,7 +94,7 @@ def axis_columns(axes, rows, path):
             try:
                 vals = [float(r[key]) for r in rows]
             except ValueError:
-                gc.fail(PROG, f"{path}: axis {key} is not numeric (a map needs two numeric axes)")
+                rd.fail(PROG, f"{path}: axis {key} is not numeric (a map needs two numeric axes)")
             out.append((key, None, vals))
         return out
     if len(axes) == 1:
@@ -131,7 +109,7 @@ def axis_columns(axes, rows, path):
             return [(key, None, [float(r[key]) for r in rows])]
         except ValueError:
             return [(key, None, [r[key] for r in rows])]  # categories (floor.material, lists)
-    gc.fail(PROG, f"{path}: {len(axes)} axes ({','.join(axes)}): a map draws one or two")
+    rd.fail(PROG, f"{path}: {len(axes)} axes ({','.join(axes)}): a map draws one or two")
 
 
 def cell_centres_grid(rows, xv, yv, xi, yi, column, shape):
@@ -139,7 +117,7 @@ def cell_centres_grid(rows, xv, yv, xi, yi, column, shape):
     g = np.full(shape, np.nan)
     for r, x, y in zip(rows, xv, yv):
         try:
-            g[yi[y], xi[x]] = gc.to_float(r.get(column, ""))
+            g[yi[y], xi[x]] = rd.to_float(r.get(column, ""))
         except ValueError:
             pass
     return g
@@ -169,7 +147,7 @@ def mode_nodes(meta):
     for k, v in fixed:
         if not k.startswith("feet."):  # the feet are massless: the modes do not depend on them
             args += ["--set", f"{k}={v}"]
-    j = gc.run_gallop_json(args)
+    j = run_json(args)
     if isinstance(j, dict) and j.get("modes"):
         f = j.get("drive_frequency_hz")
         modes = [m for m in j["modes"] if m.get("nodes_m")]
@@ -191,7 +169,7 @@ def gamma_lines(rows, key, vals, other):
         return None
     r = {}
     for row, v, o in zip(rows, vals, other):
-        g = gc.to_float(row.get("gamma_0", ""))
+        g = rd.to_float(row.get("gamma_0", ""))
         if math.isnan(g) or v <= 0:
             return None
         r.setdefault(o, []).append(g / v)
@@ -210,9 +188,9 @@ def categorical_strips(a, meta, key, vals, rows):
     if numeric:
         fac, unit = display_scale(key)
         uniq = sorted(set(vals))
-        log = a.logx == "yes" or (a.logx == "auto" and gc.is_log_spaced(uniq))
+        log = fg.log_axis(a.logx, uniq)
         if log and uniq[0] <= 0:
-            gc.fail(PROG, f"{a.csv}: a log axis needs positive values")
+            rd.fail(PROG, f"{a.csv}: a log axis needs positive values")
         edges = cell_edges(uniq, log) * fac
         pos = {v: i for i, v in enumerate(uniq)}
     else:
@@ -231,7 +209,7 @@ def categorical_strips(a, meta, key, vals, rows):
     for r, v in zip(rows, vals):
         i = pos[v]
         c = r["class"]
-        ax1.axvspan(edges[i], edges[i + 1], color=CLASS_COLOURS.get(gc.shown_class(r), gc.UNKNOWN_CLASS_COLOUR), lw=0)
+        ax1.axvspan(edges[i], edges[i + 1], color=CLASS_COLOURS.get(rd.shown_class(r), fg.UNKNOWN_CLASS_COLOUR), lw=0)
         if c == "periodic":
             col = pcol.get(period_key(r, a.period_by), OTHER_PERIODIC)
         else:
@@ -246,10 +224,10 @@ def categorical_strips(a, meta, key, vals, rows):
     if not numeric:
         ax2.set_xticks(range(len(uniq)))
         ax2.set_xticklabels(uniq, rotation=30 if max(len(u) for u in uniq) > 8 else 0)
-    ax2.set_xlabel(a.xlabel or gc.label(key, unit=unit))
-    fr = gc.class_fractions(rows, shown=True)
+    ax2.set_xlabel(a.xlabel or fg.label(key, unit=unit))
+    fr = rd.class_fractions(rows, shown=True)
     present = [c for c in CLASS_ORDER if c in fr] + sorted(set(fr) - set(CLASS_ORDER))
-    h1 = [Patch(color=CLASS_COLOURS.get(c, gc.UNKNOWN_CLASS_COLOUR), label=f"{c} {pct(fr[c])}") for c in present]
+    h1 = [Patch(color=CLASS_COLOURS.get(c, fg.UNKNOWN_CLASS_COLOUR), label=f"{c} {pct(fr[c])}") for c in present]
     h2 = [Patch(color=pcol[k], label=(f"P/K={k[0]}/{k[1]} " if a.period_by == "pk" else f"P={k[0]} ") + pct(pk[k] / n))
           for k in top]
     other = sum(pk.values()) - sum(pk[k] for k in top)
@@ -261,17 +239,17 @@ def categorical_strips(a, meta, key, vals, rows):
     ax2.legend(handles=h2, loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8, frameon=False,
                ncol=1 if len(h2) <= 4 else 2)
     name = meta.get("study") or os.path.basename(a.csv)
-    sub = "" if a.title else gc.provenance_subtitle(meta)
+    sub = "" if a.title else fg.provenance_subtitle(meta)
     fig.suptitle((a.title or f"{name}: {n} points, one axis") + (f"\n{sub}" if sub else ""), fontsize=11)
     fig.tight_layout()
-    gc.save_figure(fig, a.out, a.dpi, PROG)
+    fg.save_figure(fig, a.out, a.dpi, PROG)
     return 0
 
 
 def table_windows(ax, xkey, ykey, nmax, e_range, g_range):
     keys = {xkey, ykey}
     if keys != {"table.gamma", "contact.restitution"}:
-        gc.fail(PROG, "--table-windows needs the axes table.gamma and contact.restitution")
+        rd.fail(PROG, "--table-windows needs the axes table.gamma and contact.restitution")
     e = np.linspace(max(0.0, e_range[0]), min(0.999, e_range[1]), 400)
     handles = []
     colours = plt.cm.Greys(np.linspace(0.55, 1.0, nmax)) if nmax > 1 else ["k"]
@@ -306,14 +284,14 @@ def load_overlay(path):
     import importlib.util
     spec = importlib.util.spec_from_file_location("gallop_plot_overlay", path)
     if spec is None or spec.loader is None:
-        gc.fail(PROG, f"{path}: cannot load the overlay module")
+        rd.fail(PROG, f"{path}: cannot load the overlay module")
     mod = importlib.util.module_from_spec(spec)
     try:
         spec.loader.exec_module(mod)
     except Exception as e:  # noqa: BLE001 - any error of user code is one line
-        gc.fail(PROG, f"{path}: overlay module failed to load ({e})")
+        rd.fail(PROG, f"{path}: overlay module failed to load ({e})")
     if not hasattr(mod, "overlay"):
-        gc.fail(PROG, f"{path}: overlay module has no function overlay(ax, info)")
+        rd.fail(PROG, f"{path}: overlay module has no function overlay(ax, info)")
     return mod.overlay
 
 
@@ -329,15 +307,12 @@ def small_angle_limit(meta):
     return 0.1
 
 
-def main(argv=None):
-    p = argparse.ArgumentParser(prog="tools/plot map", description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+def main(argv):
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("csv", help="sweep CSV (gallop sweep / gallop merge output)")
-    p.add_argument("--out", required=True, help="PNG to write")
-    p.add_argument("--title", default=None, help="figure title (default: the CSV's name and point count)")
-    p.add_argument("--swap", action="store_true", help="first axis on y, second on x")
-    p.add_argument("--logx", choices=["auto", "yes", "no"], default="auto")
-    p.add_argument("--logy", choices=["auto", "yes", "no"], default="auto")
+    fg.add_figure_args(p, mark=True, swap=True)
+    fg.add_log_arg(p, "x")
+    fg.add_log_arg(p, "y")
     p.add_argument("--xlabel", default=None)
     p.add_argument("--ylabel", default=None)
     p.add_argument("--period-by", choices=["pk", "p"], default="pk",
@@ -346,23 +321,20 @@ def main(argv=None):
     p.add_argument("--table-windows", action="store_true",
                    help="draw Gamma_n(e) and Gamma_n,PD(e) (model.md s.4) over a table.gamma x contact.restitution map")
     p.add_argument("--windows", type=int, default=4, help="n = 1..N for --table-windows (default 4)")
-    p.add_argument("--mark", action="append", default=[], metavar="X,Y[,LABEL]",
-                   help="mark a point (axis units of the CSV, SI); repeatable")
     p.add_argument("--nodes", choices=["auto", "no"], default="auto",
                    help="foot-position axes: lines at the drive mode's nodes (gallop modes --json; default auto)")
     p.add_argument("--curves", action="append", default=[], metavar="FILE.csv",
                    help="a gallop continue --vary2 curve CSV to draw over both panels (repeatable)")
     p.add_argument("--overlay", default=None, metavar="FILE.py",
                    help="module with overlay(ax, info), called for each panel")
-    p.add_argument("--dpi", type=int, default=160, help="resolution of the PNG (default 160)")
     a = p.parse_args(argv)
 
     try:
-        meta, axes, rows = gc.read_sweep(a.csv)
-    except gc.InputError as e:
-        gc.fail(PROG, str(e))
+        meta, axes, rows = rd.read_sweep(a.csv)
+    except rd.InputError as e:
+        rd.fail(PROG, str(e))
     if not rows:
-        gc.fail(PROG, f"{a.csv}: no data rows")
+        rd.fail(PROG, f"{a.csv}: no data rows")
     cols = axis_columns(axes, rows, a.csv)
     if len(cols) == 1:
         return categorical_strips(a, meta, cols[0][0], cols[0][2], rows)
@@ -381,14 +353,14 @@ def main(argv=None):
     yfac, yunit = display_scale(ykey)
     xs = sorted(set(xv))
     ys = sorted(set(yv))
-    xlog = a.logx == "yes" or (a.logx == "auto" and gc.is_log_spaced(xs))
-    ylog = a.logy == "yes" or (a.logy == "auto" and gc.is_log_spaced(ys))
+    xlog = fg.log_axis(a.logx, xs)
+    ylog = fg.log_axis(a.logy, ys)
     if (xlog and xs[0] <= 0) or (ylog and ys[0] <= 0):
-        gc.fail(PROG, f"{a.csv}: a log axis needs positive values")
+        rd.fail(PROG, f"{a.csv}: a log axis needs positive values")
     xi = {v: i for i, v in enumerate(xs)}
     yi = {v: i for i, v in enumerate(ys)}
 
-    classes = [gc.shown_class(r) for r in rows]
+    classes = [rd.shown_class(r) for r in rows]
     present = [c for c in CLASS_ORDER if c in classes] + sorted(set(classes) - set(CLASS_ORDER))
     cidx = {c: i for i, c in enumerate(present)}
     cgrid = np.full((len(ys), len(xs)), np.nan)
@@ -406,21 +378,21 @@ def main(argv=None):
     pidx = {k: i + 3 for i, k in enumerate(top)}
     for r, x, y in zip(rows, xv, yv):
         j, i = xi[x], yi[y]
-        cgrid[i, j] = cidx[gc.shown_class(r)]
+        cgrid[i, j] = cidx[rd.shown_class(r)]
         if r["class"] == "periodic":
             pgrid[i, j] = pidx.get(period_key(r, a.period_by), 1)
         else:
             pgrid[i, j] = 2 if r["class"] == OUT_OF_MODEL else 0
 
     n = len(rows)
-    fr = gc.class_fractions(rows, shown=True)
+    fr = rd.class_fractions(rows, shown=True)
     xe = cell_edges(xs, xlog) * xfac
     ye = cell_edges(ys, ylog) * yfac
     xc = np.asarray(xs) * xfac
     yc = np.asarray(ys) * yfac
 
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(14, 6.2), sharex=True, sharey=True)
-    cmap1 = ListedColormap([CLASS_COLOURS.get(c, gc.UNKNOWN_CLASS_COLOUR) for c in present])
+    cmap1 = ListedColormap([CLASS_COLOURS.get(c, fg.UNKNOWN_CLASS_COLOUR) for c in present])
     ax1.pcolormesh(xe, ye, np.ma.masked_invalid(cgrid), cmap=cmap1,
                    norm=BoundaryNorm(np.arange(len(present) + 1) - 0.5, len(present)), shading="flat")
     pcols = [NOT_PERIODIC, OTHER_PERIODIC, CLASS_COLOURS[OUT_OF_MODEL]] + \
@@ -431,10 +403,10 @@ def main(argv=None):
     def axis_label(key, comp, unit, override):
         if override:
             return override
-        text = gc.label(key, unit=unit, component=comp)
+        text = fg.label(key, unit=unit, component=comp)
         if key == "feet.positions" and comp is not None:
             text = f"{'front' if comp == 0 else 'rear'} foot position $x_{comp}$ ({key}[{comp}])" + \
-                (f" [{gc.mathtext_unit(unit)}]" if unit else "")
+                (f" [{fg.mathtext_unit(unit)}]" if unit else "")
         return text
 
     for ax in (ax1, ax2):
@@ -523,7 +495,7 @@ def main(argv=None):
     ax2.set_title(pad=pad, label="period of the periodic points: $P$ impacts / $K$ drive periods" if a.period_by == "pk" else
                   "period of the periodic points: $P$ impacts in the pattern (any $K$)")
 
-    h1 = [Patch(color=CLASS_COLOURS.get(c, gc.UNKNOWN_CLASS_COLOUR), label=f"{CLASS_LABELS.get(c, c)} {pct(fr.get(c, 0))}")
+    h1 = [Patch(color=CLASS_COLOURS.get(c, fg.UNKNOWN_CLASS_COLOUR), label=f"{CLASS_LABELS.get(c, c)} {pct(fr.get(c, 0))}")
           for c in present]
     h2 = [Patch(color=PERIOD_COLOURS[i % len(PERIOD_COLOURS)],
                 label=(f"P/K={k[0]}/{k[1]} " if a.period_by == "pk" else f"P={k[0]} ") + pct(pk[k] / n)) for i, k in enumerate(top)]
@@ -547,14 +519,14 @@ def main(argv=None):
     curve_styles = {"fold": ("-", "#D81B60"), "flip": ("--", "#1E88E5")}
     for path in a.curves:
         try:
-            cmeta, crows = gc.read_curve(path)
-        except gc.InputError as e:
-            gc.fail(PROG, str(e))
+            cmeta, crows = rd.read_curve(path)
+        except rd.InputError as e:
+            rd.fail(PROG, str(e))
         k1, k2 = cmeta.get("vary"), cmeta.get("vary2")
         if {k1, k2} != {xkey, ykey}:
-            gc.fail(PROG, f"--curves {path}: its keys {k1}, {k2} are not the map's axes {xkey}, {ykey}")
-        v1 = [gc.to_float(r["value"]) for r in crows]
-        v2 = [gc.to_float(r["value2"]) for r in crows]
+            rd.fail(PROG, f"--curves {path}: its keys {k1}, {k2} are not the map's axes {xkey}, {ykey}")
+        v1 = [rd.to_float(r["value"]) for r in crows]
+        v2 = [rd.to_float(r["value2"]) for r in crows]
         cx, cy = (v1, v2) if k1 == xkey else (v2, v1)
         follow = cmeta.get("follow", "curve")
         ls, colour = curve_styles.get(follow, ("-", "k"))
@@ -564,23 +536,15 @@ def main(argv=None):
         extra.append(Line2D([], [], color=colour, ls=ls, lw=1.4, label=f"{follow} curve ({os.path.basename(path)})"))
 
     for m in a.mark:
-        mx, my, mark_label = gc.parse_mark(PROG, m)
+        mx, my, mark_label = fg.parse_mark(PROG, m)
         if a.swap and len(axes) == 1:
             mx, my = my, mx
+        fx = fy = 0.0
+        if mark_label is not None:  # where the label goes
+            fx = fg.axis_fraction(mx * xfac, xe[0], xe[-1], xlog)
+            fy = fg.axis_fraction(my * yfac, ye[0], ye[-1], ylog)
         for ax in (ax1, ax2):
-            # not clipped: a mark on the last row or column is drawn whole, over the frame
-            ax.plot([mx * xfac], [my * yfac], marker="*", ms=15, mfc="#FFE600", mec="k", mew=1.0, ls="none",
-                    clip_on=False, zorder=10)
-            if mark_label is not None:
-                # label to the left of a mark in the right quarter of the axis
-                fx = (math.log(mx * xfac / xe[0]) / math.log(xe[-1] / xe[0])) if xlog else \
-                    (mx * xfac - xe[0]) / (xe[-1] - xe[0])
-                fy = (math.log(my * yfac / ye[0]) / math.log(ye[-1] / ye[0])) if ylog else \
-                    (my * yfac - ye[0]) / (ye[-1] - ye[0])
-                left = fx > 0.75
-                ax.annotate(mark_label, (mx * xfac, my * yfac), xytext=(-10 if left else 10, -18 if fy > 0.85 else 10),
-                            textcoords="offset points", ha="right" if left else "left", annotation_clip=False,
-                            fontsize=9, zorder=11, bbox=dict(boxstyle="round,pad=0.2", fc="w", ec="k", alpha=0.85))
+            fg.draw_mark(ax, mx * xfac, my * yfac, mark_label, fx, fy)
 
     if a.overlay:
         hook = load_overlay(a.overlay)
@@ -594,12 +558,9 @@ def main(argv=None):
     shard = meta.get("shard", "1/1")
     name = meta.get("study") or os.path.basename(a.csv)
     title = a.title or f"{name}: {n} points" + ("" if shard == "1/1" else f" (shard {shard})")
-    sub = "" if a.title else gc.provenance_subtitle(meta)
+    sub = "" if a.title else fg.provenance_subtitle(meta)
     fig.suptitle(title + (f"\n{sub}" if sub else ""), fontsize=None if not sub else 11)
     fig.tight_layout()
-    gc.save_figure(fig, a.out, a.dpi, PROG)
+    fg.save_figure(fig, a.out, a.dpi, PROG)
     return 0
 
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """Independent 2-D plane-stress finite-element check of the stator's free-free modes.
 
 Shares no code with gallop (src/beam/fe_frame.cpp). The stator (28 x 5 mm in the plane,
@@ -13,13 +12,12 @@ First the element is validated on a slender free-free bar (L/h = 50): bending ag
 Euler-Bernoulli (beta_n L = 4.73004, 7.85320, 10.99561) and against the exact Timoshenko
 free-free solution (transfer matrix, kappa = 10(1+nu)/(12+11nu)), axial against c/2L.
 
-Usage: /usr/bin/python3 tools/check_plane_stress.py [--quick | --fine]
+Usage: tools/plot check-plane-stress [--quick | --fine]    (numpy and scipy)
        (--quick: coarse 28x5 mesh only and a coarser validation bar, ~2 s;
         default: meshes 28x5, 56x10, 112x20, ~15 s; --fine adds 224x40, ~30 s more)
 """
 import argparse
 import math
-import sys
 import time
 
 import numpy as np
@@ -28,7 +26,7 @@ import scipy.optimize
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-# Nominal design (docs: /work/shared/design/model.md, sections 1-2), SI units.
+# Nominal design (docs/model.md, sections 1-2), SI units.
 L, B, H = 28e-3, 10e-3, 5e-3
 E, RHO, NU = 170e9, 7850.0, 0.3
 LP, HP, EP, RHOP, NUP = 15.45e-3, 0.5e-3, 61e9, 7700.0, 0.3  # patch nu: the frame's choice (stator nu)
@@ -277,7 +275,7 @@ def fmt_row(i, f_khz, kind, ratio):
 
 
 def main(argv):
-    ap = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
+    ap = argparse.ArgumentParser(prog="tools/plot check-plane-stress", description=__doc__.strip().splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="coarse 28x5 mesh only")
     ap.add_argument("--fine", action="store_true", help="add a 224x40 mesh to the convergence (~30 s more)")
     args = ap.parse_args(argv)
@@ -347,6 +345,3 @@ def main(argv):
     print(f"\ntotal {time.time() - t_start:.1f} s")
     return 0 if ok else 1
 
-
-if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))

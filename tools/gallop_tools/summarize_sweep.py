@@ -1,7 +1,6 @@
-#!/usr/bin/env python3
 """Class fractions and the commonest periods of gallop sweep CSVs, as Markdown.
 
-    python3 tools/summarize_sweep.py CSV...     (standard library only)
+    tools/plot summary CSV...     (standard library only)
 
 For each CSV: points, the fraction of points in each class, the most common
 P/K (impacts / drive periods) of the periodic points, and the range of the
@@ -12,22 +11,23 @@ small-angle bound somewhere in the run, where the model says nothing about a
 crawler; the other classes' fractions are then also given among the points
 that stayed within the bound.
 """
+import argparse
 import math
 import os
-import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import gallop_csv as gc  # noqa: E402
+from . import readers as rd
+
+PROG = "tools/plot summary"
 
 OUT_OF_MODEL = "out_of_model"
 
 
 def summarize(path, top=6):
-    meta, axes, rows = gc.read_sweep(path)
+    meta, axes, rows = rd.read_sweep(path)
     n = len(rows)
     out = [f"### {os.path.basename(path)}", "",
            f"{n} points (of {meta.get('points', '?')}, shard {meta.get('shard', '?')}), axes: {', '.join(axes)}", ""]
-    fr = gc.class_fractions(rows)
+    fr = rd.class_fractions(rows)
     out.append("| class | points | fraction |")
     out.append("|---|---:|---:|")
     for c, f in fr.items():
@@ -51,7 +51,7 @@ def summarize(path, top=6):
         best = sorted(pk.items(), key=lambda kv: -kv[1])[:top]
         out.append("")
         out.append("commonest periodic P/K: " + ", ".join(f"{k} ({100 * c / n:.1f}%)" for k, c in best))
-    g = [gc.to_float(r.get("gamma_0", "")) for r in rows]
+    g = [rd.to_float(r.get("gamma_0", "")) for r in rows]
     g = [x for x in g if not math.isnan(x)]
     if g:
         out.append("")
@@ -61,16 +61,12 @@ def summarize(path, top=6):
 
 
 def main(argv):
-    if not argv:
-        print(__doc__.strip(), file=sys.stderr)
-        return 2
-    for path in argv:
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("csv", nargs="+", help="sweep CSV(s)")
+    a = p.parse_args(argv)
+    for path in a.csv:
         try:
             print(summarize(path))
-        except gc.InputError as e:
-            gc.fail("summarize_sweep", str(e))
+        except rd.InputError as e:
+            rd.fail(PROG, str(e))
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))

@@ -1,7 +1,6 @@
-#!/usr/bin/env python3
 """The forward speed next to the thesis' Tables 3 and 4 (Paper II), and the reverse drive.
 
-  GALLOP=build/gallop tools/friction_tables.py --out-dir results/friction
+  tools/plot friction-tables --out-dir results/friction     (GALLOP: the binary, default build/gallop)
 
 Runs `gallop simulate --json` for the three floors of the tables (Delrin, Nylon,
 Plexiglas: mu = 0.25 / 0.30 / 0.50, the floor presets) at e = 0.3, 0.6, 0.9, at the
@@ -17,10 +16,11 @@ same files.
 """
 import argparse
 import csv
-import json
 import os
-import subprocess
-import sys
+
+from .gallop import require_gallop, run_json_or_exit
+
+PROG = "tools/plot friction-tables"
 
 CALIBRATED = "0.17454867847972394"
 FLOORS = [("delrin", 0.25, "0.08", "15% / 30%", "0.048"), ("nylon", 0.30, "0.08", "18% / 33%", "0.067"),
@@ -28,20 +28,8 @@ FLOORS = [("delrin", 0.25, "0.08", "15% / 30%", "0.048"), ("nylon", 0.30, "0.08"
 RUN = ["--transient", "2000", "--impacts", "1000"]
 
 
-def gallop():
-    exe = os.environ.get("GALLOP") or os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
-                                                   "build", "gallop")
-    if not (os.path.isfile(exe) and os.access(exe, os.X_OK)):
-        sys.exit(f"tools/friction_tables.py: no gallop binary at {exe} (build it, or set GALLOP)")
-    return exe
-
-
 def simulate(exe, sets):
-    args = [exe, "simulate"] + [a for kv in sets for a in ("--set", kv)] + RUN + ["--json"]
-    out = subprocess.run(args, capture_output=True, text=True)
-    if out.returncode != 0:
-        sys.exit(f"tools/friction_tables.py: {' '.join(args)} failed: {out.stderr.strip()}")
-    return json.loads(out.stdout)
+    return run_json_or_exit(exe, ["simulate"] + [a for kv in sets for a in ("--set", kv)] + RUN, PROG)
 
 
 def fmt(v, spec):
@@ -49,10 +37,10 @@ def fmt(v, spec):
 
 
 def main(argv):
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out-dir", required=True)
     a = p.parse_args(argv)
-    exe = gallop()
+    exe = require_gallop(PROG)
     os.makedirs(a.out_dir, exist_ok=True)
     rows = []
     for contact in ("rigid", "compliant", "rigid_pitch"):
@@ -92,13 +80,13 @@ def main(argv):
               "gamma_1", "cls", "period", "cycles", "speed", "stderr", "contact_0", "contact_1", "slip_0", "slip_1"]
     with open(os.path.join(a.out_dir, "thesis_tables.csv"), "w", newline="") as f:
         f.write(f"# gallop friction tables version={rows[0]['version']} run: {' '.join(RUN)}\n")
-        f.write("# made by: GALLOP=build/gallop tools/friction_tables.py --out-dir results/friction\n")
+        f.write("# made by: tools/plot friction-tables --out-dir results/friction\n")
         w = csv.writer(f, lineterminator="\n")
         w.writerow([k if k != "cls" else "class" for k in fields] )
         for r in rows:
             w.writerow([r[k] if not isinstance(r[k], float) else repr(r[k]) for k in fields])
     with open(os.path.join(a.out_dir, "thesis_tables.md"), "w") as f:
-        f.write("<!-- made by tools/friction_tables.py; gallop " + rows[0]["version"] + " -->\n")
+        f.write("<!-- made by tools/plot friction-tables; gallop " + rows[0]["version"] + " -->\n")
 
         def forward(contact, amplitude, floor):
             return [r for r in rows if r["case"] == "forward" and r["beam"] == "analytic" and r["contact"] == contact
@@ -140,8 +128,5 @@ def main(argv):
             f.write(f"| {what} | {beam}, {mode}{', zeta ' + zeta if zeta else ''} | {m['frequency_hz'] / 1e3:.2f} | "
                     f"{c['gamma_0']:.3g} / {c['gamma_1']:.3g} (calibrated) | {c['speed']:.4g} +/- {c['stderr']:.2g} | "
                     f"{m['speed']:.4g} +/- {m['stderr']:.2g} | {thesis} |\n")
-    print(f"tools/friction_tables.py: wrote {a.out_dir}/thesis_tables.csv and thesis_tables.md ({len(rows)} runs)")
-
-
-if __name__ == "__main__":
-    main(sys.argv[1:])
+    print(f"{PROG}: wrote {a.out_dir}/thesis_tables.csv and thesis_tables.md ({len(rows)} runs)")
+    return 0

@@ -1,0 +1,83 @@
+"""The gallop binary, as the tools call it: $GALLOP, else build/gallop of this checkout."""
+import json
+import os
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # the checkout
+
+
+def find_gallop():
+    """The gallop binary: $GALLOP, else build/gallop of this checkout; None if neither runs."""
+    for c in (os.environ.get("GALLOP", ""), os.path.join(ROOT, "build", "gallop")):
+        if c and os.path.isfile(c) and os.access(c, os.X_OK):
+            return c
+    return None
+
+
+def require_gallop(prog):
+    """find_gallop(), or exit 2 naming where it looked."""
+    exe = find_gallop()
+    if exe is None:
+        where = os.environ.get("GALLOP") or os.path.join(ROOT, "build", "gallop")
+        sys.exit(f"{prog}: no gallop binary at {where} (build it, or set GALLOP)")
+    return exe
+
+
+def run_json(args, timeout=20):
+    """`gallop ARGS --json` parsed, or None when there is no binary or it fails (the
+    optional look-ups of the plots: units, mode nodes)."""
+    exe = find_gallop()
+    if exe is None:
+        return None
+    try:
+        out = subprocess.run([exe] + args + ["--json"], capture_output=True, text=True, timeout=timeout)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    if out.returncode != 0:
+        return None
+    try:
+        return json.loads(out.stdout)
+    except ValueError:
+        return None
+
+
+def run_json_or_exit(exe, args, prog):
+    """`EXE ARGS --json` parsed; exits naming the command when it fails (the tables' runs)."""
+    cmd = [exe] + args + ["--json"]
+    out = subprocess.run(cmd, capture_output=True, text=True)
+    if out.returncode != 0:
+        sys.exit(f"{prog}: {' '.join(cmd)} failed: {out.stderr.strip()}")
+    return json.loads(out.stdout)
+
+
+# Units of the design keys (as `gallop params --json` prints them), for axis labels.
+# unit_of() asks the binary first (every key it knows, with its unit); this table is the
+# fallback when no binary can be run.
+UNITS = {
+    "table.gamma": "-", "table.frequency": "Hz", "table.mass": "kg",
+    "stator.length": "m", "stator.width": "m", "stator.thickness": "m",
+    "stator.youngs_modulus": "Pa", "stator.density": "kg/m^3", "stator.poisson": "-",
+    "pzt.length": "m", "pzt.thickness": "m", "pzt.youngs_modulus": "Pa",
+    "pzt.density": "kg/m^3", "pzt.d31": "m/V", "pzt.start": "m",
+    "feet.positions": "m", "feet.fractions": "-", "feet.radius": "m",
+    "drive.voltage": "V", "drive.mode": "-", "drive.frequency": "Hz",
+    "drive.amplitude_scale": "-", "damping.zeta": "-",
+    "contact.restitution": "-", "contact.stiffness": "N/m^1.5",
+    "floor.youngs_modulus": "Pa", "floor.poisson": "-",
+    "init.height": "m", "init.velocity": "m/s", "init.pitch": "rad", "init.pitch_rate": "rad/s",
+}
+_UNITS_FROM_BINARY = None
+
+
+def unit_of(key):
+    """A design key's unit: from `gallop params --json` when a binary runs, else UNITS."""
+    global _UNITS_FROM_BINARY
+    if _UNITS_FROM_BINARY is None:
+        j = run_json(["params"])
+        _UNITS_FROM_BINARY = {}
+        if isinstance(j, dict):
+            for k in j.get("keys", []):
+                if isinstance(k, dict) and "key" in k and "unit" in k:
+                    _UNITS_FROM_BINARY[k["key"]] = k["unit"]
+    return _UNITS_FROM_BINARY.get(key, UNITS.get(key, ""))

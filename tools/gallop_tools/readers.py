@@ -1,0 +1,218 @@
+"""Readers of gallop's CSV outputs, standard library only (Debian's python3 has numpy and
+matplotlib but no pandas). Every gallop CSV is `#` provenance lines, then a header line,
+then rows; columns are read by name, so older formats (fewer columns) read as well.
+
+    read_sweep    `gallop sweep` / `gallop merge`: index,<axis keys...>,class,...
+    read_orbit    `gallop orbit --out`: value,class,period,cycles,phase,velocity,foot
+    read_section  `gallop simulate --section`: cycle,phase,velocity,foot,kind (typed)
+    read_curve    `gallop continue --vary2 ... --follow fold|flip`: value,value2,...
+    read_branch   `gallop continue --out`: value,phase,velocity,...,P,K,...,foot
+    read_basins   `gallop basins --out`: a census, a --vary fraction table or a sweep
+    read_table    any of them (or results/nominal/summary.csv): header and rows
+Each returns the provenance (`parse_provenance`) first. A file that is not what the
+reader expects raises InputError with one line naming the file (and the line).
+"""
+import csv
+import math
+import sys
+
+RESULT_COLUMNS_START = "class"  # a sweep's axis keys sit between index and class
+
+
+class InputError(Exception):
+    """A file that is not what the caller expects: one line for stderr, exit 2."""
+
+
+def parse_first_line(line):
+    """The `# gallop sweep k=v ...` line as a dict (empty when absent)."""
+    meta = {}
+    if not line.startswith("#"):
+        return meta
+    for word in line[1:].split():
+        if "=" in word:
+            k, v = word.split("=", 1)
+            meta[k] = v
+    return meta
+
+
+def parse_provenance(comments):
+    """The `#` lines of a gallop output as one dict: `# k=v k=v` lines give their
+    fields (the first one wins), `# name: text` lines (command, non_default, fixed,
+    run, basins) give name -> text; `# gallop WHAT version=V` gives made_by=WHAT too."""
+    meta = {}
+    for line in comments:
+        text = line[1:].strip()
+        head, sep, rest = text.partition(":")
+        if sep and " " not in head and "=" not in head:
+            meta.setdefault(head, rest.strip())
+            continue
+        if text.startswith("gallop "):
+            words = text.split()
+            made_by = " ".join(w for w in words[1:] if "=" not in w)
+            meta.setdefault("made_by", made_by)
+        for k, v in parse_first_line(line).items():
+            meta.setdefault(k, v)
+    return meta
+
+
+def split_lines(path):
+    """(comment lines, non-empty data lines) of a gallop CSV."""
+    try:
+        with open(path, newline="") as f:
+            lines = f.read().splitlines()
+    except OSError as e:
+        raise InputError(f"{path}: cannot read ({e.strerror})")
+    comments = [line for line in lines if line.startswith("#")]
+    body = [line for line in lines if not line.startswith("#") and line.strip()]
+    return comments, body
+
+
+def _rows(path, reader, header):
+    """The data rows after a header line, as dicts; a row of another width names its line."""
+    rows = []
+    for n, fields in enumerate(reader, start=2):
+        if len(fields) != len(header):
+            raise InputError(f"{path}: line {n}: {len(fields)} fields, header has {len(header)}")
+        rows.append(dict(zip(header, fields)))
+    return rows
+
+
+def read_table(path, need=()):
+    """(meta, header, rows) of a CSV whose first non-`#` line is its header; rows are dicts
+    of strings. `need`: columns the header must have."""
+    comments, body = split_lines(path)
+    if not body:
+        raise InputError(f"{path}: empty (no header line)")
+    reader = csv.reader(body)
+    header = next(reader)
+    missing = [c for c in need if c not in header]
+    if missing:
+        raise InputError(f"{path}: header lacks column(s) {','.join(missing)} (expected {','.join(need)})")
+    return parse_provenance(comments), header, _rows(path, reader, header)
+
+
+def read_sweep(path):
+    """(meta, axis_keys, rows) of a sweep CSV; rows are dicts of strings. meta has the
+    first line's fields (format, points, shard, fingerprint) and the provenance."""
+    comments, body = split_lines(path)
+    meta = parse_first_line(comments[0]) if comments else {}
+    for k, v in parse_provenance(comments[1:]).items():  # version, study, fixed, run
+        meta.setdefault(k, v)
+    if not body:
+        raise InputError(f"{path}: no header line (not a gallop sweep CSV)")
+    reader = csv.reader(body)
+    header = next(reader)
+    if not header or header[0] != "index" or RESULT_COLUMNS_START not in header:
+        raise InputError(f"{path}: header must start with 'index' and contain 'class' (not a gallop sweep CSV)")
+    return meta, header[1:header.index(RESULT_COLUMNS_START)], _rows(path, reader, header)
+
+
+def read_orbit(path):
+    """(meta, header, rows) of a `gallop orbit` CSV: value,class,period,cycles,phase,velocity,foot."""
+    return read_table(path, need=("value", "class", "period", "cycles", "phase", "velocity", "foot"))
+
+
+SECTION_COLUMNS = ("cycle", "phase", "velocity", "foot", "kind")
+
+
+def read_section(path):
+    """(meta, points) of a `gallop simulate --section` CSV; each point a dict with cycle
+    (int, drive periods), phase (float, omega t in [0, 2 pi)), velocity (float, m/s, the
+    foot's relative velocity before the event), foot (int) and kind (impact, stick, liftoff)."""
+    meta, _, rows = read_table(path, need=SECTION_COLUMNS)
+    points = []
+    for n, r in enumerate(rows, start=2):
+        try:
+            points.append({"cycle": int(r["cycle"]), "phase": float(r["phase"]), "velocity": float(r["velocity"]),
+                           "foot": int(r["foot"]), "kind": r["kind"]})
+        except ValueError:
+            raise InputError(f"{path}: line {n}: field cycle/phase/velocity/foot is not a number")
+    return meta, points
+
+
+def read_curve(path):
+    """(meta, rows) of a `gallop continue --vary2 ... --follow fold|flip` CSV:
+    value,value2,phase,... with meta's vary / vary2 / follow from its `# vary=` line."""
+    meta, header, rows = read_table(path)
+    if header[:2] != ["value", "value2"] or "vary2" not in meta:
+        raise InputError(f"{path}: not a gallop continue curve CSV (header value,value2,... and a # vary=... vary2= line)")
+    return meta, rows
+
+
+def read_branch(path):
+    """(meta, rows) of a `gallop continue --out` branch CSV (value,phase,velocity,...,foot
+    [,phase_k,velocity_k,pitch_k,pitch_rate_k,foot_k for k = 1 .. Pmax - 1]); each row also
+    gets "points": its orbit's P section points in order, dicts of floats phase, velocity,
+    pitch, pitch_rate and an int foot (point 0 from phase,velocity,pitch,pitch_rate,foot)."""
+    meta, header, rows = read_table(path)
+    if header[:3] != ["value", "phase", "velocity"] or "P" not in header or "foot" not in header:
+        raise InputError(f"{path}: not a gallop continue branch CSV (header value,phase,velocity,...,P,K,...,foot)")
+    for n, r in enumerate(rows, start=2):
+        r["points"] = []
+        for sfx in [""] + [f"_{k}" for k in range(1, int(r["P"]))]:
+            if f"phase{sfx}" not in r or r[f"phase{sfx}"] == "":
+                raise InputError(f"{path}: line {n}: P = {r['P']} but no phase{sfx}")
+            r["points"].append({k: float(r[f"{k}{sfx}"]) for k in ("phase", "velocity", "pitch", "pitch_rate")})
+            r["points"][-1]["foot"] = int(r[f"foot{sfx}"])
+    return meta, rows
+
+
+def read_basins(path):
+    """(kind, meta, header, rows) of a `gallop basins` CSV or a sweep with a [basins] table:
+    kind "fractions" (a --vary run: value,branch,class,...,fraction), "sweep" (index,...,
+    periodic_fraction) or "census" (index,<release keys...>,attractor,class,...)."""
+    meta, header, rows = read_table(path)
+    if header[0] == "value" and "branch" in header:
+        return "fractions", meta, header, rows
+    if header[0] == "index" and "periodic_fraction" in header:
+        return "sweep", meta, header, rows
+    if header[0] == "index" and "attractor" in header:
+        return "census", meta, header, rows
+    raise InputError(f"{path}: not a gallop basins CSV (header {','.join(header[:3])})")
+
+
+def to_float(text):
+    """CSV number -> float (empty: NaN; 'inf', '-inf' as Python reads them)."""
+    if text is None or text == "":
+        return math.nan
+    return float(text)
+
+
+def columns(rows):
+    """Rows (dicts of strings) as a dict of numpy columns: floats (empty: NaN) where every
+    field is a number, strings elsewhere."""
+    import numpy as np
+    if not rows:
+        raise InputError("no rows")
+    cols = {}
+    for k in rows[0]:
+        vals = [r[k] for r in rows]
+        try:
+            cols[k] = np.array([to_float(v) for v in vals])
+        except ValueError:
+            cols[k] = np.array(vals)
+    return cols
+
+
+def shown_class(r):
+    """The class a map colours: periodic split by whether a foot sticks on the orbit
+    (the `sticks` column of CSV format 3; older files: never)."""
+    if r["class"] == "periodic" and r.get("sticks") == "true":
+        return "periodic, sticks"
+    return r["class"]
+
+
+def class_fractions(rows, shown=False):
+    """{class: fraction} in order of frequency (shown: the classes a map colours)."""
+    counts = {}
+    for r in rows:
+        c = shown_class(r) if shown else r["class"]
+        counts[c] = counts.get(c, 0) + 1
+    n = max(1, len(rows))
+    return {k: c / n for k, c in sorted(counts.items(), key=lambda kv: -kv[1])}
+
+
+def fail(prog, message):
+    """One line `PROG: MESSAGE` on stderr, exit 2 (a bad file or argument)."""
+    print(f"{prog}: {message}", file=sys.stderr)
+    sys.exit(2)
