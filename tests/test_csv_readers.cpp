@@ -1,7 +1,13 @@
-// gallop's CSVs load with numpy by the call the README documents, and JSON and CSV
-// agree on the -inf Lyapunov exponent of a superstable motion.
+// gallop's CSVs load with numpy by the call the README documents, JSON and CSV agree on
+// the -inf Lyapunov exponent of a superstable motion, and the Python tools (tools/plot,
+// tools/gallop_tools) read what the binary writes; tools/results.sh refuses bad parts.
+#include <sys/wait.h>
+
 #include "catch_compat.hpp"
+#include <cmath>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.hpp"
@@ -92,4 +98,126 @@ TEST_CASE("csv readers: JSON and CSV agree on the -inf exponent of a superstable
   CHECK(j["lyapunov"] == "-inf");  // the CSV's text: JSON has no infinity
   CHECK(j["lyapunov_per_period"] == "-inf");
   for (const auto& x : j["lyapunov_spectrum"]) CHECK((x.is_number() || x == "-inf"));
+}
+
+namespace {
+
+// A shell command's exit code.
+int shell(const std::string& cmd) {
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// tools/plot COMMAND ARGS with the built binary as $GALLOP: exit code, stdout in `out`, stderr in `err`.
+int tools_plot(const std::string& args, std::string& out, std::string& err, const std::string& env = "") {
+  static int counter = 0;
+  const std::string base = scratch_dir() + "/tools_plot" + std::to_string(counter++);
+  const int rc = shell(env + " GALLOP=" + gallop_binary() + " " + GALLOP_SOURCE_DIR + "/tools/plot " + args + " >" +
+                       base + ".out 2>" + base + ".err </dev/null");
+  out = slurp(base + ".out");
+  err = slurp(base + ".err");
+  return rc;
+}
+
+bool is_png(const std::string& path) { return slurp(path).rfind("\x89PNG\r\n\x1a\n", 0) == 0; }
+
+}  // namespace
+
+TEST_CASE("tools/plot: the package's readers and plots take what gallop writes", "[csv][tools]") {
+  const std::string dir = scratch_dir();
+  write_file(dir + "/tp_study.toml", study);
+  REQUIRE(run_cli("sweep " + dir + "/tp_study.toml --out " + dir + "/tp_sweep.csv").exit_code == 0);
+  std::string out, err;
+  // summary: every point counted once, in the classes it lists.
+  REQUIRE(tools_plot("summary " + dir + "/tp_sweep.csv", out, err) == 0);
+  INFO(out << err);
+  CHECK(out.find("2 points (of 2, shard 1/1), axes: table.gamma, contact.restitution") != std::string::npos);
+  int counted = 0;
+  std::istringstream lines(out);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("| ", 0) == 0 && line.find(" | class |") == std::string::npos && line.find('%') != std::string::npos)
+      counted += std::stoi(line.substr(line.find(" | ") + 3));
+  }
+  CHECK(counted == 2);
+  // A row cut short: one line naming the file and the line, exit 2.
+  std::string csv = slurp(dir + "/tp_sweep.csv");
+  write_file(dir + "/tp_cut.csv", csv.substr(0, csv.rfind(',')) + "\n");
+  CHECK(tools_plot("summary " + dir + "/tp_cut.csv", out, err) == 2);
+  const int last_line = count_lines(csv);  // the file's own line number of the cut row
+  CHECK(err.find(dir + "/tp_cut.csv: line " + std::to_string(last_line) + ": ") != std::string::npos);
+  CHECK(tools_plot("nosuch", out, err) == 2);
+  CHECK(err.find("no such command (map, orbit, section, basins, speed") != std::string::npos);
+
+  // The plots: each kind draws a PNG, or the launcher says no Python has matplotlib (exit 3).
+  REQUIRE(run_cli("simulate --set model.kind=table --set table.gamma=1.4 --set contact.restitution=0.5 "
+                  "--impacts 50 --section " + dir + "/tp_section.csv").exit_code == 0);
+  REQUIRE(run_cli("orbit --set model.kind=table --set contact.restitution=0.5 --set init.height=1e-10 "
+                  "--set init.velocity=1.6e-4 --vary table.gamma=1.45:1.55:3 --transient 100 --impacts 16 --out " +
+                  dir + "/tp_orbit.csv").exit_code == 0);
+  const int map_rc = tools_plot("map " + dir + "/tp_sweep.csv --out " + dir + "/tp_map.png --mark 1.4,0.5,here", out, err);
+  if (map_rc == 3) {
+    CHECK(err.find("no Python interpreter with matplotlib") != std::string::npos);
+    WARN("plots skipped: " << err);
+    return;
+  }
+  INFO(err);
+  CHECK(map_rc == 0);
+  CHECK(is_png(dir + "/tp_map.png"));
+  CHECK(tools_plot("section " + dir + "/tp_section.csv --out " + dir + "/tp_section.png", out, err) == 0);
+  CHECK(is_png(dir + "/tp_section.png"));
+  CHECK(tools_plot("orbit " + dir + "/tp_orbit.csv --out " + dir + "/tp_orbit.png", out, err) == 0);
+  CHECK(is_png(dir + "/tp_orbit.png"));
+  // The wrong kind of CSV is refused, naming the file.
+  CHECK(tools_plot("map " + dir + "/tp_section.csv --out " + dir + "/tp_bad.png", out, err) == 2);
+  CHECK(err.find("tp_section.csv: header must start with 'index'") != std::string::npos);
+  CHECK(!std::filesystem::exists(dir + "/tp_bad.png"));
+}
+
+TEST_CASE("tools/plot: an interpreter without matplotlib is named, a check without numpy skipped", "[tools]") {
+  // -S: no site packages, so neither matplotlib nor numpy (Debian's live in dist-packages).
+  const std::string bare = scratch_dir() + "/bare_python";
+  write_file(bare, "#!/bin/sh\nexec /usr/bin/python3 -S \"$@\"\n");
+  std::filesystem::permissions(bare, std::filesystem::perms::owner_all);
+  if (shell(bare + " -c 'import sys' >/dev/null 2>&1") != 0) {
+    WARN("skipped: no /usr/bin/python3");
+    return;
+  }
+  std::string out, err;
+  CHECK(tools_plot("map x.csv --out x.png", out, err, "GALLOP_PYTHON=" + bare) == 3);
+  CHECK(err.find("GALLOP_PYTHON=" + bare + ": cannot import matplotlib") != std::string::npos);
+  CHECK(tools_plot("check-readme-numbers", out, err, "GALLOP_PYTHON=" + bare) == 77);
+  // The standard-library commands run on it.
+  CHECK(tools_plot("stable-points 0.5:1:1.45", out, err, "GALLOP_PYTHON=" + bare) == 0);
+  CHECK(out.find("model.kind=table table.frequency=30000 table.gamma=1.45 contact.restitution=0.5") != std::string::npos);
+}
+
+TEST_CASE("tools/plot lyapunov-check: the exponent from the section alone is gallop's", "[csv][tools]") {
+  // The nominal crawler, heave-only, e = 0.6 (chaotic): the 2x2 Jacobians rebuilt from the
+  // impact times and speeds multiply out to the tangent map's exponent.
+  const std::string dir = scratch_dir();
+  auto modes = run_cli("modes --json");
+  REQUIRE(modes.exit_code == 0);
+  write_file(dir + "/ly_modes.json", modes.out);
+  auto sim = run_cli("simulate --set contact.restitution=0.6 --set init.height=13.75e-6 --transient 200 --impacts 400 "
+                     "--json --section " + dir + "/ly_section.csv");
+  REQUIRE(sim.exit_code == 0);
+  const double gallop_exponent = nlohmann::json::parse(sim.out)["lyapunov"].get<double>();
+  std::string out, err;
+  const int rc = tools_plot("lyapunov-check " + dir + "/ly_section.csv " + dir + "/ly_modes.json 0.6", out, err);
+  INFO(err);
+  REQUIRE(rc == 0);
+  const auto j = nlohmann::json::parse(out);
+  CHECK(j["impacts"] == 399);
+  CHECK(std::fabs(j["exact"].get<double>() - gallop_exponent) < 0.02 * gallop_exponent);
+  CHECK(j["sum_of_exponents_expected"].get<double>() == Approx(2 * std::log(0.6)));
+}
+
+TEST_CASE("tools/results.sh refuses an unknown part, arguments to a part and a missing binary", "[tools]") {
+  const std::string driver = std::string(GALLOP_SOURCE_DIR) + "/tools/results.sh";
+  const std::string results = "RESULTS=" + scratch_dir() + "/results_driver ";
+  CHECK(shell(results + driver + " bogus >/dev/null 2>&1") == 2);
+  CHECK(shell(results + driver + " nominal extra >/dev/null 2>&1") == 2);
+  CHECK(shell(results + driver + " studies not_a_study >/dev/null 2>&1") == 2);
+  CHECK(shell(results + "GALLOP=/nonexistent " + driver + " friction >/dev/null 2>&1") == 2);
+  CHECK(!std::filesystem::exists(scratch_dir() + "/results_driver"));
 }

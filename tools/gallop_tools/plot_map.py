@@ -252,7 +252,6 @@ def table_windows(ax, xkey, ykey, nmax, e_range, g_range):
         rd.fail(PROG, "--table-windows needs the axes table.gamma and contact.restitution")
     e = np.linspace(max(0.0, e_range[0]), min(0.999, e_range[1]), 400)
     handles = []
-    colours = plt.cm.Greys(np.linspace(0.55, 1.0, nmax)) if nmax > 1 else ["k"]
     for n in range(1, nmax + 1):
         g_n = n * math.pi * (1 - e) / (1 + e)
         g_pd = np.sqrt(g_n ** 2 + (2 * (1 + e ** 2) / (1 + e) ** 2) ** 2)

@@ -56,7 +56,6 @@ def main(argv):
         foot = np.array([int(r["foot"]) if r["foot"] != "" else -1 for r in rows])
     except ValueError as e:
         rd.fail(PROG, f"{a.csv}: a value, phase, velocity or foot field is not a number ({e})")
-    classes = [r["class"] for r in rows]
 
     uniq = sorted(set(value.tolist()))
     if not uniq:

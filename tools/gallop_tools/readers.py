@@ -56,55 +56,61 @@ def parse_provenance(comments):
 
 
 def split_lines(path):
-    """(comment lines, non-empty data lines) of a gallop CSV."""
+    """(comment lines, non-empty data lines, the file's line number of each data line)."""
     try:
         with open(path, newline="") as f:
             lines = f.read().splitlines()
     except OSError as e:
         raise InputError(f"{path}: cannot read ({e.strerror})")
     comments = [line for line in lines if line.startswith("#")]
-    body = [line for line in lines if not line.startswith("#") and line.strip()]
-    return comments, body
+    data = [(n, line) for n, line in enumerate(lines, start=1) if not line.startswith("#") and line.strip()]
+    return comments, [line for _, line in data], [n for n, _ in data]
 
 
-def _rows(path, reader, header):
-    """The data rows after a header line, as dicts; a row of another width names its line."""
+def _rows(path, body, numbers):
+    """The header of data lines `body` and the rows after it as dicts; a row of another
+    width names its line of the file."""
+    reader = csv.reader(body)
+    header = next(reader)
     rows = []
-    for n, fields in enumerate(reader, start=2):
+    for n, fields in zip(numbers[1:], reader):
         if len(fields) != len(header):
             raise InputError(f"{path}: line {n}: {len(fields)} fields, header has {len(header)}")
         rows.append(dict(zip(header, fields)))
-    return rows
+    return header, rows
 
 
 def read_table(path, need=()):
     """(meta, header, rows) of a CSV whose first non-`#` line is its header; rows are dicts
     of strings. `need`: columns the header must have."""
-    comments, body = split_lines(path)
+    return _table(path, need)[:3]
+
+
+def _table(path, need=()):
+    """read_table's (meta, header, rows) and each row's line number in the file."""
+    comments, body, numbers = split_lines(path)
     if not body:
         raise InputError(f"{path}: empty (no header line)")
-    reader = csv.reader(body)
-    header = next(reader)
+    header = next(csv.reader(body[:1]))
     missing = [c for c in need if c not in header]
     if missing:
         raise InputError(f"{path}: header lacks column(s) {','.join(missing)} (expected {','.join(need)})")
-    return parse_provenance(comments), header, _rows(path, reader, header)
+    return (parse_provenance(comments),) + _rows(path, body, numbers) + (numbers[1:],)
 
 
 def read_sweep(path):
     """(meta, axis_keys, rows) of a sweep CSV; rows are dicts of strings. meta has the
     first line's fields (format, points, shard, fingerprint) and the provenance."""
-    comments, body = split_lines(path)
+    comments, body, numbers = split_lines(path)
     meta = parse_first_line(comments[0]) if comments else {}
     for k, v in parse_provenance(comments[1:]).items():  # version, study, fixed, run
         meta.setdefault(k, v)
     if not body:
         raise InputError(f"{path}: no header line (not a gallop sweep CSV)")
-    reader = csv.reader(body)
-    header = next(reader)
+    header = next(csv.reader(body[:1]))
     if not header or header[0] != "index" or RESULT_COLUMNS_START not in header:
         raise InputError(f"{path}: header must start with 'index' and contain 'class' (not a gallop sweep CSV)")
-    return meta, header[1:header.index(RESULT_COLUMNS_START)], _rows(path, reader, header)
+    return meta, header[1:header.index(RESULT_COLUMNS_START)], _rows(path, body, numbers)[1]
 
 
 def read_orbit(path):
@@ -119,9 +125,9 @@ def read_section(path):
     """(meta, points) of a `gallop simulate --section` CSV; each point a dict with cycle
     (int, drive periods), phase (float, omega t in [0, 2 pi)), velocity (float, m/s, the
     foot's relative velocity before the event), foot (int) and kind (impact, stick, liftoff)."""
-    meta, _, rows = read_table(path, need=SECTION_COLUMNS)
+    meta, _, rows, numbers = _table(path, need=SECTION_COLUMNS)
     points = []
-    for n, r in enumerate(rows, start=2):
+    for n, r in zip(numbers, rows):
         try:
             points.append({"cycle": int(r["cycle"]), "phase": float(r["phase"]), "velocity": float(r["velocity"]),
                            "foot": int(r["foot"]), "kind": r["kind"]})
@@ -144,10 +150,10 @@ def read_branch(path):
     [,phase_k,velocity_k,pitch_k,pitch_rate_k,foot_k for k = 1 .. Pmax - 1]); each row also
     gets "points": its orbit's P section points in order, dicts of floats phase, velocity,
     pitch, pitch_rate and an int foot (point 0 from phase,velocity,pitch,pitch_rate,foot)."""
-    meta, header, rows = read_table(path)
+    meta, header, rows, numbers = _table(path)
     if header[:3] != ["value", "phase", "velocity"] or "P" not in header or "foot" not in header:
         raise InputError(f"{path}: not a gallop continue branch CSV (header value,phase,velocity,...,P,K,...,foot)")
-    for n, r in enumerate(rows, start=2):
+    for n, r in zip(numbers, rows):
         r["points"] = []
         for sfx in [""] + [f"_{k}" for k in range(1, int(r["P"]))]:
             if f"phase{sfx}" not in r or r[f"phase{sfx}"] == "":
