@@ -56,6 +56,7 @@ import argparse
 import math
 import os
 import re
+from types import SimpleNamespace
 
 import numpy as np
 from matplotlib.colors import ListedColormap, BoundaryNorm
@@ -306,6 +307,219 @@ def small_angle_limit(meta):
     return 0.1
 
 
+def map_grid(a, cols, rows):
+    """The two drawn axes: per axis (x, y) its key and list element, the values per row,
+    the sorted distinct values and their index, the display factor and unit, log or not,
+    the cell edges and centres (display units); and the class grid with its classes."""
+    (xkey, xcomp, xv), (ykey, ycomp, yv) = cols
+
+    def element(key, comp):
+        """An axis over one element of a list key (feet.positions[1]): the key and index."""
+        m = re.fullmatch(r"(.+)\[(\d+)\]", key)
+        return (m.group(1), int(m.group(2))) if m and comp is None else (key, comp)
+
+    g = SimpleNamespace(xv=xv, yv=yv)
+    g.xkey, g.xcomp = element(xkey, xcomp)
+    g.ykey, g.ycomp = element(ykey, ycomp)
+    g.xfac, g.xunit = display_scale(g.xkey)
+    g.yfac, g.yunit = display_scale(g.ykey)
+    g.xs, g.ys = sorted(set(xv)), sorted(set(yv))
+    g.xlog, g.ylog = fg.log_axis(a.logx, g.xs), fg.log_axis(a.logy, g.ys)
+    if (g.xlog and g.xs[0] <= 0) or (g.ylog and g.ys[0] <= 0):
+        rd.fail(PROG, f"{a.csv}: a log axis needs positive values")
+    g.xi = {v: i for i, v in enumerate(g.xs)}
+    g.yi = {v: i for i, v in enumerate(g.ys)}
+    g.xe, g.ye = cell_edges(g.xs, g.xlog) * g.xfac, cell_edges(g.ys, g.ylog) * g.yfac
+    g.xc, g.yc = np.asarray(g.xs) * g.xfac, np.asarray(g.ys) * g.yfac
+    g.shape = (len(g.ys), len(g.xs))
+    return g
+
+
+def draw_panels(a, g, rows):
+    """The class panel and the P/K panel, with their scales and axis labels:
+    (fig, (ax1, ax2), the classes present, the top P/K, the count of each P/K)."""
+    classes = [rd.shown_class(r) for r in rows]
+    present = [c for c in CLASS_ORDER if c in classes] + sorted(set(classes) - set(CLASS_ORDER))
+    cidx = {c: i for i, c in enumerate(present)}
+    cgrid = np.full(g.shape, np.nan)
+    pgrid = np.full(g.shape, np.nan)
+    pk = {}
+    for r in rows:
+        if r["class"] == "periodic":
+            key = period_key(r, a.period_by)
+            pk[key] = pk.get(key, 0) + 1
+    top = [k for k, _ in sorted(pk.items(), key=lambda kv: (-kv[1], kv[0]))[:max(0, a.periods)]]
+    top.sort()
+    # 0: not periodic, 1: other periodic, 2: out_of_model (the period of its equations
+    # says nothing about a crawler), then the top P/K
+    pidx = {k: i + 3 for i, k in enumerate(top)}
+    for r, x, y in zip(rows, g.xv, g.yv):
+        j, i = g.xi[x], g.yi[y]
+        cgrid[i, j] = cidx[rd.shown_class(r)]
+        if r["class"] == "periodic":
+            pgrid[i, j] = pidx.get(period_key(r, a.period_by), 1)
+        else:
+            pgrid[i, j] = 2 if r["class"] == OUT_OF_MODEL else 0
+    g.out_of_model = cgrid == cidx.get(OUT_OF_MODEL, -1)
+
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(14, 6.2), sharex=True, sharey=True)
+    cmap1 = ListedColormap([fg.class_colour(c) for c in present])
+    ax1.pcolormesh(g.xe, g.ye, np.ma.masked_invalid(cgrid), cmap=cmap1,
+                   norm=BoundaryNorm(np.arange(len(present) + 1) - 0.5, len(present)), shading="flat")
+    pcols = [NOT_PERIODIC, OTHER_PERIODIC, CLASS_COLOURS[OUT_OF_MODEL]] + \
+        [PERIOD_COLOURS[i % len(PERIOD_COLOURS)] for i in range(len(top))]
+    ax2.pcolormesh(g.xe, g.ye, np.ma.masked_invalid(pgrid), cmap=ListedColormap(pcols),
+                   norm=BoundaryNorm(np.arange(len(pcols) + 1) - 0.5, len(pcols)), shading="flat")
+
+    def axis_label(key, comp, unit, override):
+        if override:
+            return override
+        text = fg.label(key, unit=unit, component=comp)
+        if key == "feet.positions" and comp is not None:
+            text = f"{'front' if comp == 0 else 'rear'} foot position $x_{comp}$ ({key}[{comp}])" + \
+                (f" [{fg.mathtext_unit(unit)}]" if unit else "")
+        return text
+
+    for ax in (ax1, ax2):
+        if g.xlog:
+            ax.set_xscale("log")
+        if g.ylog:
+            ax.set_yscale("log")
+        ax.set_xlim(g.xe[0], g.xe[-1])
+        ax.set_ylim(g.ye[0], g.ye[-1])
+        ax.set_xlabel(axis_label(g.xkey, g.xcomp, g.xunit, a.xlabel))
+    ax1.set_ylabel(axis_label(g.ykey, g.ycomp, g.yunit, a.ylabel))
+    return fig, (ax1, ax2), present, top, pk
+
+
+def hatch_small_angle(g, axs, rows, meta, extra):
+    """The small-angle model exceeded (heave + pitch maps): out_of_model, or a whole-run
+    pitch past the bound, hatched over both panels."""
+    limit = small_angle_limit(meta)
+    pitch = cell_centres_grid(rows, g.xv, g.yv, g.xi, g.yi, "max_pitch_run_rad", g.shape)
+    exceeded = (np.nan_to_num(pitch, nan=0.0) > limit) | g.out_of_model
+    if not exceeded.any():
+        return
+    for ax in axs:
+        hz = ax.pcolor(g.xe, g.ye, np.ma.masked_where(~exceeded, np.ones(g.shape)), facecolor="none",
+                       edgecolor=HATCH_COLOUR, hatch="////", linewidth=0, zorder=2)
+        hz.set_facecolor("none")
+    extra.append(Patch(facecolor="w", edgecolor=HATCH_COLOUR, hatch="////",
+                       label=f"small-angle model exceeded ($|\\theta| > {limit:g}$ rad)"))
+
+
+def draw_nodes(g, axs, meta, extra):
+    """Foot-position axes: lines at the nodes of the drive mode (a foot between them moves
+    in antiphase with one outside them)."""
+    nodes, what = mode_nodes(meta)
+    for ax in axs:
+        for node in nodes:
+            if g.xkey == "feet.positions" and g.xe[0] <= node * g.xfac <= g.xe[-1]:
+                ax.axvline(node * g.xfac, color="w", lw=2.2, zorder=3)
+                ax.axvline(node * g.xfac, color="k", lw=1.0, ls="--", zorder=3)
+            if g.ykey == "feet.positions" and g.ye[0] <= node * g.yfac <= g.ye[-1]:
+                ax.axhline(node * g.yfac, color="w", lw=2.2, zorder=3)
+                ax.axhline(node * g.yfac, color="k", lw=1.0, ls="--", zorder=3)
+    shown = [f"{v * 1e3:.3f}" for v in nodes]
+    extra.append(Line2D([], [], color="k", ls="--", label=f"{what}: {', '.join(shown)} mm"))
+
+
+def gamma_scales(a, g, axs, rows, extra):
+    """A drive.voltage axis gets a second scale, foot 0's Gamma (the gamma_0 column): its
+    own when Gamma / V is one constant over the map, else that of a reference line of the
+    other axis (the first --mark's, or the middle one), with iso-Gamma contours drawn."""
+    gamma_text = r"foot 0: $\Gamma_0 = A_0\omega^2/g$ (gamma_0)"
+    for key, vals, other, fac, which in ((g.xkey, g.xv, g.yv, g.xfac, "x"), (g.ykey, g.yv, g.xv, g.yfac, "y")):
+        lines = gamma_lines(rows, key, vals, other)
+        if lines is None:
+            continue
+        ratios = list(lines.values())
+        label = gamma_text
+        if max(ratios) - min(ratios) > 1e-6 * max(ratios):
+            want = None
+            if a.mark:
+                try:
+                    mparts = a.mark[0].split(",")
+                    want = float(mparts[1] if which == "x" else mparts[0])
+                except (ValueError, IndexError):
+                    want = None
+            okeys = sorted(lines)
+            ref = min(okeys, key=lambda o: abs(o - want)) if want is not None else okeys[len(okeys) // 2]
+            ratio = lines[ref]
+            okey = g.ykey if which == "x" else g.xkey
+            oscale, ounit = display_scale(okey)
+            label = r"foot 0: $\Gamma_0$ at " + f"{okey} = {ref * oscale:g} {ounit}".rstrip()
+            ggrid = cell_centres_grid(rows, g.xv, g.yv, g.xi, g.yi, "gamma_0", g.shape)
+            levels = [v for v in (1, 1.5, 3, 10, 100, 1000, 1e4) if np.nanmin(ggrid) < v < np.nanmax(ggrid)]
+            if levels:
+                for ax in axs:
+                    ax.contour(g.xc, g.yc, ggrid, levels=levels, colors="w", linewidths=2.0, zorder=3)
+                    cs = ax.contour(g.xc, g.yc, ggrid, levels=levels, colors="k", linewidths=0.8, zorder=3)
+                    for t in ax.clabel(cs, fmt=lambda v: f"$\\Gamma_0$={v:g}", fontsize=7.5, inline=True):
+                        t.set_bbox(dict(boxstyle="round,pad=0.1", fc="w", ec="none", alpha=0.8))
+                extra.append(Line2D([], [], color="k", lw=0.8, label=r"foot 0: $\Gamma_0$ = const."))
+        else:
+            ratio = ratios[0]
+        k = ratio / fac
+        fwd, inv = (lambda v, k=k: v * k), (lambda gamma, k=k: gamma / k)
+        for ax in axs:
+            sec = ax.secondary_xaxis("top", functions=(fwd, inv)) if which == "x" else \
+                ax.secondary_yaxis("right", functions=(fwd, inv))
+            (sec.set_xlabel if which == "x" else sec.set_ylabel)(label, fontsize=9)
+
+
+def legend_handles(a, rows, present, top, pk):
+    """The class panel's legend (each class with its share) and the P/K panel's."""
+    n = len(rows)
+    fr = rd.class_fractions(rows, shown=True)
+    h1 = [Patch(color=fg.class_colour(c), label=f"{CLASS_LABELS.get(c, c)} {pct(fr.get(c, 0))}") for c in present]
+    h2 = [Patch(color=PERIOD_COLOURS[i % len(PERIOD_COLOURS)],
+                label=(f"P/K={k[0]}/{k[1]} " if a.period_by == "pk" else f"P={k[0]} ") + pct(pk[k] / n))
+          for i, k in enumerate(top)]
+    other = sum(pk.values()) - sum(pk[k] for k in top)
+    if other:
+        h2.append(Patch(color=OTHER_PERIODIC, label=f"other periodic {pct(other / n)}"))
+    if OUT_OF_MODEL in fr:
+        h2.append(Patch(color=CLASS_COLOURS[OUT_OF_MODEL], label=f"out of model {pct(fr[OUT_OF_MODEL])}"))
+    h2.append(Patch(color=NOT_PERIODIC, label="not periodic"))
+    return h1, h2
+
+
+def draw_table_windows(a, g, axs):
+    """--table-windows over both panels; its legend entries."""
+    lo_e = min(g.ys if g.ykey == "contact.restitution" else g.xs)
+    hi_e = max(g.ys if g.ykey == "contact.restitution" else g.xs)
+    gvals = g.xs if g.xkey == "table.gamma" else g.ys
+    gfac = g.xfac if g.xkey == "table.gamma" else g.yfac
+    g_range = (cell_edges(gvals, g.xlog if g.xkey == "table.gamma" else g.ylog)[[0, -1]] * gfac)
+    for ax in axs:
+        windows = table_windows(ax, g.xkey, g.ykey, a.windows, (lo_e, hi_e), g_range)
+    return windows
+
+
+CURVE_STYLES = {"fold": ("-", "#D81B60"), "flip": ("--", "#1E88E5")}
+
+
+def draw_curve(g, axs, path):
+    """One --curves file over both panels; its legend entry."""
+    try:
+        cmeta, crows = rd.read_curve(path)
+    except rd.InputError as e:
+        rd.fail(PROG, str(e))
+    k1, k2 = cmeta.get("vary"), cmeta.get("vary2")
+    if {k1, k2} != {g.xkey, g.ykey}:
+        rd.fail(PROG, f"--curves {path}: its keys {k1}, {k2} are not the map's axes {g.xkey}, {g.ykey}")
+    v1 = [rd.to_float(r["value"]) for r in crows]
+    v2 = [rd.to_float(r["value2"]) for r in crows]
+    cx, cy = (v1, v2) if k1 == g.xkey else (v2, v1)
+    follow = cmeta.get("follow", "curve")
+    ls, colour = CURVE_STYLES.get(follow, ("-", "k"))
+    for ax in axs:
+        ax.plot([v * g.xfac for v in cx], [v * g.yfac for v in cy], ls, color="w", lw=2.6, zorder=6)
+        ax.plot([v * g.xfac for v in cx], [v * g.yfac for v in cy], ls, color=colour, lw=1.4, zorder=7)
+    return Line2D([], [], color=colour, ls=ls, lw=1.4, label=f"{follow} curve ({os.path.basename(path)})")
+
+
 def main(argv):
     p = argparse.ArgumentParser(prog=PROG, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("csv", help="sweep CSV (gallop sweep / gallop merge output)")
@@ -339,227 +553,45 @@ def main(argv):
         return categorical_strips(a, meta, cols[0][0], cols[0][2], rows)
     if a.swap:
         cols = cols[::-1]
-    (xkey, xcomp, xv), (ykey, ycomp, yv) = cols
-
-    def element(key, comp):
-        """An axis over one element of a list key (feet.positions[1]): the key and index."""
-        m = re.fullmatch(r"(.+)\[(\d+)\]", key)
-        return (m.group(1), int(m.group(2))) if m and comp is None else (key, comp)
-
-    xkey, xcomp = element(xkey, xcomp)
-    ykey, ycomp = element(ykey, ycomp)
-    xfac, xunit = display_scale(xkey)
-    yfac, yunit = display_scale(ykey)
-    xs = sorted(set(xv))
-    ys = sorted(set(yv))
-    xlog = fg.log_axis(a.logx, xs)
-    ylog = fg.log_axis(a.logy, ys)
-    if (xlog and xs[0] <= 0) or (ylog and ys[0] <= 0):
-        rd.fail(PROG, f"{a.csv}: a log axis needs positive values")
-    xi = {v: i for i, v in enumerate(xs)}
-    yi = {v: i for i, v in enumerate(ys)}
-
-    classes = [rd.shown_class(r) for r in rows]
-    present = [c for c in CLASS_ORDER if c in classes] + sorted(set(classes) - set(CLASS_ORDER))
-    cidx = {c: i for i, c in enumerate(present)}
-    cgrid = np.full((len(ys), len(xs)), np.nan)
-    pgrid = np.full((len(ys), len(xs)), np.nan)
-
-    pk = {}
-    for r in rows:
-        if r["class"] == "periodic":
-            key = period_key(r, a.period_by)
-            pk[key] = pk.get(key, 0) + 1
-    top = [k for k, _ in sorted(pk.items(), key=lambda kv: (-kv[1], kv[0]))[:max(0, a.periods)]]
-    top.sort()
-    # 0: not periodic, 1: other periodic, 2: out_of_model (the period of its equations
-    # says nothing about a crawler), then the top P/K
-    pidx = {k: i + 3 for i, k in enumerate(top)}
-    for r, x, y in zip(rows, xv, yv):
-        j, i = xi[x], yi[y]
-        cgrid[i, j] = cidx[rd.shown_class(r)]
-        if r["class"] == "periodic":
-            pgrid[i, j] = pidx.get(period_key(r, a.period_by), 1)
-        else:
-            pgrid[i, j] = 2 if r["class"] == OUT_OF_MODEL else 0
-
-    n = len(rows)
-    fr = rd.class_fractions(rows, shown=True)
-    xe = cell_edges(xs, xlog) * xfac
-    ye = cell_edges(ys, ylog) * yfac
-    xc = np.asarray(xs) * xfac
-    yc = np.asarray(ys) * yfac
-
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(14, 6.2), sharex=True, sharey=True)
-    cmap1 = ListedColormap([CLASS_COLOURS.get(c, fg.UNKNOWN_CLASS_COLOUR) for c in present])
-    ax1.pcolormesh(xe, ye, np.ma.masked_invalid(cgrid), cmap=cmap1,
-                   norm=BoundaryNorm(np.arange(len(present) + 1) - 0.5, len(present)), shading="flat")
-    pcols = [NOT_PERIODIC, OTHER_PERIODIC, CLASS_COLOURS[OUT_OF_MODEL]] + \
-        [PERIOD_COLOURS[i % len(PERIOD_COLOURS)] for i in range(len(top))]
-    ax2.pcolormesh(xe, ye, np.ma.masked_invalid(pgrid), cmap=ListedColormap(pcols),
-                   norm=BoundaryNorm(np.arange(len(pcols) + 1) - 0.5, len(pcols)), shading="flat")
-
-    def axis_label(key, comp, unit, override):
-        if override:
-            return override
-        text = fg.label(key, unit=unit, component=comp)
-        if key == "feet.positions" and comp is not None:
-            text = f"{'front' if comp == 0 else 'rear'} foot position $x_{comp}$ ({key}[{comp}])" + \
-                (f" [{fg.mathtext_unit(unit)}]" if unit else "")
-        return text
-
-    for ax in (ax1, ax2):
-        if xlog:
-            ax.set_xscale("log")
-        if ylog:
-            ax.set_yscale("log")
-        ax.set_xlim(xe[0], xe[-1])
-        ax.set_ylim(ye[0], ye[-1])
-        ax.set_xlabel(axis_label(xkey, xcomp, xunit, a.xlabel))
-    ax1.set_ylabel(axis_label(ykey, ycomp, yunit, a.ylabel))
+    g = map_grid(a, cols, rows)
+    fig, axs, present, top, pk = draw_panels(a, g, rows)
     extra = []
-
-    # The small-angle model exceeded (heave + pitch maps): out_of_model, or a whole-run
-    # pitch past the bound, hatched over both panels.
-    limit = small_angle_limit(meta)
-    pitch = cell_centres_grid(rows, xv, yv, xi, yi, "max_pitch_run_rad", cgrid.shape)
-    exceeded = (np.nan_to_num(pitch, nan=0.0) > limit) | (cgrid == cidx.get(OUT_OF_MODEL, -1))
-    if exceeded.any():
-        for ax in (ax1, ax2):
-            hz = ax.pcolor(xe, ye, np.ma.masked_where(~exceeded, np.ones_like(cgrid)), facecolor="none",
-                           edgecolor=HATCH_COLOUR, hatch="////", linewidth=0, zorder=2)
-            hz.set_facecolor("none")
-        extra.append(Patch(facecolor="w", edgecolor=HATCH_COLOUR, hatch="////",
-                           label=f"small-angle model exceeded ($|\\theta| > {limit:g}$ rad)"))
-
-    # Foot-position axes: lines at the nodes of the drive mode (a foot between them moves
-    # in antiphase with one outside them).
-    if a.nodes == "auto" and "feet.positions" in (xkey, ykey):
-        nodes, what = mode_nodes(meta)
-        for ax in (ax1, ax2):
-            for node in nodes:
-                if xkey == "feet.positions" and xe[0] <= node * xfac <= xe[-1]:
-                    ax.axvline(node * xfac, color="w", lw=2.2, zorder=3)
-                    ax.axvline(node * xfac, color="k", lw=1.0, ls="--", zorder=3)
-                if ykey == "feet.positions" and ye[0] <= node * yfac <= ye[-1]:
-                    ax.axhline(node * yfac, color="w", lw=2.2, zorder=3)
-                    ax.axhline(node * yfac, color="k", lw=1.0, ls="--", zorder=3)
-        shown = [f"{v * 1e3:.3f}" for v in nodes]
-        extra.append(Line2D([], [], color="k", ls="--", label=f"{what}: {', '.join(shown)} mm"))
-
-    # A drive.voltage axis gets a second scale, foot 0's Gamma (the gamma_0 column): its
-    # own when Gamma / V is one constant over the map, else that of a reference line of the
-    # other axis (the first --mark's, or the middle one), with iso-Gamma contours drawn.
-    gamma_text = r"foot 0: $\Gamma_0 = A_0\omega^2/g$ (gamma_0)"
-    for key, vals, other, fac, ofac, which in ((xkey, xv, yv, xfac, yfac, "x"), (ykey, yv, xv, yfac, xfac, "y")):
-        lines = gamma_lines(rows, key, vals, other)
-        if lines is None:
-            continue
-        ratios = list(lines.values())
-        label = gamma_text
-        if max(ratios) - min(ratios) > 1e-6 * max(ratios):
-            want = None
-            if a.mark:
-                try:
-                    mparts = a.mark[0].split(",")
-                    want = float(mparts[1] if which == "x" else mparts[0])
-                except (ValueError, IndexError):
-                    want = None
-            okeys = sorted(lines)
-            ref = min(okeys, key=lambda o: abs(o - want)) if want is not None else okeys[len(okeys) // 2]
-            ratio = lines[ref]
-            okey = ykey if which == "x" else xkey
-            oscale, ounit = display_scale(okey)
-            label = r"foot 0: $\Gamma_0$ at " + f"{okey} = {ref * oscale:g} {ounit}".rstrip() + \
-                r""
-            ggrid = cell_centres_grid(rows, xv, yv, xi, yi, "gamma_0", cgrid.shape)
-            levels = [v for v in (1, 1.5, 3, 10, 100, 1000, 1e4) if np.nanmin(ggrid) < v < np.nanmax(ggrid)]
-            if levels:
-                for ax in (ax1, ax2):
-                    ax.contour(xc, yc, ggrid, levels=levels, colors="w", linewidths=2.0, zorder=3)
-                    cs = ax.contour(xc, yc, ggrid, levels=levels, colors="k", linewidths=0.8, zorder=3)
-                    for t in ax.clabel(cs, fmt=lambda v: f"$\\Gamma_0$={v:g}", fontsize=7.5, inline=True):
-                        t.set_bbox(dict(boxstyle="round,pad=0.1", fc="w", ec="none", alpha=0.8))
-                extra.append(Line2D([], [], color="k", lw=0.8, label=r"foot 0: $\Gamma_0$ = const."))
-        else:
-            ratio = ratios[0]
-        k = ratio / fac
-        fwd, inv = (lambda v, k=k: v * k), (lambda g, k=k: g / k)
-        for ax in (ax1, ax2):
-            sec = ax.secondary_xaxis("top", functions=(fwd, inv)) if which == "x" else \
-                ax.secondary_yaxis("right", functions=(fwd, inv))
-            (sec.set_xlabel if which == "x" else sec.set_ylabel)(label, fontsize=9)
+    hatch_small_angle(g, axs, rows, meta, extra)
+    if a.nodes == "auto" and "feet.positions" in (g.xkey, g.ykey):
+        draw_nodes(g, axs, meta, extra)
+    gamma_scales(a, g, axs, rows, extra)
     pad = 14 if a.mark else 6  # room for a mark on the top edge
-    ax1.set_title("motion class", pad=pad)
-    ax2.set_title(pad=pad, label="period of the periodic points: $P$ impacts / $K$ drive periods" if a.period_by == "pk" else
-                  "period of the periodic points: $P$ impacts in the pattern (any $K$)")
-
-    h1 = [Patch(color=CLASS_COLOURS.get(c, fg.UNKNOWN_CLASS_COLOUR), label=f"{CLASS_LABELS.get(c, c)} {pct(fr.get(c, 0))}")
-          for c in present]
-    h2 = [Patch(color=PERIOD_COLOURS[i % len(PERIOD_COLOURS)],
-                label=(f"P/K={k[0]}/{k[1]} " if a.period_by == "pk" else f"P={k[0]} ") + pct(pk[k] / n)) for i, k in enumerate(top)]
-    other = sum(pk.values()) - sum(pk[k] for k in top)
-    if other:
-        h2.append(Patch(color=OTHER_PERIODIC, label=f"other periodic {pct(other / n)}"))
-    if OUT_OF_MODEL in fr:
-        h2.append(Patch(color=CLASS_COLOURS[OUT_OF_MODEL], label=f"out of model {pct(fr[OUT_OF_MODEL])}"))
-    h2.append(Patch(color=NOT_PERIODIC, label="not periodic"))
-
+    axs[0].set_title("motion class", pad=pad)
+    axs[1].set_title(pad=pad, label="period of the periodic points: $P$ impacts / $K$ drive periods"
+                     if a.period_by == "pk" else "period of the periodic points: $P$ impacts in the pattern (any $K$)")
+    h1, h2 = legend_handles(a, rows, present, top, pk)
     if a.table_windows:
-        lo_e = min(ys if ykey == "contact.restitution" else xs)
-        hi_e = max(ys if ykey == "contact.restitution" else xs)
-        gvals = xs if xkey == "table.gamma" else ys
-        gfac = xfac if xkey == "table.gamma" else yfac
-        g_range = (cell_edges(gvals, xlog if xkey == "table.gamma" else ylog)[[0, -1]] * gfac)
-        for ax in (ax1, ax2):
-            windows = table_windows(ax, xkey, ykey, a.windows, (lo_e, hi_e), g_range)
-        extra += windows
-
-    curve_styles = {"fold": ("-", "#D81B60"), "flip": ("--", "#1E88E5")}
+        extra += draw_table_windows(a, g, axs)
     for path in a.curves:
-        try:
-            cmeta, crows = rd.read_curve(path)
-        except rd.InputError as e:
-            rd.fail(PROG, str(e))
-        k1, k2 = cmeta.get("vary"), cmeta.get("vary2")
-        if {k1, k2} != {xkey, ykey}:
-            rd.fail(PROG, f"--curves {path}: its keys {k1}, {k2} are not the map's axes {xkey}, {ykey}")
-        v1 = [rd.to_float(r["value"]) for r in crows]
-        v2 = [rd.to_float(r["value2"]) for r in crows]
-        cx, cy = (v1, v2) if k1 == xkey else (v2, v1)
-        follow = cmeta.get("follow", "curve")
-        ls, colour = curve_styles.get(follow, ("-", "k"))
-        for ax in (ax1, ax2):
-            ax.plot([v * xfac for v in cx], [v * yfac for v in cy], ls, color="w", lw=2.6, zorder=6)
-            ax.plot([v * xfac for v in cx], [v * yfac for v in cy], ls, color=colour, lw=1.4, zorder=7)
-        extra.append(Line2D([], [], color=colour, ls=ls, lw=1.4, label=f"{follow} curve ({os.path.basename(path)})"))
-
+        extra.append(draw_curve(g, axs, path))
     for m in a.mark:
         mx, my, mark_label = fg.parse_mark(PROG, m)
-        if a.swap and len(axes) == 1:
+        if a.swap and len(axes) == 1:  # a list key's two elements: the mark's too
             mx, my = my, mx
         fx = fy = 0.0
         if mark_label is not None:  # where the label goes
-            fx = fg.axis_fraction(mx * xfac, xe[0], xe[-1], xlog)
-            fy = fg.axis_fraction(my * yfac, ye[0], ye[-1], ylog)
-        for ax in (ax1, ax2):
-            fg.draw_mark(ax, mx * xfac, my * yfac, mark_label, fx, fy)
-
+            fx = fg.axis_fraction(mx * g.xfac, g.xe[0], g.xe[-1], g.xlog)
+            fy = fg.axis_fraction(my * g.yfac, g.ye[0], g.ye[-1], g.ylog)
+        for ax in axs:
+            fg.draw_mark(ax, mx * g.xfac, my * g.yfac, mark_label, fx, fy)
     if a.overlay:
         hook = load_overlay(a.overlay)
-        for ax, panel in ((ax1, "class"), (ax2, "period")):
-            hook(ax, {"panel": panel, "xkey": xkey, "ykey": ykey, "xscale": xfac, "yscale": yfac,
+        for ax, panel in zip(axs, ("class", "period")):
+            hook(ax, {"panel": panel, "xkey": g.xkey, "ykey": g.ykey, "xscale": g.xfac, "yscale": g.yfac,
                       "rows": rows, "meta": meta})
-
-    ax1.legend(handles=h1 + extra, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3 if len(extra) < 2 else 2,
-               fontsize=8.5, frameon=False)
-    ax2.legend(handles=h2, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, fontsize=8.5, frameon=False)
+    axs[0].legend(handles=h1 + extra, loc="upper center", bbox_to_anchor=(0.5, -0.13),
+                  ncol=3 if len(extra) < 2 else 2, fontsize=8.5, frameon=False)
+    axs[1].legend(handles=h2, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, fontsize=8.5, frameon=False)
     shard = meta.get("shard", "1/1")
     name = meta.get("study") or os.path.basename(a.csv)
-    title = a.title or f"{name}: {n} points" + ("" if shard == "1/1" else f" (shard {shard})")
+    title = a.title or f"{name}: {len(rows)} points" + ("" if shard == "1/1" else f" (shard {shard})")
     sub = "" if a.title else fg.provenance_subtitle(meta)
     fig.suptitle(title + (f"\n{sub}" if sub else ""), fontsize=None if not sub else 11)
     fig.tight_layout()
     fg.save_figure(fig, a.out, a.dpi, PROG)
     return 0
-
