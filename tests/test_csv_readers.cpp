@@ -154,7 +154,8 @@ TEST_CASE("tools/plot: the package's readers and plots take what gallop writes",
   REQUIRE(run_cli("orbit --set model.kind=table --set contact.restitution=0.5 --set init.height=1e-10 "
                   "--set init.velocity=1.6e-4 --vary table.gamma=1.45:1.55:3 --transient 100 --impacts 16 --out " +
                   dir + "/tp_orbit.csv").exit_code == 0);
-  const int map_rc = tools_plot("map " + dir + "/tp_sweep.csv --out " + dir + "/tp_map.png --mark 1.4,0.5,here", out, err);
+  const int map_rc =
+      tools_plot("map " + dir + "/tp_sweep.csv --out " + dir + "/tp_map.png --mark 1.4,0.5,here", out, err);
   if (map_rc == 3) {
     CHECK(err.find("no Python interpreter with matplotlib") != std::string::npos);
     WARN("plots skipped: " << err);
@@ -188,7 +189,8 @@ TEST_CASE("tools/plot: an interpreter without matplotlib is named, a check witho
   CHECK(tools_plot("check-readme-numbers", out, err, "GALLOP_PYTHON=" + bare) == 77);
   // The standard-library commands run on it.
   CHECK(tools_plot("stable-points 0.5:1:1.45", out, err, "GALLOP_PYTHON=" + bare) == 0);
-  CHECK(out.find("model.kind=table table.frequency=30000 table.gamma=1.45 contact.restitution=0.5") != std::string::npos);
+  CHECK(out.find("model.kind=table table.frequency=30000 table.gamma=1.45 contact.restitution=0.5") !=
+        std::string::npos);
 }
 
 TEST_CASE("tools/plot lyapunov-check: the exponent from the section alone is gallop's", "[csv][tools]") {
@@ -208,7 +210,8 @@ TEST_CASE("tools/plot lyapunov-check: the exponent from the section alone is gal
   REQUIRE(rc == 0);
   const auto j = nlohmann::json::parse(out);
   CHECK(j["impacts"] == 399);
-  CHECK(std::fabs(j["exact"].get<double>() - gallop_exponent) < 0.02 * gallop_exponent);
+  // They agree to 2e-4 here; the long-flight estimate (bouncing_ball) is 10 % off.
+  CHECK(std::fabs(j["exact"].get<double>() - gallop_exponent) < 2e-3 * gallop_exponent);
   CHECK(j["sum_of_exponents_expected"].get<double>() == Approx(2 * std::log(0.6)));
 }
 

@@ -66,7 +66,8 @@ def main(argv):
         top = max(abs(min(finite)), abs(max(finite)), 1e-300)
         norm = TwoSlopeNorm(vmin=-top, vcenter=0.0, vmax=top)
 
-        mesh = ax.pcolormesh(fg.cell_edges(xs, False), fg.cell_edges(ys, False), grid, cmap="RdBu_r", norm=norm, shading="flat")
+        mesh = ax.pcolormesh(fg.cell_edges(xs, False), fg.cell_edges(ys, False), grid, cmap="RdBu_r", norm=norm,
+                             shading="flat")
         fig.colorbar(mesh, ax=ax, label="mean forward speed (m/s, +x)")
         px = [number(r[kx]) for r, q, g in zip(rows, periodic, gait) if q and g]
         py = [number(r[ky]) for r, q, g in zip(rows, periodic, gait) if q and g]

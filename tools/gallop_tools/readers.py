@@ -141,7 +141,8 @@ def read_curve(path):
     value,value2,phase,... with meta's vary / vary2 / follow from its `# vary=` line."""
     meta, header, rows = read_table(path)
     if header[:2] != ["value", "value2"] or "vary2" not in meta:
-        raise InputError(f"{path}: not a gallop continue curve CSV (header value,value2,... and a # vary=... vary2= line)")
+        raise InputError(f"{path}: not a gallop continue curve CSV "
+                         "(header value,value2,... and a # vary=... vary2= line)")
     return meta, rows
 
 
