@@ -20,7 +20,7 @@ out_of_model (heave + pitch maps): the body's pitch passed the small-angle bound
 run, so the small-angle equations say nothing about a crawler there; it has its own
 colour and legend entry in both panels.
 
-Shared palettes (tools/gallop_csv.py): the classes in one set of colours in every
+Shared palettes (tools/gallop_tools/figure.py): the classes in one set of colours in every
 figure, P/K values in another that shares no hue with it (blues, yellows, slates).
 Axis labels come from the CSV's key names, with the units `gallop params --json`
 gives (build/gallop or $GALLOP; a built-in table when no binary runs), in mathtext.
@@ -52,33 +52,25 @@ Overlay hook: --overlay FILE.py loads FILE.py and calls its
 for mm), "rows": the CSV rows (dicts of strings), "meta": the first-line fields}.
 --mark X,Y[,LABEL] (repeatable) marks a point, in the CSV's units (SI).
 """
-import re
 import argparse
 import math
 import os
-import sys
+import re
+from types import SimpleNamespace
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import gallop_csv as gc  # noqa: E402
+import numpy as np
+from matplotlib.colors import ListedColormap, BoundaryNorm
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 
-import matplotlib  # noqa: E402
+from . import figure as fg
+from . import readers as rd
+from .figure import CLASS_COLOURS, CLASS_ORDER, NOT_PERIODIC, OTHER_PERIODIC, PERIOD_COLOURS, cell_edges, plt
+from .gallop import run_json, unit_of
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.colors import ListedColormap, BoundaryNorm  # noqa: E402
-from matplotlib.patches import Patch  # noqa: E402
-from matplotlib.lines import Line2D  # noqa: E402
-
-PROG = "plot_map"
-
-CLASS_ORDER = gc.CLASS_ORDER
-CLASS_COLOURS = gc.CLASS_COLOURS
+PROG = "tools/plot map"
 CLASS_LABELS = {"out_of_model": "out_of_model (pitch past the small-angle bound)"}
 OUT_OF_MODEL = "out_of_model"
-PERIOD_COLOURS = gc.PERIOD_COLOURS
-OTHER_PERIODIC = gc.OTHER_PERIODIC
-NOT_PERIODIC = gc.NOT_PERIODIC
 HATCH_COLOUR = "#9A9A9A"  # the small-angle shading: visible on black and on white
 
 
@@ -86,22 +78,9 @@ def pct(f):
     return f"{100 * f:.1f}%" if f == 0 or f >= 0.001 else f"{100 * f:.2g}%"
 
 
-def cell_edges(values, log):
-    v = np.asarray(values, dtype=float)
-    if len(v) == 1:
-        w = abs(v[0]) * 0.05 or 0.5
-        return np.array([v[0] / 1.1, v[0] * 1.1]) if log else np.array([v[0] - w, v[0] + w])
-    if log:
-        lv = np.log(v)
-        mid = (lv[:-1] + lv[1:]) / 2
-        return np.exp(np.concatenate([[2 * lv[0] - mid[0]], mid, [2 * lv[-1] - mid[-1]]]))
-    mid = (v[:-1] + v[1:]) / 2
-    return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
-
-
 def display_scale(key):
     """(factor, unit) to draw an axis with: metres -> mm, else as is."""
-    unit = gc.unit_of(key)
+    unit = unit_of(key)
     if unit == "m":
         return 1e3, "mm"
     return 1.0, unit
@@ -116,7 +95,7 @@ def axis_columns(axes, rows, path):
             try:
                 vals = [float(r[key]) for r in rows]
             except ValueError:
-                gc.fail(PROG, f"{path}: axis {key} is not numeric (a map needs two numeric axes)")
+                rd.fail(PROG, f"{path}: axis {key} is not numeric (a map needs two numeric axes)")
             out.append((key, None, vals))
         return out
     if len(axes) == 1:
@@ -131,7 +110,7 @@ def axis_columns(axes, rows, path):
             return [(key, None, [float(r[key]) for r in rows])]
         except ValueError:
             return [(key, None, [r[key] for r in rows])]  # categories (floor.material, lists)
-    gc.fail(PROG, f"{path}: {len(axes)} axes ({','.join(axes)}): a map draws one or two")
+    rd.fail(PROG, f"{path}: {len(axes)} axes ({','.join(axes)}): a map draws one or two")
 
 
 def cell_centres_grid(rows, xv, yv, xi, yi, column, shape):
@@ -139,7 +118,7 @@ def cell_centres_grid(rows, xv, yv, xi, yi, column, shape):
     g = np.full(shape, np.nan)
     for r, x, y in zip(rows, xv, yv):
         try:
-            g[yi[y], xi[x]] = gc.to_float(r.get(column, ""))
+            g[yi[y], xi[x]] = rd.to_float(r.get(column, ""))
         except ValueError:
             pass
     return g
@@ -169,7 +148,7 @@ def mode_nodes(meta):
     for k, v in fixed:
         if not k.startswith("feet."):  # the feet are massless: the modes do not depend on them
             args += ["--set", f"{k}={v}"]
-    j = gc.run_gallop_json(args)
+    j = run_json(args)
     if isinstance(j, dict) and j.get("modes"):
         f = j.get("drive_frequency_hz")
         modes = [m for m in j["modes"] if m.get("nodes_m")]
@@ -191,7 +170,7 @@ def gamma_lines(rows, key, vals, other):
         return None
     r = {}
     for row, v, o in zip(rows, vals, other):
-        g = gc.to_float(row.get("gamma_0", ""))
+        g = rd.to_float(row.get("gamma_0", ""))
         if math.isnan(g) or v <= 0:
             return None
         r.setdefault(o, []).append(g / v)
@@ -210,9 +189,9 @@ def categorical_strips(a, meta, key, vals, rows):
     if numeric:
         fac, unit = display_scale(key)
         uniq = sorted(set(vals))
-        log = a.logx == "yes" or (a.logx == "auto" and gc.is_log_spaced(uniq))
+        log = fg.log_axis(a.logx, uniq)
         if log and uniq[0] <= 0:
-            gc.fail(PROG, f"{a.csv}: a log axis needs positive values")
+            rd.fail(PROG, f"{a.csv}: a log axis needs positive values")
         edges = cell_edges(uniq, log) * fac
         pos = {v: i for i, v in enumerate(uniq)}
     else:
@@ -231,7 +210,7 @@ def categorical_strips(a, meta, key, vals, rows):
     for r, v in zip(rows, vals):
         i = pos[v]
         c = r["class"]
-        ax1.axvspan(edges[i], edges[i + 1], color=CLASS_COLOURS.get(gc.shown_class(r), gc.UNKNOWN_CLASS_COLOUR), lw=0)
+        ax1.axvspan(edges[i], edges[i + 1], color=CLASS_COLOURS.get(rd.shown_class(r), fg.UNKNOWN_CLASS_COLOUR), lw=0)
         if c == "periodic":
             col = pcol.get(period_key(r, a.period_by), OTHER_PERIODIC)
         else:
@@ -246,10 +225,10 @@ def categorical_strips(a, meta, key, vals, rows):
     if not numeric:
         ax2.set_xticks(range(len(uniq)))
         ax2.set_xticklabels(uniq, rotation=30 if max(len(u) for u in uniq) > 8 else 0)
-    ax2.set_xlabel(a.xlabel or gc.label(key, unit=unit))
-    fr = gc.class_fractions(rows, shown=True)
+    ax2.set_xlabel(a.xlabel or fg.label(key, unit=unit))
+    fr = rd.class_fractions(rows, shown=True)
     present = [c for c in CLASS_ORDER if c in fr] + sorted(set(fr) - set(CLASS_ORDER))
-    h1 = [Patch(color=CLASS_COLOURS.get(c, gc.UNKNOWN_CLASS_COLOUR), label=f"{c} {pct(fr[c])}") for c in present]
+    h1 = [Patch(color=CLASS_COLOURS.get(c, fg.UNKNOWN_CLASS_COLOUR), label=f"{c} {pct(fr[c])}") for c in present]
     h2 = [Patch(color=pcol[k], label=(f"P/K={k[0]}/{k[1]} " if a.period_by == "pk" else f"P={k[0]} ") + pct(pk[k] / n))
           for k in top]
     other = sum(pk.values()) - sum(pk[k] for k in top)
@@ -261,20 +240,19 @@ def categorical_strips(a, meta, key, vals, rows):
     ax2.legend(handles=h2, loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8, frameon=False,
                ncol=1 if len(h2) <= 4 else 2)
     name = meta.get("study") or os.path.basename(a.csv)
-    sub = "" if a.title else gc.provenance_subtitle(meta)
+    sub = "" if a.title else fg.provenance_subtitle(meta)
     fig.suptitle((a.title or f"{name}: {n} points, one axis") + (f"\n{sub}" if sub else ""), fontsize=11)
     fig.tight_layout()
-    gc.save_figure(fig, a.out, a.dpi, PROG)
+    fg.save_figure(fig, a.out, a.dpi, PROG)
     return 0
 
 
 def table_windows(ax, xkey, ykey, nmax, e_range, g_range):
     keys = {xkey, ykey}
     if keys != {"table.gamma", "contact.restitution"}:
-        gc.fail(PROG, "--table-windows needs the axes table.gamma and contact.restitution")
+        rd.fail(PROG, "--table-windows needs the axes table.gamma and contact.restitution")
     e = np.linspace(max(0.0, e_range[0]), min(0.999, e_range[1]), 400)
     handles = []
-    colours = plt.cm.Greys(np.linspace(0.55, 1.0, nmax)) if nmax > 1 else ["k"]
     for n in range(1, nmax + 1):
         g_n = n * math.pi * (1 - e) / (1 + e)
         g_pd = np.sqrt(g_n ** 2 + (2 * (1 + e ** 2) / (1 + e) ** 2) ** 2)
@@ -306,14 +284,14 @@ def load_overlay(path):
     import importlib.util
     spec = importlib.util.spec_from_file_location("gallop_plot_overlay", path)
     if spec is None or spec.loader is None:
-        gc.fail(PROG, f"{path}: cannot load the overlay module")
+        rd.fail(PROG, f"{path}: cannot load the overlay module")
     mod = importlib.util.module_from_spec(spec)
     try:
         spec.loader.exec_module(mod)
     except Exception as e:  # noqa: BLE001 - any error of user code is one line
-        gc.fail(PROG, f"{path}: overlay module failed to load ({e})")
+        rd.fail(PROG, f"{path}: overlay module failed to load ({e})")
     if not hasattr(mod, "overlay"):
-        gc.fail(PROG, f"{path}: overlay module has no function overlay(ax, info)")
+        rd.fail(PROG, f"{path}: overlay module has no function overlay(ax, info)")
     return mod.overlay
 
 
@@ -329,45 +307,10 @@ def small_angle_limit(meta):
     return 0.1
 
 
-def main(argv=None):
-    p = argparse.ArgumentParser(prog="tools/plot map", description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("csv", help="sweep CSV (gallop sweep / gallop merge output)")
-    p.add_argument("--out", required=True, help="PNG to write")
-    p.add_argument("--title", default=None, help="figure title (default: the CSV's name and point count)")
-    p.add_argument("--swap", action="store_true", help="first axis on y, second on x")
-    p.add_argument("--logx", choices=["auto", "yes", "no"], default="auto")
-    p.add_argument("--logy", choices=["auto", "yes", "no"], default="auto")
-    p.add_argument("--xlabel", default=None)
-    p.add_argument("--ylabel", default=None)
-    p.add_argument("--period-by", choices=["pk", "p"], default="pk",
-                   help="right panel colours: by P/K (default) or by P alone (for long flights, where K varies)")
-    p.add_argument("--periods", type=int, default=9, help="distinct P/K colours before 'other periodic' (default 9)")
-    p.add_argument("--table-windows", action="store_true",
-                   help="draw Gamma_n(e) and Gamma_n,PD(e) (model.md s.4) over a table.gamma x contact.restitution map")
-    p.add_argument("--windows", type=int, default=4, help="n = 1..N for --table-windows (default 4)")
-    p.add_argument("--mark", action="append", default=[], metavar="X,Y[,LABEL]",
-                   help="mark a point (axis units of the CSV, SI); repeatable")
-    p.add_argument("--nodes", choices=["auto", "no"], default="auto",
-                   help="foot-position axes: lines at the drive mode's nodes (gallop modes --json; default auto)")
-    p.add_argument("--curves", action="append", default=[], metavar="FILE.csv",
-                   help="a gallop continue --vary2 curve CSV to draw over both panels (repeatable)")
-    p.add_argument("--overlay", default=None, metavar="FILE.py",
-                   help="module with overlay(ax, info), called for each panel")
-    p.add_argument("--dpi", type=int, default=160, help="resolution of the PNG (default 160)")
-    a = p.parse_args(argv)
-
-    try:
-        meta, axes, rows = gc.read_sweep(a.csv)
-    except gc.InputError as e:
-        gc.fail(PROG, str(e))
-    if not rows:
-        gc.fail(PROG, f"{a.csv}: no data rows")
-    cols = axis_columns(axes, rows, a.csv)
-    if len(cols) == 1:
-        return categorical_strips(a, meta, cols[0][0], cols[0][2], rows)
-    if a.swap:
-        cols = cols[::-1]
+def map_grid(a, cols, rows):
+    """The two drawn axes: per axis (x, y) its key and list element, the values per row,
+    the sorted distinct values and their index, the display factor and unit, log or not,
+    the cell edges and centres (display units); and the class grid with its classes."""
     (xkey, xcomp, xv), (ykey, ycomp, yv) = cols
 
     def element(key, comp):
@@ -375,25 +318,31 @@ def main(argv=None):
         m = re.fullmatch(r"(.+)\[(\d+)\]", key)
         return (m.group(1), int(m.group(2))) if m and comp is None else (key, comp)
 
-    xkey, xcomp = element(xkey, xcomp)
-    ykey, ycomp = element(ykey, ycomp)
-    xfac, xunit = display_scale(xkey)
-    yfac, yunit = display_scale(ykey)
-    xs = sorted(set(xv))
-    ys = sorted(set(yv))
-    xlog = a.logx == "yes" or (a.logx == "auto" and gc.is_log_spaced(xs))
-    ylog = a.logy == "yes" or (a.logy == "auto" and gc.is_log_spaced(ys))
-    if (xlog and xs[0] <= 0) or (ylog and ys[0] <= 0):
-        gc.fail(PROG, f"{a.csv}: a log axis needs positive values")
-    xi = {v: i for i, v in enumerate(xs)}
-    yi = {v: i for i, v in enumerate(ys)}
+    g = SimpleNamespace(xv=xv, yv=yv)
+    g.xkey, g.xcomp = element(xkey, xcomp)
+    g.ykey, g.ycomp = element(ykey, ycomp)
+    g.xfac, g.xunit = display_scale(g.xkey)
+    g.yfac, g.yunit = display_scale(g.ykey)
+    g.xs, g.ys = sorted(set(xv)), sorted(set(yv))
+    g.xlog, g.ylog = fg.log_axis(a.logx, g.xs), fg.log_axis(a.logy, g.ys)
+    if (g.xlog and g.xs[0] <= 0) or (g.ylog and g.ys[0] <= 0):
+        rd.fail(PROG, f"{a.csv}: a log axis needs positive values")
+    g.xi = {v: i for i, v in enumerate(g.xs)}
+    g.yi = {v: i for i, v in enumerate(g.ys)}
+    g.xe, g.ye = cell_edges(g.xs, g.xlog) * g.xfac, cell_edges(g.ys, g.ylog) * g.yfac
+    g.xc, g.yc = np.asarray(g.xs) * g.xfac, np.asarray(g.ys) * g.yfac
+    g.shape = (len(g.ys), len(g.xs))
+    return g
 
-    classes = [gc.shown_class(r) for r in rows]
+
+def draw_panels(a, g, rows):
+    """The class panel and the P/K panel, with their scales and axis labels:
+    (fig, (ax1, ax2), the classes present, the top P/K, the count of each P/K)."""
+    classes = [rd.shown_class(r) for r in rows]
     present = [c for c in CLASS_ORDER if c in classes] + sorted(set(classes) - set(CLASS_ORDER))
     cidx = {c: i for i, c in enumerate(present)}
-    cgrid = np.full((len(ys), len(xs)), np.nan)
-    pgrid = np.full((len(ys), len(xs)), np.nan)
-
+    cgrid = np.full(g.shape, np.nan)
+    pgrid = np.full(g.shape, np.nan)
     pk = {}
     for r in rows:
         if r["class"] == "periodic":
@@ -404,83 +353,83 @@ def main(argv=None):
     # 0: not periodic, 1: other periodic, 2: out_of_model (the period of its equations
     # says nothing about a crawler), then the top P/K
     pidx = {k: i + 3 for i, k in enumerate(top)}
-    for r, x, y in zip(rows, xv, yv):
-        j, i = xi[x], yi[y]
-        cgrid[i, j] = cidx[gc.shown_class(r)]
+    for r, x, y in zip(rows, g.xv, g.yv):
+        j, i = g.xi[x], g.yi[y]
+        cgrid[i, j] = cidx[rd.shown_class(r)]
         if r["class"] == "periodic":
             pgrid[i, j] = pidx.get(period_key(r, a.period_by), 1)
         else:
             pgrid[i, j] = 2 if r["class"] == OUT_OF_MODEL else 0
-
-    n = len(rows)
-    fr = gc.class_fractions(rows, shown=True)
-    xe = cell_edges(xs, xlog) * xfac
-    ye = cell_edges(ys, ylog) * yfac
-    xc = np.asarray(xs) * xfac
-    yc = np.asarray(ys) * yfac
+    g.out_of_model = cgrid == cidx.get(OUT_OF_MODEL, -1)
 
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(14, 6.2), sharex=True, sharey=True)
-    cmap1 = ListedColormap([CLASS_COLOURS.get(c, gc.UNKNOWN_CLASS_COLOUR) for c in present])
-    ax1.pcolormesh(xe, ye, np.ma.masked_invalid(cgrid), cmap=cmap1,
+    cmap1 = ListedColormap([fg.class_colour(c) for c in present])
+    ax1.pcolormesh(g.xe, g.ye, np.ma.masked_invalid(cgrid), cmap=cmap1,
                    norm=BoundaryNorm(np.arange(len(present) + 1) - 0.5, len(present)), shading="flat")
     pcols = [NOT_PERIODIC, OTHER_PERIODIC, CLASS_COLOURS[OUT_OF_MODEL]] + \
         [PERIOD_COLOURS[i % len(PERIOD_COLOURS)] for i in range(len(top))]
-    ax2.pcolormesh(xe, ye, np.ma.masked_invalid(pgrid), cmap=ListedColormap(pcols),
+    ax2.pcolormesh(g.xe, g.ye, np.ma.masked_invalid(pgrid), cmap=ListedColormap(pcols),
                    norm=BoundaryNorm(np.arange(len(pcols) + 1) - 0.5, len(pcols)), shading="flat")
 
     def axis_label(key, comp, unit, override):
         if override:
             return override
-        text = gc.label(key, unit=unit, component=comp)
+        text = fg.label(key, unit=unit, component=comp)
         if key == "feet.positions" and comp is not None:
             text = f"{'front' if comp == 0 else 'rear'} foot position $x_{comp}$ ({key}[{comp}])" + \
-                (f" [{gc.mathtext_unit(unit)}]" if unit else "")
+                (f" [{fg.mathtext_unit(unit)}]" if unit else "")
         return text
 
     for ax in (ax1, ax2):
-        if xlog:
+        if g.xlog:
             ax.set_xscale("log")
-        if ylog:
+        if g.ylog:
             ax.set_yscale("log")
-        ax.set_xlim(xe[0], xe[-1])
-        ax.set_ylim(ye[0], ye[-1])
-        ax.set_xlabel(axis_label(xkey, xcomp, xunit, a.xlabel))
-    ax1.set_ylabel(axis_label(ykey, ycomp, yunit, a.ylabel))
-    extra = []
+        ax.set_xlim(g.xe[0], g.xe[-1])
+        ax.set_ylim(g.ye[0], g.ye[-1])
+        ax.set_xlabel(axis_label(g.xkey, g.xcomp, g.xunit, a.xlabel))
+    ax1.set_ylabel(axis_label(g.ykey, g.ycomp, g.yunit, a.ylabel))
+    return fig, (ax1, ax2), present, top, pk
 
-    # The small-angle model exceeded (heave + pitch maps): out_of_model, or a whole-run
-    # pitch past the bound, hatched over both panels.
+
+def hatch_small_angle(g, axs, rows, meta, extra):
+    """The small-angle model exceeded (heave + pitch maps): out_of_model, or a whole-run
+    pitch past the bound, hatched over both panels."""
     limit = small_angle_limit(meta)
-    pitch = cell_centres_grid(rows, xv, yv, xi, yi, "max_pitch_run_rad", cgrid.shape)
-    exceeded = (np.nan_to_num(pitch, nan=0.0) > limit) | (cgrid == cidx.get(OUT_OF_MODEL, -1))
-    if exceeded.any():
-        for ax in (ax1, ax2):
-            hz = ax.pcolor(xe, ye, np.ma.masked_where(~exceeded, np.ones_like(cgrid)), facecolor="none",
-                           edgecolor=HATCH_COLOUR, hatch="////", linewidth=0, zorder=2)
-            hz.set_facecolor("none")
-        extra.append(Patch(facecolor="w", edgecolor=HATCH_COLOUR, hatch="////",
-                           label=f"small-angle model exceeded ($|\\theta| > {limit:g}$ rad)"))
+    pitch = cell_centres_grid(rows, g.xv, g.yv, g.xi, g.yi, "max_pitch_run_rad", g.shape)
+    exceeded = (np.nan_to_num(pitch, nan=0.0) > limit) | g.out_of_model
+    if not exceeded.any():
+        return
+    for ax in axs:
+        hz = ax.pcolor(g.xe, g.ye, np.ma.masked_where(~exceeded, np.ones(g.shape)), facecolor="none",
+                       edgecolor=HATCH_COLOUR, hatch="////", linewidth=0, zorder=2)
+        hz.set_facecolor("none")
+    extra.append(Patch(facecolor="w", edgecolor=HATCH_COLOUR, hatch="////",
+                       label=f"small-angle model exceeded ($|\\theta| > {limit:g}$ rad)"))
 
-    # Foot-position axes: lines at the nodes of the drive mode (a foot between them moves
-    # in antiphase with one outside them).
-    if a.nodes == "auto" and "feet.positions" in (xkey, ykey):
-        nodes, what = mode_nodes(meta)
-        for ax in (ax1, ax2):
-            for node in nodes:
-                if xkey == "feet.positions" and xe[0] <= node * xfac <= xe[-1]:
-                    ax.axvline(node * xfac, color="w", lw=2.2, zorder=3)
-                    ax.axvline(node * xfac, color="k", lw=1.0, ls="--", zorder=3)
-                if ykey == "feet.positions" and ye[0] <= node * yfac <= ye[-1]:
-                    ax.axhline(node * yfac, color="w", lw=2.2, zorder=3)
-                    ax.axhline(node * yfac, color="k", lw=1.0, ls="--", zorder=3)
-        shown = [f"{v * 1e3:.3f}" for v in nodes]
-        extra.append(Line2D([], [], color="k", ls="--", label=f"{what}: {', '.join(shown)} mm"))
 
-    # A drive.voltage axis gets a second scale, foot 0's Gamma (the gamma_0 column): its
-    # own when Gamma / V is one constant over the map, else that of a reference line of the
-    # other axis (the first --mark's, or the middle one), with iso-Gamma contours drawn.
+def draw_nodes(g, axs, meta, extra):
+    """Foot-position axes: lines at the nodes of the drive mode (a foot between them moves
+    in antiphase with one outside them)."""
+    nodes, what = mode_nodes(meta)
+    for ax in axs:
+        for node in nodes:
+            if g.xkey == "feet.positions" and g.xe[0] <= node * g.xfac <= g.xe[-1]:
+                ax.axvline(node * g.xfac, color="w", lw=2.2, zorder=3)
+                ax.axvline(node * g.xfac, color="k", lw=1.0, ls="--", zorder=3)
+            if g.ykey == "feet.positions" and g.ye[0] <= node * g.yfac <= g.ye[-1]:
+                ax.axhline(node * g.yfac, color="w", lw=2.2, zorder=3)
+                ax.axhline(node * g.yfac, color="k", lw=1.0, ls="--", zorder=3)
+    shown = [f"{v * 1e3:.3f}" for v in nodes]
+    extra.append(Line2D([], [], color="k", ls="--", label=f"{what}: {', '.join(shown)} mm"))
+
+
+def gamma_scales(a, g, axs, rows, extra):
+    """A drive.voltage axis gets a second scale, foot 0's Gamma (the gamma_0 column): its
+    own when Gamma / V is one constant over the map, else that of a reference line of the
+    other axis (the first --mark's, or the middle one), with iso-Gamma contours drawn."""
     gamma_text = r"foot 0: $\Gamma_0 = A_0\omega^2/g$ (gamma_0)"
-    for key, vals, other, fac, ofac, which in ((xkey, xv, yv, xfac, yfac, "x"), (ykey, yv, xv, yfac, xfac, "y")):
+    for key, vals, other, fac, which in ((g.xkey, g.xv, g.yv, g.xfac, "x"), (g.ykey, g.yv, g.xv, g.yfac, "y")):
         lines = gamma_lines(rows, key, vals, other)
         if lines is None:
             continue
@@ -497,109 +446,152 @@ def main(argv=None):
             okeys = sorted(lines)
             ref = min(okeys, key=lambda o: abs(o - want)) if want is not None else okeys[len(okeys) // 2]
             ratio = lines[ref]
-            okey = ykey if which == "x" else xkey
+            okey = g.ykey if which == "x" else g.xkey
             oscale, ounit = display_scale(okey)
-            label = r"foot 0: $\Gamma_0$ at " + f"{okey} = {ref * oscale:g} {ounit}".rstrip() + \
-                r""
-            ggrid = cell_centres_grid(rows, xv, yv, xi, yi, "gamma_0", cgrid.shape)
+            label = r"foot 0: $\Gamma_0$ at " + f"{okey} = {ref * oscale:g} {ounit}".rstrip()
+            ggrid = cell_centres_grid(rows, g.xv, g.yv, g.xi, g.yi, "gamma_0", g.shape)
             levels = [v for v in (1, 1.5, 3, 10, 100, 1000, 1e4) if np.nanmin(ggrid) < v < np.nanmax(ggrid)]
             if levels:
-                for ax in (ax1, ax2):
-                    ax.contour(xc, yc, ggrid, levels=levels, colors="w", linewidths=2.0, zorder=3)
-                    cs = ax.contour(xc, yc, ggrid, levels=levels, colors="k", linewidths=0.8, zorder=3)
+                for ax in axs:
+                    ax.contour(g.xc, g.yc, ggrid, levels=levels, colors="w", linewidths=2.0, zorder=3)
+                    cs = ax.contour(g.xc, g.yc, ggrid, levels=levels, colors="k", linewidths=0.8, zorder=3)
                     for t in ax.clabel(cs, fmt=lambda v: f"$\\Gamma_0$={v:g}", fontsize=7.5, inline=True):
                         t.set_bbox(dict(boxstyle="round,pad=0.1", fc="w", ec="none", alpha=0.8))
                 extra.append(Line2D([], [], color="k", lw=0.8, label=r"foot 0: $\Gamma_0$ = const."))
         else:
             ratio = ratios[0]
         k = ratio / fac
-        fwd, inv = (lambda v, k=k: v * k), (lambda g, k=k: g / k)
-        for ax in (ax1, ax2):
+        fwd, inv = (lambda v, k=k: v * k), (lambda gamma, k=k: gamma / k)
+        for ax in axs:
             sec = ax.secondary_xaxis("top", functions=(fwd, inv)) if which == "x" else \
                 ax.secondary_yaxis("right", functions=(fwd, inv))
             (sec.set_xlabel if which == "x" else sec.set_ylabel)(label, fontsize=9)
-    pad = 14 if a.mark else 6  # room for a mark on the top edge
-    ax1.set_title("motion class", pad=pad)
-    ax2.set_title(pad=pad, label="period of the periodic points: $P$ impacts / $K$ drive periods" if a.period_by == "pk" else
-                  "period of the periodic points: $P$ impacts in the pattern (any $K$)")
 
-    h1 = [Patch(color=CLASS_COLOURS.get(c, gc.UNKNOWN_CLASS_COLOUR), label=f"{CLASS_LABELS.get(c, c)} {pct(fr.get(c, 0))}")
-          for c in present]
+
+def legend_handles(a, rows, present, top, pk):
+    """The class panel's legend (each class with its share) and the P/K panel's."""
+    n = len(rows)
+    fr = rd.class_fractions(rows, shown=True)
+    h1 = [Patch(color=fg.class_colour(c), label=f"{CLASS_LABELS.get(c, c)} {pct(fr.get(c, 0))}") for c in present]
     h2 = [Patch(color=PERIOD_COLOURS[i % len(PERIOD_COLOURS)],
-                label=(f"P/K={k[0]}/{k[1]} " if a.period_by == "pk" else f"P={k[0]} ") + pct(pk[k] / n)) for i, k in enumerate(top)]
+                label=(f"P/K={k[0]}/{k[1]} " if a.period_by == "pk" else f"P={k[0]} ") + pct(pk[k] / n))
+          for i, k in enumerate(top)]
     other = sum(pk.values()) - sum(pk[k] for k in top)
     if other:
         h2.append(Patch(color=OTHER_PERIODIC, label=f"other periodic {pct(other / n)}"))
     if OUT_OF_MODEL in fr:
         h2.append(Patch(color=CLASS_COLOURS[OUT_OF_MODEL], label=f"out of model {pct(fr[OUT_OF_MODEL])}"))
     h2.append(Patch(color=NOT_PERIODIC, label="not periodic"))
+    return h1, h2
 
+
+def draw_table_windows(a, g, axs):
+    """--table-windows over both panels; its legend entries."""
+    lo_e = min(g.ys if g.ykey == "contact.restitution" else g.xs)
+    hi_e = max(g.ys if g.ykey == "contact.restitution" else g.xs)
+    gvals = g.xs if g.xkey == "table.gamma" else g.ys
+    gfac = g.xfac if g.xkey == "table.gamma" else g.yfac
+    g_range = (cell_edges(gvals, g.xlog if g.xkey == "table.gamma" else g.ylog)[[0, -1]] * gfac)
+    for ax in axs:
+        windows = table_windows(ax, g.xkey, g.ykey, a.windows, (lo_e, hi_e), g_range)
+    return windows
+
+
+CURVE_STYLES = {"fold": ("-", "#D81B60"), "flip": ("--", "#1E88E5")}
+
+
+def draw_curve(g, axs, path):
+    """One --curves file over both panels; its legend entry."""
+    try:
+        cmeta, crows = rd.read_curve(path)
+    except rd.InputError as e:
+        rd.fail(PROG, str(e))
+    k1, k2 = cmeta.get("vary"), cmeta.get("vary2")
+    if {k1, k2} != {g.xkey, g.ykey}:
+        rd.fail(PROG, f"--curves {path}: its keys {k1}, {k2} are not the map's axes {g.xkey}, {g.ykey}")
+    v1 = [rd.to_float(r["value"]) for r in crows]
+    v2 = [rd.to_float(r["value2"]) for r in crows]
+    cx, cy = (v1, v2) if k1 == g.xkey else (v2, v1)
+    follow = cmeta.get("follow", "curve")
+    ls, colour = CURVE_STYLES.get(follow, ("-", "k"))
+    for ax in axs:
+        ax.plot([v * g.xfac for v in cx], [v * g.yfac for v in cy], ls, color="w", lw=2.6, zorder=6)
+        ax.plot([v * g.xfac for v in cx], [v * g.yfac for v in cy], ls, color=colour, lw=1.4, zorder=7)
+    return Line2D([], [], color=colour, ls=ls, lw=1.4, label=f"{follow} curve ({os.path.basename(path)})")
+
+
+def main(argv):
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("csv", help="sweep CSV (gallop sweep / gallop merge output)")
+    fg.add_figure_args(p, mark=True, swap=True)
+    fg.add_log_arg(p, "x")
+    fg.add_log_arg(p, "y")
+    p.add_argument("--xlabel", default=None)
+    p.add_argument("--ylabel", default=None)
+    p.add_argument("--period-by", choices=["pk", "p"], default="pk",
+                   help="right panel colours: by P/K (default) or by P alone (for long flights, where K varies)")
+    p.add_argument("--periods", type=int, default=9, help="distinct P/K colours before 'other periodic' (default 9)")
+    p.add_argument("--table-windows", action="store_true",
+                   help="draw Gamma_n(e) and Gamma_n,PD(e) (model.md s.4) over a table.gamma x contact.restitution map")
+    p.add_argument("--windows", type=int, default=4, help="n = 1..N for --table-windows (default 4)")
+    p.add_argument("--nodes", choices=["auto", "no"], default="auto",
+                   help="foot-position axes: lines at the drive mode's nodes (gallop modes --json; default auto)")
+    p.add_argument("--curves", action="append", default=[], metavar="FILE.csv",
+                   help="a gallop continue --vary2 curve CSV to draw over both panels (repeatable)")
+    p.add_argument("--overlay", default=None, metavar="FILE.py",
+                   help="module with overlay(ax, info), called for each panel")
+    a = p.parse_args(argv)
+
+    try:
+        meta, axes, rows = rd.read_sweep(a.csv)
+    except rd.InputError as e:
+        rd.fail(PROG, str(e))
+    if not rows:
+        rd.fail(PROG, f"{a.csv}: no data rows")
+    cols = axis_columns(axes, rows, a.csv)
+    if len(cols) == 1:
+        return categorical_strips(a, meta, cols[0][0], cols[0][2], rows)
+    if a.swap:
+        cols = cols[::-1]
+    g = map_grid(a, cols, rows)
+    fig, axs, present, top, pk = draw_panels(a, g, rows)
+    extra = []
+    hatch_small_angle(g, axs, rows, meta, extra)
+    if a.nodes == "auto" and "feet.positions" in (g.xkey, g.ykey):
+        draw_nodes(g, axs, meta, extra)
+    gamma_scales(a, g, axs, rows, extra)
+    pad = 14 if a.mark else 6  # room for a mark on the top edge
+    axs[0].set_title("motion class", pad=pad)
+    axs[1].set_title(pad=pad, label="period of the periodic points: $P$ impacts / $K$ drive periods"
+                     if a.period_by == "pk" else "period of the periodic points: $P$ impacts in the pattern (any $K$)")
+    h1, h2 = legend_handles(a, rows, present, top, pk)
     if a.table_windows:
-        lo_e = min(ys if ykey == "contact.restitution" else xs)
-        hi_e = max(ys if ykey == "contact.restitution" else xs)
-        gvals = xs if xkey == "table.gamma" else ys
-        gfac = xfac if xkey == "table.gamma" else yfac
-        g_range = (cell_edges(gvals, xlog if xkey == "table.gamma" else ylog)[[0, -1]] * gfac)
-        for ax in (ax1, ax2):
-            windows = table_windows(ax, xkey, ykey, a.windows, (lo_e, hi_e), g_range)
-        extra += windows
-
-    curve_styles = {"fold": ("-", "#D81B60"), "flip": ("--", "#1E88E5")}
+        extra += draw_table_windows(a, g, axs)
     for path in a.curves:
-        try:
-            cmeta, crows = gc.read_curve(path)
-        except gc.InputError as e:
-            gc.fail(PROG, str(e))
-        k1, k2 = cmeta.get("vary"), cmeta.get("vary2")
-        if {k1, k2} != {xkey, ykey}:
-            gc.fail(PROG, f"--curves {path}: its keys {k1}, {k2} are not the map's axes {xkey}, {ykey}")
-        v1 = [gc.to_float(r["value"]) for r in crows]
-        v2 = [gc.to_float(r["value2"]) for r in crows]
-        cx, cy = (v1, v2) if k1 == xkey else (v2, v1)
-        follow = cmeta.get("follow", "curve")
-        ls, colour = curve_styles.get(follow, ("-", "k"))
-        for ax in (ax1, ax2):
-            ax.plot([v * xfac for v in cx], [v * yfac for v in cy], ls, color="w", lw=2.6, zorder=6)
-            ax.plot([v * xfac for v in cx], [v * yfac for v in cy], ls, color=colour, lw=1.4, zorder=7)
-        extra.append(Line2D([], [], color=colour, ls=ls, lw=1.4, label=f"{follow} curve ({os.path.basename(path)})"))
-
+        extra.append(draw_curve(g, axs, path))
     for m in a.mark:
-        mx, my, mark_label = gc.parse_mark(PROG, m)
-        if a.swap and len(axes) == 1:
+        mx, my, mark_label = fg.parse_mark(PROG, m)
+        if a.swap and len(axes) == 1:  # a list key's two elements: the mark's too
             mx, my = my, mx
-        for ax in (ax1, ax2):
-            # not clipped: a mark on the last row or column is drawn whole, over the frame
-            ax.plot([mx * xfac], [my * yfac], marker="*", ms=15, mfc="#FFE600", mec="k", mew=1.0, ls="none",
-                    clip_on=False, zorder=10)
-            if mark_label is not None:
-                # label to the left of a mark in the right quarter of the axis
-                fx = (math.log(mx * xfac / xe[0]) / math.log(xe[-1] / xe[0])) if xlog else \
-                    (mx * xfac - xe[0]) / (xe[-1] - xe[0])
-                fy = (math.log(my * yfac / ye[0]) / math.log(ye[-1] / ye[0])) if ylog else \
-                    (my * yfac - ye[0]) / (ye[-1] - ye[0])
-                left = fx > 0.75
-                ax.annotate(mark_label, (mx * xfac, my * yfac), xytext=(-10 if left else 10, -18 if fy > 0.85 else 10),
-                            textcoords="offset points", ha="right" if left else "left", annotation_clip=False,
-                            fontsize=9, zorder=11, bbox=dict(boxstyle="round,pad=0.2", fc="w", ec="k", alpha=0.85))
-
+        fx = fy = 0.0
+        if mark_label is not None:  # where the label goes
+            fx = fg.axis_fraction(mx * g.xfac, g.xe[0], g.xe[-1], g.xlog)
+            fy = fg.axis_fraction(my * g.yfac, g.ye[0], g.ye[-1], g.ylog)
+        for ax in axs:
+            fg.draw_mark(ax, mx * g.xfac, my * g.yfac, mark_label, fx, fy)
     if a.overlay:
         hook = load_overlay(a.overlay)
-        for ax, panel in ((ax1, "class"), (ax2, "period")):
-            hook(ax, {"panel": panel, "xkey": xkey, "ykey": ykey, "xscale": xfac, "yscale": yfac,
+        for ax, panel in zip(axs, ("class", "period")):
+            hook(ax, {"panel": panel, "xkey": g.xkey, "ykey": g.ykey, "xscale": g.xfac, "yscale": g.yfac,
                       "rows": rows, "meta": meta})
-
-    ax1.legend(handles=h1 + extra, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3 if len(extra) < 2 else 2,
-               fontsize=8.5, frameon=False)
-    ax2.legend(handles=h2, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, fontsize=8.5, frameon=False)
+    axs[0].legend(handles=h1 + extra, loc="upper center", bbox_to_anchor=(0.5, -0.13),
+                  ncol=3 if len(extra) < 2 else 2, fontsize=8.5, frameon=False)
+    axs[1].legend(handles=h2, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, fontsize=8.5, frameon=False)
     shard = meta.get("shard", "1/1")
     name = meta.get("study") or os.path.basename(a.csv)
-    title = a.title or f"{name}: {n} points" + ("" if shard == "1/1" else f" (shard {shard})")
-    sub = "" if a.title else gc.provenance_subtitle(meta)
+    title = a.title or f"{name}: {len(rows)} points" + ("" if shard == "1/1" else f" (shard {shard})")
+    sub = "" if a.title else fg.provenance_subtitle(meta)
     fig.suptitle(title + (f"\n{sub}" if sub else ""), fontsize=None if not sub else 11)
     fig.tight_layout()
-    gc.save_figure(fig, a.out, a.dpi, PROG)
+    fg.save_figure(fig, a.out, a.dpi, PROG)
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
