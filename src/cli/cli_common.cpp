@@ -8,13 +8,11 @@
 #include <charconv>
 #include <csignal>
 #include <cstring>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
 #include <atomic>
 
-#include "gallop/analysis/simulate.hpp"
 #include "gallop/design/design_keys.hpp"
 #include "gallop/design/design_toml.hpp"
 #include "gallop/design/errors.hpp"
@@ -277,32 +275,9 @@ void OutputFile::commit() {
   committed_ = true;
 }
 
-void check_kept_points(long long impacts) {
-  if (impacts > max_kept_points)
-    throw InputError("--impacts", std::to_string(impacts) + " exceeds the limit " + std::to_string(max_kept_points) +
-                                      ": the kept window is held in memory, up to " +
-                                      std::to_string(kept_window_bytes_per_point) + " B a point, capped at 1 GiB");
-}
-
 void check_count(const char* option, long long value, long long max) {
   if (value < 0) throw InputError(option, std::to_string(value) + " is negative");
   if (value > max) throw InputError(option, std::to_string(value) + " exceeds the limit " + std::to_string(max));
-}
-
-void check_run_options(long long transient, long long impacts, long long max_events, long long max_periods,
-                       double small_angle_limit) {
-  check_count("--transient", transient, 1'000'000'000LL);
-  check_count("--impacts", impacts, 1'000'000'000LL);
-  check_kept_points(impacts);
-  check_count("--max-events", max_events, 10'000'000'000LL);
-  check_count("--max-periods", max_periods, 1'000'000'000'000LL);
-  if (impacts == 0) throw InputError("--impacts", "must keep at least one impact");
-  check_small_angle_limit(small_angle_limit);
-}
-
-void check_small_angle_limit(double rad) {
-  if (!(rad > 0) || !std::isfinite(rad))
-    throw InputError("--small-angle-limit", format_double(rad) + " rad: must be a positive, finite angle");
 }
 
 std::string format_double(double v) {

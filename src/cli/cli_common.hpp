@@ -107,20 +107,8 @@ class OutputFile {
   bool committed_ = false;
 };
 
-// --impacts N (simulate, orbit, basins): at most max_kept_points (the kept window's memory cap).
-void check_kept_points(long long impacts);
-
-// --small-angle-limit RAD (simulate, orbit, basins): a positive, finite bound on |theta|.
-void check_small_angle_limit(double rad);
-
 // A count a user may ask for (option `option`): non-negative, at most `max`.
 void check_count(const char* option, long long value, long long max);
-
-// The RUN options every simulating command shares (--transient, --impacts, --max-events,
-// --max-periods, --small-angle-limit): counts in range, at least one impact kept, the
-// kept window within its memory cap.
-void check_run_options(long long transient, long long impacts, long long max_events, long long max_periods,
-                       double small_angle_limit);
 
 // Shortest round-trip text of a double (locale independent).
 std::string format_double(double v);

@@ -7,17 +7,17 @@
 //   ... --vary KEY=FROM:TO:STEPS: a census at every step, attractors followed from step
 //       to step (follow_basins); the CSV then has one row per step and attractor:
 //       value,branch,class,period,cycles,sticks,states,fraction,fraction_stderr,floquet_modulus_max
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <string>
-#include <string_view>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "progress.hpp"
 #include "provenance.hpp"
+#include "range_text.hpp"
+#include "run_flags.hpp"
 #include "gallop/design/decimal_text.hpp"
 #include "gallop/design/errors.hpp"
 #include "gallop/sweep/basins.hpp"
@@ -34,49 +34,20 @@ struct BasinArgs {
   std::string out, vary;
   bool json = false, quiet = false;
   int threads = 0;
-  long long transient = 200;
-  long long impacts = 200;
-  long long max_events = 0;
-  long long max_periods = 0;
-  double small_angle_limit = ClassifyOptions{}.small_angle_limit_rad;
+  SimulateOptions run;
 };
 
-double parse_number(std::string_view s, const std::string& option, const char* what) {
-  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
-  double x = 0;
-  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), x);
-  if (s.empty() || ec != std::errc() || p != s.data() + s.size() || !std::isfinite(x))
-    throw InputError(option, std::string(what) + " '" + std::string(s) + "' is not a finite number");
-  return x;
-}
-
-// KEY=FROM:TO:N (grid) or KEY=FROM:TO (range).
-ReleaseAxis parse_axis(const std::string& text, const std::string& option, bool with_count) {
-  const std::string form = "'" + text + "' is not " + (with_count ? "KEY=FROM:TO:N" : "KEY=FROM:TO") +
-                           (with_count ? " (e.g. init.velocity=0.05:0.3:41)" : " (e.g. init.phase=0:6.283185307179586)");
-  const auto eq = text.find('=');
-  if (eq == std::string::npos || eq == 0) throw InputError(option, form);
+// --grid KEY=FROM:TO:N and --range KEY=FROM:TO.
+ReleaseAxis parse_release_axis(const std::string& option, const std::string& text) {
+  const bool grid = option == "--grid";
+  const RangeForm form = grid ? RangeForm{"N", 1, max_basin_states, "init.velocity=0.05:0.3:41"}
+                              : RangeForm{nullptr, 0, 0, "init.phase=0:6.283185307179586"};
+  const RangeText r = parse_range_text(option, text, form);
   ReleaseAxis a;
-  a.key = text.substr(0, eq);
-  const std::string name = option + " " + a.key;
-  const std::string_view rest = std::string_view(text).substr(eq + 1);
-  const auto c1 = rest.find(':');
-  if (c1 == std::string_view::npos) throw InputError(option, form);
-  const auto c2 = rest.find(':', c1 + 1);
-  if (with_count != (c2 != std::string_view::npos) || (c2 != std::string_view::npos && rest.find(':', c2 + 1) != std::string_view::npos))
-    throw InputError(option, form);
-  a.from = parse_number(rest.substr(0, c1), name, "FROM");
-  a.to = parse_number(rest.substr(c1 + 1, with_count ? c2 - c1 - 1 : std::string_view::npos), name, "TO");
-  if (with_count) {
-    std::string_view n = rest.substr(c2 + 1);
-    long long count = 0;
-    auto [p, ec] = std::from_chars(n.data(), n.data() + n.size(), count);
-    if (n.empty() || p != n.data() + n.size() || ec == std::errc::invalid_argument)
-      throw InputError(name, "N '" + std::string(n) + "' is not an integer");
-    if (ec == std::errc::result_out_of_range || count > max_basin_states)
-      throw InputError(name, "N " + std::string(n) + " exceeds the limit " + std::to_string(max_basin_states));
-    a.count = count;
-  }
+  a.key = r.key;
+  a.from = r.from;
+  a.to = r.to;
+  if (grid) a.count = r.count;
   return a;
 }
 
@@ -91,19 +62,6 @@ nlohmann::json number_json(double v) {
 // The command line as far as it decides the CSV's bytes: without --threads, --quiet,
 // --json and --out (the CSV is the same for any thread count, wherever it is written).
 std::string reproducible_command() { return command_line_without({"--threads", "--out"}, {"--quiet", "--json"}); }
-
-// KEY=FROM:TO:STEPS, as gallop orbit's --vary.
-OrbitVary parse_vary_option(const std::string& text) {
-  const ReleaseAxis x = parse_axis(text, "--vary", true);
-  OrbitVary v;
-  v.key = x.key;
-  v.from = x.from;
-  v.to = x.to;
-  v.steps = x.count;
-  if (v.steps < 1 || v.steps > max_orbit_steps)
-    throw InputError("--vary " + v.key, "STEPS must be in [1, " + std::to_string(max_orbit_steps) + "]");
-  return v;
-}
 
 // --vary: one census per step, attractors followed along.
 int follow(const Design& design, const RunOptions& run, const BasinSpec& spec, const OrbitVary& vary, const BasinArgs& a,
@@ -157,7 +115,7 @@ int follow(const Design& design, const RunOptions& run, const BasinSpec& spec, c
 }
 
 int run_basins_command(CLI::App* cmd, const BasinArgs& a) {
-  check_run_options(a.transient, a.impacts, a.max_events, a.max_periods, a.small_angle_limit);
+  check_run_flags(a.run);
   if (a.threads < 0) throw InputError("--threads", std::to_string(a.threads) + " must be >= 1");
   const bool random = a.samples != 0 || !a.ranges.empty();
   if (random && !a.grid.empty()) throw InputError("--grid", "give either --grid or --samples with --range, not both");
@@ -170,27 +128,20 @@ int run_basins_command(CLI::App* cmd, const BasinArgs& a) {
   spec.random = random;
   spec.samples = a.samples;
   spec.seed = a.seed;
-  for (const std::string& g : a.grid) spec.axes.push_back(parse_axis(g, "--grid", true));
-  for (const std::string& r : a.ranges) spec.axes.push_back(parse_axis(r, "--range", false));
+  for (const std::string& g : a.grid) spec.axes.push_back(parse_release_axis("--grid", g));
+  for (const std::string& r : a.ranges) spec.axes.push_back(parse_release_axis("--range", r));
   OrbitVary vary;
   if (a.vary.empty()) {
     validate_basin_spec(design, spec);
   } else {
-    vary = parse_vary_option(a.vary);
+    vary = parse_orbit_vary("--vary", a.vary, false);
     check_basin_vary(design, spec, vary);  // the spec at the first and last step
   }
   OutputFile out(a.out, "--out");
 
   RunOptions run;
-  run.simulate.transient = a.transient;
-  run.simulate.impacts = a.impacts;
-  run.simulate.max_events = a.max_events;
-  run.simulate.max_periods = a.max_periods;
-  run.simulate.classify.small_angle_limit_rad = a.small_angle_limit;
-
-  const nlohmann::json run_json{{"transient", a.transient},   {"impacts", a.impacts},
-                                {"max_events", a.max_events}, {"max_periods", a.max_periods},
-                                {"small_angle_limit", a.small_angle_limit}};
+  run.simulate = a.run;
+  const nlohmann::json run_json = run_flags_json(a.run);
   std::string release = random ? "release: samples=" + std::to_string(a.samples) + " seed=" + std::to_string(a.seed)
                                : std::string("release: grid");
   for (const ReleaseAxis& x : spec.axes)
@@ -280,16 +231,7 @@ void add_basins_command(CLI::App& app, Action& action) {
                   "KEY=FROM:TO:STEPS: a census at every step of a design key, attractors followed along");
   cmd->add_flag("--quiet", args.quiet, "no progress on standard error");
   cmd->add_option("--threads", args.threads, "worker threads (0: all cores available)")->capture_default_str();
-  cmd->add_option("--transient", args.transient, "section points discarded per release state")->capture_default_str();
-  cmd->add_option("--impacts", args.impacts, "section points kept and classified per release state")->capture_default_str();
-  cmd->add_option("--max-events", args.max_events, "bound on events per state (0: 8 x (transient + impacts) + 1000)")
-      ->capture_default_str();
-  cmd->add_option("--max-periods", args.max_periods,
-                  "bound on simulated drive periods per state (0: 1e5 per requested point, at least 1e8)")
-      ->capture_default_str();
-  cmd->add_option("--small-angle-limit", args.small_angle_limit,
-                  "rad: a heave + pitch run whose |theta| exceeds this anywhere is out_of_model")
-      ->capture_default_str();
+  add_run_flags(*cmd, args.run, "the simulation of every release state");
   cmd->callback([&action, cmd] { action = [cmd] { return run_basins_command(cmd, args); }; });
 }
 

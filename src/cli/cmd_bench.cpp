@@ -30,107 +30,120 @@ struct BenchArgs {
   double regime_seconds = 0.5;
 };
 
-int run_bench(CLI::App* cmd, const BenchArgs& a) {
-  if (!(a.seconds > 0 && a.seconds <= 3600)) throw InputError("--seconds", "must be in (0, 3600]");
-  if (a.odeint_events < 2 || a.odeint_events > 1'000'000) throw InputError("--odeint-events", "must be in [2, 1e6]");
-  if (!(a.regime_seconds > 0 && a.regime_seconds <= 600)) throw InputError("--regime-seconds", "must be in (0, 600]");
-  Design design = a.design.build(*cmd);
+// Every rate of one bench run, measured in this order.
+struct BenchRates {
+  Design heave;  // the design heave-only, friction as given (the engine's and Odeint's)
+  EngineRate rate, rate_frictionless, rate_sticking, rate_sticking_frictionless;
+  EngineRate rate_pitch, rate_pitch_frictionless, rate_pitch_friction;
+  OdeintComparison cmp;
+  CompliantRate compliant;
+  SweepSpeedup sweep;
+  std::vector<RegimeRate> regimes;
+  BasinRate basin_table, basin_crawler;
+  ContinuationRate continuation;
+};
+
+BenchRates measure(const Design& design, const BenchArgs& a) {
   auto say = [&](const char* what) {
     if (!a.json) std::fprintf(stderr, "bench: %s...\n", what);
   };
-
+  BenchRates m;
   say("event-driven engine, heave-only");
-  Design heave = design;
-  heave.model.pitch = false;
-  EngineRate rate = measure_engine_rate(heave, 1'000'000, a.seconds);
+  m.heave = design;
+  const Design& heave = m.heave;
+  m.heave.model.pitch = false;
+  m.rate = measure_engine_rate(heave, 1'000'000, a.seconds);
   // Friction's cost, measured against the same runs without it (mu = 0) in this run:
   // the nominal crawler (friction at impacts only: it never sticks) and a sticking one
   // (feet at L/4 and 3L/4, 8 mV: both feet slide in persistent contact 47 % of the time).
   say("event-driven engine, heave-only, friction off (mu = 0)");
   Design frictionless = heave;
   frictionless.friction.coefficient = 0.0;
-  const EngineRate rate_frictionless = measure_engine_rate(frictionless, 500'000, a.seconds / 2);
+  m.rate_frictionless = measure_engine_rate(frictionless, 500'000, a.seconds / 2);
   Design sticking = heave;
   sticking.feet.fractions = {0.25, 0.75};
   sticking.drive.voltage = 0.008;
   say("event-driven engine, sticking crawler, friction on and off");
-  const EngineRate rate_sticking = measure_engine_rate(sticking, 100'000, a.seconds / 4);
+  m.rate_sticking = measure_engine_rate(sticking, 100'000, a.seconds / 4);
   sticking.friction.coefficient = 0.0;
-  const EngineRate rate_sticking_frictionless = measure_engine_rate(sticking, 100'000, a.seconds / 4);
+  m.rate_sticking_frictionless = measure_engine_rate(sticking, 100'000, a.seconds / 4);
   say("event-driven engine, heave + pitch");
   Design pitch = design;
   pitch.model.pitch = true;
-  EngineRate rate_pitch = measure_engine_rate(pitch, 200'000, a.seconds / 2);
+  m.rate_pitch = measure_engine_rate(pitch, 200'000, a.seconds / 2);
   // With pitch, friction (set explicitly: the floor preset's mu, as heave-only) couples
   // into the vertical motion: stick-slip modes and Stronge's impact process.
   say("event-driven engine, heave + pitch with friction");
   Design pitch_friction = pitch;
   pitch_friction.friction.coefficient = friction_coefficient(heave);
   pitch.friction.coefficient = 0.0;
-  const EngineRate rate_pitch_frictionless = measure_engine_rate(pitch, 200'000, a.seconds / 4);
-  const EngineRate rate_pitch_friction = measure_engine_rate(pitch_friction, 200'000, a.seconds / 4);
+  m.rate_pitch_frictionless = measure_engine_rate(pitch, 200'000, a.seconds / 4);
+  m.rate_pitch_friction = measure_engine_rate(pitch_friction, 200'000, a.seconds / 4);
   say("Odeint integrator over the same trajectory");
-  OdeintComparison cmp = compare_with_odeint(heave, a.odeint_events);
+  m.cmp = compare_with_odeint(heave, a.odeint_events);
   say("compliant-contact engine");
-  CompliantRate compliant = measure_compliant_rate(design, a.seconds / 4);
+  m.compliant = measure_compliant_rate(design, a.seconds / 4);
   say("sweep on 1 and 2 threads");
-  SweepSpeedup sweep = measure_sweep_speedup(speedup_study(), 2);
+  m.sweep = measure_sweep_speedup(speedup_study(), 2);
   say("regimes: engine, simulate and the lab-frame Odeint peer");
-  std::vector<RegimeRate> regimes;
-  for (const BenchRegime& r : bench_regimes()) regimes.push_back(measure_regime(r, a.regime_seconds));
+  for (const BenchRegime& r : bench_regimes()) m.regimes.push_back(measure_regime(r, a.regime_seconds));
   say("basin census, table limit and nominal crawler, 2 threads");
-  const BasinRate basin_table = measure_basin_rate(true, design, 4000, 2);
-  const BasinRate basin_crawler = measure_basin_rate(false, design, 2000, 2);
+  m.basin_table = measure_basin_rate(true, design, 4000, 2);
+  m.basin_crawler = measure_basin_rate(false, design, 2000, 2);
   say("continuation, nominal crawler");
-  const ContinuationRate continuation = measure_continuation_rate(design, 1000);
+  m.continuation = measure_continuation_rate(design, 1000);
+  return m;
+}
 
+nlohmann::json bench_json(const Design& design, const BenchArgs& a, const BenchRates& m) {
+  const Design& heave = m.heave;
   nlohmann::json j{
-      {"impacts_per_second", rate.impacts_per_second()},
-      {"impacts_per_second_pitch", rate_pitch.impacts_per_second()},
-      {"engine_impacts", rate.impacts},
-      {"engine_seconds", rate.seconds},
+      {"impacts_per_second", m.rate.impacts_per_second()},
+      {"impacts_per_second_pitch", m.rate_pitch.impacts_per_second()},
+      {"engine_impacts", m.rate.impacts},
+      {"engine_seconds", m.rate.seconds},
       {"friction_coefficient", friction_coefficient(heave)},
-      {"impacts_per_second_no_friction", rate_frictionless.impacts_per_second()},
-      {"friction_cost", rate_frictionless.impacts_per_second() / rate.impacts_per_second()},
-      {"impacts_per_second_sticking", rate_sticking.impacts_per_second()},
-      {"impacts_per_second_sticking_no_friction", rate_sticking_frictionless.impacts_per_second()},
+      {"impacts_per_second_no_friction", m.rate_frictionless.impacts_per_second()},
+      {"friction_cost", m.rate_frictionless.impacts_per_second() / m.rate.impacts_per_second()},
+      {"impacts_per_second_sticking", m.rate_sticking.impacts_per_second()},
+      {"impacts_per_second_sticking_no_friction", m.rate_sticking_frictionless.impacts_per_second()},
       {"friction_cost_sticking",
-       rate_sticking_frictionless.impacts_per_second() / rate_sticking.impacts_per_second()},
-      {"impacts_per_second_pitch_friction", rate_pitch_friction.impacts_per_second()},
+       m.rate_sticking_frictionless.impacts_per_second() / m.rate_sticking.impacts_per_second()},
+      {"impacts_per_second_pitch_friction", m.rate_pitch_friction.impacts_per_second()},
       {"friction_cost_pitch",
-       rate_pitch_frictionless.impacts_per_second() / rate_pitch_friction.impacts_per_second()},
-      {"odeint_ratio", cmp.ratio()},
-      {"odeint_impacts_per_second", cmp.odeint.impacts_per_second()},
-      {"odeint_compared_events", cmp.compared_events},
-      {"odeint_max_time_error_periods", cmp.max_time_error_periods},
-      {"odeint_max_velocity_error_relative", cmp.max_velocity_error},
-      {"compliant_periods_per_second", compliant.periods_per_second()},
-      {"compliant_periods", compliant.periods},
-      {"compliant_onsets", compliant.onsets},
-      {"compliant_seconds", compliant.seconds},
+       m.rate_pitch_frictionless.impacts_per_second() / m.rate_pitch_friction.impacts_per_second()},
+      {"odeint_ratio", m.cmp.ratio()},
+      {"odeint_impacts_per_second", m.cmp.odeint.impacts_per_second()},
+      {"odeint_compared_events", m.cmp.compared_events},
+      {"odeint_max_time_error_periods", m.cmp.max_time_error_periods},
+      {"odeint_max_velocity_error_relative", m.cmp.max_velocity_error},
+      {"compliant_periods_per_second", m.compliant.periods_per_second()},
+      {"compliant_periods", m.compliant.periods},
+      {"compliant_onsets", m.compliant.onsets},
+      {"compliant_seconds", m.compliant.seconds},
       {"compliant_floor", design.floor.material},
-      {"sweep_speedup_2_threads", sweep.speedup},
-      {"sweep_points", sweep.points},
-      {"sweep_seconds_1_thread", sweep.seconds_1},
-      {"sweep_seconds_2_threads", sweep.seconds_n},
-      {"basin_states_per_second", basin_table.states_per_second()},
-      {"basin_states", basin_table.states},
-      {"basin_attractors", basin_table.attractors},
-      {"basin_states_per_second_crawler", basin_crawler.states_per_second()},
-      {"basin_states_crawler", basin_crawler.states},
-      {"basin_threads", basin_table.threads},
-      {"continuation_points_per_second", continuation.points_per_second()},
-      {"continuation_points", continuation.points},
-      {"continuation_seconds", continuation.seconds},
-      {"continuation_cycles", continuation.cycles},
-      {"continuation_end", continuation.end},
+      {"sweep_speedup_2_threads", m.sweep.speedup},
+      {"sweep_points", m.sweep.points},
+      {"sweep_seconds_1_thread", m.sweep.seconds_1},
+      {"sweep_seconds_2_threads", m.sweep.seconds_n},
+      {"basin_states_per_second", m.basin_table.states_per_second()},
+      {"basin_states", m.basin_table.states},
+      {"basin_attractors", m.basin_table.attractors},
+      {"basin_states_per_second_crawler", m.basin_crawler.states_per_second()},
+      {"basin_states_crawler", m.basin_crawler.states},
+      {"basin_threads", m.basin_table.threads},
+      {"continuation_points_per_second", m.continuation.points_per_second()},
+      {"continuation_points", m.continuation.points},
+      {"continuation_seconds", m.continuation.seconds},
+      {"continuation_cycles", m.continuation.cycles},
+      {"continuation_end", m.continuation.end},
       {"hardware_threads", std::thread::hardware_concurrency()},
       {"provenance", provenance_json(&design, {{"seconds", a.seconds},
                                                {"odeint_events", a.odeint_events},
                                                {"regime_seconds", a.regime_seconds}})},
   };
   nlohmann::json rj = nlohmann::json::array();
-  for (const RegimeRate& r : regimes)
+  for (const RegimeRate& r : m.regimes)
     rj.push_back({{"regime", r.name},
                   {"engine_impacts_per_second", r.engine_impacts_per_second},
                   {"simulate_impacts_per_second", r.simulate_impacts_per_second},
@@ -141,45 +154,56 @@ int run_bench(CLI::App* cmd, const BenchArgs& a) {
                   {"peer_max_velocity_error_relative", r.max_velocity_error_relative}});
   j["regimes"] = rj;
   j["peer"] = "lab-frame Odeint dopri5 dense output, rtol = atol = 1e-10, max step T/20 (regime_bench.hpp)";
-  if (a.json) {
-    std::cout << j.dump(2) << "\n";
-    return 0;
-  }
+  return j;
+}
+
+void print_bench(const Design& design, const BenchRates& m) {
+  const Design& heave = m.heave;
   std::printf("event-driven engine   %.3g impacts/s heave-only (%lld impacts in %.2f s), %.3g impacts/s heave+pitch\n",
-              rate.impacts_per_second(), static_cast<long long>(rate.impacts), rate.seconds,
-              rate_pitch.impacts_per_second());
+              m.rate.impacts_per_second(), static_cast<long long>(m.rate.impacts), m.rate.seconds,
+              m.rate_pitch.impacts_per_second());
   std::printf("friction              mu = %.3g: %.3g impacts/s without it (cost x%.2f); sticking crawler %.3g with, "
               "%.3g without (cost x%.2f)\n",
-              friction_coefficient(heave), rate_frictionless.impacts_per_second(),
-              rate_frictionless.impacts_per_second() / rate.impacts_per_second(), rate_sticking.impacts_per_second(),
-              rate_sticking_frictionless.impacts_per_second(),
-              rate_sticking_frictionless.impacts_per_second() / rate_sticking.impacts_per_second());
+              friction_coefficient(heave), m.rate_frictionless.impacts_per_second(),
+              m.rate_frictionless.impacts_per_second() / m.rate.impacts_per_second(), m.rate_sticking.impacts_per_second(),
+              m.rate_sticking_frictionless.impacts_per_second(),
+              m.rate_sticking_frictionless.impacts_per_second() / m.rate_sticking.impacts_per_second());
   std::printf("friction with pitch   %.3g impacts/s with, %.3g without (cost x%.2f: coupled stick-slip, Stronge impacts)\n",
-              rate_pitch_friction.impacts_per_second(), rate_pitch_frictionless.impacts_per_second(),
-              rate_pitch_frictionless.impacts_per_second() / rate_pitch_friction.impacts_per_second());
+              m.rate_pitch_friction.impacts_per_second(), m.rate_pitch_frictionless.impacts_per_second(),
+              m.rate_pitch_frictionless.impacts_per_second() / m.rate_pitch_friction.impacts_per_second());
   std::printf("odeint integrator     %.3g impacts/s; engine/odeint = %.3g at matched accuracy "
               "(%lld events agree to %.2g periods, velocities to %.2g)\n",
-              cmp.odeint.impacts_per_second(), cmp.ratio(), static_cast<long long>(cmp.compared_events),
-              cmp.max_time_error_periods, cmp.max_velocity_error);
+              m.cmp.odeint.impacts_per_second(), m.cmp.ratio(), static_cast<long long>(m.cmp.compared_events),
+              m.cmp.max_time_error_periods, m.cmp.max_velocity_error);
   std::printf("compliant engine      %.3g drive periods/s on %s (%.0f periods, %lld contact onsets in %.2f s)\n",
-              compliant.periods_per_second(), design.floor.material.c_str(), compliant.periods,
-              static_cast<long long>(compliant.onsets), compliant.seconds);
+              m.compliant.periods_per_second(), design.floor.material.c_str(), m.compliant.periods,
+              static_cast<long long>(m.compliant.onsets), m.compliant.seconds);
   std::printf("sweep                 %lld points: %.2f s on 1 thread, %.2f s on 2: speedup %.2f\n",
-              static_cast<long long>(sweep.points), sweep.seconds_1, sweep.seconds_n, sweep.speedup);
+              static_cast<long long>(m.sweep.points), m.sweep.seconds_1, m.sweep.seconds_n, m.sweep.speedup);
   std::printf("regimes               impacts/s: engine, simulate, lab-frame Odeint peer (ratio; events compared, "
               "largest phase error)\n");
-  for (const RegimeRate& r : regimes)
+  for (const RegimeRate& r : m.regimes)
     std::printf("  %-22s %9.3g %9.3g %9.3g  (%8.3g; %lld, %.1e rad)\n", r.name.c_str(), r.engine_impacts_per_second,
                 r.simulate_impacts_per_second, r.peer_impacts_per_second, r.peer_ratio,
                 static_cast<long long>(r.compared_events), r.max_phase_error_rad);
   std::printf("basin census          %.3g release states/s on the table limit (%lld states, %d attractors), "
               "%.3g on the nominal crawler (%lld states), %d threads\n",
-              basin_table.states_per_second(), static_cast<long long>(basin_table.states), basin_table.attractors,
-              basin_crawler.states_per_second(), static_cast<long long>(basin_crawler.states), basin_table.threads);
+              m.basin_table.states_per_second(), static_cast<long long>(m.basin_table.states), m.basin_table.attractors,
+              m.basin_crawler.states_per_second(), static_cast<long long>(m.basin_crawler.states), m.basin_table.threads);
   std::printf("continuation          %.3g branch points/s on the nominal crawler's 1/%lld orbit over drive.voltage "
               "(%lld points in %.2f s, ends: %s)\n",
-              continuation.points_per_second(), static_cast<long long>(continuation.cycles),
-              static_cast<long long>(continuation.points), continuation.seconds, continuation.end.c_str());
+              m.continuation.points_per_second(), static_cast<long long>(m.continuation.cycles),
+              static_cast<long long>(m.continuation.points), m.continuation.seconds, m.continuation.end.c_str());
+}
+
+int run_bench(CLI::App* cmd, const BenchArgs& a) {
+  if (!(a.seconds > 0 && a.seconds <= 3600)) throw InputError("--seconds", "must be in (0, 3600]");
+  if (a.odeint_events < 2 || a.odeint_events > 1'000'000) throw InputError("--odeint-events", "must be in [2, 1e6]");
+  if (!(a.regime_seconds > 0 && a.regime_seconds <= 600)) throw InputError("--regime-seconds", "must be in (0, 600]");
+  const Design design = a.design.build(*cmd);
+  const BenchRates m = measure(design, a);
+  if (a.json) std::cout << bench_json(design, a, m).dump(2) << "\n";
+  else print_bench(design, m);
   return 0;
 }
 

@@ -52,6 +52,8 @@
 #include "commands.hpp"
 #include "progress.hpp"
 #include "provenance.hpp"
+#include "range_text.hpp"
+#include "run_flags.hpp"
 #include "gallop/analysis/continuation.hpp"
 #include "gallop/analysis/orbit_diagram.hpp"
 #include "gallop/analysis/periodic_orbit.hpp"
@@ -72,11 +74,7 @@ struct ContinueArgs {
   int switch_depth = 0;
   long long max_steps = 1000;
   double step = ContinuationOptions{}.step;
-  long long transient = 200;
-  long long impacts = 64;
-  long long max_events = 0;
-  long long max_periods = 0;
-  double small_angle_limit = ClassifyOptions{}.small_angle_limit_rad;
+  SimulateOptions run = run_defaults_with_impacts(64);  // the simulation at FROM
 };
 
 struct Range {
@@ -84,32 +82,14 @@ struct Range {
   double from = 0, to = 0;
 };
 
-double parse_number(std::string_view s, const std::string& culprit, const char* what) {
-  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
-  double x = 0;
-  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), x);
-  if (s.empty() || ec != std::errc() || p != s.data() + s.size() || !std::isfinite(x))
-    throw InputError(culprit, std::string(what) + " '" + std::string(s) + "' is not a finite number");
-  return x;
-}
-
 // KEY=FROM:TO, a numeric design key, FROM != TO, both ends valid designs.
 Range parse_range(const std::string& option, const std::string& text, const Design& design) {
-  const std::string form = "'" + text + "' is not KEY=FROM:TO (e.g. table.gamma=1.2:1.8)";
-  const auto eq = text.find('=');
-  if (eq == std::string::npos || eq == 0) throw InputError(option, form);
-  Range r;
-  r.key = text.substr(0, eq);
-  const std::string_view rest = std::string_view(text).substr(eq + 1);
-  const auto colon = rest.find(':');
-  if (colon == std::string_view::npos || rest.find(':', colon + 1) != std::string_view::npos)
-    throw InputError(option, form);
+  const RangeText t = parse_range_text(option, text, RangeForm{nullptr, 0, 0, "table.gamma=1.2:1.8"});
+  Range r{t.key, t.from, t.to};
   const std::string culprit = option + " " + r.key;
   if (!is_design_key(r.key)) throw InputError(culprit, "unknown design key (gallop params lists them)");
   (void)get_key(design, r.key);  // a list element the design lacks (feet.positions[2]) says so
   if (!is_numeric_key(r.key, design)) throw InputError(culprit, "is not a numeric key: continuation varies one number");
-  r.from = parse_number(rest.substr(0, colon), culprit, "FROM");
-  r.to = parse_number(rest.substr(colon + 1), culprit, "TO");
   if (r.from == r.to) throw InputError(culprit, "FROM = TO: the interval is empty");
   OrbitVary ends;
   ends.key = r.key;
@@ -155,14 +135,14 @@ Guess parse_guess(const std::string& text) {
   }
   if (parts.size() != 3 && parts.size() != 5) throw InputError("--guess", form);
   Guess g;
-  const double foot = parse_number(parts[0], "--guess", "FOOT");
+  const double foot = parse_finite(parts[0], "--guess", "FOOT");
   if (!(foot == 0 || foot == 1)) throw InputError("--guess", form + ": FOOT is 0 or 1");
   g.foot = static_cast<int>(foot);
-  g.z.phase = parse_number(parts[1], "--guess", "PHASE");
-  g.z.velocity = parse_number(parts[2], "--guess", "VELOCITY");
+  g.z.phase = parse_finite(parts[1], "--guess", "PHASE");
+  g.z.velocity = parse_finite(parts[2], "--guess", "VELOCITY");
   if (parts.size() == 5) {
-    g.z.pitch = parse_number(parts[3], "--guess", "PITCH");
-    g.z.pitch_rate = parse_number(parts[4], "--guess", "PITCH_RATE");
+    g.z.pitch = parse_finite(parts[3], "--guess", "PITCH");
+    g.z.pitch_rate = parse_finite(parts[4], "--guess", "PITCH_RATE");
   }
   return g;
 }
@@ -190,16 +170,9 @@ PeriodicOrbit start_orbit(const ContinueArgs& a, const Design& d0, const Range& 
     throw InputError("--guess", "Newton from " + a.guess + " does not converge on a " + a.orbit + " orbit at " +
                                     vary.key + " = " + format_double(vary.from) + " (" + o.failure + ")");
   }
-  SimulateOptions opt;
-  opt.transient = a.transient;
-  opt.impacts = a.impacts;
-  opt.max_events = a.max_events;
-  opt.max_periods = a.max_periods;
-  opt.classify.small_angle_limit_rad = a.small_angle_limit;
-  // The last impact with every foot free: where Newton starts.
   // The free impacts of the run's last stretch (every foot free): where Newton starts.
   std::deque<Event> recent;
-  const SimulationSummary sum = simulate(d0, beam, opt, [&recent](const Event& ev) {
+  const SimulationSummary sum = simulate(d0, beam, a.run, [&recent](const Event& ev) {
     if (ev.kind == EventKind::impact && ev.state.contact[0] == FootContact::free &&
         ev.state.contact[1] == FootContact::free) {
       recent.push_back(ev);
@@ -263,10 +236,12 @@ nlohmann::json complex_list(const std::vector<std::complex<double>>& mu) {
   return j;
 }
 
-nlohmann::json run_options(const ContinueArgs& a) {
-  return {{"transient", a.transient}, {"impacts", a.impacts}, {"max_events", a.max_events},
-          {"max_periods", a.max_periods}, {"small_angle_limit", a.small_angle_limit}, {"max_steps", a.max_steps},
-          {"step", a.step}, {"switch", a.switch_depth}, {"orbit", a.orbit}, {"follow", a.follow}, {"guess", a.guess}};
+// Provenance's `run`: the RUN options and continuation's own.
+nlohmann::json provenance_run(const ContinueArgs& a) {
+  nlohmann::json j = run_flags_json(a.run);
+  j.update({{"max_steps", a.max_steps}, {"step", a.step}, {"switch", a.switch_depth}, {"orbit", a.orbit},
+            {"follow", a.follow}, {"guess", a.guess}});
+  return j;
 }
 
 nlohmann::json bifurcations_json(const ContinuationResult& r) {
@@ -319,7 +294,7 @@ int write_curve(const ContinueArgs& a, const Design& design, const Range& vary, 
   progress.clear();
 
   OutputFile out(a.out, "--out");
-  const nlohmann::json run = run_options(a);
+  const nlohmann::json run = provenance_run(a);
   const std::vector<std::string> vary_line = {"vary=" + key + " from=" + format_double(vary.from) + " to=" +
                                               format_double(vary.to) + " vary2=" + key2 + " from=" +
                                               format_double(vary2.from) + " to=" + format_double(vary2.to) +
@@ -356,8 +331,9 @@ int write_curve(const ContinueArgs& a, const Design& design, const Range& vary, 
   return 0;
 }
 
-int run_continue(CLI::App* cmd, const ContinueArgs& a) {
-  check_run_options(a.transient, a.impacts, a.max_events, a.max_periods, a.small_angle_limit);
+// The options continue checks before it reads the design.
+void check_continue_args(const ContinueArgs& a) {
+  check_run_flags(a.run);
   check_count("--max-steps", a.max_steps, 10'000'000);
   if (a.max_steps < 2) throw InputError("--max-steps", "must be at least 2");
   if (!(a.step > 0 && a.step <= 1)) throw InputError("--step", "must be in (0, 1] (scaled arclength)");
@@ -367,37 +343,38 @@ int run_continue(CLI::App* cmd, const ContinueArgs& a) {
     if (a.orbit.empty()) throw InputError("--guess", "needs --orbit P/K (the orbit Newton looks for)");
     parse_guess(a.guess);
   }
-  const Design design = a.design.build(*cmd);
-  if (design.contact.model != ContactModel::rigid)
-    throw InputError("contact.model", "continuation needs the rigid engine (its linearisation)");
-  const Range vary = parse_range("--vary", a.vary, design);
-  // Two parameters: the special point found on the branch at KEY2 = FROM2, then its curve.
-  std::optional<Range> vary2;
-  SpecialPoint follow = SpecialPoint::none;
+}
+
+// --vary2 and --follow (two parameters: the special point found on the branch at
+// KEY2 = FROM2, then its curve): the point followed, none without them.
+SpecialPoint parse_follow(const ContinueArgs& a, const Design& design, const Range& vary, std::optional<Range>& vary2) {
   if (a.vary2.empty() != a.follow.empty())
     throw InputError(a.vary2.empty() ? "--follow" : "--vary2", "--vary2 KEY2=FROM:TO and --follow go together");
-  if (!a.vary2.empty()) {
-    if (a.follow == "fold") follow = SpecialPoint::fold;
-    else if (a.follow == "flip") follow = SpecialPoint::flip;
-    else if (a.follow == "grazing") follow = SpecialPoint::grazing;
-    else
-      throw InputError("--follow", "'" + a.follow + "' is not fold, flip or grazing");
-    vary2 = parse_range("--vary2", a.vary2, design);
-    if (vary2->key == vary.key) throw InputError("--vary2 " + vary2->key, "is the key --vary varies already");
-    if (a.switch_depth > 0) throw InputError("--switch", "branch switching and --vary2 do not combine");
-  }
-  const Design base = vary2 ? design_at(design, vary2->key, vary2->from) : design;
-  // The output is refused before any work: a file that is not a continuation branch is
-  // replaced only with --force.
-  {
-    const OutputTarget target = resolve_output(a.out, "--out " + a.out);
-    if (target.kind == OutputTarget::Kind::regular && !a.force &&
-        read_text_file(target.path).rfind("# gallop continue", 0) != 0)
-      throw InputError("--out " + a.out, "exists and is not a continuation CSV: pass --force to replace it");
-  }
-  const Design d0 = design_at(base, vary.key, vary.from);
-  const PeriodicOrbit start = start_orbit(a, d0, vary);
+  if (a.vary2.empty()) return SpecialPoint::none;
+  SpecialPoint follow = SpecialPoint::none;
+  if (a.follow == "fold") follow = SpecialPoint::fold;
+  else if (a.follow == "flip") follow = SpecialPoint::flip;
+  else if (a.follow == "grazing") follow = SpecialPoint::grazing;
+  else
+    throw InputError("--follow", "'" + a.follow + "' is not fold, flip or grazing");
+  vary2 = parse_range("--vary2", a.vary2, design);
+  if (vary2->key == vary.key) throw InputError("--vary2 " + vary2->key, "is the key --vary varies already");
+  if (a.switch_depth > 0) throw InputError("--switch", "branch switching and --vary2 do not combine");
+  return follow;
+}
 
+// The output is refused before any work: a file that is not a continuation branch is
+// replaced only with --force.
+void refuse_foreign_out(const ContinueArgs& a) {
+  const OutputTarget target = resolve_output(a.out, "--out " + a.out);
+  if (target.kind == OutputTarget::Kind::regular && !a.force &&
+      read_text_file(target.path).rfind("# gallop continue", 0) != 0)
+    throw InputError("--out " + a.out, "exists and is not a continuation CSV: pass --force to replace it");
+}
+
+// The branches from `start` over vary.key on `base`, with progress.
+ContinuationResult continue_branches(const ContinueArgs& a, const Design& base, const Range& vary,
+                                     const PeriodicOrbit& start) {
   ContinuationOptions o;
   o.from = vary.from;
   o.to = vary.to;
@@ -416,12 +393,15 @@ int run_continue(CLI::App* cmd, const ContinueArgs& a) {
   };
   const ContinuationResult r = continue_orbit(family, start, vary.from, o);
   progress.clear();
-  if (vary2) return write_curve(a, design, vary, *vary2, follow, r);
+  return r;
+}
 
+// --out (one row per branch point) and --section (every impact of every point's orbit).
+void write_branches(const ContinueArgs& a, const Design& design, const Range& vary, const ContinuationResult& r) {
   OutputFile out(a.out, "--out");
   OutputFile section;
   if (!a.section.empty()) section = OutputFile(a.section, "--section");
-  const nlohmann::json run = run_options(a);
+  const nlohmann::json run = provenance_run(a);
   const std::vector<std::string> vary_line = {"vary=" + vary.key + " from=" + format_double(vary.from) +
                                               " to=" + format_double(vary.to)};
   std::ofstream& csv = out.stream();
@@ -470,7 +450,12 @@ int run_continue(CLI::App* cmd, const ContinueArgs& a) {
     section.commit();
   }
   out.commit();
+}
 
+// --json, or the text summary: the branches, bifurcations and the Feigenbaum ratio.
+int report_branches(const ContinueArgs& a, const Design& design, const Range& vary, const PeriodicOrbit& start,
+                    const ContinuationResult& r) {
+  const nlohmann::json run = provenance_run(a);
   const nlohmann::json bif = bifurcations_json(r);
   nlohmann::json branches = nlohmann::json::array();
   for (const Branch& b : r.branches)
@@ -507,6 +492,23 @@ int run_continue(CLI::App* cmd, const ContinueArgs& a) {
   return 0;
 }
 
+int run_continue(CLI::App* cmd, const ContinueArgs& a) {
+  check_continue_args(a);
+  const Design design = a.design.build(*cmd);
+  if (design.contact.model != ContactModel::rigid)
+    throw InputError("contact.model", "continuation needs the rigid engine (its linearisation)");
+  const Range vary = parse_range("--vary", a.vary, design);
+  std::optional<Range> vary2;
+  const SpecialPoint follow = parse_follow(a, design, vary, vary2);
+  const Design base = vary2 ? design_at(design, vary2->key, vary2->from) : design;
+  refuse_foreign_out(a);
+  const PeriodicOrbit start = start_orbit(a, design_at(base, vary.key, vary.from), vary);
+  const ContinuationResult r = continue_branches(a, base, vary, start);
+  if (vary2) return write_curve(a, design, vary, *vary2, follow, r);
+  write_branches(a, design, vary, r);
+  return report_branches(a, design, vary, start, r);
+}
+
 }  // namespace
 
 void add_continue_command(CLI::App& app, Action& action) {
@@ -535,16 +537,7 @@ void add_continue_command(CLI::App& app, Action& action) {
   cmd->add_option("--follow", args.follow, "fold | flip | grazing: the special point --vary2 follows");
   cmd->add_flag("--force", args.force, "replace an existing --out that is not a continuation CSV");
   cmd->add_flag("--quiet", args.quiet, "no progress on standard error");
-  cmd->add_option("--transient", args.transient, "section points discarded by the simulation at FROM")
-      ->capture_default_str();
-  cmd->add_option("--impacts", args.impacts, "section points kept by the simulation at FROM")->capture_default_str();
-  cmd->add_option("--max-events", args.max_events, "bound on events of the simulation at FROM (0: 8 x (transient + impacts) + 1000)")
-      ->capture_default_str();
-  cmd->add_option("--max-periods", args.max_periods, "bound on simulated drive periods at FROM (0: 1e5 per requested point, at least 1e8)")
-      ->capture_default_str();
-  cmd->add_option("--small-angle-limit", args.small_angle_limit,
-                  "rad: a heave + pitch run whose |theta| exceeds this is out_of_model")
-      ->capture_default_str();
+  add_run_flags(*cmd, args.run, "the simulation at FROM that finds the start orbit");
   cmd->callback([&action, cmd] { action = [cmd] { return run_continue(cmd, args); }; });
 }
 

@@ -6,16 +6,16 @@
 // the small-angle equations' section, not a crawler's.
 #include <unistd.h>
 
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <string>
-#include <string_view>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "progress.hpp"
 #include "provenance.hpp"
+#include "range_text.hpp"
+#include "run_flags.hpp"
 #include "gallop/design/errors.hpp"
 #include "gallop/analysis/orbit_diagram.hpp"
 
@@ -26,63 +26,21 @@ struct OrbitArgs {
   DesignOptions design;
   std::string vary, out, events_path, section_path;
   bool down = false;
-  long long transient = 200;
-  long long impacts = 64;
-  long long max_events = 0;
-  long long max_periods = 0;  // 0: as simulate (1e5 per requested point, at least 1e8)
-  double small_angle_limit = ClassifyOptions{}.small_angle_limit_rad;
+  SimulateOptions run = run_defaults_with_impacts(64);
   bool quiet = false;
 };
 
-// KEY=FROM:TO:STEPS
-OrbitVary parse_vary(const std::string& text, bool down) {
-  const std::string form = "'" + text + "' is not KEY=FROM:TO:STEPS (e.g. table.gamma=1:2:101)";
-  const auto eq = text.find('=');
-  if (eq == std::string::npos || eq == 0) throw InputError("--vary", form);
-  OrbitVary v;
-  v.key = text.substr(0, eq);
-  v.down = down;
-  const std::string_view rest = std::string_view(text).substr(eq + 1);
-  const auto c1 = rest.find(':');
-  const auto c2 = c1 == std::string_view::npos ? c1 : rest.find(':', c1 + 1);
-  if (c2 == std::string_view::npos || rest.find(':', c2 + 1) != std::string_view::npos)
-    throw InputError("--vary", form);
-  auto number = [&](std::string_view s, const char* what) {
-    if (!s.empty() && s.front() == '+') s.remove_prefix(1);
-    double x = 0;
-    auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), x);
-    if (s.empty() || ec != std::errc() || p != s.data() + s.size() || !std::isfinite(x))
-      throw InputError("--vary " + v.key, std::string(what) + " '" + std::string(s) + "' is not a finite number");
-    return x;
-  };
-  v.from = number(rest.substr(0, c1), "FROM");
-  v.to = number(rest.substr(c1 + 1, c2 - c1 - 1), "TO");
-  std::string_view steps = rest.substr(c2 + 1);
-  if (!steps.empty() && steps.front() == '+') steps.remove_prefix(1);
-  long long n = 0;
-  auto [p, ec] = std::from_chars(steps.data(), steps.data() + steps.size(), n);
-  if (steps.empty() || p != steps.data() + steps.size() || (ec != std::errc() && ec != std::errc::result_out_of_range))
-    throw InputError("--vary " + v.key, "STEPS '" + std::string(steps) + "' is not an integer");
-  if (ec == std::errc::result_out_of_range || n > max_orbit_steps)
-    throw InputError("--vary " + v.key, "STEPS " + std::string(steps) + " exceeds the limit " + std::to_string(max_orbit_steps));
-  if (n < 1) throw InputError("--vary " + v.key, "STEPS " + std::to_string(n) + " must be at least 1");
-  v.steps = n;
-  return v;
-}
-
 int run_orbit(CLI::App* cmd, const OrbitArgs& a) {
-  check_run_options(a.transient, a.impacts, a.max_events, a.max_periods, a.small_angle_limit);
+  check_run_flags(a.run);
   const Design design = a.design.build(*cmd);
-  const OrbitVary vary = parse_vary(a.vary, a.down);
+  const OrbitVary vary = parse_orbit_vary("--vary", a.vary, a.down);
   check_orbit_vary(design, vary);
   OutputFile out(a.out, "--out");
   OutputFile events, section;  // optional: every event, and the whole kept section, of every step
   if (!a.events_path.empty()) events = OutputFile(a.events_path, "--events");
   if (!a.section_path.empty()) section = OutputFile(a.section_path, "--section");
   // Every file starts with what made it; `# vary=KEY ...` names the value column's key.
-  const nlohmann::json run{{"transient", a.transient},     {"impacts", a.impacts},
-                           {"max_events", a.max_events},   {"max_periods", a.max_periods},
-                           {"small_angle_limit", a.small_angle_limit}};
+  const nlohmann::json run = run_flags_json(a.run);
   const std::vector<std::string> vary_line = {"vary=" + vary.key + " from=" + format_double(vary.from) +
                                               " to=" + format_double(vary.to) + " steps=" + std::to_string(vary.steps) +
                                               " direction=" + (vary.down ? "down" : "up")};
@@ -97,17 +55,10 @@ int run_orbit(CLI::App* cmd, const OrbitArgs& a) {
       events.stream() << value << "," << event_csv_row(ev, omega) << "\n";
     };
 
-  SimulateOptions opt;
-  opt.transient = a.transient;
-  opt.impacts = a.impacts;
-  opt.max_events = a.max_events;
-  opt.max_periods = a.max_periods;
-  opt.classify.small_angle_limit_rad = a.small_angle_limit;
-
   Progress progress("orbit", "steps", a.quiet);
   std::ofstream& csv = out.stream();
   csv << provenance_comment("orbit", &design, run, vary_line) << "value,class,period,cycles,phase,velocity,foot\n";
-  orbit_diagram(design, vary, opt, [&](const OrbitStep& step) {
+  orbit_diagram(design, vary, a.run, [&](const OrbitStep& step) {
     const Classification& c = step.summary.classification;
     const std::string head = step.value_text + "," + to_string(c.motion) + "," + std::to_string(c.period) + "," +
                              std::to_string(c.cycles) + ",";
@@ -144,14 +95,7 @@ void add_orbit_command(CLI::App& app, Action& action) {
   cmd->add_option("--events", args.events_path, "write every event of every step to this CSV file (value first)");
   cmd->add_option("--section", args.section_path,
                   "write the kept section of every step, lift-offs included, to this CSV file (value first)");
-  cmd->add_option("--transient", args.transient, "section points discarded at every step")->capture_default_str();
-  cmd->add_option("--impacts", args.impacts, "section points kept (and written) at every step")->capture_default_str();
-  cmd->add_option("--max-events", args.max_events, "bound on events per step (0: 8 x (transient + impacts) + 1000)")
-      ->capture_default_str();
-  cmd->add_option("--max-periods", args.max_periods, "bound on simulated drive periods per step (0: 1e5 per requested point, at least 1e8)")->capture_default_str();
-  cmd->add_option("--small-angle-limit", args.small_angle_limit,
-                  "rad: a heave + pitch step whose |theta| exceeds this anywhere is out_of_model")
-      ->capture_default_str();
+  add_run_flags(*cmd, args.run, "the simulation at every step");
   cmd->callback([&action, cmd] { action = [cmd] { return run_orbit(cmd, args); }; });
 }
 

@@ -8,6 +8,7 @@
 #include "cli_stability.hpp"
 #include "commands.hpp"
 #include "provenance.hpp"
+#include "run_flags.hpp"
 #include "gallop/beam/beam.hpp"
 #include "gallop/design/errors.hpp"
 #include "gallop/analysis/simulate.hpp"
@@ -42,96 +43,63 @@ std::string unsettled_hint(const SimulationSummary& s) {
 
 struct SimulateArgs {
   DesignOptions design;
-  long long transient = 200;
-  long long impacts = 200;
-  long long max_events = 0;
-  long long max_periods = 0;
-  double small_angle_limit = ClassifyOptions{}.small_angle_limit_rad;
+  SimulateOptions run;
   std::string events_path, section_path;
   bool json = false;
 };
 
-int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
-  check_run_options(a.transient, a.impacts, a.max_events, a.max_periods, a.small_angle_limit);
-  Design design = a.design.build(*cmd);
-  // Output files are opened (as temporaries) before any work, so a bad path fails fast.
-  OutputFile events, section;
-  if (!a.events_path.empty()) events = OutputFile(a.events_path, "--events");
-  if (!a.section_path.empty()) section = OutputFile(a.section_path, "--section");
-
-  BeamResponse beam = analyze(design);
-  SimulateOptions opt;
-  opt.transient = a.transient;
-  opt.impacts = a.impacts;
-  opt.max_events = a.max_events;
-  opt.max_periods = a.max_periods;
-  opt.classify.small_angle_limit_rad = a.small_angle_limit;
-  const double omega = beam.plant.omega_rad_s;
-
-  const nlohmann::json run{{"transient", a.transient},
-                           {"impacts", a.impacts},
-                           {"max_events", a.max_events},
-                           {"max_periods", a.max_periods},
-                           {"small_angle_limit", a.small_angle_limit}};
-  EventTap tap;
-  if (events.is_open()) {
-    events.stream() << provenance_comment("simulate events", &design, run) << event_csv_header << "\n";
-    tap = [&events, omega](const Event& ev) { events.stream() << event_csv_row(ev, omega) << "\n"; };
-  }
-  SimulationSummary s = simulate(design, beam, opt, tap);
-  if (section.is_open()) {
-    section.stream() << provenance_comment("simulate section", &design, run) << section_csv_header << "\n";
-    for (const auto& p : s.section) section.stream() << section_csv_row(p) << "\n";
-  }
-  if (events.is_open()) events.commit();
-  if (section.is_open()) section.commit();
-
+// simulate --json: the summary as one object (architecture.md's fields).
+nlohmann::json summary_json(const Design& design, const BeamResponse& beam, const SimulationSummary& s,
+                            const nlohmann::json& run) {
   const Classification& c = s.classification;
   const Classification& q = s.equations;
-  if (a.json) {
-    nlohmann::json j{{"class", to_string(c.motion)},
-                     {"period", c.period},
-                     {"cycles", c.cycles},
-                     {"pattern_points", c.points},
-                     {"sticks", c.sticks},
-                     {"impacts", s.impacts},
-                     {"chatter_impacts", s.chatter_impacts},
-                     {"events", s.events},
-                     {"kept", s.kept},
-                     {"max_height_m", s.max_height_m},
-                     {"max_pitch_rad", s.max_pitch_rad},
-                     {"max_pitch_run_rad", s.max_pitch_run_rad},
-                     {"small_angle_limit_rad", c.options.small_angle_limit_rad},
-                     // What the small-angle equations did (the class itself unless
-                     // out_of_model); lyapunov and floquet are of this motion.
-                     {"equations", {{"class", to_string(q.motion)}, {"period", q.period}, {"cycles", q.cycles},
-                                    {"pattern_points", q.points}, {"sticks", q.sticks}}},
-                     {"contact_fraction", s.contact_fraction},
-                     {"contact_force_mean_n", s.contact_force_mean_n},
-                     {"contact_force_peak_n", s.contact_force_peak_n},
-                     {"simulated_s", s.simulated_s},
-                     {"run_end", to_string(s.end)},
-                     {"unsettled_reason", unsettled_reason(s)},
-                     {"drive_frequency_hz", beam.drive_frequency_hz},
-                     {"tolerance", {{"phase_rad", c.options.phase_tolerance}, {"velocity_relative", c.options.velocity_tolerance}}}};
-    if (!s.mean_indentation_m.empty()) j["mean_indentation_m"] = s.mean_indentation_m;
-    // Friction: null where it is not modelled (pitch, compliant contact), with the reason.
-    const auto number_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
-    j["speed_m_s"] = number_or_null(s.speed_m_s);
-    j["speed_stderr_m_s"] = number_or_null(s.speed_stderr_m_s);
-    nlohmann::json slips = nlohmann::json::array();
-    for (double f : s.slip_fraction) slips.push_back(number_or_null(f));
-    j["slip_fraction"] = s.slip_fraction.empty() ? nlohmann::json(nullptr) : slips;
-    if (friction_modelled(design)) j["friction_coefficient"] = friction_coefficient(design);
-    else j["speed_note"] = friction_note(design);
-    nlohmann::json gammas = nlohmann::json::array();
-    for (const auto& f : beam.plant.feet) gammas.push_back(f.gamma);
-    j["gamma"] = gammas;
-    add_stability_json(j, s);
-    j["provenance"] = provenance_json(&design, run);
-    std::cout << j.dump(2) << "\n";
-    return 0;
-  }
+  nlohmann::json j{{"class", to_string(c.motion)},
+                   {"period", c.period},
+                   {"cycles", c.cycles},
+                   {"pattern_points", c.points},
+                   {"sticks", c.sticks},
+                   {"impacts", s.impacts},
+                   {"chatter_impacts", s.chatter_impacts},
+                   {"events", s.events},
+                   {"kept", s.kept},
+                   {"max_height_m", s.max_height_m},
+                   {"max_pitch_rad", s.max_pitch_rad},
+                   {"max_pitch_run_rad", s.max_pitch_run_rad},
+                   {"small_angle_limit_rad", c.options.small_angle_limit_rad},
+                   // What the small-angle equations did (the class itself unless
+                   // out_of_model); lyapunov and floquet are of this motion.
+                   {"equations", {{"class", to_string(q.motion)}, {"period", q.period}, {"cycles", q.cycles},
+                                  {"pattern_points", q.points}, {"sticks", q.sticks}}},
+                   {"contact_fraction", s.contact_fraction},
+                   {"contact_force_mean_n", s.contact_force_mean_n},
+                   {"contact_force_peak_n", s.contact_force_peak_n},
+                   {"simulated_s", s.simulated_s},
+                   {"run_end", to_string(s.end)},
+                   {"unsettled_reason", unsettled_reason(s)},
+                   {"drive_frequency_hz", beam.drive_frequency_hz},
+                   {"tolerance", {{"phase_rad", c.options.phase_tolerance}, {"velocity_relative", c.options.velocity_tolerance}}}};
+  if (!s.mean_indentation_m.empty()) j["mean_indentation_m"] = s.mean_indentation_m;
+  // Friction: null where it is not modelled (pitch, compliant contact), with the reason.
+  const auto number_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  j["speed_m_s"] = number_or_null(s.speed_m_s);
+  j["speed_stderr_m_s"] = number_or_null(s.speed_stderr_m_s);
+  nlohmann::json slips = nlohmann::json::array();
+  for (double f : s.slip_fraction) slips.push_back(number_or_null(f));
+  j["slip_fraction"] = s.slip_fraction.empty() ? nlohmann::json(nullptr) : slips;
+  if (friction_modelled(design)) j["friction_coefficient"] = friction_coefficient(design);
+  else j["speed_note"] = friction_note(design);
+  nlohmann::json gammas = nlohmann::json::array();
+  for (const auto& f : beam.plant.feet) gammas.push_back(f.gamma);
+  j["gamma"] = gammas;
+  add_stability_json(j, s);
+  j["provenance"] = provenance_json(&design, run);
+  return j;
+}
+
+// simulate without --json: the summary as a table.
+void print_summary(const Design& design, const BeamResponse& beam, const SimulationSummary& s) {
+  const Classification& c = s.classification;
+  const Classification& q = s.equations;
   std::printf("class          %s", to_string(c.motion));
   if (c.motion == MotionClass::periodic)
     std::printf(" (P = %d impacts over K = %lld drive periods, %s)", c.period, static_cast<long long>(c.cycles),
@@ -178,6 +146,34 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
   std::printf("tolerance      phase %.1e rad, velocity %.1e relative\n", c.options.phase_tolerance,
               c.options.velocity_tolerance);
   print_stability(s);
+}
+
+int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
+  check_run_flags(a.run);
+  Design design = a.design.build(*cmd);
+  // Output files are opened (as temporaries) before any work, so a bad path fails fast.
+  OutputFile events, section;
+  if (!a.events_path.empty()) events = OutputFile(a.events_path, "--events");
+  if (!a.section_path.empty()) section = OutputFile(a.section_path, "--section");
+
+  BeamResponse beam = analyze(design);
+  const double omega = beam.plant.omega_rad_s;
+  const nlohmann::json run = run_flags_json(a.run);
+  EventTap tap;
+  if (events.is_open()) {
+    events.stream() << provenance_comment("simulate events", &design, run) << event_csv_header << "\n";
+    tap = [&events, omega](const Event& ev) { events.stream() << event_csv_row(ev, omega) << "\n"; };
+  }
+  SimulationSummary s = simulate(design, beam, a.run, tap);
+  if (section.is_open()) {
+    section.stream() << provenance_comment("simulate section", &design, run) << section_csv_header << "\n";
+    for (const auto& p : s.section) section.stream() << section_csv_row(p) << "\n";
+  }
+  if (events.is_open()) events.commit();
+  if (section.is_open()) section.commit();
+
+  if (a.json) std::cout << summary_json(design, beam, s, run).dump(2) << "\n";
+  else print_summary(design, beam, s);
   return 0;
 }
 
@@ -187,13 +183,7 @@ void add_simulate_command(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("simulate", "run one trajectory and classify its vertical motion");
   static SimulateArgs args;
   args.design.add_to(*cmd);
-  cmd->add_option("--transient", args.transient, "section points (impacts, sticks) discarded first")->capture_default_str();
-  cmd->add_option("--impacts", args.impacts, "section points kept and classified")->capture_default_str();
-  cmd->add_option("--max-events", args.max_events, "bound on events (0: 8 x (transient + impacts) + 1000)")->capture_default_str();
-  cmd->add_option("--max-periods", args.max_periods, "bound on simulated drive periods (0: 1e5 per requested point, at least 1e8)")->capture_default_str();
-  cmd->add_option("--small-angle-limit", args.small_angle_limit,
-                  "rad: a heave + pitch run whose |theta| exceeds this anywhere is out_of_model")
-      ->capture_default_str();
+  add_run_flags(*cmd, args.run, "the simulation");
   cmd->add_option("--events", args.events_path, "write every event to this CSV file");
   cmd->add_option("--section", args.section_path, "write the kept impact map to this CSV file");
   cmd->add_flag("--json", args.json, "one JSON object instead of the table");

@@ -13,6 +13,7 @@
 #include <set>
 #include <toml++/toml.h>
 
+#include "gallop/analysis/run_option_table.hpp"
 #include "gallop/design/decimal_text.hpp"
 #include "gallop/design/design_keys.hpp"
 #include "gallop/design/design_toml.hpp"
@@ -51,9 +52,6 @@ std::string grid_value(const Axis& axis, std::int64_t i) {
 }  // namespace
 
 namespace {
-
-// Field limits of the [run] table.
-constexpr std::int64_t max_count = 1'000'000'000LL;
 
 std::string where(const std::string& source, const toml::node& node) {
   const auto line = node.source().begin.line;
@@ -316,30 +314,33 @@ void parse_basins(const std::string& source, const toml::table& t, BasinSpec& sp
   }
 }
 
+// [run]: every field is a run option of the table (run_option_table.hpp), its limits and
+// its reason for a refusal the same as on the command line.
 void parse_run(const std::string& source, const toml::table& t, RunOptions& run) {
-  SimulateOptions& s = run.simulate;
   for (auto&& [k, v] : t) {
     const std::string field(k.str());
     const std::string what = "run." + field;
-    if (field == "transient") s.transient = get_integer(source, v, what, 0, max_count);
-    else if (field == "impacts") s.impacts = get_integer(source, v, what, 1, max_kept_points);  // memory cap, simulate.hpp
-    else if (field == "max_events") s.max_events = get_integer(source, v, what, 0, 10 * max_count);
-    else if (field == "max_periods") s.max_periods = get_integer(source, v, what, 0, 1000 * max_count);
-    else if (field == "max_period") s.classify.max_period = static_cast<int>(get_integer(source, v, what, 1, 4096));
-    else if (field == "repeats") s.classify.repeats = static_cast<int>(get_integer(source, v, what, 1, 1000));
-    else if (field == "small_angle_limit") {
-      double x = get_number(source, v, what);
-      if (!(x > 0)) fail(source, v, what, shortest_decimal(x) + " rad is out of range: must be a positive angle");
-      s.classify.small_angle_limit_rad = x;
-    } else if (field == "phase_tolerance" || field == "velocity_tolerance") {
-      double x = get_number(source, v, what);
-      if (!(x > 0 && x <= 1)) fail(source, v, what, shortest_decimal(x) + " is out of range: must be in (0, 1]");
-      (field == "phase_tolerance" ? s.classify.phase_tolerance : s.classify.velocity_tolerance) = x;
-    } else {
-      fail(source, v, what, "unknown field; [run] has " + join_fields({"transient", "impacts", "max_events", "max_periods",
-                                                                       "phase_tolerance", "velocity_tolerance",
-                                                                       "max_period", "repeats", "small_angle_limit"}));
+    const RunOption* o = find_run_option(field);
+    if (!o) {
+      std::string fields;
+      for (const RunOption& known : run_options()) fields += (fields.empty() ? "" : ", ") + std::string(known.name);
+      fail(source, v, what, "unknown field; [run] has " + fields);
     }
+    std::string why;
+    if (o->type == RunOption::Type::count) {
+      const auto x = v.as_integer();
+      if (!x) fail(source, v, what, std::string("expected an integer, got ") + type_name(v));
+      why = o->refusal(x->get());
+      if (why.empty()) o->set_count(run.simulate, x->get());
+    } else {
+      double x = 0;
+      if (auto f = v.as_floating_point()) x = f->get();
+      else if (auto i = v.as_integer()) x = static_cast<double>(i->get());
+      else fail(source, v, what, std::string("expected a number, got ") + type_name(v));
+      why = o->refusal(x);
+      if (why.empty()) o->set_real(run.simulate, x);
+    }
+    if (!why.empty()) fail(source, v, what, why);
   }
 }
 
@@ -380,14 +381,8 @@ std::uint64_t study_fingerprint(const Study& s) {
     }
     h.add("\n");
   }
-  const SimulateOptions& r = s.run.simulate;
   field("run");
-  for (std::int64_t v : {r.transient, r.impacts, r.max_events, r.max_periods,
-                         static_cast<std::int64_t>(r.classify.max_period), static_cast<std::int64_t>(r.classify.repeats)})
-    field(std::to_string(v));
-  field(shortest_decimal(r.classify.phase_tolerance));
-  field(shortest_decimal(r.classify.velocity_tolerance));
-  field(shortest_decimal(r.classify.small_angle_limit_rad));
+  for (const RunOption& o : run_options()) field(o.text(s.run.simulate));
   h.add("\n");
   if (s.run.has_basins()) {
     const BasinSpec& b = s.run.basins;

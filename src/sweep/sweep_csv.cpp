@@ -7,6 +7,7 @@
 #include <sstream>
 #include <string_view>
 
+#include "gallop/analysis/run_option_table.hpp"
 #include "gallop/design/design_keys.hpp"
 #include "gallop/design/errors.hpp"
 #include "sweep_internal.hpp"
@@ -218,16 +219,8 @@ std::vector<std::string> study_notes(const Study& study) {
   std::string fixed = "fixed:";
   for (const auto& [k, v] : non_default_keys(study.base)) fixed += " " + k + "=" + v;
   notes.push_back(fixed);
-  const SimulateOptions& r = study.run.simulate;
-  std::string run = "run: transient=" + std::to_string(r.transient) + " impacts=" + std::to_string(r.impacts) +
-                    " max_events=" + std::to_string(r.max_events) + " max_periods=" + std::to_string(r.max_periods) +
-                    " max_period=" + std::to_string(r.classify.max_period) +
-                    " repeats=" + std::to_string(r.classify.repeats) + " phase_tolerance=";
-  detail::append_shortest(run, r.classify.phase_tolerance);
-  run += " velocity_tolerance=";
-  detail::append_shortest(run, r.classify.velocity_tolerance);
-  run += " small_angle_limit=";
-  detail::append_shortest(run, r.classify.small_angle_limit_rad);
+  std::string run = "run:";
+  for (const RunOption& o : run_options()) run += std::string(" ") + o.name + "=" + o.text(study.run.simulate);
   notes.push_back(run);
   if (study.run.has_basins()) {
     const BasinSpec& bs = study.run.basins;

@@ -1,0 +1,39 @@
+#include "run_flags.hpp"
+
+#include "gallop/analysis/run_option_table.hpp"
+#include "gallop/design/errors.hpp"
+
+namespace gallop::cli {
+
+void add_run_flags(CLI::App& cmd, SimulateOptions& run, const std::string& what) {
+  const std::string group = "RUN (" + what + ")";
+  for (const RunOption& o : run_options()) {
+    if (!o.flag) continue;
+    const std::string help = std::string(o.help) + "; " + o.limits();
+    CLI::Option* opt = nullptr;
+    if (o.count_field) opt = cmd.add_option(o.flag, run.*o.count_field, help);
+    else if (o.classify_count_field) opt = cmd.add_option(o.flag, run.classify.*o.classify_count_field, help);
+    else opt = cmd.add_option(o.flag, run.classify.*o.classify_real_field, help);
+    opt->capture_default_str()->type_name(o.value_name)->group(group);
+  }
+}
+
+void check_run_flags(const SimulateOptions& run) {
+  for (const RunOption& o : run_options()) {
+    if (!o.flag) continue;
+    const std::string why = o.refusal(run);
+    if (!why.empty()) throw InputError(o.flag, why);
+  }
+}
+
+nlohmann::json run_flags_json(const SimulateOptions& run) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const RunOption& o : run_options()) {
+    if (!o.flag) continue;
+    if (o.type == RunOption::Type::count) j[o.name] = o.get_count(run);
+    else j[o.name] = o.get_real(run);
+  }
+  return j;
+}
+
+}  // namespace gallop::cli
