@@ -68,6 +68,17 @@ TEST_CASE("run options: simulate, orbit, basins and continue print the same help
   auto r = run_cli("simulate --help");
   for (const RunOption& o : run_options())
     if (!o.flag) CHECK(r.out.find(std::string("--") + o.name) == std::string::npos);
+  // sweep's help lists a study's [run] fields from the same table: default, help, limits.
+  r = run_cli("sweep --help");
+  REQUIRE(r.exit_code == 0);
+  const SimulateOptions defaults;
+  for (const RunOption& o : run_options()) {
+    INFO(o.name);
+    const std::size_t at = r.out.find("\n  " + std::string(o.name) + " = " + o.text(defaults) + " ");
+    REQUIRE(at != std::string::npos);
+    const std::string line = r.out.substr(at + 1, r.out.find('\n', at + 1) - at - 1);
+    CHECK(line.find(std::string(o.help) + "; " + o.limits()) != std::string::npos);
+  }
 }
 
 TEST_CASE("run options: each limit is taken at both ends and refused one past, on the command line and in [run]",
@@ -133,7 +144,7 @@ TEST_CASE("ranges: one parser, one message for the same mistake on every command
     return r.err;
   };
   // KEY=FROM:TO:STEPS of orbit and basins: the same words, naming STEPS.
-  for (const std::string& steps : {"+0", "0", "-4", "1000001", "99999999999999999999999"}) {
+  for (std::string steps : {"+0", "0", "-4", "1000001", "99999999999999999999999"}) {
     const std::string e = error(orbit + "table.gamma=1:2:" + steps);
     CHECK(e == "gallop: --vary table.gamma: STEPS " + steps + " is out of range: must be in [1, 1000000]\n");
     CHECK(error(basins + "table.gamma=1:2:" + steps) == e);
@@ -141,7 +152,7 @@ TEST_CASE("ranges: one parser, one message for the same mistake on every command
   CHECK(error(orbit + "table.gamma=1:2:2.5") == "gallop: --vary table.gamma: STEPS '2.5' is not an integer\n");
   CHECK(error(basins + "table.gamma=1:2:2.5") == error(orbit + "table.gamma=1:2:2.5"));
   // A number that is not finite: the same on all three, naming the part.
-  for (const std::string& from : {"a", "nan", "inf", "+", ""}) {
+  for (std::string from : {"a", "nan", "inf", "+", ""}) {
     const std::string e = error(orbit + "table.gamma=" + from + ":2:3");
     CHECK(e == "gallop: --vary table.gamma: FROM '" + from + "' is not a finite number\n");
     CHECK(error(basins + "table.gamma=" + from + ":2:3") == e);

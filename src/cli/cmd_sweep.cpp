@@ -39,6 +39,7 @@
 #include "commands.hpp"
 #include "progress.hpp"
 #include "provenance.hpp"
+#include "run_flags.hpp"
 #include "gallop/design/errors.hpp"
 #include "gallop/sweep/study.hpp"
 #include "gallop/sweep/sweep.hpp"
@@ -388,6 +389,7 @@ void add_sweep_command(CLI::App& app, Action& action) {
   cmd->add_flag("--quiet", args.quiet, "no progress lines and no closing summary on standard error");
   cmd->add_flag("--resume", args.resume, "continue an interrupted sweep from OUT.partial (safe to always pass)");
   cmd->add_flag("--force", args.force, "replace an existing OUT that is not this study's sweep CSV");
+  cmd->footer(study_run_help());
   cmd->callback([&action] { action = [] { return run_sweep_command(args); }; });
 }
 

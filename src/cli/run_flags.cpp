@@ -1,5 +1,7 @@
 #include "run_flags.hpp"
 
+#include <algorithm>
+
 #include "gallop/analysis/run_option_table.hpp"
 #include "gallop/design/errors.hpp"
 
@@ -34,6 +36,17 @@ nlohmann::json run_flags_json(const SimulateOptions& run) {
     else j[o.name] = o.get_real(run);
   }
   return j;
+}
+
+std::string study_run_help() {
+  const SimulateOptions defaults;
+  std::string s = "A study's [run] fields (all optional):\n";
+  for (const RunOption& o : run_options()) {
+    std::string field = "  " + std::string(o.name) + " = " + o.text(defaults);
+    field.resize(std::max<std::size_t>(field.size() + 1, 30), ' ');
+    s += field + o.help + "; " + o.limits() + "\n";
+  }
+  return s;
 }
 
 }  // namespace gallop::cli

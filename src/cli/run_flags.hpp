@@ -27,4 +27,7 @@ void check_run_flags(const SimulateOptions& run);
 // The command-line run options as provenance's `run` object {name: value}.
 nlohmann::json run_flags_json(const SimulateOptions& run);
 
+// A study's [run] fields, one line each (name = default, help, limits): sweep's help.
+std::string study_run_help();
+
 }  // namespace gallop::cli
