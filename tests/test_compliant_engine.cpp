@@ -18,6 +18,7 @@
 #include "gallop/engine/rigid_engine.hpp"
 #include "gallop/engine/run.hpp"
 #include "gallop/analysis/simulate.hpp"
+#include "kept_window.hpp"
 
 using namespace gallop;
 
@@ -458,7 +459,8 @@ TEST_CASE("simulate() dispatches to the compliant engine and reports contact for
   SimulateOptions so;
   so.transient = 100;
   so.impacts = 100;
-  const SimulationSummary r = simulate(d, analyze(d), so);
+  std::vector<Event> tape;
+  const SimulationSummary r = simulate(d, analyze(d), so, [&tape](const Event& ev) { tape.push_back(ev); });
   REQUIRE(r.contact_fraction.size() == 2);
   REQUIRE(r.contact_force_mean_n.size() == 2);
   REQUIRE(r.contact_force_peak_n.size() == 2);
@@ -468,9 +470,17 @@ TEST_CASE("simulate() dispatches to the compliant engine and reports contact for
     CHECK(r.contact_fraction[i] < 1);
     CHECK(r.contact_force_peak_n[i] > r.contact_force_mean_n[i]);
   }
-  // The floor carries the weight on average (to the momentum change over the window).
-  const double weight = analyze(d).plant.body.mass_kg * g0;
-  CHECK(r.contact_force_mean_n[0] + r.contact_force_mean_n[1] == Approx(weight).epsilon(0.2));
+  // The floor carries the weight on average, to the momentum change over the window
+  // (kept_window.hpp): the engine's impulses are its integrated forces, so to rounding.
+  const Plant plant = analyze(d).plant;
+  const double weight = plant.body.mass_kg * g0;
+  const test::Window w = test::kept_window(tape, initial_state(d, contact_system(d, analyze(d))), r, so.transient,
+                                           plant.omega_rad_s);
+  const double theorem = test::momentum_mean_force(w, plant.body.mass_kg, plant.gravity);
+  INFO("sum F / m g - 1 = " << (r.contact_force_mean_n[0] + r.contact_force_mean_n[1]) / weight - 1
+                            << ", the theorem's: " << theorem / weight - 1 << ", residual / m g = "
+                            << (r.contact_force_mean_n[0] + r.contact_force_mean_n[1] - theorem) / weight);
+  CHECK(std::fabs(r.contact_force_mean_n[0] + r.contact_force_mean_n[1] - theorem) < 1e-12 * weight);
 
   // Feet too small to lift the body (1 V: amplitudes well below the static
   // indentation): both feet in contact for good, a steady vibration without events.
@@ -480,33 +490,55 @@ TEST_CASE("simulate() dispatches to the compliant engine and reports contact for
   SimulateOptions sq;
   sq.transient = 0;
   sq.impacts = 10;
-  const SimulationSummary rq = simulate(q, analyze(q), sq);
+  std::vector<Event> tq;
+  const SimulationSummary rq = simulate(q, analyze(q), sq, [&tq](const Event& ev) { tq.push_back(ev); });
+  const State q0 = initial_state(q, contact_system(q, analyze(q)));
   CHECK(rq.classification.motion == MotionClass::resting);
   CHECK(rq.contact_fraction[0] == Approx(1.0).margin(1e-6));
   CHECK(rq.contact_fraction[1] == Approx(1.0).margin(1e-6));
-  CHECK(rq.contact_force_mean_n[0] + rq.contact_force_mean_n[1] == Approx(weight).epsilon(1e-4));
+  const double bq = test::momentum_mean_force(test::kept_window(tq, q0, rq, sq.transient, plant.omega_rad_s),
+                                              plant.body.mass_kg, plant.gravity);
+  // Its window is mostly steady periods the engine skipped, their forces those of periods
+  // that repeat to steady_tolerance: the theorem holds to that.
+  const double steady = CompliantOptions{}.steady_tolerance;
+  CHECK(std::fabs(rq.contact_force_mean_n[0] + rq.contact_force_mean_n[1] - bq) < steady * weight);
   CHECK(rq.contact_force_peak_n[0] > rq.contact_force_mean_n[0]);
   // Coming to rest within the transient, the window is the steady stretch after the
   // last event: the same contact fractions and forces.
   sq.transient = 1000;
-  const SimulationSummary rt = simulate(q, analyze(q), sq);
+  std::vector<Event> tt;
+  const SimulationSummary rt = simulate(q, analyze(q), sq, [&tt](const Event& ev) { tt.push_back(ev); });
   CHECK(rt.classification.motion == MotionClass::resting);
   CHECK(rt.contact_fraction[0] == Approx(1.0).margin(1e-6));
   CHECK(rt.contact_fraction[1] == Approx(1.0).margin(1e-6));
-  CHECK(rt.contact_force_mean_n[0] + rt.contact_force_mean_n[1] == Approx(weight).epsilon(1e-4));
+  const double bt = test::momentum_mean_force(test::kept_window(tt, q0, rt, sq.transient, plant.omega_rad_s),
+                                              plant.body.mass_kg, plant.gravity);
+  CHECK(std::fabs(rt.contact_force_mean_n[0] + rt.contact_force_mean_n[1] - bt) < steady * weight);
 }
 
 TEST_CASE("the compliant bench counts whole runs of drive periods on the nominal crawler", "[compliant]") {
   // What `gallop bench` reports as compliant_periods_per_second; the rate itself is a
-  // benchmark, only its bookkeeping is checked here.
+  // benchmark, its counts are checked here: every run is the same 300 periods from the
+  // release, with the contact onsets run() counts on the same engine (steady skip off).
   Design d;
   d.floor.material = "delrin";
   const CompliantRate r = measure_compliant_rate(d, 0.02, 300);
   CHECK(r.runs >= 1);
   CHECK(r.periods == Approx(300.0 * r.runs).epsilon(1e-9));
-  CHECK(r.onsets > 10 * r.runs);  // released from 13.75 um at Gamma ~ 1e4 it bounces
   CHECK(r.seconds >= 0.02);
-  CHECK(r.periods_per_second() == Approx(r.periods / r.seconds));
+  Design q = d;
+  q.contact.model = ContactModel::compliant;
+  CompliantOptions co = compliant_options(q);
+  co.steady_skip = false;
+  const CompliantEngine engine(contact_system(q, analyze(q)), co);
+  State s = initial_state(q, engine.system());
+  RunLimits limits;
+  limits.max_events = 1'000'000;
+  limits.max_periods = 300;
+  const RunResult one = run(engine, s, limits, [](const Event&) { return true; });
+  REQUIRE(one.end == RunEnd::horizon);
+  CHECK(one.impacts > 10);  // released from 13.75 um at Gamma ~ 1e4 it bounces
+  CHECK(r.onsets == r.runs * one.impacts);
 }
 
 TEST_CASE("a graze of one foot while the other indents a soft floor is found between samples", "[compliant]") {

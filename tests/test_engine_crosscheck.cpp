@@ -19,8 +19,12 @@
 #include "gallop/analysis/simulate.hpp"
 #include "gallop/engine/engine_factory.hpp"
 #include "gallop/engine/rigid_engine.hpp"
+#include "plant_fixtures.hpp"
 
 using namespace gallop;
+using gallop::test::crawler_plant;
+using gallop::test::crawler_plant_at_gamma;
+using gallop::test::table_plant;
 
 namespace {
 
@@ -30,42 +34,6 @@ const SimTime far_away{1'000'000'000, 0.0};
 
 double periods_between(const SimTime& a, const SimTime& b) {
   return static_cast<double>(b.cycle - a.cycle) + (b.phase - a.phase) / (2 * pi);
-}
-
-Plant table_plant(double gamma, double omega) {
-  Plant p;
-  p.omega_rad_s = omega;
-  p.gravity = grav;
-  p.body.mass_kg = 1e-3;
-  FootMotion f;
-  f.amplitude_m = gamma * grav / (omega * omega);
-  f.phase_rad = pi;
-  f.gamma = gamma;
-  p.feet = {f};
-  return p;
-}
-
-// The nominal crawler's body and feet layout; the feet's amplitudes scaled so that the
-// first foot has peak acceleration gamma0 g (the nominal design has gamma0 ~ 1e4).
-Plant crawler_plant(double gamma0) {
-  const double omega = 2 * pi * 30507;
-  const double scale = gamma0 * grav / (omega * omega) / 2.71e-6;
-  Plant p;
-  p.omega_rad_s = omega;
-  p.gravity = grav;
-  p.body.mass_kg = 1.2e-2;
-  p.body.pitch_inertia_kgm2 = 1.2e-2 * (28e-3 * 28e-3 + 5e-3 * 5e-3) / 12;
-  FootMotion f0, f1;
-  f0.lever_m = -6.1e-3;
-  f0.amplitude_m = 2.71e-6 * scale;
-  f0.phase_rad = 0;
-  f0.gamma = gamma0;
-  f1.lever_m = 9.0e-3;
-  f1.amplitude_m = 2.44e-6 * scale;
-  f1.phase_rad = pi;
-  f1.gamma = gamma0 * 2.44 / 2.71;
-  p.feet = {f0, f1};
-  return p;
 }
 
 // Runs both engines from the same state for n events and compares them event by event.
@@ -112,7 +80,7 @@ TEST_CASE("crosscheck: table-limit period-1 orbit, 300 impacts", "[crosscheck][o
   const double e = 0.5, omega = 2 * pi * 30e3;
   const double gn = pi * (1 - e) / (1 + e);
   const double gpd = std::hypot(gn, 2 * (1 + e * e) / ((1 + e) * (1 + e)));
-  const Plant plant = table_plant(0.5 * (gn + gpd), omega);
+  const Plant plant = table_plant(0.5 * (gn + gpd), 30e3, 1e-3);
   const ContactSystem system(plant, false, e);
   const RigidEngine engine(system);
   const OdeintRigid stepper(system, feet_mode(integrate));
@@ -131,7 +99,7 @@ TEST_CASE("crosscheck: heave-only two-foot orbit (feet alternating), 300 impacts
   // drive period, reached from the release after a short transient.
   const bool integrate = GENERATE(false, true);
   CAPTURE(integrate);
-  const Plant plant = crawler_plant(1.5);
+  const Plant plant = crawler_plant_at_gamma(1.5);
   const ContactSystem system(plant, false, 0.5);
   const RigidEngine engine(system);
   const OdeintRigid stepper(system, feet_mode(integrate));
@@ -153,7 +121,7 @@ TEST_CASE("crosscheck: heave + pitch two-foot orbit, 300 impacts", "[crosscheck]
   // transient; both start on it from RigidEngine's state after 5000 events.
   const bool integrate = GENERATE(false, true);
   CAPTURE(integrate);
-  const Plant plant = crawler_plant(1.2);
+  const Plant plant = crawler_plant_at_gamma(1.2);
   const ContactSystem system(plant, true, 0.8);
   const RigidEngine engine(system);
   const OdeintRigid stepper(system, feet_mode(integrate));
@@ -168,7 +136,7 @@ TEST_CASE("crosscheck: nominal crawler flights of thousands of periods, event by
   // Gamma ~ 1e4: the motion is irregular and a difference of 1e-15 period at one impact
   // grows ~1e4-fold by the next, so the engines are compared flight by flight, each
   // started from RigidEngine's state.
-  const Plant plant = crawler_plant(2.71e-6 * std::pow(2 * pi * 30507, 2) / grav);
+  const Plant plant = crawler_plant();
   const ContactSystem system(plant, false, 0.6);
   const RigidEngine engine(system);
   const OdeintRigid stepper(system, feet_mode(false));
@@ -195,8 +163,7 @@ TEST_CASE("crosscheck: the inelastic ball (e = 0): landings, sticks and lift-off
           "[crosscheck][odeint_rigid]") {
   const bool integrate = GENERATE(false, true);
   CAPTURE(integrate);
-  const double omega = 2 * pi * 30e3;
-  const Plant plant = table_plant(2.0, omega);
+  const Plant plant = table_plant(2.0, 30e3, 1e-3);
   const ContactSystem system(plant, false, 0.0);
   const RigidEngine engine(system);
   const OdeintRigid stepper(system, feet_mode(integrate));
@@ -210,7 +177,7 @@ TEST_CASE("crosscheck: inelastic two-foot runs, sticks and lift-offs, 400 events
   const bool pitch = GENERATE(false, true);
   const bool integrate = GENERATE(false, true);
   CAPTURE(pitch, integrate);
-  const Plant plant = crawler_plant(1.5);
+  const Plant plant = crawler_plant_at_gamma(1.5);
   const ContactSystem system(plant, pitch, 0.0);
   const RigidEngine engine(system);
   const OdeintRigid stepper(system, feet_mode(integrate));

@@ -5,12 +5,14 @@
 #include "catch_compat.hpp"
 
 #include <cmath>
+#include <complex>
 #include <numbers>
 #include <stdexcept>
 #include <vector>
 
 #include "gallop/design/errors.hpp"
 #include "gallop/engine/odeint_rigid.hpp"
+#include "plant_fixtures.hpp"
 
 using namespace gallop;
 
@@ -26,41 +28,12 @@ struct Physics {
 constexpr double pi = std::numbers::pi;
 constexpr double grav = 9.80665;
 constexpr double table_omega = 2 * pi * 30e3;
-constexpr double crawler_omega = 2 * pi * 30507;
 
-// One foot, lever 0, on a table moving as s(t) = A sin(omega t): in the engine's terms
-// the foot moves as u = A sin(omega t + pi) relative to the ball, and the gap is Y - s.
-Plant table_plant(double gamma, double omega = table_omega) {
-  Plant p;
-  p.omega_rad_s = omega;
-  p.gravity = grav;
-  p.body.mass_kg = 1e-3;
-  FootMotion f;
-  f.amplitude_m = gamma * grav / (omega * omega);
-  f.phase_rad = pi;
-  f.gamma = gamma;
-  p.feet = {f};
-  return p;
-}
-
-// The nominal crawler's numbers: steel bar 28 x 10 x 5 mm, feet either side of the
-// mode-1 node in antiphase.
-Plant crawler_plant(double amplitude_scale = 1.0) {
-  Plant p;
-  p.omega_rad_s = crawler_omega;
-  p.gravity = grav;
-  p.body.mass_kg = 1.2e-2;
-  p.body.pitch_inertia_kgm2 = 1.2e-2 * (28e-3 * 28e-3 + 5e-3 * 5e-3) / 12;
-  FootMotion f0, f1;
-  f0.lever_m = -6.1e-3;
-  f0.amplitude_m = 2.71e-6 * amplitude_scale;
-  f0.phase_rad = 0;
-  f1.lever_m = 9.0e-3;
-  f1.amplitude_m = 2.44e-6 * amplitude_scale;
-  f1.phase_rad = pi;
-  p.feet = {f0, f1};
-  return p;
-}
+// The ball (1 g) on a 30 kHz table unless said, and the nominal crawler: the shared
+// fixtures (plant_fixtures.hpp).
+Plant table_plant(double gamma, double hz = 30e3) { return test::table_plant(gamma, hz, 1e-3); }
+using test::crawler_plant;
+using test::crawler_plant_at_gamma;
 
 OdeintOptions feet_mode(bool integrate) {
   OdeintOptions o;
@@ -238,10 +211,10 @@ TEST_CASE("odeint rigid: an impact keeps e^2 of the relative kinetic energy", "[
     const int i = ev.foot;
     // The state a hair before the impact.
     State s0 = start;
-    const SimTime just_before = ev.time.advanced(-1e-7 * 2 * pi / crawler_omega, crawler_omega);
+    const SimTime just_before = ev.time.advanced(-1e-7 * 2 * pi / plant.omega_rad_s, plant.omega_rad_s);
     REQUIRE(eng.advance(s0, just_before).kind == EventKind::horizon);
     const FootMotion& f = plant.feet[i];
-    const double du = f.amplitude_m * crawler_omega * std::cos(ev.time.phase + f.phase_rad);
+    const double du = f.amplitude_m * plant.omega_rad_s * std::cos(ev.time.phase + f.phase_rad);
     const double m = plant.body.mass_kg, I = plant.body.pitch_inertia_kgm2;
     // Kinetic energy in the frame moving with the striking foot's vibration.
     auto t_rel = [&](const BodyState& b) {
@@ -266,7 +239,7 @@ TEST_CASE("odeint rigid: two feet striking together solve the two-contact impact
   double u[2], du[2];
   for (int i = 0; i < 2; ++i) {
     u[i] = plant.feet[i].amplitude_m * std::sin(phase + plant.feet[i].phase_rad);
-    du[i] = plant.feet[i].amplitude_m * crawler_omega * std::cos(phase + plant.feet[i].phase_rad);
+    du[i] = plant.feet[i].amplitude_m * plant.omega_rad_s * std::cos(phase + plant.feet[i].phase_rad);
   }
   auto vm = GENERATE(std::array<double, 2>{-0.3, -0.2}, std::array<double, 2>{-0.5, -0.01},
                      std::array<double, 2>{-0.02, -0.6});
@@ -319,12 +292,21 @@ TEST_CASE("odeint rigid: heave-only, two feet on the floor together, the deeper 
   Physics phys;
   phys.restitution = e;
   const OdeintRigid eng(ContactSystem(plant, phys.pitch, phys.restitution), feet_mode(false));
-  // Antiphase feet are level at phase 0 (both u = 0): Y = 0 puts both on the floor.
+  // The feet are level (u_0 = u_1) where Im((A_0 e^(i psi_0) - A_1 e^(i psi_1)) e^(i phi)) = 0,
+  // twice a period: there Y = -u_0 puts both on the floor. At the one where foot 1 falls,
+  // it approaches faster (antiphase feet: about -0.8 -+ A omega, -0.28 and -1.27 m/s).
+  const FootMotion &f0 = plant.feet[0], &f1 = plant.feet[1];
+  const double w = plant.omega_rad_s;
+  double phase = std::fmod(5 * pi - std::arg(std::polar(f0.amplitude_m, f0.phase_rad) -
+                                             std::polar(f1.amplitude_m, f1.phase_rad)), 2 * pi);
+  if (std::cos(phase + f1.phase_rad) > 0) phase = std::fmod(phase + pi, 2 * pi);
   State st;
-  st.time = SimTime{2, 0.0};
+  st.time = SimTime{2, phase};
+  st.body.height = -f0.amplitude_m * std::sin(phase + f0.phase_rad);
   st.body.velocity = -0.8;
-  const double v0 = -0.8 + plant.feet[0].amplitude_m * crawler_omega;  // -0.28
-  const double v1 = -0.8 - plant.feet[1].amplitude_m * crawler_omega;  // -1.27
+  const double v0 = -0.8 + f0.amplitude_m * w * std::cos(phase + f0.phase_rad);
+  const double v1 = -0.8 + f1.amplitude_m * w * std::cos(phase + f1.phase_rad);
+  REQUIRE(v1 < v0);
   const Event ev = eng.advance(st, far_away);
   REQUIRE(ev.kind == EventKind::impact);
   CHECK(ev.simultaneous);
@@ -380,7 +362,7 @@ TEST_CASE("odeint rigid: both feet held (pitch) release where the 2x2 contact fo
   const double gamma0 = GENERATE(1.5, 3.0);
   const bool integrate = GENERATE(false, true);
   CAPTURE(gamma0, integrate);
-  const Plant plant = crawler_plant(gamma0 * grav / (crawler_omega * crawler_omega) / 2.71e-6);
+  const Plant plant = crawler_plant_at_gamma(gamma0);
   const double m = plant.body.mass_kg, I = plant.body.pitch_inertia_kgm2;
   const double r0 = plant.feet[0].lever_m, r1 = plant.feet[1].lever_m;
   const double w00 = 1 / m + r0 * r0 / I, w01 = 1 / m + r0 * r1 / I, w11 = 1 / m + r1 * r1 / I;
@@ -388,7 +370,7 @@ TEST_CASE("odeint rigid: both feet held (pitch) release where the 2x2 contact fo
     double b[2];
     for (int k = 0; k < 2; ++k) {
       const FootMotion& f = plant.feet[k];
-      b[k] = grav + crawler_omega * crawler_omega * f.amplitude_m * std::sin(phi + f.phase_rad);
+      b[k] = grav + plant.omega_rad_s * plant.omega_rad_s * f.amplitude_m * std::sin(phi + f.phase_rad);
     }
     const double det = w00 * w11 - w01 * w01;
     return i == 0 ? (w11 * b[0] - w01 * b[1]) / det : (w00 * b[1] - w01 * b[0]) / det;
@@ -418,7 +400,7 @@ TEST_CASE("odeint rigid: both feet held (pitch) release where the 2x2 contact fo
   double u[2], du[2];
   for (int i = 0; i < 2; ++i) {
     u[i] = plant.feet[i].amplitude_m * std::sin(phi0 + plant.feet[i].phase_rad);
-    du[i] = plant.feet[i].amplitude_m * crawler_omega * std::cos(phi0 + plant.feet[i].phase_rad);
+    du[i] = plant.feet[i].amplitude_m * plant.omega_rad_s * std::cos(phi0 + plant.feet[i].phase_rad);
   }
   State st;
   st.time = SimTime{4, phi0};
@@ -440,17 +422,24 @@ TEST_CASE("odeint rigid: both feet held (pitch) release where the 2x2 contact fo
 }
 
 TEST_CASE("odeint rigid: both feet held below Gamma = 1 stay held to the horizon", "[odeint_rigid]") {
-  const Plant plant = crawler_plant(0.5 * grav / (crawler_omega * crawler_omega) / 2.71e-6);
+  const Plant plant = crawler_plant_at_gamma(0.5);
   const double r0 = plant.feet[0].lever_m, r1 = plant.feet[1].lever_m;
   Physics phys;
   phys.pitch = true;
   const OdeintRigid eng(ContactSystem(plant, phys.pitch, phys.restitution));
-  State st;  // both feet level at phase 0: Y = theta = 0 there
+  // Slaved to both feet at phase 0: Y + r_i theta = -u_i, Y' + r_i theta' = -u_i'.
+  State st;
   st.time = SimTime{0, 0.0};
-  const double du0 = plant.feet[0].amplitude_m * crawler_omega;
-  const double du1 = -plant.feet[1].amplitude_m * crawler_omega;
-  st.body.pitch_rate = (du0 - du1) / (r1 - r0);
-  st.body.velocity = -du0 - r0 * st.body.pitch_rate;
+  double u[2], du[2];
+  for (int i = 0; i < 2; ++i) {
+    u[i] = plant.feet[i].amplitude_m * std::sin(plant.feet[i].phase_rad);
+    du[i] = plant.feet[i].amplitude_m * plant.omega_rad_s * std::cos(plant.feet[i].phase_rad);
+  }
+  const double du0 = plant.feet[0].amplitude_m * plant.omega_rad_s;  // the rate scale
+  st.body.pitch = (u[0] - u[1]) / (r1 - r0);
+  st.body.height = -u[0] - r0 * st.body.pitch;
+  st.body.pitch_rate = (du[0] - du[1]) / (r1 - r0);
+  st.body.velocity = -du[0] - r0 * st.body.pitch_rate;
   st.contact = {FootContact::stuck, FootContact::stuck};
   const SimTime horizon{50'000'000, 1.0};
   const Event ev = eng.advance(st, horizon);
@@ -514,8 +503,9 @@ TEST_CASE("odeint rigid: a flight stopped at the horizon is the parabola", "[ode
 TEST_CASE("odeint rigid: a flight of thousands of periods lands on time", "[odeint_rigid]") {
   // The crawler's foot amplitude and frequency (Gamma ~ 1e4) as a table: 0.5 m/s launch,
   // about 3100 drive periods of flight.
-  const double omega = crawler_omega;
-  const Plant plant = table_plant(2.71e-6 * omega * omega / grav, omega);
+  const Plant crawler = crawler_plant();
+  const Plant plant = table_plant(crawler.feet[0].gamma, crawler.omega_rad_s / (2 * pi));
+  const double omega = plant.omega_rad_s;
   const double amp = plant.feet[0].amplitude_m;
   const double phi0 = 0.4;
   auto integrate = GENERATE(false, true);

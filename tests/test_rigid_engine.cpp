@@ -12,6 +12,7 @@
 #include "gallop/design/errors.hpp"
 #include "gallop/engine/rigid_engine.hpp"
 #include "gallop/engine/run.hpp"
+#include "plant_fixtures.hpp"
 
 using namespace gallop;
 
@@ -20,44 +21,10 @@ namespace {
 constexpr double pi = std::numbers::pi;
 constexpr double g0 = 9.80665;
 
-// One foot, lever 0, moving as u = A sin(omega t + pi) = -s(t): the ball on a table
-// s = A sin(omega t), with Gamma = A omega^2 / g.
-Plant table_plant(double gamma, double hz = 50.0) {
-  Plant p;
-  p.omega_rad_s = 2 * pi * hz;
-  p.gravity = g0;
-  p.body.mass_kg = 1.0;
-  FootMotion f;
-  f.amplitude_m = gamma * g0 / (p.omega_rad_s * p.omega_rad_s);
-  f.phase_rad = pi;
-  f.gamma = gamma;
-  p.feet.push_back(f);
-  return p;
-}
-
-// The nominal-like crawler: steel stator 28 x 10 x 5 mm plus the PZT patch 15.45 x 10 x
-// 0.5 mm centred, feet either side of a node in antiphase (model.md s.1-2).
-Plant crawler_plant() {
-  Plant p;
-  p.omega_rad_s = 2 * pi * 30507;
-  p.gravity = g0;
-  double ms = 7850 * 0.028 * 0.010 * 0.005, mp = 7700 * 0.01545 * 0.010 * 0.0005;
-  p.body.mass_kg = ms + mp;  // 1.158e-2 kg
-  p.body.com_x_m = 0.014;
-  p.body.pitch_inertia_kgm2 = ms * (0.028 * 0.028 + 0.005 * 0.005) / 12 + mp * 0.01545 * 0.01545 / 12;
-  FootMotion a, b;
-  a.x_m = 8.0e-3;
-  a.lever_m = -6.1e-3;
-  a.amplitude_m = 2.71e-6;
-  a.phase_rad = 0;
-  b.x_m = 23.1e-3;
-  b.lever_m = 9.0e-3;
-  b.amplitude_m = 2.44e-6;
-  b.phase_rad = pi;
-  for (FootMotion* f : {&a, &b}) f->gamma = f->amplitude_m * p.omega_rad_s * p.omega_rad_s / g0;
-  p.feet = {a, b};
-  return p;
-}
+// The ball (1 kg) on a table s = A sin(omega t) at 50 Hz unless said, and the nominal
+// crawler: the shared fixtures (plant_fixtures.hpp).
+Plant table_plant(double gamma, double hz = 50.0) { return test::table_plant(gamma, hz, 1.0); }
+using test::crawler_plant;
 
 // The engine on plant p with restitution e (heave + pitch when `pitch`).
 RigidEngine engine_on(const Plant& p, double e, bool pitch = false, const RigidOptions& o = {}) {
@@ -727,11 +694,16 @@ TEST_CASE("both feet stuck (pitch): 2x2 constraint forces, release where one rea
     q.feet[1].amplitude_m *= 1e-5;
     const RigidEngine eng = engine_on(q, 0.5, true);
     State s;
-    s.body.height = 0;
     s.contact = {FootContact::free, FootContact::free};
-    // on the floor at rest relative to the feet at phase 0 (u = 0 for both)
-    s.body.pitch_rate = -(q.feet[1].amplitude_m * w * std::cos(pi) - q.feet[0].amplitude_m * w) / (r1 - r0);
-    s.body.velocity = -q.feet[0].amplitude_m * w - r0 * s.body.pitch_rate;
+    // on the floor at rest relative to the feet at phase 0 (both gaps and rates zero)
+    const double u0 = q.feet[0].amplitude_m * std::sin(q.feet[0].phase_rad);
+    const double u1 = q.feet[1].amplitude_m * std::sin(q.feet[1].phase_rad);
+    const double du0 = q.feet[0].amplitude_m * w * std::cos(q.feet[0].phase_rad);
+    const double du1 = q.feet[1].amplitude_m * w * std::cos(q.feet[1].phase_rad);
+    s.body.pitch = -(u1 - u0) / (r1 - r0);
+    s.body.height = -u0 - r0 * s.body.pitch;
+    s.body.pitch_rate = -(du1 - du0) / (r1 - r0);
+    s.body.velocity = -du0 - r0 * s.body.pitch_rate;
     Event a = eng.advance(s, SimTime{1000, 0});
     CHECK(a.kind == EventKind::stick);
     Event b = eng.advance(s, SimTime{1000, 0});

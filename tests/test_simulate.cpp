@@ -43,6 +43,7 @@
 #include "gallop/analysis/simulate.hpp"
 #include "gallop/beam/beam.hpp"
 #include "gallop/design/design_keys.hpp"
+#include "kept_window.hpp"
 #include "table_limit.hpp"
 
 using namespace gallop;
@@ -60,7 +61,6 @@ struct Tape {
   }
 };
 
-bool is_point(const Event& ev) { return ev.kind == EventKind::impact || ev.kind == EventKind::stick; }
 bool is_section(const Event& ev) { return is_point(ev) || ev.kind == EventKind::liftoff; }
 
 Design design_of(std::initializer_list<std::pair<const char*, const char*>> keys) {
@@ -125,39 +125,10 @@ Run run_periodic(const Design& d, std::int64_t transient, std::int64_t min_impac
   return r;
 }
 
-// The kept window: the states just after its first and last events, and the tape indices
-// of the events inside it (first, last]. When the run came to rest within the transient
-// (horizon before `transient` points) the window is the stretch since the last event.
-struct Window {
-  State start, end;
-  double seconds = 0;
-  std::ptrdiff_t first = -1;  // index of the start event in the tape (-1: the initial state)
-  std::size_t last = 0;       // one past the last event of the window
-};
-
+// The kept window (kept_window.hpp): the states just after its first and last events, and
+// the tape indices of the events inside it (first, last].
 Window kept_window(const Run& r) {
-  Window w;
-  const auto& ev = r.tape.events;
-  w.start = r.initial;
-  std::int64_t points = 0;
-  bool found = r.options.transient == 0;
-  for (std::size_t k = 0; k < ev.size() && !found; ++k) {
-    if (is_point(ev[k]) && ++points == r.options.transient) {
-      w.first = static_cast<std::ptrdiff_t>(k);
-      w.start = ev[k].state;
-      found = true;
-    }
-  }
-  if (!found && !ev.empty() && ev.back().kind == EventKind::horizon && ev.size() >= 2) {
-    w.first = static_cast<std::ptrdiff_t>(ev.size()) - 2;
-    w.start = ev[ev.size() - 2].state;
-    found = true;
-  }
-  REQUIRE(found);
-  w.end = r.summary.final_state;
-  w.seconds = w.end.time.seconds_since(w.start.time, r.omega());
-  w.last = ev.size();
-  return w;
+  return test::kept_window(r.tape.events, r.initial, r.summary, r.options.transient, r.omega());
 }
 
 // Chatter tails in the window (module comment): per foot, the drift sum_k m_eff delta_k
@@ -621,18 +592,12 @@ TEST_CASE("period-1 table orbit: max_height_m is the closed-form apex and simula
   }
 }
 
-// Known bug, left for the outputs issue (#14: "max height is negative in several resting
-// runs; define it so that it cannot be, or say what it measures"): [!mayfail] until then.
-TEST_CASE("KNOWN BUG (issue 14): max_height_m misses the body's rise while a foot is stuck",
-          "[simulate][rest][table][!mayfail]") {
+TEST_CASE("max_height_m counts the body's rise while a foot is stuck: a resting ball rides to the table's crest",
+          "[simulate][rest][table]") {
   // A ball at rest on a table with Gamma < 1 rides it, Y = s = A sin(phi), for the whole
-  // window (1e8 periods): the highest body position in the window is the crest A.
-  // What is wrong: SummaryObserver::account_interval (src/analysis/simulate.cpp) takes the
-  // height at each interval's start and the apex of free flights only; over a stuck
-  // interval the body moves with its feet (constant + sinusoid) and its maximum inside the
-  // interval is never considered, so here max_height_m is the height at the sticking event
-  // (-6.4e-11 m against A = 2.2e-10 m when this test was written). The same loss occurs on
-  // any orbit whose body height peaks while stuck (e.g. a crawler resting on both feet).
+  // window (1e8 periods): the highest body position in the window is the crest A (not
+  // the height at the sticking event, -6.4e-11 m against A = 2.2e-10 m before the stuck
+  // intervals were counted).
   const Run r = resting_table_run();
   REQUIRE(r.summary.classification.motion == MotionClass::resting);
   REQUIRE(r.summary.contact_fraction[0] == Approx(1.0).epsilon(1e-12));
@@ -851,6 +816,12 @@ TEST_CASE("max pitch inside a stuck interval: theta' reversing on one stuck foot
   CHECK(at_events < 0.5 * dip);  // no event of the run comes near the dip
   CHECK(s.max_pitch_run_rad == Approx(dip).epsilon(1e-9));
   CHECK(s.max_pitch_rad == s.max_pitch_run_rad);
+  // The gap g_i = Y + r_i theta stays 0, so the body rises to Y = |r_i| dip meanwhile
+  // (Y'' = -g + N / m: a quadratic in time), far above every event's height.
+  double highest_event = st.body.height;
+  for (const Event& ev : tape.events) highest_event = std::max(highest_event, ev.state.body.height);
+  CHECK(highest_event < 0.5 * std::fabs(sys.lever[i]) * dip);
+  CHECK(s.max_height_m == Approx(std::fabs(sys.lever[i]) * dip).epsilon(1e-9));
 
   // Both feet stuck (a tilted body comes to rest on them): theta = (u_1 - u_0) / (r_0 - r_1)
   // rocks with the feet, amplitude |A_1 e^(i psi_1) - A_0 e^(i psi_0)| / |r_0 - r_1|,
@@ -873,4 +844,62 @@ TEST_CASE("max pitch inside a stuck interval: theta' reversing on one stuck foot
   const double rock = std::abs(std::polar(f1.amplitude_m, f1.phase_rad) - std::polar(f0.amplitude_m, f0.phase_rad)) /
                       std::fabs(f0.lever_m - f1.lever_m);
   CHECK(r.max_pitch_rad == Approx(rock).epsilon(1e-9));
+  // and the centre of mass with them, Y = (r_1 u_0 - r_0 u_1) / (r_0 - r_1).
+  const double heave = std::abs(f1.lever_m * std::polar(f0.amplitude_m, f0.phase_rad) -
+                                f0.lever_m * std::polar(f1.amplitude_m, f1.phase_rad)) /
+                       std::fabs(f0.lever_m - f1.lever_m);
+  CHECK(r.max_height_m == Approx(heave).epsilon(1e-9));
+}
+
+TEST_CASE("max_height_m is the highest point of the engine's own trajectory, stuck stretches included",
+          "[simulate][pitch]") {
+  // Against the trajectory over the kept window sampled inside every interval (the engine
+  // advanced from the interval's start to a horizon inside it), flights and stuck
+  // stretches alike: the closed forms miss nothing the samples reach, and exceed them by
+  // no more than samples dt / n apart can miss (a curvature of at most g + max N / m).
+  // Both orbits peak while stuck, above every event: the low-drive pitch orbit, and the
+  // heave-only crawler at the thesis' amplitude and 0.3 mV (Gamma 0.018) rocking from
+  // foot to foot, which rides each up to its crest.
+  const Design rocking = design_of({{"drive.amplitude_scale", "0.17454867847972394"},
+                                    {"drive.voltage", "3e-4"},
+                                    {"contact.restitution", "0.5"}});
+  for (const Design& d : {low_drive_pitch(), rocking}) {
+    CAPTURE(pitch_of(d));
+    SimulateOptions o;
+    o.transient = 300;
+    o.impacts = 100;
+    const Run r = run(d, o);
+    REQUIRE(r.summary.classification.motion == MotionClass::periodic);
+    const Window w = kept_window(r);
+    const RigidEngine engine = make_rigid_engine(d, analyze(d));
+    const ContactSystem& sys = engine.system();
+    State st = r.initial;
+    const SimTime horizon{st.time.cycle + 100'000'000, st.time.phase};
+    double at_events = w.start.body.height, sampled = at_events, stuck_top = -HUGE_VAL, slack = 0;
+    constexpr int n = 32;
+    for (std::size_t k = 0; k < w.last; ++k) {
+      const State from = st;
+      const Event ev = engine.advance(st, horizon);
+      REQUIRE(ev.kind == r.tape.events[k].kind);  // the run's own events
+      if (static_cast<std::ptrdiff_t>(k) <= w.first) continue;
+      at_events = std::max(at_events, st.body.height);
+      if (ev.kind == EventKind::stick && ev.chatter_impacts > 0) continue;  // a summed tail: its ends
+      const double dt = ev.time.seconds_since(from.time, sys.omega);
+      double inside = -HUGE_VAL;
+      for (int j = 1; j < n; ++j) {
+        State probe = from;
+        if (engine.advance(probe, from.time.advanced(dt * j / n, sys.omega)).kind == EventKind::horizon)
+          inside = std::max(inside, probe.body.height);
+      }
+      if (sys.stuck_set(from) != 0) stuck_top = std::max(stuck_top, inside);
+      sampled = std::max(sampled, inside);
+      slack = std::max(slack, 3 * sys.gravity * (dt / n) * (dt / n));
+    }
+    sampled = std::max(sampled, at_events);
+    INFO("max_height_m " << r.summary.max_height_m << ", sampled " << sampled << " (stuck " << stuck_top
+                         << "), at events " << at_events);
+    CHECK(stuck_top > at_events);  // what the heights at events alone would miss
+    CHECK(r.summary.max_height_m >= sampled);
+    CHECK(r.summary.max_height_m <= sampled + slack);
+  }
 }

@@ -18,11 +18,14 @@
 
 #include "cli_runner.hpp"
 #include "gallop/beam/beam.hpp"
+#include "gallop/design/design_keys.hpp"
 #include "gallop/design/errors.hpp"
+#include "gallop/engine/engine_factory.hpp"
 #include "gallop/sweep/study.hpp"
 #include "gallop/sweep/sweep.hpp"
 #include "gallop/bench/sweep_bench.hpp"
 #include "gallop/sweep/sweep_csv.hpp"
+#include "kept_window.hpp"
 
 using namespace gallop;
 using namespace gallop::test;
@@ -288,12 +291,28 @@ impacts = 60
     REQUIRE(row.size() == header.size());
     CHECK(row[1] == (r <= 2 ? "rigid" : "compliant"));
     CHECK(row[3] != "failed");
-    // The floor carries the weight on average (to the momentum change over the window),
+    // The floor carries the weight on average, to the momentum change over the window
+    // (kept_window.hpp: computed from the same run's events, simulated again with a tap),
     // and no force is negative.
     const double m0 = col(row, "contact_force_mean_0"), m1 = col(row, "contact_force_mean_1");
     CHECK(m0 >= 0);
     CHECK(m1 >= 0);
-    CHECK(m0 + m1 == Approx(weight).epsilon(0.3));
+    Design d;
+    set_key(d, "contact.model", row[1]);
+    set_key(d, "floor.material", row[2]);
+    validate(d);
+    const BeamResponse beam = analyze(d);
+    std::vector<Event> tape;
+    const SimulationSummary again = simulate(d, beam, s.run.simulate, [&tape](const Event& ev) { tape.push_back(ev); });
+    REQUIRE(again.contact_force_mean_n.size() == 2);
+    CHECK(again.contact_force_mean_n[0] == m0);  // the row is that run's
+    CHECK(again.contact_force_mean_n[1] == m1);
+    const Window w = kept_window(tape, initial_state(d, contact_system(d, beam)), again, s.run.simulate.transient,
+                                 beam.plant.omega_rad_s);
+    const double theorem = momentum_mean_force(w, beam.plant.body.mass_kg, beam.plant.gravity);
+    INFO(row[1] << " on " << row[2] << ": sum F / m g - 1 = " << (m0 + m1) / weight - 1 << ", the theorem's "
+                << theorem / weight - 1 << ", residual / m g " << (m0 + m1 - theorem) / weight);
+    CHECK(std::fabs(m0 + m1 - theorem) < 1e-12 * weight);  // both engines' impulses balance to rounding
     const auto indentation_at = std::find(header.begin(), header.end(), "mean_indentation_0") - header.begin();
     if (row[1] == "rigid") CHECK(row[indentation_at].empty());
     if (row[1] == "compliant") {
@@ -425,16 +444,32 @@ axes = [ {key = "drive.voltage", from = 1, to = 60, steps = 500},
 }
 
 TEST_CASE("sweep: the speedup helper times 1 and 2 threads", "[sweep]") {
+  // The evaluator keeps its own clock: call k of the helper's warm-up (the last 2 x 2
+  // points), its 1-thread run and its 2-thread run. A run's wall time is at least its
+  // evaluations' time, all of it on one thread and half of it on two, so the speedup is
+  // at most 2 x seconds_1 / busy_2. (The speedup itself is a benchmark, gallop bench.)
   const Study s = parse_study(R"(axes = [ {key = "drive.voltage", from = 1, to = 60, steps = 40} ])", "bench.toml");
-  const SweepSpeedup r = measure_sweep_speedup(s, 2, [](const Design& d, const RunOptions& run) {
+  std::atomic<int> calls{0};
+  std::vector<double> busy(3 * 40, 0.0);
+  const SweepSpeedup r = measure_sweep_speedup(s, 2, [&](const Design& d, const RunOptions& run) {
+    const int k = calls++;
+    const auto t0 = std::chrono::steady_clock::now();
     spin(200'000);
-    return fake_point(d, run);
+    PointResult out = fake_point(d, run);
+    if (k < static_cast<int>(busy.size())) busy[k] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
   });
   CHECK(r.points == 40);
-  CHECK(r.seconds_1 > 0);
-  CHECK(r.seconds_n > 0);
-  // The ratio itself is a benchmark (gallop bench), not a unit test: only its definition is checked.
-  CHECK(r.speedup == Approx(r.seconds_1 / r.seconds_n));
+  CHECK(r.threads == 2);
+  CHECK(calls == 4 + 40 + 40);
+  double busy_1 = 0, busy_2 = 0;
+  for (int k = 4; k < 44; ++k) busy_1 += busy[k];
+  for (int k = 44; k < 84; ++k) busy_2 += busy[k];
+  REQUIRE(busy_1 > 0);
+  REQUIRE(busy_2 > 0);
+  CHECK(r.seconds_1 >= busy_1);
+  CHECK(r.seconds_n >= busy_2 / 2);
+  CHECK(r.speedup <= 2 * r.seconds_1 / busy_2);
   CHECK(speedup_study().points >= 64);
 }
 

@@ -12,6 +12,7 @@
 #include "gallop/design/design_keys.hpp"
 #include "gallop/engine/engine_factory.hpp"
 #include "gallop/engine/impact_law.hpp"
+#include "gallop/motion/motion.hpp"
 #include "gallop/motion/phase_sincos.hpp"
 
 namespace gallop {
@@ -24,6 +25,41 @@ constexpr double two_pi = 6.283185307179586476925286766559;
 // sin and cos at the two ends).
 double harmonic_max(const Harmonic& h, double pa, double span, double sa, double ca, double sb, double cb) {
   return h.max_over(pa, span, sa, ca, sb, cb);
+}
+
+// Largest y(tau) over [0, dt], or `above` if y cannot exceed it. Where the quadratic part
+// is monotone, y(tau + T) - y(tau) keeps one sign (T the drive period), so the largest
+// value of such a stretch lies within a period of its rising end: the maxima there are
+// zeros of y' (a line plus a sinusoid), found by the guaranteed root finder.
+double largest_value(const Motion& y, double dt, double above) {
+  double top = std::max({above, y.value(0), y.value(dt)});
+  if (!(dt > 0)) return top;
+  double quad_top = std::max(0.0, dt * (y.c1 + y.c2 * dt));
+  const double vertex = y.c2 != 0 ? -y.c1 / (2 * y.c2) : -1;
+  if (vertex > 0 && vertex < dt) quad_top = std::max(quad_top, vertex * (y.c1 + y.c2 * vertex));
+  if (y.c0 + quad_top + std::fabs(y.amp) <= top) return top;
+  const Motion rate{y.c1, 2 * y.c2, 0, y.amp * y.omega, y.omega, y.phase + 0.25 * two_pi};
+  const Motion fall{-rate.c0, -rate.c1, 0, -rate.amp, rate.omega, rate.phase};
+  const double period = two_pi / y.omega;
+  double cuts[3] = {0, dt, dt};
+  const int stretches = vertex > 0 && vertex < dt ? (cuts[1] = vertex, 2) : 1;
+  for (int k = 0; k < stretches; ++k) {
+    const double a = cuts[k], b = cuts[k + 1], mid = 0.5 * (a + b);
+    const bool rising = y.c1 + 2 * y.c2 * mid >= 0;
+    double lo = rising ? std::max(a, b - period) : a;
+    const double hi = rising ? b : std::min(b, a + period);
+    // Alternately the next maximum (y' falls to 0) and the next minimum (y' rises to 0).
+    const double r0 = rate.value(lo);
+    bool at_root = r0 == 0, up = at_root ? rate.derivative(lo) > 0 : r0 > 0;
+    if (at_root && !up) top = std::max(top, y.value(lo));
+    for (int extremes = 0; extremes < 8 && lo < hi; ++extremes) {
+      const std::optional<double> r = first_root(up ? rate : fall, lo, hi, at_root);
+      if (!r || !(*r > lo)) break;
+      if (up) top = std::max(top, y.value(*r));
+      lo = *r, at_root = true, up = !up;
+    }
+  }
+  return top;
 }
 
 // Contact forces of the rigid model in the kept window: Newton impulses from the
@@ -132,6 +168,59 @@ struct RigidForces {
                          (as * (t * ca - (std::sin(ph) - sa) / omega) + ac * ((ca - std::cos(ph)) / omega - t * sa)) /
                              omega;
     return std::max(ends, std::fabs(theta));
+  }
+
+  // Highest body position over dt seconds from body b at `from` with the feet of `mask`
+  // stuck, the interval ending at height `end`; `above` when it cannot exceed that.
+  // Heave-only, or both feet held: the gaps fix Y, a sinusoid. One foot with pitch:
+  // Y'' = -g + N_i / m, a quadratic plus a sinusoid. Coupled friction with one foot: its
+  // slip pattern changes N_i inside the interval, so the ends only.
+  double stuck_height(const BodyState& b, const SimTime& from, unsigned mask, double dt, double end,
+                      double above) const {
+    const double ends = std::max({above, b.height, end});
+    if (mask == 0 || !(dt > 0)) return ends;
+    const double omega = system.omega, pa = from.phase, span = omega * dt;
+    if (!system.pitch || mask == 3u) {
+      // Y = Y(from) + H(Phi) - H(Phi_a): -u_i heave-only, (r_1 u_0 - r_0 u_1) / (r_0 - r_1) on both feet.
+      const int i = mask & 1u ? 0 : 1;
+      Harmonic H{0, -system.us[i], -system.uc[i]};
+      if (system.pitch) {
+        const double r0 = system.lever[0], r1 = system.lever[1], d = r0 - r1;
+        if (d == 0) return ends;
+        H = Harmonic{0, (r1 * system.us[0] - r0 * system.us[1]) / d, (r1 * system.uc[0] - r0 * system.uc[1]) / d};
+      }
+      if (b.height + 2 * std::hypot(H.s, H.c) <= ends) return ends;
+      double sa, ca, sb, cb;
+      phase_sincos(pa, sa, ca);
+      phase_sincos(from.advanced(dt, omega).phase, sb, cb);
+      return std::max(ends, b.height - H.value(sa, ca) + H.max_over(pa, span, sa, ca, sb, cb));
+    }
+    if (system.coupled) return ends;
+    const int i = mask == 1u ? 0 : 1;
+    const Harmonic N = system.stuck_forces(mask).force[i];
+    const double a0 = N.c0 * system.inv_mass - system.gravity, as = N.s * system.inv_mass, ac = N.c * system.inv_mass;
+    // Y = Y0 + V0 tau + a0 tau^2 / 2 + (the sinusoid's double integral from rest at tau = 0)
+    const double sa = std::sin(pa), ca = std::cos(pa), w2 = omega * omega;
+    Motion y;
+    y.c0 = b.height + (as * sa + ac * ca) / w2;
+    y.c1 = b.velocity + (as * ca - ac * sa) / omega;
+    y.c2 = 0.5 * a0;
+    y.amp = -std::hypot(as, ac) / w2;
+    y.omega = omega;
+    y.phase = pa + std::atan2(ac, as);
+    return std::max(ends, largest_value(y, dt, ends));
+  }
+
+  // The same over a summed chatter tail (tail_pitch's motion).
+  double tail_height(const State& from, int foot, double dt, double end, double above) const {
+    unsigned A = 0;
+    const std::array<double, max_feet> z = tail_impulse(from, foot, A);
+    BodyState b = from.body;
+    for (int i = 0; i < system.feet; ++i) {
+      b.velocity += system.inv_mass * z[i];
+      b.pitch_rate += system.inv_inertia * system.lever[i] * z[i];
+    }
+    return stuck_height(b, from.time, A, dt, end, above);
   }
 
   // The same over a summed chatter tail: the body leaves the bounce with the stuck set's
@@ -250,6 +339,13 @@ struct SummaryObserver {
       for (size_t i = 0; i < sunk.size(); ++i) sunk[i] += next.indentation_time[i];
     } else {
       out.max_height_m = std::max(out.max_height_m, h);
+      // Rigid: the body rides its stuck feet (over a summed chatter tail, as the engine moves it).
+      const unsigned stuck = system.stuck_set(s);
+      const double end = next.state.body.height;
+      if (rigid && next.kind == EventKind::stick && next.chatter_impacts > 0)
+        out.max_height_m = rigid->tail_height(s, next.foot, dt, end, out.max_height_m);
+      else if (rigid && stuck != 0)
+        out.max_height_m = rigid->stuck_height(s.body, s.time, stuck, dt, end, out.max_height_m);
     }
     if (free && s.body.velocity > 0) {
       double t_apex = s.body.velocity / gravity;
