@@ -41,18 +41,19 @@ PointResult fake_point(const Design& d, const RunOptions&) {
   const unsigned h = static_cast<unsigned>(d.drive.voltage * 7919 + d.contact.restitution * 104729);
   spin((h % 13) * 2000);  // points finish out of order on several threads
   PointResult r;
-  r.motion = h % 3 == 0 ? MotionClass::periodic : h % 3 == 1 ? MotionClass::aperiodic : MotionClass::resting;
-  r.period = r.motion == MotionClass::periodic ? static_cast<int>(h % 5 + 1) : 0;
-  r.cycles = r.period;
-  r.max_height_m = d.drive.voltage * 1e-6 / (1 + d.contact.restitution);
+  SimulationSummary& s = r.run;
+  s.classification.motion = h % 3 == 0 ? MotionClass::periodic : h % 3 == 1 ? MotionClass::aperiodic : MotionClass::resting;
+  s.classification.period = s.classification.motion == MotionClass::periodic ? static_cast<int>(h % 5 + 1) : 0;
+  s.classification.cycles = s.classification.period;
+  s.max_height_m = d.drive.voltage * 1e-6 / (1 + d.contact.restitution);
   r.feet = 2;
-  r.contact_fraction = {d.contact.restitution / 3, 0.1 + d.contact.restitution / 7};
+  s.contact_fraction = {d.contact.restitution / 3, 0.1 + d.contact.restitution / 7};
   r.gamma = {d.drive.voltage * 41.5, d.drive.voltage * 37.25};
-  r.impacts = static_cast<std::int64_t>(h % 1000);
-  r.contact_force_mean = {d.drive.voltage * 1e-3, d.contact.restitution * 1e-2};
-  r.contact_force_peak = {d.drive.voltage * 0.1, d.contact.restitution + 1};
-  r.max_pitch_rad = d.contact.restitution * 1e-3;
-  r.max_pitch_run_rad = d.contact.restitution * 2e-3;
+  s.impacts = static_cast<std::int64_t>(h % 1000);
+  s.contact_force_mean_n = {d.drive.voltage * 1e-3, d.contact.restitution * 1e-2};
+  s.contact_force_peak_n = {d.drive.voltage * 0.1, d.contact.restitution + 1};
+  s.max_pitch_rad = d.contact.restitution * 1e-3;
+  s.max_pitch_run_rad = d.contact.restitution * 2e-3;
   return r;
 }
 
@@ -410,7 +411,7 @@ axes = [ {key = "drive.voltage", from = 1, to = 60, steps = 500},
   o.threads = 2;
   o.evaluate = [](const Design& d, const RunOptions&) {
     PointResult r;
-    r.max_height_m = d.drive.voltage;
+    r.run.max_height_m = d.drive.voltage;
     return r;
   };
   std::int64_t bytes = 0;

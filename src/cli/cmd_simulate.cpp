@@ -3,26 +3,21 @@
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <utility>
 
 #include "cli_common.hpp"
 #include "cli_stability.hpp"
 #include "commands.hpp"
 #include "provenance.hpp"
+#include "simulate_json.hpp"
 #include "gallop/beam/beam.hpp"
 #include "gallop/design/errors.hpp"
 #include "gallop/analysis/simulate.hpp"
 #include "gallop/design/design_keys.hpp"
+#include "gallop/sweep/sweep_point.hpp"
 
 namespace gallop::cli {
 namespace {
-
-// Why a design reports no speed (friction_modelled is false).
-std::string friction_note(const Design& design) {
-  if (design.contact.model == ContactModel::compliant)
-    return "friction with model.pitch=true is modelled on a rigid floor only (contact.model=rigid)";
-  return "with model.pitch=true friction acts only where friction.coefficient is set (its moment couples into the "
-         "vertical motion)";
-}
 
 // What to change when a run is unsettled (UnsettledReason).
 std::string unsettled_hint(const SimulationSummary& s) {
@@ -86,52 +81,12 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
   if (events.is_open()) events.commit();
   if (section.is_open()) section.commit();
 
-  const Classification& c = s.classification;
-  const Classification& q = s.equations;
   if (a.json) {
-    nlohmann::json j{{"class", to_string(c.motion)},
-                     {"period", c.period},
-                     {"cycles", c.cycles},
-                     {"pattern_points", c.points},
-                     {"sticks", c.sticks},
-                     {"impacts", s.impacts},
-                     {"chatter_impacts", s.chatter_impacts},
-                     {"events", s.events},
-                     {"kept", s.kept},
-                     {"max_height_m", s.max_height_m},
-                     {"max_pitch_rad", s.max_pitch_rad},
-                     {"max_pitch_run_rad", s.max_pitch_run_rad},
-                     {"small_angle_limit_rad", c.options.small_angle_limit_rad},
-                     // What the small-angle equations did (the class itself unless
-                     // out_of_model); lyapunov and floquet are of this motion.
-                     {"equations", {{"class", to_string(q.motion)}, {"period", q.period}, {"cycles", q.cycles},
-                                    {"pattern_points", q.points}, {"sticks", q.sticks}}},
-                     {"contact_fraction", s.contact_fraction},
-                     {"contact_force_mean_n", s.contact_force_mean_n},
-                     {"contact_force_peak_n", s.contact_force_peak_n},
-                     {"simulated_s", s.simulated_s},
-                     {"run_end", to_string(s.end)},
-                     {"unsettled_reason", unsettled_reason(s)},
-                     {"drive_frequency_hz", beam.drive_frequency_hz},
-                     {"tolerance", {{"phase_rad", c.options.phase_tolerance}, {"velocity_relative", c.options.velocity_tolerance}}}};
-    if (!s.mean_indentation_m.empty()) j["mean_indentation_m"] = s.mean_indentation_m;
-    // Friction: null where it is not modelled (pitch, compliant contact), with the reason.
-    const auto number_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
-    j["speed_m_s"] = number_or_null(s.speed_m_s);
-    j["speed_stderr_m_s"] = number_or_null(s.speed_stderr_m_s);
-    nlohmann::json slips = nlohmann::json::array();
-    for (double f : s.slip_fraction) slips.push_back(number_or_null(f));
-    j["slip_fraction"] = s.slip_fraction.empty() ? nlohmann::json(nullptr) : slips;
-    if (friction_modelled(design)) j["friction_coefficient"] = friction_coefficient(design);
-    else j["speed_note"] = friction_note(design);
-    nlohmann::json gammas = nlohmann::json::array();
-    for (const auto& f : beam.plant.feet) gammas.push_back(f.gamma);
-    j["gamma"] = gammas;
-    add_stability_json(j, s);
-    j["provenance"] = provenance_json(&design, run);
-    std::cout << j.dump(2) << "\n";
+    std::cout << simulate_json(design, beam, point_result(std::move(s), beam), run).dump(2) << "\n";
     return 0;
   }
+  const Classification& c = s.classification;
+  const Classification& q = s.equations;
   std::printf("class          %s", to_string(c.motion));
   if (c.motion == MotionClass::periodic)
     std::printf(" (P = %d impacts over K = %lld drive periods, %s)", c.period, static_cast<long long>(c.cycles),

@@ -9,6 +9,7 @@ namespace gallop::cli {
 using Action = std::function<int()>;
 
 void add_params_command(CLI::App& app, Action& action);
+void add_columns_command(CLI::App& app, Action& action);
 void add_modes_command(CLI::App& app, Action& action);
 void add_simulate_command(CLI::App& app, Action& action);
 void add_bench_command(CLI::App& app, Action& action);

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("gallop ") + gallop_version());
   Action action;
   add_params_command(app, action);
+  add_columns_command(app, action);
   add_modes_command(app, action);
   add_simulate_command(app, action);
   add_orbit_command(app, action);

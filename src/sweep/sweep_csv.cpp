@@ -6,33 +6,16 @@
 #include <map>
 #include <sstream>
 #include <string_view>
+#include <span>
+#include <variant>
 
 #include "gallop/design/design_keys.hpp"
 #include "gallop/design/errors.hpp"
+#include "gallop/sweep/output_columns.hpp"
 #include "sweep_internal.hpp"
 
 namespace gallop {
 namespace {
-
-constexpr const char* result_columns[] = {"class",        "period",
-                                          "cycles",       "lyapunov",
-                                          "floquet_modulus", "max_height_m",
-                                          "contact_fraction_0", "contact_fraction_1",
-                                          "gamma_0",      "gamma_1",
-                                          "impacts",
-                                          "contact_force_mean_0", "contact_force_mean_1",
-                                          "contact_force_peak_0", "contact_force_peak_1",
-                                          "max_pitch_rad", "max_pitch_run_rad", "sticks",
-                                          "unsettled_reason", "mean_indentation_0", "mean_indentation_1",
-                                          "speed_m_s",    "speed_stderr_m_s",
-                                          "slip_fraction_0", "slip_fraction_1", "gait_repeats"};
-constexpr int result_column_count = sizeof result_columns / sizeof *result_columns;
-// With a [basins] table (RunOptions::has_basins), after those.
-constexpr const char* basin_columns[] = {"attractors", "periodic_fraction", "top_fraction", "top_class",
-                                         "top_period",  "top_cycles",        "chaotic_fraction"};
-constexpr int basin_column_count = sizeof basin_columns / sizeof *basin_columns;
-static_assert(max_feet == 2, "the CSV has two contact_fraction, gamma, contact_force_mean, contact_force_peak and "
-                              "mean_indentation and slip_fraction columns");
 
 void append_field(std::string& out, std::string_view text) {
   if (text.find_first_of(",\"\n\r") == std::string_view::npos) {
@@ -49,6 +32,30 @@ void append_field(std::string& out, std::string_view text) {
 
 void append_number(std::string& out, double v) {
   if (v == v) detail::append_shortest(out, v);  // NaN: empty field
+}
+
+void append_value(std::string& out, const ColumnValue& v) {
+  if (const double* x = std::get_if<double>(&v)) append_number(out, *x);
+  else if (const std::int64_t* n = std::get_if<std::int64_t>(&v)) detail::append_integer(out, *n);
+  else if (const bool* b = std::get_if<bool>(&v)) out += *b ? "true" : "false";
+  else if (const std::string* t = std::get_if<std::string>(&v)) append_field(out, *t);
+}
+
+// Each field of `columns` of `r`, each after a comma.
+void append_values(std::string& out, std::span<const OutputColumn> columns, const PointResult& r) {
+  for (const OutputColumn& c : columns)
+    for (int foot = 0; foot < (c.per_foot ? max_feet : 1); ++foot) {
+      out += ',';
+      append_value(out, c.value(r, foot));
+    }
+}
+
+void append_names(std::string& out, std::span<const OutputColumn> columns) {
+  for (const OutputColumn& c : columns)
+    for (int foot = 0; foot < (c.per_foot ? max_feet : 1); ++foot) {
+      out += ',';
+      out += field_name(c, foot);
+    }
 }
 
 // Fields of one CSV line (quotes respected).
@@ -125,16 +132,54 @@ std::int64_t shard_size(std::int64_t total, const Shard& shard) {
 
 int class_column(const Study& study) { return 1 + static_cast<int>(study.axes.size()); }
 int unsettled_reason_column(const Study& study) {
-  int at = 0;
-  while (std::string_view(result_columns[at]) != "unsettled_reason") ++at;
-  return class_column(study) + at;
+  int at = class_column(study);
+  for (const OutputColumn& c : point_columns()) {
+    if (c.name == "unsettled_reason") break;
+    at += c.per_foot ? max_feet : 1;
+  }
+  return at;
 }
 
 static int result_columns_of(const Study& study) {
-  return result_column_count + (study.run.has_basins() ? basin_column_count : 0);
+  return field_count(point_columns()) + (study.run.has_basins() ? field_count(basin_columns()) : 0);
 }
 
 int csv_columns(const Study& study) { return 1 + static_cast<int>(study.axes.size()) + result_columns_of(study); }
+
+namespace {
+void list_columns(std::vector<ColumnListing>& out, std::span<const OutputColumn> columns) {
+  for (const OutputColumn& c : columns)
+    for (int foot = 0; foot < (c.per_foot ? max_feet : 1); ++foot) {
+      std::string meaning(c.meaning);
+      if (c.per_foot) meaning = "foot " + std::to_string(foot) + ": " + meaning;
+      out.push_back({field_name(c, foot), std::string(c.unit), std::string(c.json), meaning});
+    }
+}
+
+// A study axis' field: the design key's unit and meaning (a list element, feet.positions[1],
+// has its list's).
+ColumnListing axis_listing(const std::string& key, const std::vector<KeyInfo>& keys) {
+  const std::string list = key.substr(0, key.find('['));
+  for (const KeyInfo& k : keys)
+    if (k.name == key || k.name == list)
+      return {key, k.unit.empty() ? "1" : k.unit, "", "axis: " + k.meaning};
+  return {key, "?", "", "axis"};
+}
+}  // namespace
+
+std::vector<ColumnListing> csv_listing(const Study* study) {
+  std::vector<ColumnListing> out{{"index", "-", "", "the point's place in grid order, from 0 (first axis slowest)"}};
+  if (study) {
+    const std::vector<KeyInfo> keys = design_keys();
+    for (const Axis& a : study->axes) out.push_back(axis_listing(a.key, keys));
+  } else {
+    out.push_back({"<axis key>", "the key's", "", "one field per study axis: the point's value of that design key "
+                                                  "(gallop params gives its unit)"});
+  }
+  list_columns(out, point_columns());
+  if (!study || study->run.has_basins()) list_columns(out, basin_columns());
+  return out;
+}
 
 namespace {
 std::string column_header(const Study& study) {
@@ -143,15 +188,8 @@ std::string column_header(const Study& study) {
     s += ',';
     append_field(s, a.key);
   }
-  for (const char* c : result_columns) {
-    s += ',';
-    s += c;
-  }
-  if (study.run.has_basins())
-    for (const char* c : basin_columns) {
-      s += ',';
-      s += c;
-    }
+  append_names(s, point_columns());
+  if (study.run.has_basins()) append_names(s, basin_columns());
   return s;
 }
 
@@ -264,80 +302,14 @@ void append_csv_row(std::string& out, const Study& study, std::int64_t index, co
     out += ',';
     append_field(out, *v[a]);
   }
-  out += ',';
   if (r.failed) {
-    out += "failed";
+    out += ",failed";
     out.append(static_cast<std::size_t>(result_columns_of(study) - 1), ',');
     out += '\n';
     return;
   }
-  out += to_string(r.motion);
-  out += ',';
-  detail::append_integer(out, r.period);
-  out += ',';
-  detail::append_integer(out, r.cycles);
-  out += ',';
-  append_number(out, r.lyapunov);
-  out += ',';
-  append_number(out, r.motion == MotionClass::periodic ? r.floquet_modulus : PointResult::none);
-  out += ',';
-  append_number(out, r.max_height_m);
-  for (int i = 0; i < max_feet; ++i) {
-    out += ',';
-    append_number(out, i < r.feet ? r.contact_fraction[i] : PointResult::none);
-  }
-  for (int i = 0; i < max_feet; ++i) {
-    out += ',';
-    append_number(out, i < r.feet ? r.gamma[i] : PointResult::none);
-  }
-  out += ',';
-  detail::append_integer(out, r.impacts);
-  for (int i = 0; i < max_feet; ++i) {
-    out += ',';
-    append_number(out, i < r.feet ? r.contact_force_mean[i] : PointResult::none);
-  }
-  for (int i = 0; i < max_feet; ++i) {
-    out += ',';
-    append_number(out, i < r.feet ? r.contact_force_peak[i] : PointResult::none);
-  }
-  out += ',';
-  append_number(out, r.max_pitch_rad);
-  out += ',';
-  append_number(out, r.max_pitch_run_rad);
-  out += r.sticks ? ",true" : ",false";
-  out += ',';
-  out += r.unsettled_reason;
-  for (int i = 0; i < max_feet; ++i) {
-    out += ',';
-    append_number(out, i < r.feet ? r.mean_indentation[i] : PointResult::none);
-  }
-  out += ',';
-  append_number(out, r.speed_m_s);
-  out += ',';
-  append_number(out, r.speed_stderr_m_s);
-  for (int i = 0; i < max_feet; ++i) {
-    out += ',';
-    append_number(out, i < r.feet ? r.slip_fraction[i] : PointResult::none);
-  }
-  out += ',';
-  if (r.motion == MotionClass::periodic && !std::isnan(r.speed_m_s)) out += r.gait_repeats ? "true" : "false";
-  if (study.run.has_basins()) {
-    const PointBasins& b = r.basins;
-    out += ',';
-    detail::append_integer(out, b.attractors);
-    out += ',';
-    append_number(out, b.periodic_fraction);
-    out += ',';
-    append_number(out, b.top_fraction);
-    out += ',';
-    out += to_string(b.top_class);
-    out += ',';
-    detail::append_integer(out, b.top_period);
-    out += ',';
-    detail::append_integer(out, b.top_cycles);
-    out += ',';
-    append_number(out, b.chaotic_fraction);
-  }
+  append_values(out, point_columns(), r);
+  if (study.run.has_basins()) append_values(out, basin_columns(), r);
   out += '\n';
 }
 

@@ -3,16 +3,14 @@
 // shard files. Everything works on streams the caller opens (no file policy here).
 //
 // Layout (every sweep CSV, whole or shard, finished or partial):
-//   # gallop sweep format=2 points=T shard=K/N fingerprint=0123456789abcdef
-//   index,<axis key>...,class,period,cycles,lyapunov,floquet_modulus,max_height_m,
-//         contact_fraction_0,contact_fraction_1,gamma_0,gamma_1,impacts,
-//         contact_force_mean_0,contact_force_mean_1,contact_force_peak_0,contact_force_peak_1,
-//         max_pitch_rad,max_pitch_run_rad
+//   # gallop sweep format=5 points=T shard=K/N fingerprint=0123456789abcdef
+//   # provenance lines (what made the file; csv_preamble below)
+//   index,<axis key>...,<the result columns of output_columns.hpp>[,<its basin columns>]
 //   one row per point in increasing index (grid order); empty field = not available
-// Format 2 (format 1 had neither out_of_model nor max_pitch_run_rad): class may be
-// out_of_model (a heave + pitch point whose |theta| passed the study's small-angle bound
-// anywhere in its run; P = K = 0, no Floquet modulus; its lyapunov is the small-angle
-// equations'), and max_pitch_run_rad is the largest |theta| of the whole run.
+// csv_listing() (`gallop columns`) names every field with its unit and meaning.
+// Formats: 2 out_of_model and max_pitch_run_rad; 3 sticks and the [basins] columns;
+// 4 unsettled_reason and mean_indentation; 5 speed_m_s, speed_stderr_m_s, slip_fraction
+// and gait_repeats. The format is in the fingerprint: no resume or merge across formats.
 // A whole run is shard 1/1, so a merge of shards is byte-identical to it.
 #include <cstdint>
 #include <istream>
@@ -47,6 +45,18 @@ std::string csv_preamble(const Study& study, const Shard& shard, const std::vect
 // [fixed] keys and its [run] options.
 std::vector<std::string> study_notes(const Study& study);
 int csv_columns(const Study& study);
+
+// One field of a sweep CSV as `gallop columns` lists it.
+struct ColumnListing {
+  std::string name;
+  std::string unit;
+  std::string json;     // its key in simulate --json ("" when simulate has none)
+  std::string meaning;
+};
+// Every field of a sweep CSV of `study` in header order: index, the axes (the unit that
+// of the design key), the result columns, with [basins] the basin columns. Without a
+// study: every field a sweep can write, the axes as one "<axis key>" entry.
+std::vector<ColumnListing> csv_listing(const Study* study);
 // The field (from 0) of the class and of the unsettled_reason column in a row.
 int class_column(const Study& study);
 int unsettled_reason_column(const Study& study);

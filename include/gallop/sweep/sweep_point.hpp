@@ -1,14 +1,13 @@
 #pragma once
 // One grid point of a sweep: its design in, the numbers of one CSV row out. This is the
-// only place that knows how a point is evaluated (beam, simulation, later the Lyapunov
-// exponent and Floquet multipliers), so the sweep machinery around it stays generic.
+// only place that knows how a point is evaluated (beam, simulation, stability, the
+// optional basin census), so the sweep machinery around it stays generic.
 #include <array>
-#include <cmath>
 #include <cstdint>
 #include <limits>
-#include <string>
 
 #include "gallop/analysis/classify.hpp"
+#include "gallop/beam/beam.hpp"
 #include "gallop/design/design.hpp"
 #include "gallop/engine/event.hpp"
 #include "gallop/analysis/simulate.hpp"
@@ -36,41 +35,20 @@ struct PointBasins {
   std::int64_t top_cycles = 0;
 };
 
+// One point's output row: what its run gave (output_columns.hpp reads the columns from it).
 struct PointResult {
   static constexpr double none = std::numeric_limits<double>::quiet_NaN();
   bool failed = false;               // evaluation threw: the row says `failed`, numbers empty
-  MotionClass motion = MotionClass::unsettled;
-  int period = 0;                    // P (0 unless periodic; out_of_model: 0)
-  std::int64_t cycles = 0;           // K (0 unless periodic)
-  double lyapunov = none;            // largest Lyapunov exponent of the impact map (NaN: not computed)
-  double floquet_modulus = none;     // largest Floquet multiplier modulus when periodic (NaN: not computed)
-  double max_height_m = none;
+  // The point's trajectory, summarised (simulate.hpp), without its kept section.
+  SimulationSummary run;
   int feet = 0;                      // feet of this design (1 or 2)
-  std::array<double, max_feet> contact_fraction{none, none};
-  std::array<double, max_feet> gamma{none, none};
-  // Per foot over the kept window (SimulationSummary): the mean contact force (impulse /
-  // window) and the peak force, N.
-  std::array<double, max_feet> contact_force_mean{none, none};
-  std::array<double, max_feet> contact_force_peak{none, none};
-  // Largest |theta| in the kept window and over the whole run (0 heave-only); a pitch
-  // point whose run value passes the small-angle bound is out_of_model (classify.hpp).
-  double max_pitch_rad = none;
-  double max_pitch_run_rad = none;
-  std::int64_t impacts = 0;          // Newton impacts simulated
-  bool sticks = false;               // periodic: a foot sticks on the orbit (Classification::sticks)
-  std::string unsettled_reason;      // unsettled: why (unsettled_reason() of simulate.hpp), else ""
-  // Compliant contact: each foot's mean indentation of the floor over the kept window, m
-  // (NaN with rigid contact).
-  std::array<double, max_feet> mean_indentation{none, none};
-  // Friction (a heave-only body; NaN where not modelled): mean forward speed and
-  // its standard error, m/s; each foot's sliding share of its persistent contact; whether
-  // a periodic point's gait (surge velocity) repeats with it (Classification::gait_repeats).
-  double speed_m_s = none;
-  double speed_stderr_m_s = none;
-  std::array<double, max_feet> slip_fraction{none, none};
-  bool gait_repeats = false;
+  std::array<double, max_feet> gamma{none, none};  // each foot's peak acceleration / g (beam)
   PointBasins basins;                // RunOptions::has_basins()
 };
+
+// The row of a simulated design: `summary` moved in (its section dropped), the feet's
+// Gamma from `beam`. The sweep's rows and simulate's JSON are both made from it.
+PointResult point_result(SimulationSummary summary, const BeamResponse& beam);
 
 // Analyse the beam, simulate, classify. Deterministic: the same design and options give
 // the same bits on any thread. Thread-safe (every workspace is local). Throws what the

@@ -1,0 +1,72 @@
+#include "simulate_json.hpp"
+
+#include "cli_stability.hpp"
+#include "provenance.hpp"
+#include "gallop/analysis/simulate.hpp"
+#include "gallop/design/design_keys.hpp"
+
+namespace gallop::cli {
+
+std::string friction_note(const Design& design) {
+  if (design.contact.model == ContactModel::compliant)
+    return "friction with model.pitch=true is modelled on a rigid floor only (contact.model=rigid)";
+  return "with model.pitch=true friction acts only where friction.coefficient is set (its moment couples into the "
+         "vertical motion)";
+}
+
+nlohmann::json json_value(const ColumnValue& value) {
+  return std::visit(
+      [](const auto& v) {
+        using T = std::decay_t<decltype(v)>;
+        if constexpr (std::is_same_v<T, std::monostate>) return nlohmann::json(nullptr);
+        else return nlohmann::json(v);  // a NaN double dumps as null
+      },
+      value);
+}
+
+void add_column_fields(nlohmann::json& j, const PointResult& point) {
+  for (const OutputColumn& c : point_columns()) {
+    if (c.in_json == InJson::no || c.in_json == InJson::stability) continue;
+    const std::string key(c.json);
+    if (!c.per_foot) {
+      j[key] = json_value(c.value(point, 0));
+      continue;
+    }
+    nlohmann::json feet = nlohmann::json::array();
+    for (int foot = 0; foot < max_feet; ++foot) {
+      const ColumnValue v = c.value(point, foot);
+      if (!std::holds_alternative<std::monostate>(v)) feet.push_back(json_value(v));
+    }
+    if (!feet.empty() || c.in_json == InJson::yes) j[key] = feet;
+    else if (c.in_json == InJson::null_if_none) j[key] = nullptr;
+  }
+}
+
+nlohmann::json simulate_json(const Design& design, const BeamResponse& beam, const PointResult& point,
+                             const nlohmann::json& run) {
+  const SimulationSummary& s = point.run;
+  const Classification& c = s.classification;
+  const Classification& q = s.equations;
+  nlohmann::json j{{"pattern_points", c.points},
+                   {"chatter_impacts", s.chatter_impacts},
+                   {"events", s.events},
+                   {"kept", s.kept},
+                   {"small_angle_limit_rad", c.options.small_angle_limit_rad},
+                   // What the small-angle equations did (the class itself unless
+                   // out_of_model); lyapunov and floquet are of this motion.
+                   {"equations", {{"class", to_string(q.motion)}, {"period", q.period}, {"cycles", q.cycles},
+                                  {"pattern_points", q.points}, {"sticks", q.sticks}}},
+                   {"simulated_s", s.simulated_s},
+                   {"run_end", to_string(s.end)},
+                   {"drive_frequency_hz", beam.drive_frequency_hz},
+                   {"tolerance", {{"phase_rad", c.options.phase_tolerance}, {"velocity_relative", c.options.velocity_tolerance}}}};
+  add_column_fields(j, point);
+  // Friction: its coefficient, or why it is not modelled (pitch, compliant contact).
+  if (friction_modelled(design)) j["friction_coefficient"] = friction_coefficient(design);
+  else j["speed_note"] = friction_note(design);
+  add_stability_json(j, s);
+  j["provenance"] = provenance_json(&design, run);
+  return j;
+}
+
+}  // namespace gallop::cli

@@ -1,0 +1,121 @@
+#include "gallop/sweep/output_columns.hpp"
+
+#include <cmath>
+
+namespace gallop {
+namespace {
+
+using V = ColumnValue;
+
+bool periodic(const PointResult& r) { return r.run.classification.motion == MotionClass::periodic; }
+
+// Foot `foot`'s entry of a per-foot summary vector: nothing beyond the design's feet or
+// where the summary has none (mean_indentation_m on a rigid floor, slip_fraction without
+// friction).
+V foot_of(const std::vector<double>& v, const PointResult& r, int foot) {
+  return foot < r.feet && static_cast<std::size_t>(foot) < v.size() ? V(v[static_cast<std::size_t>(foot)]) : V();
+}
+
+constexpr OutputColumn point_table[] = {
+    {"class", "text", false, "class", InJson::yes,
+     "periodic, resting, chaotic, quasiperiodic, aperiodic, unsettled, out_of_model (pitch past the small-angle bound) "
+     "or failed (the point threw; its other fields empty)",
+     [](const PointResult& r, int) { return V(std::string(to_string(r.run.classification.motion))); }},
+    {"period", "impacts", false, "period", InJson::yes,
+     "P: impacts (and chatter-to-stick events) in the repeating pattern; 0 unless periodic",
+     [](const PointResult& r, int) { return V(std::int64_t{periodic(r) ? r.run.classification.period : 0}); }},
+    {"cycles", "drive periods", false, "cycles", InJson::yes,
+     "K: drive periods the repeating pattern spans; 0 unless periodic",
+     [](const PointResult& r, int) { return V(periodic(r) ? r.run.classification.cycles : std::int64_t{0}); }},
+    // -inf: superstable (a heave-only sticking phase); out_of_model: the small-angle
+    // equations' exponent, kept as computed.
+    {"lyapunov", "1/section point", false, "lyapunov", InJson::stability,
+     "largest Lyapunov exponent of the impact map per section point (-inf: superstable; empty: not computed)",
+     [](const PointResult& r, int) { return r.run.lyapunov.computed ? V(r.run.lyapunov.per_point) : V(); }},
+    {"floquet_modulus", "1", false, "floquet_modulus_max", InJson::stability,
+     "largest Floquet multiplier modulus of a periodic orbit (below 1: stable; empty unless periodic and computed)",
+     [](const PointResult& r, int) {
+       return periodic(r) && r.run.floquet.computed ? V(r.run.floquet.max_modulus) : V();
+     }},
+    {"max_height_m", "m", false, "max_height_m", InJson::yes,
+     "the body's highest point in the kept window above its resting height on a rigid floor",
+     [](const PointResult& r, int) { return V(r.run.max_height_m); }},
+    {"contact_fraction", "1", true, "contact_fraction", InJson::yes,
+     "share of the kept window the foot is stuck (compliant contact: indenting the floor)",
+     [](const PointResult& r, int foot) { return foot_of(r.run.contact_fraction, r, foot); }},
+    {"gamma", "1", true, "gamma", InJson::yes, "the foot's peak vertical acceleration / g (the beam's steady response)",
+     [](const PointResult& r, int foot) { return foot < r.feet ? V(r.gamma[static_cast<std::size_t>(foot)]) : V(); }},
+    {"impacts", "count", false, "impacts", InJson::yes, "Newton impacts of the whole run (chatter tails not counted)",
+     [](const PointResult& r, int) { return V(r.run.impacts); }},
+    {"contact_force_mean", "N", true, "contact_force_mean_n", InJson::yes,
+     "the foot's mean contact force over the kept window (total impulse / window)",
+     [](const PointResult& r, int foot) { return foot_of(r.run.contact_force_mean_n, r, foot); }},
+    {"contact_force_peak", "N", true, "contact_force_peak_n", InJson::yes,
+     "the foot's peak contact force in the kept window (rigid: of the sticking force; impacts are impulses)",
+     [](const PointResult& r, int foot) { return foot_of(r.run.contact_force_peak_n, r, foot); }},
+    {"max_pitch_rad", "rad", false, "max_pitch_rad", InJson::yes, "largest |theta| in the kept window (0 heave-only)",
+     [](const PointResult& r, int) { return V(r.run.max_pitch_rad); }},
+    {"max_pitch_run_rad", "rad", false, "max_pitch_run_rad", InJson::yes,
+     "largest |theta| of the whole run; past the small-angle bound the class is out_of_model",
+     [](const PointResult& r, int) { return V(r.run.max_pitch_run_rad); }},
+    {"sticks", "bool", false, "sticks", InJson::yes,
+     "periodic and a foot sticks on the orbit (false otherwise, and always on a compliant floor)",
+     [](const PointResult& r, int) { return V(periodic(r) && r.run.classification.sticks); }},
+    {"unsettled_reason", "text", false, "unsettled_reason", InJson::yes,
+     "unsettled: the bound that ended the run (max_events, max_periods, step_limit), few_points, contracting or "
+     "superstable; empty otherwise",
+     [](const PointResult& r, int) { return V(unsettled_reason(r.run)); }},
+    {"mean_indentation", "m", true, "mean_indentation_m", InJson::omit_if_none,
+     "compliant contact: the foot's indentation of the floor averaged over the kept window (empty when rigid)",
+     [](const PointResult& r, int foot) { return foot_of(r.run.mean_indentation_m, r, foot); }},
+    {"speed_m_s", "m/s", false, "speed_m_s", InJson::yes,
+     "friction: mean forward speed over the kept window, along the stator's +x (empty where not modelled)",
+     [](const PointResult& r, int) { return V(r.run.speed_m_s); }},
+    {"speed_stderr_m_s", "m/s", false, "speed_stderr_m_s", InJson::yes,
+     "friction: standard error of speed_m_s (batch means over 16 stretches of the kept window)",
+     [](const PointResult& r, int) { return V(r.run.speed_stderr_m_s); }},
+    {"slip_fraction", "1", true, "slip_fraction", InJson::null_if_none,
+     "friction: share of the foot's persistent contact spent sliding (empty: never in persistent contact)",
+     [](const PointResult& r, int foot) { return foot_of(r.run.slip_fraction, r, foot); }},
+    {"gait_repeats", "bool", false, "", InJson::no,
+     "friction, periodic: the surge velocity repeats with the vertical motion (empty otherwise)",
+     [](const PointResult& r, int) {
+       return periodic(r) && !std::isnan(r.run.speed_m_s) ? V(r.run.classification.gait_repeats) : V();
+     }},
+};
+
+constexpr OutputColumn basin_table[] = {
+    {"attractors", "count", false, "", InJson::no, "[basins]: distinct attractors the release states reached",
+     [](const PointResult& r, int) { return V(std::int64_t{r.basins.attractors}); }},
+    {"periodic_fraction", "1", false, "", InJson::no, "[basins]: share of release states that end periodic",
+     [](const PointResult& r, int) { return V(r.basins.periodic_fraction); }},
+    {"top_fraction", "1", false, "", InJson::no, "[basins]: share of release states reaching the commonest attractor",
+     [](const PointResult& r, int) { return V(r.basins.top_fraction); }},
+    {"top_class", "text", false, "", InJson::no, "[basins]: the commonest attractor's class",
+     [](const PointResult& r, int) { return V(std::string(to_string(r.basins.top_class))); }},
+    {"top_period", "impacts", false, "", InJson::no, "[basins]: the commonest attractor's P",
+     [](const PointResult& r, int) { return V(std::int64_t{r.basins.top_period}); }},
+    {"top_cycles", "drive periods", false, "", InJson::no, "[basins]: the commonest attractor's K",
+     [](const PointResult& r, int) { return V(r.basins.top_cycles); }},
+    {"chaotic_fraction", "1", false, "", InJson::no, "[basins]: share of release states that end chaotic",
+     [](const PointResult& r, int) { return V(r.basins.chaotic_fraction); }},
+};
+
+}  // namespace
+
+std::span<const OutputColumn> point_columns() { return point_table; }
+std::span<const OutputColumn> basin_columns() { return basin_table; }
+
+int field_count(std::span<const OutputColumn> columns) {
+  int n = 0;
+  for (const OutputColumn& c : columns) n += c.per_foot ? max_feet : 1;
+  return n;
+}
+
+std::string field_name(const OutputColumn& column, int foot) {
+  std::string name(column.name);
+  if (column.per_foot) name += "_" + std::to_string(foot);
+  return name;
+}
+
+}  // namespace gallop
