@@ -8,6 +8,7 @@
 #include <string>
 
 #include "gallop/design/errors.hpp"
+#include "gallop/engine/laws/coulomb.hpp"
 #include "gallop/motion/motion.hpp"
 #include "gallop/motion/phase_sincos.hpp"
 #include "harmonic_arc.hpp"
@@ -75,39 +76,25 @@ Cone cone(const Context& k, int g, const std::array<std::int8_t, max_feet>& slip
   return Cone{detail::make_arc_remembered(plus.c0, plus.s, plus.c, k.res.arc_min),
               detail::make_arc_remembered(minus.c0, minus.s, minus.c, k.res.arc_min)};
 }
-// Which way a foot at zero slip slides when the cone cannot hold it: the missing force
-// points forward (F_g > mu N: the body lags the tip, s < 0) or backward.
-std::int8_t slide_direction(const Cone& c, double Phi, double eps) {
-  return detail::nonpos_now(c.minus, Phi, eps) ? std::int8_t{-1} : std::int8_t{1};
-}
-
-// The feet's states at the current instant: a clear slip slides its way; a foot at zero
-// slip keeps a direction it was given (it just broke away or reversed), or grips if the
-// cone holds it (one foot at most), or slides the way the missing force says.
+// The feet's states at the current instant (laws/coulomb.hpp), the cones as arcs.
 void decide(const Context& k, const BodyState& b, double Phi, double sp, double cp,
             std::array<std::int8_t, max_feet>& slip) {
-  std::array<bool, max_feet> zero{};
-  for (int i = 0; i < k.sys.feet; ++i) {
-    if (!has(k.stuck, i)) continue;
-    const double s = k.sys.slip_velocity(b, i, sp, cp);
-    zero[i] = std::fabs(s) <= k.res.slip_tolerance;
-    if (!zero[i]) slip[i] = s > 0 ? 1 : -1;
+  const ContactSystem& sys = k.sys;
+  ContactSlips at;
+  at.feet = sys.feet;
+  at.stuck = k.stuck;
+  for (int i = 0; i < sys.feet; ++i)
+    if (has(k.stuck, i)) at.slip[i] = sys.slip_velocity(b, i, sp, cp);
+  if (sys.feet == 2) {
+    const double w2 = sys.omega * sys.omega;
+    at.parting = -w2 * ((sys.ts[1] - sys.ts[0]) * sp + (sys.tc[1] - sys.tc[0]) * cp);
   }
-  bool gripping = false;
-  for (int i = 0; i < k.sys.feet; ++i) {
-    if (!has(k.stuck, i) || !zero[i] || slip[i] != 0) continue;
-    if (gripping && same_tips(k.sys)) continue;  // grips with the first, on the joint cone
-    const Cone c = cone(k, i, slip);
-    const bool holds = !detail::nonpos_now(c.plus, Phi, k.res.arc_eps) && !detail::nonpos_now(c.minus, Phi, k.res.arc_eps);
-    if (holds && !gripping) {
-      gripping = true;
-    } else {
-      slip[i] = slide_direction(c, Phi, k.res.arc_eps);
-      if (same_tips(k.sys))
-        for (int j = i + 1; j < k.sys.feet; ++j)
-          if (has(k.stuck, j) && slip[j] == 0) slip[j] = slip[i];
-    }
-  }
+  at.same_tips = same_tips(sys);
+  const auto verdict = [&](int g, const SlipPattern& pattern) {
+    const Cone c = cone(k, g, pattern);
+    return ConeVerdict{!detail::nonpos_now(c.plus, Phi, k.res.arc_eps), !detail::nonpos_now(c.minus, Phi, k.res.arc_eps)};
+  };
+  CoulombLaw(k.res.slip_tolerance).decide(at, slip, verdict);
 }
 
 // A function of tau as a Motion: c0 + c1 tau + S sin Phi + C cos Phi, times sign.

@@ -37,6 +37,7 @@
 #include "gallop/engine/friction.hpp"
 #include "gallop/engine/friction_impact.hpp"
 #include "gallop/engine/impact_law.hpp"
+#include "gallop/engine/laws/coulomb.hpp"
 #include "gallop/motion/motion.hpp"
 #include "gallop/motion/phase_sincos.hpp"
 #include "harmonic_arc.hpp"
@@ -496,61 +497,35 @@ void refresh_free_slips(Konst& k, const State& st, double sp, double cp) {
   }
 }
 
-// Coupled friction, at the start of an interval: each stuck foot's slip state (friction.hpp's
-// rules with the coupled forces): a clear slip slides its way; a foot at zero slip keeps a
-// direction it was given (it just broke away or reversed), else grips if its cone holds,
-// else slides the way the missing force points. One foot grips at a time (two tips that
-// move apart cannot both); when both are at zero slip, the first whose cone holds grips
-// with the other sliding the way the tips part; feet whose tips move alike grip together
-// on their joint cone.
+// Coupled friction, at the start of an interval: each stuck foot's slip state
+// (laws/coulomb.hpp), the cones those of the tables' modes. Same tips here also need the
+// same depth (the friction moments differ otherwise).
 void decide_slips(Konst& k, State& st, double Phi, double sp, double cp) {
   const ContactSystem& sys = k.sys;
   refresh_free_slips(k, st, sp, cp);
-  unsigned S = 0, zero = 0;
+  ContactSlips at;
+  at.feet = sys.feet;
+  SlipPattern pattern = k.slip;
   for (int i = 0; i < sys.feet; ++i) {
     if (st.contact[static_cast<size_t>(i)] != FootContact::stuck) continue;
-    S |= bit(i);
-    const double s = sys.slip_velocity(st.body, i, sp, cp);
-    if (std::fabs(s) > k.rate_tol) st.slip[static_cast<size_t>(i)] = s > 0 ? 1 : -1;
-    else if (st.slip[static_cast<size_t>(i)] == 0) zero |= bit(i);
-    k.slip[i] = st.slip[static_cast<size_t>(i)];
+    at.stuck |= bit(i);
+    at.slip[i] = sys.slip_velocity(st.body, i, sp, cp);
+    pattern[i] = st.slip[static_cast<size_t>(i)];
   }
-  if (zero == 0) return;
+  if (sys.feet == 2) {
+    const double w2 = sys.omega * sys.omega;
+    at.parting = -w2 * ((sys.ts[1] - sys.ts[0]) * sp + (sys.tc[1] - sys.tc[0]) * cp);
+  }
+  at.same_tips = sys.feet == 2 && sys.ts[0] == sys.ts[1] && sys.tc[0] == sys.tc[1] && sys.depth[0] == sys.depth[1];
   const double eps = k.opt.arc_phase_tolerance;
-  const auto holds = [&](int mi) {
-    return k.tab.forces[mi].ok && !nonpos_now(k.tab.cone_plus[mi], Phi, eps) && !nonpos_now(k.tab.cone_minus[mi], Phi, eps);
+  const auto verdict = [&](int, const SlipPattern& p) {
+    const int mi = mode_index(at.stuck, p);
+    return ConeVerdict{k.tab.forces[mi].ok && !nonpos_now(k.tab.cone_plus[mi], Phi, eps),
+                       !nonpos_now(k.tab.cone_minus[mi], Phi, eps)};
   };
-  // the missing force points forward (F_g > mu N: the body lags the tip, s < 0) or back
-  const auto missing = [&](int mi) { return nonpos_now(k.tab.cone_minus[mi], Phi, eps) ? std::int8_t{-1} : std::int8_t{1}; };
-  const auto set = [&](int i, std::int8_t v) { st.slip[static_cast<size_t>(i)] = v, k.slip[i] = v; };
-  const bool same_tips = sys.feet == 2 && sys.ts[0] == sys.ts[1] && sys.tc[0] == sys.tc[1] && sys.depth[0] == sys.depth[1];
-  if (zero == 3u && same_tips) {
-    const int mi = k.mode(S);  // both 0: the joint grip
-    if (!holds(mi)) set(0, missing(mi)), set(1, missing(mi));
-    return;
-  }
-  std::array<std::int8_t, max_feet> own{1, 1};
-  for (int i = 0; i < sys.feet; ++i) {
-    if (!has(zero, i)) continue;
-    const int j = 1 - i;
-    if (sys.feet == 2 && has(zero, j)) {
-      // while i grips, j's slip moves as its tip parts from i's: h_j'' - h_i''
-      const double w2 = sys.omega * sys.omega;
-      const double rel = -w2 * ((sys.ts[j] - sys.ts[i]) * sp + (sys.tc[j] - sys.tc[i]) * cp);
-      k.slip[j] = rel < 0 ? std::int8_t{-1} : std::int8_t{1};
-    }
-    k.slip[i] = 0;
-    const int mi = k.mode(S);
-    if (holds(mi)) {
-      if (sys.feet == 2 && has(zero, j)) st.slip[static_cast<size_t>(j)] = k.slip[j];
-      return;
-    }
-    own[i] = missing(mi);
-    k.slip[i] = own[i];
-    if (sys.feet == 2 && has(zero, j)) k.slip[j] = 0;
-  }
+  CoulombLaw(k.rate_tol).decide(at, pattern, verdict);
   for (int i = 0; i < sys.feet; ++i)
-    if (has(zero, i)) set(i, own[i]);
+    if (has(at.stuck, i)) st.slip[static_cast<size_t>(i)] = pattern[i], k.slip[i] = pattern[i];
 }
 
 // Coupled friction: foot i's slip velocity in mode m as a Motion in tau, times `sign`.
