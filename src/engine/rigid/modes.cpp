@@ -1,0 +1,101 @@
+// The rigid engine's modes: each stuck set's forces, the body's closed form and the
+// tables built once per engine (modes.hpp).
+#include "modes.hpp"
+
+namespace gallop::rigid {
+
+Forces compute_stuck_forces(const ContactSystem& sys, unsigned A) {
+  const StuckForces sf = sys.stuck_forces(A);
+  Forces f;
+  f.ok = sf.ok;
+  for (int i = 0; i < sys.feet; ++i) f.N[i] = qs(sf.force[i]);
+  return f;
+}
+Forces compute_stuck_forces(const ContactSystem& sys, unsigned A, const std::array<std::int8_t, max_feet>& slip) {
+  const StuckForces sf = sys.stuck_forces(A, slip);
+  Forces f;
+  f.ok = sf.ok;
+  for (int i = 0; i < sys.feet; ++i) f.N[i] = qs(sf.force[i]), f.F[i] = qs(sf.tangential[i]);
+  return f;
+}
+
+Qs gap_accel(const ContactSystem& sys, unsigned A, const Forces& f, int j) {
+  Qs F = free_accel(sys, j);
+  for (int i = 0; i < sys.feet; ++i)
+    if (has(A, i)) {
+      q_axpy(F, sys.delassus.w[j][i], f.N[i]);
+      if (sys.coupled) q_axpy(F, sys.w_nt(j, i), f.F[i]);
+    }
+  return F;
+}
+
+Mode make_mode(const Konst& k, unsigned A, const Forces& f, const BodyState& b, double sp0, double cp0) {
+  Mode m;
+  m.stuck = A;
+  m.index = k.mode(A);
+  m.f = f;
+  if (A == 0) {
+    m.Y = Qs{b.height, b.velocity, -0.5 * k.sys.gravity, 0, 0};
+    m.th = Qs{b.pitch, b.pitch_rate, 0, 0, 0};
+    m.X = Qs{b.surge, b.surge_velocity, 0, 0, 0};
+    return m;
+  }
+  Qs ya{-k.sys.gravity, 0, 0, 0, 0}, ta{}, xa{};
+  for (int i = 0; i < k.sys.feet; ++i)
+    if (has(A, i)) {
+      q_axpy(ya, k.sys.inv_mass, f.N[i]);
+      q_axpy(ta, k.sys.inv_inertia * k.sys.lever[i], f.N[i]);
+      if (k.sys.coupled) {
+        q_axpy(ta, k.sys.inv_inertia * k.sys.depth[i], f.F[i]);
+        q_axpy(xa, k.sys.inv_mass, f.F[i]);
+      }
+    }
+  m.Y = integrate2(ya, b.height, b.velocity, sp0, cp0, k.sys.omega);
+  m.th = integrate2(ta, b.pitch, b.pitch_rate, sp0, cp0, k.sys.omega);
+  if (k.sys.coupled) m.X = integrate2(xa, b.surge, b.surge_velocity, sp0, cp0, k.sys.omega);
+  return m;
+}
+
+void fill_tables(Konst& k, Tables& tab) {
+  const double arc_min = k.opt.tangency_half_width;
+  // One entry per stuck set; coupled, per stuck set and slip pattern (3 x 3 patterns,
+  // a free foot's slip ignored).
+  const int patterns = k.sys.coupled ? 9 : 1;
+  for (int pattern = 0; pattern < patterns; ++pattern) {
+    k.slip = {static_cast<std::int8_t>(pattern % 3 - 1), static_cast<std::int8_t>(pattern / 3 - 1)};
+    for (unsigned A = 0; A < 4; ++A) {
+      const int mi = k.mode(A);
+      Forces& f = tab.forces[mi];
+      f = k.sys.coupled ? compute_stuck_forces(k.sys, A, k.slip) : compute_stuck_forces(k.sys, A);
+      const Mode m = make_mode(k, A, f, BodyState{}, 0.0, 1.0);  // its sinusoids do not depend on the state
+      for (int j = 0; j < k.sys.feet; ++j) {
+        if (has(A, j)) {
+          tab.force_arc[mi][j] = make_arc(f.N[j], arc_min);
+          continue;
+        }
+        tab.accel[mi][j] = gap_accel(k.sys, A, f, j);
+        tab.jerk[mi][j] = std::hypot(tab.accel[mi][j].s, tab.accel[mi][j].c) * k.sys.omega;
+        tab.accel_arc[mi][j] = make_arc(tab.accel[mi][j], arc_min);
+        Qs q = m.Y;
+        q_axpy(q, k.sys.lever[j], m.th);
+        q.s += k.sys.us[j];
+        q.c += k.sys.uc[j];
+        tab.gap_amp[mi][j] = std::hypot(q.s, q.c);
+        tab.gap_phase[mi][j] = std::atan2(q.c, q.s);
+      }
+      if (!k.sys.coupled) continue;
+      Qs plus{}, minus{};  // the gripping feet's cone: mu sum N_g +- sum F_g
+      for (int g = 0; g < k.sys.feet; ++g)
+        if (has(A, g) && k.slip[g] == 0) {
+          q_axpy(plus, k.sys.friction, f.N[g]);
+          q_axpy(minus, k.sys.friction, f.N[g]);
+          q_axpy(plus, 1.0, f.F[g]);
+          q_axpy(minus, -1.0, f.F[g]);
+        }
+      tab.cone_plus[mi] = make_arc(plus, arc_min);
+      tab.cone_minus[mi] = make_arc(minus, arc_min);
+    }
+  }
+}
+
+}  // namespace gallop::rigid
