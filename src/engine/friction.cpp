@@ -19,25 +19,6 @@ namespace {
 constexpr double inf = std::numeric_limits<double>::infinity();
 inline bool has(unsigned mask, int i) { return (mask >> i) & 1u; }
 
-// X(tau) = c0 + c1 tau + c2 tau^2 + s sin Phi + c cos Phi, Phi = Phi0 + omega tau.
-struct Trajectory {
-  double c0 = 0, c1 = 0, c2 = 0, s = 0, c = 0;
-  double value(double tau, double sp, double cp) const { return c0 + tau * (c1 + tau * c2) + s * sp + c * cp; }
-  double rate(double tau, double sp, double cp, double w) const { return c1 + 2 * c2 * tau + w * (s * cp - c * sp); }
-};
-// The trajectory with X(0) = x0, X'(0) = v0 under X'' = acc (constant + sinusoid).
-Trajectory integrate(const Harmonic& acc, double x0, double v0, double sp0, double cp0, double w) {
-  const double iw2 = 1.0 / (w * w);
-  const double S0 = acc.s * sp0 + acc.c * cp0, dS0 = acc.s * cp0 - acc.c * sp0;
-  return Trajectory{x0 + S0 * iw2, v0 + dS0 / w, 0.5 * acc.c0, -acc.s * iw2, -acc.c * iw2};
-}
-
-inline void add(Harmonic& y, double a, const Harmonic& x) {
-  y.c0 += a * x.c0;
-  y.s += a * x.s;
-  y.c += a * x.c;
-}
-
 struct Context {
   const ContactSystem& sys;
   const FrictionResolution& res;
@@ -51,7 +32,7 @@ Harmonic grip_force(const Context& k, int g, const std::array<std::int8_t, max_f
   const double mw2 = k.sys.mass * k.sys.omega * k.sys.omega;
   Harmonic F{0, mw2 * k.sys.ts[g], mw2 * k.sys.tc[g]};
   for (int j = 0; j < k.sys.feet; ++j)
-    if (j != g && has(k.stuck, j)) add(F, k.sys.friction * slip[j], k.normal[j]);
+    if (j != g && has(k.stuck, j)) F.axpy(k.sys.friction * slip[j], k.normal[j]);
   return F;
 }
 // The cone's two margins mu N_g + F_g (>= 0) and mu N_g - F_g (>= 0) as arcs.
@@ -68,11 +49,11 @@ Cone cone(const Context& k, int g, const std::array<std::int8_t, max_feet>& slip
   Harmonic plus{}, minus{};
   for (int j = 0; j < k.sys.feet; ++j)
     if (has(k.stuck, j) && (j == g || (slip[j] == 0 && same_tips(k.sys)))) {
-      add(plus, k.sys.friction, k.normal[j]);
-      add(minus, k.sys.friction, k.normal[j]);
+      plus.axpy(k.sys.friction, k.normal[j]);
+      minus.axpy(k.sys.friction, k.normal[j]);
     }
-  add(plus, 1.0, F);
-  add(minus, -1.0, F);
+  plus.axpy(1.0, F);
+  minus.axpy(-1.0, F);
   return Cone{detail::make_arc_remembered(plus.c0, plus.s, plus.c, k.res.arc_min),
               detail::make_arc_remembered(minus.c0, minus.s, minus.c, k.res.arc_min)};
 }
@@ -157,8 +138,8 @@ void advance_events(const Context& k, SimTime now, double left, BodyState& b, st
     } else {
       Harmonic acc{};
       for (int i = 0; i < sys.feet; ++i)
-        if (has(k.stuck, i)) add(acc, -sys.friction * sys.inv_mass * slip[i], k.normal[i]);
-      const Trajectory X = integrate(acc, b.surge, b.surge_velocity, sp, cp, w);
+        if (has(k.stuck, i)) acc.axpy(-sys.friction * sys.inv_mass * slip[i], k.normal[i]);
+      const Harmonic X = integrated_twice(acc, b.surge, b.surge_velocity, sp, cp, w);
       for (int i = 0; i < sys.feet; ++i) {
         if (!has(k.stuck, i)) continue;
         // s_i = X' + h_i': X' = X.c1 + 2 X.c2 tau + w (X.s cos Phi - X.c sin Phi)
@@ -180,7 +161,7 @@ void advance_events(const Context& k, SimTime now, double left, BodyState& b, st
       const SimTime t1 = now.advanced(dt, w);
       double sp1, cp1;
       phase_sincos(t1.phase, sp1, cp1);
-      b.surge = X.value(dt, sp1, cp1);
+      b.surge = X.at(dt, sp1, cp1);
       b.surge_velocity = X.rate(dt, sp1, cp1, w);
       for (int i = 0; i < sys.feet; ++i)
         if (has(k.stuck, i)) slip_time[i] += dt;

@@ -29,30 +29,9 @@
 #include "gallop/beam/plant.hpp"
 #include "gallop/engine/event.hpp"
 #include "gallop/engine/impact_law.hpp"
+#include "gallop/motion/harmonic.hpp"
 
 namespace gallop {
-
-// c0 + s sin(Phi) + c cos(Phi): a constant plus a sinusoid at the drive frequency, the
-// shape of every free gap acceleration and stuck-foot force.
-struct Harmonic {
-  double c0 = 0, s = 0, c = 0;
-  double value(double sin_phase, double cos_phase) const { return c0 + s * sin_phase + c * cos_phase; }
-  // Time integral from phase Phi_a (sin, cos: sa, ca) to Phi_b = Phi_a + span (sb, cb).
-  double integral(double omega, double span, double sa, double ca, double sb, double cb) const {
-    return (c0 * span - s * (cb - ca) + c * (sb - sa)) / omega;
-  }
-  // Largest value over Phi in [Phi_a, Phi_a + span] (sin and cos at the ends as above).
-  double max_over(double phase_a, double span, double sa, double ca, double sb, double cb) const {
-    constexpr double two_pi = 2 * std::numbers::pi;
-    double top = std::max(value(sa, ca), value(sb, cb));
-    // c0 + R sin(Phi + beta) peaks at Phi = pi/2 - beta (mod 2 pi).
-    const double R = std::hypot(s, c), beta = std::atan2(c, s);
-    double star = std::fmod(0.25 * two_pi - beta - phase_a, two_pi);
-    if (star < 0) star += two_pi;
-    if (span >= two_pi || star <= span) top = c0 + R;
-    return top;
-  }
-};
 
 // The forces of a stuck set, per foot (zero off the set).
 struct StuckForces {

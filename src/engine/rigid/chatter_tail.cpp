@@ -31,7 +31,7 @@ bool chatter_tail(const Konst& k, State& st, const Configuration& c, double T, d
   // towards the floor; sum the geometric series of bounces to its accumulation point.
   for (int i = 0; i < n; ++i) {
     if (!has(c.rising, i)) continue;
-    const Qs& F = k.tab.accel[k.mode(S)][i];  // gap_accel(k.sys, S, fS, i)
+    const Harmonic& F = k.tab.accel[k.mode(S)][i];  // gap_accel(k.sys, S, fS, i)
     double a = F.c0 + F.s * sp0 + F.c * cp0;
     if (!(a < 0)) continue;
     double flight = 2 * c.rate[i] / -a;
@@ -73,7 +73,7 @@ bool chatter_tail(const Konst& k, State& st, const Configuration& c, double T, d
     // above already took the rebound's m_eff v out of the body.
     Forces ff = f0;
     {
-      const Harmonic N{f0.N[i].c0, f0.N[i].s, f0.N[i].c};
+      const Harmonic& N = f0.N[i];
       const double delivered = N.integral(k.sys.omega, tail * k.sys.omega, sp0, cp0, sp1, cp1);
       const double scale = delivered > 0 ? 1 - k.sys.effective_mass(i) * c.rate[i] / delivered : 1.0;
       ff.N[i].c0 *= scale, ff.N[i].s *= scale, ff.N[i].c *= scale;

@@ -44,7 +44,7 @@ unsigned stuck_set(const Konst& k, unsigned C, double Phi) {
   std::array<double, max_feet> b{};
   double sp = std::sin(Phi), cp = std::cos(Phi), scale = 0;
   for (int i = 0; i < k.sys.feet; ++i) {
-    Qs a = free_accel(k.sys, i);
+    Harmonic a = k.sys.free_gap_acceleration(i);
     b[i] = a.c0 + a.s * sp + a.c * cp;
     scale = std::max(scale, std::fabs(b[i]));
   }

@@ -36,8 +36,8 @@ Configuration configuration(const Konst& k, const State& st, double sp0, double 
 
 // The gap of free foot j in mode m as a Motion in tau.
 Motion gap_motion(const Konst& k, const Mode& m, int j, double Phi0) {
-  Qs q = m.Y;
-  q_axpy(q, k.sys.lever[j], m.th);
+  Harmonic q = m.Y;
+  q.axpy(k.sys.lever[j], m.th);
   q.s += k.sys.us[j];
   q.c += k.sys.uc[j];
   Motion f;

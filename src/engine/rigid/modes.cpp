@@ -8,23 +8,23 @@ Forces compute_stuck_forces(const ContactSystem& sys, unsigned A) {
   const StuckForces sf = sys.stuck_forces(A);
   Forces f;
   f.ok = sf.ok;
-  for (int i = 0; i < sys.feet; ++i) f.N[i] = qs(sf.force[i]);
+  for (int i = 0; i < sys.feet; ++i) f.N[i] = sf.force[i];
   return f;
 }
 Forces compute_stuck_forces(const ContactSystem& sys, unsigned A, const std::array<std::int8_t, max_feet>& slip) {
   const StuckForces sf = sys.stuck_forces(A, slip);
   Forces f;
   f.ok = sf.ok;
-  for (int i = 0; i < sys.feet; ++i) f.N[i] = qs(sf.force[i]), f.F[i] = qs(sf.tangential[i]);
+  for (int i = 0; i < sys.feet; ++i) f.N[i] = sf.force[i], f.F[i] = sf.tangential[i];
   return f;
 }
 
-Qs gap_accel(const ContactSystem& sys, unsigned A, const Forces& f, int j) {
-  Qs F = free_accel(sys, j);
+Harmonic gap_accel(const ContactSystem& sys, unsigned A, const Forces& f, int j) {
+  Harmonic F = sys.free_gap_acceleration(j);
   for (int i = 0; i < sys.feet; ++i)
     if (has(A, i)) {
-      q_axpy(F, sys.delassus.w[j][i], f.N[i]);
-      if (sys.coupled) q_axpy(F, sys.w_nt(j, i), f.F[i]);
+      F.axpy(sys.delassus.w[j][i], f.N[i]);
+      if (sys.coupled) F.axpy(sys.w_nt(j, i), f.F[i]);
     }
   return F;
 }
@@ -35,24 +35,24 @@ Mode make_mode(const Konst& k, unsigned A, const Forces& f, const BodyState& b, 
   m.index = k.mode(A);
   m.f = f;
   if (A == 0) {
-    m.Y = Qs{b.height, b.velocity, -0.5 * k.sys.gravity, 0, 0};
-    m.th = Qs{b.pitch, b.pitch_rate, 0, 0, 0};
-    m.X = Qs{b.surge, b.surge_velocity, 0, 0, 0};
+    m.Y = Harmonic{.c0 = b.height, .c1 = b.velocity, .c2 = -0.5 * k.sys.gravity};
+    m.th = Harmonic{.c0 = b.pitch, .c1 = b.pitch_rate};
+    m.X = Harmonic{.c0 = b.surge, .c1 = b.surge_velocity};
     return m;
   }
-  Qs ya{-k.sys.gravity, 0, 0, 0, 0}, ta{}, xa{};
+  Harmonic ya{-k.sys.gravity}, ta{}, xa{};
   for (int i = 0; i < k.sys.feet; ++i)
     if (has(A, i)) {
-      q_axpy(ya, k.sys.inv_mass, f.N[i]);
-      q_axpy(ta, k.sys.inv_inertia * k.sys.lever[i], f.N[i]);
+      ya.axpy(k.sys.inv_mass, f.N[i]);
+      ta.axpy(k.sys.inv_inertia * k.sys.lever[i], f.N[i]);
       if (k.sys.coupled) {
-        q_axpy(ta, k.sys.inv_inertia * k.sys.depth[i], f.F[i]);
-        q_axpy(xa, k.sys.inv_mass, f.F[i]);
+        ta.axpy(k.sys.inv_inertia * k.sys.depth[i], f.F[i]);
+        xa.axpy(k.sys.inv_mass, f.F[i]);
       }
     }
-  m.Y = integrate2(ya, b.height, b.velocity, sp0, cp0, k.sys.omega);
-  m.th = integrate2(ta, b.pitch, b.pitch_rate, sp0, cp0, k.sys.omega);
-  if (k.sys.coupled) m.X = integrate2(xa, b.surge, b.surge_velocity, sp0, cp0, k.sys.omega);
+  m.Y = integrated_twice(ya, b.height, b.velocity, sp0, cp0, k.sys.omega);
+  m.th = integrated_twice(ta, b.pitch, b.pitch_rate, sp0, cp0, k.sys.omega);
+  if (k.sys.coupled) m.X = integrated_twice(xa, b.surge, b.surge_velocity, sp0, cp0, k.sys.omega);
   return m;
 }
 
@@ -76,21 +76,21 @@ void fill_tables(Konst& k, Tables& tab) {
         tab.accel[mi][j] = gap_accel(k.sys, A, f, j);
         tab.jerk[mi][j] = std::hypot(tab.accel[mi][j].s, tab.accel[mi][j].c) * k.sys.omega;
         tab.accel_arc[mi][j] = make_arc(tab.accel[mi][j], arc_min);
-        Qs q = m.Y;
-        q_axpy(q, k.sys.lever[j], m.th);
+        Harmonic q = m.Y;
+        q.axpy(k.sys.lever[j], m.th);
         q.s += k.sys.us[j];
         q.c += k.sys.uc[j];
         tab.gap_amp[mi][j] = std::hypot(q.s, q.c);
         tab.gap_phase[mi][j] = std::atan2(q.c, q.s);
       }
       if (!k.sys.coupled) continue;
-      Qs plus{}, minus{};  // the gripping feet's cone: mu sum N_g +- sum F_g
+      Harmonic plus{}, minus{};  // the gripping feet's cone: mu sum N_g +- sum F_g
       for (int g = 0; g < k.sys.feet; ++g)
         if (has(A, g) && k.slip[g] == 0) {
-          q_axpy(plus, k.sys.friction, f.N[g]);
-          q_axpy(minus, k.sys.friction, f.N[g]);
-          q_axpy(plus, 1.0, f.F[g]);
-          q_axpy(minus, -1.0, f.F[g]);
+          plus.axpy(k.sys.friction, f.N[g]);
+          minus.axpy(k.sys.friction, f.N[g]);
+          plus.axpy(1.0, f.F[g]);
+          minus.axpy(-1.0, f.F[g]);
         }
       tab.cone_plus[mi] = make_arc(plus, arc_min);
       tab.cone_minus[mi] = make_arc(minus, arc_min);

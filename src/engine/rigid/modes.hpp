@@ -15,6 +15,7 @@
 #include "gallop/engine/event.hpp"
 #include "gallop/engine/friction.hpp"
 #include "gallop/engine/rigid_engine.hpp"
+#include "gallop/motion/harmonic.hpp"
 
 namespace gallop::rigid {
 
@@ -53,50 +54,22 @@ struct Konst {
   int mode(unsigned A) const { return sys.coupled ? mode_index(A, slip) : static_cast<int>(A); }
 };
 
-// c0 + c1 tau + c2 tau^2 + s sin(Phi) + c cos(Phi), Phi = Phi0 + omega tau.
-struct Qs {
-  double c0 = 0, c1 = 0, c2 = 0, s = 0, c = 0;
-};
-inline Qs qs(const Harmonic& h) { return Qs{h.c0, 0, 0, h.s, h.c}; }
-// Gap acceleration of foot i with no contact force: -g + u_i''.
-inline Qs free_accel(const ContactSystem& sys, int i) { return qs(sys.free_gap_acceleration(i)); }
-inline double q_val(const Qs& q, double tau, double sp, double cp) {
-  return q.c0 + tau * (q.c1 + tau * q.c2) + q.s * sp + q.c * cp;
-}
-inline double q_der(const Qs& q, double tau, double sp, double cp, double w) {
-  return q.c1 + 2 * q.c2 * tau + w * (q.s * cp - q.c * sp);
-}
-inline void q_axpy(Qs& y, double a, const Qs& x) {
-  y.c0 += a * x.c0;
-  y.c1 += a * x.c1;
-  y.c2 += a * x.c2;
-  y.s += a * x.s;
-  y.c += a * x.c;
-}
-// The motion with x(0) = x0, x'(0) = v0 and x'' = acc (a constant + sinusoid).
-inline Qs integrate2(const Qs& acc, double x0, double v0, double sp0, double cp0, double w) {
-  double S0 = acc.s * sp0 + acc.c * cp0;   // sinusoid at tau = 0
-  double dS0 = acc.s * cp0 - acc.c * sp0;  // its d/dPhi
-  double iw2 = 1.0 / (w * w);
-  return Qs{x0 + S0 * iw2, v0 + dS0 / w, 0.5 * acc.c0, -acc.s * iw2, -acc.c * iw2};
-}
-
 using detail::Arc;
 using detail::nonpos_now;
 using detail::time_to_nonpos;
 using detail::time_to_positive;
-inline Arc make_arc(const Qs& h, double arc_min) { return detail::make_arc(h.c0, h.s, h.c, arc_min); }
+inline Arc make_arc(const Harmonic& h, double arc_min) { return detail::make_arc(h.c0, h.s, h.c, arc_min); }
 
 // Normal forces of the stuck set A (constant + sinusoid): W_AA N = -a_free (ContactSystem);
 // coupled, with the tangential forces F of the slip pattern solved together.
 struct Forces {
-  std::array<Qs, max_feet> N{}, F{};
+  std::array<Harmonic, max_feet> N{}, F{};
   bool ok = true;  // false: a heave-only pair of feet that cannot both stay on the floor
 };
 Forces compute_stuck_forces(const ContactSystem& sys, unsigned A);
 Forces compute_stuck_forces(const ContactSystem& sys, unsigned A, const std::array<std::int8_t, max_feet>& slip);
 // Gap acceleration of free foot j while the feet of A are stuck with forces f.
-Qs gap_accel(const ContactSystem& sys, unsigned A, const Forces& f, int j);
+Harmonic gap_accel(const ContactSystem& sys, unsigned A, const Forces& f, int j);
 
 // What a stuck set A fixes whatever the state, computed once per engine by the same
 // expressions the events used (so the same bits): the stuck feet's forces and the arcs
@@ -109,7 +82,7 @@ struct Tables {
   std::array<Forces, table_size> forces{};
   std::array<std::array<Arc, max_feet>, table_size> force_arc{}, accel_arc{};
   // a free foot's gap acceleration and |g'''| bound (|sinusoid| omega): the chatter test's
-  std::array<std::array<Qs, max_feet>, table_size> accel{};
+  std::array<std::array<Harmonic, max_feet>, table_size> accel{};
   std::array<std::array<double, max_feet>, table_size> jerk{};
   std::array<std::array<double, max_feet>, table_size> gap_amp{}, gap_phase{};
   std::array<Arc, table_size> cone_plus{}, cone_minus{};
@@ -121,19 +94,19 @@ struct Mode {
   unsigned stuck = 0;
   int index = 0;  // the tables' entry (Konst::mode)
   Forces f;
-  Qs Y, th, X;
+  Harmonic Y, th, X;
 };
 Mode make_mode(const Konst& k, unsigned A, const Forces& f, const BodyState& b, double sp0, double cp0);
 inline void eval_body(const Konst& k, const Mode& m, double tau, double sp, double cp, BodyState& b) {
-  b.height = q_val(m.Y, tau, sp, cp);
-  b.velocity = q_der(m.Y, tau, sp, cp, k.sys.omega);
+  b.height = m.Y.at(tau, sp, cp);
+  b.velocity = m.Y.rate(tau, sp, cp, k.sys.omega);
   if (k.sys.pitch) {
-    b.pitch = q_val(m.th, tau, sp, cp);
-    b.pitch_rate = q_der(m.th, tau, sp, cp, k.sys.omega);
+    b.pitch = m.th.at(tau, sp, cp);
+    b.pitch_rate = m.th.rate(tau, sp, cp, k.sys.omega);
   }
   if (k.sys.coupled) {
-    b.surge = q_val(m.X, tau, sp, cp);
-    b.surge_velocity = q_der(m.X, tau, sp, cp, k.sys.omega);
+    b.surge = m.X.at(tau, sp, cp);
+    b.surge_velocity = m.X.rate(tau, sp, cp, k.sys.omega);
   }
 }
 

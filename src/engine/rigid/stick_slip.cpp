@@ -17,9 +17,7 @@ void surge_over(const Konst& k, unsigned A, const Forces& f, State& st, double d
       if (has(A, i) && k.slip[i] != 0) slip_time[i] += duration;
     return;
   }
-  std::array<Harmonic, max_feet> normal{};
-  for (int i = 0; i < k.sys.feet; ++i) normal[i] = Harmonic{f.N[i].c0, f.N[i].s, f.N[i].c};
-  gallop::advance_surge(k.sys, k.friction(), A, normal, st.time, duration, st.body, st.slip, slip_time);
+  gallop::advance_surge(k.sys, k.friction(), A, f.N, st.time, duration, st.body, st.slip, slip_time);
 }
 
 // Coupled friction: the slip direction each free foot would have were it stuck now (its
@@ -86,13 +84,13 @@ void account_mode(const Konst& k, const Mode& m, double Phi0, double sp0, double
   const double w = k.sys.omega;
   for (int i = 0; i < k.sys.feet; ++i) {
     if (!has(m.stuck, i)) continue;
-    const Harmonic N{m.f.N[i].c0, m.f.N[i].s, m.f.N[i].c};
+    const Harmonic& N = m.f.N[i];
     ev.sustained_impulse[i] += N.integral(w, w * dt, sp0, cp0, sp1, cp1);
     ev.peak_force[i] = std::max(ev.peak_force[i], N.max_over(Phi0, w * dt, sp0, cp0, sp1, cp1));
   }
-  const Qs& th = m.th;
-  const auto theta_at = [&](double tau) { return std::fabs(q_val(th, tau, std::sin(Phi0 + w * tau), std::cos(Phi0 + w * tau))); };
-  double top = std::max(std::fabs(q_val(th, 0, sp0, cp0)), std::fabs(q_val(th, dt, sp1, cp1)));
+  const Harmonic& th = m.th;
+  const auto theta_at = [&](double tau) { return std::fabs(th.at(tau, std::sin(Phi0 + w * tau), std::cos(Phi0 + w * tau))); };
+  double top = std::max(std::fabs(th.at(0, sp0, cp0)), std::fabs(th.at(dt, sp1, cp1)));
   if (m.stuck != 0 && dt > 0) {
     Motion rate;  // theta'(tau)
     rate.c0 = th.c1;

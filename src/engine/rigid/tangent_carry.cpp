@@ -30,7 +30,7 @@ std::array<double, 5> coupled_field(const Konst& k, unsigned A, int mi, const Bo
   const Forces& f = k.tab.forces[mi];
   for (int i = 0; i < sys.feet; ++i) {
     if (!has(A, i)) continue;
-    const double N = q_val(f.N[i], 0, sp, cp), F = q_val(f.F[i], 0, sp, cp);
+    const double N = f.N[i].at(0, sp, cp), F = f.F[i].at(0, sp, cp);
     aY += sys.inv_mass * N;
     aT += sys.inv_inertia * (sys.lever[i] * N + sys.depth[i] * F);
     aX += sys.inv_mass * F;
