@@ -95,14 +95,21 @@ if(GALLOP_TESTS)
   catch_discover_tests(gallop_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
   # Layering is enforced by the build: the same probe build against gallop_engine fails
   # on an analysis header and succeeds on its own and lower layers' headers.
-  add_library(layering_upward_probe OBJECT EXCLUDE_FROM_ALL tests/layering/engine_includes_analysis.cpp)
-  target_link_libraries(layering_upward_probe PRIVATE gallop_engine)
+  # The engine's subfolders (laws/, rigid/) are probed the same way.
+  foreach(probe engine engine_laws engine_rigid)
+    add_library(layering_${probe}_upward_probe OBJECT EXCLUDE_FROM_ALL tests/layering/${probe}_includes_analysis.cpp)
+    target_link_libraries(layering_${probe}_upward_probe PRIVATE gallop_engine)
+    set(name layering_${probe}_upward_include_fails)
+    if(probe STREQUAL engine)
+      set(name layering_upward_include_fails)
+    endif()
+    add_test(NAME ${name}
+             COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target layering_${probe}_upward_probe)
+    set_tests_properties(${name} PROPERTIES
+      PASS_REGULAR_EXPRESSION "gallop/analysis/simulate.hpp: No such file" RESOURCE_LOCK layering_build)
+  endforeach()
   add_library(layering_downward_probe OBJECT EXCLUDE_FROM_ALL tests/layering/engine_includes_motion.cpp)
   target_link_libraries(layering_downward_probe PRIVATE gallop_engine)
-  add_test(NAME layering_upward_include_fails
-           COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target layering_upward_probe)
-  set_tests_properties(layering_upward_include_fails PROPERTIES
-    PASS_REGULAR_EXPRESSION "gallop/analysis/simulate.hpp: No such file" RESOURCE_LOCK layering_build)
   add_test(NAME layering_downward_include_builds
            COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target layering_downward_probe)
   set_tests_properties(layering_downward_include_builds PROPERTIES RESOURCE_LOCK layering_build)
