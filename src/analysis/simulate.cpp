@@ -410,14 +410,13 @@ SimulationSummary summarise(const Engine& engine, const Design& design, const Si
                             const EventTap& tap) {
   const State start = options.initial ? *options.initial : initial_state(design, engine.system());
   if constexpr (LinearisableEngine<Engine>) {
-    // (coupled friction, heave + pitch: no linearisation yet; the tangents it carries)
-    if (options.stability && !engine.system().coupled) {
+    if (options.stability && linearisable(engine)) {
       StabilityObserver<Engine> stability(engine, start, options);
       return summarise(engine, start, options, tap, &stability);
     }
   }
   if constexpr (TangentCarryingEngine<Engine>) {
-    if (options.stability) {
+    if (options.stability && carries_tangents(engine)) {
       CarriedAnalysis analysis(engine.system(), start, options);
       const WithTangent<Engine> carrying{&engine, &analysis.lyapunov.tangent()};
       SimulationSummary out = summarise(carrying, start, options, tap, &analysis);

@@ -7,13 +7,16 @@
 //                       events carry each foot's contact force integrated since the
 //                       previous event (E::compliant; a rigid engine's carry the Newton
 //                       impulses only, its sustained forces are the system's stuck forces).
-//   LinearisableEngine  a ContactEngine that also gives its exact linearisation
+//   LinearisableEngine  a ContactEngine that can give its exact linearisation
 //                       (tangent_map.hpp): Lyapunov exponents, Floquet multipliers and
-//                       Newton shooting need it. The rigid engine has it.
-//   TangentCarryingEngine  a ContactEngine that maps tangent vectors forward itself,
+//                       Newton shooting need it. The rigid engine, for an uncoupled system.
+//   TangentCarryingEngine  a ContactEngine that can map tangent vectors forward itself,
 //                       advance(State&, horizon, CarriedTangent*) (carried_tangent.hpp):
-//                       Lyapunov exponents need only that. The compliant engine has it
-//                       (its flow between events is an ODE's, with no closed form).
+//                       Lyapunov exponents need only that. The compliant engine (its flow
+//                       is an ODE's, no closed form); the rigid engine under coupled friction.
+// Whether an engine can for the system it was built with is a run-time answer:
+// linearisable(engine) and carries_tangents(engine) (true unless the engine says otherwise,
+// E::linearisable() / E::carries_tangents()); ask before calling.
 #include <concepts>
 
 #include "gallop/engine/carried_tangent.hpp"
@@ -40,5 +43,17 @@ concept TangentCarryingEngine =
     ContactEngine<E> && requires(const E& engine, State& state, const SimTime& horizon, CarriedTangent* tangent) {
       { engine.advance(state, horizon, tangent) } -> std::same_as<Event>;
     };
+
+template <LinearisableEngine E>
+bool linearisable(const E& engine) {
+  if constexpr (requires { { engine.linearisable() } -> std::convertible_to<bool>; }) return engine.linearisable();
+  return true;
+}
+
+template <TangentCarryingEngine E>
+bool carries_tangents(const E& engine) {
+  if constexpr (requires { { engine.carries_tangents() } -> std::convertible_to<bool>; }) return engine.carries_tangents();
+  return true;
+}
 
 }  // namespace gallop
