@@ -8,6 +8,7 @@
 #include <string>
 
 #include "gallop/design/errors.hpp"
+#include "gallop/engine/laws/coulomb.hpp"
 #include "gallop/motion/motion.hpp"
 #include "gallop/motion/phase_sincos.hpp"
 #include "harmonic_arc.hpp"
@@ -17,25 +18,6 @@ namespace {
 
 constexpr double inf = std::numeric_limits<double>::infinity();
 inline bool has(unsigned mask, int i) { return (mask >> i) & 1u; }
-
-// X(tau) = c0 + c1 tau + c2 tau^2 + s sin Phi + c cos Phi, Phi = Phi0 + omega tau.
-struct Trajectory {
-  double c0 = 0, c1 = 0, c2 = 0, s = 0, c = 0;
-  double value(double tau, double sp, double cp) const { return c0 + tau * (c1 + tau * c2) + s * sp + c * cp; }
-  double rate(double tau, double sp, double cp, double w) const { return c1 + 2 * c2 * tau + w * (s * cp - c * sp); }
-};
-// The trajectory with X(0) = x0, X'(0) = v0 under X'' = acc (constant + sinusoid).
-Trajectory integrate(const Harmonic& acc, double x0, double v0, double sp0, double cp0, double w) {
-  const double iw2 = 1.0 / (w * w);
-  const double S0 = acc.s * sp0 + acc.c * cp0, dS0 = acc.s * cp0 - acc.c * sp0;
-  return Trajectory{x0 + S0 * iw2, v0 + dS0 / w, 0.5 * acc.c0, -acc.s * iw2, -acc.c * iw2};
-}
-
-inline void add(Harmonic& y, double a, const Harmonic& x) {
-  y.c0 += a * x.c0;
-  y.s += a * x.s;
-  y.c += a * x.c;
-}
 
 struct Context {
   const ContactSystem& sys;
@@ -50,7 +32,7 @@ Harmonic grip_force(const Context& k, int g, const std::array<std::int8_t, max_f
   const double mw2 = k.sys.mass * k.sys.omega * k.sys.omega;
   Harmonic F{0, mw2 * k.sys.ts[g], mw2 * k.sys.tc[g]};
   for (int j = 0; j < k.sys.feet; ++j)
-    if (j != g && has(k.stuck, j)) add(F, k.sys.friction * slip[j], k.normal[j]);
+    if (j != g && has(k.stuck, j)) F.axpy(k.sys.friction * slip[j], k.normal[j]);
   return F;
 }
 // The cone's two margins mu N_g + F_g (>= 0) and mu N_g - F_g (>= 0) as arcs.
@@ -67,47 +49,33 @@ Cone cone(const Context& k, int g, const std::array<std::int8_t, max_feet>& slip
   Harmonic plus{}, minus{};
   for (int j = 0; j < k.sys.feet; ++j)
     if (has(k.stuck, j) && (j == g || (slip[j] == 0 && same_tips(k.sys)))) {
-      add(plus, k.sys.friction, k.normal[j]);
-      add(minus, k.sys.friction, k.normal[j]);
+      plus.axpy(k.sys.friction, k.normal[j]);
+      minus.axpy(k.sys.friction, k.normal[j]);
     }
-  add(plus, 1.0, F);
-  add(minus, -1.0, F);
+  plus.axpy(1.0, F);
+  minus.axpy(-1.0, F);
   return Cone{detail::make_arc_remembered(plus.c0, plus.s, plus.c, k.res.arc_min),
               detail::make_arc_remembered(minus.c0, minus.s, minus.c, k.res.arc_min)};
 }
-// Which way a foot at zero slip slides when the cone cannot hold it: the missing force
-// points forward (F_g > mu N: the body lags the tip, s < 0) or backward.
-std::int8_t slide_direction(const Cone& c, double Phi, double eps) {
-  return detail::nonpos_now(c.minus, Phi, eps) ? std::int8_t{-1} : std::int8_t{1};
-}
-
-// The feet's states at the current instant: a clear slip slides its way; a foot at zero
-// slip keeps a direction it was given (it just broke away or reversed), or grips if the
-// cone holds it (one foot at most), or slides the way the missing force says.
+// The feet's states at the current instant (laws/coulomb.hpp), the cones as arcs.
 void decide(const Context& k, const BodyState& b, double Phi, double sp, double cp,
             std::array<std::int8_t, max_feet>& slip) {
-  std::array<bool, max_feet> zero{};
-  for (int i = 0; i < k.sys.feet; ++i) {
-    if (!has(k.stuck, i)) continue;
-    const double s = k.sys.slip_velocity(b, i, sp, cp);
-    zero[i] = std::fabs(s) <= k.res.slip_tolerance;
-    if (!zero[i]) slip[i] = s > 0 ? 1 : -1;
+  const ContactSystem& sys = k.sys;
+  ContactSlips at;
+  at.feet = sys.feet;
+  at.stuck = k.stuck;
+  for (int i = 0; i < sys.feet; ++i)
+    if (has(k.stuck, i)) at.slip[i] = sys.slip_velocity(b, i, sp, cp);
+  if (sys.feet == 2) {
+    const double w2 = sys.omega * sys.omega;
+    at.parting = -w2 * ((sys.ts[1] - sys.ts[0]) * sp + (sys.tc[1] - sys.tc[0]) * cp);
   }
-  bool gripping = false;
-  for (int i = 0; i < k.sys.feet; ++i) {
-    if (!has(k.stuck, i) || !zero[i] || slip[i] != 0) continue;
-    if (gripping && same_tips(k.sys)) continue;  // grips with the first, on the joint cone
-    const Cone c = cone(k, i, slip);
-    const bool holds = !detail::nonpos_now(c.plus, Phi, k.res.arc_eps) && !detail::nonpos_now(c.minus, Phi, k.res.arc_eps);
-    if (holds && !gripping) {
-      gripping = true;
-    } else {
-      slip[i] = slide_direction(c, Phi, k.res.arc_eps);
-      if (same_tips(k.sys))
-        for (int j = i + 1; j < k.sys.feet; ++j)
-          if (has(k.stuck, j) && slip[j] == 0) slip[j] = slip[i];
-    }
-  }
+  at.same_tips = same_tips(sys);
+  const auto verdict = [&](int g, const SlipPattern& pattern) {
+    const Cone c = cone(k, g, pattern);
+    return ConeVerdict{!detail::nonpos_now(c.plus, Phi, k.res.arc_eps), !detail::nonpos_now(c.minus, Phi, k.res.arc_eps)};
+  };
+  CoulombLaw(k.res.slip_tolerance).decide(at, slip, verdict);
 }
 
 // A function of tau as a Motion: c0 + c1 tau + S sin Phi + C cos Phi, times sign.
@@ -170,8 +138,8 @@ void advance_events(const Context& k, SimTime now, double left, BodyState& b, st
     } else {
       Harmonic acc{};
       for (int i = 0; i < sys.feet; ++i)
-        if (has(k.stuck, i)) add(acc, -sys.friction * sys.inv_mass * slip[i], k.normal[i]);
-      const Trajectory X = integrate(acc, b.surge, b.surge_velocity, sp, cp, w);
+        if (has(k.stuck, i)) acc.axpy(-sys.friction * sys.inv_mass * slip[i], k.normal[i]);
+      const Harmonic X = integrated_twice(acc, b.surge, b.surge_velocity, sp, cp, w);
       for (int i = 0; i < sys.feet; ++i) {
         if (!has(k.stuck, i)) continue;
         // s_i = X' + h_i': X' = X.c1 + 2 X.c2 tau + w (X.s cos Phi - X.c sin Phi)
@@ -193,7 +161,7 @@ void advance_events(const Context& k, SimTime now, double left, BodyState& b, st
       const SimTime t1 = now.advanced(dt, w);
       double sp1, cp1;
       phase_sincos(t1.phase, sp1, cp1);
-      b.surge = X.value(dt, sp1, cp1);
+      b.surge = X.at(dt, sp1, cp1);
       b.surge_velocity = X.rate(dt, sp1, cp1, w);
       for (int i = 0; i < sys.feet; ++i)
         if (has(k.stuck, i)) slip_time[i] += dt;
