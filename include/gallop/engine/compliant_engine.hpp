@@ -1,92 +1,19 @@
 #pragma once
-// The compliant-contact model (model.md s.3 with a Hertz floor instead of a rigid one):
-// the rigid body, heave-only or heave + pitch, carried by massless feet whose vertical
-// motion u_i(t) = A_i sin(omega t + psi_i) is prescribed, each foot pressing the floor
-// with the Hertz force with matched dissipation of hertz_contact.hpp,
+// The compliant-contact model (docs/model.md s.3 with a Hertz floor instead of a rigid
+// one): the rigid body, heave-only or heave + pitch, on massless feet with prescribed
+// vertical motion, each indenting foot pressing the floor with the Hertz force of
+// hertz_contact.hpp, F_i = max(0, K d_i^1.5 (1 + chi d_i' / v0_i)). Flight is closed
+// form; contact is integrated by Dormand-Prince 5(4) with dense output, onsets and
+// releases located on it with a bound between samples. The method, its guarantees,
+// friction, the steady skip and the tangents: docs/compliant_engine.md.
 //
-//     F_i = max(0, K d_i^(3/2) (1 + chi d_i' / v0_i)),  d_i = -(Y + r_i theta + u_i) > 0,
-//     m Y'' = -m g + sum F_i,   I theta'' = sum r_i F_i,
+// Events: an onset is EventKind::impact, a release EventKind::liftoff, an indenting foot
+// FootContact::stuck (so the run loop and the observers work unchanged); each event
+// carries the force integrated per foot since the previous one (Event::impulse, N s) and
+// its peak (Event::peak_force, N).
 //
-// v0_i the approach speed of foot i's current contact, chi = matched_chi(e) so that an
-// isolated impact rebounds with the declared restitution.
-//
-// Method. Flight (no foot indenting) is closed form, as in the rigid model: the first
-// onset is found with a guarantee (between samples the gap differs from its cubic
-// Hermite interpolant by at most A_i h^4 / 384, the foot's sinusoid being the only
-// part with a fourth derivative; intervals that cannot be cleared are bisected).
-// While any foot indents the floor the body is integrated in dimensionless form
-// (lengths in units of the largest foot amplitude, time in 1/omega) by Boost.Odeint's
-// controlled Dormand-Prince 5(4) stepper with dense output, its step bounded by a
-// fraction of the drive period and of the Hertz contact time at the contact's
-// approach speed. Every step's dense output is sampled; onsets (a free foot's gap
-// reaching 0) and releases (an indenting foot's indentation returning to 0) are found
-// from sign changes and from Hermite dips between samples, and located by bisection
-// on calc_state. This search is guaranteed too, on the solution the events are located
-// on: within a step the dense output is Dormand-Prince's continuous extension, a quintic
-// in time per component, so the body part of a gap, Y + r_i theta, is a quintic q_i
-// (fitted per step from six conditions) and on any interval between samples
-//
-//     |gap_i''''| <= max |q_i''''| + A_i,   q_i'''' linear in time: max at the ends,
-//
-// which holds the Hertz forces of every indenting foot (they enter through the stage
-// derivatives). The exact solution has no such bound (a force's second derivative grows
-// as d^(-1/2) when an indentation vanishes); the polynomial's is finite, and what
-// separates it from the exact solution is the integration error, which the tolerances
-// control. An interval is cleared only if the sampled test (the feet-only bound 2 A_i on
-// the sampled values and rates, as before: it keeps the search path, and so every event
-// located, where it was) and this certified one both clear it (a value rising from 0 at
-// the start is cleared by the quadratic bound from the same quintic's |q_i''|). What
-// cannot be cleared is bisected until finest_search_periods wide with its interpolation
-// bound below graze_tolerance; a root is then taken where a look finds the value <= 0,
-// and only if the certified interpolant shows no dip-and-return before it. So no
-// excursion of a gap below 0 between samples deeper than about
-// 2 (graze_tolerance + abs_tolerance) (units of the largest foot amplitude) goes
-// unseen, and the event reported is the first zero to that allowance. The impulse
-// each foot takes (the force integrated as extra ODE states) and its peak force come
-// with every event.
-//
-// Events. Onset and release are reported with the existing kinds: onset as
-// EventKind::impact (velocity_before = velocity_after = the gap rate at onset, < 0),
-// release as EventKind::liftoff (the gap rate at release, > 0), and a foot that
-// indents the floor is FootContact::stuck in the State. So the run loop, the
-// SummaryObserver (contact fraction = time stuck = time indenting) and the classifier
-// work unchanged, and in the rigid limit the onset is the rigid impact (same phase,
-// same approach rate: the impact map is the same object) while the release is the end
-// of the contact. Event::impulse carries, per foot, the force integrated since the
-// previous event (N s) and Event::peak_force its largest value there (N).
-//
-// Friction (ContactSystem::friction, heave-only): the surge rides the integration as a
-// passenger of the normal forces (compliant_engine.cpp, SurgeTracker), with slip zeros
-// and friction-cone exits seen at the samples and located by bisection on the dense
-// output; the integration itself, and so every event, is the same with or without it.
-// A steady skip also waits for the surge velocity to repeat.
-//
-// Steady contact without events (feet that never leave the floor, the body resting at
-// Gamma = 0) is detected on the stroboscopic map: when the state repeats over whole
-// drive periods to steady_tolerance (CompliantOptions), the remaining whole periods to
-// the horizon are skipped (impulses scaled accordingly, and the peak force restarted
-// from the peak of the repeating periods, so that a steady state reports its own peak,
-// not that of the decay which led to it).
-//
-// Tangent vectors (advance with a CarriedTangent, carried_tangent.hpp; the Lyapunov
-// exponents need them). Between events the variational equations of the body,
-// delta x' = (df/dx) delta x + (df/dv0) delta v0, are integrated along each accepted
-// step's dense output by the classical Runge-Kutta method, one RK4 step per sample
-// interval (the midpoint from calc_state), so the event search, its steps and every
-// event are the same with or without them. Flight is closed form. Onset and release
-// need no saltation of x: the Hertz force and its derivative vanish at d = 0, so the
-// vector field is continuous there. The onset does set the contact's damping speed
-// v0 = -g' from the state: delta v0 = -(grad g' - (g'' / g') grad g) . delta x (the
-// onset time moves by -grad g . delta x / g'), 0 where v0 is clamped to
-// min_approach_speed. The force's gradient grows as d^(1/2) from an onset, which RK4
-// integrates to about (steps per contact)^(-3/2) relative: a tangent, not an event,
-// is affected. A steady-state skip makes the carried vectors invalid (CarriedTangent::
-// valid): the periods skipped were not integrated.
-//
-// Model/workspace split: a CompliantEngine is constant after construction and can be
-// shared by threads; all mutable state lives in the caller's State (including the
-// approach speeds of the current contacts, State::approach_speed). Nothing allocates
-// in advance().
+// A CompliantEngine is constant after construction and can be shared by threads; all
+// mutable state is the caller's State. Nothing allocates in advance().
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -104,7 +31,7 @@ struct CompliantOptions {
   double stiffness = std::numeric_limits<double>::quiet_NaN();  // K, N/m^1.5 (required)
   double chi = std::numeric_limits<double>::quiet_NaN();        // NaN: matched_chi(restitution)
   // Error tolerances of the step controller on the dimensionless state (lengths in
-  // units of the largest foot amplitude, velocities in that times omega).
+  // units of the largest foot amplitude, velocities in that times omega, time in 1/omega).
   double abs_tolerance = 1e-10;
   double rel_tolerance = 1e-10;
   double max_step_periods = 1.0 / 16.0;  // largest step, drive periods
@@ -133,7 +60,7 @@ struct CompliantOptions {
   // A foot whose gap leaves an event tangentially (zero rate) is not searched for its
   // next event before this dimensionless time (rad of drive phase).
   double tangential_start_guard = 1e-9;
-  // The contact search's certified test (see Method above) stops refining an interval it
+  // The contact search's certified test (docs/compliant_engine.md) stops refining an interval it
   // cannot clear once the interval is finest_search_periods wide and its interpolation
   // bound B4 w^4 / 384 is below graze_tolerance (dimensionless): a dip of the gap
   // shallower than about 2 (this + abs_tolerance) may count as a graze, not a contact.
@@ -161,7 +88,7 @@ class CompliantEngine {
   // (the state where it stopped), so the run ends RunEnd::step_limit.
   Event advance(State& state, const SimTime& horizon) const { return advance(state, horizon, nullptr); }
   // The same, also mapping `tangent`'s columns forward to the event (see "Tangent
-  // vectors" above; null: none). Its dimensions must be the body's (2 or 4 rows) and the
+  // vectors" in docs/compliant_engine.md; null: none). Its dimensions must be the body's (2 or 4 rows) and the
   // feet's.
   Event advance(State& state, const SimTime& horizon, CarriedTangent* tangent) const;
 
@@ -174,7 +101,7 @@ class CompliantEngine {
   double stiffness() const { return options_.stiffness; }
 
  private:
-  friend struct CompliantKernel;  // the integration code (compliant_engine.cpp)
+  friend struct CompliantKernel;  // the integration code (src/engine/compliant/)
   // Dimensionless constants derived once from the system (lengths in units of the
   // largest foot amplitude, time in 1/omega).
   struct Constants {
@@ -199,7 +126,7 @@ class CompliantEngine {
     double gap_tol = 0;     // CompliantOptions::gap_tolerance
     double scan_step = 0;   // rad, the flight scan interval
     double finest_step = 0;  // rad, the finest interval of the guaranteed search
-    double sampled_B4[max_feet] = {};  // the contact search's sampled test (compliant_engine.cpp)
+    double sampled_B4[max_feet] = {};  // the contact search's sampled test (contact_test.hpp)
     double search_slack = 0;           // its allowance, and the certified test's, for the dense output's error
     int fit_at[2] = {1, 2}, fit_of = 3;  // the certified test's fit nodes, s = fit_at / fit_of
     double fit_weight[4][5] = {};        // c_2..c_5 of that fit on (d0, d1, y1, ya, yb)

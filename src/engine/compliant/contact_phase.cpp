@@ -1,0 +1,459 @@
+// The compliant engine's contact phase (advance.hpp, integrate_contact): Boost.Odeint's
+// controlled Dormand-Prince 5(4) with dense output while a foot indents the floor; every
+// step's dense output sampled for the events (first_root with the certified test of
+// contact_test.hpp), the peaks and the reported integrals; the tangents and the surge
+// carried along the samples; whole periods tested for a steady state, skipped or
+// re-anchored (docs/compliant_engine.md).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <utility>
+
+#include <boost/numeric/odeint.hpp>
+
+#include "advance.hpp"
+#include "contact_test.hpp"
+#include "hermite.hpp"
+
+namespace gallop::compliant {
+namespace {
+
+namespace odeint = boost::numeric::odeint;
+using Stepper = decltype(odeint::make_dense_output(1.0, 1.0, 1.0, odeint::runge_kutta_dopri5<Vec>()));
+
+double contact_max_dt(const Advance& a) {
+  const K& k = a.k;
+  double max_dt = k.max_dt;
+  for (int i = 0; i < k.feet; ++i)
+    if (a.on[i])
+      max_dt = std::min(max_dt, k.tc_factor * std::pow(k.m_eff_ratio[i], 0.4) * std::pow(a.w[i], -0.2) / a.o.contact_steps);
+  return max_dt;
+}
+
+class ContactPhase {
+ public:
+  explicit ContactPhase(Advance& a);
+  Event run();
+
+ private:
+  // The first event a step's samples found (foot -1: none), or the horizon reached.
+  struct StepSearch {
+    double t_event = 0;
+    int foot_event = -1;
+    bool at_horizon = false;
+  };
+
+  Advance& a;
+  const K& k;
+  const CompliantOptions& o;
+  const Rhs rhs;
+  const double max_dt;
+  Stepper stepper;
+  SurgeTracker surge_at_period, surge_prev_period, surge_window;
+
+  // A foot that had its event at t = 0 starts at value 0: it is searched on its divided
+  // value v(t) / t (model.md s.6), which starts at v'(0) > 0, so that same root is never
+  // found again; one that starts tangentially (v'(0) ~ 0) is not searched before t_guard.
+  const double t_guard;
+  bool divided[max_feet] = {};
+  double guard[max_feet] = {};
+  // The current step's quintics for the certified test (see ContactTest).
+  StepPoly poly;
+  double start_offset[max_feet] = {};  // a divided foot's value below 0 at t = 0, negated
+  Vec xs, xa, xb;
+
+  // Samples: the last one per foot, and the last two force samples for the peak.
+  ContactNode last[max_feet] = {};  // the certified Point is filled in at each step's start
+  double fl_t[max_feet][2], fl_f[max_feet][2];
+  // Peaks of the current drive period and of the steady window (see the skip).
+  double peak_period[max_feet] = {}, peak_window[max_feet] = {};
+
+  // Stroboscopic steady-state detection at whole periods of local time.
+  double t_period = two_pi;
+  Vec x_period, x_window;
+  int steady = 0;  // consecutive periods that repeated to steady_tolerance, since x_window
+
+  // The tangent vectors follow the samples: at tan_t, where the force gradient is tan_g;
+  // X_period is X at t_period (where the local time may restart).
+  double tan_t = 0;
+  ForceGradient tan_g;
+  Tangent X_period;
+  Vec xm;
+
+  double sn0 = 0, cs0 = 1;  // sin, cos of the step's start
+
+  auto dense() const {
+    return [this](double t, Vec& out) { stepper.calc_state(t, out); };
+  }
+  // Per-foot value whose first zero is the next event: the gap of a free foot, the
+  // indentation of an indenting one; with its derivative (sn, cs: sin t, cos t).
+  Point foot_point(const Vec& xv, double t, double sn, double cs, int i) const {
+    const double g = gap_of(k, a.seg, xv, i, sn, cs), r = rate_of(k, a.seg, xv, i, sn, cs);
+    return a.on[i] ? Point{t, -g, -r} : Point{t, g, r};
+  }
+  Point eval_point(const Vec& xv, double t, double sn, double cs, int i) const {
+    const Point p = foot_point(xv, t, sn, cs, i);
+    if (!divided[i]) return p;
+    const double q = p.v / t;
+    return Point{t, q, (p.d - q) / t};
+  }
+  // The search node at t: the sampled Point from the dense output, the certified one.
+  ContactNode dense_node(double t, int i) {
+    stepper.calc_state(t, xs);
+    const double sn = std::sin(t), cs = std::cos(t);
+    return ContactNode{eval_point(xs, t, sn, cs, i), cert_point(poly, a.seg, i, t, sn, cs)};
+  }
+  double dense_value(double t, int i) {
+    stepper.calc_state(t, xs);
+    return eval_point(xs, t, std::sin(t), std::cos(t), i).v;
+  }
+
+  void start();
+  void note_force(int i, double t, double f);
+  void carry_to(double t, const Vec& xt, double sn, double cs);
+  std::pair<double, double> take_step();
+  StepSearch search_step(double t0, double t1);
+  void search_foot(int i, double t, const Vec& xj, double sn, double cs, ContactNode& nj, StepSearch& found);
+  void cross_period(double t, const Vec& xj, double sn, double cs);
+  std::optional<Event> period_end(double t0, double t1);
+  bool skip_steady(Vec& xp);
+  std::optional<Event> restart(const Vec& xp, double t0, double t1, bool skipped);
+};
+
+ContactPhase::ContactPhase(Advance& a_)
+    : a(a_),
+      k(a_.k),
+      o(a_.o),
+      rhs{a_.k, a_.seg},
+      max_dt(contact_max_dt(a_)),
+      stepper(odeint::make_dense_output(a_.o.abs_tolerance, a_.o.rel_tolerance, max_dt,
+                                        odeint::runge_kutta_dopri5<Vec>())),
+      surge_at_period(a_.surge),
+      surge_prev_period(a_.surge),
+      surge_window(a_.surge),
+      t_guard(a_.o.tangential_start_guard),
+      x_period(a_.x),
+      x_window(a_.x),
+      tan_g(a_.tan.carry ? force_gradient(a_.k, a_.seg, a_.x, 0.0, 1.0) : ForceGradient{}),
+      X_period(a_.tan.X) {
+  stepper.initialize(a.x, 0.0, 0.25 * max_dt);
+  start();
+}
+
+// The first samples: each foot's value at 0 (divided, or guarded, if its event was
+// there), its force, the peak.
+void ContactPhase::start() {
+  const Vec& x = a.x;
+  Vec dx;
+  rhs(x, dx, 0.0);
+  for (int i = 0; i < k.feet; ++i) {
+    last[i].s = foot_point(x, 0.0, 0.0, 1.0, i);
+    if (std::fabs(last[i].s.v) <= 1e3 * k.gap_tol) {
+      if (last[i].s.d > t_guard) {
+        // v''(0): the gap's acceleration, y'' + r p'' + u'' (u'' = -u), signed like v.
+        const double g2 = dx[iV] + k.lever[i] * dx[iQ] - a.seg.C[i];
+        divided[i] = true;
+        // Certified over the first step as v - min(v(0), 0): a start below 0 within the
+        // touching tolerance is this same event at 0.
+        start_offset[i] = std::max(-last[i].s.v, 0.0);
+        last[i].s = Point{0.0, last[i].s.d, 0.5 * (a.on[i] ? -g2 : g2)};
+      } else {
+        guard[i] = t_guard;
+      }
+    }
+    const double f = force_of(k, a.seg, x, i, 0.0, 1.0);
+    fl_t[i][0] = fl_t[i][1] = 0.0;
+    fl_f[i][0] = fl_f[i][1] = f;
+    a.peak[i] = f;
+  }
+}
+
+void ContactPhase::note_force(int i, double t, double f) {
+  double* peak = a.peak;
+  peak[i] = std::max(peak[i], f);
+  peak_period[i] = std::max(peak_period[i], f);
+  // Parabola through the last three samples when the middle one is a local maximum.
+  const double t1 = fl_t[i][0], f1 = fl_f[i][0], t2 = fl_t[i][1], f2 = fl_f[i][1];
+  if (f2 > 0 && f1 > 0 && f > 0 && f2 >= f1 && f2 >= f && t2 > t1 && t > t2) {
+    const double d1 = (f2 - f1) / (t2 - t1), d2 = (f - f2) / (t - t2);
+    const double c = (d2 - d1) / (t - t1);  // second divided difference (< 0)
+    if (c < 0) {
+      const double tv = 0.5 * (t1 + t2) - d1 / (2 * c);  // vertex
+      const double fv = f2 + (tv - t2) * (d1 + c * (tv - t1));
+      if (fv > f2 && fv < 1.5 * f2) {
+        peak[i] = std::max(peak[i], fv);
+        peak_period[i] = std::max(peak_period[i], fv);
+      }
+    }
+  }
+  fl_t[i][0] = t2; fl_f[i][0] = f2;
+  fl_t[i][1] = t;  fl_f[i][1] = f;
+}
+
+void ContactPhase::carry_to(double t, const Vec& xt, double sn, double cs) {
+  if (!a.tan.carry || !(t > tan_t)) return;
+  const double tm = 0.5 * (tan_t + t);
+  stepper.calc_state(tm, xm);
+  const ForceGradient gm = force_gradient(k, a.seg, xm, std::sin(tm), std::cos(tm));
+  const ForceGradient gb = force_gradient(k, a.seg, xt, sn, cs);
+  tangent_rk4(k, a.tan.X, a.tan.columns, t - tan_t, tan_g, gm, gb);
+  tan_t = t;
+  tan_g = gb;
+}
+
+Event ContactPhase::run() {
+  for (long steps = 0;; ++steps) {
+    if (steps >= o.max_steps) {  // give up: a horizon event that says so (the run ends step_limit)
+      const Vec xe = stepper.current_state();
+      const double t = stepper.current_time();
+      carry_to(t, xe, std::sin(t), std::cos(t));  // (a no-op: the samples carried it to the step's end)
+      Event ev = a.emit(EventKind::horizon, -1, t, xe);
+      ev.step_limit = true;
+      return ev;
+    }
+    const auto [t0, t1] = take_step();
+    const StepSearch found = search_step(t0, t1);
+    if (found.foot_event >= 0) {
+      const double t_event = found.t_event;
+      stepper.calc_state(t_event, xs);
+      const Vec xe = xs;
+      carry_to(t_event, xe, std::sin(t_event), std::cos(t_event));
+      if (a.friction) a.surge.track_to(t_event, xe, dense());
+      return a.emit(a.on[found.foot_event] ? EventKind::liftoff : EventKind::impact, found.foot_event, t_event, xe);
+    }
+    if (found.at_horizon) {
+      stepper.calc_state(a.t_h, xs);
+      const Vec xe = xs;
+      if (a.friction) a.surge.track_to(a.t_h, xe, dense());
+      return a.emit(EventKind::horizon, -1, a.t_h, xe);
+    }
+    if (t1 >= t_period)
+      if (auto ev = period_end(t0, t1)) return *ev;
+  }
+}
+
+// One controlled step, and its quintics for the certified test.
+std::pair<double, double> ContactPhase::take_step() {
+  std::pair<double, double> span;
+  try {
+    span = stepper.do_step(rhs);
+  } catch (const odeint::step_adjustment_error&) {
+    throw NumericalError("compliant engine: step size control failed");
+  }
+  const double t0 = span.first, t1 = span.second;
+  // The fit's nodes (the same expressions as the samples', so that those can be reused).
+  const double ta = t0 + (t1 - t0) * k.fit_at[0] / k.fit_of, tb = t0 + (t1 - t0) * k.fit_at[1] / k.fit_of;
+  stepper.calc_state(ta, xa);
+  stepper.calc_state(tb, xb);
+  fit_step(k, poly, t0, t1, stepper.previous_state(), xa, xb, stepper.current_state());
+  for (int i = 0; i < k.feet; ++i) {
+    poly.offset[i] = (divided[i] && t0 == 0) ? start_offset[i] : 0.0;
+    if (last[i].s.t == t0) last[i].c = cert_point(poly, a.seg, i, t0, sn0, cs0);
+  }
+  return span;
+}
+
+// The step's samples: each foot searched from its last sample to this one; where none
+// has an event, the peaks, the reported integrals, the tangents and the surge follow.
+ContactPhase::StepSearch ContactPhase::search_step(double t0, double t1) {
+  const int ns = o.samples_per_step;
+  const double ta = t0 + (t1 - t0) * k.fit_at[0] / k.fit_of, tb = t0 + (t1 - t0) * k.fit_at[1] / k.fit_of;
+  StepSearch found;
+  for (int j = 1; j <= ns && found.foot_event < 0 && !found.at_horizon; ++j) {
+    double t = j == ns ? t1 : t0 + (t1 - t0) * j / ns;
+    if (t >= a.t_h) { t = a.t_h; found.at_horizon = true; }
+    if (t == t1) xs = stepper.current_state();
+    else if (t == ta) xs = xa;
+    else if (t == tb) xs = xb;
+    else stepper.calc_state(t, xs);
+    const Vec xj = xs;
+    const double sn = std::sin(t), cs = std::cos(t);
+    if (t == t1) sn0 = sn, cs0 = cs;  // the next step's start
+    ContactNode nj[max_feet];
+    for (int i = 0; i < k.feet; ++i) search_foot(i, t, xj, sn, cs, nj[i], found);
+    if (found.foot_event >= 0) {
+      found.at_horizon = false;
+      break;
+    }
+    for (int i = 0; i < k.feet; ++i) {
+      if (t > guard[i]) last[i] = nj[i];
+      note_force(i, t, force_of(k, a.seg, xj, i, sn, cs));
+    }
+    cross_period(t, xj, sn, cs);
+    a.sample_to(t, xj, sn, cs);
+    carry_to(t, xj, sn, cs);
+    if (a.friction) a.surge.track_to(t, xj, dense());
+  }
+  return found;
+}
+
+// Foot i's first event between its last sample and the sample at t (state xj), if
+// before the earliest found so far; nj: its node at t.
+void ContactPhase::search_foot(int i, double t, const Vec& xj, double sn, double cs, ContactNode& nj,
+                               StepSearch& found) {
+  if (t <= guard[i]) return;
+  if (guard[i] > 0) {  // first sample past the guard: search from the guard on
+    last[i] = dense_node(guard[i], i);
+    if (last[i].s.v <= 0) {
+      if (found.foot_event < 0 || guard[i] < found.t_event) { found.t_event = guard[i]; found.foot_event = i; }
+      return;
+    }
+    guard[i] = 0;
+  }
+  nj = ContactNode{eval_point(xj, t, sn, cs, i), cert_point(poly, a.seg, i, t, sn, cs)};
+  const ContactTest test{poly, a.seg, i, k.amplitude[i], k.sampled_B4[i], k.search_slack,
+                         k.finest_step, o.graze_tolerance, o.max_bisections};
+  const std::optional<double> r = first_root([&](double tt) { return dense_node(tt, i); },
+                                             [&](double tt) { return dense_value(tt, i); }, last[i], nj, test);
+  if (r && (found.foot_event < 0 || *r < found.t_event)) {
+    found.t_event = *r;
+    found.foot_event = i;
+  }
+}
+
+// A period boundary in the sample interval ending at t: the reported integrals and the
+// tangent vectors are taken there too (a steady skip or a re-anchoring restarts from it).
+void ContactPhase::cross_period(double t, const Vec& xj, double sn, double cs) {
+  const bool report_boundary = a.sample_t < t_period && t_period <= t;
+  const bool carry_boundary = a.tan.carry && t_period > tan_t && t_period <= t;
+  if (!(report_boundary || carry_boundary)) return;
+  Vec xq = xj;
+  double sq = sn, cq = cs;
+  if (t_period < t) {
+    stepper.calc_state(t_period, xq);
+    sq = std::sin(t_period), cq = std::cos(t_period);
+  }
+  if (report_boundary) {
+    a.sample_to(t_period, xq, sq, cq);
+    std::copy(a.sunk, a.sunk + max_feet, a.sunk_at_period);
+    if (a.friction) {
+      a.surge.track_to(t_period, xq, dense());
+      a.surge.rebase(xq, t_period);
+    }
+    surge_at_period = a.surge;
+  }
+  if (carry_boundary) {
+    carry_to(t_period, xq, sq, cq);
+    X_period = a.tan.X;
+  }
+}
+
+// Whole periods passed in the step [t0, t1]: steady-state test, skip, re-anchor. An
+// event only if the horizon is reached at a restart.
+std::optional<Event> ContactPhase::period_end(double t0, double t1) {
+  stepper.calc_state(t_period, xs);
+  Vec xp = xs;
+  double diff = 0;
+  for (int c = 0; c < 4; ++c) diff += std::fabs(xp[c] - x_period[c]);
+  if (a.friction) {  // the surge must repeat too before periods are skipped
+    diff += std::fabs(surge_at_period.v - surge_prev_period.v);
+    if (surge_at_period.slip != surge_prev_period.slip) diff = std::numeric_limits<double>::infinity();
+  }
+  if (diff <= o.steady_tolerance) {
+    if (steady == 0) {
+      x_window = x_period;
+      surge_window = surge_prev_period;
+      for (int i = 0; i < k.feet; ++i) peak_window[i] = 0, a.sunk_window[i] = a.sunk_prev_period[i];
+      a.top_window = -std::numeric_limits<double>::infinity();
+    }
+    for (int i = 0; i < k.feet; ++i) peak_window[i] = std::max(peak_window[i], peak_period[i]);
+    a.top_window = std::max(a.top_window, a.top_period);
+    ++steady;
+  } else {
+    steady = 0;
+  }
+  for (int i = 0; i < k.feet; ++i) peak_period[i] = 0;
+  a.top_period = xp[iY];
+  double restart_at = -1;
+  bool skipped = false;
+  if (o.steady_skip && steady >= o.steady_periods && skip_steady(xp)) {
+    restart_at = t_period;
+    skipped = true;
+  }
+  if (restart_at < 0 && t_period >= two_pi * o.reanchor_periods - 1e-9) {
+    a.anchor = a.anchor.shifted(t_period);
+    restart_at = t_period;
+  }
+  if (restart_at >= 0) return restart(xp, t0, t1, skipped);
+  x_period = xp;
+  t_period += two_pi;
+  std::copy(a.sunk_at_period, a.sunk_at_period + max_feet, a.sunk_prev_period);
+  surge_prev_period = surge_at_period;
+  return std::nullopt;
+}
+
+// Every period of the window repeated, and the state did not drift over the whole window
+// either (a slow contraction would): a periodic steady state, to the tolerance. Skip the
+// whole periods left to the horizon but one (xp: the state at t_period, its impulses
+// extrapolated), and say whether it did.
+bool ContactPhase::skip_steady(Vec& xp) {
+  double drift = 0;
+  for (int c = 0; c < 4; ++c) drift += std::fabs(xp[c] - x_window[c]);
+  const double whole = std::floor((a.t_h - t_period) / two_pi) - 1;
+  if (drift > o.steady_tolerance) {
+    steady = 0;
+    return false;
+  }
+  if (!(whole >= 1)) return false;
+  surge_at_period.x += whole * (surge_at_period.x - surge_window.x) / steady;
+  for (int i = 0; i < k.feet; ++i)
+    surge_at_period.slid[i] += whole * (surge_at_period.slid[i] - surge_window.slid[i]) / steady;
+  for (int i = 0; i < k.feet; ++i) {
+    xp[iJ(i)] += whole * (xp[iJ(i)] - x_window[iJ(i)]) / steady;
+    a.sunk_at_period[i] += whole * (a.sunk_at_period[i] - a.sunk_window[i]) / steady;
+    // The skipped periods repeat the steady window: the peak reported from here on
+    // is theirs, not that of the decay which led to them (so is the highest point).
+    a.peak[i] = peak_window[i];
+  }
+  a.top = a.top_window;
+  a.anchor = a.anchor.shifted(t_period + whole * two_pi);
+  steady = 0;
+  return true;
+}
+
+// New local origin at this period boundary (same phase modulo 2 pi when skipping): the
+// integration, the surge, the samples and the reported integrals restart from xp.
+std::optional<Event> ContactPhase::restart(const Vec& xp, double t0, double t1, bool skipped) {
+  a.t_h = a.horizon.phase_since(a.anchor);
+  a.seg = make_segment(k, a.anchor.phase, a.on, a.w);
+  // The surge restarts from the boundary too (the samples past it are integrated again).
+  SurgeTracker& surge = a.surge;
+  surge = surge_at_period;
+  surge.t_ref = surge.t_last = 0;
+  for (int i = 0; i < k.feet; ++i) surge.J_ref[i] = xp[iJ(i)], surge.IJ[i] = 0;
+  surge_prev_period = surge_at_period = surge;
+  stepper.initialize(xp, 0.0, std::min(max_dt, t1 - t0));
+  for (int i = 0; i < k.feet; ++i) {
+    divided[i] = false;
+    guard[i] = 0;
+    last[i].s = foot_point(xp, 0.0, 0.0, 1.0, i);
+    fl_t[i][0] = fl_t[i][1] = 0.0;
+    fl_f[i][0] = fl_f[i][1] = force_of(k, a.seg, xp, i, 0.0, 1.0);
+  }
+  t_period = two_pi;
+  x_period = xp;
+  sn0 = 0, cs0 = 1;
+  // The integration restarts at the boundary: so do the reported integrals.
+  for (int i = 0; i < k.feet; ++i) {
+    a.sunk[i] = a.sunk_prev_period[i] = a.sunk_at_period[i];
+    a.sample_d[i] = a.indentation(xp, i, 0.0, 1.0);
+  }
+  a.sample_t = 0;
+  if (a.tan.carry && skipped) {
+    a.tan.carry = false;  // the periods skipped were not integrated
+    a.tangent->valid = false;
+  } else if (a.tan.carry) {
+    a.tan.X = X_period;
+    tan_t = 0;
+    tan_g = force_gradient(k, a.seg, xp, 0.0, 1.0);
+  }
+  if (!(a.t_h > 0)) return a.emit(EventKind::horizon, -1, 0.0, xp);
+  return std::nullopt;
+}
+
+}  // namespace
+
+Event integrate_contact(Advance& a) { return ContactPhase(a).run(); }
+
+}  // namespace gallop::compliant

@@ -1,0 +1,108 @@
+// Tangent vectors of the compliant engine (tangent.hpp).
+#include "tangent.hpp"
+
+#include <cmath>
+
+namespace gallop::compliant {
+namespace {
+
+// X' = A(t) X, the variational equations of Rhs (the approach speeds are constant).
+Tangent tangent_rate(const K& k, const ForceGradient& g, const Tangent& X, int columns) {
+  Tangent dX = Tangent::Zero();
+  for (int c = 0; c < columns; ++c) {
+    double fy = 0, fp = 0;
+    for (int i = 0; i < k.feet; ++i) {
+      const double l = k.lever[i];
+      const double df = -g.a[i] * (X(iY, c) + l * X(iP, c)) - g.b[i] * (X(iV, c) + l * X(iQ, c)) + g.c[i] * X(iW(i), c);
+      fy += df;
+      fp += l * df;
+    }
+    dX(iY, c) = X(iV, c);
+    dX(iV, c) = fy;
+    dX(iP, c) = X(iQ, c);
+    dX(iQ, c) = k.mu * fp;
+  }
+  return dX;
+}
+
+}  // namespace
+
+ForceGradient force_gradient(const K& k, const Segment& s, const Vec& x, double sn, double cs) {
+  ForceGradient g;
+  for (int i = 0; i < k.feet; ++i) {
+    if (!s.on[i]) continue;
+    const double d = -gap_of(k, s, x, i, sn, cs);
+    if (!(d > 0)) continue;
+    const double r = rate_of(k, s, x, i, sn, cs), damping = 1.0 - k.chi * r * s.inv_w[i];
+    if (!(damping > 0)) continue;  // force_of clamps the force at 0 here: no gradient
+    const double root = std::sqrt(d), d15 = d * root;
+    g.a[i] = 1.5 * k.kappa * root * damping;
+    g.b[i] = k.kappa * d15 * k.chi * s.inv_w[i];
+    g.c[i] = k.kappa * d15 * k.chi * r * s.inv_w[i] * s.inv_w[i];
+  }
+  return g;
+}
+
+void tangent_rk4(const K& k, Tangent& X, int columns, double h, const ForceGradient& ga, const ForceGradient& gm,
+                 const ForceGradient& gb) {
+  const Tangent k1 = tangent_rate(k, ga, X, columns);
+  const Tangent k2 = tangent_rate(k, gm, X + (0.5 * h) * k1, columns);
+  const Tangent k3 = tangent_rate(k, gm, X + (0.5 * h) * k2, columns);
+  const Tangent k4 = tangent_rate(k, gb, X + h * k3, columns);
+  X += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+}
+
+TangentCarry::TangentCarry(const K& k, const CarriedTangent* tangent) {
+  const double L = k.length;
+  feet = k.feet;
+  w_unit = L * k.omega;
+  carry = tangent && tangent->valid;
+  columns = carry ? static_cast<int>(tangent->body.cols()) : 0;
+  body_rows = k.pitch ? 4 : 2;
+  const double unit[4] = {L, w_unit, L / k.lever_ref, w_unit / k.lever_ref};
+  for (int r = 0; r < 4; ++r) body_unit[r] = unit[r];
+  for (int c = 0; c < columns; ++c) {
+    for (int r = 0; r < body_rows; ++r) X(r, c) = tangent->body(r, c) / body_unit[r];
+    for (int i = 0; i < k.feet; ++i) X(iW(i), c) = tangent->approach(i, c) / w_unit;
+  }
+}
+
+void TangentCarry::flight(double t) {
+  for (int c = 0; c < columns; ++c) {
+    X(iY, c) += t * X(iV, c);
+    X(iP, c) += t * X(iQ, c);
+  }
+}
+
+void TangentCarry::saltation(const K& k, const Segment& seg, EventKind kind, int foot, const Vec& xe, double sn,
+                             double cs) {
+  if (!carry || foot < 0) return;
+  if (kind == EventKind::impact) {
+    // Onset: the contact's v0 = -g' is read at an onset time that moves with the
+    // state, t* = -grad g . dx / g'; so dv0 = -(grad g' - (g'' / g') grad g) . dx,
+    // with g'' the gap's acceleration there (the other feet's forces in it). A v0
+    // clamped to its floor does not move.
+    const double l = k.lever[foot], r = rate_of(k, seg, xe, foot, sn, cs);
+    double acc = -k.G - (seg.S[foot] * sn + seg.C[foot] * cs), torque = 0;
+    for (int i = 0; i < k.feet; ++i) {
+      const double f = force_of(k, seg, xe, i, sn, cs);
+      acc += f;
+      torque += k.lever[i] * f;
+    }
+    acc += l * k.mu * torque;
+    const bool clamped = !(-r > k.min_w);
+    for (int c = 0; c < columns; ++c)
+      X(iW(foot), c) = clamped ? 0.0 : -((X(iV, c) + l * X(iQ, c)) - acc / r * (X(iY, c) + l * X(iP, c)));
+  } else if (kind == EventKind::liftoff) {
+    for (int c = 0; c < columns; ++c) X(iW(foot), c) = 0;
+  }
+}
+
+void TangentCarry::store(CarriedTangent& tangent) const {
+  for (int c = 0; c < columns && carry; ++c) {
+    for (int r = 0; r < body_rows; ++r) tangent.body(r, c) = X(r, c) * body_unit[r];
+    for (int i = 0; i < feet; ++i) tangent.approach(i, c) = X(iW(i), c) * w_unit;
+  }
+}
+
+}  // namespace gallop::compliant

@@ -1,0 +1,50 @@
+#pragma once
+// Tangent vectors of the compliant engine (docs/compliant_engine.md, "Tangent vectors"),
+// dimensionless like the state: rows y, y', p, p', then each foot's approach speed w; a
+// column per vector. Integrated by RK4 along the dense output, one step per sample
+// interval, so the events are the same with or without them.
+#include <Eigen/Dense>
+
+#include "gallop/engine/carried_tangent.hpp"
+#include "gallop/engine/event.hpp"
+#include "rhs.hpp"
+
+namespace gallop::compliant {
+
+using Tangent = Eigen::Matrix<double, 4 + max_feet, 4>;
+constexpr int iW(int i) { return 4 + i; }
+
+// The Hertz forces' derivatives at (x, t): df_i = -a_i (dy + l_i dp) - b_i (dy' + l_i dp') + c_i dw_i.
+struct ForceGradient {
+  double a[max_feet] = {}, b[max_feet] = {}, c[max_feet] = {};
+};
+
+ForceGradient force_gradient(const K& k, const Segment& s, const Vec& x, double sn, double cs);
+
+// One classical Runge-Kutta step of h of X' = A(t) X (the variational equations of Rhs,
+// the approach speeds constant), A(t) given at the start, the midpoint and the end.
+void tangent_rk4(const K& k, Tangent& X, int columns, double h, const ForceGradient& ga, const ForceGradient& gm,
+                 const ForceGradient& gb);
+
+// The caller's CarriedTangent while one advance() carries it, dimensionless (SI units
+// per unit of the state's components: body_unit).
+struct TangentCarry {
+  bool carry = false;  // false: none given, or invalid (then nothing is carried)
+  int columns = 0;
+  int feet = 0;
+  int body_rows = 2;
+  double body_unit[4] = {};
+  double w_unit = 1;
+  Tangent X = Tangent::Zero();
+
+  TangentCarry(const K& k, const CarriedTangent* tangent);
+  // Flight for local time t (closed form: y += t y', p += t p').
+  void flight(double t);
+  // The saltation at foot's event of `kind` at local time t, state xe (sn, cs: sin t,
+  // cos t), the contact set `seg` as before the event.
+  void saltation(const K& k, const Segment& seg, EventKind kind, int foot, const Vec& xe, double sn, double cs);
+  // Write the columns back to `tangent` (SI units), if carried.
+  void store(CarriedTangent& tangent) const;
+};
+
+}  // namespace gallop::compliant
