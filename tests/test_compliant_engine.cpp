@@ -5,6 +5,7 @@
 // dispatch.
 #include "catch_compat.hpp"
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <stdexcept>
 #include <vector>
@@ -635,5 +636,47 @@ TEST_CASE("compliant engine: a run that exhausts the step budget ends step_limit
     CHECK(rr.end == RunEnd::step_limit);
     CHECK(std::string(to_string(rr.end)) == "step_limit");
     CHECK(std::isfinite(state.body.height));
+  }
+}
+
+TEST_CASE("compliant friction: two equal feet whose tips move oppositely slide opposite ways, the body stays",
+          "[compliant][friction]") {
+  // Heave-only, no vertical drive, the body resting on its static sink, the tips moving
+  // h_0 = a cos(omega t), h_1 = -a cos(omega t): at t = 0 both slips are zero. Neither foot
+  // can grip (its cone would have to hold the other's sliding friction mu N as well as
+  // m a omega^2 > 0), so the Coulomb law slides them opposite ways; the friction forces
+  // cancel exactly and the body does not surge, while the slips follow the tips' rates
+  // through every reversal (both at once, each half period).
+  Plant p;
+  p.omega_rad_s = 2 * pi * 50;
+  p.gravity = g0;
+  p.body.mass_kg = 1e-3;
+  const double a = 1e-6;  // m a omega^2 = 1e-4 N, well inside mu N = 2.5e-3 N
+  for (const double phase : {pi / 2, -pi / 2}) {
+    FootMotion f;
+    f.tangential_amplitude_m = a;
+    f.tangential_phase_rad = phase;
+    p.feet.push_back(f);
+  }
+  CompliantOptions o;
+  o.stiffness = 1e9;
+  const CompliantEngine eng(ContactSystem(p, false, 0.6, 0.5), o);
+  State s;
+  s.body.height = -static_indentation(0.5 * 1e-3 * g0, o.stiffness);
+  for (int i = 0; i < 2; ++i) {
+    s.contact[i] = FootContact::stuck;
+    s.approach_speed[i] = 1e-6;
+  }
+  const double rate = a * p.omega_rad_s;
+  for (const double phase : {1.0, 4.0, 2 * pi - 1.0}) {  // sin(omega t) > 0, < 0, < 0
+    const SimTime horizon{3, phase};
+    while (eng.advance(s, horizon).kind != EventKind::horizon) {}
+    const std::int8_t forward = std::sin(phase) > 0 ? 1 : -1;  // the sign of h_1' = a omega sin
+    CHECK(s.slip[0] == -forward);
+    CHECK(s.slip[1] == forward);
+    CHECK(std::fabs(s.body.surge_velocity) < 1e-9 * rate);
+    CHECK(std::fabs(s.body.surge) < 1e-9 * a);
+    CHECK(s.contact[0] == FootContact::stuck);
+    CHECK(s.contact[1] == FootContact::stuck);
   }
 }

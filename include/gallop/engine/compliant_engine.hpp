@@ -60,8 +60,8 @@ struct CompliantOptions {
   // A foot whose gap leaves an event tangentially (zero rate) is not searched for its
   // next event before this dimensionless time (rad of drive phase).
   double tangential_start_guard = 1e-9;
-  // The contact search's certified test (docs/compliant_engine.md) stops refining an interval it
-  // cannot clear once the interval is finest_search_periods wide and its interpolation
+  // The contact search's certified test (docs/compliant_engine.md) stops refining an
+  // interval it cannot clear once the interval is finest_search_periods wide and its interpolation
   // bound B4 w^4 / 384 is below graze_tolerance (dimensionless): a dip of the gap
   // shallower than about 2 (this + abs_tolerance) may count as a graze, not a contact.
   // Much below abs_tolerance the dense output itself would not resolve it.
@@ -87,9 +87,9 @@ class CompliantEngine {
   // step controller fails; past max_steps it returns a horizon event with step_limit set
   // (the state where it stopped), so the run ends RunEnd::step_limit.
   Event advance(State& state, const SimTime& horizon) const { return advance(state, horizon, nullptr); }
-  // The same, also mapping `tangent`'s columns forward to the event (see "Tangent
-  // vectors" in docs/compliant_engine.md; null: none). Its dimensions must be the body's (2 or 4 rows) and the
-  // feet's.
+  // The same, also mapping `tangent`'s columns forward to the event (docs/compliant_engine.md,
+  // "Tangent vectors"; null: none). Its dimensions must be the body's (2 or 4 rows) and
+  // the feet's.
   Event advance(State& state, const SimTime& horizon, CarriedTangent* tangent) const;
 
   // The contact force of foot i in state s (0 unless it is stuck = indenting), N.

@@ -1,6 +1,8 @@
-// Coulomb friction on a compliant floor (surge.hpp): the friction events' functions and
-// the grip decisions.
+// Coulomb friction on a compliant floor (surge.hpp): the friction events' functions, and
+// the grip decision by the Coulomb law (laws/coulomb.hpp).
 #include "surge.hpp"
+
+#include "gallop/engine/laws/coulomb.hpp"
 
 namespace gallop::compliant {
 
@@ -36,36 +38,37 @@ void SurgeTracker::rebase(const Vec& xt, double t) {
 }
 
 void SurgeTracker::decide(const Vec& xt, double t) {
-  const double sn = std::sin(t), cs = std::cos(t), tol = 1e-12 * (1 + std::fabs(v));
-  bool gripping = false;
+  const double sn = std::sin(t), cs = std::cos(t);
+  const CoulombLaw law(1e-12 * (1 + std::fabs(v)));  // dimensionless slip, relative to the surge's
+  ContactSlips at;
+  at.feet = kp->feet;
   for (int i = 0; i < kp->feet; ++i) {
     if (!on(i)) {
       slip[i] = 0;
       continue;
     }
-    const double s = v + tip_rate(i, sn, cs);
-    if (std::fabs(s) > tol) slip[i] = s > 0 ? 1 : -1;
+    at.stuck |= 1u << i;
+    at.slip[i] = v + tip_rate(i, sn, cs);
   }
-  for (int i = 0; i < kp->feet; ++i) {
-    if (!on(i) || slip[i] != 0) continue;
-    if (std::fabs(v + tip_rate(i, sn, cs)) > tol) continue;
-    if (gripping && same_tips()) continue;  // grips with the first, on the joint cone
-    const double F = grip_force(xt, i, sn, cs);
-    double cap = kp->friction * force_of(*kp, *seg, xt, i, sn, cs);
-    if (same_tips())
-      for (int j = i + 1; j < kp->feet; ++j)
-        if (on(j) && slip[j] == 0) cap += kp->friction * force_of(*kp, *seg, xt, j, sn, cs);
-    if (!gripping && std::fabs(F) <= cap) {  // (F = cap = 0: a contact just begun, at rest)
-      gripping = true;
-      v = -tip_rate(i, sn, cs);
-    } else {
-      slip[i] = F > 0 ? -1 : 1;
-      fresh[i] = true;
-      if (same_tips())
-        for (int j = i + 1; j < kp->feet; ++j)
-          if (on(j) && slip[j] == 0) slip[j] = slip[i], fresh[j] = true;
+  if (kp->feet == 2) at.parting = tip_pos(0, sn, cs) - tip_pos(1, sn, cs);  // h_1'' - h_0'' (h'' = -h)
+  at.same_tips = same_tips();
+  // Foot g's cone, the others sliding as p says (or gripping with it on the joint cone).
+  const auto cone = [&](int g, const SlipPattern& p) {
+    double F = tip_pos(g, sn, cs);  // -h_g'' = h_g
+    double cap = kp->friction * force_of(*kp, *seg, xt, g, sn, cs);
+    for (int j = 0; j < kp->feet; ++j) {
+      if (j == g || !on(j)) continue;
+      if (p[j] != 0) F += kp->friction * p[j] * force_of(*kp, *seg, xt, j, sn, cs);
+      else if (at.same_tips) cap += kp->friction * force_of(*kp, *seg, xt, j, sn, cs);
     }
-  }
+    return cone_verdict(F, cap);
+  };
+  const SlipPattern before = slip;
+  const CoulombDecision d = law.decide(at, slip, cone);
+  if (d.grip >= 0) v = -tip_rate(d.grip, sn, cs);
+  // A direction given at zero slip: its slip function starts at zero (see margin()).
+  for (int i = 0; i < kp->feet; ++i)
+    if (on(i) && before[i] == 0 && slip[i] != 0 && law.zero_slip(at.slip[i])) fresh[i] = true;
 }
 
 void SurgeTracker::clear_fresh(const Vec& xt, double t) {

@@ -82,8 +82,8 @@ struct SurgeTracker {
   Margin margin(const Vec& xt, double sn, double cs) const;
   // New reference at t: the formulas restart from the surge there.
   void rebase(const Vec& xt, double t);
-  // The feet in contact at t whose direction is open: a clear slip slides its way; zero
-  // slip grips if the cone holds, else slides as the missing force says.
+  // The feet in contact at t: their slip directions and which grips, by the Coulomb law
+  // (laws/coulomb.hpp); a gripping foot sets the surge velocity to its tip's.
   void decide(const Vec& xt, double t);
   // Sliding time and int J from t_last to t (the position() of t needs it).
   template <class Dense>
