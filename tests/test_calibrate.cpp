@@ -77,7 +77,7 @@ TEST_CASE("calibrate: targets out of reach or malformed are refused naming them"
   CHECK_THROWS_AS(measured_amplitude(table, parse_amplitude_target("feet.amplitude", 1e-7)), InputError);
 }
 
-TEST_CASE("calibrate cli: the written config reproduces the target; bad input exits 2 touching nothing", "[cli][calibrate]") {
+TEST_CASE("calibrate cli: the written config reproduces the target, bad input exits 2 touching nothing", "[cli][calibrate]") {
   using namespace gallop::test;
   const std::string dir = scratch_dir();
   const std::string out = dir + "/calibrated.toml";

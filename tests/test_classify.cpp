@@ -151,7 +151,7 @@ TEST_CASE("an unsettled result says why: run ended, few points, contracting, sup
   CHECK(classify(random, true, true).unsettled == UnsettledReason::none);
 }
 
-TEST_CASE("the class is the vertical motion's; gait_repeats says whether the surge repeats with it", "[classify]") {
+TEST_CASE("the class is the vertical motion's, gait_repeats says whether the surge repeats with it", "[classify]") {
   // The same vertical period-2 orbit, its surge velocity X' at the section events either
   // repeating with it (a gait) or drifting by much more than the velocity tolerance.
   for (const bool drifting : {false, true}) {

@@ -411,7 +411,7 @@ TEST_CASE("the compliant period-1 table orbit classifies as P = 1 over K = 1", "
   CHECK(r.contact_fraction[0] < 0.02);
 }
 
-TEST_CASE("contact impulses balance the body's momentum; forces never pull", "[compliant]") {
+TEST_CASE("contact impulses balance the body's momentum, forces never pull", "[compliant]") {
   for (bool pitch : {false, true}) {
     Design d;
     d.contact.model = ContactModel::compliant;

@@ -87,7 +87,7 @@ TEST_CASE("friction: stick-slip conveyors match the exact orbit of closed-form s
   CHECK(checked >= 3);
 }
 
-TEST_CASE("friction: no friction, no thrust; a mirrored stroke reverses the speed exactly", "[friction]") {
+TEST_CASE("friction: no friction, no thrust, a mirrored stroke reverses the speed exactly", "[friction]") {
   // mu = 0: the surge velocity never leaves 0 (from rest), for the crawler and the conveyor.
   for (Design d : {Design{}, conveyor_design(0.5, 5.0, 0.0)}) {
     d.friction.coefficient = 0.0;
@@ -125,7 +125,7 @@ TEST_CASE("friction: no friction, no thrust; a mirrored stroke reverses the spee
         Approx(-engine_conveyor_speed(conveyor_design(0.5, -1.0, 0.5), 20, 100)).epsilon(1e-13));
 }
 
-TEST_CASE("friction: an impact never gains energy in the foot's frame; two feet follow the impulse process",
+TEST_CASE("friction: an impact never gains energy in the foot's frame, two feet follow the impulse process",
           "[friction]") {
   const Design d;
   const BeamResponse beam = analyze(d);

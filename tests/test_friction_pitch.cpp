@@ -642,7 +642,7 @@ TEST_CASE("friction with pitch: as mu goes to 0 the carried tangents' exponent i
   }
 }
 
-TEST_CASE("friction with pitch: simulate reports the speed; commands that need a linearisation and paradoxical "
+TEST_CASE("friction with pitch: simulate reports the speed, commands that need a linearisation and paradoxical "
           "friction exit 2 naming friction.coefficient",
           "[friction][pitch][cli]") {
   SimulateOptions o;

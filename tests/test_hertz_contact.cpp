@@ -64,7 +64,7 @@ TEST_CASE("matched chi returns the declared restitution on one impact", "[hertz]
   CHECK_THROWS(unit_impact(-1.0));
 }
 
-TEST_CASE("chi(e) -> 1/e at low e and -> 3(1 - e)/2 as e -> 1; the clamp never acts", "[hertz]") {
+TEST_CASE("chi(e) -> 1/e at low e and -> 3(1 - e)/2 as e -> 1, the clamp never acts", "[hertz]") {
   // The force vanishes as xi' -> -1/chi, so the exit speed stays below 1/chi.
   for (double chi : {0.5, 2.0, 10.0, 40.0}) {
     const UnitImpact u = unit_impact(chi);

@@ -39,7 +39,7 @@ impacts = 200
 
 }  // namespace
 
-TEST_CASE("progress: off a terminal a sweep prints progress lines and a closing summary; --quiet nothing",
+TEST_CASE("progress: off a terminal a sweep prints progress lines and a closing summary, --quiet nothing",
           "[progress][sweep][cli]") {
   const std::string dir = scratch_dir();
   write_file(dir + "/progress_study.toml", study);
@@ -52,7 +52,11 @@ TEST_CASE("progress: off a terminal a sweep prints progress lines and a closing 
   // The summary: points, wall time, every class's share (they add up), unsettled with its hint.
   const std::regex summary(R"(gallop sweep: 80 points \(80 computed\) in \d+\.\d s wall time on 1 thread: .*periodic \d+\.\d%)");
   CHECK(std::regex_search(r.err, summary));
-  if (r.err.find(" unsettled ") != std::string::npos) CHECK(r.err.find("raise [run] transient and impacts") != std::string::npos);
+  // Unsettled points come with what to raise: per reason (the CSV's unsettled_reason), or
+  // one generic hint when no reason was recorded.
+  if (r.err.find(" unsettled ") != std::string::npos)
+    CHECK((std::regex_search(r.err, std::regex(R"(gallop sweep:   [a-z_]+ \d+ \([^\n]*raise)")) ||
+           r.err.find("raise [run] transient and impacts") != std::string::npos));
   CHECK(r.err.find("gallop: wrote " + dir + "/p1.csv\n") != std::string::npos);
 
   auto q = run_with_interval("0.001", "sweep " + dir + "/progress_study.toml --threads 2 --quiet --out " + dir + "/p2.csv");
@@ -61,7 +65,7 @@ TEST_CASE("progress: off a terminal a sweep prints progress lines and a closing 
   CHECK(slurp(dir + "/p2.csv") == slurp(dir + "/p1.csv"));  // progress never reaches the CSV
 }
 
-TEST_CASE("progress: orbit prints progress lines off a terminal; --quiet silences them", "[progress][orbit][cli]") {
+TEST_CASE("progress: orbit prints progress lines off a terminal, --quiet silences them", "[progress][orbit][cli]") {
   const std::string dir = scratch_dir();
   const std::string args = "orbit --set model.kind=table --set contact.restitution=0.5 --vary table.gamma=1.45:3.75:60 "
                            "--transient 1000 --out " + dir + "/po.csv";

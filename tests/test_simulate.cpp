@@ -724,7 +724,7 @@ TEST_CASE("the nominal crawler with pitch is out_of_model: its pitch passes the 
   CHECK(s.kept == 50);
 }
 
-TEST_CASE("a low-drive pitch orbit with tiny pitch stays periodic; a bound below its pitch makes it out_of_model",
+TEST_CASE("a low-drive pitch orbit with tiny pitch stays periodic, a bound below its pitch makes it out_of_model",
           "[simulate][pitch]") {
   const Design d = low_drive_pitch();
   const SimulationSummary s = summary_of(d, 300, 100, true);
