@@ -19,13 +19,13 @@ using namespace continuation_detail;
 // it the map has the extra impact and the orbit equations jump, so Newton must not cross.
 constexpr double grazing_margin = 1e-8;
 
+// The branch options of a curve point's orbit: the curve's interval, tolerances and event
+// bound; the branch's own step controls stay at their defaults.
 ContinuationOptions as_branch_options(const CurveOptions& o) {
   ContinuationOptions c;
-  c.from = o.from;
-  c.to = o.to;
-  c.tolerance = o.tolerance;
-  c.difference_step = o.difference_step;
-  c.max_events = o.max_events;
+  static_cast<ArclengthOptions&>(c) = ArclengthOptions{.from = o.from, .to = o.to, .tolerance = o.tolerance,
+                                                       .difference_step = o.difference_step,
+                                                       .max_events = o.max_events};
   return c;
 }
 

@@ -236,6 +236,11 @@ nlohmann::json complex_list(const std::vector<std::complex<double>>& mu) {
   return j;
 }
 
+// The arclength controls the command sets: --vary's interval, --max-steps and --step.
+ArclengthOptions arclength_controls(const ContinueArgs& a, const Range& vary) {
+  return ArclengthOptions{.from = vary.from, .to = vary.to, .max_steps = a.max_steps, .step = a.step};
+}
+
 // Provenance's `run`: the RUN options and continuation's own.
 nlohmann::json provenance_run(const ContinueArgs& a) {
   nlohmann::json j = run_flags_json(a.run);
@@ -275,12 +280,9 @@ int write_curve(const ContinueArgs& a, const Design& design, const Range& vary, 
                                      format_double(vary.from) + " to " + format_double(vary.to) + " at " + vary2.key +
                                      " = " + format_double(vary2.from));
   CurveOptions o;
-  o.from = vary.from;
-  o.to = vary.to;
+  static_cast<ArclengthOptions&>(o) = arclength_controls(a, vary);
   o.from2 = vary2.from;
   o.to2 = vary2.to;
-  o.max_steps = a.max_steps;
-  o.step = a.step;
   const std::string key = vary.key, key2 = vary2.key;
   const EngineFamily2<RigidEngine> family = [&design, key, key2](double value, double value2) {
     const Design d = design_at(design_at(design, key2, value2), key, value);
@@ -376,10 +378,7 @@ void refuse_foreign_out(const ContinueArgs& a) {
 ContinuationResult continue_branches(const ContinueArgs& a, const Design& base, const Range& vary,
                                      const PeriodicOrbit& start) {
   ContinuationOptions o;
-  o.from = vary.from;
-  o.to = vary.to;
-  o.max_steps = a.max_steps;
-  o.step = a.step;
+  static_cast<ArclengthOptions&>(o) = arclength_controls(a, vary);
   o.switch_depth = a.switch_depth;
   const std::string key = vary.key;
   const EngineFamily<RigidEngine> family = [&base, key](double value) {

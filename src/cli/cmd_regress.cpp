@@ -126,7 +126,7 @@ void add_regress_command(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("regress", "re-run the known stable points and check class, P, K and Floquet multipliers");
   static RegressArgs args;
   cmd->add_option("file", args.path,
-                  "known stable points (CSV; format in include/gallop/regression.hpp; default: "
+                  "known stable points (CSV; format in include/gallop/analysis/regression.hpp; default: "
                   "results/known_stable_points.csv of --root, of the working folder, or of the repository gallop was "
                   "built in)");
   cmd->add_option("--root", args.root, "the repository's root folder, where results/known_stable_points.csv is");

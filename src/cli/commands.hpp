@@ -8,17 +8,9 @@ namespace gallop::cli {
 
 using Action = std::function<int()>;
 
-void add_params_command(CLI::App& app, Action& action);
-void add_columns_command(CLI::App& app, Action& action);
-void add_modes_command(CLI::App& app, Action& action);
-void add_simulate_command(CLI::App& app, Action& action);
-void add_bench_command(CLI::App& app, Action& action);
-void add_sweep_command(CLI::App& app, Action& action);
-void add_merge_command(CLI::App& app, Action& action);
-void add_orbit_command(CLI::App& app, Action& action);
-void add_regress_command(CLI::App& app, Action& action);
-void add_basins_command(CLI::App& app, Action& action);
-void add_continue_command(CLI::App& app, Action& action);
-void add_calibrate_command(CLI::App& app, Action& action);
+using AddCommand = void(CLI::App& app, Action& action);
+AddCommand add_params_command, add_columns_command, add_modes_command, add_simulate_command, add_bench_command,
+    add_sweep_command, add_merge_command, add_orbit_command, add_regress_command, add_basins_command,
+    add_continue_command, add_calibrate_command;
 
 }  // namespace gallop::cli

@@ -85,32 +85,29 @@ UnitImpact unit_impact(double chi) {
   UnitImpact out;
   bool past_max = false;
   Vec3 y;
+  // Where state component k falls to zero within the last step, by bisection on the dense
+  // output; leaves the state there in y.
+  const auto zero_of = [&st, &y](int k) {
+    double lo = st.previous_time(), hi = st.current_time();
+    for (int i = 0; i < 200 && hi - lo > 1e-16 * hi; ++i) {
+      const double m = 0.5 * (lo + hi);
+      st.calc_state(m, y);
+      (y[k] > 0 ? lo : hi) = m;
+    }
+    st.calc_state(hi, y);
+    return hi;
+  };
   for (int steps = 0; steps < 1'000'000; ++steps) {
     st.do_step(sys);
     const Vec3& c = st.current_state();
     if (c[0] > 0 && 1.0 + chi * c[1] < 0) out.clamped = true;
     if (!past_max && c[1] <= 0) {
-      // Peak indentation: xi' = 0, by bisection on the dense output.
-      double lo = st.previous_time(), hi = st.current_time();
-      for (int i = 0; i < 200 && hi - lo > 1e-16 * hi; ++i) {
-        const double m = 0.5 * (lo + hi);
-        st.calc_state(m, y);
-        (y[1] > 0 ? lo : hi) = m;
-      }
-      st.calc_state(hi, y);
-      out.time_of_max = hi;
+      out.time_of_max = zero_of(1);  // peak indentation: xi' = 0
       out.max_indentation = y[0];
       past_max = true;
     }
     if (c[0] <= 0) {
-      double lo = st.previous_time(), hi = st.current_time();
-      for (int i = 0; i < 200 && hi - lo > 1e-16 * hi; ++i) {
-        const double m = 0.5 * (lo + hi);
-        st.calc_state(m, y);
-        (y[0] > 0 ? lo : hi) = m;
-      }
-      st.calc_state(hi, y);
-      out.contact_time = hi;
+      out.contact_time = zero_of(0);  // exit: xi = 0
       out.restitution = -y[1];
       out.damping_work = y[2];
       return out;

@@ -35,21 +35,26 @@ using EngineFamily = std::function<Engine(double lambda)>;
 enum class SpecialPoint { none, fold, flip, neimark_sacker, grazing, sticking };
 const char* to_string(SpecialPoint s);
 
-struct ContinuationOptions {
-  double from = 0, to = 0;      // the parameter interval; the branch starts at the start orbit's lambda
-  double parameter_scale = 0;   // 0: |to - from|
-  std::int64_t max_steps = 1000;  // points per branch
-  double step = 1e-2;           // first scaled arclength step
+// The pseudo-arclength controls a branch and a special-point curve (special_point_curve.hpp)
+// share; steps are in the scaled arclength.
+struct ArclengthOptions {
+  double from = 0, to = 0;        // the parameter's interval
+  std::int64_t max_steps = 1000;  // accepted points
+  double step = 1e-2;             // first step
   double min_step = 1e-9;
   double max_step = 5e-2;
   int corrector_iterations = 12;
   // Scaled residual a corrector must reach; raised to the rounding floor of the phase
   // over the orbit's span (32 eps 2 pi K), which binds for long flights.
   double tolerance = 1e-11;
+  double difference_step = 1e-6;     // parameter derivatives, relative to the scale
+  std::int64_t max_events = 100000;  // per return map
+};
+
+struct ContinuationOptions : ArclengthOptions {
+  double parameter_scale = 0;       // 0: |to - from|; the branch starts at the start orbit's lambda
   double locate_tolerance = 1e-10;  // special points and branch ends, relative in lambda
-  double difference_step = 1e-6;    // G_lambda, relative to parameter_scale
   int switch_depth = 0;             // flips at which the doubled branch is followed, recursively
-  std::int64_t max_events = 100000; // per return map
   // Called after every accepted point with the points and branches so far (progress).
   std::function<void(std::size_t points, std::size_t branches)> on_point;
 };

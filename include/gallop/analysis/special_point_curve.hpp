@@ -34,16 +34,9 @@ namespace gallop {
 template <LinearisableEngine Engine>
 using EngineFamily2 = std::function<Engine(double lambda, double mu)>;
 
-struct CurveOptions {
-  double from = 0, to = 0;     // lambda's interval
-  double from2 = 0, to2 = 0;   // mu's interval; the curve starts towards to2
+struct CurveOptions : ArclengthOptions {  // from, to: lambda's interval
+  double from2 = 0, to2 = 0;     // mu's interval; the curve starts towards to2
   double scale = 0, scale2 = 0;  // 0: |to - from|, |to2 - from2|
-  std::int64_t max_steps = 1000;
-  double step = 1e-2, min_step = 1e-9, max_step = 5e-2;
-  int corrector_iterations = 12;
-  double tolerance = 1e-11;
-  double difference_step = 1e-6;
-  std::int64_t max_events = 100000;
   // Called after every accepted point of the curve with the points so far (progress).
   std::function<void(std::size_t points)> on_point;
 };
