@@ -266,7 +266,8 @@ continuation() {
   mkdir -p "$out"
   [ "$out" -ef "$root/results/continuation" ] || cp "$root/results/continuation/commands.sh" "$out/"
   say "windows and alternating gaits (commands.sh)"
-  local g; g="$(cd "$(dirname "$gallop")" && pwd)/$(basename "$gallop")"
+  local g=$gallop  # as given (each file records it); a relative one is from the working folder
+  case $g in /*) ;; *) g=$(realpath --relative-to="$out" "$g") ;; esac
   (cd "$out" && g="$g" sh ./commands.sh)
   say "wrote $out"
 }
