@@ -2,6 +2,7 @@
 #include "chatter_tail.hpp"
 
 #include <algorithm>
+#include <optional>
 
 #include "contact_resolution.hpp"
 #include "gallop/motion/phase_sincos.hpp"
@@ -23,7 +24,7 @@ int chatter_count(double flight, double e, double omega) {
 
 }  // namespace
 
-bool chatter_tail(const Konst& k, State& st, const Configuration& c, double T, double sp0, double cp0, Event& ev) {
+std::optional<Event> chatter_tail(const Konst& k, State& st, const Configuration& c, double T, double sp0, double cp0) {
   const int n = k.sys.feet;
   const unsigned S = c.stuck;
   const double Phi0 = st.time.phase;
@@ -63,7 +64,7 @@ bool chatter_tail(const Konst& k, State& st, const Configuration& c, double T, d
     eval_body(k, m0, tail, sp1, cp1, b);
     unsigned A = stuck_set(k, A0, t1.phase);
     if (!has(A, i)) continue;
-    ev = Event{};
+    Event ev;
     ev.rate_before[i] = -c.rate[i];
     for (int j = 0; j < n; ++j)
       if (j != i) ev.rate_before[j] = k.sys.gap_rate(b, j, sp1, cp1);
@@ -102,9 +103,9 @@ bool chatter_tail(const Konst& k, State& st, const Configuration& c, double T, d
     ev.chatter_impacts = chatter_count(flight, e, k.sys.omega);
     ev.time = st.time;
     ev.state = st;
-    return true;
+    return ev;
   }
-  return false;
+  return std::nullopt;
 }
 
 }  // namespace gallop::rigid

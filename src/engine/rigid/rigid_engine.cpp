@@ -7,6 +7,7 @@
 #include "gallop/engine/rigid_engine.hpp"
 
 #include <algorithm>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -122,16 +123,18 @@ Event advance_once(Konst& k, State& st, const SimTime& horizon, bool& friction_e
     if (A != S) return change_contacts(k, st, S, C, A, sp0, cp0);
   }
 
-  Event ev;
-  if (chatter_tail(k, st, c, T, sp0, cp0, ev)) return ev;
+  if (std::optional<Event> tail = chatter_tail(k, st, c, T, sp0, cp0)) return *tail;
 
   // The next event: first lift-off of a stuck foot, first contact of a free foot; coupled,
   // a slip zero or a grip's end before it.
   Mode m = make_mode(k, S, fS, st.body, sp0, cp0);
   const NextEvent next = next_event(k, st, c, m, arcS, T);
-  if (k.sys.coupled && S != 0 && friction_event_first(k, st, m, fS, next.time, T, sp0, cp0, ev)) {
-    friction_event = true;
-    return ev;
+  if (k.sys.coupled && S != 0) {
+    Event ev;
+    if (friction_event_first(k, st, m, fS, next.time, T, sp0, cp0, ev)) {
+      friction_event = true;
+      return ev;
+    }
   }
   return end_interval(k, st, m, fS, next, horizon, T, sp0, cp0);
 }
