@@ -298,8 +298,12 @@ TEST_CASE("key_without_effect: keys that cannot change a design's results, and w
   CHECK_FALSE(dead(pitched_mu, "friction.coefficient"));
   Design pitched_compliant = pitched_mu;
   pitched_compliant.contact.model = ContactModel::compliant;
+  CHECK_FALSE(dead(pitched_compliant, "friction.coefficient"));  // the Mindlin spring carries it
+  CHECK_FALSE(dead(pitched_compliant, "contact.tangential_stiffness"));
+  pitched_compliant.contact.tangential = TangentialModel::rigid;
   CHECK(dead(pitched_compliant, "friction.coefficient"));
-  CHECK(key_without_effect(pitched_compliant, "friction.coefficient")->reason.find("compliant") != std::string::npos);
+  CHECK(key_without_effect(pitched_compliant, "friction.coefficient")->reason.find("mindlin") != std::string::npos);
+  CHECK(dead(crawler, "contact.tangential"));  // a rigid floor
   CHECK(dead(table, "feet.height"));
   CHECK_FALSE(dead(table, "table.tangential_gamma"));
   CHECK(dead(crawler, "table.tangential_gamma"));
@@ -328,6 +332,10 @@ TEST_CASE("key_without_effect: keys that cannot change a design's results, and w
   compliant_table.contact.stiffness = 1e9;
   CHECK_FALSE(dead(compliant_table, "floor.material"));  // it still sets the friction coefficient
   compliant_table.friction.coefficient = 0.3;
+  // ...and Mindlin's tangential stiffness, 8 G* sqrt(R d), unless that is given too
+  CHECK_FALSE(dead(compliant_table, "floor.youngs_modulus"));
+  CHECK_FALSE(dead(compliant_table, "stator.youngs_modulus"));
+  compliant_table.contact.tangential_stiffness = 1e5;
   CHECK(dead(compliant_table, "floor.material"));
   CHECK(dead(compliant_table, "floor.youngs_modulus"));
   CHECK(dead(compliant_table, "stator.youngs_modulus"));

@@ -227,6 +227,7 @@ double compliant_conveyor_speed(double gamma_v, double gamma_h, double mu, doubl
   d.table.frequency = 50;
   d.init.height = 1e-7;
   d.contact.model = ContactModel::compliant;
+  d.contact.tangential = TangentialModel::rigid;  // the closed forms' Coulomb contact, no spring
   d.contact.stiffness = stiffness;
   const BeamResponse beam = analyze(d);
   const CompliantEngine engine(contact_system(d, beam), compliant_options(d));
@@ -267,13 +268,22 @@ TEST_CASE("friction: bad friction input exits 2 naming the key", "[friction][cli
 
 TEST_CASE("friction never changes a heave-only body's vertical motion, rigid or compliant", "[friction]") {
   // W_nt = 0: the normal forces drive the surge, never the reverse; every event's time and
-  // vertical state are the same bits with and without friction.
-  for (const ContactModel model : {ContactModel::rigid, ContactModel::compliant}) {
+  // vertical state are the same bits with and without friction. With the Mindlin spring
+  // the springs' states share the step control and its restarts, so the same events come
+  // to the integration's tolerance instead of to the bit.
+  struct Case { ContactModel model; TangentialModel tangential; };
+  for (const Case c : {Case{ContactModel::rigid, TangentialModel::unset},
+                       Case{ContactModel::compliant, TangentialModel::rigid},
+                       Case{ContactModel::compliant, TangentialModel::mindlin}}) {
+    INFO("compliant " << (c.model == ContactModel::compliant) << ", Mindlin " << (c.tangential == TangentialModel::mindlin));
     Design with;
-    with.contact.model = model;
+    with.contact.model = c.model;
+    with.contact.tangential = c.tangential;
     with.friction.coefficient = 0.5;
     Design without = with;
     without.friction.coefficient = 0.0;
+    const bool bits = c.tangential != TangentialModel::mindlin;
+    const double tol = bits ? 0.0 : 1e-7;
     const BeamResponse beam = analyze(with);
     const Engine a = make_engine(with, beam), b = make_engine(without, beam);
     std::visit(
@@ -282,13 +292,14 @@ TEST_CASE("friction never changes a heave-only body's vertical motion, rigid or 
           State sa = initial_state(with, ea.system()), sb = initial_state(without, eb.system());
           const SimTime horizon{1'000'000'000, 0};
           bool moved = false;
-          for (int n = 0; n < (model == ContactModel::rigid ? 2000 : 300); ++n) {
+          for (int n = 0; n < (c.model == ContactModel::rigid ? 2000 : bits ? 300 : 25); ++n) {
             const Event xa = ea.advance(sa, horizon), xb = eb.advance(sb, horizon);
             REQUIRE(xa.kind == xb.kind);
+            REQUIRE(xa.foot == xb.foot);
             REQUIRE(xa.time.cycle == xb.time.cycle);
-            REQUIRE(xa.time.phase == xb.time.phase);
-            REQUIRE(sa.body.height == sb.body.height);
-            REQUIRE(sa.body.velocity == sb.body.velocity);
+            REQUIRE(std::fabs(xa.time.phase - xb.time.phase) <= tol);
+            REQUIRE(std::fabs(sa.body.height - sb.body.height) <= tol * ea.system().length_scale());
+            REQUIRE(std::fabs(sa.body.velocity - sb.body.velocity) <= tol * ea.system().speed_scale());
             REQUIRE(sb.body.surge_velocity == 0.0);
             moved = moved || sa.body.surge_velocity != 0;
           }

@@ -200,6 +200,29 @@ const std::vector<KeySpec>& key_specs() {
          d.contact.stiffness = trim(v).empty() ? std::nan("") : parse_double(k, v);
        },
        [](const Design& d) { return format_double(d.contact.stiffness); }},
+      {"contact.tangential", "-", "tangential side of a compliant contact: mindlin (an elastic spring per foot, its "
+       "force capped at mu N; model.md s.7) | rigid (the foot grips or slides at once; heave-only with friction) "
+       "(empty: mindlin)",
+       [](Design& d, std::string_view k, std::string_view v) {
+         v = trim(v);
+         if (v.empty()) d.contact.tangential = TangentialModel::unset;
+         else if (v == "mindlin") d.contact.tangential = TangentialModel::mindlin;
+         else if (v == "rigid") d.contact.tangential = TangentialModel::rigid;
+         else throw InputError(std::string(k), "'" + std::string(v) + "' is not one of mindlin|rigid");
+       },
+       [](const Design& d) {
+         switch (d.contact.tangential) {
+           case TangentialModel::mindlin: return std::string("mindlin");
+           case TangentialModel::rigid: return std::string("rigid");
+           default: return std::string();
+         }
+       }},
+      {"contact.tangential_stiffness", "N/m", "Mindlin's tangential stiffness k_t of each foot (empty: 8 G* sqrt(R d) "
+       "at the foot's static indentation d, G* from the foot's and the floor's shear moduli)",
+       [](Design& d, std::string_view k, std::string_view v) {
+         d.contact.tangential_stiffness = trim(v).empty() ? std::nan("") : parse_double(k, v);
+       },
+       [](const Design& d) { return format_double(d.contact.tangential_stiffness); }},
       {"friction.coefficient", "-", "Coulomb friction coefficient of the feet on the floor (empty: the floor preset's; "
        "heave-only body)",
        [](Design& d, std::string_view k, std::string_view v) {
@@ -399,11 +422,14 @@ std::optional<KeyWithoutEffect> key_without_effect(const Design& d, std::string_
   const bool compliant = d.contact.model == ContactModel::compliant;
   // Hertz's constant from the foot (the stator's steel) and the floor, unless contact.stiffness gives it.
   const bool hertz_from_materials = compliant && std::isnan(d.contact.stiffness);
+  // Mindlin's tangential stiffness from the same materials, unless contact.tangential_stiffness gives it.
+  const bool tangential_from_materials = compliant && d.contact.tangential != TangentialModel::rigid &&
+                                         friction_modelled(d) && std::isnan(d.contact.tangential_stiffness);
   const std::string k(key);
 
   if (is({"stator.youngs_modulus", "stator.poisson"})) {
     const bool beam_reads = crawler && (key == "stator.youngs_modulus" || d.model.beam == BeamKind::fe);
-    if (beam_reads || hertz_from_materials) return std::nullopt;
+    if (beam_reads || hertz_from_materials || tangential_from_materials) return std::nullopt;
     return none(k + " enters only " + (key == "stator.poisson" ? "the FE beam (model.beam=fe) and " : "the crawler's beam and ") +
                     "Hertz's constant of compliant contact without contact.stiffness",
                 {"model.kind", "model.beam", "contact.model", "contact.stiffness"});
@@ -424,25 +450,31 @@ std::optional<KeyWithoutEffect> key_without_effect(const Design& d, std::string_
   if (crawler && key == "model.fe_elements" && d.model.beam != BeamKind::fe)
     return none("model.fe_elements needs model.beam=fe", {"model.beam"});
   const bool friction = friction_modelled(d);
+  const bool mindlin = compliant && d.contact.tangential != TangentialModel::rigid;
   if (key == "friction.coefficient" && crawler && d.model.pitch) {
-    if (!compliant) return std::nullopt;  // setting it is what turns the coupled friction on
-    return none(k + " enters only the friction and surge, not modelled with model.pitch=true on a compliant floor yet",
-                {"model.pitch", "contact.model"});
+    if (!compliant || mindlin) return std::nullopt;  // setting it is what turns the coupled friction on
+    return none(k + " with model.pitch=true on a compliant floor needs contact.tangential=mindlin",
+                {"model.pitch", "contact.model", "contact.tangential"});
   }
   if (is({"feet.height", "table.tangential_gamma", "floor.material"}) && !friction && crawler && d.model.pitch && !compliant)
     return none(k + " enters only the friction and surge; with model.pitch=true friction acts only where "
                     "friction.coefficient is set",
                 {"model.pitch", "friction.coefficient"});
-  if (is({"friction.coefficient", "feet.height", "table.tangential_gamma"}) && !friction)
-    return none(k + " enters only the friction and surge, not modelled with model.pitch=true on a compliant floor yet",
-                {"model.pitch", "contact.model"});
+  if (is({"friction.coefficient", "feet.height", "table.tangential_gamma", "contact.tangential",
+          "contact.tangential_stiffness"}) &&
+      compliant && !friction)
+    return none(k + " enters only the friction and surge; with model.pitch=true friction acts only where "
+                    "friction.coefficient is set (and contact.tangential=mindlin)",
+                {"model.pitch", "friction.coefficient", "contact.tangential"});
+  if (key == "contact.tangential_stiffness" && compliant && !mindlin)
+    return none(k + " is the Mindlin spring's; contact.tangential=rigid has none", {"contact.tangential"});
   if (key == "floor.material" && friction && std::isnan(d.friction.coefficient)) return std::nullopt;
   if (key == "floor.material" && friction && !compliant)
     return none("friction.coefficient is set and contact is rigid, so the floor's material does not enter",
                 {"contact.model", "friction.coefficient"});
-  if (!compliant && (in_table("floor") || is({"contact.stiffness", "feet.radius"})))
+  if (!compliant && (in_table("floor") || is({"contact.stiffness", "feet.radius", "contact.tangential", "contact.tangential_stiffness"})))
     return none(k + " applies to contact.model=compliant only (contact is rigid)", {"contact.model"});
-  if (compliant && !std::isnan(d.contact.stiffness) && in_table("floor"))
+  if (compliant && !std::isnan(d.contact.stiffness) && in_table("floor") && !tangential_from_materials)
     return none("contact.stiffness is set, so the floor's material does not enter", {"contact.model", "contact.stiffness", "friction.coefficient"});
   return std::nullopt;
 }
@@ -465,7 +497,8 @@ double friction_coefficient(const Design& d) {
 }
 bool friction_modelled(const Design& d) {
   return d.model.kind == ModelKind::table || !d.model.pitch ||
-         (d.contact.model == ContactModel::rigid && !std::isnan(d.friction.coefficient));
+         (!std::isnan(d.friction.coefficient) &&
+          (d.contact.model == ContactModel::rigid || d.contact.tangential != TangentialModel::rigid));
 }
 
 bool validated_alone(std::string_view key) {
@@ -477,7 +510,8 @@ bool validated_alone(std::string_view key) {
       "pzt.youngs_modulus", "pzt.density",     "pzt.d31",               "feet.radius",
       "drive.voltage",    "drive.amplitude_scale", "damping.zeta",      "contact.stiffness",
       "init.height",      "init.velocity",     "init.pitch",            "init.pitch_rate",
-      "init.phase",       "feet.height",       "table.tangential_gamma", "friction.coefficient"};
+      "init.phase",       "feet.height",       "table.tangential_gamma", "friction.coefficient",
+      "contact.tangential_stiffness"};
   for (std::string_view k : alone)
     if (k == key) return true;
   return false;
@@ -546,6 +580,17 @@ void validate(const Design& d) {
                      "0 is out of range: must be in (0, 1) with contact.model=compliant (e = 0 needs an infinite "
                      "damping factor in the compliant law)");
   if (!std::isnan(d.contact.stiffness)) require_positive("contact.stiffness", d.contact.stiffness, 1e15, "N/m^1.5");
+  if (!std::isnan(d.contact.tangential_stiffness))
+    require_positive("contact.tangential_stiffness", d.contact.tangential_stiffness, 1e15, "N/m");
+  if (d.contact.model == ContactModel::rigid &&
+      (d.contact.tangential != TangentialModel::unset || !std::isnan(d.contact.tangential_stiffness)))
+    throw InputError(d.contact.tangential != TangentialModel::unset ? "contact.tangential" : "contact.tangential_stiffness",
+                     "applies to contact.model=compliant only: a rigid floor has no tangential compliance");
+  if (d.contact.model == ContactModel::compliant && d.model.kind == ModelKind::crawler && d.model.pitch &&
+      d.contact.tangential == TangentialModel::rigid && !std::isnan(d.friction.coefficient))
+    throw InputError("contact.tangential",
+                     "rigid with model.pitch=true and friction.coefficient on a compliant floor: the rigid-tangential "
+                     "compliant model is heave-only (use contact.tangential=mindlin)");
   if (!find_floor_preset(d.floor.material)) throw InputError("floor.material", "unknown material '" + d.floor.material + "'");
   require_positive("floor.youngs_modulus", floor_youngs_modulus(d), 1e13, "Pa");
   require_range("floor.poisson", floor_poisson(d), -0.999, 0.4999, "must be in (-1, 0.5)");

@@ -31,6 +31,10 @@ ContactSystem contact_system(const Design& design, const BeamResponse& beam) {
 CompliantOptions compliant_options(const Design& design) {
   CompliantOptions o;
   o.stiffness = contact_stiffness(design);
+  o.mindlin = design.contact.tangential != TangentialModel::rigid && friction_modelled(design);
+  o.tangential_stiffness = design.contact.tangential_stiffness;
+  o.shear_modulus = contact_shear_modulus(design);
+  o.foot_radius = design.feet.radius;
   return o;
 }
 

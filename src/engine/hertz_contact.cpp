@@ -19,6 +19,10 @@ double contact_stiffness(const Design& d) {
   return hertz_constant(e_star, d.feet.radius);
 }
 
+double contact_shear_modulus(const Design& d) {
+  return effective_shear_modulus(d.stator.youngs_modulus, d.stator.poisson, floor_youngs_modulus(d), floor_poisson(d));
+}
+
 namespace {
 
 namespace odeint = boost::numeric::odeint;

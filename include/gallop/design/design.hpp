@@ -13,6 +13,10 @@ inline constexpr double standard_gravity = 9.80665;  // m/s^2
 enum class ModelKind { crawler, table };
 enum class BeamKind { analytic, fe };
 enum class ContactModel { rigid, compliant };
+// The tangential side of a compliant contact (model.md s.7): none (the foot grips or
+// slides at once) or Mindlin's elastic spring, capped by Coulomb. Unset: Mindlin's on a
+// compliant floor (and nothing asked of a rigid one).
+enum class TangentialModel { unset, rigid, mindlin };
 
 struct Stator {
   double length = 28e-3;            // m
@@ -58,6 +62,9 @@ struct Contact {
   ContactModel model = ContactModel::rigid;
   double restitution = 0.6;  // Newton's coefficient, 0 <= e < 1 (e > 0 with compliant contact)
   double stiffness = std::numeric_limits<double>::quiet_NaN();  // N/m^1.5; NaN = from floor
+  TangentialModel tangential = TangentialModel::unset;  // compliant floors only
+  // N/m per foot; NaN = Mindlin's 8 G* a at the foot's static load (hertz_contact.hpp).
+  double tangential_stiffness = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct Friction {  // Coulomb friction between the feet and the floor (model.md s.7)

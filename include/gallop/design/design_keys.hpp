@@ -67,9 +67,9 @@ double floor_poisson(const Design& design);
 double friction_coefficient(const Design& design);
 // Whether friction and the body's surge are modelled for this design: a heave-only body,
 // rigid or compliant contact (mu from friction.coefficient or the floor preset); heave +
-// pitch on a rigid floor when friction.coefficient is set (the friction moment then
-// couples into the vertical motion, which has no linearisation yet, so the floor preset's
-// mu is not applied unasked; the compliant engine's friction moment is not modelled).
+// pitch when friction.coefficient is set, on a rigid floor or on a compliant one with
+// contact.tangential=mindlin (the friction moment then couples into the vertical motion,
+// so the floor preset's mu is not applied unasked).
 // Otherwise friction.coefficient has no effect and no speed is reported.
 bool friction_modelled(const Design& design);
 

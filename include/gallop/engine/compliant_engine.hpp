@@ -68,6 +68,18 @@ struct CompliantOptions {
   double graze_tolerance = 1e-10;
   // ...or at this depth of bisection in any case (or at a double's resolution in time).
   int max_bisections = 60;
+  // Tangential side of each contact where friction acts (docs/compliant_engine.md,
+  // "Mindlin"): false, the foot grips or slides at once (heave-only); true, an elastic
+  // spring per foot, reset when the foot leaves, its force capped at mu N.
+  bool mindlin = false;
+  // k_t per foot, N/m; NaN: Mindlin's 8 G* sqrt(R d) at the foot's static indentation d
+  // (the body's weight shared as the model shares it at rest), from the two below.
+  double tangential_stiffness = std::numeric_limits<double>::quiet_NaN();
+  double shear_modulus = std::numeric_limits<double>::quiet_NaN();  // G*, Pa
+  double foot_radius = std::numeric_limits<double>::quiet_NaN();    // R, m
+  // The integration restarts at every stick or slip of a foot; more than this many in
+  // one advance() ends it as max_steps does.
+  long max_tangential_events = 20'000'000;
 };
 
 
@@ -94,6 +106,8 @@ class CompliantEngine {
 
   // The contact force of foot i in state s (0 unless it is stuck = indenting), N.
   double contact_force(const State& s, int foot) const;
+  // Foot i's tangential stiffness (N/m; 0 without the Mindlin spring).
+  double tangential_stiffness(int foot) const { return k_.mindlin ? k_.kt[foot] * k_.mass * k_.omega * k_.omega : 0.0; }
 
   const ContactSystem& system() const { return system_; }
   const CompliantOptions& options() const { return options_; }
@@ -116,7 +130,10 @@ class CompliantEngine {
     double chi = 0;
     double lever[max_feet] = {};      // r_i / lever_ref (0 heave-only)
     double amplitude[max_feet] = {};  // A_i / length
-    double friction = 0;              // Coulomb's mu (heave-only)
+    double friction = 0;              // Coulomb's mu
+    bool mindlin = false;             // the tangential spring (then the surge is integrated)
+    double kt[max_feet] = {};         // k_t / (m omega^2)
+    double depth[max_feet] = {};      // d_i / lever_ref, the tip below the centre of mass (0 heave-only)
     double ts[max_feet] = {}, tc[max_feet] = {};  // the tips' horizontal motion / length (ContactSystem)
     double phase[max_feet] = {};      // psi_i
     double m_eff_ratio[max_feet] = {};  // m_eff / m = 1 / (1 + mu lever^2)

@@ -34,6 +34,10 @@ struct State {
   // forward / backward (slip velocity X' + the tip's horizontal velocity), 0 while it
   // grips (no slip). 0 for a free foot.
   std::array<std::int8_t, max_feet> slip{};
+  // Compliant contact with the Mindlin spring: each indenting foot's elastic tangential
+  // displacement (the tip against its contact patch, m; the force on the body is
+  // -k_t times it); `slip` 0 while it holds elastically, +1 / -1 while it slides. 0 when free.
+  std::array<double, max_feet> tangential_displacement{};
 };
 
 enum class EventKind : std::uint8_t {

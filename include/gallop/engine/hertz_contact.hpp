@@ -53,6 +53,18 @@ inline double effective_modulus(double e1, double nu1, double e2, double nu2) {
 inline double hertz_constant(double effective_modulus, double radius) {
   return 4.0 / 3.0 * effective_modulus * std::sqrt(radius);
 }
+// Mindlin's tangential stiffness of the same contact (model.md s.7): k_t = 8 G* a, with
+// a = sqrt(R d) the contact radius at indentation d and 1/G* = (2 - nu1)/G1 + (2 - nu2)/G2,
+// G = E / (2 (1 + nu)) each body's shear modulus.
+inline double effective_shear_modulus(double e1, double nu1, double e2, double nu2) {
+  const double g1 = e1 / (2 * (1 + nu1)), g2 = e2 / (2 * (1 + nu2));
+  return 1.0 / ((2.0 - nu1) / g1 + (2.0 - nu2) / g2);
+}
+inline double mindlin_stiffness(double effective_shear_modulus, double radius, double indentation) {
+  return 8.0 * effective_shear_modulus * std::sqrt(radius * indentation);
+}
+// The design's G*: the steel foot (stator E, nu) on the floor (floor.* keys, presets resolved).
+double contact_shear_modulus(const Design& design);
 // The design's K: contact.stiffness when set, else from the steel foot (stator E, nu),
 // the floor (floor.* keys, presets resolved) and feet.radius.
 double contact_stiffness(const Design& design);

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "flight.hpp"
+#include "mindlin.hpp"
 
 namespace gallop::compliant {
 
@@ -33,14 +34,28 @@ Advance::Advance(const K& k_, const CompliantOptions& o_, State& state_, const S
     w[i] = on[i] ? std::max(state.approach_speed[i] / w_unit, k.min_w) : 0.0;
   }
   anchor = state.time;
-  seg = make_segment(k, anchor.phase, on, w);
+  if (k.mindlin) {
+    x[iX] = state.body.surge / L;
+    x[iU] = state.body.surge_velocity / w_unit;
+    for (int i = 0; i < k.feet; ++i) {
+      slide[i] = on[i] ? state.slip[i] : 0;
+      x[iD(i)] = on[i] ? state.tangential_displacement[i] / L : 0.0;
+    }
+  }
+  seg = make_segment(k, anchor.phase, on, w, slide);
   t_h = horizon.phase_since(anchor);
-  friction = k.friction > 0;
+  friction = k.friction > 0 && !k.mindlin;
   surge.x = state.body.surge / L;
   surge.v = state.body.surge_velocity / w_unit;
   surge.slip = state.slip;
   if (friction) surge.decide(x, 0.0);
   std::copy(on, on + max_feet, on_at_start);
+  if (k.mindlin && k.pitch && tan.carry) {
+    // The friction moment couples the springs into the pitch; their variational
+    // equations are not carried yet, so the vectors would be wrong: say so.
+    tan.carry = false;
+    tangent->valid = false;
+  }
   top = top_period = top_window = x[iY];
   for (int i = 0; i < k.feet; ++i) sample_d[i] = indentation(x, i, 0.0, 1.0);
 }
@@ -64,6 +79,9 @@ Event Advance::emit(EventKind kind, int foot, double t, const Vec& xe) {
     ev.peak_force[i] = peak[i] * force_unit;
   }
   tan.saltation(k, seg, kind, foot, xe, sn, cs);
+  if (k.mindlin && foot >= 0) {  // an onset starts unloaded; a release resets the spring
+    slide[foot] = kind == EventKind::impact ? onset_mode(k, seg, xe, foot, sn, cs).slide : std::int8_t{0};
+  }
   if (foot >= 0) {
     ev.velocity_before = ev.velocity_after = ev.rate_before[foot];
     if (kind == EventKind::impact) {
@@ -87,11 +105,23 @@ void Advance::store_state(EventKind kind, double t, const Vec& xe, double sn, do
   if (!friction)  // frictionless feet slide all the time they are down (as the rigid engine says)
     for (int i = 0; i < k.feet; ++i) ev.slip_time[i] = on_at_start[i] ? event_time.seconds_since(state.time, k.omega) : 0;
   state.time = event_time;
-  state.body.surge = surge.position(xe, t, sn, cs) * L;
-  state.body.surge_velocity = surge.rate(xe, sn, cs) * w_unit;
-  for (int i = 0; i < max_feet; ++i) {
-    state.slip[i] = i < k.feet && on[i] && friction ? surge.slip[i] : 0;
-    if (i < k.feet && friction) ev.slip_time[i] = surge.slid[i] / k.omega;
+  if (k.mindlin) {
+    state.body.surge = xe[iX] * L;
+    state.body.surge_velocity = xe[iU] * w_unit;
+    for (int i = 0; i < max_feet; ++i) {
+      const bool fo = i < k.feet && on[i];
+      state.slip[i] = fo ? slide[i] : 0;
+      // the foot of an onset or a release has no displacement yet, or none left
+      state.tangential_displacement[i] = fo && !(ev.foot == i) ? tangential_displacement(k, seg, xe, i, sn, cs) * L : 0.0;
+      if (i < k.feet) ev.slip_time[i] = xe[iS(i)] / k.omega;
+    }
+  } else {
+    state.body.surge = surge.position(xe, t, sn, cs) * L;
+    state.body.surge_velocity = surge.rate(xe, sn, cs) * w_unit;
+    for (int i = 0; i < max_feet; ++i) {
+      state.slip[i] = i < k.feet && on[i] && friction ? surge.slip[i] : 0;
+      if (i < k.feet && friction) ev.slip_time[i] = surge.slid[i] / k.omega;
+    }
   }
   state.body.height = xe[iY] * L;
   state.body.velocity = xe[iV] * w_unit;

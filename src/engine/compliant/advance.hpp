@@ -27,8 +27,12 @@ struct Advance {
   SimTime anchor;             // local time 0
   Segment seg;                // the feet's motion from anchor, the contact set
   double t_h = 0;             // the horizon in local time
-  bool friction = false;      // X' constant without friction or in flight
+  bool friction = false;      // the surge rides as a passenger (rigid tangential); X' constant without friction or in flight
   SurgeTracker surge;
+  // Mindlin (k.mindlin): the surge and the springs are in x; each indenting foot holds (0)
+  // or slides (+1 / -1), and a margin that starts at zero is not an event until it rises.
+  std::int8_t slide[max_feet] = {};
+  bool fresh[max_feet] = {};
   bool on_at_start[max_feet] = {};
   double peak[max_feet] = {};  // the largest force since the previous event
 

@@ -29,7 +29,15 @@ CompliantEngine::CompliantEngine(const ContactSystem& system, const CompliantOpt
               options.graze_tolerance >= 0 && options.max_bisections >= 1,
           "tolerances, steps and sample counts must be positive");
   require(std::isnan(options.chi) || (options.chi >= 0 && std::isfinite(options.chi)), "chi must be finite and >= 0");
-  require(!system.pitch || system.friction == 0, "friction needs heave-only");
+  require(!system.pitch || system.friction == 0 || options.mindlin,
+          "friction with pitch needs the Mindlin spring (the rigid-tangential model is heave-only)");
+  require(!options.mindlin || std::isnan(options.tangential_stiffness) ||
+              (options.tangential_stiffness > 0 && std::isfinite(options.tangential_stiffness)),
+          "the tangential stiffness must be positive and finite");
+  require(!options.mindlin || !std::isnan(options.tangential_stiffness) ||
+              (options.shear_modulus > 0 && std::isfinite(options.shear_modulus) && options.foot_radius > 0 &&
+               std::isfinite(options.foot_radius)),
+          "Mindlin's stiffness needs a positive shear modulus and foot radius");
   require(system.restitution > 0 || !std::isnan(options.chi),
           "e = 0 needs an infinite damping factor in the compliant law (validate() refuses it)");
 
@@ -61,6 +69,25 @@ CompliantEngine::CompliantEngine(const ContactSystem& system, const CompliantOpt
     k.tc[i] = system.tc[i] / L;
     k.phase[i] = system.phase[i];
     k.m_eff_ratio[i] = 1.0 / (1.0 + k.mu * k.lever[i] * k.lever[i]);
+  }
+  k.mindlin = options.mindlin && system.friction > 0;  // no friction, no tangential force
+  if (k.mindlin) {
+    for (int i = 0; i < k.feet; ++i) {
+      k.depth[i] = k.pitch ? system.depth[i] / k.lever_ref : 0.0;
+      double kt = options.tangential_stiffness;
+      if (std::isnan(kt)) {
+        // The foot's share of the weight at rest as the model shares it: the lever rule
+        // with pitch, evenly heave-only (or when the centre of mass is not between the feet).
+        double share = 1.0 / k.feet;
+        if (k.pitch && k.feet == 2 && system.lever[0] != system.lever[1]) {
+          const double lever_share = -system.lever[1 - i] / (system.lever[i] - system.lever[1 - i]);
+          if (lever_share > 0 && lever_share < 1) share = lever_share;
+        }
+        const double load = share * m * (k.gravity > 0 ? k.gravity : 9.80665);
+        kt = mindlin_stiffness(options.shear_modulus, options.foot_radius, static_indentation(load, Kh));
+      }
+      k.kt[i] = kt / (m * omega * omega);
+    }
   }
   const double v_ref = a_max > 0 ? a_max * omega : k.gravity / omega;
   const double v_min = options.min_approach_speed > 0 ? options.min_approach_speed : 1e-3 * v_ref;

@@ -15,11 +15,14 @@
 #include "advance.hpp"
 #include "contact_test.hpp"
 #include "hermite.hpp"
+#include "mindlin.hpp"
 
 namespace gallop::compliant {
 namespace {
 
 namespace odeint = boost::numeric::odeint;
+// A margin within this of zero where it starts (dimensionless) is the event just taken.
+constexpr double fresh_tolerance = 1e-10;
 using Stepper = decltype(odeint::make_dense_output(1.0, 1.0, 1.0, odeint::runge_kutta_dopri5<Vec>()));
 
 double contact_max_dt(const Advance& a) {
@@ -42,6 +45,8 @@ class ContactPhase {
     double t_event = 0;
     int foot_event = -1;
     bool at_horizon = false;
+    int foot_switch = -1;  // Mindlin: the foot whose spring holds or slips at t_switch (the step ends there)
+    double t_switch = 0;
   };
 
   Advance& a;
@@ -83,6 +88,14 @@ class ContactPhase {
 
   double sn0 = 0, cs0 = 1;  // sin, cos of the step's start
 
+  // Mindlin: each foot's margin (mindlin.hpp) at the last sample, and its rate; the
+  // modes at the last period boundary (a steady skip needs them to repeat).
+  double tm_t = 0;
+  double tm_v[max_feet] = {}, tm_r[max_feet] = {};
+  std::int8_t slide_prev_period[max_feet] = {};
+  Vec xt_, dxt_;
+  bool restarted = false;  // period_end restarted the integration at the period boundary
+
   auto dense() const {
     return [this](double t, Vec& out) { stepper.calc_state(t, out); };
   }
@@ -110,10 +123,19 @@ class ContactPhase {
   }
 
   void start();
+  // Mindlin: foot i's margin at t on the dense output, and its rate (central difference).
+  double margin_at(double t, int i);
+  double margin_rate_at(double t, int i);
+  double margin_of(const Vec& xv, double t, int i);
+  void margins_at_start(const Vec& x0);
+  void margins_of(const Vec& xv, double t, double* v, double* r);
+  std::optional<double> margin_zero(int i, double ta, double tb, double vb, double rb);
+  void switch_tangential(int foot, double t);
   void note_force(int i, double t, double f);
   void carry_to(double t, const Vec& xt, double sn, double cs);
   std::pair<double, double> take_step();
   StepSearch search_step(double t0, double t1);
+  bool search_switch(double t, StepSearch& found);
   void search_foot(int i, double t, const Vec& xj, double sn, double cs, ContactNode& nj, StepSearch& found);
   void cross_period(double t, const Vec& xj, double sn, double cs);
   std::optional<Event> period_end(double t0, double t1);
@@ -138,6 +160,7 @@ ContactPhase::ContactPhase(Advance& a_)
       tan_g(a_.tan.carry ? force_gradient(a_.k, a_.seg, a_.x, 0.0, 1.0) : ForceGradient{}),
       X_period(a_.tan.X) {
   stepper.initialize(a.x, 0.0, 0.25 * max_dt);
+  std::copy(a.seg.slide, a.seg.slide + max_feet, slide_prev_period);
   start();
 }
 
@@ -167,6 +190,88 @@ void ContactPhase::start() {
     fl_f[i][0] = fl_f[i][1] = f;
     a.peak[i] = f;
   }
+  if (k.mindlin) {
+    margins_at_start(x);
+    // a margin that starts at zero (a spring holding from an unloaded onset) must rise first
+    for (int i = 0; i < k.feet; ++i) a.fresh[i] = a.on[i] && std::fabs(tm_v[i]) <= fresh_tolerance;
+  }
+}
+
+double ContactPhase::margin_of(const Vec& xv, double t, int i) {
+  rhs(xv, dxt_, t);
+  return tangential_margin(k, a.seg, xv, dxt_, i, std::sin(t), std::cos(t));
+}
+void ContactPhase::margins_of(const Vec& xv, double t, double* v, double* r) {
+  rhs(xv, dxt_, t);
+  const double sn = std::sin(t), cs = std::cos(t);
+  for (int i = 0; i < k.feet; ++i) {
+    v[i] = tangential_margin(k, a.seg, xv, dxt_, i, sn, cs);
+    r[i] = tangential_margin_rate(k, a.seg, xv, dxt_, i, sn, cs);
+  }
+}
+double ContactPhase::margin_at(double t, int i) {
+  stepper.calc_state(t, xt_);
+  return margin_of(xt_, t, i);
+}
+double ContactPhase::margin_rate_at(double t, int i) {
+  stepper.calc_state(t, xt_);
+  rhs(xt_, dxt_, t);
+  return tangential_margin_rate(k, a.seg, xt_, dxt_, i, std::sin(t), std::cos(t));
+}
+void ContactPhase::margins_at_start(const Vec& x0) {
+  tm_t = stepper.current_time();
+  margins_of(x0, tm_t, tm_v, tm_r);
+}
+
+// Foot i's first margin zero in (ta, tb], its margin vb at tb (docs/compliant_engine.md,
+// "Mindlin"): a sign change, located by bisection; or a dip that returns between the two
+// samples: the rate rising through zero there brackets the minimum, whose value is tested.
+std::optional<double> ContactPhase::margin_zero(int i, double ta, double tb, double vb, double rb) {
+  // The first crossing of `floor` in (lo, hi], the margin above it at lo and not at hi: Illinois.
+  const auto bisect = [&](double lo, double hi, double floor) {
+    const auto f = [&](double t) { return margin_at(t, i) - floor; };
+    return locate(f, lo, f(lo), hi, f(hi));
+  };
+  if (!a.on[i] || !(tb > ta)) return std::nullopt;
+  if (a.fresh[i]) {  // starts at zero: an event only if it falls clearly below instead of rising
+    if (vb > 0) a.fresh[i] = false;
+    if (vb >= -fresh_tolerance) return std::nullopt;
+    return bisect(ta, tb, -fresh_tolerance);
+  }
+  if (!(vb > 0)) return bisect(ta, tb, 0.0);
+  if (!(rb > 0)) return std::nullopt;
+  const double va = tm_v[i], ra = tm_r[i];
+  if (!(ra < 0)) return std::nullopt;
+  // The cubic through the values and rates: a minimum well above zero (a quarter of the
+  // smaller end value) is not searched; the cubic is within h^4 |m^(4)| / 384 of the margin.
+  const double h = tb - ta;
+  double low = std::min(va, vb);
+  for (int j = 1; j < 8; ++j) {
+    const double u = j / 8.0, u2 = u * u, u3 = u2 * u;
+    low = std::min(low, (2 * u3 - 3 * u2 + 1) * va + (u3 - 2 * u2 + u) * h * ra + (-2 * u3 + 3 * u2) * vb +
+                            (u3 - u2) * h * rb);
+  }
+  if (low > 0.25 * std::min(va, vb)) return std::nullopt;
+  const auto falling = [&](double t) { return -margin_rate_at(t, i); };
+  const double t_min = locate(falling, ta, -ra, tb, -rb);
+  if (margin_at(t_min, i) > 0) return std::nullopt;
+  return bisect(ta, t_min, 0.0);
+}
+
+// Foot's spring holds or slips at t (mindlin.hpp, switched_mode): the integration
+// restarts there with the new mode.
+void ContactPhase::switch_tangential(int foot, double t) {
+  stepper.calc_state(t, xs);
+  Vec x = xs;
+  rhs(x, dxt_, t);
+  const TangentialMode m = switched_mode(k, a.seg, x, foot, dxt_[iJ(foot)]);
+  x[iD(foot)] = m.delta;
+  a.slide[foot] = a.seg.slide[foot] = m.slide;
+  a.fresh[foot] = m.fresh;
+  const double dt = std::min(max_dt, stepper.current_time_step());
+  stepper.initialize(x, t, dt);
+  sn0 = std::sin(t), cs0 = std::cos(t);
+  margins_at_start(x);
 }
 
 void ContactPhase::note_force(int i, double t, double f) {
@@ -222,6 +327,13 @@ Event ContactPhase::run() {
       if (a.friction) a.surge.track_to(t_event, xe, dense());
       return a.emit(a.on[found.foot_event] ? EventKind::liftoff : EventKind::impact, found.foot_event, t_event, xe);
     }
+    if (found.foot_switch >= 0) {
+      restarted = false;
+      if (found.t_switch >= t_period)
+        if (auto ev = period_end(t0, found.t_switch)) return *ev;
+      if (!restarted) switch_tangential(found.foot_switch, found.t_switch);  // else it is found again
+      continue;
+    }
     if (found.at_horizon) {
       stepper.calc_state(a.t_h, xs);
       const Vec xe = xs;
@@ -267,6 +379,10 @@ ContactPhase::StepSearch ContactPhase::search_step(double t0, double t1) {
     else if (t == ta) xs = xa;
     else if (t == tb) xs = xb;
     else stepper.calc_state(t, xs);
+    if (k.mindlin && search_switch(t, found)) {  // a spring holds or slips first: the step ends there
+      t = found.t_switch;
+      stepper.calc_state(t, xs);
+    }
     const Vec xj = xs;
     const double sn = std::sin(t), cs = std::cos(t);
     if (t == t1) sn0 = sn, cs0 = cs;  // the next step's start
@@ -274,6 +390,7 @@ ContactPhase::StepSearch ContactPhase::search_step(double t0, double t1) {
     for (int i = 0; i < k.feet; ++i) search_foot(i, t, xj, sn, cs, nj[i], found);
     if (found.foot_event >= 0) {
       found.at_horizon = false;
+      found.foot_switch = -1;
       break;
     }
     for (int i = 0; i < k.feet; ++i) {
@@ -284,8 +401,27 @@ ContactPhase::StepSearch ContactPhase::search_step(double t0, double t1) {
     a.sample_to(t, xj, sn, cs);
     carry_to(t, xj, sn, cs);
     if (a.friction) a.surge.track_to(t, xj, dense());
+    if (found.foot_switch >= 0) break;
   }
   return found;
+}
+
+// Mindlin: the first margin zero of any foot from the last sample to t (state xs there);
+// none: the margins at t become the last sample's.
+bool ContactPhase::search_switch(double t, StepSearch& found) {
+  double vb[max_feet] = {}, rb[max_feet] = {};
+  margins_of(xs, t, vb, rb);
+  for (int i = 0; i < k.feet; ++i) {
+    if (const auto r = margin_zero(i, tm_t, t, vb[i], rb[i]))
+      if (found.foot_switch < 0 || *r < found.t_switch) found.t_switch = *r, found.foot_switch = i;
+  }
+  if (found.foot_switch >= 0) {
+    found.at_horizon = false;
+    return true;
+  }
+  tm_t = t;
+  for (int i = 0; i < k.feet; ++i) tm_v[i] = vb[i], tm_r[i] = rb[i];
+  return false;
 }
 
 // Foot i's first event between its last sample and the sample at t (state xj), if
@@ -350,6 +486,13 @@ std::optional<Event> ContactPhase::period_end(double t0, double t1) {
     diff += std::fabs(surge_at_period.v - surge_prev_period.v);
     if (surge_at_period.slip != surge_prev_period.slip) diff = std::numeric_limits<double>::infinity();
   }
+  if (k.mindlin) {  // so must the surge velocity, the springs and their modes
+    diff += std::fabs(xp[iU] - x_period[iU]);
+    for (int i = 0; i < k.feet; ++i) {
+      diff += std::fabs(xp[iD(i)] - x_period[iD(i)]);
+      if (a.seg.slide[i] != slide_prev_period[i]) diff = std::numeric_limits<double>::infinity();
+    }
+  }
   if (diff <= o.steady_tolerance) {
     if (steady == 0) {
       x_window = x_period;
@@ -375,9 +518,14 @@ std::optional<Event> ContactPhase::period_end(double t0, double t1) {
     a.anchor = a.anchor.shifted(t_period);
     restart_at = t_period;
   }
-  if (restart_at >= 0) return restart(xp, t0, t1, skipped);
+  if (restart_at >= 0) {
+    restarted = true;
+    std::copy(a.seg.slide, a.seg.slide + max_feet, slide_prev_period);
+    return restart(xp, t0, t1, skipped);
+  }
   x_period = xp;
   t_period += two_pi;
+  std::copy(a.seg.slide, a.seg.slide + max_feet, slide_prev_period);
   std::copy(a.sunk_at_period, a.sunk_at_period + max_feet, a.sunk_prev_period);
   surge_prev_period = surge_at_period;
   return std::nullopt;
@@ -390,6 +538,10 @@ std::optional<Event> ContactPhase::period_end(double t0, double t1) {
 bool ContactPhase::skip_steady(Vec& xp) {
   double drift = 0;
   for (int c = 0; c < 4; ++c) drift += std::fabs(xp[c] - x_window[c]);
+  if (k.mindlin) {
+    drift += std::fabs(xp[iU] - x_window[iU]);
+    for (int i = 0; i < k.feet; ++i) drift += std::fabs(xp[iD(i)] - x_window[iD(i)]);
+  }
   const double whole = std::floor((a.t_h - t_period) / two_pi) - 1;
   if (drift > o.steady_tolerance) {
     steady = 0;
@@ -399,8 +551,10 @@ bool ContactPhase::skip_steady(Vec& xp) {
   surge_at_period.x += whole * (surge_at_period.x - surge_window.x) / steady;
   for (int i = 0; i < k.feet; ++i)
     surge_at_period.slid[i] += whole * (surge_at_period.slid[i] - surge_window.slid[i]) / steady;
+  if (k.mindlin) xp[iX] += whole * (xp[iX] - x_window[iX]) / steady;
   for (int i = 0; i < k.feet; ++i) {
     xp[iJ(i)] += whole * (xp[iJ(i)] - x_window[iJ(i)]) / steady;
+    if (k.mindlin) xp[iS(i)] += whole * (xp[iS(i)] - x_window[iS(i)]) / steady;
     a.sunk_at_period[i] += whole * (a.sunk_at_period[i] - a.sunk_window[i]) / steady;
     // The skipped periods repeat the steady window: the peak reported from here on
     // is theirs, not that of the decay which led to them (so is the highest point).
@@ -416,7 +570,7 @@ bool ContactPhase::skip_steady(Vec& xp) {
 // integration, the surge, the samples and the reported integrals restart from xp.
 std::optional<Event> ContactPhase::restart(const Vec& xp, double t0, double t1, bool skipped) {
   a.t_h = a.horizon.phase_since(a.anchor);
-  a.seg = make_segment(k, a.anchor.phase, a.on, a.w);
+  a.seg = make_segment(k, a.anchor.phase, a.on, a.w, a.slide);
   // The surge restarts from the boundary too (the samples past it are integrated again).
   SurgeTracker& surge = a.surge;
   surge = surge_at_period;
@@ -434,6 +588,7 @@ std::optional<Event> ContactPhase::restart(const Vec& xp, double t0, double t1, 
   t_period = two_pi;
   x_period = xp;
   sn0 = 0, cs0 = 1;
+  if (k.mindlin) margins_at_start(xp);
   // The integration restarts at the boundary: so do the reported integrals.
   for (int i = 0; i < k.feet; ++i) {
     a.sunk[i] = a.sunk_prev_period[i] = a.sunk_at_period[i];
