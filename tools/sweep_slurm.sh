@@ -16,6 +16,11 @@
 # every unfinished shard and redoes nothing done. The study, the output folder and the
 # binary must be on a file system all nodes share.
 #
+# Checked before anything is submitted (exit 2, one line): N a positive decimal integer
+# (010 is 10) at most 10000, the study a readable file that `gallop columns` parses, OUT
+# not empty and in an existing writable folder, no -a/--array or -d/--dependency among the
+# options (the script sets both).
+#
 # Environment: GALLOP (the binary; default build/gallop of this checkout, else gallop on PATH).
 #
 #SBATCH --job-name=gallop-sweep
@@ -65,26 +70,41 @@ case $mode in
     exec "$gallop" sweep "$study" --shard "$k/$n" --threads "${SLURM_CPUS_PER_TASK:-1}" --resume \
       --out "$out.shard-$k-of-$n.csv"
     ;;
-  __merge)  # after the array: __merge GALLOP N OUT
-    gallop=$2 n=$3 out=$4
+  __merge)  # after the array: __merge GALLOP N OUT STUDY
+    gallop=$2 n=$3 out=$4 study=$5
     shards=()
     for ((k = 1; k <= n; k++)); do shards+=("$out.shard-$k-of-$n.csv"); done
-    "$gallop" merge "${shards[@]}" --out "$out"
+    "$gallop" merge "${shards[@]}" --study "$study" --out "$out"
     rm -f "${shards[@]}"
     echo "sweep_slurm: wrote $out"
     ;;
   "" | -h | --help)
-    sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//' >&2
+    sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//' >&2
     exit 2
     ;;
   *)
-    [ $# -ge 3 ] || { sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+    [ $# -ge 3 ] || { sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
     study=$1 n=$2 out=$3
     shift 3
-    case $n in '' | *[!0-9]* | 0) echo "sweep_slurm: N must be a positive integer, got '$n'" >&2; exit 2 ;; esac
+    prog=sweep_slurm
+    # shellcheck source=tools/sweep_args.sh
+    . "$(dirname "$0")/sweep_args.sh"
+    n=$(count_arg N "$n" "$max_shards") || exit 2
+    check_paths "$study" "$out" || exit 2
+    # The script sets the array (1-N) and the merge's afterok dependency itself; sbatch
+    # takes the last of repeated options (and unambiguous prefixes: --arr), so a user's would win.
+    for o in "$@"; do
+      case $o in
+        -a | -a?* | --ar | --ar[r=]*)
+          echo "$prog: '$(shown "$o")': the array is this script's (1-N, from N); pass N instead" >&2; exit 2 ;;
+        -d | -d?* | --dep | --dep[e=]*)
+          echo "$prog: '$(shown "$o")': the merge job's dependency is this script's (afterok on the array)" >&2; exit 2 ;;
+      esac
+    done
     command -v sbatch >/dev/null 2>&1 || { echo "sweep_slurm: sbatch not found (not a Slurm login node?)" >&2; exit 2; }
     gallop=$(find_gallop "$0") || true
     [ -n "$gallop" ] && [ -x "$gallop" ] || { echo "sweep_slurm: no gallop binary (set GALLOP=...)" >&2; exit 2; }
+    check_study "$gallop" "$study" || exit 2
     # Absolute paths: the jobs may start in another working directory.
     abs() { case $1 in /*) echo "$1" ;; *) echo "$PWD/$1" ;; esac; }
     study=$(abs "$study") out=$(abs "$out") gallop=$(abs "$gallop") script=$(abs "$0")
@@ -109,12 +129,14 @@ case $mode in
     if [ -z "$cpus" ]; then cpus=$(fit_cpus "$part" "$user_mem") || exit 2; fit=(--cpus-per-task="$cpus"); fi
     # A bad study fails every task at once with exit 2 (each validates every grid point
     # before computing), and the merge is then cancelled (afterok, kill-on-invalid-dep).
+    # The logs beside OUT; a % in its folder doubled (sbatch reads %A, %j, ... in --output).
     logs=$(dirname "$out")
+    logs=${logs//%/%%}
     array=$(sbatch --parsable --array="1-$n" --output="$logs/slurm-%A_%a.out" "${fit[@]}" "$@" \
       "$script" __shard "$gallop" "$study" "$n" "$out")
     array=${array%%;*}
     merge=$(sbatch --parsable --dependency="afterok:$array" --kill-on-invalid-dep=yes --cpus-per-task=1 \
-      --time=01:00:00 --output="$logs/slurm-%j-merge.out" "$@" "$script" __merge "$gallop" "$n" "$out")
+      --time=01:00:00 --output="$logs/slurm-%j-merge.out" "$@" "$script" __merge "$gallop" "$n" "$out" "$study")
     echo "sweep_slurm: array job $array ($n shards, $cpus CPUs each), merge job ${merge%%;*} -> $out"
     ;;
 esac

@@ -1,6 +1,7 @@
-// gallop merge SHARD.csv... --out FILE [--force]: interleave the shards of one study back into
-// grid order (byte-identical to the unsharded run); FILE is written under a temporary
-// name and renamed into place only when every shard checked out complete.
+// gallop merge SHARD.csv... --out FILE [--study STUDY.toml] [--force]: interleave the shards
+// of one study back into grid order (byte-identical to the unsharded run); FILE is written
+// under a temporary name and renamed into place only when every shard checked out complete
+// and every row is one gallop writes (SweepRowCheck; with --study, on its grid).
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -10,10 +11,12 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "gallop/design/errors.hpp"
+#include "gallop/sweep/study.hpp"
 #include "gallop/sweep/sweep_csv.hpp"
 
 namespace gallop::cli {
@@ -22,6 +25,7 @@ namespace {
 struct MergeArgs {
   std::vector<std::string> shards;
   std::string out;
+  std::string study;
   bool force = false;
 };
 
@@ -62,14 +66,20 @@ int run_merge(const MergeArgs& a) {
     if (same_inode || std::filesystem::weakly_canonical(path, e1) == std::filesystem::weakly_canonical(target.path, e2))
       throw InputError("--out " + a.out, "is the input " + path + " itself; the merge would overwrite its own input");
   }
+  std::optional<Study> study;
+  if (!a.study.empty()) study = parse_study(read_text_file(a.study), a.study);
   OutputFile out(a.out, "--out");
-  const std::int64_t points = merge_shards(inputs, out.stream());  // the shards' errors first
+  std::string mixed;  // the shards' versions, when they differ
+  const std::int64_t points = merge_shards(inputs, out.stream(), study ? &*study : nullptr, &mixed);
   if (target.kind == OutputTarget::Kind::regular && !a.force) {
     std::ifstream existing(target.path, std::ios::binary), first(a.shards.front(), std::ios::binary);
     if (!existing || !first || !same_study_whole(existing, first))
       throw InputError("--out " + a.out, "exists and is not a merged sweep CSV of this study: pass --force to replace it");
   }
   out.commit();
+  if (!mixed.empty())
+    std::fprintf(stderr, "gallop merge: note: the shards were made by different gallop versions (%s); %s records each "
+                 "in a '# version=V shards=K' line\n", InputError::printable(mixed).c_str(), a.out.c_str());
   if (isatty(STDERR_FILENO))
     std::fprintf(stderr, "gallop: merged %zu files, %lld points, into %s\n", a.shards.size(),
                  static_cast<long long>(points), a.out.c_str());
@@ -80,9 +90,18 @@ int run_merge(const MergeArgs& a) {
 
 void add_merge_command(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("merge", "merge the shard CSVs of one study (gallop sweep --shard) into grid order");
+  cmd->footer(
+      "Every row of every shard is checked before the merged file appears: the index, the class a name gallop "
+      "writes, each number parses as one (a value not available is an empty field, never nan), true/false where a "
+      "flag is; with --study every axis value is exactly its grid's. A bad row: one line FILE:LINE naming the "
+      "column, exit 2, nothing written. Shards made by different gallop versions merge; the merged CSV then has "
+      "one '# version=V shards=K,..' line per version instead of one '# version=V' line (and a note says so).");
   static MergeArgs args;
   cmd->add_option("shards", args.shards, "shard CSV files, in any order")->required();
   cmd->add_option("--out", args.out, "merged CSV file")->required();
+  cmd->add_option("--study", args.study,
+                  "the study TOML the shards are of (its fingerprint must be theirs): check every axis value on its "
+                  "grid");
   cmd->add_flag("--force", args.force, "replace an existing --out that is not this study's merged CSV (never an input)");
   cmd->callback([&action] { action = [] { return run_merge(args); }; });
 }

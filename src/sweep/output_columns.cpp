@@ -1,6 +1,9 @@
 #include "gallop/sweep/output_columns.hpp"
 
 #include <cmath>
+#include <string>
+
+#include "gallop/engine/run.hpp"
 
 namespace gallop {
 namespace {
@@ -101,7 +104,60 @@ constexpr OutputColumn basin_table[] = {
      [](const PointResult& r, int) { return V(r.basins.chaotic_fraction); }},
 };
 
+// Every name an enum's to_string gives (its switch is the single list; "?" past the last).
+template <class Enum>
+std::vector<std::string> enum_names() {
+  std::vector<std::string> names;
+  for (int i = 0; i < 256; ++i)
+    if (const std::string n = to_string(static_cast<Enum>(i)); n != "?") names.push_back(n);
+  return names;
+}
+
+// A point on which every accessor returns a value (two feet, periodic, stability computed,
+// friction and compliant summaries filled): field_kind reads the alternative off it.
+PointResult probe_point() {
+  PointResult r;
+  r.feet = max_feet;
+  r.gamma.fill(1);
+  SimulationSummary& s = r.run;
+  s.classification.motion = MotionClass::periodic;
+  s.lyapunov.computed = s.floquet.computed = true;
+  s.lyapunov.per_point = s.floquet.max_modulus = s.speed_m_s = s.speed_stderr_m_s = 0;
+  for (std::vector<double>* v : {&s.contact_fraction, &s.contact_force_mean_n, &s.contact_force_peak_n,
+                                 &s.mean_indentation_m, &s.slip_fraction})
+    v->assign(max_feet, 0.0);
+  return r;
+}
+
 }  // namespace
+
+FieldKind field_kind(const OutputColumn& column) {
+  static const PointResult probe = probe_point();
+  const ColumnValue v = column.value(probe, 0);
+  if (std::holds_alternative<double>(v)) return FieldKind::real;
+  if (std::holds_alternative<std::int64_t>(v)) return FieldKind::integer;
+  if (std::holds_alternative<bool>(v)) return FieldKind::flag;
+  return FieldKind::word;
+}
+
+std::vector<std::string> column_words(const OutputColumn& column) {
+  if (column.name == "class" || column.name == "top_class") {
+    std::vector<std::string> words = enum_names<MotionClass>();
+    if (column.name == "class") words.emplace_back(failed_class);
+    return words;
+  }
+  if (column.name == "unsettled_reason") {
+    // unsettled_reason(): a bound that ended the run names the bound (RunEnd, except
+    // observer: the run completed), any other reason itself (none: "").
+    std::vector<std::string> words;
+    for (const std::string& w : enum_names<UnsettledReason>())
+      if (w != to_string(UnsettledReason::run_ended)) words.push_back(w);
+    for (const std::string& w : enum_names<RunEnd>())
+      if (w != to_string(RunEnd::observer)) words.push_back(w);
+    return words;
+  }
+  return {};
+}
 
 std::span<const OutputColumn> point_columns() { return point_table; }
 std::span<const OutputColumn> basin_columns() { return basin_table; }

@@ -13,23 +13,13 @@
 #include "gallop/design/design_keys.hpp"
 #include "gallop/design/errors.hpp"
 #include "gallop/sweep/output_columns.hpp"
+#include "gallop/sweep/sweep_row_check.hpp"
 #include "sweep_internal.hpp"
 
 namespace gallop {
 namespace {
 
-void append_field(std::string& out, std::string_view text) {
-  if (text.find_first_of(",\"\n\r") == std::string_view::npos) {
-    out += text;
-    return;
-  }
-  out += '"';
-  for (char c : text) {
-    if (c == '"') out += '"';
-    out += c;
-  }
-  out += '"';
-}
+using detail::append_field;
 
 void append_number(std::string& out, double v) {
   if (v == v) detail::append_shortest(out, v);  // NaN: empty field
@@ -296,7 +286,8 @@ void append_csv_row(std::string& out, const Study& study, std::int64_t index, co
     append_field(out, *v[a]);
   }
   if (r.failed) {
-    out += ",failed";
+    out += ',';
+    out += failed_class;
     out.append(static_cast<std::size_t>(result_columns_of(study) - 1), ',');
     out += '\n';
     return;
@@ -369,15 +360,65 @@ std::string header_difference(const std::string& got, const std::string& want, c
 }
 }  // namespace
 
-std::int64_t merge_shards(const std::vector<MergeInput>& inputs, std::ostream& out) {
+namespace {
+struct Source {
+  const MergeInput* input = nullptr;
+  FirstLine first;
+  std::int64_t line = 2;  // lines read so far
+  std::int64_t rows = 0;
+  std::string notes;      // its provenance lines
+};
+
+constexpr std::string_view version_prefix = "# version=";
+
+// A shard's version: its first `# version=` line's text ("unknown" without one).
+std::string version_of(const std::string& notes) {
+  const std::size_t at = notes.rfind(version_prefix, 0) == 0 ? 0 : notes.find("\n" + std::string(version_prefix));
+  if (at == std::string::npos) return "unknown";
+  const std::size_t from = at + (at == 0 ? 0 : 1) + version_prefix.size();
+  return notes.substr(from, notes.find('\n', from) - from);
+}
+
+// Shard numbers as ranges: 1-3,5.
+std::string shard_ranges(const std::vector<std::int64_t>& ks) {
+  std::string s;
+  for (std::size_t i = 0; i < ks.size();) {
+    std::size_t j = i;
+    while (j + 1 < ks.size() && ks[j + 1] == ks[j] + 1) ++j;
+    s += (s.empty() ? "" : ",") + std::to_string(ks[i]) + (j > i ? "-" + std::to_string(ks[j]) : "");
+    i = j + 1;
+  }
+  return s;
+}
+
+// The merged file's provenance lines: shard 1's (they hold nothing shard-specific), its
+// version line replaced by `# version=V shards=K..` for each version when the shards'
+// differ (`mixed` then lists them).
+std::string merged_notes(const std::vector<Source*>& by_shard, std::string& mixed) {
+  std::vector<std::pair<std::string, std::vector<std::int64_t>>> versions;
+  for (const Source* s : by_shard) {
+    const std::string v = version_of(s->notes);
+    auto it = std::find_if(versions.begin(), versions.end(), [&v](const auto& e) { return e.first == v; });
+    if (it == versions.end()) it = versions.insert(versions.end(), {v, {}});
+    it->second.push_back(s->first.shard.index);
+  }
+  const std::string& first = by_shard.front()->notes;
+  if (versions.size() == 1) return first;
+  std::string lines;
+  for (const auto& [v, ks] : versions) {
+    lines += std::string(version_prefix) + v + " shards=" + shard_ranges(ks) + "\n";
+    mixed += (mixed.empty() ? "" : "; ") + v + ": shard" + (ks.size() > 1 ? "s " : " ") + shard_ranges(ks);
+  }
+  std::size_t at = first.rfind(version_prefix, 0) == 0 ? 0 : first.find("\n" + std::string(version_prefix));
+  if (at == std::string::npos) return lines + first;
+  if (at > 0) ++at;
+  return first.substr(0, at) + lines + first.substr(first.find('\n', at) + 1);
+}
+}  // namespace
+
+std::int64_t merge_shards(const std::vector<MergeInput>& inputs, std::ostream& out, const Study* study,
+                          std::string* mixed_versions) {
   if (inputs.empty()) throw InputError("merge", "no shard files given");
-  struct Source {
-    const MergeInput* input = nullptr;
-    FirstLine first;
-    std::int64_t line = 2;  // lines read so far
-    std::int64_t rows = 0;
-    std::string notes;      // its provenance lines
-  };
   std::vector<Source> sources;
   std::string header;
   for (const MergeInput& m : inputs) {
@@ -426,13 +467,19 @@ std::int64_t merge_shards(const std::vector<MergeInput>& inputs, std::ostream& o
       throw InputError("shard " + std::to_string(k + 1) + "/" + std::to_string(n),
                        "missing: none of the " + std::to_string(inputs.size()) + " files given is this shard of study " +
                            sources.front().first.fingerprint);
+  const std::string& fingerprint = sources.front().first.fingerprint;
+  if (study && (hex(study->fingerprint) != fingerprint || study->points != total))
+    throw InputError(study->source, "is not the study of the shards (its fingerprint " + hex(study->fingerprint) + ", " +
+                                        std::to_string(study->points) + " points; the shards': " + fingerprint + ", " +
+                                        std::to_string(total) + " points)");
+  const SweepRowCheck check(header, study, sources.front().input->name);
   // Fields per row: from the header.
   int columns = 1;
   for (char c : header) columns += c == ',';
 
-  // The whole run's preamble: shard 1's provenance lines (they hold nothing shard-specific).
-  out << first_line_text(sources.front().first.fingerprint, total, Shard{1, 1}) << by_shard.front()->notes << header
-      << '\n';
+  std::string mixed;
+  out << first_line_text(fingerprint, total, Shard{1, 1}) << merged_notes(by_shard, mixed) << header << '\n';
+  if (mixed_versions) *mixed_versions = mixed;
   std::string line;
   bool terminated = false;
   for (std::int64_t g = 0; g < total; ++g) {
@@ -446,11 +493,17 @@ std::int64_t merge_shards(const std::vector<MergeInput>& inputs, std::ostream& o
     std::int64_t index = -1;
     if (!terminated)
       throw InputError(name + ":" + std::to_string(s.line), "torn last line: the shard is incomplete");
+    const std::string where = name + ":" + std::to_string(s.line);
     if (!parse_index(line, index) || count_fields(line) != columns)
-      throw InputError(name + ":" + std::to_string(s.line), "malformed row");
+      throw InputError(where, "malformed row (" + std::string(count_fields(line) < 0 ? "an open quote" : "no index") +
+                                  (count_fields(line) == columns || count_fields(line) < 0
+                                       ? ")"
+                                       : ", or " + std::to_string(count_fields(line)) + " fields, the header " +
+                                             std::to_string(columns) + ")"));
     if (index != g)
-      throw InputError(name + ":" + std::to_string(s.line), "expected point " + std::to_string(g) + ", found point " +
-                                                              std::to_string(index) + " (a point lost or duplicated)");
+      throw InputError(where, "expected point " + std::to_string(g) + ", found point " + std::to_string(index) +
+                                  " (a point lost or duplicated)");
+    if (const std::string why = check.problem(line, g); !why.empty()) throw InputError(where, why);
     out << line << '\n';
     ++s.rows;
   }

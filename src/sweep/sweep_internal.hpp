@@ -25,6 +25,20 @@ inline void append_integer(std::string& out, std::int64_t v) {
   out.append(buf, p);
 }
 
+// One CSV field: as is, or quoted ("" for a quote) when it holds a comma, quote or line end.
+inline void append_field(std::string& out, std::string_view text) {
+  if (text.find_first_of(",\"\n\r") == std::string_view::npos) {
+    out += text;
+    return;
+  }
+  out += '"';
+  for (char c : text) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  out += '"';
+}
+
 // 64-bit FNV-1a: a stable content hash (not cryptographic; it tells studies apart).
 class Fnv1a {
  public:

@@ -48,4 +48,17 @@ int field_count(std::span<const OutputColumn> columns);
 // The CSV name of foot `foot`'s field of a column (its name unless per_foot).
 std::string field_name(const OutputColumn& column, int foot);
 
+// The class field of a point whose evaluation threw (every other result field empty).
+inline constexpr std::string_view failed_class = "failed";
+
+// What a column's fields hold, as its accessor returns it (read on a point where every
+// column has a value); any field may also be empty (not available). A real is written
+// shortest round-trip, NaN as empty (never "nan"), infinities as inf and -inf.
+enum class FieldKind : std::uint8_t { real, integer, flag, word };
+FieldKind field_kind(const OutputColumn& column);
+// The words a text column is written with, from the code's own names: class every
+// MotionClass and failed_class; top_class every MotionClass; unsettled_reason every
+// reason and run bound it can name ("" too). Empty: any text.
+std::vector<std::string> column_words(const OutputColumn& column);
+
 }  // namespace gallop

@@ -85,7 +85,13 @@ struct MergeInput {
 };
 // Interleave complete shards of one study back into grid order, streaming. Throws
 // InputError naming the file for a foreign study, a repeated or missing shard, a
-// torn, incomplete or out-of-order shard. Returns the points written.
-std::int64_t merge_shards(const std::vector<MergeInput>& inputs, std::ostream& out);
+// torn, incomplete or out-of-order shard, and naming the file and line for a row this
+// gallop does not write (SweepRowCheck: class names, numbers; with `study`, whose
+// fingerprint must be the shards', every axis value on its grid). The provenance lines
+// are shard 1's; when the shards' `# version=` lines differ, one `# version=V shards=K,..`
+// line per version replaces it and `mixed_versions` (if given) lists them, else it is
+// left empty. Returns the points written.
+std::int64_t merge_shards(const std::vector<MergeInput>& inputs, std::ostream& out, const Study* study = nullptr,
+                          std::string* mixed_versions = nullptr);
 
 }  // namespace gallop
