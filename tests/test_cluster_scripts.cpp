@@ -27,6 +27,9 @@ transient = 50
 impacts = 50
 )";
 
+// Parses, so the scripts submit it, but every sweep of it stops at its grid check (exit 2).
+const char* grid_fails_study = "axes = [ {key = \"stator.density\", values = [1e-300]} ]\n";
+
 std::string scratch(const std::string& name) { return scratch_dir() + "/cluster_" + name; }
 
 int shell(const std::string& cmd) {
@@ -64,8 +67,9 @@ TEST_CASE("slurm: an array of shards and a dependent merge give the plain sweep'
 }
 
 TEST_CASE("slurm: a bad study fails every task and the merge never runs", "[cluster]") {
+  // It parses (the submission's check passes) but its grid point fails the sweep's check.
   const std::string study = scratch("slurm_bad.toml");
-  write_file(study, "axes = [ {key = \"table.gama\", values = [2]} ]\n");
+  write_file(study, grid_fails_study);
   const std::string out = scratch("slurm_bad_out.csv"), state = scratch("slurm_bad_state");
   fs::remove_all(state);
   fs::remove(out);
@@ -74,7 +78,7 @@ TEST_CASE("slurm: a bad study fails every task and the merge never runs", "[clus
   CHECK_FALSE(fs::exists(out));
   CHECK(slurp(state + "/log").find("skipped") != std::string::npos);
   // Each task's log names the culprit key.
-  CHECK(slurp(state + "/job_1001_1.out").find("table.gama") != std::string::npos);
+  CHECK(slurp(state + "/job_1001_1.out").find("stator.density") != std::string::npos);
 }
 
 TEST_CASE("cluster scripts refuse bad arguments with exit code 2", "[cluster]") {
@@ -88,14 +92,18 @@ TEST_CASE("cluster scripts refuse bad arguments with exit code 2", "[cluster]") 
   }
   // No sbatch on PATH: a clear refusal, not a half-submitted job.
   // (An empty PATH, the shell named directly: this machine may have a real sbatch in /usr/bin.)
-  CHECK(shell("PATH=/nonexistent /bin/bash " + tools + "sweep_slurm.sh s.toml 2 o.csv >/dev/null 2>&1") == 2);
+  const std::string study = scratch("args.toml");
+  write_file(study, small_table_study);
+  const std::string log = scratch("args.log");
+  CHECK(shell("PATH=/nonexistent /bin/bash " + tools + "sweep_slurm.sh " + study + " 2 o.csv >" + log + " 2>&1") == 2);
+  CHECK_THAT(slurp(log), gallop::test::contains_text("sbatch not found"));
 }
 
 TEST_CASE("slurm: without -c a task asks for what the partition's nodes have, or nothing is submitted",
           "[cluster]") {
   // A bad study: each task fails at once, so only the submission is exercised.
   const std::string study = scratch("slurm_fit.toml");
-  write_file(study, "axes = [ {key = \"table.gama\", values = [2]} ]\n");
+  write_file(study, grid_fails_study);
   const std::string out = scratch("slurm_fit_out.csv"), state = scratch("slurm_fit_state");
   const std::string script = std::string(GALLOP_SOURCE_DIR) + "/tools/sweep_slurm.sh " + study + " 2 " + out;
   // What the array job got: min(4, the most CPUs a node has, its memory / 256M), or the user's.
@@ -132,4 +140,94 @@ TEST_CASE("slurm: without -c a task asks for what the partition's nodes have, or
     CHECK(text.find(r.reason) != std::string::npos);
     CHECK_FALSE(fs::exists(state + "/last_id"));
   }
+}
+
+// Issue 30, item 7: every argument checked before anything runs or is submitted.
+TEST_CASE("parallel: N 010 is ten shards (decimal), merged to the plain sweep's CSV", "[cluster]") {
+  const std::string study = scratch("par.toml");
+  write_file(study, small_table_study);
+  const std::string ref = scratch("par_ref.csv"), out = scratch("par_out.csv"), log = scratch("par_jobs.log");
+  REQUIRE(run_cli("sweep " + study + " --quiet --out " + ref).exit_code == 0);
+  fs::remove(out);
+  fs::remove(log);
+  // The stand-in parallel (tests/fake_parallel) first on PATH: no GNU parallel needed.
+  REQUIRE(shell("PATH=" + std::string(GALLOP_SOURCE_DIR) + "/tests/fake_parallel:$PATH FAKE_PARALLEL_LOG=" + log +
+                " GALLOP=" + GALLOP_BINARY + " " + GALLOP_SOURCE_DIR + "/tools/sweep_parallel.sh " + study +
+                " 010 " + out + " >/dev/null 2>&1") == 0);
+  CHECK(count_lines(slurp(log)) == 10);
+  CHECK(slurp(log).find("--shard 10/10 ") != std::string::npos);
+  CHECK(slurp(out) == slurp(ref));
+  for (int k = 1; k <= 10; ++k) CHECK_FALSE(fs::exists(out + ".shard-" + std::to_string(k) + "-of-10.csv"));
+}
+
+TEST_CASE("cluster scripts check N, the study, OUT and their options before running or submitting",
+          "[cluster]") {
+  const std::string tools = std::string(GALLOP_SOURCE_DIR) + "/tools/";
+  const std::string dir = scratch("check");
+  fs::remove_all(dir);
+  fs::create_directories(dir + "/folder");
+  const std::string study = dir + "/s.toml", out = dir + "/o.csv";
+  write_file(study, small_table_study);
+  write_file(dir + "/bad.toml", "axes = [ {key = \"table.gama\", values = [2]} ]\n");
+  write_file(dir + "/s{.}.toml", small_table_study);
+  const std::string state = dir + "/state", jobs = dir + "/jobs.log", log = dir + "/err.log";
+  const std::string env = slurm_env(state) + "PATH=" + std::string(GALLOP_SOURCE_DIR) +
+                          "/tests/fake_parallel:$PATH FAKE_PARALLEL_LOG=" + jobs + " ";
+  struct Bad {
+    std::string args, why;
+  };
+  const std::vector<Bad> common = {
+      {study + " 00 " + out, "between 1 and 10000"},
+      {study + " 0 " + out, "between 1 and 10000"},
+      {study + " 10001 " + out, "between 1 and 10000"},
+      {study + " 99999999999999999999 " + out, "between 1 and 10000"},
+      {study + " 0x10 " + out, "positive decimal integer"},
+      {study + " 1e3 " + out, "positive decimal integer"},
+      {study + " ' 2' " + out, "positive decimal integer"},
+      {study + " '' " + out, "positive decimal integer"},
+      {dir + "/missing.toml 2 " + out, "no such file"},
+      {dir + "/folder 2 " + out, "is a folder"},
+      {"/dev/null 2 " + out, "not a regular file"},
+      {dir + "/bad.toml 2 " + out, "table.gama"},
+      {study + " 2 ''", "OUT is empty"},
+      {"'' 2 " + out, "STUDY is empty"},
+      {study + " 2 " + dir + "/nowhere/o.csv", "does not exist"},
+      {study + " 2 " + dir + "/folder", "is a folder"},
+      {study + " 2 " + dir + "/folder/", "names a folder"},
+  };
+  std::vector<Bad> cases;  // {the command after tools/, the reason}
+  for (const Bad& b : common) {
+    cases.push_back({"sweep_parallel.sh " + b.args, b.why});
+    cases.push_back({"sweep_slurm.sh " + b.args, b.why});
+  }
+  for (const std::string& o : {dir + "/o{}.csv", dir + "/o{#}.csv", dir + "/o{=1=}.csv"})
+    cases.push_back({"sweep_parallel.sh " + study + " 2 " + o, "GNU parallel would replace"});
+  cases.push_back({"sweep_parallel.sh '" + dir + "/s{.}.toml' 2 " + out, "GNU parallel would replace"});
+  cases.push_back({"THREADS=0", "THREADS"});
+  cases.push_back({"JOBS=x", "JOBS"});
+  for (const std::string& o : {"--array=1-2", "-a 1-2", "-a1-2", "--arr=3", "--dependency=afterok:1", "-d singleton"})
+    cases.push_back({"sweep_slurm.sh " + study + " 2 " + out + " " + o, "this script's"});
+  for (const Bad& bad : cases) {
+    // "VAR=value": the environment of a parallel run with good arguments.
+    const std::string cmd = bad.args.find('=') != std::string::npos && bad.args.find(' ') == std::string::npos
+                                ? bad.args + " " + tools + "sweep_parallel.sh " + study + " 2 " + out
+                                : tools + bad.args;
+    INFO(cmd);
+    fs::remove_all(state);
+    fs::remove(jobs);
+    CHECK(shell(env + cmd + " >" + log + " 2>&1") == 2);
+    const std::string text = slurp(log);
+    CHECK(count_lines(text) == 1);
+    CHECK_THAT(text, gallop::test::contains_text(bad.why));
+    CHECK_FALSE(fs::exists(state + "/last_id"));  // nothing submitted
+    CHECK_FALSE(fs::exists(jobs));                // nothing run
+    CHECK_FALSE(fs::exists(out));
+  }
+  // The same arguments, well formed, do run (the checks refuse nothing good).
+  CHECK(shell(env + tools + "sweep_parallel.sh " + study + " 2 " + out + " >" + log + " 2>&1") == 0);
+  CHECK(fs::exists(out));
+  fs::remove(out);
+  fs::remove_all(state);
+  CHECK(shell(env + tools + "sweep_slurm.sh " + study + " 2 " + out + " -c 1 >" + log + " 2>&1") == 0);
+  CHECK(fs::exists(out));
 }

@@ -1,11 +1,12 @@
 # Argument checks shared by tools/sweep_parallel.sh and tools/sweep_slurm.sh (sourced;
 # $prog names the script in messages). Each check prints one line and returns 1 on a bad
-# argument, so the caller exits 2 before it runs, writes or submits anything.
+# argument, so the caller exits 2 before it runs, writes or submits anything. Bash only
+# (no external command: they work with any PATH).
 
 max_shards=10000  # N: each shard is a file the merge holds open, and a Slurm array task
 
 # Text of an argument for a message: one line, control bytes as '?'.
-shown() { printf '%s' "$1" | tr -c '[:print:]' '?'; }
+shown() { printf '%s' "${1//[^[:print:]]/?}"; }
 
 # count_arg NAME VALUE MAX: prints VALUE as a decimal integer in [1, MAX] (leading zeros
 # read as decimal, so 010 is 10, never octal 8), or says why not.
@@ -43,7 +44,9 @@ check_paths() {
   fi
   case $out in */ | */. | */.. | . | ..) echo "$prog: OUT '$(shown "$out")' names a folder, not a file" >&2; return 1 ;; esac
   if [ -d "$out" ]; then echo "$prog: OUT '$(shown "$out")' is a folder, not a file" >&2; return 1; fi
-  dir=$(dirname -- "$out")
+  dir=${out%/*}
+  [ "$dir" != "$out" ] || dir=.
+  [ -n "$dir" ] || dir=/
   if [ ! -d "$dir" ]; then echo "$prog: OUT's folder '$(shown "$dir")' does not exist" >&2; return 1
   elif [ ! -w "$dir" ] || [ ! -x "$dir" ]; then echo "$prog: OUT's folder '$(shown "$dir")' is not writable" >&2; return 1
   fi
@@ -54,7 +57,8 @@ check_paths() {
 check_study() {
   local err
   if ! err=$("$1" columns "$2" 2>&1 >/dev/null); then
-    echo "${err:-$prog: gallop columns $(shown "$2") failed}" | head -n 1 >&2
+    err=${err%%$'\n'*}
+    echo "${err:-$prog: gallop columns $(shown "$2") failed}" >&2
     return 1
   fi
 }

@@ -78,7 +78,7 @@ case $mode in
     rm -f "${shards[@]}"
     echo "sweep_slurm: wrote $out"
     ;;
-  "" | -h | --help)
+  -h | --help)
     sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//' >&2
     exit 2
     ;;
@@ -88,7 +88,8 @@ case $mode in
     shift 3
     prog=sweep_slurm
     # shellcheck source=tools/sweep_args.sh
-    . "$(dirname "$0")/sweep_args.sh"
+    case $0 in */*) tools=${0%/*} ;; *) tools=. ;; esac
+    . "$tools/sweep_args.sh"
     n=$(count_arg N "$n" "$max_shards") || exit 2
     check_paths "$study" "$out" || exit 2
     # The script sets the array (1-N) and the merge's afterok dependency itself; sbatch
