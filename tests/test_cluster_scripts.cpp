@@ -194,6 +194,7 @@ TEST_CASE("cluster scripts check N, the study, OUT and their options before runn
       {study + " 2 " + dir + "/nowhere/o.csv", "does not exist"},
       {study + " 2 " + dir + "/folder", "is a folder"},
       {study + " 2 " + dir + "/folder/", "names a folder"},
+      {study + " 2 '" + dir + "/a\nb.csv'", "control character"},
   };
   std::vector<Bad> cases;  // {the command after tools/, the reason}
   for (const Bad& b : common) {

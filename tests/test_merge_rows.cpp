@@ -169,6 +169,30 @@ TEST_CASE("merge: every shard row is checked, a bad one named by file, line and 
     CHECK_THAT(r.err, contains_text("CRLF"));
     CHECK_FALSE(fs::exists(out));
   }
+  // A first line read loosely before (atoi, sscanf): 5x, +5, 6abc, 2/2junk are not gallop's.
+  for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
+           {"format=5", "format=5x"}, {"format=5", "format=+5"}, {"points=6", "points=6abc"},
+           {"shard=2/2", "shard=2/2junk"}, {"shard=2/2", "shard=2/+2"}}) {
+    INFO(to);
+    std::string text = good;
+    text.replace(text.find(from), from.size(), to);
+    write_file(bad, text);
+    const CliResult r = run_cli("merge " + s1 + " " + bad + " --out " + out);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, starts_with_text("gallop: " + bad + ": is not a gallop sweep CSV"));
+    CHECK_FALSE(fs::exists(out));
+  }
+  // An empty --study is refused, never read as "no study".
+  CHECK_THAT(run_cli("merge " + s1 + " " + s2 + " --study '' --out " + out).err,
+             starts_with_text("gallop: --study: empty file name"));
+  CHECK_FALSE(fs::exists(out));
+  // sweep --shard takes two decimal numbers only.
+  for (const std::string& shard : {"' 1/2'", "+1/2", "1/+2", "'1/2 '", "1/2x", "0x1/2"}) {
+    INFO(shard);
+    const CliResult r = run_cli("sweep " + study + " --quiet --shard " + shard + " --out " + dir + "/x.csv");
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, starts_with_text("gallop: --shard "));
+  }
   // --study of another study is refused, naming it.
   {
     write_file(dir + "/other.toml", std::string(table_study) + "max_events = 999\n");

@@ -37,6 +37,9 @@ check_paths() {
   local study=$1 out=$2 dir
   [ -n "$study" ] || { echo "$prog: STUDY is empty" >&2; return 1; }
   [ -n "$out" ] || { echo "$prog: OUT is empty (the merged CSV's file name)" >&2; return 1; }
+  case $study$out in
+    *[[:cntrl:]]*) echo "$prog: STUDY or OUT holds a control character (a newline?): '$(shown "$study")' '$(shown "$out")'" >&2; return 1 ;;
+  esac
   if [ ! -e "$study" ]; then echo "$prog: STUDY '$(shown "$study")': no such file" >&2; return 1
   elif [ -d "$study" ]; then echo "$prog: STUDY '$(shown "$study")' is a folder, not a study file" >&2; return 1
   elif [ ! -f "$study" ]; then echo "$prog: STUDY '$(shown "$study")' is not a regular file" >&2; return 1

@@ -26,6 +26,7 @@ struct MergeArgs {
   std::vector<std::string> shards;
   std::string out;
   std::string study;
+  bool study_given = false;
   bool force = false;
 };
 
@@ -67,7 +68,10 @@ int run_merge(const MergeArgs& a) {
       throw InputError("--out " + a.out, "is the input " + path + " itself; the merge would overwrite its own input");
   }
   std::optional<Study> study;
-  if (!a.study.empty()) study = parse_study(read_text_file(a.study), a.study);
+  if (a.study_given) {
+    if (a.study.empty()) throw InputError("--study", "empty file name");
+    study = parse_study(read_text_file(a.study), a.study);
+  }
   OutputFile out(a.out, "--out");
   std::string mixed;  // the shards' versions, when they differ
   const std::int64_t points = merge_shards(inputs, out.stream(), study ? &*study : nullptr, &mixed);
@@ -99,11 +103,14 @@ void add_merge_command(CLI::App& app, Action& action) {
   static MergeArgs args;
   cmd->add_option("shards", args.shards, "shard CSV files, in any order")->required();
   cmd->add_option("--out", args.out, "merged CSV file")->required();
-  cmd->add_option("--study", args.study,
+  auto* study = cmd->add_option("--study", args.study,
                   "the study TOML the shards are of (its fingerprint must be theirs): check every axis value on its "
                   "grid");
   cmd->add_flag("--force", args.force, "replace an existing --out that is not this study's merged CSV (never an input)");
-  cmd->callback([&action] { action = [] { return run_merge(args); }; });
+  cmd->callback([&action, study] {
+    args.study_given = study->count() > 0;
+    action = [] { return run_merge(args); };
+  });
 }
 
 }  // namespace gallop::cli

@@ -27,6 +27,7 @@
 #include <functional>
 #include <cerrno>
 #include <chrono>
+#include <charconv>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -92,9 +93,15 @@ class StopSignals {
 
 Shard parse_shard(const std::string& text) {
   Shard s;
+  // Two decimal numbers and nothing else (no sign, no spaces: " 1/2" and "+1/2" too).
+  const std::size_t slash = text.find('/');
+  const auto number = [&text](std::size_t from, std::size_t to, long long& v) {
+    const auto [p, ec] = std::from_chars(text.data() + from, text.data() + to, v);
+    return from < to && text[from] != '-' && ec == std::errc() && p == text.data() + to;
+  };
   long long k = 0, n = 0;
-  char tail = 0;
-  if (std::sscanf(text.c_str(), "%lld/%lld%c", &k, &n, &tail) != 2 || k < 1 || n < 1 || k > n || n > 1'000'000)
+  if (slash == std::string::npos || !number(0, slash, k) || !number(slash + 1, text.size(), n) || k < 1 || n < 1 ||
+      k > n || n > 1'000'000)
     throw InputError("--shard " + text, "expected K/N with 1 <= K <= N <= 1000000 (e.g. --shard 2/8)");
   s.index = k;
   s.count = n;

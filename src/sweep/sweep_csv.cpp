@@ -95,12 +95,22 @@ bool parse_first_line(const std::string& line, FirstLine& f) {
     const std::size_t eq = tok.find('=');
     if (eq == std::string::npos) return false;
     const std::string k = tok.substr(0, eq), v = tok.substr(eq + 1);
-    long long a = 0, b = 0;
-    if (k == "format") f.format = std::atoi(v.c_str());
-    else if (k == "points") f.points = std::atoll(v.c_str());
-    else if (k == "shard") {
-      if (std::sscanf(v.c_str(), "%lld/%lld", &a, &b) != 2) return false;
-      f.shard = {a, b};
+    // Whole decimal numbers only, as written (5x, +5 or 2/3junk are not this line).
+    const auto number = [](std::string_view t, std::int64_t& out) {
+      const auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), out);
+      return ec == std::errc() && p == t.data() + t.size() && !t.empty() && t[0] != '-';
+    };
+    std::int64_t format = 0;
+    if (k == "format") {
+      if (!number(v, format) || format > 1000) return false;
+      f.format = static_cast<int>(format);
+    } else if (k == "points") {
+      if (!number(v, f.points)) return false;
+    } else if (k == "shard") {
+      const std::size_t slash = v.find('/');
+      if (slash == std::string::npos || !number(std::string_view(v).substr(0, slash), f.shard.index) ||
+          !number(std::string_view(v).substr(slash + 1), f.shard.count))
+        return false;
     } else if (k == "fingerprint") f.fingerprint = v;
   }
   return f.format > 0 && f.points >= 0 && f.shard.count >= 1 && f.shard.index >= 1 &&
@@ -494,12 +504,11 @@ std::int64_t merge_shards(const std::vector<MergeInput>& inputs, std::ostream& o
     if (!terminated)
       throw InputError(name + ":" + std::to_string(s.line), "torn last line: the shard is incomplete");
     const std::string where = name + ":" + std::to_string(s.line);
-    if (!parse_index(line, index) || count_fields(line) != columns)
-      throw InputError(where, "malformed row (" + std::string(count_fields(line) < 0 ? "an open quote" : "no index") +
-                                  (count_fields(line) == columns || count_fields(line) < 0
-                                       ? ")"
-                                       : ", or " + std::to_string(count_fields(line)) + " fields, the header " +
-                                             std::to_string(columns) + ")"));
+    const int fields = count_fields(line);
+    if (fields < 0) throw InputError(where, "malformed row: an open quote");
+    if (fields != columns)
+      throw InputError(where, "malformed row: " + std::to_string(fields) + " fields, the header " + std::to_string(columns));
+    if (!parse_index(line, index)) throw InputError(where, "malformed row: no index (a whole number) first");
     if (index != g)
       throw InputError(where, "expected point " + std::to_string(g) + ", found point " + std::to_string(index) +
                                   " (a point lost or duplicated)");
