@@ -58,6 +58,9 @@ bool has_unit_complex_pair(const std::vector<std::complex<double>>& mu) {
   return false;
 }
 
+// The scaled arclength to which a change of the sequence of events is located.
+constexpr double boundary_step = 1e-6;
+
 template <class Engine>
 class Tracer {
  public:
@@ -180,6 +183,13 @@ class Tracer {
     }
     if (!sequence_changed) {
       w.end = "failure: no corrector converges (" + a.failure + ")";
+      return;
+    }
+    // A long step can cut across a fold or a bend of the branch (the tangent's plane meets
+    // it beyond, or not near the predictor), where the orbit on the way keeps its sequence:
+    // the change is believed, and bisected, only over a step of the bisection's resolution.
+    if (w.ds > boundary_step) {
+      w.ds = std::max(0.5 * w.ds, boundary_step);
       return;
     }
     Boundary b = boundary(w.corr, s0, *w.t, w.ds);
@@ -389,7 +399,7 @@ class Tracer {
     bool have = false;
     for (int it = 0; it < 200; ++it) {
       const double la = sys.lambda_of(sa.x), lb = sys.lambda_of(s0.x + b * t);
-      if ((std::fabs(la - lb) <= lambda_tolerance(la) && b - a <= 1e-6) || b - a <= 1e-15) break;
+      if ((std::fabs(la - lb) <= lambda_tolerance(la) && b - a <= boundary_step) || b - a <= 1e-15) break;
       const double c = 0.5 * (a + b);
       Attempt at = corr.solve(s0.x + c * t, t, t.dot(s0.x) + c);
       if (keeps_sequence(at, s0, s0.x + c * t, c)) {

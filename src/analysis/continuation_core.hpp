@@ -298,8 +298,19 @@ class Corrector {
     std::optional<Sample> best;
     constexpr double stall = 10;
     const double ctol = 1e-12 * std::max(1.0, std::fabs(target));
+    Eigen::VectorXd dx;
     for (int it = 0; it <= it_; ++it) {
       a.s = sys_.sample(x, true);
+      // A Newton step onto a map that fails (a foot struck first, or one through the
+      // floor: the iterate left the orbit's sequence of events): halved back towards the
+      // last iterate, whose map ran.
+      bool backtracked = false;
+      for (int h = 0; it > 0 && !a.s.map.ok && h < backtracks; ++h) {
+        dx *= 0.5;
+        x -= dx;
+        a.s = sys_.sample(x, true);
+        backtracked = true;
+      }
       if (it == 0) {
         a.first_map_ok = a.s.map.ok;
         a.first_itinerary = a.s.map.itinerary;
@@ -319,7 +330,9 @@ class Corrector {
       }
       // At the rounding floor (near a fold the map's rounding moves the orbit most):
       // Newton no longer gains, within a factor `stall` of the tolerance: take the best.
-      if (best && a.s.norm > 0.5 * best->norm && best->norm <= stall) {
+      // (Not where the step was cut short to keep the map running: that is the edge of the
+      // orbit's domain, not a rounding floor.)
+      if (!backtracked && best && a.s.norm > 0.5 * best->norm && best->norm <= stall) {
         a.s = std::move(*best);
         a.ok = true;
         return a;
@@ -327,7 +340,7 @@ class Corrector {
       if (!best || a.s.norm < best->norm) best = a.s;
       if (it == it_ || !(a.s.norm < 1e6 * last)) break;
       last = std::min(last, a.s.norm);
-      const Eigen::VectorXd dx = step(a.s, c, constraint);
+      dx = step(a.s, c, constraint);
       if (!dx.allFinite()) {
         a.failure = "singular corrector system";
         return a;
@@ -361,6 +374,7 @@ class Corrector {
     }
   }
 
+  static constexpr int backtracks = 8;
   const System& sys_;
   int it_;
 };

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 
@@ -45,6 +46,41 @@ State section_to_state(const TangentModel& model, int foot, const SectionState& 
   return s;
 }
 
+FloorClearance floor_clearance(const ContactSystem& system, const State& s) {
+  constexpr double eps = std::numeric_limits<double>::epsilon();
+  FloorClearance out;
+  const double sp = std::sin(s.time.phase), cp = std::cos(s.time.phase);
+  for (int i = 0; i < system.feet; ++i) {
+    const double gap = system.gap(s.body, i, sp, cp);
+    const double level = 1e-12 * system.length_scale() +
+                         8 * eps * (std::fabs(s.body.height) + std::fabs(system.lever[i] * s.body.pitch) +
+                                    std::fabs(system.amplitude[i]));
+    if (gap < out.gap) out.gap = gap, out.foot = i;
+    if (gap < -level) out.through = true;
+  }
+  return out;
+}
+
+namespace {
+
+// The map's check of a state of the orbit (the section state: `event` 0): false, with the
+// failure said, when a foot is through the floor.
+bool clear_of_floor(const ContactSystem& system, const State& s, std::int64_t event, ReturnMap& out) {
+  const FloorClearance c = floor_clearance(system, s);
+  if (c.gap < out.floor_gap) out.floor_gap = c.gap, out.floor_foot = c.foot;
+  if (!c.through) return true;
+  char text[96];
+  if (event == 0)
+    std::snprintf(text, sizeof text, "foot %d is below the floor (gap %.3g m) at the section impact", c.foot, c.gap);
+  else
+    std::snprintf(text, sizeof text, "foot %d is below the floor (gap %.3g m) after event %lld", c.foot, c.gap,
+                  static_cast<long long>(event));
+  out.failure = text;
+  return false;
+}
+
+}  // namespace
+
 template <LinearisableEngine Engine>
 ReturnMap return_map(const Engine& engine, const TangentModel& model, int foot, const SectionState& z, int impacts,
                      bool jacobian, std::int64_t max_events) {
@@ -53,6 +89,7 @@ ReturnMap return_map(const Engine& engine, const TangentModel& model, int foot, 
   const double omega = model.omega();
   State st = section_to_state(model, foot, z);
   out.start = st.time;
+  if (!clear_of_floor(model.system(), st, 0, out)) return out;
   // Start: dx(t0) = dx0/dz dz - f+ dt0, dt0 = dphi / omega.
   TangentMatrix Phi = TangentMatrix::Zero(d, d);
   if (jacobian) {
@@ -84,6 +121,7 @@ ReturnMap return_map(const Engine& engine, const TangentModel& model, int foot, 
       Phi = model.jump(prev, ev) * Phi_minus;
     }
     prev = ev.state;
+    if (!clear_of_floor(model.system(), ev.state, n + 1, out)) return out;
     if (ev.kind == EventKind::stick) out.sticks = true;
     if (ev.kind != EventKind::impact) continue;
     if (++count < impacts) continue;
@@ -216,11 +254,16 @@ PeriodicOrbit solve_periodic_orbit(const Engine& engine, const TangentModel& mod
       break;
     }
     double lambda = 1;
-    bool accepted = false;
+    bool accepted = false, ran = false;
+    std::string blocked;
     for (int h = 0; h < options.step_halvings; ++h, lambda *= 0.5) {
       const SectionState zt = from_vector(model, to_vector(model, z) + lambda * step);
       ReturnMap rt = return_map(engine, model, foot, zt, impacts, true);
-      if (!rt.ok) continue;
+      if (!rt.ok) {
+        blocked = rt.failure;
+        continue;
+      }
+      ran = true;
       Residual rest = residual(model, zt, rt, cycles);
       if (rest.norm < res.norm || rest.norm <= options.tolerance) {
         z = zt;
@@ -231,6 +274,14 @@ PeriodicOrbit solve_periodic_orbit(const Engine& engine, const TangentModel& mod
       }
     }
     if (!accepted) {
+      // Every step, however short, leaves the map's sequence of events (a foot through the
+      // floor, another foot struck first): z sits on the edge of the orbit's domain with
+      // the fixed point beyond it, not at a rounding floor.
+      if (!ran) {
+        out.failure = "Newton blocked at residual " + std::to_string(res.norm) + ": " + blocked;
+        out.blocked = true;
+        break;
+      }
       // Rounding floor reached: accept if the residual is already tiny.
       if (res.norm < options.floor_factor * options.tolerance || res.norm <= res.floor) break;
       out.failure = "Newton stalled at residual " + std::to_string(res.norm);
@@ -243,7 +294,8 @@ PeriodicOrbit solve_periodic_orbit(const Engine& engine, const TangentModel& mod
   out.jacobian = r.jacobian;
   out.multipliers = multipliers_of(r.jacobian);
   out.max_modulus = out.multipliers.empty() ? 0 : std::abs(out.multipliers.front());
-  out.converged = res.norm < options.floor_factor * options.tolerance || res.norm <= res.floor;
+  out.converged = out.blocked ? res.norm <= options.tolerance
+                              : res.norm < options.floor_factor * options.tolerance || res.norm <= res.floor;
   if (out.converged) out.failure.clear();
   else if (out.failure.empty()) out.failure = "no convergence in " + std::to_string(options.max_iterations) + " iterations";
   // Report the section phase in [0, 2 pi).

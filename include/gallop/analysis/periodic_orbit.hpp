@@ -10,7 +10,11 @@
 // phi = omega t mod 2 pi the impact phase; the height follows from the contact,
 // Y = -r_p theta - u_p(phi). The return map F takes z through the engine's own events
 // until the `impacts`-th following Newton impact (which must again be of foot p), K
-// drive periods later for a periodic orbit. Its Jacobian DF is analytic (tangent_map.hpp;
+// drive periods later for a periodic orbit. Every foot's gap is checked at the section
+// state and after every event: a section point that puts another foot below the floor
+// (its gap at foot p's strike negative) is no state of the orbit, and the map fails there
+// (floor_clearance; between events the engine's first-contact search keeps the gaps
+// non-negative). Its Jacobian DF is analytic (tangent_map.hpp;
 // docs/methods.md, "Periodic orbits"). Newton solves F(z) = z + (2 pi K, 0, ...) with
 // DF - I, damped by step halving, to NewtonOptions' tolerance or, when rounding binds,
 // rounding_floor. The Floquet multipliers are the eigenvalues of DF at the solution.
@@ -37,6 +41,16 @@ struct SectionState {
 // The state the section point z of foot `foot` stands for, at cycle 0.
 State section_to_state(const TangentModel& model, int foot, const SectionState& z);
 
+// The smallest gap of any foot in state s (m) and whose it is; `through` when it is below
+// the rounding level of the gap (the engine's contact resolution, 1e-12 of the length
+// scale, plus 8 eps of the gap's terms): a foot through the floor.
+struct FloorClearance {
+  double gap = std::numeric_limits<double>::infinity();
+  int foot = -1;
+  bool through = false;
+};
+FloorClearance floor_clearance(const ContactSystem& system, const State& s);
+
 struct ReturnMap {
   bool ok = false;
   std::string failure;          // why not (wrong foot, event bound, a foot stuck at the end)
@@ -49,6 +63,10 @@ struct ReturnMap {
   // same itinerary took the same sequence of impacts, sticks and lift-offs (continuation
   // ends a branch where it changes: grazing, sticking).
   std::uint64_t itinerary = 0;
+  // The smallest gap of any foot at the section state and after every event, m (the
+  // kink minimum of a foot that is not struck: its gap at another foot's strike).
+  double floor_gap = std::numeric_limits<double>::infinity();
+  int floor_foot = -1;          // whose
 };
 
 // Run the engine from section point z of `foot` through `impacts` Newton impacts.
@@ -83,6 +101,8 @@ struct PeriodicOrbit {
   std::vector<std::complex<double>> multipliers;  // eigenvalues of DF, largest modulus first
   double max_modulus = 0;
   bool sticks = false;          // the orbit contains a sticking phase
+  bool blocked = false;         // Newton stopped where every step's map failed (not converged
+                                // unless within tolerance: not a rounding floor)
 };
 
 // Newton shooting from the guess z of `foot`, for an orbit of `impacts` impacts over
