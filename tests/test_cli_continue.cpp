@@ -343,32 +343,104 @@ TEST_CASE("a chattering orbit's branch goes on where the resolved chatter count 
   CHECK(simulated(end * (1 + 1e-6))["period"] == 13);
 }
 
+namespace {
+
+// The heave-only crawler's single-foot 1/K gait of foot p in closed form (model.md s.3, s.4),
+// from `gallop modes` alone: foot i moves as u_i = V a_i sin(phi + psi_i) (V the drive
+// voltage, a_i its amplitude per volt); while only foot p strikes, the body is the bouncing
+// ball on the floor -u_p: every flight lasts T = 2 pi K / omega, leaves at v = g T / 2, and
+// Newton's law at the strike, v + u_p' = -e (-v + u_p'), gives u_p'(phi) = -r v,
+// r = (1-e)/(1+e). The stable orbit's strike phase: cos(phi + psi_p) = -V_K / V,
+// phi + psi_p + pi = +acos(V_K / V), V_K the fold (Gamma_K); the flip at Gamma_K,PD.
+struct SingleFootGait {
+  int p = 0;
+  double e = 0, omega = 0, g = 9.80665, v = 0;
+  double a[2] = {}, psi[2] = {};
+  double v_k = 0, v_pd = 0;  // fold, flip (V)
+  SingleFootGait(const nlohmann::json& modes, double volts, int foot, long long k, double restitution)
+      : p(foot), e(restitution) {
+    omega = 2 * std::numbers::pi * modes["drive_frequency_hz"].get<double>();
+    for (int i = 0; i < 2; ++i) {
+      a[i] = modes["feet"][i]["amplitude_m"].get<double>() / volts;
+      psi[i] = modes["feet"][i]["phase_rad"].get<double>();
+    }
+    const double kk = static_cast<double>(k), r = (1 - e) / (1 + e), b = 2 * (1 + e * e) / ((1 + e) * (1 + e));
+    v = g * std::numbers::pi * kk / omega;
+    v_k = r * v / (omega * a[p]);
+    const double gk = std::numbers::pi * kk * r;
+    v_pd = v_k * std::sqrt(gk * gk + b * b) / gk;
+  }
+  double u(int i, double V, double phi) const { return V * a[i] * std::sin(phi + psi[i]); }
+  // The stable orbit's strike phase at V > V_K (acos(1 - x) = 2 asin(sqrt(x / 2)), x = 1 - V_K / V).
+  double strike_phase(double V) const {
+    return 2 * std::asin(std::sqrt(0.5 * (V - v_k) / V)) - psi[p] - std::numbers::pi;
+  }
+  // The other foot's smallest gap over the orbit struck at phi with rebound velocity vel, by
+  // brute force: Y(t) = -u_p(phi) + vel t - g t^2 / 2 plus its own u, sampled 256 times a
+  // period over the flight's first and last 3 periods (higher it is g T^2 / 8 clear) and at
+  // the strikes themselves.
+  double other_min_gap(double V, double phi, double vel, long long k) const {
+    const int q = 1 - p;
+    const double T = 2 * std::numbers::pi * static_cast<double>(k) / omega, period = 2 * std::numbers::pi / omega;
+    auto gap = [&](double t) { return -u(p, V, phi) + vel * t - 0.5 * g * t * t + u(q, V, phi + omega * t); };
+    double m = std::min(gap(0), gap(T));
+    for (int n = 0; n <= 3 * 256; ++n) {
+      const double t = period * n / 256.0;
+      m = std::min({m, gap(t), gap(T - t)});
+    }
+    return m;
+  }
+  // The lower edge where the other foot's gap at the strike is zero on the stable branch
+  // (bisection in V), or V_K when that gap stays positive there.
+  double other_foot_edge() const {
+    auto gap = [&](double V) { const double f = strike_phase(V); return u(1 - p, V, f) - u(p, V, f); };
+    double lo = v_k, hi = v_pd;
+    if (gap(lo) >= 0) return v_k;
+    for (int it = 0; it < 200 && hi - lo > 0; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      if (mid <= lo || mid >= hi) break;
+      (gap(mid) < 0 ? lo : hi) = mid;
+    }
+    return hi;
+  }
+};
+
+}  // namespace
+
 TEST_CASE("continue finds the crawler's single-foot 1/K windows near 30 V where the table limit puts them",
           "[cli][continuation][crawler]") {
   // Heave-only, while only foot i strikes (once every K periods) the crawler is the
   // bouncing ball of model.md s.4 on foot i's motion, Gamma_i proportional to the
   // voltage, so the stable window is Gamma_K <= Gamma_i <= Gamma_K,PD. Continued from its
   // middle, down and up, it ends at the first special point either side: the flip at
-  // Gamma_K,PD above; below, for foot 0 the fold at Gamma_K (or a grazing of foot 1 right
-  // at it), for foot 1 a grazing (foot 0 struck first) a little above the fold.
-  // `simulate` released on the orbit stays on it in the middle and not 3 widths past the flip.
-  const double e = 0.3, g = 9.80665;
-  const std::string set = " --set contact.restitution=0.3";
+  // Gamma_K,PD above; below, for foot 0 the fold at Gamma_K (foot 1 stays clear there), for
+  // foot 1 a grazing where foot 0's gap at foot 1's strike reaches zero, 1-2 % of the
+  // width above the fold (issue 30, item 25): both at their closed form (SingleFootGait).
+  // Every stable point of the branch has the other foot above the floor all along its
+  // orbit. `simulate` released on the orbit stays on it in the middle and not 3 widths past
+  // the flip.
+  const double g = 9.80665;
   auto md = run_cli("modes --set drive.voltage=30 --json");
   REQUIRE(md.exit_code == 0);
   const auto modes30 = nlohmann::json::parse(md.out);
   struct Window {
     int foot;
     long long k;
-    double below, above;  // the lower edge's bounds, in widths from the fold at Gamma_K
+    double e;
+    bool simulate;
   };
-  for (const Window& w : {Window{0, 5810, -2e-3, 2e-3}, Window{1, 5234, 0, 3e-2}}) {
-    CAPTURE(w.foot, w.k);
-    const double per_volt = modes30["feet"][w.foot]["gamma"].get<double>() / 30;
-    const double gk = static_cast<double>(w.k) * std::numbers::pi * (1 - e) / (1 + e);
-    const double b = 2 * (1 + e * e) / ((1 + e) * (1 + e));
-    const double v_k = gk / per_volt, v_pd = std::sqrt(gk * gk + b * b) / per_volt;
+  for (const Window& w : {Window{0, 5810, 0.3, true}, Window{0, 12513, 0.6, false}, Window{1, 5234, 0.3, true},
+                          Window{1, 5425, 0.3, false}}) {
+    CAPTURE(w.foot, w.k, w.e);
+    std::ostringstream es;
+    es << " --set contact.restitution=" << w.e;
+    const std::string set = es.str();
+    const SingleFootGait gait(modes30, 30, w.foot, w.k, w.e);
+    const double v_k = gait.v_k, v_pd = gait.v_pd, edge = gait.other_foot_edge();
     const double width = v_pd - v_k, mid = 0.5 * (v_k + v_pd);
+    CAPTURE(v_k, v_pd, (edge - v_k) / width);
+    // Foot 1's windows end above the fold where foot 0 meets the floor; foot 0's at the fold.
+    CHECK((w.foot == 1 ? edge > v_k + 5e-3 * width : edge == v_k));
     const std::string out = scratch_dir() + "/window.csv";
     auto first_special = [&](double to) {
       std::ostringstream cmd;
@@ -383,18 +455,35 @@ TEST_CASE("continue finds the crawler's single-foot 1/K windows near 30 V where 
       CHECK(j["start"]["stable"] == true);
       REQUIRE(!j["bifurcations"].empty());
       CHECK(j["bifurcations"][0]["branch"] == 0);
+      // The other foot's smallest gap over every stable point's orbit, evaluated directly.
+      std::istringstream in(without_comments(slurp(out)));
+      std::string line;
+      std::getline(in, line);
+      int stable = 0;
+      while (std::getline(in, line)) {
+        const auto f = split(line);
+        if (f[11] != "true") continue;
+        ++stable;
+        const double V = std::stod(f[0]), phi = std::stod(f[1]), vel = std::stod(f[2]);
+        INFO(line);
+        CHECK(std::stoi(f[14]) == w.foot);
+        CHECK(gait.other_min_gap(V, phi, vel, w.k) >= -1e-15);
+      }
+      CHECK(stable > 2);
       return j;
     };
     const auto down = first_special(v_k - 2 * width);
     const auto up = first_special(v_pd + 2 * width);
     const std::string lower_kind = down["bifurcations"][0]["type"];
     const double lower = down["bifurcations"][0]["value"], upper = up["bifurcations"][0]["value"];
-    CAPTURE(lower_kind, (lower - v_k) / width, (upper - v_pd) / width);
+    CAPTURE(lower_kind, (lower - v_k) / width, (lower - edge) / width, (upper - v_pd) / width);
     CHECK(up["bifurcations"][0]["type"] == "flip");
     CHECK(std::fabs(upper - v_pd) < 1e-4 * width);
-    CHECK((w.foot == 0 ? (lower_kind == "fold" || lower_kind == "grazing") : lower_kind == "grazing"));
-    CHECK(lower - v_k >= w.below * width);
-    CHECK(lower - v_k <= w.above * width);
+    CHECK(lower_kind == (w.foot == 0 ? "fold" : "grazing"));
+    // The grazing to 1e-4 of the width; the fold to the map's rounding, which near the fold
+    // moves the orbit by up to 1e-4 of the width (e = 0.3, 0.6).
+    CHECK(std::fabs(lower - edge) < (w.foot == 0 ? 2e-4 : 1e-4) * width);
+    if (!w.simulate) continue;
     // Released 1e-3 rad after the orbit's impact, on its flight.
     std::ostringstream mv;
     mv.precision(17);
@@ -417,10 +506,52 @@ TEST_CASE("continue finds the crawler's single-foot 1/K windows near 30 V where 
       return j["class"].get<std::string>() + " " + std::to_string(j["period"].get<int>()) + "/" +
              std::to_string(j["cycles"].get<long long>());
     };
-    const std::string gait = "periodic 1/" + std::to_string(w.k);
-    CHECK(simulated(mid) == gait);
-    CHECK(simulated(v_pd + 3 * width) != gait);
+    const std::string periodic = "periodic 1/" + std::to_string(w.k);
+    CHECK(simulated(mid) == periodic);
+    CHECK(simulated(v_pd + 3 * width) != periodic);
   }
+}
+
+TEST_CASE("continue gives no orbit with a foot through the floor: the issue's e = 0.3 stretch below foot 1's window",
+          "[cli][continuation][crawler]") {
+  // Issue 30, item 25: just below the lower edge of foot 1's 1/5425 window (foot 0's gap at
+  // foot 1's strike negative, by the closed form), the map started on foot 1's strike with
+  // foot 0 already below the floor, rising, and missed it: a stable 1/5425 orbit of foot 1
+  // with foot 0 2.5e-11 m through the floor. Every row now has the other foot clear of the
+  // floor over its whole orbit (evaluated directly), and none is a stable orbit of foot 1.
+  auto md = run_cli("modes --set drive.voltage=30 --json");
+  REQUIRE(md.exit_code == 0);
+  const auto modes30 = nlohmann::json::parse(md.out);
+  const double from = 30.072074754269978, to = 30.07207475;
+  const SingleFootGait foot1(modes30, 30, 1, 5425, 0.3), foot0(modes30, 30, 0, 5425, 0.3);
+  REQUIRE(foot1.other_foot_edge() > from);  // the stretch lies below the window's edge
+  const double phi = foot1.strike_phase(from);
+  REQUIRE(foot1.u(0, from, phi) - foot1.u(1, from, phi) < -2e-11);
+  const std::string out = scratch_dir() + "/floor.csv";
+  std::ostringstream cmd;
+  cmd.precision(17);
+  cmd << "continue --set contact.restitution=0.3 --vary drive.voltage=" << from << ":" << to
+      << " --orbit 1/5425 --force --out " << out;
+  auto r = run_cli(cmd.str());
+  INFO(r.err);
+  if (r.exit_code != 0) {
+    CHECK(r.exit_code == 1);  // no 1/5425 orbit at all: nothing to continue
+    return;
+  }
+  std::istringstream in(without_comments(slurp(out)));
+  std::string line;
+  std::getline(in, line);
+  int rows = 0;
+  while (std::getline(in, line)) {
+    const auto f = split(line);
+    ++rows;
+    INFO(line);
+    const int foot = std::stoi(f[14]);
+    const double V = std::stod(f[0]), ph = std::stod(f[1]), vel = std::stod(f[2]);
+    CHECK_FALSE((foot == 1 && f[11] == "true"));
+    CHECK((foot == 1 ? foot1 : foot0).other_min_gap(V, ph, vel, 5425) >= -1e-15);
+  }
+  CHECK(rows > 0);
 }
 
 TEST_CASE("continue --guess solves the crawler's alternating 2/K gait near 30 V, each strike the closed-form image "

@@ -164,3 +164,44 @@ TEST_CASE("simulate reports the Newton Floquet multipliers of a settled period-1
   CHECK(pair_distance(sum.floquet.multipliers[0], sum.floquet.multipliers[1], J.eig_large(), J.eig_small()) < 1e-8);
   CHECK(sum.floquet.max_modulus == Approx(e).epsilon(1e-8));
 }
+
+TEST_CASE("the return map fails where a section point puts another foot through the floor, and Newton does not "
+          "converge onto such an orbit",
+          "[periodic_orbit][crawler]") {
+  // Issue 30, item 25: the nominal crawler at e = 0.3 just below the lower edge of foot 1's
+  // 1/5425 window. Foot 1's bouncing-ball orbit there (struck at phi, rebound v = g pi K / omega)
+  // has foot 0's gap at the strike, u_0(phi) - u_1(phi), negative: no state of the model.
+  Design d;
+  d.contact.restitution = 0.3;
+  d.drive.voltage = 30.072074754269973;
+  const RigidEngine engine = make_rigid_engine(d, analyze(d));
+  const TangentModel model = engine.linearisation();
+  const ContactSystem& sys = engine.system();
+  SectionState z;
+  z.phase = 4.712291961816026;  // the orbit the old map converged on
+  z.velocity = sys.gravity * pi * 5425 / sys.omega;
+  const double gap0 = sys.foot_position(0, std::sin(z.phase), std::cos(z.phase)) -
+                      sys.foot_position(1, std::sin(z.phase), std::cos(z.phase));
+  CAPTURE(gap0);
+  REQUIRE(gap0 < -2e-11);
+  const FloorClearance c = floor_clearance(sys, section_to_state(model, 1, z));
+  CHECK(c.through);
+  CHECK(c.foot == 0);
+  CHECK(c.gap == Approx(gap0).margin(1e-20));
+  const ReturnMap r = return_map(engine, model, 1, z, 1);
+  CHECK_FALSE(r.ok);
+  CHECK(r.failure.find("foot 0 is below the floor") != std::string::npos);
+  const PeriodicOrbit o = solve_periodic_orbit(engine, model, 1, z, 1, 5425);
+  CHECK_FALSE(o.converged);
+  // Newton from a section point just inside (foot 0 clear): its fixed point lies beyond the
+  // edge, so every step is blocked, and the stalled point is no orbit.
+  SectionState inside = z;
+  inside.phase = 4.7122967174;
+  REQUIRE(sys.foot_position(0, std::sin(inside.phase), std::cos(inside.phase)) >
+          sys.foot_position(1, std::sin(inside.phase), std::cos(inside.phase)));
+  const PeriodicOrbit b = solve_periodic_orbit(engine, model, 1, inside, 1, 5425);
+  CHECK_FALSE(b.converged);
+  // The scan finds no stable orbit of foot 1 there.
+  const PeriodicOrbit s = scan_periodic_orbit(engine, model, 1, 5425);
+  CHECK_FALSE((s.converged && s.foot == 1 && s.max_modulus < 1));
+}
