@@ -38,27 +38,55 @@ std::string orbit_value_text(const OrbitVary& v, std::int64_t i) {
   return linear_step_text(v.from, v.to, v.down ? v.steps - 1 - i : i, v.steps);
 }
 
+namespace {
+
+// The key of a --vary: a numeric design key that can change something in `base`.
+void check_vary_key(const Design& base, const std::string& key) {
+  if (!is_design_key(key)) throw InputError(key, "unknown design key (gallop params lists them)");
+  (void)get_key(base, key);  // a list element the design lacks (feet.positions[2]) says so
+  if (!is_numeric_key(key, base)) throw InputError(key, "is not a numeric key: an orbit diagram varies one number");
+  if (const auto dead = key_without_effect(base, key))
+    throw InputError(key, "varying it cannot change anything: " + dead->reason);
+}
+
+// `d` with `key` at `text` passes validate() and, with `derived`, analyze()'s checks of the
+// derived quantities (the drive frequency a mode gives, the feet's amplitudes). `at` says
+// which value it is in the refusal ("value 1e-12 (step 3 of 3)", "TO 1e-12").
+void check_vary_value(Design& d, const std::string& key, const std::string& text, const std::string& at, bool derived) {
+  try {
+    set_key(d, key, text);
+    validate(d);
+    if (derived) (void)analyze(d);
+  } catch (const InputError& e) {
+    // Another key refused (pzt.length for a shorter stator) is named; the varied key is the culprit already.
+    throw InputError(key, at + " is rejected: " + (e.culprit() == key ? e.reason() : std::string(e.what())));
+  }
+}
+
+}  // namespace
+
 void check_orbit_vary(const Design& base, const OrbitVary& v) {
-  if (!is_design_key(v.key)) throw InputError(v.key, "unknown design key (gallop params lists them)");
-  (void)get_key(base, v.key);  // a list element the design lacks (feet.positions[2]) says so
-  if (!is_numeric_key(v.key, base)) throw InputError(v.key, "is not a numeric key: an orbit diagram varies one number");
-  if (const auto dead = key_without_effect(base, v.key))
-    throw InputError(v.key, "varying it cannot change anything: " + dead->reason);
-  if (v.steps < 1) throw InputError(v.key, "steps = " + std::to_string(v.steps) + " must be >= 1");
-  if (v.steps > max_orbit_steps)
-    throw InputError(v.key, "steps = " + std::to_string(v.steps) + " exceeds the limit " + std::to_string(max_orbit_steps));
+  check_vary_key(base, v.key);
+  if (v.steps < 1 || v.steps > max_orbit_steps)
+    throw InputError(v.key, "steps = " + std::to_string(v.steps) + " is out of range: must be in [1, " +
+                                std::to_string(max_orbit_steps) + "]");
   if (!std::isfinite(v.from) || !std::isfinite(v.to)) throw InputError(v.key, "the range bounds must be finite numbers");
   Design d = base;
   for (std::int64_t i = 0; i < v.steps; ++i) {
     const std::string text = orbit_value_text(v, i);
-    try {
-      set_key(d, v.key, text);
-      validate(d);
-    } catch (const InputError& e) {
-      // Another key refused (pzt.length for a shorter stator) is named; the varied key is the culprit already.
-      throw InputError(v.key, "value " + text + " (step " + std::to_string(i + 1) + " of " + std::to_string(v.steps) +
-                                  ") is rejected: " + (e.culprit() == v.key ? e.reason() : std::string(e.what())));
-    }
+    const bool end = i == 0 || i == v.steps - 1;
+    check_vary_value(d, v.key, text,
+                     "value " + text + " (step " + std::to_string(i + 1) + " of " + std::to_string(v.steps) + ")", end);
+  }
+}
+
+void check_vary_interval(const Design& base, const std::string& key, double from, double to) {
+  check_vary_key(base, key);
+  if (!std::isfinite(from) || !std::isfinite(to)) throw InputError(key, "the range bounds must be finite numbers");
+  Design d = base;
+  for (const auto& [name, value] : {std::pair{"FROM ", from}, std::pair{"TO ", to}}) {
+    const std::string text = shortest_decimal(value);
+    check_vary_value(d, key, text, name + text, true);
   }
 }
 

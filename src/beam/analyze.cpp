@@ -175,7 +175,7 @@ std::string key_text(const Design& d, const std::string& key) {
 // The derived quantities a run needs, range-checked like the keys (validate() checks
 // the keys; their combination can still put the drive, the mass or the feet's motion
 // outside anything meaningful): the drive frequency a mode gives inside drive.frequency's
-// own range (0, 1e8] Hz, a positive finite mass and pitch inertia, finite feet motion.
+// own range [1, 1e8] Hz, a positive finite mass and pitch inertia, finite feet motion.
 void check_derived(const Design& d, const BeamResponse& r) {
   // A bending frequency goes as h / L^2 sqrt(E / rho) (the patch adds a layer in the FE frame).
   const std::initializer_list<Influence> frequency = {
@@ -187,10 +187,10 @@ void check_derived(const Design& d, const BeamResponse& r) {
       {"stator.length", 1}, {"stator.thickness", 1}, {"stator.width", 1}, {"stator.density", 1},
       {"pzt.length", 1},    {"pzt.thickness", 1},    {"pzt.density", 1}};
   const double f = r.drive_frequency_hz;
-  if (std::isnan(d.drive.frequency) && !(f > 0 && f <= 1e8)) {
+  if (std::isnan(d.drive.frequency) && !(f >= min_frequency_hz && f <= max_frequency_hz)) {
     const std::string key = culprit_of(d, frequency);
     throw InputError(key, key_text(d, key) + " puts the drive (mode " + std::to_string(d.drive.mode) + ") at " +
-                              format_double(f) + " Hz, outside drive.frequency's range (0, 1e8] Hz");
+                              format_double(f) + " Hz, outside drive.frequency's range: " + frequency_range_text());
   }
   const auto& b = r.plant.body;
   if (!(b.mass_kg > 0 && std::isfinite(b.mass_kg)) || !(b.pitch_inertia_kgm2 >= 0 && std::isfinite(b.pitch_inertia_kgm2))) {

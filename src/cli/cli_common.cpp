@@ -280,6 +280,25 @@ void check_count(const char* option, long long value, long long max) {
   if (value > max) throw InputError(option, std::to_string(value) + " exceeds the limit " + std::to_string(max));
 }
 
+CLI::Validator integer_in(long long lo, long long hi, std::string note) {
+  return CLI::Validator(
+      [lo, hi, note](std::string& text) -> std::string {
+        std::string_view t = text;
+        if (!t.empty() && t.front() == '+') t.remove_prefix(1);
+        long long v = 0;
+        const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+        if (t.empty() || end != t.data() + t.size() || ec == std::errc::invalid_argument)
+          return "'" + text + "' is not an integer";
+        const bool above = ec == std::errc::result_out_of_range ? t.front() != '-' : v > hi;
+        if (ec == std::errc::result_out_of_range || v < lo || v > hi)
+          return text + " is out of range: must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]" +
+                 (above ? note : "");
+        text = std::to_string(v);
+        return "";
+      },
+      "", "integer");
+}
+
 std::string format_double(double v) {
   char buf[64];
   auto [p, ec] = std::to_chars(buf, buf + sizeof buf, v);

@@ -110,6 +110,12 @@ class OutputFile {
 // A count a user may ask for (option `option`): non-negative, at most `max`.
 void check_count(const char* option, long long value, long long max);
 
+// The check of an integer option, on its text before CLI11 converts it (CLI11 clamps
+// 99999999999999999999, wraps -1 into an unsigned and reads 010 as octal): decimal digits,
+// a sign allowed, within [lo, hi], else "'TEXT' is not an integer" or "TEXT is out of
+// range: must be in [lo, hi]" (+ `note` above hi). The text is rewritten in plain decimal.
+CLI::Validator integer_in(long long lo, long long hi, std::string note = "");
+
 // Shortest round-trip text of a double (locale independent).
 std::string format_double(double v);
 

@@ -7,9 +7,14 @@
 //   ... --vary KEY=FROM:TO:STEPS: a census at every step, attractors followed from step
 //       to step (follow_basins); the CSV then has one row per step and attractor:
 //       value,branch,class,period,cycles,sticks,states,fraction,fraction_stderr,floquet_modulus_max
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <string>
 
 #include "cli_common.hpp"
@@ -57,6 +62,29 @@ nlohmann::json number_json(double v) {
   if (std::isnan(v)) return nullptr;
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
   return v;
+}
+
+// The memory this process may use, bytes: the machine's, or less under ulimit -v / -d.
+double usable_memory_bytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+  double bytes = pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page)
+                                       : std::numeric_limits<double>::infinity();
+  for (const int resource : {RLIMIT_AS, RLIMIT_DATA}) {
+    rlimit r{};
+    if (getrlimit(resource, &r) == 0 && r.rlim_cur != RLIM_INFINITY) bytes = std::min(bytes, static_cast<double>(r.rlim_cur));
+  }
+  return bytes;
+}
+
+// A census must fit in memory with room to spare: its states' signatures are held until grouped.
+void check_census_memory(const BasinSpec& spec) {
+  const double need = basin_census_bytes(spec), have = usable_memory_bytes();
+  if (need <= 0.5 * have) return;
+  char text[160];
+  std::snprintf(text, sizeof text, "%lld states hold about %.3g GB of attractor signatures, more than half of the "
+                "%.3g GB this process may use (the machine's memory, or ulimit)",
+                static_cast<long long>(basin_states(spec)), need / 1e9, have / 1e9);
+  throw InputError(spec.random ? "--samples" : "--grid", text);
 }
 
 // The command line as far as it decides the CSV's bytes: without --threads, --quiet,
@@ -120,7 +148,6 @@ int run_basins_command(CLI::App* cmd, const BasinArgs& a) {
   const bool random = a.samples != 0 || !a.ranges.empty();
   if (random && !a.grid.empty()) throw InputError("--grid", "give either --grid or --samples with --range, not both");
   if (!random && a.grid.empty()) throw InputError("--grid", "give --grid KEY=FROM:TO:N, or --samples N with --range KEY=FROM:TO");
-  if (random && a.samples < 1) throw InputError("--samples", std::to_string(a.samples) + " must be at least 1");
   if (random && a.ranges.empty()) throw InputError("--range", "--samples needs at least one --range KEY=FROM:TO");
   const Design design = a.design.build(*cmd);
 
@@ -137,6 +164,7 @@ int run_basins_command(CLI::App* cmd, const BasinArgs& a) {
     vary = parse_orbit_vary("--vary", a.vary, false);
     check_basin_vary(design, spec, vary);  // the spec at the first and last step
   }
+  check_census_memory(spec);
   OutputFile out(a.out, "--out");
 
   RunOptions run;
@@ -222,8 +250,11 @@ void add_basins_command(CLI::App& app, Action& action) {
   cmd->add_option("--grid", args.grid,
                   "KEY=FROM:TO:N over a release-state key, both ends included (repeatable; the first varies slowest); "
                   "init.phase over one whole period, FROM:FROM+2pi, gives N distinct phases 2 pi / N apart");
-  cmd->add_option("--samples", args.samples, "N release states drawn uniformly in the --range box");
-  cmd->add_option("--seed", args.seed, "seed of the random release states")->capture_default_str();
+  cmd->add_option("--samples", args.samples, "N release states drawn uniformly in the --range box")
+      ->transform(integer_in(1, max_basin_states));
+  cmd->add_option("--seed", args.seed, "seed of the random release states (as a study's seed: 0 .. 2^63 - 1)")
+      ->transform(integer_in(0, std::numeric_limits<std::int64_t>::max()))
+      ->capture_default_str();
   cmd->add_option("--range", args.ranges, "KEY=FROM:TO: a side of the random box (repeatable)");
   cmd->add_option("--out", args.out, "the CSV file: one row per release state with its attractor")->required();
   cmd->add_flag("--json", args.json, "the attractors as JSON on standard output");

@@ -214,7 +214,9 @@ void add_bench_command(CLI::App& app, Action& action) {
   static BenchArgs args;
   args.design.add_to(*cmd);
   cmd->add_option("--seconds", args.seconds, "minimum wall time of the engine measurement")->capture_default_str();
-  cmd->add_option("--odeint-events", args.odeint_events, "events integrated by Odeint for the ratio")->capture_default_str();
+  cmd->add_option("--odeint-events", args.odeint_events, "events integrated by Odeint for the ratio")
+      ->transform(integer_in(2, 1'000'000))
+      ->capture_default_str();
   cmd->add_option("--regime-seconds", args.regime_seconds,
                   "wall time of each of a regime's three measurements (engine, simulate, peer)")
       ->capture_default_str();

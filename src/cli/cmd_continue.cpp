@@ -63,6 +63,7 @@
 #include "gallop/design/design_keys.hpp"
 #include "gallop/design/errors.hpp"
 #include "gallop/engine/engine_factory.hpp"
+#include "gallop/sweep/basin_spec.hpp"
 
 namespace gallop::cli {
 namespace {
@@ -90,13 +91,12 @@ Range parse_range(const std::string& option, const std::string& text, const Desi
   if (!is_design_key(r.key)) throw InputError(culprit, "unknown design key (gallop params lists them)");
   (void)get_key(design, r.key);  // a list element the design lacks (feet.positions[2]) says so
   if (!is_numeric_key(r.key, design)) throw InputError(culprit, "is not a numeric key: continuation varies one number");
+  // As basins refuses them: a release key moves only the start simulation's release, not the orbit.
+  if (is_release_key(r.key))
+    throw InputError(culprit, "is a release-state key: it moves only where the start simulation is released, not "
+                              "the orbit; vary a design key");
   if (r.from == r.to) throw InputError(culprit, "FROM = TO: the interval is empty");
-  OrbitVary ends;
-  ends.key = r.key;
-  ends.from = r.from;
-  ends.to = r.to;
-  ends.steps = 2;
-  check_orbit_vary(design, ends);
+  check_vary_interval(design, r.key, r.from, r.to);  // both ends' designs, their derived quantities too
   return r;
 }
 
@@ -525,8 +525,11 @@ void add_continue_command(CLI::App& app, Action& action) {
                   "FOOT:PHASE:VELOCITY[:PITCH:PITCH_RATE]: with --orbit, Newton from this section point of FOOT at FROM "
                   "(phase rad, velocities just after its impact) instead of a simulation or a scan");
   cmd->add_option("--switch", args.switch_depth, "at each flip follow the doubled branch, recursively to DEPTH")
+      ->transform(integer_in(0, 12))
       ->capture_default_str();
-  cmd->add_option("--max-steps", args.max_steps, "points per branch")->capture_default_str();
+  cmd->add_option("--max-steps", args.max_steps, "points per branch")
+      ->transform(integer_in(2, 10'000'000))
+      ->capture_default_str();
   cmd->add_option("--step", args.step, "first step, scaled arclength (phase rad, velocity / speed scale, KEY / |TO - FROM|)")
       ->capture_default_str();
   cmd->add_option("--section", args.section,

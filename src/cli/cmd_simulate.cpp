@@ -77,16 +77,29 @@ void print_summary(const Design& design, const BeamResponse& beam, const Simulat
   std::printf("contact        ");
   for (size_t i = 0; i < s.contact_fraction.size(); ++i) std::printf("foot %zu: %.4f  ", i, s.contact_fraction[i]);
   std::printf("(fraction of the kept window stuck)\n");
+  // Rigid contact: the peak is of the sticking force (an impact is an impulse, with no
+  // finite peak), so a foot that never sticks in the window has none to show.
+  const bool rigid = design.contact.model == ContactModel::rigid;
   std::printf("contact force  ");
-  for (size_t i = 0; i < s.contact_force_mean_n.size(); ++i)
-    std::printf("foot %zu: mean %.4g N, peak %.4g N  ", i, s.contact_force_mean_n[i], s.contact_force_peak_n[i]);
-  std::printf("\n");
+  for (size_t i = 0; i < s.contact_force_mean_n.size(); ++i) {
+    std::printf("foot %zu: mean %.4g N, ", i, s.contact_force_mean_n[i]);
+    if (rigid && !(s.contact_fraction[i] > 0)) std::printf("impacts only  ");
+    else std::printf("peak %.4g N  ", s.contact_force_peak_n[i]);
+  }
+  std::printf(rigid ? "(mean: impulses included; peak: of the sticking force)\n" : "\n");
   if (std::isfinite(s.speed_m_s)) {
     std::printf("speed          %.6g m/s +/- %.2g (kept window, along +x; mu = %.3g)\n", s.speed_m_s,
                 std::isfinite(s.speed_stderr_m_s) ? s.speed_stderr_m_s : 0.0, friction_coefficient(design));
-    std::printf("sliding        ");
-    for (size_t i = 0; i < s.slip_fraction.size(); ++i) std::printf("foot %zu: %.4f  ", i, s.slip_fraction[i]);
-    std::printf("(share of each foot's persistent contact spent sliding)\n");
+    if (friction_coefficient(design) == 0) {
+      std::printf("sliding        no friction (mu = 0): the feet slide freely\n");
+    } else {
+      std::printf("sliding        ");
+      for (size_t i = 0; i < s.slip_fraction.size(); ++i) {
+        if (std::isnan(s.slip_fraction[i])) std::printf("foot %zu: no persistent contact  ", i);
+        else std::printf("foot %zu: %.4f  ", i, s.slip_fraction[i]);
+      }
+      std::printf("(share of each foot's persistent contact spent sliding)\n");
+    }
   } else {
     std::printf("speed          not modelled (%s)\n", friction_note(design).c_str());
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "cli_common.hpp"
 #include "gallop/analysis/run_option_table.hpp"
 #include "gallop/design/errors.hpp"
 
@@ -16,6 +17,7 @@ void add_run_flags(CLI::App& cmd, SimulateOptions& run, const std::string& what)
     if (o.count_field) opt = cmd.add_option(o.flag, run.*o.count_field, help);
     else if (o.classify_count_field) opt = cmd.add_option(o.flag, run.classify.*o.classify_count_field, help);
     else opt = cmd.add_option(o.flag, run.classify.*o.classify_real_field, help);
+    if (o.type == RunOption::Type::count) opt->transform(integer_in(o.min_count, o.max_count, o.limit_note));
     opt->capture_default_str()->type_name(o.value_name)->group(group);
   }
 }

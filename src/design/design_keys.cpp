@@ -293,7 +293,18 @@ void require_positive(const char* key, double value, double hi, const char* unit
   }
 }
 
+// A drive or table frequency, in [min_frequency_hz, max_frequency_hz].
+void require_frequency(const char* key, double hz) {
+  if (!(hz >= min_frequency_hz && hz <= max_frequency_hz))
+    throw InputError(key, format_double(hz) + " is out of range: " + frequency_range_text());
+}
+
 }  // namespace
+
+std::string frequency_range_text() {
+  static_assert(min_frequency_hz == 1 && max_frequency_hz == 1e8, "the text below says the range");
+  return "must be in [1, 1e8] Hz";
+}
 
 std::vector<KeyInfo> design_keys() {
   Design nominal;
@@ -436,6 +447,9 @@ std::optional<KeyWithoutEffect> key_without_effect(const Design& d, std::string_
   if (is({"friction.coefficient", "feet.height", "table.tangential_gamma"}) && !friction)
     return none(k + " enters only the friction and surge, not modelled with model.pitch=true on a compliant floor yet",
                 {"model.pitch", "contact.model"});
+  if (is({"feet.height", "table.tangential_gamma"}) && friction && d.friction.coefficient == 0)
+    return none(k + " enters only the friction and surge, and friction.coefficient = 0 makes the feet frictionless",
+                {"friction.coefficient"});
   if (key == "floor.material" && friction && std::isnan(d.friction.coefficient)) return std::nullopt;
   if (key == "floor.material" && friction && !compliant)
     return none("friction.coefficient is set and contact is rigid, so the floor's material does not enter",
@@ -471,7 +485,7 @@ bool friction_modelled(const Design& d) {
 bool validated_alone(std::string_view key) {
   // Keep in step with validate(): only keys checked by their own range (or not at all).
   static constexpr std::string_view alone[] = {
-      "model.pitch",      "model.beam",        "model.fe_elements",     "table.gamma",
+      "model.beam",       "model.fe_elements", "table.gamma",
       "table.frequency",  "table.mass",        "stator.width",          "stator.thickness",
       "stator.youngs_modulus", "stator.density", "stator.poisson",      "pzt.thickness",
       "pzt.youngs_modulus", "pzt.density",     "pzt.d31",               "feet.radius",
@@ -528,7 +542,7 @@ void validate(const Design& d) {
   require_range("drive.voltage", d.drive.voltage, 0, 1e4, "must be in [0, 1e4] V");
   if (d.drive.mode < 1 || d.drive.mode > 50)
     throw InputError("drive.mode", std::to_string(d.drive.mode) + " is out of range: must be 1..50");
-  if (!std::isnan(d.drive.frequency)) require_positive("drive.frequency", d.drive.frequency, 1e8, "Hz");
+  if (!std::isnan(d.drive.frequency)) require_frequency("drive.frequency", d.drive.frequency);
   require_range("drive.amplitude_scale", d.drive.amplitude_scale, 0, 1e3, "must be in [0, 1e3]");
   if (!(d.damping.zeta > 0 && d.damping.zeta < 1))
     throw InputError("damping.zeta", format_double(d.damping.zeta) + " is out of range: must be in (0, 1)");
@@ -554,8 +568,10 @@ void validate(const Design& d) {
   require_range("feet.height", d.feet.height, 0, 1.0, "must be in [0, 1] m");
   if (!std::isnan(d.friction.coefficient))
     require_range("friction.coefficient", d.friction.coefficient, 0, 10, "must be in [0, 10]");
-  require_positive("table.frequency", d.table.frequency, 1e8, "Hz");
+  require_frequency("table.frequency", d.table.frequency);
   require_positive("table.mass", d.table.mass, 1e6, "kg");
+  if (d.model.kind == ModelKind::table && d.model.pitch)
+    throw InputError("model.pitch", "true needs model.kind=crawler (the table's one foot has no pitch)");
   require_range("init.height", d.init.height, 0, 10.0,
                 "must be in [0, 10] m above the resting height (where the undeflected feet touch the floor)");
   require_range("init.velocity", d.init.velocity, -100, 100, "must be within +/-100 m/s");

@@ -92,8 +92,17 @@ Design release_design(const Design& base, const BasinSpec& spec, const std::vect
   return d;
 }
 
-void validate_basin_spec(const Design& base, const BasinSpec& spec) {
-  const std::string where = spec.random ? "--range" : "--grid";
+double basin_census_bytes(const BasinSpec& spec) {
+  const AttractorOptions& o = spec.attractor;
+  const double cells = static_cast<double>(max_feet) * o.phase_cells * o.speed_cells;
+  constexpr double heap_block = 16;  // the allocator's header of the occupancy vector
+  const double per_state = sizeof(AttractorSignature) + cells * sizeof(double) + heap_block + 2 * sizeof(double) +
+                           sizeof(int);
+  return per_state * static_cast<double>(basin_states(spec));
+}
+
+void validate_basin_spec(const Design& base, const BasinSpec& spec, const BasinNames& names) {
+  const std::string where = spec.random ? names.range : names.grid;
   if (spec.axes.empty()) throw InputError(where, "no release-state key to vary");
   for (std::size_t j = 0; j < spec.axes.size(); ++j) {
     const ReleaseAxis& a = spec.axes[j];
@@ -107,8 +116,11 @@ void validate_basin_spec(const Design& base, const BasinSpec& spec) {
     if (!spec.random && a.count < 1) throw InputError(name, "N = " + std::to_string(a.count) + " must be at least 1");
     const bool single = !spec.random && a.count == 1;
     if (!single && !(a.from < a.to)) throw InputError(name, "FROM must be below TO");
-    if (a.key == "init.pitch" || a.key == "init.pitch_rate")
+    if (a.key == "init.pitch" || a.key == "init.pitch_rate") {
+      if (base.model.kind == ModelKind::table)
+        throw InputError(name, "the table's one foot has no pitch (model.kind=table)");
       if (!pitch_of(base)) throw InputError(name, "needs model.pitch=true (a heave-only body has no pitch)");
+    }
     // Both ends must be valid values of the key (the key's own range, in validate()); a
     // random box's upper end is open; a whole period of the drive phase ends a step short.
     const double last = spec.random ? std::nextafter(a.to, a.from)
@@ -125,15 +137,15 @@ void validate_basin_spec(const Design& base, const BasinSpec& spec) {
       }
     }
   }
-  if (spec.random && spec.samples < 1) throw InputError("--samples", std::to_string(spec.samples) + " must be at least 1");
-  if (spec.random && spec.samples > max_basin_states)
-    throw InputError("--samples", std::to_string(spec.samples) + " exceeds the limit " + std::to_string(max_basin_states));
+  if (spec.random && (spec.samples < 1 || spec.samples > max_basin_states))
+    throw InputError(names.samples, std::to_string(spec.samples) + " is out of range: must be in [1, " +
+                                        std::to_string(max_basin_states) + "]");
   if (!spec.random) {
     double n = 1;
     for (const ReleaseAxis& a : spec.axes) n *= static_cast<double>(a.count);
     if (n > static_cast<double>(max_basin_states))
-      throw InputError("--grid", "the grid has " + shortest_decimal(n) + " states, more than the limit " +
-                                     std::to_string(max_basin_states));
+      throw InputError(names.grid, "the grid has " + shortest_decimal(n) + " states, more than the limit " +
+                                       std::to_string(max_basin_states));
   }
   // Every state above the floor at release (a state below it has no motion to name).
   const BeamResponse beam = analyze(base);
@@ -231,6 +243,16 @@ void check_basin_vary(const Design& base, const BasinSpec& spec, const OrbitVary
   if (is_release_key(vary.key))
     throw InputError("--vary " + vary.key, "is a release-state key: vary a design key, and grid or sample the release");
   check_orbit_vary(base, vary);
+  // Before the states are checked one by one (a count beyond max_basin_states is refused there).
+  double states = spec.random ? static_cast<double>(spec.samples) : 1;
+  if (!spec.random)
+    for (const ReleaseAxis& a : spec.axes) states *= static_cast<double>(a.count);
+  if (states <= static_cast<double>(max_basin_states) && states * static_cast<double>(vary.steps) > max_basin_walk_states) {
+    const auto n = static_cast<std::int64_t>(states);
+    throw InputError("--vary " + vary.key, std::to_string(vary.steps) + " steps x " + std::to_string(n) + " states = " +
+                                               std::to_string(n * vary.steps) + " states, more than the limit " +
+                                               std::to_string(max_basin_walk_states) + " (a census at every step)");
+  }
   // Each step's design must admit every release state (heights above the feet, say).
   for (std::int64_t i = 0; i < vary.steps; i += std::max<std::int64_t>(1, vary.steps - 1)) {
     Design d = base;

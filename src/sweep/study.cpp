@@ -407,7 +407,7 @@ Study parse_study(std::string_view toml_text, const std::string& source) {
     root = toml::parse(toml_text, std::string_view(source));
   } catch (const toml::parse_error& err) {
     const auto& b = err.source().begin;
-    throw InputError(source + ":" + std::to_string(b.line), std::string(err.description()));
+    throw InputError(source + ":" + std::to_string(b.line), toml_error_description(err.description(), toml_text, b.line));
   }
   Study study;
   study.source = source;

@@ -51,7 +51,7 @@ void check_point_starts(const Design& design, const RunOptions& run) {
   const BeamResponse beam = analyze(design);
   const Engine engine = make_engine(design, beam);
   (void)initial_state(design, contact_system(design, beam));
-  if (run.has_basins()) validate_basin_spec(design, run.basins);
+  if (run.has_basins()) validate_basin_spec(design, run.basins, BasinNames::study());
 }
 
 }  // namespace gallop

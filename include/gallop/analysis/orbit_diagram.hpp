@@ -44,9 +44,13 @@ bool is_numeric_key(const std::string& key, const Design& on = Design{});
 
 // Everything that can be checked before work starts: a numeric key that can change
 // something in `base` (key_without_effect), steps in [1, max_orbit_steps], finite
-// bounds, and every step's design (base with the key set) passing validate(). Throws
-// InputError naming the key (and the step's value).
+// bounds, every step's design (base with the key set) passing validate(), and at the
+// first and last step the derived quantities analyze() checks. Throws InputError naming
+// the key (and the step's value).
 void check_orbit_vary(const Design& base, const OrbitVary& vary);
+// The same for an interval KEY=FROM:TO without steps (continue): the key, finite bounds,
+// and both ends' designs validated and analysed (the refusal names FROM or TO).
+void check_vary_interval(const Design& base, const std::string& key, double from, double to);
 
 struct OrbitStep {
   std::int64_t index = 0;  // 0-based, walking order

@@ -37,6 +37,12 @@ void set_assignment(Design& design, std::string_view assignment);
 // The current value of `key` in the same syntax set_key accepts.
 std::string get_key(const Design& design, std::string_view key);
 
+// drive.frequency's and table.frequency's range: below 1 Hz a drive period outlasts any
+// run's horizon and the feet's velocities sink into the engines' resolution.
+inline constexpr double min_frequency_hz = 1, max_frequency_hz = 1e8;
+// "must be in [1, 1e8] Hz", as the refusals say it.
+std::string frequency_range_text();
+
 // Checks every key against its physical range and the keys against each other
 // (feet and patch on the stator, ...). Throws InputError naming the first culprit.
 void validate(const Design& design);

@@ -26,6 +26,10 @@ using KeyOrigins = std::map<std::string, std::string>;
 void apply_design_toml(Design& design, std::string_view toml_text, const std::string& source,
                        KeyOrigins* origins = nullptr);
 
+// A TOML parse error's description for the user: toml++'s own, except that a table
+// defined twice is named by its header as written on `line` (1-based) of `text`.
+std::string toml_error_description(std::string_view description, std::string_view text, std::size_t line);
+
 // Apply the keys of an already parsed table (e.g. a study's [fixed] table).
 void apply_design_table(Design& design, const toml::table& table, const std::string& source,
                         KeyOrigins* origins = nullptr);

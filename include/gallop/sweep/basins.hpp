@@ -30,14 +30,27 @@ namespace gallop {
 
 // Largest number of release states a census runs.
 inline constexpr std::int64_t max_basin_states = 10'000'000;
+// Largest number of states a census at every step of a --vary runs in all.
+inline constexpr std::int64_t max_basin_walk_states = 10'000'000'000LL;
+
+// What the refusals call the spec's parts: the basins command's options, or a study's
+// [basins] fields.
+struct BasinNames {
+  std::string grid = "--grid", range = "--range", samples = "--samples";
+  static BasinNames study() { return {"basins.ranges", "basins.ranges", "basins.samples"}; }
+};
 
 // Checks the spec against `base` (a validated design): release keys only, each at most
 // once, finite ranges inside the key's own range (FROM < TO unless one grid value),
 // counts >= 1, a total within max_basin_states, and every state above the floor at its
-// release. Throws InputError naming the key or option.
-void validate_basin_spec(const Design& base, const BasinSpec& spec);
+// release. Throws InputError naming the key or option (as `names` calls them).
+void validate_basin_spec(const Design& base, const BasinSpec& spec, const BasinNames& names = {});
 
 std::int64_t basin_states(const BasinSpec& spec);
+// The memory a census of `spec` holds besides its runs, bytes: every state's attractor
+// signature (a chaotic state's occupancy cells, the usual largest), Floquet modulus,
+// Lyapunov exponent and attractor id. About 0.9 kB a state; a long periodic pattern holds more.
+double basin_census_bytes(const BasinSpec& spec);
 // The axis values of state `index`, in spec.axes order.
 std::vector<double> release_values(const BasinSpec& spec, std::int64_t index);
 // `base` with those values set.
@@ -80,7 +93,7 @@ struct BasinStep {
   std::vector<int> branch;  // per attractor of census: its branch id
 };
 // `vary.key` must be a numeric design key other than the release keys (check_orbit_vary
-// and this: InputError naming --vary).
+// and this: InputError naming --vary), the states of all steps within max_basin_walk_states.
 void check_basin_vary(const Design& base, const BasinSpec& spec, const OrbitVary& vary);
 void follow_basins(const Design& base, const RunOptions& run, const BasinSpec& spec, const OrbitVary& vary, int threads,
                    const std::function<void(const BasinStep&)>& on_step);
