@@ -348,11 +348,12 @@ TEST_CASE("analyze refuses a derived drive frequency outside drive.frequency's r
 }
 
 TEST_CASE("analyze refuses a foot amplitude beyond the stator's length, naming the key that made it", "[beam][analyze][input]") {
-  // E = 1e-300 Pa keeps Gamma (the drive follows the mode) but makes the beam so soft that
-  // a foot would swing 1e305 m: linear beam theory's small deflection is long gone. It
-  // was blamed on init.height (the foot "below the floor at release").
+  // E = 1e3 Pa keeps Gamma (the drive follows the mode, at 2 Hz, inside drive.frequency's
+  // range) but makes the beam so soft that a foot would swing 461 m: linear beam theory's
+  // small deflection is long gone. (E = 1e-300 Pa, 1e305 m, was blamed on init.height, the
+  // foot "below the floor at release"; its drive at 7e-152 Hz is now refused first.)
   Design d;
-  set_assignment(d, "stator.youngs_modulus=1e-300");
+  set_assignment(d, "stator.youngs_modulus=1e3");
   try {
     (void)analyze(d);
     FAIL("accepted");
