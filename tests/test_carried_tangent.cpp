@@ -56,11 +56,17 @@ TEST_CASE("carried tangent vectors match central differences over many contacts"
   // the state at a fixed time with respect to that initial component, as the engine's
   // own perturbed runs give it: onsets that move, the approach speeds that move with
   // them (without their rows the error is 10 to 40 times larger here), releases.
-  for (bool pitch : {false, true}) {
+  // With the Mindlin spring and pitch (friction.coefficient set) the tangential forces
+  // turn the body: X' and the springs are carried too, with the spring's row set where a
+  // sliding foot holds at the cone's edge (without that row the columns miss by 5e-4).
+  struct Case { bool pitch, friction; };
+  for (const Case c : {Case{false, false}, Case{true, false}, Case{true, true}}) {
+    const bool pitch = c.pitch;
     Design d;
     d.contact.model = ContactModel::compliant;
     d.floor.material = "nylon";
     d.model.pitch = pitch;
+    if (c.friction) d.friction.coefficient = 0.3;
     d.init.height = 3e-6;
     const BeamResponse beam = analyze(d);
     // At the production tolerances (1e-10) the numerical map's own derivative departs
@@ -71,8 +77,11 @@ TEST_CASE("carried tangent vectors match central differences over many contacts"
     const CompliantEngine eng(contact_system(d, beam), options);
     const State start = initial_state(d, eng.system());
     const int dim = pitch ? 4 : 2;
-    // A horizon after a few dozen events, where no foot is near an event.
-    const SimTime horizon{start.time.cycle + 40, 0.3};
+    // A horizon after a few dozen events, where no foot is near an event. With friction a
+    // shorter one: later the run passes a spring whose oscillation peaks at the cone, where
+    // the map is not differentiable (finite differences of 3e-6, 1e-5 and 1e-4 then each
+    // disagree with the others in a different column).
+    const SimTime horizon{start.time.cycle + (c.friction ? 16 : 40), 0.3};
     CarriedTangent tangent(dim, 2, dim);
     tangent.body = TangentMatrix::Identity(dim, dim);
     const Trajectory base = advance_to(eng, start, horizon, &tangent);
@@ -103,7 +112,7 @@ TEST_CASE("carried tangent vectors match central differences over many contacts"
     // Relative to the map's size: with pitch the columns grow by up to 1e2 over these
     // contacts, and a column that stays small carries the others' share of the error.
     const double size = fd.cwiseAbs().maxCoeff(), worst = (fd - carried).cwiseAbs().maxCoeff() / size;
-    INFO("pitch " << pitch << ": finite differences\n" << fd << "\ncarried\n" << carried);
+    INFO("pitch " << pitch << " friction " << c.friction << ": finite differences\n" << fd << "\ncarried\n" << carried);
     CHECK(size > 1);
     CHECK(worst < 3e-5);
   }

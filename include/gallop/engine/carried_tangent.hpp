@@ -28,6 +28,9 @@ struct CarriedTangent {
   // the slip and so the friction forces depend on; like the approach speeds, carried
   // with the columns but not part of their norm (zero and unused elsewhere).
   Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, 4> surge;
+  // The compliant engine with the Mindlin spring: each foot's elastic tangential
+  // displacement (m), carried the same way (its force turns the body with pitch).
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, max_feet, 4> spring;
   // False once the engine skipped time it could not carry the columns through (the
   // compliant engine's skip of a steady state's whole periods): they mean nothing after.
   bool valid = true;
@@ -36,7 +39,8 @@ struct CarriedTangent {
   CarriedTangent(int dim, int feet, int columns)
       : body(TangentMatrix::Zero(dim, columns)),
         approach(decltype(approach)::Zero(feet, columns)),
-        surge(decltype(surge)::Zero(1, columns)) {}
+        surge(decltype(surge)::Zero(1, columns)),
+        spring(decltype(spring)::Zero(feet, columns)) {}
   CarriedTangent() = default;
 };
 

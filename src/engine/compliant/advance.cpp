@@ -50,12 +50,7 @@ Advance::Advance(const K& k_, const CompliantOptions& o_, State& state_, const S
   surge.slip = state.slip;
   if (friction) surge.decide(x, 0.0);
   std::copy(on, on + max_feet, on_at_start);
-  if (k.mindlin && k.pitch && tan.carry) {
-    // The friction moment couples the springs into the pitch; their variational
-    // equations are not carried yet, so the vectors would be wrong: say so.
-    tan.carry = false;
-    tangent->valid = false;
-  }
+
   top = top_period = top_window = x[iY];
   for (int i = 0; i < k.feet; ++i) sample_d[i] = indentation(x, i, 0.0, 1.0);
 }

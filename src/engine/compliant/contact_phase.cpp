@@ -266,6 +266,8 @@ void ContactPhase::switch_tangential(int foot, double t) {
   rhs(x, dxt_, t);
   const TangentialMode m = switched_mode(k, a.seg, x, foot, dxt_[iJ(foot)]);
   x[iD(foot)] = m.delta;
+  if (m.slide == 0 && a.seg.slide[foot] != 0)
+    a.tan.hold_at_cone(k, a.seg, foot, a.seg.slide[foot], x, std::sin(t), std::cos(t));
   a.slide[foot] = a.seg.slide[foot] = m.slide;
   a.fresh[foot] = m.fresh;
   const double dt = std::min(max_dt, stepper.current_time_step());
@@ -302,7 +304,7 @@ void ContactPhase::carry_to(double t, const Vec& xt, double sn, double cs) {
   stepper.calc_state(tm, xm);
   const ForceGradient gm = force_gradient(k, a.seg, xm, std::sin(tm), std::cos(tm));
   const ForceGradient gb = force_gradient(k, a.seg, xt, sn, cs);
-  tangent_rk4(k, a.tan.X, a.tan.columns, t - tan_t, tan_g, gm, gb);
+  tangent_rk4(k, a.seg, a.tan.X, a.tan.columns, t - tan_t, tan_g, gm, gb);
   tan_t = t;
   tan_g = gb;
 }

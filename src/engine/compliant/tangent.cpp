@@ -6,21 +6,29 @@
 namespace gallop::compliant {
 namespace {
 
-// X' = A(t) X, the variational equations of Rhs (the approach speeds are constant).
-Tangent tangent_rate(const K& k, const ForceGradient& g, const Tangent& X, int columns) {
+// X' = A(t) X, the variational equations of Rhs (the approach speeds are constant);
+// with the Mindlin spring also the surge velocity and the springs: dF_t = -k_t d(delta)
+// while a foot holds, -sigma mu dN while it slides (delta is then the cone's, not a state).
+Tangent tangent_rate(const K& k, const Segment& s, const ForceGradient& g, const Tangent& X, int columns) {
   Tangent dX = Tangent::Zero();
   for (int c = 0; c < columns; ++c) {
-    double fy = 0, fp = 0;
+    double fy = 0, fp = 0, fx = 0;
     for (int i = 0; i < k.feet; ++i) {
       const double l = k.lever[i];
       const double df = -g.a[i] * (X(iY, c) + l * X(iP, c)) - g.b[i] * (X(iV, c) + l * X(iQ, c)) + g.c[i] * X(iW(i), c);
       fy += df;
       fp += l * df;
+      if (!k.mindlin || !s.on[i]) continue;
+      const double dt = s.slide[i] == 0 ? -k.kt[i] * X(iTD(i), c) : -s.slide[i] * k.friction * df;
+      fx += dt;
+      fp += k.depth[i] * dt;
+      if (s.slide[i] == 0) dX(iTD(i), c) = X(iTU, c) + k.depth[i] * X(iQ, c);
     }
     dX(iY, c) = X(iV, c);
     dX(iV, c) = fy;
     dX(iP, c) = X(iQ, c);
     dX(iQ, c) = k.mu * fp;
+    dX(iTU, c) = fx;
   }
   return dX;
 }
@@ -43,12 +51,12 @@ ForceGradient force_gradient(const K& k, const Segment& s, const Vec& x, double 
   return g;
 }
 
-void tangent_rk4(const K& k, Tangent& X, int columns, double h, const ForceGradient& ga, const ForceGradient& gm,
-                 const ForceGradient& gb) {
-  const Tangent k1 = tangent_rate(k, ga, X, columns);
-  const Tangent k2 = tangent_rate(k, gm, X + (0.5 * h) * k1, columns);
-  const Tangent k3 = tangent_rate(k, gm, X + (0.5 * h) * k2, columns);
-  const Tangent k4 = tangent_rate(k, gb, X + h * k3, columns);
+void tangent_rk4(const K& k, const Segment& s, Tangent& X, int columns, double h, const ForceGradient& ga,
+                 const ForceGradient& gm, const ForceGradient& gb) {
+  const Tangent k1 = tangent_rate(k, s, ga, X, columns);
+  const Tangent k2 = tangent_rate(k, s, gm, X + (0.5 * h) * k1, columns);
+  const Tangent k3 = tangent_rate(k, s, gm, X + (0.5 * h) * k2, columns);
+  const Tangent k4 = tangent_rate(k, s, gb, X + h * k3, columns);
   X += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
 }
 
@@ -61,9 +69,14 @@ TangentCarry::TangentCarry(const K& k, const CarriedTangent* tangent) {
   body_rows = k.pitch ? 4 : 2;
   const double unit[4] = {L, w_unit, L / k.lever_ref, w_unit / k.lever_ref};
   for (int r = 0; r < 4; ++r) body_unit[r] = unit[r];
+  mindlin = k.mindlin;
   for (int c = 0; c < columns; ++c) {
     for (int r = 0; r < body_rows; ++r) X(r, c) = tangent->body(r, c) / body_unit[r];
     for (int i = 0; i < k.feet; ++i) X(iW(i), c) = tangent->approach(i, c) / w_unit;
+    if (!mindlin) continue;
+    if (tangent->surge.cols() > c) X(iTU, c) = tangent->surge(0, c) / w_unit;
+    for (int i = 0; i < k.feet; ++i)
+      if (tangent->spring.rows() > i && tangent->spring.cols() > c) X(iTD(i), c) = tangent->spring(i, c) / L;
   }
 }
 
@@ -88,6 +101,7 @@ void TangentCarry::saltation(const K& k, const Segment& seg, EventKind kind, int
       const double f = force_of(k, seg, xe, i, sn, cs);
       acc += f;
       torque += k.lever[i] * f;
+      if (k.mindlin) torque += k.depth[i] * tangential_force_of(k, seg, xe, i, f);
     }
     acc += l * k.mu * torque;
     const bool clamped = !(-r > k.min_w);
@@ -96,12 +110,30 @@ void TangentCarry::saltation(const K& k, const Segment& seg, EventKind kind, int
   } else if (kind == EventKind::liftoff) {
     for (int c = 0; c < columns; ++c) X(iW(foot), c) = 0;
   }
+  // The spring starts unloaded at an onset and is gone at a release, whatever the perturbation.
+  for (int c = 0; c < columns && k.mindlin; ++c) X(iTD(foot), c) = 0;
+}
+
+void TangentCarry::hold_at_cone(const K& k, const Segment& seg, int foot, std::int8_t sigma, const Vec& x, double sn,
+                                double cs) {
+  if (!carry) return;
+  const ForceGradient g = force_gradient(k, seg, x, sn, cs);
+  const double l = k.lever[foot], scale = sigma * k.friction / k.kt[foot];
+  for (int c = 0; c < columns; ++c) {
+    const double dn = -g.a[foot] * (X(iY, c) + l * X(iP, c)) - g.b[foot] * (X(iV, c) + l * X(iQ, c)) +
+                      g.c[foot] * X(iW(foot), c);
+    X(iTD(foot), c) = scale * dn;
+  }
 }
 
 void TangentCarry::store(CarriedTangent& tangent) const {
   for (int c = 0; c < columns && carry; ++c) {
     for (int r = 0; r < body_rows; ++r) tangent.body(r, c) = X(r, c) * body_unit[r];
     for (int i = 0; i < feet; ++i) tangent.approach(i, c) = X(iW(i), c) * w_unit;
+    if (!mindlin) continue;
+    if (tangent.surge.cols() > c) tangent.surge(0, c) = X(iTU, c) * w_unit;
+    for (int i = 0; i < feet; ++i)
+      if (tangent.spring.rows() > i && tangent.spring.cols() > c) tangent.spring(i, c) = X(iTD(i), c) * body_unit[0];
   }
 }
 

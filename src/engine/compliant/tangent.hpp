@@ -1,7 +1,8 @@
 #pragma once
 // Tangent vectors of the compliant engine (docs/compliant_engine.md, "Tangent vectors"),
-// dimensionless like the state: rows y, y', p, p', then each foot's approach speed w; a
-// column per vector. Integrated by RK4 along the dense output, one step per sample
+// dimensionless like the state: rows y, y', p, p', then each foot's approach speed w,
+// with the Mindlin spring X' and each foot's spring displacement delta; a column per
+// vector. Integrated by RK4 along the dense output, one step per sample
 // interval, so the events are the same with or without them.
 #include <Eigen/Dense>
 
@@ -11,8 +12,10 @@
 
 namespace gallop::compliant {
 
-using Tangent = Eigen::Matrix<double, 4 + max_feet, 4>;
+using Tangent = Eigen::Matrix<double, 5 + 2 * max_feet, 4>;
 constexpr int iW(int i) { return 4 + i; }
+inline constexpr int iTU = 4 + max_feet;               // X'
+constexpr int iTD(int i) { return 5 + max_feet + i; }  // delta_i
 
 // The Hertz forces' derivatives at (x, t): df_i = -a_i (dy + l_i dp) - b_i (dy' + l_i dp') + c_i dw_i.
 struct ForceGradient {
@@ -23,8 +26,8 @@ ForceGradient force_gradient(const K& k, const Segment& s, const Vec& x, double 
 
 // One classical Runge-Kutta step of h of X' = A(t) X (the variational equations of Rhs,
 // the approach speeds constant), A(t) given at the start, the midpoint and the end.
-void tangent_rk4(const K& k, Tangent& X, int columns, double h, const ForceGradient& ga, const ForceGradient& gm,
-                 const ForceGradient& gb);
+void tangent_rk4(const K& k, const Segment& s, Tangent& X, int columns, double h, const ForceGradient& ga,
+                 const ForceGradient& gm, const ForceGradient& gb);
 
 // The caller's CarriedTangent while one advance() carries it, dimensionless (SI units
 // per unit of the state's components: body_unit).
@@ -33,6 +36,7 @@ struct TangentCarry {
   int columns = 0;
   int feet = 0;
   int body_rows = 2;
+  bool mindlin = false;  // X' and the springs are carried too
   double body_unit[4] = {};
   double w_unit = 1;
   Tangent X = Tangent::Zero();
@@ -43,6 +47,9 @@ struct TangentCarry {
   // The saltation at foot's event of `kind` at local time t, state xe (sn, cs: sin t,
   // cos t), the contact set `seg` as before the event.
   void saltation(const K& k, const Segment& seg, EventKind kind, int foot, const Vec& xe, double sn, double cs);
+  // Mindlin: foot's spring starts holding at the cone's edge, delta = sigma mu N / k_t
+  // (the vector field is continuous there, so only delta's row is set: sigma mu dN / k_t).
+  void hold_at_cone(const K& k, const Segment& seg, int foot, std::int8_t sigma, const Vec& x, double sn, double cs);
   // Write the columns back to `tangent` (SI units), if carried.
   void store(CarriedTangent& tangent) const;
 };
