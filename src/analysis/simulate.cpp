@@ -10,6 +10,7 @@
 
 #include "gallop/analysis/stability.hpp"
 #include "gallop/design/design_keys.hpp"
+#include "gallop/design/errors.hpp"
 #include "gallop/engine/engine_factory.hpp"
 #include "gallop/engine/impact_law.hpp"
 #include "gallop/motion/motion.hpp"
@@ -254,6 +255,7 @@ struct SummaryObserver {
   // The surge at the window's start and at the ends of its batches (speed_stderr_m_s).
   std::vector<std::pair<SimTime, double>> batch_marks;
   std::int64_t kept_points = 0;
+  std::uint32_t events_since_cancel_check = 0;
 
   void start_window(const SimTime& t, double surge) {
     keeping = true;
@@ -262,6 +264,8 @@ struct SummaryObserver {
   }
 
   bool operator()(const Event& ev) {
+    if (options.cancel && (events_since_cancel_check++ & 63) == 0 && options.cancel->load(std::memory_order_relaxed))
+      throw Cancelled();
     if (tap) tap(ev);
     if (ev.kind == EventKind::horizon && !keeping) {
       // The run reached its time bound within the transient (it came to rest, e.g. a

@@ -1,5 +1,6 @@
 #include "cli_common.hpp"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -142,6 +143,49 @@ OutputTarget resolve_output(const std::string& path, const std::string& culprit)
   return t;
 }
 
+std::string cannot_write(int error) { return std::string("cannot be written (") + std::strerror(error) + ")"; }
+std::string write_failed(int error) { return std::string("writing failed (") + std::strerror(error) + ")"; }
+
+ReplaceRule made_by(const std::string& what, bool force) {
+  const std::string head = "# gallop " + what + " version=";
+  ReplaceRule rule;
+  rule.kind = "a gallop " + what + " output";
+  rule.own = [head](std::istream& in) {
+    std::string first(head.size(), '\0');
+    in.read(first.data(), static_cast<std::streamsize>(first.size()));
+    return in.gcount() == static_cast<std::streamsize>(head.size()) && first == head;
+  };
+  rule.force = force;
+  return rule;
+}
+
+void check_replace(const OutputTarget& target, const std::string& culprit, const ReplaceRule& rule) {
+  if (target.kind != OutputTarget::Kind::regular) return;
+  const std::string suffix = ".partial";
+  const std::string& p = target.path;
+  if (p.size() >= suffix.size() && p.compare(p.size() - suffix.size(), suffix.size(), suffix) == 0)
+    throw InputError(culprit, "is a .partial file, the rows of an interrupted sweep: never written onto, --force or "
+                              "not (continue it with gallop sweep STUDY --resume, or delete it)");
+  if (rule.force) return;
+  struct stat st {};
+  if (::stat(p.c_str(), &st) == 0 && st.st_size == 0) return;  // nothing to lose
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw InputError(culprit, std::string("exists and cannot be read (") + std::strerror(errno) + ")");
+  if (!rule.own || !rule.own(in))
+    throw InputError(culprit, "exists and is not " + rule.kind + ": pass --force to replace it");
+}
+
+void add_force_flag(CLI::App& cmd, bool& force) {
+  cmd.add_flag("--force", force,
+               "replace existing output files that another kind of run made (never a sweep's .partial)");
+}
+
+void add_threads_option(CLI::App& cmd, int& threads) {
+  cmd.add_option("--threads", threads, "worker threads (0, the default: every core the process may use)")
+      ->check(CLI::Range(0, 4096))
+      ->capture_default_str();
+}
+
 void remove_stale_temps(const std::string& final_path) {
   namespace fs = std::filesystem;
   const fs::path fp(final_path);
@@ -217,22 +261,93 @@ void TempGuard::release() {
   slot_ = -1;
 }
 
-OutputFile::OutputFile(const std::string& path, const std::string& option_name) : path_(path) {
+// The bytes of an OutputFile: buffered write(2) to a descriptor, keeping the errno of
+// the first write that failed (a full disk) for the message; later writes are dropped.
+class FdBuffer : public std::streambuf {
+ public:
+  explicit FdBuffer(int fd) : fd_(fd) { setp(buffer_, buffer_ + sizeof buffer_); }
+  ~FdBuffer() override { close(); }
+  FdBuffer(const FdBuffer&) = delete;
+  FdBuffer& operator=(const FdBuffer&) = delete;
+  int error() const { return error_; }
+  // Flushes and closes; false (error() says why) if any write failed.
+  bool close() {
+    if (fd_ < 0) return error_ == 0;
+    drain();
+    if (::close(fd_) != 0 && error_ == 0) error_ = errno;
+    fd_ = -1;
+    return error_ == 0;
+  }
+
+ protected:
+  int_type overflow(int_type c) override {
+    if (!drain()) return traits_type::eof();
+    if (!traits_type::eq_int_type(c, traits_type::eof())) {
+      *pptr() = traits_type::to_char_type(c);
+      pbump(1);
+    }
+    return traits_type::not_eof(c);
+  }
+  int sync() override { return drain() ? 0 : -1; }
+
+ private:
+  bool drain() {
+    const char* at = pbase();
+    while (error_ == 0 && at < pptr()) {
+      const ssize_t n = ::write(fd_, at, static_cast<std::size_t>(pptr() - at));
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) error_ = n < 0 ? errno : EIO;
+      else at += n;
+    }
+    setp(buffer_, buffer_ + sizeof buffer_);
+    return error_ == 0;
+  }
+  int fd_;
+  int error_ = 0;
+  char buffer_[1 << 16];
+};
+
+OutputFile::OutputFile() = default;
+OutputFile::OutputFile(OutputFile&& o) noexcept { *this = std::move(o); }
+OutputFile& OutputFile::operator=(OutputFile&& o) noexcept {
+  if (this != &o) {
+    if (!committed_) discard();
+    path_ = std::move(o.path_);
+    temp_ = std::move(o.temp_);
+    culprit_ = std::move(o.culprit_);
+    buffer_ = std::move(o.buffer_);
+    stream_ = std::move(o.stream_);
+    guard_ = std::move(o.guard_);
+    committed_ = o.committed_;
+    o.temp_.clear();
+    o.committed_ = true;  // nothing left to discard
+  }
+  return *this;
+}
+
+OutputFile::OutputFile(const std::string& path, const std::string& option_name, const ReplaceRule& rule)
+    : path_(path) {
   namespace fs = std::filesystem;
   if (path.empty()) throw InputError(option_name, "empty file name");
-  const std::string culprit = option_name + " " + path;
-  const OutputTarget target = resolve_output(path, culprit);
+  culprit_ = option_name + " " + path;
+  const OutputTarget target = resolve_output(path, culprit_);
   const fs::path key = canonical_or_plain(target.path);
   for (const fs::path& in : inputs_of_run())
-    if (in == key) throw InputError(culprit, "is an input of this run; it would be overwritten");
+    if (in == key) throw InputError(culprit_, "is an input of this run; it would be overwritten");
+  check_replace(target, culprit_, rule);
   if (!target.char_device) {  // /dev/null may take any number of outputs
     for (const fs::path& out : outputs_of_run())
-      if (out == key) throw InputError(culprit, "is already another output of this run");
+      if (out == key) throw InputError(culprit_, "is already another output of this run");
     outputs_of_run().push_back(key);
   }
+  auto open_stream = [this](int fd) {
+    buffer_ = std::make_unique<FdBuffer>(fd);
+    stream_ = std::make_unique<std::ostream>(buffer_.get());
+  };
   if (target.kind == OutputTarget::Kind::stream) {
-    stream_.open(target.path, std::ios::binary | std::ios::out);
-    if (!stream_) throw InputError(culprit, std::string("cannot be written (") + std::strerror(errno) + ")");
+    const int fd = ::open(target.path.c_str(), O_WRONLY | O_CLOEXEC);
+    if (fd < 0) throw InputError(culprit_, cannot_write(errno));
+    open_stream(fd);
     return;
   }
   path_ = target.path;  // a symlink's target is replaced; the link stays
@@ -240,36 +355,40 @@ OutputFile::OutputFile(const std::string& path, const std::string& option_name) 
   static int serial = 0;  // distinct temporaries for every output of the process
   temp_ = path_ + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(serial++);
   guard_ = TempGuard(temp_);
-  stream_.open(temp_, std::ios::binary | std::ios::trunc);
-  if (!stream_) {
+  const int fd = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) {
+    const int error = errno;
     guard_.release();
     temp_.clear();
-    throw InputError(culprit, "cannot be written (no permission?)");
+    throw InputError(culprit_, cannot_write(error));
   }
+  open_stream(fd);
+}
+
+void OutputFile::discard() {
+  if (buffer_) buffer_->close();
+  if (!temp_.empty()) {
+    std::remove(temp_.c_str());
+    temp_.clear();
+  }
+  guard_.release();
 }
 
 OutputFile::~OutputFile() {
-  if (!committed_ && !temp_.empty()) {
-    stream_.close();
-    std::remove(temp_.c_str());
-    guard_.release();
-  }
+  if (!committed_) discard();
 }
 
 void OutputFile::commit() {
-  stream_.flush();
-  bool ok = static_cast<bool>(stream_);
-  stream_.close();
-  ok = ok && !stream_.fail();
-  if (temp_.empty()) {  // written through
-    if (!ok) throw InputError(path_, "writing failed");
-    committed_ = true;
-    return;
+  stream_->flush();
+  if (!buffer_->close()) {
+    const int error = buffer_->error();
+    discard();
+    throw InputError(culprit_, write_failed(error));
   }
-  if (!ok || std::rename(temp_.c_str(), path_.c_str()) != 0) {
-    std::remove(temp_.c_str());
-    guard_.release();
-    throw InputError(path_, "writing failed (disk full?)");
+  if (!temp_.empty() && std::rename(temp_.c_str(), path_.c_str()) != 0) {
+    const int error = errno;
+    discard();
+    throw InputError(culprit_, write_failed(error));
   }
   guard_.release();
   committed_ = true;

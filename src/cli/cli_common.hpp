@@ -3,6 +3,10 @@
 // left half-written, and the error type that becomes one line and exit code 2.
 #include <CLI/CLI.hpp>
 #include <fstream>
+#include <functional>
+#include <istream>
+#include <memory>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -52,6 +56,30 @@ struct OutputTarget {
 };
 OutputTarget resolve_output(const std::string& path, const std::string& culprit);
 
+// The one rule for what an output may replace (every --out, --events and --section, a
+// sweep's OUT, merge's): an existing regular file only if it is empty, this output's own
+// kind (a rerun: `own` reads the file from its start and says so), or with --force; a
+// `.partial` (an interrupted sweep's rows) never, --force or not.
+struct ReplaceRule {
+  std::string kind;                         // what `own` accepts, for the message ("a basins CSV")
+  std::function<bool(std::istream&)> own;   // empty: nothing but --force
+  bool force = false;
+};
+// A rerun of the output that provenance_comment(what, ...) begins ("# gallop WHAT version=").
+ReplaceRule made_by(const std::string& what, bool force);
+// Throws InputError(culprit, why) when `target` may not be replaced under `rule`.
+void check_replace(const OutputTarget& target, const std::string& culprit, const ReplaceRule& rule);
+// --force on a command whose outputs follow made_by.
+void add_force_flag(CLI::App& cmd, bool& force);
+
+// "cannot be written (REASON)" / "writing failed (REASON)", REASON the OS's (strerror):
+// the same words from every command.
+std::string cannot_write(int error);
+std::string write_failed(int error);
+
+// --threads N: worker threads, 0 (the default) every core the process may use.
+void add_threads_option(CLI::App& cmd, int& threads);
+
 // Removes the temporaries `final_path.tmp.PID.N` that a killed run (SIGKILL, power loss)
 // left next to `final_path`: only names of exactly that form whose PID is not alive.
 void remove_stale_temps(const std::string& final_path);
@@ -81,28 +109,33 @@ class TempGuard {
   int slot_ = -1;
 };
 
+class FdBuffer;
+
 // A file written under a temporary name next to its destination (a symlink's target)
 // and renamed into place by commit(): a run that fails or is killed leaves the old file
 // untouched, and a run killed by SIGINT/SIGTERM removes its temporary. A character
 // device or FIFO is written through instead. The constructor checks the destination is
-// writable before any work starts.
+// writable, and that `rule` lets it be replaced, before any work starts. A write that
+// fails (a full disk) is reported by commit() with the OS's reason; the temporary goes.
 class OutputFile {
  public:
-  OutputFile() = default;
-  OutputFile(const std::string& path, const std::string& option_name);
+  OutputFile();
+  OutputFile(const std::string& path, const std::string& option_name, const ReplaceRule& rule);
   ~OutputFile();
   OutputFile(const OutputFile&) = delete;
   OutputFile& operator=(const OutputFile&) = delete;
-  OutputFile(OutputFile&&) = default;
-  OutputFile& operator=(OutputFile&&) = default;
+  OutputFile(OutputFile&&) noexcept;
+  OutputFile& operator=(OutputFile&&) noexcept;
 
-  bool is_open() const { return stream_.is_open(); }
-  std::ofstream& stream() { return stream_; }
+  bool is_open() const { return stream_ != nullptr; }
+  std::ostream& stream() { return *stream_; }
   void commit();
 
  private:
-  std::string path_, temp_;  // temp_ empty: a stream written through
-  std::ofstream stream_;
+  void discard();  // close and remove the temporary
+  std::string path_, temp_, culprit_;  // temp_ empty: a stream written through
+  std::unique_ptr<FdBuffer> buffer_;
+  std::unique_ptr<std::ostream> stream_;
   TempGuard guard_;
   bool committed_ = false;
 };

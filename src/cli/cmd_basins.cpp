@@ -32,7 +32,7 @@ struct BasinArgs {
   long long samples = 0;
   unsigned long long seed = 1;
   std::string out, vary;
-  bool json = false, quiet = false;
+  bool json = false, quiet = false, force = false;
   int threads = 0;
   SimulateOptions run;
 };
@@ -67,7 +67,7 @@ std::string reproducible_command() { return command_line_without({"--threads", "
 int follow(const Design& design, const RunOptions& run, const BasinSpec& spec, const OrbitVary& vary, const BasinArgs& a,
            OutputFile& out, const nlohmann::json& run_json, const std::string& release) {
   Progress progress("basins", "steps", a.quiet);
-  std::ofstream& csv = out.stream();
+  std::ostream& csv = out.stream();
   const std::string command = reproducible_command();
   csv << provenance_comment("basins", &design, run_json,
                             {release, "vary=" + vary.key + " from=" + shortest_decimal(vary.from) + " to=" +
@@ -116,7 +116,6 @@ int follow(const Design& design, const RunOptions& run, const BasinSpec& spec, c
 
 int run_basins_command(CLI::App* cmd, const BasinArgs& a) {
   check_run_flags(a.run);
-  if (a.threads < 0) throw InputError("--threads", std::to_string(a.threads) + " must be >= 1");
   const bool random = a.samples != 0 || !a.ranges.empty();
   if (random && !a.grid.empty()) throw InputError("--grid", "give either --grid or --samples with --range, not both");
   if (!random && a.grid.empty()) throw InputError("--grid", "give --grid KEY=FROM:TO:N, or --samples N with --range KEY=FROM:TO");
@@ -137,7 +136,7 @@ int run_basins_command(CLI::App* cmd, const BasinArgs& a) {
     vary = parse_orbit_vary("--vary", a.vary, false);
     check_basin_vary(design, spec, vary);  // the spec at the first and last step
   }
-  OutputFile out(a.out, "--out");
+  OutputFile out(a.out, "--out", made_by("basins", a.force));
 
   RunOptions run;
   run.simulate = a.run;
@@ -158,7 +157,7 @@ int run_basins_command(CLI::App* cmd, const BasinArgs& a) {
   // The CSV: what made it (the command without what does not change its bytes), one row
   // per release state.
   const std::string command = reproducible_command();
-  std::ofstream& csv = out.stream();
+  std::ostream& csv = out.stream();
   csv << provenance_comment("basins", &design, run_json, {release}, &command) << "index";
   for (const ReleaseAxis& x : spec.axes) csv << "," << x.key;
   csv << ",attractor,class,period,cycles,sticks\n";
@@ -230,7 +229,8 @@ void add_basins_command(CLI::App& app, Action& action) {
   cmd->add_option("--vary", args.vary,
                   "KEY=FROM:TO:STEPS: a census at every step of a design key, attractors followed along");
   cmd->add_flag("--quiet", args.quiet, "no progress on standard error");
-  cmd->add_option("--threads", args.threads, "worker threads (0: all cores available)")->capture_default_str();
+  add_threads_option(*cmd, args.threads);
+  add_force_flag(*cmd, args.force);
   add_run_flags(*cmd, args.run, "the simulation of every release state");
   cmd->callback([&action, cmd] { action = [cmd] { return run_basins_command(cmd, args); }; });
 }

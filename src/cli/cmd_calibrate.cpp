@@ -22,7 +22,7 @@ struct CalibrateArgs {
   std::string target;
   std::string adjust = "drive.amplitude_scale";
   std::string out;
-  bool json = false;
+  bool json = false, force = false;
 };
 
 // QUANTITY=METRES
@@ -45,7 +45,7 @@ int run_calibrate(CLI::App* cmd, const CalibrateArgs& a) {
   const Design base = a.design.build(*cmd);
   const AmplitudeTarget target = parse_target(a.target);
   OutputFile out;
-  if (!a.out.empty()) out = OutputFile(a.out, "--out");
+  if (!a.out.empty()) out = OutputFile(a.out, "--out", made_by("calibrate", a.force));
   const Calibration c = calibrate_amplitude(base, target, a.adjust);
   const nlohmann::json run{{"target", a.target}, {"adjust", a.adjust}};
 
@@ -111,6 +111,7 @@ void add_calibrate_command(CLI::App& app, Action& action) {
       ->capture_default_str();
   cmd->add_option("--out", args.out, "also write the calibrated design keys to this TOML file (a --config)");
   cmd->add_flag("--json", args.json, "one JSON object instead of the text");
+  add_force_flag(*cmd, args.force);
   cmd->callback([&action, cmd] { action = [cmd] { return run_calibrate(cmd, args); }; });
 }
 

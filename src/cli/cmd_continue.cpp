@@ -295,13 +295,13 @@ int write_curve(const ContinueArgs& a, const Design& design, const Range& vary, 
   const SpecialPointCurve c = follow_special_point(family, *start, vary2.from, o);
   progress.clear();
 
-  OutputFile out(a.out, "--out");
+  OutputFile out(a.out, "--out", made_by("continue", a.force));
   const nlohmann::json run = provenance_run(a);
   const std::vector<std::string> vary_line = {"vary=" + key + " from=" + format_double(vary.from) + " to=" +
                                               format_double(vary.to) + " vary2=" + key2 + " from=" +
                                               format_double(vary2.from) + " to=" + format_double(vary2.to) +
                                               " follow=" + a.follow};
-  std::ofstream& csv = out.stream();
+  std::ostream& csv = out.stream();
   csv << provenance_comment("continue", &design, run, vary_line) << "value,value2,phase,velocity,pitch,pitch_rate,P,K";
   const std::size_t dim = start->multipliers.size();
   for (std::size_t i = 0; i < dim; ++i) csv << ",mult_re_" << i << ",mult_im_" << i;
@@ -365,13 +365,13 @@ SpecialPoint parse_follow(const ContinueArgs& a, const Design& design, const Ran
   return follow;
 }
 
-// The output is refused before any work: a file that is not a continuation branch is
-// replaced only with --force.
+// The outputs are refused before any work (the rule of check_replace: a file another
+// kind of run made is replaced only with --force).
 void refuse_foreign_out(const ContinueArgs& a) {
-  const OutputTarget target = resolve_output(a.out, "--out " + a.out);
-  if (target.kind == OutputTarget::Kind::regular && !a.force &&
-      read_text_file(target.path).rfind("# gallop continue", 0) != 0)
-    throw InputError("--out " + a.out, "exists and is not a continuation CSV: pass --force to replace it");
+  check_replace(resolve_output(a.out, "--out " + a.out), "--out " + a.out, made_by("continue", a.force));
+  if (!a.section.empty())
+    check_replace(resolve_output(a.section, "--section " + a.section), "--section " + a.section,
+                  made_by("continue section", a.force));
 }
 
 // The branches from `start` over vary.key on `base`, with progress.
@@ -397,13 +397,13 @@ ContinuationResult continue_branches(const ContinueArgs& a, const Design& base, 
 
 // --out (one row per branch point) and --section (every impact of every point's orbit).
 void write_branches(const ContinueArgs& a, const Design& design, const Range& vary, const ContinuationResult& r) {
-  OutputFile out(a.out, "--out");
+  OutputFile out(a.out, "--out", made_by("continue", a.force));
   OutputFile section;
-  if (!a.section.empty()) section = OutputFile(a.section, "--section");
+  if (!a.section.empty()) section = OutputFile(a.section, "--section", made_by("continue section", a.force));
   const nlohmann::json run = provenance_run(a);
   const std::vector<std::string> vary_line = {"vary=" + vary.key + " from=" + format_double(vary.from) +
                                               " to=" + format_double(vary.to)};
-  std::ofstream& csv = out.stream();
+  std::ostream& csv = out.stream();
   csv << provenance_comment("continue", &design, run, vary_line) << "value,phase,velocity,pitch,pitch_rate,P,K";
   const std::size_t dim = r.points.empty() ? 0 : r.points.front().multipliers.size();
   for (std::size_t i = 0; i < dim; ++i) csv << ",mult_re_" << i << ",mult_im_" << i;
@@ -434,7 +434,7 @@ void write_branches(const ContinueArgs& a, const Design& design, const Range& va
     csv << "\n";
   }
   if (section.is_open()) {
-    std::ofstream& sec = section.stream();
+    std::ostream& sec = section.stream();
     sec << provenance_comment("continue section", &design, run, vary_line)
         << "point,branch,value,impact,phase,velocity,pitch,pitch_rate,foot\n";
     for (std::size_t i = 0; i < r.points.size(); ++i) {
@@ -534,7 +534,7 @@ void add_continue_command(CLI::App& app, Action& action) {
   cmd->add_option("--vary2", args.vary2,
                   "KEY2=FROM:TO: follow the --follow point of the branch found at KEY2 = FROM in the (KEY, KEY2) plane");
   cmd->add_option("--follow", args.follow, "fold | flip | grazing: the special point --vary2 follows");
-  cmd->add_flag("--force", args.force, "replace an existing --out that is not a continuation CSV");
+  add_force_flag(*cmd, args.force);
   cmd->add_flag("--quiet", args.quiet, "no progress on standard error");
   add_run_flags(*cmd, args.run, "the simulation at FROM that finds the start orbit");
   cmd->callback([&action, cmd] { action = [cmd] { return run_continue(cmd, args); }; });

@@ -62,13 +62,15 @@ int run_merge(const MergeArgs& a) {
     if (same_inode || std::filesystem::weakly_canonical(path, e1) == std::filesystem::weakly_canonical(target.path, e2))
       throw InputError("--out " + a.out, "is the input " + path + " itself; the merge would overwrite its own input");
   }
-  OutputFile out(a.out, "--out");
-  const std::int64_t points = merge_shards(inputs, out.stream());  // the shards' errors first
-  if (target.kind == OutputTarget::Kind::regular && !a.force) {
-    std::ifstream existing(target.path, std::ios::binary), first(a.shards.front(), std::ios::binary);
-    if (!existing || !first || !same_study_whole(existing, first))
-      throw InputError("--out " + a.out, "exists and is not a merged sweep CSV of this study: pass --force to replace it");
-  }
+  ReplaceRule rule;
+  rule.kind = "a merged sweep CSV of this study";
+  rule.own = [&a](std::istream& existing) {
+    std::ifstream first(a.shards.front(), std::ios::binary);
+    return first && same_study_whole(existing, first);
+  };
+  rule.force = a.force;
+  OutputFile out(a.out, "--out", rule);
+  const std::int64_t points = merge_shards(inputs, out.stream());
   out.commit();
   if (isatty(STDERR_FILENO))
     std::fprintf(stderr, "gallop: merged %zu files, %lld points, into %s\n", a.shards.size(),

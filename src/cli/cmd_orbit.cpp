@@ -27,7 +27,7 @@ struct OrbitArgs {
   std::string vary, out, events_path, section_path;
   bool down = false;
   SimulateOptions run = run_defaults_with_impacts(64);
-  bool quiet = false;
+  bool quiet = false, force = false;
 };
 
 int run_orbit(CLI::App* cmd, const OrbitArgs& a) {
@@ -35,10 +35,10 @@ int run_orbit(CLI::App* cmd, const OrbitArgs& a) {
   const Design design = a.design.build(*cmd);
   const OrbitVary vary = parse_orbit_vary("--vary", a.vary, a.down);
   check_orbit_vary(design, vary);
-  OutputFile out(a.out, "--out");
+  OutputFile out(a.out, "--out", made_by("orbit", a.force));
   OutputFile events, section;  // optional: every event, and the whole kept section, of every step
-  if (!a.events_path.empty()) events = OutputFile(a.events_path, "--events");
-  if (!a.section_path.empty()) section = OutputFile(a.section_path, "--section");
+  if (!a.events_path.empty()) events = OutputFile(a.events_path, "--events", made_by("orbit events", a.force));
+  if (!a.section_path.empty()) section = OutputFile(a.section_path, "--section", made_by("orbit section", a.force));
   // Every file starts with what made it; `# vary=KEY ...` names the value column's key.
   const nlohmann::json run = run_flags_json(a.run);
   const std::vector<std::string> vary_line = {"vary=" + vary.key + " from=" + format_double(vary.from) +
@@ -56,7 +56,7 @@ int run_orbit(CLI::App* cmd, const OrbitArgs& a) {
     };
 
   Progress progress("orbit", "steps", a.quiet);
-  std::ofstream& csv = out.stream();
+  std::ostream& csv = out.stream();
   csv << provenance_comment("orbit", &design, run, vary_line) << "value,class,period,cycles,phase,velocity,foot\n";
   orbit_diagram(design, vary, a.run, [&](const OrbitStep& step) {
     const Classification& c = step.summary.classification;
@@ -95,6 +95,7 @@ void add_orbit_command(CLI::App& app, Action& action) {
   cmd->add_option("--events", args.events_path, "write every event of every step to this CSV file (value first)");
   cmd->add_option("--section", args.section_path,
                   "write the kept section of every step, lift-offs included, to this CSV file (value first)");
+  add_force_flag(*cmd, args.force);
   add_run_flags(*cmd, args.run, "the simulation at every step");
   cmd->callback([&action, cmd] { action = [cmd] { return run_orbit(cmd, args); }; });
 }

@@ -40,7 +40,7 @@ struct SimulateArgs {
   DesignOptions design;
   SimulateOptions run;
   std::string events_path, section_path;
-  bool json = false;
+  bool json = false, force = false;
 };
 
 // simulate without --json: the summary as a table.
@@ -100,8 +100,8 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
   Design design = a.design.build(*cmd);
   // Output files are opened (as temporaries) before any work, so a bad path fails fast.
   OutputFile events, section;
-  if (!a.events_path.empty()) events = OutputFile(a.events_path, "--events");
-  if (!a.section_path.empty()) section = OutputFile(a.section_path, "--section");
+  if (!a.events_path.empty()) events = OutputFile(a.events_path, "--events", made_by("simulate events", a.force));
+  if (!a.section_path.empty()) section = OutputFile(a.section_path, "--section", made_by("simulate section", a.force));
 
   BeamResponse beam = analyze(design);
   const double omega = beam.plant.omega_rad_s;
@@ -134,6 +134,7 @@ void add_simulate_command(CLI::App& app, Action& action) {
   cmd->add_option("--events", args.events_path, "write every event to this CSV file");
   cmd->add_option("--section", args.section_path, "write the kept impact map to this CSV file");
   cmd->add_flag("--json", args.json, "one JSON object instead of the table");
+  add_force_flag(*cmd, args.force);
   cmd->callback([&action, cmd] { action = [cmd] { return run_simulate(cmd, args); }; });
 }
 

@@ -6,14 +6,23 @@
 //   completes and fdatasync'd at least once a second, under an exclusive flock;
 // - when the last point is written the partial is fsync'd and renamed onto OUT, so
 //   OUT is either absent, the previous file, or complete;
-// - SIGINT/SIGTERM: no new point starts, those running finish and are written, the
-//   partial stays and the message says how to continue; a second signal kills at once
-//   (the partial is still consistent: a torn last line is dropped on resume);
+// - SIGINT/SIGTERM: no new point starts and those running stop within a fraction of a
+//   second (a point checks the flag as it simulates; its row is not written, a resume
+//   computes it), the partial stays and the message says how to continue; a second
+//   signal kills at once (the partial is still consistent: a torn last line is dropped
+//   on resume); a signal the sweep inherited as ignored (a background job of a script)
+//   stays ignored;
 // - --resume reads OUT.partial, checks its first line (study fingerprint, shard),
 //   keeps the complete rows in grid order, drops a torn or corrupt tail and continues,
 //   so a run killed at any moment (even SIGKILL) ends with the same bytes;
 // - an existing OUT is replaced only by a rerun of the same study and shard (its first
-//   line, with the fingerprint, matches), unless --force;
+//   line, with the fingerprint, matches), unless --force (check_replace, the rule of
+//   every output); OUT is never an existing .partial;
+// - a partial that holds no row (empty, a torn or bare preamble: a run that failed to
+//   write, a full disk) is started over by a plain run, and removed by a run that fails
+//   before it wrote a row (it never blocks the next run);
+// - exit code 0: OUT complete; 3: OUT complete but some points failed (class `failed`);
+//   2: bad input or an unwritable output; 128 + signal: interrupted (the partial stays);
 // - OUT a symlink: followed, the partial sits beside its target, the link stays; OUT a
 //   character device or FIFO: rows written through, no partial, nothing to resume;
 //   anything else that is not a regular file (directory, socket, block device): refused.
@@ -70,7 +79,8 @@ extern "C" void on_stop_signal(int sig) {
 }
 
 // SIGINT and SIGTERM (Slurm's time limit, preemption) ask the sweep to stop cleanly; the
-// handler is one-shot (SA_RESETHAND), so a second signal terminates at once.
+// handler is one-shot (SA_RESETHAND), so a second signal terminates at once. A signal
+// ignored when the sweep started (nohup, a script's background job) stays ignored.
 class StopSignals {
  public:
   StopSignals() {
@@ -78,16 +88,22 @@ class StopSignals {
     sa.sa_handler = on_stop_signal;
     sigemptyset(&sa.sa_mask);
     sa.sa_flags = SA_RESETHAND | SA_RESTART;
-    sigaction(SIGINT, &sa, &old_int_);
-    sigaction(SIGTERM, &sa, &old_term_);
+    for (int i = 0; i < 2; ++i) {
+      installed_[i] = ::sigaction(signals_[i], nullptr, &old_[i]) == 0 && old_[i].sa_handler != SIG_IGN &&
+                      ::sigaction(signals_[i], &sa, nullptr) == 0;
+    }
   }
   ~StopSignals() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
+    for (int i = 0; i < 2; ++i)
+      if (installed_[i]) ::sigaction(signals_[i], &old_[i], nullptr);
   }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
 
  private:
-  struct sigaction old_int_ {}, old_term_ {};
+  static constexpr int signals_[2] = {SIGINT, SIGTERM};
+  struct sigaction old_[2] {};
+  bool installed_[2] = {false, false};
 };
 
 Shard parse_shard(const std::string& text) {
@@ -132,13 +148,20 @@ std::string resume_command(const SweepArgs& a) {
   return cmd;
 }
 
-// OUT.partial: append-only, locked, fdatasync'd.
+// OUT.partial: append-only, locked, fdatasync'd. Once armed (the run writes into it),
+// a partial left without a row and without keep() (a write failed before the first row)
+// is removed, so it never blocks the next run.
 class PartialFile {
  public:
   explicit PartialFile(const std::string& out) : out_(out), path_(out + ".partial") {}
   ~PartialFile() {
-    if (fd_ >= 0) ::close(fd_);
+    if (fd_ < 0) return;
+    if (armed_ && !has_rows_) ::unlink(path_.c_str());  // still under our lock
+    ::close(fd_);
   }
+  void arm() { armed_ = true; }
+  void has_rows() { has_rows_ = true; }
+  void keep() { armed_ = false; }
   PartialFile(const PartialFile&) = delete;
   PartialFile& operator=(const PartialFile&) = delete;
 
@@ -155,10 +178,13 @@ class PartialFile {
     std::error_code ec;
     if (fs::is_directory(path_, ec))
       throw InputError(path_, "is a directory where this sweep keeps its partial rows: move it away");
-    fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw InputError(path_, std::string("cannot be written (") + std::strerror(errno) + ")");
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0)
+    const int fd = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) throw InputError(path_, cannot_write(errno));
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd);
       throw InputError(path_, "another gallop sweep is writing it (locked)");
+    }
+    fd_ = fd;
   }
   void truncate_to(std::uint64_t bytes) {
     if (::ftruncate(fd_, static_cast<off_t>(bytes)) != 0 || ::lseek(fd_, 0, SEEK_END) < 0) fail();
@@ -191,11 +217,10 @@ class PartialFile {
   }
 
  private:
-  [[noreturn]] void fail() {
-    throw InputError(path_, std::string("writing failed (") + std::strerror(errno) + ")");
-  }
+  [[noreturn]] void fail() { throw InputError(path_, write_failed(errno)); }
   std::string out_, path_;
   int fd_ = -1;
+  bool has_rows_ = false, armed_ = false;
   Clock::time_point last_sync_ = Clock::now();
 };
 
@@ -207,10 +232,11 @@ std::vector<std::string> sweep_notes(const Study& study) {
   return notes;
 }
 
-// Run the sweep under the stop signals (SIGINT/SIGTERM finish the points started, then
-// stop), hand its rows to `write`, count their classes for the closing summary, and say
-// how many points failed. Both outputs (a stream, a partial file) go through here.
-SweepOutcome run_counted(const Study& study, SweepOptions options, bool quiet, Progress& progress,
+// Run the sweep under the stop signals (SIGINT/SIGTERM stop the points running, then
+// the sweep), hand its rows to `write`, count their classes for the closing summary and
+// the exit code, and say how many points failed. Both outputs (a stream, a partial
+// file) go through here.
+SweepOutcome run_counted(const Study& study, SweepOptions options, Progress& progress,
                          std::map<std::string, std::int64_t>& classes,
                          const std::function<void(std::string_view)>& write) {
   const int class_field = class_column(study);
@@ -222,7 +248,7 @@ SweepOutcome run_counted(const Study& study, SweepOptions options, bool quiet, P
     StopSignals signals;
     outcome = run_sweep(study, options, [&](std::string_view rows) {
       write(rows);
-      if (!quiet) count_classes(rows, class_field, classes, unsettled_reason_column(study));
+      count_classes(rows, class_field, classes, unsettled_reason_column(study));
     });
   }
   progress.clear();
@@ -233,13 +259,43 @@ SweepOutcome run_counted(const Study& study, SweepOptions options, bool quiet, P
   return outcome;
 }
 
+// The exit code of a complete output: 0, or failed_points_exit when some of its rows (this
+// run's or resumed ones) are `failed`, said in one line, so a dependent job (Slurm's
+// afterok merge) does not run on a map with holes.
+constexpr int failed_points_exit = 3;
+int complete_exit(const std::map<std::string, std::int64_t>& classes, std::int64_t total, const std::string& out) {
+  const auto failed = classes.find("failed");
+  if (failed == classes.end() || failed->second == 0) return 0;
+  std::fprintf(stderr, "gallop: %s is complete, but %lld of its %lld points failed: exit code %d\n", out.c_str(),
+               static_cast<long long>(failed->second), static_cast<long long>(total), failed_points_exit);
+  return failed_points_exit;
+}
+
+// The classes of the rows in the first `bytes` of a sweep CSV file (the resumed rows, a
+// finished file), read a block of whole lines at a time (memory stays flat).
+void count_file_classes(const std::string& path, std::uint64_t bytes, const Study& study,
+                        std::map<std::string, std::int64_t>& classes) {
+  std::ifstream in(path, std::ios::binary);
+  std::string text, block(1 << 20, '\0');
+  while (bytes > 0 && in) {
+    in.read(block.data(), static_cast<std::streamsize>(std::min<std::uint64_t>(bytes, block.size())));
+    const std::size_t got = static_cast<std::size_t>(std::max<std::streamsize>(0, in.gcount()));
+    if (got == 0) break;
+    bytes -= got;
+    text.append(block, 0, got);
+    const std::size_t cut = bytes == 0 ? text.size() : text.rfind('\n') + 1;  // npos + 1 = 0: keep reading
+    count_classes(std::string_view(text).substr(0, cut), class_column(study), classes, unsettled_reason_column(study));
+    text.erase(0, cut);
+  }
+}
+
 // OUT is a character device or a FIFO (/dev/null, a pipe to another program): the rows
 // are written through in grid order as they complete; there is no partial file, so an
 // interrupted run cannot be resumed (--resume has nothing to continue).
 int run_sweep_to_stream(const SweepArgs& a, const Study& study, const Shard& shard, int threads,
                         const std::string& out, const std::string& culprit) {
   const int fd = ::open(out.c_str(), O_WRONLY | O_CLOEXEC);
-  if (fd < 0) throw InputError(culprit, std::string("cannot be written (") + std::strerror(errno) + ")");
+  if (fd < 0) throw InputError(culprit, cannot_write(errno));
   struct Closer {
     int fd;
     ~Closer() { ::close(fd); }
@@ -248,7 +304,7 @@ int run_sweep_to_stream(const SweepArgs& a, const Study& study, const Shard& sha
     while (!data.empty()) {
       ssize_t n = ::write(fd, data.data(), data.size());
       if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) throw InputError(culprit, std::string("writing failed (") + std::strerror(errno) + ")");
+      if (n <= 0) throw InputError(culprit, write_failed(n < 0 ? errno : EIO));
       data.remove_prefix(static_cast<std::size_t>(n));
     }
   };
@@ -258,7 +314,7 @@ int run_sweep_to_stream(const SweepArgs& a, const Study& study, const Shard& sha
   SweepOptions options;
   options.threads = threads;
   options.shard = shard;
-  const SweepOutcome outcome = run_counted(study, options, a.quiet, progress, classes, write_all);
+  const SweepOutcome outcome = run_counted(study, options, progress, classes, write_all);
   const std::int64_t total = shard_size(study.points, shard);
   if (!outcome.complete) {
     const int sig = stop_signal.load();
@@ -269,32 +325,68 @@ int run_sweep_to_stream(const SweepArgs& a, const Study& study, const Shard& sha
   if (!a.quiet)
     std::fprintf(stderr, "%sgallop: wrote %s\n", sweep_summary(classes, total, progress.elapsed(), threads).c_str(),
                  out.c_str());
-  return 0;
+  return complete_exit(classes, total, out);
+}
+
+// Every point's design, before any file is touched; a check that takes long says so
+// (after 2 s, as the sweep's progress: a terminal line, else a line every
+// GALLOP_PROGRESS_INTERVAL s; --quiet silences it).
+void check_study_grid(const Study& study, int threads, bool quiet) {
+  const auto start = Clock::now();
+  std::optional<Progress> progress;
+  try {
+    check_grid(study, threads, [&](std::int64_t checked, std::int64_t total) {
+      if (quiet || Clock::now() - start < std::chrono::seconds(2)) return;
+      if (!progress) progress.emplace("sweep: validating", "designs", false);
+      progress->update(checked, total);
+    });
+  } catch (const InputError&) {
+    if (progress) progress->clear();  // the error's one line stands alone
+    throw;
+  }
+  if (progress) progress->clear();
+}
+
+// Opens OUT.partial for this run (locked): a plain run refuses one that holds rows (an
+// interrupted sweep: --resume continues it) and starts over one that holds none; what
+// it keeps is returned. nullopt: --resume found OUT complete already.
+std::optional<PartialScan> open_partial(PartialFile& partial, const SweepArgs& a, const Study& study,
+                                        const Shard& shard, const std::string& out) {
+  PartialScan scan;
+  if (partial.exists()) {
+    partial.open_locked();  // fails if a running sweep holds it
+    std::ifstream in(partial.path(), std::ios::binary);
+    bool refuse = false;
+    try {
+      scan = scan_partial(in, study, shard, partial.path());
+      refuse = !a.resume && scan.rows > 0;
+    } catch (const InputError&) {
+      if (a.resume) throw;
+      refuse = true;  // another study's rows: not ours to start over
+    }
+    if (refuse)
+      throw InputError(partial.path(), "an interrupted sweep left this file: continue it with --resume (" +
+                                           resume_command(a) + "), or delete it to start over");
+  } else {
+    if (a.resume) {  // nothing to resume: done already, or start afresh
+      std::ifstream done(out, std::ios::binary);
+      if (done && has_preamble(done, study, shard)) return std::nullopt;
+    }
+    partial.open_locked();
+  }
+  partial.arm();
+  if (scan.rows > 0) partial.has_rows();
+  partial.truncate_to(scan.valid_bytes);
+  if (scan.valid_bytes == 0) partial.append(csv_preamble(study, shard, sweep_notes(study)));
+  partial.sync();
+  return scan;
 }
 
 int run_sweep_command(const SweepArgs& a) {
-  if (a.threads < 0) throw InputError("--threads", std::to_string(a.threads) + " must be >= 1");
   const Shard shard = a.shard.empty() ? Shard{} : parse_shard(a.shard);
   const Study study = parse_study(read_text_file(a.study), a.study);
   const int threads = sweep_threads(a.threads);
-  {
-    // Every point's design, before any file is touched; a check that takes long says so
-    // (after 2 s, as the sweep's progress: a terminal line, else a line every
-    // GALLOP_PROGRESS_INTERVAL s; --quiet silences it).
-    const auto start = Clock::now();
-    std::optional<Progress> progress;
-    try {
-      check_grid(study, threads, [&](std::int64_t checked, std::int64_t total) {
-        if (a.quiet || Clock::now() - start < std::chrono::seconds(2)) return;
-        if (!progress) progress.emplace("sweep: validating", "designs", false);
-        progress->update(checked, total);
-      });
-    } catch (const InputError&) {
-      if (progress) progress->clear();  // the error's one line stands alone
-      throw;
-    }
-    if (progress) progress->clear();
-  }
+  check_study_grid(study, threads, a.quiet);
 
   const std::string named_out = output_path(a, study, shard);
   const std::string culprit = a.out.empty() ? named_out : "--out " + named_out;
@@ -308,58 +400,36 @@ int run_sweep_command(const SweepArgs& a) {
       throw InputError(culprit, "is the study file itself; it would be overwritten");
   if (target.kind == OutputTarget::Kind::stream) return run_sweep_to_stream(a, study, shard, threads, out, culprit);
   // An existing finished file is replaced only by a rerun of its own study (same
-  // fingerprint and shard), unless --force.
-  if (target.kind == OutputTarget::Kind::regular && !a.force) {
-    std::ifstream done(out, std::ios::binary);
-    if (!done || !has_preamble(done, study, shard))
-      throw InputError(culprit, "exists and is not this study's sweep CSV (another study, shard or file): "
-                                "pass --force to replace it");
-  }
+  // fingerprint and shard), unless --force: the rule of every output.
+  ReplaceRule rule;
+  rule.kind = "this study's sweep CSV (another study, shard or file)";
+  rule.own = [&](std::istream& in) { return has_preamble(in, study, shard); };
+  rule.force = a.force;
+  check_replace(target, culprit, rule);
 
+  const std::int64_t total = shard_size(study.points, shard);
+  std::map<std::string, std::int64_t> classes;  // the closing summary's, the resumed rows' included
   PartialFile partial(out);
-  const bool had_partial = partial.exists();
-  if (had_partial) {
-    partial.open_locked();  // fails if a running sweep holds it
-    if (!a.resume)
-      throw InputError(partial.path(), "an interrupted sweep left this file: continue it with --resume (" +
-                                           resume_command(a) + "), or delete it to start over");
-  } else {
-    if (a.resume) {  // nothing to resume: done already, or start afresh
-      std::ifstream done(out, std::ios::binary);
-      if (done && has_preamble(done, study, shard)) {
-        if (isatty(STDERR_FILENO)) std::fprintf(stderr, "gallop: %s is already complete\n", out.c_str());
-        return 0;
-      }
-    }
-    partial.open_locked();
+  const std::optional<PartialScan> opened = open_partial(partial, a, study, shard, out);
+  if (!opened) {
+    if (isatty(STDERR_FILENO)) std::fprintf(stderr, "gallop: %s is already complete\n", out.c_str());
+    count_file_classes(out, fs::file_size(out, ec), study, classes);
+    return complete_exit(classes, total, out);
   }
-  PartialScan scan;
-  if (had_partial) {
-    std::ifstream in(partial.path(), std::ios::binary);
-    scan = scan_partial(in, study, shard, partial.path());
-  }
-  partial.truncate_to(scan.valid_bytes);
-  if (scan.valid_bytes == 0) partial.append(csv_preamble(study, shard, sweep_notes(study)));
-  partial.sync();
+  const PartialScan scan = *opened;
+  if (scan.rows > 0) count_file_classes(partial.path(), scan.valid_bytes, study, classes);
 
-  // Progress (a terminal line, else a line every GALLOP_PROGRESS_INTERVAL s) and the
-  // closing summary's class counts, the resumed rows' included.
+  // Progress (a terminal line, else a line every GALLOP_PROGRESS_INTERVAL s).
   Progress progress("sweep", "points", a.quiet);
-  std::map<std::string, std::int64_t> classes;
-  const int class_field = class_column(study);
-  if (scan.rows > 0 && !a.quiet) {
-    std::ifstream in(partial.path(), std::ios::binary);
-    std::string kept(scan.valid_bytes, '\0');
-    in.read(kept.data(), static_cast<std::streamsize>(kept.size()));
-    count_classes(kept, class_field, classes, unsettled_reason_column(study));
-  }
   SweepOptions options;
   options.threads = threads;
   options.shard = shard;
   options.first = scan.rows;
-  const SweepOutcome outcome =
-      run_counted(study, options, a.quiet, progress, classes, [&partial](std::string_view rows) { partial.append(rows); });
-  const std::int64_t total = shard_size(study.points, shard);
+  const SweepOutcome outcome = run_counted(study, options, progress, classes, [&partial](std::string_view rows) {
+    partial.append(rows);
+    partial.has_rows();
+  });
+  partial.keep();
   if (!outcome.complete) {
     partial.sync();
     const int sig = stop_signal.load();
@@ -374,7 +444,7 @@ int run_sweep_command(const SweepArgs& a) {
   if (!a.quiet)
     std::fprintf(stderr, "%sgallop: wrote %s\n",
                  sweep_summary(classes, total - scan.rows, progress.elapsed(), threads).c_str(), out.c_str());
-  return 0;
+  return complete_exit(classes, total, out);
 }
 
 }  // namespace
@@ -383,7 +453,7 @@ void add_sweep_command(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("sweep", "run a study (a grid over design keys) and write its map as CSV");
   static SweepArgs args;
   cmd->add_option("study", args.study, "study file (TOML), see studies/quickstart.toml")->required();
-  cmd->add_option("--threads", args.threads, "worker threads (default: every core)")->check(CLI::Range(1, 4096));
+  add_threads_option(*cmd, args.threads);
   cmd->add_option("--shard", args.shard, "run only shard K of N: the points with index % N == K-1");
   cmd->add_option("--out", args.out, "CSV file (default: [output] csv of the study, else STUDY.csv next to it)");
   cmd->add_flag("--quiet", args.quiet, "no progress lines and no closing summary on standard error");

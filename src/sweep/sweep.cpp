@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <exception>
 
+#include "gallop/design/errors.hpp"
+
 namespace gallop {
 
 int sweep_threads(int threads) {
@@ -23,6 +25,7 @@ struct Chunk {
   std::int64_t failed = 0;
   std::int64_t first_failed = -1;
   std::string failure;
+  bool cancelled = false;  // stopped before its last point: not written
 };
 
 }  // namespace
@@ -38,6 +41,9 @@ SweepOutcome run_sweep(const Study& study, const SweepOptions& options, const Sw
     return outcome;
   }
   const PointEvaluator evaluate = options.evaluate ? options.evaluate : PointEvaluator(evaluate_point);
+  RunOptions run = study.run;  // every point's simulations read the stop flag
+  run.simulate.cancel = options.stop;
+  const auto stopping = [&options] { return options.stop && options.stop->load(std::memory_order_relaxed); };
   // Chunks: small when points are few (balance, prompt stop), up to 64 points when they
   // are many (amortise the pipeline's per-token cost over tiny points).
   const std::int64_t remaining = size - outcome.done;
@@ -47,7 +53,7 @@ SweepOutcome run_sweep(const Study& study, const SweepOptions& options, const Sw
   std::int64_t next = outcome.done;
 
   auto source = [&](tbb::flow_control& fc) -> Chunk {
-    if (next >= size || (options.stop && options.stop->load(std::memory_order_relaxed))) {
+    if (next >= size || stopping()) {
       fc.stop();
       return {};
     }
@@ -64,14 +70,20 @@ SweepOutcome run_sweep(const Study& study, const SweepOptions& options, const Sw
       const std::int64_t index = shard_point(options.shard, c.first + j);
       PointResult result;
       std::string failure;
+      if (stopping()) c.cancelled = true;
       try {
-        point_design(study, index, design);
-        result = evaluate(design, study.run);
+        if (!c.cancelled) {
+          point_design(study, index, design);
+          result = evaluate(design, run);
+        }
+      } catch (const Cancelled&) {
+        c.cancelled = true;
       } catch (const std::exception& e) {
         failure = e.what();
       } catch (...) {
         failure = "unknown error";
       }
+      if (c.cancelled) break;
       if (!failure.empty()) {
         result = PointResult{};
         result.failed = true;
@@ -84,7 +96,10 @@ SweepOutcome run_sweep(const Study& study, const SweepOptions& options, const Sw
     }
     return c;
   };
+  bool cut = false;  // a chunk was cancelled: it and every later one stay unwritten
   auto sink = [&](Chunk c) {
+    cut = cut || c.cancelled;
+    if (cut) return;
     write(c.rows);
     outcome.done += c.count;
     if (c.failed && outcome.failed == 0) {

@@ -1,6 +1,7 @@
 #pragma once
 // One trajectory of a design, summarised: run the contact engine from the initial
 // state, discard a transient, keep a window of section points and classify them.
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -42,6 +43,9 @@ struct SimulateOptions {
   bool stability = true;
   // Start from this state instead of design.init (orbit continuation); nullopt: design.init.
   std::optional<State> initial;
+  // Set asynchronously (a sweep's stop signal) to abandon the run: simulate reads it at
+  // the run's first event and every 64th after (a relaxed load) and throws Cancelled.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 struct SimulationSummary {

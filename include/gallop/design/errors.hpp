@@ -47,4 +47,11 @@ class NumericalError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A computation stopped because its caller asked (SimulateOptions::cancel, a sweep's stop
+// signal): no result, and not a failure of the input.
+class Cancelled : public std::runtime_error {
+ public:
+  Cancelled() : std::runtime_error("cancelled") {}
+};
+
 }  // namespace gallop

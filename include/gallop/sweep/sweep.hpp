@@ -26,15 +26,18 @@ struct SweepProgress {
 };
 
 // How one point is evaluated; the default is evaluate_point. Must be thread-safe and
-// deterministic.
+// deterministic; it may throw Cancelled once run.simulate.cancel is set (the point is
+// then not written).
 using PointEvaluator = std::function<PointResult(const Design&, const RunOptions&)>;
 
 struct SweepOptions {
   int threads = 0;               // worker threads (0: every core the process may use)
   Shard shard;                   // which points (1/1: all)
   std::int64_t first = 0;        // shard ordinal to start at (a resume)
-  // Set asynchronously (a signal handler) to stop: no new point starts, every point
-  // started is finished and written in order, then run_sweep returns.
+  // Set asynchronously (a signal handler) to stop: no new point starts, the points
+  // running are abandoned within a fraction of a second (their simulations read it as
+  // SimulateOptions::cancel), the rows before the first unfinished one are written in
+  // order, then run_sweep returns (complete false; a resume computes the rest).
   const std::atomic<bool>* stop = nullptr;
   // Called on the writer thread after each chunk of rows is written.
   std::function<void(const SweepProgress&)> progress;
