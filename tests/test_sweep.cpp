@@ -21,6 +21,7 @@
 #include "gallop/design/design_keys.hpp"
 #include "gallop/design/errors.hpp"
 #include "gallop/engine/engine_factory.hpp"
+#include "gallop/sweep/basins.hpp"
 #include "gallop/sweep/study.hpp"
 #include "gallop/sweep/sweep.hpp"
 #include "gallop/bench/sweep_bench.hpp"
@@ -219,7 +220,7 @@ TEST_CASE("sweep: rows come in grid order whatever the thread count, chunking an
   }
 }
 
-TEST_CASE("sweep: a stop request writes every started point in order and resumes exactly", "[sweep]") {
+TEST_CASE("sweep: a stop request writes the points finished before it in order and resumes exactly", "[sweep]") {
   const Study s = parse_study(fake_study_text, "fake.toml");
   const std::string full = rows_of(s, SweepOptions{});
   std::atomic<bool> stop{false};
@@ -234,7 +235,8 @@ TEST_CASE("sweep: a stop request writes every started point in order and resumes
   SweepOutcome first;
   const std::string part = rows_of(s, o, &first);
   CHECK_FALSE(first.complete);
-  CHECK(first.done >= 59);
+  // Points not started when the stop came are not (at most the 8 chunks in flight).
+  CHECK(first.done >= 50);
   CHECK(first.done < s.points);
   CHECK(count_lines(part) == first.done);
   CHECK(full.compare(0, part.size(), part) == 0);
@@ -244,6 +246,98 @@ TEST_CASE("sweep: a stop request writes every started point in order and resumes
   SweepOutcome second;
   CHECK(part + rows_of(s, rest, &second) == full);
   CHECK(second.complete);
+}
+
+TEST_CASE("sweep: a stop request abandons the points running, which are neither rows nor failures", "[sweep][signal]") {
+  // The 100th point evaluated runs a simulation that would take minutes; the stop comes
+  // while it runs.
+  const Study s = parse_study(fake_study_text, "fake.toml");
+  const std::string full = rows_of(s, SweepOptions{});
+  std::atomic<bool> stop{false};
+  SweepOptions o;
+  o.threads = 2;
+  o.stop = &stop;
+  std::atomic<bool> long_point_cancelled{false};
+  std::atomic<int> evaluated{0};
+  o.evaluate = [&](const Design& d, const RunOptions& r) {
+    if (++evaluated == 100) {
+      REQUIRE(r.simulate.cancel == &stop);
+      Design crawler;
+      SimulateOptions endless = r.simulate;
+      endless.transient = 100'000'000;
+      std::thread stopper([&stop] {
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        stop = true;
+      });
+      try {
+        simulate(crawler, analyze(crawler), endless);
+      } catch (const Cancelled&) {
+        long_point_cancelled = true;
+        stopper.join();
+        throw;
+      }
+      stopper.join();
+    }
+    return fake_point(d, r);
+  };
+  SweepOutcome first;
+  const auto start = std::chrono::steady_clock::now();
+  const std::string part = rows_of(s, o, &first);
+  CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(5));
+  CHECK(long_point_cancelled);
+  CHECK_FALSE(first.complete);
+  CHECK(first.failed == 0);
+  CHECK(first.done < 110);  // not past the long point (at most 8 chunks of 1 in flight)
+  CHECK(count_lines(part) == first.done);
+  CHECK(part.find("failed") == std::string::npos);
+  CHECK(full.compare(0, part.size(), part) == 0);
+  SweepOptions rest;
+  rest.threads = 2;
+  rest.first = first.done;
+  CHECK(part + rows_of(s, rest) == full);
+}
+
+TEST_CASE("sweep: simulate and a census stop within a fraction of a second of their cancel flag", "[sweep][signal]") {
+  Design crawler;
+  const BeamResponse beam = analyze(crawler);
+  SimulateOptions endless;
+  endless.transient = 100'000'000;
+  std::atomic<bool> cancel{true};
+  endless.cancel = &cancel;
+  CHECK_THROWS_AS(simulate(crawler, beam, endless), Cancelled);  // at the first event
+  cancel = false;
+  std::thread stopper([&cancel] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    cancel = true;
+  });
+  const auto start = std::chrono::steady_clock::now();
+  CHECK_THROWS_AS(simulate(crawler, beam, endless), Cancelled);
+  stopper.join();
+  CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(2));
+  // A census of many short runs: each run looks at the flag at its first event.
+  RunOptions run;
+  run.simulate.transient = 5;
+  run.simulate.impacts = 5;
+  run.simulate.cancel = &cancel;
+  BasinSpec spec;
+  spec.random = true;
+  spec.samples = 100'000;
+  ReleaseAxis phase;
+  phase.key = "init.phase";
+  phase.to = 6.283185307179586;
+  spec.axes.push_back(phase);
+  CHECK_THROWS_AS(run_basins(crawler, run, spec, 1), Cancelled);
+  // Without a flag nothing changes: the same summary as before.
+  SimulateOptions plain;
+  plain.transient = 50;
+  plain.impacts = 50;
+  SimulateOptions watched = plain;
+  cancel = false;
+  watched.cancel = &cancel;
+  const SimulationSummary a = simulate(crawler, beam, plain), b = simulate(crawler, beam, watched);
+  CHECK(a.events == b.events);
+  CHECK(a.classification.motion == b.classification.motion);
+  CHECK(a.max_height_m == b.max_height_m);
 }
 
 TEST_CASE("sweep: a point that throws is a failed row and the sweep goes on", "[sweep]") {

@@ -253,9 +253,9 @@ SweepOutcome run_counted(const Study& study, SweepOptions options, Progress& pro
   }
   progress.clear();
   if (outcome.failed)
-    std::fprintf(stderr, "gallop: %lld points failed (class 'failed' in the CSV); the first, point %lld: %s\n",
-                 static_cast<long long>(outcome.failed), static_cast<long long>(outcome.first_failed),
-                 outcome.first_failure.c_str());
+    std::fprintf(stderr, "gallop: %lld point%s failed (class 'failed' in the CSV); the first, point %lld: %s\n",
+                 static_cast<long long>(outcome.failed), outcome.failed == 1 ? "" : "s",
+                 static_cast<long long>(outcome.first_failed), outcome.first_failure.c_str());
   return outcome;
 }
 
@@ -459,7 +459,10 @@ void add_sweep_command(CLI::App& app, Action& action) {
   cmd->add_flag("--quiet", args.quiet, "no progress lines and no closing summary on standard error");
   cmd->add_flag("--resume", args.resume, "continue an interrupted sweep from OUT.partial (safe to always pass)");
   cmd->add_flag("--force", args.force, "replace an existing OUT that is not this study's sweep CSV");
-  cmd->footer(study_run_help());
+  cmd->footer(study_run_help() +
+              "\nExit codes: 0 the map is complete; 3 the map is complete but some points failed (class 'failed'); "
+              "2 bad input or an unwritable output; 128 + N stopped by signal N (SIGINT, SIGTERM: within a fraction "
+              "of a second, the partial kept for --resume; a signal inherited as ignored stays ignored).");
   cmd->callback([&action] { action = [] { return run_sweep_command(args); }; });
 }
 
