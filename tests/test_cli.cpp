@@ -83,9 +83,11 @@ TEST_CASE("bad input is rejected with exit code 2 naming the culprit", "[cli][in
       {"simulate --section " + dir + "/keep.csv", "--section"},  // the same file as --events
       {"nosuchcommand", "nosuchcommand"},
   };
+  // An earlier run's event log, which a good run would replace: a bad one keeps it.
   const std::string keep = dir + "/keep.csv";
+  const std::string precious = "# gallop simulate events version=earlier\nprecious\n";
   for (const auto& c : cases) {
-    write_file(keep, "precious\n");
+    write_file(keep, precious);
     std::string args = c.args;
     if (args.rfind("simulate", 0) == 0 && args.find("--events") == std::string::npos) args += " --events " + keep;
     INFO(args);
@@ -94,7 +96,7 @@ TEST_CASE("bad input is rejected with exit code 2 naming the culprit", "[cli][in
     CHECK(count_lines(r.err) == 1);
     CHECK(r.err.find(c.culprit) != std::string::npos);
     CHECK(r.out.empty());
-    CHECK(slurp(keep) == "precious\n");
+    CHECK(slurp(keep) == precious);
   }
   // No temporary left behind either.
   for (const auto& entry : std::filesystem::directory_iterator(dir))

@@ -139,7 +139,7 @@ TEST_CASE("outputs: a symlink stays and its target gets the content", "[cli][out
   fs::create_directories(dir + "/sub");
   write_file(dir + "/sub/target.csv", "old\n");
   fs::create_symlink("sub/target.csv", dir + "/link.csv");  // relative, into another folder
-  CHECK(run_cli(std::string(quick_simulate) + " --section " + dir + "/link.csv").exit_code == 0);
+  CHECK(run_cli(std::string(quick_simulate) + " --force --section " + dir + "/link.csv").exit_code == 0);
   CHECK(file_type(dir + "/link.csv") == S_IFLNK);
   CHECK(fs::read_symlink(dir + "/link.csv") == "sub/target.csv");
   CHECK(without_comments(slurp(dir + "/sub/target.csv")).rfind("cycle,phase,velocity,foot,kind\n", 0) == 0);

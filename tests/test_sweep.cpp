@@ -701,7 +701,7 @@ TEST_CASE("sweep cli: bad study files exit 2 naming the culprit and leave the ou
   // Bad options.
   write_file(scratch("good.toml"), table_study);
   for (const std::string& opt : {std::string("--shard 0/3"), std::string("--shard 4/3"), std::string("--shard 2"),
-                                 std::string("--threads 0"), std::string("--out ") + scratch("no/such/dir.csv")}) {
+                                 std::string("--threads -1"), std::string("--out ") + scratch("no/such/dir.csv")}) {
     INFO(opt);
     auto r = run_cli("sweep " + scratch("good.toml") + " " + opt);
     CHECK(r.exit_code == 2);

@@ -255,7 +255,13 @@ struct SummaryObserver {
   // The surge at the window's start and at the ends of its batches (speed_stderr_m_s).
   std::vector<std::pair<SimTime, double>> batch_marks;
   std::int64_t kept_points = 0;
-  std::uint32_t events_since_cancel_check = 0;
+  std::uint32_t cancel_countdown = 1;  // events to the next look at options.cancel
+
+  // Out of line: the event's path keeps one decrement.
+  [[gnu::noinline, gnu::cold]] void look_at_cancel() {
+    cancel_countdown = 64;
+    if (options.cancel && options.cancel->load(std::memory_order_relaxed)) throw Cancelled();
+  }
 
   void start_window(const SimTime& t, double surge) {
     keeping = true;
@@ -264,8 +270,7 @@ struct SummaryObserver {
   }
 
   bool operator()(const Event& ev) {
-    if (options.cancel && (events_since_cancel_check++ & 63) == 0 && options.cancel->load(std::memory_order_relaxed))
-      throw Cancelled();
+    if (--cancel_countdown == 0) [[unlikely]] look_at_cancel();  // the first event, then every 64th
     if (tap) tap(ev);
     if (ev.kind == EventKind::horizon && !keeping) {
       // The run reached its time bound within the transient (it came to rest, e.g. a

@@ -315,6 +315,8 @@ OutputFile& OutputFile::operator=(OutputFile&& o) noexcept {
     path_ = std::move(o.path_);
     temp_ = std::move(o.temp_);
     culprit_ = std::move(o.culprit_);
+    target_ = std::move(o.target_);
+    commit_rule_ = std::move(o.commit_rule_);
     buffer_ = std::move(o.buffer_);
     stream_ = std::move(o.stream_);
     guard_ = std::move(o.guard_);
@@ -334,7 +336,12 @@ OutputFile::OutputFile(const std::string& path, const std::string& option_name, 
   const fs::path key = canonical_or_plain(target.path);
   for (const fs::path& in : inputs_of_run())
     if (in == key) throw InputError(culprit_, "is an input of this run; it would be overwritten");
-  check_replace(target, culprit_, rule);
+  if (rule.at_commit) {
+    target_ = target;
+    commit_rule_ = rule;
+  } else {
+    check_replace(target, culprit_, rule);
+  }
   if (!target.char_device) {  // /dev/null may take any number of outputs
     for (const fs::path& out : outputs_of_run())
       if (out == key) throw InputError(culprit_, "is already another output of this run");
@@ -379,6 +386,14 @@ OutputFile::~OutputFile() {
 }
 
 void OutputFile::commit() {
+  if (commit_rule_.at_commit) {
+    try {
+      check_replace(target_, culprit_, commit_rule_);
+    } catch (...) {
+      discard();
+      throw;
+    }
+  }
   stream_->flush();
   if (!buffer_->close()) {
     const int error = buffer_->error();

@@ -64,6 +64,7 @@ struct ReplaceRule {
   std::string kind;                         // what `own` accepts, for the message ("a basins CSV")
   std::function<bool(std::istream&)> own;   // empty: nothing but --force
   bool force = false;
+  bool at_commit = false;  // OutputFile checks at commit, not at open (merge: its inputs' errors first)
 };
 // A rerun of the output that provenance_comment(what, ...) begins ("# gallop WHAT version=").
 ReplaceRule made_by(const std::string& what, bool force);
@@ -134,6 +135,8 @@ class OutputFile {
  private:
   void discard();  // close and remove the temporary
   std::string path_, temp_, culprit_;  // temp_ empty: a stream written through
+  OutputTarget target_;
+  ReplaceRule commit_rule_;            // a rule checked at commit (at_commit)
   std::unique_ptr<FdBuffer> buffer_;
   std::unique_ptr<std::ostream> stream_;
   TempGuard guard_;

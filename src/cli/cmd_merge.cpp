@@ -69,6 +69,7 @@ int run_merge(const MergeArgs& a) {
     return first && same_study_whole(existing, first);
   };
   rule.force = a.force;
+  rule.at_commit = true;  // the shards' errors first
   OutputFile out(a.out, "--out", rule);
   const std::int64_t points = merge_shards(inputs, out.stream());
   out.commit();

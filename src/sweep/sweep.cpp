@@ -70,7 +70,7 @@ SweepOutcome run_sweep(const Study& study, const SweepOptions& options, const Sw
       const std::int64_t index = shard_point(options.shard, c.first + j);
       PointResult result;
       std::string failure;
-      if (stopping()) c.cancelled = true;
+      c.cancelled = stopping();
       try {
         if (!c.cancelled) {
           point_design(study, index, design);
@@ -83,7 +83,7 @@ SweepOutcome run_sweep(const Study& study, const SweepOptions& options, const Sw
       } catch (...) {
         failure = "unknown error";
       }
-      if (c.cancelled) break;
+      if (c.cancelled) break;  // the chunk is not written: a resume computes it
       if (!failure.empty()) {
         result = PointResult{};
         result.failed = true;
