@@ -86,7 +86,7 @@ void add_merge_command(CLI::App& app, Action& action) {
   static MergeArgs args;
   cmd->add_option("shards", args.shards, "shard CSV files, in any order")->required();
   cmd->add_option("--out", args.out, "merged CSV file")->required();
-  cmd->add_flag("--force", args.force, "replace an existing --out that is not this study's merged CSV (never an input)");
+  cmd->add_flag("--force", args.force, "replace an existing --out that is not this study's merged CSV (never an input, nor a .partial)");
   cmd->callback([&action] { action = [] { return run_merge(args); }; });
 }
 

@@ -458,7 +458,7 @@ void add_sweep_command(CLI::App& app, Action& action) {
   cmd->add_option("--out", args.out, "CSV file (default: [output] csv of the study, else STUDY.csv next to it)");
   cmd->add_flag("--quiet", args.quiet, "no progress lines and no closing summary on standard error");
   cmd->add_flag("--resume", args.resume, "continue an interrupted sweep from OUT.partial (safe to always pass)");
-  cmd->add_flag("--force", args.force, "replace an existing OUT that is not this study's sweep CSV");
+  cmd->add_flag("--force", args.force, "replace an existing OUT that is not this study's sweep CSV (never a .partial)");
   cmd->footer(study_run_help() +
               "\nExit codes: 0 the map is complete; 3 the map is complete but some points failed (class 'failed'); "
               "2 bad input or an unwritable output; 128 + N stopped by signal N (SIGINT, SIGTERM: within a fraction "
