@@ -72,14 +72,17 @@ int run_merge(const MergeArgs& a) {
     if (a.study.empty()) throw InputError("--study", "empty file name");
     study = parse_study(read_text_file(a.study), a.study);
   }
-  OutputFile out(a.out, "--out");
+  ReplaceRule rule;
+  rule.kind = "a merged sweep CSV of this study";
+  rule.own = [&a](std::istream& existing) {
+    std::ifstream first(a.shards.front(), std::ios::binary);
+    return first && same_study_whole(existing, first);
+  };
+  rule.force = a.force;
+  rule.at_commit = true;  // the shards' errors first
+  OutputFile out(a.out, "--out", rule);
   std::string mixed;  // the shards' versions, when they differ
   const std::int64_t points = merge_shards(inputs, out.stream(), study ? &*study : nullptr, &mixed);
-  if (target.kind == OutputTarget::Kind::regular && !a.force) {
-    std::ifstream existing(target.path, std::ios::binary), first(a.shards.front(), std::ios::binary);
-    if (!existing || !first || !same_study_whole(existing, first))
-      throw InputError("--out " + a.out, "exists and is not a merged sweep CSV of this study: pass --force to replace it");
-  }
   out.commit();
   if (!mixed.empty())
     std::fprintf(stderr, "gallop merge: note: the shards were made by different gallop versions (%s); %s records each "
@@ -106,7 +109,7 @@ void add_merge_command(CLI::App& app, Action& action) {
   auto* study = cmd->add_option("--study", args.study,
                   "the study TOML the shards are of (its fingerprint must be theirs): check every axis value on its "
                   "grid");
-  cmd->add_flag("--force", args.force, "replace an existing --out that is not this study's merged CSV (never an input)");
+  cmd->add_flag("--force", args.force, "replace an existing --out that is not this study's merged CSV (never an input, nor a .partial)");
   cmd->callback([&action, study] {
     args.study_given = study->count() > 0;
     action = [] { return run_merge(args); };
