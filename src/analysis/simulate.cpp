@@ -6,9 +6,11 @@
 #include <limits>
 #include <utility>
 #include <optional>
+#include <type_traits>
 #include <variant>
 
 #include "gallop/analysis/stability.hpp"
+#include "gallop/analysis/stroboscopic_orbit.hpp"
 #include "gallop/design/design_keys.hpp"
 #include "gallop/engine/engine_factory.hpp"
 #include "gallop/engine/impact_law.hpp"
@@ -415,10 +417,13 @@ struct NoAnalysis {
 };
 
 // The Lyapunov exponents of an engine that carries its own tangent vectors, and the
-// split of a non-repeating section by them (no Floquet multipliers: Newton shooting
-// needs a linearisation).
+// split of a non-repeating section by them; for the compliant engine, the Floquet
+// multipliers of a periodic motion (and of a steady contact, period one drive period)
+// by Newton shooting on the stroboscopic section (stroboscopic_orbit.hpp), from the
+// run's last state.
 struct CarriedAnalysis {
   CarriedLyapunovObserver lyapunov;
+  const CompliantEngine* compliant = nullptr;
   CarriedAnalysis(const ContactSystem& system, const State& start, const SimulateOptions& options)
       : lyapunov(system, start, options.transient) {}
   bool operator()(const Event& ev) { return lyapunov(ev); }
@@ -426,6 +431,11 @@ struct CarriedAnalysis {
     s.lyapunov = lyapunov.estimate();
     Classification& c = s.classification;
     if (s.lyapunov.computed) c = split_aperiodic(c, s.lyapunov.per_point, s.lyapunov.error);
+    if (!compliant) return;
+    if (c.motion == MotionClass::periodic && c.cycles >= 1)
+      s.floquet = compliant_floquet(*compliant, s.final_state, c.cycles);
+    else if (c.motion == MotionClass::resting)
+      s.floquet = compliant_floquet(*compliant, s.final_state, 1);
   }
 };
 
@@ -491,6 +501,7 @@ SimulationSummary summarise(const Engine& engine, State state, const SimulateOpt
   bool resting = (rr.end == RunEnd::horizon && system.stuck_set(state) != 0) || on_floor_throughout;
   bool complete = out.kept >= options.impacts;
   out.classification = classify(out.section, resting, complete, options.classify);
+  out.final_state = state;
   if (analysis) analysis->finish(out, options);
   // The equations' class (refined by the analysis) stays; the run's says whether it is a
   // crawler's motion at all.
@@ -514,9 +525,10 @@ SimulationSummary summarise(const Engine& engine, const Design& design, const Si
   if constexpr (TangentCarryingEngine<Engine>) {
     if (options.stability && carries_tangents(engine)) {
       CarriedAnalysis analysis(engine.system(), start, options);
+      if constexpr (std::is_same_v<Engine, CompliantEngine>) analysis.compliant = &engine;
       const WithTangent<Engine> carrying{&engine, &analysis.lyapunov.tangent()};
       SimulationSummary out = summarise(carrying, start, options, tap, &analysis);
-      if (engine.system().coupled)
+      if (engine.system().coupled && !Engine::compliant)
         out.stability_note = "friction with model.pitch=true has no linearisation yet: Lyapunov exponents from the "
                              "tangents the engine carries, no Floquet multipliers";
       return out;
