@@ -36,9 +36,9 @@ struct SimulateOptions {
   ClassifyOptions classify;
   // The Lyapunov exponents of the kept window and the split of a non-repeating section
   // into chaotic / quasiperiodic / unsettled (every engine: the rigid one's
-  // linearisation, the compliant one's carried tangent vectors), and for an engine with
-  // a linearisation (the rigid one) the Floquet multipliers of a periodic motion
-  // (stability.hpp).
+  // linearisation, the compliant one's carried tangent vectors), and the Floquet
+  // multipliers of a periodic motion (rigid: stability.hpp, on the impact map;
+  // compliant: stroboscopic_orbit.hpp, also of a resting run's steady contact).
   bool stability = true;
   // Start from this state instead of design.init (orbit continuation); nullopt: design.init.
   std::optional<State> initial;
@@ -93,7 +93,7 @@ struct SimulationSummary {
   std::vector<double> slip_fraction;
   std::vector<SectionPoint> section;     // the kept impact map
   LyapunovEstimate lyapunov;       // with options.stability (rigid and compliant contact)
-  FloquetResult floquet;           // when `equations` is periodic (rigid contact with options.stability)
+  FloquetResult floquet;           // when `equations` is periodic (compliant: or resting), with options.stability
   // Why no stability analysis ran although options.stability asked for it (empty
   // otherwise): friction with pitch has no linearisation yet.
   std::string stability_note;
