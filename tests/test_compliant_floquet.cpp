@@ -248,7 +248,7 @@ TEST_CASE("a body resting on a Hertz floor has the damped oscillator's Floquet m
   }
 }
 
-TEST_CASE("simulate reports Floquet multipliers of a compliant resting body, and none where tangents are not carried",
+TEST_CASE("simulate reports the Floquet multipliers of a compliant resting body",
           "[compliant][floquet]") {
   // A body dropped on a Hertz floor with no drive comes to rest: its steady contact is a
   // period-1 orbit of the stroboscopic map, of multipliers of modulus exp(-c T / 2m),
@@ -272,4 +272,20 @@ TEST_CASE("simulate reports Floquet multipliers of a compliant resting body, and
   INFO("v0 " << v0 << " sigma " << sigma << " omega_n " << std::sqrt(wn2) << ": " << s.floquet.multipliers[0]);
   // ln |lambda| (the modulus itself is 1e-29 here: 66 e-foldings per period).
   CHECK(std::log(s.floquet.max_modulus) == Approx(r.real() * T).epsilon(1e-3));
+}
+
+TEST_CASE("no compliant Floquet multipliers where the engine carries no tangents (pitch with friction)",
+          "[compliant][floquet]") {
+  // The Mindlin springs' variational equations are not carried yet: the tangents are
+  // marked invalid, and shooting says so instead of reporting a monodromy.
+  Design d;
+  d.contact.model = ContactModel::compliant;
+  d.floor.material = "nylon";
+  d.model.pitch = true;
+  d.friction.coefficient = 0.3;
+  d.init.height = 3e-6;
+  const CompliantEngine eng = engine_of(d);
+  const FloquetResult f = compliant_floquet(eng, initial_state(d, eng.system()), 2);
+  CHECK_FALSE(f.computed);
+  CHECK(f.note.find("carries no tangent vectors") != std::string::npos);
 }
