@@ -274,10 +274,11 @@ TEST_CASE("simulate reports the Floquet multipliers of a compliant resting body"
   CHECK(std::log(s.floquet.max_modulus) == Approx(r.real() * T).epsilon(1e-3));
 }
 
-TEST_CASE("no compliant Floquet multipliers where the engine carries no tangents (pitch with friction)",
+TEST_CASE("no compliant Floquet multipliers with pitch and friction yet, and a note that says why",
           "[compliant][floquet]") {
-  // The Mindlin springs' variational equations are not carried yet: the tangents are
-  // marked invalid, and shooting says so instead of reporting a monodromy.
+  // The friction moment makes X' and the holding springs part of the orbit's state; the
+  // section does not take them as coordinates yet, so shooting says so instead of
+  // reporting the monodromy of the body rows alone.
   Design d;
   d.contact.model = ContactModel::compliant;
   d.floor.material = "nylon";
@@ -287,5 +288,5 @@ TEST_CASE("no compliant Floquet multipliers where the engine carries no tangents
   const CompliantEngine eng = engine_of(d);
   const FloquetResult f = compliant_floquet(eng, initial_state(d, eng.system()), 2);
   CHECK_FALSE(f.computed);
-  CHECK(f.note.find("carries no tangent vectors") != std::string::npos);
+  CHECK(f.note.find("Mindlin springs") != std::string::npos);
 }

@@ -267,6 +267,12 @@ FloquetResult compliant_floquet(const CompliantEngine& engine, const State& on_o
                                 const StroboscopicNewtonOptions& options) {
   FloquetResult out;
   if (cycles < 1) return out;
+  if (engine.system().pitch && engine.system().friction > 0) {
+    // The tangential forces turn the body: X' and the holding springs would be
+    // coordinates of the section too (the engine carries them); not built yet.
+    out.note = "pitch with friction: the section's coordinates do not include X' and the Mindlin springs yet";
+    return out;
+  }
   CompliantOptions o = engine.options();
   o.steady_skip = false;  // a skip would lose the tangents
   const CompliantEngine shooting(engine.system(), o);
