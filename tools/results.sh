@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerate results/, one part or all of them.
 #
-#   tools/results.sh [all | nominal | studies [NAME...] | basins | friction | compliant | continuation]
+#   tools/results.sh [all | nominal | studies [NAME...] | basins | friction | compliant | speed | continuation]
 #
 #   nominal       results/nominal/: the thesis' nominal crawler (model.md s.1: 30 V at mode 1,
 #                 zeta = 0.001, feet at 8.0 and 23.1 mm) released at rest from 13.75 um at
@@ -22,6 +22,11 @@
 #                 (tools/plot friction-tables) and timings.txt. About 15 s on 2 cores.
 #   compliant     results/compliant/ (compliant Hertz contact, issue 7): floors.csv,
 #                 voltage_stiffness.csv/.png and floors_table.md. About 3 minutes on 2 cores.
+#   speed         results/speed/ (the forward speed at the operating point, compliant floors, issue 26):
+#                 forward.csv (studies/speed_compliant.toml), pitch_{delrin,nylon,plexiglas}.csv
+#                 (studies/speed_compliant_pitch_*.toml), doubled.csv and reverse.csv (tools/plot
+#                 speed-runs), speed_table.md (tools/plot speed-table) and timings.txt.
+#                 About 20 CPU-minutes (10 minutes on 2 free cores).
 #   continuation  results/continuation/ (stable gaits near 30 V, issue 12): the branch CSV/JSON
 #                 and simulate checks of results/continuation/commands.sh (about a minute).
 #   all           every part above, in this order (the default).
@@ -48,7 +53,7 @@ gallop="${GALLOP:-$root/build/gallop}"
 threads="${THREADS:-2}"
 results="${RESULTS:-$root/results}"
 plot="$root/tools/plot"
-all_parts="nominal studies basins friction compliant continuation"
+all_parts="nominal studies basins friction compliant speed continuation"
 all_studies="quickstart quickstart_pitch feet_nominal feet_low_drive stator_length table_limit thesis_calibrated"
 TIMEFORMAT='%R %U %S'
 
@@ -258,6 +263,28 @@ compliant() {
   "$plot" map "$out/voltage_stiffness.csv" --out "$out/voltage_stiffness.png" \
     --mark 30,1.034e8,"Delrin 30 V" --mark 30,3.0e9,"steel 30 V"
   "$plot" compliant-table "$out/floors.csv" --out "$out/floors_table.md"
+  say "wrote $out"
+}
+
+speed() {
+  local out="$results/speed" s
+  local timings="$out/timings.txt"
+  mkdir -p "$out"
+  : >"$timings"
+  # forward: heave-only, Mindlin or rigid tangential; pitch_FLOOR: heave + pitch, Mindlin,
+  # friction.coefficient = the floor's mu (one study per floor: mu follows the floor).
+  for s in speed_compliant speed_compliant_pitch_delrin speed_compliant_pitch_nylon speed_compliant_pitch_plexiglas; do
+    local csv="$out/${s#speed_compliant_}.csv"
+    [ $s = speed_compliant ] && csv="$out/forward.csv"
+    rm -f "$csv.partial"  # start afresh; the old CSV is replaced only when the new one is complete
+    echo "== $s" >&2
+    timed "$out/.time" "$gallop" sweep "$root/studies/$s.toml" --threads "$threads" --out "$csv" --force
+    timing_line "$s" "$out/.time" "$threads" >>"$timings"
+  done
+  echo "== speed-runs" >&2
+  timed "$out/.time" env GALLOP="$gallop" "$plot" speed-runs --out-dir "$out" --threads "$threads"
+  timing_line speed_runs "$out/.time" "$threads" >>"$timings"
+  "$plot" speed-table "$out" --out "$out/speed_table.md"
   say "wrote $out"
 }
 
