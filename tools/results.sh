@@ -26,7 +26,7 @@
 #                 forward.csv (studies/speed_compliant.toml), pitch_{delrin,nylon,plexiglas}.csv
 #                 (studies/speed_compliant_pitch_*.toml), doubled.csv and reverse.csv (tools/plot
 #                 speed-runs), speed_table.md (tools/plot speed-table) and timings.txt.
-#                 About 20 CPU-minutes (10 minutes on 2 free cores).
+#                 About 13 CPU-minutes (about 7 minutes on 2 free cores).
 #   continuation  results/continuation/ (stable gaits near 30 V, issue 12): the branch CSV/JSON
 #                 and simulate checks of results/continuation/commands.sh (about a minute).
 #   all           every part above, in this order (the default).

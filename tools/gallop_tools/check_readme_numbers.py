@@ -3,7 +3,7 @@
     tools/plot check-readme-numbers [--root DIR] [--verbose]     (numpy; CTest: readme_numbers)
 
 Every check recomputes one quoted figure from results/ (the sweep CSVs, the nominal
-runs' summary.csv, the compliant floors CSV, timings.txt, the commands of
+runs' summary.csv, the compliant floors CSV, results/speed/, timings.txt, the commands of
 tools/results.sh) and asks that the README quote it in exactly the words of
 its template, the number formatted as the README prints it. The READMEs wrap lines, so
 both sides are compared with runs of white space collapsed to one space. A failure
@@ -22,6 +22,7 @@ import sys
 import numpy as np
 
 from . import readers as rd
+from . import speed_table
 from .gallop import ROOT
 
 PROG = "tools/plot check-readme-numbers"
@@ -270,6 +271,21 @@ def check_compliant(c, root):
     c.quoted("README.md", "The feet carry the weight on average ({} N)", f"{float(np.mean(weight)):.3f}")
 
 
+def check_speed(c, root):
+    """README "Speed at the operating point (compliant floors)": its table rows are speed-table's."""
+    folder = os.path.join(root, "results/speed")
+    data = speed_table.load(folder)
+    for row in speed_table.forward_rows(data):
+        c.quoted("README.md", "{}", row, why="tools/plot speed-table results/speed (forward table)")
+    _, _, doubled = rd.read_table(os.path.join(folder, "doubled.csv"))
+    shifts = [z for _, _, z in speed_table.doubled_shifts(data, doubled) if not math.isnan(z)]
+    c.quoted("README.md", "moves no bouncing run's speed by more than {} combined standard errors",
+             f"{max(shifts):.1f}")
+    _, _, reverse = rd.read_table(os.path.join(folder, "reverse.csv"))
+    for row in speed_table.reverse_table(reverse)[5:]:
+        c.quoted("README.md", "{}", row, why="tools/plot speed-table results/speed (reverse table)")
+
+
 # The thesis' columns of the README's floors table (Paper II, Tables 3 and 4), as quoted.
 README_THESIS = {"delrin": ("15 / 30", "0.8 / 0.5", "32 / 51"), "nylon": ("18 / 33", "1.2 / 0.8", "32 / 51"),
                  "plexiglas": ("30 / 60", "2.7 / 1.1", "32 / 51")}
@@ -327,7 +343,7 @@ def main(argv):
     c = Checker(a.root, a.verbose)
     try:
         for check in (check_quickstart, check_pitch, check_feet, check_stator, check_table, check_nominal,
-                      check_compliant, check_timings, check_commands):
+                      check_compliant, check_speed, check_timings, check_commands):
             check(c, a.root)
     except (OSError, ValueError, KeyError, AttributeError, IndexError, rd.InputError) as e:
         print(f"check_readme_numbers: cannot recompute ({type(e).__name__}: {e})", file=sys.stderr)
