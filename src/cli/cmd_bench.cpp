@@ -1,6 +1,7 @@
 // gallop bench: the engine's impacts per second on the nominal crawler, its speed ratio
 // against the Odeint integrator at matched accuracy, the compliant engine's drive
 // periods per second (nominal crawler on the design's floor, Delrin by default), the
+// periods per second where the device lives (compliant_regime_bench.hpp), the
 // sweep's 2-thread speedup, the basin census rate and the continuation's branch points
 // per second (continuation_bench.hpp), all measured in this one run.
 #include <cstdio>
@@ -12,6 +13,7 @@
 #include "commands.hpp"
 #include "provenance.hpp"
 #include "gallop/bench/basin_bench.hpp"
+#include "gallop/bench/compliant_regime_bench.hpp"
 #include "gallop/bench/continuation_bench.hpp"
 #include "gallop/bench/engine_bench.hpp"
 #include "gallop/bench/regime_bench.hpp"
@@ -28,6 +30,7 @@ struct BenchArgs {
   double seconds = 2.0;
   long long odeint_events = 6;
   double regime_seconds = 0.5;
+  bool compliant_regimes = true;
 };
 
 // Every rate of one bench run, measured in this order.
@@ -39,6 +42,7 @@ struct BenchRates {
   CompliantRate compliant;
   SweepSpeedup sweep;
   std::vector<RegimeRate> regimes;
+  std::vector<CompliantRegimeRate> compliant_regimes;
   BasinRate basin_table, basin_crawler;
   ContinuationRate continuation;
 };
@@ -87,6 +91,11 @@ BenchRates measure(const Design& design, const BenchArgs& a) {
   m.sweep = measure_sweep_speedup(speedup_study(), 2);
   say("regimes: engine, simulate and the lab-frame Odeint peer");
   for (const BenchRegime& r : bench_regimes()) m.regimes.push_back(measure_regime(r, a.regime_seconds));
+  if (a.compliant_regimes) {
+    say("compliant regimes: engine and simulate, drive periods per second");
+    for (const CompliantRegime& r : compliant_regimes())
+      m.compliant_regimes.push_back(measure_compliant_regime(r, a.regime_seconds));
+  }
   say("basin census, table limit and nominal crawler, 2 threads");
   m.basin_table = measure_basin_rate(true, design, 4000, 2);
   m.basin_crawler = measure_basin_rate(false, design, 2000, 2);
@@ -140,7 +149,8 @@ nlohmann::json bench_json(const Design& design, const BenchArgs& a, const BenchR
       {"hardware_threads", std::thread::hardware_concurrency()},
       {"provenance", provenance_json(&design, {{"seconds", a.seconds},
                                                {"odeint_events", a.odeint_events},
-                                               {"regime_seconds", a.regime_seconds}})},
+                                               {"regime_seconds", a.regime_seconds},
+                                               {"compliant_regimes", a.compliant_regimes}})},
   };
   nlohmann::json rj = nlohmann::json::array();
   for (const RegimeRate& r : m.regimes)
@@ -153,6 +163,19 @@ nlohmann::json bench_json(const Design& design, const BenchArgs& a, const BenchR
                   {"peer_max_phase_error_rad", r.max_phase_error_rad},
                   {"peer_max_velocity_error_relative", r.max_velocity_error_relative}});
   j["regimes"] = rj;
+  nlohmann::json cj = nlohmann::json::array();
+  const std::vector<CompliantRegime> defined = compliant_regimes();
+  for (std::size_t i = 0; i < m.compliant_regimes.size(); ++i) {
+    const CompliantRegimeRate& r = m.compliant_regimes[i];
+    cj.push_back({{"regime", r.name},
+                  {"keys", defined[i].assignments},
+                  {"engine_periods_per_second", r.engine_periods_per_second},
+                  {"engine_periods", r.engine_periods},
+                  {"onsets_per_period", r.onsets_per_period},
+                  {"simulate_periods_per_second", r.simulate_periods_per_second},
+                  {"simulate_periods", r.simulate_periods}});
+  }
+  j["compliant_regimes"] = cj;
   j["peer"] = "lab-frame Odeint dopri5 dense output, rtol = atol = 1e-10, max step T/20 (regime_bench.hpp)";
   return j;
 }
@@ -186,6 +209,12 @@ void print_bench(const Design& design, const BenchRates& m) {
     std::printf("  %-22s %9.3g %9.3g %9.3g  (%8.3g; %lld, %.1e rad)\n", r.name.c_str(), r.engine_impacts_per_second,
                 r.simulate_impacts_per_second, r.peer_impacts_per_second, r.peer_ratio,
                 static_cast<long long>(r.compared_events), r.max_phase_error_rad);
+  if (!m.compliant_regimes.empty())
+    std::printf("compliant regimes     drive periods/s: engine (no tangents, no steady skip), simulate (tangents, "
+                "Lyapunov, steady skip); contact onsets per period\n");
+  for (const CompliantRegimeRate& r : m.compliant_regimes)
+    std::printf("  %-30s %9.3g %9.3g  (%.3g onsets/period)\n", r.name.c_str(), r.engine_periods_per_second,
+                r.simulate_periods_per_second, r.onsets_per_period);
   std::printf("basin census          %.3g release states/s on the table limit (%lld states, %d attractors), "
               "%.3g on the nominal crawler (%lld states), %d threads\n",
               m.basin_table.states_per_second(), static_cast<long long>(m.basin_table.states), m.basin_table.attractors,
@@ -218,8 +247,10 @@ void add_bench_command(CLI::App& app, Action& action) {
       ->transform(integer_in(2, 1'000'000))
       ->capture_default_str();
   cmd->add_option("--regime-seconds", args.regime_seconds,
-                  "wall time of each of a regime's three measurements (engine, simulate, peer)")
+                  "wall time of each of a regime's measurements (engine, simulate, peer; compliant: engine, simulate)")
       ->capture_default_str();
+  cmd->add_flag("!--no-compliant-regimes", args.compliant_regimes,
+                "skip compliant_regimes (tools/bench_compliant_binaries.sh measures its keys on two binaries)");
   cmd->add_flag("--json", args.json, "one JSON object instead of the table");
   cmd->callback([&action, cmd] { action = [cmd] { return run_bench(cmd, args); }; });
 }
