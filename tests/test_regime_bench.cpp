@@ -5,9 +5,15 @@
 #include "catch_compat.hpp"
 
 #include "gallop/beam/beam.hpp"
+#include "gallop/bench/compliant_regime_bench.hpp"
 #include "gallop/bench/engine_bench.hpp"
 #include "gallop/bench/regime_bench.hpp"
+#include "gallop/design/design_keys.hpp"
 #include "gallop/engine/engine_factory.hpp"
+
+#include <fstream>
+#include <iterator>
+#include <variant>
 
 using namespace gallop;
 
@@ -48,5 +54,60 @@ TEST_CASE("bench engine rate: its impacts are the impact events of the same traj
     CHECK(impacts == r.impacts);
     CHECK(r.impacts - 1250 < 5000);
     if (i == 0) CHECK(r.impacts < r.events);  // sticks and lift-offs too  // the chunk that reached min_impacts was the last
+  }
+}
+
+TEST_CASE("bench compliant regimes: their designs are the regimes they name", "[bench]") {
+  // The definitions only (their rates are gallop bench's): each regime is its keys on the
+  // defaults, the compliant engine on the named floor, and tools/bench_compliant_binaries.sh
+  // passes the same keys to both binaries.
+  const std::vector<CompliantRegime> regimes = compliant_regimes();
+  REQUIRE(regimes.size() == 5);
+  std::ifstream in(std::string(GALLOP_SOURCE_DIR) + "/tools/bench_compliant_binaries.sh");
+  REQUIRE(in);
+  const std::string script((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const CompliantRegime& r : regimes) {
+    INFO(r.name);
+    CHECK(r.design.contact.model == ContactModel::compliant);
+    std::string keys;
+    for (const std::string& a : r.assignments) keys += (keys.empty() ? "" : " ") + a;
+    CHECK(script.find("regime(\"" + r.name + "\", \"" + keys + "\", ") != std::string::npos);
+  }
+  // The calibrated amplitude as a drive voltage: the feet of drive.amplitude_scale
+  // 0.17454867847972394 at 30 V (the response is linear in the drive).
+  Design scaled;
+  scaled.drive.amplitude_scale = 0.17454867847972394;
+  const Plant a = analyze(scaled).plant, b = analyze(regimes[0].design).plant;
+  for (int i = 0; i < 2; ++i) CHECK(b.feet[i].amplitude_m == Approx(a.feet[i].amplitude_m).epsilon(1e-12));
+  CHECK(regimes[0].design.contact.tangential != TangentialModel::rigid);
+  CHECK(regimes[1].design.contact.tangential == TangentialModel::rigid);
+  CHECK(regimes[2].design.model.pitch);
+  CHECK(friction_coefficient(regimes[2].design) == 0.25);
+  CHECK(regimes[3].design.floor.material == "steel");
+  CHECK(regimes[4].design.model.beam == BeamKind::fe);
+  CHECK(regimes[4].design.drive.mode == 3);
+}
+
+TEST_CASE("bench compliant regimes: steel and the reverse drive stay in contact", "[bench]") {
+  // Permanent contact: after the release's first drive periods no foot leaves the floor
+  // over the bench's 2000 periods a run (the engine's own events).
+  const std::vector<CompliantRegime> regimes = compliant_regimes();
+  for (const std::size_t i : {std::size_t{3}, std::size_t{4}}) {
+    INFO(regimes[i].name);
+    const Design& d = regimes[i].design;
+    const CompliantEngine engine = std::get<CompliantEngine>(make_engine(d, analyze(d)));
+    State s = initial_state(d, engine.system());
+    const SimTime horizon{s.time.cycle + 2000, s.time.phase};
+    std::int64_t last_liftoff = -1, events = 0;
+    for (;;) {
+      const Event ev = engine.advance(s, horizon);
+      if (ev.kind == EventKind::horizon) break;
+      ++events;
+      if (ev.kind == EventKind::liftoff) last_liftoff = ev.time.cycle;
+    }
+    CHECK(events <= 20);
+    CHECK(last_liftoff < (i == 3 ? 10 : 1000));
+    CHECK(s.contact[0] == FootContact::stuck);
+    CHECK(s.contact[1] == FootContact::stuck);
   }
 }
