@@ -30,10 +30,10 @@ def regime(name, keys, n1, n2):
 # The calibrated amplitude (drive.amplitude_scale 0.17454867847972394 at 30 V) as its drive
 # voltage. Permanent contact settles in some 400 periods (then the steady skip): 100-360.
 regime("delrin heave-only", "contact.model=compliant floor.material=delrin drive.voltage=5.236460354391718", 500, 4000)
-regime("delrin heave-only rigid-t", "contact.model=compliant floor.material=delrin drive.voltage=5.236460354391718 contact.tangential=rigid", 500, 4000)
+regime("delrin heave-only rigid tangential", "contact.model=compliant floor.material=delrin drive.voltage=5.236460354391718 contact.tangential=rigid", 500, 4000)
 regime("delrin pitch+friction+mindlin", "contact.model=compliant floor.material=delrin drive.voltage=5.236460354391718 model.pitch=true friction.coefficient=0.25 contact.tangential=mindlin", 500, 4000)
-regime("steel permanent contact", "contact.model=compliant floor.material=steel drive.voltage=0.17454867847972394 init.height=3e-8", 100, 360)
-regime("reverse drive", "contact.model=compliant floor.material=delrin drive.voltage=5.236460354391718 model.beam=fe drive.mode=3 damping.zeta=0.000466 contact.restitution=0.6 init.height=1e-8", 100, 360)
+regime("steel permanent contact heave-only", "contact.model=compliant floor.material=steel drive.voltage=0.17454867847972394 init.height=3e-8", 100, 360)
+regime("reverse drive heave-only", "contact.model=compliant floor.material=delrin drive.voltage=5.236460354391718 model.beam=fe drive.mode=3 damping.zeta=0.000466 contact.restitution=0.6 init.height=1e-8", 100, 360)
 
 def cpu_run(binary, keys, periods):
     """(CPU seconds, simulated drive periods) of one simulate, or None if refused."""
@@ -65,7 +65,7 @@ def fmt(x):
     return "n/a" if x is None else f"{x:.4g}"
 
 print(f"drive periods per CPU second (best / median of {runs} runs, alternating); NEW / OLD of both")
-print(f"{'regime':30} {'OLD best':>10} {'median':>10} {'NEW best':>10} {'median':>10} {'NEW/OLD':>8} {'median':>8}")
+print(f"{'regime':36} {'OLD best':>10} {'median':>10} {'NEW best':>10} {'median':>10} {'NEW/OLD':>8} {'median':>8}")
 for name, keys, n1, n2 in regimes:
     got = {old: [], new: []}
     steady = True
@@ -78,6 +78,6 @@ for name, keys, n1, n2 in regimes:
     best = {b: max(v) if v else None for b, v in got.items()}
     med = {b: statistics.median(v) if v else None for b, v in got.items()}
     ratio = lambda a, b: None if a is None or b is None else a / b
-    print(f"{name:30} {fmt(best[old]):>10} {fmt(med[old]):>10} {fmt(best[new]):>10} {fmt(med[new]):>10} "
+    print(f"{name:36} {fmt(best[old]):>10} {fmt(med[old]):>10} {fmt(best[new]):>10} {fmt(med[new]):>10} "
           f"{fmt(ratio(best[new], best[old])):>8} {fmt(ratio(med[new], med[old])):>8}" + ("" if steady else "  skip?"))
 PY

@@ -32,12 +32,12 @@ std::vector<CompliantRegime> compliant_regimes() {
   };
   std::vector<CompliantRegime> out;
   out.push_back(regime("delrin heave-only", delrin));
-  out.push_back(regime("delrin heave-only rigid-t", with(delrin, {"contact.tangential=rigid"})));
+  out.push_back(regime("delrin heave-only rigid tangential", with(delrin, {"contact.tangential=rigid"})));
   out.push_back(regime("delrin pitch+friction+mindlin",
                        with(delrin, {"model.pitch=true", "friction.coefficient=0.25", "contact.tangential=mindlin"})));
-  out.push_back(regime("steel permanent contact", {"contact.model=compliant", "floor.material=steel",
+  out.push_back(regime("steel permanent contact heave-only", {"contact.model=compliant", "floor.material=steel",
                                                    "drive.voltage=0.17454867847972394", "init.height=3e-8"}));
-  out.push_back(regime("reverse drive", with(delrin, {"model.beam=fe", "drive.mode=3", "damping.zeta=0.000466",
+  out.push_back(regime("reverse drive heave-only", with(delrin, {"model.beam=fe", "drive.mode=3", "damping.zeta=0.000466",
                                                       "contact.restitution=0.6", "init.height=1e-8"})));
   return out;
 }

@@ -213,7 +213,7 @@ void print_bench(const Design& design, const BenchRates& m) {
     std::printf("compliant regimes     drive periods/s: engine (no tangents, no steady skip), simulate (tangents, "
                 "Lyapunov, steady skip); contact onsets per period\n");
   for (const CompliantRegimeRate& r : m.compliant_regimes)
-    std::printf("  %-30s %9.3g %9.3g  (%.3g onsets/period)\n", r.name.c_str(), r.engine_periods_per_second,
+    std::printf("  %-36s %9.3g %9.3g  (%.3g onsets/period)\n", r.name.c_str(), r.engine_periods_per_second,
                 r.simulate_periods_per_second, r.onsets_per_period);
   std::printf("basin census          %.3g release states/s on the table limit (%lld states, %d attractors), "
               "%.3g on the nominal crawler (%lld states), %d threads\n",

@@ -7,11 +7,11 @@
 // same feet (the response is linear in the drive), so the whole bench runs on it.
 //
 //   delrin heave-only            the calibrated crawler on Delrin (tangential default: mindlin)
-//   delrin heave-only rigid-t    the same with contact.tangential=rigid (the engine before Mindlin)
+//   delrin heave-only rigid tangential  the same with contact.tangential=rigid (the engine before Mindlin)
 //   delrin pitch+friction+mindlin  heave + pitch, friction.coefficient 0.25, Mindlin's spring
-//   steel permanent contact      steel at 1 V calibrated, released 30 nm up: 4 events in
+//   steel permanent contact heave-only  steel at 1 V calibrated, released 30 nm up: 4 events in
 //                                the first 3 periods, then the feet never leave the floor
-//   reverse drive                the FE frame's axial mode 3 (damping 0.000466), e = 0.6,
+//   reverse drive heave-only     the FE frame's axial mode 3 (damping 0.000466), e = 0.6,
 //                                released 10 nm up on Delrin: the feet never leave it
 #include <cstdint>
 #include <string>
