@@ -106,7 +106,7 @@ TEST_CASE("bench compliant regimes: steel and the reverse drive stay in contact"
       if (ev.kind == EventKind::liftoff) last_liftoff = ev.time.cycle;
     }
     CHECK(events <= 20);
-    CHECK(last_liftoff < (i == 3 ? 10 : 1000));
+    CHECK(last_liftoff < 10);  // steel: the release's bounces end in period 2, the reverse drive's in 4
     CHECK(s.contact[0] == FootContact::stuck);
     CHECK(s.contact[1] == FootContact::stuck);
   }

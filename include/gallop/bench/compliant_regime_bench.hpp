@@ -12,7 +12,7 @@
 //   steel permanent contact heave-only  steel at 1 V calibrated, released 30 nm up: 4 events in
 //                                the first 3 periods, then the feet never leave the floor
 //   reverse drive heave-only     the FE frame's axial mode 3 (damping 0.000466), e = 0.6,
-//                                released 10 nm up on Delrin: the feet never leave it
+//                                released 10 nm up on Delrin: 10 events in the first 5 periods, then none
 #include <cstdint>
 #include <string>
 #include <vector>
