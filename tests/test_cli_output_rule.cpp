@@ -235,3 +235,38 @@ TEST_CASE("outputs: a write that fails on a full disk leaves nothing that blocks
   CHECK(r.err.find("--events " + events + ": " + too_large) != std::string::npos);
   for (const auto& e : fs::directory_iterator(dir)) CHECK(e.path().filename().string().find("events") == std::string::npos);
 }
+
+TEST_CASE("outputs: one file under two spellings is one output, and a merge never writes onto its study",
+          "[cli][outputs]") {
+  // A second adversarial pass found both: x.csv and $PWD/x.csv (not yet existing) were
+  // two outputs of one run, each writer's rows lost to the other; merge --force replaced
+  // its own --study file with the merged CSV. Also --threads read as loosely as CLI11 does.
+  // A bare name in the working directory: no part of its path exists yet.
+  const std::string bare = "gallop_alias_" + std::to_string(::getpid()) + ".csv";
+  const std::string simulate = "simulate --set model.kind=table --set table.gamma=2 --transient 5 --impacts 5";
+  for (const std::string& second : {"$PWD/" + bare, "./" + bare}) {
+    INFO(second);
+    fs::remove(bare);
+    const CliResult r = run_cli(simulate + " --events " + bare + " --section " + second);
+    CHECK(r.exit_code == 2);
+    CHECK(r.err.find("already another output") != std::string::npos);
+    CHECK_FALSE(fs::exists(bare));
+  }
+  const std::string dir = fresh_dir("merge_onto_study");
+  write_file(dir + "/study.toml", tiny_study);
+  REQUIRE(run_cli("sweep " + dir + "/study.toml --threads 1 --quiet --shard 1/2 --out " + dir + "/a.csv").exit_code == 0);
+  REQUIRE(run_cli("sweep " + dir + "/study.toml --threads 1 --quiet --shard 2/2 --out " + dir + "/b.csv").exit_code == 0);
+  for (const std::string& out : {dir + "/study.toml", dir + "/./study.toml"}) {
+    INFO(out);
+    const CliResult r = run_cli("merge " + dir + "/a.csv " + dir + "/b.csv --study " + dir + "/study.toml --force --out " + out);
+    CHECK(r.exit_code == 2);
+    CHECK(slurp(dir + "/study.toml") == tiny_study);
+  }
+  for (const char* threads : {"' 1'", "0x1", "1e3", "''", "-1"}) {
+    INFO(threads);
+    const CliResult r = run_cli("sweep " + dir + "/study.toml --quiet --out " + dir + "/t.csv --threads " + threads);
+    CHECK(r.exit_code == 2);
+    CHECK(r.err.find("--threads") != std::string::npos);
+  }
+  fs::remove(bare);
+}

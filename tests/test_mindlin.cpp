@@ -241,6 +241,16 @@ TEST_CASE("the tangential keys: values, ranges and the floors they apply to", "[
   }
   set_key(pitch, "contact.tangential", "mindlin");
   CHECK_NOTHROW(validate(pitch));
+  Design spring_without_spring;
+  set_key(spring_without_spring, "contact.model", "compliant");
+  set_key(spring_without_spring, "contact.tangential", "rigid");
+  set_key(spring_without_spring, "contact.tangential_stiffness", "1e6");
+  try {
+    validate(spring_without_spring);
+    FAIL("a tangential stiffness with contact.tangential=rigid passed");
+  } catch (const InputError& e) {
+    CHECK(e.culprit() == "contact.tangential_stiffness");
+  }
   CHECK(friction_modelled(pitch));
   // Mindlin's stiffness at the static load: 8 G* sqrt(R d), G* from both shear moduli.
   Design table = table_on_floor(0, 0, 0.3, 0);

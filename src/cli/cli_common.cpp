@@ -76,10 +76,14 @@ std::vector<std::filesystem::path>& outputs_of_run() {
   static std::vector<std::filesystem::path> paths;
   return paths;
 }
+// Absolute first: weakly_canonical leaves a relative path whose file does not exist yet
+// relative, so x.csv, ./x.csv and $PWD/x.csv would count as three files.
 std::filesystem::path canonical_or_plain(const std::string& path) {
   std::error_code ec;
-  std::filesystem::path p = std::filesystem::weakly_canonical(path, ec);
-  return ec ? std::filesystem::path(path) : p;
+  const std::filesystem::path absolute = std::filesystem::absolute(path, ec);
+  if (ec) return std::filesystem::path(path).lexically_normal();
+  std::filesystem::path p = std::filesystem::weakly_canonical(absolute, ec);
+  return ec ? absolute.lexically_normal() : p;
 }
 }  // namespace
 
@@ -182,7 +186,7 @@ void add_force_flag(CLI::App& cmd, bool& force) {
 
 void add_threads_option(CLI::App& cmd, int& threads) {
   cmd.add_option("--threads", threads, "worker threads (0, the default: every core the process may use)")
-      ->check(CLI::Range(0, 4096))
+      ->transform(integer_in(0, 4096))
       ->capture_default_str();
 }
 

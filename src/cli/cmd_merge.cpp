@@ -71,6 +71,7 @@ int run_merge(const MergeArgs& a) {
   if (a.study_given) {
     if (a.study.empty()) throw InputError("--study", "empty file name");
     study = parse_study(read_text_file(a.study), a.study);
+    protect_input(a.study);  // --force or not, the study is never the output
   }
   ReplaceRule rule;
   rule.kind = "a merged sweep CSV of this study";

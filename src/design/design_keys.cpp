@@ -601,6 +601,9 @@ void validate(const Design& d) {
       (d.contact.tangential != TangentialModel::unset || !std::isnan(d.contact.tangential_stiffness)))
     throw InputError(d.contact.tangential != TangentialModel::unset ? "contact.tangential" : "contact.tangential_stiffness",
                      "applies to contact.model=compliant only: a rigid floor has no tangential compliance");
+  if (d.contact.model == ContactModel::compliant && d.contact.tangential == TangentialModel::rigid &&
+      !std::isnan(d.contact.tangential_stiffness))
+    throw InputError("contact.tangential_stiffness", "is the Mindlin spring's; contact.tangential=rigid has none");
   if (d.contact.model == ContactModel::compliant && d.model.kind == ModelKind::crawler && d.model.pitch &&
       d.contact.tangential == TangentialModel::rigid && !std::isnan(d.friction.coefficient))
     throw InputError("contact.tangential",
