@@ -160,6 +160,7 @@ TEST_CASE("basins: the states of a --vary walk and a census's memory are limited
   // A census's signatures (about 0.9 kB a state) must fit in what the process may use.
   CHECK(basin_census_bytes(census_of(10'000'000)) > 5e9);
   CHECK(basin_census_bytes(census_of(10'000'000)) < 2e10);
+#if !defined(__SANITIZE_ADDRESS__)  // AddressSanitizer's shadow memory cannot start under ulimit -v
   const std::string limited = "ulimit -v 4000000 && " + gallop_binary() +
                               " basins --samples 10000000 --range init.height=2e-5:3e-5" + out + " 2>" + dir + "/err";
   const int status = std::system(limited.c_str());
@@ -169,6 +170,7 @@ TEST_CASE("basins: the states of a --vary walk and a census's memory are limited
   CHECK(err.rfind("gallop: --samples: 10000000 states hold about", 0) == 0);
   CHECK(err.find("more than half of the") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir + "/b.csv"));
+#endif
   // The table's one foot has no pitch: not "needs model.pitch=true", which may well be set.
   auto r = run_cli("basins --set model.kind=table --samples 2 --range init.pitch=0:0.01" + out);
   refused(r, "--range init.pitch: ", "the table's one foot has no pitch (model.kind=table)");

@@ -261,3 +261,24 @@ TEST_CASE("the tangential keys: values, ranges and the floors they apply to", "[
   const double G = 1 / ((2 - table.stator.poisson) / G1 + (2 - floor_poisson(table)) / G2);
   CHECK(eng.tangential_stiffness(0) == Approx(8 * G * std::sqrt(table.feet.radius * dstat)).epsilon(1e-12));
 }
+
+TEST_CASE("heave-only, the springs do not change the Lyapunov exponents, however long the run", "[mindlin][tangent]") {
+  // The springs' rows are carried with the tangent columns outside the norm, so the
+  // renormalisation must recombine them with the columns (else they grow unchecked and
+  // overflow: the exponent was lost after a few thousand contacts). Heave-only the
+  // vertical motion does not see the springs: the exponent is the rigid-tangential run's,
+  // to the windows' errors.
+  double exponent[2] = {}, error[2] = {};
+  for (int j = 0; j < 2; ++j) {
+    Design d;
+    set_key(d, "contact.model", "compliant");
+    set_key(d, "init.height", "13.75e-6");
+    set_key(d, "contact.tangential", j == 0 ? "mindlin" : "rigid");
+    validate(d);
+    const SimulationSummary r = run(d, 3000, 3000);
+    REQUIRE(r.lyapunov.computed);
+    exponent[j] = r.lyapunov.per_period;
+    error[j] = r.lyapunov.error * r.lyapunov.per_period / r.lyapunov.per_point;
+  }
+  CHECK(std::fabs(exponent[0] - exponent[1]) < 4 * std::hypot(error[0], error[1]) + 0.1 * std::fabs(exponent[1]));
+}

@@ -254,11 +254,13 @@ void LyapunovObserver::renormalise(const SimTime& time) {
 }
 
 CarriedLyapunovObserver::CarriedLyapunovObserver(const ContactSystem& system, const State& initial,
-                                                 std::int64_t skip, int batches)
+                                                 std::int64_t skip, int batches, bool springs)
     : LyapunovSums(system.pitch ? 4 : 2, initial, system.omega, skip, batches),
       weights_(tangent_weights(system)),
       tangent_(dim_, system.feet, dim_),
-      surge_in_norm_(system.coupled) {
+      surge_in_norm_(system.coupled),
+      springs_in_norm_(springs) {
+  omega_weight_ = system.omega;
   // The frame in physical coordinates: orthonormal in the weighted norm.
   tangent_.body = weights_.cwiseInverse().asDiagonal() * detail::initial_frame(dim_);
 }
@@ -266,6 +268,36 @@ CarriedLyapunovObserver::CarriedLyapunovObserver(const ContactSystem& system, co
 bool CarriedLyapunovObserver::operator()(const Event& ev) {
   if (!tangent_.valid) lost_ = true;
   if (lost_ || !is_section_point(ev.kind)) return true;
+  if (springs_in_norm_) {
+    // [W body; X'; omega delta] = Q R; the approach rows recombined by R^-1 as below.
+    const Eigen::Index ns = tangent_.spring.rows();
+    Eigen::MatrixXd A(dim_ + 1 + ns, dim_);
+    A << weights_.asDiagonal() * tangent_.body, tangent_.surge, omega_weight_ * tangent_.spring;
+    if (!A.allFinite() || !tangent_.approach.allFinite()) {
+      lost_ = true;
+      return true;
+    }
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
+    Eigen::MatrixXd R = qr.matrixQR().topRows(dim_).triangularView<Eigen::Upper>();
+    Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(A.rows(), dim_);
+    for (int i = 0; i < dim_; ++i)
+      if (R(i, i) < 0) Q.col(i) = -Q.col(i), R.row(i) = -R.row(i);
+    tangent_.body = weights_.cwiseInverse().asDiagonal() * Q.topRows(dim_);
+    tangent_.surge = Q.middleRows(dim_, 1);
+    tangent_.spring = Q.bottomRows(ns) / omega_weight_;
+    Eigen::MatrixXd fresh = Eigen::MatrixXd::Zero(tangent_.approach.rows(), dim_);
+    const double floor = 64 * std::numeric_limits<double>::epsilon() * std::fabs(R(0, 0));
+    for (int i = 0; i < dim_; ++i) {
+      if (!(std::fabs(R(i, i)) > floor)) continue;
+      Eigen::VectorXd column = tangent_.approach.col(i);
+      for (int j = 0; j < i; ++j) column -= R(j, i) * fresh.col(j);
+      fresh.col(i) = column / R(i, i);
+    }
+    tangent_.approach = fresh;
+    const TangentMatrix Rt = R;
+    point(ev.time, Rt, dim_);
+    return true;
+  }
   if (surge_in_norm_) {
     // [W body; surge] = Q R over the five coordinates (no approach rows: rigid contact)
     Eigen::MatrixXd A(dim_ + 1, dim_);
@@ -301,8 +333,10 @@ bool CarriedLyapunovObserver::operator()(const Event& ev) {
   // image of the old ones: its approach-speed memory is dropped. Its growth is then
   // the rounding level's, not its own: the spectrum below the largest exponent is a
   // bound there, the largest is not affected.
-  Eigen::MatrixXd old(tangent_.approach.rows() + 1, tangent_.approach.cols());
-  old << tangent_.approach, tangent_.surge;
+  // (so are X' and the Mindlin springs' rows: carried with the columns, outside the norm)
+  const Eigen::Index na = tangent_.approach.rows(), ns = tangent_.spring.rows();
+  Eigen::MatrixXd old(na + 1 + ns, tangent_.approach.cols());
+  old << tangent_.approach, tangent_.surge, tangent_.spring;
   Eigen::MatrixXd fresh = Eigen::MatrixXd::Zero(old.rows(), old.cols());
   const double floor = 64 * std::numeric_limits<double>::epsilon() * std::fabs(R(0, 0));
   for (int i = 0; i < dim_; ++i) {
@@ -311,8 +345,9 @@ bool CarriedLyapunovObserver::operator()(const Event& ev) {
     for (int j = 0; j < i; ++j) column -= R(j, i) * fresh.col(j);
     fresh.col(i) = column / R(i, i);
   }
-  tangent_.approach = fresh.topRows(tangent_.approach.rows());
-  tangent_.surge = fresh.bottomRows(1);
+  tangent_.approach = fresh.topRows(na);
+  tangent_.surge = fresh.middleRows(na, 1);
+  tangent_.spring = fresh.bottomRows(ns);
   point(ev.time, R, dim_);
   return true;
 }

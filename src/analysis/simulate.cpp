@@ -433,8 +433,8 @@ struct NoAnalysis {
 struct CarriedAnalysis {
   CarriedLyapunovObserver lyapunov;
   const CompliantEngine* compliant = nullptr;
-  CarriedAnalysis(const ContactSystem& system, const State& start, const SimulateOptions& options)
-      : lyapunov(system, start, options.transient) {}
+  CarriedAnalysis(const ContactSystem& system, const State& start, const SimulateOptions& options, bool springs)
+      : lyapunov(system, start, options.transient, 8, springs) {}
   bool operator()(const Event& ev) { return lyapunov(ev); }
   void finish(SimulationSummary& s, const SimulateOptions&) const {
     s.lyapunov = lyapunov.estimate();
@@ -533,7 +533,9 @@ SimulationSummary summarise(const Engine& engine, const Design& design, const Si
   }
   if constexpr (TangentCarryingEngine<Engine>) {
     if (options.stability && carries_tangents(engine)) {
-      CarriedAnalysis analysis(engine.system(), start, options);
+      bool springs = false;  // Mindlin's: X' and the springs are in the exponents' norm
+      if constexpr (std::is_same_v<Engine, CompliantEngine>) springs = engine.tangential_stiffness(0) > 0;
+      CarriedAnalysis analysis(engine.system(), start, options, springs);
       if constexpr (std::is_same_v<Engine, CompliantEngine>) analysis.compliant = &engine;
       const WithTangent<Engine> carrying{&engine, &analysis.lyapunov.tangent()};
       SimulationSummary out = summarise(carrying, start, options, tap, &analysis);

@@ -107,7 +107,9 @@ class LyapunovObserver : public detail::LyapunovSums {
 // (CarriedTangent::valid false), no exponent is computed.
 class CarriedLyapunovObserver : public detail::LyapunovSums {
  public:
-  CarriedLyapunovObserver(const ContactSystem& system, const State& initial, std::int64_t skip, int batches = 8);
+  // springs: the engine carries X' and Mindlin springs (CompliantEngine::tangential_stiffness > 0).
+  CarriedLyapunovObserver(const ContactSystem& system, const State& initial, std::int64_t skip, int batches = 8,
+                          bool springs = false);
   CarriedLyapunovObserver(const CarriedLyapunovObserver&) = delete;
   CarriedLyapunovObserver& operator=(const CarriedLyapunovObserver&) = delete;
 
@@ -123,6 +125,12 @@ class CarriedLyapunovObserver : public detail::LyapunovSums {
   // state (the surge row), so it is in the norm and the QR too (a speed: weight 1); the
   // columns follow the leading exponents of the 5-dimensional state.
   bool surge_in_norm_ = false;
+  // The compliant engine with Mindlin's springs: X' and each spring's displacement are
+  // coordinates of the hybrid state with a long memory (outside the norm, recombined by
+  // R^-1 at every renormalisation, a contracting direction would amplify them without
+  // bound), so they are in the norm too, as speeds (X', omega delta).
+  bool springs_in_norm_ = false;
+  double omega_weight_ = 1;  // rad/s: a spring's displacement as a speed
 };
 
 // An engine that carries tangent vectors, seen as a plain ContactEngine that always
