@@ -37,6 +37,14 @@ inline std::string scratch_dir() {
   return dir.string();
 }
 
+// An empty folder `name` in the scratch folder (emptied if it was there).
+inline std::string fresh_dir(const std::string& name) {
+  const std::string dir = scratch_dir() + "/" + name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
 // The gallop binary under test: the build's, or $GALLOP_TEST_BINARY (to check that a
 // new test fails on an older binary).
 inline std::string gallop_binary() {

@@ -73,10 +73,6 @@ def main(argv):
             + (f"| {fea[0][0]} / {fea[0][1]} | {fea[1][0]} / {fea[1][1]} " if fea else "| | ")
             + (f"| {meas[0]} / {meas[1]} |" if meas else "| |"))
     text = "\n".join(out) + "\n"
-    if a.out:
-        with open(a.out, "w") as f:
-            f.write(text)
-    else:
-        sys.stdout.write(text)
+    rd.write_text(a.out, text)
     return 0
 

@@ -219,6 +219,15 @@ def class_fractions(rows, shown=False):
     return {k: c / n for k, c in sorted(counts.items(), key=lambda kv: -kv[1])}
 
 
+def write_text(path, text):
+    """Write `text` to `path`, or to standard output when path is empty."""
+    if path:
+        with open(path, "w") as f:
+            f.write(text)
+    else:
+        sys.stdout.write(text)
+
+
 def fail(prog, message):
     """One line `PROG: MESSAGE` on stderr, exit 2 (a bad file or argument)."""
     print(f"{prog}: {message}", file=sys.stderr)

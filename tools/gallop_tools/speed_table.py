@@ -80,11 +80,7 @@ def main(argv):
         rd.fail(PROG, f"{a.folder}: {e}")
     out = forward_table(data) + duty_table(data) + doubled_table(data, doubled) + reverse_table(reverse)
     text = "<!-- made by tools/plot speed-table -->\n" + "\n".join(out) + "\n"
-    if a.out:
-        with open(a.out, "w") as f:
-            f.write(text)
-    else:
-        sys.stdout.write(text)
+    rd.write_text(a.out, text)
     return 0
 
 
