@@ -93,7 +93,9 @@ class ContactPhase {
   double tm_t = 0;
   double tm_v[max_feet] = {}, tm_r[max_feet] = {};
   std::int8_t slide_prev_period[max_feet] = {};
-  Vec xt_, dxt_;
+  Vec xt_, dxt_, dx_sample;
+  Vec dx_end;                // the RHS at the step's end (Dormand-Prince's last stage, recorded)
+  const Vec* last_dx = nullptr;
   bool restarted = false;  // period_end restarted the integration at the period boundary
 
   auto dense() const {
@@ -128,14 +130,14 @@ class ContactPhase {
   double margin_rate_at(double t, int i);
   double margin_of(const Vec& xv, double t, int i);
   void margins_at_start(const Vec& x0);
-  void margins_of(const Vec& xv, double t, double* v, double* r);
+  void margins_of(const Vec& xv, const Vec& dx, double sn, double cs, double* v, double* r);
   std::optional<double> margin_zero(int i, double ta, double tb, double vb, double rb);
   void switch_tangential(int foot, double t);
   void note_force(int i, double t, double f);
   void carry_to(double t, const Vec& xt, double sn, double cs);
   std::pair<double, double> take_step();
   StepSearch search_step(double t0, double t1);
-  bool search_switch(double t, StepSearch& found);
+  bool search_switch(double t, const Vec& dx, double sn, double cs, StepSearch& found);
   void search_foot(int i, double t, const Vec& xj, double sn, double cs, ContactNode& nj, StepSearch& found);
   void cross_period(double t, const Vec& xj, double sn, double cs);
   std::optional<Event> period_end(double t0, double t1);
@@ -198,15 +200,15 @@ void ContactPhase::start() {
 }
 
 double ContactPhase::margin_of(const Vec& xv, double t, int i) {
-  rhs(xv, dxt_, t);
-  return tangential_margin(k, a.seg, xv, dxt_, i, std::sin(t), std::cos(t));
-}
-void ContactPhase::margins_of(const Vec& xv, double t, double* v, double* r) {
-  rhs(xv, dxt_, t);
   const double sn = std::sin(t), cs = std::cos(t);
+  rhs.eval(xv, dxt_, sn, cs);
+  return tangential_margin(k, a.seg, xv, dxt_, i, sn, cs);
+}
+// The margins and their rates at a sample (state xv, its RHS dx, sin and cos of its time).
+void ContactPhase::margins_of(const Vec& xv, const Vec& dx, double sn, double cs, double* v, double* r) {
   for (int i = 0; i < k.feet; ++i) {
-    v[i] = tangential_margin(k, a.seg, xv, dxt_, i, sn, cs);
-    r[i] = tangential_margin_rate(k, a.seg, xv, dxt_, i, sn, cs);
+    v[i] = tangential_margin(k, a.seg, xv, dx, i, sn, cs);
+    r[i] = tangential_margin_rate(k, a.seg, xv, dx, i, sn, cs);
   }
 }
 double ContactPhase::margin_at(double t, int i) {
@@ -215,12 +217,15 @@ double ContactPhase::margin_at(double t, int i) {
 }
 double ContactPhase::margin_rate_at(double t, int i) {
   stepper.calc_state(t, xt_);
-  rhs(xt_, dxt_, t);
-  return tangential_margin_rate(k, a.seg, xt_, dxt_, i, std::sin(t), std::cos(t));
+  const double sn = std::sin(t), cs = std::cos(t);
+  rhs.eval(xt_, dxt_, sn, cs);
+  return tangential_margin_rate(k, a.seg, xt_, dxt_, i, sn, cs);
 }
 void ContactPhase::margins_at_start(const Vec& x0) {
   tm_t = stepper.current_time();
-  margins_of(x0, tm_t, tm_v, tm_r);
+  const double sn = std::sin(tm_t), cs = std::cos(tm_t);
+  rhs.eval(x0, dxt_, sn, cs);
+  margins_of(x0, dxt_, sn, cs, tm_v, tm_r);
 }
 
 // Foot i's first margin zero in (ta, tb], its margin vb at tb (docs/compliant_engine.md,
@@ -351,7 +356,12 @@ Event ContactPhase::run() {
 std::pair<double, double> ContactPhase::take_step() {
   std::pair<double, double> span;
   try {
-    span = stepper.do_step(rhs);
+    // the last RHS a step evaluates is its last stage, at the accepted step's end (FSAL)
+    span = stepper.do_step([this](const Vec& x, Vec& dx, double t) {
+      rhs(x, dx, t);
+      last_dx = &dx;
+    });
+    dx_end = *last_dx;
   } catch (const odeint::step_adjustment_error&) {
     throw NumericalError("compliant engine: step size control failed");
   }
@@ -381,12 +391,23 @@ ContactPhase::StepSearch ContactPhase::search_step(double t0, double t1) {
     else if (t == ta) xs = xa;
     else if (t == tb) xs = xb;
     else stepper.calc_state(t, xs);
-    if (k.mindlin && search_switch(t, found)) {  // a spring holds or slips first: the step ends there
-      t = found.t_switch;
-      stepper.calc_state(t, xs);
+    double sn = std::sin(t), cs = std::cos(t);
+    // Mindlin: the sample's RHS, shared by the margins and the forces (at the step's end, its last stage's)
+    const Vec* dxj = nullptr;
+    if (k.mindlin) {
+      if (t == t1) dxj = &dx_end;
+      else {
+        rhs.eval(xs, dx_sample, sn, cs);
+        dxj = &dx_sample;
+      }
+      if (search_switch(t, *dxj, sn, cs, found)) {  // a spring holds or slips first: the step ends there
+        t = found.t_switch;
+        stepper.calc_state(t, xs);
+        sn = std::sin(t), cs = std::cos(t);
+        dxj = nullptr;
+      }
     }
     const Vec xj = xs;
-    const double sn = std::sin(t), cs = std::cos(t);
     if (t == t1) sn0 = sn, cs0 = cs;  // the next step's start
     ContactNode nj[max_feet];
     for (int i = 0; i < k.feet; ++i) search_foot(i, t, xj, sn, cs, nj[i], found);
@@ -397,7 +418,7 @@ ContactPhase::StepSearch ContactPhase::search_step(double t0, double t1) {
     }
     for (int i = 0; i < k.feet; ++i) {
       if (t > guard[i]) last[i] = nj[i];
-      note_force(i, t, force_of(k, a.seg, xj, i, sn, cs));
+      note_force(i, t, dxj ? (*dxj)[iJ(i)] : force_of(k, a.seg, xj, i, sn, cs));
     }
     cross_period(t, xj, sn, cs);
     a.sample_to(t, xj, sn, cs);
@@ -408,11 +429,12 @@ ContactPhase::StepSearch ContactPhase::search_step(double t0, double t1) {
   return found;
 }
 
-// Mindlin: the first margin zero of any foot from the last sample to t (state xs there);
+// Mindlin: the first margin zero of any foot from the last sample to t (state xs there,
+// its RHS dx, sn and cs the sine and cosine of t);
 // none: the margins at t become the last sample's.
-bool ContactPhase::search_switch(double t, StepSearch& found) {
+bool ContactPhase::search_switch(double t, const Vec& dx, double sn, double cs, StepSearch& found) {
   double vb[max_feet] = {}, rb[max_feet] = {};
-  margins_of(xs, t, vb, rb);
+  margins_of(xs, dx, sn, cs, vb, rb);
   for (int i = 0; i < k.feet; ++i) {
     if (const auto r = margin_zero(i, tm_t, t, vb[i], rb[i]))
       if (found.foot_switch < 0 || *r < found.t_switch) found.t_switch = *r, found.foot_switch = i;

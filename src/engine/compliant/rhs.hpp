@@ -103,8 +103,9 @@ inline double tangential_force_of(const K& k, const Segment& s, const Vec& x, in
 struct Rhs {
   const K& k;
   const Segment& s;
-  void operator()(const Vec& x, Vec& dx, double t) const {
-    const double sn = std::sin(t), cs = std::cos(t);
+  void operator()(const Vec& x, Vec& dx, double t) const { eval(x, dx, std::sin(t), std::cos(t)); }
+  // The same at the local time whose sine and cosine are sn, cs.
+  void eval(const Vec& x, Vec& dx, double sn, double cs) const {
     double fy = 0, fp = 0;
     double n[max_feet] = {};
     for (int i = 0; i < max_feet; ++i) {
