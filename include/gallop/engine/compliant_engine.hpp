@@ -36,7 +36,7 @@ struct CompliantOptions {
   double rel_tolerance = 1e-10;
   double max_step_periods = 1.0 / 16.0;  // largest step, drive periods
   double contact_steps = 16;  // at least this many steps per elastic Hertz contact time at v0
-  int samples_per_step = 4;   // dense-output samples per step for events and peaks
+  int samples_per_step = 3;   // dense-output samples per step for events and peaks (3: the certified fit's nodes)
   // A contact whose approach speed is below this (m/s) is damped as if it came at this
   // speed (the law's 1/v0 would make a grazing contact infinitely stiff in damping).
   // 0 selects 1e-3 x (largest foot amplitude x omega), or of g / omega when no foot moves.
