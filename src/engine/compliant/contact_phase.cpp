@@ -13,6 +13,7 @@
 #include <boost/numeric/odeint.hpp>
 
 #include "advance.hpp"
+#include "angles.hpp"
 #include "contact_test.hpp"
 #include "hermite.hpp"
 #include "mindlin.hpp"
@@ -87,6 +88,7 @@ class ContactPhase {
   Vec xm;
 
   double sn0 = 0, cs0 = 1;  // sin, cos of the step's start
+  AngleFrom step_angles;    // the current step's: sin, cos of its times from its start's
 
   // Mindlin: each foot's margin (mindlin.hpp) at the last sample, and its rate; the
   // modes at the last period boundary (a steady skip needs them to repeat).
@@ -116,12 +118,15 @@ class ContactPhase {
   // The search node at t: the sampled Point from the dense output, the certified one.
   ContactNode dense_node(double t, int i) {
     stepper.calc_state(t, xs);
-    const double sn = std::sin(t), cs = std::cos(t);
+    double sn, cs;
+    step_angles.at(t, sn, cs);
     return ContactNode{eval_point(xs, t, sn, cs, i), cert_point(poly, a.seg, i, t, sn, cs)};
   }
   double dense_value(double t, int i) {
     stepper.calc_state(t, xs);
-    return eval_point(xs, t, std::sin(t), std::cos(t), i).v;
+    double sn, cs;
+    step_angles.at(t, sn, cs);
+    return eval_point(xs, t, sn, cs, i).v;
   }
 
   void start();
@@ -200,7 +205,8 @@ void ContactPhase::start() {
 }
 
 double ContactPhase::margin_of(const Vec& xv, double t, int i) {
-  const double sn = std::sin(t), cs = std::cos(t);
+  double sn, cs;
+  step_angles.at(t, sn, cs);
   rhs.eval(xv, dxt_, sn, cs);
   return tangential_margin(k, a.seg, xv, dxt_, i, sn, cs);
 }
@@ -217,7 +223,8 @@ double ContactPhase::margin_at(double t, int i) {
 }
 double ContactPhase::margin_rate_at(double t, int i) {
   stepper.calc_state(t, xt_);
-  const double sn = std::sin(t), cs = std::cos(t);
+  double sn, cs;
+  step_angles.at(t, sn, cs);
   rhs.eval(xt_, dxt_, sn, cs);
   return tangential_margin_rate(k, a.seg, xt_, dxt_, i, sn, cs);
 }
@@ -307,7 +314,9 @@ void ContactPhase::carry_to(double t, const Vec& xt, double sn, double cs) {
   if (!a.tan.carry || !(t > tan_t)) return;
   const double tm = 0.5 * (tan_t + t);
   stepper.calc_state(tm, xm);
-  const ForceGradient gm = force_gradient(k, a.seg, xm, std::sin(tm), std::cos(tm));
+  double sm, cm;
+  step_angles.at(tm, sm, cm);
+  const ForceGradient gm = force_gradient(k, a.seg, xm, sm, cm);
   const ForceGradient gb = force_gradient(k, a.seg, xt, sn, cs);
   tangent_rk4(k, a.seg, a.tan.X, a.tan.columns, t - tan_t, tan_g, gm, gb);
   tan_t = t;
@@ -357,8 +366,11 @@ std::pair<double, double> ContactPhase::take_step() {
   std::pair<double, double> span;
   try {
     // the last RHS a step evaluates is its last stage, at the accepted step's end (FSAL)
+    step_angles = AngleFrom{stepper.current_time(), sn0, cs0};
     span = stepper.do_step([this](const Vec& x, Vec& dx, double t) {
-      rhs(x, dx, t);
+      double sn, cs;
+      step_angles.at(t, sn, cs);
+      rhs.eval(x, dx, sn, cs);
       last_dx = &dx;
     });
     dx_end = *last_dx;
@@ -391,7 +403,8 @@ ContactPhase::StepSearch ContactPhase::search_step(double t0, double t1) {
     else if (t == ta) xs = xa;
     else if (t == tb) xs = xb;
     else stepper.calc_state(t, xs);
-    double sn = std::sin(t), cs = std::cos(t);
+    double sn, cs;
+    step_angles.at(t, sn, cs);
     // Mindlin: the sample's RHS, shared by the margins and the forces (at the step's end, its last stage's)
     const Vec* dxj = nullptr;
     if (k.mindlin) {
@@ -403,12 +416,12 @@ ContactPhase::StepSearch ContactPhase::search_step(double t0, double t1) {
       if (search_switch(t, *dxj, sn, cs, found)) {  // a spring holds or slips first: the step ends there
         t = found.t_switch;
         stepper.calc_state(t, xs);
-        sn = std::sin(t), cs = std::cos(t);
+        step_angles.at(t, sn, cs);
         dxj = nullptr;
       }
     }
     const Vec xj = xs;
-    if (t == t1) sn0 = sn, cs0 = cs;  // the next step's start
+    if (t == t1) sn0 = std::sin(t), cs0 = std::cos(t);  // the next step's start (afresh: no drift over steps)
     ContactNode nj[max_feet];
     for (int i = 0; i < k.feet; ++i) search_foot(i, t, xj, sn, cs, nj[i], found);
     if (found.foot_event >= 0) {
@@ -482,7 +495,7 @@ void ContactPhase::cross_period(double t, const Vec& xj, double sn, double cs) {
   double sq = sn, cq = cs;
   if (t_period < t) {
     stepper.calc_state(t_period, xq);
-    sq = std::sin(t_period), cq = std::cos(t_period);
+    step_angles.at(t_period, sq, cq);
   }
   if (report_boundary) {
     a.sample_to(t_period, xq, sq, cq);
