@@ -13,6 +13,7 @@
 #include <boost/numeric/odeint.hpp>
 
 #include "advance.hpp"
+#include "angles.hpp"
 #include "contact_test.hpp"
 #include "hermite.hpp"
 #include "mindlin.hpp"
@@ -87,13 +88,16 @@ class ContactPhase {
   Vec xm;
 
   double sn0 = 0, cs0 = 1;  // sin, cos of the step's start
+  AngleFrom step_angles;    // the current step's: sin, cos of its times from its start's
 
   // Mindlin: each foot's margin (mindlin.hpp) at the last sample, and its rate; the
   // modes at the last period boundary (a steady skip needs them to repeat).
   double tm_t = 0;
   double tm_v[max_feet] = {}, tm_r[max_feet] = {};
   std::int8_t slide_prev_period[max_feet] = {};
-  Vec xt_, dxt_;
+  Vec xt_, dxt_, dx_sample;
+  Vec dx_end;                // the RHS at the step's end (Dormand-Prince's last stage, recorded)
+  const Vec* last_dx = nullptr;
   bool restarted = false;  // period_end restarted the integration at the period boundary
 
   auto dense() const {
@@ -114,12 +118,15 @@ class ContactPhase {
   // The search node at t: the sampled Point from the dense output, the certified one.
   ContactNode dense_node(double t, int i) {
     stepper.calc_state(t, xs);
-    const double sn = std::sin(t), cs = std::cos(t);
+    double sn, cs;
+    step_angles.at(t, sn, cs);
     return ContactNode{eval_point(xs, t, sn, cs, i), cert_point(poly, a.seg, i, t, sn, cs)};
   }
   double dense_value(double t, int i) {
     stepper.calc_state(t, xs);
-    return eval_point(xs, t, std::sin(t), std::cos(t), i).v;
+    double sn, cs;
+    step_angles.at(t, sn, cs);
+    return eval_point(xs, t, sn, cs, i).v;
   }
 
   void start();
@@ -128,14 +135,14 @@ class ContactPhase {
   double margin_rate_at(double t, int i);
   double margin_of(const Vec& xv, double t, int i);
   void margins_at_start(const Vec& x0);
-  void margins_of(const Vec& xv, double t, double* v, double* r);
+  void margins_of(const Vec& xv, const Vec& dx, double sn, double cs, double* v, double* r);
   std::optional<double> margin_zero(int i, double ta, double tb, double vb, double rb);
   void switch_tangential(int foot, double t);
   void note_force(int i, double t, double f);
   void carry_to(double t, const Vec& xt, double sn, double cs);
   std::pair<double, double> take_step();
   StepSearch search_step(double t0, double t1);
-  bool search_switch(double t, StepSearch& found);
+  bool search_switch(double t, const Vec& dx, double sn, double cs, StepSearch& found);
   void search_foot(int i, double t, const Vec& xj, double sn, double cs, ContactNode& nj, StepSearch& found);
   void cross_period(double t, const Vec& xj, double sn, double cs);
   std::optional<Event> period_end(double t0, double t1);
@@ -198,15 +205,16 @@ void ContactPhase::start() {
 }
 
 double ContactPhase::margin_of(const Vec& xv, double t, int i) {
-  rhs(xv, dxt_, t);
-  return tangential_margin(k, a.seg, xv, dxt_, i, std::sin(t), std::cos(t));
+  double sn, cs;
+  step_angles.at(t, sn, cs);
+  rhs.eval(xv, dxt_, sn, cs);
+  return tangential_margin(k, a.seg, xv, dxt_, i, sn, cs);
 }
-void ContactPhase::margins_of(const Vec& xv, double t, double* v, double* r) {
-  rhs(xv, dxt_, t);
-  const double sn = std::sin(t), cs = std::cos(t);
+// The margins and their rates at a sample (state xv, its RHS dx, sin and cos of its time).
+void ContactPhase::margins_of(const Vec& xv, const Vec& dx, double sn, double cs, double* v, double* r) {
   for (int i = 0; i < k.feet; ++i) {
-    v[i] = tangential_margin(k, a.seg, xv, dxt_, i, sn, cs);
-    r[i] = tangential_margin_rate(k, a.seg, xv, dxt_, i, sn, cs);
+    v[i] = tangential_margin(k, a.seg, xv, dx, i, sn, cs);
+    r[i] = tangential_margin_rate(k, a.seg, xv, dx, i, sn, cs);
   }
 }
 double ContactPhase::margin_at(double t, int i) {
@@ -215,12 +223,16 @@ double ContactPhase::margin_at(double t, int i) {
 }
 double ContactPhase::margin_rate_at(double t, int i) {
   stepper.calc_state(t, xt_);
-  rhs(xt_, dxt_, t);
-  return tangential_margin_rate(k, a.seg, xt_, dxt_, i, std::sin(t), std::cos(t));
+  double sn, cs;
+  step_angles.at(t, sn, cs);
+  rhs.eval(xt_, dxt_, sn, cs);
+  return tangential_margin_rate(k, a.seg, xt_, dxt_, i, sn, cs);
 }
 void ContactPhase::margins_at_start(const Vec& x0) {
   tm_t = stepper.current_time();
-  margins_of(x0, tm_t, tm_v, tm_r);
+  const double sn = std::sin(tm_t), cs = std::cos(tm_t);
+  rhs.eval(x0, dxt_, sn, cs);
+  margins_of(x0, dxt_, sn, cs, tm_v, tm_r);
 }
 
 // Foot i's first margin zero in (ta, tb], its margin vb at tb (docs/compliant_engine.md,
@@ -302,7 +314,9 @@ void ContactPhase::carry_to(double t, const Vec& xt, double sn, double cs) {
   if (!a.tan.carry || !(t > tan_t)) return;
   const double tm = 0.5 * (tan_t + t);
   stepper.calc_state(tm, xm);
-  const ForceGradient gm = force_gradient(k, a.seg, xm, std::sin(tm), std::cos(tm));
+  double sm, cm;
+  step_angles.at(tm, sm, cm);
+  const ForceGradient gm = force_gradient(k, a.seg, xm, sm, cm);
   const ForceGradient gb = force_gradient(k, a.seg, xt, sn, cs);
   tangent_rk4(k, a.seg, a.tan.X, a.tan.columns, t - tan_t, tan_g, gm, gb);
   tan_t = t;
@@ -351,7 +365,15 @@ Event ContactPhase::run() {
 std::pair<double, double> ContactPhase::take_step() {
   std::pair<double, double> span;
   try {
-    span = stepper.do_step(rhs);
+    // the last RHS a step evaluates is its last stage, at the accepted step's end (FSAL)
+    step_angles = AngleFrom{stepper.current_time(), sn0, cs0};
+    span = stepper.do_step([this](const Vec& x, Vec& dx, double t) {
+      double sn, cs;
+      step_angles.at(t, sn, cs);
+      rhs.eval(x, dx, sn, cs);
+      last_dx = &dx;
+    });
+    dx_end = *last_dx;
   } catch (const odeint::step_adjustment_error&) {
     throw NumericalError("compliant engine: step size control failed");
   }
@@ -381,13 +403,25 @@ ContactPhase::StepSearch ContactPhase::search_step(double t0, double t1) {
     else if (t == ta) xs = xa;
     else if (t == tb) xs = xb;
     else stepper.calc_state(t, xs);
-    if (k.mindlin && search_switch(t, found)) {  // a spring holds or slips first: the step ends there
-      t = found.t_switch;
-      stepper.calc_state(t, xs);
+    double sn, cs;
+    step_angles.at(t, sn, cs);
+    // Mindlin: the sample's RHS, shared by the margins and the forces (at the step's end, its last stage's)
+    const Vec* dxj = nullptr;
+    if (k.mindlin) {
+      if (t == t1) dxj = &dx_end;
+      else {
+        rhs.eval(xs, dx_sample, sn, cs);
+        dxj = &dx_sample;
+      }
+      if (search_switch(t, *dxj, sn, cs, found)) {  // a spring holds or slips first: the step ends there
+        t = found.t_switch;
+        stepper.calc_state(t, xs);
+        step_angles.at(t, sn, cs);
+        dxj = nullptr;
+      }
     }
     const Vec xj = xs;
-    const double sn = std::sin(t), cs = std::cos(t);
-    if (t == t1) sn0 = sn, cs0 = cs;  // the next step's start
+    if (t == t1) sn0 = std::sin(t), cs0 = std::cos(t);  // the next step's start (afresh: no drift over steps)
     ContactNode nj[max_feet];
     for (int i = 0; i < k.feet; ++i) search_foot(i, t, xj, sn, cs, nj[i], found);
     if (found.foot_event >= 0) {
@@ -397,7 +431,7 @@ ContactPhase::StepSearch ContactPhase::search_step(double t0, double t1) {
     }
     for (int i = 0; i < k.feet; ++i) {
       if (t > guard[i]) last[i] = nj[i];
-      note_force(i, t, force_of(k, a.seg, xj, i, sn, cs));
+      note_force(i, t, dxj ? (*dxj)[iJ(i)] : force_of(k, a.seg, xj, i, sn, cs));
     }
     cross_period(t, xj, sn, cs);
     a.sample_to(t, xj, sn, cs);
@@ -408,11 +442,12 @@ ContactPhase::StepSearch ContactPhase::search_step(double t0, double t1) {
   return found;
 }
 
-// Mindlin: the first margin zero of any foot from the last sample to t (state xs there);
+// Mindlin: the first margin zero of any foot from the last sample to t (state xs there,
+// its RHS dx, sn and cs the sine and cosine of t);
 // none: the margins at t become the last sample's.
-bool ContactPhase::search_switch(double t, StepSearch& found) {
+bool ContactPhase::search_switch(double t, const Vec& dx, double sn, double cs, StepSearch& found) {
   double vb[max_feet] = {}, rb[max_feet] = {};
-  margins_of(xs, t, vb, rb);
+  margins_of(xs, dx, sn, cs, vb, rb);
   for (int i = 0; i < k.feet; ++i) {
     if (const auto r = margin_zero(i, tm_t, t, vb[i], rb[i]))
       if (found.foot_switch < 0 || *r < found.t_switch) found.t_switch = *r, found.foot_switch = i;
@@ -460,7 +495,7 @@ void ContactPhase::cross_period(double t, const Vec& xj, double sn, double cs) {
   double sq = sn, cq = cs;
   if (t_period < t) {
     stepper.calc_state(t_period, xq);
-    sq = std::sin(t_period), cq = std::cos(t_period);
+    step_angles.at(t_period, sq, cq);
   }
   if (report_boundary) {
     a.sample_to(t_period, xq, sq, cq);
