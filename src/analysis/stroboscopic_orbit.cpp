@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <numbers>
 
 #include "gallop/engine/carried_tangent.hpp"
 
@@ -33,12 +34,19 @@ double weighted_max(const Eigen::VectorXd& w, const Eigen::VectorXd& r) {
 
 int carried_body_rows(const ContactSystem& system) { return system.pitch ? 4 : 2; }
 
+bool section_has_surge(const CompliantEngine& engine) {
+  return engine.system().pitch && engine.system().friction > 0 && engine.tangential_stiffness(0) > 0;
+}
+
 Eigen::VectorXd section_coordinates(const StroboscopicSection& section, const State& s) {
   Eigen::VectorXd x(section.dim());
   BodyState b = s.body;
   for (int r = 0; r < section.body_rows; ++r) x(r) = *body_field(b, r);
   for (std::size_t k = 0; k < section.approach_feet.size(); ++k)
     x(section.body_rows + static_cast<int>(k)) = s.approach_speed[static_cast<std::size_t>(section.approach_feet[k])];
+  if (section.surge) x(section.surge_row()) = s.body.surge_velocity;
+  for (std::size_t k = 0; k < section.spring_feet.size(); ++k)
+    x(section.spring_row(k)) = s.tangential_displacement[static_cast<std::size_t>(section.spring_feet[k])];
   return x;
 }
 
@@ -47,6 +55,9 @@ State section_state(const StroboscopicSection& section, const State& base, const
   for (int r = 0; r < section.body_rows; ++r) *body_field(s.body, r) = x(r);
   for (std::size_t k = 0; k < section.approach_feet.size(); ++k)
     s.approach_speed[static_cast<std::size_t>(section.approach_feet[k])] = x(section.body_rows + static_cast<int>(k));
+  if (section.surge) s.body.surge_velocity = x(section.surge_row());
+  for (std::size_t k = 0; k < section.spring_feet.size(); ++k)
+    s.tangential_displacement[static_cast<std::size_t>(section.spring_feet[k])] = x(section.spring_row(k));
   return s;
 }
 
@@ -55,6 +66,7 @@ Eigen::VectorXd section_weights(const StroboscopicSection& section, const Contac
   const double rho = std::sqrt(system.inertia / system.mass);
   const double body[4] = {system.omega, 1.0, system.omega * rho, rho};
   for (int r = 0; r < section.body_rows && r < 4; ++r) w(r) = body[r];
+  for (std::size_t k = 0; k < section.spring_feet.size(); ++k) w(section.spring_row(k)) = system.omega;
   return w / system.speed_scale();
 }
 
@@ -106,7 +118,9 @@ StroboscopicMap stroboscopic_map(const CompliantEngine& engine, const Stroboscop
       for (int c = 0; c < columns; ++c) {
         const int j = first + c;
         if (j < section.body_rows) t.body(j, c) = 1;
-        else t.approach(section.approach_feet[static_cast<std::size_t>(j - section.body_rows)], c) = 1;
+        else if (j < section.surge_row()) t.approach(section.approach_feet[static_cast<std::size_t>(j - section.body_rows)], c) = 1;
+        else if (section.surge && j == section.surge_row()) t.surge(0, c) = 1;
+        else t.spring(section.spring_feet[static_cast<std::size_t>(j - section.spring_row(0))], c) = 1;
       }
       if (!run_to_horizon(&t)) return out;
       if (!t.valid) {
@@ -119,6 +133,9 @@ StroboscopicMap stroboscopic_map(const CompliantEngine& engine, const Stroboscop
         for (std::size_t k = 0; k < section.approach_feet.size(); ++k)
           out.monodromy(section.body_rows + static_cast<int>(k), first + c) =
               t.approach(section.approach_feet[k], c);
+        if (section.surge) out.monodromy(section.surge_row(), first + c) = t.surge(0, c);
+        for (std::size_t k = 0; k < section.spring_feet.size(); ++k)
+          out.monodromy(section.spring_row(k), first + c) = t.spring(section.spring_feet[k], c);
       }
     }
     if (!out.monodromy.allFinite()) {
@@ -130,6 +147,10 @@ StroboscopicMap stroboscopic_map(const CompliantEngine& engine, const Stroboscop
     out.failure = "the contact set at the section changed";
     return out;
   }
+  if (section.surge && out.end.slip != start.slip) {
+    out.failure = "the springs' stick and slip at the section changed";
+    return out;
+  }
   out.x = section_coordinates(section, out.end);
   out.ok = true;
   return out;
@@ -138,12 +159,15 @@ StroboscopicMap stroboscopic_map(const CompliantEngine& engine, const Stroboscop
 StroboscopicSection stroboscopic_section(const CompliantEngine& engine, const State& guess, std::int64_t cycles) {
   StroboscopicSection s;
   s.body_rows = carried_body_rows(engine.system());
-  const StroboscopicMap m = stroboscopic_map(engine, s, guess, cycles, false);
+  const StroboscopicMap m = stroboscopic_map(engine, s, guess, cycles, false);  // its events only
+  s.surge = section_has_surge(engine);
   for (int i = 0; i < engine.system().feet; ++i) {
-    if (guess.contact[static_cast<std::size_t>(i)] != FootContact::stuck) continue;
+    const auto f = static_cast<std::size_t>(i);
+    if (guess.contact[f] != FootContact::stuck) continue;
     // Without a run (it failed) every indenting foot's v0 is a coordinate.
     if (!m.ok || (m.feet_with_events >> i & 1u)) s.approach_feet.push_back(i);
     else s.held_feet.push_back(i);
+    if (s.surge && guess.slip[f] == 0) s.spring_feet.push_back(i);  // holding: delta is free
   }
   return s;
 }
@@ -230,23 +254,46 @@ StroboscopicOrbit solve_stroboscopic_orbit(const CompliantEngine& engine, const 
   return out;
 }
 
-SectionGuess stroboscopic_guess(const CompliantEngine& engine, const State& on_orbit, std::int64_t cycles) {
+SectionGuess stroboscopic_guess(const CompliantEngine& engine, const State& on_orbit, std::int64_t cycles,
+                                int mode_samples) {
   SectionGuess out;
   const SimTime horizon{on_orbit.time.cycle + cycles, on_orbit.time.phase};
-  SimTime from = on_orbit.time, best_from = on_orbit.time;
+  // The springs' modes change without an event: stop at a grid to see them (a change
+  // between two stops ends the stretch at the earlier one and starts the next at the later).
+  const bool modes = section_has_surge(engine) && mode_samples > 0;
+  const double grid = 2 * std::numbers::pi / std::max(mode_samples, 1);
+  SimTime from = on_orbit.time, best_from = on_orbit.time, stop = on_orbit.time;
   double best = -1;
   State s = on_orbit;
+  const auto stretch = [&](const SimTime& end) {
+    const double span = end.phase_since(from);
+    if (span > best) best = span, best_from = from;
+  };
   try {
-    for (std::int64_t events = 0;; ++events) {
-      const Event ev = engine.advance(s, horizon, nullptr);
+    for (std::int64_t events = 0;;) {
+      const SimTime grid_stop = stop.shifted(grid);
+      const bool last = !(modes && grid_stop < horizon);
+      const auto slip_before = s.slip;
+      const Event ev = engine.advance(s, last ? horizon : grid_stop, nullptr);
       if (ev.step_limit || events > 100000) {
         out.failure = "the run to the section did not reach it";
         return out;
       }
-      const double span = ev.time.phase_since(from);
-      if (span > best) best = span, best_from = from;
-      from = ev.time;
-      if (ev.kind == EventKind::horizon) break;
+      if (ev.kind != EventKind::horizon) {
+        ++events;
+        stretch(ev.time);
+        from = stop = ev.time;
+        continue;
+      }
+      if (modes && s.slip != slip_before) {
+        stretch(stop);
+        from = ev.time;
+      }
+      stop = ev.time;
+      if (last) {
+        stretch(ev.time);
+        break;
+      }
     }
     const SimTime mid = best_from.shifted(0.5 * best);
     s = on_orbit;
@@ -267,12 +314,6 @@ FloquetResult compliant_floquet(const CompliantEngine& engine, const State& on_o
                                 const StroboscopicNewtonOptions& options) {
   FloquetResult out;
   if (cycles < 1) return out;
-  if (engine.system().pitch && engine.system().friction > 0) {
-    // The tangential forces turn the body: X' and the holding springs would be
-    // coordinates of the section too (the engine carries them); not built yet.
-    out.note = "pitch with friction: the section's coordinates do not include X' and the Mindlin springs yet";
-    return out;
-  }
   CompliantOptions o = engine.options();
   o.steady_skip = false;  // a skip would lose the tangents
   const CompliantEngine shooting(engine.system(), o);

@@ -5,11 +5,14 @@
 // Section: the state at a fixed drive phase. Its coordinates x are the body rows of the
 // tangent vectors the engine carries (carried_body_rows: Y, Y' heave-only; Y, Y', theta,
 // theta' with pitch), then the approach speed v0 (m/s) of each foot that indents the floor
-// at the section and leaves it within the orbit (v0 damps its contact: hybrid state). The
-// surge X is neutral (nothing depends on it) and the impulse accumulators are reported
+// at the section and leaves it within the orbit (v0 damps its contact: hybrid state); with
+// pitch and Mindlin friction (section_has_surge) also the surge velocity X' (m/s) and the
+// spring delta_i (m) of each foot holding elastically at the section (a sliding foot's
+// delta is the cone's, mu N / k_t, and a free foot has none: no coordinate). The surge X
+// is neutral (nothing depends on it) and the impulse accumulators are reported
 // quantities: neither is a coordinate. A contact that lasts the whole orbit keeps the v0
 // of an onset before it: a parameter of the orbit (its multiplier is 1 exactly), held
-// fixed. Everything else of the State (surge, springs, slip modes) rides along.
+// fixed. Everything else of the State (X, the sliding feet's springs, the modes) rides along.
 //
 // The map P(x) = phi_{K T}(x) runs the engine K drive periods; its Jacobian, the monodromy,
 // is the carried tangents' columns started at the unit vectors (saltations at onsets and
@@ -37,19 +40,29 @@ namespace gallop {
 // their order: Y, Y', theta, theta'). The one place coordinates meet State fields.
 int carried_body_rows(const ContactSystem& system);
 
-// Which coordinates a section has: the body rows, then the approach speeds of `approach_feet`.
+// Whether the section of `engine`'s orbits has X' and the holding springs as coordinates:
+// with pitch and a tangential force (Mindlin, mu > 0) they turn the body. Heave-only they
+// do not act on the vertical motion, and without friction X' is constant: left out.
+bool section_has_surge(const CompliantEngine& engine);
+
+// Which coordinates a section has: the body rows, the approach speeds of `approach_feet`,
+// X' if `surge`, the springs of `spring_feet`; in that order.
 struct StroboscopicSection {
   int body_rows = 2;
   std::vector<int> approach_feet;  // feet whose v0 is a coordinate (indenting at the section)
   std::vector<int> held_feet;      // indenting through the whole orbit: v0 a parameter
-  int dim() const { return body_rows + static_cast<int>(approach_feet.size()); }
+  bool surge = false;              // X' a coordinate
+  std::vector<int> spring_feet;    // feet holding elastically at the section: delta a coordinate
+  int surge_row() const { return body_rows + static_cast<int>(approach_feet.size()); }
+  int spring_row(std::size_t k) const { return surge_row() + (surge ? 1 : 0) + static_cast<int>(k); }
+  int dim() const { return spring_row(spring_feet.size()); }
 };
 
 Eigen::VectorXd section_coordinates(const StroboscopicSection& section, const State& s);
 // `base` with the coordinates replaced by x.
 State section_state(const StroboscopicSection& section, const State& base, const Eigen::VectorXd& x);
 // Weights making every coordinate a speed over the system's speed scale (omega Y, Y',
-// omega rho theta, rho theta', v0; all / speed_scale): the residual's norm.
+// omega rho theta, rho theta', v0, X', omega delta; all / speed_scale): the residual's norm.
 Eigen::VectorXd section_weights(const StroboscopicSection& section, const ContactSystem& system);
 
 struct StroboscopicMap {
@@ -95,7 +108,7 @@ struct StroboscopicOrbit {
 
 // The section through `guess` (its time fixes the phase): approach speeds of the feet
 // indenting there are coordinates if the foot has an event within `cycles` periods,
-// parameters if not.
+// parameters if not; with section_has_surge, X' and the springs of the feet holding there.
 StroboscopicSection stroboscopic_section(const CompliantEngine& engine, const State& guess, std::int64_t cycles);
 
 // Newton shooting from `guess` for an orbit of `cycles` drive periods.
@@ -104,14 +117,16 @@ StroboscopicOrbit solve_stroboscopic_orbit(const CompliantEngine& engine, const 
 
 // A section state for the orbit through `on_orbit` (any state on it): the middle of the
 // longest stretch between events over the next `cycles` periods (farthest from an event,
-// so the section's contact set is the same for every state near it); `ok` false where
-// the run fails.
+// so the section's contact set is the same for every state near it); with
+// section_has_surge the springs' stick and slip count as events too (they are not the
+// engine's events: seen at `mode_samples` stops per period); `ok` false where the run fails.
 struct SectionGuess {
   bool ok = false;
   std::string failure;
   State state;
 };
-SectionGuess stroboscopic_guess(const CompliantEngine& engine, const State& on_orbit, std::int64_t cycles);
+SectionGuess stroboscopic_guess(const CompliantEngine& engine, const State& on_orbit, std::int64_t cycles,
+                                int mode_samples = 64);
 
 // The Floquet multipliers of the compliant periodic motion through `on_orbit` of period
 // `cycles` drive periods (stability.hpp's FloquetResult): "newton" when shooting

@@ -267,7 +267,8 @@ void ContactPhase::switch_tangential(int foot, double t) {
   const TangentialMode m = switched_mode(k, a.seg, x, foot, dxt_[iJ(foot)]);
   x[iD(foot)] = m.delta;
   if (m.slide == 0 && a.seg.slide[foot] != 0)
-    a.tan.hold_at_cone(k, a.seg, foot, a.seg.slide[foot], x, std::sin(t), std::cos(t));
+    a.tan.hold_at_cone(k, a.seg, foot, a.seg.slide[foot], x, std::sin(t), std::cos(t),
+                       gap_acceleration(k, a.seg, dxt_, foot, std::sin(t), std::cos(t)));
   a.slide[foot] = a.seg.slide[foot] = m.slide;
   a.fresh[foot] = m.fresh;
   const double dt = std::min(max_dt, stepper.current_time_step());

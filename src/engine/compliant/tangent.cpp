@@ -115,10 +115,25 @@ void TangentCarry::saltation(const K& k, const Segment& seg, EventKind kind, int
 }
 
 void TangentCarry::hold_at_cone(const K& k, const Segment& seg, int foot, std::int8_t sigma, const Vec& x, double sn,
-                                double cs) {
+                                double cs, double gap_accel) {
   if (!carry) return;
+  const double l = k.lever[foot], r = rate_of(k, seg, x, foot, sn, cs);
+  const double damping = 1.0 - k.chi * r * seg.inv_w[foot], damping_rate = -k.chi * gap_accel * seg.inv_w[foot];
+  if (std::fabs(damping) < 1e-8 && damping_rate > 0) {
+    // Held where the Hertz force leaves its clamp at 0 (N' jumps there, so the margin
+    // does too): the time t* is that of damping = 0, and delta = 0 at it, so
+    // d(delta) = -s dt* with dt* = -d(damping) / damping'.
+    const double slip = slip_of(k, seg, x, foot, sn, cs);
+    for (int c = 0; c < columns; ++c) {
+      const double dd = -k.chi * seg.inv_w[foot] * (X(iV, c) + l * X(iQ, c)) +
+                        k.chi * r * seg.inv_w[foot] * seg.inv_w[foot] * X(iW(foot), c);
+      X(iTD(foot), c) = slip * dd / damping_rate;
+    }
+    return;
+  }
+  // At a zero of the margin sigma s - cap' the time's shift cancels: d(delta) = sigma mu dN / k_t.
   const ForceGradient g = force_gradient(k, seg, x, sn, cs);
-  const double l = k.lever[foot], scale = sigma * k.friction / k.kt[foot];
+  const double scale = sigma * k.friction / k.kt[foot];
   for (int c = 0; c < columns; ++c) {
     const double dn = -g.a[foot] * (X(iY, c) + l * X(iP, c)) - g.b[foot] * (X(iV, c) + l * X(iQ, c)) +
                       g.c[foot] * X(iW(foot), c);

@@ -48,8 +48,11 @@ struct TangentCarry {
   // cos t), the contact set `seg` as before the event.
   void saltation(const K& k, const Segment& seg, EventKind kind, int foot, const Vec& xe, double sn, double cs);
   // Mindlin: foot's spring starts holding at the cone's edge, delta = sigma mu N / k_t
-  // (the vector field is continuous there, so only delta's row is set: sigma mu dN / k_t).
-  void hold_at_cone(const K& k, const Segment& seg, int foot, std::int8_t sigma, const Vec& x, double sn, double cs);
+  // (the vector field is continuous there, so only delta's row is set: sigma mu dN / k_t,
+  // or, where the hold comes as the force leaves its clamp at 0, -s dt*). gap_accel: the
+  // foot's gap acceleration there (y'' + r p'' - u'').
+  void hold_at_cone(const K& k, const Segment& seg, int foot, std::int8_t sigma, const Vec& x, double sn, double cs,
+                    double gap_accel);
   // Write the columns back to `tangent` (SI units), if carried.
   void store(CarriedTangent& tangent) const;
 };
