@@ -2,8 +2,10 @@
 // physics: the table's period-1 orbit tends to the rigid bouncing ball's closed-form
 // multipliers (model.md s.4) as the floor stiffens; the monodromy from the carried
 // tangents against central differences of the engine's own stroboscopic map (in flight,
-// inside a contact with the approach speed a coordinate, and with pitch); a body resting
-// on a Hertz floor has the damped linear oscillator's multipliers in closed form.
+// inside a contact with the approach speed a coordinate, and with pitch; with pitch and
+// Mindlin friction, X' and the holding springs coordinates too); a body resting on a
+// Hertz floor has the damped linear oscillator's multipliers in closed form; a perturbed
+// pitch + friction orbit decays at its largest multiplier's rate.
 #include "catch_compat.hpp"
 
 #include <cmath>
@@ -274,19 +276,173 @@ TEST_CASE("simulate reports the Floquet multipliers of a compliant resting body"
   CHECK(std::log(s.floquet.max_modulus) == Approx(r.real() * T).epsilon(1e-3));
 }
 
-TEST_CASE("no compliant Floquet multipliers with pitch and friction yet, and a note that says why",
-          "[compliant][floquet]") {
-  // The friction moment makes X' and the holding springs part of the orbit's state; the
-  // section does not take them as coordinates yet, so shooting says so instead of
-  // reporting the monodromy of the body rows alone.
+namespace {
+
+// The crawler with pitch on Delrin at 0.6 V (amplitude_scale 1): both feet stay in the
+// floor, and with mu = 0.25 each holds elastically and slides in turn every period (foot 0
+// also sheds its load to the Hertz force's clamp at 0 and takes it back while down),
+// crawling at 2.07 mm/s; at 0.3 V neither ever slides.
+Design delrin_crawler(double mu, double voltage = 0.6) {
   Design d;
   d.contact.model = ContactModel::compliant;
-  d.floor.material = "nylon";
+  d.floor.material = "delrin";
+  d.drive.voltage = voltage;
+  d.drive.amplitude_scale = 1;
+  d.init.height = 1e-7;
   d.model.pitch = true;
-  d.friction.coefficient = 0.3;
-  d.init.height = 3e-6;
-  const CompliantEngine eng = engine_of(d);
-  const FloquetResult f = compliant_floquet(eng, initial_state(d, eng.system()), 2);
-  CHECK_FALSE(f.computed);
-  CHECK(f.note.find("Mindlin springs") != std::string::npos);
+  d.friction.coefficient = mu;
+  return d;
+}
+
+// The state `periods` drive periods after the release.
+State settled(const CompliantEngine& eng, const Design& d, std::int64_t periods) {
+  State s = initial_state(d, eng.system());
+  const SimTime end{s.time.cycle + periods, s.time.phase};
+  for (;;)
+    if (eng.advance(s, end, nullptr).kind == EventKind::horizon) break;
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("compliant Floquet with pitch and friction: X' and the holding springs are coordinates, the monodromy "
+          "matches central differences", "[compliant][floquet][mindlin]") {
+  SECTION("stick and slip within the period") {
+    const Design d = delrin_crawler(0.25);
+    const CompliantEngine eng = engine_of(d, 1e-12);
+    const SectionGuess g = stroboscopic_guess(eng, settled(engine_of(d), d, 3000), 1);
+    REQUIRE(g.ok);
+    const StroboscopicSection sec = stroboscopic_section(eng, g.state, 1);
+    CHECK(sec.surge);
+    CHECK(sec.held_feet.size() == 2);     // the normal contacts last the whole orbit
+    CHECK(sec.spring_feet.size() == 2);   // both hold at the section (the guess keeps it off stick and slip)
+    CHECK(sec.dim() == 7);
+    // A perturbation of a holding spring or of X' moves the stick and slip times; the body
+    // rows feel it through the friction moment.
+    const Comparison c = compare_with_differences(eng, sec, g.state, 1, 1e-5);
+    INFO("finite differences\n" << c.fd << "\ncarried\n" << c.carried);
+    CHECK(c.worst < 1e-4);  // 1.4e-6 measured; 2e-2 without the saltation where foot 0 holds at N = 0
+    CHECK(c.fd.block(0, 4, 4, 3).cwiseAbs().maxCoeff() > 1e-4);  // the surge and springs act on the body
+    const StroboscopicOrbit orbit = solve_stroboscopic_orbit(eng, g.state, 1);
+    CAPTURE(orbit.failure, orbit.residual);
+    REQUIRE(orbit.converged);
+    CHECK_FALSE(orbit.prestress_conserved);  // the slides reset the springs' difference
+    REQUIRE(orbit.multipliers.size() == 7);
+    CHECK(orbit.max_modulus < 1);
+    // Both springs' delta at the section are set at their last hold: zero multipliers.
+    CHECK(std::abs(orbit.multipliers[5]) < 1e-6);
+    CHECK(std::abs(orbit.multipliers[6]) < 1e-6);
+    const FloquetResult f = compliant_floquet(engine_of(d), g.state, 1);
+    REQUIRE(f.computed);
+    CHECK(f.method == "newton");
+    REQUIRE(f.multipliers.size() == 7);
+    for (std::size_t i = 0; i < 5; ++i) CHECK(std::abs(f.multipliers[i] - orbit.multipliers[i]) < 1e-5);
+  }
+  SECTION("both feet holding all the time: their springs' difference is a parameter") {
+    const Design d = delrin_crawler(0.25, 0.3);
+    const CompliantEngine eng = engine_of(d, 1e-12);
+    const SectionGuess g = stroboscopic_guess(eng, settled(engine_of(d), d, 3000), 1);
+    REQUIRE(g.ok);
+    const StroboscopicSection sec = stroboscopic_section(eng, g.state, 1);
+    REQUIRE(sec.dim() == 7);
+    const Comparison c = compare_with_differences(eng, sec, g.state, 1, 1e-5);
+    INFO("finite differences\n" << c.fd << "\ncarried\n" << c.carried);
+    CHECK(c.worst < 1e-4);
+    // delta_0 - delta_1 - (d_0 - d_1) theta is conserved by the differences too: a left
+    // eigenvector of multiplier 1.
+    const ContactSystem& sys = eng.system();
+    const Eigen::VectorXd w = section_weights(sec, sys);
+    Eigen::VectorXd cons = Eigen::VectorXd::Zero(7);
+    cons(5) = 1, cons(6) = -1, cons(2) = -(sys.depth[0] - sys.depth[1]);
+    const Eigen::VectorXd cw = cons.cwiseQuotient(w);
+    CHECK((c.fd.transpose() * cw - cw).cwiseAbs().maxCoeff() < 1e-6 * cw.cwiseAbs().maxCoeff() * c.size);
+    const StroboscopicOrbit orbit = solve_stroboscopic_orbit(eng, g.state, 1);
+    REQUIRE(orbit.converged);
+    CHECK(orbit.prestress_conserved);
+    REQUIRE(orbit.multipliers.size() == 6);  // the 1 left out; the others are the monodromy's
+    std::vector<std::complex<double>> all = eigenvalues_by_modulus(orbit.monodromy);
+    REQUIRE(all.size() == 7);
+    CHECK(std::abs(all[0] - 1.0) < 1e-8);
+    for (std::size_t i = 0; i < 6; ++i) CHECK(std::abs(orbit.multipliers[i] - all[i + 1]) < 1e-8);
+    const FloquetResult f = compliant_floquet(engine_of(d), g.state, 1);
+    REQUIRE(f.computed);
+    CHECK(f.note.find("difference of their springs") != std::string::npos);
+  }
+}
+
+TEST_CASE("compliant pitch + friction: a perturbed orbit decays at the rate of its largest Floquet multiplier",
+          "[compliant][floquet][mindlin]") {
+  // The section state of the Newton orbit, pushed off it by 1e-3 of the speed scale in
+  // every coordinate, run on for 600 and 1200 periods: the distance from the orbit is
+  // |M^n dx| of the monodromy M (the nonlinear run against its linearisation), and it
+  // falls at the largest multiplier's rate once the other modes (|lambda| <= 0.987
+  // against 0.9937 here) have died out. At 1e-10 the orbit Newton finds is the numerical
+  // map's, 1e-8 from the exact one (1 / (1 - lambda) x its error): 1e-12 here.
+  const Design d = delrin_crawler(0.25);
+  const CompliantEngine eng = engine_of(d, 1e-12);
+  const SectionGuess g = stroboscopic_guess(eng, settled(engine_of(d), d, 3000), 1);
+  REQUIRE(g.ok);
+  const StroboscopicOrbit orbit = solve_stroboscopic_orbit(eng, g.state, 1);
+  REQUIRE(orbit.converged);
+  const StroboscopicSection& sec = orbit.section;
+  const Eigen::VectorXd w = section_weights(sec, eng.system()), xs = section_coordinates(sec, orbit.state);
+  const Eigen::VectorXd dx = 1e-3 * w.cwiseInverse();
+  State s = section_state(sec, orbit.state, xs + dx);
+  const auto distance = [&](const State& st) { return w.cwiseProduct(section_coordinates(sec, st) - xs).norm(); };
+  const auto run = [&](std::int64_t n) {
+    const StroboscopicMap m = stroboscopic_map(eng, sec, s, n, false);
+    REQUIRE(m.ok);
+    s = m.end;
+  };
+  Eigen::MatrixXd M600 = Eigen::MatrixXd::Identity(sec.dim(), sec.dim());
+  for (int i = 0; i < 600; ++i) M600 = orbit.monodromy * M600;
+  const Eigen::VectorXd lin600 = M600 * dx, lin1200 = M600 * lin600;
+  run(600);
+  const double d600 = distance(s);
+  run(600);
+  const double d1200 = distance(s);
+  const double rate = std::log(d1200 / d600) / 600, predicted = std::log(orbit.max_modulus);
+  INFO("distance " << d600 << " -> " << d1200 << " against " << w.cwiseProduct(lin600).norm() << " -> "
+                   << w.cwiseProduct(lin1200).norm() << "; " << rate << " per period against log|lambda_max| "
+                   << predicted);
+  CHECK(d1200 > 1e3 * 1e-10);  // above the integrator's noise
+  CHECK(d600 == Approx(w.cwiseProduct(lin600).norm()).epsilon(0.01));   // 1.3e-3 measured
+  CHECK(d1200 == Approx(w.cwiseProduct(lin1200).norm()).epsilon(0.01));  // 1.6e-3
+  CHECK(rate == Approx(predicted).epsilon(0.01));                        // 5e-4
+  // The largest multiplier is real here: the decay is monotone, not a beat.
+  CHECK(std::fabs(orbit.multipliers[0].imag()) < 1e-12);
+}
+
+TEST_CASE("compliant pitch without friction: the section has no surge, and mu -> 0 tends to it",
+          "[compliant][floquet][mindlin]") {
+  // mu = 0: X' is constant and decoupled, not a coordinate; the multipliers are the body's.
+  // A small mu couples the surge weakly: the body's four multipliers move by O(mu), and the
+  // surge's own tends to 1 (X' relaxes by friction at a rate of order mu).
+  const auto floquet_at = [](double mu, std::int64_t periods) {
+    const Design d = delrin_crawler(mu);
+    const CompliantEngine eng = engine_of(d);
+    const SectionGuess g = stroboscopic_guess(eng, settled(eng, d, periods), 1);
+    REQUIRE(g.ok);
+    return solve_stroboscopic_orbit(eng, g.state, 1);
+  };
+  const StroboscopicOrbit frictionless = floquet_at(0, 3000);
+  REQUIRE(frictionless.converged);
+  CHECK_FALSE(frictionless.section.surge);
+  REQUIRE(frictionless.multipliers.size() == 4);
+  double previous = 1;
+  for (double mu : {1e-2, 1e-3}) {
+    const StroboscopicOrbit o = floquet_at(mu, 3000);
+    CAPTURE(mu, o.failure);
+    REQUIRE(o.converged);
+    CHECK(o.section.surge);
+    REQUIRE(o.multipliers.size() >= 5);
+    CHECK(std::abs(o.multipliers[0] - 1.0) < 10 * mu);  // the surge's
+    CHECK(std::abs(o.multipliers[0] - 1.0) > 0);
+    double gap = 0;
+    for (std::size_t i = 0; i < 4; ++i) gap = std::max(gap, std::abs(o.multipliers[i + 1] - frictionless.multipliers[i]));
+    INFO("body multipliers " << gap << " from the frictionless ones");
+    CHECK(gap < 0.01 * mu);
+    CHECK(gap < previous);
+    previous = gap;
+  }
 }

@@ -26,6 +26,14 @@ double* body_field(BodyState& b, int row) {
 // Columns a CarriedTangent holds at most (its matrices' compile-time bound).
 constexpr int tangent_capacity = TangentMatrix::MaxColsAtCompileTime;
 
+// c^T M = c^T to this (weighted, relative): the pre-stress of two holding feet is conserved.
+constexpr double conserved_tolerance = 1e-7;
+
+const char* const prestress_note =
+    "; both feet hold through the whole orbit, so the difference of their springs, delta_0 - delta_1 - "
+    "(d_0 - d_1) theta (the distance of their contact patches), is a parameter of it: multiplier 1 exactly, "
+    "not listed";
+
 double weighted_max(const Eigen::VectorXd& w, const Eigen::VectorXd& r) {
   return r.size() == 0 ? 0.0 : w.cwiseProduct(r).cwiseAbs().maxCoeff();
 }
@@ -183,6 +191,33 @@ std::vector<std::complex<double>> eigenvalues_by_modulus(const Eigen::MatrixXd& 
   return out;
 }
 
+SectionMultipliers section_multipliers(const StroboscopicSection& section, const ContactSystem& system,
+                                       const Eigen::MatrixXd& monodromy) {
+  SectionMultipliers out;
+  const int n = section.dim();
+  if (section.spring_feet.size() == 2 && monodromy.rows() == n && section.body_rows == 4) {
+    // c . x = delta_0 - delta_1 - (d_0 - d_1) theta, in weighted coordinates (c_w = c / w).
+    const Eigen::VectorXd w = section_weights(section, system);
+    Eigen::VectorXd c = Eigen::VectorXd::Zero(n);
+    c(section.spring_row(0)) = 1;
+    c(section.spring_row(1)) = -1;
+    c(2) = -(system.depth[static_cast<std::size_t>(section.spring_feet[0])] -
+             system.depth[static_cast<std::size_t>(section.spring_feet[1])]);
+    const Eigen::VectorXd cw = c.cwiseQuotient(w).normalized();
+    const Eigen::MatrixXd Mw = w.asDiagonal() * monodromy * w.cwiseInverse().asDiagonal();
+    if ((Mw.transpose() * cw - cw).cwiseAbs().maxCoeff() <= conserved_tolerance * std::max(1.0, Mw.cwiseAbs().maxCoeff())) {
+      // M maps c's orthogonal complement into itself: its multipliers there are M's but the 1.
+      const Eigen::HouseholderQR<Eigen::MatrixXd> qr(cw);
+      const Eigen::MatrixXd Q = (qr.householderQ() * Eigen::MatrixXd::Identity(n, n)).rightCols(n - 1);
+      out.prestress_conserved = true;
+      out.multipliers = eigenvalues_by_modulus(Q.transpose() * Mw * Q);
+      return out;
+    }
+  }
+  out.multipliers = eigenvalues_by_modulus(monodromy);
+  return out;
+}
+
 StroboscopicOrbit solve_stroboscopic_orbit(const CompliantEngine& engine, const State& guess, std::int64_t cycles,
                                            const StroboscopicNewtonOptions& options) {
   StroboscopicOrbit out;
@@ -249,7 +284,9 @@ StroboscopicOrbit solve_stroboscopic_orbit(const CompliantEngine& engine, const 
   out.state = section_state(sec, guess, x);
   out.distance = weighted_max(w, x - x0);
   out.monodromy = m.monodromy;
-  out.multipliers = eigenvalues_by_modulus(m.monodromy);
+  const SectionMultipliers sm = section_multipliers(sec, engine.system(), m.monodromy);
+  out.multipliers = sm.multipliers;
+  out.prestress_conserved = sm.prestress_conserved;
   out.max_modulus = out.multipliers.empty() ? 0.0 : std::abs(out.multipliers.front());
   return out;
 }
@@ -326,11 +363,12 @@ FloquetResult compliant_floquet(const CompliantEngine& engine, const State& on_o
   std::string held;
   for (int i : orbit.section.held_feet)
     held += (held.empty() ? "" : ", ") + std::to_string(i);
-  const std::string neutral =
+  std::string neutral =
       held.empty() ? ""
                    : "; the approach speed of the contact of foot " + held +
                          " (it lasts the whole orbit) is a parameter of it: multiplier 1 exactly, not listed";
   if (orbit.converged && orbit.distance <= options.same_orbit) {
+    if (orbit.prestress_conserved) neutral += prestress_note;
     out.computed = true;
     out.method = "newton";
     out.multipliers = orbit.multipliers;
@@ -346,9 +384,11 @@ FloquetResult compliant_floquet(const CompliantEngine& engine, const State& on_o
     out.note = m.tangents_lost ? m.failure : why + "; " + m.failure;
     return out;
   }
+  const SectionMultipliers sm = section_multipliers(orbit.section, engine.system(), m.monodromy);
+  if (sm.prestress_conserved) neutral += prestress_note;
   out.computed = true;
   out.method = "monodromy";
-  out.multipliers = eigenvalues_by_modulus(m.monodromy);
+  out.multipliers = sm.multipliers;
   out.max_modulus = out.multipliers.empty() ? 0.0 : std::abs(out.multipliers.front());
   out.note = why + neutral;
   return out;

@@ -104,7 +104,21 @@ struct StroboscopicOrbit {
   Eigen::MatrixXd monodromy;   // at the solution
   std::vector<std::complex<double>> multipliers;  // largest modulus first
   double max_modulus = std::numeric_limits<double>::quiet_NaN();
+  bool prestress_conserved = false;  // section_multipliers' (one multiplier 1 left out)
 };
+
+// The multipliers of a section's monodromy, largest modulus first. Where both feet hold
+// elastically through the whole orbit, delta_0 - delta_1 - (d_0 - d_1) theta is conserved
+// (delta_i' = X' + d_i theta' + h_i' for both): the orbits form a family along it, its
+// multiplier is 1 exactly, and it is left out like a held approach speed (found where
+// c^T M = c^T holds to 1e-7 of M in weighted coordinates; the others are M's on c's
+// orthogonal complement, which M maps into itself).
+struct SectionMultipliers {
+  std::vector<std::complex<double>> multipliers;
+  bool prestress_conserved = false;
+};
+SectionMultipliers section_multipliers(const StroboscopicSection& section, const ContactSystem& system,
+                                       const Eigen::MatrixXd& monodromy);
 
 // The section through `guess` (its time fixes the phase): approach speeds of the feet
 // indenting there are coordinates if the foot has an event within `cycles` periods,
