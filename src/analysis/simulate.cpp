@@ -540,8 +540,9 @@ SimulationSummary summarise(const Engine& engine, const Design& design, const Si
       const WithTangent<Engine> carrying{&engine, &analysis.lyapunov.tangent()};
       SimulationSummary out = summarise(carrying, start, options, tap, &analysis);
       if (engine.system().coupled && !Engine::compliant)
-        out.stability_note = "friction with model.pitch=true has no linearisation yet: Lyapunov exponents from the "
-                             "tangents the engine carries, no Floquet multipliers";
+        out.stability_note = "friction with model.pitch=true on a rigid floor has no linearisation yet: Lyapunov "
+                             "exponents from the tangents the engine carries, no Floquet multipliers "
+                             "(contact.model=compliant has both)";
       return out;
     }
   }

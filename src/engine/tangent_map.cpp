@@ -31,8 +31,8 @@ TangentModel::TangentModel(const ContactSystem& system, double grazing_rate)
     : system_(system), rate_scale_(grazing_rate * system.speed_scale()), weights_(tangent_weights(system)) {
   if (system.coupled)
     throw InputError("friction.coefficient",
-                     "friction with model.pitch=true has no linearisation yet (Floquet multipliers, Newton shooting, "
-                     "continuation): set friction.coefficient=0 or model.pitch=false for this command");
+                     "friction with model.pitch=true has no linearisation of rigid contact yet (its Floquet multipliers, "
+                     "Newton shooting, continuation): set friction.coefficient=0 or model.pitch=false for this command");
   for (unsigned mask = 0; mask < blocks_.size(); ++mask) blocks_[mask] = make_block(mask);
 }
 

@@ -99,7 +99,7 @@ struct SimulationSummary {
   LyapunovEstimate lyapunov;       // with options.stability (rigid and compliant contact)
   FloquetResult floquet;           // when `equations` is periodic (compliant: or resting), with options.stability
   // Why no stability analysis ran although options.stability asked for it (empty
-  // otherwise): friction with pitch has no linearisation yet.
+  // otherwise): friction with pitch on a rigid floor has no linearisation yet.
   std::string stability_note;
   State final_state;               // where the run ended
 };
