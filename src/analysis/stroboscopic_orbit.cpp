@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <numbers>
 
 #include "gallop/engine/carried_tangent.hpp"
 
@@ -25,6 +26,14 @@ double* body_field(BodyState& b, int row) {
 // Columns a CarriedTangent holds at most (its matrices' compile-time bound).
 constexpr int tangent_capacity = TangentMatrix::MaxColsAtCompileTime;
 
+// c^T M = c^T to this (weighted, relative): the pre-stress of two holding feet is conserved.
+constexpr double conserved_tolerance = 1e-7;
+
+const char* const prestress_note =
+    "; both feet hold through the whole orbit, so the difference of their springs, delta_0 - delta_1 - "
+    "(d_0 - d_1) theta (the distance of their contact patches), is a parameter of it: multiplier 1 exactly, "
+    "not listed";
+
 double weighted_max(const Eigen::VectorXd& w, const Eigen::VectorXd& r) {
   return r.size() == 0 ? 0.0 : w.cwiseProduct(r).cwiseAbs().maxCoeff();
 }
@@ -33,12 +42,19 @@ double weighted_max(const Eigen::VectorXd& w, const Eigen::VectorXd& r) {
 
 int carried_body_rows(const ContactSystem& system) { return system.pitch ? 4 : 2; }
 
+bool section_has_surge(const CompliantEngine& engine) {
+  return engine.system().pitch && engine.system().friction > 0 && engine.tangential_stiffness(0) > 0;
+}
+
 Eigen::VectorXd section_coordinates(const StroboscopicSection& section, const State& s) {
   Eigen::VectorXd x(section.dim());
   BodyState b = s.body;
   for (int r = 0; r < section.body_rows; ++r) x(r) = *body_field(b, r);
   for (std::size_t k = 0; k < section.approach_feet.size(); ++k)
     x(section.body_rows + static_cast<int>(k)) = s.approach_speed[static_cast<std::size_t>(section.approach_feet[k])];
+  if (section.surge) x(section.surge_row()) = s.body.surge_velocity;
+  for (std::size_t k = 0; k < section.spring_feet.size(); ++k)
+    x(section.spring_row(k)) = s.tangential_displacement[static_cast<std::size_t>(section.spring_feet[k])];
   return x;
 }
 
@@ -47,6 +63,9 @@ State section_state(const StroboscopicSection& section, const State& base, const
   for (int r = 0; r < section.body_rows; ++r) *body_field(s.body, r) = x(r);
   for (std::size_t k = 0; k < section.approach_feet.size(); ++k)
     s.approach_speed[static_cast<std::size_t>(section.approach_feet[k])] = x(section.body_rows + static_cast<int>(k));
+  if (section.surge) s.body.surge_velocity = x(section.surge_row());
+  for (std::size_t k = 0; k < section.spring_feet.size(); ++k)
+    s.tangential_displacement[static_cast<std::size_t>(section.spring_feet[k])] = x(section.spring_row(k));
   return s;
 }
 
@@ -55,6 +74,7 @@ Eigen::VectorXd section_weights(const StroboscopicSection& section, const Contac
   const double rho = std::sqrt(system.inertia / system.mass);
   const double body[4] = {system.omega, 1.0, system.omega * rho, rho};
   for (int r = 0; r < section.body_rows && r < 4; ++r) w(r) = body[r];
+  for (std::size_t k = 0; k < section.spring_feet.size(); ++k) w(section.spring_row(k)) = system.omega;
   return w / system.speed_scale();
 }
 
@@ -106,7 +126,9 @@ StroboscopicMap stroboscopic_map(const CompliantEngine& engine, const Stroboscop
       for (int c = 0; c < columns; ++c) {
         const int j = first + c;
         if (j < section.body_rows) t.body(j, c) = 1;
-        else t.approach(section.approach_feet[static_cast<std::size_t>(j - section.body_rows)], c) = 1;
+        else if (j < section.surge_row()) t.approach(section.approach_feet[static_cast<std::size_t>(j - section.body_rows)], c) = 1;
+        else if (section.surge && j == section.surge_row()) t.surge(0, c) = 1;
+        else t.spring(section.spring_feet[static_cast<std::size_t>(j - section.spring_row(0))], c) = 1;
       }
       if (!run_to_horizon(&t)) return out;
       if (!t.valid) {
@@ -119,6 +141,9 @@ StroboscopicMap stroboscopic_map(const CompliantEngine& engine, const Stroboscop
         for (std::size_t k = 0; k < section.approach_feet.size(); ++k)
           out.monodromy(section.body_rows + static_cast<int>(k), first + c) =
               t.approach(section.approach_feet[k], c);
+        if (section.surge) out.monodromy(section.surge_row(), first + c) = t.surge(0, c);
+        for (std::size_t k = 0; k < section.spring_feet.size(); ++k)
+          out.monodromy(section.spring_row(k), first + c) = t.spring(section.spring_feet[k], c);
       }
     }
     if (!out.monodromy.allFinite()) {
@@ -130,6 +155,10 @@ StroboscopicMap stroboscopic_map(const CompliantEngine& engine, const Stroboscop
     out.failure = "the contact set at the section changed";
     return out;
   }
+  if (section.surge && out.end.slip != start.slip) {
+    out.failure = "the springs' stick and slip at the section changed";
+    return out;
+  }
   out.x = section_coordinates(section, out.end);
   out.ok = true;
   return out;
@@ -138,12 +167,15 @@ StroboscopicMap stroboscopic_map(const CompliantEngine& engine, const Stroboscop
 StroboscopicSection stroboscopic_section(const CompliantEngine& engine, const State& guess, std::int64_t cycles) {
   StroboscopicSection s;
   s.body_rows = carried_body_rows(engine.system());
-  const StroboscopicMap m = stroboscopic_map(engine, s, guess, cycles, false);
+  const StroboscopicMap m = stroboscopic_map(engine, s, guess, cycles, false);  // its events only
+  s.surge = section_has_surge(engine);
   for (int i = 0; i < engine.system().feet; ++i) {
-    if (guess.contact[static_cast<std::size_t>(i)] != FootContact::stuck) continue;
+    const auto f = static_cast<std::size_t>(i);
+    if (guess.contact[f] != FootContact::stuck) continue;
     // Without a run (it failed) every indenting foot's v0 is a coordinate.
     if (!m.ok || (m.feet_with_events >> i & 1u)) s.approach_feet.push_back(i);
     else s.held_feet.push_back(i);
+    if (s.surge && guess.slip[f] == 0) s.spring_feet.push_back(i);  // holding: delta is free
   }
   return s;
 }
@@ -156,6 +188,33 @@ std::vector<std::complex<double>> eigenvalues_by_modulus(const Eigen::MatrixXd& 
   std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) {
     return std::abs(a) > std::abs(b) || (std::abs(a) == std::abs(b) && a.imag() > b.imag());
   });
+  return out;
+}
+
+SectionMultipliers section_multipliers(const StroboscopicSection& section, const ContactSystem& system,
+                                       const Eigen::MatrixXd& monodromy) {
+  SectionMultipliers out;
+  const int n = section.dim();
+  if (section.spring_feet.size() == 2 && monodromy.rows() == n && section.body_rows == 4) {
+    // c . x = delta_0 - delta_1 - (d_0 - d_1) theta, in weighted coordinates (c_w = c / w).
+    const Eigen::VectorXd w = section_weights(section, system);
+    Eigen::VectorXd c = Eigen::VectorXd::Zero(n);
+    c(section.spring_row(0)) = 1;
+    c(section.spring_row(1)) = -1;
+    c(2) = -(system.depth[static_cast<std::size_t>(section.spring_feet[0])] -
+             system.depth[static_cast<std::size_t>(section.spring_feet[1])]);
+    const Eigen::VectorXd cw = c.cwiseQuotient(w).normalized();
+    const Eigen::MatrixXd Mw = w.asDiagonal() * monodromy * w.cwiseInverse().asDiagonal();
+    if ((Mw.transpose() * cw - cw).cwiseAbs().maxCoeff() <= conserved_tolerance * std::max(1.0, Mw.cwiseAbs().maxCoeff())) {
+      // M maps c's orthogonal complement into itself: its multipliers there are M's but the 1.
+      const Eigen::HouseholderQR<Eigen::MatrixXd> qr(cw);
+      const Eigen::MatrixXd Q = (qr.householderQ() * Eigen::MatrixXd::Identity(n, n)).rightCols(n - 1);
+      out.prestress_conserved = true;
+      out.multipliers = eigenvalues_by_modulus(Q.transpose() * Mw * Q);
+      return out;
+    }
+  }
+  out.multipliers = eigenvalues_by_modulus(monodromy);
   return out;
 }
 
@@ -225,28 +284,53 @@ StroboscopicOrbit solve_stroboscopic_orbit(const CompliantEngine& engine, const 
   out.state = section_state(sec, guess, x);
   out.distance = weighted_max(w, x - x0);
   out.monodromy = m.monodromy;
-  out.multipliers = eigenvalues_by_modulus(m.monodromy);
+  const SectionMultipliers sm = section_multipliers(sec, engine.system(), m.monodromy);
+  out.multipliers = sm.multipliers;
+  out.prestress_conserved = sm.prestress_conserved;
   out.max_modulus = out.multipliers.empty() ? 0.0 : std::abs(out.multipliers.front());
   return out;
 }
 
-SectionGuess stroboscopic_guess(const CompliantEngine& engine, const State& on_orbit, std::int64_t cycles) {
+SectionGuess stroboscopic_guess(const CompliantEngine& engine, const State& on_orbit, std::int64_t cycles,
+                                int mode_samples) {
   SectionGuess out;
   const SimTime horizon{on_orbit.time.cycle + cycles, on_orbit.time.phase};
-  SimTime from = on_orbit.time, best_from = on_orbit.time;
+  // The springs' modes change without an event: stop at a grid to see them (a change
+  // between two stops ends the stretch at the earlier one and starts the next at the later).
+  const bool modes = section_has_surge(engine) && mode_samples > 0;
+  const double grid = 2 * std::numbers::pi / std::max(mode_samples, 1);
+  SimTime from = on_orbit.time, best_from = on_orbit.time, stop = on_orbit.time;
   double best = -1;
   State s = on_orbit;
+  const auto stretch = [&](const SimTime& end) {
+    const double span = end.phase_since(from);
+    if (span > best) best = span, best_from = from;
+  };
   try {
-    for (std::int64_t events = 0;; ++events) {
-      const Event ev = engine.advance(s, horizon, nullptr);
+    for (std::int64_t events = 0;;) {
+      const SimTime grid_stop = stop.shifted(grid);
+      const bool last = !(modes && grid_stop < horizon);
+      const auto slip_before = s.slip;
+      const Event ev = engine.advance(s, last ? horizon : grid_stop, nullptr);
       if (ev.step_limit || events > 100000) {
         out.failure = "the run to the section did not reach it";
         return out;
       }
-      const double span = ev.time.phase_since(from);
-      if (span > best) best = span, best_from = from;
-      from = ev.time;
-      if (ev.kind == EventKind::horizon) break;
+      if (ev.kind != EventKind::horizon) {
+        ++events;
+        stretch(ev.time);
+        from = stop = ev.time;
+        continue;
+      }
+      if (modes && s.slip != slip_before) {
+        stretch(stop);
+        from = ev.time;
+      }
+      stop = ev.time;
+      if (last) {
+        stretch(ev.time);
+        break;
+      }
     }
     const SimTime mid = best_from.shifted(0.5 * best);
     s = on_orbit;
@@ -267,12 +351,6 @@ FloquetResult compliant_floquet(const CompliantEngine& engine, const State& on_o
                                 const StroboscopicNewtonOptions& options) {
   FloquetResult out;
   if (cycles < 1) return out;
-  if (engine.system().pitch && engine.system().friction > 0) {
-    // The tangential forces turn the body: X' and the holding springs would be
-    // coordinates of the section too (the engine carries them); not built yet.
-    out.note = "pitch with friction: the section's coordinates do not include X' and the Mindlin springs yet";
-    return out;
-  }
   CompliantOptions o = engine.options();
   o.steady_skip = false;  // a skip would lose the tangents
   const CompliantEngine shooting(engine.system(), o);
@@ -285,11 +363,12 @@ FloquetResult compliant_floquet(const CompliantEngine& engine, const State& on_o
   std::string held;
   for (int i : orbit.section.held_feet)
     held += (held.empty() ? "" : ", ") + std::to_string(i);
-  const std::string neutral =
+  std::string neutral =
       held.empty() ? ""
                    : "; the approach speed of the contact of foot " + held +
                          " (it lasts the whole orbit) is a parameter of it: multiplier 1 exactly, not listed";
   if (orbit.converged && orbit.distance <= options.same_orbit) {
+    if (orbit.prestress_conserved) neutral += prestress_note;
     out.computed = true;
     out.method = "newton";
     out.multipliers = orbit.multipliers;
@@ -305,9 +384,11 @@ FloquetResult compliant_floquet(const CompliantEngine& engine, const State& on_o
     out.note = m.tangents_lost ? m.failure : why + "; " + m.failure;
     return out;
   }
+  const SectionMultipliers sm = section_multipliers(orbit.section, engine.system(), m.monodromy);
+  if (sm.prestress_conserved) neutral += prestress_note;
   out.computed = true;
   out.method = "monodromy";
-  out.multipliers = eigenvalues_by_modulus(m.monodromy);
+  out.multipliers = sm.multipliers;
   out.max_modulus = out.multipliers.empty() ? 0.0 : std::abs(out.multipliers.front());
   out.note = why + neutral;
   return out;
