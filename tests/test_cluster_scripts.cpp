@@ -206,7 +206,7 @@ TEST_CASE("cluster scripts check N, the study, OUT and their options before runn
   cases.push_back({"sweep_parallel.sh '" + dir + "/s{.}.toml' 2 " + out, "GNU parallel would replace"});
   cases.push_back({"THREADS=0", "THREADS"});
   cases.push_back({"JOBS=x", "JOBS"});
-  for (const std::string& o : {"--array=1-2", "-a 1-2", "-a1-2", "--arr=3", "--dependency=afterok:1", "-d singleton"})
+  for (const std::string o : {"--array=1-2", "-a 1-2", "-a1-2", "--arr=3", "--dependency=afterok:1", "-d singleton"})
     cases.push_back({"sweep_slurm.sh " + study + " 2 " + out + " " + o, "this script's"});
   for (const Bad& bad : cases) {
     // "VAR=value": the environment of a parallel run with good arguments.

@@ -187,7 +187,7 @@ TEST_CASE("merge: every shard row is checked, a bad one named by file, line and 
              starts_with_text("gallop: --study: empty file name"));
   CHECK_FALSE(fs::exists(out));
   // sweep --shard takes two decimal numbers only.
-  for (const std::string& shard : {"' 1/2'", "+1/2", "1/+2", "'1/2 '", "1/2x", "0x1/2"}) {
+  for (const std::string shard : {"' 1/2'", "+1/2", "1/+2", "'1/2 '", "1/2x", "0x1/2"}) {
     INFO(shard);
     const CliResult r = run_cli("sweep " + study + " --quiet --shard " + shard + " --out " + dir + "/x.csv");
     CHECK(r.exit_code == 2);
