@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <charconv>
+#include <cmath>
 #include <csignal>
 #include <cstring>
 #include <cstdio>
@@ -441,6 +442,23 @@ std::string format_double(double v) {
   char buf[64];
   auto [p, ec] = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, p);
+}
+
+std::string validity_warning(const ModelValidity& v, const Design& design) {
+  if (!v.rigid_outside()) return "";
+  const std::string floor =
+      !std::isnan(design.contact.stiffness) ? "this floor (contact.stiffness)" : "floor.material=" + design.floor.material;
+  char text[400];
+  std::snprintf(text, sizeof text,
+                "gallop: warning: the feet's static Hertz sink on %s is %.2g of their vibration "
+                "(validity.rigid_sink_ratio, above %.2g): a rigid floor is not this device; set contact.model=compliant",
+                floor.c_str(), v.rigid_sink_ratio, rigid_sink_limit);
+  return text;
+}
+
+void warn_outside_validity(const Design& design, const BeamResponse& beam) {
+  if (const std::string w = validity_warning(model_validity(design, beam), design); !w.empty())
+    std::fprintf(stderr, "%s\n", w.c_str());
 }
 
 }  // namespace gallop::cli

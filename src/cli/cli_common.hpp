@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "gallop/analysis/classify.hpp"
+#include "gallop/analysis/validity.hpp"
+#include "gallop/beam/beam.hpp"
 #include "gallop/design/design.hpp"
 #include "gallop/engine/event.hpp"
 
@@ -154,5 +156,10 @@ CLI::Validator integer_in(long long lo, long long hi, std::string note = "");
 
 // Shortest round-trip text of a double (locale independent).
 std::string format_double(double v);
+
+// One warning line when the design runs a model outside its premises (validity.hpp),
+// else ""; warn_outside_validity prints it on standard error.
+std::string validity_warning(const ModelValidity& validity, const Design& design);
+void warn_outside_validity(const Design& design, const BeamResponse& beam);
 
 }  // namespace gallop::cli

@@ -149,6 +149,7 @@ int run_basins_command(CLI::App* cmd, const BasinArgs& a) {
   if (!random && a.grid.empty()) throw InputError("--grid", "give --grid KEY=FROM:TO:N, or --samples N with --range KEY=FROM:TO");
   if (random && a.ranges.empty()) throw InputError("--range", "--samples needs at least one --range KEY=FROM:TO");
   const Design design = a.design.build(*cmd);
+  warn_outside_validity(design, analyze(design));
 
   BasinSpec spec;
   spec.random = random;

@@ -33,6 +33,7 @@ struct OrbitArgs {
 int run_orbit(CLI::App* cmd, const OrbitArgs& a) {
   check_run_flags(a.run);
   const Design design = a.design.build(*cmd);
+  warn_outside_validity(design, analyze(design));
   const OrbitVary vary = parse_orbit_vary("--vary", a.vary, a.down);
   check_orbit_vary(design, vary);
   OutputFile out(a.out, "--out", made_by("orbit", a.force));

@@ -105,6 +105,11 @@ void print_summary(const Design& design, const BeamResponse& beam, const Simulat
   }
   std::printf("tolerance      phase %.1e rad, velocity %.1e relative\n", c.options.phase_tolerance,
               c.options.velocity_tolerance);
+  const ModelValidity v = model_validity(design, beam);
+  std::printf("validity       static Hertz sink / vibration %.3g (a rigid floor holds below %.2g; %s contact here), "
+              "feet at 30 V %s the LDV's 0.3-0.6 um\n",
+              v.rigid_sink_ratio, rigid_sink_limit, v.rigid_contact ? "rigid" : "compliant",
+              v.amplitude_calibrated ? "within" : "outside");
   print_stability(s);
 }
 
@@ -117,6 +122,7 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
   if (!a.section_path.empty()) section = OutputFile(a.section_path, "--section", made_by("simulate section", a.force));
 
   BeamResponse beam = analyze(design);
+  warn_outside_validity(design, beam);
   const double omega = beam.plant.omega_rad_s;
   const nlohmann::json run = run_flags_json(a.run);
   EventTap tap;
@@ -132,7 +138,7 @@ int run_simulate(CLI::App* cmd, const SimulateArgs& a) {
   if (events.is_open()) events.commit();
   if (section.is_open()) section.commit();
 
-  if (a.json) std::cout << simulate_json(design, beam, point_result(std::move(s), beam), run).dump(2) << "\n";
+  if (a.json) std::cout << simulate_json(design, beam, point_result(std::move(s), design, beam), run).dump(2) << "\n";
   else print_summary(design, beam, s);
   return 0;
 }

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <vector>
 
+#include "gallop/analysis/validity.hpp"
 #include "gallop/design/errors.hpp"
 
 namespace gallop::cli {
@@ -73,7 +74,8 @@ void Progress::clear() {
 double Progress::elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
 
 void count_classes(std::string_view text, int class_field, std::map<std::string, std::int64_t>& counts,
-                   int reason_field) {
+                   int reason_field, int outside_field) {
+  const int last = std::max({class_field, reason_field, outside_field});
   std::size_t at = 0;
   while (at < text.size()) {
     std::size_t end = text.find('\n', at);
@@ -84,7 +86,7 @@ void count_classes(std::string_view text, int class_field, std::map<std::string,
     int field = 0;
     bool quoted = false, unsettled = false;
     std::size_t start = 0;
-    for (std::size_t i = 0; i <= line.size(); ++i) {
+    for (std::size_t i = 0; i <= line.size() && field <= last; ++i) {
       const bool sep = i == line.size() || (line[i] == ',' && !quoted);
       if (i < line.size() && line[i] == '"') quoted = !quoted;
       if (!sep) continue;
@@ -92,10 +94,10 @@ void count_classes(std::string_view text, int class_field, std::map<std::string,
       if (field == class_field) {
         ++counts[std::string(value)];
         unsettled = value == "unsettled";
-        if (!unsettled || reason_field <= class_field) break;
-      } else if (field == reason_field) {
+      } else if (field == reason_field && unsettled) {
         ++counts["unsettled:" + std::string(value)];
-        break;
+      } else if (field == outside_field && value == "true") {
+        ++counts[std::string(outside_validity_count)];
       }
       ++field;
       start = i + 1;
@@ -113,6 +115,7 @@ std::string sweep_summary(const std::map<std::string, std::int64_t>& counts, std
       reasons.emplace_back(-n, c.substr(10));
       continue;
     }
+    if (c == outside_validity_count) continue;
     total += n;
     by_share.emplace_back(-n, c);
   }
@@ -132,6 +135,13 @@ std::string sweep_summary(const std::map<std::string, std::int64_t>& counts, std
     s += buf;
   }
   s += "\n";
+  if (const auto outside = counts.find(std::string(outside_validity_count)); outside != counts.end() && outside->second > 0) {
+    std::snprintf(buf, sizeof buf,
+                  "gallop sweep: %lld point%s ran the rigid floor outside its validity (outside_validity: the feet's "
+                  "static Hertz sink above %.2g of their vibration); contact.model=compliant applies there\n",
+                  static_cast<long long>(outside->second), outside->second == 1 ? "" : "s", rigid_sink_limit);
+    s += buf;
+  }
   const auto unsettled = counts.find("unsettled");
   if (unsettled != counts.end() && unsettled->second > 0) {
     std::snprintf(buf, sizeof buf,

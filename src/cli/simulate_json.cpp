@@ -1,5 +1,8 @@
 #include "simulate_json.hpp"
 
+#include <cmath>
+#include <cstdio>
+
 #include "cli_stability.hpp"
 #include "provenance.hpp"
 #include "gallop/analysis/simulate.hpp"
@@ -42,6 +45,24 @@ void add_column_fields(nlohmann::json& j, const PointResult& point) {
   }
 }
 
+nlohmann::json validity_json(const ModelValidity& v, const Design& design, const SimulationSummary& s) {
+  nlohmann::json sink = nlohmann::json::array(), amplitude = nlohmann::json::array();
+  for (int i = 0; i < v.feet; ++i) {
+    sink.push_back(v.static_sink_m[i]);
+    amplitude.push_back(v.amplitude_m[i]);
+  }
+  const double margin =
+      small_angle_margin(design.model.pitch, s.max_pitch_run_rad, s.classification.options.small_angle_limit_rad);
+  return {{"rigid_sink_ratio", v.rigid_sink_ratio},
+          {"rigid_sink_limit", rigid_sink_limit},
+          {"static_sink_m", sink},
+          {"feet_amplitude_m", amplitude},
+          {"contact_model", v.rigid_contact ? "rigid" : "compliant"},
+          {"rigid_outside", v.rigid_outside()},
+          {"small_angle_margin", std::isnan(margin) ? nlohmann::json(nullptr) : nlohmann::json(margin)},
+          {"amplitude_calibrated", v.amplitude_calibrated}};
+}
+
 nlohmann::json simulate_json(const Design& design, const BeamResponse& beam, const PointResult& point,
                              const nlohmann::json& run) {
   const SimulationSummary& s = point.run;
@@ -65,6 +86,7 @@ nlohmann::json simulate_json(const Design& design, const BeamResponse& beam, con
   if (friction_modelled(design)) j["friction_coefficient"] = friction_coefficient(design);
   else j["speed_note"] = friction_note(design);
   add_stability_json(j, s);
+  j["validity"] = validity_json(point.validity, design, s);
   j["provenance"] = provenance_json(&design, run);
   return j;
 }

@@ -22,6 +22,9 @@ nlohmann::json json_value(const ColumnValue& value);
 // omit_if_none), each under its JSON key; per-foot ones as arrays over the feet.
 void add_column_fields(nlohmann::json& j, const PointResult& point);
 
+// simulate --json's "validity" object (validity.hpp; the pitch margin from the run).
+nlohmann::json validity_json(const ModelValidity& validity, const Design& design, const SimulationSummary& run);
+
 // The whole object; `run` is the run options as provenance records them.
 nlohmann::json simulate_json(const Design& design, const BeamResponse& beam, const PointResult& point,
                              const nlohmann::json& run);

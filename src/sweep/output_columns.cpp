@@ -85,6 +85,13 @@ constexpr OutputColumn point_table[] = {
      [](const PointResult& r, int) {
        return periodic(r) && !std::isnan(r.run.speed_m_s) ? V(r.run.classification.gait_repeats) : V();
      }},
+    {"rigid_sink_ratio", "1", false, "", InJson::no,
+     "the feet's static Hertz sink on this floor (lever-rule share of the weight) over their vibration amplitude, the "
+     "largest over the feet; above 0.5 the rigid floor is not the device (simulate --json: validity)",
+     [](const PointResult& r, int) { return V(r.validity.rigid_sink_ratio); }},
+    {"outside_validity", "bool", false, "", InJson::no,
+     "the point ran the rigid floor where rigid_sink_ratio is above 0.5 (contact.model=compliant applies there)",
+     [](const PointResult& r, int) { return V(r.validity.rigid_outside()); }},
 };
 
 constexpr OutputColumn basin_table[] = {

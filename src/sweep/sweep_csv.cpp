@@ -132,14 +132,16 @@ std::int64_t shard_size(std::int64_t total, const Shard& shard) {
 }
 
 int class_column(const Study& study) { return 1 + static_cast<int>(study.axes.size()); }
-int unsettled_reason_column(const Study& study) {
+int result_field(const Study& study, std::string_view name) {
   int at = class_column(study);
   for (const OutputColumn& c : point_columns()) {
-    if (c.name == "unsettled_reason") break;
+    if (c.name == name) return at;
     at += c.per_foot ? max_feet : 1;
   }
-  return at;
+  throw std::logic_error("result_field: no point column " + std::string(name));
 }
+int unsettled_reason_column(const Study& study) { return result_field(study, "unsettled_reason"); }
+int outside_validity_column(const Study& study) { return result_field(study, "outside_validity"); }
 
 static int result_columns_of(const Study& study) {
   return field_count(point_columns()) + (study.run.has_basins() ? field_count(basin_columns()) : 0);

@@ -10,18 +10,19 @@
 
 namespace gallop {
 
-PointResult point_result(SimulationSummary summary, const BeamResponse& beam) {
+PointResult point_result(SimulationSummary summary, const Design& design, const BeamResponse& beam) {
   PointResult r;
   r.run = std::move(summary);
   std::vector<SectionPoint>().swap(r.run.section);  // the row needs none of it
   r.feet = static_cast<int>(std::min<std::size_t>(beam.plant.feet.size(), max_feet));
   for (int i = 0; i < r.feet; ++i) r.gamma[i] = beam.plant.feet[i].gamma;
+  r.validity = model_validity(design, beam);
   return r;
 }
 
 PointResult evaluate_point(const Design& design, const RunOptions& run) {
   const BeamResponse beam = analyze(design);
-  PointResult r = point_result(simulate(design, beam, run.simulate), beam);
+  PointResult r = point_result(simulate(design, beam, run.simulate), design, beam);
   if (run.has_basins()) {
     // On this thread: the sweep's workers are the parallelism. A release state below
     // the floor at this point's amplitudes throws InputError (a failed row naming it).

@@ -72,6 +72,17 @@ double contact_stiffness(const Design& design);
 // Static indentation of a Hertz contact under a load W: d = (W / K)^(2/3).
 inline double static_indentation(double load, double stiffness) { return std::cbrt(load * load / (stiffness * stiffness)); }
 
+// Foot i's share of the body's weight at rest on `feet` feet with levers r = x - x_G: the
+// lever rule r_j / (r_j - r_i) for two feet with the centre of mass between them, else an
+// even share (one foot, equal levers, or a centre of mass outside the feet).
+inline double static_weight_share(const double* lever, int feet, int i) {
+  if (feet == 2 && lever[0] != lever[1]) {
+    const double share = -lever[1 - i] / (lever[i] - lever[1 - i]);
+    if (share > 0 && share < 1) return share;
+  }
+  return 1.0 / feet;
+}
+
 // Scales of one impact of a mass m at approach speed v0: d* = (m v0^2 / K)^(2/5), t* = d* / v0.
 inline double impact_length(double mass, double stiffness, double v0) { return std::pow(mass * v0 * v0 / stiffness, 0.4); }
 inline double impact_time(double mass, double stiffness, double v0) { return impact_length(mass, stiffness, v0) / v0; }

@@ -3,7 +3,7 @@
 // shard files. Everything works on streams the caller opens (no file policy here).
 //
 // Layout (every sweep CSV, whole or shard, finished or partial):
-//   # gallop sweep format=5 points=T shard=K/N fingerprint=0123456789abcdef
+//   # gallop sweep format=6 points=T shard=K/N fingerprint=0123456789abcdef
 //   # provenance lines (what made the file; csv_preamble below)
 //   index,<axis key>...,<the result columns of output_columns.hpp>[,<its basin columns>]
 //   one row per point in increasing index (grid order); empty field = not available
@@ -11,12 +11,13 @@
 // contract: docs/architecture.md, "The sweep CSV".
 // Formats: 2 out_of_model and max_pitch_run_rad; 3 sticks and the [basins] columns;
 // 4 unsettled_reason and mean_indentation; 5 speed_m_s, speed_stderr_m_s, slip_fraction
-// and gait_repeats. The format is in the fingerprint: no resume or merge across formats.
+// and gait_repeats; 6 rigid_sink_ratio and outside_validity. The format is in the fingerprint: no resume or merge across formats.
 // A whole run is shard 1/1, so a merge of shards is byte-identical to it.
 #include <cstdint>
 #include <istream>
 #include <ostream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "gallop/sweep/study.hpp"
@@ -58,9 +59,10 @@ struct ColumnListing {
 // of the design key), the result columns, with [basins] the basin columns. Without a
 // study: every field a sweep can write, the axes as one "<axis key>" entry.
 std::vector<ColumnListing> csv_listing(const Study* study);
-// The field (from 0) of the class and of the unsettled_reason column in a row.
+// The field (from 0) of the class, the unsettled_reason and the outside_validity column in a row.
 int class_column(const Study& study);
 int unsettled_reason_column(const Study& study);
+int outside_validity_column(const Study& study);
 // One row, with '\n', appended to `out`.
 void append_csv_row(std::string& out, const Study& study, std::int64_t index, const PointResult& result);
 

@@ -11,6 +11,7 @@
 #include "gallop/design/design.hpp"
 #include "gallop/engine/event.hpp"
 #include "gallop/analysis/simulate.hpp"
+#include "gallop/analysis/validity.hpp"
 #include "gallop/sweep/basin_spec.hpp"
 
 namespace gallop {
@@ -44,11 +45,12 @@ struct PointResult {
   int feet = 0;                      // feet of this design (1 or 2)
   std::array<double, max_feet> gamma{none, none};  // each foot's peak acceleration / g (beam)
   PointBasins basins;                // RunOptions::has_basins()
+  ModelValidity validity;            // where the model's premises hold (validity.hpp)
 };
 
 // The row of a simulated design: `summary` moved in (its section dropped), the feet's
-// Gamma from `beam`. The sweep's rows and simulate's JSON are both made from it.
-PointResult point_result(SimulationSummary summary, const BeamResponse& beam);
+// Gamma from `beam`, the design's validity. The sweep's rows and simulate's JSON are both made from it.
+PointResult point_result(SimulationSummary summary, const Design& design, const BeamResponse& beam);
 
 // Analyse the beam, simulate, classify. Deterministic: the same design and options give
 // the same bits on any thread. Thread-safe (every workspace is local). Throws what the

@@ -78,11 +78,7 @@ CompliantEngine::CompliantEngine(const ContactSystem& system, const CompliantOpt
       if (std::isnan(kt)) {
         // The foot's share of the weight at rest as the model shares it: the lever rule
         // with pitch, evenly heave-only (or when the centre of mass is not between the feet).
-        double share = 1.0 / k.feet;
-        if (k.pitch && k.feet == 2 && system.lever[0] != system.lever[1]) {
-          const double lever_share = -system.lever[1 - i] / (system.lever[i] - system.lever[1 - i]);
-          if (lever_share > 0 && lever_share < 1) share = lever_share;
-        }
+        const double share = static_weight_share(system.lever.data(), k.feet, i);  // heave-only levers are 0
         const double load = share * m * (k.gravity > 0 ? k.gravity : 9.80665);
         kt = mindlin_stiffness(options.shear_modulus, options.foot_radius, static_indentation(load, Kh));
       }
