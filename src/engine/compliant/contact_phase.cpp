@@ -80,7 +80,7 @@ class ContactPhase {
   Vec x_period, x_window;
   int steady = 0;  // consecutive periods that repeated to steady_tolerance, since x_window
 
-  // The tangent vectors follow the samples: at tan_t, where the force gradient is tan_g;
+  // The tangent vectors follow the steps: at tan_t, where the force gradient is tan_g;
   // X_period is X at t_period (where the local time may restart).
   double tan_t = 0;
   ForceGradient tan_g;
@@ -140,6 +140,7 @@ class ContactPhase {
   void switch_tangential(int foot, double t);
   void note_force(int i, double t, double f);
   void carry_to(double t, const Vec& xt, double sn, double cs);
+  void carry_step(double t0, double t1);
   std::pair<double, double> take_step();
   StepSearch search_step(double t0, double t1);
   bool search_switch(double t, const Vec& dx, double sn, double cs, StepSearch& found);
@@ -310,17 +311,56 @@ void ContactPhase::note_force(int i, double t, double f) {
   fl_t[i][1] = t;  fl_f[i][1] = f;
 }
 
+// From tan_t to t (in the current step, state xt there) by RK4 along the dense output,
+// in pieces no longer than the step over samples_per_step.
 void ContactPhase::carry_to(double t, const Vec& xt, double sn, double cs) {
   if (!a.tan.carry || !(t > tan_t)) return;
-  const double tm = 0.5 * (tan_t + t);
+  const double h_max = (stepper.current_time() - stepper.previous_time()) / o.samples_per_step;
+  const int pieces = std::max(1, static_cast<int>(std::ceil((t - tan_t) / h_max * (1 - 1e-12))));
+  const double t_start = tan_t, h = (t - t_start) / pieces;
+  for (int j = 1; j <= pieces; ++j) {
+    const double tb = j == pieces ? t : t_start + j * h, tm = 0.5 * (tan_t + tb);
+    stepper.calc_state(tm, xm);
+    double sm, cm;
+    step_angles.at(tm, sm, cm);
+    const ForceGradient gm = force_gradient(k, a.seg, xm, sm, cm);
+    ForceGradient gb;
+    if (j == pieces) {
+      gb = force_gradient(k, a.seg, xt, sn, cs);
+    } else {
+      stepper.calc_state(tb, xm);
+      step_angles.at(tb, sm, cm);
+      gb = force_gradient(k, a.seg, xm, sm, cm);
+    }
+    tangent_rk4(k, a.seg, a.tan.X, a.tan.columns, tb - tan_t, tan_g, gm, gb);
+    tan_t = tb;
+    tan_g = gb;
+  }
+}
+
+// The whole step [t0, t1] by tangent_rk6 on the fit's nodes 1/3, 2/3 (xa, xb) and the
+// dense output's midpoint, when the tangents are at its start, the fit's nodes are those
+// (samples_per_step 3) and the forces are smooth over the step; otherwise by carry_to.
+void ContactPhase::carry_step(double t0, double t1) {
+  if (!a.tan.carry || !(t1 > tan_t)) return;
+  const Vec& x1 = stepper.current_state();
+  double sn, cs;
+  step_angles.at(t1, sn, cs);
+  const bool whole = tan_t == t0 && k.fit_of == 3 && k.fit_at[0] == 1 &&
+                     smooth_over(k, a.seg, stepper.previous_state(), step_angles.sn0, step_angles.cs0, x1, sn, cs, t1 - t0);
+  if (!whole) return carry_to(t1, x1, sn, cs);
+  const double ta = t0 + (t1 - t0) * k.fit_at[0] / k.fit_of, tb = t0 + (t1 - t0) * k.fit_at[1] / k.fit_of;
+  const double tm = 0.5 * (t0 + t1);
   stepper.calc_state(tm, xm);
-  double sm, cm;
+  double sa, ca, sb, cb, sm, cm;
+  step_angles.at(ta, sa, ca);
+  step_angles.at(tb, sb, cb);
   step_angles.at(tm, sm, cm);
-  const ForceGradient gm = force_gradient(k, a.seg, xm, sm, cm);
-  const ForceGradient gb = force_gradient(k, a.seg, xt, sn, cs);
-  tangent_rk4(k, a.seg, a.tan.X, a.tan.columns, t - tan_t, tan_g, gm, gb);
-  tan_t = t;
-  tan_g = gb;
+  const ForceGradient g1 = force_gradient(k, a.seg, x1, sn, cs);
+  tangent_rk6(k, a.seg, a.tan.X, a.tan.columns, t1 - t0, tan_g, force_gradient(k, a.seg, xa, sa, ca),
+              force_gradient(k, a.seg, xb, sb, cb), force_gradient(k, a.seg, xm, sm, cm), g1);
+  tan_t = t1;
+  tan_g = g1;
 }
 
 Event ContactPhase::run() {
@@ -435,7 +475,9 @@ ContactPhase::StepSearch ContactPhase::search_step(double t0, double t1) {
     }
     cross_period(t, xj, sn, cs);
     a.sample_to(t, xj, sn, cs);
-    carry_to(t, xj, sn, cs);
+    // the tangents once a step; to a sample only where the step ends early (a switch, the horizon)
+    if (found.foot_switch >= 0 || found.at_horizon) carry_to(t, xj, sn, cs);
+    else if (t == t1) carry_step(t0, t1);
     if (a.friction) a.surge.track_to(t, xj, dense());
     if (found.foot_switch >= 0) break;
   }

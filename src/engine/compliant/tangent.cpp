@@ -60,6 +60,31 @@ void tangent_rk4(const K& k, const Segment& s, Tangent& X, int columns, double h
   X += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
 }
 
+void tangent_rk6(const K& k, const Segment& s, Tangent& X, int columns, double h, const ForceGradient& g0,
+                 const ForceGradient& g13, const ForceGradient& g23, const ForceGradient& g12, const ForceGradient& g1) {
+  // J. C. Butcher, Numerical Methods for Ordinary Differential Equations (Wiley, 2016),
+  // s.32: order 6 with seven stages, the fewest possible.
+  const Tangent k1 = tangent_rate(k, s, g0, X, columns);
+  const Tangent k2 = tangent_rate(k, s, g13, X + (h / 3) * k1, columns);
+  const Tangent k3 = tangent_rate(k, s, g23, X + (2 * h / 3) * k2, columns);
+  const Tangent k4 = tangent_rate(k, s, g13, X + (h / 12) * (k1 + 4 * k2 - k3), columns);
+  const Tangent k5 = tangent_rate(k, s, g12, X + (h / 16) * (-k1 + 18 * k2 - 3 * k3 - 6 * k4), columns);
+  const Tangent k6 = tangent_rate(k, s, g12, X + (h / 8) * (9 * k2 - 3 * k3 - 6 * k4 + 4 * k5), columns);
+  const Tangent k7 = tangent_rate(k, s, g1, X + (h / 44) * (9 * k1 - 36 * k2 + 63 * k3 + 72 * k4 - 64 * k6), columns);
+  X += (h / 120) * (11 * (k1 + k7) + 81 * (k3 + k4) - 32 * (k5 + k6));
+}
+
+bool smooth_over(const K& k, const Segment& s, const Vec& x0, double sn0, double cs0, const Vec& x1, double sn1,
+                 double cs1, double h) {
+  for (int i = 0; i < k.feet; ++i) {
+    if (!s.on[i]) continue;
+    const double d0 = -gap_of(k, s, x0, i, sn0, cs0), d1 = -gap_of(k, s, x1, i, sn1, cs1);
+    const double r0 = rate_of(k, s, x0, i, sn0, cs0), r1 = rate_of(k, s, x1, i, sn1, cs1);
+    if (!(std::min(d0, d1) > 2 * h * std::max(std::fabs(r0), std::fabs(r1)))) return false;
+  }
+  return true;
+}
+
 TangentCarry::TangentCarry(const K& k, const CarriedTangent* tangent) {
   const double L = k.length;
   feet = k.feet;

@@ -2,8 +2,8 @@
 // Tangent vectors of the compliant engine (docs/compliant_engine.md, "Tangent vectors"),
 // dimensionless like the state: rows y, y', p, p', then each foot's approach speed w,
 // with the Mindlin spring X' and each foot's spring displacement delta; a column per
-// vector. Integrated by RK4 along the dense output, one step per sample
-// interval, so the events are the same with or without them.
+// vector. Integrated along the dense output, one Runge-Kutta step of order 6 per
+// integration step, so the events are the same with or without them.
 #include <Eigen/Dense>
 
 #include "gallop/engine/carried_tangent.hpp"
@@ -28,6 +28,18 @@ ForceGradient force_gradient(const K& k, const Segment& s, const Vec& x, double 
 // the approach speeds constant), A(t) given at the start, the midpoint and the end.
 void tangent_rk4(const K& k, const Segment& s, Tangent& X, int columns, double h, const ForceGradient& ga,
                  const ForceGradient& gm, const ForceGradient& gb);
+// Butcher's seven-stage Runge-Kutta method of order 6 over h (his 1964 one: nodes 0,
+// 1/3, 2/3, 1/3, 1/2, 1/2, 1), A(t) at 0, h/3, 2h/3, h/2 and h: one step of it a whole
+// integration step, on the states at its certified fit's nodes (1/3, 2/3).
+void tangent_rk6(const K& k, const Segment& s, Tangent& X, int columns, double h, const ForceGradient& g0,
+                 const ForceGradient& g13, const ForceGradient& g23, const ForceGradient& g12, const ForceGradient& g1);
+// Whether the Hertz forces' gradient is smooth over a step of h from x0 to x1 (sn, cs:
+// sin and cos of its ends), as tangent_rk6's order needs: every indenting foot at least
+// two steps' worth of its indentation rate from d = 0 at both ends. Near an onset or a
+// release the gradient goes as d^(1/2), which a single step of high order resolves worse
+// than pieces of RK4.
+bool smooth_over(const K& k, const Segment& s, const Vec& x0, double sn0, double cs0, const Vec& x1, double sn1,
+                 double cs1, double h);
 
 // The caller's CarriedTangent while one advance() carries it, dimensionless (SI units
 // per unit of the state's components: body_unit).
