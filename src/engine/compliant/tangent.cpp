@@ -9,27 +9,33 @@ namespace {
 // X' = A(t) X, the variational equations of Rhs (the approach speeds are constant);
 // with the Mindlin spring also the surge velocity and the springs: dF_t = -k_t d(delta)
 // while a foot holds, -sigma mu dN while it slides (delta is then the cone's, not a state).
-Tangent tangent_rate(const K& k, const Segment& s, const ForceGradient& g, const Tangent& X, int columns) {
+Tangent tangent_rate(const K& k, const Segment& s, const ForceGradient& g, const Tangent& X, int /*columns*/) {
+  using Row = Eigen::Matrix<double, 1, 4>;
   Tangent dX = Tangent::Zero();
-  for (int c = 0; c < columns; ++c) {
-    double fy = 0, fp = 0, fx = 0;
-    for (int i = 0; i < k.feet; ++i) {
-      const double l = k.lever[i];
-      const double df = -g.a[i] * (X(iY, c) + l * X(iP, c)) - g.b[i] * (X(iV, c) + l * X(iQ, c)) + g.c[i] * X(iW(i), c);
-      fy += df;
-      fp += l * df;
-      if (!k.mindlin || !s.on[i]) continue;
-      const double dt = s.slide[i] == 0 ? -k.kt[i] * X(iTD(i), c) : -s.slide[i] * k.friction * df;
+  Row fy = Row::Zero(), fp = Row::Zero(), fx = Row::Zero();
+  for (int i = 0; i < k.feet; ++i) {
+    if (!s.on[i]) continue;
+    const double l = k.lever[i];
+    const Row df = -g.a[i] * (X.row(iY) + l * X.row(iP)) - g.b[i] * (X.row(iV) + l * X.row(iQ)) + g.c[i] * X.row(iW(i));
+    fy += df;
+    fp += l * df;
+    if (!k.mindlin) continue;
+    if (s.slide[i] == 0) {
+      const Row dt = -k.kt[i] * X.row(iTD(i));
       fx += dt;
       fp += k.depth[i] * dt;
-      if (s.slide[i] == 0) dX(iTD(i), c) = X(iTU, c) + k.depth[i] * X(iQ, c);
+      dX.row(iTD(i)) = X.row(iTU) + k.depth[i] * X.row(iQ);
+    } else {
+      const Row dt = (-s.slide[i] * k.friction) * df;
+      fx += dt;
+      fp += k.depth[i] * dt;
     }
-    dX(iY, c) = X(iV, c);
-    dX(iV, c) = fy;
-    dX(iP, c) = X(iQ, c);
-    dX(iQ, c) = k.mu * fp;
-    dX(iTU, c) = fx;
   }
+  dX.row(iY) = X.row(iV);
+  dX.row(iV) = fy;
+  dX.row(iP) = X.row(iQ);
+  dX.row(iQ) = k.mu * fp;
+  dX.row(iTU) = fx;
   return dX;
 }
 

@@ -12,7 +12,9 @@
 
 namespace gallop::compliant {
 
-using Tangent = Eigen::Matrix<double, 5 + 2 * max_feet, 4>;
+// Row-major: the variational equations act on rows, all four columns at once (columns
+// beyond those carried are zero and stay so).
+using Tangent = Eigen::Matrix<double, 5 + 2 * max_feet, 4, Eigen::RowMajor>;
 constexpr int iW(int i) { return 4 + i; }
 inline constexpr int iTU = 4 + max_feet;               // X'
 constexpr int iTD(int i) { return 5 + max_feet + i; }  // delta_i
