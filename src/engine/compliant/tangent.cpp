@@ -11,25 +11,21 @@ namespace {
 // while a foot holds, -sigma mu dN while it slides (delta is then the cone's, not a state).
 Tangent tangent_rate(const K& k, const Segment& s, const ForceGradient& g, const Tangent& X, int /*columns*/) {
   using Row = Eigen::Matrix<double, 1, 4>;
-  Tangent dX = Tangent::Zero();
+  Tangent dX;  // every row set once below (zero-filling the whole matrix first costs more)
   Row fy = Row::Zero(), fp = Row::Zero(), fx = Row::Zero();
-  for (int i = 0; i < k.feet; ++i) {
-    if (!s.on[i]) continue;
+  for (int i = 0; i < max_feet; ++i) {
+    dX.row(iW(i)).setZero();
+    dX.row(iTD(i)).setZero();
+    if (i >= k.feet || !s.on[i]) continue;
     const double l = k.lever[i];
     const Row df = -g.a[i] * (X.row(iY) + l * X.row(iP)) - g.b[i] * (X.row(iV) + l * X.row(iQ)) + g.c[i] * X.row(iW(i));
     fy += df;
     fp += l * df;
     if (!k.mindlin) continue;
-    if (s.slide[i] == 0) {
-      const Row dt = -k.kt[i] * X.row(iTD(i));
-      fx += dt;
-      fp += k.depth[i] * dt;
-      dX.row(iTD(i)) = X.row(iTU) + k.depth[i] * X.row(iQ);
-    } else {
-      const Row dt = (-s.slide[i] * k.friction) * df;
-      fx += dt;
-      fp += k.depth[i] * dt;
-    }
+    const Row dt = s.slide[i] == 0 ? Row(-k.kt[i] * X.row(iTD(i))) : Row((-s.slide[i] * k.friction) * df);
+    fx += dt;
+    fp += k.depth[i] * dt;
+    if (s.slide[i] == 0) dX.row(iTD(i)) = X.row(iTU) + k.depth[i] * X.row(iQ);
   }
   dX.row(iY) = X.row(iV);
   dX.row(iV) = fy;
