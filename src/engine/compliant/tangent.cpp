@@ -2,16 +2,21 @@
 #include "tangent.hpp"
 
 #include <cmath>
+#include <type_traits>
 
 namespace gallop::compliant {
 namespace {
 
+template <int C>
+using TangentOf = Eigen::Matrix<double, Tangent::RowsAtCompileTime, C, Eigen::RowMajor>;
+
 // X' = A(t) X, the variational equations of Rhs (the approach speeds are constant);
 // with the Mindlin spring also the surge velocity and the springs: dF_t = -k_t d(delta)
 // while a foot holds, -sigma mu dN while it slides (delta is then the cone's, not a state).
-Tangent tangent_rate(const K& k, const Segment& s, const ForceGradient& g, const Tangent& X, int /*columns*/) {
-  using Row = Eigen::Matrix<double, 1, 4>;
-  Tangent dX;  // every row set once below (zero-filling the whole matrix first costs more)
+template <int C>
+TangentOf<C> tangent_rate(const K& k, const Segment& s, const ForceGradient& g, const TangentOf<C>& X) {
+  using Row = Eigen::Matrix<double, 1, C>;
+  TangentOf<C> dX;  // every row set once below (zero-filling the whole matrix first costs more)
   Row fy = Row::Zero(), fp = Row::Zero(), fx = Row::Zero();
   for (int i = 0; i < max_feet; ++i) {
     dX.row(iW(i)).setZero();
@@ -35,6 +40,46 @@ Tangent tangent_rate(const K& k, const Segment& s, const ForceGradient& g, const
   return dX;
 }
 
+
+template <int C>
+void rk4_of(const K& k, const Segment& s, TangentOf<C>& X, double h, const ForceGradient& ga, const ForceGradient& gm,
+            const ForceGradient& gb) {
+  using T = TangentOf<C>;
+  const T k1 = tangent_rate<C>(k, s, ga, X);
+  const T k2 = tangent_rate<C>(k, s, gm, X + (0.5 * h) * k1);
+  const T k3 = tangent_rate<C>(k, s, gm, X + (0.5 * h) * k2);
+  const T k4 = tangent_rate<C>(k, s, gb, X + h * k3);
+  X += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+}
+
+// J. C. Butcher, Numerical Methods for Ordinary Differential Equations (Wiley, 2016),
+// s.32: order 6 with seven stages, the fewest possible.
+template <int C>
+void rk6_of(const K& k, const Segment& s, TangentOf<C>& X, double h, const ForceGradient& g0, const ForceGradient& g13,
+            const ForceGradient& g23, const ForceGradient& g12, const ForceGradient& g1) {
+  using T = TangentOf<C>;
+  const T k1 = tangent_rate<C>(k, s, g0, X);
+  const T k2 = tangent_rate<C>(k, s, g13, X + (h / 3) * k1);
+  const T k3 = tangent_rate<C>(k, s, g23, X + (2 * h / 3) * k2);
+  const T k4 = tangent_rate<C>(k, s, g13, X + (h / 12) * (k1 + 4 * k2 - k3));
+  const T k5 = tangent_rate<C>(k, s, g12, X + (h / 16) * (-k1 + 18 * k2 - 3 * k3 - 6 * k4));
+  const T k6 = tangent_rate<C>(k, s, g12, X + (h / 8) * (9 * k2 - 3 * k3 - 6 * k4 + 4 * k5));
+  const T k7 = tangent_rate<C>(k, s, g1, X + (h / 44) * (9 * k1 - 36 * k2 + 63 * k3 + 72 * k4 - 64 * k6));
+  X += (h / 120) * (11 * (k1 + k7) + 81 * (k3 + k4) - 32 * (k5 + k6));
+}
+
+// f on X's first two columns alone where no more are carried (heave-only), else on all four.
+template <class F>
+void on_columns(Tangent& X, int columns, F f) {
+  if (columns <= 2) {
+    TangentOf<2> X2 = X.leftCols<2>();
+    f(X2);
+    X.leftCols<2>() = X2;
+  } else {
+    f(X);
+  }
+}
+
 }  // namespace
 
 ForceGradient force_gradient(const K& k, const Segment& s, const Vec& x, double sn, double cs) {
@@ -55,25 +100,14 @@ ForceGradient force_gradient(const K& k, const Segment& s, const Vec& x, double 
 
 void tangent_rk4(const K& k, const Segment& s, Tangent& X, int columns, double h, const ForceGradient& ga,
                  const ForceGradient& gm, const ForceGradient& gb) {
-  const Tangent k1 = tangent_rate(k, s, ga, X, columns);
-  const Tangent k2 = tangent_rate(k, s, gm, X + (0.5 * h) * k1, columns);
-  const Tangent k3 = tangent_rate(k, s, gm, X + (0.5 * h) * k2, columns);
-  const Tangent k4 = tangent_rate(k, s, gb, X + h * k3, columns);
-  X += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  on_columns(X, columns, [&](auto& Xc) { rk4_of<std::decay_t<decltype(Xc)>::ColsAtCompileTime>(k, s, Xc, h, ga, gm, gb); });
 }
 
 void tangent_rk6(const K& k, const Segment& s, Tangent& X, int columns, double h, const ForceGradient& g0,
                  const ForceGradient& g13, const ForceGradient& g23, const ForceGradient& g12, const ForceGradient& g1) {
-  // J. C. Butcher, Numerical Methods for Ordinary Differential Equations (Wiley, 2016),
-  // s.32: order 6 with seven stages, the fewest possible.
-  const Tangent k1 = tangent_rate(k, s, g0, X, columns);
-  const Tangent k2 = tangent_rate(k, s, g13, X + (h / 3) * k1, columns);
-  const Tangent k3 = tangent_rate(k, s, g23, X + (2 * h / 3) * k2, columns);
-  const Tangent k4 = tangent_rate(k, s, g13, X + (h / 12) * (k1 + 4 * k2 - k3), columns);
-  const Tangent k5 = tangent_rate(k, s, g12, X + (h / 16) * (-k1 + 18 * k2 - 3 * k3 - 6 * k4), columns);
-  const Tangent k6 = tangent_rate(k, s, g12, X + (h / 8) * (9 * k2 - 3 * k3 - 6 * k4 + 4 * k5), columns);
-  const Tangent k7 = tangent_rate(k, s, g1, X + (h / 44) * (9 * k1 - 36 * k2 + 63 * k3 + 72 * k4 - 64 * k6), columns);
-  X += (h / 120) * (11 * (k1 + k7) + 81 * (k3 + k4) - 32 * (k5 + k6));
+  on_columns(X, columns, [&](auto& Xc) {
+    rk6_of<std::decay_t<decltype(Xc)>::ColsAtCompileTime>(k, s, Xc, h, g0, g13, g23, g12, g1);
+  });
 }
 
 bool smooth_over(const K& k, const Segment& s, const Vec& x0, double sn0, double cs0, const Vec& x1, double sn1,
