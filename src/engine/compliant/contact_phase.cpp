@@ -1,8 +1,8 @@
 // The compliant engine's contact phase (advance.hpp, integrate_contact): Boost.Odeint's
 // controlled Dormand-Prince 5(4) with dense output while a foot indents the floor; every
 // step's dense output sampled for the events (first_root with the certified test of
-// contact_test.hpp), the peaks and the reported integrals; the tangents and the surge
-// carried along the samples; whole periods tested for a steady state, skipped or
+// contact_test.hpp), the peaks and the reported integrals; the tangents carried a step
+// at a time and the surge along the samples; whole periods tested for a steady state, skipped or
 // re-anchored (docs/compliant_engine.md).
 #include <algorithm>
 #include <cmath>
