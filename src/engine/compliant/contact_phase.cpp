@@ -2,8 +2,8 @@
 // controlled Dormand-Prince 5(4) with dense output while a foot indents the floor; every
 // step's dense output sampled for the events (first_root with the certified test of
 // contact_test.hpp), the peaks and the reported integrals; the tangents carried a step
-// at a time and the surge along the samples; whole periods tested for a steady state, skipped or
-// re-anchored (docs/compliant_engine.md).
+// at a time and the surge along the samples; whole periods tested for a steady state,
+// skipped or re-anchored (docs/compliant_engine.md).
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -315,8 +315,11 @@ void ContactPhase::note_force(int i, double t, double f) {
 // in pieces no longer than the step over samples_per_step.
 void ContactPhase::carry_to(double t, const Vec& xt, double sn, double cs) {
   if (!a.tan.carry || !(t > tan_t)) return;
+  // t - tan_t is within the step: at most samples_per_step pieces
   const double h_max = (stepper.current_time() - stepper.previous_time()) / o.samples_per_step;
-  const int pieces = std::max(1, static_cast<int>(std::ceil((t - tan_t) / h_max * (1 - 1e-12))));
+  const int pieces = h_max > 0 ? std::clamp(static_cast<int>(std::ceil((t - tan_t) / h_max * (1 - 1e-12))), 1,
+                                            o.samples_per_step)
+                               : 1;
   const double t_start = tan_t, h = (t - t_start) / pieces;
   for (int j = 1; j <= pieces; ++j) {
     const double tb = j == pieces ? t : t_start + j * h, tm = 0.5 * (tan_t + tb);
@@ -346,8 +349,9 @@ void ContactPhase::carry_step(double t0, double t1) {
   const Vec& x1 = stepper.current_state();
   double sn, cs;
   step_angles.at(t1, sn, cs);
-  const bool whole = tan_t == t0 && k.fit_of == 3 && k.fit_at[0] == 1 &&
-                     smooth_over(k, a.seg, stepper.previous_state(), step_angles.sn0, step_angles.cs0, x1, sn, cs, t1 - t0);
+  const bool whole =
+      tan_t == t0 && k.fit_of == 3 && k.fit_at[0] == 1 &&
+      smooth_over(k, a.seg, stepper.previous_state(), step_angles.sn0, step_angles.cs0, x1, sn, cs, t1 - t0);
   if (!whole) return carry_to(t1, x1, sn, cs);
   const double ta = t0 + (t1 - t0) * k.fit_at[0] / k.fit_of, tb = t0 + (t1 - t0) * k.fit_at[1] / k.fit_of;
   const double tm = 0.5 * (t0 + t1);

@@ -23,7 +23,8 @@ TangentOf<C> tangent_rate(const K& k, const Segment& s, const ForceGradient& g, 
     dX.row(iTD(i)).setZero();
     if (i >= k.feet || !s.on[i]) continue;
     const double l = k.lever[i];
-    const Row df = -g.a[i] * (X.row(iY) + l * X.row(iP)) - g.b[i] * (X.row(iV) + l * X.row(iQ)) + g.c[i] * X.row(iW(i));
+    const Row df =
+        -g.a[i] * (X.row(iY) + l * X.row(iP)) - g.b[i] * (X.row(iV) + l * X.row(iQ)) + g.c[i] * X.row(iW(i));
     fy += df;
     fp += l * df;
     if (!k.mindlin) continue;
@@ -40,7 +41,6 @@ TangentOf<C> tangent_rate(const K& k, const Segment& s, const ForceGradient& g, 
   return dX;
 }
 
-
 template <int C>
 void rk4_of(const K& k, const Segment& s, TangentOf<C>& X, double h, const ForceGradient& ga, const ForceGradient& gm,
             const ForceGradient& gb) {
@@ -52,8 +52,8 @@ void rk4_of(const K& k, const Segment& s, TangentOf<C>& X, double h, const Force
   X += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
 }
 
-// J. C. Butcher, Numerical Methods for Ordinary Differential Equations (Wiley, 2016),
-// s.32: order 6 with seven stages, the fewest possible.
+// J. C. Butcher's order-6 method with seven stages, the fewest possible (J. Austral. Math.
+// Soc. 4, 179, 1964); its order checked by halving the step on test equations (errors /64).
 template <int C>
 void rk6_of(const K& k, const Segment& s, TangentOf<C>& X, double h, const ForceGradient& g0, const ForceGradient& g13,
             const ForceGradient& g23, const ForceGradient& g12, const ForceGradient& g1) {
@@ -100,11 +100,13 @@ ForceGradient force_gradient(const K& k, const Segment& s, const Vec& x, double 
 
 void tangent_rk4(const K& k, const Segment& s, Tangent& X, int columns, double h, const ForceGradient& ga,
                  const ForceGradient& gm, const ForceGradient& gb) {
-  on_columns(X, columns, [&](auto& Xc) { rk4_of<std::decay_t<decltype(Xc)>::ColsAtCompileTime>(k, s, Xc, h, ga, gm, gb); });
+  on_columns(X, columns,
+             [&](auto& Xc) { rk4_of<std::decay_t<decltype(Xc)>::ColsAtCompileTime>(k, s, Xc, h, ga, gm, gb); });
 }
 
 void tangent_rk6(const K& k, const Segment& s, Tangent& X, int columns, double h, const ForceGradient& g0,
-                 const ForceGradient& g13, const ForceGradient& g23, const ForceGradient& g12, const ForceGradient& g1) {
+                 const ForceGradient& g13, const ForceGradient& g23, const ForceGradient& g12,
+                 const ForceGradient& g1) {
   on_columns(X, columns, [&](auto& Xc) {
     rk6_of<std::decay_t<decltype(Xc)>::ColsAtCompileTime>(k, s, Xc, h, g0, g13, g23, g12, g1);
   });
