@@ -2,35 +2,82 @@
 #include "tangent.hpp"
 
 #include <cmath>
+#include <type_traits>
 
 namespace gallop::compliant {
 namespace {
 
+template <int C>
+using TangentOf = Eigen::Matrix<double, Tangent::RowsAtCompileTime, C, Eigen::RowMajor>;
+
 // X' = A(t) X, the variational equations of Rhs (the approach speeds are constant);
 // with the Mindlin spring also the surge velocity and the springs: dF_t = -k_t d(delta)
 // while a foot holds, -sigma mu dN while it slides (delta is then the cone's, not a state).
-Tangent tangent_rate(const K& k, const Segment& s, const ForceGradient& g, const Tangent& X, int columns) {
-  Tangent dX = Tangent::Zero();
-  for (int c = 0; c < columns; ++c) {
-    double fy = 0, fp = 0, fx = 0;
-    for (int i = 0; i < k.feet; ++i) {
-      const double l = k.lever[i];
-      const double df = -g.a[i] * (X(iY, c) + l * X(iP, c)) - g.b[i] * (X(iV, c) + l * X(iQ, c)) + g.c[i] * X(iW(i), c);
-      fy += df;
-      fp += l * df;
-      if (!k.mindlin || !s.on[i]) continue;
-      const double dt = s.slide[i] == 0 ? -k.kt[i] * X(iTD(i), c) : -s.slide[i] * k.friction * df;
-      fx += dt;
-      fp += k.depth[i] * dt;
-      if (s.slide[i] == 0) dX(iTD(i), c) = X(iTU, c) + k.depth[i] * X(iQ, c);
-    }
-    dX(iY, c) = X(iV, c);
-    dX(iV, c) = fy;
-    dX(iP, c) = X(iQ, c);
-    dX(iQ, c) = k.mu * fp;
-    dX(iTU, c) = fx;
+template <int C>
+TangentOf<C> tangent_rate(const K& k, const Segment& s, const ForceGradient& g, const TangentOf<C>& X) {
+  using Row = Eigen::Matrix<double, 1, C>;
+  TangentOf<C> dX;  // every row set once below (zero-filling the whole matrix first costs more)
+  Row fy = Row::Zero(), fp = Row::Zero(), fx = Row::Zero();
+  for (int i = 0; i < max_feet; ++i) {
+    dX.row(iW(i)).setZero();
+    dX.row(iTD(i)).setZero();
+    if (i >= k.feet || !s.on[i]) continue;
+    const double l = k.lever[i];
+    const Row df =
+        -g.a[i] * (X.row(iY) + l * X.row(iP)) - g.b[i] * (X.row(iV) + l * X.row(iQ)) + g.c[i] * X.row(iW(i));
+    fy += df;
+    fp += l * df;
+    if (!k.mindlin) continue;
+    const Row dt = s.slide[i] == 0 ? Row(-k.kt[i] * X.row(iTD(i))) : Row((-s.slide[i] * k.friction) * df);
+    fx += dt;
+    fp += k.depth[i] * dt;
+    if (s.slide[i] == 0) dX.row(iTD(i)) = X.row(iTU) + k.depth[i] * X.row(iQ);
   }
+  dX.row(iY) = X.row(iV);
+  dX.row(iV) = fy;
+  dX.row(iP) = X.row(iQ);
+  dX.row(iQ) = k.mu * fp;
+  dX.row(iTU) = fx;
   return dX;
+}
+
+template <int C>
+void rk4_of(const K& k, const Segment& s, TangentOf<C>& X, double h, const ForceGradient& ga, const ForceGradient& gm,
+            const ForceGradient& gb) {
+  using T = TangentOf<C>;
+  const T k1 = tangent_rate<C>(k, s, ga, X);
+  const T k2 = tangent_rate<C>(k, s, gm, X + (0.5 * h) * k1);
+  const T k3 = tangent_rate<C>(k, s, gm, X + (0.5 * h) * k2);
+  const T k4 = tangent_rate<C>(k, s, gb, X + h * k3);
+  X += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+}
+
+// J. C. Butcher's order-6 method with seven stages, the fewest possible (J. Austral. Math.
+// Soc. 4, 179, 1964); its order checked by halving the step on test equations (errors /64).
+template <int C>
+void rk6_of(const K& k, const Segment& s, TangentOf<C>& X, double h, const ForceGradient& g0, const ForceGradient& g13,
+            const ForceGradient& g23, const ForceGradient& g12, const ForceGradient& g1) {
+  using T = TangentOf<C>;
+  const T k1 = tangent_rate<C>(k, s, g0, X);
+  const T k2 = tangent_rate<C>(k, s, g13, X + (h / 3) * k1);
+  const T k3 = tangent_rate<C>(k, s, g23, X + (2 * h / 3) * k2);
+  const T k4 = tangent_rate<C>(k, s, g13, X + (h / 12) * (k1 + 4 * k2 - k3));
+  const T k5 = tangent_rate<C>(k, s, g12, X + (h / 16) * (-k1 + 18 * k2 - 3 * k3 - 6 * k4));
+  const T k6 = tangent_rate<C>(k, s, g12, X + (h / 8) * (9 * k2 - 3 * k3 - 6 * k4 + 4 * k5));
+  const T k7 = tangent_rate<C>(k, s, g1, X + (h / 44) * (9 * k1 - 36 * k2 + 63 * k3 + 72 * k4 - 64 * k6));
+  X += (h / 120) * (11 * (k1 + k7) + 81 * (k3 + k4) - 32 * (k5 + k6));
+}
+
+// f on X's first two columns alone where no more are carried (heave-only), else on all four.
+template <class F>
+void on_columns(Tangent& X, int columns, F f) {
+  if (columns <= 2) {
+    TangentOf<2> X2 = X.leftCols<2>();
+    f(X2);
+    X.leftCols<2>() = X2;
+  } else {
+    f(X);
+  }
 }
 
 }  // namespace
@@ -53,11 +100,27 @@ ForceGradient force_gradient(const K& k, const Segment& s, const Vec& x, double 
 
 void tangent_rk4(const K& k, const Segment& s, Tangent& X, int columns, double h, const ForceGradient& ga,
                  const ForceGradient& gm, const ForceGradient& gb) {
-  const Tangent k1 = tangent_rate(k, s, ga, X, columns);
-  const Tangent k2 = tangent_rate(k, s, gm, X + (0.5 * h) * k1, columns);
-  const Tangent k3 = tangent_rate(k, s, gm, X + (0.5 * h) * k2, columns);
-  const Tangent k4 = tangent_rate(k, s, gb, X + h * k3, columns);
-  X += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  on_columns(X, columns,
+             [&](auto& Xc) { rk4_of<std::decay_t<decltype(Xc)>::ColsAtCompileTime>(k, s, Xc, h, ga, gm, gb); });
+}
+
+void tangent_rk6(const K& k, const Segment& s, Tangent& X, int columns, double h, const ForceGradient& g0,
+                 const ForceGradient& g13, const ForceGradient& g23, const ForceGradient& g12,
+                 const ForceGradient& g1) {
+  on_columns(X, columns, [&](auto& Xc) {
+    rk6_of<std::decay_t<decltype(Xc)>::ColsAtCompileTime>(k, s, Xc, h, g0, g13, g23, g12, g1);
+  });
+}
+
+bool smooth_over(const K& k, const Segment& s, const Vec& x0, double sn0, double cs0, const Vec& x1, double sn1,
+                 double cs1, double h) {
+  for (int i = 0; i < k.feet; ++i) {
+    if (!s.on[i]) continue;
+    const double d0 = -gap_of(k, s, x0, i, sn0, cs0), d1 = -gap_of(k, s, x1, i, sn1, cs1);
+    const double r0 = rate_of(k, s, x0, i, sn0, cs0), r1 = rate_of(k, s, x1, i, sn1, cs1);
+    if (!(std::min(d0, d1) > 2 * h * std::max(std::fabs(r0), std::fabs(r1)))) return false;
+  }
+  return true;
 }
 
 TangentCarry::TangentCarry(const K& k, const CarriedTangent* tangent) {
