@@ -7,6 +7,7 @@
 #include <random>
 
 #include "gallop/design/design_keys.hpp"
+#include "gallop/design/floor_presets.hpp"
 #include "gallop/engine/hertz_contact.hpp"
 
 using namespace gallop;
@@ -24,6 +25,35 @@ TEST_CASE("K = (4/3) E* sqrt(R) from the steel foot and the floor preset, or con
   CHECK(contact_stiffness(d) == 5e9);
   // A rigid floor leaves the foot's own compliance.
   CHECK(effective_modulus(170e9, 0.3, INFINITY, 0.3) == Approx(170e9 / 0.91));
+}
+
+TEST_CASE("every floor preset is a key value with sourced constants; the thesis' copper and graphite exist",
+          "[hertz][design]") {
+  for (const FloorPreset& p : floor_presets) {
+    INFO(p.name);
+    Design d;
+    set_key(d, "floor.material", std::string(p.name));
+    CHECK(floor_youngs_modulus(d) == p.youngs_modulus);
+    CHECK(floor_poisson(d) == p.poisson);
+    CHECK(p.poisson > 0);
+    CHECK(p.poisson < 0.5);
+    CHECK(p.friction > 0);
+    CHECK(!p.source.empty());
+    CHECK(!p.friction_source.empty());
+    // K from the same formula as the Delrin check above.
+    const double inv = (1 - 0.3 * 0.3) / 170e9 + (1 - p.poisson * p.poisson) / p.youngs_modulus;
+    CHECK(contact_stiffness(d) == Approx(4.0 / 3.0 / inv * std::sqrt(0.5e-3)).epsilon(1e-12));
+  }
+  REQUIRE(find_floor_preset("copper"));
+  REQUIRE(find_floor_preset("graphite"));
+  // Stiffer than the polymers, softer than steel; graphite between.
+  Design copper, graphite, steel, delrin;
+  copper.floor.material = "copper", graphite.floor.material = "graphite", steel.floor.material = "steel";
+  CHECK(contact_stiffness(delrin) < contact_stiffness(graphite));
+  CHECK(contact_stiffness(graphite) < contact_stiffness(copper));
+  CHECK(contact_stiffness(copper) < contact_stiffness(steel));
+  Design wood;
+  CHECK_THROWS_WITH(set_key(wood, "floor.material", "wood"), Catch::Matchers::Contains("copper|graphite"));
 }
 
 TEST_CASE("the elastic one-impact problem matches Hertz' closed form", "[hertz]") {

@@ -95,6 +95,13 @@ std::string format_list(const std::vector<double>& v) {
   return s;
 }
 
+// floor.material's line of meaning, from the preset table (one list of names).
+const char* floor_material_help() {
+  static const std::string help = "floor preset: " + floor_preset_names(" | ") +
+                                  " (sets the floor's elastic constants and friction coefficient unless they are given)";
+  return help.c_str();
+}
+
 struct KeySpec {
   const char* name;
   const char* unit;
@@ -229,12 +236,11 @@ const std::vector<KeySpec>& key_specs() {
          d.friction.coefficient = trim(v).empty() ? std::nan("") : parse_double(k, v);
        },
        [](const Design& d) { return format_double(d.friction.coefficient); }},
-      {"floor.material", "-", "floor preset: delrin | nylon | plexiglas | steel (sets the floor's elastic constants and "
-       "friction coefficient unless they are given)",
+      {"floor.material", "-", floor_material_help(),
        [](Design& d, std::string_view k, std::string_view v) {
          v = trim(v);
          if (!find_floor_preset(v))
-           throw InputError(std::string(k), "'" + std::string(v) + "' is not one of delrin|nylon|plexiglas|steel");
+           throw InputError(std::string(k), "'" + std::string(v) + "' is not one of " + floor_preset_names("|"));
          d.floor.material = std::string(v);
        },
        [](const Design& d) { return d.floor.material; }},

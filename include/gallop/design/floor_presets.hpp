@@ -1,6 +1,7 @@
 #pragma once
 // Floor materials: elastic constants from datasheets (compliant contact) and the
 // friction coefficient against the steel feet.
+#include <string>
 #include <string_view>
 
 namespace gallop {
@@ -24,7 +25,27 @@ inline constexpr FloorPreset floor_presets[] = {
      "thesis Paper II Table 4 (tilt test)"},
     {"steel", 200e9, 0.29, "AISI 1018 carbon steel, ASM handbook (200 GPa)", 0.57,
      "CRC Handbook of Chemistry and Physics, coefficients of friction: mild steel on mild steel, dry, sliding"},
+    // The thesis' contact plates (its duty cycles were measured on them: Paper II s.7).
+    {"copper", 117e9, 0.34,
+     "C11000 electrolytic tough pitch copper, Copper Development Association datasheet (17,000 ksi = 117 GPa); "
+     "Poisson 0.34, ASM handbook",
+     0.36, "CRC Handbook of Chemistry and Physics, coefficients of friction: copper on mild steel, dry, sliding"},
+    // The very smooth surface the reverse drive was measured on (Paper II s.7).
+    {"graphite", 10e9, 0.2,
+     "fine-grain isostatic graphite (e.g. Toyo Tanso IG-11 datasheet: 9.8 GPa); Poisson 0.2, typical of polycrystalline "
+     "graphite",
+     0.1, "CRC Handbook of Chemistry and Physics, coefficients of friction: graphite on steel, dry"},
 };
+
+// "delrin | nylon | ..." with `separator` between the names, in the table's order.
+inline std::string floor_preset_names(std::string_view separator) {
+  std::string names;
+  for (const auto& p : floor_presets) {
+    if (!names.empty()) names += separator;
+    names += p.name;
+  }
+  return names;
+}
 
 inline const FloorPreset* find_floor_preset(std::string_view name) {
   for (const auto& p : floor_presets)
