@@ -327,3 +327,63 @@ TEST_CASE("a release grid over one whole period of the drive phase has N distinc
   CHECK_FALSE(spec.axes[1].periodic());
   CHECK(release_values(spec, 2)[1] == 6.2);
 }
+
+TEST_CASE("basins: each attractor's speed is its releases' mean, checked run by run; mu = 0 gives none of it",
+          "[basins][friction]") {
+  // The heave-only crawler with friction at 3 V (rigid floor), released over phase x height.
+  Design d;
+  d.drive.voltage = 3;
+  d.friction.coefficient = 0.25;
+  RunOptions run;
+  run.simulate.transient = 100;
+  run.simulate.impacts = 100;
+  BasinSpec spec;
+  spec.axes = {{"init.phase", 0.0, 6.0, 4}, {"init.height", 1e-5, 3e-5, 2}};
+  const BasinCensus c = run_basins(d, run, spec, 2);
+  REQUIRE(c.speed_m_s.size() == 8);
+  // A second method: each release simulated here, grouped by the census' ids.
+  const BeamResponse beam = analyze(d);
+  std::vector<double> sum(c.attractors.size(), 0.0), lo(c.attractors.size(), INFINITY), hi(c.attractors.size(), -INFINITY);
+  std::vector<int> n(c.attractors.size(), 0);
+  double all = 0;
+  for (std::int64_t i = 0; i < c.states; ++i) {
+    const SimulationSummary s = simulate(release_design(d, spec, release_values(spec, i)), beam, run.simulate);
+    REQUIRE(std::isfinite(s.speed_m_s));
+    CHECK(c.speed_m_s[static_cast<std::size_t>(i)] == s.speed_m_s);  // the same run, bit for bit
+    const auto id = static_cast<std::size_t>(c.attractor[static_cast<std::size_t>(i)]);
+    sum[id] += s.speed_m_s, ++n[id], lo[id] = std::min(lo[id], s.speed_m_s), hi[id] = std::max(hi[id], s.speed_m_s);
+    all += s.speed_m_s;
+  }
+  for (const BasinAttractor& a : c.attractors) {
+    const auto id = static_cast<std::size_t>(a.id);
+    CHECK(a.speed_m_s == Approx(sum[id] / n[id]).epsilon(1e-12));
+    CHECK(a.speed_min_m_s == lo[id]);
+    CHECK(a.speed_max_m_s == hi[id]);
+    CHECK(a.speed_stderr_m_s >= 0);
+    if (n[id] >= 2) CHECK(a.speed_stderr_m_s <= (hi[id] - lo[id]) / std::sqrt(2.0) + 1e-15);  // spread / sqrt(n) bound
+  }
+  CHECK(c.speed_mean_m_s == Approx(all / static_cast<double>(c.states)).epsilon(1e-12));
+  CHECK(c.speed_min_m_s <= c.speed_mean_m_s);
+  CHECK(c.speed_mean_m_s <= c.speed_max_m_s);
+  CHECK(c.speed_mean_m_s > 0);  // forward at the first bending mode
+
+  // No friction: no thrust, exactly.
+  Design frictionless = d;
+  frictionless.friction.coefficient = 0;
+  const BasinCensus z = run_basins(frictionless, run, spec, 2);
+  for (const BasinAttractor& a : z.attractors) CHECK(a.speed_m_s == 0.0);
+
+  // gallop basins --json carries them per attractor.
+  const std::string out = gallop::test::fresh_dir("basins_speed") + "/b.csv";
+  const auto r = run_cli("basins --json --grid init.phase=0:6:4 --grid init.height=1e-5:3e-5:2 --set drive.voltage=3 "
+                         "--set friction.coefficient=0.25 --transient 100 --impacts 100 --out " + out);
+  REQUIRE(r.exit_code == 0);
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  double weighted = 0;
+  for (const nlohmann::json& a : j["attractors"]) {
+    REQUIRE(a["speed_m_s"].is_number());
+    REQUIRE(a["speed_stderr_m_s"].is_number());
+    weighted += a["speed_m_s"].get<double>() * a["states"].get<double>();
+  }
+  CHECK(weighted / 8 == Approx(c.speed_mean_m_s).epsilon(1e-12));
+}

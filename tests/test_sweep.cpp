@@ -847,7 +847,8 @@ ranges = [{key = "init.velocity", from = 0.02, to = 0.3}, {key = "init.phase", f
   const auto col = [&h](const std::string& name) {
     return static_cast<std::size_t>(std::find(h.begin(), h.end(), name) - h.begin());
   };
-  REQUIRE(col("chaotic_fraction") == h.size() - 1);
+  REQUIRE(col("speed_max_m_s") == h.size() - 1);
+  REQUIRE(col("speed_min_m_s") == col("chaotic_fraction") + 1);
   REQUIRE(col("attractors") == col("outside_validity") + 1);
   const std::vector<std::string>& rest = lines[1];  // Gamma = 1: some releases rest
   const std::vector<std::string>& multi = lines[2];  // Gamma = 1.14
@@ -856,6 +857,7 @@ ranges = [{key = "init.velocity", from = 0.02, to = 0.3}, {key = "init.phase", f
   CHECK(std::stoi(multi[col("attractors")]) >= 2);
   CHECK(std::stod(multi[col("top_fraction")]) > 1.0 / std::stoi(multi[col("attractors")]));
   CHECK(multi[col("top_class")] == "periodic");
+  CHECK(std::stod(multi[col("speed_mean_m_s")]) == 0);  // the table has no surge: speed 0 exactly
   // Bad [basins]: a key that is not a release key, a missing field, an empty range.
   const std::pair<const char*, const char*> bad[] = {
       {"[basins]\nsamples = 4\nranges = [{key = \"drive.voltage\", from = 0, to = 1}]\n", "basins.ranges.key"},

@@ -217,7 +217,11 @@ int run_basins_command(CLI::App* cmd, const BasinArgs& a) {
                       {"representative", at.representative},
                       {"section", section},
                       {"floquet_modulus_max", number_json(at.floquet_modulus_max)},
-                      {"lyapunov", number_json(at.lyapunov)}});
+                      {"lyapunov", number_json(at.lyapunov)},
+                      {"speed_m_s", number_json(at.speed_m_s)},
+                      {"speed_stderr_m_s", number_json(at.speed_stderr_m_s)},
+                      {"speed_min_m_s", number_json(at.speed_min_m_s)},
+                      {"speed_max_m_s", number_json(at.speed_max_m_s)}});
     }
     nlohmann::json j{{"states", census.states},
                      {"attractors", list},
@@ -230,13 +234,17 @@ int run_basins_command(CLI::App* cmd, const BasinArgs& a) {
   std::printf("%lld release states, %zu attractors", static_cast<long long>(census.states), census.attractors.size());
   if (!std::isnan(census.boundary_share))
     std::printf(", %.1f %% of the grid on a basin boundary", 100 * census.boundary_share);
-  std::printf("\n  id  class          P/K        sticks  fraction            floquet |mu|max\n");
+  const bool speeds = !std::isnan(census.speed_mean_m_s);
+  std::printf("\n  id  class          P/K        sticks  fraction            floquet |mu|max%s\n",
+              speeds ? "  speed (m/s, mean +- error over its releases)" : "");
   for (const BasinAttractor& at : census.attractors) {
     const AttractorSignature& s = at.signature;
     const std::string pk = s.motion == MotionClass::periodic ? std::to_string(s.period) + "/" + std::to_string(s.cycles) : "-";
-    std::printf("%4d  %-13s  %-9s  %-6s  %6.2f %% +- %5.2f  %s\n", at.id, to_string(s.motion), pk.c_str(),
+    std::printf("%4d  %-13s  %-9s  %-6s  %6.2f %% +- %5.2f  %-15s", at.id, to_string(s.motion), pk.c_str(),
                 s.motion == MotionClass::periodic ? (s.sticks ? "yes" : "no") : "-", 100 * at.fraction,
                 100 * at.fraction_stderr, number_text(at.floquet_modulus_max).c_str());
+    if (speeds) std::printf("  %.4g +- %.2g", at.speed_m_s, at.speed_stderr_m_s);
+    std::printf("\n");
   }
   return 0;
 }

@@ -164,6 +164,47 @@ void validate_basin_spec(const Design& base, const BasinSpec& spec, const BasinN
   }
 }
 
+namespace {
+
+// Each attractor's speed from its releases' runs, in state order (the same sums on any
+// thread count): the mean, its standard error (the releases' spread over sqrt(count);
+// one release: its own batch-means error) and the range; and the census's over all.
+void add_speeds(BasinCensus& out, const std::vector<double>& speed, const std::vector<double>& speed_error) {
+  out.speed_m_s = speed;
+  struct Sums {
+    double sum = 0, sum2 = 0, lo = INFINITY, hi = -INFINITY;
+    std::int64_t n = 0;
+    void add(double v) { sum += v, sum2 += v * v, lo = std::fmin(lo, v), hi = std::fmax(hi, v), ++n; }
+  };
+  std::vector<Sums> per(out.attractors.size());
+  Sums all;
+  for (std::size_t i = 0; i < speed.size(); ++i) {
+    if (std::isnan(speed[i])) continue;
+    per[static_cast<std::size_t>(out.attractor[i])].add(speed[i]);
+    all.add(speed[i]);
+  }
+  for (BasinAttractor& a : out.attractors) {
+    const Sums& t = per[static_cast<std::size_t>(a.id)];
+    if (t.n == 0) continue;
+    a.speed_m_s = t.sum / static_cast<double>(t.n);
+    a.speed_min_m_s = t.lo;
+    a.speed_max_m_s = t.hi;
+    if (t.n == 1) {
+      a.speed_stderr_m_s = speed_error[static_cast<std::size_t>(a.representative)];
+    } else {
+      const double var = std::fmax(0.0, (t.sum2 - t.sum * a.speed_m_s) / static_cast<double>(t.n - 1));
+      a.speed_stderr_m_s = std::sqrt(var / static_cast<double>(t.n));
+    }
+  }
+  if (all.n > 0) {
+    out.speed_mean_m_s = all.sum / static_cast<double>(all.n);
+    out.speed_min_m_s = all.lo;
+    out.speed_max_m_s = all.hi;
+  }
+}
+
+}  // namespace
+
 BasinCensus run_basins(const Design& base, const RunOptions& run, const BasinSpec& spec, int threads,
                        const std::function<void(const BasinProgress&)>& progress) {
   const BeamResponse beam = analyze(base);
@@ -171,6 +212,7 @@ BasinCensus run_basins(const Design& base, const RunOptions& run, const BasinSpe
   const std::int64_t n = basin_states(spec);
   std::vector<AttractorSignature> signatures(static_cast<std::size_t>(n));
   std::vector<double> floquet(static_cast<std::size_t>(n)), lyapunov(static_cast<std::size_t>(n));
+  std::vector<double> speed(static_cast<std::size_t>(n)), speed_error(static_cast<std::size_t>(n));
   auto simulate_state = [&](std::int64_t i) {
     const Design d = release_design(base, spec, release_values(spec, i));
     const SimulationSummary s = simulate(d, beam, run.simulate);
@@ -178,6 +220,8 @@ BasinCensus run_basins(const Design& base, const RunOptions& run, const BasinSpe
     signatures[k] = attractor_signature(s.classification, s.section, speed_scale, spec.attractor);
     floquet[k] = s.floquet.computed ? s.floquet.max_modulus : std::numeric_limits<double>::quiet_NaN();
     lyapunov[k] = s.lyapunov.computed ? s.lyapunov.per_point : std::numeric_limits<double>::quiet_NaN();
+    speed[k] = s.speed_m_s;
+    speed_error[k] = s.speed_stderr_m_s;
   };
   constexpr std::int64_t block = 256;
   if (threads == 1) {  // on the caller's thread (a sweep point's census runs inside the sweep's workers)
@@ -219,6 +263,7 @@ BasinCensus run_basins(const Design& base, const RunOptions& run, const BasinSpe
     a.fraction = static_cast<double>(a.count) / static_cast<double>(n);
     a.fraction_stderr = std::sqrt(a.fraction * (1 - a.fraction) / static_cast<double>(n));
   }
+  add_speeds(out, speed, speed_error);
   if (!spec.random) {
     // Share of states with a grid neighbour (one step along one axis) on another attractor.
     std::vector<std::int64_t> stride(spec.axes.size(), 1);

@@ -109,6 +109,12 @@ constexpr OutputColumn basin_table[] = {
      [](const PointResult& r, int) { return V(r.basins.top_cycles); }},
     {"chaotic_fraction", "1", false, "", InJson::no, "[basins]: share of release states that end chaotic",
      [](const PointResult& r, int) { return V(r.basins.chaotic_fraction); }},
+    {"speed_min_m_s", "m/s", false, "", InJson::no, "[basins], friction: the least mean speed over the release states",
+     [](const PointResult& r, int) { return V(r.basins.speed_min_m_s); }},
+    {"speed_mean_m_s", "m/s", false, "", InJson::no, "[basins], friction: the mean speed over the release states",
+     [](const PointResult& r, int) { return V(r.basins.speed_mean_m_s); }},
+    {"speed_max_m_s", "m/s", false, "", InJson::no, "[basins], friction: the greatest mean speed over the release states",
+     [](const PointResult& r, int) { return V(r.basins.speed_max_m_s); }},
 };
 
 // Every name an enum's to_string gives (its switch is the single list; "?" past the last).

@@ -38,6 +38,9 @@ PointResult evaluate_point(const Design& design, const RunOptions& run) {
     }
     b.periodic_fraction = static_cast<double>(periodic) / static_cast<double>(census.states);
     b.chaotic_fraction = static_cast<double>(chaotic) / static_cast<double>(census.states);
+    b.speed_min_m_s = census.speed_min_m_s;
+    b.speed_mean_m_s = census.speed_mean_m_s;
+    b.speed_max_m_s = census.speed_max_m_s;
     if (top) {
       b.top_fraction = top->fraction;
       b.top_class = top->signature.motion;

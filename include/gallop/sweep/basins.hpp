@@ -64,6 +64,13 @@ struct BasinAttractor {
   double fraction = 0, fraction_stderr = 0;
   double floquet_modulus_max = std::numeric_limits<double>::quiet_NaN();  // representative's (NaN: none)
   double lyapunov = std::numeric_limits<double>::quiet_NaN();             // representative's, per point
+  // Friction: the mean forward speed (m/s) of the releases that reach it, the standard
+  // error of that mean (over the releases when two or more, else the one run's batch-means
+  // error), and its range over the releases; NaN where speed is not modelled.
+  double speed_m_s = std::numeric_limits<double>::quiet_NaN();
+  double speed_stderr_m_s = std::numeric_limits<double>::quiet_NaN();
+  double speed_min_m_s = std::numeric_limits<double>::quiet_NaN();
+  double speed_max_m_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct BasinCensus {
@@ -71,6 +78,11 @@ struct BasinCensus {
   std::vector<int> attractor;          // per state: its attractor id
   std::vector<BasinAttractor> attractors;
   double boundary_share = std::numeric_limits<double>::quiet_NaN();  // grid only
+  std::vector<double> speed_m_s;       // per state: its run's mean speed (NaN: not modelled)
+  // Over every release: the speed's mean, least and greatest (NaN: not modelled).
+  double speed_mean_m_s = std::numeric_limits<double>::quiet_NaN();
+  double speed_min_m_s = std::numeric_limits<double>::quiet_NaN();
+  double speed_max_m_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct BasinProgress {

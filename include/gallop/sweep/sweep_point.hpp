@@ -34,6 +34,10 @@ struct PointBasins {
   MotionClass top_class = MotionClass::unsettled;
   int top_period = 0;
   std::int64_t top_cycles = 0;
+  // Friction: the speed over every release, m/s (NaN: not modelled).
+  double speed_min_m_s = std::numeric_limits<double>::quiet_NaN();
+  double speed_mean_m_s = std::numeric_limits<double>::quiet_NaN();
+  double speed_max_m_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 // One point's output row: what its run gave (output_columns.hpp reads the columns from it).
