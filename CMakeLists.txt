@@ -127,6 +127,11 @@ if(GALLOP_TESTS)
   # The numbers README.md and results/README.md quote are the shipped results' (issue 14).
   add_test(NAME readme_numbers COMMAND ${CMAKE_SOURCE_DIR}/tools/plot check-readme-numbers --root ${CMAKE_SOURCE_DIR})
   set_tests_properties(readme_numbers PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 30)
+  # results/thesis/README.md's rows that need no simulation (frequencies, amplitudes),
+  # recomputed by this build's gallop: the table must not drift from the code (issue 27).
+  add_test(NAME thesis_table COMMAND ${CMAKE_SOURCE_DIR}/tools/plot thesis-table --fast
+           --check ${CMAKE_SOURCE_DIR}/results/thesis/README.md)
+  set_tests_properties(thesis_table PROPERTIES ENVIRONMENT "GALLOP=$<TARGET_FILE:gallop>" TIMEOUT 60)
   # tools/sweep_slurm.sh on a real single-node Slurm it starts itself (needs root, slurm-wlm
   # and munge; else skipped). Serial: the requeue lands mid-run and it wants both CPUs. Not
   # in the sanitizer build: it tests the script and Slurm, which that build does not change.

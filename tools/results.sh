@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerate results/, one part or all of them.
 #
-#   tools/results.sh [all | nominal | studies [NAME...] | basins | friction | compliant | speed | continuation]
+#   tools/results.sh [all | nominal | studies [NAME...] | basins | friction | compliant | speed | thesis | continuation]
 #
 #   nominal       results/nominal/: the thesis' nominal crawler (model.md s.1: 30 V at mode 1,
 #                 zeta = 0.001, feet at 8.0 and 23.1 mm) released at rest from 13.75 um at
@@ -27,6 +27,9 @@
 #                 (studies/speed_compliant_pitch_*.toml), doubled.csv and reverse.csv (tools/plot
 #                 speed-runs), speed_table.md (tools/plot speed-table) and timings.txt.
 #                 About 13 CPU-minutes (about 7 minutes on 2 free cores).
+#   thesis        results/thesis/README.md: every measurement and FEA figure of the thesis beside
+#                 gallop's, compliant (Mindlin) and rigid (tools/plot thesis-table; issue 27).
+#                 About 3 minutes on 2 cores.
 #   continuation  results/continuation/ (stable gaits near 30 V, issue 12): the branch CSV/JSON
 #                 and simulate checks of results/continuation/commands.sh (about a minute).
 #   all           every part above, in this order (the default).
@@ -53,7 +56,7 @@ gallop="${GALLOP:-$root/build/gallop}"
 threads="${THREADS:-2}"
 results="${RESULTS:-$root/results}"
 plot="$root/tools/plot"
-all_parts="nominal studies basins friction compliant speed continuation"
+all_parts="nominal studies basins friction compliant speed thesis continuation"
 all_studies="quickstart quickstart_pitch feet_nominal feet_low_drive stator_length table_limit thesis_calibrated"
 TIMEFORMAT='%R %U %S'
 
@@ -286,6 +289,13 @@ speed() {
   timing_line speed_runs "$out/.time" "$threads" >>"$timings"
   "$plot" speed-table "$out" --out "$out/speed_table.md"
   say "wrote $out"
+}
+
+thesis() {
+  mkdir -p "$results/thesis"
+  echo "== thesis" >&2
+  env GALLOP="$gallop" "$plot" thesis-table --out "$results/thesis/README.md" --threads "$threads"
+  say "wrote $results/thesis/README.md"
 }
 
 continuation() {

@@ -25,6 +25,8 @@ COMMANDS = [
     ("speed-runs", "speed_runs", (),
      "runs gallop simulate: the operating point's doubled-window checks and the reverse drive (results/speed)", None),
     ("speed-table", "speed_table", (), "results/speed/ beside the thesis' Tables 3 and 4, as Markdown", None),
+    ("thesis-table", "thesis_table", (),
+     "runs gallop: every measurement and FEA figure of the thesis beside gallop's (results/thesis/)", None),
     ("nominal-summary", "nominal_summary", (), "results/nominal/summary.csv from the nominal runs' JSON", None),
     ("lyapunov-check", "lyapunov_check", (), "a heave-only run's Lyapunov exponent recomputed from its section", None),
     ("stable-points", "table_stable_points", (),
