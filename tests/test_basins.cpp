@@ -328,7 +328,7 @@ TEST_CASE("a release grid over one whole period of the drive phase has N distinc
   CHECK(release_values(spec, 2)[1] == 6.2);
 }
 
-TEST_CASE("basins: each attractor's speed is its releases' mean, checked run by run; mu = 0 gives none of it",
+TEST_CASE("basins: each attractor's speed is its releases' mean, checked run by run, and mu = 0 gives none of it",
           "[basins][friction]") {
   // The heave-only crawler with friction at 3 V (rigid floor), released over phase x height.
   Design d;
