@@ -27,7 +27,7 @@ TEST_CASE("K = (4/3) E* sqrt(R) from the steel foot and the floor preset, or con
   CHECK(effective_modulus(170e9, 0.3, INFINITY, 0.3) == Approx(170e9 / 0.91));
 }
 
-TEST_CASE("every floor preset is a key value with sourced constants; the thesis' copper and graphite exist",
+TEST_CASE("every floor preset is a key value with sourced constants, and the thesis' copper and graphite exist",
           "[hertz][design]") {
   for (const FloorPreset& p : floor_presets) {
     INFO(p.name);
