@@ -110,6 +110,7 @@ axes = [ {key = "table.gamma", from = 1.2, to = 1.8, steps = 4},
          {key = "contact.restitution", values = [0.3, 0.5]} ]
 [fixed]
 model.kind = "table"
+table.frequency = 30000
 init.height = 1e-9
 [run]
 transient = 30
@@ -124,7 +125,8 @@ impacts = 20
   CHECK(text.rfind("# gallop sweep format=6 points=8 shard=1/1 fingerprint=", 0) == 0);
   CHECK(text.find("\n# version=" + version_of_binary() + "\n") != std::string::npos);
   CHECK(text.find("\n# study=prov_study.toml fingerprint=") != std::string::npos);
-  CHECK(text.find("\n# fixed: model.kind=table init.height=1e-09\n") != std::string::npos);
+  // Every [fixed] key, table.frequency too although 30000 is its default.
+  CHECK(text.find("\n# fixed: model.kind=table table.frequency=30000 init.height=1e-09\n") != std::string::npos);
   CHECK(text.find("\n# run: transient=30 impacts=20 max_events=0 max_periods=0 max_period=64 repeats=3 "
                   "phase_tolerance=1e-06 velocity_tolerance=1e-06 small_angle_limit=0.1\n") != std::string::npos);
   CHECK(text.find("--threads") == std::string::npos);  // nothing that differs between runs of one study

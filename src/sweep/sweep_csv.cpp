@@ -256,8 +256,18 @@ std::vector<std::string> study_notes(const Study& study) {
   const std::size_t slash = name.find_last_of('/');
   if (slash != std::string::npos) name = name.substr(slash + 1);
   notes.push_back("study=" + name + " fingerprint=" + hex(study.fingerprint));
+  // Every key the study set in [fixed], equal to its default or not, and any other key
+  // that differs from the default, in design_keys() order (element keys such as
+  // feet.positions[1] are in their list's value).
   std::string fixed = "fixed:";
-  for (const auto& [k, v] : non_default_keys(study.base)) fixed += " " + k + "=" + v;
+  std::map<std::string, std::string> differs;
+  for (auto& [k, v] : non_default_keys(study.base)) differs.emplace(k, v);
+  for (const KeyInfo& key : design_keys()) {
+    bool set = differs.count(key.name) > 0;
+    for (const auto& [name, line] : study.fixed_lines)
+      set = set || name == key.name || name.rfind(key.name + "[", 0) == 0;
+    if (set) fixed += " " + key.name + "=" + get_key(study.base, key.name);
+  }
   notes.push_back(fixed);
   std::string run = "run:";
   for (const RunOption& o : run_options()) run += std::string(" ") + o.name + "=" + o.text(study.run.simulate);
