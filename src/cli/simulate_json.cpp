@@ -10,9 +10,9 @@
 
 namespace gallop::cli {
 
-std::string friction_note(const Design& design) {
-  if (design.contact.model == ContactModel::compliant)
-    return "friction with model.pitch=true is modelled on a rigid floor only (contact.model=rigid)";
+std::string friction_note(const Design&) {
+  // friction_modelled() is false only for a pitching crawler without friction.coefficient
+  // (compliant pitch with contact.tangential=rigid is refused before any run).
   return "with model.pitch=true friction acts only where friction.coefficient is set (its moment couples into the "
          "vertical motion)";
 }
