@@ -133,3 +133,37 @@ TEST_CASE("validity: a sweep writes the ratio and the flag per point and counts 
     CHECK(row.substr(row.rfind(',') + 1) == (outside[i] ? "true" : "false"));
   }
 }
+
+TEST_CASE("validity: a shorter stator leaves the patch off the nodes and a foot near its end, and says so once each",
+          "[validity][cli]") {
+  // The nominal design: the patch is node to node (pzt.length's own definition), the feet
+  // 4.9 mm (17.5 % of L) from the nearest end.
+  Design nominal;
+  const ModelValidity v = model_validity(nominal, analyze(nominal));
+  CHECK(v.patch_node_offset_m < 1e-5);
+  CHECK(v.feet_end_margin_m == Approx(nominal.stator.length - nominal.feet.positions[1]).epsilon(1e-12));
+  CHECK_FALSE(v.patch_off_nodes());
+  CHECK_FALSE(v.foot_near_end());
+  // 25 mm with the same absolute positions: the nodes move in (free-free: at 0.224 L and
+  // 0.776 L), the patch and the feet do not.
+  Design shorter = nominal;
+  shorter.stator.length = 0.025;
+  const ModelValidity s = model_validity(shorter, analyze(shorter));
+  CHECK(s.node_left_m / shorter.stator.length == Approx(v.node_left_m / nominal.stator.length).epsilon(0.02));
+  CHECK(s.patch_off_nodes());
+  CHECK(s.foot_near_end());
+  CHECK(s.nearest_end_foot == 1);
+  const CliResult r = run_cli("simulate --json --transient 5 --impacts 5 --set stator.length=0.025");
+  REQUIRE(r.exit_code == 0);
+  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 2);
+  CHECK(r.err.find("pzt.length") != std::string::npos);
+  CHECK(r.err.find("feet.fractions") != std::string::npos);
+  const nlohmann::json j = nlohmann::json::parse(r.out)["validity"];
+  CHECK(j["patch_off_nodes"] == true);
+  CHECK(j["foot_near_end"] == true);
+  // Scaled with the length (feet as fractions, the patch node to node again): silence.
+  const CliResult scaled = run_cli("simulate --transient 5 --impacts 5 --set stator.length=0.025 --set "
+                                   "feet.fractions=0.2857,0.825 --set pzt.length=0.0138");
+  REQUIRE(scaled.exit_code == 0);
+  CHECK(scaled.err.empty());
+}

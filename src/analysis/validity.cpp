@@ -7,6 +7,32 @@
 
 namespace gallop {
 
+namespace {
+
+void geometry(const Design& design, const BeamResponse& beam, ModelValidity& v) {
+  const double length = design.stator.length;
+  v.stator_length_m = length;
+  v.patch_start_m = design.patch_start();
+  v.patch_end_m = v.patch_start_m + design.pzt.length;
+  for (const ModeInfo& m : beam.modes) {
+    if (m.kind != ModeKind::bending) continue;
+    if (m.nodes_m.size() == 2) {
+      v.node_left_m = m.nodes_m[0];
+      v.node_right_m = m.nodes_m[1];
+      v.patch_node_offset_m =
+          std::fmax(std::fabs(v.patch_start_m - v.node_left_m), std::fabs(v.patch_end_m - v.node_right_m));
+    }
+    break;  // the first bending mode only
+  }
+  for (int i = 0; i < v.feet; ++i) {
+    const double x = beam.plant.feet[static_cast<std::size_t>(i)].x_m;
+    const double margin = std::fmin(x, length - x);
+    if (v.nearest_end_foot < 0 || margin < v.feet_end_margin_m) v.nearest_end_foot = i, v.feet_end_margin_m = margin;
+  }
+}
+
+}  // namespace
+
 ModelValidity model_validity(const Design& design, const BeamResponse& beam) {
   ModelValidity v;
   const Plant& plant = beam.plant;
@@ -31,6 +57,7 @@ ModelValidity model_validity(const Design& design, const BeamResponse& beam) {
     v.amplitude_calibrated =
         v.amplitude_calibrated && at_ldv >= ldv_feet_amplitude_min_m && at_ldv <= ldv_feet_amplitude_max_m;
   }
+  if (v.crawler) geometry(design, beam, v);
   return v;
 }
 

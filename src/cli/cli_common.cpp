@@ -445,20 +445,40 @@ std::string format_double(double v) {
 }
 
 std::string validity_warning(const ModelValidity& v, const Design& design) {
-  if (!v.rigid_outside()) return "";
-  const std::string floor =
-      !std::isnan(design.contact.stiffness) ? "this floor (contact.stiffness)" : "floor.material=" + design.floor.material;
-  char text[400];
-  std::snprintf(text, sizeof text,
-                "gallop: warning: the feet's static Hertz sink on %s is %.2g of their vibration "
-                "(validity.rigid_sink_ratio, above %.2g): a rigid floor is not this device; set contact.model=compliant",
-                floor.c_str(), v.rigid_sink_ratio, rigid_sink_limit);
-  return text;
+  std::string lines;
+  char text[480];
+  if (v.rigid_outside()) {
+    const std::string floor =
+        !std::isnan(design.contact.stiffness) ? "this floor (contact.stiffness)" : "floor.material=" + design.floor.material;
+    std::snprintf(text, sizeof text,
+                  "gallop: warning: the feet's static Hertz sink on %s is %.2g of their vibration "
+                  "(validity.rigid_sink_ratio, above %.2g): a rigid floor is not this device; set contact.model=compliant\n",
+                  floor.c_str(), v.rigid_sink_ratio, rigid_sink_limit);
+    lines += text;
+  }
+  if (v.patch_off_nodes()) {
+    std::snprintf(text, sizeof text,
+                  "gallop: warning: the PZT patch (%.2f-%.2f mm) no longer spans the first bending mode's nodes "
+                  "(%.2f, %.2f mm of stator.length %.2f mm): a patch past a node drives against itself; set pzt.length "
+                  "and pzt.start to move it\n",
+                  1e3 * v.patch_start_m, 1e3 * v.patch_end_m, 1e3 * v.node_left_m, 1e3 * v.node_right_m,
+                  1e3 * v.stator_length_m);
+    lines += text;
+  }
+  if (v.foot_near_end()) {
+    std::snprintf(text, sizeof text,
+                  "gallop: warning: foot %d is %.2f mm from a stator end (under %.0f %% of stator.length %.2f mm): "
+                  "feet.positions are absolute; feet.fractions moves the feet with the length\n",
+                  v.nearest_end_foot, 1e3 * v.feet_end_margin_m, 100 * ModelValidity::foot_end_margin,
+                  1e3 * v.stator_length_m);
+    lines += text;
+  }
+  return lines;
 }
 
 void warn_outside_validity(const Design& design, const BeamResponse& beam) {
   if (const std::string w = validity_warning(model_validity(design, beam), design); !w.empty())
-    std::fprintf(stderr, "%s\n", w.c_str());
+    std::fputs(w.c_str(), stderr);
 }
 
 }  // namespace gallop::cli

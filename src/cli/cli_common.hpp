@@ -157,8 +157,9 @@ CLI::Validator integer_in(long long lo, long long hi, std::string note = "");
 // Shortest round-trip text of a double (locale independent).
 std::string format_double(double v);
 
-// One warning line when the design runs a model outside its premises (validity.hpp),
-// else ""; warn_outside_validity prints it on standard error.
+// One warning line (ending in '\n') per premise the design leaves (validity.hpp: the
+// rigid floor's sink, the patch off the nodes, a foot near an end), else "";
+// warn_outside_validity prints them on standard error.
 std::string validity_warning(const ModelValidity& validity, const Design& design);
 void warn_outside_validity(const Design& design, const BeamResponse& beam);
 

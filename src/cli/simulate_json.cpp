@@ -60,7 +60,11 @@ nlohmann::json validity_json(const ModelValidity& v, const Design& design, const
           {"contact_model", v.rigid_contact ? "rigid" : "compliant"},
           {"rigid_outside", v.rigid_outside()},
           {"small_angle_margin", std::isnan(margin) ? nlohmann::json(nullptr) : nlohmann::json(margin)},
-          {"amplitude_calibrated", v.amplitude_calibrated}};
+          {"amplitude_calibrated", v.amplitude_calibrated},
+          {"patch_node_offset_m", json_number(v.patch_node_offset_m)},
+          {"patch_off_nodes", v.patch_off_nodes()},
+          {"feet_end_margin_m", json_number(v.feet_end_margin_m)},
+          {"foot_near_end", v.foot_near_end()}};
 }
 
 nlohmann::json simulate_json(const Design& design, const BeamResponse& beam, const PointResult& point,

@@ -37,6 +37,21 @@ struct ModelValidity {
   bool amplitude_calibrated = false;
   // The rigid engine runs where its premise fails.
   bool rigid_outside() const { return crawler && rigid_contact && !(rigid_sink_ratio <= rigid_sink_limit); }
+
+  // Geometry (crawler): positions are absolute, so a changed stator.length moves neither the
+  // feet nor the patch. The patch is meant to span the first bending mode's nodes (there the
+  // bending moment changes sign, so a patch past a node drives against itself); the feet
+  // keep clear of the ends.
+  double stator_length_m = none;
+  double patch_start_m = none, patch_end_m = none;
+  double node_left_m = none, node_right_m = none;  // the first bending mode's two nodes (NaN: not two)
+  double patch_node_offset_m = none;  // the larger of |patch start - left node|, |patch end - right node|
+  int nearest_end_foot = -1;
+  double feet_end_margin_m = none;    // the smallest distance of a foot to a stator end
+  bool patch_off_nodes() const { return crawler && patch_node_offset_m > patch_node_tolerance * stator_length_m; }
+  bool foot_near_end() const { return crawler && feet_end_margin_m < foot_end_margin * stator_length_m; }
+  static constexpr double patch_node_tolerance = 0.02;  // of the length (nominal: 5e-5)
+  static constexpr double foot_end_margin = 0.10;       // of the length (nominal: 0.175)
 };
 
 ModelValidity model_validity(const Design& design, const BeamResponse& beam);
