@@ -88,6 +88,7 @@ TEST_CASE("analytic: end amplitude ~12 um and tangential motion (h/2) u'", "[bea
   // Near resonance mode 1 dominates: tangential / vertical = (h/2) U1'(x) / U1(x).
   const FreeFreeMode mode(1, d.stator.length);
   d.feet.positions = {5e-3};  // a third probe: the crawler has at most two feet
+  d.feet.count = 1;
   const auto r1 = analyze(d);
   const auto& f = r1.plant.feet[0];
   const double ratio = 0.5 * d.stator.thickness * mode.slope(5e-3) / mode.shape(5e-3);

@@ -3,6 +3,7 @@
 #include "catch_compat.hpp"
 #include <cmath>
 
+#include "gallop/beam/beam.hpp"
 #include "gallop/design/design_keys.hpp"
 #include "gallop/design/design_toml.hpp"
 #include "gallop/design/errors.hpp"
@@ -340,4 +341,24 @@ TEST_CASE("key_without_effect: keys that cannot change a design's results, and w
   CHECK(dead(compliant_table, "floor.youngs_modulus"));
   CHECK(dead(compliant_table, "stator.youngs_modulus"));
   CHECK_FALSE(dead(compliant_table, "feet.radius"));  // Hertz's premise still reads it
+}
+
+TEST_CASE("a one-foot crawler is built only when asked for (feet.count=1), never by a short list", "[design][input]") {
+  Design one;
+  set_key(one, "feet.positions", "0.008");
+  CHECK_THROWS_WITH(validate(one), gallop::test::contains_text("feet.count=1"));
+  set_key(one, "feet.count", "1");
+  CHECK_NOTHROW(validate(one));
+  CHECK(analyze(one).plant.feet.size() == 1);
+  Design two;  // feet.count=1 with the two nominal feet: the list and the count disagree
+  set_key(two, "feet.count", "1");
+  CHECK_THROWS_WITH(validate(two), gallop::test::contains_text("feet.positions"));
+  set_key(two, "feet.count", "3");
+  CHECK_THROWS_WITH(validate(two), gallop::test::contains_text("feet.count"));
+  Design fractions;  // the same rule for feet.fractions
+  set_key(fractions, "feet.fractions", "0.3");
+  CHECK_THROWS_WITH(validate(fractions), gallop::test::contains_text("feet.fractions"));
+  Design table;  // the table's one foot needs no count
+  set_key(table, "model.kind", "table");
+  CHECK_NOTHROW(validate(table));
 }

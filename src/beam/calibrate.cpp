@@ -19,6 +19,7 @@ std::string short_number(double v) {
 std::vector<double> amplitudes_at(const Design& design, std::vector<double> fractions) {
   Design d = design;
   d.feet.fractions = std::move(fractions);
+  d.feet.count = static_cast<int>(d.feet.fractions.size());  // probes, one or two
   const BeamResponse r = analyze(d);
   std::vector<double> out;
   for (const FootMotion& f : r.plant.feet) out.push_back(f.amplitude_m);

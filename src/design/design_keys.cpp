@@ -145,6 +145,8 @@ const std::vector<KeySpec>& key_specs() {
        },
        [](const Design& d) { return std::string(d.model.beam == BeamKind::analytic ? "analytic" : "fe"); }},
       GALLOP_INT_KEY("model.modes", model.modes, "-", "elastic modes summed in the steady response"),
+      GALLOP_INT_KEY("feet.count", feet.count, "-",
+                     "how many feet feet.positions (or feet.fractions) lists: 2, or 1 for a one-foot crawler"),
       GALLOP_INT_KEY("model.fe_elements", model.fe_elements, "-", "finite elements along the stator (model.beam=fe)"),
       GALLOP_DOUBLE_KEY("table.gamma", table.gamma, "-", "peak table acceleration / g (model.kind=table)"),
       GALLOP_DOUBLE_KEY("table.frequency", table.frequency, "Hz", "table vibration frequency (model.kind=table)"),
@@ -570,8 +572,12 @@ void validate(const Design& d) {
   std::vector<double> feet = d.foot_positions();
   const char* feet_key = d.feet.fractions.empty() ? "feet.positions" : "feet.fractions";
   if (d.model.kind == ModelKind::crawler) {
-    if (feet.empty() || feet.size() > 2)
-      throw InputError(feet_key, "the crawler has one or two feet, got " + std::to_string(feet.size()));
+    if (d.feet.count < 1 || d.feet.count > 2)
+      throw InputError("feet.count", std::to_string(d.feet.count) + ": the crawler has one or two feet");
+    if (feet.size() != static_cast<std::size_t>(d.feet.count))
+      throw InputError(feet_key, "lists " + std::to_string(feet.size()) + " feet, feet.count is " +
+                                     std::to_string(d.feet.count) +
+                                     (feet.size() == 1 ? " (set feet.count=1 for a one-foot crawler)" : ""));
     for (double x : feet)
       if (!(x >= 0 && x <= d.stator.length))
         throw InputError(stator_shortened && d.feet.fractions.empty() && d.feet.positions == nominal.feet.positions

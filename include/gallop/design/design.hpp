@@ -39,6 +39,7 @@ struct Patch {  // the PZT layer bonded on top of the stator
 struct Feet {
   std::vector<double> positions = {8.0e-3, 23.1e-3};  // m from the stator's end
   std::vector<double> fractions;                       // x/L; non-empty replaces positions
+  int count = 2;  // how many feet positions (or fractions) must list: 1 asks for a one-foot crawler
   double radius = 0.5e-3;                              // m, foot tip radius (compliant contact)
   // m, the foot's own height below the stator's bottom face: its tip is at depth
   // c = h/2 + height below the neutral axis and moves horizontally by c w'(x) (model.md
