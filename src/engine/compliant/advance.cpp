@@ -43,6 +43,8 @@ Advance::Advance(const K& k_, const CompliantOptions& o_, State& state_, const S
     }
   }
   seg = make_segment(k, anchor.phase, on, w, slide);
+  for (int i = 0; i < k.feet && k.mindlin; ++i)  // the state integrates D = delta - h (rhs.hpp)
+    if (on[i]) x[iD(i)] = spring_state(seg, x[iD(i)], i, 0.0, 1.0);
   t_h = horizon.phase_since(anchor);
   friction = k.friction > 0 && !k.mindlin;
   surge.x = state.body.surge / L;

@@ -277,16 +277,16 @@ void ContactPhase::switch_tangential(int foot, double t) {
   stepper.calc_state(t, xs);
   Vec x = xs;
   rhs(x, dxt_, t);
-  const TangentialMode m = switched_mode(k, a.seg, x, foot, dxt_[iJ(foot)]);
-  x[iD(foot)] = m.delta;
+  const double sn = std::sin(t), cs = std::cos(t);
+  const TangentialMode m = switched_mode(k, a.seg, x, foot, dxt_[iJ(foot)], sn, cs);
+  x[iD(foot)] = spring_state(a.seg, m.delta, foot, sn, cs);
   if (m.slide == 0 && a.seg.slide[foot] != 0)
-    a.tan.hold_at_cone(k, a.seg, foot, a.seg.slide[foot], x, std::sin(t), std::cos(t),
-                       gap_acceleration(k, a.seg, dxt_, foot, std::sin(t), std::cos(t)));
+    a.tan.hold_at_cone(k, a.seg, foot, a.seg.slide[foot], x, sn, cs, gap_acceleration(k, a.seg, dxt_, foot, sn, cs));
   a.slide[foot] = a.seg.slide[foot] = m.slide;
   a.fresh[foot] = m.fresh;
   const double dt = std::min(max_dt, stepper.current_time_step());
   stepper.initialize(x, t, dt);
-  sn0 = std::sin(t), cs0 = std::cos(t);
+  sn0 = sn, cs0 = cs;
   margins_at_start(x);
 }
 

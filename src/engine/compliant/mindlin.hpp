@@ -2,7 +2,8 @@
 // Mindlin's tangential spring on a compliant floor (docs/compliant_engine.md, "Mindlin"):
 // each indenting foot's tip is tied to its contact patch by a spring k_t (the
 // simplified Hertz-Mindlin law of the DEM codes), its force capped by Coulomb's cone
-// mu N. While the spring holds, delta' = s (the slip velocity of the tip); on the cap the
+// mu N. While the spring holds, delta' = s (the slip velocity of the tip; the state
+// integrates D = delta - h, rhs.hpp); on the cap the
 // patch slides with delta = sigma mu N / k_t. The functions whose first zero is a foot's
 // next event, and the decisions at those events.
 #include <cmath>
@@ -31,7 +32,7 @@ inline double gap_acceleration(const K& k, const Segment& s, const Vec& dx, int 
 inline double tangential_margin(const K& k, const Segment& s, const Vec& x, const Vec& dx, int i, double sn,
                                 double cs) {
   if (!s.on[i]) return std::numeric_limits<double>::infinity();
-  if (s.slide[i] == 0) return tangential_cap(k, dx[iJ(i)], i) - std::fabs(x[iD(i)]);
+  if (s.slide[i] == 0) return tangential_cap(k, dx[iJ(i)], i) - std::fabs(spring_of(s, x, i, sn, cs));
   const double cap_rate = tangential_cap(k, force_rate_of(k, s, x, i, sn, cs, gap_acceleration(k, s, dx, i, sn, cs)), i);
   return s.slide[i] * slip_of(k, s, x, i, sn, cs) - cap_rate;
 }
@@ -39,7 +40,7 @@ inline double tangential_margin(const K& k, const Segment& s, const Vec& x, cons
 // Foot i's elastic displacement: the state's while it holds, the cone's edge while it slides.
 inline double tangential_displacement(const K& k, const Segment& s, const Vec& x, int i, double sn, double cs) {
   if (!s.on[i]) return 0.0;
-  if (s.slide[i] == 0) return x[iD(i)];
+  if (s.slide[i] == 0) return spring_of(s, x, i, sn, cs);
   return s.slide[i] * tangential_cap(k, force_of(k, s, x, i, sn, cs), i);
 }
 
@@ -52,7 +53,7 @@ inline double tangential_margin_rate(const K& k, const Segment& s, const Vec& x,
   const double n_rate = force_rate_of(k, s, x, i, sn, cs, gap_accel(i));
   if (s.slide[i] == 0) {
     const double slip = slip_of(k, s, x, i, sn, cs);
-    return k.friction * n_rate / k.kt[i] - (x[iD(i)] >= 0 ? slip : -slip);
+    return k.friction * n_rate / k.kt[i] - (spring_of(s, x, i, sn, cs) >= 0 ? slip : -slip);
   }
   // slip' = X'' + h_i'' + d_i p''
   const double slip_rate = dx[iU] - (s.TS[i] * sn + s.TC[i] * cs) + k.depth[i] * dx[iQ];
@@ -95,11 +96,12 @@ inline TangentialMode onset_mode(const K& k, const Segment& s, const Vec& x, int
 
 // At the zero of foot i's margin (normal force n there): a holding spring that reached
 // the cone slides the way it is stretched; a sliding patch whose slip rate vanished holds
-// at the cone's edge, or, with no load to hold it (n = 0), slides back.
-inline TangentialMode switched_mode(const K& k, const Segment& s, const Vec& x, int i, double n) {
+// at the cone's edge, or, with no load to hold it (n = 0), slides back. sn, cs: sine
+// and cosine of the event's local time; the mode's delta is delta's, not the state's D.
+inline TangentialMode switched_mode(const K& k, const Segment& s, const Vec& x, int i, double n, double sn, double cs) {
   const double cap = tangential_cap(k, n, i);
   if (s.slide[i] == 0) {
-    const std::int8_t sigma = x[iD(i)] >= 0 ? std::int8_t{1} : std::int8_t{-1};
+    const std::int8_t sigma = spring_of(s, x, i, sn, cs) >= 0 ? std::int8_t{1} : std::int8_t{-1};
     // The cone the law checks: the spring's force against mu N, exactly at its edge here.
     return TangentialMode{sigma, sigma * cap, true};
   }

@@ -25,8 +25,9 @@ inline constexpr double two_pi = 2.0 * std::numbers::pi;
 // Dimensionless state: y, y', p, p' (p = theta lever_ref / length), then each foot's
 // contact force integrated over local time (impulse / (m length omega)); with the Mindlin
 // spring (K::mindlin) also the surge X, X', each foot's elastic tangential displacement
-// delta_i (lengths) and the local time it has slid. Without it those stay 0 (their errors
-// are 0, so the step control is as before).
+// less its tip's horizontal displacement, D_i = delta_i - h_i(t) (lengths: delta' = s
+// carries the tip's fast harmonic h_i', D' = X' + d_i theta' does not), and the local time
+// it has slid. Without it those stay 0 (their errors are 0, so the step control is as before).
 using Vec = std::array<double, 6 + 3 * max_feet>;
 inline constexpr int iY = 0, iV = 1, iP = 2, iQ = 3;
 constexpr int iJ(int i) { return 4 + i; }
@@ -76,6 +77,15 @@ inline double force_of(const K& k, const Segment& s, const Vec& x, int i, double
   return f > 0 ? f : 0.0;
 }
 
+// Tip i's horizontal displacement h_i (dimensionless) at the local time whose sine and cosine are sn, cs.
+inline double tip_of(const Segment& s, int i, double sn, double cs) { return s.TS[i] * sn + s.TC[i] * cs; }
+// Mindlin: foot i's spring displacement delta_i from the state's D_i, and back.
+inline double spring_of(const Segment& s, const Vec& x, int i, double sn, double cs) {
+  return x[iD(i)] + tip_of(s, i, sn, cs);
+}
+inline double spring_state(const Segment& s, double delta, int i, double sn, double cs) {
+  return delta - tip_of(s, i, sn, cs);
+}
 // Foot i's slip velocity (dimensionless): X' + the tip's horizontal rate + d_i theta'.
 inline double slip_of(const K& k, const Segment& s, const Vec& x, int i, double sn, double cs) {
   return x[iU] + s.TS[i] * cs - s.TC[i] * sn + k.depth[i] * x[iQ];
@@ -90,16 +100,19 @@ inline double force_rate_of(const K& k, const Segment& s, const Vec& x, int i, d
   return k.kappa * (1.5 * sq * dd * damp - d * sq * k.chi * a * s.inv_w[i]);
 }
 // Mindlin: the tangential force of foot i on the body (per unit mass), given its normal
-// force n: the spring's while it holds, Coulomb's at the cone while it slides.
-inline double tangential_force_of(const K& k, const Segment& s, const Vec& x, int i, double n) {
+// force n, at the local time whose sine and cosine are sn, cs: the spring's while it
+// holds, Coulomb's at the cone while it slides.
+inline double tangential_force_of(const K& k, const Segment& s, const Vec& x, int i, double n, double sn,
+                                  double cs) {
   if (!s.on[i]) return 0.0;
-  return s.slide[i] == 0 ? -k.kt[i] * x[iD(i)] : -s.slide[i] * k.friction * n;
+  return s.slide[i] == 0 ? -k.kt[i] * spring_of(s, x, i, sn, cs) : -s.slide[i] * k.friction * n;
 }
 
 // dx/dt at local time t: heave and pitch under gravity and the Hertz forces, and the
 // forces themselves (the impulse states); with the Mindlin spring also the surge under
-// the tangential forces, their moment, and the springs: delta_i' = s_i while holding;
-// while sliding delta_i = sigma_i mu N_i / k_t, not integrated (tangential_displacement).
+// the tangential forces, their moment, and the springs: D_i' = s_i - h_i' = X' + d_i theta'
+// while holding; while sliding delta_i = sigma_i mu N_i / k_t, not integrated
+// (tangential_displacement).
 struct Rhs {
   const K& k;
   const Segment& s;
@@ -126,7 +139,7 @@ struct Rhs {
     }
     double fx = 0;
     for (int i = 0; i < k.feet; ++i) {
-      const double ft = tangential_force_of(k, s, x, i, n[i]);
+      const double ft = tangential_force_of(k, s, x, i, n[i], sn, cs);
       fx += ft;
       fp += k.depth[i] * ft;
     }
@@ -137,7 +150,7 @@ struct Rhs {
       dx[iD(i)] = dx[iS(i)] = 0;
       if (i >= k.feet || !s.on[i]) continue;
       if (s.slide[i] == 0) {
-        dx[iD(i)] = slip_of(k, s, x, i, sn, cs);
+        dx[iD(i)] = x[iU] + k.depth[i] * x[iQ];  // slip_of less the tip's rate
       } else {
         // delta = sigma mu N / k_t, set when the foot sticks (integrating it would carry
         // N's d^(-1/2) second derivative into the step control)

@@ -164,7 +164,7 @@ void TangentCarry::saltation(const K& k, const Segment& seg, EventKind kind, int
       const double f = force_of(k, seg, xe, i, sn, cs);
       acc += f;
       torque += k.lever[i] * f;
-      if (k.mindlin) torque += k.depth[i] * tangential_force_of(k, seg, xe, i, f);
+      if (k.mindlin) torque += k.depth[i] * tangential_force_of(k, seg, xe, i, f, sn, cs);
     }
     acc += l * k.mu * torque;
     const bool clamped = !(-r > k.min_w);
