@@ -106,10 +106,10 @@ nominal() {
 
 plot_args() {
   case $1 in
-    quickstart | quickstart_pitch | thesis_calibrated) echo "--mark 30,0.6,nominal" ;;
+    quickstart | quickstart_pitch | thesis_calibrated) echo "--mark 30,0.6,nominal --log-x" ;;
     feet_nominal) echo "--mark 0.008,0.0231,nominal --period-by p" ;;
     feet_low_drive) echo "--mark 0.008,0.0231,nominal" ;;
-    stator_length) echo "--mark 0.028,30,nominal" ;;
+    stator_length) echo "--mark 0.028,30,nominal --log-y" ;;
     table_limit) echo "--table-windows" ;;
   esac
 }
@@ -217,7 +217,7 @@ basins() {
   rm -f "$results/quickstart_basins.csv.partial"
   "$gallop" sweep "$root/studies/quickstart_basins.toml" --threads "$threads" --force --quiet \
     --out "$results/quickstart_basins.csv"
-  "$plot" basins "$results/quickstart_basins.csv" --out "$results/quickstart_basins.png" \
+  "$plot" basins "$results/quickstart_basins.csv" --out "$results/quickstart_basins.png" --log-x \
     --title "nominal crawler: share of 32 releases (3-50 um, any phase) reaching a periodic motion"
   say "wrote $out and $results/quickstart_basins.csv"
 }
@@ -263,7 +263,7 @@ compliant() {
   done
   # Marks: the nominal 30 V on the Delrin preset's K (Nylon and Plexiglas sit within 8 %)
   # and on the steel preset's.
-  "$plot" map "$out/voltage_stiffness.csv" --out "$out/voltage_stiffness.png" \
+  "$plot" map "$out/voltage_stiffness.csv" --out "$out/voltage_stiffness.png" --log-x --log-y \
     --mark 30,1.034e8,"Delrin 30 V" --mark 30,3.0e9,"steel 30 V"
   "$plot" compliant-table "$out/floors.csv" --out "$out/floors_table.md"
   say "wrote $out"

@@ -1,9 +1,12 @@
-"""What every figure shares: matplotlib without a display, the palettes, axis labels,
-cell edges, marks, the provenance subtitle, the command-line options of a figure and
+"""What every figure shares: matplotlib without a display, the palettes, axis labels
+with units (lengths in mm), cell edges, marks, the study title and provenance subtitle,
+--slice of a multi-axis sweep, the command-line options of a figure, --describe and
 writing the PNG."""
+import json
 import math
 import os
 import re
+import sys
 
 import matplotlib
 
@@ -11,7 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402,F401  (the plots take pyplot from here)
 import numpy as np  # noqa: E402
 
-from .gallop import unit_of  # noqa: E402
+from .gallop import ROOT, column_unit, unit_of  # noqa: E402
 from .readers import fail  # noqa: E402
 
 # Plain-words names (with their mathtext symbol) shown before the key in axis labels.
@@ -28,6 +31,9 @@ NAMES = {
     "init.height": "release height",
     "feet.positions": "foot position",
     "feet.fractions": "foot position / length",
+    "friction.coefficient": r"friction coefficient $\mu$",
+    "init.velocity": "release velocity",
+    "init.phase": "release drive phase",
 }
 
 # One palette for the motion classes, used by every figure (map, orbit strip, one-axis
@@ -65,16 +71,139 @@ def mathtext_unit(unit):
     return re.sub(r"\^([-0-9.]+)", r"$^{\1}$", unit)
 
 
+def split_element(key, component=None):
+    """'feet.positions[1]' -> ('feet.positions', 1); a plain key keeps `component`."""
+    m = re.fullmatch(r"(.+)\[(\d+)\]", key)
+    return (m.group(1), int(m.group(2))) if m and component is None else (key, component)
+
+
+def display_scale(key):
+    """(factor, unit) an axis of design key `key` is drawn with: lengths (m) in mm, else
+    the key's unit from `gallop params --json` ('' when unknown)."""
+    unit = unit_of(key)
+    if unit == "m":
+        return 1e3, "mm"
+    return 1.0, unit
+
+
+def with_unit(text, unit):
+    """'text [unit]' ('1' and '-' are dimensionless: '[-]'), the unit in mathtext."""
+    if unit in ("1", "-"):
+        return f"{text} [-]"
+    return f"{text} [{mathtext_unit(unit)}]" if unit else text
+
+
 def label(key, unit=None, component=None):
-    """Axis label: 'name (key) [unit]', the name and unit in mathtext."""
-    unit = unit_of(key) if unit is None else unit
+    """Axis label of a design key: 'name (key) [unit]', the name and unit in mathtext
+    (unit: the drawn one, e.g. mm; default the key's). An element of feet.positions is
+    'foot i position x_i'."""
+    key, component = split_element(key, component)
+    unit = display_scale(key)[1] if unit is None else unit
     name = NAMES.get(key)
     text = key if component is None else f"{key}[{component}]"
+    if key == "feet.positions" and component is not None:
+        name = f"foot {component} position $x_{component}$"
     if name:
         text = f"{name} ({text})"
-    if unit and unit != "-":
-        text += f" [{mathtext_unit(unit)}]"
-    return text
+    return with_unit(text, unit)
+
+
+# Plain-words names of result columns for value labels (colour bars, y axes).
+COLUMN_NAMES = {
+    "speed_m_s": "mean forward speed (+x)",
+    "periodic_fraction": "share of release states reaching a periodic motion",
+}
+
+
+def column_label(name, text=None):
+    """Label of a result column: 'text (column) [unit]', the unit from `gallop columns`."""
+    return with_unit(f"{text or COLUMN_NAMES.get(name, name)} ({name})", column_unit(name))
+
+
+def study_description(meta, csv_path, axes):
+    """The study's description: the CSV's `# description:` line, else the `description`
+    of the study file the `# study=` line names (beside the CSV or in studies/) when that
+    file's axes are the CSV's; None when neither."""
+    if meta.get("description"):
+        return meta["description"]
+    name = meta.get("study")
+    if not name:
+        return None
+    try:
+        import tomllib
+    except ImportError:
+        return None
+    for d in (os.path.dirname(os.path.abspath(csv_path)), os.path.join(ROOT, "studies")):
+        path = os.path.join(d, name)
+        try:
+            with open(path, "rb") as f:
+                study = tomllib.load(f)
+        except (OSError, ValueError):
+            continue
+        keys = [a.get("key") for a in study.get("axes", []) if isinstance(a, dict)]
+        if keys == list(axes) and isinstance(study.get("description"), str):
+            return study["description"]
+    return None
+
+
+def study_title(meta, csv_path, axes, what=""):
+    """A figure's title from its study, never a path: the study's description and file
+    name (the `# study=` note), else the CSV's file name; `what` after a colon."""
+    name = meta.get("study") or os.path.basename(csv_path)
+    desc = study_description(meta, csv_path, axes)
+    head = f"{desc} ({name})" if desc else name
+    return f"{head}: {what}" if what else head
+
+
+def add_slice_arg(p):
+    p.add_argument("--slice", action="append", default=[], metavar="KEY=VALUE",
+                   help="keep the points of axis KEY at the grid value nearest VALUE (in the CSV's units, SI); "
+                        "repeatable: a sweep of more axes than the plot draws needs one per extra axis")
+
+
+def apply_slices(prog, path, axes, rows, slices, most):
+    """(axes left, rows kept, [(key, value taken)]) after each --slice KEY=VALUE (the grid
+    value nearest VALUE, said on stderr); fails naming the axes when more than `most` are
+    left, or naming the option when it is not KEY=VALUE of an axis."""
+    taken = []
+    for s in slices:
+        key, sep, want = s.partition("=")
+        if not sep or not key or not want:
+            fail(prog, f"--slice {s}: expected KEY=VALUE with KEY one of the axes ({', '.join(axes)})")
+        if key not in axes:
+            fail(prog, f"--slice {s}: {key} is not an axis of {path} left to slice (axes: {', '.join(axes)})")
+        texts = list(dict.fromkeys(r[key] for r in rows))
+        try:
+            target = float(want)
+            values = {t: float(t) for t in texts}
+            pick = min(texts, key=lambda t: (abs(values[t] - target), values[t]))
+            rows = [r for r in rows if float(r[key]) == values[pick]]
+            shown = f"{values[pick]:.10g}"
+            span = f"{len(texts)} values, {min(values.values()):g} .. {max(values.values()):g}"
+        except ValueError:  # a string axis (floor.material): the value itself
+            if want not in texts:
+                fail(prog, f"--slice {s}: {key} has no value {want} (values: {', '.join(texts)})")
+            pick, shown, span = want, want, f"{len(texts)} values"
+            rows = [r for r in rows if r[key] == pick]
+        print(f"{prog}: --slice {s}: took the nearest grid value {key}={shown} (of {span})", file=sys.stderr)
+        axes = [a for a in axes if a != key]
+        taken.append((key, pick))
+    if len(axes) > most:
+        fail(prog, f"{path}: {len(axes)} axes ({', '.join(axes)}); this plot draws at most {most}: "
+                   f"choose the others with --slice KEY=VALUE")
+    return axes, rows, taken
+
+
+def slice_text(taken):
+    """The slices of a figure, for its title: 'key = value unit, ...' (lengths in mm)."""
+    parts = []
+    for key, value in taken:
+        try:
+            fac, unit = display_scale(key)
+            parts.append(f"{key} = {float(value) * fac:g} {unit if unit not in ('-', '1') else ''}".rstrip())
+        except ValueError:
+            parts.append(f"{key} = {value}")
+    return ", ".join(parts)
 
 
 def provenance_subtitle(meta, width=110):
@@ -152,9 +281,12 @@ def draw_mark(ax, x, y, text, fx, fy=0.0):
 
 
 def add_figure_args(p, dpi=160, titles=False, mark=False, swap=False):
-    """The options every figure takes: --out PNG, --title, --dpi; optionally --mark
-    (repeatable) and --swap."""
-    p.add_argument("--out", required=True, help="PNG to write")
+    """The options every figure takes: --out PNG, --title, --dpi, --describe; optionally
+    --mark (repeatable) and --swap."""
+    p.add_argument("--out", default=None, help="PNG to write (required unless --describe)")
+    p.add_argument("--describe", action="store_true",
+                   help="print the figure's title, axis labels and scales and its legends (entries, colours, "
+                        "whether they sit outside the data) as JSON on stdout")
     if titles:
         p.add_argument("--title", action="append", default=[], help="panel title, once per CSV")
     else:
@@ -168,8 +300,68 @@ def add_figure_args(p, dpi=160, titles=False, mark=False, swap=False):
 
 
 def add_log_arg(p, axis):
-    p.add_argument(f"--log{axis}", choices=["auto", "yes", "no"], default="auto",
-                   help=f"{axis} axis on a log scale (auto: when its values are log-spaced)")
+    """--log-x (alone: yes) or --logx yes|no|auto: a log axis only when asked (auto: when
+    its values are log-spaced); default linear."""
+    p.add_argument(f"--log-{axis}", f"--log{axis}", dest=f"log{axis}", nargs="?", const="yes",
+                   choices=["auto", "yes", "no"], default="no",
+                   help=f"{axis} axis on a log scale (alone or yes; auto: when its values are log-spaced; default no)")
+
+
+def check_out(prog, a):
+    """--out is required unless --describe."""
+    if not a.out and not a.describe:
+        fail(prog, "--out PNG is required (or --describe)")
+
+
+def _colour_of(handle):
+    from matplotlib.colors import to_hex
+    for get in ("get_facecolor", "get_markerfacecolor", "get_color"):
+        if hasattr(handle, get):
+            c = getattr(handle, get)()
+            try:
+                if hasattr(c, "__len__") and len(c) and not isinstance(c, str) and hasattr(c[0], "__len__"):
+                    c = c[0]
+                return to_hex(c, keep_alpha=False)
+            except (ValueError, TypeError, IndexError):
+                continue
+    return None
+
+
+def describe(fig):
+    """What a reader sees of a figure, as a dict: its title, each axes' title, labels and
+    scales, and each legend's entries and colours, and whether it sits outside every
+    data axes (its drawn box overlaps none of them)."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    data_axes = [ax for ax in fig.axes if ax.get_label() != "<colorbar>" and ax.axison]
+    boxes = [ax.get_window_extent(renderer) for ax in data_axes]
+    out = {"title": fig._suptitle.get_text() if fig._suptitle else "", "axes": [], "legends": []}
+    for ax in fig.axes:
+        entry = {"title": ax.get_title(), "xlabel": ax.get_xlabel(), "ylabel": ax.get_ylabel(),
+                 "xscale": ax.get_xscale(), "yscale": ax.get_yscale(), "colorbar": ax.get_label() == "<colorbar>"}
+        for child in ax.get_children():  # secondary axes (a Gamma scale)
+            if child.__class__.__name__ == "SecondaryAxis":
+                entry.setdefault("secondary", []).append(child.get_xlabel() or child.get_ylabel())
+        out["axes"].append(entry)
+        if not out["title"] and ax.get_title():
+            out["title"] = ax.get_title()
+    legends = [ax.get_legend() for ax in fig.axes if ax.get_legend()] + list(fig.legends)
+    for leg in legends:
+        box = leg.get_window_extent(renderer)
+        handles = getattr(leg, "legend_handles", None) or getattr(leg, "legendHandles", [])
+        out["legends"].append({
+            "labels": [t.get_text() for t in leg.get_texts()],
+            "colours": [_colour_of(h) for h in handles],
+            "outside": not any(box.overlaps(b) for b in boxes)})
+    return out
+
+
+def finish(fig, a, prog, pad_inches=0.15):
+    """--describe: the figure's description as JSON on stdout; --out: the file."""
+    if a.out:
+        save_figure(fig, a.out, a.dpi, prog, pad_inches=pad_inches)
+    if a.describe:
+        print(json.dumps(describe(fig), indent=1))
 
 
 def save_figure(fig, path, dpi, prog, pad_inches=0.15):

@@ -71,8 +71,10 @@ _UNITS_FROM_BINARY = None
 
 
 def unit_of(key):
-    """A design key's unit: from `gallop params --json` when a binary runs, else UNITS."""
+    """A design key's unit (an element key, feet.positions[1], its list's): from `gallop
+    params --json` when a binary runs, else UNITS."""
     global _UNITS_FROM_BINARY
+    key = key.split("[", 1)[0]
     if _UNITS_FROM_BINARY is None:
         j = run_json(["params"])
         _UNITS_FROM_BINARY = {}
@@ -81,3 +83,30 @@ def unit_of(key):
                 if isinstance(k, dict) and "key" in k and "unit" in k:
                     _UNITS_FROM_BINARY[k["key"]] = k["unit"]
     return _UNITS_FROM_BINARY.get(key, UNITS.get(key, ""))
+
+
+# Units of the sweep CSV's result columns (as `gallop columns --json` prints them, "1":
+# dimensionless), the fallback of column_unit() when no binary can be run.
+COLUMN_UNITS = {
+    "period": "impacts", "cycles": "drive periods", "lyapunov": "1/section point", "floquet_modulus": "1",
+    "max_height_m": "m", "gamma_0": "1", "gamma_1": "1", "contact_fraction_0": "1", "contact_fraction_1": "1",
+    "contact_force_mean_0": "N", "contact_force_mean_1": "N", "contact_force_peak_0": "N",
+    "contact_force_peak_1": "N", "max_pitch_rad": "rad", "max_pitch_run_rad": "rad",
+    "mean_indentation_0": "m", "mean_indentation_1": "m", "speed_m_s": "m/s", "speed_stderr_m_s": "m/s",
+    "slip_fraction_0": "1", "slip_fraction_1": "1", "periodic_fraction": "1", "top_fraction": "1",
+    "chaotic_fraction": "1", "speed_min_m_s": "m/s", "speed_mean_m_s": "m/s", "speed_max_m_s": "m/s",
+}
+_COLUMN_UNITS_FROM_BINARY = None
+
+
+def column_unit(name):
+    """A sweep CSV column's unit: from `gallop columns --json` when a binary runs, else COLUMN_UNITS."""
+    global _COLUMN_UNITS_FROM_BINARY
+    if _COLUMN_UNITS_FROM_BINARY is None:
+        j = run_json(["columns"])
+        _COLUMN_UNITS_FROM_BINARY = {}
+        if isinstance(j, dict):
+            for c in j.get("columns", []):
+                if isinstance(c, dict) and "name" in c and "unit" in c:
+                    _COLUMN_UNITS_FROM_BINARY[c["name"]] = c["unit"]
+    return _COLUMN_UNITS_FROM_BINARY.get(name, COLUMN_UNITS.get(name, ""))

@@ -4,11 +4,16 @@
     tools/plot map CSV --out PNG [options]
 
 The CSV is any `gallop sweep` (or merged shards) output with two axes, or one
-list-valued axis of two components (e.g. feet.positions = [front, rear]), which
+list-valued axis of two components (e.g. feet.positions = [x0, x1]), which
 is drawn as two axes. A one-axis sweep is drawn as two strips over its axis (class,
-P/K; string values such as floor.material as categories). The first axis goes on x, the second on y (--swap
-exchanges them); an axis whose values are log-spaced is drawn on a log scale.
+P/K; string values such as floor.material as categories). A sweep of three or more
+axes is drawn at one grid value of each extra axis: --slice KEY=VALUE (repeatable;
+the nearest grid value is taken and named on stderr); without it, it is refused.
+The first axis goes on x, the second on y (--swap exchanges them); axes are linear
+unless --log-x / --log-y (or --logx auto: log when the values are log-spaced).
 Lengths in metres are drawn in mm. Points a shard did not compute stay blank.
+The title is the study's description and file name (the CSV's `# study=` note),
+never a path; --describe prints title, labels and legends as JSON.
 
 Left panel: the class column in categorical colours (legend: fraction of points).
 Right panel: periodic points coloured by their period, P impacts over K drive
@@ -55,7 +60,6 @@ for mm), "rows": the CSV rows (dicts of strings), "meta": the first-line fields}
 import argparse
 import math
 import os
-import re
 from types import SimpleNamespace
 
 import numpy as np
@@ -66,7 +70,7 @@ from matplotlib.patches import Patch
 from . import figure as fg
 from . import readers as rd
 from .figure import CLASS_COLOURS, CLASS_ORDER, NOT_PERIODIC, OTHER_PERIODIC, PERIOD_COLOURS, cell_edges, plt
-from .gallop import run_json, unit_of
+from .gallop import run_json
 
 PROG = "tools/plot map"
 CLASS_LABELS = {"out_of_model": "out_of_model (pitch past the small-angle bound)"}
@@ -78,12 +82,7 @@ def pct(f):
     return f"{100 * f:.1f}%" if f == 0 or f >= 0.001 else f"{100 * f:.2g}%"
 
 
-def display_scale(key):
-    """(factor, unit) to draw an axis with: metres -> mm, else as is."""
-    unit = unit_of(key)
-    if unit == "m":
-        return 1e3, "mm"
-    return 1.0, unit
+display_scale = fg.display_scale
 
 
 def axis_columns(axes, rows, path):
@@ -182,7 +181,7 @@ def gamma_lines(rows, key, vals, other):
     return out or None
 
 
-def categorical_strips(a, meta, key, vals, rows):
+def categorical_strips(a, meta, key, vals, rows, taken=()):
     """A one-axis sweep: the class and the P/K of every value, as two strips over the axis."""
     numeric = all(isinstance(v, float) for v in vals)
     n = len(rows)
@@ -239,11 +238,12 @@ def categorical_strips(a, meta, key, vals, rows):
                ncol=1 if len(h1) <= 4 else 2)
     ax2.legend(handles=h2, loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8, frameon=False,
                ncol=1 if len(h2) <= 4 else 2)
-    name = meta.get("study") or os.path.basename(a.csv)
     sub = "" if a.title else fg.provenance_subtitle(meta)
-    fig.suptitle((a.title or f"{name}: {n} points, one axis") + (f"\n{sub}" if sub else ""), fontsize=11)
+    at = f" at {fg.slice_text(taken)}" if taken else ""
+    fig.suptitle((a.title or fg.study_title(meta, a.csv, a.axes, f"{n} points, one axis{at}")) +
+                 (f"\n{sub}" if sub else ""), fontsize=11)
     fig.tight_layout()
-    fg.save_figure(fig, a.out, a.dpi, PROG)
+    fg.finish(fig, a, PROG)
     return 0
 
 
@@ -313,14 +313,9 @@ def map_grid(a, cols, rows):
     the cell edges and centres (display units); and the class grid with its classes."""
     (xkey, xcomp, xv), (ykey, ycomp, yv) = cols
 
-    def element(key, comp):
-        """An axis over one element of a list key (feet.positions[1]): the key and index."""
-        m = re.fullmatch(r"(.+)\[(\d+)\]", key)
-        return (m.group(1), int(m.group(2))) if m and comp is None else (key, comp)
-
     g = SimpleNamespace(xv=xv, yv=yv)
-    g.xkey, g.xcomp = element(xkey, xcomp)
-    g.ykey, g.ycomp = element(ykey, ycomp)
+    g.xkey, g.xcomp = fg.split_element(xkey, xcomp)
+    g.ykey, g.ycomp = fg.split_element(ykey, ycomp)
     g.xfac, g.xunit = display_scale(g.xkey)
     g.yfac, g.yunit = display_scale(g.ykey)
     g.xs, g.ys = sorted(set(xv)), sorted(set(yv))
@@ -372,13 +367,7 @@ def draw_panels(a, g, rows):
                    norm=BoundaryNorm(np.arange(len(pcols) + 1) - 0.5, len(pcols)), shading="flat")
 
     def axis_label(key, comp, unit, override):
-        if override:
-            return override
-        text = fg.label(key, unit=unit, component=comp)
-        if key == "feet.positions" and comp is not None:
-            text = f"{'front' if comp == 0 else 'rear'} foot position $x_{comp}$ ({key}[{comp}])" + \
-                (f" [{fg.mathtext_unit(unit)}]" if unit else "")
-        return text
+        return override or fg.label(key, unit=unit, component=comp)
 
     for ax in (ax1, ax2):
         if g.xlog:
@@ -540,7 +529,9 @@ def main(argv):
                    help="a gallop continue --vary2 curve CSV to draw over both panels (repeatable)")
     p.add_argument("--overlay", default=None, metavar="FILE.py",
                    help="module with overlay(ax, info), called for each panel")
+    fg.add_slice_arg(p)
     a = p.parse_args(argv)
+    fg.check_out(PROG, a)
 
     try:
         meta, axes, rows = rd.read_sweep(a.csv)
@@ -548,9 +539,11 @@ def main(argv):
         rd.fail(PROG, str(e))
     if not rows:
         rd.fail(PROG, f"{a.csv}: no data rows")
+    a.axes = axes  # the CSV's, for the study's description
+    axes, rows, taken = fg.apply_slices(PROG, a.csv, axes, rows, a.slice, 2)
     cols = axis_columns(axes, rows, a.csv)
     if len(cols) == 1:
-        return categorical_strips(a, meta, cols[0][0], cols[0][2], rows)
+        return categorical_strips(a, meta, cols[0][0], cols[0][2], rows, taken)
     if a.swap:
         cols = cols[::-1]
     g = map_grid(a, cols, rows)
@@ -588,10 +581,11 @@ def main(argv):
                   ncol=3 if len(extra) < 2 else 2, fontsize=8.5, frameon=False)
     axs[1].legend(handles=h2, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, fontsize=8.5, frameon=False)
     shard = meta.get("shard", "1/1")
-    name = meta.get("study") or os.path.basename(a.csv)
-    title = a.title or f"{name}: {len(rows)} points" + ("" if shard == "1/1" else f" (shard {shard})")
+    what = f"{len(rows)} points" + ("" if shard == "1/1" else f" (shard {shard})") + \
+        (f" at {fg.slice_text(taken)}" if taken else "")
+    title = a.title or fg.study_title(meta, a.csv, a.axes, what)
     sub = "" if a.title else fg.provenance_subtitle(meta)
     fig.suptitle(title + (f"\n{sub}" if sub else ""), fontsize=None if not sub else 11)
     fig.tight_layout()
-    fg.save_figure(fig, a.out, a.dpi, PROG)
+    fg.finish(fig, a, PROG)
     return 0

@@ -38,6 +38,7 @@ def main(argv):
     p.add_argument("--vlog", action="store_true", help="velocity panel: |velocity| on a log scale")
     p.add_argument("--size", type=float, default=None, help="marker size (default from the point count)")
     a = p.parse_args(argv)
+    fg.check_out(PROG, a)
     panels = [x.strip() for x in a.panels.split(",") if x.strip()]
     if not panels or any(x not in ("phase", "velocity") for x in panels):
         rd.fail(PROG, f"--panels {a.panels}: expected phase, velocity or phase,velocity")
@@ -128,6 +129,6 @@ def main(argv):
     fig.suptitle(a.title or f"{os.path.basename(a.csv)}: {len(uniq)} values, {n} section points" +
                  (f"\n{sub}" if sub else ""))
     fig.tight_layout()
-    fg.save_figure(fig, a.out, a.dpi, PROG)
+    fg.finish(fig, a, PROG)
     return 0
 

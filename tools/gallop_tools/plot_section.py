@@ -56,6 +56,7 @@ def main(argv):
     ap.add_argument("--vlog", action="store_true", help="impact speed on a log scale")
     ap.add_argument("--columns", type=int, default=0, help="panels per row (default: up to 3)")
     a = ap.parse_args(argv)
+    fg.check_out(PROG, a)
     if a.title and len(a.title) != len(a.csv):
         rd.fail(PROG, f"--title: given {len(a.title)} times for {len(a.csv)} CSV files")
     if not a.out.endswith(".png"):
@@ -84,5 +85,5 @@ def main(argv):
     for k in range(n, rows * cols):
         axes[k // cols][k % cols].axis("off")
     fig.tight_layout()
-    fg.save_figure(fig, a.out, a.dpi, PROG)
+    fg.finish(fig, a, PROG)
     return 0
