@@ -6,7 +6,7 @@ import sys
 # name, module, what the interpreter must import, one line of help (and, for the plots, an example)
 COMMANDS = [
     ("map", "plot_map", ("matplotlib", "numpy"), "a gallop sweep CSV: motion class and P/K over its one or two axes",
-     "tools/plot map results/quickstart.csv --out map.png [--mark X,Y[,LABEL]] [--title TEXT]"),
+     "tools/plot map results/quickstart.csv --out map.png --log-x [--mark X,Y[,LABEL]] [--slice KEY=VALUE]"),
     ("orbit", "plot_orbit", ("matplotlib", "numpy"), "a gallop orbit CSV: bifurcation diagram with a class strip",
      "tools/plot orbit orbit.csv --key table.gamma --out orbit.png"),
     ("section", "plot_section", ("matplotlib",), "gallop simulate --section CSV(s): impact phase against impact speed",
@@ -16,7 +16,7 @@ COMMANDS = [
      "tools/plot basins results/basins/table_census.csv --out basins.png"),
     ("speed", "plot_speed", ("matplotlib", "numpy"),
      "a gallop sweep CSV (format 5): forward speed over its axes, periodic points marked",
-     "tools/plot speed results/friction/speed_feet.csv --out speed.png"),
+     "tools/plot speed results/friction/speed_feet.csv --out speed.png [--slice KEY=VALUE] [--describe]"),
     ("summary", "summarize_sweep", (), "class fractions and commonest periods of sweep CSVs, as Markdown", None),
     ("compliant-table", "compliant_table", (), "results/compliant/floors.csv beside the thesis' tables, as Markdown",
      None),
@@ -50,7 +50,9 @@ def usage():
               "Runs with a Python that has what the command needs (matplotlib for the plots, numpy or",
               "scipy for the checks, the standard library for the rest): $GALLOP_PYTHON if set, else",
               "/usr/bin/python3, python3 or python, the first that has it. PNGs are 160 dpi (basins 150)",
-              "unless --dpi says otherwise. Commands that run gallop use $GALLOP, else build/gallop."]
+              "unless --dpi says otherwise; axes are linear unless --log-x / --log-y; a sweep of more axes",
+              "than a plot draws needs --slice KEY=VALUE per extra axis; --describe prints a figure's title,",
+              "labels and legends as JSON. Commands that run gallop use $GALLOP, else build/gallop."]
     return "\n".join(lines)
 
 
