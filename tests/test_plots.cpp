@@ -147,14 +147,14 @@ TEST_CASE("tools/plot: axis labels carry units, the title is the study's, legend
   REQUIRE(plot("speed " + csv + " --slice friction.coefficient=0.3 --log-x --describe", out, err) == 0);
   CHECK(nlohmann::json::parse(out)["axes"][0]["xscale"] == "log");
 
-  // The map of the same slice, and the CSV moved away from its study (no description to
-  // read): the study's file name, still no path.
+  // The map of the same slice, and the CSV moved away from its study: the CSV's own
+  // `# description:` note still titles it, and still no path.
   std::filesystem::create_directories(dir + "/elsewhere");
   std::filesystem::copy_file(csv, dir + "/elsewhere/moved.csv");
   REQUIRE(plot("map " + dir + "/elsewhere/moved.csv --slice friction.coefficient=0.3 --describe", out, err) == 0);
   d = nlohmann::json::parse(out);
   check_units(d);
-  CHECK(d["title"].get<std::string>().find("plot3.toml: 9 points") == 0);
+  CHECK(d["title"].get<std::string>().find("three-axis plot study (plot3.toml): 9 points") == 0);
   CHECK(d["title"].get<std::string>().find(dir) == std::string::npos);
   for (const auto& leg : d["legends"]) CHECK(leg["outside"] == true);
 }

@@ -106,6 +106,7 @@ TEST_CASE("provenance: a sweep CSV records version, study, fixed keys and run op
           "[provenance][sweep]") {
   const std::string dir = scratch_dir();
   write_file(dir + "/prov_study.toml", R"(
+description = "provenance probe"
 axes = [ {key = "table.gamma", from = 1.2, to = 1.8, steps = 4},
          {key = "contact.restitution", values = [0.3, 0.5]} ]
 [fixed]
@@ -125,6 +126,7 @@ impacts = 20
   CHECK(text.rfind("# gallop sweep format=6 points=8 shard=1/1 fingerprint=", 0) == 0);
   CHECK(text.find("\n# version=" + version_of_binary() + "\n") != std::string::npos);
   CHECK(text.find("\n# study=prov_study.toml fingerprint=") != std::string::npos);
+  CHECK(text.find("\n# description: provenance probe\n") != std::string::npos);
   // Every [fixed] key, table.frequency too although 30000 is its default.
   CHECK(text.find("\n# fixed: model.kind=table table.frequency=30000 init.height=1e-09\n") != std::string::npos);
   CHECK(text.find("\n# run: transient=30 impacts=20 max_events=0 max_periods=0 max_period=64 repeats=3 "

@@ -256,6 +256,7 @@ std::vector<std::string> study_notes(const Study& study) {
   const std::size_t slash = name.find_last_of('/');
   if (slash != std::string::npos) name = name.substr(slash + 1);
   notes.push_back("study=" + name + " fingerprint=" + hex(study.fingerprint));
+  if (!study.description.empty()) notes.push_back("description: " + study.description);  // plot titles
   // Every key the study set in [fixed], equal to its default or not, and any other key
   // that differs from the default, in design_keys() order (element keys such as
   // feet.positions[1] are in their list's value).
