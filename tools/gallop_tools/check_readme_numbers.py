@@ -335,6 +335,17 @@ def check_commands(c, root):
     c.quoted("results/README.md", "gallop orbit {} --out results/orbit_table_e0.5.csv", orbit)
 
 
+def check_pitch_speeds(c, root):
+    """README's "With pitch" table: every row of results/friction/pitch_speeds.md (made by
+    tools/plot friction-tables) verbatim."""
+    with open(os.path.join(root, "results", "friction", "pitch_speeds.md"), encoding="utf-8") as f:
+        rows = [line.strip() for line in f if line.startswith("| ") and "V |" in line]
+    if not rows:
+        raise ValueError("results/friction/pitch_speeds.md has no table rows")
+    for row in rows:
+        c.quoted("README.md", row.replace("{", "{{").replace("}", "}}"), why="results/friction/pitch_speeds.md")
+
+
 def main(argv):
     ap = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0])
     ap.add_argument("--root", default=ROOT, help="the checkout whose READMEs and results/ are compared (default: this one)")
@@ -343,7 +354,7 @@ def main(argv):
     c = Checker(a.root, a.verbose)
     try:
         for check in (check_quickstart, check_pitch, check_feet, check_stator, check_table, check_nominal,
-                      check_compliant, check_speed, check_timings, check_commands):
+                      check_compliant, check_speed, check_pitch_speeds, check_timings, check_commands):
             check(c, a.root)
     except (OSError, ValueError, KeyError, AttributeError, IndexError, rd.InputError) as e:
         print(f"check_readme_numbers: cannot recompute ({type(e).__name__}: {e})", file=sys.stderr)

@@ -11,8 +11,9 @@ coupled in; friction.coefficient set to the floor's mu, which a pitching body ne
 the reverse drive (the FE frame's first
 extensional mode, drive.mode = 3, with the thesis' reverse damping 0.000466, and the
 analytic beam's mode 2 for contrast). Writes thesis_tables.csv (every run) and
-thesis_tables.md (the tables side by side). Deterministic: the same binary gives the
-same files.
+thesis_tables.md (the tables side by side), and pitch_speeds.md (README's "With pitch"
+table: heave + pitch at 30 / 10 / 3 V, mu 0.25 / 0.30 / 0.50, e = 0.5, calibrated).
+Deterministic: the same binary gives the same files.
 """
 import argparse
 import csv
@@ -128,5 +129,34 @@ def main(argv):
             f.write(f"| {what} | {beam}, {mode}{', zeta ' + zeta if zeta else ''} | {m['frequency_hz'] / 1e3:.2f} | "
                     f"{c['gamma_0']:.3g} / {c['gamma_1']:.3g} (calibrated) | {c['speed']:.4g} +/- {c['stderr']:.2g} | "
                     f"{m['speed']:.4g} +/- {m['stderr']:.2g} | {thesis} |\n")
-    print(f"{PROG}: wrote {a.out_dir}/thesis_tables.csv and thesis_tables.md ({len(rows)} runs)")
+    pitch_table(exe, os.path.join(a.out_dir, "pitch_speeds.md"))
+    print(f"{PROG}: wrote {a.out_dir}/thesis_tables.csv, thesis_tables.md ({len(rows)} runs) and pitch_speeds.md")
     return 0
+
+
+PITCH_MU = ("0.25", "0.30", "0.50")
+
+
+def pitch_row(exe, volts):
+    """One row of README's "With pitch" table: heave + pitch on the rigid floor, the
+    calibrated amplitude, the default release, e = 0.5, each mu."""
+    cells, classes, pitch = [], set(), []
+    for mu in PITCH_MU:
+        j = simulate(exe, [f"drive.amplitude_scale={CALIBRATED}", f"drive.voltage={volts}", "model.pitch=true",
+                           f"friction.coefficient={mu}", "contact.restitution=0.5"])
+        cells.append(f"{j['speed_m_s']:.2g} +/- {j['speed_stderr_m_s']:.1g}")
+        classes.add(j["class"])
+        pitch.append(j["max_pitch_run_rad"])
+    lo, hi = min(pitch), max(pitch)
+    span = f"{lo:.2g} rad" if f"{lo:.2g}" == f"{hi:.2g}" else f"{lo:.2g}-{hi:.2g} rad"
+    return f"| {volts} V | " + " | ".join(cells) + f" | {', '.join(sorted(classes))}, {span} |"
+
+
+def pitch_table(exe, path):
+    """README's "With pitch" table (checked there by tools/plot check-readme-numbers)."""
+    lines = ["| drive | mu = 0.25 | mu = 0.30 | mu = 0.50 | class, largest pitch |", "|---|---|---|---|---|"]
+    lines += [pitch_row(exe, v) for v in ("30", "10", "3")]
+    with open(path, "w") as f:
+        f.write("<!-- made by tools/plot friction-tables: heave + pitch, rigid floor, drive.amplitude_scale "
+                f"{CALIBRATED}, default release, e = 0.5, {' '.join(RUN)}; speeds in m/s -->\n")
+        f.write("\n".join(lines) + "\n")
