@@ -67,22 +67,27 @@ UNITS = {
     "floor.youngs_modulus": "Pa", "floor.poisson": "-",
     "init.height": "m", "init.velocity": "m/s", "init.pitch": "rad", "init.pitch_rate": "rad/s",
 }
-_UNITS_FROM_BINARY = None
+_BINARY_UNITS = {}  # command -> {name: unit}, read once per process
+
+
+def _units_from_binary(command, list_field, name_field):
+    """{name: unit} from `gallop COMMAND --json`'s list `list_field` (empty without a binary)."""
+    if command not in _BINARY_UNITS:
+        j = run_json([command])
+        table = {}
+        if isinstance(j, dict):
+            for item in j.get(list_field, []):
+                if isinstance(item, dict) and name_field in item and "unit" in item:
+                    table[item[name_field]] = item["unit"]
+        _BINARY_UNITS[command] = table
+    return _BINARY_UNITS[command]
 
 
 def unit_of(key):
     """A design key's unit (an element key, feet.positions[1], its list's): from `gallop
     params --json` when a binary runs, else UNITS."""
-    global _UNITS_FROM_BINARY
     key = key.split("[", 1)[0]
-    if _UNITS_FROM_BINARY is None:
-        j = run_json(["params"])
-        _UNITS_FROM_BINARY = {}
-        if isinstance(j, dict):
-            for k in j.get("keys", []):
-                if isinstance(k, dict) and "key" in k and "unit" in k:
-                    _UNITS_FROM_BINARY[k["key"]] = k["unit"]
-    return _UNITS_FROM_BINARY.get(key, UNITS.get(key, ""))
+    return _units_from_binary("params", "keys", "key").get(key, UNITS.get(key, ""))
 
 
 # Units of the sweep CSV's result columns (as `gallop columns --json` prints them, "1":
@@ -95,18 +100,10 @@ COLUMN_UNITS = {
     "mean_indentation_0": "m", "mean_indentation_1": "m", "speed_m_s": "m/s", "speed_stderr_m_s": "m/s",
     "slip_fraction_0": "1", "slip_fraction_1": "1", "periodic_fraction": "1", "top_fraction": "1",
     "chaotic_fraction": "1", "speed_min_m_s": "m/s", "speed_mean_m_s": "m/s", "speed_max_m_s": "m/s",
+    "rigid_sink_ratio": "1",
 }
-_COLUMN_UNITS_FROM_BINARY = None
 
 
 def column_unit(name):
     """A sweep CSV column's unit: from `gallop columns --json` when a binary runs, else COLUMN_UNITS."""
-    global _COLUMN_UNITS_FROM_BINARY
-    if _COLUMN_UNITS_FROM_BINARY is None:
-        j = run_json(["columns"])
-        _COLUMN_UNITS_FROM_BINARY = {}
-        if isinstance(j, dict):
-            for c in j.get("columns", []):
-                if isinstance(c, dict) and "name" in c and "unit" in c:
-                    _COLUMN_UNITS_FROM_BINARY[c["name"]] = c["unit"]
-    return _COLUMN_UNITS_FROM_BINARY.get(name, COLUMN_UNITS.get(name, ""))
+    return _units_from_binary("columns", "columns", "name").get(name, COLUMN_UNITS.get(name, ""))
