@@ -100,6 +100,11 @@ if(GALLOP_TESTS)
     GALLOP_CMAKE_COMMAND="${CMAKE_COMMAND}"
     GALLOP_PROJECT_VERSION="${PROJECT_VERSION}")
   add_dependencies(gallop_tests gallop)
+  # The sanitizer job checks the library, which keeps its -O1; the tests' own code is set-up
+  # and assertions, and at -O0 it compiles in half the time (CI stays well under 20 min).
+  if(GALLOP_SANITIZE)
+    target_compile_options(gallop_tests PRIVATE -O0)
+  endif()
   catch_discover_tests(gallop_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
   # Layering is enforced by the build: the same probe build against gallop_engine fails
   # on an analysis header and succeeds on its own and lower layers' headers.
