@@ -52,6 +52,13 @@ inline std::string gallop_binary() {
   return env && *env ? env : GALLOP_BINARY;
 }
 
+// The thesis' Paper I model as a --config (studies/designs/thesis_paper1.toml): the tool's
+// default design is the device; tests written against the Paper I model put this right
+// after the subcommand, `run_cli("simulate" + paper1() + " --set ...")`.
+inline std::string paper1() {
+  return std::string(" --config ") + GALLOP_SOURCE_DIR + "/studies/designs/thesis_paper1.toml";
+}
+
 // `args` is passed to /bin/sh, so quote as in a shell.
 inline CliResult run_cli(const std::string& args) {
   static int counter = 0;

@@ -21,9 +21,9 @@ namespace fs = std::filesystem;
 namespace {
 
 
-const char* tiny_study = "axes = [ {key = \"table.gamma\", values = [2, 2.5]} ]\n[fixed]\nmodel.kind = \"table\"\n"
+const char* tiny_study = "base = \"thesis_paper1\"\naxes = [ {key = \"table.gamma\", values = [2, 2.5]} ]\n[fixed]\nmodel.kind = \"table\"\n"
                          "init.height = 1e-7\n[run]\ntransient = 5\nimpacts = 5\n";
-const char* other_study = "axes = [ {key = \"table.gamma\", values = [2, 3]} ]\n[fixed]\nmodel.kind = \"table\"\n"
+const char* other_study = "base = \"thesis_paper1\"\naxes = [ {key = \"table.gamma\", values = [2, 3]} ]\n[fixed]\nmodel.kind = \"table\"\n"
                           "init.height = 1e-7\n[run]\ntransient = 5\nimpacts = 5\n";
 
 // A command that writes one file: its arguments with that file as TARGET (other outputs

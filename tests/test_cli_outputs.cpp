@@ -33,9 +33,9 @@ mode_t file_type(const std::string& path) {
 
 const char* quick_simulate = "simulate --set model.kind=table --set table.gamma=2 --transient 5 --impacts 5";
 
-const char* tiny_study = "axes = [ {key = \"table.gamma\", values = [2, 2.5]} ]\n[fixed]\nmodel.kind = \"table\"\n"
+const char* tiny_study = "base = \"thesis_paper1\"\naxes = [ {key = \"table.gamma\", values = [2, 2.5]} ]\n[fixed]\nmodel.kind = \"table\"\n"
                          "init.height = 1e-7\n[run]\ntransient = 5\nimpacts = 5\n";
-const char* other_study = "axes = [ {key = \"table.gamma\", values = [2, 3]} ]\n[fixed]\nmodel.kind = \"table\"\n"
+const char* other_study = "base = \"thesis_paper1\"\naxes = [ {key = \"table.gamma\", values = [2, 3]} ]\n[fixed]\nmodel.kind = \"table\"\n"
                           "init.height = 1e-7\n[run]\ntransient = 5\nimpacts = 5\n";
 
 // Reads everything written into a FIFO while a command runs: holds a reader and a spare

@@ -17,6 +17,7 @@ namespace fs = std::filesystem;
 namespace {
 
 const char* small_table_study = R"(
+base = "thesis_paper1"
 axes = [ {key = "table.gamma", from = 1.2, to = 5, steps = 8},
          {key = "contact.restitution", values = [0.3, 0.5, 0.8]} ]
 [fixed]
@@ -28,7 +29,7 @@ impacts = 50
 )";
 
 // Parses, so the scripts submit it, but every sweep of it stops at its grid check (exit 2).
-const char* grid_fails_study = "axes = [ {key = \"stator.density\", values = [1e-300]} ]\n";
+const char* grid_fails_study = "base = \"thesis_paper1\"\naxes = [ {key = \"stator.density\", values = [1e-300]} ]\n";
 
 std::string scratch(const std::string& name) { return scratch_dir() + "/cluster_" + name; }
 
@@ -168,7 +169,7 @@ TEST_CASE("cluster scripts check N, the study, OUT and their options before runn
   fs::create_directories(dir + "/folder");
   const std::string study = dir + "/s.toml", out = dir + "/o.csv";
   write_file(study, small_table_study);
-  write_file(dir + "/bad.toml", "axes = [ {key = \"table.gama\", values = [2]} ]\n");
+  write_file(dir + "/bad.toml", "base = \"thesis_paper1\"\naxes = [ {key = \"table.gama\", values = [2]} ]\n");
   write_file(dir + "/s{.}.toml", small_table_study);
   const std::string state = dir + "/state", jobs = dir + "/jobs.log", log = dir + "/err.log";
   const std::string env = slurm_env(state) + "PATH=" + std::string(GALLOP_SOURCE_DIR) +

@@ -21,6 +21,7 @@ namespace fs = std::filesystem;
 namespace {
 
 const char* table_study = R"(
+base = "thesis_paper1"
 axes = [ {key = "table.gamma", values = [1, 2, 3.3]},
          {key = "contact.restitution", values = [0.3, 0.5]} ]
 [fixed]

@@ -57,6 +57,7 @@ std::size_t at(const std::vector<std::string>& header, const std::string& name) 
 }
 
 const char* crawler_study = R"(
+base = "thesis_paper1"
 axes = [ {key = "contact.model", values = ["rigid", "compliant"]},
          {key = "feet.positions[1]", values = [0.0231]} ]
 [fixed]
@@ -97,6 +98,7 @@ TEST_CASE("columns: a per-foot column has max_feet fields, foot 0 first, empty b
           "[columns]") {
   const Study crawler = parse_study(crawler_study, "crawler.toml");
   const Study table = parse_study(R"(
+base = "thesis_paper1"
 axes = [ {key = "table.gamma", values = [3.0]} ]
 [fixed]
 model.kind = "table"
@@ -180,9 +182,9 @@ TEST_CASE("columns: gallop columns lists a study's header, and simulate --json h
 
   // Every JSON key the listing names is in simulate --json (mean_indentation_m: compliant only).
   const nlohmann::json rigid =
-      nlohmann::json::parse(run_cli("simulate --set friction.coefficient=0.3 --transient 30 --impacts 30 --json").out);
+      nlohmann::json::parse(run_cli("simulate" + paper1() + " --set friction.coefficient=0.3 --transient 30 --impacts 30 --json").out);
   const nlohmann::json compliant =
-      nlohmann::json::parse(run_cli("simulate --set contact.model=compliant --set model.pitch=true --transient 30 --impacts 30 --json").out);
+      nlohmann::json::parse(run_cli("simulate" + paper1() + " --set contact.model=compliant --set model.pitch=true --transient 30 --impacts 30 --json").out);
   int keys = 0;
   for (const auto& c : columns) {
     if (!c.contains("json")) continue;

@@ -37,6 +37,7 @@ int plot(const std::string& args, std::string& out, std::string& err) {
 // Three axes, the crawler with friction (a speed column), short runs: 18 points in well
 // under a second. drive.voltage is log-spaced (0.5, 1, 2): drawn linear unless asked.
 const char* three_axis_study = R"(description = "three-axis plot study"
+base = "thesis_paper1"
 axes = [ {key = "drive.voltage", values = [0.5, 1, 2]},
          {key = "friction.coefficient", values = [0.2, 0.3]},
          {key = "feet.positions[0]", values = [0.007, 0.008, 0.009]} ]

@@ -28,6 +28,7 @@ CliResult run_with_interval(const std::string& interval, const std::string& args
 }
 
 const char* study = R"(
+base = "thesis_paper1"
 axes = [ {key = "table.gamma", from = 1.2, to = 3.8, steps = 40},
          {key = "contact.restitution", values = [0.3, 0.5]} ]
 [fixed]

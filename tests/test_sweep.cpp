@@ -62,6 +62,7 @@ PointResult fake_point(const Design& d, const RunOptions&) {
 }
 
 const char* fake_study_text = R"(
+base = "thesis_paper1"
 axes = [ {key = "drive.voltage", from = 5, to = 60, steps = 37},
          {key = "contact.restitution", values = [0.3, 0.45, 0.6, 0.75, 0.9, 0.1, 0.2, 0.35, 0.5, 0.65, 0.8]} ]
 )";
@@ -84,6 +85,7 @@ std::string whole_file(const Study& s, int threads = 1) {
 
 const char* table_study = R"(
 # the bouncing-ball table limit: fast points, a mix of classes
+base = "thesis_paper1"
 axes = [ {key = "table.gamma", from = 1.2, to = 6, steps = 20},
          {key = "contact.restitution", from = 0.3, to = 0.85, steps = 10} ]
 [fixed]
@@ -96,6 +98,7 @@ impacts = 100
 
 // Big enough that a kill after a few rows lands in the middle (~0.4 s on one thread).
 const char* slow_study = R"(
+base = "thesis_paper1"
 axes = [ {key = "table.gamma", from = 1.2, to = 6, steps = 40},
          {key = "contact.restitution", from = 0.3, to = 0.85, steps = 25} ]
 [fixed]
@@ -359,6 +362,7 @@ TEST_CASE("sweep: a point that throws is a failed row and the sweep goes on", "[
 
 TEST_CASE("sweep: the header names every column and contact.model=compliant sweeps like any key", "[sweep]") {
   const Study s = parse_study(R"(
+base = "thesis_paper1"
 axes = [ {key = "contact.model", values = ["rigid", "compliant"]},
          {key = "floor.material", values = ["delrin", "plexiglas"]} ]
 [run]
@@ -436,6 +440,7 @@ impacts = 60
 
 TEST_CASE("sweep: a partial file cut at any byte resumes to the same bytes", "[sweep]") {
   const Study s = parse_study(R"(
+base = "thesis_paper1"
 axes = [ {key = "drive.voltage", from = 5, to = 60, steps = 6},
          {key = "contact.restitution", values = [0.3, 0.6, 0.9]} ]
 )",
@@ -514,6 +519,7 @@ TEST_CASE("sweep: memory stays flat as the grid grows", "[sweep]") {
   // 200,000 points through the whole machinery (validation, generation, ordering,
   // formatting); the rows are counted and dropped as a file writer would.
   const Study s = parse_study(R"(
+base = "thesis_paper1"
 axes = [ {key = "drive.voltage", from = 1, to = 60, steps = 500},
          {key = "contact.restitution", from = 0.1, to = 0.9, steps = 400} ]
 )",
@@ -655,31 +661,31 @@ TEST_CASE("sweep cli: SIGINT keeps the finished points, says how to resume, and 
 }
 
 TEST_CASE("sweep cli: bad study files exit 2 naming the culprit and leave the output untouched", "[sweep][cli][input]") {
-  const std::string axis = "axes = [ {key=\"table.gamma\", from=1, to=3, steps=3} ]\n[fixed]\nmodel.kind=\"table\"\n";
+  const std::string axis = "base = \"thesis_paper1\"\naxes = [ {key=\"table.gamma\", from=1, to=3, steps=3} ]\n[fixed]\nmodel.kind=\"table\"\n";
   struct Case {
     std::string name, text, culprit;
   };
   const std::vector<Case> cases = {
       {"b01", axis + "[runs]\nimpacts = 3\n", "b01.toml:4: runs"},
-      {"b02", "axes = [ {key=\"table.gamma\", from=1, to=3, steps=3, step=1} ]\n", "b02.toml:1: axes[0].step"},
-      {"b03", "axes = [ {key=\"table.gamma\", from=\"one\", to=3, steps=3} ]\n", "b03.toml:1: axes[0].from"},
-      {"b04", "axes = [ {key=\"table.gamma\", from=1, to=3, steps=0} ]\n", "b04.toml:1: axes[0].steps"},
-      {"b05", "axes = [ {key=\"contact.restitution\", values=[]} ]\n", "b05.toml:1: axes[0].values"},
-      {"b06", "axes = [ {key=\"damping.zeta\", from=-1, to=0.1, steps=3, scale=\"log\"} ]\n", "b06.toml:1: axes[0].from"},
-      {"b07", "axes = [ {key=\"table.gama\", from=1, to=3, steps=3} ]\n", "b07.toml:1: table.gama"},
-      {"b08", "axes = [ {key=\"contact.restitution\", from=0.5, to=1.5, steps=3} ]\n", "b08.toml:1: contact.restitution"},
-      {"b09", "axes = [ {key=\"contact.restitution\", values=[0.2,\n 0.5,\n 1.0]} ]\n", "b09.toml:3: contact.restitution"},
+      {"b02", "base = \"thesis_paper1\"\naxes = [ {key=\"table.gamma\", from=1, to=3, steps=3, step=1} ]\n", "b02.toml:1: axes[0].step"},
+      {"b03", "base = \"thesis_paper1\"\naxes = [ {key=\"table.gamma\", from=\"one\", to=3, steps=3} ]\n", "b03.toml:1: axes[0].from"},
+      {"b04", "base = \"thesis_paper1\"\naxes = [ {key=\"table.gamma\", from=1, to=3, steps=0} ]\n", "b04.toml:1: axes[0].steps"},
+      {"b05", "base = \"thesis_paper1\"\naxes = [ {key=\"contact.restitution\", values=[]} ]\n", "b05.toml:1: axes[0].values"},
+      {"b06", "base = \"thesis_paper1\"\naxes = [ {key=\"damping.zeta\", from=-1, to=0.1, steps=3, scale=\"log\"} ]\n", "b06.toml:1: axes[0].from"},
+      {"b07", "base = \"thesis_paper1\"\naxes = [ {key=\"table.gama\", from=1, to=3, steps=3} ]\n", "b07.toml:1: table.gama"},
+      {"b08", "base = \"thesis_paper1\"\naxes = [ {key=\"contact.restitution\", from=0.5, to=1.5, steps=3} ]\n", "b08.toml:1: contact.restitution"},
+      {"b09", "base = \"thesis_paper1\"\naxes = [ {key=\"contact.restitution\", values=[0.2,\n 0.5,\n 1.0]} ]\n", "b09.toml:3: contact.restitution"},
       {"b10", axis + "contact.restitution = -1\n", "b10.toml:4: contact.restitution"},
       {"b11", axis + "[run]\nimpacts = 0\n", "b11.toml:5: run.impacts"},
       {"b12", axis + "[run]\ntransient = 1.5\n", "b12.toml:5: run.transient"},
       {"b13", axis + "[output]\ncsv = false\n", "b13.toml:5: output.csv"},
-      {"b14", "axes = []\n", "b14.toml:1: axes"},
+      {"b14", "base = \"thesis_paper1\"\naxes = []\n", "b14.toml:1: axes"},
       {"b15", "[fixed]\nmodel.kind=\"table\"\n", "b15.toml"},
       {"b16", axis + "table.gamma = 2\n", "b16.toml:4: table.gamma"},
-      {"b17", "axes = [ {key=\"model.pitch\", values=[false, \"maybe\"]} ]\n", "b17.toml:1: model.pitch"},
-      {"b18", "axes = [ {key=\"floor.material\", values=[\"steel\", \"granite\"]} ]\n", "b18.toml:1: floor.material"},
+      {"b17", "base = \"thesis_paper1\"\naxes = [ {key=\"model.pitch\", values=[false, \"maybe\"]} ]\n", "b17.toml:1: model.pitch"},
+      {"b18", "base = \"thesis_paper1\"\naxes = [ {key=\"floor.material\", values=[\"steel\", \"granite\"]} ]\n", "b18.toml:1: floor.material"},
       {"b19", axis + "[run\n", "b19.toml:4"},
-      {"b20", "axes = [ {key=\"stator.length\", values=[0.028, 0.01]} ]\n", "b20.toml:1: stator.length"},
+      {"b20", "base = \"thesis_paper1\"\naxes = [ {key=\"stator.length\", values=[0.028, 0.01]} ]\n", "b20.toml:1: stator.length"},
   };
   for (const Case& c : cases) {
     INFO(c.name << ": " << c.text);
@@ -779,6 +785,7 @@ TEST_CASE("sweep: a pitch study's class column says out_of_model where the pitch
   // 4 mV: a chattering orbit with tiny pitch (results/known_stable_points.csv), periodic
   // until [run] small_angle_limit is set below its pitch.
   const std::string base = R"(
+base = "thesis_paper1"
 axes = [ {key = "drive.voltage", values = [0.004, 30]} ]
 [fixed]
 model.pitch = true
@@ -819,6 +826,7 @@ TEST_CASE("sweep: a [basins] table adds each point's census, the same for any th
   // (the n = 1 and n = 2 windows overlap, model.md s.4) every release reaches a periodic
   // orbit, several of them; the columns say so, and 1 and 2 threads write the same bytes.
   const char* text = R"(
+base = "thesis_paper1"
 axes = [{key = "table.gamma", values = [1.0, 1.14]}]
 [fixed]
 model.kind = "table"
@@ -868,7 +876,7 @@ ranges = [{key = "init.velocity", from = 0.02, to = 0.3}, {key = "init.phase", f
       {"[basins]\nsamples = 4\nseeds = 1\nranges = [{key = \"init.phase\", from = 0, to = 1}]\n", "basins.seeds"},
   };
   for (const auto& [table, culprit] : bad) {
-    const std::string t = std::string("axes = [{key = \"table.gamma\", values = [1.0]}]\n") + table;
+    const std::string t = std::string("base = \"thesis_paper1\"\naxes = [{key = \"table.gamma\", values = [1.0]}]\n") + table;
     INFO(t);
     try {
       parse_study(t, "bad.toml");

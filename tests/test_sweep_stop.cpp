@@ -65,11 +65,11 @@ int wait_exit(pid_t pid, std::chrono::seconds limit) {
 }
 
 // Each point a census of many release states (seconds to minutes on one thread).
-const char* slow_points = "axes = [ {key = \"table.gamma\", values = [2, 2.5]} ]\n[fixed]\nmodel.kind = \"table\"\n"
+const char* slow_points = "base = \"thesis_paper1\"\naxes = [ {key = \"table.gamma\", values = [2, 2.5]} ]\n[fixed]\nmodel.kind = \"table\"\n"
                           "init.height = 1e-7\n[run]\ntransient = 50\nimpacts = 50\n[basins]\nsamples = 100000\n"
                           "seed = 1\nranges = [{key = \"init.velocity\", from = 0.05, to = 0.3}]\n";
 // Forty points of a few hundredths of a second each.
-const char* many_points = "axes = [ {key = \"table.gamma\", from = 2, to = 3, steps = 40} ]\n[fixed]\n"
+const char* many_points = "base = \"thesis_paper1\"\naxes = [ {key = \"table.gamma\", from = 2, to = 3, steps = 40} ]\n[fixed]\n"
                           "model.kind = \"table\"\ninit.height = 1e-7\n[run]\ntransient = 50\nimpacts = 50\n[basins]\n"
                           "samples = 300\nseed = 1\nranges = [{key = \"init.velocity\", from = 0.05, to = 0.3}]\n";
 
@@ -146,7 +146,7 @@ TEST_CASE("sweep cli: a finished map with failed points exits 3, after the whole
   std::string values;
   for (int i = 0; i < 300; ++i) values += std::string(i ? ", " : "") + (i == 6 ? "0" : "1.4e-5");
   write_file(stop_scratch("failing.toml"),
-             "axes = [ {key = \"init.height\", values = [" + values + "]} ]\n[run]\ntransient = 5\nimpacts = 5\n");
+             "base = \"thesis_paper1\"\naxes = [ {key = \"init.height\", values = [" + values + "]} ]\n[run]\ntransient = 5\nimpacts = 5\n");
   const std::string out = stop_scratch("failing.csv");
   fs::remove(out);
   CliResult r = run_cli("sweep " + stop_scratch("failing.toml") + " --quiet --out " + out);
@@ -168,12 +168,12 @@ TEST_CASE("sweep cli: a finished map with failed points exits 3, after the whole
   CHECK(run_cli("sweep " + stop_scratch("failing.toml") + " --quiet --out /dev/null").exit_code == 3);
   // Without a failed point: 0.
   write_file(stop_scratch("fine.toml"),
-             "axes = [ {key = \"init.height\", values = [1.4e-5, 2e-5]} ]\n[run]\ntransient = 5\nimpacts = 5\n");
+             "base = \"thesis_paper1\"\naxes = [ {key = \"init.height\", values = [1.4e-5, 2e-5]} ]\n[run]\ntransient = 5\nimpacts = 5\n");
   CHECK(run_cli("sweep " + stop_scratch("fine.toml") + " --quiet --out " + stop_scratch("fine.csv")).exit_code == 0);
 }
 
 TEST_CASE("sweep cli: --threads 0 is every core, as in basins, and a negative count is refused by both", "[sweep][cli]") {
-  write_file(stop_scratch("threads.toml"), "axes = [ {key = \"table.gamma\", from = 2, to = 3, steps = 9} ]\n[fixed]\n"
+  write_file(stop_scratch("threads.toml"), "base = \"thesis_paper1\"\naxes = [ {key = \"table.gamma\", from = 2, to = 3, steps = 9} ]\n[fixed]\n"
                                            "model.kind = \"table\"\ninit.height = 1e-7\n[run]\ntransient = 5\n"
                                            "impacts = 5\n");
   const std::string one = stop_scratch("threads_1.csv"), all = stop_scratch("threads_0.csv");

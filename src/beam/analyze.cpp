@@ -83,7 +83,7 @@ BeamResponse crawler_analytic(const Design& d, const RigidBody& body) {
   }
   const double omega = drive_omega(d, r.modes);
   const double x1 = d.patch_start(), x2 = x1 + d.pzt.length;
-  const auto eta = beam.modal_amplitudes(x1, x2, patch_moment_amplitude(d), omega, d.damping.zeta);
+  const auto eta = beam.modal_amplitudes(x1, x2, patch_moment_amplitude(d), omega, d.damping.total());
   r.drive_frequency_hz = omega / two_pi;
   r.plant.omega_rad_s = omega;
   r.plant.body = body;
@@ -114,7 +114,7 @@ BeamResponse crawler_fe(const Design& d, const RigidBody& body) {
   // ratio per mode, as in the analytic model, so the two models compare like for like),
   // the patch's loads are self-equilibrated so the rigid-body modes take nothing, and the
   // sum is over the same number of modes as the analytic model.
-  const Eigen::VectorXcd q = steady_response(frame, modes, d.drive.voltage, omega, d.damping.zeta);
+  const Eigen::VectorXcd q = steady_response(frame, modes, d.drive.voltage, omega, d.damping.total());
   r.drive_frequency_hz = omega / two_pi;
   r.plant.omega_rad_s = omega;
   r.plant.body = body;

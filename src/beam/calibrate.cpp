@@ -97,26 +97,33 @@ Calibration calibrate_amplitude(const Design& base, const AmplitudeTarget& targe
       throw InputError(culprit, "unreachable by drive.amplitude_scale: it would need " + short_number(scale) +
                                     ", beyond its range [0, 1e3] (amplitude " + short_number(a1) + " m at scale 1)");
     c.design.drive.amplitude_scale = scale;
-  } else if (adjust == "damping.zeta") {
-    c.previous = base.damping.zeta;
-    // The amplitude at the drive falls as zeta grows (the resonant term ~ 1/zeta): from
-    // the design's zeta, step by factors of 2 until the target is bracketed (within the
-    // key's range, and while the beam stays linear: a zeta so small that a foot would
-    // swing beyond the stator is refused by analyze()), then bisect in log zeta.
+  } else if (adjust == "damping.zeta" || adjust == "damping.added_zeta") {
+    // The amplitude at the drive falls as the total damping zeta + added_zeta grows (the
+    // resonant term ~ 1/zeta): solve the total in log, from the design's, stepping by
+    // factors of 2 until the target is bracketed (within the key's range, and while the
+    // beam stays linear: damping so small that a foot would swing beyond the stator is
+    // refused by analyze()), then bisecting. added_zeta cannot go below 0, so its total
+    // cannot go below zeta.
+    const bool added = adjust == "damping.added_zeta";
+    c.previous = added ? base.damping.added_zeta : base.damping.zeta;
+    const double other = added ? base.damping.zeta : base.damping.added_zeta;  // held
     Design d = base;
-    auto at = [&](double log_zeta) {
-      d.damping.zeta = std::exp(log_zeta);
+    auto set_total = [&](Design& x, double total) {
+      (added ? x.damping.added_zeta : x.damping.zeta) = added ? std::max(0.0, total - other) : total - other;
+    };
+    auto at = [&](double log_total) {
+      set_total(d, std::exp(log_total));
       return amplitude(d);
     };
-    const double log_min = std::log(1e-9), log_max = std::log(0.999), step = std::log(2.0);
-    double lo = std::log(base.damping.zeta), hi = lo;
+    const double log_min = std::log(added ? other : other + 1e-9), log_max = std::log(0.999), step = std::log(2.0);
+    double lo = std::log(base.damping.total()), hi = lo;
     double a = at(lo);
     const double a_start = a;
-    auto unreachable = [&](double a_end, double zeta_end) {
-      return InputError(culprit, "unreachable by damping.zeta: from zeta " + short_number(base.damping.zeta) + " (" +
-                                     short_number(a_start) + " m) to " + short_number(zeta_end) + " (" +
-                                     short_number(a_end) + " m) the amplitude does not reach it (adjust "
-                                     "drive.amplitude_scale instead)");
+    auto unreachable = [&](double a_end, double total_end) {
+      return InputError(culprit, "unreachable by " + adjust + ": from a total damping " +
+                                     short_number(base.damping.total()) + " (" + short_number(a_start) + " m) to " +
+                                     short_number(total_end) + " (" + short_number(a_end) +
+                                     " m) the amplitude does not reach it (adjust drive.amplitude_scale instead)");
     };
     if (a > target.metres) {  // more damping
       while (a > target.metres) {
@@ -142,11 +149,13 @@ Calibration calibrate_amplitude(const Design& base, const AmplitudeTarget& targe
       const double mid = 0.5 * (lo + hi);
       (at(mid) > target.metres ? lo : hi) = mid;
     }
-    c.design.damping.zeta = std::exp(0.5 * (lo + hi));
+    set_total(c.design, std::exp(0.5 * (lo + hi)));
   } else {
-    throw InputError("--adjust " + adjust, "must be drive.amplitude_scale or damping.zeta");
+    throw InputError("--adjust " + adjust, "must be damping.added_zeta, drive.amplitude_scale or damping.zeta");
   }
-  c.value = adjust == "damping.zeta" ? c.design.damping.zeta : c.design.drive.amplitude_scale;
+  c.value = adjust == "damping.zeta"         ? c.design.damping.zeta
+            : adjust == "damping.added_zeta" ? c.design.damping.added_zeta
+                                             : c.design.drive.amplitude_scale;
   c.amplitude_m = amplitude(c.design);
   c.response = analyze(c.design);
   return c;

@@ -17,6 +17,7 @@
 
 #include "gallop/design/design_keys.hpp"
 #include "gallop/design/design_toml.hpp"
+#include "gallop/design/device.hpp"
 #include "gallop/design/errors.hpp"
 
 namespace gallop::cli {
@@ -29,7 +30,7 @@ void DesignOptions::add_to(CLI::App& app) {
 }
 
 Design DesignOptions::build(const CLI::App& app) const {
-  Design design;
+  Design design = base();
   KeyOrigins origins;  // the --config line that set each key last (a later --set drops it)
   size_t next_config = 0, next_set = 0;
   for (const CLI::Option* opt : app.parse_order()) {

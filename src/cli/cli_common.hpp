@@ -12,6 +12,7 @@
 
 #include "gallop/analysis/classify.hpp"
 #include "gallop/analysis/validity.hpp"
+#include "gallop/design/device.hpp"
 #include "gallop/beam/beam.hpp"
 #include "gallop/design/design.hpp"
 #include "gallop/engine/event.hpp"
@@ -24,6 +25,9 @@ struct DesignOptions {
   std::vector<std::string> sets;
   CLI::Option* config_opt = nullptr;
   CLI::Option* set_opt = nullptr;
+  // What the keys apply over: the tool's default, the device (device.hpp); gallop bench
+  // takes the thesis' Paper I model, on which its regimes are defined.
+  Design (*base)() = device_design;
 
   void add_to(CLI::App& app);
   // Builds and validates the design (throws InputError naming the key or file).

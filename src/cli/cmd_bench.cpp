@@ -241,6 +241,7 @@ int run_bench(CLI::App* cmd, const BenchArgs& a) {
 void add_bench_command(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("bench", "benchmarks: engine impacts per second and speed ratios, measured in one run");
   static BenchArgs args;
+  args.design.base = thesis_paper1_design;  // the regimes are the Paper I crawler's
   args.design.add_to(*cmd);
   cmd->add_option("--seconds", args.seconds, "minimum wall time of the engine measurement")->capture_default_str();
   cmd->add_option("--odeint-events", args.odeint_events, "events integrated by Odeint for the ratio")

@@ -1,4 +1,4 @@
-// gallop calibrate: solve one design key (drive.amplitude_scale or damping.zeta) so that a
+// gallop calibrate: solve one design key (damping.added_zeta, drive.amplitude_scale or damping.zeta) so that a
 // measured vibration amplitude is reproduced (calibrate.hpp), and print the design keys
 // that do it, as TOML a --config reads (and, with --out, write them to that file).
 #include <charconv>
@@ -20,7 +20,7 @@ namespace {
 struct CalibrateArgs {
   DesignOptions design;
   std::string target;
-  std::string adjust = "drive.amplitude_scale";
+  std::string adjust = "damping.added_zeta";
   std::string out;
   bool json = false, force = false;
 };
@@ -100,14 +100,14 @@ int run_calibrate(CLI::App* cmd, const CalibrateArgs& a) {
 
 void add_calibrate_command(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("calibrate",
-                                 "solve drive.amplitude_scale (or damping.zeta) so that a measured amplitude is reproduced");
+                                 "solve damping.added_zeta (or drive.amplitude_scale, damping.zeta) so that a measured amplitude is reproduced");
   static CalibrateArgs args;
   args.design.add_to(*cmd);
   cmd->add_option("--target", args.target,
                   std::string("QUANTITY=METRES, QUANTITY one of ") + amplitude_target_names() +
                       " (the thesis' LDV: feet 0.45e-6, ends 3e-6, centre 0.17e-6)")
       ->required();
-  cmd->add_option("--adjust", args.adjust, "the key solved: drive.amplitude_scale (linear) or damping.zeta")
+  cmd->add_option("--adjust", args.adjust, "the key solved: damping.added_zeta (the loss the device adds: transfers to a changed stator), drive.amplitude_scale (a bare factor on this design's amplitude) or damping.zeta")
       ->capture_default_str();
   cmd->add_option("--out", args.out, "also write the calibrated design keys to this TOML file (a --config)");
   cmd->add_flag("--json", args.json, "one JSON object instead of the text");

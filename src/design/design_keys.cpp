@@ -1,4 +1,5 @@
 #include "gallop/design/design_keys.hpp"
+#include "gallop/design/device.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -192,7 +193,11 @@ const std::vector<KeySpec>& key_specs() {
        [](const Design& d) { return format_double(d.drive.frequency); }},
       GALLOP_DOUBLE_KEY("drive.amplitude_scale", drive.amplitude_scale, "-",
                         "calibration factor on the feet's vibration amplitude (the real device has more loss than zeta suggests)"),
-      GALLOP_DOUBLE_KEY("damping.zeta", damping.zeta, "-", "modal damping ratio of every mode"),
+      GALLOP_DOUBLE_KEY("damping.zeta", damping.zeta, "-",
+                        "modal damping ratio of the free stator, every mode (the thesis' impedance analyzer: 0.0012 forward, 0.000466 reverse)"),
+      GALLOP_DOUBLE_KEY("damping.added_zeta", damping.added_zeta, "-",
+                        "modal damping ratio the device adds as driven (feet on the floor, PZT losses at the drive), every mode; "
+                        "the LDV calibration (gallop calibrate solves it); every mode is damped by zeta + added_zeta"),
       {"contact.model", "-", "rigid (impacts with restitution) | compliant (Hertz with matched dissipation)",
        [](Design& d, std::string_view k, std::string_view v) {
          v = trim(v);
@@ -338,14 +343,14 @@ std::string frequency_range_text() {
 }
 
 std::vector<KeyInfo> design_keys() {
-  Design nominal;
+  const Design defaults = device_design();
   std::vector<KeyInfo> out;
-  for (const auto& s : key_specs()) out.push_back({s.name, s.unit, s.meaning, s.get(nominal)});
+  for (const auto& s : key_specs()) out.push_back({s.name, s.unit, s.meaning, s.get(defaults)});
   return out;
 }
 
 std::vector<std::pair<std::string, std::string>> non_default_keys(const Design& design) {
-  const Design nominal;
+  const Design nominal = device_design();
   std::vector<std::pair<std::string, std::string>> out;
   for (const auto& s : key_specs()) {
     std::string value = s.get(design);
@@ -531,7 +536,7 @@ bool validated_alone(std::string_view key) {
       "table.frequency",  "table.mass",        "stator.width",          "stator.thickness",
       "stator.youngs_modulus", "stator.density", "stator.poisson",      "pzt.thickness",
       "pzt.youngs_modulus", "pzt.density",     "pzt.d31",               "feet.radius",
-      "drive.voltage",    "drive.amplitude_scale", "damping.zeta",      "contact.stiffness",
+      "drive.voltage",    "drive.amplitude_scale", "damping.zeta",      "contact.stiffness", "damping.added_zeta",
       "init.height",      "init.velocity",     "init.pitch",            "init.pitch_rate",
       "init.phase",       "feet.height",       "table.tangential_gamma", "friction.coefficient",
       "contact.tangential_stiffness"};
@@ -593,6 +598,11 @@ void validate(const Design& d) {
   require_range("drive.amplitude_scale", d.drive.amplitude_scale, 0, 1e3, "must be in [0, 1e3]");
   if (!(d.damping.zeta > 0 && d.damping.zeta < 1))
     throw InputError("damping.zeta", format_double(d.damping.zeta) + " is out of range: must be in (0, 1)");
+  if (!(d.damping.added_zeta >= 0 && d.damping.added_zeta < 1))
+    throw InputError("damping.added_zeta", format_double(d.damping.added_zeta) + " is out of range: must be in [0, 1)");
+  if (!(d.damping.total() < 1))
+    throw InputError("damping.added_zeta", "damping.zeta + damping.added_zeta = " + format_double(d.damping.total()) +
+                                               " must be below 1");
   if (d.model.modes < 1 || d.model.modes > 50)
     throw InputError("model.modes", std::to_string(d.model.modes) + " is out of range: must be 1..50");
   if (d.drive.mode > d.model.modes && std::isnan(d.drive.frequency))

@@ -14,6 +14,7 @@
 #include <toml++/toml.h>
 
 #include "gallop/analysis/run_option_table.hpp"
+#include "gallop/design/device.hpp"
 #include "gallop/design/decimal_text.hpp"
 #include "gallop/design/design_keys.hpp"
 #include "gallop/design/design_toml.hpp"
@@ -411,11 +412,18 @@ Study parse_study(std::string_view toml_text, const std::string& source) {
   }
   Study study;
   study.source = source;
+  study.base = device_design();
   const toml::node* axes = nullptr;
   const toml::node* fixed = nullptr;
   for (auto&& [k, v] : root) {
     const std::string name(k.str());
     if (name == "description") study.description = get_string(source, v, name);
+    else if (name == "base") {
+      const std::string base = get_string(source, v, name);
+      const auto design = named_design(base);
+      if (!design) fail(source, v, name, "'" + base + "' is not a base design; one of " + named_design_list);
+      study.base = *design;
+    }
     else if (name == "axes") axes = &v;
     else if (name == "fixed") fixed = &get_table(source, v, "[fixed]");
     else if (name == "run") parse_run(source, get_table(source, v, "[run]"), study.run);
@@ -423,7 +431,7 @@ Study parse_study(std::string_view toml_text, const std::string& source) {
     else if (name == "output") parse_output(source, get_table(source, v, "[output]"), study);
     else
       fail(source, v, name, "unknown table or field; a study has " +
-                                join_fields({"description", "axes", "[fixed]", "[run]", "[basins]", "[output]"}));
+                                join_fields({"description", "base", "axes", "[fixed]", "[run]", "[basins]", "[output]"}));
   }
   if (!axes) throw InputError(source, "no axes: a study needs axes = [{key = ..., ...}, ...] or [[axes]] tables");
   auto arr = axes->as_array();

@@ -56,7 +56,12 @@ struct Drive {
 };
 
 struct Damping {
-  double zeta = 0.001;  // modal damping ratio, every mode
+  double zeta = 0.001;  // modal damping ratio of the free stator, every mode
+  // Modal damping ratio the device adds as driven (its feet on the floor, the PZT's
+  // high-field losses at the drive level): the LDV calibration (model.md s.2,
+  // `gallop calibrate`). Every mode is damped by zeta + added_zeta.
+  double added_zeta = 0.0;
+  double total() const { return zeta + added_zeta; }
 };
 
 struct Contact {

@@ -19,12 +19,13 @@ struct KeyInfo {
   std::string default_value;  // as `--set` would accept it
 };
 
-// Every key, in a stable documented order, with the nominal defaults.
+// Every key, in a stable documented order, with the tool's defaults (device_design(),
+// device.hpp).
 std::vector<KeyInfo> design_keys();
 bool is_design_key(std::string_view key);
 
-// The keys whose value in `design` differs from the default (a default-constructed
-// Design), in the order of design_keys(), as (key, value in set_key syntax): what a
+// The keys whose value in `design` differs from the tool's default (device_design()), in
+// the order of design_keys(), as (key, value in set_key syntax): what a
 // run's provenance records as its non-default design.
 std::vector<std::pair<std::string, std::string>> non_default_keys(const Design& design);
 

@@ -41,7 +41,7 @@ struct Study {
   std::string source;          // the file name, for messages
   std::string description;
   std::vector<Axis> axes;      // at least one; the first varies slowest
-  Design base;                 // defaults with the [fixed] keys applied (not validated alone)
+  Design base;                 // the `base` design (device_design() unless named) with the [fixed] keys applied (not validated alone)
   std::map<std::string, int> fixed_lines;  // each [fixed] key and the line it is set on
   RunOptions run;
   std::string output_csv;      // [output] csv as written (relative to the study's folder); may be empty
