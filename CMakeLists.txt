@@ -124,7 +124,9 @@ if(GALLOP_TESTS)
   # The shipped known stable points (results/known_stable_points.csv) must all pass.
   add_test(NAME gallop_regress_known_stable_points COMMAND gallop regress
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-  # The numbers README.md and results/README.md quote are the shipped results' (issue 14).
+  # The numbers README.md, results/ and docs/ quote are the shipped results' (issue 14), every
+  # table row of README.md, results/README.md, results/speed/ and results/friction/ is checked,
+  # and every relative Markdown link resolves (issue 28).
   add_test(NAME readme_numbers COMMAND ${CMAKE_SOURCE_DIR}/tools/plot check-readme-numbers --root ${CMAKE_SOURCE_DIR})
   set_tests_properties(readme_numbers PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 30)
   # results/thesis/README.md's rows that need no simulation (frequencies, amplitudes),

@@ -1,6 +1,6 @@
 // The run options declared once (analysis/run_option_table.hpp): every simulating
 // command registers, checks and documents them from the table, a study's [run] parses
-// them from it, the README lists them as it says; and the one range parser of --vary,
+// them from it, docs/usage.md lists them as it says; and the one range parser of --vary,
 // --grid and --range says the same thing for the same mistake on every command.
 #include "catch_compat.hpp"
 
@@ -177,8 +177,8 @@ TEST_CASE("ranges: one parser, one message for the same mistake on every command
             .exit_code == 0);
 }
 
-TEST_CASE("README: the RUN options and the commands that take them are the table's", "[cli][run_options][docs]") {
-  const std::string readme = slurp(std::string(GALLOP_SOURCE_DIR) + "/README.md");
+TEST_CASE("docs/usage.md: the RUN options and the commands that take them are the table's", "[cli][run_options][docs]") {
+  const std::string readme = slurp(std::string(GALLOP_SOURCE_DIR) + "/docs/usage.md");
   // The commands block: the commands whose synopsis has [RUN].
   std::set<std::string> with_run;
   const std::regex synopsis("\ngallop (\\w+) +\\[DESIGN\\] \\[RUN\\]");

@@ -16,14 +16,15 @@ using namespace gallop::test;
 
 namespace {
 
-// A Python with numpy (Debian's first), or "" when there is none.
-std::string python_with_numpy() {
+// A Python that imports `module` (Debian's first), or "" when there is none.
+std::string python_with(const std::string& module) {
   for (const char* py : {"/usr/bin/python3", "python3"}) {
-    const std::string cmd = std::string(py) + " -c 'import numpy' >/dev/null 2>&1";
+    const std::string cmd = std::string(py) + " -c 'import " + module + "' >/dev/null 2>&1";
     if (std::system(cmd.c_str()) == 0) return py;
   }
   return "";
 }
+std::string python_with_numpy() { return python_with("numpy"); }
 
 // The README's call, checked on each file: its column names, row count and one value.
 const char* numpy_check = R"(import sys
@@ -46,6 +47,34 @@ assert s.dtype.names == ("cycle", "phase", "velocity", "foot", "kind"), s.dtype.
 assert s.shape == (kept,), s.shape
 assert (s["phase"] >= 0).all() and (s["phase"] < 2 * np.pi).all()
 print("numpy loads both")
+)";
+
+// The README's pandas call, and the tools' readers through pandas against the csv module:
+// the same rows, and the same one-line error for a row cut short.
+const char* pandas_check = R"(import math, sys
+import pandas as pd
+from gallop_tools import readers as rd
+
+sweep, cut, points = sys.argv[1], sys.argv[2], int(sys.argv[3])
+d = pd.read_csv(sweep, comment="#")
+assert list(d.columns[:4]) == ["index", "table.gamma", "contact.restitution", "class"], list(d.columns)
+assert len(d) == points, len(d)
+assert list(d["index"]) == list(range(points))
+assert d["lyapunov"][0] == -math.inf, d["lyapunov"][0]
+through_pandas = rd.read_sweep(sweep)
+
+def error(path):
+    try:
+        rd.read_sweep(path)
+    except rd.InputError as e:
+        return str(e)
+    return "no error"
+
+cut_pandas = error(cut)
+rd.pd = None
+assert rd.read_sweep(sweep) == through_pandas
+assert error(cut) == cut_pandas and ": line " in cut_pandas, (cut_pandas, error(cut))
+print("pandas and csv agree")
 )";
 
 const char* study = R"(
@@ -78,6 +107,25 @@ TEST_CASE("csv readers: numpy loads a sweep CSV and a simulate section CSV, # li
                           std::to_string(kept) + " >" + dir + "/np.out 2>&1";
   const int status = std::system(cmd.c_str());
   INFO(slurp(dir + "/np.out"));
+  CHECK(status == 0);
+}
+
+TEST_CASE("csv readers: pandas loads a sweep CSV by the README's call and the tools read the same rows", "[csv][tools]") {
+  const std::string py = python_with("pandas");
+  if (py.empty()) {
+    WARN("skipped: no Python with pandas found (tried /usr/bin/python3, python3)");
+    return;
+  }
+  const std::string dir = scratch_dir();
+  write_file(dir + "/pd_study.toml", study);
+  write_file(dir + "/pd_check.py", pandas_check);
+  REQUIRE(run_cli("sweep " + dir + "/pd_study.toml --out " + dir + "/pd_sweep.csv").exit_code == 0);
+  const std::string csv = slurp(dir + "/pd_sweep.csv");
+  write_file(dir + "/pd_cut.csv", csv.substr(0, csv.rfind(',')) + "\n");
+  const std::string cmd = "PYTHONPATH=" + std::string(GALLOP_SOURCE_DIR) + "/tools " + py + " " + dir +
+                          "/pd_check.py " + dir + "/pd_sweep.csv " + dir + "/pd_cut.csv 2 >" + dir + "/pd.out 2>&1";
+  const int status = std::system(cmd.c_str());
+  INFO(slurp(dir + "/pd.out"));
   CHECK(status == 0);
 }
 

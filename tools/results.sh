@@ -19,7 +19,7 @@
 #                 (studies/quickstart_basins.toml). About 1 minute on 2 cores.
 #   friction      results/friction/: the forward speed (model.md s.7), speed_feet,
 #                 speed_voltage_mu, speed_voltage_mu_pitch .csv/.png, thesis_tables.csv/.md,
-#                 pitch_speeds.md (README's "With pitch" table)
+#                 pitch_speeds.md (results/friction/README.md's "With pitch" table)
 #                 (tools/plot friction-tables) and timings.txt. About 15 s on 2 cores.
 #   compliant     results/compliant/ (compliant Hertz contact, issue 7): floors.csv,
 #                 voltage_stiffness.csv/.png and floors_table.md. About 3 minutes on 2 cores.

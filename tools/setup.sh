@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake libeigen3-dev libboost-dev libtbb-dev libcli11-dev catch2
-          libtomlplusplus-dev nlohmann-json3-dev python3-matplotlib python3-scipy parallel)
+          libtomlplusplus-dev nlohmann-json3-dev python3-matplotlib python3-scipy python3-pandas parallel)
 # Slurm and munge serve only the real-cluster test (tests/slurm_cluster.sh, skipped without
 # them): installed as root (CI) or when GALLOP_SLURM=1 asks, never with GALLOP_SLURM=0,
 # and a failed install of them only warns.

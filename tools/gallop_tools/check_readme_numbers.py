@@ -1,16 +1,22 @@
-"""Check that the numbers README.md and results/README.md quote are the shipped results'.
+"""Check that the numbers README.md, results/ and docs/ quote are the shipped results'.
 
     tools/plot check-readme-numbers [--root DIR] [--verbose]     (numpy; CTest: readme_numbers)
 
 Every check recomputes one quoted figure from results/ (the sweep CSVs, the nominal
-runs' summary.csv, the compliant floors CSV, results/speed/, timings.txt, the commands of
-tools/results.sh) and asks that the README quote it in exactly the words of
-its template, the number formatted as the README prints it. The READMEs wrap lines, so
-both sides are compared with runs of white space collapsed to one space. A failure
-names the file, the expected text, and what the file says there instead when a
-template with the number left open matches. Exit 0: all quoted; 1: some differ; 2: a
-file is missing or malformed; 77 (CTest: skipped) from tools/plot when no Python
-has numpy.
+runs' summary.csv, the compliant floors CSV, results/speed/, results/friction/, the
+plane-stress check, timings.txt, the commands of tools/results.sh; the analytic beam from
+its closed form) and asks that the file quote it in exactly the words of its template,
+the number formatted as the file prints it: README.md (the answer in five lines),
+results/README.md (the answer in full, the maps, the beam, the compliant floors),
+results/speed/ and results/friction/ (their tables), docs/limits.md and docs/usage.md.
+Every table row with a number in README.md, results/README.md, results/speed/README.md
+and results/friction/README.md must be one a check quoted (no table left out), and every
+relative Markdown link in README.md, docs/*.md and results/**/*.md must name an existing
+file (and heading, for a #anchor). The files wrap lines, so both sides are compared with
+runs of white space collapsed to one space. A failure names the file, the expected text,
+and what the file says there instead when a template with the number left open matches.
+Exit 0: all quoted; 1: some differ; 2: a file is missing or malformed; 77 (CTest:
+skipped) from tools/plot when no Python has numpy.
 """
 import argparse
 import math
@@ -22,10 +28,19 @@ import sys
 import numpy as np
 
 from . import readers as rd
+from . import friction_tables
 from . import speed_table
 from .gallop import ROOT
 
 PROG = "tools/plot check-readme-numbers"
+
+# Where the quoted numbers live: the README's five lines and results/README.md's answer in
+# full quote the same figures; the parts' tables sit in their folders' READMEs.
+ANSWER = ("README.md", "results/README.md")
+SPEED = "results/speed/README.md"
+FRICTION = "results/friction/README.md"
+# Files whose every table row with a number must be one a check quoted (none left out).
+TABLE_FILES = ("README.md", "results/README.md", SPEED, FRICTION)
 
 # Nodes of bending mode 1 of the nominal stator (gallop modes: a uniform free-free beam,
 # 0.2241575 L and 0.7758425 L of L = 28 mm); a foot between them is "inner".
@@ -39,6 +54,7 @@ class Checker:
         self.texts = {}
         self.failures = []
         self.count = 0
+        self.matched = {}  # rel -> the quoted texts found in it (for the tables' coverage)
 
     def text(self, rel):
         if rel not in self.texts:
@@ -50,9 +66,10 @@ class Checker:
     def quoted(self, rel, template, *values, why=""):
         """`template` with each {} replaced by the matching value must be in file `rel`."""
         self.count += 1
-        expected = template.format(*values)
+        expected = re.sub(r"\s+", " ", template.format(*values))
         body = self.text(rel)
         if expected in body:
+            self.matched.setdefault(rel, []).append(expected)
             if self.verbose:
                 print(f"ok   {rel}: {expected}")
             return
@@ -90,11 +107,12 @@ def check_quickstart(c, root):
     n = len(cls)
     c.quoted("README.md", "({} points, about {} s on 2 cores", n, timing(root, "quickstart")[0],
              why="results/timings.txt, wall time rounded to 10 s")
-    c.quoted("README.md", "foot Gamma below 1.5 is periodic at {} % of the points", f"{100 * share(per, g < 1.5):.0f}")
     above10 = share(per, g >= 10)
-    c.quoted("README.md", "above 10 at {} 1 %", "under" if above10 < 0.01 else "over")
     top = float(np.max(g[per]))
-    c.quoted("README.md", "above {} never", f"{math.ceil(top)}", why=f"largest periodic Gamma_0 {top:.3f}")
+    for rel in ANSWER:
+        c.quoted(rel, "foot Gamma below 1.5 is periodic at {} % of the points", f"{100 * share(per, g < 1.5):.0f}")
+        c.quoted(rel, "above 10 at {} 1 %", "under" if above10 < 0.01 else "over")
+        c.quoted(rel, "above {} never", f"{math.ceil(top)}", why=f"largest periodic Gamma_0 {top:.3f}")
     c.quoted("results/README.md", "No point above Gamma {} is periodic", f"{math.ceil(top)}")
     c.quoted("results/README.md", "{}% of the points are periodic, {}% chaotic, {}% unsettled",
              pct(per.mean()), pct(cha.mean()), pct((cls == "unsettled").mean()))
@@ -123,12 +141,12 @@ def check_pitch(c, root):
     q = load_sweep(root, "results/quickstart_pitch.csv")
     g, cls, e = q["gamma_0"], q["class"], q["contact.restitution"]
     oom = cls == "out_of_model"
-    c.quoted("README.md", "on the quickstart_pitch map {} % of the points", pct(oom.mean()))
+    c.quoted("docs/limits.md", "on the quickstart_pitch map {} % of the points", pct(oom.mean()))
     shares = [(k, (cls == k).mean()) for k in ("chaotic", "resting", "periodic", "quasiperiodic", "unsettled")]
     c.quoted("results/README.md", "19.9% of the points are out_of_model ({}), " + ", ".join(f"{{}}% {k}" for k, _ in shares),
              int(oom.sum()), *[pct(s) for _, s in shares])
     lo_e, hi_e = float(np.min(g[oom & (np.abs(e - 0.1) < 1e-9)])), float(np.min(g[oom & (np.abs(e - 0.9) < 1e-9)]))
-    c.quoted("README.md", "foot Gamma ~{} at e = 0.9 to ~{} at e = 0.1", f"{round(hi_e, -1):.0f}", f"{round(lo_e, -1):.0f}")
+    c.quoted("docs/limits.md", "foot Gamma ~{} at e = 0.9 to ~{} at e = 0.1", f"{round(hi_e, -1):.0f}", f"{round(lo_e, -1):.0f}")
     c.quoted("results/README.md", "foot Gamma_0 ~ {} ({} V) at e = 0.1 to ~ {} ({} V) at e = 0.9",
              f"{round(lo_e, -1):.0f}", f"{float(np.min(q['drive.voltage'][oom & (np.abs(e - 0.1) < 1e-9)])):.1f}",
              f"{round(hi_e, -1):.0f}", f"{float(np.min(q['drive.voltage'][oom & (np.abs(e - 0.9) < 1e-9)])):.2f}")
@@ -244,9 +262,10 @@ def check_table(c, root):
 def check_nominal(c, root):
     rows = {r["run"]: r for r in rd.read_table(os.path.join(root, "results/nominal/summary.csv"))[2]}
     lyap = [float(rows[f"heave_e{e}"]["lyapunov_per_impact"]) for e in ("0.3", "0.6", "0.9")]
-    c.quoted("README.md", "exponent of {} to {} per impact", f"{min(lyap):.1f}", f"{max(lyap):.1f}")
     pitch = [float(rows[f"pitch_e{e}"]["max_pitch_run_rad"]) for e in ("0.3", "0.6", "0.9")]
-    c.quoted("README.md", "small-angle model, {} to {} rad", f"{pitch[0]:.1f}", f"{pitch[2]:.0f}")
+    for rel in ANSWER:
+        c.quoted(rel, "exponent of {} to {} per impact", f"{min(lyap):.1f}", f"{max(lyap):.1f}")
+        c.quoted(rel, "small-angle model, {} to {} rad", f"{pitch[0]:.1f}", f"{pitch[2]:.0f}")
     c.quoted("results/README.md", "its pitch reaches {}, {} and {} rad", f"{pitch[0]:.1f}", f"{pitch[1]:.1f}", f"{pitch[2]:.0f}")
 
 
@@ -261,29 +280,29 @@ def check_compliant(c, root):
         p = np.flatnonzero(fl & at1 & pitch)[0]
         cf = lambda i, k: 100 * q[f"contact_fraction_{k}"][i]  # noqa: E731
         force = lambda i, k: q[f"contact_force_mean_{k}"][i] / q[f"contact_fraction_{k}"][i]  # noqa: E731
-        c.quoted("README.md", f"| {name} | {{}} | {{}} | {{}} | {{}} / {{}} | {{}} / {{}} | {{}} / {{}} | {{}} / {{}} |",
+        c.quoted("results/README.md", f"| {name} | {{}} | {{}} | {{}} | {{}} / {{}} | {{}} / {{}} | {{}} / {{}} | {{}} / {{}} |",
                  *README_THESIS[floor], f"{cf(h, 0):.1f}", f"{cf(h, 1):.1f}", f"{force(h, 0):.2f}", f"{force(h, 1):.2f}",
                  f"{cf(p, 0):.1f}", f"{cf(p, 1):.1f}", q["class"][h], q["class"][p])
         lyap.append(q["lyapunov"][h])
-    c.quoted("README.md", "every floor is chaotic, with {}-{} per contact", f"{min(lyap):.2f}", f"{max(lyap):.2f}")
+    c.quoted("results/README.md", "every floor is chaotic, with {}-{} per contact", f"{min(lyap):.2f}", f"{max(lyap):.2f}")
     i = np.flatnonzero(at1 & heave)
     weight = q["contact_force_mean_0"][i] + q["contact_force_mean_1"][i]
-    c.quoted("README.md", "The feet carry the weight on average ({} N)", f"{float(np.mean(weight)):.3f}")
+    c.quoted("results/README.md", "The feet carry the weight on average ({} N)", f"{float(np.mean(weight)):.3f}")
 
 
 def check_speed(c, root):
-    """README "Speed at the operating point (compliant floors)": its table rows are speed-table's."""
+    """results/speed/README.md's tables: every row is speed-table's."""
     folder = os.path.join(root, "results/speed")
     data = speed_table.load(folder)
     for row in speed_table.forward_rows(data):
-        c.quoted("README.md", "{}", row, why="tools/plot speed-table results/speed (forward table)")
+        c.quoted(SPEED, "{}", row, why="tools/plot speed-table results/speed (forward table)")
     _, _, doubled = rd.read_table(os.path.join(folder, "doubled.csv"))
     shifts = [z for _, _, z in speed_table.doubled_shifts(data, doubled) if not math.isnan(z)]
-    c.quoted("README.md", "moves no bouncing run's speed by more than {} combined standard errors",
+    c.quoted(SPEED, "moves no bouncing run's speed by more than {} combined standard errors",
              f"{max(shifts):.1f}")
     _, _, reverse = rd.read_table(os.path.join(folder, "reverse.csv"))
     for row in speed_table.reverse_table(reverse)[5:]:
-        c.quoted("README.md", "{}", row, why="tools/plot speed-table results/speed (reverse table)")
+        c.quoted(SPEED, "{}", row, why="tools/plot speed-table results/speed (reverse table)")
 
 
 # The thesis' columns of the README's floors table (Paper II, Tables 3 and 4), as quoted.
@@ -331,19 +350,165 @@ def check_commands(c, root):
              why="tools/results.sh studies draws results/quickstart.png so")
     orbit = re.search(r'"\$gallop" orbit (.*?) --out "\$orbit.csv"', script, re.S).group(1)
     orbit = re.sub(r"\s*\\\n\s*", " ", orbit)
-    c.quoted("README.md", "build/gallop orbit {} --out orbit.csv", orbit, why="tools/results.sh studies' orbit run")
+    c.quoted("docs/usage.md", "build/gallop orbit {} --out orbit.csv", orbit, why="tools/results.sh studies' orbit run")
     c.quoted("results/README.md", "gallop orbit {} --out results/orbit_table_e0.5.csv", orbit)
 
 
 def check_pitch_speeds(c, root):
-    """README's "With pitch" table: every row of results/friction/pitch_speeds.md (made by
-    tools/plot friction-tables) verbatim."""
+    """results/friction/README.md's "With pitch" table: every row of results/friction/pitch_speeds.md
+    (made by tools/plot friction-tables) verbatim."""
     with open(os.path.join(root, "results", "friction", "pitch_speeds.md"), encoding="utf-8") as f:
         rows = [line.strip() for line in f if line.startswith("| ") and "V |" in line]
     if not rows:
         raise ValueError("results/friction/pitch_speeds.md has no table rows")
     for row in rows:
-        c.quoted("README.md", row.replace("{", "{{").replace("}", "}}"), why="results/friction/pitch_speeds.md")
+        c.quoted(FRICTION, row.replace("{", "{{").replace("}", "}}"), why="results/friction/pitch_speeds.md")
+
+
+# Roots of cos(x) cosh(x) = 1, the free-free beam's beta_n L (n = 1..7).
+def free_free_roots(count):
+    roots, k = [], 1
+    while len(roots) < count:
+        lo, hi = (k + 0.5) * math.pi - 0.5, (k + 0.5) * math.pi + 0.5
+        f = lambda x: math.cos(x) * math.cosh(x) - 1  # noqa: E731
+        for _ in range(200):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if f(lo) * f(mid) > 0 else (lo, mid)
+        roots.append(0.5 * (lo + hi))
+        k += 1
+    return roots
+
+
+# The nominal stator as results/README.md's beam section quotes it (docs/model.md s.2):
+# steel, E = 170 GPa, rho = 7850 kg/m^3, L = 28 mm, h = 5 mm; the analytic column is the
+# uniform Euler-Bernoulli beam's closed form f_n = (beta_n L)^2 / (2 pi L^2) sqrt(E h^2 / (12 rho)).
+NOMINAL_BEAM = {"E": 170e9, "rho": 7850.0, "L": 0.028, "h": 0.005}
+
+
+def check_beam(c, root):
+    """results/README.md's beam table: the analytic column from the closed form (its mode 1
+    also results/thesis/README.md's, which CTest thesis_table keeps in step with gallop), the
+    FE frame's frequencies and kinds and the thesis' FEA from results/plane_stress_check.md's
+    result table, FE vs FEA recomputed, the measured drives from results/thesis/README.md."""
+    b = NOMINAL_BEAM
+    scale = math.sqrt(b["E"] * b["h"] ** 2 / (12 * b["rho"])) / (2 * math.pi * b["L"] ** 2)
+    analytic = [x * x * scale / 1e3 for x in free_free_roots(7)]
+    with open(os.path.join(root, "results/plane_stress_check.md"), encoding="utf-8") as f:
+        text = f.read()
+    rows = re.findall(r"^\| (\d) \| [0-9.]+ \| [^|]+ \| ([0-9.]+) \((\w+)\) \| ([0-9.]+) \|", text, re.M)
+    if len(rows) != 7:
+        raise ValueError(f"results/plane_stress_check.md: {len(rows)} rows in its result table, expected 7")
+    with open(os.path.join(root, "results/thesis/README.md"), encoding="utf-8") as f:
+        thesis = f.read()
+    fwd = re.search(r"^\| forward drive: first bending mode, analytic beam \| kHz \| ([0-9.]+) \| [0-9.]+ \| ([0-9.]+) \|",
+                    thesis, re.M)
+    rev = re.search(r"^\| reverse drive: first extensional mode, FE frame \| kHz \| ([0-9.]+) \|", thesis, re.M)
+    if not fwd or not rev:
+        raise ValueError("results/thesis/README.md: no forward / reverse drive frequency rows")
+    c.quoted("results/thesis/README.md", "| forward drive: first bending mode, analytic beam | kHz | {} | 29.11 | {} |",
+             fwd.group(1), f"{analytic[0]:.3f}", why="the closed-form first mode")
+    measured = {"1": f"{fwd.group(1)} (forward drive)", "3": f"{rev.group(1)} (reverse drive)"}
+    for (n, frame, kind, fea), eb in zip(rows, analytic):
+        dev = 100 * (float(frame) / float(fea) - 1)
+        c.quoted("results/README.md", "| {} | {} | {} | {} | {} | {} % | {} |", n, f"{eb:.3f}", frame, kind, fea,
+                 f"{dev:+.1f}", measured.get(n, ""), why="closed form, plane_stress_check.md, thesis/README.md")
+
+
+def check_thesis_speeds(c, root):
+    """results/friction/README.md's "Against the thesis" table and its pitch sentence, from
+    results/friction/thesis_tables.csv (the runs of tools/plot friction-tables)."""
+    _, _, rows = rd.read_table(os.path.join(root, "results/friction/thesis_tables.csv"))
+
+    def forward(contact, floor):
+        sel = [r for r in rows if r["case"] == "forward" and r["beam"] == "analytic" and r["contact"] == contact
+               and r["amplitude"] == "calibrated" and r["floor"] == floor]
+        if len(sel) != 3:
+            raise ValueError(f"results/friction/thesis_tables.csv: {len(sel)} {contact} rows on {floor}, expected 3")
+        return sel
+
+    speeds = lambda sel: " / ".join(f"{float(r['speed']):.3f}" for r in sel)  # noqa: E731
+    duty = lambda sel: "/".join(f"{100 * float(r[f'contact_{k}']):.0f}" for r in sel if r["restitution"] == "0.6"  # noqa: E731
+                                for k in (0, 1))
+    pitch = []
+    for floor, mu, fea, fea_duty, measured in friction_tables.FLOORS:
+        rig, com = forward("rigid", floor), forward("compliant", floor)
+        name = floor.capitalize()
+        c.quoted(FRICTION, "| {} ({}) | {} | {} | {} | {} | {}; {}; {}; {} |", name, f"{mu:.2f}", fea, measured,
+                 speeds(rig), speeds(com), fea_duty.replace("% ", "").replace("%", "").replace(" ", ""), "32/51",
+                 duty(rig), duty(com), why="results/friction/thesis_tables.csv")
+        pitch.append(f"{speeds(forward('rigid_pitch', floor))} ({name})")
+    c.quoted(FRICTION, "the calibrated speeds are {}, {}, {}:", *pitch)
+
+
+def check_tables_covered(c, root):
+    """Every table row with a number in TABLE_FILES is a row some check quoted: no table is
+    left out of the check (header and separator rows excepted, and tables listing files,
+    whose header starts `| file |`)."""
+    for rel in TABLE_FILES:
+        with open(os.path.join(root, rel), encoding="utf-8") as f:
+            lines = f.read().splitlines()
+        quoted = c.matched.get(rel, [])
+        header = ""
+        for i, line in enumerate(lines):
+            row = re.sub(r"\s+", " ", line.strip())
+            if not row.startswith("|"):
+                header = ""
+                continue
+            if i + 1 < len(lines) and re.fullmatch(r"\|[|:\- ]+", lines[i + 1].strip()):
+                header = row  # a header row
+                continue
+            if header.startswith("| file |") or not re.search(r"\d", row) or re.fullmatch(r"[|:\- ]+", row):
+                continue
+            c.count += 1
+            if not any(row in q for q in quoted):
+                c.failures.append(f"{rel}:{i + 1}: table row not checked by any quoted number: '{row[:80]}'")
+
+
+def heading_anchors(text):
+    """GitHub's anchors of a Markdown file's headings (lower case, punctuation dropped,
+    spaces to hyphens, -1, -2 for repeats)."""
+    anchors, seen = set(), {}
+    fence = False
+    for line in text.splitlines():
+        if line.startswith("```"):
+            fence = not fence
+        m = None if fence else re.match(r"#{1,6} (.*)", line)
+        if m:
+            slug = re.sub(r"[^\w\- ]", "", m.group(1).strip().lower()).replace(" ", "-")
+            n = seen.get(slug, 0)
+            seen[slug] = n + 1
+            anchors.add(slug if n == 0 else f"{slug}-{n}")
+    return anchors
+
+
+def markdown_files(root):
+    files = ["README.md"] + sorted(os.path.join("docs", f) for f in os.listdir(os.path.join(root, "docs"))
+                                   if f.endswith(".md"))
+    for folder, _, names in sorted(os.walk(os.path.join(root, "results"))):
+        files += sorted(os.path.relpath(os.path.join(folder, n), root) for n in names if n.endswith(".md"))
+    return files
+
+
+def check_links(c, root):
+    """Every relative Markdown link in README.md, docs/*.md and results/**/*.md names an
+    existing file, and its #anchor (if any) a heading of that file."""
+    for rel in markdown_files(root):
+        with open(os.path.join(root, rel), encoding="utf-8") as f:
+            text = f.read()
+        body = re.sub(r"```.*?```", "", text, flags=re.S)
+        for target in re.findall(r"\]\(([^)\s]+)\)", body):
+            if re.match(r"[a-z]+:", target):
+                continue
+            c.count += 1
+            path, _, anchor = target.partition("#")
+            full = os.path.normpath(os.path.join(root, os.path.dirname(rel), path)) if path else os.path.join(root, rel)
+            if not os.path.exists(full):
+                c.failures.append(f"{rel}: link '{target}': no such file")
+                continue
+            if anchor and full.endswith(".md"):
+                with open(full, encoding="utf-8") as f:
+                    if anchor not in heading_anchors(f.read()):
+                        c.failures.append(f"{rel}: link '{target}': no heading #{anchor} in {os.path.relpath(full, root)}")
 
 
 def main(argv):
@@ -354,7 +519,8 @@ def main(argv):
     c = Checker(a.root, a.verbose)
     try:
         for check in (check_quickstart, check_pitch, check_feet, check_stator, check_table, check_nominal,
-                      check_compliant, check_speed, check_pitch_speeds, check_timings, check_commands):
+                      check_compliant, check_speed, check_pitch_speeds, check_timings, check_commands, check_beam,
+                      check_thesis_speeds, check_tables_covered, check_links):
             check(c, a.root)
     except (OSError, ValueError, KeyError, AttributeError, IndexError, rd.InputError) as e:
         print(f"check_readme_numbers: cannot recompute ({type(e).__name__}: {e})", file=sys.stderr)

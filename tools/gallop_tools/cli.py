@@ -31,7 +31,7 @@ COMMANDS = [
     ("lyapunov-check", "lyapunov_check", (), "a heave-only run's Lyapunov exponent recomputed from its section", None),
     ("stable-points", "table_stable_points", (),
      "closed-form period-1 orbits of the bouncing ball and their Floquet multipliers (CSV rows)", None),
-    ("check-readme-numbers", "check_readme_numbers", ("numpy",), "the READMEs' quoted numbers against results/",
+    ("check-readme-numbers", "check_readme_numbers", ("numpy",), "the READMEs' quoted numbers against results/, and their links",
      None),
     ("check-plane-stress", "check_plane_stress", ("numpy", "scipy"),
      "an independent 2-D plane-stress FE check of the stator's modes", None),
@@ -52,7 +52,8 @@ def usage():
               "/usr/bin/python3, python3 or python, the first that has it. PNGs are 160 dpi (basins 150)",
               "unless --dpi says otherwise; axes are linear unless --log-x / --log-y; a sweep of more axes",
               "than a plot draws needs --slice KEY=VALUE per extra axis; --describe prints a figure's title,",
-              "labels and legends as JSON. Commands that run gallop use $GALLOP, else build/gallop."]
+              "labels and legends as JSON. Commands that run gallop use $GALLOP, else build/gallop. CSVs are",
+              "read with pandas (pd.read_csv(path, comment=\"#\")) where it is installed, else with csv."]
     return "\n".join(lines)
 
 

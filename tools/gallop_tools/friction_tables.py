@@ -11,8 +11,8 @@ coupled in; friction.coefficient set to the floor's mu, which a pitching body ne
 the reverse drive (the FE frame's first
 extensional mode, drive.mode = 3, with the thesis' reverse damping 0.000466, and the
 analytic beam's mode 2 for contrast). Writes thesis_tables.csv (every run) and
-thesis_tables.md (the tables side by side), and pitch_speeds.md (README's "With pitch"
-table: heave + pitch at 30 / 10 / 3 V, mu 0.25 / 0.30 / 0.50, e = 0.5, calibrated).
+thesis_tables.md (the tables side by side), and pitch_speeds.md (the "With pitch" table
+of results/friction/README.md: heave + pitch at 30 / 10 / 3 V, mu 0.25 / 0.30 / 0.50, e = 0.5, calibrated).
 Deterministic: the same binary gives the same files.
 """
 import argparse
@@ -138,7 +138,7 @@ PITCH_MU = ("0.25", "0.30", "0.50")
 
 
 def pitch_row(exe, volts):
-    """One row of README's "With pitch" table: heave + pitch on the rigid floor, the
+    """One row of results/friction/README.md's "With pitch" table: heave + pitch on the rigid floor, the
     calibrated amplitude, the default release, e = 0.5, each mu."""
     cells, classes, pitch = [], set(), []
     for mu in PITCH_MU:
@@ -153,7 +153,7 @@ def pitch_row(exe, volts):
 
 
 def pitch_table(exe, path):
-    """README's "With pitch" table (checked there by tools/plot check-readme-numbers)."""
+    """results/friction/README.md's "With pitch" table (checked there by tools/plot check-readme-numbers)."""
     lines = ["| drive | mu = 0.25 | mu = 0.30 | mu = 0.50 | class, largest pitch |", "|---|---|---|---|---|"]
     lines += [pitch_row(exe, v) for v in ("30", "10", "3")]
     with open(path, "w") as f:

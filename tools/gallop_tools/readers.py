@@ -1,6 +1,8 @@
-"""Readers of gallop's CSV outputs, standard library only (Debian's python3 has numpy and
-matplotlib but no pandas). Every gallop CSV is `#` provenance lines, then a header line,
-then rows; columns are read by name, so older formats (fewer columns) read as well.
+"""Readers of gallop's CSV outputs: through pandas (`pd.read_csv(path, comment="#")`,
+Debian's python3-pandas, which tools/setup.sh installs) where it is installed, else the
+standard library's csv, with the same rows and the same errors. Every gallop CSV is `#`
+provenance lines, then a header line, then rows; columns are read by name, so older
+formats (fewer columns) read as well.
 
     read_sweep    `gallop sweep` / `gallop merge`: index,<axis keys...>,class,...
     read_orbit    `gallop orbit --out`: value,class,period,cycles,phase,velocity,foot
@@ -15,6 +17,11 @@ reader expects raises InputError with one line naming the file (and the line).
 import csv
 import math
 import sys
+
+try:
+    import pandas as pd
+except ImportError:  # the standard library's csv reads the same rows
+    pd = None
 
 RESULT_COLUMNS_START = "class"  # a sweep's axis keys sit between index and class
 
@@ -68,16 +75,23 @@ def split_lines(path):
 
 
 def _rows(path, body, numbers):
-    """The header of data lines `body` and the rows after it as dicts; a row of another
-    width names its line of the file."""
+    """The header of data lines `body` and the rows after it as dicts of strings; a row of
+    another width names its line of the file. Rows come from pandas when it is installed
+    (not for a file with '#' inside a data line, where `comment="#"` would cut the row)."""
     reader = csv.reader(body)
     header = next(reader)
-    rows = []
-    for n, fields in zip(numbers[1:], reader):
-        if len(fields) != len(header):
-            raise InputError(f"{path}: line {n}: {len(fields)} fields, header has {len(header)}")
-        rows.append(dict(zip(header, fields)))
-    return header, rows
+    widths = [(n, len(fields)) for n, fields in zip(numbers[1:], reader)]
+    for n, width in widths:
+        if width != len(header):
+            raise InputError(f"{path}: line {n}: {width} fields, header has {len(header)}")
+    if pd is not None and not any("#" in line for line in body):
+        try:
+            table = pd.read_csv(path, comment="#", dtype=str, keep_default_na=False, index_col=False)
+        except (ValueError, OSError, pd.errors.ParserError):
+            table = None
+        if table is not None and list(table.columns) == header and len(table) == len(widths):
+            return header, table.to_dict("records")
+    return header, [dict(zip(header, fields)) for fields in csv.reader(body[1:])]
 
 
 def read_table(path, need=()):

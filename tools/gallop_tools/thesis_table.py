@@ -191,7 +191,7 @@ NOTES = """
 Notes on the rows:
 - Frequencies: the analytic Euler-Bernoulli beam is gallop's default (the thesis' own
   model); the FE frame (model.beam=fe) resolves the patch, and finds the thesis' reverse
-  "third mode" to be the first extensional mode (README, "The beam").
+  "third mode" to be the first extensional mode (results/README.md, "The beam").
 - Amplitudes: the feet are calibrated to the LDV's 0.45 um (the target row is not a
   prediction); the uniform beam cannot then match the ends and the centre as well (the
   free-free mode shape fixes their ratios).
@@ -209,7 +209,7 @@ Notes on the rows:
   [T/2, T] of one release, T = 64000 drive periods (0.77 s); the error is its change to
   [T, 2T] (the drift left). On the rigid floor foot 0 chatters: a window of 2000 + 4000
   impacts, batch means. The rigid floor's reverse speed is forward (the sign the
-  compliant model corrects: README, "Speed at the operating point").
+  compliant model corrects: results/speed/README.md).
 """
 
 
