@@ -76,7 +76,7 @@ class Checker:
         # What the file says instead: the template with the numbers left open.
         parts = [re.escape(p) for p in re.sub(r"\s+", " ", template).split("{}")]
         pattern = r"([-+0-9.e]+)".join(parts)
-        m = re.search(pattern, body)
+        m = re.search(pattern, body) if len(template.replace("{}", "").strip()) >= 3 else None
         instead = f"; it says '{m.group(0)}'" if m else "; no text of that form found"
         self.failures.append(f"{rel}: expected '{expected}'{instead}" + (f" ({why})" if why else ""))
         if self.verbose:
@@ -400,8 +400,8 @@ def check_beam(c, root):
         raise ValueError(f"results/plane_stress_check.md: {len(rows)} rows in its result table, expected 7")
     with open(os.path.join(root, "results/thesis/README.md"), encoding="utf-8") as f:
         thesis = f.read()
-    fwd = re.search(r"^\| forward drive: first bending mode, analytic beam \| kHz \| ([0-9.]+) \| [0-9.]+ \| ([0-9.]+) \|",
-                    thesis, re.M)
+    fwd = re.search(r"^\| forward drive: first bending mode, analytic beam \| kHz \| ([0-9.]+) \| [0-9.]+ "
+                    r"\| ([0-9.]+) \|", thesis, re.M)
     rev = re.search(r"^\| reverse drive: first extensional mode, FE frame \| kHz \| ([0-9.]+) \|", thesis, re.M)
     if not fwd or not rev:
         raise ValueError("results/thesis/README.md: no forward / reverse drive frequency rows")
@@ -427,8 +427,9 @@ def check_thesis_speeds(c, root):
         return sel
 
     speeds = lambda sel: " / ".join(f"{float(r['speed']):.3f}" for r in sel)  # noqa: E731
-    duty = lambda sel: "/".join(f"{100 * float(r[f'contact_{k}']):.0f}" for r in sel if r["restitution"] == "0.6"  # noqa: E731
-                                for k in (0, 1))
+    def duty(sel):
+        return "/".join(f"{100 * float(r[f'contact_{k}']):.0f}" for r in sel if r["restitution"] == "0.6"
+                        for k in (0, 1))
     pitch = []
     for floor, mu, fea, fea_duty, measured in friction_tables.FLOORS:
         rig, com = forward("rigid", floor), forward("compliant", floor)
@@ -508,7 +509,29 @@ def check_links(c, root):
             if anchor and full.endswith(".md"):
                 with open(full, encoding="utf-8") as f:
                     if anchor not in heading_anchors(f.read()):
-                        c.failures.append(f"{rel}: link '{target}': no heading #{anchor} in {os.path.relpath(full, root)}")
+                        where = os.path.relpath(full, root)
+                        c.failures.append(f"{rel}: link '{target}': no heading #{anchor} in {where}")
+
+
+# The README is a reference (issue 28): at most this many lines, a contents list, and the
+# quick start's two commands exactly as they have always been.
+README_MAX_LINES = 300
+QUICK_START = ("tools/setup.sh && build/gallop sweep studies/quickstart.toml    # installs, builds, runs the default study",
+               "tools/setup.sh && ctest --test-dir build --output-on-failure    # installs, builds, runs the tests")
+
+
+def check_readme_shape(c, root):
+    with open(os.path.join(root, "README.md"), encoding="utf-8") as f:
+        lines = f.read().splitlines()
+    c.count += 3
+    if len(lines) > README_MAX_LINES:
+        c.failures.append(f"README.md: {len(lines)} lines, at most {README_MAX_LINES} (move detail to docs/, "
+                          "reports to results/)")
+    if "## Contents" not in lines:
+        c.failures.append("README.md: no '## Contents' list")
+    for command in QUICK_START:
+        if command not in lines:
+            c.failures.append(f"README.md: the quick start's command '{command}' is not there verbatim")
 
 
 def main(argv):
@@ -520,7 +543,7 @@ def main(argv):
     try:
         for check in (check_quickstart, check_pitch, check_feet, check_stator, check_table, check_nominal,
                       check_compliant, check_speed, check_pitch_speeds, check_timings, check_commands, check_beam,
-                      check_thesis_speeds, check_tables_covered, check_links):
+                      check_thesis_speeds, check_tables_covered, check_links, check_readme_shape):
             check(c, a.root)
     except (OSError, ValueError, KeyError, AttributeError, IndexError, rd.InputError) as e:
         print(f"check_readme_numbers: cannot recompute ({type(e).__name__}: {e})", file=sys.stderr)

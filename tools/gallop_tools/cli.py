@@ -31,8 +31,8 @@ COMMANDS = [
     ("lyapunov-check", "lyapunov_check", (), "a heave-only run's Lyapunov exponent recomputed from its section", None),
     ("stable-points", "table_stable_points", (),
      "closed-form period-1 orbits of the bouncing ball and their Floquet multipliers (CSV rows)", None),
-    ("check-readme-numbers", "check_readme_numbers", ("numpy",), "the READMEs' quoted numbers against results/, and their links",
-     None),
+    ("check-readme-numbers", "check_readme_numbers", ("numpy",),
+     "the READMEs' quoted numbers against results/, and their links", None),
     ("check-plane-stress", "check_plane_stress", ("numpy", "scipy"),
      "an independent 2-D plane-stress FE check of the stator's modes", None),
 ]
