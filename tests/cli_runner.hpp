@@ -52,15 +52,13 @@ inline std::string gallop_binary() {
   return env && *env ? env : GALLOP_BINARY;
 }
 
-// The thesis' Paper I model as a --config (studies/designs/thesis_paper1.toml): the tool's
-// default design is the device; tests written against the Paper I model put this right
-// after the subcommand, `run_cli("simulate" + paper1() + " --set ...")`.
+// The thesis' Paper I model as a --config (studies/designs/thesis_paper1.toml).
 inline std::string paper1() {
   return std::string(" --config ") + GALLOP_SOURCE_DIR + "/studies/designs/thesis_paper1.toml";
 }
 
-// `args` is passed to /bin/sh, so quote as in a shell.
-inline CliResult run_cli(const std::string& args) {
+// Runs gallop with `args` (passed to /bin/sh, so quote as in a shell) exactly as given.
+inline CliResult run_cli_as_given(const std::string& args) {
   static int counter = 0;
   std::string base = scratch_dir() + "/run" + std::to_string(counter++);
   std::string cmd = gallop_binary() + " " + args + " >" + base + ".out 2>" + base + ".err </dev/null";
@@ -71,6 +69,21 @@ inline CliResult run_cli(const std::string& args) {
   r.err = slurp(base + ".err");
   return r;
 }
+
+// The tests are written against the thesis' Paper I model, while the tool's default design
+// is the device: a command that takes design keys runs with the Paper I file first (the
+// test's own --config and --set apply over it). run_cli_device() runs the tool's defaults.
+inline std::string with_paper1(const std::string& args) {
+  static const char* const with_design[] = {"simulate", "orbit", "basins", "continue", "modes", "calibrate"};
+  const std::size_t start = args.find_first_not_of(' ');
+  const std::size_t end = args.find(' ', start);
+  const std::string command = start == std::string::npos ? "" : args.substr(start, end - start);
+  for (const char* c : with_design)
+    if (command == c) return command + paper1() + (end == std::string::npos ? "" : args.substr(end));
+  return args;
+}
+inline CliResult run_cli(const std::string& args) { return run_cli_as_given(with_paper1(args)); }
+inline CliResult run_cli_device(const std::string& args) { return run_cli_as_given(args); }
 
 inline void write_file(const std::string& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;

@@ -375,7 +375,7 @@ TEST_CASE("basins: each attractor's speed is its releases' mean, checked run by 
 
   // gallop basins --json carries them per attractor.
   const std::string out = gallop::test::fresh_dir("basins_speed") + "/b.csv";
-  const auto r = run_cli("basins" + paper1() + " --json --grid init.phase=0:6:4 --grid init.height=1e-5:3e-5:2 --set drive.voltage=3 "
+  const auto r = run_cli("basins --json --grid init.phase=0:6:4 --grid init.height=1e-5:3e-5:2 --set drive.voltage=3 "
                          "--set friction.coefficient=0.25 --transient 100 --impacts 100 --out " + out);
   REQUIRE(r.exit_code == 0);
   const nlohmann::json j = nlohmann::json::parse(r.out);

@@ -81,12 +81,12 @@ TEST_CASE("calibrate cli: the written config reproduces the target, bad input ex
   using namespace gallop::test;
   const std::string dir = scratch_dir();
   const std::string out = dir + "/calibrated.toml";
-  const CliResult r = run_cli("calibrate" + paper1() + " --target feet.amplitude=0.45e-6 --out " + out);
+  const CliResult r = run_cli("calibrate --target feet.amplitude=0.45e-6 --out " + out);
   REQUIRE(r.exit_code == 0);
-  CHECK_THAT(r.out, contains_text("drive.amplitude_scale = "));
+  CHECK_THAT(r.out, contains_text("damping.added_zeta = "));  // the default --adjust: the added loss
   const std::string toml = slurp(out);
   CHECK(toml.rfind("# gallop calibrate", 0) == 0);  // says what made it
-  const CliResult m = run_cli("modes" + paper1() + " --json --config " + out);
+  const CliResult m = run_cli("modes --json --config " + out);
   REQUIRE(m.exit_code == 0);
   const auto j = nlohmann::json::parse(m.out);
   const double mean = 0.5 * (j["feet"][0]["amplitude_m"].get<double>() + j["feet"][1]["amplitude_m"].get<double>());
@@ -95,7 +95,7 @@ TEST_CASE("calibrate cli: the written config reproduces the target, bad input ex
                                  std::string("--target feet.amplitude=abc"), std::string("--target nothing=1e-7"),
                                  std::string("--target feet.amplitude=1e-7 --adjust drive.voltage")}) {
     INFO(bad);
-    const CliResult b = run_cli("calibrate" + paper1() + " " + bad + " --out " + dir + "/never.toml");
+    const CliResult b = run_cli("calibrate " + bad + " --out " + dir + "/never.toml");
     CHECK(b.exit_code == 2);
     CHECK(count_lines(b.err) == 1);
     CHECK_FALSE(std::filesystem::exists(dir + "/never.toml"));

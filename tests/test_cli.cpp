@@ -106,8 +106,8 @@ TEST_CASE("bad input is rejected with exit code 2 naming the culprit", "[cli][in
 TEST_CASE("later --set and --config win, in command-line order", "[cli]") {
   const std::string dir = scratch_dir();
   write_file(dir + "/v10.toml", "[drive]\nvoltage = 10\n");
-  auto a = nlohmann::json::parse(run_cli("modes" + paper1() + " --json --set drive.voltage=20 --config " + dir + "/v10.toml").out);
-  auto b = nlohmann::json::parse(run_cli("modes" + paper1() + " --json --config " + dir + "/v10.toml --set drive.voltage=20").out);
+  auto a = nlohmann::json::parse(run_cli("modes --json --set drive.voltage=20 --config " + dir + "/v10.toml").out);
+  auto b = nlohmann::json::parse(run_cli("modes --json --config " + dir + "/v10.toml --set drive.voltage=20").out);
   double amp_a = a["feet"][0]["amplitude_m"], amp_b = b["feet"][0]["amplitude_m"];
   CHECK(amp_b == Approx(2 * amp_a).epsilon(1e-12));
 }
@@ -193,13 +193,13 @@ TEST_CASE("simulate --json reports a pitching nominal crawler out_of_model, with
   CHECK(q["equations"]["period"] == 16);
   CHECK(q["floquet_modulus_max"] == p["floquet_modulus_max"]);
   // The table says it too.
-  auto text = run_cli("simulate" + paper1() + " --set model.pitch=true --set contact.restitution=0.6 --set init.height=13.75e-6 "
+  auto text = run_cli("simulate --set model.pitch=true --set contact.restitution=0.6 --set init.height=13.75e-6 "
                       "--transient 50 --impacts 50");
   REQUIRE(text.exit_code == 0);
   CHECK(text.out.find("class          out_of_model") != std::string::npos);
   // Heave-only never, however tight the bound.
   auto h = nlohmann::json::parse(
-      run_cli("simulate" + paper1() + " --json --set contact.restitution=0.6 --set init.height=13.75e-6 --transient 20 --impacts 20 "
+      run_cli("simulate --json --set contact.restitution=0.6 --set init.height=13.75e-6 --transient 20 --impacts 20 "
               "--small-angle-limit 1e-300")
           .out);
   CHECK(h["class"] != "out_of_model");
@@ -220,7 +220,7 @@ TEST_CASE("a kept window that would exceed the memory cap is refused up front", 
                                   "sweep " + dir + "/huge_impacts.toml --out " + dir + "/never.csv"}) {
     INFO(args);
     const std::string base = dir + "/huge";
-    const int status = std::system(("timeout 5 " + gallop_binary() + " " + args + " >" + base + ".out 2>" + base +
+    const int status = std::system(("timeout 5 " + gallop_binary() + " " + with_paper1(args) + " >" + base + ".out 2>" + base +
                                     ".err </dev/null").c_str());
     CHECK(WIFEXITED(status));
     CHECK(WEXITSTATUS(status) == 2);
@@ -230,7 +230,7 @@ TEST_CASE("a kept window that would exceed the memory cap is refused up front", 
     CHECK(err.find("6710886") != std::string::npos);
     CHECK(!std::filesystem::exists(dir + "/never.csv"));
   }
-  CHECK(run_cli("simulate" + paper1() + " --set model.kind=table --set table.gamma=2 --transient 0 --impacts 6710886 --max-events 10")
+  CHECK(run_cli("simulate --set model.kind=table --set table.gamma=2 --transient 0 --impacts 6710886 --max-events 10")
             .exit_code == 0);  // at the cap: accepted (and bounded here by --max-events)
 }
 
@@ -247,7 +247,7 @@ TEST_CASE("a compliant floor that would bury the feet is refused up front", "[cl
                              "table.mass"}}) {
     INFO(c.args);
     const std::string base = dir + "/soft";
-    const int status = std::system(("timeout 5 " + gallop_binary() + " " + c.args + " >" + base + ".out 2>" + base +
+    const int status = std::system(("timeout 5 " + gallop_binary() + " " + with_paper1(c.args) + " >" + base + ".out 2>" + base +
                                     ".err </dev/null").c_str());
     CHECK(WIFEXITED(status));
     CHECK(WEXITSTATUS(status) == 2);
@@ -257,7 +257,7 @@ TEST_CASE("a compliant floor that would bury the feet is refused up front", "[cl
     CHECK(err.find("feet.radius") != std::string::npos);
   }
   // A soft but physical floor (the shipped studies' softest, 1e7) still runs.
-  CHECK(run_cli("simulate" + paper1() + " --set contact.model=compliant --set contact.stiffness=1e7 --transient 5 --impacts 5").exit_code == 0);
+  CHECK(run_cli("simulate --set contact.model=compliant --set contact.stiffness=1e7 --transient 5 --impacts 5").exit_code == 0);
 }
 
 TEST_CASE("say what the user meant: empty names, file lines, dead axes, shards and partials", "[cli][input]") {
@@ -273,17 +273,17 @@ TEST_CASE("say what the user meant: empty names, file lines, dead axes, shards a
                               "[run]\ntransient = 10\nimpacts = 10\n");
   one_line_exit_2(run_cli("sweep " + dir + "/t.toml --out ''"), "gallop: --out: empty file name");
   CHECK_FALSE(std::filesystem::exists(dir + "/t.csv"));
-  one_line_exit_2(run_cli("simulate" + paper1() + " --events ''"), "gallop: --events: empty file name");
-  one_line_exit_2(run_cli("orbit" + paper1() + " --vary drive.voltage=1:2:2 --out ''"), "gallop: --out: empty file name");
+  one_line_exit_2(run_cli("simulate --events ''"), "gallop: --events: empty file name");
+  one_line_exit_2(run_cli("orbit --vary drive.voltage=1:2:2 --out ''"), "gallop: --out: empty file name");
   // A --config value out of range names its file and line.
   write_file(dir + "/bad.toml", "[contact]\nrestitution = 1.5\n");
-  one_line_exit_2(run_cli("simulate" + paper1() + " --config " + dir + "/bad.toml"), "gallop: " + dir + "/bad.toml:2: contact.restitution:");
+  one_line_exit_2(run_cli("simulate --config " + dir + "/bad.toml"), "gallop: " + dir + "/bad.toml:2: contact.restitution:");
   // ... unless a later --set replaced it.
-  CHECK(run_cli("simulate" + paper1() + " --config " + dir + "/bad.toml --set contact.restitution=0.5 --impacts 10 --transient 0").exit_code == 0);
+  CHECK(run_cli("simulate --config " + dir + "/bad.toml --set contact.restitution=0.5 --impacts 10 --transient 0").exit_code == 0);
   // An orbit diagram over a key that changes nothing, or a foot that does not exist.
-  one_line_exit_2(run_cli("orbit" + paper1() + " --vary table.gamma=1:2:3 --out " + dir + "/o.csv"),
+  one_line_exit_2(run_cli("orbit --vary table.gamma=1:2:3 --out " + dir + "/o.csv"),
                   "gallop: table.gamma: varying it cannot change anything");
-  one_line_exit_2(run_cli("orbit" + paper1() + " --vary 'feet.positions[2]=0.001:0.002:3' --out " + dir + "/o.csv"),
+  one_line_exit_2(run_cli("orbit --vary 'feet.positions[2]=0.001:0.002:3' --out " + dir + "/o.csv"),
                   "gallop: feet.positions[2]: there is no foot 2");
   CHECK_FALSE(std::filesystem::exists(dir + "/o.csv"));
   // Merge: a shard with CRLF line ends or a renamed column says so (the fingerprints agree).

@@ -420,7 +420,7 @@ TEST_CASE("continue finds the crawler's single-foot 1/K windows near 30 V where 
   // orbit. `simulate` released on the orbit stays on it in the middle and not 3 widths past
   // the flip.
   const double g = 9.80665;
-  auto md = run_cli("modes" + paper1() + " --set drive.voltage=30 --json");
+  auto md = run_cli("modes --set drive.voltage=30 --json");
   REQUIRE(md.exit_code == 0);
   const auto modes30 = nlohmann::json::parse(md.out);
   struct Window {
@@ -519,7 +519,7 @@ TEST_CASE("continue gives no orbit with a foot through the floor: the issue's e 
   // foot 0 already below the floor, rising, and missed it: a stable 1/5425 orbit of foot 1
   // with foot 0 2.5e-11 m through the floor. Every row now has the other foot clear of the
   // floor over its whole orbit (evaluated directly), and none is a stable orbit of foot 1.
-  auto md = run_cli("modes" + paper1() + " --set drive.voltage=30 --json");
+  auto md = run_cli("modes --set drive.voltage=30 --json");
   REQUIRE(md.exit_code == 0);
   const auto modes30 = nlohmann::json::parse(md.out);
   const double from = 30.072074754269978, to = 30.07207475;
@@ -662,7 +662,7 @@ TEST_CASE("continue refuses bad input with exit 2 naming it and touches no file"
            {"--vary 'feet.positions[2]=0.001:0.002'", "there is no foot 2"},
            {"--vary table.gamma=1:2", "varying it cannot change anything"}}) {
     CAPTURE(args);
-    auto r = run_cli("continue" + paper1() + " " + args + " --out " + fresh);
+    auto r = run_cli("continue " + args + " --out " + fresh);
     CHECK(r.exit_code == 2);
     CHECK(r.err.find(says) != std::string::npos);
     CHECK_FALSE(std::filesystem::exists(fresh));

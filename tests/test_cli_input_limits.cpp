@@ -58,29 +58,29 @@ TEST_CASE("drive.frequency and table.frequency run at both ends of [1, 1e8] Hz a
   // The nominal crawler has friction: its stick-slip resolution holds at 1 Hz too.
   for (const std::string f : {"1", "1e8"}) {
     INFO(f);
-    CHECK(run_cli("simulate" + paper1() + " --set drive.frequency=" + f + quick).exit_code == 0);
-    CHECK(run_cli("simulate" + paper1() + " --set model.pitch=true --set friction.coefficient=0.3 --set drive.frequency=" + f + quick)
+    CHECK(run_cli("simulate --set drive.frequency=" + f + quick).exit_code == 0);
+    CHECK(run_cli("simulate --set model.pitch=true --set friction.coefficient=0.3 --set drive.frequency=" + f + quick)
               .exit_code == 0);
-    CHECK(run_cli("simulate" + paper1() + " --set model.kind=table --set table.frequency=" + f + quick).exit_code == 0);
+    CHECK(run_cli("simulate --set model.kind=table --set table.frequency=" + f + quick).exit_code == 0);
   }
   // 1e-3 Hz: a friction failure (exit 1); 1e-300: non-finite motion; 1e-20 on the table:
   // heights of 3e40 m.
   for (const std::string f : {"0.999", "1e-3", "1e-300", "1.0000001e8"}) {
-    refused(run_cli("simulate" + paper1() + " --set drive.frequency=" + f), "drive.frequency: ", "must be in [1, 1e8] Hz");
-    refused(run_cli("simulate" + paper1() + " --set model.kind=table --set table.frequency=" + f), "table.frequency: ",
+    refused(run_cli("simulate --set drive.frequency=" + f), "drive.frequency: ", "must be in [1, 1e8] Hz");
+    refused(run_cli("simulate --set model.kind=table --set table.frequency=" + f), "table.frequency: ",
             "must be in [1, 1e8] Hz");
   }
-  refused(run_cli("simulate" + paper1() + " --set model.kind=table --set table.frequency=1e-20"), "table.frequency: ", "[1, 1e8] Hz");
+  refused(run_cli("simulate --set model.kind=table --set table.frequency=1e-20"), "table.frequency: ", "[1, 1e8] Hz");
   // A derived drive frequency is held to the same range.
-  refused(run_cli("modes" + paper1() + " --set stator.thickness=1e-300"), "stator.thickness: ", "must be in [1, 1e8] Hz");
+  refused(run_cli("modes --set stator.thickness=1e-300"), "stator.thickness: ", "must be in [1, 1e8] Hz");
   // orbit and basins over it refuse before any work (they exited 1 and wrote nothing);
   // a study's grid point is refused instead of becoming a failed row.
   const std::string dir = scratch_dir() + "/limits";
   std::filesystem::create_directories(dir);
-  refused(run_cli("orbit" + paper1() + " --vary drive.frequency=30507:1e-3:3 --out " + dir + "/o.csv"), "drive.frequency: ",
+  refused(run_cli("orbit --vary drive.frequency=30507:1e-3:3 --out " + dir + "/o.csv"), "drive.frequency: ",
           "value 0.001 (step 3 of 3) is rejected");
   CHECK_FALSE(std::filesystem::exists(dir + "/o.csv"));
-  write_file(dir + "/f.toml", "base = \"thesis_paper1\"\naxes = [{key = \"drive.frequency\", values = [30507, 1e-3]}]\n[run]\ntransient = 10\n"
+  write_file(dir + "/f.toml", "axes = [{key = \"drive.frequency\", values = [30507, 1e-3]}]\n[run]\ntransient = 10\n"
                               "impacts = 10\n[output]\ncsv = \"f.csv\"\n");
   refused(run_cli("sweep " + dir + "/f.toml --quiet"), dir + "/f.toml:1: drive.frequency: ", "[1, 1e8] Hz");
   CHECK_FALSE(std::filesystem::exists(dir + "/f.csv"));
@@ -125,16 +125,16 @@ TEST_CASE("integer options are read strictly: no clamping, no wrapping, no octal
     refused(run_cli(table + " --seed " + seed), "--seed: ", seed + " is out of range: must be in [0, 9223372036854775807]");
   refused(run_cli(table + " --seed 1.5"), "--seed: ", "'1.5' is not an integer");
   // A count beyond 64 bits was reported as 9223372036854775807.
-  auto r = run_cli("simulate" + paper1() + " --transient 99999999999999999999");
+  auto r = run_cli("simulate --transient 99999999999999999999");
   refused(r, "--transient: ", "99999999999999999999 is out of range: must be in [0, 1000000000]");
-  refused(run_cli("simulate" + paper1() + " --max-events -99999999999999999999"), "--max-events: ", "-99999999999999999999 is out of range");
-  refused(run_cli("simulate" + paper1() + " --impacts 1e3"), "--impacts: ", "'1e3' is not an integer");
-  refused(run_cli("continue" + paper1() + " --vary drive.voltage=1:2 --max-steps 99999999999999999999 --out " + dir + "/c.csv"),
+  refused(run_cli("simulate --max-events -99999999999999999999"), "--max-events: ", "-99999999999999999999 is out of range");
+  refused(run_cli("simulate --impacts 1e3"), "--impacts: ", "'1e3' is not an integer");
+  refused(run_cli("continue --vary drive.voltage=1:2 --max-steps 99999999999999999999 --out " + dir + "/c.csv"),
           "--max-steps: ", "must be in [2, 10000000]");
-  refused(run_cli("continue" + paper1() + " --vary drive.voltage=1:2 --switch 13 --out " + dir + "/c.csv"), "--switch: ",
+  refused(run_cli("continue --vary drive.voltage=1:2 --switch 13 --out " + dir + "/c.csv"), "--switch: ",
           "must be in [0, 12]");
   // 010 is ten (CLI11 read it as octal 8).
-  r = run_cli("simulate" + paper1() + " --set model.kind=table --transient 010 --impacts 010 --json");
+  r = run_cli("simulate --set model.kind=table --transient 010 --impacts 010 --json");
   REQUIRE(r.exit_code == 0);
   const auto j = nlohmann::json::parse(r.out);
   CHECK(j["provenance"]["run"]["transient"] == 10);
@@ -147,15 +147,15 @@ TEST_CASE("basins: the states of a --vary walk and a census's memory are limited
   std::filesystem::create_directories(dir);
   const std::string out = " --out " + dir + "/b.csv";
   // 1e7 samples at each of 1e6 steps: 1e13 states (accepted before).
-  refused(run_cli("basins" + paper1() + " --samples 10000000 --range init.height=2e-5:3e-5 --vary drive.voltage=1:2:1000000" + out),
+  refused(run_cli("basins --samples 10000000 --range init.height=2e-5:3e-5 --vary drive.voltage=1:2:1000000" + out),
           "--vary drive.voltage: ", "10000000000000 states, more than the limit 10000000000");
   // One state past the limit (1e6 steps x 10001 states).
-  refused(run_cli("basins" + paper1() + " --samples 10001 --range init.height=2e-5:3e-5 --vary drive.voltage=1:2:1000000" + out),
+  refused(run_cli("basins --samples 10001 --range init.height=2e-5:3e-5 --vary drive.voltage=1:2:1000000" + out),
           "--vary drive.voltage: ", "more than the limit 10000000000");
   // Every limit says its range the same way (STEPS and --samples said it two ways).
-  refused(run_cli("basins" + paper1() + " --samples 10000001 --range init.height=2e-5:3e-5" + out), "--samples: ",
+  refused(run_cli("basins --samples 10000001 --range init.height=2e-5:3e-5" + out), "--samples: ",
           "10000001 is out of range: must be in [1, 10000000]");
-  refused(run_cli("basins" + paper1() + " --samples 10 --range init.height=2e-5:3e-5 --vary drive.voltage=1:2:10000000" + out),
+  refused(run_cli("basins --samples 10 --range init.height=2e-5:3e-5 --vary drive.voltage=1:2:10000000" + out),
           "--vary drive.voltage: ", "STEPS 10000000 is out of range: must be in [1, 1000000]");
   // A census's signatures (about 0.9 kB a state) must fit in what the process may use.
   CHECK(basin_census_bytes(census_of(10'000'000)) > 5e9);
@@ -172,20 +172,20 @@ TEST_CASE("basins: the states of a --vary walk and a census's memory are limited
   CHECK_FALSE(std::filesystem::exists(dir + "/b.csv"));
 #endif
   // The table's one foot has no pitch: not "needs model.pitch=true", which may well be set.
-  auto r = run_cli("basins" + paper1() + " --set model.kind=table --samples 2 --range init.pitch=0:0.01" + out);
+  auto r = run_cli("basins --set model.kind=table --samples 2 --range init.pitch=0:0.01" + out);
   refused(r, "--range init.pitch: ", "the table's one foot has no pitch (model.kind=table)");
-  refused(run_cli("basins" + paper1() + " --set model.kind=table --set model.pitch=true --samples 2 --range init.pitch=0:0.01" + out),
+  refused(run_cli("basins --set model.kind=table --set model.pitch=true --samples 2 --range init.pitch=0:0.01" + out),
           "model.pitch: ", "needs model.kind=crawler");
 }
 
 TEST_CASE("model.pitch=true on the table is refused on every command, as a sweep refuses the axis",
           "[cli][input][limits]") {
-  refused(run_cli("simulate" + paper1() + " --set model.kind=table --set model.pitch=true"), "model.pitch: ",
+  refused(run_cli("simulate --set model.kind=table --set model.pitch=true"), "model.pitch: ",
           "true needs model.kind=crawler");
-  refused(run_cli("simulate" + paper1() + " --set model.pitch=true --set model.kind=table"), "model.pitch: ",
+  refused(run_cli("simulate --set model.pitch=true --set model.kind=table"), "model.pitch: ",
           "true needs model.kind=crawler");
-  CHECK(run_cli("simulate" + paper1() + " --set model.kind=table --set model.pitch=false --transient 10 --impacts 10").exit_code == 0);
-  CHECK(culprit_of_study("base = \"thesis_paper1\"\naxes = [{key = \"table.gamma\", values = [1, 2]}]\n[fixed]\nmodel.kind = \"table\"\n"
+  CHECK(run_cli("simulate --set model.kind=table --set model.pitch=false --transient 10 --impacts 10").exit_code == 0);
+  CHECK(culprit_of_study("axes = [{key = \"table.gamma\", values = [1, 2]}]\n[fixed]\nmodel.kind = \"table\"\n"
                          "model.pitch = true\n")
             .rfind("s.toml:4: model.pitch: ", 0) == 0);
 }
@@ -193,17 +193,17 @@ TEST_CASE("model.pitch=true on the table is refused on every command, as a sweep
 TEST_CASE("an axis over feet.height or table.tangential_gamma without friction is refused as dead",
           "[cli][input][limits][study]") {
   const std::string fixed_mu0 = "[fixed]\nfriction.coefficient = 0\n";
-  CHECK(culprit_of_study("base = \"thesis_paper1\"\naxes = [{key = \"feet.height\", values = [0, 1e-3]}]\n" + fixed_mu0)
+  CHECK(culprit_of_study("axes = [{key = \"feet.height\", values = [0, 1e-3]}]\n" + fixed_mu0)
             .rfind("s.toml:1: feet.height: this axis cannot change anything: feet.height enters only the friction", 0) == 0);
-  CHECK(culprit_of_study("base = \"thesis_paper1\"\naxes = [{key = \"table.tangential_gamma\", values = [0, 1]}]\n[fixed]\nmodel.kind = \"table\"\n"
+  CHECK(culprit_of_study("axes = [{key = \"table.tangential_gamma\", values = [0, 1]}]\n[fixed]\nmodel.kind = \"table\"\n"
                          "friction.coefficient = 0\n")
             .find("this axis cannot change anything") != std::string::npos);
   // Kept when friction.coefficient is an axis too, or mu > 0.
-  CHECK(culprit_of_study("base = \"thesis_paper1\"\naxes = [{key = \"feet.height\", values = [0, 1e-3]}, "
+  CHECK(culprit_of_study("axes = [{key = \"feet.height\", values = [0, 1e-3]}, "
                          "{key = \"friction.coefficient\", values = [0, 0.3]}]\n") == "(accepted)");
-  CHECK(culprit_of_study("base = \"thesis_paper1\"\naxes = [{key = \"feet.height\", values = [0, 1e-3]}]\n[fixed]\nfriction.coefficient = 0.3\n") ==
+  CHECK(culprit_of_study("axes = [{key = \"feet.height\", values = [0, 1e-3]}]\n[fixed]\nfriction.coefficient = 0.3\n") ==
         "(accepted)");
-  refused(run_cli("orbit" + paper1() + " --set friction.coefficient=0 --vary feet.height=0:1e-3:2 --out " + scratch_dir() + "/fh.csv"),
+  refused(run_cli("orbit --set friction.coefficient=0 --vary feet.height=0:1e-3:2 --out " + scratch_dir() + "/fh.csv"),
           "feet.height: ", "varying it cannot change anything");
 }
 
@@ -224,11 +224,11 @@ TEST_CASE("unknown tables are refused in --config and a study's [fixed], empty o
   for (const auto& [text, says] : cases) {
     INFO(text.substr(0, 40));
     write_file(dir + "/c.toml", text);
-    const auto r = run_cli("simulate" + paper1() + " --config " + dir + "/c.toml");
+    const auto r = run_cli("simulate --config " + dir + "/c.toml");
     refused(r, dir + "/", says);
   }
   // ... and in a study's [fixed] (the same parser).
-  const std::string axis = "base = \"thesis_paper1\"\naxes = [{key = \"drive.voltage\", values = [1, 2]}]\n";
+  const std::string axis = "axes = [{key = \"drive.voltage\", values = [1, 2]}]\n";
   for (const std::string& fixed : {std::string("[fixed.bogus]\n"), std::string("[fixed.drive.bogus]\n"),
                                    std::string("[fixed]\nbogus = {}\n"), "[fixed." + deep.substr(1)}) {
     INFO(fixed.substr(0, 40));
@@ -236,7 +236,7 @@ TEST_CASE("unknown tables are refused in --config and a study's [fixed], empty o
   }
   // A known table, empty, sets nothing and is fine.
   write_file(dir + "/c.toml", "[drive]\n[contact]\nrestitution = 0.5\n");
-  CHECK(run_cli("simulate" + paper1() + " --config " + dir + "/c.toml --transient 10 --impacts 10").exit_code == 0);
+  CHECK(run_cli("simulate --config " + dir + "/c.toml --transient 10 --impacts 10").exit_code == 0);
 }
 
 TEST_CASE("messages: a table defined twice is named as written, a study's [basins] names its fields",
@@ -246,7 +246,7 @@ TEST_CASE("messages: a table defined twice is named as written, a study's [basin
   // toml++ says '"drdrive"' for ["drive"].
   for (const std::string header : {"[\"drive\"]", "[drive]", "[ 'drive' ]  # again"}) {
     write_file(dir + "/c.toml", "[drive]\nvoltage = 1\n" + header + "\nmode = 1\n");
-    auto r = run_cli("simulate" + paper1() + " --config " + dir + "/c.toml");
+    auto r = run_cli("simulate --config " + dir + "/c.toml");
     std::string name = header.substr(header.find_first_not_of("[ "));
     name = name.substr(0, name.find(']'));
     while (name.back() == ' ') name.pop_back();
@@ -257,7 +257,7 @@ TEST_CASE("messages: a table defined twice is named as written, a study's [basin
         "cannot redefine existing table '\"drive\"'");
   CHECK(toml_error_description("expected ']'", "[drive\n", 1) == "expected ']'");
   // A study's [basins] is not the basins command: its errors name basins.ranges, not --range.
-  const std::string head = "base = \"thesis_paper1\"\naxes = [{key = \"drive.voltage\", values = [1, 2]}]\n[fixed]\nmodel.pitch = false\n";
+  const std::string head = "axes = [{key = \"drive.voltage\", values = [1, 2]}]\n[fixed]\nmodel.pitch = false\n";
   const std::string pitch = culprit_of_study(head + "[basins]\nsamples = 2\nranges = [{key = \"init.pitch\", from = 0, "
                                                     "to = 0.01}]\n");
   CHECK(pitch.find("basins.ranges init.pitch: ") != std::string::npos);
@@ -271,7 +271,7 @@ TEST_CASE("messages: a table defined twice is named as written, a study's [basin
 TEST_CASE("simulate's summary: no nan sliding share, no peak 0 N below a positive mean", "[cli][limits]") {
   // The nominal crawler bounces without ever sticking: a rigid impact is an impulse, so the
   // mean force is positive and there is no finite peak, and no persistent contact to slide in.
-  auto r = run_cli("simulate" + paper1());
+  auto r = run_cli("simulate");
   REQUIRE(r.exit_code == 0);
   CHECK(r.out.find("nan") == std::string::npos);
   CHECK(r.out.find("peak 0 N") == std::string::npos);
@@ -279,12 +279,12 @@ TEST_CASE("simulate's summary: no nan sliding share, no peak 0 N below a positiv
   CHECK(std::stod(r.out.substr(r.out.find("foot 0: mean ") + 13)) > 0);
   CHECK(r.out.find("sliding        foot 0: no persistent contact") != std::string::npos);
   // Frictionless feet: no sliding share to give.
-  r = run_cli("simulate" + paper1() + " --set friction.coefficient=0");
+  r = run_cli("simulate --set friction.coefficient=0");
   REQUIRE(r.exit_code == 0);
   CHECK(r.out.find("nan") == std::string::npos);
   CHECK(r.out.find("sliding        no friction (mu = 0)") != std::string::npos);
   // A sticking orbit has its peak: the weight it carries, at least its mean.
-  r = run_cli("simulate" + paper1() + " --set drive.voltage=0.0005");
+  r = run_cli("simulate --set drive.voltage=0.0005");
   REQUIRE(r.exit_code == 0);
   CHECK(r.out.find("impacts only") == std::string::npos);
   const std::size_t mean = r.out.find("foot 0: mean "), peak = r.out.find(", peak ", mean);

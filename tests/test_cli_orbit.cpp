@@ -93,7 +93,7 @@ TEST_CASE("orbit writes the bifurcation diagram CSV with the period doubling at 
 TEST_CASE("orbit writes one row with empty fields for a resting step", "[cli][orbit]") {
   // Gamma < 1: a ball dropped gently ends resting on the table.
   const std::string out = scratch_dir() + "/orbit_rest.csv";
-  auto r = run_cli("orbit" + paper1() + " --set model.kind=table --set init.height=1e-9 --vary table.gamma=0.2:0.6:3 --out " + out);
+  auto r = run_cli("orbit --set model.kind=table --set init.height=1e-9 --vary table.gamma=0.2:0.6:3 --out " + out);
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   const std::string text = without_comments(slurp(out));
@@ -104,7 +104,7 @@ TEST_CASE("orbit CSV starts with what made it: version, vary=KEY, command, non-d
           "[cli][orbit][provenance]") {
   const std::string dir = scratch_dir();
   const std::string out = dir + "/orbit_prov.csv", section = dir + "/orbit_prov_section.csv";
-  auto r = run_cli("orbit" + paper1() + " --set model.kind=table --set init.height=1e-9 --vary table.gamma=0.2:0.6:3 --transient 10 "
+  auto r = run_cli_device("orbit --set model.kind=table --set init.height=1e-9 --vary table.gamma=0.2:0.6:3 --transient 10 "
                    "--out " + out + " --section " + section);
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
@@ -198,7 +198,7 @@ TEST_CASE("orbit rejects bad input with exit code 2 naming the culprit", "[cli][
   }
   for (const std::string& path : {dir + "/no/such/dir/o.csv", dir}) {
     INFO(path);
-    auto r = run_cli("orbit" + paper1() + " --set model.kind=table --vary table.gamma=1:2:3 --out " + path);
+    auto r = run_cli("orbit --set model.kind=table --vary table.gamma=1:2:3 --out " + path);
     CHECK(r.exit_code == 2);
     CHECK(count_lines(r.err) == 1);
     CHECK(r.err.find("--out") != std::string::npos);

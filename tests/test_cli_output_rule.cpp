@@ -82,7 +82,7 @@ void make_inputs(const std::string& dir) {
 // Runs `args` with files limited to 0 bytes (a disk that is full from the first byte:
 // write(2) fails with EFBIG, SIGXFSZ ignored); standard error comes back through a pipe.
 CliResult run_with_full_disk(const std::string& args) {
-  const std::string cmd = "ulimit -f 0; trap '' XFSZ; exec " + gallop_binary() + " " + args + " 2>&1 </dev/null";
+  const std::string cmd = "ulimit -f 0; trap '' XFSZ; exec " + gallop_binary() + " " + with_paper1(args) + " 2>&1 </dev/null";
   FILE* p = ::popen(cmd.c_str(), "r");
   REQUIRE(p);
   CliResult r;
@@ -170,7 +170,7 @@ TEST_CASE("outputs: every command says why a file cannot be written in the OS's 
   for (const Writer& w : writers()) {
     INFO(w.name);
     std::string args = w.args(dir, locked + "/out.csv");
-    if (!as_user.empty()) args = as_user + gallop_binary() + " " + args;
+    if (!as_user.empty()) args = as_user + gallop_binary() + " " + with_paper1(args);
     CliResult r;
     if (as_user.empty()) {
       r = run_cli(args);

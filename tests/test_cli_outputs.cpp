@@ -64,7 +64,7 @@ std::string through_fifo(const std::string& fifo, const std::string& args, int& 
 }
 
 pid_t spawn_cli(const std::string& args, const std::string& base) {
-  const std::string cmd = "exec " + gallop_binary() + " " + args + " >" + base + ".out 2>" + base + ".err </dev/null";
+  const std::string cmd = "exec " + gallop_binary() + " " + with_paper1(args) + " >" + base + ".out 2>" + base + ".err </dev/null";
   pid_t pid = fork();
   if (pid == 0) {
     execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));

@@ -65,7 +65,7 @@ TEST_CASE("run options: simulate, orbit, basins and continue print the same help
     }
   }
   // The study-only options are not command-line options.
-  auto r = run_cli("simulate" + paper1() + " --help");
+  auto r = run_cli("simulate --help");
   for (const RunOption& o : run_options())
     if (!o.flag) CHECK(r.out.find(std::string("--") + o.name) == std::string::npos);
   // sweep's help lists a study's [run] fields from the same table: default, help, limits.
@@ -87,7 +87,7 @@ TEST_CASE("run options: each limit is taken at both ends and refused one past, o
   // Bounds that keep an accepted run short whatever the option under test asks for.
   const std::map<std::string, std::string> bounds = {
       {"--transient", "0"}, {"--impacts", "1"}, {"--max-events", "10"}, {"--max-periods", "10"}};
-  const std::string one_axis = "base = \"thesis_paper1\"\naxes = [{key = \"drive.voltage\", values = [30]}]\n";
+  const std::string one_axis = "axes = [{key = \"drive.voltage\", values = [30]}]\n";
   for (const RunOption& o : run_options()) {
     INFO(o.name);
     // A study's [run]: both ends parse and reach the options, one past each is refused
@@ -173,7 +173,7 @@ TEST_CASE("ranges: one parser, one message for the same mistake on every command
   CHECK(error("basins --samples 4 --range init.phase=0:1:2" + out).find("is not KEY=FROM:TO (") != std::string::npos);
   CHECK(error("basins --grid init.phase=0:1" + out).find("is not KEY=FROM:TO:N (") != std::string::npos);
   // A '+' is taken wherever a number or count is.
-  CHECK(run_cli("orbit" + paper1() + " --set model.kind=table --vary table.gamma=+1.5:+1.6:+2 --transient 5 --impacts 5" + out)
+  CHECK(run_cli("orbit --set model.kind=table --vary table.gamma=+1.5:+1.6:+2 --transient 5 --impacts 5" + out)
             .exit_code == 0);
 }
 

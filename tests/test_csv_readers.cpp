@@ -99,7 +99,7 @@ TEST_CASE("csv readers: numpy loads a sweep CSV and a simulate section CSV, # li
   auto sw = run_cli("sweep " + dir + "/np_study.toml --out " + dir + "/np_sweep.csv");
   INFO(sw.err);
   REQUIRE(sw.exit_code == 0);
-  auto sim = run_cli("simulate" + paper1() + " --set model.kind=table --set table.gamma=1.4 --set contact.restitution=0.5 "
+  auto sim = run_cli("simulate --set model.kind=table --set table.gamma=1.4 --set contact.restitution=0.5 "
                      "--impacts 50 --section " + dir + "/np_section.csv");
   REQUIRE(sim.exit_code == 0);
   const int kept = count_data_lines(slurp(dir + "/np_section.csv")) - 1;
@@ -140,7 +140,7 @@ TEST_CASE("csv readers: JSON and CSV agree on the -inf exponent of a superstable
   const std::string row0 = csv.substr(csv.find('\n') + 1, csv.find('\n', csv.find('\n') + 1) - csv.find('\n') - 1);
   INFO(row0);
   CHECK(row0.find(",-inf,") != std::string::npos);  // the lyapunov column
-  auto sim = run_cli("simulate" + paper1() + " --set model.kind=table --set table.gamma=1.4 --set contact.restitution=0.5 --json");
+  auto sim = run_cli("simulate --set model.kind=table --set table.gamma=1.4 --set contact.restitution=0.5 --json");
   REQUIRE(sim.exit_code == 0);
   const auto j = nlohmann::json::parse(sim.out);
   CHECK(j["lyapunov_superstable"] == true);
@@ -198,9 +198,9 @@ TEST_CASE("tools/plot: the package's readers and plots take what gallop writes",
   CHECK(err.find("no such command (map, orbit, section, basins, speed") != std::string::npos);
 
   // The plots: each kind draws a PNG, or the launcher says no Python has matplotlib (exit 3).
-  REQUIRE(run_cli("simulate" + paper1() + " --set model.kind=table --set table.gamma=1.4 --set contact.restitution=0.5 "
+  REQUIRE(run_cli("simulate --set model.kind=table --set table.gamma=1.4 --set contact.restitution=0.5 "
                   "--impacts 50 --section " + dir + "/tp_section.csv").exit_code == 0);
-  REQUIRE(run_cli("orbit" + paper1() + " --set model.kind=table --set contact.restitution=0.5 --set init.height=1e-10 "
+  REQUIRE(run_cli("orbit --set model.kind=table --set contact.restitution=0.5 --set init.height=1e-10 "
                   "--set init.velocity=1.6e-4 --vary table.gamma=1.45:1.55:3 --transient 100 --impacts 16 --out " +
                   dir + "/tp_orbit.csv").exit_code == 0);
   const int map_rc =
@@ -246,10 +246,10 @@ TEST_CASE("tools/plot lyapunov-check: the exponent from the section alone is gal
   // The nominal crawler, heave-only, e = 0.6 (chaotic): the 2x2 Jacobians rebuilt from the
   // impact times and speeds multiply out to the tangent map's exponent.
   const std::string dir = scratch_dir();
-  auto modes = run_cli("modes" + paper1() + " --json");
+  auto modes = run_cli("modes --json");
   REQUIRE(modes.exit_code == 0);
   write_file(dir + "/ly_modes.json", modes.out);
-  auto sim = run_cli("simulate" + paper1() + " --set contact.restitution=0.6 --set init.height=13.75e-6 --transient 200 --impacts 400 "
+  auto sim = run_cli("simulate --set contact.restitution=0.6 --set init.height=13.75e-6 --transient 200 --impacts 400 "
                      "--json --section " + dir + "/ly_section.csv");
   REQUIRE(sim.exit_code == 0);
   const double gallop_exponent = nlohmann::json::parse(sim.out)["lyapunov"].get<double>();

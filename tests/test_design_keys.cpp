@@ -5,6 +5,7 @@
 
 #include "gallop/beam/beam.hpp"
 #include "gallop/design/design_keys.hpp"
+#include "gallop/design/device.hpp"
 #include "gallop/design/design_toml.hpp"
 #include "gallop/design/errors.hpp"
 
@@ -181,7 +182,7 @@ TEST_CASE("list elements: feet.positions[i] sets one foot and reads back", "[des
 }
 
 TEST_CASE("non_default_keys lists exactly the keys that differ from the defaults, in key order", "[design][provenance]") {
-  Design d;
+  Design d = device_design();  // the tool's defaults
   CHECK(non_default_keys(d).empty());
   set_assignment(d, "contact.restitution=0.3");
   set_assignment(d, "model.kind=table");
@@ -191,7 +192,7 @@ TEST_CASE("non_default_keys lists exactly the keys that differ from the defaults
   CHECK(keys[0] == std::make_pair(std::string("model.kind"), std::string("table")));
   CHECK(keys[1] == std::make_pair(std::string("contact.restitution"), std::string("0.3")));
   // Every key listed round-trips: applying them to a default design gives the same design.
-  Design again;
+  Design again = device_design();
   for (const auto& [k, v] : keys) set_key(again, k, v);
   CHECK(non_default_keys(again) == keys);
 }

@@ -47,9 +47,9 @@ TEST_CASE("the device's added damping is what gallop calibrate solves from the L
   CHECK(measured_amplitude(base, t) > 4 * 0.45e-6);
 }
 
-TEST_CASE("the default design's feet move within the LDV's 0.3-0.6 um and a shorter stator keeps the loss, not the factor",
+TEST_CASE("the default design's feet move within the LDV's 0.3-0.6 um and a shorter stator keeps the loss and not the factor",
           "[device][cli]") {
-  const CliResult r = run_cli("modes --json");
+  const CliResult r = run_cli_device("modes --json");
   REQUIRE(r.exit_code == 0);
   const auto j = nlohmann::json::parse(r.out);
   for (const auto& foot : j.at("feet")) {
@@ -66,7 +66,7 @@ TEST_CASE("the default design's feet move within the LDV's 0.3-0.6 um and a shor
   const AmplitudeTarget feet = parse_amplitude_target("feet.amplitude", 1e-6);
   const double a = measured_amplitude(shorter, feet), a_free = measured_amplitude(shorter_free, feet);
   CHECK(a * shorter.damping.total() == Approx(a_free * shorter_free.damping.total()).epsilon(0.05));
-  const CliResult s = run_cli("modes --json --set stator.length=0.025");
+  const CliResult s = run_cli_device("modes --json --set stator.length=0.025");
   REQUIRE(s.exit_code == 0);
   double mean = 0;
   const auto js = nlohmann::json::parse(s.out);
@@ -74,19 +74,19 @@ TEST_CASE("the default design's feet move within the LDV's 0.3-0.6 um and a shor
   CHECK(mean == Approx(a).epsilon(1e-12));
 }
 
-TEST_CASE("a rigid simulate at the defaults warns and says why, the Paper I model on steel is silent", "[device][cli][validity]") {
-  const CliResult rigid = run_cli("simulate --json --set contact.model=rigid");
+TEST_CASE("a rigid simulate at the defaults warns and says why while the Paper I model on steel is silent", "[device][cli][validity]") {
+  const CliResult rigid = run_cli_device("simulate --json --set contact.model=rigid");
   REQUIRE(rigid.exit_code == 0);
   const auto v = nlohmann::json::parse(rigid.out).at("validity");
   CHECK(v.at("rigid_sink_ratio").get<double>() > v.at("rigid_sink_limit").get<double>());
   CHECK_THAT(rigid.err, contains_text("contact.model=compliant"));
-  const CliResult steel = run_cli("simulate" + paper1() + " --json --set floor.material=steel");
+  const CliResult steel = run_cli("simulate --json --set floor.material=steel");
   REQUIRE(steel.exit_code == 0);
   const auto vs = nlohmann::json::parse(steel.out).at("validity");
   CHECK(vs.at("rigid_sink_ratio").get<double>() < vs.at("rigid_sink_limit").get<double>());
   CHECK(steel.err.empty());
   // The default itself is the compliant model, inside its validity: no warning.
-  const CliResult device = run_cli("simulate --json");
+  const CliResult device = run_cli_device("simulate --json");
   REQUIRE(device.exit_code == 0);
   CHECK(nlohmann::json::parse(device.out).at("validity").at("contact_model") == "compliant");
   CHECK(device.err.empty());

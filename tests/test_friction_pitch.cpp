@@ -667,12 +667,12 @@ TEST_CASE("friction with pitch: simulate reports the speed, commands that need a
   CHECK(std::isnan(simulate(preset, analyze(preset), o).speed_m_s));
 
   const std::string pitch = " --set model.pitch=true --set drive.amplitude_scale=0.17 --set drive.voltage=3";
-  const auto j = run_cli("simulate" + paper1() + " --json" + pitch + " --set friction.coefficient=0.3 --transient 100 --impacts 100");
+  const auto j = run_cli("simulate --json" + pitch + " --set friction.coefficient=0.3 --transient 100 --impacts 100");
   REQUIRE(j.exit_code == 0);
   CHECK(j.out.find("\"speed_m_s\": null") == std::string::npos);
   CHECK(j.out.find("\"stability_note\"") != std::string::npos);
   CHECK_FALSE(s.stability_note.empty());
-  const auto none = run_cli("simulate" + paper1() + " --json" + pitch + " --transient 100 --impacts 100");
+  const auto none = run_cli("simulate --json" + pitch + " --transient 100 --impacts 100");
   REQUIRE(none.exit_code == 0);
   CHECK(none.out.find("\"speed_m_s\": null") != std::string::npos);
   CHECK(none.out.find("friction.coefficient is set") != std::string::npos);

@@ -182,9 +182,9 @@ TEST_CASE("columns: gallop columns lists a study's header, and simulate --json h
 
   // Every JSON key the listing names is in simulate --json (mean_indentation_m: compliant only).
   const nlohmann::json rigid =
-      nlohmann::json::parse(run_cli("simulate" + paper1() + " --set friction.coefficient=0.3 --transient 30 --impacts 30 --json").out);
+      nlohmann::json::parse(run_cli("simulate --set friction.coefficient=0.3 --transient 30 --impacts 30 --json").out);
   const nlohmann::json compliant =
-      nlohmann::json::parse(run_cli("simulate" + paper1() + " --set contact.model=compliant --set model.pitch=true --transient 30 --impacts 30 --json").out);
+      nlohmann::json::parse(run_cli("simulate --set contact.model=compliant --set model.pitch=true --transient 30 --impacts 30 --json").out);
   int keys = 0;
   for (const auto& c : columns) {
     if (!c.contains("json")) continue;

@@ -187,34 +187,34 @@ TEST_CASE("fuzz: study files either parse or name file and line") {
   std::mt19937_64 rng(99);
   const std::string valid =
       "description = \"x\"\n"
-      "base = \"thesis_paper1\"\naxes = [\n  {key = \"drive.voltage\", from = 1, to = 30, steps = 4, scale = \"log\"},\n"
+      "axes = [\n  {key = \"drive.voltage\", from = 1, to = 30, steps = 4, scale = \"log\"},\n"
       "  {key = \"contact.restitution\", values = [0.3, 0.6]},\n]\n"
       "[fixed]\nmodel.kind = \"crawler\"\n[run]\ntransient = 10\nimpacts = 10\n[output]\ncsv = \"x.csv\"\n";
   REQUIRE_NOTHROW(parse_study(valid, "fuzz-study.toml"));
   const std::vector<std::string> adversarial = {
       "",
-      "base = \"thesis_paper1\"\naxes = []",
-      "base = \"thesis_paper1\"\naxes = [{key = \"drive.voltage\"}]",
-      "base = \"thesis_paper1\"\naxes = [{key = \"drive.voltage\", from = 1, to = 2, steps = 0}]",
-      "base = \"thesis_paper1\"\naxes = [{key = \"drive.voltage\", from = 1, to = 2, steps = -3}]",
-      "base = \"thesis_paper1\"\naxes = [{key = \"drive.voltage\", from = 1, to = 2, steps = 9223372036854775807}]",
-      "base = \"thesis_paper1\"\naxes = [{key = \"drive.voltage\", from = 0, to = 2, steps = 3, scale = \"log\"}]",
-      "base = \"thesis_paper1\"\naxes = [{key = \"drive.voltage\", from = nan, to = 2, steps = 3}]",
-      "base = \"thesis_paper1\"\naxes = [{key = \"drive.voltage\", from = 1, to = inf, steps = 3}]",
-      "base = \"thesis_paper1\"\naxes = [{key = \"drive.voltage\", values = []}]",
-      "base = \"thesis_paper1\"\naxes = [{key = \"no.such\", values = [1]}]",
-      "base = \"thesis_paper1\"\naxes = [{key = \"drive.voltage\", values = [1]}, {key = \"drive.voltage\", values = [2]}]",
-      "base = \"thesis_paper1\"\naxes = [{key = \"drive.voltage\", values = [1], from = 1}]",
-      "base = \"thesis_paper1\"\naxes = [{key = \"drive.voltage\", values = [1]}]\n[fixed]\ndrive.voltage = 3",
-      "base = \"thesis_paper1\"\naxes = [{key = \"drive.voltage\", values = [1]}]\n[bogus]\nx = 1",
-      "base = \"thesis_paper1\"\naxes = [{key = \"drive.voltage\", values = [1]}]\n[run]\nimpacts = 0",
-      "base = \"thesis_paper1\"\naxes = [{key = \"drive.voltage\", values = [1]}]\n[run]\nimpacts = 1e3",
-      "base = \"thesis_paper1\"\naxes = [{key = \"drive.voltage\", values = [1]}]\n[run]\nfoo = 1",
+      "axes = []",
+      "axes = [{key = \"drive.voltage\"}]",
+      "axes = [{key = \"drive.voltage\", from = 1, to = 2, steps = 0}]",
+      "axes = [{key = \"drive.voltage\", from = 1, to = 2, steps = -3}]",
+      "axes = [{key = \"drive.voltage\", from = 1, to = 2, steps = 9223372036854775807}]",
+      "axes = [{key = \"drive.voltage\", from = 0, to = 2, steps = 3, scale = \"log\"}]",
+      "axes = [{key = \"drive.voltage\", from = nan, to = 2, steps = 3}]",
+      "axes = [{key = \"drive.voltage\", from = 1, to = inf, steps = 3}]",
+      "axes = [{key = \"drive.voltage\", values = []}]",
+      "axes = [{key = \"no.such\", values = [1]}]",
+      "axes = [{key = \"drive.voltage\", values = [1]}, {key = \"drive.voltage\", values = [2]}]",
+      "axes = [{key = \"drive.voltage\", values = [1], from = 1}]",
+      "axes = [{key = \"drive.voltage\", values = [1]}]\n[fixed]\ndrive.voltage = 3",
+      "axes = [{key = \"drive.voltage\", values = [1]}]\n[bogus]\nx = 1",
+      "axes = [{key = \"drive.voltage\", values = [1]}]\n[run]\nimpacts = 0",
+      "axes = [{key = \"drive.voltage\", values = [1]}]\n[run]\nimpacts = 1e3",
+      "axes = [{key = \"drive.voltage\", values = [1]}]\n[run]\nfoo = 1",
       "axes = 5",
-      "base = \"thesis_paper1\"\naxes = [5]",
-      "base = \"thesis_paper1\"\naxes = [{key = 5, values = [1]}]",
-      "base = \"thesis_paper1\"\n[[axes]]\nkey = \"drive.voltage\"\nvalues = [1, \"a\"]",
-      "base = \"thesis_paper1\"\naxes = [{key = \"drive.voltage\", from = 1, to = 2, steps = 200000},"
+      "axes = [5]",
+      "axes = [{key = 5, values = [1]}]",
+      "[[axes]]\nkey = \"drive.voltage\"\nvalues = [1, \"a\"]",
+      "axes = [{key = \"drive.voltage\", from = 1, to = 2, steps = 200000},"
       " {key = \"contact.restitution\", from = 0.1, to = 0.9, steps = 100000}]",  // 2e10 points
   };
   for (const std::string& text : adversarial) {

@@ -50,7 +50,7 @@ TEST_CASE("provenance: the version is git describe at build time, else the proje
 }
 
 TEST_CASE("provenance: simulate --json, modes --json and params --json carry a provenance object", "[provenance][cli]") {
-  auto sim = run_cli("simulate" + paper1() + " --set model.kind=table --set table.gamma=1.4 --set contact.restitution=0.5 "
+  auto sim = run_cli_device("simulate --set model.kind=table --set table.gamma=1.4 --set contact.restitution=0.5 "
                      "--transient 20 --impacts 20 --json");
   INFO(sim.err);
   REQUIRE(sim.exit_code == 0);
@@ -64,7 +64,7 @@ TEST_CASE("provenance: simulate --json, modes --json and params --json carry a p
   CHECK(j["provenance"]["command"].back() == "--json");
   CHECK(j.contains("class"));  // the existing fields stay
 
-  auto modes = run_cli("modes" + paper1() + " --set drive.voltage=10 --json");
+  auto modes = run_cli_device("modes --set drive.voltage=10 --json");
   REQUIRE(modes.exit_code == 0);
   const auto m = nlohmann::json::parse(modes.out);
   check_provenance(m["provenance"], "modes");
@@ -82,7 +82,7 @@ TEST_CASE("provenance: simulate's section and events CSVs start with # lines say
           "[provenance][cli]") {
   const std::string dir = scratch_dir();
   const std::string section = dir + "/prov_section.csv", events = dir + "/prov_events.csv";
-  auto r = run_cli("simulate" + paper1() + " --set model.kind=table --set table.gamma=1.4 --set contact.restitution=0.5 "
+  auto r = run_cli_device("simulate --set model.kind=table --set table.gamma=1.4 --set contact.restitution=0.5 "
                    "--transient 20 --impacts 20 --section " + section + " --events " + events);
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
@@ -107,7 +107,6 @@ TEST_CASE("provenance: a sweep CSV records version, study, fixed keys and run op
   const std::string dir = scratch_dir();
   write_file(dir + "/prov_study.toml", R"(
 description = "provenance probe"
-base = "thesis_paper1"
 axes = [ {key = "table.gamma", from = 1.2, to = 1.8, steps = 4},
          {key = "contact.restitution", values = [0.3, 0.5]} ]
 [fixed]

@@ -31,13 +31,12 @@ Failure failure_of(const std::string& text) {
   return {"(no error)", ""};
 }
 
-const std::string one_axis = "base = \"thesis_paper1\"\naxes = [ {key = \"drive.voltage\", from = 10, to = 50, steps = 9} ]\n";
+const std::string one_axis = "axes = [ {key = \"drive.voltage\", from = 10, to = 50, steps = 9} ]\n";
 
 }  // namespace
 
 TEST_CASE("sweep study: linear, log and list axes give the documented values", "[sweep][study]") {
   Study s = parse(R"(
-base = "thesis_paper1"
 axes = [ {key = "drive.voltage", from = 10, to = 50, steps = 9},
          {key = "contact.restitution", from = 0.3, to = 0.9, steps = 7},
          {key = "damping.zeta", from = 1e-4, to = 1e-1, steps = 4, scale = "log"},
@@ -66,12 +65,11 @@ contact.model = "compliant"
   CHECK(s.axes[4].value(0) == "0.008,0.0231");
   CHECK(s.axes[4].value(1) == "0.006");
   // steps = 1 is just `from`, as numpy.linspace.
-  CHECK(parse("base = \"thesis_paper1\"\naxes = [ {key = \"drive.voltage\", from = 7, to = 9, steps = 1} ]").axes[0].value(0) == "7");
+  CHECK(parse("axes = [ {key = \"drive.voltage\", from = 7, to = 9, steps = 1} ]").axes[0].value(0) == "7");
 }
 
 TEST_CASE("sweep study: the first axis varies slowest and point_design sets every axis key", "[sweep][study]") {
   Study s = parse(R"(
-base = "thesis_paper1"
 axes = [ {key = "drive.voltage", values = [10, 20, 30]},
          {key = "contact.restitution", values = [0.3, 0.6]} ]
 [fixed]
@@ -122,7 +120,6 @@ csv = "maps/v.csv"
 
 TEST_CASE("sweep study: the fingerprint follows the results, not the spelling", "[sweep][study]") {
   const Study inline_axes = parse(R"(
-base = "thesis_paper1"
 axes = [ {key = "drive.voltage", from = 10, to = 50, steps = 9} ]
 [fixed]
 contact.restitution = 0.7
@@ -130,7 +127,6 @@ contact.restitution = 0.7
   const Study table_axes = parse(R"(
 # a comment, another description, another output: same results
 description = "same study"
-base = "thesis_paper1"
 [[axes]]
 key = "drive.voltage"
 from = 10.0
@@ -147,7 +143,7 @@ csv = "elsewhere.csv"
   // The small-angle bound decides out_of_model, so it is part of the results.
   CHECK(parse(one_axis + "[run]\nsmall_angle_limit = 0.2\n").fingerprint != parse(one_axis).fingerprint);
   CHECK(parse(one_axis + "[run]\nsmall_angle_limit = 0.1\n").fingerprint == parse(one_axis).fingerprint);
-  CHECK(parse("base = \"thesis_paper1\"\naxes = [ {key = \"drive.voltage\", from = 10, to = 50, steps = 5} ]").fingerprint !=
+  CHECK(parse("axes = [ {key = \"drive.voltage\", from = 10, to = 50, steps = 5} ]").fingerprint !=
         parse(one_axis).fingerprint);
 }
 
@@ -156,17 +152,17 @@ TEST_CASE("sweep study: malformed studies name the file, line and key", "[sweep]
     std::string text, culprit;  // culprit: expected start of InputError::culprit()
   };
   const std::vector<Case> cases = {
-      {"base = \"thesis_paper1\"\naxes = [ {key=\"drive.voltage\", from=10, to=50, steps=9} ]\n[runs]\nimpacts = 3\n", "s.toml:2: runs"},
-      {"base = \"thesis_paper1\"\naxes = [ {key=\"drive.voltage\", from=10, to=50, steps=9, step=3} ]\n", "s.toml:1: axes[0].step"},
+      {"axes = [ {key=\"drive.voltage\", from=10, to=50, steps=9} ]\n[runs]\nimpacts = 3\n", "s.toml:2: runs"},
+      {"axes = [ {key=\"drive.voltage\", from=10, to=50, steps=9, step=3} ]\n", "s.toml:1: axes[0].step"},
       {"\naxes = [ {key=\"drive.voltage\", from=\"ten\", to=50, steps=9} ]\n", "s.toml:2: axes[0].from"},
-      {"base = \"thesis_paper1\"\naxes = [ {key=\"drive.voltage\", from=10, to=50, steps=0} ]\n", "s.toml:1: axes[0].steps"},
-      {"base = \"thesis_paper1\"\naxes = [ {key=\"drive.voltage\", from=10, to=50, steps=2.5} ]\n", "s.toml:1: axes[0].steps"},
-      {"base = \"thesis_paper1\"\naxes = [ {key=\"contact.restitution\", values=[]} ]\n", "s.toml:1: axes[0].values"},
-      {"base = \"thesis_paper1\"\naxes = [ {key=\"damping.zeta\", from=0, to=0.1, steps=3, scale=\"log\"} ]\n", "s.toml:1: axes[0].from"},
-      {"base = \"thesis_paper1\"\naxes = [ {key=\"damping.zeta\", from=1e-3, to=-1, steps=3, scale=\"log\"} ]\n", "s.toml:1: axes[0].to"},
-      {"base = \"thesis_paper1\"\naxes = [ {key=\"drive.voltag\", from=10, to=50, steps=9} ]\n", "s.toml:1: drive.voltag"},
-      {"base = \"thesis_paper1\"\naxes = [ {key=\"contact.restitution\", from=0.5, to=1.2, steps=8} ]\n", "s.toml:1: contact.restitution"},
-      {"base = \"thesis_paper1\"\naxes = [ {key=\"contact.restitution\", values=[0.3,\n 0.6,\n 1.5]} ]\n", "s.toml:3: contact.restitution"},
+      {"axes = [ {key=\"drive.voltage\", from=10, to=50, steps=0} ]\n", "s.toml:1: axes[0].steps"},
+      {"axes = [ {key=\"drive.voltage\", from=10, to=50, steps=2.5} ]\n", "s.toml:1: axes[0].steps"},
+      {"axes = [ {key=\"contact.restitution\", values=[]} ]\n", "s.toml:1: axes[0].values"},
+      {"axes = [ {key=\"damping.zeta\", from=0, to=0.1, steps=3, scale=\"log\"} ]\n", "s.toml:1: axes[0].from"},
+      {"axes = [ {key=\"damping.zeta\", from=1e-3, to=-1, steps=3, scale=\"log\"} ]\n", "s.toml:1: axes[0].to"},
+      {"axes = [ {key=\"drive.voltag\", from=10, to=50, steps=9} ]\n", "s.toml:1: drive.voltag"},
+      {"axes = [ {key=\"contact.restitution\", from=0.5, to=1.2, steps=8} ]\n", "s.toml:1: contact.restitution"},
+      {"axes = [ {key=\"contact.restitution\", values=[0.3,\n 0.6,\n 1.5]} ]\n", "s.toml:3: contact.restitution"},
       {one_axis + "[fixed]\ncontact.restitution = 2\n", "s.toml:3: contact.restitution"},
       {one_axis + "[fixed]\nstator.lenght = 2\n", "s.toml:3: stator.lenght"},
       {one_axis + "[run]\nimpacts = 0\n", "s.toml:3: run.impacts"},
@@ -179,21 +175,21 @@ TEST_CASE("sweep study: malformed studies name the file, line and key", "[sweep]
       {one_axis + "[output]\ncsv = 3\n", "s.toml:3: output.csv"},
       {one_axis + "[output]\nplot = \"x.png\"\n", "s.toml:3: output.plot"},
       {"[fixed]\ndrive.voltage = 3\n", "s.toml"},
-      {"base = \"thesis_paper1\"\naxes = []\n", "s.toml:1: axes"},
+      {"axes = []\n", "s.toml:1: axes"},
       {"axes = 3\n", "s.toml:1: axes"},
-      {"base = \"thesis_paper1\"\naxes = [ {key=\"drive.voltage\", values=[1]},\n {key=\"drive.voltage\", values=[2]} ]\n", "s.toml:2: drive.voltage"},
+      {"axes = [ {key=\"drive.voltage\", values=[1]},\n {key=\"drive.voltage\", values=[2]} ]\n", "s.toml:2: drive.voltage"},
       {one_axis + "[fixed]\ndrive.voltage = 3\n", "s.toml:3: drive.voltage"},
-      {"base = \"thesis_paper1\"\naxes = [ {key=\"drive.mode\", from=1, to=4, steps=3} ]\n", "s.toml:1: drive.mode"},
-      {"base = \"thesis_paper1\"\naxes = [ {key=\"floor.material\", values=[\"delrin\", \"granite\"]} ]\n", "s.toml:1: floor.material"},
-      {"base = \"thesis_paper1\"\naxes = [ {key=\"drive.voltage\", from=10, to=50, steps=9, scale=\"cubic\"} ]\n", "s.toml:1: axes[0].scale"},
+      {"axes = [ {key=\"drive.mode\", from=1, to=4, steps=3} ]\n", "s.toml:1: drive.mode"},
+      {"axes = [ {key=\"floor.material\", values=[\"delrin\", \"granite\"]} ]\n", "s.toml:1: floor.material"},
+      {"axes = [ {key=\"drive.voltage\", from=10, to=50, steps=9, scale=\"cubic\"} ]\n", "s.toml:1: axes[0].scale"},
       {one_axis + "[run\nimpacts = 3\n", "s.toml:2"},
       {"\n\naxes = [ {key=\"stator.length\", from=0.01, to=0.03, steps=5} ]\n", "s.toml:3: stator.length"},
-      {"base = \"thesis_paper1\"\naxes = [ {key=\"drive.voltage\", values=[10], from=3} ]\n", "s.toml:1: axes[0]"},
-      {"base = \"thesis_paper1\"\naxes = [ {key=\"drive.voltage\", from=10, steps=3} ]\n", "s.toml:1: axes[0]"},
-      {"base = \"thesis_paper1\"\naxes = [ {from=10, to=20, steps=3} ]\n", "s.toml:1: axes[0]"},
-      {"base = \"thesis_paper1\"\naxes = [ 5 ]\n", "s.toml:1: axes[0]"},
+      {"axes = [ {key=\"drive.voltage\", values=[10], from=3} ]\n", "s.toml:1: axes[0]"},
+      {"axes = [ {key=\"drive.voltage\", from=10, steps=3} ]\n", "s.toml:1: axes[0]"},
+      {"axes = [ {from=10, to=20, steps=3} ]\n", "s.toml:1: axes[0]"},
+      {"axes = [ 5 ]\n", "s.toml:1: axes[0]"},
       {"description = 5\n" + one_axis, "s.toml:1: description"},
-      {"base = \"thesis_paper1\"\naxes = [ {key=\"drive.voltage\", from=10, to=50, steps=2000000} ]\n", "s.toml:1: axes[0].steps"},
+      {"axes = [ {key=\"drive.voltage\", from=10, to=50, steps=2000000} ]\n", "s.toml:1: axes[0].steps"},
   };
   for (const Case& c : cases) {
     INFO(c.text);
@@ -206,7 +202,7 @@ TEST_CASE("sweep study: malformed studies name the file, line and key", "[sweep]
 TEST_CASE("sweep study: an axis key with a control character is named whole and said to be unknown", "[sweep][study][input]") {
   // The key prints as stator.len\x01gth, three characters longer than it is: the reason
   // must not be cut out of the message by the key's length.
-  const Failure f = failure_of("base = \"thesis_paper1\"\naxes = [ {key = \"stator.len\\u0001gth\", from = 0.02, to = 0.03, steps = 3} ]\n");
+  const Failure f = failure_of("axes = [ {key = \"stator.len\\u0001gth\", from = 0.02, to = 0.03, steps = 3} ]\n");
   CHECK(f.culprit == "s.toml:1: stator.len\x01gth");
   CHECK(f.what.rfind("s.toml:1: stator.len\\x01gth: unknown key", 0) == 0);
 }
@@ -214,7 +210,6 @@ TEST_CASE("sweep study: an axis key with a control character is named whole and 
 TEST_CASE("sweep study: a bad grid point is found wherever it is and reported with its coordinates", "[sweep][study][input]") {
   // 200 x 100 points, only the very last one bad: the parallel check must find it.
   const Failure f = failure_of(R"(
-base = "thesis_paper1"
 axes = [ {key = "drive.voltage", from = 10, to = 50, steps = 200},
          {key = "contact.restitution", from = 0.1, to = 1.0, steps = 100} ]
 )");
@@ -240,7 +235,6 @@ TEST_CASE("sweep study: every shipped study parses and every grid point validate
 
 TEST_CASE("sweep study: front x rear foot axes over list elements", "[sweep][study]") {
   const Study s = parse_study(R"(
-base = "thesis_paper1"
 axes = [ {key = "feet.positions[0]", from = 0.005, to = 0.009, steps = 3},
          {key = "feet.positions[1]", values = [0.021, 0.023]} ]
 )",
@@ -254,7 +248,6 @@ axes = [ {key = "feet.positions[0]", from = 0.005, to = 0.009, steps = 3},
   // An element the fixed list lacks is an error naming the file, line and key.
   try {
     parse_study(R"(
-base = "thesis_paper1"
 axes = [ {key = "feet.fractions[1]", values = [0.8]} ]
 )",
                 "frac.toml");
@@ -277,7 +270,7 @@ long long reported_point(const std::string& what) {
 }  // namespace
 
 TEST_CASE("sweep study: an impossible grid is refused at once, before its values are made", "[sweep][study]") {
-  std::string text = "base = \"thesis_paper1\"\naxes = [\n";
+  std::string text = "axes = [\n";
   for (const char* key : {"drive.voltage", "damping.zeta", "init.velocity", "init.height", "stator.width",
                           "stator.thickness", "stator.density", "stator.youngs_modulus", "pzt.density",
                           "pzt.thickness", "table.gamma", "table.mass", "table.frequency", "feet.radius",
@@ -293,7 +286,6 @@ TEST_CASE("sweep study: an impossible grid is refused at once, before its values
 
 TEST_CASE("sweep study: a 1e8-point grid of keys validated alone is checked per axis value", "[sweep][study]") {
   const Study s = parse(R"(
-base = "thesis_paper1"
 axes = [ {key = "drive.voltage", from = 1, to = 30, steps = 10000},
          {key = "damping.zeta", from = 1e-3, to = 1e-2, steps = 10000} ]
 )");
@@ -308,20 +300,20 @@ axes = [ {key = "drive.voltage", from = 1, to = 30, steps = 10000},
 TEST_CASE("sweep study: the first bad point is the one a point-by-point check finds", "[sweep][study]") {
   const std::vector<std::string> studies = {
       // a lone axis bad at value 3, ahead of a joint one (stride 2)
-      "base = \"thesis_paper1\"\naxes = [ {key = \"drive.voltage\", values = [1, 2, 3, 2e4, 5]},\n"
+      "axes = [ {key = \"drive.voltage\", values = [1, 2, 3, 2e4, 5]},\n"
       "         {key = \"stator.length\", values = [0.028, 0.03]} ]\n",
       // joint: the rear foot is off a short stator only
-      "base = \"thesis_paper1\"\naxes = [ {key = \"damping.zeta\", values = [0.01, 0.02]},\n"
+      "axes = [ {key = \"damping.zeta\", values = [0.01, 0.02]},\n"
       "         {key = \"stator.length\", values = [0.028, 0.021, 0.03]},\n"
       "         {key = \"feet.positions[1]\", values = [0.02, 0.022]} ]\n",
       // both: the joint failure comes first in grid order
-      "base = \"thesis_paper1\"\naxes = [ {key = \"stator.length\", values = [0.028, 0.016]},\n"
+      "axes = [ {key = \"stator.length\", values = [0.028, 0.016]},\n"
       "         {key = \"drive.voltage\", values = [1, 2e4]} ]\n",
       // both: the lone failure comes first
-      "base = \"thesis_paper1\"\naxes = [ {key = \"drive.voltage\", values = [1, 2e4]},\n"
+      "axes = [ {key = \"drive.voltage\", values = [1, 2e4]},\n"
       "         {key = \"stator.length\", values = [0.028, 0.016]} ]\n",
       // the base (fixed) is bad unless a joint axis fixes it
-      "base = \"thesis_paper1\"\naxes = [ {key = \"stator.length\", values = [0.01, 0.028]},\n"
+      "axes = [ {key = \"stator.length\", values = [0.01, 0.028]},\n"
       "         {key = \"drive.voltage\", values = [1, 2, 2e4]} ]\n",
   };
   for (const std::string& text : studies) {
@@ -345,15 +337,15 @@ TEST_CASE("sweep study: an axis that cannot change anything is refused, naming i
     std::string text, culprit, why;
   };
   const std::vector<Case> cases = {
-      {"base = \"thesis_paper1\"\naxes = [ {key = \"drive.voltage\", values = [1, 2]},\n"
+      {"axes = [ {key = \"drive.voltage\", values = [1, 2]},\n"
        "         {key = \"table.gamma\", values = [1, 2]} ]\n",
        "s.toml:2: table.gamma", "model.kind=table only"},
-      {"base = \"thesis_paper1\"\naxes = [ {key = \"drive.mode\", values = [1, 2]} ]\n[fixed]\ndrive.frequency = 30000\n", "s.toml:1: drive.mode",
+      {"axes = [ {key = \"drive.mode\", values = [1, 2]} ]\n[fixed]\ndrive.frequency = 30000\n", "s.toml:1: drive.mode",
        "drive.frequency is set"},
-      {"base = \"thesis_paper1\"\naxes = [ {key = \"feet.positions[0]\", from = 0.001, to = 0.002, steps = 3} ]\n[fixed]\nfeet.fractions = [0.3, 0.8]\n",
+      {"axes = [ {key = \"feet.positions[0]\", from = 0.001, to = 0.002, steps = 3} ]\n[fixed]\nfeet.fractions = [0.3, 0.8]\n",
        "s.toml:1: feet.positions[0]", "feet.fractions is set"},
-      {"base = \"thesis_paper1\"\naxes = [ {key = \"contact.stiffness\", values = [1e8, 1e9]} ]\n", "s.toml:1: contact.stiffness",
-       "contact.model=compliant only"},
+      {"base = \"thesis_paper1\"\naxes = [ {key = \"contact.stiffness\", values = [1e8, 1e9]} ]\n",
+       "s.toml:2: contact.stiffness", "contact.model=compliant only"},  // the rigid floor of Paper I
   };
   for (const Case& c : cases) {
     INFO(c.text);
@@ -364,14 +356,14 @@ TEST_CASE("sweep study: an axis that cannot change anything is refused, naming i
   }
   // Kept when another axis varies what decides it: table.gamma along model.kind.
   const Study s = parse(
-      "base = \"thesis_paper1\"\naxes = [ {key = \"model.kind\", values = [\"crawler\", \"table\"]},\n"
+      "axes = [ {key = \"model.kind\", values = [\"crawler\", \"table\"]},\n"
       "         {key = \"table.gamma\", values = [1, 2]} ]\n");
   CHECK(s.points == 4);
   CHECK_NOTHROW(check_grid(s, 1));
 }
 
 TEST_CASE("sweep study: spaces around an axis key are dropped, as --set drops them", "[sweep][study][input]") {
-  const Study s = parse("base = \"thesis_paper1\"\naxes = [ {key = \"  table.gamma \", values = [1, 2]} ]\n[fixed]\nmodel.kind = \"table\"\n");
+  const Study s = parse("axes = [ {key = \"  table.gamma \", values = [1, 2]} ]\n[fixed]\nmodel.kind = \"table\"\n");
   CHECK(s.axes[0].key == "table.gamma");
   CHECK(point_design(s, 1).table.gamma == 2);
 }
@@ -379,12 +371,12 @@ TEST_CASE("sweep study: spaces around an axis key are dropped, as --set drops th
 TEST_CASE("sweep study: a release that buries a foot is refused up front, not left to failed rows", "[sweep][study][input]") {
   // init.height = 0 at init.phase 0: the rear foot's vibration points down at any voltage.
   const Failure f = failure_of(
-      "base = \"thesis_paper1\"\naxes = [ {key = \"drive.voltage\", values = [1, 2]},\n"
+      "axes = [ {key = \"drive.voltage\", values = [1, 2]},\n"
       "         {key = \"init.height\", values = [1e-5, 0]} ]\n");
   CHECK(f.culprit == "s.toml:2: init.height");
   CHECK_THAT(f.what, gallop::test::contains_text("at grid point 2 of 4 (index 1: drive.voltage=1, init.height=0)"));
   CHECK_THAT(f.what, gallop::test::contains_text("init.height must be at least"));
   // The same as a fixed key names its [fixed] line.
-  const Failure g = failure_of("base = \"thesis_paper1\"\naxes = [ {key = \"drive.voltage\", values = [1, 2]} ]\n[fixed]\ninit.height = 0\n");
+  const Failure g = failure_of("axes = [ {key = \"drive.voltage\", values = [1, 2]} ]\n[fixed]\ninit.height = 0\n");
   CHECK(g.culprit == "s.toml:3: init.height");
 }

@@ -661,31 +661,31 @@ TEST_CASE("sweep cli: SIGINT keeps the finished points, says how to resume, and 
 }
 
 TEST_CASE("sweep cli: bad study files exit 2 naming the culprit and leave the output untouched", "[sweep][cli][input]") {
-  const std::string axis = "base = \"thesis_paper1\"\naxes = [ {key=\"table.gamma\", from=1, to=3, steps=3} ]\n[fixed]\nmodel.kind=\"table\"\n";
+  const std::string axis = "axes = [ {key=\"table.gamma\", from=1, to=3, steps=3} ]\n[fixed]\nmodel.kind=\"table\"\n";
   struct Case {
     std::string name, text, culprit;
   };
   const std::vector<Case> cases = {
       {"b01", axis + "[runs]\nimpacts = 3\n", "b01.toml:4: runs"},
-      {"b02", "base = \"thesis_paper1\"\naxes = [ {key=\"table.gamma\", from=1, to=3, steps=3, step=1} ]\n", "b02.toml:1: axes[0].step"},
-      {"b03", "base = \"thesis_paper1\"\naxes = [ {key=\"table.gamma\", from=\"one\", to=3, steps=3} ]\n", "b03.toml:1: axes[0].from"},
-      {"b04", "base = \"thesis_paper1\"\naxes = [ {key=\"table.gamma\", from=1, to=3, steps=0} ]\n", "b04.toml:1: axes[0].steps"},
-      {"b05", "base = \"thesis_paper1\"\naxes = [ {key=\"contact.restitution\", values=[]} ]\n", "b05.toml:1: axes[0].values"},
-      {"b06", "base = \"thesis_paper1\"\naxes = [ {key=\"damping.zeta\", from=-1, to=0.1, steps=3, scale=\"log\"} ]\n", "b06.toml:1: axes[0].from"},
-      {"b07", "base = \"thesis_paper1\"\naxes = [ {key=\"table.gama\", from=1, to=3, steps=3} ]\n", "b07.toml:1: table.gama"},
-      {"b08", "base = \"thesis_paper1\"\naxes = [ {key=\"contact.restitution\", from=0.5, to=1.5, steps=3} ]\n", "b08.toml:1: contact.restitution"},
-      {"b09", "base = \"thesis_paper1\"\naxes = [ {key=\"contact.restitution\", values=[0.2,\n 0.5,\n 1.0]} ]\n", "b09.toml:3: contact.restitution"},
+      {"b02", "axes = [ {key=\"table.gamma\", from=1, to=3, steps=3, step=1} ]\n", "b02.toml:1: axes[0].step"},
+      {"b03", "axes = [ {key=\"table.gamma\", from=\"one\", to=3, steps=3} ]\n", "b03.toml:1: axes[0].from"},
+      {"b04", "axes = [ {key=\"table.gamma\", from=1, to=3, steps=0} ]\n", "b04.toml:1: axes[0].steps"},
+      {"b05", "axes = [ {key=\"contact.restitution\", values=[]} ]\n", "b05.toml:1: axes[0].values"},
+      {"b06", "axes = [ {key=\"damping.zeta\", from=-1, to=0.1, steps=3, scale=\"log\"} ]\n", "b06.toml:1: axes[0].from"},
+      {"b07", "axes = [ {key=\"table.gama\", from=1, to=3, steps=3} ]\n", "b07.toml:1: table.gama"},
+      {"b08", "axes = [ {key=\"contact.restitution\", from=0.5, to=1.5, steps=3} ]\n", "b08.toml:1: contact.restitution"},
+      {"b09", "axes = [ {key=\"contact.restitution\", values=[0.2,\n 0.5,\n 1.0]} ]\n", "b09.toml:3: contact.restitution"},
       {"b10", axis + "contact.restitution = -1\n", "b10.toml:4: contact.restitution"},
       {"b11", axis + "[run]\nimpacts = 0\n", "b11.toml:5: run.impacts"},
       {"b12", axis + "[run]\ntransient = 1.5\n", "b12.toml:5: run.transient"},
       {"b13", axis + "[output]\ncsv = false\n", "b13.toml:5: output.csv"},
-      {"b14", "base = \"thesis_paper1\"\naxes = []\n", "b14.toml:1: axes"},
+      {"b14", "axes = []\n", "b14.toml:1: axes"},
       {"b15", "[fixed]\nmodel.kind=\"table\"\n", "b15.toml"},
       {"b16", axis + "table.gamma = 2\n", "b16.toml:4: table.gamma"},
-      {"b17", "base = \"thesis_paper1\"\naxes = [ {key=\"model.pitch\", values=[false, \"maybe\"]} ]\n", "b17.toml:1: model.pitch"},
-      {"b18", "base = \"thesis_paper1\"\naxes = [ {key=\"floor.material\", values=[\"steel\", \"granite\"]} ]\n", "b18.toml:1: floor.material"},
+      {"b17", "axes = [ {key=\"model.pitch\", values=[false, \"maybe\"]} ]\n", "b17.toml:1: model.pitch"},
+      {"b18", "axes = [ {key=\"floor.material\", values=[\"steel\", \"granite\"]} ]\n", "b18.toml:1: floor.material"},
       {"b19", axis + "[run\n", "b19.toml:4"},
-      {"b20", "base = \"thesis_paper1\"\naxes = [ {key=\"stator.length\", values=[0.028, 0.01]} ]\n", "b20.toml:1: stator.length"},
+      {"b20", "axes = [ {key=\"stator.length\", values=[0.028, 0.01]} ]\n", "b20.toml:1: stator.length"},
   };
   for (const Case& c : cases) {
     INFO(c.name << ": " << c.text);

@@ -68,7 +68,7 @@ TEST_CASE("validity: the LDV-calibrated feet are calibrated whichever key scaled
 TEST_CASE("validity: a rigid run where the sink is as large as the vibration warns once, elsewhere silence",
           "[validity][cli]") {
   const std::string calibrated = " --set drive.amplitude_scale=" + std::to_string(calibrated_scale) + " ";
-  const CliResult rigid = run_cli("simulate" + paper1() + " --json --transient 20 --impacts 20" + calibrated);
+  const CliResult rigid = run_cli("simulate --json --transient 20 --impacts 20" + calibrated);
   REQUIRE(rigid.exit_code == 0);
   CHECK(rigid.err.find("contact.model=compliant") != std::string::npos);
   CHECK(std::count(rigid.err.begin(), rigid.err.end(), '\n') == 1);
@@ -80,13 +80,13 @@ TEST_CASE("validity: a rigid run where the sink is as large as the vibration war
 
   // The same feet on the compliant floor: the model that applies, no warning.
   const CliResult compliant =
-      run_cli("simulate" + paper1() + " --json --transient 20 --impacts 20 --set contact.model=compliant" + calibrated);
+      run_cli("simulate --json --transient 20 --impacts 20 --set contact.model=compliant" + calibrated);
   REQUIRE(compliant.exit_code == 0);
   CHECK(compliant.err.empty());
   CHECK(nlohmann::json::parse(compliant.out)["validity"]["rigid_outside"] == false);
 
   // Steel at the thesis' model amplitude: the sink is small, the rigid floor a fair limit.
-  const CliResult steel = run_cli("simulate" + paper1() + " --json --transient 20 --impacts 20 --set floor.material=steel");
+  const CliResult steel = run_cli("simulate --json --transient 20 --impacts 20 --set floor.material=steel");
   REQUIRE(steel.exit_code == 0);
   CHECK(steel.err.empty());
   const nlohmann::json s = nlohmann::json::parse(steel.out);
@@ -94,7 +94,7 @@ TEST_CASE("validity: a rigid run where the sink is as large as the vibration war
   CHECK(s["validity"]["amplitude_calibrated"] == false);
 
   // With pitch: the small-angle margin, 1 - max |theta| / bound.
-  const CliResult pitch = run_cli("simulate" + paper1() + " --json --transient 20 --impacts 20 --set model.pitch=true --set "
+  const CliResult pitch = run_cli("simulate --json --transient 20 --impacts 20 --set model.pitch=true --set "
                                   "floor.material=steel --set drive.voltage=3");
   REQUIRE(pitch.exit_code == 0);
   const nlohmann::json p = nlohmann::json::parse(pitch.out);
@@ -153,7 +153,7 @@ TEST_CASE("validity: a shorter stator leaves the patch off the nodes and a foot 
   CHECK(s.patch_off_nodes());
   CHECK(s.foot_near_end());
   CHECK(s.nearest_end_foot == 1);
-  const CliResult r = run_cli("simulate" + paper1() + " --json --transient 5 --impacts 5 --set stator.length=0.025");
+  const CliResult r = run_cli("simulate --json --transient 5 --impacts 5 --set stator.length=0.025");
   REQUIRE(r.exit_code == 0);
   CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 2);
   CHECK(r.err.find("pzt.length") != std::string::npos);
@@ -162,7 +162,7 @@ TEST_CASE("validity: a shorter stator leaves the patch off the nodes and a foot 
   CHECK(j["patch_off_nodes"] == true);
   CHECK(j["foot_near_end"] == true);
   // Scaled with the length (feet as fractions, the patch node to node again): silence.
-  const CliResult scaled = run_cli("simulate" + paper1() + " --transient 5 --impacts 5 --set stator.length=0.025 --set "
+  const CliResult scaled = run_cli("simulate --transient 5 --impacts 5 --set stator.length=0.025 --set "
                                    "feet.fractions=0.2857,0.825 --set pzt.length=0.0138");
   REQUIRE(scaled.exit_code == 0);
   CHECK(scaled.err.empty());

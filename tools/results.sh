@@ -35,7 +35,8 @@
 #                 and simulate checks of results/continuation/commands.sh (about a minute).
 #   all           every part above, in this order (the default).
 #
-#   quickstart        drive voltage x restitution (the README's default study)
+#   quickstart        drive voltage x restitution over the device as measured (the README's default study)
+#   thesis_model      drive voltage x restitution over the thesis' Paper I model
 #   quickstart_pitch  the same map with a heave + pitch body
 #   feet_nominal      front x rear foot position at 30 V
 #   feet_low_drive    front x rear foot position at 10 mV
@@ -58,7 +59,7 @@ threads="${THREADS:-2}"
 results="${RESULTS:-$root/results}"
 plot="$root/tools/plot"
 all_parts="nominal studies basins friction compliant speed thesis continuation"
-all_studies="quickstart quickstart_pitch feet_nominal feet_low_drive stator_length table_limit thesis_calibrated"
+all_studies="quickstart thesis_model quickstart_pitch feet_nominal feet_low_drive stator_length table_limit thesis_calibrated"
 TIMEFORMAT='%R %U %S'
 
 say() { echo "results.sh $part: $*" >&2; }
@@ -107,7 +108,8 @@ nominal() {
 
 plot_args() {
   case $1 in
-    quickstart | quickstart_pitch | thesis_calibrated) echo "--mark 30,0.6,nominal --log-x" ;;
+    quickstart) echo "--mark 30,0.6,device" ;;
+    thesis_model | quickstart_pitch | thesis_calibrated) echo "--mark 30,0.6,nominal --log-x" ;;
     feet_nominal) echo "--mark 0.008,0.0231,nominal --period-by p" ;;
     feet_low_drive) echo "--mark 0.008,0.0231,nominal" ;;
     stator_length) echo "--mark 0.028,30,nominal --log-y" ;;
@@ -116,7 +118,8 @@ plot_args() {
 }
 title() {
   case $1 in
-    quickstart) echo "drive voltage x restitution, nominal crawler, heave only (studies/quickstart.toml)" ;;
+    quickstart) echo "drive voltage x restitution, the device as measured: compliant Delrin, LDV amplitude (studies/quickstart.toml)" ;;
+    thesis_model) echo "drive voltage x restitution, Paper I model (rigid, uncalibrated), heave only (studies/thesis_model.toml)" ;;
     quickstart_pitch) echo "drive voltage x restitution, nominal crawler, heave + pitch (studies/quickstart_pitch.toml)" ;;
     feet_nominal) echo "front x rear foot position at 30 V, e = 0.6, heave only (studies/feet_nominal.toml)" ;;
     feet_low_drive) echo "front x rear foot position at 10 mV, e = 0.6, heave only (studies/feet_low_drive.toml)" ;;

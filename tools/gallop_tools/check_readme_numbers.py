@@ -101,12 +101,27 @@ def share(mask, sel):
 
 
 def check_quickstart(c, root):
+    """The main job: the device map's size and time."""
     q = load_sweep(root, "results/quickstart.csv")
+    cls = q["class"]
+    c.quoted("README.md", "({} points, about {} s on 2 cores", len(cls), timing(root, "quickstart")[0],
+             why="results/timings.txt, wall time rounded to 10 s")
+    if np.any(cls == "periodic"):
+        c.failures.append("README.md: says no quickstart point is periodic; results/quickstart.csv has some")
+    c.quoted("README.md", "is periodic: {} % chaotic, {} % quasiperiodic, and {} % never leave the floor",
+             f"{100 * np.mean(cls == 'chaotic'):.0f}", f"{100 * np.mean(cls == 'quasiperiodic'):.0f}",
+             f"{100 * np.mean(cls == 'resting'):.0f}")
+    at = np.flatnonzero((q["drive.voltage"] == 30) & (q["contact.restitution"] == 0.6))
+    i = int(at[0])
+    c.quoted("README.md", "At 30 V, e = 0.6 it is {} at {} +/- {} m/s", cls[i], f"{q['speed_m_s'][i]:.3f}",
+             f"{q['speed_stderr_m_s'][i]:.3f}")
+
+
+def check_thesis_model(c, root):
+    """The Paper I map (studies/thesis_model.toml): the answer's numbers."""
+    q = load_sweep(root, "results/thesis_model.csv")
     g, cls = q["gamma_0"], q["class"]
     per, cha = cls == "periodic", cls == "chaotic"
-    n = len(cls)
-    c.quoted("README.md", "({} points, about {} s on 2 cores", n, timing(root, "quickstart")[0],
-             why="results/timings.txt, wall time rounded to 10 s")
     above10 = share(per, g >= 10)
     top = float(np.max(g[per]))
     for rel in ANSWER:
@@ -321,9 +336,10 @@ def timing(root, study):
 
 
 def check_timings(c, root):
-    cpu = {s: timing(root, s)[1] for s in ("quickstart", "quickstart_pitch", "feet_nominal", "feet_low_drive",
+    cpu = {s: timing(root, s)[1] for s in ("thesis_model", "quickstart_pitch", "feet_nominal", "feet_low_drive",
                                            "stator_length", "table_limit")}
-    c.quoted("results/README.md", "7865 points, {} CPU-s, about {} s on 2 cores)", cpu["quickstart"], timing(root, "quickstart")[0])
+    c.quoted("results/README.md", "7865 points, {} CPU-s, about {} s on 2 cores)", cpu["thesis_model"],
+             timing(root, "thesis_model")[0])
     c.quoted("results/README.md", "(the same 7865-point grid with `model.pitch = true`; {} CPU-s)", cpu["quickstart_pitch"])
     c.quoted("results/README.md", "(2809 points each, {} and {} CPU-s)", cpu["feet_nominal"], cpu["feet_low_drive"])
     c.quoted("results/README.md", "(3321 points, {} CPU-s)", cpu["stator_length"])
@@ -344,8 +360,8 @@ def check_commands(c, root):
     """The README's commands are the ones that drew the shipped figures."""
     with open(os.path.join(root, "tools/results.sh")) as f:
         script = f.read()
-    title = re.search(r'^\s*quickstart\) echo "([^"]*)" ;;', script, re.M).group(1)
-    marks = re.search(r'^\s*quickstart \| quickstart_pitch(?: \| \w+)*\) echo "([^"]*)" ;;', script, re.M).group(1)
+    title = re.search(r'^\s*quickstart\) echo "([^-"][^"]*)" ;;', script, re.M).group(1)
+    marks = re.search(r'^\s*quickstart\) echo "(--[^"]*)" ;;', script, re.M).group(1)
     c.quoted("README.md", 'tools/plot map studies/quickstart.csv --out map.png {} --title "{}"', marks, title,
              why="tools/results.sh studies draws results/quickstart.png so")
     orbit = re.search(r'"\$gallop" orbit (.*?) --out "\$orbit.csv"', script, re.S).group(1)
@@ -541,7 +557,7 @@ def main(argv):
     a = ap.parse_args(argv)
     c = Checker(a.root, a.verbose)
     try:
-        for check in (check_quickstart, check_pitch, check_feet, check_stator, check_table, check_nominal,
+        for check in (check_quickstart, check_thesis_model, check_pitch, check_feet, check_stator, check_table, check_nominal,
                       check_compliant, check_speed, check_pitch_speeds, check_timings, check_commands, check_beam,
                       check_thesis_speeds, check_tables_covered, check_links, check_readme_shape):
             check(c, a.root)
