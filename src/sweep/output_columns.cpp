@@ -117,6 +117,20 @@ constexpr OutputColumn basin_table[] = {
      [](const PointResult& r, int) { return V(r.basins.speed_max_m_s); }},
 };
 
+constexpr OutputColumn tolerance_table[] = {
+    {"tolerance_speed_min_m_s", "m/s", false, "", InJson::no,
+     "[tolerance], friction: the least mean speed over the point and its perturbed designs",
+     [](const PointResult& r, int) { return V(r.tolerance.speed_min_m_s); }},
+    {"tolerance_speed_max_m_s", "m/s", false, "", InJson::no,
+     "[tolerance], friction: the greatest mean speed over the point and its perturbed designs",
+     [](const PointResult& r, int) { return V(r.tolerance.speed_max_m_s); }},
+    {"tolerance_class_kept", "1", false, "", InJson::no,
+     "[tolerance]: share of the perturbed designs whose class is the point's (periodic: the same P and K)",
+     [](const PointResult& r, int) { return V(r.tolerance.class_kept); }},
+    {"tolerance_designs", "count", false, "", InJson::no, "[tolerance]: perturbed designs run at the point",
+     [](const PointResult& r, int) { return V(r.tolerance.designs); }},
+};
+
 // Every name an enum's to_string gives (its switch is the single list; "?" past the last).
 template <class Enum>
 std::vector<std::string> enum_names() {
@@ -174,6 +188,7 @@ std::vector<std::string> column_words(const OutputColumn& column) {
 
 std::span<const OutputColumn> point_columns() { return point_table; }
 std::span<const OutputColumn> basin_columns() { return basin_table; }
+std::span<const OutputColumn> tolerance_columns() { return tolerance_table; }
 
 int field_count(std::span<const OutputColumn> columns) {
   int n = 0;

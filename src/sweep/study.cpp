@@ -20,6 +20,7 @@
 #include "gallop/design/errors.hpp"
 #include "gallop/sweep/basins.hpp"
 #include "gallop/sweep/sweep_point.hpp"
+#include "gallop/sweep/tolerance.hpp"
 #include "sweep_internal.hpp"
 
 namespace gallop {
@@ -314,6 +315,61 @@ void parse_basins(const std::string& source, const toml::table& t, BasinSpec& sp
   }
 }
 
+// [tolerance]: KEY = DELTA (dotted keys may nest: [tolerance.contact] restitution = 0.05),
+// designs, samples, seed. The keys are checked against grid point 0 in parse_study.
+void parse_tolerance(const std::string& source, const toml::table& t, const std::string& prefix, Study& study,
+                     std::vector<std::pair<const toml::node*, ToleranceKey>>& keys) {
+  ToleranceSpec& spec = study.run.tolerance;
+  for (auto&& [k, v] : t) {
+    const std::string field(k.str());
+    const std::string what = "tolerance." + prefix + field;
+    if (prefix.empty() && field == "designs") {
+      const std::string d = get_string(source, v, what);
+      if (d == "one_at_a_time") spec.designs = ToleranceDesigns::one_at_a_time;
+      else if (d == "corners") spec.designs = ToleranceDesigns::corners;
+      else if (d == "random") spec.designs = ToleranceDesigns::random;
+      else fail(source, v, what, "'" + d + "' is not one of one_at_a_time|corners|random");
+    } else if (prefix.empty() && field == "samples") {
+      spec.samples = get_integer(source, v, what, 1, max_tolerance_samples);
+    } else if (prefix.empty() && field == "seed") {
+      spec.seed = static_cast<std::uint64_t>(get_integer(source, v, what, 0, std::numeric_limits<std::int64_t>::max()));
+    } else if (const toml::table* sub = v.as_table()) {
+      parse_tolerance(source, *sub, prefix + field + ".", study, keys);
+    } else {
+      const std::string key = prefix + field;
+      if (!v.is_number()) fail(source, v, key, std::string("a tolerance is a number (the +/- delta), got ") + type_name(v));
+      const double delta = get_number(source, v, key);
+      if (!(delta > 0)) fail(source, v, key, "the delta " + shortest_decimal(delta) + " must be positive");
+      keys.push_back({&v, ToleranceKey{key, delta}});
+    }
+  }
+}
+
+// The [tolerance] keys in the order written, each checked on grid point 0 (`at`).
+void finish_tolerance(const std::string& source, const toml::node& table, Study& study,
+                      std::vector<std::pair<const toml::node*, ToleranceKey>>& keys, const Design& at) {
+  ToleranceSpec& spec = study.run.tolerance;
+  if (keys.empty()) fail(source, table, "[tolerance]", "lists no key: KEY = DELTA, e.g. \"feet.positions[0]\" = 5e-4");
+  std::stable_sort(keys.begin(), keys.end(), [](const auto& a, const auto& b) {
+    const auto &x = a.first->source().begin, &y = b.first->source().begin;
+    return x.line != y.line ? x.line < y.line : x.column < y.column;
+  });
+  std::vector<std::string> axis_keys;
+  for (const Axis& a : study.axes) axis_keys.push_back(a.key);
+  for (auto& [node, k] : keys) {
+    if (const std::string why = tolerance_key_problem(at, k.key, axis_keys); !why.empty()) fail(source, *node, k.key, why);
+    study.tolerance_lines[k.key] = line_of(*node);
+    spec.keys.push_back(std::move(k));
+  }
+  if (spec.designs == ToleranceDesigns::random && spec.samples == 0)
+    fail(source, table, "tolerance.samples", "designs = \"random\" needs samples = N (designs per point, >= 1)");
+  if (spec.samples > 0 && spec.designs != ToleranceDesigns::random)
+    fail(source, table, "tolerance.samples", "samples = N needs designs = \"random\"");
+  if (spec.designs == ToleranceDesigns::corners && spec.keys.size() > max_corner_keys)
+    fail(source, table, "tolerance.designs", "corners of " + std::to_string(spec.keys.size()) + " keys are more than 2^" +
+                                                 std::to_string(max_corner_keys) + " designs; use random");
+}
+
 // [run]: every field is a run option of the table (run_option_table.hpp), its limits and
 // its reason for a refusal the same as on the command line.
 void parse_run(const std::string& source, const toml::table& t, RunOptions& run) {
@@ -396,6 +452,18 @@ std::uint64_t study_fingerprint(const Study& s) {
     }
     h.add("\n");
   }
+  if (s.run.has_tolerance()) {
+    const ToleranceSpec& t = s.run.tolerance;
+    field("tolerance");
+    field(to_string(t.designs));
+    field(std::to_string(t.samples));
+    field(std::to_string(t.seed));
+    for (const ToleranceKey& k : t.keys) {
+      field(k.key);
+      field(shortest_decimal(k.delta));
+    }
+    h.add("\n");
+  }
   return h.value();
 }
 
@@ -413,6 +481,8 @@ Study parse_study(std::string_view toml_text, const std::string& source) {
   study.source = source;
   const toml::node* axes = nullptr;
   const toml::node* fixed = nullptr;
+  const toml::node* tolerance = nullptr;
+  std::vector<std::pair<const toml::node*, ToleranceKey>> tolerance_keys;
   for (auto&& [k, v] : root) {
     const std::string name(k.str());
     if (name == "description") study.description = get_string(source, v, name);
@@ -421,9 +491,12 @@ Study parse_study(std::string_view toml_text, const std::string& source) {
     else if (name == "run") parse_run(source, get_table(source, v, "[run]"), study.run);
     else if (name == "basins") parse_basins(source, get_table(source, v, "[basins]"), study.run.basins);
     else if (name == "output") parse_output(source, get_table(source, v, "[output]"), study);
-    else
+    else if (name == "tolerance") {
+      tolerance = &v;
+      parse_tolerance(source, get_table(source, v, "[tolerance]"), "", study, tolerance_keys);
+    } else
       fail(source, v, name, "unknown table or field; a study has " +
-                                join_fields({"description", "axes", "[fixed]", "[run]", "[basins]", "[output]"}));
+                                join_fields({"description", "axes", "[fixed]", "[run]", "[basins]", "[tolerance]", "[output]"}));
   }
   if (!axes) throw InputError(source, "no axes: a study needs axes = [{key = ..., ...}, ...] or [[axes]] tables");
   auto arr = axes->as_array();
@@ -474,6 +547,7 @@ Study parse_study(std::string_view toml_text, const std::string& source) {
       throw InputError(source + ":" + std::to_string(a.line) + ": " + a.key,
                        "this axis cannot change anything: " + dead->reason);
   }
+  if (tolerance) finish_tolerance(source, *tolerance, study, tolerance_keys, point_design(study, 0));
   std::int64_t points = 1;
   for (const Axis& a : study.axes) {
     if (points > max_study_points / a.size())
@@ -665,6 +739,7 @@ void check_grid(const Study& study, int threads, const GridCheckProgress& progre
   }
   if (bad >= study.points) {
     check_starts(study, stride);
+    check_tolerance(study, threads);
     return;
   }
   if (!invalid(point_design(study, bad))) {
@@ -676,6 +751,7 @@ void check_grid(const Study& study, int threads, const GridCheckProgress& progre
                        });
     if (bad >= study.points) {
       check_starts(study, stride);
+      check_tolerance(study, threads);
       return;
     }
   }

@@ -144,7 +144,8 @@ int unsettled_reason_column(const Study& study) { return result_field(study, "un
 int outside_validity_column(const Study& study) { return result_field(study, "outside_validity"); }
 
 static int result_columns_of(const Study& study) {
-  return field_count(point_columns()) + (study.run.has_basins() ? field_count(basin_columns()) : 0);
+  return field_count(point_columns()) + (study.run.has_basins() ? field_count(basin_columns()) : 0) +
+         (study.run.has_tolerance() ? field_count(tolerance_columns()) : 0);
 }
 
 int csv_columns(const Study& study) { return 1 + static_cast<int>(study.axes.size()) + result_columns_of(study); }
@@ -181,6 +182,7 @@ std::vector<ColumnListing> csv_listing(const Study* study) {
   }
   list_columns(out, point_columns());
   if (!study || study->run.has_basins()) list_columns(out, basin_columns());
+  if (!study || study->run.has_tolerance()) list_columns(out, tolerance_columns());
   return out;
 }
 
@@ -193,6 +195,7 @@ std::string column_header(const Study& study) {
   }
   append_names(s, point_columns());
   if (study.run.has_basins()) append_names(s, basin_columns());
+  if (study.run.has_tolerance()) append_names(s, tolerance_columns());
   return s;
 }
 
@@ -284,6 +287,17 @@ std::vector<std::string> study_notes(const Study& study) {
     }
     notes.push_back(basins);
   }
+  if (study.run.has_tolerance()) {
+    const ToleranceSpec& t = study.run.tolerance;
+    std::string tol = std::string("tolerance: designs=") + to_string(t.designs) + " count=" +
+                      std::to_string(tolerance_designs(t));
+    if (t.designs == ToleranceDesigns::random) tol += " seed=" + std::to_string(t.seed);
+    for (const ToleranceKey& k : t.keys) {
+      tol += " " + k.key + "=+/-";
+      detail::append_shortest(tol, k.delta);
+    }
+    notes.push_back(tol);
+  }
   return notes;
 }
 
@@ -317,6 +331,7 @@ void append_csv_row(std::string& out, const Study& study, std::int64_t index, co
   }
   append_values(out, point_columns(), r);
   if (study.run.has_basins()) append_values(out, basin_columns(), r);
+  if (study.run.has_tolerance()) append_values(out, tolerance_columns(), r);
   out += '\n';
 }
 

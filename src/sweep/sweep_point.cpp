@@ -7,6 +7,7 @@
 #include "gallop/beam/beam.hpp"
 #include "gallop/engine/engine_factory.hpp"
 #include "gallop/sweep/basins.hpp"
+#include "gallop/sweep/tolerance.hpp"
 
 namespace gallop {
 
@@ -48,6 +49,7 @@ PointResult evaluate_point(const Design& design, const RunOptions& run) {
       b.top_cycles = top->signature.cycles;
     }
   }
+  if (run.has_tolerance()) r.tolerance = evaluate_tolerance(design, r.run, run);
   return r;
 }
 

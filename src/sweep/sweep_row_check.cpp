@@ -65,10 +65,12 @@ SweepRowCheck::SweepRowCheck(std::string_view header, const Study* study, const 
     : study_(study) {
   std::vector<std::string_view> got;
   split_raw(header, got);
-  std::vector<std::string> point, basins;
+  std::vector<std::string> point, basins, tolerance;
   add_fields(point, point_columns());
   add_fields(basins, basin_columns());
-  // The result columns end the header: the point's, then perhaps the [basins] ones.
+  add_fields(tolerance, tolerance_columns());
+  // The result columns end the header: the point's, then perhaps the [basins] ones, then
+  // perhaps the [tolerance] ones.
   const auto ends_with = [&got](const std::vector<std::string>& tail, std::size_t from_end) {
     if (got.size() < tail.size() + from_end + 1) return false;
     const std::size_t at = got.size() - from_end - tail.size();
@@ -76,17 +78,20 @@ SweepRowCheck::SweepRowCheck(std::string_view header, const Study* study, const 
       if (got[at + i] != tail[i]) return false;
     return true;
   };
-  const bool with_basins = ends_with(basins, 0) && ends_with(point, basins.size());
-  if (!with_basins && !ends_with(point, 0))
+  const bool with_tolerance = ends_with(tolerance, 0);
+  const std::size_t after_basins = with_tolerance ? tolerance.size() : 0;
+  const bool with_basins = ends_with(basins, after_basins) && ends_with(point, basins.size() + after_basins);
+  if (!with_basins && !ends_with(point, after_basins))
     throw InputError(culprit, "has a column header this gallop does not write (its result columns differ: "
                               "`gallop columns` lists them)");
-  const std::size_t results = point.size() + (with_basins ? basins.size() : 0);
+  const std::size_t results = point.size() + (with_basins ? basins.size() : 0) + after_basins;
   if (got.front() != "index" || got.size() < results + 2)
     throw InputError(culprit, "has a column header this gallop does not write (index and at least one axis first)");
   axes_ = got.size() - 1 - results;
   for (std::size_t a = 0; a < axes_; ++a) axis_names_.emplace_back(got[1 + a]);
   if (study_) {
-    bool same = study_->axes.size() == axes_ && with_basins == study_->run.has_basins();
+    bool same = study_->axes.size() == axes_ && with_basins == study_->run.has_basins() &&
+                with_tolerance == study_->run.has_tolerance();
     for (std::size_t a = 0; same && a < axes_; ++a) {
       std::string key;
       detail::append_field(key, study_->axes[a].key);
@@ -101,6 +106,7 @@ SweepRowCheck::SweepRowCheck(std::string_view header, const Study* study, const 
   };
   add(point_columns());
   if (with_basins) add(basin_columns());
+  if (with_tolerance) add(tolerance_columns());
 }
 
 std::string SweepRowCheck::field_problem(const Field& f, std::string_view t) const {

@@ -100,7 +100,8 @@ COLUMN_UNITS = {
     "mean_indentation_0": "m", "mean_indentation_1": "m", "speed_m_s": "m/s", "speed_stderr_m_s": "m/s",
     "slip_fraction_0": "1", "slip_fraction_1": "1", "periodic_fraction": "1", "top_fraction": "1",
     "chaotic_fraction": "1", "speed_min_m_s": "m/s", "speed_mean_m_s": "m/s", "speed_max_m_s": "m/s",
-    "rigid_sink_ratio": "1",
+    "rigid_sink_ratio": "1", "tolerance_speed_min_m_s": "m/s", "tolerance_speed_max_m_s": "m/s",
+    "tolerance_class_kept": "1", "tolerance_designs": "count",
 }
 
 

@@ -42,6 +42,8 @@ struct OutputColumn {
 std::span<const OutputColumn> point_columns();
 // After those when a study has a [basins] table (RunOptions::has_basins).
 std::span<const OutputColumn> basin_columns();
+// After those when a study has a [tolerance] table (RunOptions::has_tolerance).
+std::span<const OutputColumn> tolerance_columns();
 
 // CSV fields of `columns`, per-foot ones counted max_feet times.
 int field_count(std::span<const OutputColumn> columns);

@@ -43,7 +43,8 @@ struct Study {
   std::vector<Axis> axes;      // at least one; the first varies slowest
   Design base;                 // defaults with the [fixed] keys applied (not validated alone)
   std::map<std::string, int> fixed_lines;  // each [fixed] key and the line it is set on
-  RunOptions run;
+  RunOptions run;              // with the [basins] and [tolerance] tables
+  std::map<std::string, int> tolerance_lines;  // each [tolerance] key and its line
   std::string output_csv;      // [output] csv as written (relative to the study's folder); may be empty
   std::int64_t points = 0;     // product of the axis sizes
   std::uint64_t fingerprint = 0;  // of everything that determines the results (not source, description, output)

@@ -13,6 +13,7 @@
 #include "gallop/analysis/simulate.hpp"
 #include "gallop/analysis/validity.hpp"
 #include "gallop/sweep/basin_spec.hpp"
+#include "gallop/sweep/tolerance_spec.hpp"
 
 namespace gallop {
 
@@ -23,6 +24,10 @@ struct RunOptions {
   // many random release states (the same states at every point), basins.hpp.
   BasinSpec basins;
   bool has_basins() const { return basins.samples > 0; }
+  // A study's [tolerance] table: every point also runs its perturbed designs (the same
+  // run options and release), tolerance.hpp.
+  ToleranceSpec tolerance;
+  bool has_tolerance() const { return tolerance.active(); }
 };
 
 // What a point's census found (PointResult::basins).
@@ -40,6 +45,17 @@ struct PointBasins {
   double speed_max_m_s = std::numeric_limits<double>::quiet_NaN();
 };
 
+// What a point's perturbed designs gave (PointResult::tolerance).
+struct PointTolerance {
+  std::int64_t designs = 0;  // perturbed designs run
+  // Share of them whose class is the point's (periodic: with the same P and K).
+  double class_kept = std::numeric_limits<double>::quiet_NaN();
+  // Friction: the speed's extremes over the point and its perturbed designs, m/s (NaN:
+  // not modelled at any of them).
+  double speed_min_m_s = std::numeric_limits<double>::quiet_NaN();
+  double speed_max_m_s = std::numeric_limits<double>::quiet_NaN();
+};
+
 // One point's output row: what its run gave (output_columns.hpp reads the columns from it).
 struct PointResult {
   static constexpr double none = std::numeric_limits<double>::quiet_NaN();
@@ -49,6 +65,7 @@ struct PointResult {
   int feet = 0;                      // feet of this design (1 or 2)
   std::array<double, max_feet> gamma{none, none};  // each foot's peak acceleration / g (beam)
   PointBasins basins;                // RunOptions::has_basins()
+  PointTolerance tolerance;          // RunOptions::has_tolerance()
   ModelValidity validity;            // where the model's premises hold (validity.hpp)
 };
 
