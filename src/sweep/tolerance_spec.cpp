@@ -30,7 +30,7 @@ double uniform(std::uint64_t seed, std::int64_t design, std::size_t key) {
   return static_cast<double>(z >> 11) * 0x1.0p-53;
 }
 
-bool whole_number_text(const std::string& text, double& v) {
+bool number_text(const std::string& text, double& v) {
   const auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
   return !text.empty() && ec == std::errc() && p == text.data() + text.size() && std::isfinite(v);
 }
@@ -69,7 +69,7 @@ void perturbed_design(const Design& nominal, const ToleranceSpec& spec, std::int
     const ToleranceKey& t = spec.keys[k];
     double v = 0;
     const std::string text = get_key(nominal, t.key);
-    if (!whole_number_text(text, v)) throw InputError(t.key, "'" + text + "' is not a number to perturb");
+    if (!number_text(text, v)) throw InputError(t.key, "'" + text + "' is not a number to perturb");
     set_key(out, t.key, shortest_decimal(v + u[k] * t.delta));
   }
 }
@@ -86,6 +86,12 @@ std::string tolerance_key_problem(const Design& design, std::string_view key_tex
     }
     return "unknown key";
   }
+  if (const auto dead = key_without_effect(design, key)) {
+    bool decided_by_an_axis = false;
+    for (const std::string& d : dead->deciding)
+      for (const std::string& a : deciding_axes) decided_by_an_axis = decided_by_an_axis || a == d;
+    if (!decided_by_an_axis) return "has no effect here: " + dead->reason;
+  }
   std::string text;
   try {
     text = get_key(design, key);
@@ -96,18 +102,12 @@ std::string tolerance_key_problem(const Design& design, std::string_view key_tex
   if (key == "feet.positions" || key == "feet.fractions")
     return "is a list (" + text + "): give each foot its own tolerance, " + key + "[0] = ..., " + key + "[1] = ...";
   if (text.empty()) return "is not set here (its value follows from other keys): set it in [fixed] to give it a tolerance";
-  if (!whole_number_text(text, v))
+  if (!number_text(text, v))
     return "is not numeric (its value here is '" + text + "'): a tolerance perturbs real-valued keys";
   try {
     set_key(scratch, key, shortest_decimal(v + 0.5));
   } catch (const InputError&) {
     return "takes whole numbers only (its value here is " + text + "): a tolerance perturbs real-valued keys";
-  }
-  if (const auto dead = key_without_effect(design, key)) {
-    bool decided_by_an_axis = false;
-    for (const std::string& d : dead->deciding)
-      for (const std::string& a : deciding_axes) decided_by_an_axis = decided_by_an_axis || a == d;
-    if (!decided_by_an_axis) return "has no effect here: " + dead->reason;
   }
   return "";
 }
