@@ -2,15 +2,19 @@
 // scales, legends with their colours and whether they sit outside the data, read back
 // from the drawn matplotlib figure): a 3-axis sweep is sliced (--slice, nearest grid
 // value) or refused naming its axes; every axis has a unit; the title comes from the
-// study, never a path; each motion class has its own colour; axes are linear unless asked.
+// study, never a path; each motion class has its own colour; axes are linear unless asked;
+// tools/plot tolerance maps a [tolerance] study.
 #include <sys/wait.h>
 
 #include "catch_compat.hpp"
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <vector>
 
 #include "cli_runner.hpp"
 
@@ -200,4 +204,95 @@ TEST_CASE("tools/plot speed: every motion class has its own colour (chaotic and 
   CHECK(colour["chaotic"] != colour["unsettled"]);
   CHECK(colour["chaotic"] != colour["resting"]);
   CHECK(colour["unsettled"] != colour["resting"]);
+}
+
+TEST_CASE("tools/plot tolerance: three maps with units and the robust points, a strip when sliced", "[plots][tolerance]") {
+  // Two foot axes on the crawler with friction, each foot +/- 0.5 mm: the speed, its
+  // relative range and the class-kept share; the fastest robust point is the one the
+  // CSV's columns say (recomputed here from the rows), and a CSV without the columns is refused.
+  const std::string dir = fresh_dir("plots_tolerance");
+  write_file(dir + "/tol.toml", R"(description = "tolerance plot study"
+axes = [ {key = "feet.positions[0]", values = [0.006, 0.007, 0.008]},
+         {key = "feet.positions[1]", values = [0.022, 0.023]} ]
+[fixed]
+drive.amplitude_scale = 0.17454867847972394
+contact.restitution = 0.6
+floor.material = "delrin"
+[run]
+transient = 300
+impacts = 200
+[tolerance]
+"feet.positions[0]" = 5e-4
+"feet.positions[1]" = 5e-4
+)");
+  REQUIRE(run_cli("sweep " + dir + "/tol.toml --out " + dir + "/tol.csv --quiet").exit_code == 0);
+  const std::string csv = dir + "/tol.csv";
+  std::string out, err;
+  int rc = plot("tolerance " + csv + " --out " + dir + "/tol.png --describe", out, err);
+  if (rc == 3) {
+    WARN("plots skipped: " << err);
+    return;
+  }
+  INFO(err);
+  REQUIRE(rc == 0);
+  CHECK(slurp(dir + "/tol.png").rfind("\x89PNG", 0) == 0);
+  auto d = nlohmann::json::parse(out);
+  INFO(d.dump(1));
+  check_units(d);
+  const std::string all = d.dump();
+  CHECK(all.find("(feet.positions[0]) [mm]") != std::string::npos);
+  CHECK(all.find("(speed_m_s) [m/s]") != std::string::npos);
+  CHECK(all.find("(tolerance_class_kept) [-]") != std::string::npos);
+  const std::string title = d["title"];
+  CHECK(title.find("tolerance plot study (tol.toml): 6 points") == 0);
+  CHECK(title.find("feet.positions[0] +/- 0.5 mm") != std::string::npos);
+  CHECK(title.find(dir) == std::string::npos);
+  for (const auto& leg : d["legends"]) CHECK(leg["outside"] == true);
+  // The fastest robust point: the largest |speed| whose range is within 20 % of it.
+  std::istringstream in(slurp(csv));
+  std::vector<std::string> header;
+  double best = -1;
+  std::string best_x;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> f(1);
+    for (char c : line) {
+      if (c == ',') f.emplace_back();
+      else f.back().push_back(c);
+    }
+    if (header.empty()) {
+      header = f;
+      continue;
+    }
+    const auto at = [&](const char* name) { return f[std::find(header.begin(), header.end(), name) - header.begin()]; };
+    const double s = std::stod(at("speed_m_s")), lo = std::stod(at("tolerance_speed_min_m_s")),
+                 hi = std::stod(at("tolerance_speed_max_m_s"));
+    if (hi - lo <= 0.2 * std::abs(s) && std::abs(s) > best) {
+      best = std::abs(s);
+      best_x = f[1] + "," + f[2];
+    }
+  }
+  if (best < 0) {
+    CHECK(d["fastest_robust"].is_null());
+  } else {
+    REQUIRE(d["fastest_robust"].is_object());
+    CHECK(std::abs(std::abs(d["fastest_robust"]["speed_m_s"].get<double>()) - best) == 0);
+    std::ostringstream x;
+    x << d["fastest_robust"]["feet.positions[0]"].get<double>() << "," << d["fastest_robust"]["feet.positions[1]"].get<double>();
+    CHECK(x.str() == best_x);
+  }
+  // Sliced to one axis: the speed with its range, the kept share below.
+  rc = plot("tolerance " + csv + " --slice feet.positions[1]=0.023 --describe", out, err);
+  REQUIRE(rc == 0);
+  d = nlohmann::json::parse(out);
+  check_units(d);
+  CHECK(d["title"].get<std::string>().find("3 points at feet.positions[1] = 23 mm") != std::string::npos);
+  // A sweep without [tolerance]: one line naming the missing column, exit 2, no file.
+  write_file(dir + "/plain.toml", "axes = [ {key = \"drive.voltage\", values = [1, 2]} ]\n[run]\ntransient = 20\nimpacts = 20\n");
+  REQUIRE(run_cli("sweep " + dir + "/plain.toml --out " + dir + "/plain.csv --quiet").exit_code == 0);
+  rc = plot("tolerance " + dir + "/plain.csv --out " + dir + "/none.png", out, err);
+  CHECK(rc == 2);
+  CHECK(line_count(err) == 1);
+  CHECK(err.find("tolerance_speed_min_m_s") != std::string::npos);
+  CHECK(!std::filesystem::exists(dir + "/none.png"));
 }

@@ -6,8 +6,8 @@ Each grid point ran its perturbed designs (the study's keys at +/- their deltas)
 has the speed's min and max over the point and those designs and the share of them that
 keep the point's class (periodic: the same P/K). Two axes, three maps: the mean forward
 speed (diverging, as `tools/plot speed`), each robust point dotted (its speed range
-max - min within --robust, default 20 %, of |speed|) and the fastest robust one starred
-(the fastest of all ringed); the relative speed range (max - min) / |speed| (capped at
+max - min within --robust, default 20 %, of |speed|), the fastest robust one a diamond
+and the fastest of all ringed; the relative speed range (max - min) / |speed| (capped at
 100 %); the class-kept share. One axis: the speed with its min-max range as a bar, and
 the class-kept share below. A sweep of more axes is drawn at one grid value of each
 extra axis (--slice KEY=VALUE, the nearest value). --describe prints the figure and the
@@ -62,6 +62,22 @@ def point_summary(row, axes):
     return out
 
 
+def tolerance_text(meta):
+    """The `# tolerance:` note in words: 'tolerance feet.positions[0] +/- 0.5 mm, ... (one at a time, 6 designs)'."""
+    words = meta.get("tolerance", "").split()
+    info = dict(w.split("=", 1) for w in words if "=" in w and "+/-" not in w)
+    keys = []
+    for w in words:
+        key, sep, delta = w.partition("=+/-")
+        if sep:
+            fac, unit = fg.display_scale(fg.split_element(key)[0])
+            keys.append(f"{key} +/- {float(delta) * fac:g} {unit if unit not in ('1', '-') else ''}".rstrip())
+    if not keys:
+        return "tolerance"
+    how = info.get("designs", "").replace("_", " ")
+    return f"tolerance {', '.join(keys)} ({how}, {info.get('count', '?')} designs)"
+
+
 def one_axis(axs, a, key, rows):
     ax, axk = axs
     fac, unit = fg.display_scale(key)
@@ -77,7 +93,7 @@ def one_axis(axs, a, key, rows):
     ax.set_ylabel(fg.column_label("speed_m_s"))
     axk.plot(x, [number(r["tolerance_class_kept"]) for r in rows], "o-", color="#2171B5", ms=3.5, lw=0.8)
     axk.set_ylim(-0.05, 1.05)
-    axk.set_ylabel(fg.column_label("tolerance_class_kept", "share keeping the class"))
+    axk.set_ylabel(fg.with_unit("class kept", fg.column_unit("tolerance_class_kept")))
     axk.set_xlabel(fg.label(key, unit=unit))
     if fg.log_axis(a.logx, sorted(set(x))):
         for axis in axs:
@@ -112,7 +128,7 @@ def two_axes(fig, axs, a, kx, ky, rows):
     m1 = axs[1].pcolormesh(xe, ye, np.ma.masked_invalid(np.minimum(rel, 1.0)), cmap="magma_r", vmin=0, vmax=1,
                            shading="flat")
     fig.colorbar(m1, ax=axs[1], location="bottom", pad=0.14,
-                 label="speed range / |speed|, (max - min) / |speed| [-] (capped at 1)")
+                 label="relative speed range (max - min) / |speed|, capped at 1 [-]")
     m2 = axs[2].pcolormesh(xe, ye, np.ma.masked_invalid(kept), cmap="viridis", vmin=0, vmax=1, shading="flat")
     fig.colorbar(m2, ax=axs[2], location="bottom", pad=0.14,
                  label=fg.column_label("tolerance_class_kept", "share keeping the class"))
@@ -124,8 +140,8 @@ def two_axes(fig, axs, a, kx, ky, rows):
         axs[0].plot([number(best[kx]) * xfac], [number(best[ky]) * yfac], "o", mfc="none", mec="#FF00FF", mew=1.5,
                     ms=9, ls="none", label="fastest")
     if best_robust is not None:
-        axs[0].plot([number(best_robust[kx]) * xfac], [number(best_robust[ky]) * yfac], "*", mfc="#FFE600", mec="k",
-                    ms=14, ls="none", label="fastest robust")
+        axs[0].plot([number(best_robust[kx]) * xfac], [number(best_robust[ky]) * yfac], "D", mfc="#00CFFF", mec="k",
+                    ms=8, ls="none", label="fastest robust")
     for axis in axs:
         axis.set_xlabel(fg.label(kx, unit=xunit))
         axis.set_xlim(xe[0], xe[-1])
@@ -177,8 +193,7 @@ def main(argv):
         except ValueError:
             rd.fail(PROG, f"{a.csv}: axis {key} is not numeric (a tolerance plot needs numeric axes)")
     at = f" at {fg.slice_text(taken)}" if taken else ""
-    tol = meta.get("tolerance", "")
-    title = a.title or fg.study_title(meta, a.csv, csv_axes, f"{len(rows)} points{at}, tolerance {tol}".rstrip(", "))
+    title = a.title or fg.study_title(meta, a.csv, csv_axes, f"{len(rows)} points{at},\n{tolerance_text(meta)}")
     if len(axes) == 1:
         fig, axs = plt.subplots(2, 1, figsize=(8.4, 6.4), sharex=True, gridspec_kw={"height_ratios": [3, 1]})
         one_axis(axs, a, axes[0], rows)
