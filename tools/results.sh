@@ -17,10 +17,11 @@
 #                 it stopped; the others are recomputed from scratch.
 #   basins        results/basins/ (coexisting attractors, issue 11) and results/quickstart_basins.*
 #                 (studies/quickstart_basins.toml). About 1 minute on 2 cores.
-#   friction      results/friction/: the forward speed (model.md s.7), speed_feet,
-#                 speed_voltage_mu, speed_voltage_mu_pitch .csv/.png, thesis_tables.csv/.md,
+#   friction      results/friction/: the forward speed (model.md s.7), speed_feet (with its
+#                 [tolerance]: speed_feet_tolerance.png), speed_voltage_mu, speed_voltage_mu_pitch
+#                 .csv/.png, thesis_tables.csv/.md,
 #                 pitch_speeds.md (README's "With pitch" table)
-#                 (tools/plot friction-tables) and timings.txt. About 15 s on 2 cores.
+#                 (tools/plot friction-tables) and timings.txt. About 20 CPU-s.
 #   compliant     results/compliant/ (compliant Hertz contact, issue 7): floors.csv,
 #                 voltage_stiffness.csv/.png and floors_table.md. About 3 minutes on 2 cores.
 #   speed         results/speed/ (the forward speed at the operating point, compliant floors, issue 26):
@@ -239,6 +240,9 @@ friction() {
   "$plot" speed "$out/speed_feet.csv" --out "$out/speed_feet.png" \
     --title "forward speed over foot positions, calibrated amplitude, 30 V, e = 0.6, Delrin (studies/speed_feet.toml)" \
     --mark 0.008,0.0231,nominal
+  # speed_feet's [tolerance] (each foot +/- 0.5 mm, e +/- 0.05): the speed range and the
+  # share of perturbed designs keeping the class at each placement.
+  "$plot" tolerance "$out/speed_feet.csv" --out "$out/speed_feet_tolerance.png" --mark 0.008,0.0231,nominal
   "$plot" speed "$out/speed_voltage_mu.csv" --out "$out/speed_voltage_mu.png" \
     --title "forward speed over drive voltage x friction, calibrated amplitude, e = 0.6 (studies/speed_voltage_mu.toml)" \
     --mark 30,0.25,Delrin
@@ -249,7 +253,7 @@ friction() {
   echo "== thesis_tables" >&2
   timed "$out/.time" env GALLOP="$gallop" "$plot" friction-tables --out-dir "$out"
   timing_line thesis_tables "$out/.time" 1 >>"$timings"
-  say "wrote $out/{speed_feet,speed_voltage_mu,speed_voltage_mu_pitch}.{csv,png}, thesis_tables.{csv,md}, timings.txt"
+  say "wrote $out/{speed_feet,speed_voltage_mu,speed_voltage_mu_pitch}.{csv,png}, speed_feet_tolerance.png, thesis_tables.{csv,md}, timings.txt"
 }
 
 compliant() {

@@ -23,6 +23,7 @@ import numpy as np
 
 from . import readers as rd
 from . import speed_table
+from . import tolerance_summary as tol
 from .gallop import ROOT
 
 PROG = "tools/plot check-readme-numbers"
@@ -346,6 +347,27 @@ def check_pitch_speeds(c, root):
         c.quoted("README.md", row.replace("{", "{{").replace("}", "}}"), why="results/friction/pitch_speeds.md")
 
 
+def check_tolerance(c, root):
+    """results/README.md "Robust to a tolerance": speed_feet's [tolerance] columns."""
+    rows = rd.read_sweep(os.path.join(root, "results/friction/speed_feet.csv"))[2]
+    if not rows or "tolerance_class_kept" not in rows[0]:
+        raise ValueError("results/friction/speed_feet.csv has no [tolerance] columns")
+    forward = [r for r in rows if tol.number(r["speed_m_s"]) > 0]
+    nominal = [r for r in rows if r["feet.positions[0]"] == "0.008" and r["feet.positions[1]"] == "0.023"]
+    for row in (tol.fastest(rows, 0.2), tol.fastest(forward, 0.2), tol.fastest(rows), tol.fastest(forward),
+                nominal[0] if nominal else None):
+        if row is None:
+            raise ValueError("results/friction/speed_feet.csv: no such placement")
+        c.quoted("results/README.md", "{}", tol.placement_text(row), why="results/friction/speed_feet.csv")
+    periodic = [r for r in rows if r["class"] == "periodic"]
+    c.quoted("results/README.md", "{} of the {} placements are robust, and {} of the {} periodic ones",
+             sum(1 for r in rows if tol.relative_range(r) <= 0.2), len(rows),
+             "none" if not any(tol.relative_range(r) <= 0.2 for r in periodic) else
+             sum(1 for r in periodic if tol.relative_range(r) <= 0.2), len(periodic))
+    c.quoted("results/README.md", "(its speed moves by at least {} % within the tolerance)",
+             f"{math.floor(100 * min(tol.relative_range(r) for r in periodic)):.0f}" if periodic else "0")
+
+
 def main(argv):
     ap = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0])
     ap.add_argument("--root", default=ROOT, help="the checkout whose READMEs and results/ are compared (default: this one)")
@@ -354,7 +376,8 @@ def main(argv):
     c = Checker(a.root, a.verbose)
     try:
         for check in (check_quickstart, check_pitch, check_feet, check_stator, check_table, check_nominal,
-                      check_compliant, check_speed, check_pitch_speeds, check_timings, check_commands):
+                      check_compliant, check_speed, check_pitch_speeds, check_timings, check_commands,
+                      check_tolerance):
             check(c, a.root)
     except (OSError, ValueError, KeyError, AttributeError, IndexError, rd.InputError) as e:
         print(f"check_readme_numbers: cannot recompute ({type(e).__name__}: {e})", file=sys.stderr)

@@ -23,43 +23,10 @@ from . import figure as fg
 from . import readers as rd
 from .figure import plt
 from .readers import to_float as number
+from .tolerance_summary import fastest, point_summary, relative_range
 
 PROG = "tools/plot tolerance"
 NEEDED = ("tolerance_speed_min_m_s", "tolerance_speed_max_m_s", "tolerance_class_kept")
-
-
-def relative_range(r):
-    """(max - min) / |speed| of a row (NaN without a speed; inf at speed 0 with a range)."""
-    s, lo, hi = number(r["speed_m_s"]), number(r["tolerance_speed_min_m_s"]), number(r["tolerance_speed_max_m_s"])
-    if math.isnan(s) or math.isnan(lo) or math.isnan(hi):
-        return math.nan
-    if s == 0:
-        return 0.0 if hi == lo else math.inf
-    return (hi - lo) / abs(s)
-
-
-def fastest(rows, robust=None):
-    """The row of the largest |speed| (robust: among those whose relative range is at most
-    `robust`), None when there is none."""
-    best = None
-    for r in rows:
-        s = number(r["speed_m_s"])
-        if math.isnan(s) or (robust is not None and not relative_range(r) <= robust):
-            continue
-        if best is None or abs(s) > abs(number(best["speed_m_s"])):
-            best = r
-    return best
-
-
-def point_summary(row, axes):
-    """A row as a dict for --describe and the README check: axes, speed, range, kept share."""
-    if row is None:
-        return None
-    out = {k: number(row[k]) for k in axes}
-    out.update({"speed_m_s": number(row["speed_m_s"]), "min_m_s": number(row["tolerance_speed_min_m_s"]),
-                "max_m_s": number(row["tolerance_speed_max_m_s"]), "relative_range": relative_range(row),
-                "class": row["class"], "class_kept": number(row["tolerance_class_kept"])})
-    return out
 
 
 def tolerance_text(meta):
@@ -202,7 +169,8 @@ def main(argv):
         kx, ky = (axes[1], axes[0]) if a.swap else (axes[0], axes[1])
         two_axes(fig, axs, a, kx, ky, rows)
     sub = fg.provenance_subtitle(meta)
-    fig.suptitle(title + (f"\n{sub}" if sub and not a.title else ""), fontsize=10)
+    text = title + (f"\n{sub}" if sub and not a.title else "")
+    fig.suptitle(text, fontsize=10, y=0.98 + 0.025 * text.count("\n"))  # above the panel titles
     if a.out:
         fg.save_figure(fig, a.out, a.dpi, PROG)
     if a.describe:
