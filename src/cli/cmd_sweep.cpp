@@ -468,6 +468,10 @@ void add_sweep_command(CLI::App& app, Action& action) {
   cmd->add_flag("--resume", args.resume, "continue an interrupted sweep from OUT.partial (safe to always pass)");
   cmd->add_flag("--force", args.force, "replace an existing OUT that is not this study's sweep CSV (never a .partial)");
   cmd->footer(study_run_help() +
+              "\nA study's [tolerance] table (docs/tolerance.md): KEY = DELTA lines (\"feet.positions[0]\" = 5e-4); every "
+              "point also runs its perturbed designs (designs = \"one_at_a_time\", the default: each key alone at "
+              "+/- DELTA; \"corners\"; \"random\" with samples and seed) and writes tolerance_speed_min_m_s, "
+              "tolerance_speed_max_m_s, tolerance_class_kept, tolerance_designs.\n"
               "\nExit codes: 0 the map is complete; 3 the map is complete but some points failed (class 'failed'); "
               "2 bad input or an unwritable output; 128 + N stopped by signal N (SIGINT, SIGTERM: within a fraction "
               "of a second, the partial kept for --resume; a signal inherited as ignored stays ignored).");

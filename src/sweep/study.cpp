@@ -365,6 +365,8 @@ void finish_tolerance(const std::string& source, const toml::node& table, Study&
     fail(source, table, "tolerance.samples", "designs = \"random\" needs samples = N (designs per point, >= 1)");
   if (spec.samples > 0 && spec.designs != ToleranceDesigns::random)
     fail(source, table, "tolerance.samples", "samples = N needs designs = \"random\"");
+  if (spec.keys.size() > max_tolerance_keys)
+    fail(source, table, "[tolerance]", std::to_string(spec.keys.size()) + " keys; at most " + std::to_string(max_tolerance_keys));
   if (spec.designs == ToleranceDesigns::corners && spec.keys.size() > max_corner_keys)
     fail(source, table, "tolerance.designs", "corners of " + std::to_string(spec.keys.size()) + " keys are more than 2^" +
                                                  std::to_string(max_corner_keys) + " designs; use random");

@@ -34,6 +34,7 @@ struct ToleranceSpec {
   bool active() const { return !keys.empty(); }
 };
 
+inline constexpr std::size_t max_tolerance_keys = 64;     // the random designs' streams are 64 keys apart
 inline constexpr std::size_t max_corner_keys = 12;        // 4096 designs
 inline constexpr std::int64_t max_tolerance_samples = 100'000;
 
