@@ -270,6 +270,12 @@ TEST_CASE("tolerance: bad keys and deltas are refused naming the file, line and 
       CHECK(std::string(e.what()).find('\n') == std::string::npos);
     }
   }
+  // Dotted keys nest in TOML: both spellings are the same key, in the order written.
+  const Study dotted = parse_study(head + "contact.restitution = 0.05\n\"feet.positions[1]\" = 1e-4\n", "t.toml");
+  REQUIRE(dotted.run.tolerance.keys.size() == 2);
+  CHECK(dotted.run.tolerance.keys[0].key == "contact.restitution");
+  CHECK(dotted.run.tolerance.keys[1].key == "feet.positions[1]");
+  CHECK(dotted.tolerance_lines.at("feet.positions[1]") == 6);
   // A key with no effect is kept when an axis varies what decides it (as an axis is).
   CHECK_NOTHROW(parse_study("axes = [ {key = \"contact.model\", values = [\"rigid\", \"compliant\"]} ]\n"
                             "[tolerance]\n\"contact.stiffness\" = 1e5\n[fixed]\ncontact.stiffness = 1e6\n", "t.toml"));

@@ -364,6 +364,11 @@ def check_tolerance(c, root):
              sum(1 for r in rows if tol.relative_range(r) <= 0.2), len(rows),
              "none" if not any(tol.relative_range(r) <= 0.2 for r in periodic) else
              sum(1 for r in periodic if tol.relative_range(r) <= 0.2), len(periodic))
+    with open(os.path.join(root, "results/friction/timings.txt")) as f:
+        cpu = re.search(r"^speed_feet\s+wall\s+[0-9.]+ s\s+cpu\s+([0-9.]+) s", f.read(), re.M)
+    if not cpu:
+        raise ValueError("results/friction/timings.txt: no line for speed_feet")
+    c.quoted("results/README.md", "(6 designs per point, {} CPU-s in all;", f"{float(cpu.group(1)):.0f}")
     c.quoted("results/README.md", "(its speed moves by at least {} % within the tolerance)",
              f"{math.floor(100 * min(tol.relative_range(r) for r in periodic)):.0f}" if periodic else "0")
 
