@@ -213,6 +213,7 @@ TEST_CASE("tools/plot tolerance: three maps with units and the robust points, a 
   // CSV's columns say (recomputed here from the rows), and a CSV without the columns is refused.
   const std::string dir = fresh_dir("plots_tolerance");
   write_file(dir + "/tol.toml", R"(description = "tolerance plot study"
+base = "thesis_paper1"
 axes = [ {key = "feet.positions[0]", values = [0.006, 0.007, 0.008]},
          {key = "feet.positions[1]", values = [0.022, 0.023]} ]
 [fixed]

@@ -118,7 +118,7 @@ TEST_CASE("tolerance: the perturbed designs are the documented ones, the same at
 TEST_CASE("tolerance: at mu = 0 every perturbed design's surge is zero, so the speed range is 0 to 0", "[tolerance]") {
   // Without friction no horizontal force acts: the body released at rest never moves
   // along x, whatever the feet, e or the drive do to the vertical motion.
-  const Study s = parse_study("axes = [ {key = \"drive.voltage\", values = [10, 30]} ]\n" + low_drive.substr(0, low_drive.find("drive.voltage")) +
+  const Study s = parse_study("base = \"thesis_paper1\"\naxes = [ {key = \"drive.voltage\", values = [10, 30]} ]\n" + low_drive.substr(0, low_drive.find("drive.voltage")) +
                                   "contact.restitution = 0.6\nfriction.coefficient = 0\n[run]\ntransient = 300\nimpacts = 200\n"
                                   "[tolerance]\n\"feet.positions[0]\" = 5e-4\n\"contact.restitution\" = 0.05\n",
                               "mu0.toml");
@@ -138,7 +138,7 @@ TEST_CASE("tolerance: the rigid heave model does not depend on the stator's widt
   // Width scales the beam's mass, stiffness and the patch's moment alike (mode shapes,
   // frequency and the feet's amplitude do not change) and the body's mass, which the
   // rigid impact and Coulomb laws divide out: the speed is the nominal one at +/- 40 %.
-  const Study s = parse_study("axes = [ {key = \"feet.positions[0]\", values = [0.008]} ]\n" + low_drive +
+  const Study s = parse_study("base = \"thesis_paper1\"\naxes = [ {key = \"feet.positions[0]\", values = [0.008]} ]\n" + low_drive +
                                   "[tolerance]\n\"stator.width\" = 4e-3\n",
                               "width.toml");
   check_grid(s, 1);
@@ -162,7 +162,7 @@ TEST_CASE("tolerance: tiny deltas keep a robust periodic point class but the per
   // a +/- 0.03 tolerance puts the + side on the period-2 orbit (P/K = 2/2).
   const double e = 0.5, pd = gamma_pd(1, e);
   const auto study = [e](double gamma, double delta) {
-    return "axes = [ {key = \"table.gamma\", values = [" + text_of(gamma) +
+    return "base = \"thesis_paper1\"\naxes = [ {key = \"table.gamma\", values = [" + text_of(gamma) +
            "]} ]\n[fixed]\nmodel.kind = \"table\"\ntable.frequency = 50\ncontact.restitution = 0.5\n"
            "init.height = 1.5e-4\ninit.velocity = " + text_of(std::numbers::pi * 9.81 / (2 * std::numbers::pi * 50)) +
            "\ninit.phase = " + text_of(std::acos(gamma_n(1, e) / gamma)) +
@@ -201,7 +201,7 @@ TEST_CASE("tolerance: tiny deltas keep a robust periodic point class but the per
 }
 
 TEST_CASE("tolerance: a random box gives the extremes of separate runs, the same bytes on 1 and 2 threads", "[tolerance]") {
-  const Study s = parse_study("axes = [ {key = \"feet.positions[0]\", values = [0.007, 0.008]} ]\n" + low_drive +
+  const Study s = parse_study("base = \"thesis_paper1\"\naxes = [ {key = \"feet.positions[0]\", values = [0.007, 0.008]} ]\n" + low_drive +
                                   "[tolerance]\ndesigns = \"random\"\nsamples = 3\nseed = 11\n"
                                   "\"feet.positions[0]\" = 2e-4\ncontact.restitution = 0.02\n",
                               "box.toml");
@@ -225,7 +225,7 @@ TEST_CASE("tolerance: a random box gives the extremes of separate runs, the same
     CHECK(r[col(h, "tolerance_designs")] == "3");
   }
   // The fingerprint holds the table: another delta, seed or design choice is another study.
-  const std::string base = "axes = [ {key = \"feet.positions[0]\", values = [0.007, 0.008]} ]\n" + low_drive + "[tolerance]\n";
+  const std::string base = "base = \"thesis_paper1\"\naxes = [ {key = \"feet.positions[0]\", values = [0.007, 0.008]} ]\n" + low_drive + "[tolerance]\n";
   const std::uint64_t f = parse_study(base + "\"feet.positions[0]\" = 2e-4\n", "a.toml").fingerprint;
   CHECK(parse_study(base + "\"feet.positions[0]\" = 3e-4\n", "a.toml").fingerprint != f);
   CHECK(parse_study(base + "designs = \"corners\"\n\"feet.positions[0]\" = 2e-4\n", "a.toml").fingerprint != f);
@@ -234,30 +234,30 @@ TEST_CASE("tolerance: a random box gives the extremes of separate runs, the same
 }
 
 TEST_CASE("tolerance: bad keys and deltas are refused naming the file, line and key", "[tolerance][input]") {
-  const std::string head = "axes = [ {key = \"drive.voltage\", values = [30, 20]} ]\n[fixed]\ncontact.restitution = 0.6\n"
-                           "[tolerance]\n";  // the table's first entry is on line 5
+  const std::string head = "base = \"thesis_paper1\"\naxes = [ {key = \"drive.voltage\", values = [30, 20]} ]\n[fixed]\ncontact.restitution = 0.6\n"
+                           "[tolerance]\n";  // the table's first entry is on line 6
   struct Case {
     std::string entry, culprit, reason;
   };
   const std::vector<Case> cases = {
-      {"\"contact.stiffness\" = 1e6", "t.toml:5: contact.stiffness", "no effect"},       // rigid contact
-      {"\"table.gamma\" = 0.1", "t.toml:5: table.gamma", "no effect"},                   // the crawler
-      {"\"floor.material\" = 0.1", "t.toml:5: floor.material", "not numeric"},
-      {"\"model.pitch\" = 1", "t.toml:5: model.pitch", "not numeric"},
-      {"\"drive.mode\" = 1", "t.toml:5: drive.mode", "whole numbers"},
-      {"\"feet.positions\" = 1e-4", "t.toml:5: feet.positions", "feet.positions[0]"},
-      {"\"drive.frequency\" = 10", "t.toml:5: drive.frequency", "not set"},
-      {"\"drive.voltag\" = 1", "t.toml:5: drive.voltag", "did you mean drive.voltage"},
-      {"\"contact.restitution\" = -0.05", "t.toml:5: contact.restitution", "must be positive"},
-      {"\"contact.restitution\" = 0", "t.toml:5: contact.restitution", "must be positive"},
-      {"\"contact.restitution\" = \"0.05\"", "t.toml:5: contact.restitution", "a number"},
-      {"\"contact.restitution\" = 0.5", "t.toml:5: contact.restitution", "1.1 is out of range"},
-      {"\"feet.positions[0]\" = 0.01", "t.toml:5: feet.positions[0]", "outside the stator"},
-      {"\"init.height\" = 1e-3", "t.toml:5: init.height", "out of range"},
-      {"\"drive.voltage\" = 1\ndesigns = \"random\"", "t.toml:4: tolerance.samples", "needs samples"},
-      {"\"drive.voltage\" = 1\nsamples = 4", "t.toml:4: tolerance.samples", "designs = \"random\""},
-      {"\"drive.voltage\" = 1\ndesigns = \"all\"", "t.toml:6: tolerance.designs", "one_at_a_time|corners|random"},
-      {"", "t.toml:4: [tolerance]", "lists no key"},
+      {"\"contact.stiffness\" = 1e6", "t.toml:6: contact.stiffness", "no effect"},       // rigid contact
+      {"\"table.gamma\" = 0.1", "t.toml:6: table.gamma", "no effect"},                   // the crawler
+      {"\"floor.material\" = 0.1", "t.toml:6: floor.material", "not numeric"},
+      {"\"model.pitch\" = 1", "t.toml:6: model.pitch", "not numeric"},
+      {"\"drive.mode\" = 1", "t.toml:6: drive.mode", "whole numbers"},
+      {"\"feet.positions\" = 1e-4", "t.toml:6: feet.positions", "feet.positions[0]"},
+      {"\"drive.frequency\" = 10", "t.toml:6: drive.frequency", "not set"},
+      {"\"drive.voltag\" = 1", "t.toml:6: drive.voltag", "did you mean drive.voltage"},
+      {"\"contact.restitution\" = -0.05", "t.toml:6: contact.restitution", "must be positive"},
+      {"\"contact.restitution\" = 0", "t.toml:6: contact.restitution", "must be positive"},
+      {"\"contact.restitution\" = \"0.05\"", "t.toml:6: contact.restitution", "a number"},
+      {"\"contact.restitution\" = 0.5", "t.toml:6: contact.restitution", "1.1 is out of range"},
+      {"\"feet.positions[0]\" = 0.01", "t.toml:6: feet.positions[0]", "outside the stator"},
+      {"\"init.height\" = 1e-3", "t.toml:6: init.height", "out of range"},
+      {"\"drive.voltage\" = 1\ndesigns = \"random\"", "t.toml:5: tolerance.samples", "needs samples"},
+      {"\"drive.voltage\" = 1\nsamples = 4", "t.toml:5: tolerance.samples", "designs = \"random\""},
+      {"\"drive.voltage\" = 1\ndesigns = \"all\"", "t.toml:7: tolerance.designs", "one_at_a_time|corners|random"},
+      {"", "t.toml:5: [tolerance]", "lists no key"},
   };
   for (const Case& c : cases) {
     INFO(c.entry);
@@ -275,15 +275,15 @@ TEST_CASE("tolerance: bad keys and deltas are refused naming the file, line and 
   REQUIRE(dotted.run.tolerance.keys.size() == 2);
   CHECK(dotted.run.tolerance.keys[0].key == "contact.restitution");
   CHECK(dotted.run.tolerance.keys[1].key == "feet.positions[1]");
-  CHECK(dotted.tolerance_lines.at("feet.positions[1]") == 6);
+  CHECK(dotted.tolerance_lines.at("feet.positions[1]") == 7);
   // A key with no effect is kept when an axis varies what decides it (as an axis is).
-  CHECK_NOTHROW(parse_study("axes = [ {key = \"contact.model\", values = [\"rigid\", \"compliant\"]} ]\n"
+  CHECK_NOTHROW(parse_study("base = \"thesis_paper1\"\naxes = [ {key = \"contact.model\", values = [\"rigid\", \"compliant\"]} ]\n"
                             "[tolerance]\n\"contact.stiffness\" = 1e5\n[fixed]\ncontact.stiffness = 1e6\n", "t.toml"));
 }
 
 TEST_CASE("tolerance cli: refusals exit 2 with one line and touch no file and threads and shards give the same bytes", "[tolerance][cli]") {
   const std::string dir = fresh_dir("tolerance_cli");
-  const std::string head = "axes = [ {key = \"drive.voltage\", values = [30, 20]} ]\n[fixed]\ncontact.restitution = 0.6\n"
+  const std::string head = "base = \"thesis_paper1\"\naxes = [ {key = \"drive.voltage\", values = [30, 20]} ]\n[fixed]\ncontact.restitution = 0.6\n"
                            "[run]\ntransient = 20\nimpacts = 20\n[tolerance]\n";
   int n = 0;
   for (const char* entry : {"\"contact.stiffness\" = 1e6", "\"contact.restitution\" = 0.5", "\"floor.material\" = 1",
@@ -296,13 +296,13 @@ TEST_CASE("tolerance cli: refusals exit 2 with one line and touch no file and th
     CHECK(r.exit_code == 2);
     CHECK(count_lines(r.err) == 1);
     const std::string key = std::string(entry).substr(1, std::string(entry).find('"', 1) - 1);
-    CHECK_THAT(r.err, starts_with_text("gallop: " + study + ":8: " + key + ": "));
+    CHECK_THAT(r.err, starts_with_text("gallop: " + study + ":9: " + key + ": "));
     CHECK(slurp(out) == "keep\n");
     CHECK_FALSE(std::filesystem::exists(out + ".partial"));
   }
   // 1 and 2 threads and a 3-way shard split merged: the same bytes.
   const std::string study = dir + "/feet.toml";
-  write_file(study, "axes = [ {key = \"feet.positions[0]\", values = [0.006, 0.007, 0.008]},\n"
+  write_file(study, "base = \"thesis_paper1\"\naxes = [ {key = \"feet.positions[0]\", values = [0.006, 0.007, 0.008]},\n"
                     "         {key = \"feet.positions[1]\", values = [0.022, 0.0231]} ]\n" + low_drive +
                         "[tolerance]\n\"feet.positions[0]\" = 5e-4\n\"feet.positions[1]\" = 5e-4\n");
   REQUIRE(run_cli("sweep " + study + " --threads 1 --quiet --out " + dir + "/t1.csv").exit_code == 0);
