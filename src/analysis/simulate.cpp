@@ -559,6 +559,11 @@ SimulationSummary simulate(const Design& design, const BeamResponse& beam, const
     out.speed_m_s = out.speed_stderr_m_s = std::numeric_limits<double>::quiet_NaN();
     out.slip_fraction.clear();
   }
+  // The power the body delivers against the load (docs/load_and_power.md): F times the
+  // mean speed, its error |F| times the speed's.
+  const double F = design.load.force;
+  if (std::isfinite(out.speed_m_s)) out.output_power_w = F * out.speed_m_s;
+  if (std::isfinite(out.speed_stderr_m_s)) out.output_power_stderr_w = std::fabs(F) * out.speed_stderr_m_s;
   return out;
 }
 

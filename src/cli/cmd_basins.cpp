@@ -221,9 +221,13 @@ int run_basins_command(CLI::App* cmd, const BasinArgs& a) {
                       {"speed_m_s", number_json(at.speed_m_s)},
                       {"speed_stderr_m_s", number_json(at.speed_stderr_m_s)},
                       {"speed_min_m_s", number_json(at.speed_min_m_s)},
-                      {"speed_max_m_s", number_json(at.speed_max_m_s)}});
+                      {"speed_max_m_s", number_json(at.speed_max_m_s)},
+                      // against load.force: F times the attractor's mean speed, and its error
+                      {"output_power_w", number_json(design.load.force * at.speed_m_s)},
+                      {"output_power_stderr_w", number_json(std::fabs(design.load.force) * at.speed_stderr_m_s)}});
     }
     nlohmann::json j{{"states", census.states},
+                     {"load_force_n", design.load.force},
                      {"attractors", list},
                      {"boundary_share", number_json(census.boundary_share)},
                      {"sampling", random ? "random" : "grid"}};

@@ -90,6 +90,9 @@ void print_summary(const Design& design, const BeamResponse& beam, const Simulat
   if (std::isfinite(s.speed_m_s)) {
     std::printf("speed          %.6g m/s +/- %.2g (kept window, along +x; mu = %.3g)\n", s.speed_m_s,
                 std::isfinite(s.speed_stderr_m_s) ? s.speed_stderr_m_s : 0.0, friction_coefficient(design));
+    if (design.load.force != 0)
+      std::printf("load           %.6g N against +x: output power %.6g W +/- %.2g (load x speed)\n", design.load.force,
+                  s.output_power_w, std::isfinite(s.output_power_stderr_w) ? s.output_power_stderr_w : 0.0);
     if (friction_coefficient(design) == 0) {
       std::printf("sliding        no friction (mu = 0): the feet slide freely\n");
     } else {

@@ -89,6 +89,7 @@ nlohmann::json simulate_json(const Design& design, const BeamResponse& beam, con
   // Friction: its coefficient, or why it is not modelled (pitch, compliant contact).
   if (friction_modelled(design)) j["friction_coefficient"] = friction_coefficient(design);
   else j["speed_note"] = friction_note(design);
+  j["load_force_n"] = design.load.force;
   add_stability_json(j, s);
   j["validity"] = validity_json(point.validity, design, s);
   j["provenance"] = provenance_json(&design, run);

@@ -256,6 +256,10 @@ const std::vector<KeySpec>& key_specs() {
          d.floor.poisson = trim(v).empty() ? std::nan("") : parse_double(k, v);
        },
        [](const Design& d) { return format_double(d.floor.poisson); }},
+      GALLOP_DOUBLE_KEY("load.force", load.force, "N",
+                        "constant horizontal load on the body at its centre of mass, against the forward motion: "
+                        "a positive value pushes the body toward -X (X'' gets -F/m); the crawler moving toward +X "
+                        "then delivers the output power F v"),
       GALLOP_DOUBLE_KEY("init.height", init.height, "m", "initial height of the body above its resting position"),
       GALLOP_DOUBLE_KEY("init.velocity", init.velocity, "m/s", "initial vertical velocity of the body (up positive)"),
       GALLOP_DOUBLE_KEY("init.pitch", init.pitch, "rad", "initial pitch angle (model.pitch=true)"),
@@ -485,6 +489,10 @@ std::optional<KeyWithoutEffect> key_without_effect(const Design& d, std::string_
     return none(k + " enters only the friction and surge; with model.pitch=true friction acts only where "
                     "friction.coefficient is set (and contact.tangential=mindlin)",
                 {"model.pitch", "friction.coefficient", "contact.tangential"});
+  if (key == "load.force" && !friction)
+    return none(k + " acts on the surge, which is modelled only with friction; with model.pitch=true friction acts "
+                    "only where friction.coefficient is set (and contact.tangential=mindlin)",
+                {"model.pitch", "friction.coefficient", "contact.tangential"});
   if (key == "contact.tangential_stiffness" && compliant && !mindlin)
     return none(k + " is the Mindlin spring's; contact.tangential=rigid has none", {"contact.tangential"});
   if (is({"feet.height", "table.tangential_gamma", "contact.tangential", "contact.tangential_stiffness"}) && friction &&
@@ -534,7 +542,7 @@ bool validated_alone(std::string_view key) {
       "drive.voltage",    "drive.amplitude_scale", "damping.zeta",      "contact.stiffness",
       "init.height",      "init.velocity",     "init.pitch",            "init.pitch_rate",
       "init.phase",       "feet.height",       "table.tangential_gamma", "friction.coefficient",
-      "contact.tangential_stiffness"};
+      "contact.tangential_stiffness", "load.force"};
   for (std::string_view k : alone)
     if (k == key) return true;
   return false;
@@ -630,6 +638,7 @@ void validate(const Design& d) {
   if (!std::isnan(d.friction.coefficient))
     require_range("friction.coefficient", d.friction.coefficient, 0, 10, "must be in [0, 10]");
   require_frequency("table.frequency", d.table.frequency);
+  require_range("load.force", d.load.force, -1e3, 1e3, "must be finite and within +/-1e3 N");
   require_positive("table.mass", d.table.mass, 1e6, "kg");
   if (d.model.kind == ModelKind::table && d.model.pitch)
     throw InputError("model.pitch", "true needs model.kind=crawler (the table's one foot has no pitch)");

@@ -15,7 +15,7 @@ void require(bool condition, const char* what) {
 
 }  // namespace
 
-ContactSystem::ContactSystem(const Plant& plant, bool with_pitch, double e, double mu) {
+ContactSystem::ContactSystem(const Plant& plant, bool with_pitch, double e, double mu, double F) {
   const int n = static_cast<int>(plant.feet.size());
   require(n >= 1 && n <= max_feet, "the plant must have one or two feet");
   require(plant.omega_rad_s > 0 && std::isfinite(plant.omega_rad_s), "the drive frequency must be positive and finite");
@@ -25,6 +25,7 @@ ContactSystem::ContactSystem(const Plant& plant, bool with_pitch, double e, doub
           "heave + pitch needs a positive, finite pitch inertia");
   require(e >= 0 && e < 1, "the restitution must be in [0, 1)");
   require(mu >= 0 && std::isfinite(mu), "the friction coefficient must be non-negative and finite");
+  require(std::isfinite(F), "the load must be finite");
   for (const FootMotion& f : plant.feet)
     require(std::isfinite(f.amplitude_m) && std::isfinite(f.phase_rad) && std::isfinite(f.lever_m) && std::isfinite(f.depth_m) &&
                 std::isfinite(f.tangential_amplitude_m) && std::isfinite(f.tangential_phase_rad),
@@ -40,6 +41,7 @@ ContactSystem::ContactSystem(const Plant& plant, bool with_pitch, double e, doub
   inv_inertia = pitch ? 1.0 / inertia : 0.0;
   restitution = e;
   friction = mu;
+  load = F;
   for (int i = 0; i < n; ++i) {
     const FootMotion& f = plant.feet[static_cast<std::size_t>(i)];
     lever[i] = pitch ? f.lever_m : 0.0;
@@ -134,6 +136,7 @@ StuckForces ContactSystem::stuck_forces(unsigned stuck, const std::array<std::in
   if (grip >= 0) {  // the gripping tip's slip acceleration: h_g'' + the forces' = 0
     for (int k = 0; k < n; ++k)
       for (int j = 0; j < feet; ++j) A(nn, k) += w_tn(grip, j) * normal_of(j, k) + w_tt(grip, j) * tangential_of(j, k);
+    rhs(nn, 0) = load * inv_mass;  // the load's -F/m on the slip acceleration, moved over
     rhs(nn, 1) = w2 * ts[grip], rhs(nn, 2) = w2 * tc[grip];
   }
   const Eigen::MatrixXd An = A.topLeftCorner(n, n);

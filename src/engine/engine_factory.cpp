@@ -15,7 +15,7 @@ bool pitch_of(const Design& design) { return design.model.pitch && design.model.
 ContactSystem contact_system(const Design& design, const BeamResponse& beam) {
   // Friction acts in the model only where it is modelled (friction_modelled).
   const double mu = friction_modelled(design) ? friction_coefficient(design) : 0.0;
-  ContactSystem system(beam.plant, pitch_of(design), design.contact.restitution, mu);
+  ContactSystem system(beam.plant, pitch_of(design), design.contact.restitution, mu, design.load.force);
   if (!system.painleve_free) {
     char text[400];
     std::snprintf(text, sizeof text,

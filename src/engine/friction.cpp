@@ -27,10 +27,10 @@ struct Context {
 };
 
 // The tangential force foot g must carry to grip (X'' = -h_g''), the other stuck feet
-// sliding as `slip` says: F_g = -m h_g'' + mu sum_j sigma_j N_j.
+// sliding as `slip` says, against the load F: F_g = -m h_g'' + mu sum_j sigma_j N_j + F.
 Harmonic grip_force(const Context& k, int g, const std::array<std::int8_t, max_feet>& slip) {
   const double mw2 = k.sys.mass * k.sys.omega * k.sys.omega;
-  Harmonic F{0, mw2 * k.sys.ts[g], mw2 * k.sys.tc[g]};
+  Harmonic F{k.sys.load, mw2 * k.sys.ts[g], mw2 * k.sys.tc[g]};
   for (int j = 0; j < k.sys.feet; ++j)
     if (j != g && has(k.stuck, j)) F.axpy(k.sys.friction * slip[j], k.normal[j]);
   return F;
@@ -136,7 +136,7 @@ void advance_events(const Context& k, SimTime now, double left, BodyState& b, st
       if (zero_foot >= 0) slip[zero_foot] = 0;  // decided next: it slides the other way (one grip at a time)
       now = t1;
     } else {
-      Harmonic acc{};
+      Harmonic acc{-sys.load * sys.inv_mass};
       for (int i = 0; i < sys.feet; ++i)
         if (has(k.stuck, i)) acc.axpy(-sys.friction * sys.inv_mass * slip[i], k.normal[i]);
       const Harmonic X = integrated_twice(acc, b.surge, b.surge_velocity, sp, cp, w);
@@ -187,8 +187,10 @@ void advance_surge(const ContactSystem& sys, const FrictionResolution& res, unsi
                    const std::array<Harmonic, max_feet>& normal, const SimTime& start, double duration, BodyState& b,
                    std::array<std::int8_t, max_feet>& slip, std::array<double, max_feet>& slip_time) {
   if (!(duration > 0)) return;
-  if (stuck == 0 || sys.friction == 0) {
-    b.surge += b.surge_velocity * duration;
+  if (stuck == 0 || sys.friction == 0) {  // no tangential force: the load alone, X'' = -F/m
+    const double a = -sys.load * sys.inv_mass;
+    b.surge += duration * (b.surge_velocity + 0.5 * a * duration);
+    b.surge_velocity += a * duration;
     for (int i = 0; i < sys.feet; ++i)
       if (has(stuck, i)) slip_time[i] += duration;  // frictionless feet slide
     return;

@@ -29,6 +29,7 @@ NAMES = {
     "stator.length": r"stator length $L$",
     "damping.zeta": r"modal damping $\zeta$",
     "init.height": "release height",
+    "load.force": r"load $F$ against +x",
     "feet.positions": "foot position",
     "feet.fractions": "foot position / length",
     "friction.coefficient": r"friction coefficient $\mu$",
@@ -112,6 +113,7 @@ def label(key, unit=None, component=None):
 COLUMN_NAMES = {
     "speed_m_s": "mean forward speed (+x)",
     "periodic_fraction": "share of release states reaching a periodic motion",
+    "output_power_w": "output power F v",
 }
 
 

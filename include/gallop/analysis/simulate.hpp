@@ -95,6 +95,11 @@ struct SimulationSummary {
   double speed_m_s = std::numeric_limits<double>::quiet_NaN();
   double speed_stderr_m_s = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> slip_fraction;
+  // Under a load F (load.force, toward -X): the power delivered against it, F speed_m_s
+  // (W; 0 at zero load, negative where the load drives the body back), and its standard
+  // error |F| speed_stderr_m_s. NaN where the speed is.
+  double output_power_w = std::numeric_limits<double>::quiet_NaN();
+  double output_power_stderr_w = std::numeric_limits<double>::quiet_NaN();
   std::vector<SectionPoint> section;     // the kept impact map
   LyapunovEstimate lyapunov;       // with options.stability (rigid and compliant contact)
   FloquetResult floquet;           // when `equations` is periodic (compliant: or resting), with options.stability

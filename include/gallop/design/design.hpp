@@ -97,6 +97,12 @@ struct Initial {
   double phase = 0.0;         // drive phase omega t at release, rad in [0, 2 pi)
 };
 
+struct Load {  // a constant horizontal force on the body (docs/load_and_power.md)
+  // N, at the centre of mass, against the forward motion: a positive value pushes the body
+  // toward -X (the body's X'' gets -force / m), so the crawler moving toward +X is loaded.
+  double force = 0.0;
+};
+
 struct ModelOptions {
   ModelKind kind = ModelKind::crawler;
   bool pitch = false;        // heave-only (thesis Paper I) or heave + pitch
@@ -118,6 +124,7 @@ struct Design {
   Floor floor;
   TableLimit table;
   Initial init;
+  Load load;
 
   // Where the patch starts, with the centred default resolved.
   double patch_start() const {

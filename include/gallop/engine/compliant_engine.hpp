@@ -131,6 +131,7 @@ class CompliantEngine {
     double lever[max_feet] = {};      // r_i / lever_ref (0 heave-only)
     double amplitude[max_feet] = {};  // A_i / length
     double friction = 0;              // Coulomb's mu
+    double load = 0;                  // the body's load / (m length omega^2), toward -X
     bool mindlin = false;             // the tangential spring (then the surge is integrated)
     double kt[max_feet] = {};         // k_t / (m omega^2)
     double depth[max_feet] = {};      // d_i / lever_ref, the tip below the centre of mass (0 heave-only)

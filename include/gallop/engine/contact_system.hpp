@@ -47,8 +47,9 @@ class ContactSystem {
   ContactSystem() = default;
   // Heave-only (`pitch` false) sets every lever and 1/I_G to zero. Throws
   // std::invalid_argument on a plant that breaks the preconditions above.
-  // `friction` is the Coulomb coefficient of the feet on the floor.
-  ContactSystem(const Plant& plant, bool pitch, double restitution, double friction = 0);
+  // `friction` is the Coulomb coefficient of the feet on the floor; `load` (N) a constant
+  // horizontal force on the body at its centre of mass toward -X (X'' gets -load / m).
+  ContactSystem(const Plant& plant, bool pitch, double restitution, double friction = 0, double load = 0);
 
   int feet = 0;
   bool pitch = false;
@@ -60,6 +61,7 @@ class ContactSystem {
   double inv_inertia = 0;  // 1/I_G (0 heave-only)
   double restitution = 0;  // Newton's e
   double friction = 0;     // Coulomb's mu
+  double load = 0;         // N, horizontal, at the centre of mass, toward -X (no moment)
   // Heave + pitch with friction: the friction moment couples the tangential and normal
   // directions (W_nt != 0), and the engines resolve both together.
   bool coupled = false;

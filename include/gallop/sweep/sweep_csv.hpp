@@ -3,7 +3,7 @@
 // shard files. Everything works on streams the caller opens (no file policy here).
 //
 // Layout (every sweep CSV, whole or shard, finished or partial):
-//   # gallop sweep format=6 points=T shard=K/N fingerprint=0123456789abcdef
+//   # gallop sweep format=7 points=T shard=K/N fingerprint=0123456789abcdef
 //   # provenance lines (what made the file; csv_preamble below)
 //   index,<axis key>...,<the result columns of output_columns.hpp>[,<its basin columns>]
 //   one row per point in increasing index (grid order); empty field = not available
@@ -11,7 +11,8 @@
 // contract: docs/architecture.md, "The sweep CSV".
 // Formats: 2 out_of_model and max_pitch_run_rad; 3 sticks and the [basins] columns;
 // 4 unsettled_reason and mean_indentation; 5 speed_m_s, speed_stderr_m_s, slip_fraction
-// and gait_repeats; 6 rigid_sink_ratio and outside_validity. The format is in the fingerprint: no resume or merge across formats.
+// and gait_repeats; 6 rigid_sink_ratio and outside_validity; 7 output_power_w and
+// output_power_stderr_w (load.force). The format is in the fingerprint: no resume or merge across formats.
 // A whole run is shard 1/1, so a merge of shards is byte-identical to it.
 #include <cstdint>
 #include <istream>

@@ -101,6 +101,7 @@ void Advance::store_state(EventKind kind, double t, const Vec& xe, double sn, do
   const SimTime event_time = (kind == EventKind::horizon && t == t_h) ? horizon : anchor.shifted(t);
   if (!friction)  // frictionless feet slide all the time they are down (as the rigid engine says)
     for (int i = 0; i < k.feet; ++i) ev.slip_time[i] = on_at_start[i] ? event_time.seconds_since(state.time, k.omega) : 0;
+  const double elapsed = event_time.seconds_since(state.time, k.omega);
   state.time = event_time;
   if (k.mindlin) {
     state.body.surge = xe[iX] * L;
@@ -112,9 +113,15 @@ void Advance::store_state(EventKind kind, double t, const Vec& xe, double sn, do
       state.tangential_displacement[i] = fo && !(ev.foot == i) ? tangential_displacement(k, seg, xe, i, sn, cs) * L : 0.0;
       if (i < k.feet) ev.slip_time[i] = xe[iS(i)] / k.omega;
     }
+  } else if (!friction) {
+    // no tangential force: the load alone, X'' = -F/m, in closed form over the advance
+    const double a = -k.load * L * k.omega * k.omega;
+    state.body.surge += elapsed * (state.body.surge_velocity + 0.5 * a * elapsed);
+    state.body.surge_velocity += a * elapsed;
+    for (int i = 0; i < max_feet; ++i) state.slip[i] = 0;
   } else {
     state.body.surge = surge.position(xe, t, sn, cs) * L;
-    state.body.surge_velocity = surge.rate(xe, sn, cs) * w_unit;
+    state.body.surge_velocity = surge.rate(xe, t, sn, cs) * w_unit;
     for (int i = 0; i < max_feet; ++i) {
       state.slip[i] = i < k.feet && on[i] && friction ? surge.slip[i] : 0;
       if (i < k.feet && friction) ev.slip_time[i] = surge.slid[i] / k.omega;

@@ -59,6 +59,7 @@ CompliantEngine::CompliantEngine(const ContactSystem& system, const CompliantOpt
   const double L = k.length;
   k.lever_ref = (k.pitch && r_max > 0) ? r_max : 1.0;
   k.G = k.gravity / (L * omega * omega);
+  k.load = system.load / (m * L * omega * omega);
   k.kappa = Kh * std::sqrt(L) / (m * omega * omega);
   k.mu = k.pitch ? m * k.lever_ref * k.lever_ref / k.inertia : 0.0;
   k.chi = std::isnan(options.chi) ? matched_chi(system.restitution) : options.chi;

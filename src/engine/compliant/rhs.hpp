@@ -110,7 +110,7 @@ inline double tangential_force_of(const K& k, const Segment& s, const Vec& x, in
 
 // dx/dt at local time t: heave and pitch under gravity and the Hertz forces, and the
 // forces themselves (the impulse states); with the Mindlin spring also the surge under
-// the tangential forces, their moment, and the springs: D_i' = s_i - h_i' = X' + d_i theta'
+// the tangential forces and the load, their moment, and the springs: D_i' = s_i - h_i' = X' + d_i theta'
 // while holding; while sliding delta_i = sigma_i mu N_i / k_t, not integrated
 // (tangential_displacement).
 struct Rhs {
@@ -145,7 +145,7 @@ struct Rhs {
     }
     dx[iQ] = k.mu * fp;
     dx[iX] = x[iU];
-    dx[iU] = fx;
+    dx[iU] = fx - k.load;
     for (int i = 0; i < max_feet; ++i) {
       dx[iD(i)] = dx[iS(i)] = 0;
       if (i >= k.feet || !s.on[i]) continue;

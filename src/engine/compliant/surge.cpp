@@ -6,7 +6,7 @@
 
 namespace gallop::compliant {
 
-SurgeTracker::Margin SurgeTracker::margin(const Vec& xt, double sn, double cs) const {
+SurgeTracker::Margin SurgeTracker::margin(const Vec& xt, double t, double sn, double cs) const {
   Margin m;
   // A fresh slip function starts at zero; it is excluded while within rounding of it,
   // so that a direction decided wrongly at a degenerate instant is still corrected.
@@ -22,7 +22,7 @@ SurgeTracker::Margin SurgeTracker::margin(const Vec& xt, double sn, double cs) c
     for (int j = 0; j < kp->feet; ++j)
       if (j != g && on(j) && slip[j] != 0) take(slip[j] * (tip_rate(j, sn, cs) - tip_rate(g, sn, cs)), j, 0);
   } else {
-    const double r = rate(xt, sn, cs);
+    const double r = rate(xt, t, sn, cs);
     for (int i = 0; i < kp->feet; ++i)
       if (on(i)) take(slip[i] * (r + tip_rate(i, sn, cs)), i, 0);
   }
@@ -32,7 +32,7 @@ SurgeTracker::Margin SurgeTracker::margin(const Vec& xt, double sn, double cs) c
 void SurgeTracker::rebase(const Vec& xt, double t) {
   const double sn = std::sin(t), cs = std::cos(t);
   x = position(xt, t, sn, cs);
-  v = rate(xt, sn, cs);
+  v = rate(xt, t, sn, cs);
   t_ref = t;
   for (int i = 0; i < kp->feet; ++i) J_ref[i] = xt[iJ(i)], IJ[i] = 0;
 }
@@ -54,7 +54,7 @@ void SurgeTracker::decide(const Vec& xt, double t) {
   at.same_tips = same_tips();
   // Foot g's cone, the others sliding as p says (or gripping with it on the joint cone).
   const auto cone = [&](int g, const SlipPattern& p) {
-    double F = tip_pos(g, sn, cs);  // -h_g'' = h_g
+    double F = tip_pos(g, sn, cs) + kp->load;  // -h_g'' = h_g; the load
     double cap = kp->friction * force_of(*kp, *seg, xt, g, sn, cs);
     for (int j = 0; j < kp->feet; ++j) {
       if (j == g || !on(j)) continue;
@@ -76,7 +76,7 @@ void SurgeTracker::clear_fresh(const Vec& xt, double t) {
   for (int i = 0; i < kp->feet; ++i) {
     if (!fresh[i]) continue;
     fresh[i] = false;
-    if (!(margin(xt, sn, cs).value > 0)) fresh[i] = true;
+    if (!(margin(xt, t, sn, cs).value > 0)) fresh[i] = true;
   }
 }
 

@@ -13,9 +13,11 @@
 
 namespace gallop::compliant {
 
-// While the feet of the contact slide (directions sigma_i), X'' = -mu sum sigma_i F_i:
-//     X'(t) = X'_ref - mu sum sigma_i (J_i(t) - J_i,ref),
-//     X(t)  = X_ref + X'_ref (t - t_ref) - mu sum sigma_i (int_ref^t J_i - J_i,ref (t - t_ref)),
+// While the feet of the contact slide (directions sigma_i), X'' = -mu sum sigma_i F_i - P
+// (P the load, dimensionless):
+//     X'(t) = X'_ref - mu sum sigma_i (J_i(t) - J_i,ref) - P (t - t_ref),
+//     X(t)  = X_ref + X'_ref (t - t_ref) - mu sum sigma_i (int_ref^t J_i - J_i,ref (t - t_ref))
+//             - P (t - t_ref)^2 / 2,
 // J the impulse states; while foot g grips, X' = -h_g'.
 struct SurgeTracker {
   const K* kp;
@@ -37,10 +39,10 @@ struct SurgeTracker {
       if (on(i) && slip[i] == 0) return i;
     return -1;
   }
-  double rate(const Vec& xt, double sn, double cs) const {
+  double rate(const Vec& xt, double t, double sn, double cs) const {
     const int g = grip();
     if (g >= 0) return -tip_rate(g, sn, cs);
-    double r = v;
+    double r = v - kp->load * (t - t_ref);
     for (int i = 0; i < kp->feet; ++i)
       if (on(i)) r -= kp->friction * slip[i] * (xt[iJ(i)] - J_ref[i]);
     return r;
@@ -48,15 +50,16 @@ struct SurgeTracker {
   double position(const Vec& xt, double t, double sn, double cs) const {
     const int g = grip();
     if (g >= 0) return x - (tip_pos(g, sn, cs) - tip_pos(g, std::sin(t_ref), std::cos(t_ref)));
-    double p = x + v * (t - t_ref);
+    double p = x + (t - t_ref) * (v - 0.5 * kp->load * (t - t_ref));
     for (int i = 0; i < kp->feet; ++i)
       if (on(i)) p -= kp->friction * slip[i] * (IJ[i] - J_ref[i] * (t - t_ref));
     (void)xt;
     return p;
   }
-  // The force foot g needs to grip (dimensionless, per unit mass), the others sliding.
+  // The force foot g needs to grip (dimensionless, per unit mass), the others sliding,
+  // against the load.
   double grip_force(const Vec& xt, int g, double sn, double cs) const {
-    double F = tip_pos(g, sn, cs);  // -h_g'' = h_g
+    double F = tip_pos(g, sn, cs) + kp->load;  // -h_g'' = h_g
     for (int j = 0; j < kp->feet; ++j)
       if (j != g && on(j) && slip[j] != 0) F += kp->friction * slip[j] * force_of(*kp, *seg, xt, j, sn, cs);
     return F;
@@ -79,7 +82,7 @@ struct SurgeTracker {
     int foot = -1;
     std::int8_t breakaway = 0;
   };
-  Margin margin(const Vec& xt, double sn, double cs) const;
+  Margin margin(const Vec& xt, double t, double sn, double cs) const;
   // New reference at t: the formulas restart from the surge there.
   void rebase(const Vec& xt, double t);
   // The feet in contact at t: their slip directions and which grips, by the Coulomb law
@@ -107,7 +110,7 @@ struct SurgeTracker {
     if (!(t > t_last)) return;
     Vec xm;
     for (int events = 0; events < 64; ++events) {
-      const Margin m = margin(xt, std::sin(t), std::cos(t));
+      const Margin m = margin(xt, t, std::sin(t), std::cos(t));
       if (m.value > 0) {
         clear_fresh(xt, t);
         accrue(t, dense);
@@ -117,10 +120,10 @@ struct SurgeTracker {
       for (int it = 0; it < 100 && hi - lo > 1e-15 * (1 + hi); ++it) {
         const double mid = 0.5 * (lo + hi);
         dense(mid, xm);
-        (margin(xm, std::sin(mid), std::cos(mid)).value > 0 ? lo : hi) = mid;
+        (margin(xm, mid, std::sin(mid), std::cos(mid)).value > 0 ? lo : hi) = mid;
       }
       dense(hi, xm);
-      const Margin at = margin(xm, std::sin(hi), std::cos(hi));
+      const Margin at = margin(xm, hi, std::sin(hi), std::cos(hi));
       const int foot = at.foot >= 0 ? at.foot : m.foot;
       const std::int8_t dir = at.foot >= 0 ? at.breakaway : m.breakaway;
       accrue(hi, dense);

@@ -37,10 +37,10 @@ Mode make_mode(const Konst& k, unsigned A, const Forces& f, const BodyState& b, 
   if (A == 0) {
     m.Y = Harmonic{.c0 = b.height, .c1 = b.velocity, .c2 = -0.5 * k.sys.gravity};
     m.th = Harmonic{.c0 = b.pitch, .c1 = b.pitch_rate};
-    m.X = Harmonic{.c0 = b.surge, .c1 = b.surge_velocity};
+    m.X = Harmonic{.c0 = b.surge, .c1 = b.surge_velocity, .c2 = -0.5 * k.sys.load * k.sys.inv_mass};
     return m;
   }
-  Harmonic ya{-k.sys.gravity}, ta{}, xa{};
+  Harmonic ya{-k.sys.gravity}, ta{}, xa{-k.sys.load * k.sys.inv_mass};
   for (int i = 0; i < k.sys.feet; ++i)
     if (has(A, i)) {
       ya.axpy(k.sys.inv_mass, f.N[i]);

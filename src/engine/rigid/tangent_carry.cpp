@@ -26,7 +26,7 @@ namespace {
 // (table entry mi) at body state b and phase (sp, cp).
 std::array<double, 5> coupled_field(const Konst& k, unsigned A, int mi, const BodyState& b, double sp, double cp) {
   const ContactSystem& sys = k.sys;
-  double aY = -sys.gravity, aT = 0, aX = 0;
+  double aY = -sys.gravity, aT = 0, aX = -sys.load * sys.inv_mass;
   const Forces& f = k.tab.forces[mi];
   for (int i = 0; i < sys.feet; ++i) {
     if (!has(A, i)) continue;
