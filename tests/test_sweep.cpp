@@ -354,7 +354,7 @@ TEST_CASE("sweep: a point that throws is a failed row and the sweep goes on", "[
   CHECK(out.failed == 37);
   CHECK(out.first_failed == 4);
   CHECK(out.first_failure == "no convergence");
-  CHECK(rows.find("\n4,5,0.9,failed,,,,,,,,,,,,,,,,,,,,,,,,,,,,,\n") != std::string::npos);  // 29 empty result fields
+  CHECK(rows.find("\n4,5,0.9,failed,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,\n") != std::string::npos);  // 31 empty result fields
 }
 
 TEST_CASE("sweep: the header names every column and contact.model=compliant sweeps like any key", "[sweep]") {
@@ -372,7 +372,7 @@ impacts = 60
       "max_height_m", "contact_fraction_0", "contact_fraction_1", "gamma_0", "gamma_1", "impacts",
       "contact_force_mean_0", "contact_force_mean_1", "contact_force_peak_0", "contact_force_peak_1",
       "max_pitch_rad", "max_pitch_run_rad", "sticks", "unsettled_reason", "mean_indentation_0", "mean_indentation_1",
-      "speed_m_s", "speed_stderr_m_s", "output_power_w", "output_power_stderr_w", "slip_fraction_0", "slip_fraction_1",
+      "speed_m_s", "speed_stderr_m_s", "output_power_w", "output_power_stderr_w", "input_power_w", "efficiency", "slip_fraction_0", "slip_fraction_1",
       "gait_repeats",
       "rigid_sink_ratio", "outside_validity"};
   CHECK(lines[0] == header);

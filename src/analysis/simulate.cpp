@@ -1,3 +1,4 @@
+#include "gallop/beam/stator_loading.hpp"
 #include "gallop/analysis/simulate.hpp"
 
 #include <algorithm>
@@ -564,6 +565,11 @@ SimulationSummary simulate(const Design& design, const BeamResponse& beam, const
   const double F = design.load.force;
   if (std::isfinite(out.speed_m_s)) out.output_power_w = F * out.speed_m_s;
   if (std::isfinite(out.speed_stderr_m_s)) out.output_power_stderr_w = std::fabs(F) * out.speed_stderr_m_s;
+  if (design.model.kind == ModelKind::crawler)
+    out.input_power_w = design.power.input == InputPower::circuit
+                            ? circuit_input_power_w(design, beam.drive_frequency_hz)
+                            : stator_loading(design, beam.drive_frequency_hz).drive_power_w;
+  if (std::isfinite(out.output_power_w) && out.input_power_w > 0) out.efficiency = out.output_power_w / out.input_power_w;
   return out;
 }
 

@@ -15,6 +15,7 @@
 #include <sstream>
 #include <atomic>
 
+#include "gallop/beam/stator_loading.hpp"
 #include "gallop/design/design_keys.hpp"
 #include "gallop/design/design_toml.hpp"
 #include "gallop/design/errors.hpp"
@@ -479,6 +480,33 @@ std::string validity_warning(const ModelValidity& v, const Design& design) {
 void warn_outside_validity(const Design& design, const BeamResponse& beam) {
   if (const std::string w = validity_warning(model_validity(design, beam), design); !w.empty())
     std::fputs(w.c_str(), stderr);
+  warn_drive_limits(design, beam);
+}
+
+std::string drive_limit_warning(const Design& design, const BeamResponse& beam) {
+  if (design.model.kind != ModelKind::crawler) return "";
+  const StatorLoading s = stator_loading(design, beam.drive_frequency_hz);
+  std::string lines;
+  char text[400];
+  if (s.pzt_field_v_m > design.limits.pzt_field) {
+    std::snprintf(text, sizeof text,
+                  "gallop: warning: the PZT field %.3g V/m (drive.voltage / pzt.thickness) is past limits.pzt_field "
+                  "%.3g V/m: the patch may depole; lower drive.voltage\n",
+                  s.pzt_field_v_m, design.limits.pzt_field);
+    lines += text;
+  }
+  if (s.peak_stress_pa > design.limits.stator_stress) {
+    std::snprintf(text, sizeof text,
+                  "gallop: warning: the stator's peak bending stress %.3g Pa is past limits.stator_stress %.3g Pa "
+                  "(fatigue); lower drive.voltage\n",
+                  s.peak_stress_pa, design.limits.stator_stress);
+    lines += text;
+  }
+  return lines;
+}
+
+void warn_drive_limits(const Design& design, const BeamResponse& beam) {
+  if (const std::string w = drive_limit_warning(design, beam); !w.empty()) std::fputs(w.c_str(), stderr);
 }
 
 }  // namespace gallop::cli

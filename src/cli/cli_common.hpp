@@ -162,5 +162,10 @@ std::string format_double(double v);
 // warn_outside_validity prints them on standard error.
 std::string validity_warning(const ModelValidity& validity, const Design& design);
 void warn_outside_validity(const Design& design, const BeamResponse& beam);
+// One warning line per drive limit (limits.pzt_field, limits.stator_stress) the design's
+// drive exceeds (stator_loading.hpp); "" within them. warn_drive_limits prints them (and
+// warn_outside_validity does too).
+std::string drive_limit_warning(const Design& design, const BeamResponse& beam);
+void warn_drive_limits(const Design& design, const BeamResponse& beam);
 
 }  // namespace gallop::cli

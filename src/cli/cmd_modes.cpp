@@ -3,6 +3,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "simulate_json.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "provenance.hpp"
@@ -21,6 +22,7 @@ void add_modes_command(CLI::App& app, Action& action) {
       Design design = design_opts.build(*cmd);
       BeamResponse r = analyze(design);
       const Plant& p = r.plant;
+      warn_drive_limits(design, r);
       if (json) {
         nlohmann::json modes = nlohmann::json::array();
         for (const auto& m : r.modes)
@@ -40,6 +42,7 @@ void add_modes_command(CLI::App& app, Action& action) {
                          {"mass_kg", p.body.mass_kg},
                          {"com_x_m", p.body.com_x_m},
                          {"pitch_inertia_kgm2", p.body.pitch_inertia_kgm2},
+                         {"stator", stator_json(design, r)},
                          {"provenance", provenance_json(&design)}};
         std::cout << j.dump(2) << "\n";
         return 0;

@@ -5,6 +5,7 @@
 
 #include "cli_stability.hpp"
 #include "provenance.hpp"
+#include "gallop/beam/stator_loading.hpp"
 #include "gallop/analysis/simulate.hpp"
 #include "gallop/design/design_keys.hpp"
 
@@ -67,6 +68,19 @@ nlohmann::json validity_json(const ModelValidity& v, const Design& design, const
           {"foot_near_end", v.foot_near_end()}};
 }
 
+nlohmann::json stator_json(const Design& design, const BeamResponse& beam) {
+  const StatorLoading s = stator_loading(design, beam.drive_frequency_hz);
+  const bool crawler = design.model.kind == ModelKind::crawler;
+  return {{"pzt_field_v_m", json_number(s.pzt_field_v_m)},
+          {"pzt_field_limit_v_m", design.limits.pzt_field},
+          {"peak_stress_pa", json_number(s.peak_stress_pa)},
+          {"stator_stress_limit_pa", design.limits.stator_stress},
+          {"drive_power_w", json_number(s.drive_power_w)},
+          {"circuit_power_w", crawler ? json_number(circuit_input_power_w(design, beam.drive_frequency_hz))
+                                      : nlohmann::json(nullptr)},
+          {"power_input", design.power.input == InputPower::model ? "model" : "circuit"}};
+}
+
 nlohmann::json simulate_json(const Design& design, const BeamResponse& beam, const PointResult& point,
                              const nlohmann::json& run) {
   const SimulationSummary& s = point.run;
@@ -90,6 +104,7 @@ nlohmann::json simulate_json(const Design& design, const BeamResponse& beam, con
   if (friction_modelled(design)) j["friction_coefficient"] = friction_coefficient(design);
   else j["speed_note"] = friction_note(design);
   j["load_force_n"] = design.load.force;
+  j["stator"] = stator_json(design, beam);
   add_stability_json(j, s);
   j["validity"] = validity_json(point.validity, design, s);
   j["provenance"] = provenance_json(&design, run);

@@ -25,6 +25,10 @@ void add_column_fields(nlohmann::json& j, const PointResult& point);
 // simulate --json's "validity" object (validity.hpp; the pitch margin from the run).
 nlohmann::json validity_json(const ModelValidity& validity, const Design& design, const SimulationSummary& run);
 
+// The drive's demands on the stator (stator_loading.hpp) beside their limits (limits.*),
+// and the input power both ways: "stator" in simulate --json and modes --json.
+nlohmann::json stator_json(const Design& design, const BeamResponse& beam);
+
 // The whole object; `run` is the run options as provenance records them.
 nlohmann::json simulate_json(const Design& design, const BeamResponse& beam, const PointResult& point,
                              const nlohmann::json& run);

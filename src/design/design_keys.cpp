@@ -260,6 +260,21 @@ const std::vector<KeySpec>& key_specs() {
                         "constant horizontal load on the body at its centre of mass, against the forward motion: "
                         "a positive value pushes the body toward -X (X'' gets -F/m); the crawler moving toward +X "
                         "then delivers the output power F v"),
+      {"power.input", "-", "the input power efficiency divides by: model (the patch's work on the modes, = their modal "
+       "damping, calibrated) | circuit (the thesis' measured equivalent circuit, Paper II s.9.2)",
+       [](Design& d, std::string_view k, std::string_view v) {
+         v = trim(v);
+         if (v == "model") d.power.input = InputPower::model;
+         else if (v == "circuit") d.power.input = InputPower::circuit;
+         else throw InputError(std::string(k), "'" + std::string(v) + "' is not one of model|circuit");
+       },
+       [](const Design& d) { return std::string(d.power.input == InputPower::model ? "model" : "circuit"); }},
+      GALLOP_DOUBLE_KEY("limits.pzt_field", limits.pzt_field, "V/m",
+                        "PZT field amplitude (drive.voltage / pzt.thickness) past which a run warns: a third of "
+                        "PZT-5A's coercive field 14.9 kV/cm (CTS 3195STD datasheet), a depoling margin"),
+      GALLOP_DOUBLE_KEY("limits.stator_stress", limits.stator_stress, "Pa",
+                        "stator bending stress amplitude past which a run warns: the endurance limit of annealed "
+                        "AISI 304 stainless steel, 240 MPa (typical mill data)"),
       GALLOP_DOUBLE_KEY("init.height", init.height, "m", "initial height of the body above its resting position"),
       GALLOP_DOUBLE_KEY("init.velocity", init.velocity, "m/s", "initial vertical velocity of the body (up positive)"),
       GALLOP_DOUBLE_KEY("init.pitch", init.pitch, "rad", "initial pitch angle (model.pitch=true)"),
@@ -542,7 +557,7 @@ bool validated_alone(std::string_view key) {
       "drive.voltage",    "drive.amplitude_scale", "damping.zeta",      "contact.stiffness",
       "init.height",      "init.velocity",     "init.pitch",            "init.pitch_rate",
       "init.phase",       "feet.height",       "table.tangential_gamma", "friction.coefficient",
-      "contact.tangential_stiffness", "load.force"};
+      "contact.tangential_stiffness", "load.force", "power.input", "limits.pzt_field", "limits.stator_stress"};
   for (std::string_view k : alone)
     if (k == key) return true;
   return false;
@@ -639,6 +654,8 @@ void validate(const Design& d) {
     require_range("friction.coefficient", d.friction.coefficient, 0, 10, "must be in [0, 10]");
   require_frequency("table.frequency", d.table.frequency);
   require_range("load.force", d.load.force, -1e3, 1e3, "must be finite and within +/-1e3 N");
+  require_positive("limits.pzt_field", d.limits.pzt_field, 1e9, "V/m");
+  require_positive("limits.stator_stress", d.limits.stator_stress, 1e11, "Pa");
   require_positive("table.mass", d.table.mass, 1e6, "kg");
   if (d.model.kind == ModelKind::table && d.model.pitch)
     throw InputError("model.pitch", "true needs model.kind=crawler (the table's one foot has no pitch)");

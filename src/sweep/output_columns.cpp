@@ -83,6 +83,12 @@ constexpr OutputColumn point_table[] = {
     {"output_power_stderr_w", "W", false, "output_power_stderr_w", InJson::yes,
      "friction: standard error of output_power_w (|load.force| x speed_stderr_m_s)",
      [](const PointResult& r, int) { return V(r.run.output_power_stderr_w); }},
+    {"input_power_w", "W", false, "input_power_w", InJson::yes,
+     "the drive's input power (power.input: model, the patch's work on the modes; circuit, the thesis' equivalent "
+     "circuit)",
+     [](const PointResult& r, int) { return V(r.run.input_power_w); }},
+    {"efficiency", "1", false, "efficiency", InJson::yes, "output_power_w / input_power_w",
+     [](const PointResult& r, int) { return V(r.run.efficiency); }},
     {"slip_fraction", "1", true, "slip_fraction", InJson::null_if_none,
      "friction: share of the foot's persistent contact spent sliding (empty: never in persistent contact)",
      [](const PointResult& r, int foot) { return foot_of(r.run.slip_fraction, r, foot); }},

@@ -100,6 +100,10 @@ struct SimulationSummary {
   // error |F| speed_stderr_m_s. NaN where the speed is.
   double output_power_w = std::numeric_limits<double>::quiet_NaN();
   double output_power_stderr_w = std::numeric_limits<double>::quiet_NaN();
+  // The input power (power.input: the patch's work on the modes, or the thesis' circuit;
+  // stator_loading.hpp), W, and output_power_w / it. NaN where not computed.
+  double input_power_w = std::numeric_limits<double>::quiet_NaN();
+  double efficiency = std::numeric_limits<double>::quiet_NaN();
   std::vector<SectionPoint> section;     // the kept impact map
   LyapunovEstimate lyapunov;       // with options.stability (rigid and compliant contact)
   FloquetResult floquet;           // when `equations` is periodic (compliant: or resting), with options.stability

@@ -103,6 +103,23 @@ struct Load {  // a constant horizontal force on the body (docs/load_and_power.m
   double force = 0.0;
 };
 
+// Which input power efficiency divides by (docs/load_and_power.md): the model's (the
+// patch's work on the modes) or the thesis' measured equivalent circuit's.
+enum class InputPower { model, circuit };
+struct Power {
+  InputPower input = InputPower::model;
+};
+
+// What the drive must stay under; past them the CLI warns (docs/load_and_power.md).
+struct Limits {
+  // V/m, the PZT's field amplitude: a third of PZT-5A's coercive field, 14.9 kV/cm (CTS
+  // 3195STD datasheet), a depoling margin for bipolar drive.
+  double pzt_field = 14.9e5 / 3;
+  // Pa, the stator's bending stress amplitude: the endurance (fatigue) limit of annealed
+  // AISI 304 stainless steel, 240 MPa (typical mill data).
+  double stator_stress = 240e6;
+};
+
 struct ModelOptions {
   ModelKind kind = ModelKind::crawler;
   bool pitch = false;        // heave-only (thesis Paper I) or heave + pitch
@@ -125,6 +142,8 @@ struct Design {
   TableLimit table;
   Initial init;
   Load load;
+  Power power;
+  Limits limits;
 
   // Where the patch starts, with the centred default resolved.
   double patch_start() const {

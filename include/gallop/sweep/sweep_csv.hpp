@@ -12,7 +12,7 @@
 // Formats: 2 out_of_model and max_pitch_run_rad; 3 sticks and the [basins] columns;
 // 4 unsettled_reason and mean_indentation; 5 speed_m_s, speed_stderr_m_s, slip_fraction
 // and gait_repeats; 6 rigid_sink_ratio and outside_validity; 7 output_power_w and
-// output_power_stderr_w (load.force). The format is in the fingerprint: no resume or merge across formats.
+// output_power_stderr_w (load.force), input_power_w and efficiency. The format is in the fingerprint: no resume or merge across formats.
 // A whole run is shard 1/1, so a merge of shards is byte-identical to it.
 #include <cstdint>
 #include <istream>
