@@ -103,6 +103,10 @@ def main(argv):
     if sampled:
         print(f"maximum output power {vertex[1]:.5g} W at {vertex[0]:.5g} N (parabola through the largest sample; "
               f"largest sample {sampled[1]:.5g} W at {sampled[0]:.5g} N)")
+    if show_eff:
+        best = max((e, f) for f, e in zip(F, eff) if not math.isnan(e))
+        print(f"maximum efficiency {best[0]:.4g} at {best[1]:.5g} N (largest sample; input power "
+              f"{number(rows[0]['input_power_w']):.4g} W)")
     free = [s for f, s in zip(F, v) if f == 0]
     if free:
         print(f"free speed {free[0]:.5g} m/s (load 0)")
