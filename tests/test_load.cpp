@@ -57,7 +57,7 @@ void check_ballistic(const Design& d, double F, std::int64_t periods) {
 
 }  // namespace
 
-TEST_CASE("load: without friction every engine drifts ballistically, X = -F t^2 / 2m", "[load]") {
+TEST_CASE("load: without friction every engine drifts ballistically with X = -F t^2 / 2m", "[load]") {
   const double F = 2e-4;  // N
   SECTION("rigid heave-only, bouncing and sticking") {
     check_ballistic(with({{"friction.coefficient", "0"}, {"load.force", "2e-4"}, {"drive.amplitude_scale", "0.17"}}), F,
@@ -135,7 +135,7 @@ TEST_CASE("load: a body resting on a still floor holds F below mu m g and slides
   CHECK(slid.surge_velocity == Approx(-(F - mu_mg) / m * slid.seconds).epsilon(2e-3));
 }
 
-TEST_CASE("load: the load curve's ends: free speed at zero load, zero speed and power at the stall force", "[load]") {
+TEST_CASE("load: the load curve's ends: free speed at zero load and zero speed and power at the stall force", "[load]") {
   // The heave-only rigid crawler with friction at the LDV amplitude (cheap, a steady gait).
   const Design free = with({{"drive.amplitude_scale", "0.17454867847972394"}, {"friction.coefficient", "0.3"}});
   SimulateOptions opt;

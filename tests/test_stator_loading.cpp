@@ -82,7 +82,7 @@ TEST_CASE("stator loading: the equivalent circuit draws V^2 / 2 R1 at resonance 
         Approx(d.drive.voltage * d.drive.voltage / (2 * thesis_reverse_circuit.r1)).epsilon(1e-9));
 }
 
-TEST_CASE("stator loading: past a limit one warning line names it, within it none", "[load]") {
+TEST_CASE("stator loading: past a limit one warning line names it and within it none", "[load]") {
   const auto quiet = run_cli("modes --set drive.amplitude_scale=0.17454867847972394");
   CHECK(quiet.exit_code == 0);
   CHECK(quiet.err.find("limits.") == std::string::npos);

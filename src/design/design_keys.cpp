@@ -473,6 +473,7 @@ std::optional<KeyWithoutEffect> key_without_effect(const Design& d, std::string_
                 {"model.kind", "model.beam", "contact.model", "contact.stiffness"});
   }
   const bool crawler_only = in_table("stator") || in_table("pzt") || in_table("drive") || in_table("damping") ||
+                            in_table("limits") || key == "power.input" ||
                             is({"feet.positions", "feet.fractions", "feet.height", "model.pitch", "model.beam", "model.modes",
                                 "model.fe_elements", "init.pitch", "init.pitch_rate"});
   if (!crawler && crawler_only)
