@@ -261,6 +261,25 @@ const std::vector<KeySpec>& key_specs() {
          d.floor.poisson = trim(v).empty() ? std::nan("") : parse_double(k, v);
        },
        [](const Design& d) { return format_double(d.floor.poisson); }},
+      GALLOP_DOUBLE_KEY("load.force", load.force, "N",
+                        "constant horizontal load on the body at its centre of mass, against the forward motion: "
+                        "a positive value pushes the body toward -X (X'' gets -F/m); the crawler moving toward +X "
+                        "then delivers the output power F v"),
+      {"power.input", "-", "the input power efficiency divides by: model (the patch's work on the modes, = their modal "
+       "damping, calibrated) | circuit (the thesis' measured equivalent circuit, Paper II s.9.2)",
+       [](Design& d, std::string_view k, std::string_view v) {
+         v = trim(v);
+         if (v == "model") d.power.input = InputPower::model;
+         else if (v == "circuit") d.power.input = InputPower::circuit;
+         else throw InputError(std::string(k), "'" + std::string(v) + "' is not one of model|circuit");
+       },
+       [](const Design& d) { return std::string(d.power.input == InputPower::model ? "model" : "circuit"); }},
+      GALLOP_DOUBLE_KEY("limits.pzt_field", limits.pzt_field, "V/m",
+                        "PZT field amplitude (drive.voltage / pzt.thickness) past which a run warns: a third of "
+                        "PZT-5A's coercive field 14.9 kV/cm (CTS 3195STD datasheet), a depoling margin"),
+      GALLOP_DOUBLE_KEY("limits.stator_stress", limits.stator_stress, "Pa",
+                        "stator bending stress amplitude past which a run warns: the endurance limit of annealed "
+                        "AISI 304 stainless steel, 240 MPa (typical mill data)"),
       GALLOP_DOUBLE_KEY("init.height", init.height, "m", "initial height of the body above its resting position"),
       GALLOP_DOUBLE_KEY("init.velocity", init.velocity, "m/s", "initial vertical velocity of the body (up positive)"),
       GALLOP_DOUBLE_KEY("init.pitch", init.pitch, "rad", "initial pitch angle (model.pitch=true)"),
@@ -459,6 +478,7 @@ std::optional<KeyWithoutEffect> key_without_effect(const Design& d, std::string_
                 {"model.kind", "model.beam", "contact.model", "contact.stiffness"});
   }
   const bool crawler_only = in_table("stator") || in_table("pzt") || in_table("drive") || in_table("damping") ||
+                            in_table("limits") || key == "power.input" ||
                             is({"feet.positions", "feet.fractions", "feet.height", "model.pitch", "model.beam", "model.modes",
                                 "model.fe_elements", "init.pitch", "init.pitch_rate"});
   if (!crawler && crawler_only)
@@ -489,6 +509,10 @@ std::optional<KeyWithoutEffect> key_without_effect(const Design& d, std::string_
       compliant && !friction)
     return none(k + " enters only the friction and surge; with model.pitch=true friction acts only where "
                     "friction.coefficient is set (and contact.tangential=mindlin)",
+                {"model.pitch", "friction.coefficient", "contact.tangential"});
+  if (key == "load.force" && !friction)
+    return none(k + " acts on the surge, which is modelled only with friction; with model.pitch=true friction acts "
+                    "only where friction.coefficient is set (and contact.tangential=mindlin)",
                 {"model.pitch", "friction.coefficient", "contact.tangential"});
   if (key == "contact.tangential_stiffness" && compliant && !mindlin)
     return none(k + " is the Mindlin spring's; contact.tangential=rigid has none", {"contact.tangential"});
@@ -539,7 +563,7 @@ bool validated_alone(std::string_view key) {
       "drive.voltage",    "drive.amplitude_scale", "damping.zeta",      "contact.stiffness", "damping.added_zeta",
       "init.height",      "init.velocity",     "init.pitch",            "init.pitch_rate",
       "init.phase",       "feet.height",       "table.tangential_gamma", "friction.coefficient",
-      "contact.tangential_stiffness"};
+      "contact.tangential_stiffness", "load.force", "power.input", "limits.pzt_field", "limits.stator_stress"};
   for (std::string_view k : alone)
     if (k == key) return true;
   return false;
@@ -640,6 +664,9 @@ void validate(const Design& d) {
   if (!std::isnan(d.friction.coefficient))
     require_range("friction.coefficient", d.friction.coefficient, 0, 10, "must be in [0, 10]");
   require_frequency("table.frequency", d.table.frequency);
+  require_range("load.force", d.load.force, -1e3, 1e3, "must be finite and within +/-1e3 N");
+  require_positive("limits.pzt_field", d.limits.pzt_field, 1e9, "V/m");
+  require_positive("limits.stator_stress", d.limits.stator_stress, 1e11, "Pa");
   require_positive("table.mass", d.table.mass, 1e6, "kg");
   if (d.model.kind == ModelKind::table && d.model.pitch)
     throw InputError("model.pitch", "true needs model.kind=crawler (the table's one foot has no pitch)");

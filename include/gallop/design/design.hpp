@@ -102,6 +102,29 @@ struct Initial {
   double phase = 0.0;         // drive phase omega t at release, rad in [0, 2 pi)
 };
 
+struct Load {  // a constant horizontal force on the body (docs/load_and_power.md)
+  // N, at the centre of mass, against the forward motion: a positive value pushes the body
+  // toward -X (the body's X'' gets -force / m), so the crawler moving toward +X is loaded.
+  double force = 0.0;
+};
+
+// Which input power efficiency divides by (docs/load_and_power.md): the model's (the
+// patch's work on the modes) or the thesis' measured equivalent circuit's.
+enum class InputPower { model, circuit };
+struct Power {
+  InputPower input = InputPower::model;
+};
+
+// What the drive must stay under; past them the CLI warns (docs/load_and_power.md).
+struct Limits {
+  // V/m, the PZT's field amplitude: a third of PZT-5A's coercive field, 14.9 kV/cm (CTS
+  // 3195STD datasheet), a depoling margin for bipolar drive.
+  double pzt_field = 14.9e5 / 3;
+  // Pa, the stator's bending stress amplitude: the endurance (fatigue) limit of annealed
+  // AISI 304 stainless steel, 240 MPa (typical mill data).
+  double stator_stress = 240e6;
+};
+
 struct ModelOptions {
   ModelKind kind = ModelKind::crawler;
   bool pitch = false;        // heave-only (thesis Paper I) or heave + pitch
@@ -123,6 +146,9 @@ struct Design {
   Floor floor;
   TableLimit table;
   Initial init;
+  Load load;
+  Power power;
+  Limits limits;
 
   // Where the patch starts, with the centred default resolved.
   double patch_start() const {
