@@ -19,12 +19,12 @@ StatorLoading stator_loading(const Design& d, double drive_hz) {
   const FreeFreeBeam beam(d.stator, d.model.modes);
   const double omega = 2 * std::numbers::pi * drive_hz, s = d.drive.amplitude_scale;
   const double x1 = d.patch_start(), x2 = x1 + d.pzt.length;
-  const auto eta = beam.modal_amplitudes(x1, x2, patch_moment_amplitude(d), omega, d.damping.zeta);
+  const auto eta = beam.modal_amplitudes(x1, x2, patch_moment_amplitude(d), omega, d.damping.total());
   double power = 0;
   for (std::size_t i = 0; i < eta.size(); ++i) {
     const FreeFreeMode& mode = beam.modes()[i];
     const double modal_mass = beam.mass_per_length() * mode.norm(), wn = beam.angular_frequency(mode.number());
-    power += modal_mass * d.damping.zeta * wn * omega * omega * std::norm(eta[i]);
+    power += modal_mass * d.damping.total() * wn * omega * omega * std::norm(eta[i]);
   }
   out.drive_power_w = s * power;
   // The curvature's largest amplitude over the stator, on a grid fine against the modes'
