@@ -26,6 +26,37 @@ double phase_distance(double a, double b) {
   return std::min(d, 2 * std::numbers::pi - d);
 }
 
+// The pattern (the last p section events) named by its sticks and its resolved impacts:
+// walking back cyclically from each stick, the impacts of its foot that approach ever
+// faster going back (each slower than the one before it going forward) are its chatter
+// run; a lift-off or another foot's event ends the run.
+void name_sticking(const std::vector<SectionPoint>& pts, int p, Classification& out) {
+  const std::size_t n = pts.size(), first = n - static_cast<std::size_t>(p);
+  std::vector<bool> chatter(static_cast<std::size_t>(p), false);
+  int sticks = 0;
+  for (int i = 0; i < p; ++i) {
+    const SectionPoint& stick = pts[first + static_cast<std::size_t>(i)];
+    if (stick.kind != EventKind::stick) continue;
+    ++sticks;
+    double slower = 0;  // |approach rate| of the impact after the one examined
+    for (int back = 1; back < p; ++back) {
+      const int j = ((i - back) % p + p) % p;
+      const SectionPoint& q = pts[first + static_cast<std::size_t>(j)];
+      if (q.kind != EventKind::impact || q.foot != stick.foot) break;
+      const double rate = std::fabs(q.velocity);
+      if (back > 1 && !(rate > slower)) break;
+      chatter[static_cast<std::size_t>(j)] = true;
+      slower = rate;
+    }
+  }
+  int resolved = 0;
+  for (int i = 0; i < p; ++i)
+    if (pts[first + static_cast<std::size_t>(i)].kind == EventKind::impact && !chatter[static_cast<std::size_t>(i)])
+      ++resolved;
+  out.sticks_per_pattern = sticks;
+  out.resolved_impacts = resolved;
+}
+
 }  // namespace
 
 Classification classify(const std::vector<SectionPoint>& pts, bool resting, bool complete,
@@ -71,6 +102,7 @@ Classification classify(const std::vector<SectionPoint>& pts, bool resting, bool
     out.period = static_cast<int>(std::count_if(pts.end() - p, pts.end(),
                                                 [](const SectionPoint& s) { return is_section_point(s.kind); }));
     out.sticks = std::any_of(pts.end() - p, pts.end(), [](const SectionPoint& s) { return s.kind == EventKind::stick; });
+    name_sticking(pts, p, out);
     out.gait_repeats = true;
     for (int j = first; j < n; ++j)
       if (std::fabs(pts[j].surge_velocity - pts[j - p].surge_velocity) > stol) out.gait_repeats = false;
@@ -97,6 +129,7 @@ const char* to_string(UnsettledReason r) {
     case UnsettledReason::few_points: return "few_points";
     case UnsettledReason::contracting: return "contracting";
     case UnsettledReason::superstable: return "superstable";
+    case UnsettledReason::slow: return "slow";
   }
   return "?";
 }

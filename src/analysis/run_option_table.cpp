@@ -23,6 +23,24 @@ RunOption count(const char* name, const char* flag, const char* help, std::int64
   return o;
 }
 
+// A count that is "auto" unless given: the window's.
+RunOption window_count(const char* name, const char* flag, const char* help, std::int64_t SimulateOptions::*field,
+                       std::int64_t lo, std::int64_t hi, const char* note = "") {
+  RunOption o = count(name, flag, help, field, lo, hi, note);
+  o.automatic = true;
+  return o;
+}
+
+RunOption real(const char* name, const char* flag, const char* value_name, const char* help,
+               double SimulateOptions::*field, double hi) {
+  RunOption o{name, flag, value_name, "", help, RunOption::Type::real};
+  o.real_field = field;
+  o.min_real = 0;
+  o.max_real = hi;
+  o.min_open = true;
+  return o;
+}
+
 RunOption classify_count(const char* name, const char* help, int ClassifyOptions::*field, std::int64_t lo,
                          std::int64_t hi) {
   RunOption o{name, nullptr, "N", "", help, RunOption::Type::count};
@@ -49,12 +67,23 @@ const std::string& impacts_note() {
   return note;
 }
 
-const std::array<RunOption, 9>& table() {
-  static const std::array<RunOption, 9> options{
-      count("transient", "--transient", "section points (impacts, sticks) discarded first", &SimulateOptions::transient,
-            0, max_count),
-      count("impacts", "--impacts", "section points kept and classified", &SimulateOptions::impacts, 1,
-            max_kept_points, impacts_note().c_str()),
+const std::array<RunOption, 12>& table() {
+  static const std::array<RunOption, 12> options{
+      window_count("transient", "--transient",
+                   "section points (impacts, sticks) discarded first (auto: until MSER-5 finds the section "
+                   "stationary; a number: a fixed window, impacts 200 unless given)",
+                   &SimulateOptions::transient, 0, max_count),
+      window_count("impacts", "--impacts",
+                   "section points kept and classified (auto: until the class and the speed's error converge or "
+                   "the orbit repeats; a number: a fixed window, transient 200 unless given)",
+                   &SimulateOptions::impacts, 1, max_kept_points, impacts_note().c_str()),
+      count("max_transient", "--max-transient", "adaptive window: bound on the transient, section points",
+            &SimulateOptions::max_transient, 1, max_count),
+      count("max_impacts", "--max-impacts", "adaptive window: bound on the kept window, section points",
+            &SimulateOptions::max_impacts, 1, max_kept_points, impacts_note().c_str()),
+      real("speed_tolerance", "--speed-tolerance", "REL",
+           "adaptive window: the kept window ends once the speed's standard error is within this share of it",
+           &SimulateOptions::speed_tolerance, 1),
       count("max_events", "--max-events", "bound on events (0: 8 x (transient + impacts) + 1000)",
             &SimulateOptions::max_events, 0, 10 * max_count),
       count("max_periods", "--max-periods",
@@ -86,12 +115,19 @@ void RunOption::set_count(SimulateOptions& o, std::int64_t v) const {
   else o.classify.*classify_count_field = static_cast<int>(v);
 }
 
-double RunOption::get_real(const SimulateOptions& o) const { return o.classify.*classify_real_field; }
+double RunOption::get_real(const SimulateOptions& o) const {
+  return real_field ? o.*real_field : o.classify.*classify_real_field;
+}
 
-void RunOption::set_real(SimulateOptions& o, double v) const { o.classify.*classify_real_field = v; }
+void RunOption::set_real(SimulateOptions& o, double v) const {
+  if (real_field) o.*real_field = v;
+  else o.classify.*classify_real_field = v;
+}
 
 std::string RunOption::text(const SimulateOptions& o) const {
-  return type == Type::count ? std::to_string(get_count(o)) : shortest_decimal(get_real(o));
+  if (type == Type::real) return shortest_decimal(get_real(o));
+  const std::int64_t v = get_count(o);
+  return automatic && v == SimulateOptions::automatic ? "auto" : std::to_string(v);
 }
 
 std::string RunOption::limits() const {
@@ -104,7 +140,7 @@ std::string RunOption::limits() const {
 
 std::string RunOption::refusal(std::int64_t v) const {
   if (type == Type::real) return refusal(static_cast<double>(v));
-  if (v >= min_count && v <= max_count) return "";
+  if ((v >= min_count && v <= max_count) || (automatic && v == SimulateOptions::automatic)) return "";
   return std::to_string(v) + " is out of range: must be in " + limits() + (v > max_count ? limit_note : "");
 }
 

@@ -258,6 +258,14 @@ struct SummaryObserver {
   std::vector<std::pair<SimTime, double>> batch_marks;
   std::int64_t kept_points = 0;
   std::uint32_t cancel_countdown = 1;  // events to the next look at options.cancel
+  // Adaptive window (null: fixed): the controller, the analysis' hook at the window's
+  // start and its exponent so far.
+  WindowControl* control = nullptr;
+  std::function<void()> analysis_start{};
+  std::function<LyapunovEstimate()> analysis_lyapunov{};
+  std::int64_t transient_points = 0;
+  bool started_at_horizon = false;
+  SimTime start_time{};  // the run's
 
   // Out of line: the event's path keeps one decrement.
   [[gnu::noinline, gnu::cold]] void look_at_cancel() {
@@ -268,7 +276,28 @@ struct SummaryObserver {
   void start_window(const SimTime& t, double surge) {
     keeping = true;
     window_start = t;
+    transient_points = points_seen;
     batch_marks.assign(1, {t, surge});
+    if (control) {
+      control->start(surge);
+      if (analysis_start) analysis_start();
+    }
+  }
+
+  // Whether the transient ends after this section event.
+  bool transient_ends(const Event& ev, bool is_point) {
+    if (!control) return points_seen >= options.transient_bound();
+    return control->transient_event(section_point(ev), points_seen) && is_point;
+  }
+
+  // Whether the run goes on after this kept section event.
+  bool window_goes_on(const Event& ev, bool is_point) {
+    if (!control) {
+      if (!is_point || points_seen < options.transient_bound() + options.impacts_bound()) return true;
+      return static_cast<std::int64_t>(count_points()) < options.impacts_bound();
+    }
+    const double seconds = ev.time.seconds_since(window_start, system.omega);
+    return !control->kept_event(out.section, seconds, ev.state.body.surge, kept_points, analysis_lyapunov);
   }
 
   bool operator()(const Event& ev) {
@@ -277,6 +306,7 @@ struct SummaryObserver {
     if (ev.kind == EventKind::horizon && !keeping) {
       // The run reached its time bound within the transient (it came to rest, e.g. a
       // body on its compliant feet): the window is the stretch since the last event.
+      started_at_horizon = true;
       start_window(previous.time, previous.body.surge);
       // Compliant: the engine's highest point of the interval (of its steady periods when
       // it skipped to the bound), not the landing that began it.
@@ -294,16 +324,15 @@ struct SummaryObserver {
     out.chatter_impacts += ev.chatter_impacts;
     if (is_section_event(ev.kind)) {
       const bool is_point = is_section_point(ev.kind);
+      const bool was_keeping = keeping;
       if (keeping) out.section.push_back(section_point(ev));
       if (keeping && is_point) mark_batch(ev);
       if (is_point) ++points_seen;
-      if (!keeping && points_seen >= options.transient) {
+      if (!keeping && transient_ends(ev, is_point)) {
         start_window(ev.time, ev.state.body.surge);
         out.max_height_m = ev.state.body.height;
       }
-      if (keeping && is_point && points_seen >= options.transient + options.impacts) {
-        return static_cast<std::int64_t>(count_points()) < options.impacts;
-      }
+      if (was_keeping) return window_goes_on(ev, is_point);
     }
     return true;
   }
@@ -313,8 +342,9 @@ struct SummaryObserver {
   static constexpr std::int64_t speed_batches = 16;
   void mark_batch(const Event& ev) {
     ++kept_points;
+    if (control) return;  // the controller keeps its own marks
     const std::int64_t b = static_cast<std::int64_t>(batch_marks.size());
-    if (b < speed_batches && kept_points * speed_batches >= b * options.impacts)
+    if (b < speed_batches && kept_points * speed_batches >= b * options.impacts_bound())
       batch_marks.emplace_back(ev.time, ev.state.body.surge);
   }
 
@@ -419,10 +449,28 @@ void surge_summary(const SummaryObserver& obs, const State& end, double window, 
     if (obs.stuck_seconds[i] > 0) out.slip_fraction[i] = std::min(1.0, obs.sliding[i] / obs.stuck_seconds[i]);
 }
 
+// The window the run used (SimulationSummary::window).
+void window_report(const SummaryObserver& obs, const WindowControl* control, RunEnd end, const State& last,
+                   SimulationSummary& out) {
+  const double omega = obs.system.omega, to_periods = omega / (2 * 3.14159265358979323846);
+  WindowReport& w = out.window;
+  w.adaptive = control != nullptr;
+  w.transient_points = obs.keeping ? obs.transient_points : obs.points_seen;
+  const SimTime start = obs.keeping ? obs.window_start : last.time;
+  w.transient_periods = start.seconds_since(obs.start_time, omega) * to_periods;
+  w.kept_points = out.kept;
+  w.kept_periods = obs.keeping ? last.time.seconds_since(obs.window_start, omega) * to_periods : 0;
+  if (!control) return;
+  w.transient_rule = obs.keeping && !obs.started_at_horizon ? control->transient_rule() : WindowRule::run_ended;
+  w.kept_rule = end == RunEnd::observer ? control->kept_rule() : WindowRule::run_ended;
+}
+
 // No analysis beyond the summary (an engine without a linearisation, or stability off).
 struct NoAnalysis {
   bool operator()(const Event&) { return true; }
   void finish(SimulationSummary&, const SimulateOptions&) const {}
+  void start_window() {}
+  LyapunovEstimate lyapunov_so_far() const { return {}; }
 };
 
 // The Lyapunov exponents of an engine that carries its own tangent vectors, and the
@@ -434,8 +482,10 @@ struct CarriedAnalysis {
   CarriedLyapunovObserver lyapunov;
   const CompliantEngine* compliant = nullptr;
   CarriedAnalysis(const ContactSystem& system, const State& start, const SimulateOptions& options, bool springs)
-      : lyapunov(system, start, options.transient, 8, springs) {}
+      : lyapunov(system, start, analysis_skip(options), 8, springs) {}
   bool operator()(const Event& ev) { return lyapunov(ev); }
+  void start_window() { lyapunov.start_now(); }
+  LyapunovEstimate lyapunov_so_far() const { return lyapunov.estimate(); }
   void finish(SimulationSummary& s, const SimulateOptions&) const {
     s.lyapunov = lyapunov.estimate();
     Classification& c = s.classification;
@@ -450,7 +500,7 @@ struct CarriedAnalysis {
 
 template <ContactEngine Engine, class Analysis>
 SimulationSummary summarise(const Engine& engine, State state, const SimulateOptions& options, const EventTap& tap,
-                            Analysis* analysis) {
+                            Analysis* analysis, bool has_speed) {
   const ContactSystem& system = engine.system();
   SimulationSummary out;
   const EventTap analysed = [&tap, analysis](const Event& ev) {
@@ -461,10 +511,10 @@ SimulationSummary summarise(const Engine& engine, State state, const SimulateOpt
   std::optional<RigidForces> rigid;
   if constexpr (!Engine::compliant) rigid.emplace(RigidForces{system});
   RunLimits limits;
-  limits.max_events = options.max_events > 0 ? options.max_events : 8 * (options.transient + options.impacts) + 1000;
-  limits.max_periods = options.max_periods > 0
-                           ? options.max_periods
-                           : std::max<std::int64_t>(100'000'000, 100'000 * (options.transient + options.impacts));
+  const std::int64_t points_bound = options.transient_bound() + options.impacts_bound();
+  limits.max_events = options.max_events > 0 ? options.max_events : 8 * points_bound + 1000;
+  limits.max_periods =
+      options.max_periods > 0 ? options.max_periods : std::max<std::int64_t>(100'000'000, 100'000 * points_bound);
 
   const std::size_t nf = static_cast<std::size_t>(system.feet);
   SummaryObserver obs{options, analysis ? analysed : tap, system, out, state, rigid ? &*rigid : nullptr, 0, false,
@@ -472,10 +522,21 @@ SimulationSummary summarise(const Engine& engine, State state, const SimulateOpt
                       std::vector<double>(nf, 0.0), std::vector<double>(nf, 0.0), std::vector<double>(nf, 0.0),
                       {},
                       0};
+  obs.start_time = state.time;
+  std::optional<WindowControl> control;
+  if (!options.fixed_window()) {
+    control.emplace(options, has_speed);
+    obs.control = &*control;
+    if (analysis) {
+      obs.analysis_start = [analysis] { analysis->start_window(); };
+      obs.analysis_lyapunov = [analysis] { return analysis->lyapunov_so_far(); };
+    }
+  }
   out.max_pitch_run_rad = system.pitch ? std::fabs(state.body.pitch) : 0.0;
   // The window's section points at once rather than by doublings (each a copy).
-  out.section.reserve(static_cast<std::size_t>(std::clamp<std::int64_t>(options.impacts + 16, 0, max_kept_points)));
-  if (options.transient == 0) {
+  out.section.reserve(static_cast<std::size_t>(
+      control ? 1024 : std::clamp<std::int64_t>(options.impacts_bound() + 16, 0, max_kept_points)));
+  if (options.fixed_window() && options.transient_bound() == 0) {
     obs.start_window(state.time, state.body.surge);
     out.max_height_m = state.body.height;
     out.max_pitch_rad = out.max_pitch_run_rad;
@@ -500,6 +561,12 @@ SimulationSummary summarise(const Engine& engine, State state, const SimulateOpt
       if (!rigid) out.mean_indentation_m[i] = obs.sunk[i] / window;
     }
   if (window > 0) surge_summary(obs, state, window, out);
+  if (control && window > 0) {
+    const BatchMeans v = control->speed();
+    out.speed_m_s = v.mean;
+    out.speed_stderr_m_s = v.error;
+  }
+  window_report(obs, control ? &*control : nullptr, rr.end, state, out);
 
   // Resting: the run reached its time bound with a foot stuck and nothing more happening;
   // or, whatever bound ended it, every foot stayed on the floor through the whole kept
@@ -508,10 +575,15 @@ SimulationSummary summarise(const Engine& engine, State state, const SimulateOpt
       window > 0 && out.kept == 0 &&
       std::all_of(out.contact_fraction.begin(), out.contact_fraction.end(), [](double f) { return f >= 1 - 1e-12; });
   bool resting = (rr.end == RunEnd::horizon && system.stuck_set(state) != 0) || on_floor_throughout;
-  bool complete = out.kept >= options.impacts;
+  bool complete = control ? rr.end == RunEnd::observer : out.kept >= options.impacts_bound();
   out.classification = classify(out.section, resting, complete, options.classify);
   out.final_state = state;
   if (analysis) analysis->finish(out, options);
+  if (control && control->slow() && out.classification.motion != MotionClass::periodic &&
+      out.classification.motion != MotionClass::resting) {
+    out.classification.motion = MotionClass::unsettled;
+    out.classification.unsettled = UnsettledReason::slow;
+  }
   // The equations' class (refined by the analysis) stays; the run's says whether it is a
   // crawler's motion at all.
   out.equations = out.classification;
@@ -525,10 +597,11 @@ template <ContactEngine Engine>
 SimulationSummary summarise(const Engine& engine, const Design& design, const SimulateOptions& options,
                             const EventTap& tap) {
   const State start = options.initial ? *options.initial : initial_state(design, engine.system());
+  const bool has_speed = friction_modelled(design);
   if constexpr (LinearisableEngine<Engine>) {
     if (options.stability && linearisable(engine)) {
       StabilityObserver<Engine> stability(engine, start, options);
-      return summarise(engine, start, options, tap, &stability);
+      return summarise(engine, start, options, tap, &stability, has_speed);
     }
   }
   if constexpr (TangentCarryingEngine<Engine>) {
@@ -538,7 +611,7 @@ SimulationSummary summarise(const Engine& engine, const Design& design, const Si
       CarriedAnalysis analysis(engine.system(), start, options, springs);
       if constexpr (std::is_same_v<Engine, CompliantEngine>) analysis.compliant = &engine;
       const WithTangent<Engine> carrying{&engine, &analysis.lyapunov.tangent()};
-      SimulationSummary out = summarise(carrying, start, options, tap, &analysis);
+      SimulationSummary out = summarise(carrying, start, options, tap, &analysis, has_speed);
       if (engine.system().coupled && !Engine::compliant)
         out.stability_note = "friction with model.pitch=true on a rigid floor has no linearisation yet: Lyapunov "
                              "exponents from the tangents the engine carries, no Floquet multipliers "
@@ -546,7 +619,7 @@ SimulationSummary summarise(const Engine& engine, const Design& design, const Si
       return out;
     }
   }
-  return summarise(engine, start, options, tap, static_cast<NoAnalysis*>(nullptr));
+  return summarise(engine, start, options, tap, static_cast<NoAnalysis*>(nullptr), has_speed);
 }
 
 }  // namespace

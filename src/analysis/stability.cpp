@@ -10,7 +10,7 @@ template <LinearisableEngine Engine>
 StabilityObserver<Engine>::StabilityObserver(const Engine& engine, const State& initial, const SimulateOptions& options)
     : engine_(&engine),
       model_(engine.linearisation()),
-      lyapunov_(model_, initial, options.transient),
+      lyapunov_(model_, initial, analysis_skip(options)),
       before_recent_(initial),
       keep_(static_cast<std::size_t>(std::max(1, options.classify.max_period)) + 2) {
   recent_.reserve(keep_);

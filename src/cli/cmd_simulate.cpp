@@ -30,6 +30,9 @@ std::string unsettled_hint(const SimulationSummary& s) {
     case UnsettledReason::contracting: return "still converging onto an orbit, " + longest + "; raise --transient";
     case UnsettledReason::superstable:
       return "a sticking phase in the window collapsed the tangent map, but " + longest + "; raise --impacts";
+    case UnsettledReason::slow:
+      return "the section's distance to its own repeat decays geometrically (a multiplier near modulus 1) but did "
+             "not reach the tolerance by --max-impacts; raise it";
     case UnsettledReason::none: break;
   }
   return "";
@@ -63,6 +66,16 @@ void print_summary(const Design& design, const BeamResponse& beam, const Simulat
   std::printf("\nimpacts        %lld (+%lld summed in chatter), %lld events, %lld section points kept\n",
               static_cast<long long>(s.impacts), static_cast<long long>(s.chatter_impacts),
               static_cast<long long>(s.events), static_cast<long long>(s.kept));
+  const WindowReport& w = s.window;
+  std::printf("window         transient %lld points (%.6g drive periods, %s), kept %lld points (%.6g drive periods, "
+              "%s)\n",
+              static_cast<long long>(w.transient_points), w.transient_periods, to_string(w.transient_rule),
+              static_cast<long long>(w.kept_points), w.kept_periods, to_string(w.kept_rule));
+  if (c.motion == MotionClass::periodic && c.sticks)
+    std::printf("sticking       %d stick%s and %d resolved impact%s per pattern (chatter runs summed: independent "
+                "of the solver's chatter count)\n",
+                c.sticks_per_pattern, c.sticks_per_pattern == 1 ? "" : "s", c.resolved_impacts,
+                c.resolved_impacts == 1 ? "" : "s");
   std::printf("simulated      %.6g s at %.3f kHz (run ended: %s)\n", s.simulated_s, beam.drive_frequency_hz / 1e3,
               to_string(s.end));
   std::printf("max height     %.6g m (kept window, above the resting height on a rigid floor)\n", s.max_height_m);

@@ -16,9 +16,26 @@ void add_run_flags(CLI::App& cmd, SimulateOptions& run, const std::string& what)
     CLI::Option* opt = nullptr;
     if (o.count_field) opt = cmd.add_option(o.flag, run.*o.count_field, help);
     else if (o.classify_count_field) opt = cmd.add_option(o.flag, run.classify.*o.classify_count_field, help);
+    else if (o.real_field) opt = cmd.add_option(o.flag, run.*o.real_field, help);
     else opt = cmd.add_option(o.flag, run.classify.*o.classify_real_field, help);
-    if (o.type == RunOption::Type::count) opt->transform(integer_in(o.min_count, o.max_count, o.limit_note));
+    if (o.type == RunOption::Type::count) {
+      if (o.automatic) {
+        // "auto" is the adaptive window's -1; a number is checked against the limits.
+        opt->transform(CLI::Validator(
+            [check = integer_in(o.min_count, o.max_count, o.limit_note)](std::string& text) {
+              if (text == "auto") {
+                text = std::to_string(SimulateOptions::automatic);
+                return std::string();
+              }
+              return check(text);
+            },
+            "", "auto or an integer"));
+      } else {
+        opt->transform(integer_in(o.min_count, o.max_count, o.limit_note));
+      }
+    }
     opt->capture_default_str()->type_name(o.value_name)->group(group);
+    if (o.automatic && o.get_count(run) == SimulateOptions::automatic) opt->default_str("auto");
   }
 }
 
@@ -34,7 +51,8 @@ nlohmann::json run_flags_json(const SimulateOptions& run) {
   nlohmann::json j = nlohmann::json::object();
   for (const RunOption& o : run_options()) {
     if (!o.flag) continue;
-    if (o.type == RunOption::Type::count) j[o.name] = o.get_count(run);
+    if (o.automatic && o.get_count(run) == SimulateOptions::automatic) j[o.name] = "auto";
+    else if (o.type == RunOption::Type::count) j[o.name] = o.get_count(run);
     else j[o.name] = o.get_real(run);
   }
   return j;

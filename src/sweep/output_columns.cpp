@@ -65,7 +65,7 @@ constexpr OutputColumn point_table[] = {
      "periodic and a foot sticks on the orbit (false otherwise, and always on a compliant floor)",
      [](const PointResult& r, int) { return V(periodic(r) && r.run.classification.sticks); }},
     {"unsettled_reason", "text", false, "unsettled_reason", InJson::yes,
-     "unsettled: the bound that ended the run (max_events, max_periods, step_limit), few_points, contracting or "
+     "unsettled: the bound that ended the run (max_events, max_periods, step_limit), few_points, contracting, slow or "
      "superstable; empty otherwise",
      [](const PointResult& r, int) { return V(unsettled_reason(r.run)); }},
     {"mean_indentation", "m", true, "mean_indentation_m", InJson::omit_if_none,
@@ -92,6 +92,30 @@ constexpr OutputColumn point_table[] = {
     {"outside_validity", "bool", false, "", InJson::no,
      "the point ran the rigid floor where rigid_sink_ratio is above 0.5 (contact.model=compliant applies there)",
      [](const PointResult& r, int) { return V(r.validity.rigid_outside()); }},
+    // Sticking orbits by what does not depend on the solver (classify.hpp).
+    {"sticks_per_pattern", "count", false, "sticks_per_pattern", InJson::yes,
+     "periodic: sticks in the repeating pattern, a chatter run summed to its stick counted once (0 otherwise)",
+     [](const PointResult& r, int) { return V(std::int64_t{periodic(r) ? r.run.classification.sticks_per_pattern : 0}); }},
+    {"resolved_impacts", "impacts", false, "resolved_impacts", InJson::yes,
+     "periodic: impacts in the pattern outside the chatter runs that end in a stick (P without the solver's chatter "
+     "count; 0 otherwise)",
+     [](const PointResult& r, int) { return V(std::int64_t{periodic(r) ? r.run.classification.resolved_impacts : 0}); }},
+    // The window used (docs/windows.md).
+    {"window_transient", "section points", false, "window_transient_points", InJson::yes,
+     "section points discarded as the transient",
+     [](const PointResult& r, int) { return V(r.run.window.transient_points); }},
+    {"window_transient_periods", "drive periods", false, "window_transient_periods", InJson::yes,
+     "drive periods the transient spanned", [](const PointResult& r, int) { return V(r.run.window.transient_periods); }},
+    {"window_transient_rule", "text", false, "window_transient_rule", InJson::yes,
+     "what ended the transient: fixed (--transient/--impacts), mser5, periodic, max_transient or run_ended",
+     [](const PointResult& r, int) { return V(std::string(to_string(r.run.window.transient_rule))); }},
+    {"window_kept", "section points", false, "window_kept_points", InJson::yes, "section points kept and classified",
+     [](const PointResult& r, int) { return V(r.run.window.kept_points); }},
+    {"window_kept_periods", "drive periods", false, "window_kept_periods", InJson::yes,
+     "drive periods the kept window spanned", [](const PointResult& r, int) { return V(r.run.window.kept_periods); }},
+    {"window_kept_rule", "text", false, "window_kept_rule", InJson::yes,
+     "what ended the kept window: fixed, periodic, converged (class and speed error), max_impacts or run_ended",
+     [](const PointResult& r, int) { return V(std::string(to_string(r.run.window.kept_rule))); }},
 };
 
 constexpr OutputColumn basin_table[] = {
@@ -169,6 +193,7 @@ std::vector<std::string> column_words(const OutputColumn& column) {
       if (w != to_string(RunEnd::observer)) words.push_back(w);
     return words;
   }
+  if (column.name == "window_transient_rule" || column.name == "window_kept_rule") return enum_names<WindowRule>();
   return {};
 }
 

@@ -327,9 +327,14 @@ void parse_run(const std::string& source, const toml::table& t, RunOptions& run)
       fail(source, v, what, "unknown field; [run] has " + fields);
     }
     std::string why;
-    if (o->type == RunOption::Type::count) {
+    if (o->automatic && v.as_string() && v.as_string()->get() == "auto") {
+      o->set_count(run.simulate, SimulateOptions::automatic);
+    } else if (o->type == RunOption::Type::count) {
       const auto x = v.as_integer();
-      if (!x) fail(source, v, what, std::string("expected an integer, got ") + type_name(v));
+      if (!x)
+        fail(source, v, what,
+             std::string(o->automatic ? "expected an integer or \"auto\", got " : "expected an integer, got ") +
+                 type_name(v));
       why = o->refusal(x->get());
       if (why.empty()) o->set_count(run.simulate, x->get());
     } else {

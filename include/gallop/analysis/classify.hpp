@@ -43,7 +43,10 @@ const char* to_string(MotionClass c);
 //   superstable  lambda = -inf: a sticking phase in the window collapsed the tangent map
 //                (the lift-off phase is fixed by the feet), but no repeat was seen: the
 //                pattern is longer than max_period points or than the window
-enum class UnsettledReason : std::uint8_t { none, run_ended, few_points, contracting, superstable };
+//   slow         an adaptive window (docs/windows.md): the section's distance to its own
+//                repeat decayed geometrically to the window's end without reaching the
+//                tolerance (a multiplier of modulus near 1): followed to max_impacts
+enum class UnsettledReason : std::uint8_t { none, run_ended, few_points, contracting, superstable, slow };
 const char* to_string(UnsettledReason r);
 
 struct ClassifyOptions {
@@ -78,6 +81,14 @@ struct Classification {
   // against each other leave X' neutral), and that is a periodic class with a gait that
   // does not repeat. Always true without friction (X' constant).
   bool gait_repeats = false;
+  // Periodic, named by what does not depend on the solver: the sticks in the pattern (a
+  // chatter run summed to its stick counts as one stick with it) and the impacts between
+  // them that are resolved, i.e. not part of the chatter run a stick ends (the maximal run
+  // of impacts of the sticking foot just before it, each slower than the one before). A
+  // complete chatter has infinitely many impacts, P counts those the solver resolved
+  // before summing the tail; these two do not change with its tolerance.
+  int sticks_per_pattern = 0;
+  int resolved_impacts = 0;
   UnsettledReason unsettled = UnsettledReason::none;  // why, when motion is unsettled
   ClassifyOptions options;    // the tolerances used, for the output
 };

@@ -48,6 +48,13 @@ namespace detail {
 class LyapunovSums {
  public:
   LyapunovEstimate estimate() const;
+  // Start accumulating now, after the last point seen (an adaptive window's transient
+  // ended there); no effect once accumulating.
+  void start_now() {
+    if (accumulating_) return;
+    accumulating_ = true;
+    start_ = last_;
+  }
 
  protected:
   LyapunovSums(int dim, const State& initial, double omega, std::int64_t skip, int batches);

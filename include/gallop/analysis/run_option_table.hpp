@@ -25,6 +25,9 @@ struct RunOption {
   std::int64_t SimulateOptions::*count_field = nullptr;
   int ClassifyOptions::*classify_count_field = nullptr;
   double ClassifyOptions::*classify_real_field = nullptr;
+  double SimulateOptions::*real_field = nullptr;
+  // A count that may be "auto" (SimulateOptions::automatic, -1): the adaptive window's.
+  bool automatic = false;
   // count: in [min_count, max_count]; real: finite, above min_real (or at it unless
   // min_open), at most max_real (infinite: no upper bound).
   std::int64_t min_count = 0, max_count = 0;
@@ -36,11 +39,13 @@ struct RunOption {
   void set_count(SimulateOptions& o, std::int64_t v) const;
   double get_real(const SimulateOptions& o) const;
   void set_real(SimulateOptions& o, double v) const;
-  // The value as provenance and fingerprint text: decimal integers, shortest round-trip reals.
+  // The value as provenance and fingerprint text: decimal integers ("auto" for an
+  // automatic count), shortest round-trip reals.
   std::string text(const SimulateOptions& o) const;
   // The limits as text: "[0, 1000000000]", "(0, 1]", "> 0 and finite".
   std::string limits() const;
-  // Why a value is refused, without the option's name ("" if it is within the limits).
+  // Why a value is refused, without the option's name ("" if it is within the limits;
+  // an automatic count also takes -1).
   std::string refusal(std::int64_t v) const;
   std::string refusal(double v) const;
   // The value held in `o`, checked.

@@ -12,6 +12,7 @@
 #include "gallop/analysis/classify.hpp"
 #include "gallop/analysis/lyapunov.hpp"
 #include "gallop/analysis/periodic_orbit.hpp"
+#include "gallop/analysis/window_control.hpp"
 #include "gallop/beam/beam.hpp"
 #include "gallop/design/design.hpp"
 #include "gallop/engine/engine_factory.hpp"
@@ -28,12 +29,31 @@ inline constexpr std::int64_t max_kept_points = (std::int64_t{1} << 30) / kept_w
 static_assert(sizeof(SectionPoint) <= kept_window_bytes_per_point / 4);
 
 struct SimulateOptions {
-  std::int64_t transient = 200;  // section points (impacts, sticks) discarded first
-  std::int64_t impacts = 200;    // section points kept and classified
-  std::int64_t max_events = 0;   // 0: 8 (transient + impacts) + 1000
+  // The window (docs/windows.md). `automatic` in both: adaptive, the transient ends when
+  // MSER-5 finds the section stationary (window.hpp) and the kept window when the class
+  // has converged and the speed's standard error is within speed_tolerance (or a periodic
+  // orbit repeats), bounded by max_transient and max_impacts. Either one set (>= 0): the
+  // fixed window of earlier versions, the other at fixed_default (200).
+  static constexpr std::int64_t automatic = -1;
+  static constexpr std::int64_t fixed_default = 200;
+  std::int64_t transient = automatic;  // section points (impacts, sticks) discarded first
+  std::int64_t impacts = automatic;    // section points kept and classified
+  std::int64_t max_transient = 20'000;  // adaptive: bound on the transient, section points
+  std::int64_t max_impacts = 20'000;    // adaptive: bound on the kept window, section points
+  double speed_tolerance = 0.01;        // adaptive: speed stderr / |speed| that ends the window
+  std::int64_t max_events = 0;   // 0: 8 (transient + impacts) + 1000 (adaptive: of the bounds)
   // Simulated-time bound, drive periods; 0: 1e5 per requested point, at least 1e8
   // (a nominal-crawler flight lasts ~1e4 periods, so the bound binds only on a stall).
   std::int64_t max_periods = 0;
+
+  bool fixed_window() const { return transient >= 0 || impacts >= 0; }
+  // The transient and kept counts of a fixed window; of an adaptive one, their bounds.
+  std::int64_t transient_bound() const {
+    return fixed_window() ? (transient >= 0 ? transient : fixed_default) : max_transient;
+  }
+  std::int64_t impacts_bound() const {
+    return fixed_window() ? (impacts >= 0 ? impacts : fixed_default) : max_impacts;
+  }
   ClassifyOptions classify;
   // The Lyapunov exponents of the kept window and the split of a non-repeating section
   // into chaotic / quasiperiodic / unsettled (every engine: the rigid one's
@@ -47,6 +67,12 @@ struct SimulateOptions {
   // the run's first event and every 64th after (a relaxed load) and throws Cancelled.
   const std::atomic<bool>* cancel = nullptr;
 };
+
+// The points a stability analysis skips before it accumulates: a fixed window's
+// transient; an adaptive one's starts when simulate() says (start_now()).
+inline std::int64_t analysis_skip(const SimulateOptions& o) {
+  return o.fixed_window() ? o.transient_bound() : std::numeric_limits<std::int64_t>::max();
+}
 
 struct SimulationSummary {
   // The class of the run: `equations` unless a heave + pitch run left the small-angle
@@ -89,12 +115,16 @@ struct SimulationSummary {
   // Friction (a heave-only body, friction_modelled): the body's mean forward
   // speed over the kept window (its surge travelled / the window's time, m/s, along the
   // stator's +x) and its standard error (batch means over 16 stretches of the window's
-  // section points); per foot the share of its persistent-contact time spent sliding
+  // section points; an adaptive window ended by a periodic orbit: over its last
+  // `repeats` whole patterns, one batch each); per foot the share of its persistent-contact time spent sliding
   // (NaN for a foot never in persistent contact). NaN and empty where friction is not
   // modelled.
   double speed_m_s = std::numeric_limits<double>::quiet_NaN();
   double speed_stderr_m_s = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> slip_fraction;
+  // The window used: transient and kept, in section points and drive periods, and the
+  // rule that ended each (fixed, or the adaptive window's; window_control.hpp).
+  WindowReport window;
   std::vector<SectionPoint> section;     // the kept impact map
   LyapunovEstimate lyapunov;       // with options.stability (rigid and compliant contact)
   FloquetResult floquet;           // when `equations` is periodic (compliant: or resting), with options.stability
@@ -111,7 +141,7 @@ SimulationSummary simulate(const Design& design, const BeamResponse& beam, const
                            const EventTap& tap = {});
 
 // Why an unsettled run is unsettled, as the CSV and JSON say it: the bound that ended it
-// (max_events, max_periods, step_limit), few_points, contracting or superstable
+// (max_events, max_periods, step_limit), few_points, contracting, superstable or slow
 // (UnsettledReason); "" for every other class.
 std::string unsettled_reason(const SimulationSummary& summary);
 

@@ -36,6 +36,9 @@ class StabilityObserver {
   // Fill summary.lyapunov and summary.floquet and refine summary.classification (an
   // aperiodic one by the exponent). Call after the run, on its classified summary.
   void finish(SimulationSummary& summary, const SimulateOptions& options) const;
+  // An adaptive window: its transient ended after the last event, and its estimate so far.
+  void start_window() { lyapunov_.start_now(); }
+  LyapunovEstimate lyapunov_so_far() const { return lyapunov_.estimate(); }
 
  private:
   const Engine* engine_;
