@@ -45,6 +45,8 @@ AttractorSignature attractor_signature(const Classification& c, const std::vecto
     s.period = c.period;
     s.cycles = c.cycles;
     s.sticks = c.sticks;
+    s.sticks_per_pattern = c.sticks_per_pattern;
+    s.resolved_impacts = c.resolved_impacts;
     const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(std::max(c.points, 0)), section.size());
     s.pattern.assign(section.end() - static_cast<std::ptrdiff_t>(n), section.end());
   } else if (has_occupancy(c.motion)) {

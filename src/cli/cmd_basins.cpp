@@ -64,6 +64,31 @@ nlohmann::json number_json(double v) {
   return v;
 }
 
+// The windows the releases' runs used (docs/windows.md): each count's and span's least,
+// mean and greatest, and how many of the runs each rule ended.
+nlohmann::json window_census_json(const std::vector<WindowReport>& windows) {
+  const auto spread = [&windows](auto field) {
+    double lo = INFINITY, hi = -INFINITY, sum = 0;
+    for (const WindowReport& w : windows) {
+      const double v = static_cast<double>(field(w));
+      lo = std::fmin(lo, v), hi = std::fmax(hi, v), sum += v;
+    }
+    if (windows.empty()) return nlohmann::json(nullptr);
+    return nlohmann::json{{"min", lo}, {"mean", sum / static_cast<double>(windows.size())}, {"max", hi}};
+  };
+  nlohmann::json transient_rules = nlohmann::json::object(), kept_rules = nlohmann::json::object();
+  for (const WindowReport& w : windows) {
+    transient_rules[to_string(w.transient_rule)] = transient_rules.value(to_string(w.transient_rule), 0) + 1;
+    kept_rules[to_string(w.kept_rule)] = kept_rules.value(to_string(w.kept_rule), 0) + 1;
+  }
+  return {{"transient_points", spread([](const WindowReport& w) { return w.transient_points; })},
+          {"transient_periods", spread([](const WindowReport& w) { return w.transient_periods; })},
+          {"kept_points", spread([](const WindowReport& w) { return w.kept_points; })},
+          {"kept_periods", spread([](const WindowReport& w) { return w.kept_periods; })},
+          {"transient_rule", transient_rules},
+          {"kept_rule", kept_rules}};
+}
+
 // The memory this process may use, bytes: the machine's, or less under ulimit -v / -d.
 double usable_memory_bytes() {
   const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
@@ -112,7 +137,9 @@ int follow(const Design& design, const RunOptions& run, const BasinSpec& spec, c
           << s.cycles << "," << (s.sticks ? "true" : "false") << "," << at.count << "," << shortest_decimal(at.fraction)
           << "," << shortest_decimal(at.fraction_stderr) << "," << number_text(at.floquet_modulus_max) << "\n";
       list.push_back({{"branch", step.branch[k]}, {"class", to_string(s.motion)}, {"period", s.period},
-                      {"cycles", s.cycles}, {"sticks", s.sticks}, {"states", at.count}, {"fraction", at.fraction},
+                      {"cycles", s.cycles}, {"sticks", s.sticks},
+                      {"sticks_per_pattern", s.sticks_per_pattern}, {"resolved_impacts", s.resolved_impacts},
+                      {"states", at.count}, {"fraction", at.fraction},
                       {"fraction_stderr", at.fraction_stderr},
                       {"floquet_modulus_max", number_json(at.floquet_modulus_max)}});
     }
@@ -211,6 +238,8 @@ int run_basins_command(CLI::App* cmd, const BasinArgs& a) {
                       {"period", at.signature.period},
                       {"cycles", at.signature.cycles},
                       {"sticks", at.signature.sticks},
+                      {"sticks_per_pattern", at.signature.sticks_per_pattern},
+                      {"resolved_impacts", at.signature.resolved_impacts},
                       {"states", at.count},
                       {"fraction", at.fraction},
                       {"fraction_stderr", at.fraction_stderr},
@@ -226,7 +255,8 @@ int run_basins_command(CLI::App* cmd, const BasinArgs& a) {
     nlohmann::json j{{"states", census.states},
                      {"attractors", list},
                      {"boundary_share", number_json(census.boundary_share)},
-                     {"sampling", random ? "random" : "grid"}};
+                     {"sampling", random ? "random" : "grid"},
+                     {"window", window_census_json(census.window)}};
     j["provenance"] = provenance_json(&design, run_json);
     std::cout << j.dump(2) << "\n";
     return 0;

@@ -213,6 +213,7 @@ BasinCensus run_basins(const Design& base, const RunOptions& run, const BasinSpe
   std::vector<AttractorSignature> signatures(static_cast<std::size_t>(n));
   std::vector<double> floquet(static_cast<std::size_t>(n)), lyapunov(static_cast<std::size_t>(n));
   std::vector<double> speed(static_cast<std::size_t>(n)), speed_error(static_cast<std::size_t>(n));
+  std::vector<WindowReport> window(static_cast<std::size_t>(n));
   auto simulate_state = [&](std::int64_t i) {
     const Design d = release_design(base, spec, release_values(spec, i));
     const SimulationSummary s = simulate(d, beam, run.simulate);
@@ -222,6 +223,7 @@ BasinCensus run_basins(const Design& base, const RunOptions& run, const BasinSpe
     lyapunov[k] = s.lyapunov.computed ? s.lyapunov.per_point : std::numeric_limits<double>::quiet_NaN();
     speed[k] = s.speed_m_s;
     speed_error[k] = s.speed_stderr_m_s;
+    window[k] = s.window;
   };
   constexpr std::int64_t block = 256;
   if (threads == 1) {  // on the caller's thread (a sweep point's census runs inside the sweep's workers)
@@ -264,6 +266,7 @@ BasinCensus run_basins(const Design& base, const RunOptions& run, const BasinSpe
     a.fraction_stderr = std::sqrt(a.fraction * (1 - a.fraction) / static_cast<double>(n));
   }
   add_speeds(out, speed, speed_error);
+  out.window = std::move(window);
   if (!spec.random) {
     // Share of states with a grid neighbour (one step along one axis) on another attractor.
     std::vector<std::int64_t> stride(spec.axes.size(), 1);

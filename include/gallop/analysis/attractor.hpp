@@ -47,6 +47,9 @@ struct AttractorSignature {
   int period = 0;             // P
   std::int64_t cycles = 0;    // K
   bool sticks = false;
+  // Periodic: its name by what does not depend on the solver (Classification).
+  int sticks_per_pattern = 0;
+  int resolved_impacts = 0;
   std::vector<SectionPoint> pattern;  // periodic: the repeating section events, in order
   std::vector<double> occupancy;      // chaotic, quasiperiodic, aperiodic: cell shares (sum 1)
 };

@@ -79,6 +79,7 @@ struct BasinCensus {
   std::vector<BasinAttractor> attractors;
   double boundary_share = std::numeric_limits<double>::quiet_NaN();  // grid only
   std::vector<double> speed_m_s;       // per state: its run's mean speed (NaN: not modelled)
+  std::vector<WindowReport> window;    // per state: the window its run used
   // Over every release: the speed's mean, least and greatest (NaN: not modelled).
   double speed_mean_m_s = std::numeric_limits<double>::quiet_NaN();
   double speed_min_m_s = std::numeric_limits<double>::quiet_NaN();
