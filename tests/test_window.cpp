@@ -14,7 +14,7 @@
 #include "cli_runner.hpp"
 #include "gallop/analysis/simulate.hpp"
 #include "gallop/analysis/window.hpp"
-#include "gallop/beam/analyze.hpp"
+#include "gallop/beam/beam.hpp"
 #include "gallop/design/design_keys.hpp"
 #include "gallop/engine/engine_factory.hpp"
 #include "gallop/engine/rigid_engine.hpp"
@@ -145,7 +145,7 @@ TEST_CASE("the default window gives the speed of a run ten times longer: complia
 TEST_CASE("a slowly contracting table orbit is followed to its repeat, or named slow at the bound", "[window]") {
   // e = 0.7, Gamma = 1.17: the n = 1 orbit is stable, its multipliers' modulus near 1
   // (the flip is at 1.17073); a 200-point transient saw it as quasiperiodic.
-  Design d = table_design(1.17, 0.7);
+  Design d = test::table_design(1.17, 0.7);
   set_key(d, "init.height", "1e-4");
   validate(d);
   const BeamResponse beam = analyze(d);
@@ -176,7 +176,7 @@ TEST_CASE("a slowly contracting table orbit is followed to its repeat, or named 
 TEST_CASE("a sticking orbit's name does not change with the chatter tail's tolerance where P does", "[window]") {
   // The table at e = 0.7, Gamma = 1.17 released at rest: a complete-chatter orbit that
   // sticks once a period; P counts the chatter impacts resolved before the tail's sum.
-  Design d = table_design(1.17, 0.7);
+  Design d = test::table_design(1.17, 0.7);
   set_key(d, "init.height", "0");
   validate(d);
   const ContactSystem system = contact_system(d, analyze(d));
