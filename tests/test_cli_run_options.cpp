@@ -12,6 +12,7 @@
 
 #include "cli_runner.hpp"
 #include "gallop/analysis/run_option_table.hpp"
+#include "gallop/design/decimal_text.hpp"
 #include "gallop/design/errors.hpp"
 #include "gallop/sweep/study.hpp"
 
@@ -39,8 +40,8 @@ std::string help_line(const std::string& help, const std::string& flag) {
 }
 
 std::string one_past(const RunOption& o, bool above) {
-  if (o.type == RunOption::Type::count)
-    return std::to_string(above ? o.max_count + 1 : o.min_count - 1);
+  if (o.type == RunOption::Type::count)  // -1 is an automatic count's "auto"
+    return std::to_string(above ? o.max_count + 1 : o.min_count - 1 - (o.automatic && o.min_count == 0));
   return above ? (std::isinf(o.max_real) ? "inf" : "1.0000001") : "0";
 }
 
@@ -112,7 +113,7 @@ TEST_CASE("run options: each limit is taken at both ends and refused one past, o
     for (bool high : {false, true}) {
       std::map<std::string, std::string> args = bounds;
       if (o.type == RunOption::Type::count) args[o.flag] = std::to_string(high ? o.max_count : o.min_count);
-      else args[o.flag] = high ? "1e300" : "1e-300";
+      else args[o.flag] = high ? (std::isinf(o.max_real) ? "1e300" : shortest_decimal(o.max_real)) : "1e-300";
       std::string line = quick;
       for (const auto& [flag, value] : args) line += " " + flag + " " + value;
       INFO(line);

@@ -354,7 +354,7 @@ TEST_CASE("sweep: a point that throws is a failed row and the sweep goes on", "[
   CHECK(out.failed == 37);
   CHECK(out.first_failed == 4);
   CHECK(out.first_failure == "no convergence");
-  CHECK(rows.find("\n4,5,0.9,failed,,,,,,,,,,,,,,,,,,,,,,,,,,,\n") != std::string::npos);  // 27 empty result fields
+  CHECK(rows.find("\n4,5,0.9,failed,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,\n") != std::string::npos);  // 35 empty result fields
 }
 
 TEST_CASE("sweep: the header names every column and contact.model=compliant sweeps like any key", "[sweep]") {
@@ -373,6 +373,8 @@ impacts = 60
       "contact_force_mean_0", "contact_force_mean_1", "contact_force_peak_0", "contact_force_peak_1",
       "max_pitch_rad", "max_pitch_run_rad", "sticks", "unsettled_reason", "mean_indentation_0", "mean_indentation_1",
       "speed_m_s", "speed_stderr_m_s", "slip_fraction_0", "slip_fraction_1", "gait_repeats",
+      "sticks_per_pattern", "resolved_impacts", "window_transient", "window_transient_periods",
+      "window_transient_rule", "window_kept", "window_kept_periods", "window_kept_rule",
       "rigid_sink_ratio", "outside_validity"};
   CHECK(lines[0] == header);
   auto col = [&header](const std::vector<std::string>& row, const std::string& name) {

@@ -23,6 +23,11 @@ RunOption count(const char* name, const char* flag, const char* help, std::int64
   return o;
 }
 
+RunOption adaptive(RunOption o) {
+  o.adaptive_only = true;
+  return o;
+}
+
 // A count that is "auto" unless given: the window's.
 RunOption window_count(const char* name, const char* flag, const char* help, std::int64_t SimulateOptions::*field,
                        std::int64_t lo, std::int64_t hi, const char* note = "") {
@@ -35,6 +40,7 @@ RunOption real(const char* name, const char* flag, const char* value_name, const
                double SimulateOptions::*field, double hi) {
   RunOption o{name, flag, value_name, "", help, RunOption::Type::real};
   o.real_field = field;
+  o.adaptive_only = true;
   o.min_real = 0;
   o.max_real = hi;
   o.min_open = true;
@@ -77,10 +83,10 @@ const std::array<RunOption, 12>& table() {
                    "section points kept and classified (auto: until the class and the speed's error converge or "
                    "the orbit repeats; a number: a fixed window, transient 200 unless given)",
                    &SimulateOptions::impacts, 1, max_kept_points, impacts_note().c_str()),
-      count("max_transient", "--max-transient", "adaptive window: bound on the transient, section points",
-            &SimulateOptions::max_transient, 1, max_count),
-      count("max_impacts", "--max-impacts", "adaptive window: bound on the kept window, section points",
-            &SimulateOptions::max_impacts, 1, max_kept_points, impacts_note().c_str()),
+      adaptive(count("max_transient", "--max-transient", "adaptive window: bound on the transient, section points",
+                     &SimulateOptions::max_transient, 1, max_count)),
+      adaptive(count("max_impacts", "--max-impacts", "adaptive window: bound on the kept window, section points",
+                     &SimulateOptions::max_impacts, 1, max_kept_points, impacts_note().c_str())),
       real("speed_tolerance", "--speed-tolerance", "REL",
            "adaptive window: the kept window ends once the speed's standard error is within this share of it",
            &SimulateOptions::speed_tolerance, 1),
@@ -127,7 +133,8 @@ void RunOption::set_real(SimulateOptions& o, double v) const {
 std::string RunOption::text(const SimulateOptions& o) const {
   if (type == Type::real) return shortest_decimal(get_real(o));
   const std::int64_t v = get_count(o);
-  return automatic && v == SimulateOptions::automatic ? "auto" : std::to_string(v);
+  if (!automatic || v != SimulateOptions::automatic) return std::to_string(v);
+  return o.fixed_window() ? std::to_string(SimulateOptions::fixed_default) : "auto";
 }
 
 std::string RunOption::limits() const {

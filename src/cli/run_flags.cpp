@@ -50,8 +50,9 @@ void check_run_flags(const SimulateOptions& run) {
 nlohmann::json run_flags_json(const SimulateOptions& run) {
   nlohmann::json j = nlohmann::json::object();
   for (const RunOption& o : run_options()) {
-    if (!o.flag) continue;
-    if (o.automatic && o.get_count(run) == SimulateOptions::automatic) j[o.name] = "auto";
+    if (!o.flag || !o.applies(run)) continue;
+    if (o.automatic && o.get_count(run) == SimulateOptions::automatic)
+      j[o.name] = run.fixed_window() ? nlohmann::json(SimulateOptions::fixed_default) : nlohmann::json("auto");
     else if (o.type == RunOption::Type::count) j[o.name] = o.get_count(run);
     else j[o.name] = o.get_real(run);
   }

@@ -85,13 +85,6 @@ constexpr OutputColumn point_table[] = {
      [](const PointResult& r, int) {
        return periodic(r) && !std::isnan(r.run.speed_m_s) ? V(r.run.classification.gait_repeats) : V();
      }},
-    {"rigid_sink_ratio", "1", false, "", InJson::no,
-     "the feet's static Hertz sink on this floor (lever-rule share of the weight) over their vibration amplitude, the "
-     "largest over the feet; above 0.5 the rigid floor is not the device (simulate --json: validity)",
-     [](const PointResult& r, int) { return V(r.validity.rigid_sink_ratio); }},
-    {"outside_validity", "bool", false, "", InJson::no,
-     "the point ran the rigid floor where rigid_sink_ratio is above 0.5 (contact.model=compliant applies there)",
-     [](const PointResult& r, int) { return V(r.validity.rigid_outside()); }},
     // Sticking orbits by what does not depend on the solver (classify.hpp).
     {"sticks_per_pattern", "count", false, "sticks_per_pattern", InJson::yes,
      "periodic: sticks in the repeating pattern, a chatter run summed to its stick counted once (0 otherwise)",
@@ -101,21 +94,28 @@ constexpr OutputColumn point_table[] = {
      "count; 0 otherwise)",
      [](const PointResult& r, int) { return V(std::int64_t{periodic(r) ? r.run.classification.resolved_impacts : 0}); }},
     // The window used (docs/windows.md).
-    {"window_transient", "section points", false, "window_transient_points", InJson::yes,
+    {"window_transient", "count", false, "window_transient_points", InJson::yes,
      "section points discarded as the transient",
      [](const PointResult& r, int) { return V(r.run.window.transient_points); }},
-    {"window_transient_periods", "drive periods", false, "window_transient_periods", InJson::yes,
-     "drive periods the transient spanned", [](const PointResult& r, int) { return V(r.run.window.transient_periods); }},
+    {"window_transient_periods", "periods", false, "window_transient_periods", InJson::yes,
+     "drive periods the transient spanned (fractional)", [](const PointResult& r, int) { return V(r.run.window.transient_periods); }},
     {"window_transient_rule", "text", false, "window_transient_rule", InJson::yes,
      "what ended the transient: fixed (--transient/--impacts), mser5, periodic, max_transient or run_ended",
      [](const PointResult& r, int) { return V(std::string(to_string(r.run.window.transient_rule))); }},
-    {"window_kept", "section points", false, "window_kept_points", InJson::yes, "section points kept and classified",
+    {"window_kept", "count", false, "window_kept_points", InJson::yes, "section points kept and classified",
      [](const PointResult& r, int) { return V(r.run.window.kept_points); }},
-    {"window_kept_periods", "drive periods", false, "window_kept_periods", InJson::yes,
-     "drive periods the kept window spanned", [](const PointResult& r, int) { return V(r.run.window.kept_periods); }},
+    {"window_kept_periods", "periods", false, "window_kept_periods", InJson::yes,
+     "drive periods the kept window spanned (fractional)", [](const PointResult& r, int) { return V(r.run.window.kept_periods); }},
     {"window_kept_rule", "text", false, "window_kept_rule", InJson::yes,
      "what ended the kept window: fixed, periodic, converged (class and speed error), max_impacts or run_ended",
      [](const PointResult& r, int) { return V(std::string(to_string(r.run.window.kept_rule))); }},
+    {"rigid_sink_ratio", "1", false, "", InJson::no,
+     "the feet's static Hertz sink on this floor (lever-rule share of the weight) over their vibration amplitude, the "
+     "largest over the feet; above 0.5 the rigid floor is not the device (simulate --json: validity)",
+     [](const PointResult& r, int) { return V(r.validity.rigid_sink_ratio); }},
+    {"outside_validity", "bool", false, "", InJson::no,
+     "the point ran the rigid floor where rigid_sink_ratio is above 0.5 (contact.model=compliant applies there)",
+     [](const PointResult& r, int) { return V(r.validity.rigid_outside()); }},
 };
 
 constexpr OutputColumn basin_table[] = {

@@ -387,7 +387,8 @@ std::uint64_t study_fingerprint(const Study& s) {
     h.add("\n");
   }
   field("run");
-  for (const RunOption& o : run_options()) field(o.text(s.run.simulate));
+  for (const RunOption& o : run_options())
+    if (o.applies(s.run.simulate)) field(o.text(s.run.simulate));
   h.add("\n");
   if (s.run.has_basins()) {
     const BasinSpec& b = s.run.basins;

@@ -271,7 +271,8 @@ std::vector<std::string> study_notes(const Study& study) {
   }
   notes.push_back(fixed);
   std::string run = "run:";
-  for (const RunOption& o : run_options()) run += std::string(" ") + o.name + "=" + o.text(study.run.simulate);
+  for (const RunOption& o : run_options())
+    if (o.applies(study.run.simulate)) run += std::string(" ") + o.name + "=" + o.text(study.run.simulate);
   notes.push_back(run);
   if (study.run.has_basins()) {
     const BasinSpec& bs = study.run.basins;

@@ -28,6 +28,8 @@ struct RunOption {
   double SimulateOptions::*real_field = nullptr;
   // A count that may be "auto" (SimulateOptions::automatic, -1): the adaptive window's.
   bool automatic = false;
+  // Read only by the adaptive window (max_transient, max_impacts, speed_tolerance).
+  bool adaptive_only = false;
   // count: in [min_count, max_count]; real: finite, above min_real (or at it unless
   // min_open), at most max_real (infinite: no upper bound).
   std::int64_t min_count = 0, max_count = 0;
@@ -40,8 +42,13 @@ struct RunOption {
   double get_real(const SimulateOptions& o) const;
   void set_real(SimulateOptions& o, double v) const;
   // The value as provenance and fingerprint text: decimal integers ("auto" for an
-  // automatic count), shortest round-trip reals.
+  // automatic count of an adaptive window; a fixed window's own: the 200 it stands for),
+  // shortest round-trip reals.
   std::string text(const SimulateOptions& o) const;
+  // Whether the option means anything for `o`: provenance, a sweep's `# run:` line and
+  // its fingerprint leave adaptive-only options out of a fixed window (whose lines stay
+  // those of earlier versions, byte for byte).
+  bool applies(const SimulateOptions& o) const { return !adaptive_only || !o.fixed_window(); }
   // The limits as text: "[0, 1000000000]", "(0, 1]", "> 0 and finite".
   std::string limits() const;
   // Why a value is refused, without the option's name ("" if it is within the limits;
