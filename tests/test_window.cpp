@@ -160,6 +160,8 @@ TEST_CASE("a slowly contracting table orbit is followed to its repeat, or named 
   CHECK(s.classification.period == 1);
   CHECK(s.classification.cycles == 1);
   CHECK(s.window.kept_rule == WindowRule::periodic);
+  CHECK(s.classification.sticks_per_pattern == 0);
+  CHECK(s.classification.resolved_impacts == 1);  // pure flight: every impact resolved
   REQUIRE(s.floquet.computed);
   CHECK(s.floquet.max_modulus > 0.99);
   CHECK(s.floquet.max_modulus < 1);

@@ -105,6 +105,9 @@ void StabilityObserver<Engine>::finish(SimulationSummary& s, const SimulateOptio
         const std::int64_t kq = c.cycles * q / c.period;
         FloquetResult fq = floquet_of_pattern(*engine_, model_, before_recent_, events, q, kq);
         if (fq.computed && fq.method == "newton" && fq.max_modulus < 1) {
+          // The names rescaled with the pattern (all impacts: points == period).
+          c.sticks_per_pattern = c.sticks_per_pattern * q / c.period;
+          c.resolved_impacts = c.resolved_impacts * q / c.period;
           c.period = c.points = q;
           c.cycles = kq;
           s.floquet = fq;
