@@ -134,7 +134,8 @@ std::string RunOption::text(const SimulateOptions& o) const {
   if (type == Type::real) return shortest_decimal(get_real(o));
   const std::int64_t v = get_count(o);
   if (!automatic || v != SimulateOptions::automatic) return std::to_string(v);
-  return o.fixed_window() ? std::to_string(SimulateOptions::fixed_default) : "auto";
+  if (!o.fixed_window()) return "auto";
+  return std::to_string(count_field == &SimulateOptions::impacts ? o.impacts_bound() : o.transient_bound());
 }
 
 std::string RunOption::limits() const {

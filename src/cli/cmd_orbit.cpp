@@ -26,7 +26,12 @@ struct OrbitArgs {
   DesignOptions design;
   std::string vary, out, events_path, section_path;
   bool down = false;
-  SimulateOptions run = run_defaults_with_impacts(64);
+  // The adaptive window by default; a fixed one keeps 64 points unless --impacts says.
+  SimulateOptions run = [] {
+    SimulateOptions r;
+    r.fixed_impacts = 64;
+    return r;
+  }();
   bool quiet = false, force = false;
 };
 

@@ -52,7 +52,7 @@ nlohmann::json run_flags_json(const SimulateOptions& run) {
   for (const RunOption& o : run_options()) {
     if (!o.flag || !o.applies(run)) continue;
     if (o.automatic && o.get_count(run) == SimulateOptions::automatic)
-      j[o.name] = run.fixed_window() ? nlohmann::json(SimulateOptions::fixed_default) : nlohmann::json("auto");
+      j[o.name] = run.fixed_window() ? nlohmann::json(std::stoll(o.text(run))) : nlohmann::json("auto");
     else if (o.type == RunOption::Type::count) j[o.name] = o.get_count(run);
     else j[o.name] = o.get_real(run);
   }

@@ -41,6 +41,8 @@ struct SimulateOptions {
   std::int64_t max_transient = 20'000;  // adaptive: bound on the transient, section points
   std::int64_t max_impacts = 20'000;    // adaptive: bound on the kept window, section points
   double speed_tolerance = 0.01;        // adaptive: speed stderr / |speed| that ends the window
+  // A fixed window's kept points when only the transient is given (orbit keeps 64).
+  std::int64_t fixed_impacts = fixed_default;
   std::int64_t max_events = 0;   // 0: 8 (transient + impacts) + 1000 (adaptive: of the bounds)
   // Simulated-time bound, drive periods; 0: 1e5 per requested point, at least 1e8
   // (a nominal-crawler flight lasts ~1e4 periods, so the bound binds only on a stall).
@@ -52,7 +54,7 @@ struct SimulateOptions {
     return fixed_window() ? (transient >= 0 ? transient : fixed_default) : max_transient;
   }
   std::int64_t impacts_bound() const {
-    return fixed_window() ? (impacts >= 0 ? impacts : fixed_default) : max_impacts;
+    return fixed_window() ? (impacts >= 0 ? impacts : fixed_impacts) : max_impacts;
   }
   ClassifyOptions classify;
   // The Lyapunov exponents of the kept window and the split of a non-repeating section
