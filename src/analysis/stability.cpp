@@ -10,7 +10,7 @@ template <LinearisableEngine Engine>
 StabilityObserver<Engine>::StabilityObserver(const Engine& engine, const State& initial, const SimulateOptions& options)
     : engine_(&engine),
       model_(engine.linearisation()),
-      lyapunov_(model_, initial, options.transient),
+      lyapunov_(model_, initial, analysis_skip(options)),
       before_recent_(initial),
       keep_(static_cast<std::size_t>(std::max(1, options.classify.max_period)) + 2) {
   recent_.reserve(keep_);
@@ -105,6 +105,9 @@ void StabilityObserver<Engine>::finish(SimulationSummary& s, const SimulateOptio
         const std::int64_t kq = c.cycles * q / c.period;
         FloquetResult fq = floquet_of_pattern(*engine_, model_, before_recent_, events, q, kq);
         if (fq.computed && fq.method == "newton" && fq.max_modulus < 1) {
+          // The names rescaled with the pattern (all impacts: points == period).
+          c.sticks_per_pattern = c.sticks_per_pattern * q / c.period;
+          c.resolved_impacts = c.resolved_impacts * q / c.period;
           c.period = c.points = q;
           c.cycles = kq;
           s.floquet = fq;

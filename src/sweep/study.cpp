@@ -386,9 +386,14 @@ void parse_run(const std::string& source, const toml::table& t, RunOptions& run)
       fail(source, v, what, "unknown field; [run] has " + fields);
     }
     std::string why;
-    if (o->type == RunOption::Type::count) {
+    if (o->automatic && v.as_string() && v.as_string()->get() == "auto") {
+      o->set_count(run.simulate, SimulateOptions::automatic);
+    } else if (o->type == RunOption::Type::count) {
       const auto x = v.as_integer();
-      if (!x) fail(source, v, what, std::string("expected an integer, got ") + type_name(v));
+      if (!x)
+        fail(source, v, what,
+             std::string(o->automatic ? "expected an integer or \"auto\", got " : "expected an integer, got ") +
+                 type_name(v));
       why = o->refusal(x->get());
       if (why.empty()) o->set_count(run.simulate, x->get());
     } else {
@@ -441,7 +446,8 @@ std::uint64_t study_fingerprint(const Study& s) {
     h.add("\n");
   }
   field("run");
-  for (const RunOption& o : run_options()) field(o.text(s.run.simulate));
+  for (const RunOption& o : run_options())
+    if (o.applies(s.run.simulate)) field(o.text(s.run.simulate));
   h.add("\n");
   if (s.run.has_basins()) {
     const BasinSpec& b = s.run.basins;
