@@ -357,7 +357,7 @@ TEST_CASE("sweep: a point that throws is a failed row and the sweep goes on", "[
   CHECK(out.failed == 37);
   CHECK(out.first_failed == 4);
   CHECK(out.first_failure == "no convergence");
-  CHECK(rows.find("\n4,5,0.9,failed,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,\n") != std::string::npos);  // 39 empty result fields
+  CHECK(rows.find("\n4,5,0.9,failed,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,\n") != std::string::npos);  // 39 empty result fields
 }
 
 TEST_CASE("sweep: the header names every column and contact.model=compliant sweeps like any key", "[sweep]") {
