@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.hpp"
+#include "gallop/design/device.hpp"
 #include "gallop/analysis/simulate.hpp"
 #include "gallop/analysis/window.hpp"
 #include "gallop/beam/beam.hpp"
@@ -32,16 +33,6 @@ std::vector<double> decaying(int n, double amplitude, double tau, unsigned seed)
   std::vector<double> x(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) x[static_cast<std::size_t>(i)] = amplitude * std::exp(-i / tau) + noise(rng);
   return x;
-}
-
-// The compliant device until the defaults change (issue 27): Delrin at the calibrated amplitude.
-Design compliant_device() {
-  Design d;
-  set_key(d, "contact.model", "compliant");
-  set_key(d, "floor.material", "delrin");
-  set_key(d, "drive.amplitude_scale", "0.17454867847972394");
-  validate(d);
-  return d;
 }
 
 // The default (adaptive) run against one with a fixed window ten times as long, both parts.
@@ -134,12 +125,12 @@ TEST_CASE("a geometric decay is seen as one, noise is not", "[window]") {
   CHECK(b.r2 < 0.2);
 }
 
-TEST_CASE("the default window gives the speed of a run ten times longer: rigid default", "[window]") {
-  check_ten_times_longer(Design{});
+TEST_CASE("the default window gives the speed of a run ten times longer: rigid Paper I model", "[window]") {
+  check_ten_times_longer(thesis_paper1_design());
 }
 
-TEST_CASE("the default window gives the speed of a run ten times longer: compliant device", "[window]") {
-  check_ten_times_longer(compliant_device());
+TEST_CASE("the default window gives the speed of a run ten times longer: the device (the tool's default)", "[window]") {
+  check_ten_times_longer(device_design());
 }
 
 TEST_CASE("a slowly contracting table orbit is followed to its repeat, or named slow at the bound", "[window]") {

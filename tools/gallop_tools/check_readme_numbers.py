@@ -20,6 +20,7 @@ skipped) from tools/plot when no Python has numpy.
 """
 import argparse
 import math
+import json
 import os
 import re
 import statistics
@@ -41,7 +42,7 @@ ANSWER = ("README.md", "results/README.md")
 SPEED = "results/speed/README.md"
 FRICTION = "results/friction/README.md"
 # Files whose every table row with a number must be one a check quoted (none left out).
-TABLE_FILES = ("README.md", "results/README.md", SPEED, FRICTION)
+TABLE_FILES = ("README.md", "results/README.md", SPEED, FRICTION, "results/device/README.md")
 
 # Nodes of bending mode 1 of the nominal stator (gallop modes: a uniform free-free beam,
 # 0.2241575 L and 0.7758425 L of L = 28 mm); a foot between them is "inner".
@@ -109,13 +110,25 @@ def check_quickstart(c, root):
              why="results/timings.txt, wall time rounded to 10 s")
     if np.any(cls == "periodic"):
         c.failures.append("README.md: says no quickstart point is periodic; results/quickstart.csv has some")
-    c.quoted("README.md", "is periodic: {} % chaotic, {} % quasiperiodic, and {} % never leave the floor",
+    c.quoted("README.md", "no point is periodic: {} % chaotic, {} % quasiperiodic, and {} % never leave the floor",
              f"{100 * np.mean(cls == 'chaotic'):.0f}", f"{100 * np.mean(cls == 'quasiperiodic'):.0f}",
              f"{100 * np.mean(cls == 'resting'):.0f}")
-    at = np.flatnonzero((q["drive.voltage"] == 30) & (q["contact.restitution"] == 0.6))
-    i = int(at[0])
-    c.quoted("README.md", "At 30 V, e = 0.6 it is {} at {} +/- {} m/s", cls[i], f"{q['speed_m_s'][i]:.3f}",
-             f"{q['speed_stderr_m_s'][i]:.3f}")
+    # The census at the device (results/device/commands.sh): one chaotic attractor per floor.
+    speeds = []
+    for floor in ("delrin", "nylon", "plexiglas"):
+        with open(os.path.join(root, f"results/device/basins_{floor}.json")) as f:
+            census = json.load(f)
+        attractors = census["attractors"]
+        if len(attractors) != 1 or attractors[0]["class"] != "chaotic" or census["states"] != 64:
+            c.failures.append(f"results/device/basins_{floor}.json: not one chaotic attractor of 64 releases")
+        a = attractors[0]
+        speeds.append(f"{a['speed_m_s']:.3f}")
+        name, mu, measured = {"delrin": ("Delrin", "0.25", "0.048"), "nylon": ("Nylon", "0.30", "0.067"),
+                              "plexiglas": ("Plexiglas", "0.50", "0.110")}[floor]
+        c.quoted("results/device/README.md", "| {} | {} | 64 | chaotic | {} | {} - {} | {} | {} |", name, mu,
+                 speeds[-1], f"{a['speed_min_m_s']:.3f}", f"{a['speed_max_m_s']:.3f}", f"{a['lyapunov']:.3f}",
+                 measured)
+    c.quoted("README.md", "floors, at {} / {} / {} m/s on Delrin / Nylon / Plexiglas", *speeds)
 
 
 def check_thesis_model(c, root):
