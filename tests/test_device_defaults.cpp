@@ -9,6 +9,7 @@
 #include <string>
 
 #include "cli_runner.hpp"
+#include "gallop/beam/beam.hpp"
 #include "gallop/beam/calibrate.hpp"
 #include "gallop/design/design_keys.hpp"
 #include "gallop/design/design_toml.hpp"
@@ -90,4 +91,26 @@ TEST_CASE("a rigid simulate at the defaults warns and says why while the Paper I
   REQUIRE(device.exit_code == 0);
   CHECK(nlohmann::json::parse(device.out).at("validity").at("contact_model") == "compliant");
   CHECK(device.err.empty());
+}
+
+TEST_CASE("off resonance the device's loss follows the damped resonance curve where a bare factor would not", "[device]") {
+  // One dominant mode: A(omega) / A(omega_1) = 2 zeta r / sqrt((1 - r^2)^2 + (2 zeta r)^2)
+  // (r = omega / omega_1). The loss broadens the resonance to zeta = 0.005729; a factor on
+  // the free stator's amplitude keeps its zeta = 0.0012 peak, 4.5 times narrower.
+  const AmplitudeTarget feet = parse_amplitude_target("feet.amplitude", 1e-6);
+  const Design at_resonance = device_design();
+  const double f1 = analyze(at_resonance).drive_frequency_hz;
+  for (double r : {0.98, 0.99, 1.01}) {
+    Design off = at_resonance;
+    off.drive.frequency = r * f1;
+    const double zeta = at_resonance.damping.total();
+    const double curve = 2 * zeta * r / std::hypot(1 - r * r, 2 * zeta * r);
+    INFO("r = " << r);
+    CHECK(measured_amplitude(off, feet) / measured_amplitude(at_resonance, feet) == Approx(curve).epsilon(0.05));
+    Design factor = thesis_paper1_design();  // the free stator's damping with a bare factor
+    factor.damping.zeta = free_stator_zeta;
+    Design factor_off = factor;
+    factor_off.drive.frequency = r * f1;
+    CHECK(measured_amplitude(factor_off, feet) / measured_amplitude(factor, feet) < 0.5 * curve);
+  }
 }
