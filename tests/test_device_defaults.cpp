@@ -76,18 +76,18 @@ TEST_CASE("the default design's feet move within the LDV's 0.3-0.6 um and a shor
 }
 
 TEST_CASE("a rigid simulate at the defaults warns and says why while the Paper I model on steel is silent", "[device][cli][validity]") {
-  const CliResult rigid = run_cli_device("simulate --json --set contact.model=rigid");
+  const CliResult rigid = run_cli_device("simulate --json --transient 20 --impacts 20 --set contact.model=rigid");
   REQUIRE(rigid.exit_code == 0);
   const auto v = nlohmann::json::parse(rigid.out).at("validity");
   CHECK(v.at("rigid_sink_ratio").get<double>() > v.at("rigid_sink_limit").get<double>());
   CHECK_THAT(rigid.err, contains_text("contact.model=compliant"));
-  const CliResult steel = run_cli("simulate --json --set floor.material=steel");
+  const CliResult steel = run_cli("simulate --json --transient 20 --impacts 20 --set floor.material=steel");
   REQUIRE(steel.exit_code == 0);
   const auto vs = nlohmann::json::parse(steel.out).at("validity");
   CHECK(vs.at("rigid_sink_ratio").get<double>() < vs.at("rigid_sink_limit").get<double>());
   CHECK(steel.err.empty());
   // The default itself is the compliant model, inside its validity: no warning.
-  const CliResult device = run_cli_device("simulate --json");
+  const CliResult device = run_cli_device("simulate --json --transient 20 --impacts 20");
   REQUIRE(device.exit_code == 0);
   CHECK(nlohmann::json::parse(device.out).at("validity").at("contact_model") == "compliant");
   CHECK(device.err.empty());

@@ -290,7 +290,7 @@ impacts = 200
   check_units(d);
   CHECK(d["title"].get<std::string>().find("3 points at feet.positions[1] = 23 mm") != std::string::npos);
   // A sweep without [tolerance]: one line naming the missing column, exit 2, no file.
-  write_file(dir + "/plain.toml", "axes = [ {key = \"drive.voltage\", values = [1, 2]} ]\n[run]\ntransient = 20\nimpacts = 20\n");
+  write_file(dir + "/plain.toml", "base = \"thesis_paper1\"\naxes = [ {key = \"drive.voltage\", values = [1, 2]} ]\n[run]\ntransient = 20\nimpacts = 20\n");
   REQUIRE(run_cli("sweep " + dir + "/plain.toml --out " + dir + "/plain.csv --quiet").exit_code == 0);
   rc = plot("tolerance " + dir + "/plain.csv --out " + dir + "/none.png", out, err);
   CHECK(rc == 2);

@@ -17,7 +17,7 @@ namespace {
 CliResult run_with_interval(const std::string& interval, const std::string& args) {
   static int counter = 0;
   const std::string base = scratch_dir() + "/progress" + std::to_string(counter++);
-  const std::string cmd = "GALLOP_PROGRESS_INTERVAL=" + interval + " " + GALLOP_BINARY + " " + args + " >" + base +
+  const std::string cmd = "GALLOP_PROGRESS_INTERVAL=" + interval + " " + GALLOP_BINARY + " " + with_paper1(args) + " >" + base +
                           ".out 2>" + base + ".err </dev/null";
   const int status = std::system(cmd.c_str());
   CliResult r;

@@ -107,6 +107,7 @@ TEST_CASE("provenance: a sweep CSV records version, study, fixed keys and run op
   const std::string dir = scratch_dir();
   write_file(dir + "/prov_study.toml", R"(
 description = "provenance probe"
+base = "thesis_paper1"
 axes = [ {key = "table.gamma", from = 1.2, to = 1.8, steps = 4},
          {key = "contact.restitution", values = [0.3, 0.5]} ]
 [fixed]
@@ -127,8 +128,10 @@ impacts = 20
   CHECK(text.find("\n# version=" + version_of_binary() + "\n") != std::string::npos);
   CHECK(text.find("\n# study=prov_study.toml fingerprint=") != std::string::npos);
   CHECK(text.find("\n# description: provenance probe\n") != std::string::npos);
-  // Every [fixed] key, table.frequency too although 30000 is its default.
-  CHECK(text.find("\n# fixed: model.kind=table table.frequency=30000 init.height=1e-09\n") != std::string::npos);
+  // Every [fixed] key, table.frequency too although 30000 is its default, and the Paper I
+  // base's keys that differ from the tool's default design.
+  CHECK(text.find("\n# fixed: model.kind=table table.frequency=30000 damping.zeta=0.001 damping.added_zeta=0 "
+                  "contact.model=rigid init.height=1e-09\n") != std::string::npos);
   CHECK(text.find("\n# run: transient=30 impacts=20 max_events=0 max_periods=0 max_period=64 repeats=3 "
                   "phase_tolerance=1e-06 velocity_tolerance=1e-06 small_angle_limit=0.1\n") != std::string::npos);
   CHECK(text.find("--threads") == std::string::npos);  // nothing that differs between runs of one study

@@ -27,11 +27,11 @@ void add_params_command(CLI::App& app, Action& action) {
         std::cout << nlohmann::json{{"keys", j}, {"floor_presets", floors}, {"provenance", provenance_json(nullptr)}}.dump(2) << "\n";
         return 0;
       }
-      std::cout << std::left << std::setw(24) << "key" << std::setw(18) << "default" << std::setw(9) << "unit"
+      std::cout << std::left << std::setw(24) << "key" << std::setw(22) << "default" << std::setw(9) << "unit"
                 << "meaning\n";
       for (const auto& k : keys) {
         std::string def = k.default_value.empty() ? "(unset)" : k.default_value;
-        std::cout << std::setw(24) << k.name << std::setw(18) << def << std::setw(9) << k.unit << k.meaning << "\n";
+        std::cout << std::setw(24) << k.name << std::setw(22) << def + " " << std::setw(9) << k.unit << k.meaning << "\n";
       }
       std::cout << "\nfloor.material presets (SI):\n";
       for (const auto& f : floor_presets)

@@ -3,7 +3,7 @@
 namespace gallop {
 
 // Solved by `gallop calibrate --target feet.amplitude=0.45e-6` over device_design() with
-// this key at 0 (tests/test_calibrate.cpp checks that the calibration returns it).
+// this key at 0 (tests/test_device_defaults.cpp checks that the calibration returns it).
 const double device_added_zeta = 0.004529064241044044;
 
 Design device_design() {

@@ -235,7 +235,10 @@ int field_count(std::span<const OutputColumn> columns) {
 
 std::string field_name(const OutputColumn& column, int foot) {
   std::string name(column.name);
-  if (column.per_foot) name += "_" + std::to_string(foot);
+  if (column.per_foot) {  // two appends: GCC 12 warns (-Wrestrict, falsely) on "_" + std::string
+    name += '_';
+    name += std::to_string(foot);
+  }
   return name;
 }
 

@@ -1,6 +1,8 @@
 #pragma once
-// The device as value types, SI units. Defaults are the nominal design of
-// docs/model.md s.1 (thesis Paper I Table 1, misprints corrected).
+// The device as value types, SI units. A default-constructed Design is the thesis'
+// Paper I model of docs/model.md s.1 (Table 1, misprints corrected; rigid floor, zeta =
+// 0.001, uncalibrated): the library's reference. The tool's default design, the device as
+// measured, is device_design() (device.hpp).
 #include <cmath>
 #include <limits>
 #include <string>
