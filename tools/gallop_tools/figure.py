@@ -163,6 +163,19 @@ def add_slice_arg(p):
                         "repeatable: a sweep of more axes than the plot draws needs one per extra axis")
 
 
+def sliced_numeric_axes(prog, path, axes, rows, slices, plot):
+    """apply_slices down to one or two axes, each numeric; one line naming the cause otherwise."""
+    axes, rows, taken = apply_slices(prog, path, axes, rows, slices, 2)
+    if not axes:
+        fail(prog, f"{path}: every axis sliced; a {plot} plot needs one or two left")
+    for key in axes:
+        try:
+            [float(r[key]) for r in rows]
+        except ValueError:
+            fail(prog, f"{path}: axis {key} is not numeric (a {plot} plot needs numeric axes)")
+    return axes, rows, taken
+
+
 def apply_slices(prog, path, axes, rows, slices, most):
     """(axes left, rows kept, [(key, value taken)]) after each --slice KEY=VALUE (the grid
     value nearest VALUE, said on stderr); fails naming the axes when more than `most` are

@@ -132,14 +132,7 @@ def main(argv):
         rd.fail(PROG, str(e))
     if not rows or "speed_m_s" not in rows[0]:
         rd.fail(PROG, f"{a.csv}: no speed_m_s column (a sweep CSV of format 5 or later has it)")
-    axes, rows, taken = fg.apply_slices(PROG, a.csv, csv_axes, rows, a.slice, 2)
-    if not axes:
-        rd.fail(PROG, f"{a.csv}: every axis sliced; a speed plot needs one or two left")
-    for key in axes:
-        try:
-            [float(r[key]) for r in rows]
-        except ValueError:
-            rd.fail(PROG, f"{a.csv}: axis {key} is not numeric (a speed plot needs numeric axes)")
+    axes, rows, taken = fg.sliced_numeric_axes(PROG, a.csv, csv_axes, rows, a.slice, "speed")
     speed = [number(r["speed_m_s"]) for r in rows]
     at = f" at {fg.slice_text(taken)}" if taken else ""
     title = a.title or fg.study_title(meta, a.csv, csv_axes, f"{len(rows)} points{at}")

@@ -151,14 +151,7 @@ def main(argv):
     missing = [c for c in ("speed_m_s",) + NEEDED if not rows or c not in rows[0]]
     if missing:
         rd.fail(PROG, f"{a.csv}: no {missing[0]} column (a study with a [tolerance] table writes it)")
-    axes, rows, taken = fg.apply_slices(PROG, a.csv, csv_axes, rows, a.slice, 2)
-    if not axes:
-        rd.fail(PROG, f"{a.csv}: every axis sliced; a tolerance plot needs one or two left")
-    for key in axes:
-        try:
-            [float(r[key]) for r in rows]
-        except ValueError:
-            rd.fail(PROG, f"{a.csv}: axis {key} is not numeric (a tolerance plot needs numeric axes)")
+    axes, rows, taken = fg.sliced_numeric_axes(PROG, a.csv, csv_axes, rows, a.slice, "tolerance")
     at = f" at {fg.slice_text(taken)}" if taken else ""
     title = a.title or fg.study_title(meta, a.csv, csv_axes, f"{len(rows)} points{at},\n{tolerance_text(meta)}")
     if len(axes) == 1:
