@@ -4,6 +4,7 @@
 // window's first event to the state just after its last, W seconds, the floor's normal
 // impulses J_i (simulate reports J_i / W as contact_force_mean_n[i]) satisfy
 //     sum_i J_i = m g W + m (Y'_end - Y'_start).
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -25,11 +26,27 @@ struct Window {
 
 // The window of a run released at `initial` that kept its points after `transient` of
 // them and ended at s.final_state. When it came to rest within the transient (a horizon
-// before `transient` points) the window is the stretch since the last event.
+// before `transient` points) the window is the stretch since the last event; in
+// permanent contact (window rule `contact`) it starts at the checkpoint the summary's
+// transient ends on.
 inline Window kept_window(const std::vector<Event>& ev, const State& initial, const SimulationSummary& s,
                           std::int64_t transient, double omega) {
   Window w;
   w.start = initial;
+  if (s.window.transient_rule == WindowRule::contact) {
+    const double start_periods = s.window.transient_periods;
+    for (std::size_t k = 0; k < ev.size(); ++k)
+      if (ev[k].kind == EventKind::checkpoint &&
+          std::fabs(ev[k].time.phase_since(initial.time) / (2 * 3.14159265358979323846) - start_periods) < 1e-6) {
+        w.first = static_cast<std::ptrdiff_t>(k);
+        w.start = ev[k].state;
+      }
+    REQUIRE(w.first >= 0);
+    w.end = s.final_state;
+    w.seconds = w.end.time.seconds_since(w.start.time, omega);
+    w.last = ev.size();
+    return w;
+  }
   std::int64_t points = 0;
   bool found = transient == 0;
   for (std::size_t k = 0; k < ev.size() && !found; ++k) {

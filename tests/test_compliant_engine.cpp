@@ -494,7 +494,8 @@ TEST_CASE("simulate() dispatches to the compliant engine and reports contact for
   std::vector<Event> tq;
   const SimulationSummary rq = simulate(q, analyze(q), sq, [&tq](const Event& ev) { tq.push_back(ev); });
   const State q0 = initial_state(q, contact_system(q, analyze(q)));
-  CHECK(rq.classification.motion == MotionClass::resting);
+  // Driven, it is not at rest: it rides its contacts with the feet.
+  CHECK(rq.classification.motion == MotionClass::permanent_contact);
   CHECK(rq.contact_fraction[0] == Approx(1.0).margin(1e-6));
   CHECK(rq.contact_fraction[1] == Approx(1.0).margin(1e-6));
   const double bq = test::momentum_mean_force(test::kept_window(tq, q0, rq, sq.transient, plant.omega_rad_s),
@@ -504,12 +505,13 @@ TEST_CASE("simulate() dispatches to the compliant engine and reports contact for
   const double steady = CompliantOptions{}.steady_tolerance;
   CHECK(std::fabs(rq.contact_force_mean_n[0] + rq.contact_force_mean_n[1] - bq) < steady * weight);
   CHECK(rq.contact_force_peak_n[0] > rq.contact_force_mean_n[0]);
-  // Coming to rest within the transient, the window is the steady stretch after the
-  // last event: the same contact fractions and forces.
+  // Settling into contact within the transient, the window starts at the first
+  // checkpoint (a checkpoint interval without an event): the same contact fractions and forces.
   sq.transient = 1000;
   std::vector<Event> tt;
   const SimulationSummary rt = simulate(q, analyze(q), sq, [&tt](const Event& ev) { tt.push_back(ev); });
-  CHECK(rt.classification.motion == MotionClass::resting);
+  CHECK(rt.classification.motion == MotionClass::permanent_contact);
+  CHECK(rt.window.transient_rule == WindowRule::contact);
   CHECK(rt.contact_fraction[0] == Approx(1.0).margin(1e-6));
   CHECK(rt.contact_fraction[1] == Approx(1.0).margin(1e-6));
   const double bt = test::momentum_mean_force(test::kept_window(tt, q0, rt, sq.transient, plant.omega_rad_s),

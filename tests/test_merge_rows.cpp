@@ -242,10 +242,11 @@ TEST_CASE("merge: the row check knows every column's kind and the words the writ
     if (c.name == "class")
       for (const std::string& w : column_words(c)) classes.insert(w);
   for (MotionClass m : {MotionClass::periodic, MotionClass::resting, MotionClass::aperiodic, MotionClass::unsettled,
-                        MotionClass::chaotic, MotionClass::quasiperiodic, MotionClass::out_of_model})
+                        MotionClass::chaotic, MotionClass::quasiperiodic, MotionClass::out_of_model,
+                        MotionClass::permanent_contact})
     CHECK(classes.count(to_string(m)) == 1);
   CHECK(classes.count(std::string(failed_class)) == 1);
-  CHECK(classes.size() == 8);
+  CHECK(classes.size() == 9);
   // Kinds as the accessors return them.
   for (const OutputColumn& c : point_columns()) {
     INFO(c.name);

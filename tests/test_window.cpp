@@ -15,6 +15,7 @@
 #include "gallop/design/device.hpp"
 #include "gallop/analysis/simulate.hpp"
 #include "gallop/analysis/window.hpp"
+#include "gallop/analysis/window_control.hpp"
 #include "gallop/beam/beam.hpp"
 #include "gallop/design/design_keys.hpp"
 #include "gallop/engine/engine_factory.hpp"
@@ -131,6 +132,55 @@ TEST_CASE("the default window gives the speed of a run ten times longer: rigid P
 
 TEST_CASE("the default window gives the speed of a run ten times longer: the device (the tool's default)", "[window]") {
   check_ten_times_longer(device_design());
+}
+
+TEST_CASE("a body in permanent contact is timed by checkpoints and gives the speed of a run thirty times longer",
+          "[window][compliant]") {
+  // The device at 10 V, e = 0.5: the feet settle into the floor within a few hundred
+  // periods and slide there, moving the body (the quickstart map's permanent_contact).
+  Design d = device_design();
+  set_key(d, "drive.voltage", "10");
+  set_key(d, "contact.restitution", "0.5");
+  validate(d);
+  const BeamResponse beam = analyze(d);
+  const SimulationSummary s = simulate(d, beam, SimulateOptions{});
+  CHECK(s.classification.motion == MotionClass::permanent_contact);
+  CHECK(s.kept == 0);
+  CHECK(s.contact_fraction[0] == Approx(1.0).margin(1e-12));
+  CHECK(s.contact_fraction[1] == Approx(1.0).margin(1e-12));
+  // The window ended on its own (it used to run to the step budget), inside its bounds.
+  CHECK(s.end == RunEnd::observer);
+  CHECK(s.window.transient_rule == WindowRule::contact);
+  CHECK(s.window.kept_rule == WindowRule::converged);
+  const double checkpoint = static_cast<double>(WindowControl::checkpoint_periods);
+  CHECK(s.window.kept_periods >= WindowControl::min_contact_marks * checkpoint - 1e-6);
+  CHECK(s.window.kept_periods <= WindowControl::max_contact_marks * checkpoint + 1e-6);
+  // Vertically periodic at the drive period: the one-period orbit is stable.
+  REQUIRE(s.floquet.computed);
+  CHECK(s.floquet.max_modulus < 1);
+  REQUIRE(std::isfinite(s.speed_stderr_m_s));
+  CHECK(s.speed_stderr_m_s <= 0.01 * std::fabs(s.speed_m_s));
+  CHECK(s.speed_m_s > 10 * s.speed_stderr_m_s);  // it moves: not at rest
+  // A fixed window over 30 times as many periods: its speed error from its checkpoints.
+  SimulateOptions longer;
+  longer.transient = 5000;
+  longer.impacts = 1000;
+  longer.max_periods = static_cast<std::int64_t>(30 * (s.window.transient_periods + s.window.kept_periods));
+  const SimulationSummary l = simulate(d, beam, longer);
+  CHECK(l.classification.motion == MotionClass::permanent_contact);
+  CHECK(l.window.transient_rule == WindowRule::contact);
+  REQUIRE(std::isfinite(l.speed_stderr_m_s));
+  const double both = std::hypot(s.speed_stderr_m_s, l.speed_stderr_m_s);
+  INFO("default " << s.speed_m_s << " +/- " << s.speed_stderr_m_s << " over " << s.window.kept_periods
+                  << " periods, longer " << l.speed_m_s << " +/- " << l.speed_stderr_m_s << " over "
+                  << l.window.kept_periods);
+  CHECK(std::fabs(s.speed_m_s - l.speed_m_s) <= 3 * both);
+
+  // Undriven, the same body on the same floor is at rest on its contacts.
+  Design still = d;
+  set_key(still, "drive.voltage", "0");
+  validate(still);
+  CHECK(simulate(still, analyze(still), SimulateOptions{}).classification.motion == MotionClass::resting);
 }
 
 TEST_CASE("a slowly contracting table orbit is followed to its repeat, or named slow at the bound", "[window]") {

@@ -15,6 +15,7 @@ const char* to_string(MotionClass c) {
     case MotionClass::chaotic: return "chaotic";
     case MotionClass::quasiperiodic: return "quasiperiodic";
     case MotionClass::out_of_model: return "out_of_model";
+    case MotionClass::permanent_contact: return "permanent_contact";
   }
   return "?";
 }

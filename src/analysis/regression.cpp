@@ -126,7 +126,8 @@ RowCheck finish(RowCheck c, const RegressionRow& row, const std::vector<std::com
 
 bool parse_motion_class(std::string_view name, MotionClass& out) {
   for (MotionClass c : {MotionClass::periodic, MotionClass::resting, MotionClass::aperiodic, MotionClass::unsettled,
-                        MotionClass::chaotic, MotionClass::quasiperiodic, MotionClass::out_of_model})
+                        MotionClass::chaotic, MotionClass::quasiperiodic, MotionClass::out_of_model,
+                        MotionClass::permanent_contact})
     if (name == to_string(c)) {
       out = c;
       return true;

@@ -267,6 +267,12 @@ struct SummaryObserver {
   std::int64_t transient_points = 0;
   bool started_at_horizon = false;
   SimTime start_time{};  // the run's
+  // Permanent contact (compliant runs): the window restarted at a checkpoint, timed by
+  // the checkpoints since (their times and surges: a fixed window's speed batches), and
+  // the checkpoints since the last section point.
+  bool contact_window = false;
+  std::vector<std::pair<SimTime, double>> contact_marks{};
+  int quiet_checkpoints = 0;
 
   // Out of line: the event's path keeps one decrement.
   [[gnu::noinline, gnu::cold]] void look_at_cancel() {
@@ -301,9 +307,47 @@ struct SummaryObserver {
     return !control->kept_event(out.section, seconds, ev.state.body.surge, kept_points, analysis_lyapunov);
   }
 
+  // The window (re)starts at a checkpoint: the feet have stayed on the floor a whole
+  // checkpoint interval without an event, so what went before is the transient and a
+  // window waiting for section points would never end.
+  void start_contact_window(const Event& ev) {
+    out.section.clear();
+    for (std::vector<double>* v : {&stuck_seconds, &impulse, &peak, &sunk, &sliding}) std::fill(v->begin(), v->end(), 0.0);
+    kept_points = 0;
+    contact_marks.clear();
+    start_window(ev.time, ev.state.body.surge);
+    contact_window = true;
+    quiet_checkpoints = 0;
+    out.max_height_m = ev.state.body.height;
+    out.max_pitch_rad = std::fabs(ev.state.body.pitch);
+  }
+
+  // A checkpoint (RunLimits::checkpoint_periods without an event): in the transient, or
+  // the second in a row in a window of section points, the window starts over in
+  // permanent contact; in a contact window, a mark of its clock.
+  bool checkpoint(const Event& ev) {
+    const double pitch = interval_pitch(previous, ev);
+    out.max_pitch_run_rad = std::max(out.max_pitch_run_rad, pitch);
+    const bool restart = !keeping || (!contact_window && ++quiet_checkpoints >= 2);
+    if (!restart) {
+      out.max_pitch_rad = std::max(out.max_pitch_rad, pitch);
+      account_interval(previous, ev);
+      account_forces(ev);
+    }
+    previous = ev.state;
+    if (restart) {
+      start_contact_window(ev);
+      return true;
+    }
+    if (!contact_window) return true;
+    contact_marks.emplace_back(ev.time, ev.state.body.surge);
+    return !control || !control->contact_mark(ev.time.seconds_since(window_start, system.omega), ev.state.body.surge);
+  }
+
   bool operator()(const Event& ev) {
     if (--cancel_countdown == 0) [[unlikely]] look_at_cancel();  // the first event, then every 64th
     if (tap) tap(ev);
+    if (ev.kind == EventKind::checkpoint) return checkpoint(ev);
     if (ev.kind == EventKind::horizon && !keeping) {
       // The run reached its time bound within the transient (it came to rest, e.g. a
       // body on its compliant feet): the window is the stretch since the last event.
@@ -325,6 +369,8 @@ struct SummaryObserver {
     out.chatter_impacts += ev.chatter_impacts;
     if (is_section_event(ev.kind)) {
       const bool is_point = is_section_point(ev.kind);
+      quiet_checkpoints = 0;
+      contact_window = false;  // the feet left the floor (or struck it) again
       const bool was_keeping = keeping;
       if (keeping) out.section.push_back(section_point(ev));
       if (keeping && is_point) mark_batch(ev);
@@ -431,6 +477,14 @@ void surge_summary(const SummaryObserver& obs, const State& end, double window, 
   const double omega = obs.system.omega;
   out.speed_m_s = (end.body.surge - obs.batch_marks.front().second) / window;
   std::vector<std::pair<SimTime, double>> marks = obs.batch_marks;
+  if (obs.kept_points == 0 && !obs.contact_marks.empty()) {
+    // Permanent contact: the checkpoints in WindowControl::speed_batches stretches of
+    // equal counts.
+    std::vector<std::pair<SimTime, double>> all = obs.contact_marks;
+    all.emplace_back(end.time, end.body.surge);
+    const std::size_t n = all.size(), b = std::min<std::size_t>(WindowControl::speed_batches, n);
+    for (std::size_t k = 1; k < b; ++k) marks.push_back(all[k * n / b - 1]);
+  }
   marks.emplace_back(end.time, end.body.surge);
   std::vector<double> speeds;
   for (std::size_t b = 1; b < marks.size(); ++b) {
@@ -461,8 +515,10 @@ void window_report(const SummaryObserver& obs, const WindowControl* control, Run
   w.transient_periods = start.seconds_since(obs.start_time, omega) * to_periods;
   w.kept_points = out.kept;
   w.kept_periods = obs.keeping ? last.time.seconds_since(obs.window_start, omega) * to_periods : 0;
+  if (obs.contact_window) w.transient_rule = WindowRule::contact;
   if (!control) return;
-  w.transient_rule = obs.keeping && !obs.started_at_horizon ? control->transient_rule() : WindowRule::run_ended;
+  if (!obs.contact_window)
+    w.transient_rule = obs.keeping && !obs.started_at_horizon ? control->transient_rule() : WindowRule::run_ended;
   w.kept_rule = end == RunEnd::observer ? control->kept_rule() : WindowRule::run_ended;
 }
 
@@ -494,7 +550,7 @@ struct CarriedAnalysis {
     if (!compliant) return;
     if (c.motion == MotionClass::periodic && c.cycles >= 1)
       s.floquet = compliant_floquet(*compliant, s.final_state, c.cycles);
-    else if (c.motion == MotionClass::resting)
+    else if (c.motion == MotionClass::permanent_contact || c.motion == MotionClass::resting)
       s.floquet = compliant_floquet(*compliant, s.final_state, 1);
   }
 };
@@ -516,6 +572,12 @@ SimulationSummary summarise(const Engine& engine, State state, const SimulateOpt
   limits.max_events = options.max_events > 0 ? options.max_events : 8 * points_bound + 1000;
   limits.max_periods =
       options.max_periods > 0 ? options.max_periods : std::max<std::int64_t>(100'000'000, 100'000 * points_bound);
+  // A compliant body can stay on the floor for good: checkpoints time its window (a fixed
+  // window's up to the period bound, in 256 stretches at least).
+  if constexpr (Engine::compliant)
+    limits.checkpoint_periods = options.fixed_window()
+                                    ? std::max(WindowControl::checkpoint_periods, limits.max_periods / 256)
+                                    : WindowControl::checkpoint_periods;
 
   const std::size_t nf = static_cast<std::size_t>(system.feet);
   SummaryObserver obs{options, analysis ? analysed : tap, system, out, state, rigid ? &*rigid : nullptr, 0, false,
@@ -578,10 +640,14 @@ SimulationSummary summarise(const Engine& engine, State state, const SimulateOpt
   bool resting = (rr.end == RunEnd::horizon && system.stuck_set(state) != 0) || on_floor_throughout;
   bool complete = control ? rr.end == RunEnd::observer : out.kept >= options.impacts_bound();
   out.classification = classify(out.section, resting, complete, options.classify);
+  // On a compliant floor a driven body never rests: it rides its contacts with the feet.
+  if (Engine::compliant && resting && system.amplitude_max > 0)
+    out.classification.motion = MotionClass::permanent_contact;
   out.final_state = state;
   if (analysis) analysis->finish(out, options);
   if (control && control->slow() && out.classification.motion != MotionClass::periodic &&
-      out.classification.motion != MotionClass::resting) {
+      out.classification.motion != MotionClass::resting &&
+      out.classification.motion != MotionClass::permanent_contact) {
     out.classification.motion = MotionClass::unsettled;
     out.classification.unsettled = UnsettledReason::slow;
   }

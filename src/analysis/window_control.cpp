@@ -17,6 +17,8 @@ const char* to_string(WindowRule r) {
     case WindowRule::max_transient: return "max_transient";
     case WindowRule::max_impacts: return "max_impacts";
     case WindowRule::run_ended: return "run_ended";
+    case WindowRule::contact: return "contact";
+    case WindowRule::max_contact: return "max_contact";
   }
   return "?";
 }
@@ -151,6 +153,27 @@ bool WindowControl::kept_event(const std::vector<SectionPoint>& section, double 
     const double target = std::max(options_.speed_tolerance * std::fabs(v.mean), 1e-6);
     // The error holds only for batches longer than the speed's correlation (lag1 small).
     if (!(v.error <= target) || !(v.lag1 <= max_batch_correlation)) return false;
+  }
+  kept_rule_ = WindowRule::converged;
+  return true;
+}
+
+bool WindowControl::contact_mark(double seconds, double surge) {
+  mark_t_.push_back(seconds);
+  mark_s_.push_back(surge);
+  const auto marks = static_cast<int>(mark_t_.size()) - 1;
+  if (marks >= max_contact_marks) {
+    kept_rule_ = WindowRule::max_contact;
+    return true;
+  }
+  if (marks < min_contact_marks) return false;
+  if (has_speed_) {
+    const BatchMeans v = speed();
+    const double target = std::max(options_.speed_tolerance * std::fabs(v.mean), 1e-6);
+    // A steady contact's batches agree to rounding, whose correlation means nothing: an
+    // error a thousandth of the target holds even if correlation hid a factor of 30.
+    const bool independent = v.lag1 <= max_batch_correlation || v.error <= 1e-3 * target;
+    if (!(v.error <= target) || !independent) return false;
   }
   kept_rule_ = WindowRule::converged;
   return true;

@@ -21,8 +21,9 @@ V foot_of(const std::vector<double>& v, const PointResult& r, int foot) {
 
 constexpr OutputColumn point_table[] = {
     {"class", "text", false, "class", InJson::yes,
-     "periodic, resting, chaotic, quasiperiodic, aperiodic, unsettled, out_of_model (pitch past the small-angle bound) "
-     "or failed (the point threw; its other fields empty)",
+     "periodic, resting (rigid: every foot stuck for good), permanent_contact (compliant: the feet never leave the "
+     "floor), chaotic, quasiperiodic, aperiodic, unsettled, out_of_model (pitch past the small-angle bound) or failed "
+     "(the point threw; its other fields empty)",
      [](const PointResult& r, int) { return V(std::string(to_string(r.run.classification.motion))); }},
     {"period", "impacts", false, "period", InJson::yes,
      "P: impacts (and chatter-to-stick events) in the repeating pattern; 0 unless periodic",
@@ -36,9 +37,11 @@ constexpr OutputColumn point_table[] = {
      "largest Lyapunov exponent of the impact map per section point (-inf: superstable; empty: not computed)",
      [](const PointResult& r, int) { return r.run.lyapunov.computed ? V(r.run.lyapunov.per_point) : V(); }},
     {"floquet_modulus", "1", false, "floquet_modulus_max", InJson::stability,
-     "largest Floquet multiplier modulus of a periodic orbit (below 1: stable; empty unless periodic and computed)",
+     "largest Floquet multiplier modulus of a periodic orbit, or of a permanent contact's one-period orbit (below 1: "
+     "stable; empty otherwise or not computed)",
      [](const PointResult& r, int) {
-       return periodic(r) && r.run.floquet.computed ? V(r.run.floquet.max_modulus) : V();
+       const bool orbit = periodic(r) || r.run.classification.motion == MotionClass::permanent_contact;
+       return orbit && r.run.floquet.computed ? V(r.run.floquet.max_modulus) : V();
      }},
     {"max_height_m", "m", false, "max_height_m", InJson::yes,
      "the body's highest point in the kept window above its resting height on a rigid floor",
@@ -112,14 +115,16 @@ constexpr OutputColumn point_table[] = {
     {"window_transient_periods", "periods", false, "window_transient_periods", InJson::yes,
      "drive periods the transient spanned (fractional)", [](const PointResult& r, int) { return V(r.run.window.transient_periods); }},
     {"window_transient_rule", "text", false, "window_transient_rule", InJson::yes,
-     "what ended the transient: fixed (--transient/--impacts), mser5, periodic, max_transient or run_ended",
+     "what ended the transient: fixed (--transient/--impacts), mser5, periodic, max_transient, run_ended or contact "
+     "(the feet stayed on the floor a checkpoint interval: permanent contact)",
      [](const PointResult& r, int) { return V(std::string(to_string(r.run.window.transient_rule))); }},
     {"window_kept", "count", false, "window_kept_points", InJson::yes, "section points kept and classified",
      [](const PointResult& r, int) { return V(r.run.window.kept_points); }},
     {"window_kept_periods", "periods", false, "window_kept_periods", InJson::yes,
      "drive periods the kept window spanned (fractional)", [](const PointResult& r, int) { return V(r.run.window.kept_periods); }},
     {"window_kept_rule", "text", false, "window_kept_rule", InJson::yes,
-     "what ended the kept window: fixed, periodic, converged (class and speed error), max_impacts or run_ended",
+     "what ended the kept window: fixed, periodic, converged (class and speed error), max_impacts, max_contact (a "
+     "permanent contact's 256 checkpoints) or run_ended",
      [](const PointResult& r, int) { return V(std::string(to_string(r.run.window.kept_rule))); }},
     {"rigid_sink_ratio", "1", false, "", InJson::no,
      "the feet's static Hertz sink on this floor (lever-rule share of the weight) over their vibration amplitude, the "

@@ -22,7 +22,8 @@ namespace gallop {
 // with k = lyapunov_sigmas and lambda_0 = lyapunov_zero of ClassifyOptions.
 enum class MotionClass : std::uint8_t {
   periodic,   // the section repeats with P impacts over K drive periods
-  resting,    // every foot ends stuck and never lifts off again
+  resting,    // every foot ends stuck and never lifts off again (compliant: only where
+              // no foot vibrates vertically, see permanent_contact)
   aperiodic,  // enough points were kept and none repeats; chaotic or quasi-periodic undecided
   unsettled,  // the run ended (event or time bound) before enough points were kept, or
               // it is still contracting onto an attractor it has not reached
@@ -31,6 +32,12 @@ enum class MotionClass : std::uint8_t {
   out_of_model,   // heave + pitch: |theta| passed the small-angle bound somewhere in the
                   // run, so the motion is the small-angle equations', not a crawler's
                   // (small_angle_class below)
+  // Compliant contact: every foot stays in the floor through the kept window, no onset
+  // or release: the body rides its Hertz contacts, forced by the drive (and slides along
+  // the floor where friction moves it). Not at rest: the indentations follow the drive.
+  // Vertically periodic at the drive period where the one-period stroboscopic orbit's
+  // Floquet multipliers are inside the unit circle (simulate reports them).
+  permanent_contact,
 };
 const char* to_string(MotionClass c);
 

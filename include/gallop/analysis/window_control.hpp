@@ -29,6 +29,9 @@ enum class WindowRule : std::uint8_t {
   max_transient,  // transient: its bound
   max_impacts,    // kept: its bound
   run_ended,      // a run bound (events, periods, step budget) or the run's rest ended it
+  contact,        // transient: the feet stayed on the floor a checkpoint interval without
+                  // an event (permanent contact): the window starts there, timed by checkpoints
+  max_contact,    // kept, permanent contact: max_contact_marks checkpoints
 };
 const char* to_string(WindowRule r);
 
@@ -71,6 +74,12 @@ class WindowControl {
   bool kept_event(const std::vector<SectionPoint>& section, double seconds, double surge, std::int64_t kept_points,
                   const std::function<LyapunovEstimate()>& lyapunov);
 
+  // Permanent contact (a window without section points, timed by the run's
+  // checkpoints): a mark at `seconds` since the window's start with surge `surge`. True
+  // when the window ends: the speed's batch-means error within tolerance over at least
+  // min_contact_marks (without a speed: at min_contact_marks), or max_contact_marks.
+  bool contact_mark(double seconds, double surge);
+
   WindowRule transient_rule() const { return transient_rule_; }
   WindowRule kept_rule() const { return kept_rule_; }
   // The last check saw a slowly contracting section (and no repeat).
@@ -87,6 +96,12 @@ class WindowControl {
   // correlation is at most max_batch_correlation (their means nearly independent).
   static constexpr std::int64_t min_converged_points = 256;
   static constexpr double max_batch_correlation = 0.3;
+  // Permanent contact: the run's checkpoint interval (RunLimits::checkpoint_periods),
+  // drive periods, and the window's least and most checkpoints (8192 and 65536 periods:
+  // a steady contact repeats long before, and its speed's batches need 16 of them).
+  static constexpr std::int64_t checkpoint_periods = 256;
+  static constexpr int min_contact_marks = 32;
+  static constexpr int max_contact_marks = 256;
 
  private:
   const SimulateOptions& options_;

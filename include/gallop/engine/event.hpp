@@ -45,6 +45,7 @@ enum class EventKind : std::uint8_t {
   stick,     // a foot enters persistent contact (chatter accumulated, or a zero-velocity landing)
   liftoff,   // a stuck foot's normal force reached zero
   horizon,   // the run reached the requested end time (not a physical event)
+  checkpoint,  // run(): RunLimits::checkpoint_periods passed without an event (not physical)
 };
 inline const char* to_string(EventKind k) {
   switch (k) {
@@ -52,6 +53,7 @@ inline const char* to_string(EventKind k) {
     case EventKind::stick: return "stick";
     case EventKind::liftoff: return "liftoff";
     case EventKind::horizon: return "horizon";
+    case EventKind::checkpoint: return "checkpoint";
   }
   return "?";
 }

@@ -13,6 +13,11 @@ namespace gallop {
 struct RunLimits {
   std::int64_t max_events = 1'000'000;
   std::int64_t max_periods = 100'000'000;
+  // > 0: the engine is never advanced more than this many drive periods past the last
+  // event or checkpoint; reaching that time is an EventKind::checkpoint handed to the
+  // observer (not counted in `events`) and the run goes on. The clock of an observer
+  // whose motion has no events of its own (a body in permanent contact). 0: none.
+  std::int64_t checkpoint_periods = 0;
 };
 
 enum class RunEnd : std::uint8_t { observer, max_events, horizon, step_limit };
@@ -39,7 +44,20 @@ RunResult run(const Engine& engine, State& state, const RunLimits& limits, Obser
   RunResult result;
   SimTime horizon{state.time.cycle + limits.max_periods, state.time.phase};
   while (result.events < limits.max_events) {
-    Event ev = engine.advance(state, horizon);
+    SimTime until = horizon;
+    if (limits.checkpoint_periods > 0) {
+      const SimTime checkpoint{state.time.cycle + limits.checkpoint_periods, state.time.phase};
+      if (checkpoint < horizon) until = checkpoint;
+    }
+    Event ev = engine.advance(state, until);
+    if (ev.kind == EventKind::horizon && !ev.step_limit && until < horizon) {
+      ev.kind = EventKind::checkpoint;
+      if (!observer(ev)) {
+        result.end = RunEnd::observer;
+        return result;
+      }
+      continue;
+    }
     if (ev.kind == EventKind::horizon) {
       result.end = ev.step_limit ? RunEnd::step_limit : RunEnd::horizon;
       observer(ev);
