@@ -312,3 +312,49 @@ TEST_CASE("outputs: the next run removes temporaries that a killed run's dead pr
   }
   CHECK(without_comments(slurp(f)).rfind("time_s,", 0) == 0);
 }
+
+TEST_CASE("outputs: a partial or shard of an older CSV format is refused in one line that says what to do",
+          "[cli][outputs][input]") {
+  const std::string dir = fresh_dir("old_format");
+  write_file(dir + "/study.toml", tiny_study);
+  const std::string done = dir + "/done.csv", shard = dir + "/b.csv";
+  REQUIRE(run_cli("sweep " + dir + "/study.toml --threads 1 --out " + done).exit_code == 0);
+  REQUIRE(run_cli("sweep " + dir + "/study.toml --threads 1 --shard 2/2 --out " + shard).exit_code == 0);
+  // What format 7 wrote: its number on the first line, its names in the header, one row kept.
+  const auto older = [](std::string text) {
+    const std::string now = "format=8 ";
+    REQUIRE(text.find(now) != std::string::npos);
+    text.replace(text.find(now), now.size(), "format=7 ");
+    for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
+             {",floquet_modulus_max,", ",floquet_modulus,"}, {",window_kept_points,", ",window_kept,"}})
+      if (const std::size_t at = text.find(from); at != std::string::npos) text.replace(at, from.size(), to);
+    return text;
+  };
+  std::string full = older(slurp(done));
+  const std::string partial_text = full.substr(0, full.rfind('\n', full.size() - 2) + 1);  // the last row cut
+  const std::string partial = done + ".partial";
+  write_file(partial, partial_text);
+  fs::remove(done);
+  auto r = run_cli("sweep " + dir + "/study.toml --threads 1 --resume --out " + done);
+  CHECK(r.exit_code == 2);
+  CHECK(count_lines(r.err) == 1);
+  CHECK(r.err.find(partial) != std::string::npos);
+  CHECK(r.err.find("format=7") != std::string::npos);
+  CHECK(r.err.find("delete it to start over") != std::string::npos);
+  CHECK(slurp(partial) == partial_text);
+  CHECK(!fs::exists(done));
+  // A plain run leaves it too (its rows are not this format's), pointing at --resume or delete.
+  r = run_cli("sweep " + dir + "/study.toml --threads 1 --out " + done);
+  CHECK(r.exit_code == 2);
+  CHECK(count_lines(r.err) == 1);
+  CHECK(r.err.find(partial) != std::string::npos);
+  CHECK(slurp(partial) == partial_text);
+  // merge: an older shard is named with both formats and what to do; nothing written.
+  REQUIRE(run_cli("sweep " + dir + "/study.toml --threads 1 --shard 1/2 --out " + dir + "/a.csv").exit_code == 0);
+  write_file(shard, older(slurp(shard)));
+  r = run_cli("merge " + dir + "/a.csv " + shard + " --out " + dir + "/whole.csv");
+  CHECK(r.exit_code == 2);
+  CHECK(count_lines(r.err) == 1);
+  CHECK(r.err.find(shard + ": has CSV format 7, this gallop writes format 8; rerun its sweep") != std::string::npos);
+  CHECK(!fs::exists(dir + "/whole.csv"));
+}

@@ -172,7 +172,7 @@ TEST_CASE("merge: every shard row is checked, a bad one named by file, line and 
   }
   // A first line read loosely before (atoi, sscanf): 5x, +5, 6abc, 2/2junk are not gallop's.
   for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
-           {"format=7", "format=7x"}, {"format=7", "format=+7"}, {"points=6", "points=6abc"},
+           {"format=8", "format=8x"}, {"format=8", "format=+8"}, {"points=6", "points=6abc"},
            {"shard=2/2", "shard=2/2junk"}, {"shard=2/2", "shard=2/+2"}}) {
     INFO(to);
     std::string text = good;

@@ -87,7 +87,7 @@ TEST_CASE("columns: every field of a sweep header is listed once, with a unit an
   }
   CHECK(listed[at(header, "feet.positions[1]")].unit == "m");
   CHECK(listed[at(header, "speed_m_s")].unit == "m/s");
-  CHECK(listed[at(header, "contact_force_peak_1")].unit == "N");
+  CHECK(listed[at(header, "contact_force_peak_n_1")].unit == "N");
   // The listing without a study has every result and basin field too.
   std::set<std::string> every;
   for (const ColumnListing& c : csv_listing(nullptr)) CHECK(every.insert(c.name).second);
@@ -127,7 +127,7 @@ impacts = 30
   const std::vector<std::string> table_header = header_of(table);
   REQUIRE(rows.size() == 1);
   REQUIRE(rows[0].size() == table_header.size());
-  for (const char* stem : {"contact_fraction", "gamma", "contact_force_mean", "contact_force_peak"}) {
+  for (const char* stem : {"contact_fraction", "gamma", "contact_force_mean_n", "contact_force_peak_n"}) {
     CHECK(!rows[0][at(table_header, std::string(stem) + "_0")].empty());
     CHECK(rows[0][at(table_header, std::string(stem) + "_1")].empty());
   }
@@ -146,8 +146,8 @@ TEST_CASE("columns: the header and every row have the same number of fields, fai
   }
   // Rigid with friction: a speed and no indentation; compliant: an indentation per foot.
   CHECK(!rows[0][at(header, "speed_m_s")].empty());
-  CHECK(rows[0][at(header, "mean_indentation_0")].empty());
-  CHECK(std::stod(rows[1][at(header, "mean_indentation_1")]) > 0);
+  CHECK(rows[0][at(header, "mean_indentation_m_0")].empty());
+  CHECK(std::stod(rows[1][at(header, "mean_indentation_m_1")]) > 0);
   PointResult failed;
   failed.failed = true;
   std::string line;
@@ -199,4 +199,26 @@ TEST_CASE("columns: gallop columns lists a study's header, and simulate --json h
   CHECK(compliant["slip_fraction"].is_null());  // friction with pitch: rigid floors only
   CHECK(compliant.contains("speed_note"));
   CHECK(compliant["mean_indentation_m"].size() == 2);
+}
+
+TEST_CASE("columns: a column in simulate --json has the same name in the sweep CSV", "[columns]") {
+  // A CSV field is the JSON key, per foot with _0, _1 after it (format 8; format 7's older
+  // names: tools/gallop_tools/readers.py). P and K keep the contract's period and cycles.
+  int in_json = 0;
+  for (std::span<const OutputColumn> table : {point_columns(), basin_columns(), tolerance_columns()})
+    for (const OutputColumn& c : table) {
+      INFO(c.name);
+      CHECK((c.in_json == InJson::no) == c.json.empty());
+      if (c.in_json == InJson::no) continue;
+      ++in_json;
+      CHECK(c.json == c.name);
+    }
+  CHECK(in_json > 20);
+  const auto unit_of = [](std::string_view name) {
+    for (const OutputColumn& c : point_columns())
+      if (c.name == name) return std::string(c.unit);
+    return std::string("?");
+  };
+  CHECK(unit_of("period") == "impacts");
+  CHECK(unit_of("cycles") == "drive periods");
 }

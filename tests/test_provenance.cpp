@@ -124,7 +124,7 @@ impacts = 20
   REQUIRE(r.exit_code == 0);
   const std::string text = slurp(whole);
   INFO(text.substr(0, 800));
-  CHECK(text.rfind("# gallop sweep format=7 points=8 shard=1/1 fingerprint=", 0) == 0);
+  CHECK(text.rfind("# gallop sweep format=8 points=8 shard=1/1 fingerprint=", 0) == 0);
   CHECK(text.find("\n# version=" + version_of_binary() + "\n") != std::string::npos);
   CHECK(text.find("\n# study=prov_study.toml fingerprint=") != std::string::npos);
   CHECK(text.find("\n# description: provenance probe\n") != std::string::npos);

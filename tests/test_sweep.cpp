@@ -372,14 +372,14 @@ impacts = 60
   const std::vector<std::vector<std::string>> lines = sweep_rows(s);
   REQUIRE(lines.size() == 5);
   const std::vector<std::string> header = {
-      "index", "contact.model", "floor.material", "class", "period", "cycles", "lyapunov", "floquet_modulus",
+      "index", "contact.model", "floor.material", "class", "period", "cycles", "lyapunov", "floquet_modulus_max",
       "max_height_m", "contact_fraction_0", "contact_fraction_1", "gamma_0", "gamma_1", "impacts",
-      "contact_force_mean_0", "contact_force_mean_1", "contact_force_peak_0", "contact_force_peak_1",
-      "max_pitch_rad", "max_pitch_run_rad", "sticks", "unsettled_reason", "mean_indentation_0", "mean_indentation_1",
+      "contact_force_mean_n_0", "contact_force_mean_n_1", "contact_force_peak_n_0", "contact_force_peak_n_1",
+      "max_pitch_rad", "max_pitch_run_rad", "sticks", "unsettled_reason", "mean_indentation_m_0", "mean_indentation_m_1",
       "speed_m_s", "speed_stderr_m_s", "output_power_w", "output_power_stderr_w", "input_power_w", "efficiency", "slip_fraction_0", "slip_fraction_1",
-      "gait_repeats", "sticks_per_pattern", "resolved_impacts", "window_transient", "window_transient_periods",
-      "window_transient_rule", "window_kept", "window_kept_periods", "window_kept_rule",
-      "rigid_sink_ratio", "outside_validity"};
+      "gait_repeats", "sticks_per_pattern", "resolved_impacts", "window_transient_points", "window_transient_periods",
+      "window_transient_rule", "window_kept_points", "window_kept_periods", "window_kept_rule",
+      "rigid_sink_ratio", "rigid_outside"};
   CHECK(lines[0] == header);
   auto col = [&header](const std::vector<std::string>& row, const std::string& name) {
     const auto at = std::find(header.begin(), header.end(), name) - header.begin();
@@ -396,7 +396,7 @@ impacts = 60
     // The floor carries the weight on average, to the momentum change over the window
     // (kept_window.hpp: computed from the same run's events, simulated again with a tap),
     // and no force is negative.
-    const double m0 = col(row, "contact_force_mean_0"), m1 = col(row, "contact_force_mean_1");
+    const double m0 = col(row, "contact_force_mean_n_0"), m1 = col(row, "contact_force_mean_n_1");
     CHECK(m0 >= 0);
     CHECK(m1 >= 0);
     Design d;
@@ -415,16 +415,16 @@ impacts = 60
     INFO(row[1] << " on " << row[2] << ": sum F / m g - 1 = " << (m0 + m1) / weight - 1 << ", the theorem's "
                 << theorem / weight - 1 << ", residual / m g " << (m0 + m1 - theorem) / weight);
     CHECK(std::fabs(m0 + m1 - theorem) < 1e-12 * weight);  // both engines' impulses balance to rounding
-    const auto indentation_at = std::find(header.begin(), header.end(), "mean_indentation_0") - header.begin();
+    const auto indentation_at = std::find(header.begin(), header.end(), "mean_indentation_m_0") - header.begin();
     if (row[1] == "rigid") CHECK(row[indentation_at].empty());
     if (row[1] == "compliant") {
       for (int i = 0; i < 2; ++i) {
         const std::string k = std::to_string(i);
-        CHECK(col(row, "mean_indentation_" + k) > 0);
-        CHECK(col(row, "mean_indentation_" + k) < 1e-5);  // a few 0.1 um under the crawler's weight
+        CHECK(col(row, "mean_indentation_m_" + k) > 0);
+        CHECK(col(row, "mean_indentation_m_" + k) < 1e-5);  // a few 0.1 um under the crawler's weight
         CHECK(col(row, "contact_fraction_" + k) > 0);
         CHECK(col(row, "contact_fraction_" + k) < 1);
-        CHECK(col(row, "contact_force_peak_" + k) > col(row, "contact_force_mean_" + k));
+        CHECK(col(row, "contact_force_peak_n_" + k) > col(row, "contact_force_mean_n_" + k));
       }
     }
   }
@@ -589,7 +589,7 @@ TEST_CASE("sweep cli: the CSV is byte-identical for 1 and 2 threads and for a 3-
   REQUIRE(r2.exit_code == 0);
   const std::string one = slurp(scratch("t1.csv"));
   CHECK(count_data_lines(one) == 1 + 200);
-  CHECK(one.rfind("# gallop sweep format=7 points=200 shard=1/1 fingerprint=", 0) == 0);
+  CHECK(one.rfind("# gallop sweep format=8 points=200 shard=1/1 fingerprint=", 0) == 0);
   CHECK(slurp(scratch("t2.csv")) == one);
   // Shards without --out get their default names next to the study.
   std::string shards;
@@ -812,7 +812,7 @@ impacts = 100
   CHECK(nominal[at("class")] == "out_of_model");
   CHECK(nominal[at("period")] == "0");
   CHECK(nominal[at("cycles")] == "0");
-  CHECK(nominal[at("floquet_modulus")].empty());
+  CHECK(nominal[at("floquet_modulus_max")].empty());
   CHECK(std::stod(nominal[at("max_pitch_run_rad")]) > 0.1);
   CHECK(std::stod(nominal[at("max_pitch_run_rad")]) >= std::stod(nominal[at("max_pitch_rad")]));
   // The bound is the study's: below the low-drive orbit's pitch, it is out of the model too.
@@ -859,7 +859,7 @@ ranges = [{key = "init.velocity", from = 0.02, to = 0.3}, {key = "init.phase", f
   };
   REQUIRE(col("speed_max_m_s") == h.size() - 1);
   REQUIRE(col("speed_min_m_s") == col("chaotic_fraction") + 1);
-  REQUIRE(col("attractors") == col("outside_validity") + 1);
+  REQUIRE(col("attractors") == col("rigid_outside") + 1);
   const std::vector<std::string>& rest = lines[1];  // Gamma = 1: some releases rest
   const std::vector<std::string>& multi = lines[2];  // Gamma = 1.14
   CHECK(std::stod(rest[col("periodic_fraction")]) < 1);

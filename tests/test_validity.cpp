@@ -124,8 +124,8 @@ TEST_CASE("validity: a sweep writes the ratio and the flag per point and counts 
     else rows.push_back(line);
   }
   REQUIRE(rows.size() == 4);
-  CHECK(header.size() > 34);
-  CHECK(header.substr(header.size() - 33) == "rigid_sink_ratio,outside_validity");
+  CHECK(header.size() > 31);
+  CHECK(header.substr(header.size() - 30) == "rigid_sink_ratio,rigid_outside");
   // Grid order: (1, rigid), (1, compliant), (calibrated, rigid), (calibrated, compliant).
   const bool outside[] = {false, false, true, false};
   for (int i = 0; i < 4; ++i) {

@@ -255,7 +255,7 @@ SweepOutcome run_counted(const Study& study, SweepOptions options, Progress& pro
     StopSignals signals;
     outcome = run_sweep(study, options, [&](std::string_view rows) {
       write(rows);
-      count_classes(rows, class_field, classes, unsettled_reason_column(study), outside_validity_column(study));
+      count_classes(rows, class_field, classes, unsettled_reason_column(study), rigid_outside_column(study));
     });
   }
   progress.clear();
@@ -292,7 +292,7 @@ void count_file_classes(const std::string& path, std::uint64_t bytes, const Stud
     text.append(block, 0, got);
     const std::size_t cut = bytes == 0 ? text.size() : text.rfind('\n') + 1;  // npos + 1 = 0: keep reading
     count_classes(std::string_view(text).substr(0, cut), class_column(study), classes, unsettled_reason_column(study),
-                  outside_validity_column(study));
+                  rigid_outside_column(study));
     text.erase(0, cut);
   }
 }

@@ -137,7 +137,7 @@ std::string sweep_summary(const std::map<std::string, std::int64_t>& counts, std
   s += "\n";
   if (const auto outside = counts.find(std::string(outside_validity_count)); outside != counts.end() && outside->second > 0) {
     std::snprintf(buf, sizeof buf,
-                  "gallop sweep: %lld point%s ran the rigid floor outside its validity (outside_validity: the feet's "
+                  "gallop sweep: %lld point%s ran the rigid floor outside its validity (rigid_outside: the feet's "
                   "static Hertz sink above %.2g of their vibration); contact.model=compliant applies there\n",
                   static_cast<long long>(outside->second), outside->second == 1 ? "" : "s", rigid_sink_limit);
     s += buf;

@@ -42,7 +42,7 @@ class Progress {
 // Counts the class field (field `class_field`, from 0) of every row of sweep CSV text
 // (lines that start with a digit: the `#` lines and the header are skipped); with a
 // `reason_field`, unsettled rows are also counted as "unsettled:REASON"; with an
-// `outside_field`, rows whose outside_validity is true as outside_validity_count.
+// `outside_field`, rows whose rigid_outside is true as outside_validity_count.
 inline constexpr std::string_view outside_validity_count = "validity:outside";
 void count_classes(std::string_view csv_text, int class_field, std::map<std::string, std::int64_t>& counts,
                    int reason_field = -1, int outside_field = -1);

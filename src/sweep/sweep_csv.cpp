@@ -141,7 +141,7 @@ int result_field(const Study& study, std::string_view name) {
   throw std::logic_error("result_field: no point column " + std::string(name));
 }
 int unsettled_reason_column(const Study& study) { return result_field(study, "unsettled_reason"); }
-int outside_validity_column(const Study& study) { return result_field(study, "outside_validity"); }
+int rigid_outside_column(const Study& study) { return result_field(study, "rigid_outside"); }
 
 static int result_columns_of(const Study& study) {
   return field_count(point_columns()) + (study.run.has_basins() ? field_count(basin_columns()) : 0) +
@@ -469,7 +469,8 @@ std::int64_t merge_shards(const std::vector<MergeInput>& inputs, std::ostream& o
       throw InputError(m.name, "is not a gallop sweep CSV (its first line should be '# gallop sweep format=...')");
     if (s.first.format != detail::sweep_format_version)
       throw InputError(m.name, "has CSV format " + std::to_string(s.first.format) + ", this gallop writes format " +
-                                   std::to_string(detail::sweep_format_version));
+                                   std::to_string(detail::sweep_format_version) +
+                                   "; rerun its sweep with this gallop");
     for (;;) {  // provenance `#` lines, then the column header
       if (!read_line(*m.in, line2, t2) || !t2) throw InputError(m.name, "has no column header");
       ++s.line;

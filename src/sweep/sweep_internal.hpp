@@ -11,7 +11,7 @@ namespace gallop::detail {
 // fingerprint, so a resume or merge never mixes two layouts. 2: the class column says
 // out_of_model for a heave + pitch point past the small-angle bound (format 1 called it
 // by what its equations did), so a format-1 partial is not resumed nor merged.
-inline constexpr int sweep_format_version = 7;
+inline constexpr int sweep_format_version = 8;
 
 // Shortest text that reads back to the same double (std::to_chars: locale independent).
 inline void append_shortest(std::string& out, double v) {

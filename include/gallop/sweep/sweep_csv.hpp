@@ -3,7 +3,7 @@
 // shard files. Everything works on streams the caller opens (no file policy here).
 //
 // Layout (every sweep CSV, whole or shard, finished or partial):
-//   # gallop sweep format=7 points=T shard=K/N fingerprint=0123456789abcdef
+//   # gallop sweep format=8 points=T shard=K/N fingerprint=0123456789abcdef
 //   # provenance lines (what made the file; csv_preamble below)
 //   index,<axis key>...,<the result columns of output_columns.hpp>[,<its basin columns>]
 //   one row per point in increasing index (grid order); empty field = not available
@@ -12,7 +12,11 @@
 // Formats: 2 out_of_model and max_pitch_run_rad; 3 sticks and the [basins] columns;
 // 4 unsettled_reason and mean_indentation; 5 speed_m_s, speed_stderr_m_s, slip_fraction
 // and gait_repeats; 6 rigid_sink_ratio and outside_validity; 7 output_power_w and
-// output_power_stderr_w (load.force), input_power_w and efficiency. The format is in the fingerprint: no resume or merge across formats.
+// output_power_stderr_w (load.force), input_power_w and efficiency; 8 the names of
+// simulate --json (floquet_modulus_max, contact_force_mean_n_0, contact_force_peak_n_0,
+// mean_indentation_m_0, window_transient_points, window_kept_points, rigid_outside; the
+// old ones: tools/gallop_tools/readers.py, FORMAT_7_RENAMES). The format is in the
+// fingerprint: no resume or merge across formats.
 // A whole run is shard 1/1, so a merge of shards is byte-identical to it.
 #include <cstdint>
 #include <istream>
@@ -60,10 +64,10 @@ struct ColumnListing {
 // of the design key), the result columns, with [basins] the basin columns. Without a
 // study: every field a sweep can write, the axes as one "<axis key>" entry.
 std::vector<ColumnListing> csv_listing(const Study* study);
-// The field (from 0) of the class, the unsettled_reason and the outside_validity column in a row.
+// The field (from 0) of the class, the unsettled_reason and the rigid_outside column in a row.
 int class_column(const Study& study);
 int unsettled_reason_column(const Study& study);
-int outside_validity_column(const Study& study);
+int rigid_outside_column(const Study& study);
 // One row, with '\n', appended to `out`.
 void append_csv_row(std::string& out, const Study& study, std::int64_t index, const PointResult& result);
 
