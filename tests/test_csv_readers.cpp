@@ -77,6 +77,31 @@ assert error(cut) == cut_pandas and ": line " in cut_pandas, (cut_pandas, error(
 print("pandas and csv agree")
 )";
 
+// A format-7 sweep CSV (the older names) reads through the tools as its format-8 twin does:
+// the same header and rows; every renamed column is one `gallop columns` lists, no old
+// name is; a format-8 file is never renamed.
+const char* format7_check = R"(import json, subprocess, sys
+from gallop_tools import readers as rd
+
+new, old, binary = sys.argv[1], sys.argv[2], sys.argv[3]
+assert rd.read_sweep(old)[0]["format"] == "7"
+for pandas in (rd.pd, None):
+    rd.pd = pandas
+    assert rd.read_sweep(old)[1:] == rd.read_sweep(new)[1:]
+    assert rd.read_table(old)[1:] == rd.read_table(new)[1:]
+    assert rd.read_table(old, need=("contact_force_mean_n_0", "window_kept_points"))[1] == rd.read_table(new)[1]
+listed = {c["name"] for c in json.loads(subprocess.check_output([binary, "columns", "--json"]))["columns"]}
+for was, (now, per_foot) in rd.FORMAT_7_RENAMES.items():
+    assert was not in listed and f"{was}_0" not in listed, was
+    assert (f"{now}_0" if per_foot else now) in listed, now
+assert rd.renamed_field("contact_force_peak_1") == "contact_force_peak_n_1"
+assert rd.renamed_field("gamma_1") == "gamma_1" and rd.renamed_field("period") == "period"
+mixed = open(new).read().replace("floquet_modulus_max,", "floquet_modulus,", 1)
+open(new + ".mixed", "w").write(mixed)
+assert "floquet_modulus" in rd.read_table(new + ".mixed")[1]  # format 8: read as written
+print("format 7 reads as format 8")
+)";
+
 const char* study = R"(
 base = "thesis_paper1"
 axes = [ {key = "table.gamma", values = [1.4, 1.45]},
@@ -127,6 +152,42 @@ TEST_CASE("csv readers: pandas loads a sweep CSV by the README's call and the to
                           "/pd_check.py " + dir + "/pd_sweep.csv " + dir + "/pd_cut.csv 2 >" + dir + "/pd.out 2>&1";
   const int status = std::system(cmd.c_str());
   INFO(slurp(dir + "/pd.out"));
+  CHECK(status == 0);
+}
+
+TEST_CASE("csv readers: the tools read a format-7 sweep CSV under format 8's column names", "[csv][tools]") {
+  const std::string py = python_with("numpy");
+  if (py.empty()) {
+    WARN("skipped: no Python found (tried /usr/bin/python3, python3)");
+    return;
+  }
+  const std::string dir = scratch_dir();
+  write_file(dir + "/f7_study.toml", study);
+  write_file(dir + "/f7_check.py", format7_check);
+  REQUIRE(run_cli("sweep " + dir + "/f7_study.toml --out " + dir + "/f7_new.csv").exit_code == 0);
+  // What format 7 wrote: its number, and these names (sweep_csv.hpp's format history).
+  std::string text = slurp(dir + "/f7_new.csv");
+  REQUIRE(text.rfind("# gallop sweep format=8 ", 0) == 0);
+  text.replace(0, 24, "# gallop sweep format=7 ");
+  const std::size_t header_at = text.find("\nindex,") + 1;
+  const std::size_t header_size = text.find('\n', header_at) - header_at;
+  std::string header = text.substr(header_at, header_size);
+  for (const auto& [now, was] : std::vector<std::pair<std::string, std::string>>{
+           {"floquet_modulus_max", "floquet_modulus"}, {"contact_force_mean_n_0", "contact_force_mean_0"},
+           {"contact_force_mean_n_1", "contact_force_mean_1"}, {"contact_force_peak_n_0", "contact_force_peak_0"},
+           {"contact_force_peak_n_1", "contact_force_peak_1"}, {"mean_indentation_m_0", "mean_indentation_0"},
+           {"mean_indentation_m_1", "mean_indentation_1"}, {"window_transient_points", "window_transient"},
+           {"window_kept_points", "window_kept"}, {"rigid_outside", "outside_validity"}}) {
+    const std::size_t at = (header + ",").find("," + now + ",");
+    REQUIRE(at != std::string::npos);
+    header.replace(at + 1, now.size(), was);
+  }
+  text.replace(header_at, header_size, header);
+  write_file(dir + "/f7_old.csv", text);
+  const std::string cmd = "PYTHONPATH=" + std::string(GALLOP_SOURCE_DIR) + "/tools " + py + " " + dir + "/f7_check.py " +
+                          dir + "/f7_new.csv " + dir + "/f7_old.csv " + gallop_binary() + " >" + dir + "/f7.out 2>&1";
+  const int status = std::system(cmd.c_str());
+  INFO(slurp(dir + "/f7.out"));
   CHECK(status == 0);
 }
 

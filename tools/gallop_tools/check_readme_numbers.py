@@ -308,14 +308,14 @@ def check_compliant(c, root):
         h = np.flatnonzero(fl & at1 & heave)[0]
         p = np.flatnonzero(fl & at1 & pitch)[0]
         cf = lambda i, k: 100 * q[f"contact_fraction_{k}"][i]  # noqa: E731
-        force = lambda i, k: q[f"contact_force_mean_{k}"][i] / q[f"contact_fraction_{k}"][i]  # noqa: E731
+        force = lambda i, k: q[f"contact_force_mean_n_{k}"][i] / q[f"contact_fraction_{k}"][i]  # noqa: E731
         c.quoted("results/README.md", f"| {name} | {{}} | {{}} | {{}} | {{}} / {{}} | {{}} / {{}} | {{}} / {{}} | {{}} / {{}} |",
                  *README_THESIS[floor], f"{cf(h, 0):.1f}", f"{cf(h, 1):.1f}", f"{force(h, 0):.2f}", f"{force(h, 1):.2f}",
                  f"{cf(p, 0):.1f}", f"{cf(p, 1):.1f}", q["class"][h], q["class"][p])
         lyap.append(q["lyapunov"][h])
     c.quoted("results/README.md", "every floor is chaotic, with {}-{} per contact", f"{min(lyap):.2f}", f"{max(lyap):.2f}")
     i = np.flatnonzero(at1 & heave)
-    weight = q["contact_force_mean_0"][i] + q["contact_force_mean_1"][i]
+    weight = q["contact_force_mean_n_0"][i] + q["contact_force_mean_n_1"][i]
     c.quoted("results/README.md", "The feet carry the weight on average ({} N)", f"{float(np.mean(weight)):.3f}")
 
 

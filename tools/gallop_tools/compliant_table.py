@@ -4,7 +4,7 @@
 
 One row per floor x body (heave-only, heave + pitch) x drive.amplitude_scale: the
 vertical class, the duty cycle per foot (contact fraction, the thesis' Eq. 9,
-t_contact / T, in %), the mean force while in contact (contact_force_mean /
+t_contact / T, in %), the mean force while in contact (contact_force_mean_n /
 contact_fraction), the time-mean force and the peak force, front / rear (foot 0 at
 x = 8.0 mm is the thesis' front foot x_F, foot 1 at 23.1 mm the rear x_R), and the
 thesis' FEA (Table 3) and measured (Table 4) duty cycles and FEA forces for that floor.
@@ -44,8 +44,8 @@ def main(argv):
     except rd.InputError as e:
         rd.fail(PROG, str(e))
     need = ["floor.material", "model.pitch", "drive.amplitude_scale", "class", "contact_fraction_0",
-            "contact_fraction_1", "contact_force_mean_0", "contact_force_mean_1", "contact_force_peak_0",
-            "contact_force_peak_1"]
+            "contact_fraction_1", "contact_force_mean_n_0", "contact_force_mean_n_1", "contact_force_peak_n_0",
+            "contact_force_peak_n_1"]
     if not rows or any(k not in rows[0] for k in need):
         rd.fail(PROG, f"{a.csv}: not a floors CSV (needs columns {', '.join(need)})")
     out = []
@@ -62,8 +62,8 @@ def main(argv):
             out.append(f"| {fl} | {body} | {amp} | failed | | | | | | | |")
             continue
         cf = [num(r, f"contact_fraction_{i}") for i in (0, 1)]
-        fm = [num(r, f"contact_force_mean_{i}") for i in (0, 1)]
-        fp = [num(r, f"contact_force_peak_{i}") for i in (0, 1)]
+        fm = [num(r, f"contact_force_mean_n_{i}") for i in (0, 1)]
+        fp = [num(r, f"contact_force_peak_n_{i}") for i in (0, 1)]
         fc = [fm[i] / cf[i] if cf[i] > 0 else float("nan") for i in (0, 1)]
         fea = FEA.get(fl)
         meas = MEASURED.get(fl)

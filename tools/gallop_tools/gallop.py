@@ -93,11 +93,11 @@ def unit_of(key):
 # Units of the sweep CSV's result columns (as `gallop columns --json` prints them, "1":
 # dimensionless), the fallback of column_unit() when no binary can be run.
 COLUMN_UNITS = {
-    "period": "impacts", "cycles": "drive periods", "lyapunov": "1/section point", "floquet_modulus": "1",
+    "period": "impacts", "cycles": "drive periods", "lyapunov": "1/section point", "floquet_modulus_max": "1",
     "max_height_m": "m", "gamma_0": "1", "gamma_1": "1", "contact_fraction_0": "1", "contact_fraction_1": "1",
-    "contact_force_mean_0": "N", "contact_force_mean_1": "N", "contact_force_peak_0": "N",
-    "contact_force_peak_1": "N", "max_pitch_rad": "rad", "max_pitch_run_rad": "rad",
-    "mean_indentation_0": "m", "mean_indentation_1": "m", "speed_m_s": "m/s", "speed_stderr_m_s": "m/s",
+    "contact_force_mean_n_0": "N", "contact_force_mean_n_1": "N", "contact_force_peak_n_0": "N",
+    "contact_force_peak_n_1": "N", "max_pitch_rad": "rad", "max_pitch_run_rad": "rad",
+    "mean_indentation_m_0": "m", "mean_indentation_m_1": "m", "speed_m_s": "m/s", "speed_stderr_m_s": "m/s",
     "slip_fraction_0": "1", "slip_fraction_1": "1", "periodic_fraction": "1", "top_fraction": "1",
     "chaotic_fraction": "1", "speed_min_m_s": "m/s", "speed_mean_m_s": "m/s", "speed_max_m_s": "m/s",
     "rigid_sink_ratio": "1", "tolerance_speed_min_m_s": "m/s", "tolerance_speed_max_m_s": "m/s",

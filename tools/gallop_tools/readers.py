@@ -2,7 +2,8 @@
 Debian's python3-pandas, which tools/setup.sh installs) where it is installed, else the
 standard library's csv, with the same rows and the same errors. Every gallop CSV is `#`
 provenance lines, then a header line, then rows; columns are read by name, so older
-formats (fewer columns) read as well.
+formats (fewer columns) read as well, and a sweep CSV of format 7 or older gets format
+8's names for its renamed columns (FORMAT_7_RENAMES, the one table of them).
 
     read_sweep    `gallop sweep` / `gallop merge`: index,<axis keys...>,class,...
     read_orbit    `gallop orbit --out`: value,class,period,cycles,phase,velocity,foot
@@ -24,6 +25,40 @@ except ImportError:  # the standard library's csv reads the same rows
     pd = None
 
 RESULT_COLUMNS_START = "class"  # a sweep's axis keys sit between index and class
+
+# Sweep CSV columns renamed in format 8 to their `simulate --json` keys: old name ->
+# (new name, per foot). A per-foot column's fields carry _0, _1 after the name
+# (contact_force_mean_0 -> contact_force_mean_n_0). The readers give a sweep CSV of
+# format 7 or older (first line `# gallop sweep format=N`, N < 8) the new names, so
+# every tool reads one set of names; kept for a release while results/ is regenerated.
+FORMAT_7_RENAMES = {
+    "floquet_modulus": ("floquet_modulus_max", False),
+    "contact_force_mean": ("contact_force_mean_n", True),
+    "contact_force_peak": ("contact_force_peak_n", True),
+    "mean_indentation": ("mean_indentation_m", True),
+    "window_transient": ("window_transient_points", False),
+    "window_kept": ("window_kept_points", False),
+    "outside_validity": ("rigid_outside", False),
+}
+RENAMED_IN_FORMAT = 8
+
+
+def renamed_field(name):
+    """A format-7 (or older) sweep CSV field's name in format 8 (itself when not renamed)."""
+    if name in FORMAT_7_RENAMES and not FORMAT_7_RENAMES[name][1]:
+        return FORMAT_7_RENAMES[name][0]
+    stem, sep, foot = name.rpartition("_")
+    if sep and foot.isdigit() and FORMAT_7_RENAMES.get(stem, ("", False))[1]:
+        return f"{FORMAT_7_RENAMES[stem][0]}_{foot}"
+    return name
+
+
+def _old_sweep_format(comments):
+    """True for a sweep CSV written before the format-8 names (see FORMAT_7_RENAMES)."""
+    if not comments or not comments[0].startswith("# gallop sweep "):
+        return False
+    fmt = parse_first_line(comments[0]).get("format", "")
+    return fmt.isdigit() and int(fmt) < RENAMED_IN_FORMAT
 
 
 class InputError(Exception):
@@ -74,10 +109,22 @@ def split_lines(path):
     return comments, [line for _, line in data], [n for n, _ in data]
 
 
-def _rows(path, body, numbers):
+def _rows(path, body, numbers, comments=()):
     """The header of data lines `body` and the rows after it as dicts of strings; a row of
     another width names its line of the file. Rows come from pandas when it is installed
-    (not for a file with '#' inside a data line, where `comment="#"` would cut the row)."""
+    (not for a file with '#' inside a data line, where `comment="#"` would cut the row).
+    An older sweep CSV's renamed columns (FORMAT_7_RENAMES) come under their new names."""
+    header, rows = _raw_rows(path, body, numbers)
+    if not _old_sweep_format(comments):
+        return header, rows
+    new = [renamed_field(h) for h in header]
+    if new == header:
+        return header, rows
+    return new, [dict(zip(new, r.values())) for r in rows]
+
+
+def _raw_rows(path, body, numbers):
+    """_rows without the renames: the file's own header and rows."""
     reader = csv.reader(body)
     header = next(reader)
     widths = [(n, len(fields)) for n, fields in zip(numbers[1:], reader)]
@@ -106,10 +153,12 @@ def _table(path, need=()):
     if not body:
         raise InputError(f"{path}: empty (no header line)")
     header = next(csv.reader(body[:1]))
+    if _old_sweep_format(comments):
+        header = [renamed_field(h) for h in header]
     missing = [c for c in need if c not in header]
     if missing:
         raise InputError(f"{path}: header lacks column(s) {','.join(missing)} (expected {','.join(need)})")
-    return (parse_provenance(comments),) + _rows(path, body, numbers) + (numbers[1:],)
+    return (parse_provenance(comments),) + _rows(path, body, numbers, comments) + (numbers[1:],)
 
 
 def read_sweep(path):
@@ -124,7 +173,7 @@ def read_sweep(path):
     header = next(csv.reader(body[:1]))
     if not header or header[0] != "index" or RESULT_COLUMNS_START not in header:
         raise InputError(f"{path}: header must start with 'index' and contain 'class' (not a gallop sweep CSV)")
-    return meta, header[1:header.index(RESULT_COLUMNS_START)], _rows(path, body, numbers)[1]
+    return meta, header[1:header.index(RESULT_COLUMNS_START)], _rows(path, body, numbers, comments)[1]
 
 
 def read_orbit(path):

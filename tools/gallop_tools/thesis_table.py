@@ -198,7 +198,7 @@ Notes on the rows:
 - Duty cycles: the thesis measured them with copper contact plates; gallop's are the
   shares of the kept window each foot indents the floor (compliant) or sticks (rigid).
 - Forces: the FEA's (Table 3) force while a foot is in contact; gallop's is
-  contact_force_mean / contact_fraction, compliant only (rigid impacts are impulses).
+  contact_force_mean_n / contact_fraction, compliant only (rigid impacts are impulses).
 - Forward speeds: one release (13.75 um, phase 0), heave-only, each floor's Table 4 mu;
   compliant: 20000 contacts of transient and 20000 kept; rigid: 2000 and 4000 impacts
   (its flights last ~1000 drive periods: 169 s simulated). The error is the batch-means
