@@ -36,14 +36,14 @@ TEST_CASE("analytic nominal crawler: drive at f1, feet in antiphase, Gamma ~ 1e4
   CHECK(r.plant.gravity == standard_gravity);
   for (const auto& m : r.modes) CHECK(m.kind == ModeKind::bending);
   REQUIRE(r.plant.feet.size() == 2);
-  const auto& front = r.plant.feet[0];
-  const auto& rear = r.plant.feet[1];
-  CHECK(front.x_m == 8.0e-3);
-  CHECK(front.amplitude_m == Approx(2.71e-6).epsilon(0.005));
-  CHECK(rear.amplitude_m == Approx(2.44e-6).epsilon(0.005));
-  CHECK(phase_gap(front.phase_rad, rear.phase_rad) == Approx(M_PI).margin(1e-3));
+  const auto& trailing = r.plant.feet[0];
+  const auto& leading = r.plant.feet[1];
+  CHECK(trailing.x_m == 8.0e-3);
+  CHECK(trailing.amplitude_m == Approx(2.71e-6).epsilon(0.005));
+  CHECK(leading.amplitude_m == Approx(2.44e-6).epsilon(0.005));
+  CHECK(phase_gap(trailing.phase_rad, leading.phase_rad) == Approx(M_PI).margin(1e-3));
   // At resonance the response lags the drive by a quarter period (+/- pi/2).
-  CHECK(std::abs(std::cos(front.phase_rad)) < 1e-3);
+  CHECK(std::abs(std::cos(trailing.phase_rad)) < 1e-3);
   const double w2 = r.plant.omega_rad_s * r.plant.omega_rad_s;
   for (const auto& f : r.plant.feet) {
     CHECK(f.gamma == Approx(f.amplitude_m * w2 / standard_gravity).epsilon(1e-14));

@@ -198,7 +198,7 @@ TEST_CASE("static indentation of the crawler on its two feet matches Hertz under
     CHECK(eng.contact_force(s, 1) == Approx(F1).epsilon(1e-6));
     CHECK(eng.system().gap(s, 0) == Approx(-d0).epsilon(1e-6));
     CHECK(eng.system().gap(s, 1) == Approx(-d1).epsilon(1e-6));
-    if (pitch) CHECK(F0 > 1.4 * F1);  // the front foot sits nearer the centre of mass
+    if (pitch) CHECK(F0 > 1.4 * F1);  // the trailing foot sits nearer the centre of mass
   }
 }
 
@@ -254,7 +254,7 @@ TEST_CASE("simulate() on a compliant floor reports the floor: mean indentation a
 TEST_CASE("rigid limit on the crawler: one impact's release and rebound converge to Newton's as K^(-2/5)", "[compliant]") {
   // The nominal crawler (Gamma ~ 1e4) in flight, foot 0 closing on the floor at
   // mid-stroke (omega t + psi_0 = 5 pi / 4, foot moving down at 0.71 A_0 omega) with the
-  // body at -0.1 m/s; the rear foot is far off. The rigid engine's Newton impact against
+  // body at -0.1 m/s; foot 1 is far off. The rigid engine's Newton impact against
   // the compliant contact of growing stiffness: the onset IS the rigid impact (the same
   // closed-form flight), and the release time, the body's velocities after it
   // (gravity's share over the contact removed) and the foot's rebound rate converge to

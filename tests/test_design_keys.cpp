@@ -257,7 +257,7 @@ TEST_CASE("validate: a constraint between two keys names the one that was change
   CHECK(culprit_of([] {
           Design d;
           d.pzt.length = 0.005;
-          d.stator.length = 0.02;  // the rear foot (23.1 mm) is now off the stator
+          d.stator.length = 0.02;  // the leading foot (23.1 mm) is now off the stator
           validate(d);
         }) == "stator.length");
   CHECK(culprit_of([] {

@@ -790,7 +790,7 @@ TEST_CASE("max pitch inside a stuck interval: theta' reversing on one stuck foot
   const Design d = design_of({{"model.pitch", "true"}, {"contact.restitution", "0.5"}, {"drive.voltage", "0"}});
   const BeamResponse beam = analyze(d);
   const ContactSystem sys = contact_system(d, beam);
-  const int i = 1;  // the rear foot; theta'' has the sign of its lever
+  const int i = 1;  // the leading foot; theta'' has the sign of its lever
   const double w = sys.lever[i] > 0 ? -1.0 : 1.0, theta0 = w * 1e-6;  // rad/s, rad: turning away
   State st;
   st.contact[static_cast<std::size_t>(i)] = FootContact::stuck;

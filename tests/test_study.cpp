@@ -233,14 +233,14 @@ TEST_CASE("sweep study: every shipped study parses and every grid point validate
   CHECK(n >= 1);
 }
 
-TEST_CASE("sweep study: front x rear foot axes over list elements", "[sweep][study]") {
+TEST_CASE("sweep study: trailing x leading foot axes over list elements", "[sweep][study]") {
   const Study s = parse_study(R"(
 axes = [ {key = "feet.positions[0]", from = 0.005, to = 0.009, steps = 3},
          {key = "feet.positions[1]", values = [0.021, 0.023]} ]
 )",
                               "feet.toml");
   REQUIRE(s.points == 6);
-  Design d = point_design(s, 5);  // last point: front 0.009, rear 0.023
+  Design d = point_design(s, 5);  // last point: trailing foot 0.009, leading 0.023
   CHECK(d.feet.positions.size() == 2);
   CHECK(d.feet.positions[0] == 0.009);
   CHECK(d.feet.positions[1] == 0.023);
@@ -302,7 +302,7 @@ TEST_CASE("sweep study: the first bad point is the one a point-by-point check fi
       // a lone axis bad at value 3, ahead of a joint one (stride 2)
       "axes = [ {key = \"drive.voltage\", values = [1, 2, 3, 2e4, 5]},\n"
       "         {key = \"stator.length\", values = [0.028, 0.03]} ]\n",
-      // joint: the rear foot is off a short stator only
+      // joint: the leading foot is off a short stator only
       "axes = [ {key = \"damping.zeta\", values = [0.01, 0.02]},\n"
       "         {key = \"stator.length\", values = [0.028, 0.021, 0.03]},\n"
       "         {key = \"feet.positions[1]\", values = [0.02, 0.022]} ]\n",
@@ -369,7 +369,7 @@ TEST_CASE("sweep study: spaces around an axis key are dropped, as --set drops th
 }
 
 TEST_CASE("sweep study: a release that buries a foot is refused up front, not left to failed rows", "[sweep][study][input]") {
-  // init.height = 0 at init.phase 0: the rear foot's vibration points down at any voltage.
+  // init.height = 0 at init.phase 0: foot 1's vibration points down at any voltage.
   const Failure f = failure_of(
       "axes = [ {key = \"drive.voltage\", values = [1, 2]},\n"
       "         {key = \"init.height\", values = [1e-5, 0]} ]\n");

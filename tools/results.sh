@@ -38,8 +38,8 @@
 #   quickstart        drive voltage x restitution over the device as measured (the README's default study)
 #   thesis_model      drive voltage x restitution over the thesis' Paper I model
 #   quickstart_pitch  the same map with a heave + pitch body
-#   feet_nominal      front x rear foot position at 30 V
-#   feet_low_drive    front x rear foot position at 10 mV
+#   feet_nominal      trailing x leading foot position at 30 V
+#   feet_low_drive    trailing x leading foot position at 10 mV
 #   stator_length     stator length x drive voltage, feet fixed on the mode shape
 #   table_limit       the bouncing ball over Gamma x e, closed-form windows drawn
 #   thesis_calibrated drive voltage x restitution at the thesis' LDV-calibrated amplitude
@@ -121,8 +121,8 @@ title() {
     quickstart) echo "drive voltage x restitution, the device as measured: compliant Delrin, LDV amplitude (studies/quickstart.toml)" ;;
     thesis_model) echo "drive voltage x restitution, Paper I model (rigid, uncalibrated), heave only (studies/thesis_model.toml)" ;;
     quickstart_pitch) echo "drive voltage x restitution, nominal crawler, heave + pitch (studies/quickstart_pitch.toml)" ;;
-    feet_nominal) echo "front x rear foot position at 30 V, e = 0.6, heave only (studies/feet_nominal.toml)" ;;
-    feet_low_drive) echo "front x rear foot position at 10 mV, e = 0.6, heave only (studies/feet_low_drive.toml)" ;;
+    feet_nominal) echo "trailing x leading foot position at 30 V, e = 0.6, heave only (studies/feet_nominal.toml)" ;;
+    feet_low_drive) echo "trailing x leading foot position at 10 mV, e = 0.6, heave only (studies/feet_low_drive.toml)" ;;
     stator_length) echo "stator length x drive voltage, feet on the mode shape, e = 0.6 (studies/stator_length.toml)" ;;
     table_limit) echo "table limit (bouncing ball) with the closed-form windows of model.md s.4 (studies/table_limit.toml)" ;;
     thesis_calibrated) echo "drive voltage x restitution at the LDV-calibrated amplitude, heave only (studies/thesis_calibrated.toml)" ;;
@@ -231,7 +231,7 @@ friction() {
   local timings="$out/timings.txt"
   mkdir -p "$out"
   : >"$timings"
-  # speed_feet: front x rear foot position, calibrated amplitude, 30 V, e = 0.6, Delrin;
+  # speed_feet: trailing x leading foot position, calibrated amplitude, 30 V, e = 0.6, Delrin;
   # speed_voltage_mu: drive voltage x friction coefficient, calibrated amplitude, e = 0.6;
   # speed_voltage_mu_pitch: the same with heave + pitch (the friction moment coupled in).
   for s in speed_feet speed_voltage_mu speed_voltage_mu_pitch; do

@@ -381,7 +381,7 @@ std::vector<std::pair<std::string, std::string>> non_default_keys(const Design& 
 namespace {
 
 // An element of a list key, `feet.positions[1]`: lets a study sweep one foot at a time
-// (front x rear). The list must already have that element (set the whole list first).
+// (trailing x leading). The list must already have that element (set the whole list first).
 struct ListElement {
   std::vector<double>* (*list)(Design&);
   std::string name;  // the list key

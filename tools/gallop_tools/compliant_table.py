@@ -5,8 +5,9 @@
 One row per floor x body (heave-only, heave + pitch) x drive.amplitude_scale: the
 vertical class, the duty cycle per foot (contact fraction, the thesis' Eq. 9,
 t_contact / T, in %), the mean force while in contact (contact_force_mean_n /
-contact_fraction), the time-mean force and the peak force, front / rear (foot 0 at
-x = 8.0 mm is the thesis' front foot x_F, foot 1 at 23.1 mm the rear x_R), and the
+contact_fraction), the time-mean force and the peak force, foot 0 / foot 1 (foot 0 at
+x = 8.0 mm trails at the bending drive, the thesis' x_F; foot 1 at 23.1 mm leads, its
+x_R: docs/model.md, conventions), and the
 thesis' FEA (Table 3) and measured (Table 4) duty cycles and FEA forces for that floor.
 Only the standard library: no matplotlib needed.
 """
@@ -17,8 +18,8 @@ from . import readers as rd
 
 PROG = "tools/plot compliant-table"
 
-# Paper II, Table 3 (FEA; duty cycle front/rear %, contact force front/rear N) and
-# Table 4 (measured duty cycle front/rear %), per floor.
+# Paper II, Table 3 (FEA; duty cycle x_F/x_R %, contact force x_F/x_R N) and
+# Table 4 (measured duty cycle x_F/x_R %), per floor: foot 0 / foot 1.
 FEA = {"delrin": ((15, 30), (0.8, 0.5)), "nylon": ((18, 33), (1.2, 0.8)), "plexiglas": ((30, 60), (2.7, 1.1))}
 MEASURED = {"delrin": (32, 51), "nylon": (32, 51), "plexiglas": (32, 51)}
 NOMINAL_FOOT_AMPLITUDE_UM = (2.71, 2.44)  # model.md s.2, amplitude_scale = 1
@@ -49,8 +50,9 @@ def main(argv):
     if not rows or any(k not in rows[0] for k in need):
         rd.fail(PROG, f"{a.csv}: not a floors CSV (needs columns {', '.join(need)})")
     out = []
-    out.append("| floor | body | amplitude scale (foot 0 / 1, um) | class | duty cycle front / rear % "
-               "| mean force in contact front / rear N | time-mean force front / rear N | peak force front / rear N "
+    out.append("| floor | body | amplitude scale (foot 0 / 1, um) | class "
+               "| duty cycle foot 0 / foot 1 (trailing / leading) % | mean force in contact foot 0 / 1 N "
+               "| time-mean force foot 0 / 1 N | peak force foot 0 / 1 N "
                "| thesis FEA duty % (Table 3) | thesis FEA force N | thesis measured duty % (Table 4) |")
     out.append("|" + "---|" * 11)
     for r in rows:

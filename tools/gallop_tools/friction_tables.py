@@ -99,7 +99,7 @@ def main(argv):
         for amplitude, what in (("calibrated", "at the thesis' LDV-calibrated amplitude (feet 0.45 um, Gamma ~1700)"),
                                 ("model", "at the model's own amplitude (feet 2.6 um, Gamma ~1e4)")):
             f.write(f"\nSpeed {what}, m/s, at e = 0.3 / 0.6 / 0.9 (standard errors in thesis_tables.csv); "
-                    "duty cycle = each foot's share of time in contact (front / rear), at e = 0.6:\n\n")
+                    "duty cycle = each foot's share of time in contact (foot 0 / foot 1, trailing / leading), at e = 0.6:\n\n")
             f.write("| floor (mu) | thesis FEA (Table 3) | thesis measured (Table 4) | gallop rigid | gallop compliant "
                     "(Hertz) | gallop rigid, heave + pitch | duty: thesis FEA | duty: measured | duty: gallop rigid | "
                     "duty: gallop compliant | duty: gallop rigid + pitch |\n"

@@ -106,8 +106,8 @@ def forward_table(data):
 
 
 def duty_table(data):
-    out = ["", "Duty cycle (contact fraction, front / rear %) and slip fraction (share of contact time sliding, "
-            "front / rear %), mean over the releases; thesis: duty 32 / 51 % measured on every floor "
+    out = ["", "Duty cycle (contact fraction, foot 0 / foot 1 = trailing / leading, %) and slip fraction (share of "
+            "contact time sliding, foot 0 / 1 %), mean over the releases; thesis: duty 32 / 51 % measured on every floor "
             "(FEA 15 / 30, 18 / 33, 30 / 60):", "",
             "| floor | e | " + " | ".join(f"{t}: duty; slip" for _, t in BODIES) + " |", "|" + "---|" * 5]
     for floor, name, *_ in FLOORS:
@@ -156,8 +156,8 @@ def reverse_table(reverse):
     out = ["", "Reverse drive (FE frame, drive.mode = 3, zeta 0.000466; the feet never leave the floor): the mean speed "
             "over [T/2, T] and [T, 2T], T = 64000 periods; thesis: -0.0007 m/s FEA (Delrin), about -0.001 measured "
             "(graphite, no preset here):", "",
-            "| floor | body | e | frequency (kHz) | speed over [T/2, T] (m/s) | speed over [T, 2T] (m/s) | slip front / "
-            "rear % | class |", "|" + "---|" * 8]
+            "| floor | body | e | frequency (kHz) | speed over [T/2, T] (m/s) | speed over [T, 2T] (m/s) | slip foot 0 / "
+            "1 % | class |", "|" + "---|" * 8]
     for r in reverse:
         out.append(f"| {r['floor']} | {dict(BODIES)[r['body']]} | {float(r['restitution']):g} | "
                    f"{num(r, 'frequency_hz') / 1e3:.2f} | {num(r, 'speed_first'):+.5f} | {num(r, 'speed_second'):+.5f} | "

@@ -65,10 +65,10 @@ def fast_rows(exe):
     nominal = run_json_or_exit(exe, ["calibrate", "--target", "feet.amplitude=0.45e-6"], PROG)
     feet = [f["amplitude_m"] * 1e6 for f in nominal["feet"]]
     um = lambda v: f"{v:.2f}"  # noqa: E731
-    rows.append(("feet amplitude at 30 V, front / rear, calibrated (the calibration's target)", "um", "0.3-0.6", "-",
+    rows.append(("feet amplitude at 30 V, foot 0 / 1 (trailing / leading), calibrated (the calibration's target)", "um", "0.3-0.6", "-",
                  f"{um(feet[0])} / {um(feet[1])}", "(same)", "-", "target"))
     scale = float(CALIBRATED)
-    rows.append(("feet amplitude at 30 V, front / rear, uncalibrated model", "um", "0.3-0.6", "-",
+    rows.append(("feet amplitude at 30 V, foot 0 / 1 (trailing / leading), uncalibrated model", "um", "0.3-0.6", "-",
                  f"{um(feet[0] / scale)} / {um(feet[1] / scale)}", "(same)", "-",
                  f"{feet[0] / scale / 0.45:.1f} / {feet[1] / scale / 0.45:.1f}"))
     end, centre = nominal["end_amplitude_m"] * 1e6, nominal["centre_amplitude_m"] * 1e6
@@ -124,13 +124,13 @@ def slow_rows(exe, threads):
     pct = lambda j: " / ".join(f"{100 * c:.0f}" for c in j["contact_fraction"])  # noqa: E731
     rows = []
     c, r = got[("copper", "compliant")], got[("copper", "rigid")]
-    rows.append(("contact duty cycle on copper, front / rear (e = 0.6)", "%", "32 / 51", "-", pct(c), pct(r), "-",
+    rows.append(("contact duty cycle on copper, foot 0 / 1 (trailing / leading) (e = 0.6)", "%", "32 / 51", "-", pct(c), pct(r), "-",
                  " / ".join(f"{100 * x / m:.2f}" for x, m in zip(c["contact_fraction"], (32, 51)))))
     for floor, name, mu, measured, fea, forces in FLOORS:
         j = got[(floor, "compliant")]
         held = [f / c if c > 0 else float("nan") for f, c in zip(j["contact_force_mean_n"], j["contact_fraction"])]
         peak = " / ".join(f"{v:.3f}" for v in j["contact_force_peak_n"])
-        rows.append((f"force while in contact on {name}, front / rear (gallop: mean; peak)", "N", "-",
+        rows.append((f"force while in contact on {name}, foot 0 / 1 (gallop: mean; peak)", "N", "-",
                      f"{forces[0]} / {forces[1]}", " / ".join(f"{v:.3f}" for v in held) + f"; peak {peak}", "-", "-",
                      "(FEA, mean) " + " / ".join(
                          f"{v / float(m):.2f}" for v, m in zip(held, forces))))
