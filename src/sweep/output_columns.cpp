@@ -26,17 +26,17 @@ constexpr OutputColumn point_table[] = {
      "(the point threw; its other fields empty)",
      [](const PointResult& r, int) { return V(std::string(to_string(r.run.classification.motion))); }},
     {"period", "impacts", false, "period", InJson::yes,
-     "P: impacts (and chatter-to-stick events) in the repeating pattern; 0 unless periodic",
+     "P, a count (not seconds): impacts (and chatter-to-stick events) in the repeating pattern; 0 unless periodic",
      [](const PointResult& r, int) { return V(std::int64_t{periodic(r) ? r.run.classification.period : 0}); }},
     {"cycles", "drive periods", false, "cycles", InJson::yes,
-     "K: drive periods the repeating pattern spans; 0 unless periodic",
+     "K, a count (not seconds): drive periods the repeating pattern spans; 0 unless periodic",
      [](const PointResult& r, int) { return V(periodic(r) ? r.run.classification.cycles : std::int64_t{0}); }},
     // -inf: superstable (a heave-only sticking phase); out_of_model: the small-angle
     // equations' exponent, kept as computed.
     {"lyapunov", "1/section point", false, "lyapunov", InJson::stability,
      "largest Lyapunov exponent of the impact map per section point (-inf: superstable; empty: not computed)",
      [](const PointResult& r, int) { return r.run.lyapunov.computed ? V(r.run.lyapunov.per_point) : V(); }},
-    {"floquet_modulus", "1", false, "floquet_modulus_max", InJson::stability,
+    {"floquet_modulus_max", "1", false, "floquet_modulus_max", InJson::stability,
      "largest Floquet multiplier modulus of a periodic orbit, or of a permanent contact's one-period orbit (below 1: "
      "stable; empty otherwise or not computed)",
      [](const PointResult& r, int) {
@@ -53,10 +53,10 @@ constexpr OutputColumn point_table[] = {
      [](const PointResult& r, int foot) { return foot < r.feet ? V(r.gamma[static_cast<std::size_t>(foot)]) : V(); }},
     {"impacts", "count", false, "impacts", InJson::yes, "Newton impacts of the whole run (chatter tails not counted)",
      [](const PointResult& r, int) { return V(r.run.impacts); }},
-    {"contact_force_mean", "N", true, "contact_force_mean_n", InJson::yes,
+    {"contact_force_mean_n", "N", true, "contact_force_mean_n", InJson::yes,
      "the foot's mean contact force over the kept window (total impulse / window)",
      [](const PointResult& r, int foot) { return foot_of(r.run.contact_force_mean_n, r, foot); }},
-    {"contact_force_peak", "N", true, "contact_force_peak_n", InJson::yes,
+    {"contact_force_peak_n", "N", true, "contact_force_peak_n", InJson::yes,
      "the foot's peak contact force in the kept window (rigid: of the sticking force; impacts are impulses)",
      [](const PointResult& r, int foot) { return foot_of(r.run.contact_force_peak_n, r, foot); }},
     {"max_pitch_rad", "rad", false, "max_pitch_rad", InJson::yes, "largest |theta| in the kept window (0 heave-only)",
@@ -71,7 +71,7 @@ constexpr OutputColumn point_table[] = {
      "unsettled: the bound that ended the run (max_events, max_periods, step_limit), few_points, contracting, slow or "
      "superstable; empty otherwise",
      [](const PointResult& r, int) { return V(unsettled_reason(r.run)); }},
-    {"mean_indentation", "m", true, "mean_indentation_m", InJson::omit_if_none,
+    {"mean_indentation_m", "m", true, "mean_indentation_m", InJson::omit_if_none,
      "compliant contact: the foot's indentation of the floor averaged over the kept window (empty when rigid)",
      [](const PointResult& r, int foot) { return foot_of(r.run.mean_indentation_m, r, foot); }},
     {"speed_m_s", "m/s", false, "speed_m_s", InJson::yes,
@@ -109,7 +109,7 @@ constexpr OutputColumn point_table[] = {
      "count; 0 otherwise)",
      [](const PointResult& r, int) { return V(std::int64_t{periodic(r) ? r.run.classification.resolved_impacts : 0}); }},
     // The window used (docs/windows.md).
-    {"window_transient", "count", false, "window_transient_points", InJson::yes,
+    {"window_transient_points", "count", false, "window_transient_points", InJson::yes,
      "section points discarded as the transient",
      [](const PointResult& r, int) { return V(r.run.window.transient_points); }},
     {"window_transient_periods", "periods", false, "window_transient_periods", InJson::yes,
@@ -118,7 +118,7 @@ constexpr OutputColumn point_table[] = {
      "what ended the transient: fixed (--transient/--impacts), mser5, periodic, max_transient, run_ended or contact "
      "(the feet stayed on the floor a checkpoint interval: permanent contact)",
      [](const PointResult& r, int) { return V(std::string(to_string(r.run.window.transient_rule))); }},
-    {"window_kept", "count", false, "window_kept_points", InJson::yes, "section points kept and classified",
+    {"window_kept_points", "count", false, "window_kept_points", InJson::yes, "section points kept and classified",
      [](const PointResult& r, int) { return V(r.run.window.kept_points); }},
     {"window_kept_periods", "periods", false, "window_kept_periods", InJson::yes,
      "drive periods the kept window spanned (fractional)", [](const PointResult& r, int) { return V(r.run.window.kept_periods); }},
@@ -130,7 +130,7 @@ constexpr OutputColumn point_table[] = {
      "the feet's static Hertz sink on this floor (lever-rule share of the weight) over their vibration amplitude, the "
      "largest over the feet; above 0.5 the rigid floor is not the device (simulate --json: validity)",
      [](const PointResult& r, int) { return V(r.validity.rigid_sink_ratio); }},
-    {"outside_validity", "bool", false, "", InJson::no,
+    {"rigid_outside", "bool", false, "", InJson::no,
      "the point ran the rigid floor where rigid_sink_ratio is above 0.5 (contact.model=compliant applies there)",
      [](const PointResult& r, int) { return V(r.validity.rigid_outside()); }},
 };
@@ -144,9 +144,9 @@ constexpr OutputColumn basin_table[] = {
      [](const PointResult& r, int) { return V(r.basins.top_fraction); }},
     {"top_class", "text", false, "", InJson::no, "[basins]: the commonest attractor's class",
      [](const PointResult& r, int) { return V(std::string(to_string(r.basins.top_class))); }},
-    {"top_period", "impacts", false, "", InJson::no, "[basins]: the commonest attractor's P",
+    {"top_period", "impacts", false, "", InJson::no, "[basins]: the commonest attractor's P (impacts, a count)",
      [](const PointResult& r, int) { return V(std::int64_t{r.basins.top_period}); }},
-    {"top_cycles", "drive periods", false, "", InJson::no, "[basins]: the commonest attractor's K",
+    {"top_cycles", "drive periods", false, "", InJson::no, "[basins]: the commonest attractor's K (drive periods, a count)",
      [](const PointResult& r, int) { return V(r.basins.top_cycles); }},
     {"chaotic_fraction", "1", false, "", InJson::no, "[basins]: share of release states that end chaotic",
      [](const PointResult& r, int) { return V(r.basins.chaotic_fraction); }},
