@@ -112,7 +112,7 @@ def check_quickstart(c, root):
         c.failures.append("README.md: says no quickstart point is periodic; results/quickstart.csv has some")
     c.quoted("README.md", "no point is periodic: {} % chaotic, {} % quasiperiodic, and {} % never leave the floor",
              f"{100 * np.mean(cls == 'chaotic'):.0f}", f"{100 * np.mean(cls == 'quasiperiodic'):.0f}",
-             f"{100 * np.mean(cls == 'resting'):.0f}")
+             f"{100 * np.mean(np.isin(cls, ['resting', 'permanent_contact'])):.0f}")
     # The census at the device (results/device/commands.sh): one chaotic attractor per floor.
     speeds = []
     for floor in ("delrin", "nylon", "plexiglas"):

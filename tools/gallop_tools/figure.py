@@ -42,11 +42,12 @@ NAMES = {
 # classes are greens, oranges, reds, pink, sand and black; P/K values blues, yellows and
 # slates. A colour means one thing in every panel of every figure. (The basin maps'
 # attractor palette is their own: there a colour names one attractor.)
-CLASS_ORDER = ["periodic", "periodic, sticks", "resting", "quasiperiodic", "chaotic", "aperiodic", "unsettled",
+CLASS_ORDER = ["periodic", "periodic, sticks", "permanent_contact", "resting", "quasiperiodic", "chaotic", "aperiodic", "unsettled",
                "out_of_model", "failed"]
 CLASS_COLOURS = {
     "periodic": "#009E73",       # bluish green: pure flight and impacts
     "periodic, sticks": "#7FD4B0",  # light green: a foot sticks on the orbit (the body rides the floor)
+    "permanent_contact": "#56B870",  # mid green: the feet never leave a compliant floor, riding the drive
     "resting": "#D8C8A0",        # sand
     "quasiperiodic": "#E69F00",  # orange
     "chaotic": "#D55E00",        # vermillion

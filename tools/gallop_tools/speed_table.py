@@ -25,6 +25,7 @@ FLOORS = [("delrin", "Delrin", 0.25, "0.08", "0.048"), ("nylon", "Nylon", 0.30, 
 BODIES = [("heave_mindlin", "heave, Mindlin"), ("heave_rigid", "heave, rigid tangential"),
           ("pitch_mindlin", "heave + pitch, Mindlin")]
 SHORT = {"chaotic": "chaotic", "quasiperiodic": "quasiperiodic", "aperiodic": "aperiodic", "resting": "resting",
+         "permanent_contact": "permanent_contact",
          "periodic": "periodic", "unsettled": "unsettled", "out_of_model": "out_of_model", "failed": "failed"}
 
 
