@@ -11,6 +11,10 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(GALLOP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GALLOP_TESTS "Build the Catch2 test suite" ON)
+# Unity batches of 8 sources for the layers and the CLI: half the compile CPU of a fresh
+# build (CI), more to recompile after one edit (development). The tests stay one source
+# per object: their helpers repeat names file by file.
+option(GALLOP_UNITY "Compile the library layers and the CLI in unity batches" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(boost_headers REQUIRED CONFIG)
@@ -41,6 +45,9 @@ function(gallop_layer layer)
   # Recursive: a layer may keep its parts in subfolders (engine/rigid/, engine/compliant/ ...).
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${layer}/*.cpp)
   add_library(gallop_${layer} STATIC ${sources})
+  if(GALLOP_UNITY)
+    set_target_properties(gallop_${layer} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  endif()
   target_include_directories(gallop_${layer} PUBLIC ${root})
   target_link_libraries(gallop_${layer} PUBLIC ${L_DEPENDS})
 endfunction()
@@ -64,6 +71,9 @@ add_custom_target(gallop_version_stamp
   BYPRODUCTS ${GALLOP_VERSION_CPP}
   COMMENT "gallop version (git describe)" VERBATIM)
 add_executable(gallop ${GALLOP_CLI_SOURCES} ${GALLOP_VERSION_CPP})
+if(GALLOP_UNITY)
+  set_target_properties(gallop PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+endif()
 add_dependencies(gallop gallop_version_stamp)
 target_include_directories(gallop PRIVATE ${CMAKE_SOURCE_DIR}/src/cli)
 target_compile_definitions(gallop PRIVATE GALLOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

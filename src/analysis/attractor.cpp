@@ -8,7 +8,6 @@
 namespace gallop {
 namespace {
 
-constexpr double two_pi = 2 * std::numbers::pi;
 
 bool periodic_match(const AttractorSignature& a, const AttractorSignature& b, const AttractorOptions& o) {
   const std::size_t n = a.pattern.size();
@@ -23,7 +22,7 @@ bool periodic_match(const AttractorSignature& a, const AttractorSignature& b, co
       const SectionPoint& p = a.pattern[j];
       const SectionPoint& q = b.pattern[(j + shift) % n];
       ok = p.foot == q.foot && p.kind == q.kind &&
-           std::fabs(std::remainder(p.time.phase - q.time.phase, two_pi)) <= o.phase_tolerance &&
+           std::fabs(std::remainder(p.time.phase - q.time.phase, (2 * std::numbers::pi))) <= o.phase_tolerance &&
            std::fabs(p.velocity - q.velocity) <= vtol;
     }
     if (ok) return true;
@@ -57,7 +56,7 @@ AttractorSignature attractor_signature(const Classification& c, const std::vecto
     std::int64_t n = 0;
     for (const auto& p : section) {
       if (!is_section_point(p.kind)) continue;
-      const int ph = std::clamp(static_cast<int>(p.time.phase / two_pi * o.phase_cells), 0, o.phase_cells - 1);
+      const int ph = std::clamp(static_cast<int>(p.time.phase / (2 * std::numbers::pi) * o.phase_cells), 0, o.phase_cells - 1);
       const double u = std::fabs(p.velocity) / std::max(speed_scale, 1e-300) / o.max_speed;
       const int sp = std::clamp(static_cast<int>(u * o.speed_cells), 0, o.speed_cells - 1);
       s.occupancy[static_cast<std::size_t>((std::max(p.foot, 0) * o.phase_cells + ph) * o.speed_cells + sp)] += 1;
@@ -98,7 +97,7 @@ double attractor_distance(const AttractorSignature& a, const AttractorSignature&
     for (EventKind k : {EventKind::stick, EventKind::liftoff}) {
       const double pa = phase_of(a, k), pb = phase_of(b, k);
       if ((pa < 0) != (pb < 0)) return inf;
-      if (pa >= 0) d += std::fabs(std::remainder(pa - pb, two_pi));
+      if (pa >= 0) d += std::fabs(std::remainder(pa - pb, (2 * std::numbers::pi)));
     }
     return d;
   }
@@ -115,7 +114,7 @@ double attractor_distance(const AttractorSignature& a, const AttractorSignature&
         const SectionPoint& p = a.pattern[j];
         const SectionPoint& q = b.pattern[(j + shift) % n];
         if (p.foot != q.foot || p.kind != q.kind) d = inf;
-        else d = std::max(d, std::fabs(std::remainder(p.time.phase - q.time.phase, two_pi)) +
+        else d = std::max(d, std::fabs(std::remainder(p.time.phase - q.time.phase, (2 * std::numbers::pi))) +
                                  std::fabs(p.velocity - q.velocity) / speed);
       }
       best = std::min(best, d);

@@ -22,11 +22,6 @@ const char* to_string(MotionClass c) {
 
 namespace {
 
-double phase_distance(double a, double b) {
-  double d = std::fabs(a - b);
-  return std::min(d, 2 * std::numbers::pi - d);
-}
-
 // The pattern (the last p section events) named by its sticks and its resolved impacts:
 // walking back cyclically from each stick, the impacts of its foot that approach ever
 // faster going back (each slower than the one before it going forward) are its chatter

@@ -7,7 +7,6 @@
 namespace gallop {
 namespace {
 
-constexpr double two_pi = 2 * std::numbers::pi;
 constexpr int samples_per_period = 32;
 constexpr long max_samples = 200000;  // per stretch
 
@@ -60,7 +59,7 @@ Clearance flight_clearance(const Engine& engine, const TangentModel& model, int 
   const ContactSystem& sys = engine.system();
   State st = section_to_state(model, foot, z);
   const SimTime horizon{st.time.cycle + 1'000'000'000LL, st.time.phase};
-  const double dt = two_pi / (sys.omega * samples_per_period);
+  const double dt = 2 * std::numbers::pi / (sys.omega * samples_per_period);
   const double unit = sys.gravity / (sys.omega * sys.omega);
   int count = 0;
   for (std::int64_t n = 0; n < max_events && count < impacts; ++n) {

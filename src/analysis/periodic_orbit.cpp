@@ -9,7 +9,6 @@
 namespace gallop {
 namespace {
 
-constexpr double two_pi = 2 * std::numbers::pi;
 constexpr int iY = 0, iV = 1, iT = 2, iW = 3;
 
 
@@ -183,7 +182,7 @@ TangentVector rounding_floor(const TangentMatrix& jacobian, const SectionState& 
   const int d = static_cast<int>(jacobian.rows());
   constexpr double eps = std::numeric_limits<double>::epsilon();
   TangentVector in(d);
-  in(0) = two_pi * static_cast<double>(cycles + std::max(events, 1));
+  in(0) = (2 * std::numbers::pi) * static_cast<double>(cycles + std::max(events, 1));
   in(1) = std::fabs(z.velocity);
   if (d == 4) {
     in(2) = std::fabs(z.pitch);
@@ -205,7 +204,7 @@ Residual residual(const TangentModel& model, const SectionState& z, const Return
   Residual out;
   const int d = model.dim();
   out.g.resize(d);
-  out.g(0) = two_pi * static_cast<double>(r.end.cycle - r.start.cycle - cycles) + (r.end.phase - r.start.phase);
+  out.g(0) = (2 * std::numbers::pi) * static_cast<double>(r.end.cycle - r.start.cycle - cycles) + (r.end.phase - r.start.phase);
   out.g(1) = r.z.velocity - z.velocity;
   if (model.pitch()) {
     out.g(2) = r.z.pitch - z.pitch;
@@ -312,7 +311,7 @@ PeriodicOrbit scan_periodic_orbit(const Engine& engine, const TangentModel& mode
   for (int foot = 0; foot < model.feet(); ++foot)
     for (int i = 0; i < phases; ++i) {
       SectionState guess;
-      guess.phase = two_pi * i / phases;
+      guess.phase = (2 * std::numbers::pi) * i / phases;
       guess.velocity = v;
       PeriodicOrbit o = solve_periodic_orbit(engine, model, foot, guess, impacts, cycles, options);
       if (!o.converged) continue;

@@ -29,11 +29,6 @@ double periods_between(const SimTime& a, const SimTime& b) {
   return static_cast<double>(a.cycle - b.cycle) + (a.phase - b.phase) / (2 * std::numbers::pi);
 }
 
-double phase_distance(double a, double b) {
-  const double d = std::fabs(a - b);
-  return std::min(d, 2 * std::numbers::pi - d);
-}
-
 // Each check is O(n): at geometrically spaced counts they cost O(n) in all.
 std::int64_t next_check(std::int64_t n) { return n + std::max<std::int64_t>(1, n / 4); }
 

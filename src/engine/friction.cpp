@@ -1,5 +1,6 @@
 // Coulomb friction and the surge of a heave-only rigid body (friction.hpp, model.md s.7).
 #include "gallop/engine/friction.hpp"
+#include "gallop/engine/foot_mask.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -16,8 +17,6 @@
 namespace gallop {
 namespace {
 
-constexpr double inf = std::numeric_limits<double>::infinity();
-inline bool has(unsigned mask, int i) { return (mask >> i) & 1u; }
 
 struct Context {
   const ContactSystem& sys;

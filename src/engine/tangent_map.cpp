@@ -1,4 +1,5 @@
 #include "gallop/engine/tangent_map.hpp"
+#include "gallop/engine/foot_mask.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +10,6 @@
 namespace gallop {
 namespace {
 
-inline bool has(unsigned mask, int i) { return (mask >> i) & 1u; }
 
 // Indices of the coordinates: Y, Y', theta, theta'.
 constexpr int iY = 0, iV = 1, iT = 2, iW = 3;

@@ -1,4 +1,5 @@
 #include "gallop/sweep/basins.hpp"
+#include "gallop/sweep/counter_random.hpp"
 
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/task_arena.h>
@@ -27,14 +28,9 @@ double* release_field(Design& d, std::string_view key) {
   return nullptr;
 }
 
-// SplitMix64 (Steele, Lea and Flood 2014): the counter-based generator of the random
-// release states, uniform in [0, 1) from (seed, state, axis).
-double uniform(std::uint64_t seed, std::int64_t index, std::size_t axis) {
-  std::uint64_t z = seed + 0x9e3779b97f4a7c15ULL * (static_cast<std::uint64_t>(index) * 8 + axis + 1);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  z ^= z >> 31;
-  return static_cast<double>(z >> 11) * 0x1.0p-53;
+// The random release states, uniform in [0, 1) from (seed, state, axis).
+double release_uniform(std::uint64_t seed, std::int64_t index, std::size_t axis) {
+  return counter_uniform(seed, static_cast<std::uint64_t>(index) * 8 + axis + 1);
 }
 
 }  // namespace
@@ -66,7 +62,7 @@ std::vector<double> release_values(const BasinSpec& spec, std::int64_t index) {
   if (spec.random) {
     for (std::size_t j = 0; j < spec.axes.size(); ++j) {
       const ReleaseAxis& a = spec.axes[j];
-      v[j] = a.from + (a.to - a.from) * uniform(spec.seed, index, j);
+      v[j] = a.from + (a.to - a.from) * release_uniform(spec.seed, index, j);
     }
     return v;
   }

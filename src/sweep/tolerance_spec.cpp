@@ -1,4 +1,5 @@
 #include "gallop/sweep/tolerance_spec.hpp"
+#include "gallop/sweep/counter_random.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -20,14 +21,9 @@ const char* to_string(ToleranceDesigns d) {
 
 namespace {
 
-// SplitMix64 (Steele, Lea and Flood 2014), counter-based: uniform in [0, 1) from
-// (seed, design, key), as the basin census draws its release states.
-double uniform(std::uint64_t seed, std::int64_t design, std::size_t key) {
-  std::uint64_t z = seed + 0x9e3779b97f4a7c15ULL * (static_cast<std::uint64_t>(design) * 64 + key + 1);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  z ^= z >> 31;
-  return static_cast<double>(z >> 11) * 0x1.0p-53;
+// Uniform in [0, 1) from (seed, design, key), as the basin census draws its release states.
+double design_uniform(std::uint64_t seed, std::int64_t design, std::size_t key) {
+  return counter_uniform(seed, static_cast<std::uint64_t>(design) * 64 + key + 1);
 }
 
 bool number_text(const std::string& text, double& v) {
@@ -55,7 +51,7 @@ std::vector<double> tolerance_offsets(const ToleranceSpec& spec, std::int64_t j)
         if (static_cast<std::size_t>(j / 2) == k) u[k] = j % 2 == 0 ? 1.0 : -1.0;
         break;
       case ToleranceDesigns::corners: u[k] = (j >> k) & 1 ? 1.0 : -1.0; break;
-      case ToleranceDesigns::random: u[k] = 2 * uniform(spec.seed, j, k) - 1; break;
+      case ToleranceDesigns::random: u[k] = 2 * design_uniform(spec.seed, j, k) - 1; break;
     }
   }
   return u;

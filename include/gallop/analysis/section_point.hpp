@@ -7,6 +7,10 @@
 //   section points  impacts and chatter-to-stick events: what P counts, what the
 //                   Lyapunov exponent is per, and what the transient and the kept window
 //                   are counted in (a lift-off is not an impact)
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
 #include "gallop/engine/event.hpp"
 
 namespace gallop {
@@ -15,6 +19,12 @@ constexpr bool is_section_event(EventKind k) {
   return k == EventKind::impact || k == EventKind::stick || k == EventKind::liftoff;
 }
 constexpr bool is_section_point(EventKind k) { return k == EventKind::impact || k == EventKind::stick; }
+
+// The distance of two drive phases (rad, in [0, 2 pi)) on the circle.
+inline double phase_distance(double a, double b) {
+  const double d = std::fabs(a - b);
+  return std::min(d, 2 * std::numbers::pi - d);
+}
 
 struct SectionPoint {
   SimTime time;

@@ -1,11 +1,11 @@
 // Coulomb's grip decision (coulomb.hpp, model.md s.7).
 #include "gallop/engine/laws/coulomb.hpp"
+#include "gallop/engine/foot_mask.hpp"
 
 #include <cmath>
 
 namespace gallop {
 namespace {
-inline bool has(unsigned mask, int i) { return (mask >> i) & 1u; }
 }  // namespace
 
 ConeVerdict cone_verdict(double force, double cap) { return ConeVerdict{cap + force >= 0, cap - force >= 0}; }

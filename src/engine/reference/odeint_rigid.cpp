@@ -45,7 +45,7 @@ namespace {
 namespace odeint = boost::numeric::odeint;
 
 constexpr double two_pi = 2.0 * std::numbers::pi;
-constexpr double inf = std::numeric_limits<double>::infinity();
+constexpr double infinity = std::numeric_limits<double>::infinity();
 
 // Dimensionless state: the body's deviation from its reference flight (y, y', p, p'),
 // then, when the feet are integrated, u_i, u_i' per foot.
@@ -56,7 +56,6 @@ constexpr int iV(int i) { return 5 + 2 * i; }
 using Scales = OdeintRigid::Scales;
 using Flags = std::array<bool, max_feet>;
 using odeint_detail::force_lcp;
-using odeint_detail::ImpactSolution;
 using odeint_detail::impact_lcp;
 using odeint_detail::Pair;
 using odeint_detail::solve_active;
@@ -249,7 +248,7 @@ class Integrator {
   // none) and its local time.
   struct Crossing {
     int foot = -1;
-    double s = inf;
+    double s = infinity;
   };
 
   const Scales& sc_;
@@ -367,7 +366,7 @@ Event Integrator::impact_event(const State& st, const SimTime& anchor, const Fr&
     if (fr.stuck[j]) vm[j] = std::min(vm[j], 0.0);
   const double e = sys_.restitution;
   const Pair e_all{e, e};
-  ImpactSolution sol = impact_lcp(sc_, cand, vm, e_all);
+  odeint_detail::ImpactSolution sol = impact_lcp(sc_, cand, vm, e_all);
 
   // Feet whose rebound falls below the stick threshold come to rest on the floor if
   // their contact force is positive: the impact is then plastic for them, they leave it
@@ -381,7 +380,7 @@ Event Integrator::impact_event(const State& st, const SimTime& anchor, const Fr&
     Pair e_trial = e_all;
     for (int j = 0; j < nf; ++j)
       if (sticky & (1u << j)) e_trial[j] = 0;
-    const ImpactSolution trial = impact_lcp(sc_, cand, vm, e_trial);
+    const odeint_detail::ImpactSolution trial = impact_lcp(sc_, cand, vm, e_trial);
     unsigned at_rest = 0;
     for (int j = 0; j < nf; ++j)
       if ((sticky & (1u << j)) && std::abs(trial.vplus[j]) <= oo_.rate_tolerance) at_rest |= 1u << j;
@@ -497,7 +496,7 @@ std::optional<Event> Integrator::start_event(const State& st, const SimTime& anc
   }
   const Pair f = fr.forces(x, 0.0);
   int now = -1, resting = -1;
-  double now_rate = inf;
+  double now_rate = infinity;
   for (int i = 0; i < nf; ++i) {
     if (fr.stuck[i]) continue;
     const double g = fr.gap(i, x, 0.0);
@@ -568,7 +567,7 @@ Event Integrator::step_to_event(const State& st, const SimTime& horizon, SimTime
   Pair prev;
   fr.event_values(x, 0.0, prev);
   for (int i = 0; i < nf; ++i)
-    if (departing[i]) prev[i] = inf;
+    if (departing[i]) prev[i] = infinity;
   double s_prev = 0.0;
   Vec xs;
   Pair val;
@@ -650,7 +649,7 @@ Integrator::Crossing Integrator::first_crossing(const Fr& fr, const Stepper& ste
       return fr.gap(i, xt, t);
     };
     double lo = s_prev, flo;
-    if (prev[i] == inf) {
+    if (prev[i] == infinity) {
       // Departing foot: find a point of its flight above the floor before the sample
       // (the apex of the parabola it left on, else by halving).
       flo = -1;

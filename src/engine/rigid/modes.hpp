@@ -12,6 +12,7 @@
 
 #include "../harmonic_arc.hpp"
 #include "gallop/engine/contact_system.hpp"
+#include "gallop/engine/foot_mask.hpp"
 #include "gallop/engine/event.hpp"
 #include "gallop/engine/friction.hpp"
 #include "gallop/engine/rigid_engine.hpp"
@@ -24,7 +25,6 @@ inline constexpr double two_pi = 2 * std::numbers::pi;
 inline constexpr double inf = std::numeric_limits<double>::infinity();
 
 inline unsigned bit(int i) { return 1u << i; }
-inline bool has(unsigned mask, int i) { return (mask >> i) & 1u; }
 inline int lowest(unsigned mask) { return mask & 1u ? 0 : (mask & 2u ? 1 : -1); }
 inline int popcount(unsigned mask) { return static_cast<int>(mask & 1u) + static_cast<int>((mask >> 1) & 1u); }
 
