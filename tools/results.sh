@@ -58,6 +58,9 @@ gallop="${GALLOP:-$root/build/gallop}"
 threads="${THREADS:-2}"
 results="${RESULTS:-$root/results}"
 plot="$root/tools/plot"
+# The thesis' Paper I model (rigid floor, zeta 0.001, uncalibrated): the design of the
+# nominal runs, the basins and continuation (the tool's default is the device).
+paper1="$root/studies/designs/thesis_paper1.toml"
 all_parts="nominal studies basins friction compliant speed thesis continuation"
 all_studies="quickstart thesis_model quickstart_pitch feet_nominal feet_low_drive stator_length table_limit thesis_calibrated"
 TIMEFORMAT='%R %U %S'
@@ -84,14 +87,14 @@ nominal() {
   local out="$results/nominal" transient="${TRANSIENT:-2000}" impacts="${IMPACTS:-2000}"
   local csvs=() titles=() body pitch e name
   mkdir -p "$out"
-  "$gallop" modes --json >"$out/modes.json"
+  "$gallop" modes --config "$paper1" --json >"$out/modes.json"
   for body in heave pitch; do
     pitch=false
     [ $body = pitch ] && pitch=true
     for e in 0.3 0.6 0.9; do
       name="${body}_e$e"
       say "$name"
-      "$gallop" simulate --set model.pitch=$pitch --set contact.restitution=$e --set init.height=13.75e-6 \
+      "$gallop" simulate --config "$paper1" --set model.pitch=$pitch --set contact.restitution=$e --set init.height=13.75e-6 \
         --transient "$transient" --impacts "$impacts" --json --section "$out/${name}_section.csv" >"$out/$name.json"
       "$plot" section "$out/${name}_section.csv" --out "$out/$name.png" --title "nominal crawler, $body, e = $e"
       csvs+=("$out/${name}_section.csv")
@@ -159,7 +162,7 @@ studies() {  # [NAME...]
     orbit="$results/orbit_table_e0.5"
     echo "== orbit_table_e0.5" >&2
     if [ -z "${PLOT_ONLY:-}" ]; then
-      "$gallop" orbit --set model.kind=table --set contact.restitution=0.5 --set init.height=1e-10 \
+      "$gallop" orbit --set model.kind=table --set contact.model=rigid --set contact.restitution=0.5 --set init.height=1e-10 \
         --set init.velocity=1.6e-4 --vary table.gamma=1.45:1.75:301 --transient 2000 --impacts 64 --out "$orbit.csv"
     fi
     "$plot" orbit "$orbit.csv" --key table.gamma --out "$orbit.png"
@@ -191,7 +194,7 @@ basins() {
   local out="$results/basins" two_pi=6.283185307179586 e
   local table=(--set model.kind=table --set table.frequency=50 --set contact.restitution=0.7)
   mkdir -p "$out"
-  b() { "$gallop" basins --threads "$threads" --quiet "$@"; }
+  b() { "$gallop" basins --config "$paper1" --threads "$threads" --quiet "$@"; }
   # The table at e = 0.7, Gamma = 1.14 (the n = 1 and n = 2 period-1 windows overlap):
   # 24 x 24 release velocity x phase, then the same grid (12 x 12) over Gamma = 1.0 .. 1.3.
   b "${table[@]}" --set table.gamma=1.14 --set init.height=1.2e-4 \
@@ -312,7 +315,7 @@ continuation() {
   say "windows and alternating gaits (commands.sh)"
   local g=$gallop  # as given (each file records it); a relative one is from the working folder
   case $g in /*) ;; *) g=$(realpath --relative-to="$out" "$g") ;; esac
-  (cd "$out" && g="$g" sh ./commands.sh)
+  (cd "$out" && g="$g" cfg="$paper1" sh ./commands.sh)
   say "wrote $out"
 }
 

@@ -110,9 +110,15 @@ def check_quickstart(c, root):
              why="results/timings.txt, wall time rounded to 10 s")
     if np.any(cls == "periodic"):
         c.failures.append("README.md: says no quickstart point is periodic; results/quickstart.csv has some")
-    c.quoted("README.md", "no point is periodic: {} % chaotic, {} % quasiperiodic, and {} % never leave the floor",
+    c.quoted("README.md", "no point gallops periodically: {} % chaotic, {} % quasiperiodic,\n   and {} % never leave the floor",
              f"{100 * np.mean(cls == 'chaotic'):.0f}", f"{100 * np.mean(cls == 'quasiperiodic'):.0f}",
-             f"{100 * np.mean(np.isin(cls, ['resting', 'permanent_contact'])):.0f}")
+             f"{100 * np.mean(cls == 'permanent_contact'):.0f}")
+    contact = cls == "permanent_contact"
+    floquet = q["floquet_modulus_max"][contact]
+    c.quoted("README.md", "(`permanent_contact`, up to {} V: the body rides its contacts, vertically periodic at the "
+             "drive period with Floquet moduli {}-{}, and slides forward at up to {} m/s)",
+             f"{q['drive.voltage'][contact].max():.0f}", f"{floquet.min():.3f}", f"{floquet.max():.3f}",
+             f"{q['speed_m_s'][contact].max():.2f}")
     # The census at the device (results/device/commands.sh): one chaotic attractor per floor.
     speeds = []
     for floor in ("delrin", "nylon", "plexiglas"):
@@ -313,7 +319,8 @@ def check_compliant(c, root):
                  *README_THESIS[floor], f"{cf(h, 0):.1f}", f"{cf(h, 1):.1f}", f"{force(h, 0):.2f}", f"{force(h, 1):.2f}",
                  f"{cf(p, 0):.1f}", f"{cf(p, 1):.1f}", q["class"][h], q["class"][p])
         lyap.append(q["lyapunov"][h])
-    c.quoted("results/README.md", "every floor is chaotic, with {}-{} per contact", f"{min(lyap):.2f}", f"{max(lyap):.2f}")
+    lo, hi = f"{min(lyap):.2f}", f"{max(lyap):.2f}"
+    c.quoted("results/README.md", "every floor is chaotic, with {} per contact", lo if lo == hi else f"{lo}-{hi}")
     i = np.flatnonzero(at1 & heave)
     weight = q["contact_force_mean_n_0"][i] + q["contact_force_mean_n_1"][i]
     c.quoted("results/README.md", "The feet carry the weight on average ({} N)", f"{float(np.mean(weight)):.3f}")

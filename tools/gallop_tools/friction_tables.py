@@ -19,7 +19,7 @@ import argparse
 import csv
 import os
 
-from .gallop import require_gallop, run_json_or_exit
+from .gallop import PAPER1_CONFIG, require_gallop, run_json_or_exit
 
 PROG = "tools/plot friction-tables"
 
@@ -30,7 +30,8 @@ RUN = ["--transient", "2000", "--impacts", "1000"]
 
 
 def simulate(exe, sets):
-    return run_json_or_exit(exe, ["simulate"] + [a for kv in sets for a in ("--set", kv)] + RUN, PROG)
+    return run_json_or_exit(exe, ["simulate", "--config", PAPER1_CONFIG] + [a for kv in sets for a in ("--set", kv)] + RUN,
+                            PROG)
 
 
 def fmt(v, spec):

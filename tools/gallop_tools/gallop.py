@@ -15,6 +15,12 @@ def find_gallop():
     return None
 
 
+# The thesis' Paper I model written out (rigid floor, zeta 0.001, uncalibrated): the base
+# of every table and run in tools/ that sets drive.amplitude_scale itself (the tool's
+# default design is the device, already calibrated by damping.added_zeta).
+PAPER1_CONFIG = os.path.join(ROOT, "studies", "designs", "thesis_paper1.toml")
+
+
 def require_gallop(prog):
     """find_gallop(), or exit 2 naming where it looked."""
     exe = find_gallop()

@@ -23,7 +23,7 @@ import concurrent.futures
 import csv
 import os
 
-from .gallop import require_gallop, run_json_or_exit
+from .gallop import PAPER1_CONFIG, require_gallop, run_json_or_exit
 
 PROG = "tools/plot speed-runs"
 
@@ -48,7 +48,8 @@ def body_sets(floor, body):
 
 
 def simulate(exe, sets, run):
-    return run_json_or_exit(exe, ["simulate"] + [a for kv in BASE + sets for a in ("--set", kv)] + run, PROG)
+    return run_json_or_exit(exe, ["simulate", "--config", PAPER1_CONFIG] + [a for kv in BASE + sets for a in ("--set", kv)]
+                            + run, PROG)
 
 
 def doubled_row(exe, floor, body, e):

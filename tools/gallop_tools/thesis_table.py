@@ -23,7 +23,7 @@ import concurrent.futures
 import os
 import sys
 
-from .gallop import require_gallop, run_json_or_exit
+from .gallop import PAPER1_CONFIG, require_gallop, run_json_or_exit
 from . import readers as rd
 
 PROG = "tools/plot thesis-table"
@@ -45,7 +45,7 @@ def sets(pairs):
 
 
 def modes(exe, extra):
-    return run_json_or_exit(exe, ["modes"] + sets(extra), PROG)
+    return run_json_or_exit(exe, ["modes", "--config", PAPER1_CONFIG] + sets(extra), PROG)
 
 
 def fast_rows(exe):
@@ -62,7 +62,8 @@ def fast_rows(exe):
                  f"{f1_fe / 30.71:.3f}"))
     rows.append(("reverse drive: first extensional mode, FE frame", "kHz", "89.36", "85.68", f"{fr:.3f}", "(same)", "-",
                  f"{fr / 89.36:.3f}"))
-    nominal = run_json_or_exit(exe, ["calibrate", "--target", "feet.amplitude=0.45e-6"], PROG)
+    nominal = run_json_or_exit(exe, ["calibrate", "--config", PAPER1_CONFIG, "--adjust", "drive.amplitude_scale",
+                                     "--target", "feet.amplitude=0.45e-6"], PROG)
     feet = [f["amplitude_m"] * 1e6 for f in nominal["feet"]]
     um = lambda v: f"{v:.2f}"  # noqa: E731
     rows.append(("feet amplitude at 30 V, foot 0 / 1 (trailing / leading), calibrated (the calibration's target)", "um", "0.3-0.6", "-",
@@ -80,7 +81,7 @@ def fast_rows(exe):
 
 
 def simulate(exe, keys, run):
-    return run_json_or_exit(exe, ["simulate"] + sets(keys) + run, PROG)
+    return run_json_or_exit(exe, ["simulate", "--config", PAPER1_CONFIG] + sets(keys) + run, PROG)
 
 
 def device(floor, model, extra=()):
