@@ -68,6 +68,12 @@ double Motion::divided_value(double tau, double tau0) const {
   return c1 + c2 * (tau + tau0) + 2 * amp * std::cos(0.5 * omega * (tau + tau0) + phase) * ratio;
 }
 
+#ifdef GALLOP_ROOT_COUNTERS
+long g_cnt[8];
+#define CNT(i) (++g_cnt[i])
+#else
+#define CNT(i) ((void)0)
+#endif
 namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
@@ -190,7 +196,11 @@ class Finder {
     aww_ = aw_ * w;
     if (amp != 0) {
       theta_ = reduce(w * lo + ph);
-      if (K > 0) {  // K = 0 needs sin theta only when lo is inside the band
+      given_ = o.sin_at_lo == o.sin_at_lo && o.cos_at_lo == o.cos_at_lo && w == f.omega;
+      if (given_) {
+        st_ = o.sin_at_lo;
+        ct_ = o.cos_at_lo;
+      } else if (K > 0) {  // K = 0 needs sin theta only when lo is inside the band
         st_ = std::sin(theta_);
         ct_ = std::cos(theta_);
       }
@@ -306,7 +316,9 @@ class Finder {
   Sample at(double h) const {
     if (amp_ == 0) return plain(h, 0, 0);
     if (use_near_lo(h)) return near_lo(h);
+    if (given_ && h == 0) return plain(h, st_, ct_);
     const double psi = theta_ + w_ * h;
+    CNT(3);
     return plain(h, std::sin(psi), std::cos(psi));
   }
 
@@ -433,6 +445,7 @@ class Finder {
       if (last) b = he, kind = 0;
       if (convex && x.d >= 0 && last) return std::nullopt;  // increasing to the end
       const Sample y = kind != 0 ? at_inflection(b, kind) : at(b, x);
+      CNT(4);
       if (!convex) {
         if (y.v <= 0) return solve(x, y);
       } else if (x.d < 0) {
@@ -483,6 +496,7 @@ class Finder {
         step_old = 0.5 * w;
       }
       cur = at(c, c - aL.h < aR.h - c ? aL : aR);  // rotated from anchors, never chained
+      CNT(5);
       if (cur.gen == 0) (cur.d < 0 ? aL : aR) = cur;
       have = true;
       if (cur.v < best.v) best = cur;
@@ -536,6 +550,7 @@ class Finder {
 
   double solve(Sample x, Sample y) const {
     Sample ax = x, ay = y;  // samples are rotated from these anchors, never chained
+    CNT(6);
     // first from the end predicting the shorter Newton step (from the known root at 0: the
     // chord of r / h^K), then from the end that moved last (after an overshoot that is the
     // new end, right next to the root)
@@ -560,12 +575,47 @@ class Finder {
         last_step = 0.5 * w;
       }
       const Sample p = at(c, c - ax.h < ay.h - c ? ax : ay);
+      CNT(1);
       from_x = p.v > 0;
       if (p.gen == 0) (from_x ? ax : ay) = p;
       if (from_x) x = p;
       else y = p;
+      const double closed = close_from(p, x, y, tol(y.h));
+      if (closed == closed) { CNT(2); return closed; }
     }
     return y.h;
+  }
+
+  // The bracket closed from sample p's Taylor expansion, without another sample: with
+  // |r'''| <= |amp| omega^3, r(p.h + s) is within R(s) = |amp| omega^3 |s|^3 / 6 (plus the
+  // rounding of d and dd) of m(s) = v + d s + dd s^2 / 2, the value's own rounding trusted
+  // as a probe's sign would be. Around the model's root s* (Halley's
+  // step), [s* - e, s* + e] is a bracket when m - R > 0 at its left end and m + R <= 0 at
+  // its right end; if it is at most tl wide, its right end (inside [x, y]) is returned,
+  // else NaN.
+  double close_from(const Sample& p, const Sample& x, const Sample& y, double tl) const {
+    if (!(p.d < 0) || (K > 0 && p.h == 0)) return kNaN;
+    const double c = halley(p);
+    if (!(c == c)) return kNaN;
+    const double s = c - p.h;
+    const double g = 4 + p.gen;
+    const double nd = 2 * g * kEps * (std::fabs(p1_) + std::fabs(q1_) + 2 * (std::fabs(p2_) + std::fabs(q2_)) * std::fabs(p.h) + std::fabs(aw_));
+    const double ndd = 2 * g * kEps * (2 * (std::fabs(p2_) + std::fabs(q2_)) + std::fabs(aww_));
+    const double m3 = std::fabs(aww_) * w_ / 6;
+    const auto model = [&](double t) { return p.v + t * (p.d + 0.5 * p.dd * t); };
+    const auto bound = [&](double t) {
+      const double a = std::fabs(t);
+      return a * (nd + a * (0.5 * ndd + a * m3)) +
+             4 * kEps * (std::fabs(p.v) + a * (std::fabs(p.d) + a * std::fabs(p.dd)));
+    };
+    const double e = 1.5 * (std::fabs(model(s)) + bound(std::fabs(s) + tl)) / -p.d + 0.125 * tl;
+    if (!(2 * e <= tl)) return kNaN;
+    const double sl = s - e, sr = s + e;
+    const bool left_known = p.h + sl <= x.h, right_known = p.h + sr >= y.h;
+    if (!left_known && !(model(sl) - bound(sl) > 0)) return kNaN;
+    if (!right_known && !(model(sr) + bound(sr) <= 0)) return kNaN;
+    if (right_known) return y.h;
+    return p.h + sr > x.h ? p.h + sr : kNaN;
   }
 
   // frame and options
@@ -578,6 +628,7 @@ class Finder {
   double lead_ = 0, next_ = 0, lead_over_fact_ = 0;  // K >= 1: r^(K)(0) and r^(K+1)(0)
   double safe_ = 0;                                    // K >= 1: r > 0 on (0, safe_]
   bool finite_ = true;
+  bool given_ = false;  // st_, ct_ from RootOptions::sin_at_lo, cos_at_lo
   Sample start_;  // K = 0: the sample at lo, when contact_at_lo needed it
   bool have_start_ = false;
   // convexity pieces
@@ -589,6 +640,7 @@ class Finder {
 template <int K>
 std::optional<double> search(const Motion& f, double lo, double hi, const RootOptions& options) {
   Finder<K> finder(f, lo, hi, options);
+  CNT(0);
   if (!finder.finite()) throw NumericalError("first_root: non-finite Motion coefficients or lo");
   if (finder.contact_at_lo()) return lo;
   return finder.run();

@@ -10,6 +10,7 @@
 // constant + sinusoid, so the places where f changes from convex to concave are
 // known in closed form), never from sign checks at sample points. Grazing
 // contacts (double roots, dips shorter than any step) are therefore found.
+#include <limits>
 #include <optional>
 
 namespace gallop {
@@ -49,6 +50,10 @@ struct RootOptions {
   // quadratic part hovering within rounding of |amp| for this many pieces); exceeding
   // it throws NumericalError.
   long max_pieces = 1L << 20;
+  // sin and cos of omega lo + phase when the caller has them (an event's phase, rotated
+  // by a tabulated offset): the finder then evaluates no sinusoid at lo. NaN: its own.
+  double sin_at_lo = std::numeric_limits<double>::quiet_NaN();
+  double cos_at_lo = std::numeric_limits<double>::quiet_NaN();
 };
 
 // First tau in (lo, hi] with f(tau) <= 0, given f > 0 just after lo (hi may be +inf).

@@ -55,7 +55,7 @@ std::optional<Event> chatter_tail(const Konst& k, State& st, const Configuration
     for (int j = 0; j < n && clear; ++j)
       if (!has(A0, j))
         clear = !(search_gap(k, m0, j, c.start[j], Phi0, tail, gap_resolution(k, b, j),
-                             gap_motion(k, m0, j, Phi0)) <=
+                             gap_motion(k, m0, j, Phi0), sp0, cp0) <=
                   tail);
     if (!clear) continue;
     SimTime t1 = st.time.advanced(tail, k.sys.omega);

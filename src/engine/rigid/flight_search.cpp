@@ -2,6 +2,7 @@
 #include "flight_search.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <optional>
 
 #include "contact_resolution.hpp"
@@ -72,7 +73,7 @@ double band_entry(const Motion& f) {
 // First contact of free foot j within (0, hi] (gap f in mode m), or inf. `resolution`
 // is the rounding level of the gap at tau = 0 (gap_resolution).
 double search_gap(const Konst& k, const Mode& m, int j, Start start, double Phi0, double hi, double resolution,
-                  const Motion& f) {
+                  const Motion& f, double sp0, double cp0) {
   if (start == Start::clear && f.c2 <= 0 && std::isfinite(hi)) {
     // concave quadratic part: its minimum over (0, hi] is at an end; no contact is
     // possible while it stays above |amp| (a cheap skip before the guaranteed search)
@@ -82,6 +83,10 @@ double search_gap(const Konst& k, const Mode& m, int j, Start start, double Phi0
   RootOptions ro;
   ro.time_tolerance = k.root_time_tol;
   ro.touch_tolerance = resolution;  // a grazing minimum within rounding of zero is a contact
+  // sin and cos of the gap's phase at tau = 0: the event's, rotated by the mode's offset
+  const double so = k.tab.gap_phase_sin[m.index][j], co = k.tab.gap_phase_cos[m.index][j];
+  ro.sin_at_lo = sp0 * co + cp0 * so;
+  ro.cos_at_lo = cp0 * co - sp0 * so;
   std::optional<double> r;
   switch (start) {
     case Start::clear:
@@ -89,7 +94,7 @@ double search_gap(const Konst& k, const Mode& m, int j, Start start, double Phi0
       // is at least c0 - |amp| as computed (rounding is monotone): skip its sine when that
       // already leaves the tolerance as it is.
       if (!(0.5 * (f.c0 - std::fabs(f.amp)) > ro.touch_tolerance))
-        ro.touch_tolerance = std::min(ro.touch_tolerance, 0.5 * f.value(0));
+        ro.touch_tolerance = std::min(ro.touch_tolerance, 0.5 * (f.c0 + f.amp * ro.sin_at_lo));
       r = first_root(f, 0, hi, false, ro);
       break;
     case Start::rising:
@@ -104,6 +109,7 @@ double search_gap(const Konst& k, const Mode& m, int j, Start start, double Phi0
       double fc = f.value(tc);
       if (fc <= resolution) return tc;  // a sliver of flight, below resolution
       ro.touch_tolerance = std::min(ro.touch_tolerance, 0.5 * fc);
+      ro.sin_at_lo = ro.cos_at_lo = std::numeric_limits<double>::quiet_NaN();  // lo = tc, not 0
       r = first_root(f, tc, hi, false, ro);
       break;
     }
@@ -114,7 +120,7 @@ double search_gap(const Konst& k, const Mode& m, int j, Start start, double Phi0
 }
 
 NextEvent next_event(const Konst& k, const State& st, const Configuration& c, const Mode& m,
-                     const std::array<Arc, max_feet>& arcS, double T) {
+                     const std::array<Arc, max_feet>& arcS, double T, double sp0, double cp0) {
   const int n = k.sys.feet;
   const unsigned S = c.stuck;
   const double Phi0 = st.time.phase;
@@ -138,7 +144,7 @@ NextEvent next_event(const Konst& k, const State& st, const Configuration& c, co
     int j = order[o];
     if (has(S, j)) continue;
     double hi = std::min(T, e.time + k.simultaneous_dt);
-    double t = search_gap(k, m, j, c.start[j], Phi0, hi, gap_resolution(k, st.body, j), gaps[j]);
+    double t = search_gap(k, m, j, c.start[j], Phi0, hi, gap_resolution(k, st.body, j), gaps[j], sp0, cp0);
     e.hit[j] = t;
     if (t < e.time) e.time = t, e.foot = j, e.liftoff = false;
   }

@@ -20,8 +20,9 @@ Configuration configuration(const Konst& k, const State& st, double sp0, double 
 Motion gap_motion(const Konst& k, const Mode& m, int j, double Phi0);
 // First contact of free foot j within (0, hi] (gap f in mode m), or inf. `resolution`
 // is the rounding level of the gap at tau = 0 (gap_resolution).
+// sp0, cp0: sin and cos of Phi0.
 double search_gap(const Konst& k, const Mode& m, int j, Start start, double Phi0, double hi, double resolution,
-                  const Motion& f);
+                  const Motion& f, double sp0, double cp0);
 
 // The first lift-off or contact after st.time within T seconds (time inf: none).
 struct NextEvent {
@@ -31,6 +32,6 @@ struct NextEvent {
   std::array<double, max_feet> hit{inf, inf};  // each free foot's first contact
 };
 NextEvent next_event(const Konst& k, const State& st, const Configuration& c, const Mode& m,
-                     const std::array<Arc, max_feet>& arcS, double T);
+                     const std::array<Arc, max_feet>& arcS, double T, double sp0, double cp0);
 
 }  // namespace gallop::rigid

@@ -82,6 +82,9 @@ void fill_tables(Konst& k, Tables& tab) {
         q.c += k.sys.uc[j];
         tab.gap_amp[mi][j] = std::hypot(q.s, q.c);
         tab.gap_phase[mi][j] = std::atan2(q.c, q.s);
+        const double offset = A == 0 ? k.sys.phase[j] : tab.gap_phase[mi][j];
+        tab.gap_phase_sin[mi][j] = std::sin(offset);
+        tab.gap_phase_cos[mi][j] = std::cos(offset);
       }
       if (!k.sys.coupled) continue;
       Harmonic plus{}, minus{};  // the gripping feet's cone: mu sum N_g +- sum F_g

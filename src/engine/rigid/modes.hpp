@@ -85,6 +85,9 @@ struct Tables {
   std::array<std::array<Harmonic, max_feet>, table_size> accel{};
   std::array<std::array<double, max_feet>, table_size> jerk{};
   std::array<std::array<double, max_feet>, table_size> gap_amp{}, gap_phase{};
+  // sin and cos of the gap sinusoid's phase offset (flight: the foot's own phase), so that
+  // a search starting at an event rotates the event's sin and cos instead of evaluating
+  std::array<std::array<double, max_feet>, table_size> gap_phase_sin{}, gap_phase_cos{};
   std::array<Arc, table_size> cone_plus{}, cone_minus{};
 };
 inline const Forces& stuck_forces(const Konst& k, unsigned A) { return k.tab.forces[k.mode(A)]; }

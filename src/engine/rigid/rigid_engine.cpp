@@ -128,7 +128,7 @@ Event advance_once(Konst& k, State& st, const SimTime& horizon, bool& friction_e
   // The next event: first lift-off of a stuck foot, first contact of a free foot; coupled,
   // a slip zero or a grip's end before it.
   Mode m = make_mode(k, S, fS, st.body, sp0, cp0);
-  const NextEvent next = next_event(k, st, c, m, arcS, T);
+  const NextEvent next = next_event(k, st, c, m, arcS, T, sp0, cp0);
   if (k.sys.coupled && S != 0) {
     Event ev;
     if (friction_event_first(k, st, m, fS, next.time, T, sp0, cp0, ev)) {
