@@ -68,16 +68,11 @@ double Motion::divided_value(double tau, double tau0) const {
   return c1 + c2 * (tau + tau0) + 2 * amp * std::cos(0.5 * omega * (tau + tau0) + phase) * ratio;
 }
 
-#ifdef GALLOP_ROOT_COUNTERS
-long g_cnt[8];
-#define CNT(i) (++g_cnt[i])
-#else
-#define CNT(i) ((void)0)
-#endif
 namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr double kTwoPi = 2 * std::numbers::pi;
+constexpr double kInvTwoPi = 1 / kTwoPi;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -85,7 +80,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // k * part is exact for |k| < 2^23 (Cody-Waite); beyond that, the plain remainder.
 inline double reduce(double x) {
   constexpr double P1 = 6.283185303211212, P2 = 3.9683743166540886e-09, P3 = 2.068073192717642e-18;
-  const double k = std::floor(x / kTwoPi + 0.5);
+  const double k = std::floor(x * kInvTwoPi + 0.5);
   if (std::fabs(k) < 8388608.0) return ((x - k * P1) - k * P2) - k * P3;
   return std::remainder(x, kTwoPi);
 }
@@ -194,6 +189,7 @@ class Finder {
     w_ = w;
     aw_ = amp * w;
     aww_ = aw_ * w;
+    inv_w_ = w > 0 ? 1 / w : 0;
     if (amp != 0) {
       theta_ = reduce(w * lo + ph);
       given_ = o.sin_at_lo == o.sin_at_lo && o.cos_at_lo == o.cos_at_lo && w == f.omega;
@@ -318,7 +314,6 @@ class Finder {
     if (use_near_lo(h)) return near_lo(h);
     if (given_ && h == 0) return plain(h, st_, ct_);
     const double psi = theta_ + w_ * h;
-    CNT(3);
     return plain(h, std::sin(psi), std::cos(psi));
   }
 
@@ -374,7 +369,7 @@ class Finder {
     single_ = false;
     const double alpha = std::asin(kappa);  // sin(psi) > kappa on psi in (alpha, pi - alpha)
     double b1 = alpha - theta_;
-    b1 -= kTwoPi * std::floor(b1 / kTwoPi);
+    b1 -= kTwoPi * std::floor(b1 * kInvTwoPi);
     beta1_ = b1;                           // s where such an "upper" arc starts, in [0, 2 pi)
     w_up_ = std::numbers::pi - 2 * alpha;  // its length, in (0, 2 pi)
     up_convex_ = amp_ < 0;                 // r'' = amp omega^2 (kappa - sin(psi))
@@ -394,7 +389,7 @@ class Finder {
     }
     const double s0 = w_ * h0;
     const double tiny = 16 * kEps * std::max(1.0, std::fabs(s0));
-    double base = beta1_ + kTwoPi * std::floor((s0 - beta1_) / kTwoPi);
+    double base = beta1_ + kTwoPi * std::floor((s0 - beta1_) * kInvTwoPi);
     bool up = (s0 - base) < w_up_;
     double se = up ? base + w_up_ : base + kTwoPi;
     for (int i = 0; i < 4 && se - s0 <= tiny; ++i) {  // at a boundary (or a sliver): next arc
@@ -406,7 +401,7 @@ class Finder {
       }
       up = !up;
     }
-    end = se / w_;
+    end = se * inv_w_;
     convex = up ? up_convex_ : !up_convex_;
     kind = up ? -1 : +1;
   }
@@ -445,7 +440,6 @@ class Finder {
       if (last) b = he, kind = 0;
       if (convex && x.d >= 0 && last) return std::nullopt;  // increasing to the end
       const Sample y = kind != 0 ? at_inflection(b, kind) : at(b, x);
-      CNT(4);
       if (!convex) {
         if (y.v <= 0) return solve(x, y);
       } else if (x.d < 0) {
@@ -496,7 +490,6 @@ class Finder {
         step_old = 0.5 * w;
       }
       cur = at(c, c - aL.h < aR.h - c ? aL : aR);  // rotated from anchors, never chained
-      CNT(5);
       if (cur.gen == 0) (cur.d < 0 ? aL : aR) = cur;
       have = true;
       if (cur.v < best.v) best = cur;
@@ -535,6 +528,16 @@ class Finder {
       for (int i = 1; i < K; ++i) hk *= y.h;
       const double g0 = lead_over_fact_, gy = y.v / hk;
       c = g0 > 0 && gy <= 0 ? g0 * y.h / (g0 - gy) : kNaN;
+      if (K < 3 && c == c) {
+        // with the known slope of r / h^K at 0 too: the interpolating quadratic's root
+        const double g1 = next_ * inv_fact(K + 1), a = (gy - g0 - g1 * y.h) / (y.h * y.h);
+        const Intervals q = nonpositive(a, g1, g0);
+        for (int i = 0; i < q.n; ++i)
+          if (q.lo[i] > 0 && q.lo[i] <= y.h) {
+            c = q.lo[i];
+            break;
+          }
+      }
     } else {
       c = halley(left ? x : y);
     }
@@ -550,7 +553,6 @@ class Finder {
 
   double solve(Sample x, Sample y) const {
     Sample ax = x, ay = y;  // samples are rotated from these anchors, never chained
-    CNT(6);
     // first from the end predicting the shorter Newton step (from the known root at 0: the
     // chord of r / h^K), then from the end that moved last (after an overshoot that is the
     // new end, right next to the root)
@@ -575,13 +577,12 @@ class Finder {
         last_step = 0.5 * w;
       }
       const Sample p = at(c, c - ax.h < ay.h - c ? ax : ay);
-      CNT(1);
       from_x = p.v > 0;
       if (p.gen == 0) (from_x ? ax : ay) = p;
       if (from_x) x = p;
       else y = p;
       const double closed = close_from(p, x, y, tol(y.h));
-      if (closed == closed) { CNT(2); return closed; }
+      if (closed == closed) return closed;
     }
     return y.h;
   }
@@ -624,6 +625,7 @@ class Finder {
   long max_pieces_;
   // r = P(h) + amp sin(theta + omega h); near lo (K >= 1) r = q1 h + q2 h^2 + amp * remainders
   double p0_ = 0, p1_ = 0, p2_ = 0, q1_ = 0, q2_ = 0;
+  double inv_w_ = 0;  // 1 / omega (0 for omega = 0)
   double amp_ = 0, w_ = 0, theta_ = 0, st_ = 0, ct_ = 1, aw_ = 0, aww_ = 0;
   double lead_ = 0, next_ = 0, lead_over_fact_ = 0;  // K >= 1: r^(K)(0) and r^(K+1)(0)
   double safe_ = 0;                                    // K >= 1: r > 0 on (0, safe_]
@@ -640,7 +642,6 @@ class Finder {
 template <int K>
 std::optional<double> search(const Motion& f, double lo, double hi, const RootOptions& options) {
   Finder<K> finder(f, lo, hi, options);
-  CNT(0);
   if (!finder.finite()) throw NumericalError("first_root: non-finite Motion coefficients or lo");
   if (finder.contact_at_lo()) return lo;
   return finder.run();
