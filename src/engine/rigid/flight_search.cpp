@@ -68,6 +68,16 @@ double band_entry(const Motion& f) {
   double r2 = (-f.c1 - std::sqrt(disc)) / (2 * f.c2);  // the larger root (c2 < 0)
   return std::max(r2, 0.0);
 }
+// The first trough of the gap's sinusoid at or after its band entry: where the foot
+// most likely lands first (the order of two searches only, never a result).
+double landing_guess(const Motion& f) {
+  const double entry = band_entry(f);
+  if (!(f.omega > 0) || f.amp == 0) return entry;
+  const double trough = f.amp > 0 ? -0.5 * pi : 0.5 * pi;
+  double ds = trough - (f.omega * entry + f.phase);
+  ds -= two_pi * std::floor(ds * (1 / two_pi));
+  return entry + ds / f.omega;
+}
 }  // namespace
 
 // First contact of free foot j within (0, hi] (gap f in mode m), or inf. `resolution`
@@ -136,8 +146,8 @@ NextEvent next_event(const Konst& k, const State& st, const Configuration& c, co
   for (int j = 0; j < n; ++j)
     if (!has(S, j)) gaps[j] = gap_motion(k, m, j, Phi0);
   if (n == 2 && S == 0) {  // two searches: the one that lands first bounds the other
-    key[0] = band_entry(gaps[0]);
-    key[1] = band_entry(gaps[1]);
+    key[0] = landing_guess(gaps[0]);
+    key[1] = landing_guess(gaps[1]);
     if (key[1] < key[0]) order = {1, 0};
   }
   for (int o = 0; o < n; ++o) {
