@@ -520,7 +520,8 @@ class Finder {
     return den > d2 ? p.h - 2 * p.v * p.d / den : p.h - p.v / p.d;
   }
 
-  double step_from(bool left, const Sample& x, const Sample& y, double tl) const {
+  // `predicted`: Halley's step from the moving end when the caller has it (else NaN)
+  double step_from(bool left, const Sample& x, const Sample& y, double tl, double predicted = kNaN) const {
     double c;
     if (left && x.h == 0 && K > 0) {
       // r(0) = 0 at the known root: interpolate r / h^K, which starts at lead / K!
@@ -539,7 +540,7 @@ class Finder {
           }
       }
     } else {
-      c = halley(left ? x : y);
+      c = predicted == predicted ? predicted : halley(left ? x : y);
     }
     // a predicted step below the tolerance becomes a probe half a tolerance past it,
     // which closes the bracket from the other side
@@ -558,13 +559,13 @@ class Finder {
     // new end, right next to the root)
     bool from_x = (x.h == 0 && K > 0) ||
                   (x.d < 0 && !(y.d < 0 && std::fabs(y.v * x.d) < std::fabs(x.v * y.d)));
-    double last_step = kInf;
+    double last_step = kInf, predicted = kNaN;
     int slow = 0;
     for (int it = 0; it < 200; ++it) {
       const double w = y.h - x.h;
       const double tl = tol(y.h);
       if (w <= tl) break;
-      double c = step_from(from_x, x, y, tl);
+      double c = step_from(from_x, x, y, tl, predicted);
       if (!(c == c)) c = step_from(!from_x, x, y, tl);
       // Halley converging from one side leaves the other end in place; bisect only when
       // the steps themselves stop shrinking fast (twice in a row), or there is no step
@@ -581,7 +582,8 @@ class Finder {
       if (p.gen == 0) (from_x ? ax : ay) = p;
       if (from_x) x = p;
       else y = p;
-      const double closed = close_from(p, x, y, tol(y.h));
+      predicted = halley(p);
+      const double closed = close_from(p, predicted, x, y, tol(y.h));
       if (closed == closed) return closed;
     }
     return y.h;
@@ -594,23 +596,24 @@ class Finder {
   // step), [s* - e, s* + e] is a bracket when m - R > 0 at its left end and m + R <= 0 at
   // its right end; if it is at most tl wide, its right end (inside [x, y]) is returned,
   // else NaN.
-  double close_from(const Sample& p, const Sample& x, const Sample& y, double tl) const {
-    if (!(p.d < 0) || (K > 0 && p.h == 0)) return kNaN;
-    const double c = halley(p);
-    if (!(c == c)) return kNaN;
-    const double s = c - p.h;
+  // `c`: Halley's step from p.
+  double close_from(const Sample& p, double c, const Sample& x, const Sample& y, double tl) const {
+    if (!(c == c) || (K > 0 && p.h == 0)) return kNaN;  // NaN: r'(p) >= 0
+    const double s = c - p.h, as = std::fabs(s), ad = -p.d;
+    const double m3 = std::fabs(aww_) * w_ / 6;
+    if (m3 * as * as * as > 0.25 * tl * ad) return kNaN;  // the cubic term alone is too wide
     const double g = 4 + p.gen;
     const double nd = 2 * g * kEps * (std::fabs(p1_) + std::fabs(q1_) + 2 * (std::fabs(p2_) + std::fabs(q2_)) * std::fabs(p.h) + std::fabs(aw_));
     const double ndd = 2 * g * kEps * (2 * (std::fabs(p2_) + std::fabs(q2_)) + std::fabs(aww_));
-    const double m3 = std::fabs(aww_) * w_ / 6;
     const auto model = [&](double t) { return p.v + t * (p.d + 0.5 * p.dd * t); };
     const auto bound = [&](double t) {
       const double a = std::fabs(t);
       return a * (nd + a * (0.5 * ndd + a * m3)) +
              4 * kEps * (std::fabs(p.v) + a * (std::fabs(p.d) + a * std::fabs(p.dd)));
     };
-    const double e = 1.5 * (std::fabs(model(s)) + bound(std::fabs(s) + tl)) / -p.d + 0.125 * tl;
-    if (!(2 * e <= tl)) return kNaN;
+    const double num = std::fabs(model(s)) + bound(as + tl);
+    if (!(3 * num <= 0.75 * tl * ad)) return kNaN;  // 2 e <= tl, e below
+    const double e = 1.5 * num / ad + 0.125 * tl;
     const double sl = s - e, sr = s + e;
     const bool left_known = p.h + sl <= x.h, right_known = p.h + sr >= y.h;
     if (!left_known && !(model(sl) - bound(sl) > 0)) return kNaN;
