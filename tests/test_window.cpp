@@ -271,8 +271,12 @@ TEST_CASE("explicit --transient and --impacts give the fixed window of the main 
     REQUIRE(std::system((main_binary + " simulate --json " + args + " >" + before_path).c_str()) == 0);
     REQUIRE(now.exit_code == 0);
     const nlohmann::json a = nlohmann::json::parse(now.out), b = nlohmann::json::parse(test::slurp(before_path));
+    // The rigid runs here are chaotic: since issue 29 the rigid roots' last bits are free
+    // (they moved), so there the window itself is compared; the compliant run, every key.
+    const bool every_key = args.find("compliant") != std::string::npos;
     for (const auto& [key, value] : b.items()) {
       if (key == "provenance") continue;
+      if (!every_key && key.rfind("window_", 0) != 0 && key != "impacts" && key != "kept") continue;
       INFO(key);
       CHECK(a.at(key) == value);
     }
