@@ -786,3 +786,30 @@ TEST_CASE("phase_sincos gives std::sin and std::cos bit for bit, remembered or n
   CHECK(std::isnan(c));
   CHECK(mismatches == 0);
 }
+
+TEST_CASE("first_root: sin and cos handed in at lo give the finder own root and are used", "[motion][root]") {
+  // a foot just left the floor (known root at lo) and a clear foot, physical scales
+  const double w = 2 * kPi * 50, A = 1e-4;
+  for (const bool ral : {true, false}) {
+    for (double phase : {0.3, 2.1, 4.0, 5.9}) {
+      const double lo = 0.013;
+      const Motion m = ral ? impact_motion(A, w, phase, 0.05, -kG / 2, lo)
+                           : Motion{3 * A, 0.01, -kG / 2, A, w, phase};
+      INFO("root at lo " << ral << ", phase " << phase);
+      const double psi = w * lo + m.phase;
+      RootOptions given;
+      given.sin_at_lo = std::sin(psi);
+      given.cos_at_lo = std::cos(psi);
+      const auto own = first_root(m, lo, lo + 1, ral), handed = first_root(m, lo, lo + 1, ral, given);
+      REQUIRE(own);
+      REQUIRE(handed);
+      CHECK(*handed == Approx(*own).margin(root_tol(*own)));
+      if (!ral) continue;  // a clear start outside the band samples nothing at lo
+      RootOptions wrong;  // the sinusoid a quarter period on: a different function at lo
+      wrong.sin_at_lo = std::cos(psi);
+      wrong.cos_at_lo = -std::sin(psi);
+      const auto off = first_root(m, lo, lo + 1, ral, wrong);
+      CHECK((!off || std::fabs(*off - *own) > 1e3 * root_tol(*own)));
+    }
+  }
+}
