@@ -72,6 +72,7 @@ namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr double kTwoPi = 2 * std::numbers::pi;
+constexpr double kInvTwoPi = 1 / kTwoPi;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -79,7 +80,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // k * part is exact for |k| < 2^23 (Cody-Waite); beyond that, the plain remainder.
 inline double reduce(double x) {
   constexpr double P1 = 6.283185303211212, P2 = 3.9683743166540886e-09, P3 = 2.068073192717642e-18;
-  const double k = std::floor(x / kTwoPi + 0.5);
+  const double k = std::floor(x * kInvTwoPi + 0.5);
   if (std::fabs(k) < 8388608.0) return ((x - k * P1) - k * P2) - k * P3;
   return std::remainder(x, kTwoPi);
 }
@@ -188,9 +189,14 @@ class Finder {
     w_ = w;
     aw_ = amp * w;
     aww_ = aw_ * w;
+    inv_w_ = w > 0 ? 1 / w : 0;
     if (amp != 0) {
       theta_ = reduce(w * lo + ph);
-      if (K > 0) {  // K = 0 needs sin theta only when lo is inside the band
+      given_ = o.sin_at_lo == o.sin_at_lo && o.cos_at_lo == o.cos_at_lo && w == f.omega;
+      if (given_) {
+        st_ = o.sin_at_lo;
+        ct_ = o.cos_at_lo;
+      } else if (K > 0) {  // K = 0 needs sin theta only when lo is inside the band
         st_ = std::sin(theta_);
         ct_ = std::cos(theta_);
       }
@@ -306,6 +312,7 @@ class Finder {
   Sample at(double h) const {
     if (amp_ == 0) return plain(h, 0, 0);
     if (use_near_lo(h)) return near_lo(h);
+    if (given_ && h == 0) return plain(h, st_, ct_);
     const double psi = theta_ + w_ * h;
     return plain(h, std::sin(psi), std::cos(psi));
   }
@@ -362,7 +369,7 @@ class Finder {
     single_ = false;
     const double alpha = std::asin(kappa);  // sin(psi) > kappa on psi in (alpha, pi - alpha)
     double b1 = alpha - theta_;
-    b1 -= kTwoPi * std::floor(b1 / kTwoPi);
+    b1 -= kTwoPi * std::floor(b1 * kInvTwoPi);
     beta1_ = b1;                           // s where such an "upper" arc starts, in [0, 2 pi)
     w_up_ = std::numbers::pi - 2 * alpha;  // its length, in (0, 2 pi)
     up_convex_ = amp_ < 0;                 // r'' = amp omega^2 (kappa - sin(psi))
@@ -382,7 +389,7 @@ class Finder {
     }
     const double s0 = w_ * h0;
     const double tiny = 16 * kEps * std::max(1.0, std::fabs(s0));
-    double base = beta1_ + kTwoPi * std::floor((s0 - beta1_) / kTwoPi);
+    double base = beta1_ + kTwoPi * std::floor((s0 - beta1_) * kInvTwoPi);
     bool up = (s0 - base) < w_up_;
     double se = up ? base + w_up_ : base + kTwoPi;
     for (int i = 0; i < 4 && se - s0 <= tiny; ++i) {  // at a boundary (or a sliver): next arc
@@ -394,7 +401,7 @@ class Finder {
       }
       up = !up;
     }
-    end = se / w_;
+    end = se * inv_w_;
     convex = up ? up_convex_ : !up_convex_;
     kind = up ? -1 : +1;
   }
@@ -513,7 +520,8 @@ class Finder {
     return den > d2 ? p.h - 2 * p.v * p.d / den : p.h - p.v / p.d;
   }
 
-  double step_from(bool left, const Sample& x, const Sample& y, double tl) const {
+  // `predicted`: Halley's step from the moving end when the caller has it (else NaN)
+  double step_from(bool left, const Sample& x, const Sample& y, double tl, double predicted = kNaN) const {
     double c;
     if (left && x.h == 0 && K > 0) {
       // r(0) = 0 at the known root: interpolate r / h^K, which starts at lead / K!
@@ -521,8 +529,18 @@ class Finder {
       for (int i = 1; i < K; ++i) hk *= y.h;
       const double g0 = lead_over_fact_, gy = y.v / hk;
       c = g0 > 0 && gy <= 0 ? g0 * y.h / (g0 - gy) : kNaN;
+      if (K < 3 && c == c) {
+        // with the known slope of r / h^K at 0 too: the interpolating quadratic's root
+        const double g1 = next_ * inv_fact(K + 1), a = (gy - g0 - g1 * y.h) / (y.h * y.h);
+        const Intervals q = nonpositive(a, g1, g0);
+        for (int i = 0; i < q.n; ++i)
+          if (q.lo[i] > 0 && q.lo[i] <= y.h) {
+            c = q.lo[i];
+            break;
+          }
+      }
     } else {
-      c = halley(left ? x : y);
+      c = predicted == predicted ? predicted : halley(left ? x : y);
     }
     // a predicted step below the tolerance becomes a probe half a tolerance past it,
     // which closes the bracket from the other side
@@ -541,13 +559,13 @@ class Finder {
     // new end, right next to the root)
     bool from_x = (x.h == 0 && K > 0) ||
                   (x.d < 0 && !(y.d < 0 && std::fabs(y.v * x.d) < std::fabs(x.v * y.d)));
-    double last_step = kInf;
+    double last_step = kInf, predicted = kNaN;
     int slow = 0;
     for (int it = 0; it < 200; ++it) {
       const double w = y.h - x.h;
       const double tl = tol(y.h);
       if (w <= tl) break;
-      double c = step_from(from_x, x, y, tl);
+      double c = step_from(from_x, x, y, tl, predicted);
       if (!(c == c)) c = step_from(!from_x, x, y, tl);
       // Halley converging from one side leaves the other end in place; bisect only when
       // the steps themselves stop shrinking fast (twice in a row), or there is no step
@@ -564,8 +582,44 @@ class Finder {
       if (p.gen == 0) (from_x ? ax : ay) = p;
       if (from_x) x = p;
       else y = p;
+      predicted = halley(p);
+      const double closed = close_from(p, predicted, x, y, tol(y.h));
+      if (closed == closed) return closed;
     }
     return y.h;
+  }
+
+  // The bracket closed from sample p's Taylor expansion, without another sample: with
+  // |r'''| <= |amp| omega^3, r(p.h + s) is within R(s) = |amp| omega^3 |s|^3 / 6 (plus the
+  // rounding of d and dd) of m(s) = v + d s + dd s^2 / 2, the value's own rounding trusted
+  // as a probe's sign would be. Around the model's root s* (Halley's
+  // step), [s* - e, s* + e] is a bracket when m - R > 0 at its left end and m + R <= 0 at
+  // its right end; if it is at most tl wide, its right end (inside [x, y]) is returned,
+  // else NaN.
+  // `c`: Halley's step from p.
+  double close_from(const Sample& p, double c, const Sample& x, const Sample& y, double tl) const {
+    if (!(c == c) || (K > 0 && p.h == 0)) return kNaN;  // NaN: r'(p) >= 0
+    const double s = c - p.h, as = std::fabs(s), ad = -p.d;
+    const double m3 = std::fabs(aww_) * w_ / 6;
+    if (m3 * as * as * as > 0.25 * tl * ad) return kNaN;  // the cubic term alone is too wide
+    const double g = 4 + p.gen;
+    const double nd = 2 * g * kEps * (std::fabs(p1_) + std::fabs(q1_) + 2 * (std::fabs(p2_) + std::fabs(q2_)) * std::fabs(p.h) + std::fabs(aw_));
+    const double ndd = 2 * g * kEps * (2 * (std::fabs(p2_) + std::fabs(q2_)) + std::fabs(aww_));
+    const auto model = [&](double t) { return p.v + t * (p.d + 0.5 * p.dd * t); };
+    const auto bound = [&](double t) {
+      const double a = std::fabs(t);
+      return a * (nd + a * (0.5 * ndd + a * m3)) +
+             4 * kEps * (std::fabs(p.v) + a * (std::fabs(p.d) + a * std::fabs(p.dd)));
+    };
+    const double num = std::fabs(model(s)) + bound(as + tl);
+    if (!(3 * num <= 0.75 * tl * ad)) return kNaN;  // 2 e <= tl, e below
+    const double e = 1.5 * num / ad + 0.125 * tl;
+    const double sl = s - e, sr = s + e;
+    const bool left_known = p.h + sl <= x.h, right_known = p.h + sr >= y.h;
+    if (!left_known && !(model(sl) - bound(sl) > 0)) return kNaN;
+    if (!right_known && !(model(sr) + bound(sr) <= 0)) return kNaN;
+    if (right_known) return y.h;
+    return p.h + sr > x.h ? p.h + sr : kNaN;
   }
 
   // frame and options
@@ -574,10 +628,12 @@ class Finder {
   long max_pieces_;
   // r = P(h) + amp sin(theta + omega h); near lo (K >= 1) r = q1 h + q2 h^2 + amp * remainders
   double p0_ = 0, p1_ = 0, p2_ = 0, q1_ = 0, q2_ = 0;
+  double inv_w_ = 0;  // 1 / omega (0 for omega = 0)
   double amp_ = 0, w_ = 0, theta_ = 0, st_ = 0, ct_ = 1, aw_ = 0, aww_ = 0;
   double lead_ = 0, next_ = 0, lead_over_fact_ = 0;  // K >= 1: r^(K)(0) and r^(K+1)(0)
   double safe_ = 0;                                    // K >= 1: r > 0 on (0, safe_]
   bool finite_ = true;
+  bool given_ = false;  // st_, ct_ from RootOptions::sin_at_lo, cos_at_lo
   Sample start_;  // K = 0: the sample at lo, when contact_at_lo needed it
   bool have_start_ = false;
   // convexity pieces
