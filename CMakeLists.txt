@@ -15,6 +15,11 @@ option(GALLOP_TESTS "Build the Catch2 test suite" ON)
 # build (CI), more to recompile after one edit (development). The tests stay one source
 # per object: their helpers repeat names file by file.
 option(GALLOP_UNITY "Compile the library layers and the CLI in unity batches" OFF)
+if(GALLOP_UNITY)
+  # In a batch every source but the first is an included file, so GCC flags its
+  # anonymous-namespace types in templates as if they came from a header.
+  add_compile_options(-Wno-subobject-linkage)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(boost_headers REQUIRED CONFIG)
