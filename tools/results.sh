@@ -22,7 +22,7 @@
 #                 .csv/.png, thesis_tables.csv/.md, pitch_speeds.md (results/friction/README.md's
 #                 "With pitch" table) (tools/plot friction-tables) and timings.txt. About 20 CPU-s.
 #   compliant     results/compliant/ (compliant Hertz contact, issue 7): floors.csv,
-#                 voltage_stiffness.csv/.png and floors_table.md. About 3 minutes on 2 cores.
+#                 voltage_stiffness.csv/.png and floors_table.md. About 9 minutes on 2 cores.
 #   speed         results/speed/ (the forward speed at the operating point, compliant floors, issue 26):
 #                 forward.csv (studies/speed_compliant.toml), pitch_{delrin,nylon,plexiglas}.csv
 #                 (studies/speed_compliant_pitch_*.toml), doubled.csv and reverse.csv (tools/plot
