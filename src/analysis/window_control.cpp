@@ -142,15 +142,20 @@ bool WindowControl::kept_event(const std::vector<SectionPoint>& section, double 
   // Still converging: a slow contraction, or an exponent negative beyond its error.
   const bool settling = slow_ || (c.motion == MotionClass::unsettled && c.unsettled == UnsettledReason::contracting);
   if (!same || settling || kept_points < min_converged_points) return false;
-  if (has_speed_) {
-    const BatchMeans v = speed();
-    // 1 um/s: below it a speed's relative error means nothing (a motion without thrust).
-    const double target = std::max(options_.speed_tolerance * std::fabs(v.mean), 1e-6);
-    // The error holds only for batches longer than the speed's correlation (lag1 small).
-    if (!(v.error <= target) || !(v.lag1 <= max_batch_correlation)) return false;
-  }
+  if (has_speed_ && !speed_converged(false)) return false;
   kept_rule_ = WindowRule::converged;
   return true;
+}
+
+bool WindowControl::speed_converged(bool steady_contact) const {
+  const BatchMeans v = speed();
+  // 1 um/s: below it a speed's relative error means nothing (a motion without thrust).
+  const double target = std::max(options_.speed_tolerance * std::fabs(v.mean), 1e-6);
+  // The error holds only for batches longer than the speed's correlation (lag1 small). A
+  // steady contact's batches agree to rounding, whose correlation means nothing: there an
+  // error a thousandth of the target holds even if correlation hid a factor of 30.
+  const bool independent = v.lag1 <= max_batch_correlation || (steady_contact && v.error <= 1e-3 * target);
+  return v.error <= target && independent;
 }
 
 bool WindowControl::contact_mark(double seconds, double surge) {
@@ -162,14 +167,7 @@ bool WindowControl::contact_mark(double seconds, double surge) {
     return true;
   }
   if (marks < min_contact_marks) return false;
-  if (has_speed_) {
-    const BatchMeans v = speed();
-    const double target = std::max(options_.speed_tolerance * std::fabs(v.mean), 1e-6);
-    // A steady contact's batches agree to rounding, whose correlation means nothing: an
-    // error a thousandth of the target holds even if correlation hid a factor of 30.
-    const bool independent = v.lag1 <= max_batch_correlation || v.error <= 1e-3 * target;
-    if (!(v.error <= target) || !independent) return false;
-  }
+  if (has_speed_ && !speed_converged(true)) return false;
   kept_rule_ = WindowRule::converged;
   return true;
 }

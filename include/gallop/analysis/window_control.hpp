@@ -104,6 +104,10 @@ class WindowControl {
   static constexpr int max_contact_marks = 256;
 
  private:
+  // The speed's batch-means error within speed_tolerance, its batches nearly independent
+  // (steady_contact: or the error so small that their correlation cannot matter).
+  bool speed_converged(bool steady_contact) const;
+
   const SimulateOptions& options_;
   bool has_speed_;
   std::vector<double> velocity_, interval_, surge_velocity_;  // the transient's series
