@@ -126,17 +126,21 @@ LyapunovSums::LyapunovSums(int dim, const State& initial, double omega, std::int
 }
 
 void LyapunovSums::point(const SimTime& time, const TangentMatrix& R, int rank) {
+  double growth[4];
+  for (int i = 0; i < dim_; ++i)
+    // Directions a sticking projection removed: exactly zero growth (log -inf).
+    growth[i] = i >= rank ? -std::numeric_limits<double>::infinity() : std::log(std::fabs(R(i, i)));
+  // The first direction mapped to 0 (or every direction removed): superstable.
+  const bool superstable = !(R(0, 0) != 0) || rank == 0;
+  add_growth(time, growth, superstable);
+}
+
+void LyapunovSums::add_growth(const SimTime& time, const double* growth, bool superstable) {
   ++seen_;
   if (accumulating_) {
-    for (int i = 0; i < dim_; ++i) {
-      // Directions a sticking projection removed: exactly zero growth (log -inf).
-      const double g = i >= rank ? -std::numeric_limits<double>::infinity() : std::log(std::fabs(R(i, i)));
-      sums_[static_cast<std::size_t>(i)] += g;
-      if (i == 0) {
-        largest_.push_back(g);
-        if (!(R(0, 0) != 0) || rank == 0) superstable_ = true;
-      }
-    }
+    for (int i = 0; i < dim_; ++i) sums_[static_cast<std::size_t>(i)] += growth[i];
+    largest_.push_back(growth[0]);
+    if (superstable) superstable_ = true;
     all_minus_infinity_ = std::all_of(sums_.begin(), sums_.end(),
                                       [](double x) { return x == -std::numeric_limits<double>::infinity(); });
   }
@@ -201,6 +205,11 @@ bool LyapunovObserver::operator()(const Event& ev) {
       largest_.push_back(-std::numeric_limits<double>::infinity());
       last_ = ev.time;
     }
+    return true;
+  }
+  if (repeating()) {
+    if (is_section_point(ev.kind)) repeat_point(ev.time);
+    previous_ = ev.state;
     return true;
   }
   const TangentModel& m = *model_;

@@ -668,7 +668,12 @@ SimulationSummary summarise(const Engine& engine, const Design& design, const Si
   if constexpr (LinearisableEngine<Engine>) {
     if (options.stability && linearisable(engine)) {
       StabilityObserver<Engine> stability(engine, start, options);
-      return summarise(engine, start, options, tap, &stability, has_speed);
+      PatternReplay replay;
+      if (options.replay_periodic) stability.replay_into(&replay);
+      const ReplayingEngine<Engine> replaying{&engine, &replay};
+      SimulationSummary out = summarise(replaying, start, options, tap, &stability, has_speed);
+      out.replayed_events = replay.replayed();
+      return out;
     }
   }
   if constexpr (TangentCarryingEngine<Engine>) {

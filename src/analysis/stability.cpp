@@ -1,6 +1,8 @@
 #include "gallop/analysis/stability.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numbers>
 
 #include "gallop/analysis/section_point.hpp"
@@ -12,8 +14,11 @@ StabilityObserver<Engine>::StabilityObserver(const Engine& engine, const State& 
       model_(engine.linearisation()),
       lyapunov_(model_, initial, analysis_skip(options)),
       before_recent_(initial),
-      keep_(static_cast<std::size_t>(std::max(1, options.classify.max_period)) + 2) {
+      keep_(static_cast<std::size_t>(std::max(1, options.classify.max_period)) + 2),
+      replay_options_(options.classify) {
   recent_.reserve(keep_);
+  replay_options_.phase_tolerance = std::min(replay_options_.phase_tolerance, replay_tolerance);
+  replay_options_.velocity_tolerance = std::min(replay_options_.velocity_tolerance, replay_tolerance);
 }
 
 template <LinearisableEngine Engine>
@@ -27,8 +32,45 @@ bool StabilityObserver<Engine>::operator()(const Event& ev) {
       recent_[oldest_] = ev;
       oldest_ = (oldest_ + 1) % keep_;
     }
+    if (replay_ && !replay_->active()) {
+      tail_.push_back(section_point(ev));
+      if (is_section_point(ev.kind) && ++points_ >= next_check_) {
+        next_check_ = points_ + std::max<std::int64_t>(1, points_ / 4);
+        consider_replay();
+      }
+    }
   }
   return true;
+}
+
+// The tail repeats to replay_tolerance with a whole pattern in the ring, and the
+// pattern's multipliers (Newton, or the monodromy of a sticking pattern) are all inside
+// the unit circle: replay it from here.
+template <LinearisableEngine Engine>
+void StabilityObserver<Engine>::consider_replay() {
+  const std::size_t tail = static_cast<std::size_t>(2 * (replay_options_.repeats + 1) * replay_options_.max_period);
+  if (tail_.size() > 2 * tail) tail_.erase(tail_.begin(), tail_.end() - static_cast<std::ptrdiff_t>(tail));
+  const Classification c = classify(tail_, false, true, replay_options_);
+  if (c.motion != MotionClass::periodic || !c.gait_repeats) return;
+  const std::size_t pattern = static_cast<std::size_t>(c.points);
+  if (pattern >= recent_.size()) return;  // the state before the pattern is in the ring too
+  const std::vector<Event> events = recent_in_order();
+  const FloquetResult f = floquet_of_pattern(*engine_, model_, before_recent_, events, c.points, c.cycles);
+  if (!f.computed || !(f.max_modulus < 1)) return;
+  const State& before = events[events.size() - pattern - 1].state;
+  const double surge_step = events.back().state.body.surge - before.body.surge;
+  replay_->start(std::vector<Event>(events.end() - static_cast<std::ptrdiff_t>(pattern), events.end()), c.cycles,
+                 surge_step);
+  // The exponents then grow at the orbit's own rates, log|lambda| per pattern (a pattern
+  // with a stick keeps mapping: its projections remove directions exactly, -inf).
+  if (f.method == "newton" && !c.sticks && c.period > 0 && static_cast<int>(f.multipliers.size()) == model_.dim()) {
+    std::vector<double> growth;
+    for (const auto& m : f.multipliers) growth.push_back(std::log(std::abs(m)) / c.period);
+    std::sort(growth.begin(), growth.end(), std::greater<>());
+    lyapunov_.repeat_growth(std::move(growth));
+  }
+  tail_.clear();
+  tail_.shrink_to_fit();
 }
 
 template <LinearisableEngine Engine>

@@ -89,6 +89,7 @@ nlohmann::json simulate_json(const Design& design, const BeamResponse& beam, con
   nlohmann::json j{{"pattern_points", c.points},
                    {"chatter_impacts", s.chatter_impacts},
                    {"events", s.events},
+                   {"replayed_events", s.replayed_events},
                    {"kept", s.kept},
                    {"small_angle_limit_rad", c.options.small_angle_limit_rad},
                    // What the small-angle equations did (the class itself unless

@@ -16,6 +16,7 @@
 // The compliant engine's flow between events is an ODE's: it carries the frame through
 // its own integration (carried_tangent.hpp), and CarriedLyapunovObserver renormalises it
 // at the section points (its impacts are the contact onsets) the same way.
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -55,6 +56,12 @@ class LyapunovSums {
     accumulating_ = true;
     start_ = last_;
   }
+  // A replayed periodic orbit (pattern_replay.hpp) with Floquet multipliers lambda_i over
+  // its P section points: every later point grows direction i by log|lambda_i| / P, the
+  // limit Benettin's frame reaches on the orbit (a single round's R would not do: with a
+  // complex pair the frame turns from round to round). `growth` largest first, dim() long.
+  void repeat_growth(std::vector<double> growth) { repeat_growth_ = std::move(growth); }
+  bool repeating() const { return !repeat_growth_.empty(); }
 
  protected:
   LyapunovSums(int dim, const State& initial, double omega, std::int64_t skip, int batches);
@@ -62,6 +69,10 @@ class LyapunovSums {
   // the map since the last point applied to the orthonormal frame, `rank` an exact bound
   // on that map's rank (directions past it grew by exactly 0: log -inf).
   void point(const SimTime& time, const TangentMatrix& R, int rank);
+  // A section point of a replayed orbit (repeating()).
+  void repeat_point(const SimTime& time) {
+    add_growth(time, repeat_growth_.data(), repeat_growth_[0] == -std::numeric_limits<double>::infinity());
+  }
 
   int dim_;
   double omega_;
@@ -76,6 +87,10 @@ class LyapunovSums {
   // Every sum is -inf (a sticking projection removed all directions while accumulating):
   // no later point can change the estimate but by counting, so the tangents may stop.
   bool all_minus_infinity_ = false;
+
+ private:
+  void add_growth(const SimTime& time, const double* growth, bool superstable);
+  std::vector<double> repeat_growth_;  // a replayed orbit's growths per point (empty: none)
 };
 
 // A generic orthonormal frame of dimension d (its first vector along no coordinate).

@@ -63,6 +63,11 @@ struct SimulateOptions {
   // multipliers of a periodic motion (rigid: stability.hpp, on the impact map;
   // compliant: stroboscopic_orbit.hpp, also of a resting run's steady contact).
   bool stability = true;
+  // With the rigid engine's stability analysis: once the section repeats to 1e-9 and the
+  // pattern's multipliers are inside the unit circle, the rest of the run replays the
+  // pattern instead of integrating it (pattern_replay.hpp; docs/methods.md). false: integrate
+  // every event (the replay's own test compares the two).
+  bool replay_periodic = true;
   // Start from this state instead of design.init (orbit continuation); nullopt: design.init.
   std::optional<State> initial;
   // Set asynchronously (a sweep's stop signal) to abandon the run: simulate reads it at
@@ -89,6 +94,9 @@ struct SimulationSummary {
   std::int64_t events = 0;         // every event of the run
   std::int64_t impacts = 0;        // Newton impacts of the run (chatter tails not counted)
   std::int64_t chatter_impacts = 0;  // impacts summed analytically into stick events
+  // Of `events`, those replayed from a confirmed stable periodic orbit, not integrated
+  // (SimulateOptions::replay_periodic).
+  std::int64_t replayed_events = 0;
   std::int64_t kept = 0;           // section points kept after the transient
   RunEnd end = RunEnd::horizon;
   double simulated_s = 0;          // simulated time of the whole run

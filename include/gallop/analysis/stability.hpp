@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "gallop/analysis/lyapunov.hpp"
+#include "gallop/analysis/pattern_replay.hpp"
 #include "gallop/analysis/periodic_orbit.hpp"
 #include "gallop/analysis/simulate.hpp"
 #include "gallop/engine/engine_concept.hpp"
@@ -39,8 +40,17 @@ class StabilityObserver {
   // An adaptive window: its transient ended after the last event, and its estimate so far.
   void start_window() { lyapunov_.start_now(); }
   LyapunovEstimate lyapunov_so_far() const { return lyapunov_.estimate(); }
+  // Start `replay` when the orbit is confirmed periodic and stable (it must outlive the run).
+  void replay_into(PatternReplay* replay) { replay_ = replay; }
+
+  // The repeat a replay needs, rad of phase and relative velocity: a thousand times the
+  // classifier's default, and a thousand times above the engine's event accuracy (1e-12
+  // rad), so that what is replayed differs from the integrated run in its last digits only.
+  static constexpr double replay_tolerance = 1e-9;
 
  private:
+  void consider_replay();
+
   const Engine* engine_;
   TangentModel model_;
   LyapunovObserver lyapunov_;
@@ -51,6 +61,12 @@ class StabilityObserver {
   State before_recent_;  // the state the oldest of them was reached from
   std::size_t keep_;
   std::vector<Event> recent_in_order() const;
+  // The replay's watch: the last section events, checked at geometrically spaced counts.
+  PatternReplay* replay_ = nullptr;
+  ClassifyOptions replay_options_;
+  bool has_friction_ = false;
+  std::vector<SectionPoint> tail_;
+  std::int64_t points_ = 0, next_check_ = 16;
 };
 
 // Floquet multipliers of the periodic motion whose last `pattern` events are the end of
