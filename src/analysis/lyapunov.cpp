@@ -192,6 +192,8 @@ LyapunovObserver::LyapunovObserver(const TangentModel& model, const State& initi
   frame_ = detail::initial_frame(d);
   pending_ = TangentMatrix::Identity(d, d);
   step_rank_ = d;
+  // An adaptive window's skip is unbounded (its start comes from start_now()): mapped throughout.
+  if (skip < std::numeric_limits<std::int64_t>::max()) idle_until_ = std::max<std::int64_t>(0, skip - alignment_points);
 }
 
 bool LyapunovObserver::operator()(const Event& ev) {
@@ -209,6 +211,11 @@ bool LyapunovObserver::operator()(const Event& ev) {
   }
   if (repeating()) {
     if (is_section_point(ev.kind)) repeat_point(ev.time);
+    previous_ = ev.state;
+    return true;
+  }
+  if (seen_ < idle_until_) {
+    if (is_section_point(ev.kind)) ++seen_, last_ = ev.time;
     previous_ = ev.state;
     return true;
   }

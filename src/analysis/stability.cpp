@@ -1,6 +1,7 @@
 #include "gallop/analysis/stability.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <numbers>
@@ -43,6 +44,26 @@ bool StabilityObserver<Engine>::operator()(const Event& ev) {
   return true;
 }
 
+namespace {
+// a and b (the states a pattern apart) agree in their contacts and, to replay_tolerance of
+// each coordinate's largest magnitude over `events`, in every coordinate but the surge X.
+bool state_repeats(const State& a, const State& b, const std::vector<Event>& events, double tolerance) {
+  if (a.contact != b.contact || a.slip != b.slip) return false;
+  const auto coordinates = [](const BodyState& s) {
+    return std::array<double, 5>{s.height, s.velocity, s.pitch, s.pitch_rate, s.surge_velocity};
+  };
+  std::array<double, 5> scale{};
+  for (const Event& ev : events) {
+    const std::array<double, 5> x = coordinates(ev.state.body);
+    for (std::size_t i = 0; i < x.size(); ++i) scale[i] = std::max(scale[i], std::fabs(x[i]));
+  }
+  const std::array<double, 5> xa = coordinates(a.body), xb = coordinates(b.body);
+  for (std::size_t i = 0; i < xa.size(); ++i)
+    if (std::fabs(xa[i] - xb[i]) > tolerance * scale[i]) return false;
+  return true;
+}
+}  // namespace
+
 // The tail repeats to replay_tolerance with a whole pattern in the ring, and the
 // pattern's multipliers (Newton, or the monodromy of a sticking pattern) are all inside
 // the unit circle: replay it from here.
@@ -55,9 +76,13 @@ void StabilityObserver<Engine>::consider_replay() {
   const std::size_t pattern = static_cast<std::size_t>(c.points);
   if (pattern >= recent_.size()) return;  // the state before the pattern is in the ring too
   const std::vector<Event> events = recent_in_order();
-  const FloquetResult f = floquet_of_pattern(*engine_, model_, before_recent_, events, c.points, c.cycles);
-  if (!f.computed || !(f.max_modulus < 1)) return;
+  // The whole state repeats, not only the section's phase and velocity (with pitch, a
+  // sticking pattern can repeat those while the pitch drifts along a neutral direction).
   const State& before = events[events.size() - pattern - 1].state;
+  if (!state_repeats(before, events.back().state, events, replay_tolerance)) return;
+  // Strictly contracting: a neutral multiplier (1) would let the replay freeze a drift.
+  const FloquetResult f = floquet_of_pattern(*engine_, model_, before_recent_, events, c.points, c.cycles);
+  if (!f.computed || !(f.max_modulus < 1 - 1e-6)) return;
   const double surge_step = events.back().state.body.surge - before.body.surge;
   replay_->start(std::vector<Event>(events.end() - static_cast<std::ptrdiff_t>(pattern), events.end()), c.cycles,
                  surge_step);

@@ -110,6 +110,12 @@ class LyapunovObserver : public detail::LyapunovSums {
   // Feed every event of the run, in order (bool: usable as a run() observer).
   bool operator()(const Event& ev);
 
+  // Section points the frame is carried before the window (a fixed window's transient is
+  // mapped only over its last ones): its columns settle onto the leading directions as
+  // exp(-(lambda_1 - lambda_2) n), and a transient of thousands of points need not pay
+  // for tangents it discards.
+  static constexpr std::int64_t alignment_points = 256;
+
  private:
   void renormalise(const SimTime& time);
 
@@ -118,6 +124,7 @@ class LyapunovObserver : public detail::LyapunovSums {
   TangentMatrix frame_;    // orthonormal columns (scaled coordinates)
   TangentMatrix pending_;  // product of the maps since the last renormalisation (physical coordinates)
   int step_rank_ = 0;  // exact rank bound of pending_ (a sticking projection since the last point lowers it)
+  std::int64_t idle_until_ = 0;  // section points before the frame is carried (skip - alignment_points)
 };
 
 // The exponents of an engine that carries the tangent vectors itself (engine_concept.hpp,
