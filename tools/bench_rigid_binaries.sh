@@ -9,7 +9,8 @@
 # then on NEW. Prints per regime each binary's engine and simulate impacts/s (median over
 # the rounds), NEW / OLD of both (min and median over the rounds' ratios, each round's
 # ratio from its own pair of runs), and the largest phase error against the Odeint peer
-# (rad, worst over the rounds) of each binary.
+# (rad, worst over the rounds) of each binary; simulate is with every event integrated, and
+# where NEW has it (issue 29) also as a user runs it, a periodic orbit replayed.
 set -euo pipefail
 [ $# -ge 2 ] || { sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 for b in "$1" "$2"; do [ -x "$b" ] || { echo "bench_rigid_binaries: $b: not an executable" >&2; exit 2; }; done
@@ -50,4 +51,11 @@ for name in runs[old][0]:
     ratio = [r[name]["peer_ratio"] for r in runs[new] if name in r]
     print(f"{name:24} {'peer':9} phase error old {err(old):.1e} new {err(new):.1e} rad; "
           f"new peer_ratio median {statistics.median(ratio):.3g}")
+    # A binary with the periodic replay (issue 29) also times simulate as a user runs it.
+    rep = [r[name]["simulate_replaying_impacts_per_second"] for r in runs[new]
+           if "simulate_replaying_impacts_per_second" in r.get(name, {})]
+    if rep:
+        share = statistics.median(r[name]["replayed_share"] for r in runs[new])
+        print(f"{name:24} {'replaying':9} {'':>9} {fmt(statistics.median(rep)):>9}  "
+              f"(new, replay on: {100 * share:.0f} % of the events replayed)")
 PY

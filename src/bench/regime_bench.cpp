@@ -58,16 +58,23 @@ RegimeRate measure_regime(const BenchRegime& regime, double seconds) {
   so.impacts = std::clamp<std::int64_t>(static_cast<std::int64_t>(engine.impacts_per_second() * seconds / 8), 1000,
                                         max_kept_points);
   so.transient = so.impacts;
-  std::int64_t impacts = 0;
-  double simulate_seconds = 0;
-  const auto t0 = Clock::now();
-  do {
-    const auto t1 = Clock::now();
-    const SimulationSummary s = simulate(design, beam, so);
-    simulate_seconds += since(t1);
-    impacts += s.impacts;
-  } while (since(t0) < seconds);
-  out.simulate_impacts_per_second = simulate_seconds > 0 ? static_cast<double>(impacts) / simulate_seconds : 0;
+  for (const bool replay : {false, true}) {
+    so.replay_periodic = replay;
+    std::int64_t impacts = 0, events = 0, replayed = 0;
+    double simulate_seconds = 0;
+    const auto t0 = Clock::now();
+    do {
+      const auto t1 = Clock::now();
+      const SimulationSummary s = simulate(design, beam, so);
+      simulate_seconds += since(t1);
+      impacts += s.impacts;
+      events += s.events;
+      replayed += s.replayed_events;
+    } while (since(t0) < seconds);
+    const double rate = simulate_seconds > 0 ? static_cast<double>(impacts) / simulate_seconds : 0;
+    (replay ? out.simulate_replaying_impacts_per_second : out.simulate_impacts_per_second) = rate;
+    if (replay && events > 0) out.replayed_share = static_cast<double>(replayed) / static_cast<double>(events);
+  }
 
   // The peer, event by event from the engine's states.
   const RigidEngine rigid = make_rigid_engine(design, beam);

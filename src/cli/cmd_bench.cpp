@@ -157,6 +157,8 @@ nlohmann::json bench_json(const Design& design, const BenchArgs& a, const BenchR
     rj.push_back({{"regime", r.name},
                   {"engine_impacts_per_second", r.engine_impacts_per_second},
                   {"simulate_impacts_per_second", r.simulate_impacts_per_second},
+                  {"simulate_replaying_impacts_per_second", r.simulate_replaying_impacts_per_second},
+                  {"replayed_share", r.replayed_share},
                   {"peer_impacts_per_second", r.peer_impacts_per_second},
                   {"peer_ratio", r.peer_ratio},
                   {"peer_compared_events", r.compared_events},

@@ -29,7 +29,13 @@ std::vector<BenchRegime> bench_regimes();
 struct RegimeRate {
   std::string name;
   double engine_impacts_per_second = 0;    // events to a null observer
-  double simulate_impacts_per_second = 0;  // simulate(): summary, classification, Lyapunov, Floquet
+  // simulate(): summary, classification, Lyapunov, Floquet, every event integrated
+  // (SimulateOptions::replay_periodic off: the rate of the physics, comparable across releases)
+  double simulate_impacts_per_second = 0;
+  // The same runs as a user gets them: a confirmed stable periodic orbit replayed
+  // (pattern_replay.hpp), and the share of their events that were replayed.
+  double simulate_replaying_impacts_per_second = 0;
+  double replayed_share = 0;
   double peer_impacts_per_second = 0;
   double peer_ratio = 0;                   // engine / peer
   std::int64_t compared_events = 0;        // events both found alike (kind, foot)
