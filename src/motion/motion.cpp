@@ -117,13 +117,16 @@ inline void series(double x, double& sms, double& c2r) {
   c2r = z * z * pc;
 }
 
-// One sample of the searched function r at h: value, first and second derivative, the
-// magnitude of the terms summed into the value (its rounding error is ~eps * mag), and
-// sin and cos of psi = theta + omega h (to rotate from).
+// One sample of the searched function r at h: value, first and second derivative, and
+// sin and cos of psi = theta + omega h (to rotate from). The magnitude of the terms summed
+// into the value (its rounding error is ~eps times it) is computed when asked for
+// (Finder::magnitude); a sample near lo keeps the one term that needs its series.
 struct Sample {
-  double h = 0, v = 0, d = 0, dd = 0, mag = 0;
+  double h = 0, v = 0, d = 0, dd = 0;
   double sn = 0, cs = 1;
-  int gen = 0;  // rotations since sin and cos were last evaluated directly
+  double series_mag = 0;  // near lo: |amp| (|E_K| + |O_K|)
+  int gen = 0;            // rotations since sin and cos were last evaluated directly
+  bool near = false;      // evaluated from the Taylor remainders at lo (Finder::near_lo)
 };
 
 // {h : a h^2 + b h + c <= 0} as at most two closed intervals (ends may be infinite).
@@ -191,7 +194,9 @@ class Finder {
     aww_ = aw_ * w;
     inv_w_ = w > 0 ? 1 / w : 0;
     if (amp != 0) {
-      theta_ = reduce(w * lo + ph);
+      // (an event's phase plus an offset from lo = 0 needs no reduction: theta_ is only
+      // ever added to and reduced again)
+      theta_ = lo == 0 && std::fabs(ph) <= 4 * std::numbers::pi ? ph : reduce(w * lo + ph);
       given_ = o.sin_at_lo == o.sin_at_lo && o.cos_at_lo == o.cos_at_lo && w == f.omega;
       if (given_) {
         st_ = o.sin_at_lo;
@@ -260,7 +265,7 @@ class Finder {
     for (int i = 0; i < band.n; ++i) {
       const double hs = std::max(band.lo[i], 0.0);
       const double he = std::min(band.hi[i], H_);
-      if (!(he > 0) || hs > he) continue;
+      if (!(he > 0) || hs > he || he <= safe_) continue;  // safe_: too close to the known root at lo
       if (!ready) setup_curvature(), ready = true;
       if (auto h = walk(hs, he, pieces)) return to_tau(*h);
     }
@@ -278,9 +283,6 @@ class Finder {
     p.v = p0_ + h * (p1_ + p2_ * h) + amp_ * sn;
     p.d = p1_ + 2 * p2_ * h + aw_ * cs;
     p.dd = 2 * p2_ - aww_ * sn;
-    p.mag = std::fabs(p0_) + std::fabs(amp_) +
-            std::fabs(h) * (std::fabs(p1_) + std::fabs(p2_ * h)) +
-            std::fabs(h) * (std::fabs(p.d) + std::fabs(p1_) + 2 * std::fabs(p2_ * h));
     return p;
   }
 
@@ -299,9 +301,8 @@ class Finder {
     p.v = h * (q1_ + q2_ * h) + amp_ * (st_ * E[K] + ct_ * O[K]);
     p.d = q1_ + 2 * q2_ * h + aw_ * (ct_ * E[m1] - st_ * O[m1]);
     p.dd = 2 * q2_ - aww_ * (st_ * E[m2] + ct_ * O[m2]);
-    p.mag = std::fabs(h) * (std::fabs(q1_) + std::fabs(q2_ * h)) +
-            std::fabs(amp_) * (std::fabs(E[K]) + std::fabs(O[K])) +
-            std::fabs(h) * (std::fabs(p.d) + std::fabs(q1_) + 2 * std::fabs(q2_ * h));
+    p.series_mag = std::fabs(amp_) * (std::fabs(E[K]) + std::fabs(O[K]));
+    p.near = true;
     p.sn = st_ * (1 + cm1) + ct_ * sn;
     p.cs = ct_ * (1 + cm1) - st_ * sn;
     return p;
@@ -343,7 +344,15 @@ class Finder {
 
   // Rounding error bound of a sample's value: sums of mag, sin and cos within an ulp,
   // plus an ulp or so per rotation.
-  static double noise(const Sample& p) { return (2 + p.gen) * kEps * p.mag; }
+  double noise(const Sample& p) const { return (2 + p.gen) * kEps * magnitude(p); }
+  double magnitude(const Sample& p) const {
+    const double h = std::fabs(p.h);
+    if (p.near)
+      return h * (std::fabs(q1_) + std::fabs(q2_ * p.h)) + p.series_mag +
+             h * (std::fabs(p.d) + std::fabs(q1_) + 2 * std::fabs(q2_ * p.h));
+    return std::fabs(p0_) + std::fabs(amp_) + h * (std::fabs(p1_) + std::fabs(p2_ * p.h)) +
+           h * (std::fabs(p.d) + std::fabs(p1_) + 2 * std::fabs(p2_ * p.h));
+  }
 
   double tol(double h) const {
     return std::max({time_tol_, 4 * kEps * (std::fabs(lo_) + std::fabs(h)),
@@ -377,33 +386,51 @@ class Finder {
     cos_alpha_ = std::sqrt((1 - kappa) * (1 + kappa));
   }
 
-  // The end (in h) of the convexity piece that starts at h0, and its convexity. `kind`
-  // tells what the end is: 0 none (infinite), +1 a point where psi = alpha (mod 2 pi),
-  // -1 one where psi = pi - alpha.
-  void piece_after(double h0, double& end, bool& convex, int& kind) const {
+  // A convexity piece in s = omega h: the arc [.., se) and whether it is an upper arc
+  // (sin(psi) > kappa), whose phase base is beta1 + 2 pi k.
+  struct Piece {
+    double base = 0, se = kInf;
+    bool up = false;
+  };
+
+  // The convexity piece that starts at h0 (the next one when h0 is at its end).
+  Piece piece_after(double h0) const {
+    Piece c;
+    if (single_) return c;
+    const double s0 = w_ * h0;
+    const double tiny = 16 * kEps * std::max(1.0, std::fabs(s0));
+    c.base = beta1_ + kTwoPi * std::floor((s0 - beta1_) * kInvTwoPi);
+    c.up = (s0 - c.base) < w_up_;
+    c.se = c.up ? c.base + w_up_ : c.base + kTwoPi;
+    for (int i = 0; i < 4 && c.se - s0 <= tiny; ++i) c = next_piece(c);  // at a boundary (or a sliver)
+    return c;
+  }
+
+  // The piece after c, which ends where c ends: no floor, no reduction.
+  Piece next_piece(Piece c) const {
+    if (single_) return c;
+    if (c.up) {
+      c.se = c.base + kTwoPi;  // the lower arc [base + w_up, base + 2 pi)
+    } else {
+      c.base += kTwoPi;  // the next upper arc [base + 2 pi, base + 2 pi + w_up)
+      c.se = c.base + w_up_;
+    }
+    c.up = !c.up;
+    return c;
+  }
+
+  // A piece's end (in h), convexity and `kind`: 0 none (infinite), +1 a point where
+  // psi = alpha (mod 2 pi), -1 one where psi = pi - alpha.
+  void piece_end(const Piece& c, double& end, bool& convex, int& kind) const {
     if (single_) {
       end = kInf;
       convex = single_convex_;
       kind = 0;
       return;
     }
-    const double s0 = w_ * h0;
-    const double tiny = 16 * kEps * std::max(1.0, std::fabs(s0));
-    double base = beta1_ + kTwoPi * std::floor((s0 - beta1_) * kInvTwoPi);
-    bool up = (s0 - base) < w_up_;
-    double se = up ? base + w_up_ : base + kTwoPi;
-    for (int i = 0; i < 4 && se - s0 <= tiny; ++i) {  // at a boundary (or a sliver): next arc
-      if (up) {
-        se = base + kTwoPi;  // the lower arc [base + w_up, base + 2 pi)
-      } else {
-        base += kTwoPi;  // the next upper arc [base + 2 pi, base + 2 pi + w_up)
-        se = base + w_up_;
-      }
-      up = !up;
-    }
-    end = se * inv_w_;
-    convex = up ? up_convex_ : !up_convex_;
-    kind = up ? -1 : +1;
+    end = c.se * inv_w_;
+    convex = c.up ? up_convex_ : !up_convex_;
+    kind = c.up ? -1 : +1;
   }
 
   // ---- the walk over one interval where a root is possible -----------------------
@@ -425,16 +452,18 @@ class Finder {
   }
 
   std::optional<double> walk(double hs, double he, long& pieces) const {
-    if (he <= safe_) return std::nullopt;  // all of it too close to the known root at lo
     Sample x = have_start_ && hs == 0 && !std::signbit(hs) ? start_ : at(hs);
     if (hs > 0 && x.v <= 0) return hs;  // at the band's entry f >= touch up to rounding
     double cap = cap_after(hs);
     const double stop = periodic_stop(hs);
-    for (;;) {
+    Piece piece = piece_after(x.h);
+    for (bool first = true;; first = false) {
       double b;
       bool convex;
       int kind;
-      piece_after(x.h, b, convex, kind);
+      // after a piece walked to its natural end, the next one follows it (no floor)
+      if (!first) piece = x.h == piece.se * inv_w_ ? next_piece(piece) : piece_after(x.h);
+      piece_end(piece, b, convex, kind);
       if (cap > x.h && cap < b) b = cap, kind = 0;
       const bool last = b >= he;
       if (last) b = he, kind = 0;
@@ -471,7 +500,7 @@ class Finder {
       // r >= max of the tangents at zl and zr (convexity): exit if that stays above touch
       const double t = (zr.v - zl.v - zr.d * (zr.h - zl.h)) / (zl.d - zr.d);
       const double lb = zl.v + zl.d * t;
-      if (lb > touch_ + 16 * kEps * (zl.mag + zr.mag)) return std::nullopt;
+      if (lb > touch_ + 16 * kEps * (magnitude(zl) + magnitude(zr))) return std::nullopt;
       const double w = zr.h - zl.h;
       const double tl = tol(zr.h);
       if (w <= tl) break;
