@@ -33,7 +33,7 @@ Mode make_mode(const Konst& k, unsigned A, const Forces& f, const BodyState& b, 
   Mode m;
   m.stuck = A;
   m.index = k.mode(A);
-  m.f = f;
+  m.f = &f;
   if (A == 0) {
     m.Y = Harmonic{.c0 = b.height, .c1 = b.velocity, .c2 = -0.5 * k.sys.gravity};
     m.th = Harmonic{.c0 = b.pitch, .c1 = b.pitch_rate};

@@ -95,8 +95,8 @@ inline const Forces& stuck_forces(const Konst& k, unsigned A) { return k.tab.for
 // The body's trajectory with the feet of A stuck (coupled friction: its surge X too).
 struct Mode {
   unsigned stuck = 0;
-  int index = 0;  // the tables' entry (Konst::mode)
-  Forces f;
+  int index = 0;               // the tables' entry (Konst::mode)
+  const Forces* f = nullptr;  // the stuck feet's forces (the engine's tables outlive a mode)
   Harmonic Y, th, X;
 };
 Mode make_mode(const Konst& k, unsigned A, const Forces& f, const BodyState& b, double sp0, double cp0);

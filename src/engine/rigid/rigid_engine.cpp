@@ -24,11 +24,18 @@ namespace gallop {
 namespace rigid {
 namespace {
 
+// The free feet whose first contact is the event's or simultaneous with it.
+unsigned hit_feet(const Konst& k, const NextEvent& next) {
+  unsigned hit = 0;
+  for (int j = 0; j < k.sys.feet; ++j)
+    if (next.hit[j] <= next.time + k.simultaneous_dt) hit |= bit(j);
+  return hit;
+}
+
 // The interval's end: the horizon, a lift-off or a contact (resolved), after `next.time`
 // seconds of mode m.
 Event end_interval(const Konst& k, State& st, const Mode& m, const Forces& fS, const NextEvent& next,
                    const SimTime& horizon, double T, double sp0, double cp0) {
-  const int n = k.sys.feet;
   const unsigned S = m.stuck;
   const double Phi0 = st.time.phase;
   if (!(next.time <= T)) {
@@ -52,6 +59,13 @@ Event end_interval(const Konst& k, State& st, const Mode& m, const Forces& fS, c
   phase_sincos(t1.phase, sp1, cp1);
   std::array<double, max_feet> slip_time{};
   surge_over(k, S, fS, st, next.time, slip_time);
+  if (!next.liftoff && !k.sys.coupled) {  // the commonest end: a contact, no sustained forces to carry
+    st.time = t1;
+    eval_body(k, m, next.time, sp1, cp1, st.body);
+    Event ev = resolve_contact(k, st, hit_feet(k, next), next.foot, sp1, cp1);
+    ev.slip_time = slip_time;
+    return ev;
+  }
   Event sustained;  // coupled: the interval's forces and pitch
   if (k.sys.coupled) account_mode(k, m, Phi0, sp0, cp0, next.time, sp1, cp1, sustained);
   st.time = t1;
@@ -73,10 +87,7 @@ Event end_interval(const Konst& k, State& st, const Mode& m, const Forces& fS, c
     ev.state = st;
     return ev;
   }
-  unsigned hit = 0;
-  for (int j = 0; j < n; ++j)
-    if (next.hit[j] <= next.time + k.simultaneous_dt) hit |= bit(j);
-  Event ev = resolve_contact(k, st, hit, next.foot, sp1, cp1);
+  Event ev = resolve_contact(k, st, hit_feet(k, next), next.foot, sp1, cp1);
   ev.slip_time = slip_time;
   ev.sustained_impulse = sustained.sustained_impulse, ev.peak_force = sustained.peak_force;
   ev.max_pitch = sustained.max_pitch;

@@ -84,7 +84,7 @@ void account_mode(const Konst& k, const Mode& m, double Phi0, double sp0, double
   const double w = k.sys.omega;
   for (int i = 0; i < k.sys.feet; ++i) {
     if (!has(m.stuck, i)) continue;
-    const Harmonic& N = m.f.N[i];
+    const Harmonic& N = m.f->N[i];
     ev.sustained_impulse[i] += N.integral(w, w * dt, sp0, cp0, sp1, cp1);
     ev.peak_force[i] = std::max(ev.peak_force[i], N.max_over(Phi0, w * dt, sp0, cp0, sp1, cp1));
   }
