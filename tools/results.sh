@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerate results/, one part or all of them.
 #
-#   tools/results.sh [all | nominal | studies [NAME...] | basins | friction | compliant | speed | thesis | continuation]
+#   tools/results.sh [all | nominal | studies [NAME...] | basins | friction | compliant | speed | thesis | continuation | reclassified]
 #
 #   nominal       results/nominal/: the thesis' nominal crawler (model.md s.1: 30 V at mode 1,
 #                 zeta = 0.001, feet at 8.0 and 23.1 mm) released at rest from 13.75 um at
@@ -33,7 +33,12 @@
 #                 About 3 minutes on 2 cores.
 #   continuation  results/continuation/ (stable gaits near 30 V, issue 12): the branch CSV/JSON
 #                 and simulate checks of results/continuation/commands.sh (about a minute).
-#   all           every part above, in this order (the default).
+#   reclassified  results/reclassified.md (issue 29): every sweep CSV of studies and friction in
+#                 results/ against the same file under $OLD_RESULTS (made by an older binary):
+#                 class shares moved in binomial standard errors, and every point whose class
+#                 changed audited by a basin census (tools/plot reclassified). Needs OLD_RESULTS;
+#                 not in `all`. About 7 minutes on 2 cores at issue 29's ~3500 changed points.
+#   all           every part above but reclassified, in this order (the default).
 #
 #   quickstart        drive voltage x restitution over the device as measured (the README's default study)
 #   thesis_model      drive voltage x restitution over the thesis' Paper I model
@@ -52,6 +57,7 @@
 #   TRANSIENT, IMPACTS  the nominal runs' (default 2000 each)
 #   PLOT_ONLY=1  studies: no sweeps, redraw the PNGs and summary.md from the CSVs already there
 #   GALLOP_PYTHON  the Python for tools/plot and the crawler scripts (default: Debian's)
+#   OLD_RESULTS  reclassified: the folder of the old CSVs (e.g. a copy of the shipped results/)
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 gallop="${GALLOP:-$root/build/gallop}"
@@ -319,11 +325,24 @@ continuation() {
   say "wrote $out"
 }
 
+reclassified() {
+  local old="${OLD_RESULTS:-}" s names=()
+  [ -n "$old" ] && [ -d "$old" ] || { say "set OLD_RESULTS to the folder of the old CSVs"; exit 2; }
+  for s in $all_studies friction/speed_feet friction/speed_voltage_mu friction/speed_voltage_mu_pitch; do
+    if [ -f "$old/$s.csv" ] && [ -f "$results/$s.csv" ]; then names+=("$s"); else say "$s: not in both, left out"; fi
+  done
+  [ ${#names[@]} -gt 0 ] || { say "no sweep CSV in both $old and $results"; exit 2; }
+  nice "$plot" reclassified --old-dir "$old" --new-dir "$results" --gallop "$gallop" --threads "$threads" \
+    --out "$results/reclassified.md.tmp" "${names[@]}"
+  mv "$results/reclassified.md.tmp" "$results/reclassified.md"
+  say "wrote $results/reclassified.md"
+}
+
 part="${1:-all}"
 [ $# -eq 0 ] || shift
-case " $all_parts all " in
+case " $all_parts reclassified all " in
   *" $part "*) ;;
-  *) echo "results.sh: $part: no such part (all, ${all_parts// /, })" >&2; exit 2 ;;
+  *) echo "results.sh: $part: no such part (all, ${all_parts// /, }, reclassified)" >&2; exit 2 ;;
 esac
 if [ "$part" != studies ] && [ $# -gt 0 ]; then
   echo "results.sh $part: takes no arguments (only studies takes study names)" >&2

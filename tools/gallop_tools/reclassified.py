@@ -39,7 +39,17 @@ Kinds, the first that holds:
                   ended), and the motion seen is chaotic: the old or the new class, a
                   census release or the adaptive run's is chaotic, or a Lyapunov
                   exponent > 0 (the old or new row's, or the adaptive run's);
-  neither         anything else: a bug to find (listed in full).
+  sticking_reset  the motion sticks (the old or new row: sticks=true, unsettled_reason
+                  superstable or a -inf exponent), so every release is carried onto the
+                  same lift-off state at the first stick and no release census can split
+                  it; and the point's own axis values moved by a relative -s, +s (s in
+                  the scales above; 16 runs of a two-axis map, exact release, the map's
+                  window) give both the old and the new class: the chaotic flights between
+                  sticks amplify the lift-off's last bits, so the class is theirs, not
+                  the physics' (the decision's "a class decided by the last bits");
+  coexisting      (second census) else 256 random releases in the largest scale's box
+                  (`gallop basins --samples 256 --seed 1`) find both classes;
+  neither         anything else: a bug to find (listed in full with every census).
 """
 import argparse
 import concurrent.futures
@@ -343,7 +353,8 @@ def map_section(m, records, seconds, audited_all):
            f"{m.old_path} (old, version {m.old_meta.get('version', '?')}) against {m.new_path} "
            f"(new, version {m.meta.get('version', '?')}); study {m.meta.get('study', '?').split()[0]}, run "
            f"transient={m.run.get('transient', '?')} impacts={m.run.get('impacts', '?')}.", "",
-           f"{n} points, {len(pairs)} reclassified ({100 * len(pairs) / max(1, n):.2f} %)."]
+           f"{n} points, {len(pairs)} reclassified ({100 * len(pairs) / max(1, n):.2f} %); "
+           f"{sum(1 for o, nw in zip(m.old, m.new) if o == nw)} rows identical in every column."]
     if records is not None:
         out.append(f"Audited {len(records)} of them in {seconds:.1f} s wall" +
                    ("." if audited_all else f" (--max-points: the first {len(records)} only)."))
@@ -401,11 +412,16 @@ def header(argv, exe):
             " the period is ignored) is audited: a census with `gallop basins` at its design and the map's run window"
             " over 33 releases (the map's release (h, p) and, at scales s = 1e-12, 1e-9, 1e-6, 1e-3, the 3 x 3 grid"
             " h (1 - s) .. h (1 + s) x p .. p + 4 pi s; with pitch also init.pitch 0 .. 2 s rad).",
-            "Kinds: `coexisting`, the census finds both the old and the new class; `long_transient`, else the"
-            f" point is chaotic (the old, new, a census or the adaptive run's class is chaotic, or a Lyapunov"
-            f" exponent > 0) and an adaptive run at the exact release (`gallop simulate`, --max-transient"
-            f" {LONG_TRANSIENT_FACTOR} x the map's transient) keeps a transient longer than the map's (MSER's"
-            " window_transient_points > the map's transient, or unsettled); `neither`, anything else: a bug to find."
+            "Kinds, the first that holds: `coexisting`, the census finds both the old and the new class;"
+            " `long_transient`, the point is chaotic (the old, new, a census or the adaptive run's class is chaotic,"
+            f" or a Lyapunov exponent > 0) and an adaptive run at the exact release (`gallop simulate`,"
+            f" --max-transient {LONG_TRANSIENT_FACTOR} x the map's transient) keeps a transient longer than the"
+            " map's (window_transient_points > the map's transient, or unsettled); `sticking_reset`, the motion"
+            " sticks (sticks=true, unsettled superstable or a -inf exponent in the old or new row: the first stick"
+            " carries every release onto one lift-off state, so no release census can split it) and the point's"
+            " axis values moved by a relative -s, +s at the same scales (exact release, the map's window) give"
+            " both classes; `coexisting` again when a second census of 256 random releases in the 1e-3 box finds"
+            " both; `neither`, anything else: a bug to find."
             " `tools/plot reclassified --help` says why these releases are enough.", ""]
 
 
