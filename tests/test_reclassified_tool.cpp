@@ -159,8 +159,8 @@ impacts = 1000
   std::string csv = slurp(dir + "/new.csv");
   const auto row = csv.find("\n0,1.4,0.5,");
   REQUIRE(row != std::string::npos);
-  REQUIRE(csv.substr(row + 10, 9) == "periodic,");
-  write_file(dir + "/old.csv", csv.replace(row + 10, 8, "chaotic"));
+  REQUIRE(csv.substr(row + 11, 9) == "periodic,");
+  write_file(dir + "/old.csv", csv.replace(row + 11, 8, "chaotic"));
   std::string out, err;
   REQUIRE(reclassified("--studies " + dir + " --pair " + dir + "/old.csv " + dir + "/new.csv --threads 1", out, err) ==
           0);

@@ -170,6 +170,8 @@ def study_file(csv_path, meta, studies_dir):
     if base == "device":
         return path, None
     design = os.path.join(studies_dir, "designs", f"{base}.toml")
+    if not os.path.isfile(design):  # a study outside studies/: the repository's named design
+        design = os.path.join(ROOT, "studies", "designs", f"{base}.toml")
     if not os.path.isfile(design):
         raise rd.InputError(f"{design}: the base design of {path} is missing")
     return path, design
@@ -454,5 +456,8 @@ def main(argv):
         seconds = time.monotonic() - start
         print(f"{PROG}: {m.name}: {len(m.reclassified())} reclassified, audited in {seconds:.1f} s", file=sys.stderr)
         lines += map_section(m, records, seconds, a.max_points is None or a.max_points >= len(m.reclassified()))
-    rd.write_text(a.out, "\n".join(lines))
+        if a.out:  # each map's section as soon as it is done (a long run stopped keeps what it did)
+            rd.write_text(a.out, "\n".join(lines))
+    if not a.out:
+        rd.write_text(a.out, "\n".join(lines))
     return 0
