@@ -44,7 +44,7 @@ Kinds, the first that holds:
                   same lift-off state at the first stick and no release census can split
                   it; and the point's own axis values moved by a relative -s, +s (s in
                   the scales above; 16 runs of a two-axis map, exact release, the map's
-                  window) give both the old and the new class: the chaotic flights between
+                  window), with the census at the exact design, give both classes: the chaotic flights between
                   sticks amplify the lift-off's last bits, so the class is theirs, not
                   the physics' (the decision's "a class decided by the last bits");
   coexisting      (second census) else 256 random releases in the largest scale's box
@@ -255,7 +255,8 @@ def audit_point(exe, m, old, new, tmp):
         rec["kind"] = "long_transient"
         return rec
     rec["design"] = design_census(exe, m, old)
-    if sticks(old, new) and old["class"] in rec["design"] and new["class"] in rec["design"]:
+    seen = set(rec["design"]) | set(rec["census"])  # the exact design's classes count too
+    if sticks(old, new) and old["class"] in seen and new["class"] in seen:
         rec["kind"] = "sticking_reset"
         return rec
     rec["wide"] = wide_census(exe, m, old, tmp)
@@ -421,8 +422,8 @@ def header(argv, exe):
             " map's (window_transient_points > the map's transient, or unsettled); `sticking_reset`, the motion"
             " sticks (sticks=true, unsettled superstable or a -inf exponent in the old or new row: the first stick"
             " carries every release onto one lift-off state, so no release census can split it) and the point's"
-            " axis values moved by a relative -s, +s at the same scales (exact release, the map's window) give"
-            " both classes; `coexisting` again when a second census of 256 random releases in the 1e-3 box finds"
+            " axis values moved by a relative -s, +s at the same scales (exact release, the map's window), with the"
+            " census at the exact design, give both classes; `coexisting` again when a second census of 256 random releases in the 1e-3 box finds"
             " both; `neither`, anything else: a bug to find."
             " `tools/plot reclassified --help` says why these releases are enough.", ""]
 
