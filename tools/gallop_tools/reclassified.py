@@ -44,8 +44,8 @@ Kinds, the first that holds:
                   same lift-off state at the first stick and no release census can split
                   it; and the point's own axis values moved by a relative -s, +s (s in
                   the scales above; 16 runs of a two-axis map, exact release, the map's
-                  window), with the census at the exact design, give both classes: the chaotic flights between
-                  sticks amplify the lift-off's last bits, so the class is theirs, not
+                  window), with the census at the exact design, give both classes: the
+                  chaotic flights between sticks amplify the lift-off's last bits, so the class is theirs, not
                   the physics' (the decision's "a class decided by the last bits");
   coexisting      (second census) else 256 random releases in the largest scale's box
                   (`gallop basins --samples 256 --seed 1`) find both classes;
@@ -149,7 +149,8 @@ def check_same(old_path, new_path, old_meta, new_meta, old_axes, new_axes, old, 
         raise rd.InputError(f"{new_path}: axes or points differ from {old_path}'s: not the same grid")
     for o, n in zip(old, new):
         if any(o[k] != n[k] for k in ["index"] + old_axes):
-            raise rd.InputError(f"{new_path}: point {n['index']}: axis values differ from {old_path}'s: not the same grid")
+            raise rd.InputError(f"{new_path}: point {n['index']}: axis values differ from {old_path}'s: "
+                                "not the same grid")
 
 
 def study_file(csv_path, meta, studies_dir):
@@ -423,8 +424,8 @@ def header(argv, exe):
             " sticks (sticks=true, unsettled superstable or a -inf exponent in the old or new row: the first stick"
             " carries every release onto one lift-off state, so no release census can split it) and the point's"
             " axis values moved by a relative -s, +s at the same scales (exact release, the map's window), with the"
-            " census at the exact design, give both classes; `coexisting` again when a second census of 256 random releases in the 1e-3 box finds"
-            " both; `neither`, anything else: a bug to find."
+            " census at the exact design, give both classes; `coexisting` again when a second census of 256"
+            " random releases in the 1e-3 box finds both; `neither`, anything else: a bug to find."
             " `tools/plot reclassified --help` says why these releases are enough.", ""]
 
 
