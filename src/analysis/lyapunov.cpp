@@ -126,7 +126,7 @@ LyapunovSums::LyapunovSums(int dim, const State& initial, double omega, std::int
 }
 
 void LyapunovSums::point(const SimTime& time, const TangentMatrix& R, int rank) {
-  double growth[4];
+  double growth[8];  // dim_ <= TangentMatrix's capacity
   for (int i = 0; i < dim_; ++i)
     // Directions a sticking projection removed: exactly zero growth (log -inf).
     growth[i] = i >= rank ? -std::numeric_limits<double>::infinity() : std::log(std::fabs(R(i, i)));

@@ -16,7 +16,9 @@ StabilityObserver<Engine>::StabilityObserver(const Engine& engine, const State& 
       lyapunov_(model_, initial, analysis_skip(options)),
       before_recent_(initial),
       keep_(static_cast<std::size_t>(std::max(1, options.classify.max_period)) + 2),
-      replay_options_(options.classify) {
+      replay_options_(options.classify),
+      tail_keep_(static_cast<std::size_t>(2 * (std::max(1, options.classify.repeats) + 1) *
+                                          std::max(1, options.classify.max_period))) {
   recent_.reserve(keep_);
   replay_options_.phase_tolerance = std::min(replay_options_.phase_tolerance, replay_tolerance);
   replay_options_.velocity_tolerance = std::min(replay_options_.velocity_tolerance, replay_tolerance);
@@ -35,6 +37,10 @@ bool StabilityObserver<Engine>::operator()(const Event& ev) {
     }
     if (replay_ && !replay_->active()) {
       tail_.push_back(section_point(ev));
+      if (tail_.size() > 2 * tail_keep_) {  // memory stays bounded between checks
+        tail_.erase(tail_.begin(), tail_.end() - static_cast<std::ptrdiff_t>(tail_keep_));
+        tail_trimmed_ = true;
+      }
       if (is_section_point(ev.kind) && ++points_ >= next_check_) {
         next_check_ = points_ + std::max<std::int64_t>(1, points_ / 4);
         consider_replay();
@@ -69,8 +75,10 @@ bool state_repeats(const State& a, const State& b, const std::vector<Event>& eve
 // the unit circle: replay it from here.
 template <LinearisableEngine Engine>
 void StabilityObserver<Engine>::consider_replay() {
-  const std::size_t tail = static_cast<std::size_t>(2 * (replay_options_.repeats + 1) * replay_options_.max_period);
-  if (tail_.size() > 2 * tail) tail_.erase(tail_.begin(), tail_.end() - static_cast<std::ptrdiff_t>(tail));
+  // The last tail_keep_ events once more than twice as many came since the last check.
+  if (tail_trimmed_ || tail_.size() > 2 * tail_keep_)
+    tail_.erase(tail_.begin(), tail_.end() - static_cast<std::ptrdiff_t>(std::min(tail_keep_, tail_.size())));
+  tail_trimmed_ = false;
   const Classification c = classify(tail_, false, true, replay_options_);
   if (c.motion != MotionClass::periodic || !c.gait_repeats) return;
   const std::size_t pattern = static_cast<std::size_t>(c.points);

@@ -64,8 +64,9 @@ class StabilityObserver {
   // The replay's watch: the last section events, checked at geometrically spaced counts.
   PatternReplay* replay_ = nullptr;
   ClassifyOptions replay_options_;
-  bool has_friction_ = false;
+  std::size_t tail_keep_;  // the events a check classifies (trimmed to it past twice as many)
   std::vector<SectionPoint> tail_;
+  bool tail_trimmed_ = false;
   std::int64_t points_ = 0, next_check_ = 16;
 };
 
