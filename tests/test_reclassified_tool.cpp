@@ -133,6 +133,8 @@ TEST_CASE("tools/plot reclassified: bad input is one line and exit 2", "[tools][
   CHECK(reclassified("--studies " + dir + " --pair " + dir + "/old.csv " + dir + "/old.csv --gallop " + dir +
                          "/no_gallop", out, err) == 2);
   one_line_naming("no_gallop: not an executable");
+  CHECK(reclassified(common + dir + "/old.csv --old-gallop " + dir + "/no_old_gallop", out, err) == 2);
+  one_line_naming("--old-gallop " + dir + "/no_old_gallop: not an executable");
   CHECK(!std::filesystem::exists(dir + "/bad.md"));
 }
 
@@ -166,7 +168,7 @@ impacts = 1000
           0);
   INFO(out << err);
   CHECK(out.find("2 points, 1 reclassified (50.00 %); 1 rows identical in every column.") != std::string::npos);
-  CHECK(out.find("| chaotic -> periodic | 1 | 0 | 0 | 0 | 1 |") != std::string::npos);
-  CHECK(out.find("Kinds: coexisting 0, long_transient 0, sticking_reset 0, neither 1.") != std::string::npos);
+  CHECK(out.find("| chaotic -> periodic | 1 | 0 | 0 | 0 | 0 | 1 |") != std::string::npos);
+  CHECK(out.find("Kinds: coexisting 0, long_transient 0, sticking_reset 0, old_last_bits 0, neither 1.") != std::string::npos);
   CHECK(out.find("| 0 | 1.4 | 0.5 | chaotic | periodic | periodic 36 |") != std::string::npos);
 }

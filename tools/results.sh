@@ -58,6 +58,7 @@
 #   PLOT_ONLY=1  studies: no sweeps, redraw the PNGs and summary.md from the CSVs already there
 #   GALLOP_PYTHON  the Python for tools/plot and the crawler scripts (default: Debian's)
 #   OLD_RESULTS  reclassified: the folder of the old CSVs (e.g. a copy of the shipped results/)
+#   OLD_GALLOP   reclassified: the binary that made them (optional: its last-bits check, kind old_last_bits)
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 gallop="${GALLOP:-$root/build/gallop}"
@@ -332,8 +333,10 @@ reclassified() {
     if [ -f "$old/$s.csv" ] && [ -f "$results/$s.csv" ]; then names+=("$s"); else say "$s: not in both, left out"; fi
   done
   [ ${#names[@]} -gt 0 ] || { say "no sweep CSV in both $old and $results"; exit 2; }
+  local old_binary=()
+  [ -n "${OLD_GALLOP:-}" ] && old_binary=(--old-gallop "$OLD_GALLOP")
   nice "$plot" reclassified --old-dir "$old" --new-dir "$results" --gallop "$gallop" --threads "$threads" \
-    --out "$results/reclassified.md.tmp" "${names[@]}"
+    "${old_binary[@]}" --out "$results/reclassified.md.tmp" "${names[@]}"
   mv "$results/reclassified.md.tmp" "$results/reclassified.md"
   say "wrote $results/reclassified.md"
 }

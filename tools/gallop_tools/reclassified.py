@@ -4,7 +4,7 @@ class changed audited with `gallop basins` and `gallop simulate`.
 
   tools/plot reclassified --pair OLD.csv NEW.csv [--pair ...] --out results/reclassified.md
   tools/plot reclassified --old-dir OLD --new-dir NEW table_limit feet_nominal friction/speed_feet ...
-      [--gallop build/gallop] [--studies studies/] [--threads 2] [--max-points N] [--no-census]
+      [--gallop build/gallop] [--old-gallop OLD_BINARY] [--studies studies/] [--threads 2] [--max-points N] [--no-census]
 
 A map is a sweep CSV; its `#` lines give the study (study=NAME, found under --studies),
 the design keys the study fixes (`fixed:`: the base design's and [fixed]'s) and the run
@@ -49,6 +49,13 @@ Kinds, the first that holds:
                   the physics' (the decision's "a class decided by the last bits");
   coexisting      (second census) else 256 random releases in the largest scale's box
                   (`gallop basins --samples 256 --seed 1`) find both classes;
+  sticking_reset  (second look) else, where the motion sticks, the axis values moved by
+                  the last bits themselves (a relative k 1e-15, k = 1, 2, 3, 5, 8, 13,
+                  21, 34, a few units in the last place, and 1e-13, 1e-11; both signs)
+                  give both classes;
+  old_last_bits   (with --old-gallop) else the old binary at the design moved by its
+                  last bits (the same moves) gives both classes: the old release's own
+                  class was decided by those bits;
   neither         anything else: a bug to find (listed in full with every census).
 """
 import argparse
@@ -66,6 +73,8 @@ from .gallop import ROOT, find_gallop
 
 PROG = "tools/plot reclassified"
 SCALES = (1e-12, 1e-9, 1e-6, 1e-3)
+# A design moved by its last bits (a few units in the last place of a double, 2.2e-16 relative).
+ULP_SCALES = tuple(k * 1e-15 for k in (1, 2, 3, 5, 8, 13, 21, 34)) + (1e-13, 1e-11)
 TWO_PI = 2 * math.pi
 RUN_OPTIONS = ("transient", "impacts", "max_events", "max_periods", "small_angle_limit")
 # The classifier's settings `gallop basins` and `simulate` take no option for: a map's must be the defaults.
@@ -73,7 +82,7 @@ CLASSIFIER_DEFAULTS = {"max_period": "64", "repeats": "3", "phase_tolerance": "1
 RELEASE_DEFAULTS = {"init.height": 1.375e-05, "init.phase": 0.0, "init.pitch": 0.0}
 LONG_TRANSIENT_FACTOR = 100
 WIDE_SAMPLES = 256  # the second census, of the points the first does not split
-KINDS = ("coexisting", "long_transient", "sticking_reset", "neither")
+KINDS = ("coexisting", "long_transient", "sticking_reset", "old_last_bits", "neither")
 
 
 class Map:
@@ -239,7 +248,7 @@ def positive(text_or_number):
         return False
 
 
-def audit_point(exe, m, old, new, tmp):
+def audit_point(exe, m, old, new, tmp, old_exe=None):
     """One reclassified point's record: its census, the adaptive run and its kind."""
     rec = {"index": old["index"], "axes": {k: old[k] for k in m.axes}, "old": old["class"], "new": new["class"]}
     rec["census"] = census(exe, m, old, tmp)
@@ -261,7 +270,23 @@ def audit_point(exe, m, old, new, tmp):
         rec["kind"] = "sticking_reset"
         return rec
     rec["wide"] = wide_census(exe, m, old, tmp)
-    rec["kind"] = "coexisting" if old["class"] in rec["wide"] and new["class"] in rec["wide"] else "neither"
+    if old["class"] in rec["wide"] and new["class"] in rec["wide"]:
+        rec["kind"] = "coexisting"
+        return rec
+    if sticks(old, new):
+        rec["design_ulps"] = design_census(exe, m, old, ULP_SCALES)
+        seen |= set(rec["design_ulps"])
+        if old["class"] in seen and new["class"] in seen:
+            rec["kind"] = "sticking_reset"
+            return rec
+    if old_exe:
+        # The old binary itself at the design moved by its last bits: both classes there say
+        # the old release's class was decided by those bits too.
+        rec["old_ulps"] = design_census(old_exe, m, old, ULP_SCALES)
+        if old["class"] in rec["old_ulps"] and new["class"] in rec["old_ulps"]:
+            rec["kind"] = "old_last_bits"
+            return rec
+    rec["kind"] = "neither"
     return rec
 
 
@@ -292,7 +317,7 @@ def sticks(old, new):
                for r in (old, new))
 
 
-def design_census(exe, m, row):
+def design_census(exe, m, row, scales=SCALES):
     """{class: runs} of the exact release at the map's window with one axis value moved by a
     relative -s, +s (s in SCALES; a zero value: +s only); moves gallop refuses are left out."""
     counts = {}
@@ -301,7 +326,7 @@ def design_census(exe, m, row):
             x = float(row[k])
         except ValueError:
             continue  # a string-valued axis (floor.material)
-        moved = [x * (1 + d * s) for s in SCALES for d in (-1, 1)] if x else list(SCALES)
+        moved = [x * (1 + d * s) for s in scales for d in (-1, 1)] if x else list(scales)
         for v in moved:
             out = subprocess.run([exe, "simulate"] + m.design_args(row) + ["--set", f"{k}={v!r}"] + m.run_args() +
                                  ["--json"], capture_output=True, text=True)
@@ -333,14 +358,14 @@ def transitions(pairs):
     return sorted(t.items(), key=lambda kv: -kv[1])
 
 
-def audit_map(exe, m, threads, max_points):
+def audit_map(exe, m, threads, max_points, old_exe=None):
     """The audit records of a map's reclassified points (the first max_points), in index order."""
     pairs = m.reclassified()
     if max_points is not None:
         pairs = pairs[:max_points]
     with tempfile.TemporaryDirectory(prefix="gallop_reclassified_") as tmp:
         with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, threads)) as pool:
-            return list(pool.map(lambda p: audit_point(exe, m, p[0], p[1], tmp), pairs))
+            return list(pool.map(lambda p: audit_point(exe, m, p[0], p[1], tmp, old_exe), pairs))
 
 
 def fmt_number(x):
@@ -381,14 +406,16 @@ def map_section(m, records, seconds, audited_all):
         if neither:
             out += ["", "The `neither` points:", "",
                     "| index | " + " | ".join(m.axes) + " | old | new | census (4 x 9 runs) | adaptive run |"
-                    " moved axes | 256 releases |", "|---:|" + "---|" * (len(m.axes) + 6)]
+                    " moved axes | 256 releases | axes moved by ulps | the same, old binary |",
+                    "|---:|" + "---|" * (len(m.axes) + 8)]
             for r in neither:
                 a = r.get("adaptive", {})
                 reason = f" ({a['unsettled_reason']})" if a.get("unsettled_reason") else ""
                 out.append(f"| {r['index']} | " + " | ".join(r["axes"][k] for k in m.axes) +
                            f" | {r['old']} | {r['new']} | {fmt_census(r['census'])} | {a.get('class')}{reason}, "
                            f"transient {a.get('transient_points')}, lyapunov {fmt_number(a.get('lyapunov'))} | "
-                           f"{fmt_census(r.get('design', {}))} | {fmt_census(r.get('wide', {}))} |")
+                           f"{fmt_census(r.get('design', {}))} | {fmt_census(r.get('wide', {}))} | "
+                           f"{fmt_census(r.get('design_ulps', {}))} | {fmt_census(r.get('old_ulps', {}))} |")
     return out + [""]
 
 
@@ -425,7 +452,11 @@ def header(argv, exe):
             " carries every release onto one lift-off state, so no release census can split it) and the point's"
             " axis values moved by a relative -s, +s at the same scales (exact release, the map's window), with the"
             " census at the exact design, give both classes; `coexisting` again when a second census of 256"
-            " random releases in the 1e-3 box finds both; `neither`, anything else: a bug to find."
+            " random releases in the 1e-3 box finds both; `sticking_reset` again when, the motion sticking, the"
+            " axis values moved by their last bits (a relative k 1e-15, k = 1, 2, 3, 5, 8, 13, 21, 34, and 1e-13,"
+            " 1e-11, both signs) give both; `old_last_bits`, with --old-gallop, the old binary at the design moved"
+            " the same way gives both (the old release's class was decided by the last bits too); `neither`,"
+            " anything else: a bug to find."
             " `tools/plot reclassified --help` says why these releases are enough.", ""]
 
 
@@ -437,6 +468,9 @@ def main(argv):
     p.add_argument("--new-dir", help="folder of the new CSVs")
     p.add_argument("--studies", default=os.path.join(ROOT, "studies"), help="the study files' folder")
     p.add_argument("--gallop", default=None, help="the binary (default: $GALLOP, else build/gallop)")
+    p.add_argument("--old-gallop", default=None,
+                   help="the binary that made the old CSVs: a point no other kind explains is then moved by its last"
+                        " bits with it too (kind old_last_bits)")
     p.add_argument("--threads", type=int, default=2, help="gallop processes at a time (default 2)")
     p.add_argument("--max-points", type=int, default=None, help="audit only the first N reclassified points per map")
     p.add_argument("--no-census", action="store_true", help="shares and transitions only (no gallop runs)")
@@ -451,10 +485,12 @@ def main(argv):
         exe = a.gallop or find_gallop()
         if not exe or not (os.path.isfile(exe) and os.access(exe, os.X_OK)):
             rd.fail(PROG, f"--gallop {exe or os.path.join(ROOT, 'build', 'gallop')}: not an executable (build it)")
+    if a.old_gallop and not (os.path.isfile(a.old_gallop) and os.access(a.old_gallop, os.X_OK)):
+        rd.fail(PROG, f"--old-gallop {a.old_gallop}: not an executable")
     lines = header(argv, exe)
     for m in maps:
         start = time.monotonic()
-        records = None if a.no_census else audit_map(exe, m, a.threads, a.max_points)
+        records = None if a.no_census else audit_map(exe, m, a.threads, a.max_points, a.old_gallop)
         seconds = time.monotonic() - start
         print(f"{PROG}: {m.name}: {len(m.reclassified())} reclassified, audited in {seconds:.1f} s", file=sys.stderr)
         lines += map_section(m, records, seconds, a.max_points is None or a.max_points >= len(m.reclassified()))
