@@ -124,3 +124,19 @@ TEST_CASE("an unstable period-1 orbit is not replayed although the section repea
   check_same_motion(r, i);
   CHECK(r.floquet.max_modulus < 1);
 }
+
+TEST_CASE("a fixed window's exponent does not depend on how much of a long transient the frame was carried over",
+          "[replay][lyapunov][table]") {
+  // The frame is mapped over the transient's last LyapunovObserver::alignment_points only:
+  // with a transient of 300 it is mapped over 256 of them, with 3000 over 256 of 3000. A
+  // chaotic orbit's largest exponent over the same window length agrees within its errors.
+  const Design d = table_design(5.35, 0.91);
+  const SimulationSummary short_transient = run(d, true, 300, 4000), long_transient = run(d, true, 3000, 4000);
+  REQUIRE(short_transient.lyapunov.computed);
+  REQUIRE(long_transient.lyapunov.computed);
+  CHECK(short_transient.lyapunov.points == 4000);
+  CHECK(long_transient.lyapunov.points == 4000);
+  CHECK(long_transient.lyapunov.per_point > 1);  // chaotic
+  const double both = std::hypot(short_transient.lyapunov.error, long_transient.lyapunov.error);
+  CHECK(std::fabs(short_transient.lyapunov.per_point - long_transient.lyapunov.per_point) < 4 * both);
+}
