@@ -54,8 +54,9 @@ Kinds, the first that holds:
                   21, 34, a few units in the last place, and 1e-13, 1e-11; both signs)
                   give both classes;
   old_last_bits   (with --old-gallop) else the old binary at the design moved by its
-                  last bits (the same moves) gives both classes: the old release's own
-                  class was decided by those bits;
+                  last bits (the same moves) gives the new class, where at the exact
+                  design (the old row) it gave the old one: the old release's own class
+                  was decided by those bits;
   neither         anything else: a bug to find (listed in full with every census).
 """
 import argparse
@@ -280,10 +281,11 @@ def audit_point(exe, m, old, new, tmp, old_exe=None):
             rec["kind"] = "sticking_reset"
             return rec
     if old_exe:
-        # The old binary itself at the design moved by its last bits: both classes there say
-        # the old release's class was decided by those bits too.
+        # The old binary itself at the design moved by its last bits: the new class there
+        # (the old one is its own run at the exact design, the old row) says the old
+        # release's class was decided by those bits too.
         rec["old_ulps"] = design_census(old_exe, m, old, ULP_SCALES)
-        if old["class"] in rec["old_ulps"] and new["class"] in rec["old_ulps"]:
+        if new["class"] in rec["old_ulps"]:
             rec["kind"] = "old_last_bits"
             return rec
     rec["kind"] = "neither"
@@ -455,7 +457,8 @@ def header(argv, exe):
             " random releases in the 1e-3 box finds both; `sticking_reset` again when, the motion sticking, the"
             " axis values moved by their last bits (a relative k 1e-15, k = 1, 2, 3, 5, 8, 13, 21, 34, and 1e-13,"
             " 1e-11, both signs) give both; `old_last_bits`, with --old-gallop, the old binary at the design moved"
-            " the same way gives both (the old release's class was decided by the last bits too); `neither`,"
+            " the same way gives the new class where at the exact design (the old row) it gave the old one (the"
+            " old release's class was decided by the last bits too); `neither`,"
             " anything else: a bug to find."
             " `tools/plot reclassified --help` says why these releases are enough.", ""]
 
