@@ -85,6 +85,24 @@ inline std::string with_paper1(const std::string& args) {
 inline CliResult run_cli(const std::string& args) { return run_cli_as_given(with_paper1(args)); }
 inline CliResult run_cli_device(const std::string& args) { return run_cli_as_given(args); }
 
+// Runs `cmd` with /bin/sh: its exit code (-1 if it did not exit).
+inline int shell(const std::string& cmd) {
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// tools/plot ARGS with the built binary as $GALLOP (after `env`, e.g. "GALLOP_PYTHON=..."):
+// exit code, stdout in `out`, stderr in `err`.
+inline int tools_plot(const std::string& args, std::string& out, std::string& err, const std::string& env = "") {
+  static int counter = 0;
+  const std::string base = scratch_dir() + "/tools_plot" + std::to_string(counter++);
+  const int rc = shell(env + " GALLOP=" + gallop_binary() + " " + GALLOP_SOURCE_DIR + "/tools/plot " + args + " >" +
+                       base + ".out 2>" + base + ".err </dev/null");
+  out = slurp(base + ".out");
+  err = slurp(base + ".err");
+  return rc;
+}
+
 inline void write_file(const std::string& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
 }

@@ -33,11 +33,6 @@ const char* grid_fails_study = "base = \"thesis_paper1\"\naxes = [ {key = \"stat
 
 std::string scratch(const std::string& name) { return scratch_dir() + "/cluster_" + name; }
 
-int shell(const std::string& cmd) {
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
 // The stand-in cluster: a default partition of 2-CPU nodes, a big one and a starved one.
 std::string slurm_env(const std::string& state,
                       const std::string& nodes = "short* 2 4000;long 8 64000;tiny 1 100") {

@@ -213,22 +213,6 @@ TEST_CASE("csv readers: JSON and CSV agree on the -inf exponent of a superstable
 namespace {
 
 // A shell command's exit code.
-int shell(const std::string& cmd) {
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-// tools/plot COMMAND ARGS with the built binary as $GALLOP: exit code, stdout in `out`, stderr in `err`.
-int tools_plot(const std::string& args, std::string& out, std::string& err, const std::string& env = "") {
-  static int counter = 0;
-  const std::string base = scratch_dir() + "/tools_plot" + std::to_string(counter++);
-  const int rc = shell(env + " GALLOP=" + gallop_binary() + " " + GALLOP_SOURCE_DIR + "/tools/plot " + args + " >" +
-                       base + ".out 2>" + base + ".err </dev/null");
-  out = slurp(base + ".out");
-  err = slurp(base + ".err");
-  return rc;
-}
-
 bool is_png(const std::string& path) { return slurp(path).rfind("\x89PNG\r\n\x1a\n", 0) == 0; }
 
 }  // namespace

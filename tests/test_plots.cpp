@@ -22,21 +22,8 @@ using namespace gallop::test;
 
 namespace {
 
-int shell(const std::string& cmd) {
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
 // tools/plot ARGS with the built binary as $GALLOP: exit code, stdout in `out`, stderr in `err`.
-int plot(const std::string& args, std::string& out, std::string& err) {
-  static int counter = 0;
-  const std::string base = scratch_dir() + "/plots" + std::to_string(counter++);
-  const int rc = shell("GALLOP=" + gallop_binary() + " " + GALLOP_SOURCE_DIR + "/tools/plot " + args + " >" + base +
-                       ".out 2>" + base + ".err </dev/null");
-  out = slurp(base + ".out");
-  err = slurp(base + ".err");
-  return rc;
-}
+int plot(const std::string& args, std::string& out, std::string& err) { return tools_plot(args, out, err); }
 
 // Three axes, the crawler with friction (a speed column), short runs: 18 points in well
 // under a second. drive.voltage is log-spaced (0.5, 1, 2): drawn linear unless asked.

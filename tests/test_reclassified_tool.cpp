@@ -15,20 +15,9 @@ using namespace gallop::test;
 
 namespace {
 
-int shell(const std::string& cmd) {
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
 // tools/plot reclassified ARGS (this build's gallop as $GALLOP): exit code, stdout, stderr.
 int reclassified(const std::string& args, std::string& out, std::string& err) {
-  static int counter = 0;
-  const std::string base = scratch_dir() + "/reclassified" + std::to_string(counter++);
-  const int rc = shell("GALLOP=" + gallop_binary() + " " + GALLOP_SOURCE_DIR + "/tools/plot reclassified " + args +
-                       " >" + base + ".out 2>" + base + ".err </dev/null");
-  out = slurp(base + ".out");
-  err = slurp(base + ".err");
-  return rc;
+  return tools_plot("reclassified " + args, out, err);
 }
 
 const char* tiny_study = R"(base = "thesis_paper1"

@@ -16,9 +16,9 @@
 // The compliant engine's flow between events is an ODE's: it carries the frame through
 // its own integration (carried_tangent.hpp), and CarriedLyapunovObserver renormalises it
 // at the section points (its impacts are the contact onsets) the same way.
-#include <algorithm>
 #include <cstdint>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Dense>
